@@ -1,0 +1,77 @@
+"""Agent registry: every agent the CLI and the runner can build, by name.
+
+Entries name their module lazily, so ``cogarch validate`` does not import numpy-heavy learners
+it does not need. Each entry has a parameter model (pydantic, unknown keys forbidden); a
+scenario's ``agents.NAME`` block is validated against it when the scenario is loaded.
+"""
+
+from __future__ import annotations
+
+import importlib
+from collections.abc import Mapping
+from dataclasses import dataclass
+from typing import Any
+
+from cogarch.agents.base import Agent, AgentParams, GraphAgent, NoParams
+from cogarch.errors import UsageError
+from cogarch.world import RuleTable
+
+
+@dataclass(frozen=True)
+class AgentEntry:
+    name: str
+    summary: str
+    module: str
+    cls: str
+    params: str
+    privileged: bool = False  # reads the rule table (the oracle only)
+
+    def classes(self) -> tuple[type, type[AgentParams]]:
+        mod = importlib.import_module(self.module)
+        return getattr(mod, self.cls), getattr(mod, self.params)
+
+
+AGENTS: dict[str, AgentEntry] = {
+    e.name: e
+    for e in [
+        AgentEntry("random", "uniform over visible pairs (the ceiling)", "cogarch.agents.random",
+                   "RandomAgent", "NoParams"),
+        AgentEntry("oracle", "reads the rules, plans backward (the floor)", "cogarch.agents.oracle",
+                   "OracleAgent", "OracleParams", privileged=True),
+    ]
+}
+
+
+def agent_entry(name: str) -> AgentEntry:
+    try:
+        return AGENTS[name]
+    except KeyError:
+        known = ", ".join(sorted(AGENTS))
+        raise UsageError(f"unknown agent {name!r} (known: {known})") from None
+
+
+def agent_params(name: str, values: Mapping[str, Any] | None = None) -> AgentParams:
+    """Validate ``values`` against agent ``name``'s parameters (raises pydantic's error)."""
+    _, params_cls = agent_entry(name).classes()
+    return params_cls.model_validate(dict(values or {}))
+
+
+def make_agent(name: str, *, params: AgentParams | None = None, rules: RuleTable) -> Agent:
+    """Build agent ``name``. ``rules`` is passed on only to privileged agents (the oracle)."""
+    entry = agent_entry(name)
+    cls, params_cls = entry.classes()
+    p = params if params is not None else params_cls()
+    return cls(p, rules=rules) if entry.privileged else cls(p)
+
+
+__all__ = [
+    "AGENTS",
+    "Agent",
+    "AgentEntry",
+    "AgentParams",
+    "GraphAgent",
+    "NoParams",
+    "agent_entry",
+    "agent_params",
+    "make_agent",
+]

@@ -1,0 +1,81 @@
+"""The oracle: perfect knowledge of the rules, the same backward planner as the ML agent.
+
+It plans on the true dependency graph (:func:`cogarch.concepts.truth_graph`) for the largest
+primitive pain, restoring any consumed resource whose availability is below ``scarce``. Its
+mean pain is the floor every learner is measured against. It is a strong hand-written policy,
+not a proven optimum.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from pydantic import Field
+
+from cogarch.agents.base import AgentParams
+from cogarch.concepts import goal_id, pain_id, resource_id, truth_graph
+from cogarch.deliberation import plan_backward
+from cogarch.events import EventSink, StepEvent, describe_outcome
+from cogarch.world import Knowledge, Observation, RuleTable
+
+
+class OracleParams(AgentParams):
+    scarce: float = Field(
+        default=0.5, gt=0.0, le=1.0, description="Restore a resource whose f_c is below this."
+    )
+
+
+class OracleAgent:
+    name = "oracle"
+
+    def __init__(self, params: OracleParams | None = None, *, rules: RuleTable) -> None:
+        self.params = params or OracleParams()
+        self.rules = rules
+        self._graph = truth_graph(rules)
+        self._goal_action = {
+            goal_id(rules.motors[r.motor], rules.sensors[r.sensor]): r.action for r in rules.rules
+        }
+        self._pain_nodes = [pain_id(p) for p in rules.pains]
+        self._res_nodes = [resource_id(r) for r in rules.resources]
+        self._plan: tuple[str, ...] = ()
+
+    def reset(
+        self, *, knowledge: Knowledge, rng: np.random.Generator, emit: EventSink | None = None
+    ) -> None:
+        self._k, self._rng, self._emit = knowledge, rng, emit
+
+    def act(self, observation: Observation) -> int:
+        vis = observation.visible
+        availability = {
+            node: (observation.availability[i] if i in vis.resources else 1.0)
+            for i, node in enumerate(self._res_nodes)
+        }
+        mask = vis.mask
+        order = sorted(range(len(self._pain_nodes)), key=lambda i: -observation.pains[i])
+        for i in order:
+            plan = plan_backward(
+                self._graph,
+                self._pain_nodes[i],
+                availability=availability,
+                can_do=lambda g: bool(mask[self._goal_action[g]]),
+                scarce=self.params.scarce,
+            )
+            if plan is not None:
+                self._plan = plan.chain
+                return self._goal_action[plan.action]
+        self._plan = ()
+        return vis.actions[int(self._rng.integers(len(vis.actions)))]
+
+    def learn(self, before: Observation, action: int, after: Observation) -> None:
+        if self._emit is not None:
+            k = self._k
+            self._emit(
+                StepEvent(
+                    step=before.step,
+                    agent=self.name,
+                    action=k.label(action),
+                    reason="oracle",
+                    winner=self._plan[0] if self._plan else None,
+                    plan=self._plan,
+                    outcome=describe_outcome(k.pains, k.resources, after.relieved, after.changed),
+                )
+            )

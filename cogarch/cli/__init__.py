@@ -1,0 +1,1 @@
+"""The ``cogarch`` command line (typer). One module per command group."""

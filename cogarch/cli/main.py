@@ -1,0 +1,36 @@
+"""Entry point: builds the typer app from the command modules and maps errors to exit 2."""
+
+from __future__ import annotations
+
+import sys
+
+import typer
+
+from cogarch.errors import CogarchError
+
+app = typer.Typer(
+    name="cogarch",
+    help="Motivated-learning cognitive agents: run, trace, compare and export concept graphs.",
+    add_completion=False,
+    no_args_is_help=True,
+    pretty_exceptions_enable=False,
+)
+
+
+def _register() -> None:
+    # Each module adds its commands to ``app``; keep one line per command module.
+    from cogarch.cli import run_cmd, scenario_cmd  # noqa: F401
+
+
+def main() -> None:
+    """Run the CLI; bad input of any kind exits 2 with one readable message, no traceback."""
+    _register()
+    try:
+        app()
+    except CogarchError as exc:
+        from cogarch.cli.common import err_console
+
+        err_console.print(f"error: {exc}", markup=False, highlight=False, soft_wrap=True)
+        sys.exit(2)
+    except KeyboardInterrupt:
+        sys.exit(130)

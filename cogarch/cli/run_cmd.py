@@ -1,0 +1,81 @@
+"""``cogarch run``: one agent on one scenario, a summary table, and the result file."""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Optional
+
+import typer
+from rich.table import Table
+
+from cogarch.cli.common import check_writable, console, write_json_atomic
+from cogarch.cli.main import app
+from cogarch.errors import UsageError
+
+#: Runs shorter than this finish too fast for a progress bar to help.
+PROGRESS_MIN_STEPS = 20_000
+
+
+def build_run_summary(record: dict) -> Table:
+    """The rich table printed after a run."""
+    table = Table(title=f"{record['agent']} on {record['scenario']} ({record['mode']})")
+    table.add_column("metric")
+    table.add_column("value", justify="right")
+
+    def fmt(v: object) -> str:
+        if v is None:
+            return "never"
+        return f"{v:,}" if isinstance(v, int) else f"{v:.4g}" if isinstance(v, float) else str(v)
+
+    for key in ("seed", "steps", "learned_all_at", "converged_at", "tail_pain", "mean_pain",
+                "threshold", "steps_per_second"):
+        table.add_row(key, fmt(record[key]))
+    if record.get("graph"):
+        table.add_row("graph", f"{record['graph']['nodes']} nodes, {record['graph']['edges']} edges")
+    return table
+
+
+@app.command()
+def run(
+    scenario: Optional[str] = typer.Argument(
+        None, help="Scenario file or built-in name (paper-6, paper-10, paper-14, paper-18)."
+    ),
+    agent: str = typer.Option("ml", "--agent", "-a", help="Agent: ml, falcon, q, oracle, random."),
+    mode: Optional[str] = typer.Option(None, "--mode", help="normal or graded (default: the file's)."),
+    steps: Optional[int] = typer.Option(None, "--steps", help="Steps to run (default: the file's)."),
+    seed: Optional[int] = typer.Option(None, "--seed", help="Seed (default: the file's)."),
+    out: Optional[Path] = typer.Option(None, "--out", "-o", help="Write the result JSON here."),
+    quiet: bool = typer.Option(False, "--quiet", "-q", help="No progress bar, no table."),
+) -> None:
+    """Run one agent on one scenario and print a summary; --out writes the result file."""
+    from cogarch.agents import agent_entry
+    from cogarch.runner import run as run_scenario
+    from cogarch.scenario.builtin import resolve_scenario
+
+    if mode is not None and mode not in ("normal", "graded"):
+        raise UsageError(f"--mode {mode!r}: expected normal or graded")
+    if steps is not None and not 1 <= steps <= 100_000_000:
+        raise UsageError(f"--steps {steps}: expected 1 to 100,000,000")
+    if seed is not None and not 0 <= seed < 2**63:
+        raise UsageError(f"--seed {seed}: expected 0 to 2**63 - 1")
+    agent_entry(agent)
+    if out is not None:
+        check_writable(out)
+    sc = resolve_scenario(scenario)
+    total = sc.steps if steps is None else steps
+    show_progress = not quiet and console.is_terminal and total >= PROGRESS_MIN_STEPS
+    if show_progress:
+        from rich.progress import Progress
+
+        with Progress(console=console, transient=True) as bar:
+            task = bar.add_task(f"{agent} on {sc.name}", total=total)
+            result = run_scenario(
+                sc, agent, mode=mode, steps=steps, seed=seed,
+                progress=lambda done, _total: bar.update(task, completed=done),
+            )
+    else:
+        result = run_scenario(sc, agent, mode=mode, steps=steps, seed=seed)
+    if out is not None:
+        write_json_atomic(out, result.record)
+    if not quiet:
+        console.print(build_run_summary(result.record))

@@ -1,0 +1,87 @@
+"""Typed events: what an agent decided and learned in one step.
+
+Agents never print. When given a sink at reset they emit one :class:`StepEvent` per step, at the
+end of ``learn``; the trace renderer, the JSON-lines trace file and the tests consume them. Fields
+that do not apply to an agent stay at their defaults (the ML agent has no Q values, TD-FALCON
+has no plan).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import asdict, dataclass, field
+from typing import Any, Literal
+
+#: Why the action was chosen. ML: planned / exploring / curious. TD-FALCON and Q: exploit /
+#: explore. Baselines: random / oracle.
+Reason = Literal["planned", "exploring", "curious", "exploit", "explore", "random", "oracle"]
+
+#: What was learned: a new node, a new edge, a new abstract pain, a changed weight, a new or
+#: updated TD-FALCON category, a changed bias.
+LearnedKind = Literal["node", "edge", "abstract_pain", "weight", "bias", "category"]
+
+
+@dataclass(frozen=True, slots=True)
+class PainReading:
+    """One pain as the agent sees it this step."""
+
+    name: str  # node id, e.g. "pain:hunger" or "abstract:food"
+    value: float
+    primitive: bool
+
+
+@dataclass(frozen=True, slots=True)
+class Learned:
+    """One thing learned this step, e.g. a new edge ``goal:Eat@Food -relieves-> pain:hunger``."""
+
+    kind: LearnedKind
+    subject: str  # node id, or "u -kind-> v" for an edge
+    detail: str = ""
+    value: float | None = None  # new weight, bias, or category index
+
+
+@dataclass(frozen=True, slots=True)
+class StepEvent:
+    """One step of one agent: decision, outcome and learning."""
+
+    step: int  # index of the step (0-based)
+    agent: str
+    action: str  # "Motor@Sensor"
+    reason: Reason
+    pains: tuple[PainReading, ...] = ()
+    winner: str | None = None  # winning pain node id; None when curious
+    plan: tuple[str, ...] = ()  # winner first, then goals down to the action, e.g.
+    # ("pain:hunger", "goal:Eat@Food", "goal:Buy@Grocery")
+    outcome: str = ""  # what the action changed, e.g. "hunger -0.42, food -0.22"
+    learned: tuple[Learned, ...] = ()
+    q_values: tuple[tuple[str, float], ...] = ()  # top candidates (TD-FALCON, Q)
+    td_error: float | None = None
+    categories: int | None = None  # TD-FALCON category count after the step
+    extra: dict[str, Any] = field(default_factory=dict)
+
+    def to_dict(self) -> dict[str, Any]:
+        return asdict(self)
+
+    @classmethod
+    def from_dict(cls, data: dict[str, Any]) -> StepEvent:
+        d = dict(data)
+        d["pains"] = tuple(PainReading(**p) for p in d.get("pains", ()))
+        d["learned"] = tuple(Learned(**x) for x in d.get("learned", ()))
+        d["plan"] = tuple(d.get("plan", ()))
+        d["q_values"] = tuple((str(a), float(q)) for a, q in d.get("q_values", ()))
+        return cls(**d)
+
+
+EventSink = Callable[[StepEvent], None]
+
+
+def describe_outcome(
+    pains: tuple[str, ...],
+    resources: tuple[str, ...],
+    relieved: tuple[tuple[int, float], ...],
+    changed: tuple[tuple[int, float], ...],
+) -> str:
+    """A short text of what an action changed, from an observation's ``relieved``/``changed``."""
+    parts = [f"{pains[i]} -{d:.2f}" for i, d in relieved]
+    parts += [f"{resources[i]} {d:+.2f}" for i, d in changed]
+    return ", ".join(parts) if parts else "nothing"

@@ -1,0 +1,135 @@
+"""The built-in scenarios: the paper's resource chain at any number of levels.
+
+Levels 0-5 are Table I of the paper (Food/Eat ... Sandbox/Play). Levels 6-17 are our own names
+in the same spirit (an everyday chain, each level restoring what the level below consumes); the
+paper does not name them. Past 18 levels, names are generic (``Object19``/``Act19``). The last
+level of an N-level chain consumes nothing, so every chain can be sustained.
+
+The world parameters (``CHAIN_DEFAULTS``) are shared by every size and were fixed once by the
+calibration criterion in ``docs/calibration.md`` (oracle at or below the pain threshold, random
+far above), never tuned toward any learner's result.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+from cogarch.scenario.model import Scenario
+
+#: (sensor, motor, resource this level consumes); level i restores what level i-1 consumes.
+CHAIN_LEVELS: tuple[tuple[str, str, str], ...] = (
+    ("Food", "Eat", "food"),
+    ("Grocery", "Buy", "money"),
+    ("Bank", "Withdraw", "limit"),
+    ("Office", "Work", "job"),
+    ("School", "Study", "mood"),
+    ("Sandbox", "Play", "energy"),
+    ("Bed", "Sleep", "comfort"),
+    ("Home", "Clean", "time"),
+    ("Calendar", "Plan", "focus"),
+    ("Library", "Read", "curiosity"),
+    ("Museum", "Visit", "ticket"),
+    ("Kiosk", "Order", "coins"),
+    ("Jar", "Save", "patience"),
+    ("Garden", "Tend", "seeds"),
+    ("Shed", "Sort", "tools"),
+    ("Workshop", "Build", "wood"),
+    ("Forest", "Chop", "strength"),
+    ("Meadow", "Rest", "calm"),
+)
+
+#: Shared world parameters of the built-in chains (see docs/calibration.md).
+CHAIN_DEFAULTS = {
+    "rate": 0.02,  # hunger growth per step
+    "threshold": 0.2,  # pain threshold (curiosity below it; converged_at uses it)
+    "tau": 4.0,  # availability scale of every resource
+    "amount": 2.0,  # units a restoring action gives back
+    "every": 500,  # steps between graded stages
+}
+
+#: Steps of the shipped paper scenarios, by level count.
+PAPER_STEPS = {6: 20_000, 10: 30_000, 14: 40_000, 18: 50_000}
+PAPER_LEVELS = tuple(PAPER_STEPS)
+
+
+def level_names(levels: int) -> list[tuple[str, str, str]]:
+    """(sensor, motor, resource) of each level of an ``levels``-level chain."""
+    names = list(CHAIN_LEVELS[:levels])
+    names += [(f"Object{i + 1}", f"Act{i + 1}", f"stock{i + 1}") for i in range(18, levels)]
+    return names
+
+
+def chain_scenario(
+    levels: int,
+    *,
+    steps: int | None = None,
+    mode: str = "graded",
+    name: str | None = None,
+    rate: float = CHAIN_DEFAULTS["rate"],
+    threshold: float = CHAIN_DEFAULTS["threshold"],
+    tau: float = CHAIN_DEFAULTS["tau"],
+    amount: float = CHAIN_DEFAULTS["amount"],
+    every: int = CHAIN_DEFAULTS["every"],
+    seed: int = 1,
+) -> Scenario:
+    """An N-level resource chain like Table I of the paper."""
+    if levels < 1:
+        raise ValueError("a chain needs at least one level")
+    names = level_names(levels)
+    rules: list[dict[str, object]] = []
+    for i, (sensor, motor, resource) in enumerate(names):
+        rule: dict[str, object] = {"sensor": sensor, "motor": motor}
+        if i == 0:
+            rule["relieves"] = "hunger"
+        else:
+            rule["restores"] = names[i - 1][2]
+            rule["amount"] = amount
+        if i < levels - 1:
+            rule["consumes"] = resource
+        rules.append(rule)
+    steps = steps if steps is not None else PAPER_STEPS.get(levels, 2_000 * levels + 10_000)
+    data = {
+        "format": 1,
+        "name": name or f"paper-{levels}",
+        "description": _description(levels),
+        "seed": seed,
+        "steps": steps,
+        "sensors": [n[0] for n in names],
+        "motors": [n[1] for n in names],
+        "pains": {"hunger": {"rate": rate, "threshold": threshold}},
+        "resources": {n[2]: {"tau": tau} for n in names[: levels - 1]},
+        "rules": rules,
+        "environment": {"mode": mode, "every": every},
+    }
+    return Scenario.model_validate(data)
+
+
+def _description(levels: int) -> str:
+    own = "" if levels <= 6 else " Levels 7 and up are named by cogarch, not by the paper."
+    return (
+        f"The paper's resource chain (Table I) at {levels} levels: eating relieves hunger and "
+        f"uses food, each level restores what the level below uses, the last uses nothing."
+        f"{own} Graded: two levels visible at step 0, one more every `every` steps."
+    )
+
+
+BUILTIN = {f"paper-{n}": n for n in PAPER_LEVELS}
+
+
+def builtin_scenario(name: str) -> Scenario:
+    """A built-in scenario by name (``paper-6``, ``paper-10``, ``paper-14``, ``paper-18``)."""
+    return chain_scenario(BUILTIN[name])
+
+
+def resolve_scenario(arg: str | None) -> Scenario:
+    """A scenario file path, or a built-in name; ``None`` is ``paper-6``.
+
+    An existing file wins over a built-in name; raises ScenarioError for a bad file.
+    """
+    from cogarch.scenario.loader import load_scenario
+
+    if arg is None:
+        return builtin_scenario("paper-6")
+    if not Path(arg).exists() and arg in BUILTIN:
+        return builtin_scenario(arg)
+    return load_scenario(arg)

@@ -1,0 +1,103 @@
+"""Scenario format v1 as pydantic models: the public contract users write in YAML.
+
+The models check shapes, types and value ranges; cross-references between fields (unknown
+names, cycles, stages) are checked in :mod:`cogarch.scenario.checks`, which also reports the
+field path so the loader can point at the line and column.
+"""
+
+from __future__ import annotations
+
+from typing import Annotated, Any, Literal
+
+from pydantic import BaseModel, ConfigDict, Field, StringConstraints
+
+MAX_STEPS = 100_000_000
+MAX_NAME_LENGTH = 64
+MAX_ITEMS = 1_000
+
+#: Names are identifiers: they appear in labels such as ``Eat@Food`` and ``pain:hunger``.
+Name = Annotated[
+    str,
+    StringConstraints(
+        min_length=1, max_length=MAX_NAME_LENGTH, pattern=r"^[A-Za-z][A-Za-z0-9_\-]*$"
+    ),
+]
+Mode = Literal["normal", "graded"]
+
+
+class _Strict(BaseModel):
+    model_config = ConfigDict(extra="forbid", frozen=True, strict=False)
+
+
+class PainSpec(_Strict):
+    """A primitive pain: grows by ``rate`` every step, capped at ``max``."""
+
+    rate: float = Field(ge=0.0, description="Growth per step.")
+    threshold: float = Field(
+        default=0.2, ge=0.0, description="Below it the pain does not win attention."
+    )
+    max: float = Field(default=1.0, gt=0.0, description="Cap of the pain value.")
+    initial: float = Field(default=0.0, ge=0.0, description="Value at step 0.")
+
+
+class ResourceSpec(_Strict):
+    """A resource c with availability f_c = exp(-k_c / tau_c)."""
+
+    tau: float = Field(gt=0.0, description="Scaling factor of the availability.")
+    initial_used: int = Field(default=0, ge=0, description="k_c at step 0.")
+
+
+class RuleSpec(_Strict):
+    """One (sensor, motor) pair that does something; every other pair does nothing."""
+
+    sensor: Name
+    motor: Name
+    relieves: Name | None = Field(default=None, description="Primitive pain it lowers.")
+    restores: Name | None = Field(default=None, description="Resource it restores.")
+    consumes: Name | None = Field(default=None, description="Resource it uses (one unit).")
+    amount: float | None = Field(
+        default=None,
+        gt=0.0,
+        description=(
+            "How much pain it relieves and/or how many units it restores; "
+            "default: all of it (pain to 0, k to 0)."
+        ),
+    )
+
+
+class StageSpec(_Strict):
+    """From step ``at`` on, the named sensors (and motors) are visible."""
+
+    at: int = Field(ge=0)
+    add: list[Name] = Field(min_length=1, max_length=2 * MAX_ITEMS)
+
+
+class EnvironmentSpec(_Strict):
+    mode: Mode = "normal"
+    stages: list[StageSpec] | None = Field(
+        default=None,
+        max_length=MAX_ITEMS,
+        description="Graded only. Default: chain order, two levels at 0, one more per `every`.",
+    )
+    every: int = Field(
+        default=500, gt=0, description="Steps between default stages (graded, no `stages`)."
+    )
+
+
+class Scenario(_Strict):
+    """A whole scenario file (format 1)."""
+
+    format: Literal[1]
+    name: Name
+    description: str = ""
+    seed: int = Field(default=1, ge=0, lt=2**63)
+    steps: int = Field(gt=0, le=MAX_STEPS)
+    sensors: list[Name] = Field(min_length=1, max_length=MAX_ITEMS)
+    motors: list[Name] = Field(min_length=1, max_length=MAX_ITEMS)
+    pains: dict[Name, PainSpec] = Field(min_length=1, max_length=MAX_ITEMS)
+    resources: dict[Name, ResourceSpec] = Field(default_factory=dict, max_length=MAX_ITEMS)
+    rules: list[RuleSpec] = Field(min_length=1, max_length=MAX_ITEMS)
+    environment: EnvironmentSpec = Field(default_factory=EnvironmentSpec)
+    agents: dict[Name, dict[str, Any]] = Field(
+        default_factory=dict, description="Per-agent parameter overrides, validated per agent."
+    )

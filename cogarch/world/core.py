@@ -1,0 +1,212 @@
+"""The world simulator: the paper's resource world, stepped one (sensor, motor) pair at a time.
+
+Semantics (reference section 2): a rule that consumes resource c succeeds with probability
+f_c = exp(-k_c / tau_c) and then uses one unit (k_c += 1); a rule consuming nothing, or a
+resource not yet introduced (graded worlds), always succeeds and leaves k unchanged. On success
+the rule restores (k_c' = max(0, k_c' - amount)) and/or relieves a pain. Then every primitive pain
+grows by its rate, capped at its max. Step cost is independent of the number of rules: rules are
+indexed by action.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping
+from dataclasses import dataclass, field
+from types import MappingProxyType
+from typing import Any
+
+import numpy as np
+
+from cogarch.scenario.model import Mode, Scenario
+from cogarch.world.rules import RuleTable, Stage, compile_rules
+
+
+@dataclass(frozen=True, slots=True)
+class Visibility:
+    """What the agent can see and do during one stage; shared between observations."""
+
+    stage: int
+    sensors: frozenset[int]
+    motors: frozenset[int]
+    resources: frozenset[int]
+    actions: tuple[int, ...]
+    mask: np.ndarray  # bool, one entry per action id; read-only
+
+    @classmethod
+    def of(cls, index: int, stage: Stage, n_actions: int) -> Visibility:
+        mask = np.zeros(n_actions, dtype=bool)
+        mask[list(stage.actions)] = True
+        mask.setflags(write=False)
+        return cls(index, stage.sensors, stage.motors, stage.resources, stage.actions, mask)
+
+
+@dataclass(frozen=True, slots=True)
+class Observation:
+    """What every agent sees after a step (or at reset).
+
+    ``availability`` has one entry per resource, 0.0 where the resource is not visible (not yet
+    introduced); ``relieved`` and ``changed`` say what the last action did: (pain index, amount
+    lowered) and (resource index, change of f_c). Pains are the values after the step.
+    """
+
+    step: int
+    pains: tuple[float, ...]
+    availability: tuple[float, ...]
+    visible: Visibility
+    last_action: int | None = None
+    relieved: tuple[tuple[int, float], ...] = ()
+    changed: tuple[tuple[int, float], ...] = ()
+
+    @property
+    def pain(self) -> float:
+        """P_p: the sum of the primitive pains."""
+        return sum(self.pains)
+
+
+@dataclass(frozen=True)
+class Knowledge:
+    """What an agent may know before it acts: names and sizes, never the rules."""
+
+    scenario: str
+    sensors: tuple[str, ...]
+    motors: tuple[str, ...]
+    pains: tuple[str, ...]
+    resources: tuple[str, ...]
+    pain_thresholds: tuple[float, ...]
+    steps: int
+    params: Mapping[str, Any] = field(default_factory=lambda: MappingProxyType({}))
+
+    @property
+    def n_actions(self) -> int:
+        return len(self.sensors) * len(self.motors)
+
+    def action(self, sensor: int, motor: int) -> int:
+        return sensor * len(self.motors) + motor
+
+    def pair(self, action: int) -> tuple[int, int]:
+        """(sensor index, motor index) of an action id."""
+        return divmod(action, len(self.motors))
+
+    def label(self, action: int) -> str:
+        """``Motor@Sensor``, e.g. ``Eat@Food``."""
+        s, m = divmod(action, len(self.motors))
+        return f"{self.motors[m]}@{self.sensors[s]}"
+
+
+class World:
+    """One simulated world. ``reset`` with a generator, then ``step`` with action ids."""
+
+    def __init__(self, scenario: Scenario, *, mode: Mode | None = None) -> None:
+        self.scenario = scenario
+        self.rules: RuleTable = compile_rules(scenario, mode=mode)
+        self.mode: Mode = self.rules.mode
+        self._tau = [scenario.resources[r].tau for r in self.rules.resources]
+        self._k0 = [scenario.resources[r].initial_used for r in self.rules.resources]
+        specs = [scenario.pains[p] for p in self.rules.pains]
+        self._rate = [p.rate for p in specs]
+        self._max = [p.max for p in specs]
+        self._p0 = [min(p.initial, p.max) for p in specs]
+        n = self.rules.n_actions
+        self._visibility = [Visibility.of(i, st, n) for i, st in enumerate(self.rules.stages)]
+        self._rng: np.random.Generator | None = None
+
+    def knowledge(self, params: Mapping[str, Any] | None = None) -> Knowledge:
+        """What an agent may be told about this world (no rules)."""
+        return Knowledge(
+            scenario=self.scenario.name,
+            sensors=self.rules.sensors,
+            motors=self.rules.motors,
+            pains=self.rules.pains,
+            resources=self.rules.resources,
+            pain_thresholds=tuple(self.scenario.pains[p].threshold for p in self.rules.pains),
+            steps=self.scenario.steps,
+            params=MappingProxyType(dict(params or {})),
+        )
+
+    # -- the loop ---------------------------------------------------------------------------
+
+    def reset(self, *, rng: np.random.Generator) -> Observation:
+        """Start a run: every counter and pain at its initial value, stage 0."""
+        self._rng = rng
+        self._t = 0
+        self._k = list(self._k0)
+        self._f = [math.exp(-k / tau) for k, tau in zip(self._k, self._tau)]
+        self._pains = list(self._p0)
+        self._stage = 0
+        self._vis = self._visibility[0]
+        self._introduced = [i in self._vis.resources for i in range(len(self._k))]
+        self._mask = self._vis.mask
+        self._next_at = self._next_stage_at()
+        return Observation(0, tuple(self._pains), self._availability(), self._vis)
+
+    def step(self, action: int) -> Observation:
+        """Do one (sensor, motor) pair; return the observation after it."""
+        if self._rng is None:
+            raise RuntimeError("World.step called before World.reset")
+        if not 0 <= action < self.rules.n_actions:
+            raise ValueError(f"action {action} is not in 0..{self.rules.n_actions - 1}")
+        relieved: tuple[tuple[int, float], ...] = ()
+        changed: list[tuple[int, float]] = []
+        rule = self.rules.by_action.get(action) if self._mask[action] else None
+        if rule is not None:
+            ok = True
+            c = rule.consumes
+            if c is not None and self._introduced[c]:
+                ok = self._rng.random() < self._f[c]
+                if ok:
+                    changed.append((c, self._use(c, +1)))
+            if ok:
+                r = rule.restores
+                if r is not None and self._k[r] > 0:
+                    amount = self._k[r] if rule.amount is None else min(self._k[r], rule.amount)
+                    # A visible restorer always makes its resource introduced (see rules.py).
+                    changed.append((r, self._use(r, -amount)))
+                p = rule.relieves
+                if p is not None:
+                    before = self._pains[p]
+                    after = 0.0 if rule.amount is None else max(0.0, before - rule.amount)
+                    self._pains[p] = after
+                    if before > after:
+                        relieved = ((p, before - after),)
+        pains = self._pains
+        for i, rate in enumerate(self._rate):
+            grown = pains[i] + rate
+            pains[i] = grown if grown < self._max[i] else self._max[i]
+        self._t += 1
+        if self._t == self._next_at:
+            self._advance_stage()
+        return Observation(
+            self._t,
+            tuple(pains),
+            self._availability(),
+            self._vis,
+            action,
+            relieved,
+            tuple(changed),
+        )
+
+    # -- internals --------------------------------------------------------------------------
+
+    def _use(self, c: int, units: float) -> float:
+        """Change k_c by ``units`` (k stays >= 0); return the change of f_c."""
+        old = self._f[c]
+        self._k[c] = max(0.0, self._k[c] + units)
+        self._f[c] = math.exp(-self._k[c] / self._tau[c])
+        return self._f[c] - old
+
+    def _availability(self) -> tuple[float, ...]:
+        f, intro = self._f, self._introduced
+        return tuple(f[i] if intro[i] else 0.0 for i in range(len(f)))
+
+    def _next_stage_at(self) -> int:
+        nxt = self._stage + 1
+        return self.rules.stages[nxt].at if nxt < len(self.rules.stages) else -1
+
+    def _advance_stage(self) -> None:
+        while self._t == self._next_at:
+            self._stage += 1
+            self._next_at = self._next_stage_at()
+        self._vis = self._visibility[self._stage]
+        self._mask = self._vis.mask
+        self._introduced = [i in self._vis.resources for i in range(len(self._k))]

@@ -1,0 +1,205 @@
+"""The compiled rule table and stage schedule of a scenario: names become indices.
+
+A goal is a (sensor, motor) pair; its action id is ``sensor_index * n_motors + motor_index``
+(the paper's pair id). The rule table is hidden from every learner; only the world, the oracle
+and the evaluation read it.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+from cogarch.scenario.model import Mode, Scenario
+
+
+@dataclass(frozen=True, slots=True)
+class Rule:
+    """One compiled rule. Indices refer to :class:`RuleTable`'s name tuples."""
+
+    sensor: int
+    motor: int
+    action: int
+    relieves: int | None
+    restores: int | None
+    consumes: int | None
+    amount: float | None  # None: all of it (pain to 0, use counter to 0)
+
+
+@dataclass(frozen=True, slots=True)
+class Stage:
+    """What is visible from step ``at`` on (cumulative over earlier stages)."""
+
+    at: int
+    sensors: frozenset[int]
+    motors: frozenset[int]
+    resources: frozenset[int]  # introduced resources; the others are plentiful and hidden
+    actions: tuple[int, ...]  # visible (sensor, motor) pairs, sorted
+
+
+@dataclass(frozen=True)
+class RuleTable:
+    """The scenario's names, rules indexed by action, and its stage schedule."""
+
+    sensors: tuple[str, ...]
+    motors: tuple[str, ...]
+    pains: tuple[str, ...]
+    resources: tuple[str, ...]
+    rules: tuple[Rule, ...]
+    by_action: dict[int, Rule]
+    stages: tuple[Stage, ...]
+    mode: Mode
+
+    @property
+    def n_actions(self) -> int:
+        return len(self.sensors) * len(self.motors)
+
+    def action(self, sensor: str, motor: str) -> int:
+        return self.sensors.index(sensor) * len(self.motors) + self.motors.index(motor)
+
+    def label(self, action: int) -> str:
+        """``Motor@Sensor``, e.g. ``Eat@Food``."""
+        s, m = divmod(action, len(self.motors))
+        return f"{self.motors[m]}@{self.sensors[s]}"
+
+
+def compile_rules(scenario: Scenario, *, mode: Mode | None = None) -> RuleTable:
+    """Compile a checked scenario. ``mode`` overrides the scenario's ``environment.mode``."""
+    sensors = tuple(scenario.sensors)
+    motors = tuple(scenario.motors)
+    pains = tuple(scenario.pains)
+    resources = tuple(scenario.resources)
+    s_ix = {n: i for i, n in enumerate(sensors)}
+    m_ix = {n: i for i, n in enumerate(motors)}
+    p_ix = {n: i for i, n in enumerate(pains)}
+    r_ix = {n: i for i, n in enumerate(resources)}
+
+    def opt(table: dict[str, int], name: str | None) -> int | None:
+        return None if name is None else table[name]
+
+    rules = tuple(
+        Rule(
+            sensor=s_ix[r.sensor],
+            motor=m_ix[r.motor],
+            action=s_ix[r.sensor] * len(motors) + m_ix[r.motor],
+            relieves=opt(p_ix, r.relieves),
+            restores=opt(r_ix, r.restores),
+            consumes=opt(r_ix, r.consumes),
+            amount=r.amount,
+        )
+        for r in scenario.rules
+    )
+    mode = mode or scenario.environment.mode
+    if mode == "normal":
+        groups = [(0, list(sensors), [])]
+    elif scenario.environment.stages is not None:
+        groups = _explicit_groups(scenario, s_ix)
+    else:
+        groups = _default_groups(rules, sensors, scenario.environment.every)
+    stages = _stages(groups, rules, sensors, motors)
+    return RuleTable(
+        sensors=sensors,
+        motors=motors,
+        pains=pains,
+        resources=resources,
+        rules=rules,
+        by_action={r.action: r for r in rules},
+        stages=stages,
+        mode=mode,
+    )
+
+
+def rule_depths(rules: tuple[Rule, ...]) -> dict[int, int]:
+    """Depth of each rule's sensor in the dependency structure.
+
+    Rules that relieve a pain are depth 0; a rule restoring a resource consumed by a rule of
+    depth d is depth d + 1 (the smallest such). Rules reached from no pain are left out.
+    """
+    depth: dict[int, int] = {}
+    frontier = [r for r in rules if r.relieves is not None]
+    d = 0
+    seen: set[int] = set()
+    while frontier:
+        consumed: set[int] = set()
+        for r in frontier:
+            if r.action in seen:
+                continue
+            seen.add(r.action)
+            depth.setdefault(r.sensor, d)
+            if r.consumes is not None:
+                consumed.add(r.consumes)
+        frontier = [r for r in rules if r.restores in consumed and r.action not in seen]
+        d += 1
+    return depth
+
+
+def _default_groups(
+    rules: tuple[Rule, ...], sensors: tuple[str, ...], every: int
+) -> list[tuple[int, list[str], list[str]]]:
+    """Chain order: depths 0 and 1 at step 0, then one more depth level every ``every`` steps."""
+    depth = rule_depths(rules)
+    deepest = max(depth.values(), default=0)
+    groups: list[tuple[int, list[str], list[str]]] = [
+        (0, [sensors[s] for s, d in depth.items() if d <= 1], [])
+    ]
+    for level in range(2, deepest + 1):
+        groups.append(((level - 1) * every, [sensors[s] for s, d in depth.items() if d == level], []))
+    return groups
+
+
+def _explicit_groups(
+    scenario: Scenario, s_ix: dict[str, int]
+) -> list[tuple[int, list[str], list[str]]]:
+    assert scenario.environment.stages is not None
+    return [
+        (
+            st.at,
+            [n for n in st.add if n in s_ix],
+            [n for n in st.add if n not in s_ix],
+        )
+        for st in scenario.environment.stages
+    ]
+
+
+def _stages(
+    groups: list[tuple[int, list[str], list[str]]],
+    rules: tuple[Rule, ...],
+    sensors: tuple[str, ...],
+    motors: tuple[str, ...],
+) -> tuple[Stage, ...]:
+    """Accumulate stage groups into cumulative visibility.
+
+    Motors become visible with the first visible sensor that has a rule using them, or when a
+    stage names them; sensors and motors reached no other way appear with the last stage. A
+    resource is introduced when a visible rule restores it, or, if no rule restores it, when a
+    visible rule consumes it.
+    """
+    s_ix = {n: i for i, n in enumerate(sensors)}
+    m_ix = {n: i for i, n in enumerate(motors)}
+    restorable = {r.restores for r in rules if r.restores is not None}
+    vis_s: set[int] = set()
+    vis_m: set[int] = set()
+    out: list[Stage] = []
+    for n, (at, s_names, m_names) in enumerate(groups):
+        vis_s |= {s_ix[x] for x in s_names}
+        vis_m |= {m_ix[x] for x in m_names}
+        if n == len(groups) - 1:
+            vis_s = set(range(len(sensors)))
+            vis_m = set(range(len(motors)))
+        vis_m |= {r.motor for r in rules if r.sensor in vis_s}
+        visible_rules = [r for r in rules if r.sensor in vis_s]
+        introduced = {r.restores for r in visible_rules if r.restores is not None} | {
+            r.consumes
+            for r in visible_rules
+            if r.consumes is not None and r.consumes not in restorable
+        }
+        actions = tuple(sorted(s * len(motors) + m for s in vis_s for m in vis_m))
+        out.append(
+            Stage(
+                at=at,
+                sensors=frozenset(vis_s),
+                motors=frozenset(vis_m),
+                resources=frozenset(x for x in introduced if x is not None),
+                actions=actions,
+            )
+        )
+    return tuple(out)
