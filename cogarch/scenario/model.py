@@ -26,7 +26,9 @@ Mode = Literal["normal", "graded"]
 
 
 class _Strict(BaseModel):
-    model_config = ConfigDict(extra="forbid", frozen=True, strict=False)
+    # Lax here so Python callers may pass tuples etc.; the YAML loader validates with
+    # strict=True so a quoted "4" is not a number. inf/nan are never meaningful values.
+    model_config = ConfigDict(extra="forbid", frozen=True, strict=False, allow_inf_nan=False)
 
 
 class PainSpec(_Strict):

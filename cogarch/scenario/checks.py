@@ -1,0 +1,398 @@
+"""Semantic checks of a shape-valid scenario, and readable reasons for pydantic errors.
+
+The pydantic models (:mod:`cogarch.scenario.model`) check each field on its own; the checks here
+look across fields: names that refer to nothing, duplicates, a name that is both a sensor and a
+motor, rules without effect, restoration cycles, stage order, and the per-agent parameter
+blocks. Every check reports ``(path, reason)`` where ``path`` is a tuple of keys and indices into
+the scenario document (``("rules", 2, "consumes")``); the loader turns the path into a line and
+column. A path ending in :data:`KEY` points at a mapping *key* rather than at its value (same
+marker pydantic uses for dict-key errors).
+
+Only light modules are imported at module level; the agent registry (which pulls in numpy) is
+imported when a scenario actually has an ``agents`` block.
+"""
+
+from __future__ import annotations
+
+import types
+from collections.abc import Iterable, Sequence
+from typing import Annotated, Any, Union, get_args, get_origin
+
+from pydantic import BaseModel, ValidationError
+
+from cogarch.scenario.model import Scenario
+
+#: One element of a path into the document: a mapping key or a list index.
+PathElem = str | int
+#: A path into the document, e.g. ``("pains", "hunger", "rate")``.
+Path = tuple[PathElem, ...]
+#: A problem found by a check: where (a path) and what (a reason).
+Issue = tuple[Path, str]
+
+#: Last element of a path that points at a mapping key instead of its value.
+KEY = "[key]"
+
+_MAX_KNOWN_SHOWN = 10
+_MAX_SHOWN_CHARS = 40
+
+# ---------------------------------------------------------------------------------------------
+# Readable reasons for pydantic errors (shared by the loader and the agent-parameter check)
+# ---------------------------------------------------------------------------------------------
+
+_EXPECTED = {
+    "float_type": "a number",
+    "float_parsing": "a number",
+    "int_type": "an integer",
+    "int_parsing": "an integer",
+    "int_from_float": "an integer",
+    "string_type": "a string",
+    "bool_type": "true or false",
+    "bool_parsing": "true or false",
+    "list_type": "a list",
+    "tuple_type": "a list",
+    "set_type": "a list",
+    "dict_type": "a mapping",
+    "model_type": "a mapping",
+    "model_attributes_type": "a mapping",
+}
+
+_COMPARISONS = {
+    "greater_than": ("gt", ">"),
+    "greater_than_equal": ("ge", ">="),
+    "less_than": ("lt", "<"),
+    "less_than_equal": ("le", "<="),
+}
+
+_NAME_PATTERN_HINT = "a letter, then letters, digits, '_' or '-'"
+
+
+def show(value: Any) -> str:
+    """Show a YAML value in a message the way a YAML author would recognise it."""
+    if value is None:
+        return "null"
+    if isinstance(value, bool):
+        return "true" if value else "false"
+    if isinstance(value, dict):
+        return "a mapping"
+    if isinstance(value, list | tuple):
+        return "a list"
+    if isinstance(value, str) and len(value) > _MAX_SHOWN_CHARS:
+        return repr(value[:_MAX_SHOWN_CHARS] + "...")
+    return repr(value)
+
+
+def _number(value: Any) -> str:
+    """``0.0`` -> ``0``, ``1e8`` -> ``100000000``: bounds read better without a trailing ``.0``."""
+    if isinstance(value, float) and value.is_integer():
+        return str(int(value))
+    return str(value)
+
+
+def known_list(names: Iterable[str], limit: int | None = _MAX_KNOWN_SHOWN) -> str:
+    """``"a, b, c"``, shortened to the first ``limit`` names when there are more."""
+    ordered = sorted(names)
+    if not ordered:
+        return "none"
+    if limit is None or len(ordered) <= limit:
+        return ", ".join(ordered)
+    return ", ".join(ordered[:limit]) + f", ... and {len(ordered) - limit} more"
+
+
+def describe_error(err: dict[str, Any]) -> str:
+    """A short reason for one pydantic error (``"must be > 0"``, ``"expected a number ..."``)."""
+    kind: str = err["type"]
+    ctx: dict[str, Any] = err.get("ctx") or {}
+    value = err.get("input")
+    if kind in _EXPECTED:
+        return f"expected {_EXPECTED[kind]}, got {show(value)}"
+    if kind in _COMPARISONS:
+        key, op = _COMPARISONS[kind]
+        return f"must be {op} {_number(ctx.get(key))}, got {show(value)}"
+    if kind == "finite_number":
+        return f"must be a finite number, got {show(value)}"
+    if kind in ("too_short", "string_too_short"):
+        least = ctx.get("min_length", 1)
+        return "must not be empty" if least == 1 else f"needs at least {least} items"
+    if kind == "too_long":
+        return f"at most {ctx.get('max_length')} items allowed, got {ctx.get('actual_length')}"
+    if kind == "string_too_long":
+        length = len(value) if isinstance(value, str) else "more"
+        return f"at most {ctx.get('max_length')} characters allowed, got {length}"
+    if kind == "string_pattern_mismatch":
+        return f"{show(value)} is not a valid name ({_NAME_PATTERN_HINT})"
+    if kind == "literal_error":
+        return f"expected {ctx.get('expected')}, got {show(value)}"
+    return str(err.get("msg", kind))
+
+
+def _unwrap(tp: Any) -> Any:
+    """Strip ``Annotated[...]`` and ``X | None`` so the interesting type is left."""
+    while True:
+        origin = get_origin(tp)
+        if origin is Annotated:
+            tp = get_args(tp)[0]
+        elif origin in (Union, types.UnionType):
+            args = [a for a in get_args(tp) if a is not type(None)]
+            if len(args) != 1:
+                return tp
+            tp = args[0]
+        else:
+            return tp
+
+
+def _fields_at(model: type[BaseModel], loc: Sequence[PathElem]) -> list[str] | None:
+    """The field names of the model found at ``loc`` inside ``model``, if it is a model."""
+    tp: Any = model
+    for elem in loc:
+        tp = _unwrap(tp)
+        if isinstance(tp, type) and issubclass(tp, BaseModel):
+            field = tp.model_fields.get(str(elem))
+            if field is None:
+                return None
+            tp = field.annotation
+        elif get_origin(tp) in (list, dict, tuple) and get_args(tp):
+            tp = get_args(tp)[-1]
+        else:
+            return None
+    tp = _unwrap(tp)
+    if isinstance(tp, type) and issubclass(tp, BaseModel):
+        return list(tp.model_fields)
+    return None
+
+
+def validation_issues(
+    error: ValidationError, model: type[BaseModel], prefix: Path = ()
+) -> list[Issue]:
+    """Turn every error of a pydantic ``ValidationError`` into an :data:`Issue`.
+
+    An unknown key points at the key; a missing key points at the mapping that lacks it; a bad
+    dict key (pydantic's ``[key]`` marker) points at that key; anything else at the value.
+    ``prefix`` is prepended to every path (the place of the validated block in the document).
+    """
+    issues: list[Issue] = []
+    for err in error.errors(include_url=False):
+        loc: Path = tuple(err["loc"])
+        path = prefix + loc
+        kind = err["type"]
+        if kind == "missing" and loc:
+            issues.append((path[:-1], f"missing required key {str(loc[-1])!r}"))
+        elif kind == "extra_forbidden" and loc:
+            known = _fields_at(model, loc[:-1])
+            hint = f" (known: {known_list(known, limit=None)})" if known is not None else ""
+            issues.append((path + (KEY,), f"unknown key {str(loc[-1])!r}{hint}"))
+        else:
+            issues.append((path, describe_error(err)))
+    return issues
+
+
+# ---------------------------------------------------------------------------------------------
+# Semantic checks
+# ---------------------------------------------------------------------------------------------
+
+
+def _unknown(kind: str, name: str, known: Iterable[str]) -> str:
+    return f"unknown {kind} {name!r} (known: {known_list(known)})"
+
+
+def _check_name_lists(s: Scenario) -> list[Issue]:
+    """No duplicate inside sensors or motors; no name in both (one namespace)."""
+    issues: list[Issue] = []
+    for field, names in (("sensors", s.sensors), ("motors", s.motors)):
+        first: dict[str, int] = {}
+        for i, name in enumerate(names):
+            if name in first:
+                issues.append(
+                    ((field, i), f"duplicate name {name!r} (first: {field}[{first[name]}])")
+                )
+            else:
+                first[name] = i
+    sensors = set(s.sensors)
+    for j, name in enumerate(s.motors):
+        if name in sensors:
+            issues.append((("motors", j), f"{name!r} is both a sensor and a motor"))
+    return issues
+
+
+def _check_rule_names(s: Scenario) -> list[Issue]:
+    """Every name a rule uses must be declared in the matching section."""
+    issues: list[Issue] = []
+    sensors, motors = set(s.sensors), set(s.motors)
+    pains, resources = set(s.pains), set(s.resources)
+    for i, rule in enumerate(s.rules):
+        refs: list[tuple[str, str | None, str, set[str]]] = [
+            ("sensor", rule.sensor, "sensor", sensors),
+            ("motor", rule.motor, "motor", motors),
+            ("relieves", rule.relieves, "pain", pains),
+            ("restores", rule.restores, "resource", resources),
+            ("consumes", rule.consumes, "resource", resources),
+        ]
+        for field, name, kind, known in refs:
+            if name is not None and name not in known:
+                issues.append((("rules", i, field), _unknown(kind, name, known)))
+    return issues
+
+
+def _check_rule_shapes(s: Scenario) -> list[Issue]:
+    """One rule per pair; every rule does something; no rule restores what it consumes."""
+    issues: list[Issue] = []
+    first: dict[tuple[str, str], int] = {}
+    for i, rule in enumerate(s.rules):
+        pair = (rule.sensor, rule.motor)
+        if pair in first:
+            reason = (
+                f"duplicate rule for ({rule.sensor}, {rule.motor}) (first: rules[{first[pair]}])"
+            )
+            issues.append((("rules", i), reason))
+        else:
+            first[pair] = i
+        if rule.relieves is None and rule.restores is None and rule.consumes is None:
+            issues.append(
+                (("rules", i), "rule has no effect (give relieves, restores or consumes)")
+            )
+        if rule.amount is not None and rule.relieves is None and rule.restores is None:
+            issues.append((("rules", i, "amount"), "amount needs relieves or restores"))
+        if rule.restores is not None and rule.restores == rule.consumes:
+            issues.append(
+                (
+                    ("rules", i, "consumes"),
+                    f"rule restores and consumes the same resource {rule.consumes!r}",
+                )
+            )
+    return issues
+
+
+def _find_cycles(edges: dict[str, list[str]]) -> list[list[str]]:
+    """Cycles found by one depth-first search: one per back edge, each as ``[a, b, ..., a]``.
+
+    Iterative, so a 1000-long chain cannot hit the recursion limit.
+    """
+    white, grey, black = 0, 1, 2
+    color = dict.fromkeys(edges, white)
+    cycles: list[list[str]] = []
+    for root in sorted(edges):
+        if color[root] != white:
+            continue
+        stack: list[tuple[str, int]] = [(root, 0)]
+        on_path: list[str] = [root]
+        color[root] = grey
+        while stack:
+            node, i = stack[-1]
+            targets = edges[node]
+            if i == len(targets):
+                stack.pop()
+                on_path.pop()
+                color[node] = black
+                continue
+            stack[-1] = (node, i + 1)
+            nxt = targets[i]
+            if color[nxt] == grey:
+                cycles.append(on_path[on_path.index(nxt) :] + [nxt])
+            elif color[nxt] == white:
+                color[nxt] = grey
+                stack.append((nxt, 0))
+                on_path.append(nxt)
+    return cycles
+
+
+def _check_restoration_cycles(s: Scenario) -> list[Issue]:
+    """Restoring c' by consuming c makes c' depend on c; the dependencies must not loop.
+
+    A rule restoring and consuming the same resource is reported by :func:`_check_rule_shapes`,
+    so self-loops are left out here.
+    """
+    edges: dict[str, list[str]] = {r: [] for r in s.resources}
+    rule_of_edge: dict[tuple[str, str], int] = {}
+    for i, rule in enumerate(s.rules):
+        a, b = rule.restores, rule.consumes
+        if a is None or b is None or a == b or a not in edges or b not in edges:
+            continue
+        if (a, b) not in rule_of_edge:
+            rule_of_edge[(a, b)] = i
+            edges[a].append(b)
+    issues: list[Issue] = []
+    for cycle in _find_cycles(edges):
+        closing_rule = rule_of_edge[(cycle[-2], cycle[-1])]
+        issues.append((("rules", closing_rule), "restoration cycle " + " -> ".join(cycle)))
+    return issues
+
+
+def _check_stages(s: Scenario) -> list[Issue]:
+    """Stages start at 0, go strictly forward, and add each known sensor/motor at most once.
+
+    Stages are allowed in normal mode too: they apply when the run uses ``--mode graded``.
+    """
+    stages = s.environment.stages
+    if not stages:
+        return []
+    base: Path = ("environment", "stages")
+    issues: list[Issue] = []
+    if stages[0].at != 0:
+        issues.append((base + (0, "at"), f"the first stage must be at step 0, got {stages[0].at}"))
+    for i in range(1, len(stages)):
+        before, here = stages[i - 1].at, stages[i].at
+        if here <= before:
+            reason = (
+                "stages must be in strictly increasing order of 'at' "
+                f"(stages[{i - 1}] is at {before}, this one at {here})"
+            )
+            issues.append((base + (i, "at"), reason))
+    sensors, motors = set(s.sensors), set(s.motors)
+    seen: dict[str, int] = {}
+    for i, stage in enumerate(stages):
+        for j, name in enumerate(stage.add):
+            kind = "sensor" if name in sensors else "motor" if name in motors else None
+            if kind is None:
+                issues.append(
+                    (base + (i, "add", j), _unknown("sensor or motor", name, sensors | motors))
+                )
+            elif name in seen:
+                issues.append(
+                    (
+                        base + (i, "add", j),
+                        f"{kind} {name!r} is already added in stages[{seen[name]}]",
+                    )
+                )
+            else:
+                seen[name] = i
+    return issues
+
+
+def _check_agents(s: Scenario) -> list[Issue]:
+    """Each ``agents.NAME`` must be a registered agent whose parameters validate."""
+    if not s.agents:
+        return []
+    from cogarch.agents import AGENTS, agent_params  # lazy: the registry imports numpy
+
+    issues: list[Issue] = []
+    for name, block in s.agents.items():
+        if name not in AGENTS:
+            issues.append((("agents", name, KEY), _unknown("agent", name, AGENTS)))
+            continue
+        try:
+            agent_params(name, block)
+        except ValidationError as exc:
+            _, params_cls = AGENTS[name].classes()
+            issues.extend(validation_issues(exc, params_cls, prefix=("agents", name)))
+    return issues
+
+
+def check_scenario(s: Scenario) -> list[Issue]:
+    """Every cross-field problem of a shape-valid scenario, as ``(path, reason)`` pairs."""
+    return [
+        *_check_name_lists(s),
+        *_check_rule_names(s),
+        *_check_rule_shapes(s),
+        *_check_restoration_cycles(s),
+        *_check_stages(s),
+        *_check_agents(s),
+    ]
+
+
+__all__ = [
+    "KEY",
+    "Issue",
+    "Path",
+    "check_scenario",
+    "describe_error",
+    "validation_issues",
+]

@@ -1,0 +1,382 @@
+"""The safe YAML scenario loader: bytes in, a checked :class:`Scenario` or a list of problems out.
+
+Why not ``yaml.safe_load``: we need the line and column of every value to point at mistakes,
+and we want to refuse more than ``safe_load`` does. So the text is only *composed* into a node
+tree (``yaml.compose`` with a :class:`_ScenarioLoader`), and the nodes are turned into plain
+Python by :func:`_Converter`, which records where each node sits, keyed by its path.
+
+What is accepted, and why:
+
+- UTF-8 only (strict; a BOM is fine). At most :data:`MAX_BYTES` bytes, nesting at most
+  :data:`MAX_DEPTH` deep.
+- One document whose top level is a mapping; an empty file is an error.
+- Only the YAML core tags ``str int float bool null seq map``; any other tag (``!!python/...``,
+  ``!!binary``, ``!!set``, local ``!foo``) is an error and nothing is constructed.
+- Anchors are harmless and allowed, but **aliases are rejected** (``*name``): they would let a
+  tiny file expand into a huge one, and they are never needed in a scenario. Merge keys
+  (``<<``) are therefore plain keys (and then unknown keys).
+- Implicit types follow YAML 1.2 rather than 1.1 where 1.1 surprises people: only
+  ``true/false`` are booleans (``yes``, ``No``, ``on`` stay strings, so a sensor may be named
+  ``No``), ``1e-3`` is a float, and dates stay strings.
+- Duplicate keys are errors (reported at the second one). Keys must be strings.
+- Shapes are then validated by the pydantic models in strict mode (a quoted ``"4"`` is not a
+  number; an integer is fine where a float is expected), and cross-field rules by
+  :mod:`cogarch.scenario.checks`.
+
+Every problem is reported (sorted by position), as ``FILE:LINE:COL: field.path: reason``.
+"""
+
+from __future__ import annotations
+
+import os
+import re
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from typing import Any
+
+import yaml
+from pydantic import ValidationError
+from yaml.composer import ComposerError
+from yaml.constructor import SafeConstructor
+from yaml.nodes import MappingNode, Node, ScalarNode, SequenceNode
+
+from cogarch.errors import Problem, ScenarioError
+from cogarch.scenario.checks import KEY, Issue, Path, check_scenario, validation_issues
+from cogarch.scenario.model import Scenario
+
+MAX_BYTES = 16 * 1024 * 1024
+MAX_DEPTH = 32
+
+_TAG = "tag:yaml.org,2002:"
+_STR, _INT, _FLOAT, _BOOL, _NULL = (_TAG + t for t in ("str", "int", "float", "bool", "null"))
+_SEQ, _MAP = _TAG + "seq", _TAG + "map"
+
+# ---------------------------------------------------------------------------------------------
+# The YAML loader: SafeLoader with YAML-1.2-like implicit types and no aliases
+# ---------------------------------------------------------------------------------------------
+
+_BOOL_RE = re.compile(r"^(?:true|True|TRUE|false|False|FALSE)$")
+_FLOAT_RE = re.compile(
+    r"""^(?:[-+]?[0-9][0-9_]*\.[0-9_]*(?:[eE][-+]?[0-9]+)?
+        |[-+]?\.[0-9][0-9_]*(?:[eE][-+]?[0-9]+)?
+        |[-+]?[0-9][0-9_]*[eE][-+]?[0-9]+
+        |[-+]?\.(?:inf|Inf|INF)
+        |\.(?:nan|NaN|NAN))$""",
+    re.VERBOSE,
+)
+_DROPPED_RESOLVERS = {_BOOL, _FLOAT, _TAG + "timestamp", _TAG + "merge", _TAG + "value"}
+
+
+def _implicit_resolvers() -> dict[str | None, list[tuple[str, re.Pattern[str]]]]:
+    """SafeLoader's implicit resolvers minus the surprising ones, plus 1.2-style bool/float."""
+    table = {
+        first: [(tag, rx) for tag, rx in entries if tag not in _DROPPED_RESOLVERS]
+        for first, entries in yaml.SafeLoader.yaml_implicit_resolvers.items()
+    }
+    for first in "tTfF":
+        table.setdefault(first, []).append((_BOOL, _BOOL_RE))
+    for first in "-+0123456789.":
+        table.setdefault(first, []).append((_FLOAT, _FLOAT_RE))
+    return table
+
+
+class _NotAllowed(ComposerError):
+    """A construct that is valid YAML but refused in scenarios (aliases)."""
+
+
+class _ScenarioLoader(yaml.SafeLoader):
+    """A SafeLoader that only composes (we never call its constructor) and rejects aliases."""
+
+    yaml_implicit_resolvers = _implicit_resolvers()
+
+    def compose_node(self, parent: Node | None, index: Any) -> Node | None:
+        if self.check_event(yaml.AliasEvent):
+            event = self.peek_event()
+            raise _NotAllowed(
+                None, None, f"aliases (*{event.anchor}) are not allowed", event.start_mark
+            )
+        return super().compose_node(parent, index)  # type: ignore[no-any-return]
+
+
+# ---------------------------------------------------------------------------------------------
+# Nodes -> plain Python, with positions
+# ---------------------------------------------------------------------------------------------
+
+_Pos = tuple[int, int]
+
+_SCALARS: dict[str, Callable[[SafeConstructor, ScalarNode], Any]] = {
+    _STR: SafeConstructor.construct_yaml_str,
+    _INT: SafeConstructor.construct_yaml_int,
+    _FLOAT: SafeConstructor.construct_yaml_float,
+    _BOOL: SafeConstructor.construct_yaml_bool,
+    _NULL: SafeConstructor.construct_yaml_null,
+}
+
+
+def _pos(node: Node) -> _Pos:
+    return node.start_mark.line + 1, node.start_mark.column + 1
+
+
+def _short_tag(tag: str) -> str:
+    return "!!" + tag[len(_TAG) :] if tag.startswith(_TAG) else tag
+
+
+@dataclass
+class _Converter:
+    """Turns a node tree into dicts, lists and scalars; records positions and problems.
+
+    ``values[path]`` is where the value at ``path`` starts; ``keys[path]`` is where its key is
+    (for mapping entries). ``issues`` are the problems found here, each with its own position
+    (a duplicate key is reported at the second occurrence, which no path map can name).
+    ``bad`` holds paths whose value could not be built (they are None in the data); model
+    errors at or under them are noise and are dropped.
+    """
+
+    values: dict[Path, _Pos] = field(default_factory=dict)
+    keys: dict[Path, _Pos] = field(default_factory=dict)
+    issues: list[tuple[Path, _Pos, str]] = field(default_factory=list)
+    bad: set[Path] = field(default_factory=set)
+    _constructor: SafeConstructor = field(default_factory=SafeConstructor)
+
+    def convert(self, node: Node, path: Path = ()) -> Any:
+        self.values[path] = _pos(node)
+        if len(path) > MAX_DEPTH:
+            return self._fail(node, path, f"nested more than {MAX_DEPTH} levels deep")
+        allowed = {ScalarNode: _SCALARS.keys(), SequenceNode: {_SEQ}, MappingNode: {_MAP}}
+        if node.tag not in allowed.get(type(node), ()):
+            return self._fail(
+                node,
+                path,
+                f"tag {_short_tag(node.tag)!r} is not allowed "
+                "(only plain YAML values: strings, numbers, lists, mappings)",
+            )
+        if isinstance(node, MappingNode):
+            return self._mapping(node, path)
+        if isinstance(node, SequenceNode):
+            return [self.convert(item, path + (i,)) for i, item in enumerate(node.value)]
+        return self._scalar(node, path)
+
+    def _fail(self, node: Node, path: Path, reason: str) -> None:
+        self.issues.append((path, _pos(node), reason))
+        self.bad.add(path)
+
+    def _scalar(self, node: ScalarNode, path: Path) -> Any:
+        try:
+            return _SCALARS[node.tag](self._constructor, node)
+        except (ValueError, KeyError, TypeError, OverflowError):
+            return self._fail(node, path, f"{node.value!r} is not a valid {_short_tag(node.tag)}")
+
+    def _mapping(self, node: MappingNode, path: Path) -> dict[str, Any]:
+        out: dict[str, Any] = {}
+        for key_node, value_node in node.value:
+            key = self._key(key_node, path)
+            if key is None:
+                continue
+            child = path + (key,)
+            if key in out:
+                line = self.keys[child][0]
+                self.issues.append(
+                    (child, _pos(key_node), f"duplicate key {key!r} (first at line {line})")
+                )
+                continue
+            self.keys[child] = _pos(key_node)
+            out[key] = self.convert(value_node, child)
+        return out
+
+    def _key(self, node: Node, parent: Path) -> str | None:
+        """The key as a string, or None (and a problem) when it is not a plain string."""
+        if isinstance(node, ScalarNode) and node.tag == _STR:
+            return str(node.value)
+        shown = str(node.value) if isinstance(node, ScalarNode) else "a " + type(node).__name__[:-4]
+        self.issues.append(
+            (parent + (shown,), _pos(node), f"keys must be plain strings, got {shown!r}")
+        )
+        return None
+
+
+# ---------------------------------------------------------------------------------------------
+# Issues -> Problems
+# ---------------------------------------------------------------------------------------------
+
+
+def format_path(path: Path) -> str:
+    """``("rules", 2, "consumes")`` -> ``"rules[2].consumes"``."""
+    out = ""
+    for elem in path:
+        if isinstance(elem, int):
+            out += f"[{elem}]"
+        else:
+            out += f".{elem}" if out else str(elem)
+    return out
+
+
+@dataclass
+class _Locator:
+    """Maps document paths to (line, column) using what the converter recorded."""
+
+    source: str
+    values: dict[Path, _Pos]
+    keys: dict[Path, _Pos]
+
+    def problem(self, issue: Issue) -> Problem:
+        path, reason = issue
+        at_key = bool(path) and path[-1] == KEY
+        if at_key:
+            path = path[:-1]
+        pos = self.keys.get(path) if at_key else None
+        prefix = path
+        while pos is None:
+            pos = self.values.get(prefix)
+            if pos is None and not prefix:
+                break
+            prefix = prefix[:-1]
+        line, col = pos if pos is not None else (None, None)
+        return Problem(self.source, line, col, format_path(path), reason)
+
+
+def _sorted(problems: list[Problem]) -> list[Problem]:
+    unique = list(dict.fromkeys(problems))
+    return sorted(unique, key=lambda p: (p.line or 0, p.column or 0))
+
+
+def _under(path: Path, bad: set[Path]) -> bool:
+    return any(path[: len(b)] == b for b in bad)
+
+
+# ---------------------------------------------------------------------------------------------
+# The stages of loading
+# ---------------------------------------------------------------------------------------------
+
+
+def _decode(data: bytes, source: str) -> str:
+    """Strict UTF-8; a bad byte is reported at its line and (character) column."""
+    if len(data) > MAX_BYTES:
+        raise ScenarioError(
+            [
+                Problem(
+                    source,
+                    None,
+                    None,
+                    "",
+                    f"file too large ({len(data)} bytes, at most {MAX_BYTES})",
+                )
+            ]
+        )
+    try:
+        return data.decode("utf-8")
+    except UnicodeDecodeError as exc:
+        good = data[: exc.start]
+        line_start = good.rfind(b"\n") + 1
+        line = good.count(b"\n") + 1
+        col = len(good[line_start:].decode("utf-8")) + 1
+        byte = data[exc.start]
+        raise ScenarioError(
+            [Problem(source, line, col, "", f"not UTF-8: invalid byte 0x{byte:02x} ({exc.reason})")]
+        ) from None
+
+
+def _yaml_problem(exc: yaml.YAMLError, text: str, source: str) -> Problem:
+    """A YAML syntax (or reader) error as a Problem at yaml's problem mark."""
+    mark = getattr(exc, "problem_mark", None) or getattr(exc, "context_mark", None)
+    if mark is not None:
+        line, col = mark.line + 1, mark.column + 1
+    elif isinstance(exc, yaml.reader.ReaderError):
+        before = text[: exc.position]
+        line = before.count("\n") + 1
+        col = exc.position - (before.rfind("\n") + 1) + 1
+    else:
+        line = col = None
+    if isinstance(exc, yaml.reader.ReaderError):
+        char = (
+            exc.character if isinstance(exc.character, int) else ord(str(exc.character)[:1] or "?")
+        )
+        reason = f"character U+{char:04X} is not allowed in YAML"
+    elif isinstance(exc, _NotAllowed):
+        reason = str(exc.problem)
+    elif isinstance(exc, ComposerError) and "single document" in str(exc.context):
+        reason = "more than one YAML document (a scenario file holds exactly one)"
+    elif isinstance(exc, yaml.MarkedYAMLError):
+        parts = [exc.context, exc.problem]
+        reason = "YAML syntax error: " + ", ".join(p for p in parts if p)
+    else:
+        reason = f"YAML error: {exc}"
+    return Problem(source, line, col, "", reason)
+
+
+def _compose(text: str, source: str) -> Node:
+    """The single document's root node; errors for syntax, several documents, empty input."""
+    try:
+        root = yaml.compose(text, Loader=_ScenarioLoader)
+    except yaml.YAMLError as exc:
+        raise ScenarioError([_yaml_problem(exc, text, source)]) from None
+    except RecursionError:
+        raise ScenarioError([Problem(source, None, None, "", "nested too deeply")]) from None
+    if root is None:
+        raise ScenarioError([Problem(source, 1, 1, "", "empty scenario")])
+    if not (isinstance(root, MappingNode) and root.tag == _MAP):
+        line, col = _pos(root)
+        kind = {ScalarNode: "a single value", SequenceNode: "a list"}.get(type(root), "that")
+        raise ScenarioError(
+            [
+                Problem(
+                    source,
+                    line,
+                    col,
+                    "",
+                    f"the top level must be a mapping (format: 1, ...), got {kind}",
+                )
+            ]
+        )
+    return root
+
+
+def _validate(doc: Any, conv: _Converter) -> tuple[Scenario | None, list[Issue]]:
+    """Shape validation (strict pydantic); errors under values that failed to convert are dropped."""
+    try:
+        return Scenario.model_validate(doc, strict=True), []
+    except ValidationError as exc:
+        issues = validation_issues(exc, Scenario)
+        return None, [i for i in issues if not _under(_strip_key(i[0]), conv.bad)]
+
+
+def _strip_key(path: Path) -> Path:
+    return path[:-1] if path and path[-1] == KEY else path
+
+
+def parse_scenario(data: str | bytes, *, source: str = "<string>") -> Scenario:
+    """Parse and check a scenario document; raise :class:`ScenarioError` listing every problem.
+
+    Stages: decode, compose (syntax), convert (tags, keys), validate shapes, check semantics.
+    The semantic checks need a shape-valid scenario, so they run only when all else passed.
+    """
+    text = _decode(data, source) if isinstance(data, bytes | bytearray) else data
+    root = _compose(text, source)
+    conv = _Converter()
+    doc = conv.convert(root)
+    problems = [Problem(source, ln, col, format_path(p), why) for p, (ln, col), why in conv.issues]
+    scenario, issues = _validate(doc, conv)
+    if scenario is not None and not problems:
+        issues = check_scenario(scenario)
+    locate = _Locator(source, conv.values, conv.keys)
+    problems += [locate.problem(i) for i in issues]
+    if problems:
+        raise ScenarioError(_sorted(problems))
+    assert scenario is not None  # no problems means validation passed
+    return scenario
+
+
+def load_scenario(path: str | os.PathLike[str]) -> Scenario:
+    """Read and parse a scenario file; an unreadable file is a :class:`ScenarioError` too."""
+    source = os.fsdecode(os.fspath(path))
+    try:
+        with open(path, "rb") as fh:
+            data = fh.read(MAX_BYTES + 1)
+    except OSError as exc:
+        reason = exc.strerror or str(exc)
+        raise ScenarioError(
+            [Problem(source, None, None, "", f"cannot read file: {reason}")]
+        ) from None
+    return parse_scenario(data, source=source)
+
+
+__all__ = ["format_path", "load_scenario", "parse_scenario"]
