@@ -22,14 +22,16 @@ def build_run_summary(record: dict) -> Table:
     table.add_column("metric")
     table.add_column("value", justify="right")
 
-    def fmt(v: object) -> str:
+    def fmt(key: str, v: object) -> str:
         if v is None:
-            return "never"
+            return "n/a (no graph)" if key == "learned_all_at" and not record["graph"] else "never"
+        if key == "steps_per_second":
+            return f"{v:,.0f}"
         return f"{v:,}" if isinstance(v, int) else f"{v:.4g}" if isinstance(v, float) else str(v)
 
     for key in ("seed", "steps", "learned_all_at", "converged_at", "tail_pain", "mean_pain",
                 "threshold", "steps_per_second"):
-        table.add_row(key, fmt(record[key]))
+        table.add_row(key, fmt(key, record[key]))
     if record.get("graph"):
         table.add_row("graph", f"{record['graph']['nodes']} nodes, {record['graph']['edges']} edges")
     return table

@@ -31,7 +31,7 @@ class Visibility:
     motors: frozenset[int]
     resources: frozenset[int]
     actions: tuple[int, ...]
-    mask: np.ndarray  # bool, one entry per action id; read-only
+    mask: np.ndarray = field(compare=False, repr=False)  # bool per action id; read-only
 
     @classmethod
     def of(cls, index: int, stage: Stage, n_actions: int) -> Visibility:

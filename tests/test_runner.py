@@ -1,0 +1,84 @@
+"""The runner: determinism, the result record, metrics, learned_all_at."""
+
+from __future__ import annotations
+
+import networkx as nx
+import numpy as np
+import pytest
+
+from cogarch.concepts import truth_graph
+from cogarch.metrics import converged_at, moving_average, sample_curve, tail_pain
+from cogarch.runner import TIMING_KEYS, run
+from cogarch.scenario.builtin import chain_scenario
+
+RECORD_KEYS = {
+    "scenario", "agent", "mode", "seed", "steps", "learned_all_at", "converged_at", "tail_pain",
+    "mean_pain", "steps_per_second", "pain_moving_average", "graph", "version",
+}
+
+
+def _untimed(record):
+    return {k: v for k, v in record.items() if k not in TIMING_KEYS}
+
+
+@pytest.mark.parametrize("agent", ["random", "oracle"])
+def test_same_seed_same_record(agent):
+    sc = chain_scenario(6, steps=3000)
+    a, b = run(sc, agent, seed=5), run(sc, agent, seed=5)
+    assert _untimed(a.record) == _untimed(b.record)
+    assert np.array_equal(a.pain, b.pain)
+    assert not np.array_equal(a.pain, run(sc, agent, seed=6).pain)
+
+
+def test_record_has_every_contract_key():
+    r = run(chain_scenario(6, steps=1234), "random", mode="normal", seed=1).record
+    assert RECORD_KEYS <= set(r)
+    assert r["steps"] == 1234 and r["mode"] == "normal" and r["graph"] is None
+    assert r["learned_all_at"] is None
+    assert r["pain_moving_average"][-1][0] == 1234
+    assert all(b[0] - a[0] <= 100 for a, b in zip(r["pain_moving_average"],
+                                                   r["pain_moving_average"][1:]))
+
+
+def test_oracle_is_far_below_random():
+    sc = chain_scenario(6, steps=4000)
+    assert run(sc, "oracle").record["tail_pain"] < 0.5 * run(sc, "random").record["tail_pain"]
+
+
+class _Knower:
+    """An agent that 'learns' the true graph at step 10 (for learned_all_at)."""
+
+    name = "knower"
+
+    def __init__(self, graph):
+        self._truth, self.concept_graph, self.graph_revision = graph, nx.DiGraph(), 0
+
+    def reset(self, *, knowledge, rng, emit=None):
+        self.t = 0
+
+    def act(self, observation):
+        return observation.visible.actions[0]
+
+    def learn(self, before, action, after):
+        self.t += 1
+        if self.t == 10:
+            self.concept_graph, self.graph_revision = self._truth.copy(), 1
+
+
+def test_learned_all_at_is_the_first_step_the_graph_holds_every_rule():
+    from cogarch.world import World
+
+    sc = chain_scenario(6, steps=50)
+    result = run(sc, _Knower(truth_graph(World(sc).rules)))
+    assert result.record["learned_all_at"] == 10
+
+
+def test_metrics_by_hand():
+    pain = np.array([1.0, 0.0, 0.5, 0.1, 0.1])
+    assert moving_average(pain, window=2).tolist() == pytest.approx([1.0, 0.5, 0.25, 0.3, 0.1])
+    assert converged_at(np.array([0.5, 0.1, 0.3, 0.1, 0.1]), 0.2) == 3
+    assert converged_at(np.array([0.5, 0.5]), 0.2) is None
+    assert converged_at(np.array([0.1, 0.1]), 0.2) == 0
+    assert tail_pain(np.arange(8.0)) == pytest.approx(6.5)
+    assert sample_curve(np.arange(250.0))[-1] == [250, 249.0]
+    assert [p[0] for p in sample_curve(np.arange(250.0))] == [100, 200, 250]
