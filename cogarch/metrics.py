@@ -29,7 +29,7 @@ def converged_at(average: np.ndarray, threshold: float) -> int | None:
 def tail_pain(pain: np.ndarray, fraction: float = 0.25) -> float:
     """Mean pain over the last ``fraction`` of the steps."""
     pain = np.asarray(pain, dtype=float)
-    n = max(1, int(round(len(pain) * fraction)))
+    n = max(1, round(len(pain) * fraction))
     return float(pain[-n:].mean())
 
 

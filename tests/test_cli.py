@@ -105,5 +105,5 @@ def test_schema_is_json_schema_of_the_format(capsys):
 
 def test_python_dash_m_is_the_same_program():
     proc = subprocess.run([sys.executable, "-m", "cogarch", "run", "--agent", "nobody"],
-                          capture_output=True, text=True, cwd=ROOT)
+                          check=False, capture_output=True, text=True, cwd=ROOT)
     assert proc.returncode == 2 and "unknown agent" in proc.stderr

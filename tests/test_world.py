@@ -26,12 +26,12 @@ def test_pair_ids_follow_the_paper():
 
 
 def test_availability_is_exp_of_minus_k_over_tau():
-    world, obs = fresh(make_scenario(resources={"food": {"tau": 2.0, "initial_used": 3}}))
+    _world, obs = fresh(make_scenario(resources={"food": {"tau": 2.0, "initial_used": 3}}))
     assert obs.availability == (pytest.approx(math.exp(-3 / 2.0)),)
 
 
 def test_successful_consumption_uses_one_unit_and_relieves():
-    world, obs = fresh(make_scenario(pains={"hunger": {"rate": 0.1, "initial": 0.5}}))
+    world, _obs = fresh(make_scenario(pains={"hunger": {"rate": 0.1, "initial": 0.5}}))
     after = world.step(EAT)  # f = 1 at k = 0: always succeeds
     assert after.availability == (pytest.approx(math.exp(-1 / 2.0)),)
     assert after.pains == (pytest.approx(0.1),)  # relieved to 0, then grew by the rate
@@ -59,7 +59,7 @@ def test_failed_consumption_changes_nothing():
         resources={"food": {"tau": 0.01, "initial_used": 5}},  # f ~ 0: never found
         pains={"hunger": {"rate": 0.1, "initial": 0.5}},
     )
-    world, obs = fresh(sc)
+    world, _obs = fresh(sc)
     after = world.step(EAT)
     assert after.relieved == () and after.changed == ()
     assert after.pains == (pytest.approx(0.6),)

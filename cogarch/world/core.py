@@ -172,7 +172,7 @@ class World:
         pains = self._pains
         for i, rate in enumerate(self._rate):
             grown = pains[i] + rate
-            pains[i] = grown if grown < self._max[i] else self._max[i]
+            pains[i] = min(self._max[i], grown)
         self._t += 1
         if self._t == self._next_at:
             self._advance_stage()
