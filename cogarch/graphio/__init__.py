@@ -1,0 +1,118 @@
+"""Read and write concept graphs in several formats, chosen by the file's suffix.
+
+``.json`` (networkx node-link, canonical), ``.graphml`` and ``.gexf`` are read and written;
+``.dot`` (Graphviz) and ``.mmd`` (Mermaid) are written for drawing. Every graph read is checked
+against the schema (:mod:`cogarch.graphio.schema`); a bad file raises
+:class:`~cogarch.errors.GraphFileError` with a message naming the file.
+"""
+
+from __future__ import annotations
+
+import importlib
+from dataclasses import dataclass
+from pathlib import Path
+
+import networkx as nx
+
+from cogarch.errors import GraphFileError
+from cogarch.graphio.schema import validate
+
+#: Largest graph file read (a learned graph of 1,000 rules is well under 1 MB).
+MAX_BYTES = 64 * 1024 * 1024
+
+
+@dataclass(frozen=True, slots=True)
+class GraphFormat:
+    suffix: str
+    module: str
+    readable: bool
+    summary: str
+
+
+FORMATS: dict[str, GraphFormat] = {
+    f.suffix: f
+    for f in (
+        GraphFormat(".json", "json_io", True, "networkx node-link JSON (canonical)"),
+        GraphFormat(".graphml", "graphml_io", True, "GraphML"),
+        GraphFormat(".gexf", "gexf_io", True, "GEXF 1.2 (Gephi)"),
+        GraphFormat(".dot", "dot_io", False, "Graphviz DOT (drawing only)"),
+        GraphFormat(".mmd", "mermaid_io", False, "Mermaid flowchart (drawing only)"),
+    )
+}
+
+
+def graph_format(path: Path | str, *, read: bool = False, suffix: str | None = None) -> GraphFormat:
+    """The format of ``path`` from its suffix (or ``suffix``); GraphFileError if unknown."""
+    suffix = (Path(path).suffix if suffix is None else suffix).lower()
+    fmt = FORMATS.get(suffix)
+    if fmt is None:
+        known = ", ".join(FORMATS)
+        raise GraphFileError(
+            f"{path}: unknown graph format {suffix or '(no suffix)'!r} (known: {known})"
+        )
+    if read and not fmt.readable:
+        readable = ", ".join(s for s, f in FORMATS.items() if f.readable)
+        raise GraphFileError(
+            f"{path}: {fmt.summary} files are written, not read; read one of {readable}"
+        )
+    return fmt
+
+
+def _module(fmt: GraphFormat):  # a format module: dumps(graph), loads(text, source=)
+    return importlib.import_module(f"cogarch.graphio.{fmt.module}")
+
+
+def dumps_graph(graph: nx.DiGraph, suffix: str) -> str:
+    """The text of ``graph`` in the format of ``suffix`` (e.g. ``".mmd"``)."""
+    return _module(graph_format("graph", suffix=suffix)).dumps(graph)
+
+
+def loads_graph(text: str, suffix: str, *, source: str) -> nx.DiGraph:
+    """Parse and validate a graph from ``text`` in the format of ``suffix`` (e.g. ``".json"``)."""
+    fmt = graph_format(source, read=True, suffix=suffix)
+    graph = _module(fmt).loads(text.removeprefix("\ufeff"), source=source)
+    return validate(graph, source=source)
+
+
+def read_graph(path: Path | str) -> nx.DiGraph:
+    """Read, parse and validate the concept graph at ``path`` (format from the suffix)."""
+    path = Path(path)
+    graph_format(path, read=True)
+    try:
+        if path.stat().st_size > MAX_BYTES:
+            raise GraphFileError(f"{path}: larger than {MAX_BYTES // 2**20} MB")
+        raw = path.read_bytes()
+    except FileNotFoundError:
+        raise GraphFileError(f"{path}: no such file") from None
+    except IsADirectoryError:
+        raise GraphFileError(f"{path}: is a folder") from None
+    except OSError as exc:
+        raise GraphFileError(f"{path}: cannot read: {exc.strerror}") from None
+    try:
+        text = raw.decode("utf-8")
+    except UnicodeDecodeError as exc:
+        raise GraphFileError(
+            f"{path}: not UTF-8 text (byte 0x{raw[exc.start]:02x} at offset {exc.start})"
+        ) from None
+    return loads_graph(text, path.suffix.lower(), source=str(path))
+
+
+def write_graph(graph: nx.DiGraph, path: Path | str) -> None:
+    """Write ``graph`` to ``path`` in the format of its suffix, atomically (all or nothing)."""
+    from cogarch.cli.common import write_text_atomic
+
+    path = Path(path)
+    text = _module(graph_format(path)).dumps(graph)
+    write_text_atomic(path, text)
+
+
+__all__ = [
+    "FORMATS",
+    "GraphFormat",
+    "dumps_graph",
+    "graph_format",
+    "loads_graph",
+    "read_graph",
+    "validate",
+    "write_graph",
+]
