@@ -1,0 +1,660 @@
+"""Speed and memory of every agent, and artlib's TD_FALCON on the same world, in one run.
+
+    python tools/bench.py --quick --json bench.json     # < 10 minutes on 2 cores
+    python tools/bench.py --json docs/bench.json        # the default plan, < 30 minutes
+    python tools/bench.py --quick --steps 2000 --levels 6 --repeats 1 --artlib-steps 3
+
+What is measured (docs/performance.md explains each choice):
+
+- steps/s of the agent loop of ``cogarch.runner.run`` (act, world step, learn, pain record, and
+  for graph agents the learned-all check), timed with the runner's progress callback every 1,000
+  steps; the first ``warmup`` steps of each run are excluded, and the figure is the median over
+  ``repeats`` runs of the same seed (the same work each time). Each agent first does one untimed
+  run, which is also the memory run: peak of the ``tracemalloc``-traced allocations (Python
+  objects and numpy buffers, not the interpreter baseline) while that run executes.
+- ``world`` is the ``random`` agent: the cost of the simulator and the loop alone.
+- artlib: ``tools/artlib_peer.py`` drives artlib 0.1.12's ``TD_FALCON`` through the same runner on
+  the same scenario and seed, over a few hundred steps from a fresh network; our ``falcon`` runs
+  the same number of steps from a fresh network right after it, and the ratio is steps/s over
+  steps/s. Absent artlib, its keys are null and ``artlib_error`` says why.
+- scaling: every agent at 6, 10, 14 and 18 levels, and one long paper-18 run per agent with the
+  rate at 10^3, 10^4 and 10^5 steps.
+
+Agents not registered in ``cogarch.agents.AGENTS`` get null values and a note. Exit status: 0,
+1 when a measurement raised (the JSON still says which), 2 on bad arguments.
+"""
+
+from __future__ import annotations
+
+import argparse
+import datetime as dt
+import os
+import platform
+import statistics
+import subprocess
+import sys
+import time
+import tracemalloc
+from dataclasses import dataclass, field, replace
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from cogarch import __version__
+from cogarch.agents import AGENTS, Agent, agent_params, make_agent
+from cogarch.cli.common import check_writable, write_json_atomic
+from cogarch.errors import UsageError
+from cogarch.runner import PROGRESS_EVERY, run
+from cogarch.scenario.builtin import chain_scenario
+from cogarch.scenario.model import Scenario
+from cogarch.world import World
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+import artlib_peer  # noqa: E402  (a sibling tool module, not part of the cogarch package)
+
+#: JSON key -> registry name, in table order. ``world`` is the random agent.
+AGENT_KEYS: dict[str, str] = {
+    "world": "random",
+    "oracle": "oracle",
+    "ml": "ml",
+    "falcon": "falcon",
+    "q": "q",
+}
+TARGETS = {"ml_paper18": 20_000.0, "falcon_paper18": 1_000.0, "falcon_vs_artlib": 100.0}
+MiB = 1024 * 1024
+
+
+@dataclass(frozen=True)
+class ArtlibCase:
+    levels: int
+    mode: str
+    steps: int
+
+
+@dataclass(frozen=True)
+class Plan:
+    """How much to measure. ``budget_s`` caps one run; a capped run reports what it finished."""
+
+    steps: int
+    warmup: int
+    repeats: int
+    budget_s: float
+    levels: tuple[int, ...] = (6, 18)
+    scaling_levels: tuple[int, ...] = (6, 10, 14, 18)
+    scaling_steps: int = 10_000
+    lengths: tuple[int, ...] = (1_000, 10_000, 100_000)
+    length_budget_s: float = 180.0
+    artlib: tuple[ArtlibCase, ...] = ()
+    artlib_budget_s: float = 240.0
+    seed: int = 1
+
+
+QUICK = Plan(
+    steps=20_000,
+    warmup=5_000,
+    repeats=3,
+    budget_s=45.0,
+    scaling_steps=10_000,
+    lengths=(1_000, 10_000, 30_000),
+    length_budget_s=60.0,
+    artlib=(ArtlibCase(6, "normal", 300), ArtlibCase(6, "graded", 300)),
+    artlib_budget_s=90.0,
+)
+FULL = Plan(
+    steps=30_000,
+    warmup=10_000,
+    repeats=3,
+    budget_s=90.0,
+    scaling_steps=20_000,
+    lengths=(1_000, 10_000, 100_000),
+    length_budget_s=200.0,
+    artlib=(
+        ArtlibCase(6, "normal", 600),
+        ArtlibCase(6, "graded", 1_000),
+        ArtlibCase(18, "normal", 300),
+        ArtlibCase(18, "graded", 1_000),
+    ),
+    artlib_budget_s=240.0,
+)
+#: The case whose ratio is the headline ``falcon_vs_artlib`` (first of the plan on paper-6 in
+#: normal mode: every one of the 36 pairs valid from step 0, the task artlib was measured on in
+#: docs/reference; graded stage 0 shows only 4 pairs, so a few hundred steps there are no test).
+HEADLINE = (6, "normal")
+
+
+class OverBudget(Exception):
+    """Raised from the progress callback to stop a run at its time budget."""
+
+
+@dataclass
+class Clock:
+    """The runner's progress callback: wall time at every 1,000 steps, and a budget."""
+
+    agent: Agent
+    budget_s: float | None
+    checkpoints: frozenset[int] = frozenset()
+    start: float = 0.0
+    marks: dict[int, float] = field(default_factory=dict)
+    sizes: dict[int, dict[str, Any]] = field(default_factory=dict)
+
+    def begin(self, _agent: Agent) -> None:  # runner's ``prepare``: right before the loop
+        self.start = time.perf_counter()
+        self.marks = {0: self.start}
+
+    def __call__(self, done: int, total: int) -> None:
+        now = time.perf_counter()
+        self.marks.setdefault(done, now)
+        if done in self.checkpoints:
+            self.sizes[done] = agent_size(self.agent)
+        if self.budget_s is not None and now - self.start > self.budget_s and done < total:
+            raise OverBudget(done)
+
+    @property
+    def done(self) -> int:
+        return max(self.marks)
+
+    def rate(self, a: int, b: int) -> float | None:
+        """Steps per second between recorded steps ``a`` and ``b``."""
+        if a not in self.marks or b not in self.marks or b <= a:
+            return None
+        return (b - a) / (self.marks[b] - self.marks[a])
+
+
+def agent_size(agent: Agent) -> dict[str, Any]:
+    """What grows inside an agent: TD-FALCON's categories, a concept graph's size, a Q table."""
+    out: dict[str, Any] = {}
+    net = getattr(agent, "net", None)  # our falcon: committed nodes are net.n
+    for value in (getattr(agent, "n_categories", None), getattr(net, "n", None)):
+        if isinstance(value, (int, np.integer)):
+            out["categories"] = int(value)
+            break
+    graph = getattr(agent, "concept_graph", None)
+    if graph is not None:
+        out["graph_nodes"] = graph.number_of_nodes()
+        out["graph_edges"] = graph.number_of_edges()
+    for attr in ("n_states", "table_size"):
+        value = getattr(agent, attr, None)
+        if isinstance(value, (int, np.integer)):
+            out[attr] = int(value)
+    return out
+
+
+def build(name: str, scenario: Scenario) -> Agent:
+    """A fresh agent ``name`` with the scenario's parameters for it."""
+    params = agent_params(name, scenario.agents.get(name))
+    return make_agent(name, params=params, rules=World(scenario).rules)
+
+
+def timed_run(
+    agent: Agent,
+    scenario: Scenario,
+    *,
+    steps: int,
+    seed: int,
+    mode: str | None = None,
+    warmup: int = 0,
+    budget_s: float | None = None,
+    trace_memory: bool = False,
+    checkpoints: tuple[int, ...] = (),
+) -> dict[str, Any]:
+    """One run through ``cogarch.runner.run``; steps/s after ``warmup`` and what the agent holds."""
+    clock = Clock(agent, budget_s, frozenset(checkpoints))
+    if trace_memory:
+        tracemalloc.start()
+        tracemalloc.reset_peak()
+    completed, record = True, None
+    try:
+        result = run(scenario, agent, mode=mode, steps=steps, seed=seed, progress=clock,
+                     prepare=clock.begin)  # type: ignore[arg-type]
+        record = result.record
+    except (OverBudget, artlib_peer.PeerOverBudget):
+        completed = False
+    finally:
+        end = time.perf_counter()
+        peak = tracemalloc.get_traced_memory()[1] if trace_memory else None
+        if trace_memory:
+            tracemalloc.stop()
+    done = steps if completed else max(clock.done, getattr(agent, "steps", 0))
+    if done not in clock.marks:
+        clock.marks[done] = end
+    start_at = warmup if warmup in clock.marks and warmup < done else 0
+    out: dict[str, Any] = {
+        "steps": done,
+        "completed": completed,
+        "warmup": start_at,
+        "steps_per_second": clock.rate(start_at, done),
+        "elapsed_s": round(clock.marks[done] - clock.start, 3),
+        **agent_size(agent),
+    }
+    if peak is not None:
+        out["peak_traced_mib"] = round(peak / MiB, 3)
+    if record is not None:
+        out["mean_pain"] = record["mean_pain"]
+        out["learned_all_at"] = record["learned_all_at"]
+    out["rates_at"] = {n: clock.rate(max(0, n - PROGRESS_EVERY), n) for n in checkpoints
+                       if n <= done}
+    out["cumulative_at"] = {n: clock.rate(0, n) for n in checkpoints if n <= done}
+    out["sizes_at"] = clock.sizes
+    return out
+
+
+def fresh_run(name: str, scenario: Scenario, **kwargs: Any) -> dict[str, Any]:
+    """:func:`timed_run` of a newly built agent ``name``."""
+    return timed_run(build(name, scenario), scenario, **kwargs)
+
+
+def measure(name: str, levels: int, plan: Plan, *, steps: int, repeats: int) -> dict[str, Any]:
+    """One untimed memory run, then ``repeats`` timed runs; the median steps/s after warm-up."""
+    scenario = chain_scenario(levels)
+    warmup = min(plan.warmup, (steps // 2) // PROGRESS_EVERY * PROGRESS_EVERY)
+    common = dict(steps=steps, seed=plan.seed, warmup=warmup, budget_s=plan.budget_s)
+    # Untimed: first-use costs (lazy imports, caches) stay out of both memory and speed.
+    fresh_run(name, scenario, steps=min(steps, 1_000), seed=plan.seed)
+    memory = fresh_run(name, scenario, trace_memory=True, **common)
+    runs = [fresh_run(name, scenario, **common) for _ in range(repeats)]
+    rates = [r["steps_per_second"] for r in runs if r["steps_per_second"] is not None]
+    last = runs[-1]
+    return {
+        "scenario": scenario.name,
+        "mode": World(scenario).mode,
+        "steps_per_second": round(statistics.median(rates), 1) if rates else None,
+        "repeats": [None if r is None else round(r, 1) for r in
+                    (x["steps_per_second"] for x in runs)],
+        "steps": last["steps"],
+        "completed": all(r["completed"] for r in runs),
+        "warmup": last["warmup"],
+        "peak_traced_mib": memory["peak_traced_mib"],
+        **{k: last[k] for k in ("categories", "graph_nodes", "graph_edges", "n_states",
+                                "table_size", "mean_pain", "learned_all_at") if k in last},
+    }
+
+
+# -- sections ---------------------------------------------------------------------------------
+
+
+def log(msg: str) -> None:
+    print(f"[bench {dt.datetime.now(dt.UTC):%H:%M:%S}] {msg}", file=sys.stderr, flush=True)
+
+
+def available() -> dict[str, str | None]:
+    """JSON key -> registry name for the agents present now, None for those not registered."""
+    return {key: (name if name in AGENTS else None) for key, name in AGENT_KEYS.items()}
+
+
+class Errors(list[str]):
+    def guard(self, what: str, fn: Any, *args: Any, **kwargs: Any) -> Any:
+        """``fn(*args, **kwargs)``, or None with the error noted (the bench goes on)."""
+        try:
+            return fn(*args, **kwargs)
+        except Exception as exc:  # a broken agent must not lose the other measurements
+            self.append(f"{what}: {type(exc).__name__}: {exc}")
+            log(f"ERROR {self[-1]}")
+            return None
+
+
+def main_table(plan: Plan, agents: dict[str, str | None], errors: Errors) -> dict[str, Any]:
+    details: dict[str, Any] = {}
+    for key, name in agents.items():
+        details[key] = {}
+        for levels in plan.levels:
+            if name is None:
+                details[key][f"paper-{levels}"] = None
+                continue
+            log(f"{key} on paper-{levels}: {plan.steps} steps x {plan.repeats} (+1 memory run)")
+            details[key][f"paper-{levels}"] = errors.guard(
+                f"{key} paper-{levels}", measure, name, levels, plan, steps=plan.steps,
+                repeats=plan.repeats)
+    return details
+
+
+def scaling_levels(plan: Plan, agents: dict[str, str | None], errors: Errors) -> dict[str, Any]:
+    out: dict[str, Any] = {}
+    for key, name in agents.items():
+        if name is None:
+            continue
+        out[key] = {}
+        for levels in plan.scaling_levels:
+            log(f"scaling: {key} at {levels} levels, {plan.scaling_steps} steps")
+            scenario = chain_scenario(levels)
+            warmup = min(plan.warmup, plan.scaling_steps // 2 // 1000 * 1000)
+            r = errors.guard(f"{key} {levels} levels", fresh_run, name, scenario,
+                             steps=plan.scaling_steps, seed=plan.seed, warmup=warmup,
+                             budget_s=plan.budget_s)
+            out[key][str(levels)] = None if r is None else {
+                k: r[k] for k in ("steps_per_second", "steps", "completed", "warmup")
+            } | {k: r[k] for k in ("categories", "graph_nodes") if k in r}
+    return out
+
+
+def scaling_length(plan: Plan, agents: dict[str, str | None], errors: Errors) -> dict[str, Any]:
+    levels = max(plan.levels)
+    total = max(plan.lengths)
+    out: dict[str, Any] = {"scenario": f"paper-{levels}", "steps": total}
+    for key, name in agents.items():
+        if name is None:
+            continue
+        log(f"run length: {key} on paper-{levels}, {total} steps")
+        scenario = chain_scenario(levels)
+        r = errors.guard(f"{key} run length", fresh_run, name, scenario, steps=total,
+                         seed=plan.seed, budget_s=plan.length_budget_s,
+                         checkpoints=plan.lengths)
+        if r is None:
+            out[key] = None
+            continue
+        out[key] = {
+            str(n): {
+                "rate": _round(r["rates_at"].get(n)),
+                "cumulative": _round(r["cumulative_at"].get(n)),
+                **r["sizes_at"].get(n, {}),
+            }
+            for n in plan.lengths
+        } | {"completed": r["completed"], "steps_done": r["steps"]}
+    return out
+
+
+def artlib_section(plan: Plan, agents: dict[str, str | None], errors: Errors) -> dict[str, Any]:
+    """artlib's TD_FALCON and our falcon over the same steps, fresh networks, same seed."""
+    falcon = agents["falcon"]
+    settings = artlib_peer.PeerSettings()
+    if falcon is not None:
+        settings = artlib_peer.PeerSettings.like(agent_params(falcon))
+    out: dict[str, Any] = {"artlib_td_falcon": {}, "falcon_same_steps": {}, "cases": [],
+                           "falcon_vs_artlib": None, "artlib_error": None,
+                           "artlib": artlib_peer.describe(settings)}
+    try:
+        artlib_peer.load_artlib()
+    except artlib_peer.ArtlibMissing as exc:
+        out["artlib_error"] = str(exc)
+        out["artlib_td_falcon"] = {f"paper-{c.levels}": None for c in plan.artlib}
+        log(f"artlib: {exc}")
+        return out
+    warm = chain_scenario(6)
+    log("artlib: warm-up (numba compiles its kernels on first use)")
+    timed_run(artlib_peer.ArtlibTDFalcon(settings), warm, steps=20, seed=plan.seed,
+              mode="normal")
+    for case in plan.artlib:
+        scenario = chain_scenario(case.levels)
+        log(f"artlib TD_FALCON: paper-{case.levels} {case.mode}, {case.steps} steps "
+            f"(budget {plan.artlib_budget_s:.0f} s)")
+        peer = errors.guard(f"artlib paper-{case.levels} {case.mode}", timed_run,
+                            artlib_peer.ArtlibTDFalcon(settings, budget_s=plan.artlib_budget_s),
+                            scenario, steps=case.steps, seed=plan.seed, mode=case.mode)
+        row: dict[str, Any] = {"scenario": scenario.name, "mode": case.mode,
+                               "artlib": peer, "falcon": None, "ratio": None}
+        if peer is not None and falcon is not None:
+            n = peer["steps"]
+            log(f"falcon over the same {n} steps, fresh network, x {plan.repeats}")
+            ours = [errors.guard(f"falcon same steps paper-{case.levels} {case.mode}", fresh_run,
+                                 falcon, scenario, steps=n, seed=plan.seed, mode=case.mode)
+                    for _ in range(plan.repeats)]
+            rates = [o["steps_per_second"] for o in ours if o and o["steps_per_second"]]
+            if rates:
+                mine = statistics.median(rates)
+                row["falcon"] = {"steps_per_second": round(mine, 1), "steps": n,
+                                 "repeats": [round(x, 1) for x in rates],
+                                 **{k: ours[-1][k] for k in ("categories", "mean_pain")
+                                    if ours[-1] and k in ours[-1]}}
+                if peer["steps_per_second"]:
+                    row["ratio"] = round(mine / peer["steps_per_second"], 1)
+        out["cases"].append(row)
+        headline = (case.levels, case.mode) == HEADLINE
+        sps = None if peer is None else _round(peer["steps_per_second"])
+        key = f"paper-{case.levels}"
+        if headline or key not in out["artlib_td_falcon"]:
+            out["artlib_td_falcon"][key] = sps
+            out["falcon_same_steps"][key] = None if row["falcon"] is None else \
+                row["falcon"]["steps_per_second"]
+        if headline:
+            out["falcon_vs_artlib"] = row["ratio"]
+            out["headline_case"] = {"scenario": scenario.name, "mode": case.mode,
+                                    "steps": None if peer is None else peer["steps"]}
+    if falcon is None:
+        out["artlib_error"] = None
+        out["falcon_note"] = "agent falcon is not registered; no ratio"
+    return out
+
+
+# -- machine and report -----------------------------------------------------------------------
+
+
+def machine() -> dict[str, Any]:
+    cpu = platform.processor() or platform.machine()
+    try:
+        for line in Path("/proc/cpuinfo").read_text().splitlines():
+            if line.startswith("model name"):
+                cpu = line.split(":", 1)[1].strip()
+                break
+    except OSError:
+        pass
+    versions: dict[str, str | None] = {"numpy": np.__version__, "cogarch": __version__,
+                                       "artlib": artlib_peer.artlib_version()}
+    for mod in ("numba", "networkx", "pydantic"):
+        try:
+            from importlib.metadata import version
+
+            versions[mod] = version(mod)
+        except Exception:
+            versions[mod] = None
+    return {
+        "nproc": os.cpu_count(),
+        "usable_cpus": len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else None,
+        "cpu": cpu,
+        "python": platform.python_version(),
+        "platform": platform.platform(),
+        "versions": versions,
+        "git_commit": _git_commit(),
+        "load_average_start": _loadavg(),
+    }
+
+
+def _git_commit() -> str | None:
+    try:
+        return subprocess.run(["git", "rev-parse", "--short", "HEAD"], capture_output=True,
+                              text=True, cwd=Path(__file__).parent, timeout=10,
+                              check=True).stdout.strip() or None
+    except Exception:
+        return None
+
+
+def _loadavg() -> list[float] | None:
+    try:
+        return [round(x, 2) for x in os.getloadavg()]
+    except OSError:
+        return None
+
+
+def _round(x: float | None) -> float | None:
+    return None if x is None else round(x, 1)
+
+
+def targets(result: dict[str, Any]) -> dict[str, Any]:
+    """Each speed target: the measured value and whether it holds (None: not measured)."""
+    def check(value: float | None, floor: float) -> dict[str, Any]:
+        return {"value": value, "floor": floor,
+                "holds": None if value is None else bool(value >= floor)}
+
+    cats = (result["details"].get("falcon", {}) or {}).get("paper-18") or {}
+    return {
+        "ml_paper18_steps_per_second": check(result["ml"].get("paper-18"),
+                                             TARGETS["ml_paper18"]),
+        "falcon_paper18_steps_per_second": check(result["falcon"].get("paper-18"),
+                                                 TARGETS["falcon_paper18"])
+        | {"categories": cats.get("categories")},
+        "falcon_vs_artlib": check(result["falcon_vs_artlib"], TARGETS["falcon_vs_artlib"]),
+    }
+
+
+def markdown(result: dict[str, Any]) -> str:
+    """The tables of docs/performance.md, from one result."""
+    det = result["details"]
+    levels = result["plan"]["levels"]
+    lines = ["| agent | " + " | ".join(f"paper-{n} steps/s | peak MiB" for n in levels)
+             + f" | size at end (paper-{max(levels)}) |",
+             "|---|" + "---:|---:|" * len(levels) + "---|"]
+    for key in AGENT_KEYS:
+        cells = []
+        for n in levels:
+            d = (det.get(key) or {}).get(f"paper-{n}")
+            cells += ["n/a", "n/a"] if d is None else [
+                _fmt(d["steps_per_second"]), f"{d['peak_traced_mib']:.1f}"]
+        d = (det.get(key) or {}).get(f"paper-{max(levels)}") or {}
+        size = ", ".join(f"{k} {d[k]}" for k in ("categories", "graph_nodes", "graph_edges",
+                                                 "n_states", "table_size") if k in d)
+        lines.append(f"| {key} | " + " | ".join(cells) + f" | {size or '-'} |")
+    lines += ["", "| artlib case | steps | artlib steps/s | artlib categories | falcon steps/s "
+              "| falcon categories | falcon / artlib |", "|---|---:|---:|---:|---:|---:|---:|"]
+    for c in result["artlib_cases"]:
+        a, f = c["artlib"] or {}, c["falcon"] or {}
+        lines.append(f"| {c['scenario']} {c['mode']} | {a.get('steps', 'n/a')} | "
+                     f"{_fmt(a.get('steps_per_second'))} | {a.get('categories', 'n/a')} | "
+                     f"{_fmt(f.get('steps_per_second'))} | {f.get('categories', 'n/a')} | "
+                     f"{_fmt(c['ratio'])} |")
+    if result.get("artlib_error"):
+        lines.append(f"\nartlib: {result['artlib_error']}")
+    sl = result["scaling"]["levels"]
+    if sl:
+        lv = result["plan"]["scaling_levels"]
+        lines += ["", "| agent | " + " | ".join(f"{n} levels" for n in lv) + " |",
+                  "|---|" + "---:|" * len(lv)]
+        for key, row in sl.items():
+            cells = []
+            for n in lv:
+                r = row.get(str(n))
+                cells.append("n/a" if r is None else _fmt(r["steps_per_second"])
+                             + ("" if "categories" not in r else f" ({r['categories']} cat.)"))
+            lines.append(f"| {key} | " + " | ".join(cells) + " |")
+    ln = result["scaling"]["run_length"]
+    lengths = result["plan"]["lengths"]
+    lines += ["", f"| agent ({ln['scenario']}) | " + " | ".join(
+        f"rate at {n:,} | mean to {n:,}" for n in lengths) + " |",
+        "|---|" + "---:|---:|" * len(lengths)]
+    for key in AGENT_KEYS:
+        row = ln.get(key)
+        if not row:
+            continue
+        cells = []
+        for n in lengths:
+            r = row[str(n)]
+            extra = f" ({r['categories']} cat.)" if "categories" in r else ""
+            cells += [_fmt(r["rate"]) + extra, _fmt(r["cumulative"])]
+        lines.append(f"| {key} | " + " | ".join(cells) + " |")
+    lines += ["", "| target | measured | floor | holds |", "|---|---:|---:|---|"]
+    for name, t in result["targets"].items():
+        lines.append(f"| {name} | {_fmt(t['value'])} | {_fmt(t['floor'])} | {t['holds']} |")
+    return "\n".join(lines) + "\n"
+
+
+def _fmt(x: float | None) -> str:
+    return "n/a" if x is None else (f"{x:,.0f}" if x >= 100 else f"{x:,.2f}")
+
+
+# -- command line -----------------------------------------------------------------------------
+
+
+def parse_args(argv: list[str] | None) -> tuple[Plan, argparse.Namespace]:
+    ap = argparse.ArgumentParser(description=__doc__,
+                                 formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--quick", action="store_true", help="the < 10 minute plan")
+    ap.add_argument("--json", type=Path, help="write the result here")
+    ap.add_argument("--steps", type=_positive, help="steps of every agent run (main, scaling, "
+                    "and the longest run-length run)")
+    ap.add_argument("--levels", type=_levels, help="levels of the main table and the scaling "
+                    "table, e.g. 6,18")
+    ap.add_argument("--repeats", type=_positive, help="timed runs per measurement")
+    ap.add_argument("--artlib-steps", type=_positive, help="steps of every artlib case")
+    args = ap.parse_args(argv)
+    plan = QUICK if args.quick else FULL
+    if args.steps is not None:
+        lengths = tuple(n for n in plan.lengths if n < args.steps) + (args.steps,)
+        plan = replace(plan, steps=args.steps, scaling_steps=args.steps, lengths=lengths)
+    if args.levels is not None:
+        plan = replace(plan, levels=args.levels, scaling_levels=args.levels,
+                       artlib=tuple(replace(c, levels=min(args.levels)) for c in plan.artlib
+                                    if c.levels == min(plan.levels)))
+    if args.repeats is not None:
+        plan = replace(plan, repeats=args.repeats)
+    if args.artlib_steps is not None:
+        plan = replace(plan, artlib=tuple(replace(c, steps=args.artlib_steps)
+                                          for c in plan.artlib))
+    return plan, args
+
+
+def _positive(text: str) -> int:
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r} is not a whole number") from None
+    if value < 1:
+        raise argparse.ArgumentTypeError(f"{text!r} must be at least 1")
+    return value
+
+
+def _levels(text: str) -> tuple[int, ...]:
+    values = tuple(sorted({_positive(t) for t in text.split(",") if t.strip()}))
+    if not values:
+        raise argparse.ArgumentTypeError("give at least one level count, e.g. 6,18")
+    return values
+
+
+def main(argv: list[str] | None = None) -> int:
+    plan, args = parse_args(argv)
+    if args.json is not None:
+        try:
+            check_writable(args.json, "--json")
+        except UsageError as exc:
+            print(f"error: {exc}", file=sys.stderr)
+            return 2
+    started = time.perf_counter()
+    info = machine()
+    agents = available()
+    errors = Errors()
+    log(f"plan: {'quick' if args.quick else 'default'}; agents: "
+        + ", ".join(f"{k}={'yes' if v else 'missing'}" for k, v in agents.items()))
+    details = main_table(plan, agents, errors)
+    art = artlib_section(plan, agents, errors)
+    scaling = {"levels": scaling_levels(plan, agents, errors),
+               "run_length": scaling_length(plan, agents, errors)}
+    info["load_average_end"] = _loadavg()
+    result: dict[str, Any] = {
+        key: {scen: (None if d is None else d["steps_per_second"]) for scen, d in per.items()}
+        for key, per in details.items()
+    }
+    result |= {
+        "artlib_td_falcon": art["artlib_td_falcon"],
+        "falcon_same_steps": art["falcon_same_steps"],
+        "falcon_vs_artlib": art["falcon_vs_artlib"],
+        "artlib_error": art["artlib_error"],
+        "artlib_headline_case": art.get("headline_case"),
+        "artlib_cases": art["cases"],
+        "artlib_settings": art["artlib"],
+        "machine": info,
+        "plan": {"name": "quick" if args.quick else "default",
+                 "command": "python tools/bench.py " + " ".join(sys.argv[1:] if argv is None
+                                                                 else argv),
+                 **{k: v for k, v in plan.__dict__.items() if k != "artlib"},
+                 "artlib": [c.__dict__ for c in plan.artlib]},
+        "method": {
+            "steps_per_second": "cogarch.runner.run loop, timed every 1,000 steps by its "
+                                "progress callback; steps after `warmup`; median of repeats",
+            "memory": "tracemalloc peak of traced allocations during one untimed run "
+                      "(Python objects and numpy buffers; excludes the interpreter baseline)",
+            "world": "the random agent: simulator plus loop",
+        },
+        "missing_agents": [k for k, v in agents.items() if v is None],
+        "details": details,
+        "scaling": scaling,
+        "errors": list(errors),
+        "wall_seconds": round(time.perf_counter() - started, 1),
+    }
+    result["targets"] = targets(result)
+    if args.json is not None:
+        write_json_atomic(args.json, result)
+        log(f"wrote {args.json}")
+    print(markdown(result))
+    log(f"done in {result['wall_seconds']:.0f} s")
+    return 1 if errors else 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
