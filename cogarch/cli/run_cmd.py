@@ -2,13 +2,14 @@
 
 from __future__ import annotations
 
+from contextlib import ExitStack
 from pathlib import Path
 from typing import Optional
 
 import typer
 from rich.table import Table
 
-from cogarch.cli.common import check_writable, console, write_json_atomic
+from cogarch.cli.common import check_writable, console, err_console, write_json_atomic
 from cogarch.cli.main import app
 from cogarch.errors import UsageError
 
@@ -48,9 +49,31 @@ def run(
     seed: Optional[int] = typer.Option(None, "--seed", help="Seed (default: the file's)."),
     out: Optional[Path] = typer.Option(None, "--out", "-o", help="Write the result JSON here."),
     quiet: bool = typer.Option(False, "--quiet", "-q", help="No progress bar, no table."),
+    trace: bool = typer.Option(False, "--trace", help="Print the agent's reasoning, step by step."),
+    trace_level: Optional[str] = typer.Option(
+        None, "--trace-level", help="all (every step, the default) or events (only steps that "
+        "learned something or changed the winning pain); implies --trace."
+    ),
+    trace_steps: Optional[str] = typer.Option(
+        None, "--trace-steps", help="Trace only steps A to B-1 (A:B, A: or :B); implies --trace."
+    ),
+    live: bool = typer.Option(False, "--live", help="A live dashboard instead of the trace."),
+    trace_file: Optional[Path] = typer.Option(
+        None, "--trace-file", help="Write every step's events here as JSON lines (.jsonl)."
+    ),
+    save_graph: Optional[Path] = typer.Option(
+        None, "--save-graph", help="Write the learned concept graph (.json .graphml .gexf .dot "
+        ".mmd)."
+    ),
+    load_graph: Optional[Path] = typer.Option(
+        None, "--load-graph", help="Warm-start the agent from a concept graph (.json .graphml "
+        ".gexf); names not in this scenario are ignored."
+    ),
 ) -> None:
     """Run one agent on one scenario and print a summary; --out writes the result file."""
     from cogarch.agents import agent_entry
+    from cogarch.graphio.warm import GraphOptions
+    from cogarch.trace.session import TraceOptions
     from cogarch.runner import run as run_scenario
     from cogarch.scenario.builtin import resolve_scenario
 
@@ -63,20 +86,32 @@ def run(
     agent_entry(agent)
     if out is not None:
         check_writable(out)
+    traced = TraceOptions.from_flags(
+        trace=trace, level=trace_level, steps=trace_steps, live=live, file=trace_file
+    )
+    graphs = GraphOptions.from_flags(load=load_graph, save=save_graph, agent=agent)
     sc = resolve_scenario(scenario)
     total = sc.steps if steps is None else steps
-    show_progress = not quiet and console.is_terminal and total >= PROGRESS_MIN_STEPS
-    if show_progress:
-        from rich.progress import Progress
+    # The live dashboard and the printed trace replace the progress bar.
+    show_progress = (not quiet and console.is_terminal and total >= PROGRESS_MIN_STEPS
+                     and traced.level is None and not traced.live)
+    header = {"scenario": sc.name, "agent": agent, "mode": mode or sc.environment.mode,
+              "seed": sc.seed if seed is None else seed, "steps": total}
+    with traced.open(console, header=header, steps=total) as (emit, dashboard), ExitStack() as bars:
+        progress = None
+        if show_progress:
+            from rich.progress import Progress
 
-        with Progress(console=console, transient=True) as bar:
+            bar = bars.enter_context(Progress(console=console, transient=True))
             task = bar.add_task(f"{agent} on {sc.name}", total=total)
-            result = run_scenario(
-                sc, agent, mode=mode, steps=steps, seed=seed,
-                progress=lambda done, _total: bar.update(task, completed=done),
-            )
-    else:
-        result = run_scenario(sc, agent, mode=mode, steps=steps, seed=seed)
+            progress = lambda done, _total: bar.update(task, completed=done)  # noqa: E731
+        prepare = graphs.prepare(
+            lambda text: err_console.print(f"note: {text}", highlight=False),
+            attach=None if dashboard is None else dashboard.attach,
+        )
+        result = run_scenario(sc, agent, mode=mode, steps=steps, seed=seed, emit=emit,
+                              progress=progress, prepare=prepare)
+    graphs.save_result(result.graph)
     if out is not None:
         write_json_atomic(out, result.record)
     if not quiet:

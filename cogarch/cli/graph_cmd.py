@@ -1,0 +1,173 @@
+"""``cogarch graph show|check|export``: read a concept graph, compare it with a scenario's
+rules, convert it between formats."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import networkx as nx
+import typer
+from rich.table import Table
+from rich.text import Text
+from rich.tree import Tree
+
+from cogarch.cli.common import check_writable, console, err_console
+from cogarch.cli.main import app
+
+graph_app = typer.Typer(
+    help="Read, check and convert concept graphs (.json, .graphml, .gexf; export also .dot, .mmd).",
+    no_args_is_help=True,
+)
+app.add_typer(graph_app, name="graph")
+
+STATUS_STYLE = {"learned": "green", "missing": "yellow", "wrong": "bold red"}
+
+
+def _weight(data: dict) -> str:
+    return f"w={data.get('weight', 0.0):.2f}"
+
+
+def _consumed(graph: nx.DiGraph, goal: str) -> list[tuple[str, dict]]:
+    return [(v, d) for _, v, d in graph.out_edges(goal, data=True) if d.get("kind") == "consumes"]
+
+
+def _serving(graph: nx.DiGraph, node: str, kind: str) -> list[tuple[str, dict]]:
+    """Goals with a ``kind`` edge into ``node``, best weight first."""
+    found = [(u, d) for u, _, d in graph.in_edges(node, data=True) if d.get("kind") == kind]
+    return sorted(found, key=lambda x: (-x[1].get("weight", 0.0), x[0]))
+
+
+def _add_goal(
+    tree: Tree,
+    graph: nx.DiGraph,
+    goal: str,
+    data: dict,
+    kind: str,
+    seen: set[str],
+    path: frozenset[str],
+) -> None:
+    """A goal under what it serves, then the resources it consumes and who restores them."""
+    seen.add(goal)
+    label = Text(graph.nodes[goal].get("label", goal), style="bold green")
+    label.append(f"  {kind} {_weight(data)}", style="dim")
+    branch = tree.add(label)
+    if goal in path:
+        branch.add(Text("(cycle)", style="dim"))
+        return
+    for res, cdata in _consumed(graph, goal):
+        seen.add(res)
+        text = Text(f"consumes {graph.nodes[res].get('label', res)}", style="blue")
+        text.append(f"  {_weight(cdata)}", style="dim")
+        abstract = f"abstract:{res.partition(':')[2]}"
+        if abstract in graph:
+            seen.add(abstract)
+            a = graph.nodes[abstract]
+            text.append(
+                f"  [{a.get('label', abstract)}, bias {a.get('bias', 0.0):.2f}]", style="magenta"
+            )
+        sub = branch.add(text)
+        restorers = _serving(graph, res, "restores")
+        if not restorers:
+            sub.add(Text("nothing known restores it", style="dim"))
+        for g2, rdata in restorers:
+            _add_goal(sub, graph, g2, rdata, "restores", seen, path | {goal})
+
+
+def graph_tree(graph: nx.DiGraph, *, title: str) -> tuple[Tree, list[str]]:
+    """The tree from each primitive pain down, and the nodes no pain reaches."""
+    root = Tree(Text(title, style="bold"))
+    seen: set[str] = set()
+    pains = [n for n, d in graph.nodes(data=True) if d.get("kind") == "pain" and d.get("primitive")]
+    for pain in pains:
+        seen.add(pain)
+        branch = root.add(Text(f"pain {graph.nodes[pain].get('label', pain)}", style="bold red"))
+        goals = _serving(graph, pain, "relieves")
+        if not goals:
+            branch.add(Text("nothing known relieves it", style="dim"))
+        for goal, data in goals:
+            _add_goal(branch, graph, goal, data, "relieves", seen, frozenset())
+    return root, [n for n in graph.nodes if n not in seen]
+
+
+@graph_app.command("show")
+def show(
+    path: Path = typer.Argument(..., help="A concept graph (.json, .graphml, .gexf)."),
+) -> None:
+    """Print a graph as a tree: each primitive pain, the goals relieving it, the resources they
+    consume and the goals restoring those."""
+    from cogarch.graphio import read_graph
+
+    graph = read_graph(path)
+    scenario = graph.graph.get("scenario") or "unknown scenario"
+    tree, unreached = graph_tree(
+        graph,
+        title=f"{path}: {scenario}, {graph.number_of_nodes()} nodes, "
+        f"{graph.number_of_edges()} edges",
+    )
+    console.print(tree)
+    if unreached:
+        console.print(Text("not reached from a pain: ", style="dim") + Text(", ".join(unreached)))
+
+
+@graph_app.command("check")
+def check(
+    path: Path = typer.Argument(..., help="A concept graph (.json, .graphml, .gexf)."),
+    scenario: str = typer.Argument(..., help="Scenario file or built-in name to check against."),
+) -> None:
+    """Compare a graph with a scenario's rules: each rule learned, missing or wrong, and the
+    extra edges. Exit 0 when every rule is learned, 1 when not, 2 on bad input."""
+    from cogarch.evaluation import coverage
+    from cogarch.graphio import read_graph
+    from cogarch.scenario.builtin import resolve_scenario
+    from cogarch.world.rules import compile_rules
+
+    graph = read_graph(path)
+    sc = resolve_scenario(scenario)
+    rules = compile_rules(sc)
+    learned_on = graph.graph.get("scenario")
+    if learned_on and learned_on != sc.name:
+        err_console.print(
+            f"note: {path} was learned on {learned_on!r}, checked against "
+            f"{sc.name!r}; nodes are matched by name",
+            highlight=False,
+        )
+    cov = coverage(graph, rules)
+    table = Table(title=f"{path} against {sc.name}")
+    table.add_column("rule")
+    table.add_column("status")
+    table.add_column("detail")
+    for rc in cov.rules:
+        detail = "; ".join(
+            [*(f"wrong: {w}" for w in rc.wrong), *(f"missing: {m}" for m in rc.missing)]
+        )
+        table.add_row(rc.rule, Text(rc.status, style=STATUS_STYLE[rc.status]), detail)
+    console.print(table)
+    n_ok = sum(rc.status == "learned" for rc in cov.rules)
+    console.print(f"{n_ok} of {len(cov.rules)} rules learned", highlight=False)
+    if cov.extra:
+        console.print(f"{len(cov.extra)} extra edges (match no rule):", highlight=False)
+        for e in cov.extra:
+            console.print(f"  {e}", highlight=False)
+    if not cov.complete:
+        raise typer.Exit(1)
+
+
+@graph_app.command("export")
+def export(
+    path: Path = typer.Argument(..., help="A concept graph (.json, .graphml, .gexf)."),
+    out: Path = typer.Argument(
+        ..., help="Output; the format is the suffix: .json .graphml .gexf .dot .mmd."
+    ),
+) -> None:
+    """Convert a concept graph to another format (written atomically)."""
+    from cogarch.graphio import graph_format, read_graph, write_graph
+
+    fmt = graph_format(out)
+    check_writable(out, "OUT")
+    graph = read_graph(path)
+    write_graph(graph, out)
+    console.print(
+        f"wrote {out} ({fmt.summary}: {graph.number_of_nodes()} nodes, "
+        f"{graph.number_of_edges()} edges)",
+        highlight=False,
+    )

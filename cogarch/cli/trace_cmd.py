@@ -1,0 +1,44 @@
+"""``cogarch trace show``: render a saved trace file exactly as ``cogarch run --trace`` does."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import typer
+
+from cogarch.cli.common import console
+from cogarch.cli.main import app
+
+trace_app = typer.Typer(
+    help="Read saved reasoning traces (cogarch run --trace-file).", no_args_is_help=True
+)
+app.add_typer(trace_app, name="trace")
+
+
+@trace_app.command("show")
+def show(
+    path: Path = typer.Argument(..., help="A trace file written by --trace-file (JSON lines)."),
+    events: bool = typer.Option(
+        False,
+        "--events",
+        help="Only steps where something was learned or the winning pain changed.",
+    ),
+    steps: str | None = typer.Option(
+        None, "--steps", help="Only steps A to B-1 (A:B, A: or :B; 0-based)."
+    ),
+) -> None:
+    """Print the steps of a saved trace."""
+    from cogarch.trace import TracePrinter, parse_window, read_trace
+
+    window = parse_window(steps, option="--steps") if steps is not None else None
+    trace = read_trace(path)
+    h = trace.header
+    console.print(
+        f"trace of {h.get('agent', '?')} on {h.get('scenario', '?')} "
+        f"({h.get('mode', '?')}, seed {h.get('seed', '?')}): {len(trace.events):,} steps",
+        style="dim",
+        highlight=False,
+    )
+    printer = TracePrinter(console, level="events" if events else "all", window=window)
+    for event in trace.events:
+        printer(event)

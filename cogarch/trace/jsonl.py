@@ -1,0 +1,128 @@
+"""Trace files: the events of a run as JSON lines, written atomically, read back checked.
+
+Line 1 is a header ``{"format": "cogarch-trace", "version": 1, "scenario", "agent", "mode",
+"seed", "steps"}``; every further line is one :class:`~cogarch.events.StepEvent` as
+``StepEvent.to_dict()``. The file appears only when the run finished: events go to a temporary
+file in the same folder, renamed into place by :meth:`TraceWriter.commit`.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import tempfile
+from dataclasses import dataclass
+from pathlib import Path
+from types import TracebackType
+from typing import IO, Any
+
+from cogarch.errors import CogarchError
+from cogarch.events import StepEvent
+
+TRACE_FORMAT = "cogarch-trace"
+TRACE_VERSION = 1
+
+
+class TraceFileError(CogarchError):
+    """A trace file that cannot be read (not JSON lines, wrong header, bad event)."""
+
+
+@dataclass(frozen=True)
+class Trace:
+    header: dict[str, Any]
+    events: tuple[StepEvent, ...]
+
+
+class TraceWriter:
+    """An event sink that writes JSON lines; use as a context manager around the run.
+
+    Leaving the block normally renames the file into place; an exception removes it.
+    """
+
+    def __init__(self, path: Path, header: dict[str, Any]) -> None:
+        self.path = Path(path)
+        self.header = {"format": TRACE_FORMAT, "version": TRACE_VERSION, **header}
+        self._fh: IO[str] | None = None
+        self._tmp: str | None = None
+        self.count = 0
+
+    def __enter__(self) -> TraceWriter:
+        folder = self.path.parent if str(self.path.parent) else Path(".")
+        fd, self._tmp = tempfile.mkstemp(dir=folder, prefix=".cogarch-trace-")
+        self._fh = os.fdopen(fd, "w", encoding="utf-8")
+        self._fh.write(json.dumps(self.header) + "\n")
+        return self
+
+    def __call__(self, event: StepEvent) -> None:
+        assert self._fh is not None, "TraceWriter used outside its with-block"
+        self._fh.write(json.dumps(event.to_dict(), separators=(",", ":")) + "\n")
+        self.count += 1
+
+    def __exit__(
+        self, kind: type[BaseException] | None, exc: BaseException | None, tb: TracebackType | None
+    ) -> None:
+        if kind is None:
+            self.commit()
+        else:
+            self.discard()
+
+    def commit(self) -> None:
+        if self._fh is None or self._tmp is None:
+            return
+        self._fh.close()
+        os.replace(self._tmp, self.path)
+        self._fh = self._tmp = None
+
+    def discard(self) -> None:
+        if self._fh is not None:
+            self._fh.close()
+        if self._tmp is not None:
+            Path(self._tmp).unlink(missing_ok=True)
+        self._fh = self._tmp = None
+
+
+def read_trace(path: Path | str) -> Trace:
+    """Read and check a trace file; TraceFileError names the file and line of any problem."""
+    path = Path(path)
+    try:
+        raw = path.read_bytes()
+    except FileNotFoundError:
+        raise TraceFileError(f"{path}: no such file") from None
+    except IsADirectoryError:
+        raise TraceFileError(f"{path}: is a folder") from None
+    except OSError as exc:
+        raise TraceFileError(f"{path}: cannot read: {exc.strerror}") from None
+    try:
+        text = raw.decode("utf-8")
+    except UnicodeDecodeError as exc:
+        raise TraceFileError(f"{path}: not UTF-8 text (offset {exc.start})") from None
+    lines = text.splitlines()
+    if not lines:
+        raise TraceFileError(f"{path}: empty file (expected a cogarch trace header)")
+    header = _json_line(path, 1, lines[0])
+    if not isinstance(header, dict) or header.get("format") != TRACE_FORMAT:
+        raise TraceFileError(f"{path}:1: not a cogarch trace (no {TRACE_FORMAT!r} header)")
+    if header.get("version") != TRACE_VERSION:
+        raise TraceFileError(
+            f"{path}:1: trace version {header.get('version')!r} is not supported "
+            f"(this cogarch reads version {TRACE_VERSION})"
+        )
+    events = []
+    for n, line in enumerate(lines[1:], start=2):
+        if not line.strip():
+            continue
+        data = _json_line(path, n, line)
+        if not isinstance(data, dict):
+            raise TraceFileError(f"{path}:{n}: expected a JSON object (one step event)")
+        try:
+            events.append(StepEvent.from_dict(data))
+        except (TypeError, ValueError, KeyError, AttributeError) as exc:
+            raise TraceFileError(f"{path}:{n}: not a step event: {exc}") from None
+    return Trace(header, tuple(events))
+
+
+def _json_line(path: Path, n: int, line: str) -> Any:
+    try:
+        return json.loads(line)
+    except json.JSONDecodeError as exc:
+        raise TraceFileError(f"{path}:{n}:{exc.colno}: not valid JSON: {exc.msg}") from None

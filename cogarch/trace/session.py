@@ -1,0 +1,96 @@
+"""The trace outputs of one ``cogarch run``: printed steps, live dashboard, trace file.
+
+:class:`TraceOptions` checks the flags before the run (bad values and unwritable paths fail
+first); :meth:`TraceOptions.open` gives the event sink for the runner (None when nothing is
+traced, so agents skip building events) and, on leaving, closes the dashboard and moves the
+trace file into place, only if the run finished.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterator
+from contextlib import ExitStack, contextmanager
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+from rich.console import Console
+
+from cogarch.errors import UsageError
+from cogarch.events import EventSink, StepEvent
+from cogarch.trace.jsonl import TraceWriter
+from cogarch.trace.live import LiveDashboard
+from cogarch.trace.printer import TracePrinter
+from cogarch.trace.select import Level, Window, parse_level, parse_window
+
+
+@dataclass(frozen=True)
+class TraceOptions:
+    """What to trace; ``level`` None means no printed trace."""
+
+    level: Level | None = None
+    window: Window | None = None
+    live: bool = False
+    file: Path | None = None
+
+    @classmethod
+    def from_flags(
+        cls,
+        *,
+        trace: bool,
+        level: str | None,
+        steps: str | None,
+        live: bool,
+        file: Path | None,
+    ) -> TraceOptions:
+        """Check the run flags. ``--trace-level`` or ``--trace-steps`` alone turn the trace on;
+        ``--live`` draws a dashboard instead of printing steps, so the two exclude each other."""
+        from cogarch.cli.common import check_writable
+
+        lvl = parse_level(level) if level is not None else None
+        window = parse_window(steps, option="--trace-steps") if steps is not None else None
+        printed = trace or lvl is not None or window is not None
+        if printed and live:
+            raise UsageError("--live draws a dashboard; it cannot be combined with --trace, "
+                             "--trace-level or --trace-steps (use --trace-file to keep the steps)")
+        if file is not None:
+            if file.suffix.lower() not in (".jsonl", ".ndjson"):
+                raise UsageError(f"--trace-file {file}: expected a .jsonl file")
+            check_writable(file, "--trace-file")
+        return cls(level=(lvl or "all") if printed else None, window=window, live=live,
+                   file=file)
+
+    @property
+    def any(self) -> bool:
+        return self.level is not None or self.live or self.file is not None
+
+    @contextmanager
+    def open(
+        self, console: Console, *, header: dict[str, Any], steps: int
+    ) -> Iterator[tuple[EventSink | None, LiveDashboard | None]]:
+        """(event sink or None, dashboard or None) for the run inside the block."""
+        sinks: list[EventSink] = []
+        dashboard = None
+        with ExitStack() as stack:
+            if self.file is not None:
+                sinks.append(stack.enter_context(TraceWriter(self.file, header)))
+            if self.level is not None:
+                sinks.append(TracePrinter(console, level=self.level, window=self.window))
+            if self.live:
+                title = f"{header.get('agent')} on {header.get('scenario')} ({header.get('mode')})"
+                dashboard = stack.enter_context(LiveDashboard(console, title=title, steps=steps))
+                sinks.append(dashboard)
+            yield _fan_out(sinks), dashboard
+
+
+def _fan_out(sinks: list[EventSink]) -> EventSink | None:
+    if not sinks:
+        return None
+    if len(sinks) == 1:
+        return sinks[0]
+
+    def emit(event: StepEvent) -> None:
+        for sink in sinks:
+            sink(event)
+
+    return emit
