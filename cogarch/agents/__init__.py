@@ -38,6 +38,12 @@ AGENTS: dict[str, AgentEntry] = {
                    "RandomAgent", "NoParams"),
         AgentEntry("oracle", "reads the rules, plans backward (the floor)", "cogarch.agents.oracle",
                    "OracleAgent", "OracleParams", privileged=True),
+        AgentEntry("falcon", "TD-FALCON: fusion ART with bounded Q-learning (the RL baseline)",
+                   "cogarch.agents.falcon", "TDFalconAgent", "FalconParams"),
+        AgentEntry("q", "tabular Q-learning over discretised availabilities and pains",
+                   "cogarch.agents.qlearning", "QLearningAgent", "QParams"),
+        AgentEntry("ml", "motivated learning: pains, abstract goals, backward planning",
+                   "cogarch.agents.ml", "MLAgent", "MLParams"),
     ]
 }
 

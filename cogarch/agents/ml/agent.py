@@ -1,0 +1,226 @@
+"""The motivated-learning agent: motivation picks a pain, deliberation plans, learning updates.
+
+Each step: read the pains (primitive from the observation, abstract from the agent's own
+formula) and let them compete (:mod:`.motivation`). The winner is served by backward planning
+through the learned concept graph (:class:`~cogarch.deliberation.GoalIndex`); with no known
+goal for it, the agent explores (:mod:`.explore`). With every pain below its threshold it is
+curious; once curiosity is bored it keeps serving its strongest primitive pain, since idling
+only lets pain grow. :mod:`.learning` then reads what the step changed. The agent sees only
+:class:`~cogarch.world.Knowledge` and observations, never the rules.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import networkx as nx
+import numpy as np
+
+from cogarch.agents.ml.explore import Explorer
+from cogarch.agents.ml.learning import Learner
+from cogarch.agents.ml.memory import ConceptMemory
+from cogarch.agents.ml.motivation import NO_WINNER, Motivation
+from cogarch.agents.ml.params import MLParams
+from cogarch.concepts import add_node, new_graph
+from cogarch.concepts.graph import EDGE_KINDS
+from cogarch.events import EventSink, Learned, PainReading, StepEvent, describe_outcome
+from cogarch.world import Knowledge, Observation, Visibility
+
+_REASONS = ("planned", "exploring", "curious")
+PLANNED, EXPLORING, CURIOUS = range(3)
+
+
+@dataclass(frozen=True)
+class WarmStart:
+    """What :meth:`MLAgent.warm_start` took from a graph: copied count and ignored ids."""
+
+    matched: int
+    ignored: tuple[str, ...]
+
+
+class MLAgent:
+    """Motivated learning on a concept graph built from experience (``concept_graph``)."""
+
+    name = "ml"
+
+    def __init__(self, params: MLParams | None = None) -> None:
+        self.params = params or MLParams()
+        self._memory: ConceptMemory | None = None
+        self._empty = new_graph()
+
+    # -- the Agent protocol -------------------------------------------------------------------
+
+    def reset(
+        self, *, knowledge: Knowledge, rng: np.random.Generator, emit: EventSink | None = None
+    ) -> None:
+        p = self.params
+        self._k, self._emit = knowledge, emit
+        self._memory = mem = ConceptMemory(knowledge)
+        self._motivation = Motivation(
+            thresholds=knowledge.pain_thresholds, n_resources=len(knowledge.resources), params=p
+        )
+        self._learner = Learner(mem, self._motivation, p)
+        self._explorer = Explorer(rng=rng, boredom_passes=p.boredom_passes)
+        self._vis: Visibility | None = None
+        self._can_do: list[bool] = []
+        self._res_visible: list[bool] = [False] * len(knowledge.resources)
+        self._avail: list[float] = [1.0] * len(knowledge.resources)
+        self._decided_for: Observation | None = None
+        self._winner, self._goals, self._reason = NO_WINNER, [], CURIOUS
+
+    @property
+    def concept_graph(self) -> nx.DiGraph:
+        """The learned graph (schema: :mod:`cogarch.concepts.graph`); empty before reset."""
+        return self._empty if self._memory is None else self._memory.graph
+
+    @property
+    def graph_revision(self) -> int:
+        """Bumped whenever a node, edge, weight or bias of the graph changes."""
+        return 0 if self._memory is None else self._memory.revision
+
+    def act(self, observation: Observation) -> int:
+        if observation.visible is not self._vis:
+            self._on_stage(observation.visible)
+        av, vis = observation.availability, self._res_visible
+        avail = self._avail = [a if v else 1.0 for a, v in zip(av, vis)]
+        self._decided_for = observation
+        mot = self._motivation
+        winner = mot.winner(observation.pains, avail)
+        if winner == NO_WINNER:
+            action = self._explorer.curious(self._memory.facts)  # type: ignore[union-attr]
+            if action is not None:
+                self._winner, self._goals, self._reason = NO_WINNER, [], CURIOUS
+                return action
+            winner = mot.strongest_primitive(observation.pains)
+        self._winner = winner
+        goals = self._memory.index.plan(  # type: ignore[union-attr]
+            winner, availability=avail, can_do=self._can_do, scarce=self.params.scarce
+        )
+        self._goals = goals
+        if goals:
+            self._reason = PLANNED
+            return goals[-1]
+        self._reason = EXPLORING
+        serves = self._memory.index.serves[winner]  # type: ignore[union-attr]
+        return self._explorer.explore(winner, lambda a: any(g == a for g, _ in serves))
+
+    def learn(self, before: Observation, action: int, after: Observation) -> None:
+        if self._decided_for is not before:  # learning from a step it did not decide
+            self._decided_for = None
+            if before.visible is not self._vis:
+                self._on_stage(before.visible)
+            av = before.availability
+            self._avail = [a if v else 1.0 for a, v in zip(av, self._res_visible)]
+            self._winner, self._goals, self._reason = NO_WINNER, [], CURIOUS
+        log: list[Learned] | None = [] if self._emit is not None else None
+        self._learner.update(before, action, after, visible=self._res_visible, log=log)
+        if self._emit is not None:
+            self._emit(self._event(before, action, after, log or []))
+
+    # -- warm start ---------------------------------------------------------------------------
+
+    def warm_start(self, graph: nx.DiGraph) -> WarmStart:
+        """Copy the nodes and edges of ``graph`` whose names exist in this scenario (after reset).
+
+        Abstract pains keep their bias and counts; goal edges keep weight, tries and successes.
+        Everything naming a sensor, motor, pain or resource this scenario lacks is ignored.
+        """
+        mem = self._require()
+        mot = self._motivation
+        size = mem.graph.number_of_nodes() + mem.graph.number_of_edges()
+        ignored: list[str] = []
+        for node, data in graph.nodes(data=True):
+            c = _abstract_resource(mem, node)
+            if c is not None:
+                if not mot.has_abstract[c]:
+                    mot.create(c)
+                    mot.importance[c] = int(data.get("importance", 0))
+                    mot.difficulty[c] = int(data.get("difficulty", 0))
+                    mot.bias[c] = float(data.get("bias", 0.0))
+                    mem.add_abstract(c, step=-1, importance=mot.importance[c],
+                                     difficulty=mot.difficulty[c])["bias"] = mot.bias[c]
+            elif mem.goal_action(node) is None and mem.target(node) is None:
+                ignored.append(str(node))
+        for u, v, data in graph.edges(data=True):
+            kind = data.get("kind")
+            name = f"{u} -{kind}-> {v}"
+            if kind == "about":
+                c = _abstract_resource(mem, u)
+                if c is None or mem.resource_index(v) != c:
+                    ignored.append(name)
+                continue
+            a, t = mem.goal_action(u), mem.target(v)
+            if a is None or t is None or kind not in EDGE_KINDS or (
+                (kind == "relieves") != (t < mem.n_pains)
+            ):
+                ignored.append(name)
+                continue
+            edge = mem.add_goal_edge(
+                a, t, kind, weight=float(data.get("weight", self.params.initial_weight)), step=-1,
+                tries=int(data.get("tries", 0)), successes=int(data.get("successes", 0)),
+            )
+            if edge is None:
+                ignored.append(name)
+        for node in graph.nodes:
+            if node not in mem.graph and (
+                mem.goal_action(node) is not None or mem.target(node) is not None
+            ):
+                add_node(mem.graph, node, created_at=-1)
+        mem.revision += 1
+        matched = mem.graph.number_of_nodes() + mem.graph.number_of_edges() - size
+        return WarmStart(matched=matched, ignored=tuple(ignored))
+
+    # -- internals ----------------------------------------------------------------------------
+
+    def _require(self) -> ConceptMemory:
+        if self._memory is None:
+            raise RuntimeError("MLAgent used before reset")
+        return self._memory
+
+    def _on_stage(self, vis: Visibility) -> None:
+        self._vis = vis
+        self._can_do = [bool(x) for x in vis.mask]
+        self._res_visible = [i in vis.resources for i in range(len(self._k.resources))]
+        self._explorer.on_stage(vis.actions)
+
+    def _event(
+        self, before: Observation, action: int, after: Observation, learned: list[Learned]
+    ) -> StepEvent:
+        mem, mot, k = self._require(), self._motivation, self._k
+        readings = [
+            PainReading(mem.target_ids[i], float(v), True) for i, v in enumerate(before.pains)
+        ]
+        readings += [
+            PainReading(mem.abstract_ids[c], mot.abstract_value(c, self._avail), False)
+            for c in mot.abstract
+        ]
+        winner = None if self._winner == NO_WINNER else self._winner_id(self._winner)
+        plan: tuple[str, ...] = ()
+        if winner is not None:
+            plan = (winner, *(mem.goal_ids[g] for g in self._goals))
+        return StepEvent(
+            step=before.step,
+            agent=self.name,
+            action=k.label(action),
+            reason=_REASONS[self._reason],  # type: ignore[arg-type]
+            pains=tuple(readings),
+            winner=winner,
+            plan=plan,
+            outcome=describe_outcome(k.pains, k.resources, after.relieved, after.changed),
+            learned=tuple(learned),
+        )
+
+    def _winner_id(self, winner: int) -> str:
+        mem = self._require()
+        if winner < mem.n_pains:
+            return mem.target_ids[winner]
+        return mem.abstract_ids[winner - mem.n_pains]
+
+
+def _abstract_resource(mem: ConceptMemory, node: object) -> int | None:
+    if not isinstance(node, str) or not node.startswith("abstract:"):
+        return None
+    try:
+        return mem.abstract_ids.index(node)
+    except ValueError:
+        return None

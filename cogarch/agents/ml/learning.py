@@ -1,0 +1,158 @@
+"""Learning from what one step visibly changed: edges, weights, abstract pains and biases.
+
+The learner reads only the observations: a pain that fell (``relieved``), a visible resource whose
+availability rose or fell (``changed``). An observed effect creates its edge (weight
+``initial_weight``) or strengthens it (``w += eta (1 - w)``). An effect the goal's known edges
+made *expected* but that did not happen weakens that edge (``w -= eta_failure w``, never below
+``min_weight``, so a random failure to find a resource never erases what was learned). Expected
+means: the pain was above zero (relieves), the resource was visible and not full (restores), the
+resource was visible (consumes). A try that changed nothing is a failed attempt to get each
+visible resource the goal is known to consume (difficulty). When a goal reduced a pain -- relieved
+a primitive pain, or restored a resource that has an abstract pain -- each resource it consumed
+gains importance, and gets its abstract pain if it has none yet (once per resource).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+
+from cogarch.agents.ml.memory import ConceptMemory, KnownEdge
+from cogarch.agents.ml.motivation import Motivation
+from cogarch.agents.ml.params import MLParams
+from cogarch.events import Learned
+from cogarch.world import Observation
+
+
+class Learner:
+    """Applies one transition to the memory (graph) and the motivation (abstract pains)."""
+
+    def __init__(self, memory: ConceptMemory, motivation: Motivation, params: MLParams) -> None:
+        self.memory = memory
+        self.motivation = motivation
+        self.params = params
+
+    def update(
+        self,
+        before: Observation,
+        action: int,
+        after: Observation,
+        *,
+        visible: Sequence[bool],
+        log: list[Learned] | None,
+    ) -> None:
+        """Learn from doing ``action`` in ``before``; ``visible`` is per resource, in ``before``."""
+        mem = self.memory
+        known = mem.edges[action]
+        relieved, changed = after.relieved, after.changed
+        if not relieved and not changed:
+            if known:
+                self._nothing_happened(action, known, before, visible, log)
+            return
+        n = mem.n_pains
+        observed: dict[int, str] = {p: "relieves" for p, _ in relieved}
+        for c, delta in changed:
+            observed[n + c] = "restores" if delta > 0 else "consumes"
+        for edge in known:
+            kind = observed.get(edge.target)
+            if kind == edge.kind:
+                self._strengthen(action, edge, log)
+            elif kind is None and self._expected(edge, before, visible):
+                self._weaken(action, edge, log)
+        step = before.step
+        for target, kind in observed.items():
+            if mem.edge(action, target) is None:
+                self._new_edge(action, target, kind, step, log)  # type: ignore[arg-type]
+        mot = self.motivation
+        if relieved or any(delta > 0 and mot.has_abstract[c] for c, delta in changed):
+            for c, delta in changed:
+                if delta < 0:
+                    self._useful_use(c, step, log)
+
+    # -- edges --------------------------------------------------------------------------------
+
+    def _expected(self, edge: KnownEdge, before: Observation, visible: Sequence[bool]) -> bool:
+        n = self.memory.n_pains
+        if edge.kind == "relieves":
+            return before.pains[edge.target] > 0.0
+        c = edge.target - n
+        if edge.kind == "restores":
+            return visible[c] and before.availability[c] < 1.0
+        return visible[c]
+
+    def _strengthen(self, action: int, edge: KnownEdge, log: list[Learned] | None) -> None:
+        d = edge.data
+        d["tries"] += 1
+        d["successes"] += 1
+        d["weight"] += self.params.eta * (1.0 - d["weight"])
+        self.memory.revision += 1
+        if log is not None:
+            log.append(Learned("weight", self._edge_name(action, edge), "strengthened", d["weight"]))
+
+    def _weaken(self, action: int, edge: KnownEdge, log: list[Learned] | None) -> None:
+        d = edge.data
+        d["tries"] += 1
+        p = self.params
+        d["weight"] = max(p.min_weight, d["weight"] - p.eta_failure * d["weight"])
+        self.memory.revision += 1
+        if log is not None:
+            log.append(Learned("weight", self._edge_name(action, edge), "weakened", d["weight"]))
+
+    def _new_edge(
+        self, action: int, target: int, kind: str, step: int, log: list[Learned] | None
+    ) -> None:
+        mem = self.memory
+        goal, node = mem.goal_ids[action], mem.target_ids[target]
+        new_goal, new_target = goal not in mem.graph, node not in mem.graph
+        edge = mem.add_goal_edge(
+            action, target, kind, weight=self.params.initial_weight, step=step  # type: ignore[arg-type]
+        )
+        if edge is None or log is None:
+            return
+        if new_goal:
+            log.append(Learned("node", goal, "goal"))
+        if new_target:
+            log.append(Learned("node", node, "resource" if target >= mem.n_pains else "pain"))
+        log.append(Learned("edge", self._edge_name(action, edge), kind, edge.data["weight"]))
+
+    def _edge_name(self, action: int, edge: KnownEdge) -> str:
+        mem = self.memory
+        return f"{mem.goal_ids[action]} -{edge.kind}-> {mem.target_ids[edge.target]}"
+
+    def _nothing_happened(
+        self,
+        action: int,
+        known: list[KnownEdge],
+        before: Observation,
+        visible: Sequence[bool],
+        log: list[Learned] | None,
+    ) -> None:
+        n = self.memory.n_pains
+        for edge in known:
+            if self._expected(edge, before, visible):
+                self._weaken(action, edge, log)
+                if edge.kind == "consumes":
+                    self._set_bias(edge.target - n, self.motivation.failed(edge.target - n), log)
+
+    # -- abstract pains -------------------------------------------------------------------------
+
+    def _useful_use(self, c: int, step: int, log: list[Learned] | None) -> None:
+        mot, mem = self.motivation, self.memory
+        if not mot.has_abstract[c]:
+            mot.create(c)
+            mem.add_abstract(c, step=step, importance=0, difficulty=mot.difficulty[c])
+            if log is not None:
+                log.append(Learned("abstract_pain", mem.abstract_ids[c],
+                                   "lack of " + mem.target_ids[mem.n_pains + c].partition(":")[2]))
+        self._set_bias(c, mot.used(c), log)
+
+    def _set_bias(self, c: int, bias: float, log: list[Learned] | None) -> None:
+        mot, mem = self.motivation, self.memory
+        if not mot.has_abstract[c]:
+            return  # difficulty is counted before the abstract pain exists; the node comes later
+        node = mem.graph.nodes[mem.abstract_ids[c]]
+        node["bias"] = bias
+        node["importance"] = mot.importance[c]
+        node["difficulty"] = mot.difficulty[c]
+        mem.revision += 1
+        if log is not None:
+            log.append(Learned("bias", mem.abstract_ids[c], "", bias))

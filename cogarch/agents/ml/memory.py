@@ -1,0 +1,108 @@
+"""The agent's concept graph (networkx, the graph of record) and the fast indices beside it.
+
+Every learned fact lives in the graph, in the schema of :mod:`cogarch.concepts.graph`. For the
+per-step hot path the memory also keeps int-indexed lists that hold *the same* edge-data dicts
+networkx stores, so updating a weight through the index updates the graph; nothing is rebuilt
+per step. Targets are ints: primitive pain ``i`` is ``i``, resource ``c`` is ``n_pains + c``.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import networkx as nx
+
+from cogarch.concepts import abstract_id, add_edge, add_node, goal_id, new_graph, pain_id, resource_id
+from cogarch.concepts.graph import EdgeKind
+from cogarch.deliberation import GoalIndex
+from cogarch.world import Knowledge
+
+
+@dataclass(slots=True)
+class KnownEdge:
+    """One learned goal edge as the learner sees it: what it expects from the goal."""
+
+    target: int  # pain index, or n_pains + resource index
+    kind: EdgeKind  # relieves | restores | consumes
+    data: dict  # networkx's own edge-data dict (weight, tries, successes, created_at)
+
+
+class ConceptMemory:
+    """Names <-> indices, the networkx graph, and per-goal / per-target edge lists."""
+
+    def __init__(self, knowledge: Knowledge) -> None:
+        k = knowledge
+        self.n_pains = len(k.pains)
+        self.n_motors = len(k.motors)
+        self.goal_ids = [goal_id(m, s) for s in k.sensors for m in k.motors]
+        self.target_ids = [pain_id(p) for p in k.pains] + [resource_id(r) for r in k.resources]
+        self.abstract_ids = [abstract_id(r) for r in k.resources]
+        self.graph: nx.DiGraph = new_graph(scenario=k.scenario)
+        self.revision = 0
+        self.facts = 0  # edges and abstract pains learned: curiosity's measure of progress
+        self.index = GoalIndex(
+            n_pains=self.n_pains,
+            goal_ranks=_ranks(self.goal_ids),
+            resource_ranks=_ranks(self.target_ids[self.n_pains:]),
+        )
+        #: Per action id: the edges learned for that goal (empty: no known effect).
+        self.edges: list[list[KnownEdge]] = [[] for _ in self.goal_ids]
+        self._by_pair: dict[tuple[int, int], KnownEdge] = {}
+        self._goal_of = {g: a for a, g in enumerate(self.goal_ids)}
+        self._target_of = {t: i for i, t in enumerate(self.target_ids)}
+        for p in self.target_ids[: self.n_pains]:
+            add_node(self.graph, p, created_at=0)
+
+    def edge(self, action: int, target: int) -> KnownEdge | None:
+        return self._by_pair.get((action, target))
+
+    def add_goal_edge(
+        self, action: int, target: int, kind: EdgeKind, *, weight: float, step: int,
+        tries: int = 1, successes: int = 1,
+    ) -> KnownEdge | None:
+        """Learn ``goal -kind-> target``; None if the goal already has another edge to it."""
+        g, t = self.goal_ids[action], self.target_ids[target]
+        if self.graph.has_edge(g, t):
+            return None
+        add_node(self.graph, g, created_at=step)
+        add_node(self.graph, t, created_at=step)
+        add_edge(self.graph, g, t, kind, weight=weight, created_at=step)
+        data = self.graph.adj[g][t]
+        data["tries"], data["successes"] = tries, successes
+        known = KnownEdge(target, kind, data)
+        self.edges[action].append(known)
+        self._by_pair[(action, target)] = known
+        if kind == "consumes":
+            self.index.add_consumes(action, target - self.n_pains)
+        else:
+            self.index.add_serves(action, target, data)
+        self.revision += 1
+        self.facts += 1
+        return known
+
+    def add_abstract(self, resource: int, *, step: int, **attrs: object) -> dict:
+        """Create the abstract pain for lack of ``resource`` and its ``about`` edge."""
+        a, r = self.abstract_ids[resource], self.target_ids[self.n_pains + resource]
+        add_node(self.graph, a, created_at=step, **attrs)
+        add_edge(self.graph, a, r, "about", weight=1.0, created_at=step)
+        self.revision += 1
+        self.facts += 1
+        return self.graph.nodes[a]
+
+    def goal_action(self, node: str) -> int | None:
+        return self._goal_of.get(node)
+
+    def target(self, node: str) -> int | None:
+        return self._target_of.get(node)
+
+    def resource_index(self, node: str) -> int | None:
+        t = self._target_of.get(node)
+        return None if t is None or t < self.n_pains else t - self.n_pains
+
+
+def _ranks(ids: list[str]) -> list[int]:
+    order = sorted(range(len(ids)), key=ids.__getitem__)
+    ranks = [0] * len(ids)
+    for position, i in enumerate(order):
+        ranks[i] = position
+    return ranks

@@ -1,0 +1,60 @@
+"""Parameters of the motivated-learning agent: every constant of its formulas, with defaults.
+
+A scenario may override any of them in its ``agents.ml`` block; unknown keys are errors
+(:class:`~cogarch.agents.base.AgentParams` forbids extras). docs/ml-agent.md explains each
+choice and what the paper leaves open.
+"""
+
+from __future__ import annotations
+
+from pydantic import Field
+
+from cogarch.agents.base import AgentParams
+
+
+class MLParams(AgentParams):
+    """Learning rates, thresholds, the bias formula and the exploration budget."""
+
+    initial_weight: float = Field(
+        default=0.5, gt=0.0, le=1.0,
+        description="Weight of an edge the first time its effect is observed.",
+    )
+    eta: float = Field(
+        default=0.2, gt=0.0, le=1.0,
+        description="Strengthening rate on an observed effect: w += eta * (1 - w).",
+    )
+    eta_failure: float = Field(
+        default=0.1, gt=0.0, lt=1.0,
+        description="Weakening rate on an expected effect that did not happen: w -= eta_failure * w.",
+    )
+    min_weight: float = Field(
+        default=0.01, gt=0.0, le=1.0,
+        description="Floor of a learned edge's weight: random failures never erase an edge.",
+    )
+    abstract_threshold: float = Field(
+        default=0.4, ge=0.0, le=1.0,
+        description="An abstract pain below this does not compete for attention.",
+    )
+    bias_max: float = Field(
+        default=1.0, gt=0.0, le=10.0,
+        description="Upper bound of an abstract pain's bias b_c.",
+    )
+    bias_scale: float = Field(
+        default=5.0, gt=0.0,
+        description="b_c = bias_max * (1 - exp(-(importance + difficulty_weight * difficulty) / bias_scale)).",
+    )
+    difficulty_weight: float = Field(
+        default=1.0, ge=0.0,
+        description="How much one failed attempt to get c counts against one useful use of c.",
+    )
+    scarce: float = Field(
+        default=0.5, gt=0.0, le=1.0,
+        description="The planner restores a goal's input first when its availability is below this.",
+    )
+    boredom_passes: int = Field(
+        default=2, ge=0, le=10_000,
+        description=(
+            "Curiosity is bored after this many passes over the visible pairs in a row that "
+            "taught nothing new (0: never curious); a new stage renews it."
+        ),
+    )
