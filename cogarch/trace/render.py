@@ -85,7 +85,8 @@ def learned_text(item: Learned) -> Text:
     if item.value is not None:
         value = f"{item.value:g}" if item.kind == "category" else f"{item.value:.3g}"
         text.append(f" {VALUE_PREFIX.get(item.kind, '=')}{value}", style=style)
-    if item.detail:
+    # A detail that only repeats the subject ("goal", "relieves") is noise.
+    if item.detail and item.detail.lower() not in item.subject.lower():
         text.append(f" ({item.detail})", style="dim")
     return text
 

@@ -1,0 +1,123 @@
+"""The step renderer on recorded consoles: what a user sees, in colour and as plain text."""
+
+from __future__ import annotations
+
+import io
+import re
+
+from rich.console import Console
+from trace_samples import HUNGER, chain_event, falcon_event, ml_events
+
+from cogarch.events import PainReading, StepEvent
+from cogarch.trace import TracePrinter, Window, plan_chain, render_step
+from cogarch.trace.render import BAR_WIDTH, bar
+
+ANSI = re.compile(r"\x1b\[")
+
+
+def recorded(*, colour: bool) -> Console:
+    return Console(record=True, width=100, force_terminal=colour, color_system="standard"
+                   if colour else None, file=open("/dev/null", "w"))  # noqa: SIM115
+
+
+def plain(console: Console) -> str:
+    return console.export_text(styles=False)
+
+
+def test_plan_is_a_chain_from_the_winner_down_to_the_action():
+    assert plan_chain(("pain:hunger", "goal:Eat@Food", "goal:Buy@Grocery")) == (
+        "hunger <- Eat@Food <- Buy@Grocery")
+    assert plan_chain(("abstract:food", "goal:Buy@Grocery")) == "lack of food <- Buy@Grocery"
+
+
+def test_bars_scale_to_one_or_the_largest_pain():
+    assert bar(0.5, 1.0) == "█" * (BAR_WIDTH // 2) + "░" * (BAR_WIDTH // 2)
+    assert bar(0.0, 1.0) == "░" * BAR_WIDTH
+    assert bar(2.0, 1.0) == "█" * BAR_WIDTH
+
+
+def test_an_ml_step_shows_pains_winner_plan_action_outcome_and_learning():
+    c = recorded(colour=False)
+    c.print(render_step(chain_event()))
+    lines = plain(c).splitlines()
+    assert lines[0] == "step 12  ml  Buy@Grocery  planned"
+    assert re.fullmatch(r"  pains    hunger       █{12}░{8} 0\.62 ◀ winner", lines[1])
+    assert re.fullmatch(r"           lack of food █{3}░{17} 0\.14", lines[2])
+    assert lines[3] == "  plan     hunger <- Eat@Food <- Buy@Grocery"
+    assert lines[4] == "  did      Buy@Grocery (planned) -> food +0.22"
+    assert lines[5] == ("  learned  ~ weight goal:Buy@Grocery -restores-> resource:food w=0.6 "
+                        "(strengthened)")
+    assert len(lines) == 6
+
+
+def test_a_falcon_step_shows_top_q_values_td_error_and_categories():
+    c = recorded(colour=False)
+    c.print(render_step(falcon_event()))
+    text = plain(c)
+    q_line = "Eat@Food 0.812 | Buy@Grocery 0.600 | Work@Office 0.400 | Play@Sandbox 0.300"
+    assert f"  Q        {q_line}\n" in text
+    assert "Study@School" not in text  # only the top four
+    assert "  TD       error -0.0421, 14 categories\n" in text
+    assert "  did      Eat@Food (exploit) -> hunger -0.50\n" in text
+    assert "  learned  * category category 14 #14 (new)\n" in text
+    assert "plan" not in text
+
+
+def test_colour_on_a_terminal_and_none_in_a_file():
+    tty, file = io.StringIO(), io.StringIO()
+    Console(file=tty, force_terminal=True, width=100).print(render_step(chain_event()))
+    Console(file=file, width=100).print(render_step(chain_event()))  # not a terminal
+    assert ANSI.search(tty.getvalue())
+    assert not ANSI.search(file.getvalue())
+    assert ANSI.sub("", re.sub(r"\x1b\[[0-9;]*m", "", tty.getvalue())) == file.getvalue()
+
+
+def test_learned_items_are_highlighted_by_kind():
+    c = recorded(colour=True)
+    c.print(render_step(ml_events()[1]))
+    styled = c.export_text(styles=True)
+    # New edges and abstract pains are bold; the escape sequence opens before the item.
+    assert re.search(r"\x1b\[1;32m\+ edge goal:Eat@Food -relieves-> pain:hunger", styled)
+    assert re.search(r"\x1b\[1;35m\+ abstract pain abstract:food", styled)
+
+
+def test_level_all_prints_every_step_in_the_window():
+    c = recorded(colour=False)
+    printer = TracePrinter(c, level="all", window=Window(1, 4))
+    for e in ml_events():
+        printer(e)
+    heads = [ln for ln in plain(c).splitlines() if ln.startswith("step ")]
+    assert [h.split()[1] for h in heads] == ["1", "2", "3"]
+
+
+def test_level_events_prints_learning_and_winner_changes_only():
+    c = recorded(colour=False)
+    printer = TracePrinter(c, level="events")
+    for e in ml_events():
+        printer(e)
+    heads = [ln.split()[1] for ln in plain(c).splitlines() if ln.startswith("step ")]
+    # 0: first step; 1: learned; 2: winner None -> hunger; 3: hunger -> lack of food; 4: same.
+    assert heads == ["0", "1", "2", "3"]
+    assert printer.shown == 4
+
+
+def test_an_agent_without_pain_readings_shows_its_winner():
+    c = recorded(colour=False)
+    c.print(render_step(StepEvent(step=0, agent="oracle", action="Eat@Food", reason="oracle",
+                                  winner=HUNGER, plan=(HUNGER, "goal:Eat@Food"))))
+    assert plain(c).splitlines()[1:] == [
+        "  winner   hunger",
+        "  plan     hunger <- Eat@Food",
+        "  did      Eat@Food (oracle) -> nothing",
+    ]
+
+
+def test_pains_above_one_rescale_the_bars():
+    c = recorded(colour=False)
+    c.print(render_step(StepEvent(step=0, agent="ml", action="Eat@Food", reason="planned",
+                                  pains=(PainReading(HUNGER, 2.0, True),
+                                         PainReading("abstract:food", 1.0, False)),
+                                  winner=HUNGER)))
+    lines = plain(c).splitlines()
+    assert "█" * BAR_WIDTH in lines[1]
+    assert "█" * (BAR_WIDTH // 2) + "░" * (BAR_WIDTH // 2) in lines[2]

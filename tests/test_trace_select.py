@@ -1,0 +1,52 @@
+"""Choosing the steps of a trace: the A:B window and the events level."""
+
+from __future__ import annotations
+
+import pytest
+from trace_samples import ml_events
+
+from cogarch.errors import UsageError
+from cogarch.trace import StepSelector, Window, parse_level, parse_window
+
+
+@pytest.mark.parametrize(
+    ("text", "window"),
+    [
+        ("3:7", Window(3, 7)),
+        ("3:", Window(3, None)),
+        (":7", Window(0, 7)),
+        (" 0 : 1 ", Window(0, 1)),
+    ],
+)
+def test_window_forms(text, window):
+    assert parse_window(text) == window
+
+
+@pytest.mark.parametrize("text", ["3", "a:b", "-1:4", "7:3", "4:4", "1:2:3", ""])
+def test_bad_windows_are_usage_errors(text):
+    with pytest.raises(UsageError, match="--steps"):
+        parse_window(text)
+
+
+def test_window_is_half_open():
+    w = Window(2, 4)
+    assert [s for s in range(6) if s in w] == [2, 3]
+    assert 10**9 in Window(5)
+
+
+def test_level_names():
+    assert parse_level("events") == "events"
+    with pytest.raises(UsageError, match="expected all or events"):
+        parse_level("some")
+
+
+def test_hidden_steps_still_count_for_winner_changes():
+    # Step 3 changes the winner; with the window starting at 4 it is hidden, and step 4 (same
+    # winner as step 3, nothing learned) must not count as a change.
+    select = StepSelector(level="events", window=Window(4))
+    assert [select(e) for e in ml_events()] == [False, False, False, False, False]
+
+
+def test_events_level_without_window():
+    select = StepSelector(level="events")
+    assert [select(e) for e in ml_events()] == [True, True, True, True, False]
