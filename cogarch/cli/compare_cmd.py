@@ -1,0 +1,166 @@
+"""``cogarch compare``: several agents x seeds on one scenario; table, text curves, plot."""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import typer
+from rich.markup import escape
+from rich.table import Table
+
+from cogarch.cli.common import check_writable, console
+from cogarch.cli.main import app
+from cogarch.cli.sweep_cmd import (
+    backend_from_flags,
+    check_mode,
+    fmt_stat,
+    progress_bar,
+    split_ints,
+    split_names,
+)
+from cogarch.errors import UsageError
+
+#: Points of the text curve table.
+CHECKPOINTS = 8
+
+
+def comparison_table(cmp: Any) -> Table:
+    """Per agent: learned_all_at, converged_at, tail pain, and the tail ratio to the first agent."""
+    from cogarch.experiments.aggregate import geometric_mean
+
+    ratios = cmp.tail_ratios()
+    table = Table(title=f"{cmp.scenario} ({cmp.mode}): {len(cmp.records[cmp.reference])} seeds")
+    for col in (
+        "agent",
+        "learned_all_at",
+        "converged_at",
+        "tail pain",
+        "mean pain",
+        f"tail / {cmp.reference}",
+    ):
+        table.add_column(col, justify="left" if col == "agent" else "right")
+    for s in cmp.summaries():
+        r = ratios.get(s.agent)
+        ratio = (
+            "-"
+            if r is None
+            else (
+                f"{geometric_mean(r):.3g} [{np.nanmin(r):.3g}-{np.nanmax(r):.3g}]"
+                if len(r) > 1
+                else f"{r[0]:.3g}"
+            )
+        )
+        table.add_row(
+            s.agent,
+            fmt_stat(s.learned_all_at),
+            fmt_stat(s.converged_at),
+            f"{s.tail_pain_mean:.4f} ± {s.tail_pain_sd:.4f}",
+            f"{s.mean_pain:.4f}",
+            ratio,
+        )
+    table.caption = escape(
+        "step counts: median [min-max] over the runs that reached it, then runs/seeds; "
+        "tail = mean pain over the last 25 %; ratio = geometric mean [min-max] over "
+        "paired seeds"
+    )
+    return table
+
+
+def curve_table(cmp: Any) -> Table:
+    """The moving-average curves (mean over seeds) and ratio curves at a few checkpoints."""
+    bands = cmp.bands()
+    steps = next(iter(bands.values())).steps
+    idx = np.unique(
+        np.linspace(0, len(steps) - 1, min(CHECKPOINTS, len(steps))).round().astype(int)
+    )
+    table = Table(title="moving average of P_p (window 200), mean over seeds")
+    table.add_column("step", no_wrap=True)
+    for i in idx:
+        table.add_column(f"{int(steps[i]):,}", justify="right")
+    for agent, band in bands.items():
+        table.add_row(agent, *(f"{band.center[i]:.3f}" for i in idx))
+    for agent, band in cmp.ratio_bands().items():
+        table.add_row(f"{agent}/{cmp.reference}", *(f"{band.center[i]:.3g}" for i in idx))
+    return table
+
+
+@app.command()
+def compare(
+    scenario: str = typer.Argument(..., help="Scenario file or built-in name (paper-6, ...)."),
+    agents: str = typer.Option("ml,falcon", "--agents", help="Agents, first is the reference."),
+    seeds: int | None = typer.Option(None, "--seeds", help="Number of seeds (default 5)."),
+    seed_list: str | None = typer.Option(None, "--seed-list", help="Explicit seeds, e.g. 1,2,3."),
+    base_seed: int = typer.Option(0, "--base-seed", help="Root of the derived seeds."),
+    mode: str | None = typer.Option(None, "--mode", help="normal or graded (default: the file's)."),
+    steps: int | None = typer.Option(None, "--steps", help="Steps per run (default: the file's)."),
+    plot: Path | None = typer.Option(None, "--plot", help="Write the curves as a PNG here."),
+    out: Path | None = typer.Option(
+        None, "--out", "-o", help="Keep run files, summary and manifest in this folder (resumable)."
+    ),
+    workers: int | None = typer.Option(
+        None, "--workers", "-w", help="Parallel runs (default: CPU count)."
+    ),
+    backend: str = typer.Option("local", "--backend", help="local (process pool) or dask."),
+    scheduler: str | None = typer.Option(None, "--scheduler", help="Dask scheduler address."),
+    connect_timeout: float = typer.Option(
+        10.0, "--connect-timeout", help="Seconds to wait for the Dask scheduler."
+    ),
+    quiet: bool = typer.Option(False, "--quiet", "-q", help="No progress bar, no tables."),
+) -> None:
+    """Compare agents on one scenario over seeds: curves with spread, ratio curve, a table."""
+    from cogarch.agents import agent_entry
+    from cogarch.experiments.compare import compare as run_compare
+    from cogarch.experiments.sweep import SweepError
+    from cogarch.scenario.builtin import resolve_scenario
+
+    names = split_names(agents, "--agents") or []
+    for name in names:
+        agent_entry(name)
+    check_mode(mode)
+    if seeds is not None and seed_list is not None:
+        raise UsageError("give --seeds (a count) or --seed-list, not both")
+    if seeds is not None and not 1 <= seeds <= 10_000:
+        raise UsageError(f"--seeds {seeds}: expected 1 to 10,000")
+    explicit = split_ints(seed_list, "--seed-list")
+    if explicit is not None and any(not 0 <= s < 2**63 for s in explicit):
+        raise UsageError("--seed-list: seeds must be 0 to 2**63 - 1")
+    if steps is not None and not 1 <= steps <= 100_000_000:
+        raise UsageError(f"--steps {steps}: expected 1 to 100,000,000")
+    if plot is not None:
+        check_writable(plot, "--plot")
+        from cogarch.experiments.plots import new_figure
+
+        new_figure(width=1, height=1)  # fail now, not after the runs, if matplotlib is missing
+    be = backend_from_flags(backend, workers, scheduler, connect_timeout)
+    sc = resolve_scenario(scenario)
+    seed_arg: int | list[int] = explicit if explicit is not None else (seeds or 5)
+    total = len(names) * (len(seed_arg) if isinstance(seed_arg, list) else seed_arg)
+    with progress_bar(total, f"compare on {sc.name}", quiet=quiet) as on_result:
+        try:
+            cmp = run_compare(
+                sc,
+                agents=names,
+                seeds=seed_arg,
+                base_seed=base_seed,
+                mode=mode,
+                steps=steps,
+                backend=be,
+                out_dir=out,  # type: ignore[arg-type]
+                on_result=on_result,
+            )
+        except SweepError as exc:
+            from cogarch.cli.common import err_console
+
+            err_console.print(f"error: {exc}", markup=False, highlight=False, soft_wrap=True)
+            raise typer.Exit(1) from None
+    if plot is not None:
+        from cogarch.experiments.plots import comparison
+
+        comparison(cmp, plot, threshold=sum(p.threshold for p in sc.pains.values()))
+    if not quiet:
+        console.print(comparison_table(cmp))
+        console.print(curve_table(cmp))
+        if plot is not None:
+            console.print(f"wrote {plot}", highlight=False)

@@ -1,0 +1,238 @@
+"""``cogarch sweep``: levels x modes x agents x seeds in parallel, resumable, with a summary.
+
+Also holds the pieces ``cogarch compare`` shares: list flags, the backend flags, the progress bar.
+"""
+
+from __future__ import annotations
+
+import os
+from collections.abc import Callable, Iterator
+from contextlib import contextmanager
+from pathlib import Path
+from typing import Any
+
+import typer
+from rich.table import Table
+
+from cogarch.cli.common import console, err_console
+from cogarch.cli.main import app
+from cogarch.errors import UsageError
+
+
+def split_names(value: str | None, flag: str) -> list[str] | None:
+    """``"ml,falcon"`` -> ``["ml", "falcon"]``; None stays None; an empty list is an error."""
+    if value is None:
+        return None
+    names = [v.strip() for v in value.split(",") if v.strip()]
+    if not names:
+        raise UsageError(f"{flag}: empty list")
+    return names
+
+
+def split_ints(value: str | None, flag: str) -> list[int] | None:
+    names = split_names(value, flag)
+    if names is None:
+        return None
+    try:
+        return [int(v) for v in names]
+    except ValueError:
+        raise UsageError(f"{flag} {value!r}: expected integers separated by commas") from None
+
+
+def check_mode(mode: str | None) -> None:
+    if mode is not None and mode not in ("normal", "graded"):
+        raise UsageError(f"--mode {mode!r}: expected normal or graded")
+
+
+def backend_from_flags(
+    backend: str, workers: int | None, scheduler: str | None, timeout: float
+) -> Any:
+    from cogarch.experiments.backends import make_backend
+
+    if timeout <= 0:
+        raise UsageError(f"--connect-timeout {timeout:g}: expected a positive number of seconds")
+    return make_backend(
+        backend,
+        workers=default_workers() if workers is None else workers,
+        scheduler=scheduler,
+        timeout=timeout,
+    )
+
+
+def default_workers() -> int:
+    return os.cpu_count() or 1
+
+
+@contextmanager
+def progress_bar(total: int, what: str, *, quiet: bool) -> Iterator[Callable[..., None]]:
+    """A rich progress bar over runs; yields the ``on_result`` callback that advances it."""
+    if quiet:
+        yield lambda task, record, skipped: None
+        return
+    from rich.progress import (
+        BarColumn,
+        MofNCompleteColumn,
+        Progress,
+        TextColumn,
+        TimeElapsedColumn,
+        TimeRemainingColumn,
+    )
+
+    with Progress(
+        TextColumn("{task.description}"),
+        BarColumn(),
+        MofNCompleteColumn(),
+        TimeElapsedColumn(),
+        TimeRemainingColumn(),
+        TextColumn("{task.fields[last]}"),
+        console=err_console,
+        transient=False,
+    ) as bar:
+        job = bar.add_task(what, total=total, last="")
+        skipped = 0
+
+        def on_result(task: Any, record: dict[str, Any], was_skipped: bool) -> None:
+            nonlocal skipped
+            skipped += was_skipped
+            note = f"{skipped} already done" if was_skipped else task.run_id
+            bar.update(job, advance=1, last=note)
+
+        yield on_result
+
+
+def fmt_stat(stat: Any) -> str:
+    """``median [min-max] k/K`` of a step count over seeds, or ``never 0/K``."""
+    if stat.count == 0:
+        return f"never 0/{stat.runs}"
+    spread = f" [{stat.lo:,}-{stat.hi:,}]" if stat.count > 1 else ""
+    return f"{stat.median:,.0f}{spread} {stat.count}/{stat.runs}"
+
+
+def summary_table(records: list[dict[str, Any]], title: str) -> Table:
+    """One row per (scenario, mode, agent): runs, learned_all_at, converged_at, tail pain."""
+    from cogarch.experiments import aggregate
+
+    table = Table(title=title)
+    for col in (
+        "scenario",
+        "mode",
+        "agent",
+        "runs",
+        "learned_all_at",
+        "converged_at",
+        "tail pain",
+        "mean pain",
+    ):
+        table.add_column(col, justify="left" if col in ("scenario", "mode", "agent") else "right")
+    groups: dict[tuple[str, str, str], list[dict[str, Any]]] = {}
+    for r in records:
+        groups.setdefault((r["scenario"], r["mode"], r["agent"]), []).append(r)
+    for (scenario, mode, agent), rs in groups.items():
+        s = aggregate.summarize(agent, rs)
+        table.add_row(
+            scenario,
+            mode,
+            agent,
+            str(s.runs),
+            fmt_stat(s.learned_all_at),
+            fmt_stat(s.converged_at),
+            f"{s.tail_pain_mean:.4f} ± {s.tail_pain_sd:.4f}",
+            f"{s.mean_pain:.4f}",
+        )
+    return table
+
+
+@app.command()
+def sweep(
+    spec_file: Path | None = typer.Argument(
+        None,
+        help="Sweep YAML (levels, scenarios, modes, agents, seeds, steps); flags override it.",
+        metavar="[SWEEP.yaml]",
+    ),
+    levels: str | None = typer.Option(
+        None, "--levels", help="Built-in chain sizes, e.g. 6,10,14,18."
+    ),
+    scenarios: str | None = typer.Option(
+        None, "--scenarios", help="Scenario files or built-in names, comma-separated."
+    ),
+    modes: str | None = typer.Option(
+        None, "--modes", help="normal,graded (default: each scenario's own)."
+    ),
+    agents: str | None = typer.Option(None, "--agents", help="Agents, e.g. ml,falcon,oracle."),
+    seeds: int | None = typer.Option(
+        None, "--seeds", help="Number of seeds (derived from --base-seed)."
+    ),
+    seed_list: str | None = typer.Option(None, "--seed-list", help="Explicit seeds, e.g. 1,2,3."),
+    base_seed: int | None = typer.Option(
+        None, "--base-seed", help="Root of the derived seeds (default 0)."
+    ),
+    steps: int | None = typer.Option(
+        None, "--steps", help="Steps per run (default: each scenario's)."
+    ),
+    name: str | None = typer.Option(
+        None, "--name", help="Sweep name (default: the file's, or 'sweep')."
+    ),
+    out: Path | None = typer.Option(
+        None, "--out", "-o", help="Output folder (default: runs/NAME)."
+    ),
+    workers: int | None = typer.Option(
+        None, "--workers", "-w", help="Parallel runs (default: CPU count)."
+    ),
+    backend: str = typer.Option("local", "--backend", help="local (process pool) or dask."),
+    scheduler: str | None = typer.Option(
+        None, "--scheduler", help="Dask scheduler address (default: a local Dask cluster)."
+    ),
+    connect_timeout: float = typer.Option(
+        10.0, "--connect-timeout", help="Seconds to wait for the Dask scheduler."
+    ),
+    quiet: bool = typer.Option(False, "--quiet", "-q", help="No progress bar, no table."),
+) -> None:
+    """Run a sweep in parallel; rerunning the same sweep skips the runs already finished."""
+    from cogarch.experiments.sweep import SweepError, run_sweep
+    from cogarch.experiments.sweepfile import load_sweep, override, plan
+
+    base = load_sweep(spec_file) if spec_file is not None else None
+    if seeds is not None and seed_list is not None:
+        raise UsageError("give --seeds (a count) or --seed-list, not both")
+    seed_value: int | list[int] | None = (
+        seeds if seeds is not None else split_ints(seed_list, "--seed-list")
+    )
+    spec = override(
+        base,
+        name=name,
+        levels=split_ints(levels, "--levels"),
+        scenarios=split_names(scenarios, "--scenarios"),
+        modes=split_names(modes, "--modes"),
+        agents=split_names(agents, "--agents"),
+        seeds=seed_value,
+        base_seed=base_seed,
+        steps=steps,
+    )
+    be = backend_from_flags(backend, workers, scheduler, connect_timeout)
+    tasks = plan(spec, base_dir=spec_file.parent if spec_file is not None else None)
+    out_dir = out if out is not None else Path("runs") / spec.name
+    with progress_bar(len(tasks), f"sweep {spec.name}", quiet=quiet) as on_result:
+        try:
+            outcome = run_sweep(
+                tasks,
+                backend=be,
+                out_dir=out_dir,
+                specs=[spec.model_dump(mode="json")],
+                on_result=on_result,
+            )
+        except SweepError as exc:
+            err_console.print(f"error: {exc}", markup=False, highlight=False, soft_wrap=True)
+            raise typer.Exit(1) from None
+    if not quiet:
+        console.print(
+            summary_table(
+                outcome.records,
+                f"sweep {spec.name}: {len(tasks)} runs "
+                f"({outcome.ran} run now, {outcome.skipped} already done)",
+            )
+        )
+        console.print(
+            f"wrote {out_dir}/summary.csv, {out_dir}/manifest.json and "
+            f"{len(tasks)} files under {out_dir}/runs",
+            highlight=False,
+        )

@@ -1,0 +1,193 @@
+"""Where runs execute: in this process, on a local process pool, or on a Dask cluster.
+
+Every backend maps :func:`cogarch.experiments.tasks.execute` over tasks and yields
+``(task, record)`` as runs finish (in any order). A run's result depends only on its task, so
+every backend gives the same records for the same sweep; only the timing fields differ.
+"""
+
+from __future__ import annotations
+
+import multiprocessing
+from collections.abc import Callable, Iterable, Iterator
+from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor, wait
+from typing import Any, Protocol
+
+from cogarch.errors import UsageError
+from cogarch.experiments.tasks import RunTask, execute
+
+Record = dict[str, Any]
+Execute = Callable[[RunTask], Record]
+
+#: Seconds to wait for a Dask scheduler before giving up (an unreachable address fails fast).
+DEFAULT_CONNECT_TIMEOUT = 10.0
+
+
+class Backend(Protocol):
+    """Runs tasks; a context manager so pools and clients are always shut down."""
+
+    name: str
+
+    def map_unordered(
+        self, tasks: Iterable[RunTask], fn: Execute = execute
+    ) -> Iterator[tuple[RunTask, Record]]: ...
+
+    def __enter__(self) -> Backend: ...
+
+    def __exit__(self, *exc: object) -> None: ...
+
+
+class SerialBackend:
+    """Runs every task in this process, one after the other (``--workers 1``)."""
+
+    name = "serial"
+
+    def map_unordered(
+        self, tasks: Iterable[RunTask], fn: Execute = execute
+    ) -> Iterator[tuple[RunTask, Record]]:
+        for task in tasks:
+            yield task, fn(task)
+
+    def __enter__(self) -> SerialBackend:
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        return None
+
+
+class LocalBackend:
+    """A pool of ``workers`` processes on this machine.
+
+    Processes are started with ``spawn`` (not ``fork``): the parent runs a progress-bar thread,
+    and a forked child could inherit a lock that thread holds. At most ``2 * workers`` tasks are
+    in flight, so a stopped sweep loses little work and memory stays flat.
+    """
+
+    name = "local"
+
+    def __init__(self, workers: int) -> None:
+        if workers < 1:
+            raise UsageError(f"--workers {workers}: expected at least 1")
+        self.workers = workers
+        self._pool: ProcessPoolExecutor | None = None
+
+    def __enter__(self) -> LocalBackend:
+        ctx = multiprocessing.get_context("spawn")
+        self._pool = ProcessPoolExecutor(max_workers=self.workers, mp_context=ctx)
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        if self._pool is not None:
+            self._pool.shutdown(wait=True, cancel_futures=True)
+            self._pool = None
+
+    def map_unordered(
+        self, tasks: Iterable[RunTask], fn: Execute = execute
+    ) -> Iterator[tuple[RunTask, Record]]:
+        assert self._pool is not None, "use LocalBackend as a context manager"
+        pending: dict[Future[Record], RunTask] = {}
+        queue = iter(tasks)
+        limit = 2 * self.workers
+
+        def top_up() -> None:
+            for task in queue:
+                pending[self._pool.submit(fn, task)] = task  # type: ignore[union-attr]
+                if len(pending) >= limit:
+                    break
+
+        top_up()
+        while pending:
+            done, _ = wait(pending, return_when=FIRST_COMPLETED)
+            for fut in done:
+                task = pending.pop(fut)
+                yield task, fut.result()
+            top_up()
+
+
+class DaskBackend:
+    """A Dask cluster: an existing scheduler at ``address``, or a local cluster when None.
+
+    Workers need ``cogarch`` importable (same version); results come back to this process,
+    which writes every file, so workers need no shared disk.
+    """
+
+    name = "dask"
+
+    def __init__(
+        self, address: str | None, *, workers: int = 1, timeout: float = DEFAULT_CONNECT_TIMEOUT
+    ) -> None:
+        self.address, self.workers, self.timeout = address, workers, timeout
+        self._client: Any = None
+        self._cluster: Any = None
+
+    def __enter__(self) -> DaskBackend:
+        try:
+            from distributed import Client, LocalCluster
+        except ImportError:
+            raise UsageError(
+                "--backend dask needs dask and distributed: pip install 'cogarch[dask]'"
+            ) from None
+        if self.address is None:
+            self._cluster = LocalCluster(
+                n_workers=self.workers, threads_per_worker=1, processes=True, dashboard_address=None
+            )
+            self._client = Client(self._cluster)
+            return self
+        try:
+            self._client = Client(self.address, timeout=self.timeout)
+        except (OSError, TimeoutError) as exc:
+            raise UsageError(
+                f"--scheduler {self.address}: cannot reach a Dask scheduler within "
+                f"{self.timeout:g} s ({type(exc).__name__}: {exc})"
+            ) from None
+        except ValueError as exc:  # a malformed address
+            raise UsageError(f"--scheduler {self.address}: {exc}") from None
+        except Exception as exc:  # something answered, but it is not a Dask scheduler
+            raise UsageError(
+                f"--scheduler {self.address}: not a usable Dask scheduler "
+                f"({type(exc).__name__}: {str(exc)[:200]})"
+            ) from None
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        if self._client is not None:
+            self._client.close()
+        if self._cluster is not None:
+            self._cluster.close()
+        self._client = self._cluster = None
+
+    def map_unordered(
+        self, tasks: Iterable[RunTask], fn: Execute = execute
+    ) -> Iterator[tuple[RunTask, Record]]:
+        from distributed import as_completed
+
+        assert self._client is not None, "use DaskBackend as a context manager"
+        tasks = list(tasks)
+        if not tasks:
+            return
+        # pure=False: equal tasks are still separate runs; the key keeps the task's id readable.
+        futures = [
+            self._client.submit(fn, t, pure=False, key=f"cogarch-{t.run_id}-{i}")
+            for i, t in enumerate(tasks)
+        ]
+        by_key = {f.key: t for f, t in zip(futures, tasks, strict=True)}
+        for fut, record in as_completed(futures, with_results=True):
+            yield by_key[fut.key], record
+
+
+def make_backend(
+    name: str,
+    *,
+    workers: int,
+    scheduler: str | None = None,
+    timeout: float = DEFAULT_CONNECT_TIMEOUT,
+) -> Backend:
+    """The backend for ``--backend NAME``: ``local`` (``--workers 1``: in-process) or ``dask``."""
+    if workers < 1:
+        raise UsageError(f"--workers {workers}: expected at least 1")
+    if name == "local":
+        if scheduler is not None:
+            raise UsageError("--scheduler only applies to --backend dask")
+        return SerialBackend() if workers == 1 else LocalBackend(workers)
+    if name == "dask":
+        return DaskBackend(scheduler, workers=workers, timeout=timeout)
+    raise UsageError(f"--backend {name!r}: expected local or dask")

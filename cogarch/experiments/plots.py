@@ -1,0 +1,261 @@
+"""Figures with matplotlib's object-oriented API on the Agg backend (optional extra ``plot``).
+
+``comparison`` draws one scenario's curves and ratios; ``fig2``/``fig3``/``fig4`` draw the
+paper's three figures from sweep records. Nothing touches ``pyplot`` (no global state, no
+display needed), and every PNG is written to a temporary file and renamed into place.
+"""
+
+from __future__ import annotations
+
+import os
+import tempfile
+from collections.abc import Mapping, Sequence
+from pathlib import Path
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+
+from cogarch.errors import UsageError
+from cogarch.experiments import aggregate
+from cogarch.experiments.aggregate import Band, Record
+
+if TYPE_CHECKING:
+    from matplotlib.axes import Axes
+    from matplotlib.figure import Figure
+
+    from cogarch.experiments.compare import Comparison
+
+LABELS = {
+    "ml": "ML",
+    "falcon": "TD-FALCON (RL)",
+    "q": "Q-learning",
+    "oracle": "oracle",
+    "random": "random",
+}
+COLORS = {
+    "ml": "tab:blue",
+    "falcon": "tab:red",
+    "q": "tab:orange",
+    "oracle": "tab:green",
+    "random": "tab:gray",
+}
+#: The ranges of the RL/ML ratio the paper reports (Fig. 4 text), drawn for reference.
+PAPER_RATIO = {6: (10.0, 250.0), 10: (100.0, 1000.0), 14: (100.0, 1000.0), 18: (100.0, 1000.0)}
+DPI = 120
+
+
+def label(agent: str) -> str:
+    return LABELS.get(agent, agent)
+
+
+def color(agent: str, i: int = 0) -> str:
+    return COLORS.get(agent, f"C{i % 10}")
+
+
+def new_figure(*, width: float, height: float) -> Figure:
+    """A Figure on an Agg canvas; a clear error when matplotlib is not installed."""
+    try:
+        from matplotlib.backends.backend_agg import FigureCanvasAgg
+        from matplotlib.figure import Figure
+    except ImportError:
+        raise UsageError("plots need matplotlib: pip install 'cogarch[plot]'") from None
+    fig = Figure(figsize=(width, height), layout="constrained")
+    FigureCanvasAgg(fig)
+    return fig
+
+
+def save(fig: Figure, path: Path) -> None:
+    """Write ``fig`` as PNG, whole or not at all (temporary file, then rename)."""
+    folder = path.parent if str(path.parent) else Path(".")
+    fd, tmp = tempfile.mkstemp(dir=folder, prefix=".cogarch-", suffix=".png")
+    os.close(fd)
+    try:
+        fig.savefig(tmp, format="png", dpi=DPI, metadata={"Software": None})
+        os.replace(tmp, path)
+    except BaseException:
+        Path(tmp).unlink(missing_ok=True)
+        raise
+
+
+def draw_band(ax: Axes, band: Band, *, name: str, c: str, width: float = 1.4) -> None:
+    ax.fill_between(band.steps, band.lo, band.hi, color=c, alpha=0.2, linewidth=0)
+    ax.plot(band.steps, band.center, color=c, linewidth=width, label=f"{name} (n={band.n})")
+
+
+def _pain_axes(ax: Axes, bands: Mapping[str, Band], *, threshold: float | None, title: str) -> None:
+    for i, (agent, band) in enumerate(bands.items()):
+        draw_band(ax, band, name=label(agent), c=color(agent, i))
+    if threshold is not None:
+        ax.axhline(threshold, color="black", linestyle=":", linewidth=0.8, label="threshold")
+    ax.set_title(title)
+    ax.set_xlabel("iteration")
+    ax.set_ylabel("moving average of $P_p$ (window 200)")
+    ax.set_ylim(bottom=0)
+    ax.legend(fontsize="small")
+
+
+def _ratio_axes(
+    ax: Axes,
+    bands: Mapping[str, Band],
+    *,
+    reference: str,
+    title: str,
+    paper: tuple[float, float] | None = None,
+) -> None:
+    if paper is not None:
+        ax.axhspan(
+            *paper, color="gold", alpha=0.25, label=f"paper's range {paper[0]:g}-{paper[1]:g}"
+        )
+    for i, (agent, band) in enumerate(bands.items()):
+        draw_band(ax, band, name=f"{label(agent)} / {label(reference)}", c=color(agent, i + 1))
+    ax.axhline(1.0, color="black", linestyle=":", linewidth=0.8)
+    ax.set_yscale("log")
+    ax.set_title(title)
+    ax.set_xlabel("iteration")
+    ax.set_ylabel("ratio of $P_p$ moving averages")
+    ax.legend(fontsize="small")
+
+
+def comparison(cmp: Comparison, path: Path, *, threshold: float | None = None) -> None:
+    """Curves with their spread over seeds and, with two or more agents, the ratio curves."""
+    ratios = cmp.ratio_bands()
+    fig = new_figure(width=8, height=7 if ratios else 4)
+    axes = fig.subplots(2 if ratios else 1, 1, squeeze=False)[:, 0]
+    _pain_axes(
+        axes[0],
+        cmp.bands(),
+        threshold=threshold,
+        title=f"{cmp.scenario} ({cmp.mode}): mean over seeds, band = min..max",
+    )
+    if ratios:
+        _ratio_axes(
+            axes[1],
+            ratios,
+            reference=cmp.reference,
+            title="paired by seed: geometric mean, band = min..max",
+        )
+    save(fig, path)
+
+
+def fig2(
+    records: Sequence[Record], path: Path, *, scenarios: Mapping[int, str], agent: str = "ml"
+) -> None:
+    """Iterations until the agent learned every dependency, normal vs graded, by level.
+
+    A line joins the medians of the runs that learned; every run is a dot; a run that never
+    learned is a hollow triangle at its run length (a lower bound, not a value).
+    """
+    fig = new_figure(width=7, height=4.5)
+    ax = fig.subplots()
+    levels = sorted(scenarios)
+    styles = {
+        "normal": dict(linewidth=3.0, color="black"),
+        "graded": dict(linewidth=1.0, color="tab:blue"),
+    }
+    for k, (mode, style) in enumerate(styles.items()):
+        medians: list[float] = []
+        xs: list[int] = []
+        shift = (k - 0.5) * 0.25
+        for n in levels:
+            runs = aggregate.select(records, scenario=scenarios[n], agent=agent, mode=mode)
+            if not runs:
+                continue
+            learned = [r["learned_all_at"] for r in runs if r["learned_all_at"] is not None]
+            never = [r["steps"] for r in runs if r["learned_all_at"] is None]
+            ax.scatter([n + shift] * len(learned), learned, s=12, color=style["color"], alpha=0.6)
+            if never:
+                ax.scatter(
+                    [n + shift] * len(never),
+                    never,
+                    s=40,
+                    marker="^",
+                    facecolors="none",
+                    edgecolors=style["color"],
+                )
+            if learned:
+                xs.append(n)
+                medians.append(float(np.median(learned)))
+        ax.plot(xs, medians, marker="o", label=f"{mode} (median of runs that learned)", **style)
+    ax.scatter(
+        [],
+        [],
+        s=40,
+        marker="^",
+        facecolors="none",
+        edgecolors="gray",
+        label="never learned (drawn at run length)",
+    )
+    ax.set_xticks(levels)
+    ax.set_xlabel("levels of hierarchy")
+    ax.set_ylabel("iterations to learn all dependencies")
+    ax.set_title(f"Fig. 2: {label(agent)} in normal vs graded worlds")
+    ax.set_ylim(bottom=0)
+    ax.legend(fontsize="small")
+    save(fig, path)
+
+
+def _grid(n: int) -> tuple[int, int]:
+    return (1, n) if n <= 2 else (2, (n + 1) // 2)
+
+
+def fig3(
+    records: Sequence[Record],
+    path: Path,
+    *,
+    scenarios: Mapping[int, str],
+    agents: Sequence[str] = ("ml", "falcon"),
+    mode: str = "graded",
+    thresholds: Mapping[int, float] | None = None,
+) -> None:
+    """Moving average of P_p for each agent, one panel per level, with the seeds' spread."""
+    levels = sorted(scenarios)
+    rows, cols = _grid(len(levels))
+    fig = new_figure(width=5.5 * cols, height=4 * rows)
+    axes = np.atleast_1d(fig.subplots(rows, cols, squeeze=False).ravel())
+    for ax, letter, n in zip(axes, "abcdefgh", levels, strict=False):
+        bands = {
+            a: aggregate.pain_band(rs)
+            for a in agents
+            if (rs := aggregate.select(records, scenario=scenarios[n], agent=a, mode=mode))
+        }
+        _pain_axes(
+            ax, bands, threshold=(thresholds or {}).get(n), title=f"{letter}) {n} levels, {mode}"
+        )
+    for ax in axes[len(levels) :]:
+        ax.set_visible(False)
+    fig.suptitle("Fig. 3: moving average of $P_p$ (mean over seeds, band = min..max)")
+    save(fig, path)
+
+
+def fig4(
+    records: Sequence[Record],
+    path: Path,
+    *,
+    scenarios: Mapping[int, str],
+    numerator: str = "falcon",
+    denominator: str = "ml",
+    mode: str = "graded",
+) -> None:
+    """The paired RL/ML ratio of P_p moving averages, one panel per level, log scale."""
+    levels = sorted(scenarios)
+    rows, cols = _grid(len(levels))
+    fig = new_figure(width=5.5 * cols, height=4 * rows)
+    axes = np.atleast_1d(fig.subplots(rows, cols, squeeze=False).ravel())
+    for ax, letter, n in zip(axes, "abcdefgh", levels, strict=False):
+        num = aggregate.select(records, scenario=scenarios[n], agent=numerator, mode=mode)
+        den = aggregate.select(records, scenario=scenarios[n], agent=denominator, mode=mode)
+        bands: dict[str, Any] = {numerator: aggregate.ratio_band(num, den)} if num and den else {}
+        _ratio_axes(
+            ax,
+            bands,
+            reference=denominator,
+            title=f"{letter}) {n} levels, {mode}",
+            paper=PAPER_RATIO.get(n),
+        )
+    for ax in axes[len(levels) :]:
+        ax.set_visible(False)
+    fig.suptitle(
+        f"Fig. 4: {label(numerator)} / {label(denominator)} ratio of $P_p$ "
+        "(geometric mean over seeds, band = min..max)"
+    )
+    save(fig, path)

@@ -1,0 +1,231 @@
+"""Run a planned sweep: skip finished runs, execute the rest on a backend, write the results.
+
+Layout of a sweep folder::
+
+    manifest.json        what was asked (specs), scenario hashes, agent parameters, versions
+    runs/RUN_ID.json     one result record per run (written atomically when the run ends)
+    summary.csv          one row per run in plan order, without timing columns
+
+Resume: a run whose file exists is finished and is not run again. Each file is written to a
+temporary name and renamed, so a killed sweep leaves only whole files (a stray ``.cogarch-*``
+temporary is removed on the next start). The summary leaves out the timing fields, so a
+resumed sweep's summary equals an uninterrupted one's byte for byte.
+"""
+
+from __future__ import annotations
+
+import csv
+import io
+import json
+import platform
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass
+from importlib import metadata
+from pathlib import Path
+from typing import Any
+
+from cogarch import __version__
+from cogarch.cli.common import write_json_atomic, write_text_atomic
+from cogarch.errors import UsageError
+from cogarch.experiments.backends import Backend, Record
+from cogarch.experiments.tasks import RunTask
+
+MANIFEST = "manifest.json"
+SUMMARY = "summary.csv"
+RUNS = "runs"
+#: Columns of summary.csv: deterministic fields only (timing lives in the run files).
+SUMMARY_COLUMNS = (
+    "run_id",
+    "scenario",
+    "scenario_hash",
+    "mode",
+    "agent",
+    "seed_index",
+    "seed",
+    "steps",
+    "learned_all_at",
+    "converged_at",
+    "tail_pain",
+    "mean_pain",
+    "threshold",
+    "graph_nodes",
+    "graph_edges",
+)
+
+#: Called once per run as it finishes (``skipped`` when it was already on disk).
+OnResult = Callable[[RunTask, Record, bool], None]
+
+
+class SweepError(Exception):
+    """A run failed on its worker; finished runs are kept, so rerunning resumes."""
+
+
+@dataclass(frozen=True)
+class SweepOutcome:
+    """What a sweep produced: the records in plan order, and how many ran or were skipped."""
+
+    tasks: list[RunTask]
+    records: list[Record]
+    ran: int
+    skipped: int
+    out_dir: Path | None
+
+
+def run_sweep(
+    tasks: Sequence[RunTask],
+    *,
+    backend: Backend,
+    out_dir: Path | None = None,
+    specs: Sequence[dict[str, Any]] = (),
+    on_result: OnResult | None = None,
+) -> SweepOutcome:
+    """Run every task not yet finished in ``out_dir`` (all of them when ``out_dir`` is None)."""
+    ids = [t.run_id for t in tasks]
+    if len(set(ids)) != len(ids):
+        raise UsageError("the sweep plans the same run twice")
+    with backend:  # connect first: an unreachable scheduler must fail before any file is made
+        done: dict[str, Record] = {}
+        if out_dir is not None:
+            _prepare(out_dir, tasks)
+            done = _finished(out_dir, tasks)
+            write_json_atomic(
+                out_dir / MANIFEST, manifest(tasks, specs=specs, backend=backend, status="running")
+            )
+        for task in tasks:
+            if task.run_id in done and on_result is not None:
+                on_result(task, done[task.run_id], True)
+        todo = [t for t in tasks if t.run_id not in done]
+        ran = 0
+        results = backend.map_unordered(todo)
+        while True:
+            try:
+                task, record = next(results)
+            except StopIteration:
+                break
+            except Exception as exc:
+                raise SweepError(
+                    f"a run failed ({type(exc).__name__}: {exc}); "
+                    f"{len(done)} finished runs are kept, rerun to resume"
+                ) from exc
+            if out_dir is not None:
+                write_json_atomic(run_path(out_dir, task), record)
+            done[task.run_id] = record
+            ran += 1
+            if on_result is not None:
+                on_result(task, record, False)
+    records = [done[t.run_id] for t in tasks]
+    if out_dir is not None:
+        write_text_atomic(out_dir / SUMMARY, summary_csv(records))
+        write_json_atomic(
+            out_dir / MANIFEST, manifest(tasks, specs=specs, backend=backend, status="complete")
+        )
+    return SweepOutcome(list(tasks), records, ran, len(tasks) - ran, out_dir)
+
+
+def run_path(out_dir: Path, task: RunTask) -> Path:
+    return out_dir / RUNS / f"{task.run_id}.json"
+
+
+def _prepare(out_dir: Path, tasks: Sequence[RunTask]) -> None:
+    """Create the folders; refuse a folder that holds a different sweep; drop stray temporaries."""
+    if out_dir.exists() and not out_dir.is_dir():
+        raise UsageError(f"--out {out_dir}: is a file, expected a folder")
+    try:
+        (out_dir / RUNS).mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        raise UsageError(f"--out {out_dir}: cannot create it ({exc.strerror or exc})") from None
+    old = out_dir / MANIFEST
+    if old.exists():
+        try:
+            planned = json.loads(old.read_text(encoding="utf-8")).get("runs")
+        except (OSError, ValueError, AttributeError):
+            planned = None
+        if planned != [t.run_id for t in tasks]:
+            raise UsageError(
+                f"--out {out_dir}: holds a different sweep (other scenarios, agents, seeds or "
+                f"steps); choose another folder or remove it"
+            )
+    for stray in (out_dir / RUNS).glob(".cogarch-*"):
+        stray.unlink(missing_ok=True)
+    for stray in out_dir.glob(".cogarch-*"):
+        stray.unlink(missing_ok=True)
+
+
+def _finished(out_dir: Path, tasks: Sequence[RunTask]) -> dict[str, Record]:
+    """Records of the planned runs already on disk (an unreadable file counts as not done)."""
+    done: dict[str, Record] = {}
+    for task in tasks:
+        path = run_path(out_dir, task)
+        try:
+            record = json.loads(path.read_text(encoding="utf-8"))
+        except (OSError, ValueError):
+            continue
+        if isinstance(record, dict) and record.get("run_id") == task.run_id:
+            done[task.run_id] = record
+    return done
+
+
+def summary_rows(records: Sequence[Record]) -> list[dict[str, Any]]:
+    """The summary's rows: the deterministic fields of each record."""
+    rows = []
+    for r in records:
+        graph = r.get("graph") or {}
+        row = {k: r.get(k) for k in SUMMARY_COLUMNS}
+        row["graph_nodes"], row["graph_edges"] = graph.get("nodes"), graph.get("edges")
+        rows.append(row)
+    return rows
+
+
+def summary_csv(records: Sequence[Record]) -> str:
+    """``summary.csv`` text; an empty cell means null (never learned, never converged)."""
+    buf = io.StringIO()
+    writer = csv.DictWriter(buf, fieldnames=SUMMARY_COLUMNS, lineterminator="\n")
+    writer.writeheader()
+    for row in summary_rows(records):
+        writer.writerow({k: "" if v is None else v for k, v in row.items()})
+    return buf.getvalue()
+
+
+def versions(*, dask: bool = False) -> dict[str, str]:
+    """Versions that can change a result (and the backend's, when Dask ran it)."""
+    names = ["numpy", "networkx", "pydantic"] + (["dask", "distributed"] if dask else [])
+    out = {"cogarch": __version__, "python": platform.python_version()}
+    for name in names:
+        try:
+            out[name] = metadata.version(name)
+        except metadata.PackageNotFoundError:
+            out[name] = "missing"
+    return out
+
+
+def manifest(
+    tasks: Sequence[RunTask], *, specs: Sequence[dict[str, Any]], backend: Backend, status: str
+) -> dict[str, Any]:
+    """What the sweep was: its specs, scenario hashes and lengths, agent parameters, versions."""
+    from cogarch.agents import agent_params
+    from cogarch.scenario.model import Scenario
+
+    scenarios: dict[str, Any] = {}
+    for t in tasks:
+        if t.scenario_name in scenarios:
+            continue
+        sc = Scenario.model_validate(t.scenario)
+        agents = sorted({u.agent for u in tasks if u.scenario_name == t.scenario_name})
+        scenarios[t.scenario_name] = {
+            "hash": t.scenario_hash,
+            "default_steps": sc.steps,
+            "rules": len(sc.rules),
+            "agent_params": {
+                a: agent_params(a, sc.agents.get(a)).model_dump(mode="json") for a in agents
+            },
+        }
+    return {
+        "format": 1,
+        "kind": "cogarch-sweep",
+        "status": status,
+        "specs": list(specs),
+        "backend": {"name": backend.name, "workers": getattr(backend, "workers", 1)},
+        "versions": versions(dask=backend.name == "dask"),
+        "scenarios": scenarios,
+        "runs": [t.run_id for t in tasks],
+    }

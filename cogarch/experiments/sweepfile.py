@@ -1,0 +1,231 @@
+"""The sweep spec (levels x modes x agents x seeds), its YAML file, and its expansion into runs.
+
+A sweep file is read with the scenario loader's machinery (safe YAML, no aliases or tags,
+duplicate keys refused, positions kept), so its mistakes are reported the same way:
+``FILE:LINE:COLUMN: field: reason``. Example::
+
+    format: 1
+    name: paper-fig3
+    levels: [6, 10]            # built-in chains (cogarch.scenario.builtin.chain_scenario)
+    scenarios: [my-world.yaml] # and/or scenario files or built-in names, relative to this file
+    modes: [graded]            # default: each scenario's own mode
+    agents: [ml, falcon]
+    seeds: 5                   # a count (derived from base_seed) or an explicit list [1, 2, 3]
+    base_seed: 0
+    steps: 20000               # default: each scenario's own length
+"""
+
+from __future__ import annotations
+
+import os
+from pathlib import Path
+from typing import Annotated, Any, Literal
+
+from pydantic import (
+    BaseModel,
+    ConfigDict,
+    Field,
+    PlainValidator,
+    ValidationError,
+    field_validator,
+    model_validator,
+)
+
+from cogarch.errors import Problem, ScenarioError, UsageError
+from cogarch.experiments.tasks import RunTask, derive_seeds
+from cogarch.scenario.model import Mode, Scenario
+
+MAX_LEVELS = 200
+MAX_STEPS = 100_000_000
+MAX_SEEDS = 10_000
+
+
+class SweepFileError(ScenarioError):
+    """A sweep file that cannot be used; same ``FILE:LINE:COL: field: reason`` form as scenarios."""
+
+
+def _check_seeds(value: Any) -> int | list[int]:
+    """A seed count (1 to MAX_SEEDS) or a non-empty list of distinct seeds; one clear message."""
+
+    def is_int(v: Any) -> bool:
+        return isinstance(v, int) and not isinstance(v, bool)
+
+    if is_int(value):
+        if not 1 <= value <= MAX_SEEDS:
+            raise ValueError(f"a seed count must be 1 to {MAX_SEEDS:,}, got {value}")
+        return int(value)
+    if isinstance(value, list | tuple):
+        if not value:
+            raise ValueError("empty seed list (give a count, e.g. 5, or at least one seed)")
+        for v in value:
+            if not (is_int(v) and 0 <= v < 2**63):
+                raise ValueError(f"seeds must be integers 0 to 2**63 - 1, got {v!r}")
+        return _unique([int(v) for v in value], "seed")
+    raise ValueError(f"expected a seed count (e.g. 5) or a list of seeds, got {value!r}")
+
+
+class SweepSpec(BaseModel):
+    """Which runs a sweep makes: the product of scenarios, modes, agents and seeds."""
+
+    model_config = ConfigDict(extra="forbid", frozen=True)
+
+    format: Literal[1] = 1
+    name: str = Field(default="sweep", pattern=r"^[A-Za-z][A-Za-z0-9_.-]*$")
+    levels: list[Annotated[int, Field(ge=1, le=MAX_LEVELS)]] = []
+    scenarios: list[Annotated[str, Field(min_length=1)]] = []
+    modes: list[Mode] | None = None
+    agents: list[str] = Field(min_length=1)
+    seeds: Annotated[int | list[int], PlainValidator(_check_seeds)] = 5
+    base_seed: Annotated[int, Field(ge=0, lt=2**63)] = 0
+    steps: Annotated[int, Field(ge=1, le=MAX_STEPS)] | None = None
+
+    @field_validator("agents")
+    @classmethod
+    def _known_agents(cls, agents: list[str]) -> list[str]:
+        from cogarch.agents import AGENTS
+
+        for name in agents:
+            if name not in AGENTS:
+                raise ValueError(f"unknown agent {name!r} (known: {', '.join(sorted(AGENTS))})")
+        return _unique(agents, "agent")
+
+    @field_validator("modes")
+    @classmethod
+    def _modes(cls, modes: list[Mode] | None) -> list[Mode] | None:
+        if modes is not None and not modes:
+            raise ValueError("empty list of modes (leave the key out for each scenario's own)")
+        return None if modes is None else _unique(modes, "mode")
+
+    @field_validator("levels")
+    @classmethod
+    def _levels(cls, levels: list[int]) -> list[int]:
+        return _unique(levels, "level")
+
+    @model_validator(mode="after")
+    def _something_to_run(self) -> SweepSpec:
+        if not self.levels and not self.scenarios:
+            raise ValueError("nothing to run: give levels (e.g. [6, 10]) or scenarios")
+        return self
+
+    def seed_list(self) -> list[int]:
+        """The run seeds, in seed-index order."""
+        return (
+            list(self.seeds)
+            if isinstance(self.seeds, list)
+            else derive_seeds(self.base_seed, self.seeds)
+        )
+
+
+def _unique(values: list[Any], what: str) -> list[Any]:
+    seen: set[Any] = set()
+    for v in values:
+        if v in seen:
+            raise ValueError(f"{what} {v!r} listed twice")
+        seen.add(v)
+    return values
+
+
+def load_sweep(path: str | os.PathLike[str]) -> SweepSpec:
+    """Read and validate a sweep file; raise :class:`SweepFileError` listing every problem."""
+    source = os.fsdecode(os.fspath(path))
+    try:
+        data = Path(path).read_bytes()
+    except OSError as exc:
+        raise SweepFileError(
+            [Problem(source, None, None, "", f"cannot read file: {exc.strerror or exc}")]
+        ) from None
+    return parse_sweep(data, source=source)
+
+
+def parse_sweep(data: str | bytes, *, source: str = "<string>") -> SweepSpec:
+    """Parse sweep text with the scenario loader's safe YAML and located errors."""
+    from cogarch.scenario import loader
+    from cogarch.scenario.checks import validation_issues
+
+    try:
+        text = loader._decode(data, source) if isinstance(data, bytes | bytearray) else data
+        root = loader._compose(text, source)
+    except ScenarioError as exc:
+        raise SweepFileError(exc.problems) from None
+    conv = loader._Converter()
+    doc = conv.convert(root)
+    problems = [
+        Problem(source, ln, col, loader.format_path(p), why) for p, (ln, col), why in conv.issues
+    ]
+    spec: SweepSpec | None = None
+    if not problems:
+        try:
+            spec = SweepSpec.model_validate(doc, strict=True)
+        except ValidationError as exc:
+            locate = loader._Locator(source, conv.values, conv.keys)
+            problems = [
+                locate.problem((path, _plain(reason)))
+                for path, reason in validation_issues(exc, SweepSpec)
+            ]
+    if problems or spec is None:
+        raise SweepFileError(sorted(problems, key=lambda p: (p.line or 0, p.column or 0)))
+    return spec
+
+
+def _plain(reason: str) -> str:
+    """Our validators' messages without pydantic's ``Value error,`` prefix."""
+    return reason.removeprefix("Value error, ")
+
+
+def override(spec: SweepSpec | None, **flags: Any) -> SweepSpec:
+    """``spec`` with the given command-line values (None = not given) put over it.
+
+    A bad value is a :class:`UsageError` naming the flag (``--agents``, ``--seeds``, ...).
+    """
+    given = {k: v for k, v in flags.items() if v is not None}
+    data = {**(spec.model_dump(exclude_unset=True) if spec is not None else {}), **given}
+    try:
+        return SweepSpec.model_validate(data)
+    except ValidationError as exc:
+        err = exc.errors(include_url=False)[0]
+        field = str(err["loc"][0]) if err["loc"] else ""
+        flag = {"base_seed": "--base-seed"}.get(field, f"--{field}") if field else "sweep"
+        reason = _plain(str(err["msg"]))
+        if err["type"] == "missing":
+            reason = "required (give it on the command line or in the sweep file)"
+        raise UsageError(f"{flag}: {reason}") from None
+
+
+def scenarios_of(spec: SweepSpec, *, base_dir: Path | None = None) -> list[Scenario]:
+    """The sweep's scenarios: built-in chains for ``levels``, then each of ``scenarios``.
+
+    Scenario files are resolved relative to ``base_dir`` (the sweep file's folder).
+    """
+    from cogarch.scenario.builtin import chain_scenario, resolve_scenario
+
+    out = [chain_scenario(n) for n in spec.levels]
+    for entry in spec.scenarios:
+        candidate = (base_dir / entry) if base_dir is not None else Path(entry)
+        out.append(resolve_scenario(str(candidate) if candidate.exists() else entry))
+    names = [s.name for s in out]
+    dup = next((n for n in names if names.count(n) > 1), None)
+    if dup is not None:
+        raise UsageError(f"sweep {spec.name}: two scenarios are both named {dup!r}")
+    return out
+
+
+def plan(spec: SweepSpec, *, base_dir: Path | None = None) -> list[RunTask]:
+    """Every run of the sweep, in a fixed order: scenario, mode, agent, seed index."""
+    seeds = spec.seed_list()
+    tasks: list[RunTask] = []
+    for scenario in scenarios_of(spec, base_dir=base_dir):
+        modes: list[Mode | None] = list(spec.modes) if spec.modes else [None]
+        for mode in modes:
+            for agent in spec.agents:
+                for i, seed in enumerate(seeds):
+                    tasks.append(
+                        RunTask.build(
+                            scenario,
+                            agent=agent,
+                            mode=mode,
+                            seed_index=i,
+                            seed=seed,
+                            steps=spec.steps,
+                        )
+                    )
+    return tasks

@@ -1,0 +1,152 @@
+"""Comparisons: pairing by seed, bands, ratios, the summary stats, and the compare command."""
+
+from __future__ import annotations
+
+import json
+import math
+import sys
+
+import numpy as np
+import pytest
+
+from cogarch.cli.main import main
+from cogarch.experiments import aggregate
+from cogarch.experiments.compare import compare
+from cogarch.scenario.builtin import chain_scenario
+
+
+def record(agent: str, seed_index: int, values: list[float], **extra) -> dict:
+    curve = [[100 * (i + 1), v] for i, v in enumerate(values)]
+    base = {
+        "agent": agent,
+        "seed_index": seed_index,
+        "pain_moving_average": curve,
+        "tail_pain": values[-1],
+        "mean_pain": float(np.mean(values)),
+        "learned_all_at": None,
+        "converged_at": None,
+    }
+    return {**base, **extra}
+
+
+def cli(argv, capsys):
+    old = sys.argv
+    sys.argv = ["cogarch", *argv]
+    try:
+        main()
+        code = 0
+    except SystemExit as exc:
+        code = exc.code if isinstance(exc.code, int) else (0 if exc.code is None else 1)
+    finally:
+        sys.argv = old
+    out, err = capsys.readouterr()
+    return code, out, err
+
+
+def test_pain_band_is_mean_with_min_max():
+    band = aggregate.pain_band([record("a", 0, [0.1, 0.3]), record("a", 1, [0.3, 0.5])])
+    assert band.steps.tolist() == [100, 200] and band.n == 2
+    assert np.allclose(band.center, [0.2, 0.4])
+    assert np.allclose(band.lo, [0.1, 0.3]) and np.allclose(band.hi, [0.3, 0.5])
+
+
+def test_ratio_band_pairs_by_seed_and_takes_the_geometric_mean():
+    rl = [record("rl", 1, [1.0, 4.0]), record("rl", 0, [0.1, 0.4])]  # out of order on purpose
+    ml = [record("ml", 0, [0.1, 0.1]), record("ml", 1, [0.1, 0.4]), record("ml", 2, [1.0, 1.0])]
+    band = aggregate.ratio_band(rl, ml)
+    # seed 0: [1, 4]; seed 1: [10, 10]; seed 2 has no partner.
+    assert band.n == 2
+    assert np.allclose(band.center, [math.sqrt(10), math.sqrt(40)])
+    assert np.allclose(band.lo, [1, 4]) and np.allclose(band.hi, [10, 10])
+    assert np.allclose(aggregate.tail_ratios(rl, ml), [4.0, 10.0])
+    assert aggregate.geometric_mean([4.0, 9.0, float("nan")]) == pytest.approx(6.0)
+
+
+def test_ratio_after_convergence_starts_at_the_denominators_convergence():
+    rl = [record("rl", 0, [1.0, 2.0, 3.0]), record("rl", 1, [1.0, 1.0, 1.0])]
+    ml = [
+        record("ml", 0, [1.0, 1.0, 1.0], converged_at=200),
+        record("ml", 1, [1.0, 1.0, 1.0], converged_at=None),
+    ]
+    after = aggregate.ratio_after_convergence(rl, ml)
+    assert after[0].tolist() == [2.0, 3.0] and after[1].size == 0
+
+
+def test_curves_of_different_lengths_are_refused():
+    with pytest.raises(ValueError, match="different lengths"):
+        aggregate.pain_band([record("a", 0, [0.1]), record("a", 1, [0.1, 0.2])])
+
+
+def test_stat_counts_the_runs_that_reached_a_step():
+    s = aggregate.Stat.of([300, None, 100, 200])
+    assert (s.count, s.runs, s.median, s.lo, s.hi) == (3, 4, 200.0, 100, 300)
+    assert aggregate.Stat.of([None, None]).median is None
+
+
+def test_compare_pairs_agents_on_the_same_seeds():
+    cmp = compare(chain_scenario(3), agents=["oracle", "random"], seeds=3, steps=1500)
+    assert cmp.reference == "oracle" and cmp.mode == "graded"
+    seeds = {a: [r["seed"] for r in rs] for a, rs in cmp.records.items()}
+    assert seeds["oracle"] == seeds["random"] and len(set(seeds["oracle"])) == 3
+    oracle, rnd = cmp.summaries()
+    assert rnd.tail_pain_mean > oracle.tail_pain_mean
+    ratios = cmp.tail_ratios()["random"]
+    expected = [
+        r["tail_pain"] / o["tail_pain"]
+        for r, o in zip(cmp.records["random"], cmp.records["oracle"], strict=True)
+    ]
+    assert ratios == pytest.approx(expected) and min(ratios) > 1
+    assert set(cmp.ratio_bands()) == {"random"}
+
+
+def test_cli_compare_prints_tables_and_writes_plot_and_folder(tmp_path, capsys):
+    pytest.importorskip("matplotlib")
+    png, out = tmp_path / "c.png", tmp_path / "runs"
+    code, stdout, err = cli(
+        [
+            "compare",
+            "paper-6",
+            "--agents",
+            "oracle,random",
+            "--seeds",
+            "2",
+            "--steps",
+            "1000",
+            "--mode",
+            "normal",
+            "--workers",
+            "1",
+            "--plot",
+            str(png),
+            "--out",
+            str(out),
+        ],
+        capsys,
+    )
+    assert code == 0, err
+    assert "paper-6 (normal): 2 seeds" in stdout and "random/oracle" in stdout
+    assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    manifest = json.loads((out / "manifest.json").read_text())
+    assert manifest["specs"][0]["kind"] == "compare" and len(manifest["runs"]) == 4
+
+
+@pytest.mark.parametrize(
+    ("argv", "message"),
+    [
+        (["--agents", "oracle,ghost"], "unknown agent 'ghost'"),
+        (["--agents", "oracle,oracle"], "listed twice"),
+        (["--agents", ""], "--agents: empty list"),
+        (["--seeds", "0"], "--seeds 0"),
+        (["--seed-list", ","], "--seed-list: empty list"),
+        (["--mode", "wild"], "--mode 'wild'"),
+        (["--plot", "no/such/folder/c.png"], "--plot no/such/folder/c.png: folder"),
+    ],
+)
+def test_cli_compare_bad_input_exits_2(capsys, argv, message):
+    code, _, err = cli(["compare", "paper-6", "--steps", "200", "--workers", "1", *argv], capsys)
+    assert code == 2 and message in err and "Traceback" not in err
+
+
+def test_cli_compare_unknown_scenario_exits_2(capsys):
+    code, _, err = cli(["compare", "paper-7.yaml", "--agents", "oracle"], capsys)
+    assert code == 2 and "paper-7.yaml" in err

@@ -1,0 +1,237 @@
+"""Sweeps: the spec and its file, seeds, the plan, result files, summary, manifest, bad input."""
+
+from __future__ import annotations
+
+import csv
+import json
+import sys
+
+import pytest
+
+from cogarch.cli.main import main
+from cogarch.errors import UsageError
+from cogarch.experiments.backends import LocalBackend, SerialBackend, make_backend
+from cogarch.experiments.sweep import SUMMARY_COLUMNS, run_sweep, summary_csv
+from cogarch.experiments.sweepfile import SweepFileError, override, parse_sweep, plan
+from cogarch.experiments.tasks import RunTask, derive_seeds, execute, scenario_hash
+from cogarch.runner import TIMING_KEYS
+from cogarch.scenario.builtin import chain_scenario
+
+SMALL = "levels: [2, 3]\nmodes: [graded, normal]\nagents: [oracle, random]\nseeds: 2\nsteps: 300\n"
+
+
+def cli(argv: list[str], capsys) -> tuple[int, str, str]:
+    old = sys.argv
+    sys.argv = ["cogarch", *argv]
+    try:
+        main()
+        code = 0
+    except SystemExit as exc:
+        code = exc.code if isinstance(exc.code, int) else (0 if exc.code is None else 1)
+    finally:
+        sys.argv = old
+    out, err = capsys.readouterr()
+    return code, out, err
+
+
+def deterministic(record: dict) -> dict:
+    return {k: v for k, v in record.items() if k not in TIMING_KEYS}
+
+
+def test_derived_seeds_are_stable_prefixes_and_distinct():
+    five, ten = derive_seeds(0, 5), derive_seeds(0, 10)
+    assert ten[:5] == five and len(set(ten)) == 10
+    assert derive_seeds(1, 5) != five
+    assert all(0 <= s < 2**63 for s in ten)
+
+
+def test_plan_is_the_product_in_a_fixed_order_and_seeds_are_shared():
+    spec = parse_sweep(SMALL)
+    tasks = plan(spec)
+    assert len(tasks) == 2 * 2 * 2 * 2
+    assert [(t.scenario_name, t.mode, t.agent, t.seed_index) for t in tasks[:3]] == [
+        ("paper-2", "graded", "oracle", 0),
+        ("paper-2", "graded", "oracle", 1),
+        ("paper-2", "graded", "random", 0),
+    ]
+    seeds = spec.seed_list()
+    assert {t.seed for t in tasks if t.seed_index == 1} == {seeds[1]}
+    assert len({t.run_id for t in tasks}) == len(tasks)
+
+
+def test_run_id_changes_with_anything_the_result_depends_on():
+    sc = chain_scenario(3)
+    base = RunTask.build(sc, agent="oracle", mode="graded", seed_index=0, seed=7, steps=100)
+    variants = [
+        RunTask.build(sc, agent="random", mode="graded", seed_index=0, seed=7, steps=100),
+        RunTask.build(sc, agent="oracle", mode="normal", seed_index=0, seed=7, steps=100),
+        RunTask.build(sc, agent="oracle", mode="graded", seed_index=0, seed=8, steps=100),
+        RunTask.build(sc, agent="oracle", mode="graded", seed_index=0, seed=7, steps=101),
+        RunTask.build(
+            chain_scenario(3, rate=0.03),
+            agent="oracle",
+            mode="graded",
+            seed_index=0,
+            seed=7,
+            steps=100,
+        ),
+    ]
+    assert len({base.run_id, *(v.run_id for v in variants)}) == 6
+    assert scenario_hash(sc) == scenario_hash(chain_scenario(3))
+
+
+def test_execute_matches_a_plain_run():
+    from cogarch.runner import run
+
+    sc = chain_scenario(3)
+    task = RunTask.build(sc, agent="random", mode="normal", seed_index=0, seed=11, steps=400)
+    direct = run(sc, "random", mode="normal", steps=400, seed=11).record
+    rec = execute(task)
+    assert rec["run_id"] == task.run_id and rec["seed_index"] == 0
+    assert deterministic(
+        {k: v for k, v in rec.items() if k not in ("run_id", "scenario_hash", "seed_index")}
+    ) == deterministic(direct)
+
+
+def test_sweep_writes_one_file_per_run_a_summary_and_a_manifest(tmp_path):
+    spec = parse_sweep(SMALL)
+    tasks = plan(spec)
+    seen = []
+    out = run_sweep(
+        tasks,
+        backend=SerialBackend(),
+        out_dir=tmp_path / "s",
+        specs=[spec.model_dump(mode="json")],
+        on_result=lambda t, r, skipped: seen.append((t.run_id, skipped)),
+    )
+    assert out.ran == len(tasks) and out.skipped == 0 and len(seen) == len(tasks)
+    files = sorted((tmp_path / "s" / "runs").glob("*.json"))
+    assert [f.stem for f in files] == sorted(t.run_id for t in tasks)
+    rows = list(csv.DictReader((tmp_path / "s" / "summary.csv").open()))
+    assert tuple(rows[0]) == SUMMARY_COLUMNS
+    assert [r["run_id"] for r in rows] == [t.run_id for t in tasks]
+    assert all(r["learned_all_at"] == "" for r in rows)  # oracle and random have no graph
+    manifest = json.loads((tmp_path / "s" / "manifest.json").read_text())
+    assert manifest["status"] == "complete" and manifest["runs"] == [t.run_id for t in tasks]
+    assert manifest["scenarios"]["paper-3"]["hash"] == scenario_hash(chain_scenario(3))
+    assert manifest["specs"][0]["agents"] == ["oracle", "random"]
+    assert {"cogarch", "python", "numpy"} <= set(manifest["versions"])
+    assert set(manifest["scenarios"]["paper-3"]["agent_params"]) == {"oracle", "random"}
+
+
+def test_rerun_skips_everything_and_a_different_sweep_is_refused(tmp_path):
+    tasks = plan(parse_sweep(SMALL))
+    run_sweep(tasks, backend=SerialBackend(), out_dir=tmp_path)
+    stamps = {p: p.stat().st_mtime_ns for p in (tmp_path / "runs").glob("*.json")}
+    again = run_sweep(tasks, backend=SerialBackend(), out_dir=tmp_path)
+    assert again.ran == 0 and again.skipped == len(tasks)
+    assert {p: p.stat().st_mtime_ns for p in stamps} == stamps
+    with pytest.raises(UsageError, match="different sweep"):
+        run_sweep(
+            plan(parse_sweep(SMALL.replace("seeds: 2", "seeds: 3"))),
+            backend=SerialBackend(),
+            out_dir=tmp_path,
+        )
+
+
+def test_a_damaged_run_file_is_redone_and_stray_temporaries_are_removed(tmp_path):
+    tasks = plan(parse_sweep(SMALL))
+    first = run_sweep(tasks, backend=SerialBackend(), out_dir=tmp_path)
+    victim = tmp_path / "runs" / f"{tasks[3].run_id}.json"
+    victim.write_text("{not json")
+    stray = tmp_path / "runs" / ".cogarch-abc123"
+    stray.write_text("half")
+    again = run_sweep(tasks, backend=SerialBackend(), out_dir=tmp_path)
+    assert again.ran == 1 and not stray.exists()
+    assert summary_csv(again.records) == summary_csv(first.records)
+
+
+def test_local_pool_gives_the_serial_results(tmp_path):
+    tasks = plan(parse_sweep(SMALL))
+    serial = run_sweep(tasks, backend=SerialBackend())
+    pooled = run_sweep(tasks, backend=LocalBackend(2))
+    assert [deterministic(r) for r in pooled.records] == [deterministic(r) for r in serial.records]
+
+
+def test_sweep_file_errors_are_located():
+    with pytest.raises(SweepFileError) as exc:
+        parse_sweep(
+            "levels: [6]\nagents: [oracle, nobody]\nseeds: []\ncolour: red\n", source="s.yaml"
+        )
+    text = str(exc.value)
+    assert "s.yaml:2:9: agents: unknown agent 'nobody'" in text
+    assert "s.yaml:3:8: seeds: empty seed list" in text
+    assert "s.yaml:4:1: colour: unknown key 'colour'" in text
+    with pytest.raises(SweepFileError, match="aliases"):
+        parse_sweep("levels: &l [6]\nscenarios: *l\nagents: [oracle]\n")
+    with pytest.raises(SweepFileError, match="nothing to run"):
+        parse_sweep("agents: [oracle]\n")
+
+
+def test_flags_override_the_file_and_bad_flags_name_the_flag():
+    spec = override(parse_sweep(SMALL), seeds=[5, 6, 7], agents=["random"])
+    assert spec.seed_list() == [5, 6, 7] and spec.levels == [2, 3] and spec.agents == ["random"]
+    with pytest.raises(UsageError, match="--agents: unknown agent 'zzz'"):
+        override(None, levels=[6], agents=["zzz"])
+    with pytest.raises(UsageError, match="--seeds: empty seed list"):
+        override(None, levels=[6], agents=["oracle"], seeds=[])
+    with pytest.raises(UsageError, match="--backend 'spark'"):
+        make_backend("spark", workers=1)
+    with pytest.raises(UsageError, match="--scheduler only applies"):
+        make_backend("local", workers=2, scheduler="tcp://127.0.0.1:8786")
+
+
+def test_cli_sweep_from_file_then_resume(tmp_path, capsys):
+    spec = tmp_path / "small.yaml"
+    spec.write_text(SMALL)
+    out = tmp_path / "out"
+    code, stdout, _ = cli(["sweep", str(spec), "--workers", "1", "--out", str(out)], capsys)
+    assert code == 0 and "16 run now, 0 already done" in stdout
+    summary = (out / "summary.csv").read_text()
+    code, stdout, _ = cli(["sweep", str(spec), "--workers", "1", "--out", str(out)], capsys)
+    assert code == 0 and "0 run now, 16 already done" in stdout
+    assert (out / "summary.csv").read_text() == summary
+
+
+@pytest.mark.parametrize(
+    ("argv", "message"),
+    [
+        (["--levels", "3", "--agents", "oracle,nobody"], "--agents: unknown agent 'nobody'"),
+        (["--levels", "3", "--agents", "oracle", "--seed-list", ","], "--seed-list: empty list"),
+        (["--levels", "3", "--agents", "oracle", "--seeds", "0"], "--seeds: a seed count must be"),
+        (["--levels", "x", "--agents", "oracle"], "--levels 'x': expected integers"),
+        (["--agents", "oracle"], "nothing to run"),
+        (["--levels", "3", "--agents", "oracle", "--modes", "sideways"], "--modes"),
+        (["--levels", "3", "--agents", "oracle", "--workers", "0"], "--workers 0"),
+        (
+            [
+                "--levels",
+                "3",
+                "--agents",
+                "oracle",
+                "--backend",
+                "dask",
+                "--scheduler",
+                "tcp://127.0.0.1:9",
+                "--connect-timeout",
+                "1",
+            ],
+            "cannot reach a Dask scheduler",
+        ),
+    ],
+)
+def test_cli_bad_sweep_input_exits_2_and_writes_nothing(tmp_path, capsys, argv, message):
+    out = tmp_path / "out"
+    code, _, err = cli(["sweep", *argv, "--out", str(out)], capsys)
+    assert code == 2, err
+    assert message in err and "Traceback" not in err
+    assert not out.exists()
+
+
+def test_cli_bad_sweep_file_exits_2(tmp_path, capsys):
+    bad = tmp_path / "bad.yaml"
+    bad.write_text("levels: [3]\nagents: [oracle]\nseeds: []\n")
+    code, _, err = cli(["sweep", str(bad), "--out", str(tmp_path / "o")], capsys)
+    assert code == 2 and f"{bad}:3:8: seeds: empty seed list" in err
+    code, _, err = cli(["sweep", str(tmp_path / "missing.yaml")], capsys)
+    assert code == 2 and "cannot read file" in err
