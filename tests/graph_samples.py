@@ -21,7 +21,8 @@ def learned_sample() -> nx.DiGraph:
     Weights, counts and steps differ per edge; one rule is missing, one edge has the wrong kind,
     and one edge is extra, so checks have something to find.
     """
-    g = nx.DiGraph(format="cogarch-concepts", version=1, scenario="paper-6", agent="ml", seed=3)
+    g = nx.DiGraph(format="cogarch-concepts", version=1, scenario="paper-6", agent="ml", seed=3,
+                 mode="graded")  # "mode" is also a key GEXF readers add: it must survive
     add_node(g, "pain:hunger")
     add_edge(g, "goal:Eat@Food", "pain:hunger", "relieves", weight=0.9375, created_at=3)
     add_edge(g, "goal:Eat@Food", "resource:food", "consumes", weight=0.5, created_at=3)

@@ -47,6 +47,7 @@ def loads(text: str, *, source: str) -> nx.DiGraph:
         raise GraphFileError(f"{source}: not a readable GEXF graph: {exc}") from None
     if not isinstance(graph, nx.DiGraph) or graph.is_multigraph():
         raise GraphFileError(f"{source}: GEXF graph must be directed, without parallel edges")
+    graph.graph.clear()  # networkx's mode/defaults; the graph's own attributes follow
     description = root.find(f"{_NS}meta/{_NS}description")
     if description is None:
         description = root.find("meta/description")

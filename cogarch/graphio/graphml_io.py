@@ -24,4 +24,6 @@ def loads(text: str, *, source: str) -> nx.DiGraph:
         raise GraphFileError(f"{source}: not a readable GraphML graph: {exc}") from None
     if not isinstance(graph, nx.DiGraph):
         raise GraphFileError(f"{source}: GraphML graph must be directed")
+    for key in ("node_default", "edge_default"):  # networkx's bookkeeping, not graph data
+        graph.graph.pop(key, None)
     return graph

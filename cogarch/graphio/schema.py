@@ -21,8 +21,7 @@ from cogarch.errors import GraphFileError
 FLOAT_FIELDS = ("weight", "bias")
 INT_FIELDS = ("created_at", "tries", "successes")
 BOOL_FIELDS = ("primitive",)
-#: Attributes readers add that are not part of the graph (GraphML/GEXF bookkeeping).
-GRAPH_NOISE = ("node_default", "edge_default", "mode")
+#: Edge attributes readers add that are not part of the graph (GEXF edge ids).
 EDGE_NOISE = ("id",)
 #: At most this many problems are listed in one error message.
 MAX_PROBLEMS = 12
@@ -166,9 +165,7 @@ def validate(graph: nx.DiGraph, *, source: str) -> nx.DiGraph:
         problems.raise_if_any()
     _check_header(graph, problems)
     clean = nx.DiGraph()
-    for key, value in graph.graph.items():
-        if key not in GRAPH_NOISE:
-            clean.graph[key] = value
+    clean.graph.update(graph.graph)
     clean.graph["version"] = FORMAT_VERSION
     clean.graph.setdefault("scenario", "")
     for node, data in graph.nodes(data=True):
