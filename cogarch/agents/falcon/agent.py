@@ -1,0 +1,176 @@
+"""TD-FALCON (Tan, Lu & Xiao 2008) on the resource world: fusion ART + temporal-difference Q values.
+
+Per step: read Q(s, a) for every visible action in one batched readout, act epsilon-greedily,
+then read Q(s', .) once (it gives the TD target and, patched with what learning changed, the
+next choice), compute Q_new with the bounded rule and let the network learn (s, a, Q_new).
+Options: SARSA, the unbounded rule with clipping, direct code access (one search per step).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from cogarch.agents.falcon.encoding import reward, reward_vector, state_vector
+from cogarch.agents.falcon.fusion_art import FusionART, Readout, StateTerms
+from cogarch.agents.falcon.params import FalconParams
+from cogarch.events import EventSink, Learned, Reason, StepEvent, describe_outcome
+from cogarch.world import Knowledge, Observation, Visibility
+
+
+class TDFalconAgent:
+    """The comparable reinforcement learner; it keeps no concept graph."""
+
+    name = "falcon"
+
+    def __init__(self, params: FalconParams | None = None) -> None:
+        self.params = params or FalconParams()
+
+    # -- protocol -----------------------------------------------------------------------------
+
+    def reset(
+        self, *, knowledge: Knowledge, rng: np.random.Generator, emit: EventSink | None = None
+    ) -> None:
+        p = self.params
+        self._k, self._rng, self._emit = knowledge, rng, emit
+        direct = p.direct_access
+        self.net = FusionART(
+            state_dim=2 * (len(knowledge.resources) + len(knowledge.pains)),
+            action_dim=knowledge.n_actions,
+            alpha=(p.da_alpha,) * 3 if direct else p.choice_alpha,
+            gamma=p.contribution,
+            beta=p.beta,
+            rho=p.da_vigilance if direct else p.vigilance,
+            track_step=p.track_step,
+            overwrite=p.overwrite,
+            capacity=p.capacity,
+            initial_capacity=p.initial_capacity,
+        )
+        self.steps = 0  # actions taken (epsilon decays per step)
+        self._actions: dict[int, np.ndarray] = {}
+        self._obs: Observation | None = None  # the observation _terms/_readout describe
+        self._terms: StateTerms | None = None
+        self._readout: Readout | None = None
+        self._pending: int | None = None  # SARSA: the next action, chosen while learning
+        self._q_sa = p.initial_q
+        self._reason: Reason = "explore"
+        self._shown: tuple[tuple[str, float], ...] = ()
+
+    @property
+    def epsilon(self) -> float:
+        """Exploration rate now: linear per-step decay to the floor."""
+        p = self.params
+        return max(p.epsilon_min, p.epsilon - p.epsilon_decay * self.steps)
+
+    def act(self, observation: Observation) -> int:
+        st = self._state(observation)
+        actions = self._valid(observation.visible)
+        if self._pending is not None:
+            a, self._pending = self._pending, None
+        else:
+            a, self._reason = self._choose(st, observation, actions)
+        self._q_sa = self._q_of(st, observation, actions, a)
+        self.steps += 1
+        return a
+
+    def learn(self, before: Observation, action: int, after: Observation) -> None:
+        p, net = self.params, self.net
+        reason, shown = self._reason, self._shown  # of this step's decision
+        r = reward(before, after, p.reward)
+        st = self._state(before)
+        st_next = net.state_terms(state_vector(after))
+        actions_next = self._valid(after.visible)
+        if p.rule == "sarsa":
+            self._obs, self._terms, self._readout = after, st_next, None
+            a_next, self._reason = self._choose(st_next, after, actions_next)
+            self._pending = a_next
+            q_next = self._q_of(st_next, after, actions_next, a_next)
+        elif p.direct_access:
+            q_next = net.direct_access(st_next, actions_next, default=p.initial_q)[1]
+        else:
+            readout_next = net.readout(
+                st_next, actions_next, default=p.initial_q, vigilance=p.performance_vigilance
+            )
+            q_next = float(readout_next.q.max())
+        q = self._q_sa
+        td = r + p.discount * q_next - q
+        q_new = q + p.td_alpha * td * (1.0 - q) if p.bounded else q + p.td_alpha * td
+        q_new = min(1.0, max(0.0, q_new))  # a no-op for the bounded rule when alpha(1+gamma) <= 1
+        j, kind = net.learn(st, action, reward_vector(q_new))
+        net.refresh(st_next, j)
+        self._obs, self._terms, self._readout = after, st_next, None
+        if self._emit is not None:
+            k = self._k
+            self._emit(
+                StepEvent(
+                    step=before.step,
+                    agent=self.name,
+                    action=k.label(action),
+                    reason=reason,
+                    outcome=describe_outcome(k.pains, k.resources, after.relieved, after.changed),
+                    learned=(Learned("category", f"category {j}", kind, float(j)),),
+                    q_values=shown,
+                    td_error=float(td),
+                    categories=net.n,
+                    extra={"q_new": q_new, "epsilon": self.epsilon, "reward": r},
+                )
+            )
+
+    # -- internals ------------------------------------------------------------------------------
+
+    def _valid(self, vis: Visibility) -> np.ndarray:
+        arr = self._actions.get(vis.stage)
+        if arr is None:
+            arr = self._actions[vis.stage] = np.sort(np.asarray(vis.actions, dtype=np.int64))
+        return arr
+
+    def _state(self, obs: Observation) -> StateTerms:
+        """State terms of ``obs`` (kept from the last learning step when it is that state)."""
+        if self._obs is not obs or self._terms is None:
+            self._obs, self._terms, self._readout = (
+                obs,
+                self.net.state_terms(state_vector(obs)),
+                None,
+            )
+        return self._terms
+
+    def _all_q(self, st: StateTerms, actions: np.ndarray) -> Readout:
+        if self._readout is None or self._readout.actions is not actions:
+            p = self.params
+            self._readout = self.net.readout(
+                st, actions, default=p.initial_q, vigilance=p.performance_vigilance
+            )
+        return self._readout
+
+    def _choose(self, st: StateTerms, obs: Observation, actions: np.ndarray) -> tuple[int, Reason]:
+        """Epsilon-greedy over the visible actions, ties broken at random."""
+        rng, p = self._rng, self.params
+        explore = rng.random() < self.epsilon
+        if p.direct_access:
+            a_da, q_da, _ = self.net.direct_access(st, actions, default=p.initial_q)
+            if self._emit is not None and a_da is not None:
+                self._shown = ((self._k.label(a_da), q_da),)
+            if explore or a_da is None:  # an uncommitted winner names no action
+                return int(actions[int(rng.integers(len(actions)))]), "explore"
+            return a_da, "exploit"
+        ro = self._all_q(st, actions)
+        if self._emit is not None:
+            top = np.argsort(-ro.q, kind="stable")[: p.top_q]
+            self._shown = tuple((self._k.label(int(actions[i])), float(ro.q[i])) for i in top)
+        if explore:
+            return int(actions[int(rng.integers(len(actions)))]), "explore"
+        ties = np.flatnonzero(ro.q == ro.q.max())
+        i = ties[0] if len(ties) == 1 else ties[int(rng.integers(len(ties)))]
+        return int(actions[i]), "exploit"
+
+    def _q_of(self, st: StateTerms, obs: Observation, actions: np.ndarray, a: int) -> float:
+        """Q(s, a) from the current network."""
+        p = self.params
+        if p.direct_access:
+            one = np.array([a], dtype=np.int64)
+            return float(
+                self.net.readout(st, one, default=p.initial_q, vigilance=p.performance_vigilance).q[
+                    0
+                ]
+            )
+        ro = self._all_q(st, actions)
+        return float(ro.q[int(np.searchsorted(actions, a))])
