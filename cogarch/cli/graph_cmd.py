@@ -138,14 +138,17 @@ def check(
     table.add_column("detail")
     for rc in cov.rules:
         detail = "; ".join(
-            [*(f"wrong: {w}" for w in rc.wrong), *(f"missing: {m}" for m in rc.missing)]
+            f"{what}: {', '.join(items)}"
+            for what, items in (("wrong", rc.wrong), ("missing", rc.missing))
+            if items
         )
         table.add_row(rc.rule, Text(rc.status, style=STATUS_STYLE[rc.status]), detail)
     console.print(table)
     n_ok = sum(rc.status == "learned" for rc in cov.rules)
     console.print(f"{n_ok} of {len(cov.rules)} rules learned", highlight=False)
     if cov.extra:
-        console.print(f"{len(cov.extra)} extra edges (match no rule):", highlight=False)
+        n = len(cov.extra)
+        console.print(f"{n} extra edge{'s' if n > 1 else ''} (match no rule):", highlight=False)
         for e in cov.extra:
             console.print(f"  {e}", highlight=False)
     if not cov.complete:
