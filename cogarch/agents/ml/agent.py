@@ -64,7 +64,8 @@ class MLAgent:
         self._vis: Visibility | None = None
         self._can_do: list[bool] = []
         self._res_visible: list[bool] = [False] * len(knowledge.resources)
-        self._avail: list[float] = [1.0] * len(knowledge.resources)
+        self._avail: tuple[float, ...] | list[float] = [1.0] * len(knowledge.resources)
+        self._all_visible = False
         self._decided_for: Observation | None = None
         self._winner, self._goals, self._reason = NO_WINNER, [], CURIOUS
 
@@ -81,8 +82,7 @@ class MLAgent:
     def act(self, observation: Observation) -> int:
         if observation.visible is not self._vis:
             self._on_stage(observation.visible)
-        av, vis = observation.availability, self._res_visible
-        avail = self._avail = [a if v else 1.0 for a, v in zip(av, vis)]
+        avail = self._avail = self._view(observation.availability)
         self._decided_for = observation
         mot = self._motivation
         winner = mot.winner(observation.pains, avail)
@@ -109,8 +109,7 @@ class MLAgent:
             self._decided_for = None
             if before.visible is not self._vis:
                 self._on_stage(before.visible)
-            av = before.availability
-            self._avail = [a if v else 1.0 for a, v in zip(av, self._res_visible)]
+            self._avail = self._view(before.availability)
             self._winner, self._goals, self._reason = NO_WINNER, [], CURIOUS
         log: list[Learned] | None = [] if self._emit is not None else None
         self._learner.update(before, action, after, visible=self._res_visible, log=log)
@@ -181,7 +180,14 @@ class MLAgent:
         self._vis = vis
         self._can_do = [bool(x) for x in vis.mask]
         self._res_visible = [i in vis.resources for i in range(len(self._k.resources))]
+        self._all_visible = all(self._res_visible)
         self._explorer.on_stage(vis.actions)
+
+    def _view(self, availability: tuple[float, ...]) -> tuple[float, ...] | list[float]:
+        """f_c as the agent plans with it: a resource not visible yet counts as plentiful."""
+        if self._all_visible:
+            return availability
+        return [a if v else 1.0 for a, v in zip(availability, self._res_visible, strict=True)]
 
     def _event(
         self, before: Observation, action: int, after: Observation, learned: list[Learned]

@@ -86,7 +86,8 @@ class Learner:
         d["weight"] += self.params.eta * (1.0 - d["weight"])
         self.memory.revision += 1
         if log is not None:
-            log.append(Learned("weight", self._edge_name(action, edge), "strengthened", d["weight"]))
+            name = self._edge_name(action, edge)
+            log.append(Learned("weight", name, "strengthened", d["weight"]))
 
     def _weaken(self, action: int, edge: KnownEdge, log: list[Learned] | None) -> None:
         d = edge.data

@@ -12,7 +12,15 @@ from dataclasses import dataclass
 
 import networkx as nx
 
-from cogarch.concepts import abstract_id, add_edge, add_node, goal_id, new_graph, pain_id, resource_id
+from cogarch.concepts import (
+    abstract_id,
+    add_edge,
+    add_node,
+    goal_id,
+    new_graph,
+    pain_id,
+    resource_id,
+)
 from cogarch.concepts.graph import EdgeKind
 from cogarch.deliberation import GoalIndex
 from cogarch.world import Knowledge

@@ -25,7 +25,9 @@ class MLParams(AgentParams):
     )
     eta_failure: float = Field(
         default=0.1, gt=0.0, lt=1.0,
-        description="Weakening rate on an expected effect that did not happen: w -= eta_failure * w.",
+        description=(
+            "Weakening rate on an expected effect that did not happen: w -= eta_failure * w."
+        ),
     )
     min_weight: float = Field(
         default=0.01, gt=0.0, le=1.0,
@@ -41,7 +43,10 @@ class MLParams(AgentParams):
     )
     bias_scale: float = Field(
         default=5.0, gt=0.0,
-        description="b_c = bias_max * (1 - exp(-(importance + difficulty_weight * difficulty) / bias_scale)).",
+        description=(
+            "b_c = bias_max * (1 - exp(-(importance + difficulty_weight * difficulty)"
+            " / bias_scale))."
+        ),
     )
     difficulty_weight: float = Field(
         default=1.0, ge=0.0,
@@ -49,7 +54,9 @@ class MLParams(AgentParams):
     )
     scarce: float = Field(
         default=0.5, gt=0.0, le=1.0,
-        description="The planner restores a goal's input first when its availability is below this.",
+        description=(
+            "The planner restores a goal's input first when its availability is below this."
+        ),
     )
     boredom_passes: int = Field(
         default=2, ge=0, le=10_000,

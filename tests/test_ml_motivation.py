@@ -1,0 +1,91 @@
+"""ML motivation: winner-take-all with thresholds, abstract pain values, curiosity and boredom."""
+
+from __future__ import annotations
+
+from cogarch.agents.ml import MLParams
+from cogarch.agents.ml.motivation import NO_WINNER, Motivation
+from ml_helpers import Driver, chain, scenario
+
+
+def _motivation(**params) -> Motivation:
+    return Motivation(thresholds=[0.2, 0.3], n_resources=2, params=MLParams(**params))
+
+
+def test_the_strongest_pain_above_its_threshold_wins():
+    m = _motivation()
+    assert m.winner([0.5, 0.4], [1.0, 1.0]) == 0
+    assert m.winner([0.25, 0.4], [1.0, 1.0]) == 1
+    assert m.winner([0.5, 0.5], [1.0, 1.0]) == 0  # ties: the earlier
+    assert m.winner([0.19, 0.6], [1.0, 1.0]) == 1
+    assert m.winner([0.19, 0.29], [1.0, 1.0]) == NO_WINNER  # all below: curiosity
+
+
+def test_abstract_pains_compete_with_value_bias_times_lack():
+    m = _motivation(abstract_threshold=0.3)
+    m.create(1)
+    m.bias[1] = 0.8
+    assert m.abstract_value(1, [1.0, 0.25]) == 0.8 * 0.75
+    assert m.winner([0.5, 0.0], [1.0, 0.25]) == 2 + 1  # 0.6 beats hunger's 0.5
+    assert m.winner([0.7, 0.0], [1.0, 0.25]) == 0
+    assert m.winner([0.1, 0.0], [1.0, 0.7]) == NO_WINNER  # 0.24 is below its threshold
+    assert m.winner([0.1, 0.0], [1.0, 1.0]) == NO_WINNER  # a full (or unseen) resource: no pain
+    assert m.winner([0.1, 0.0], [0.0, 0.0]) == 3  # resource 0 has no abstract pain
+
+
+def test_bias_is_bounded_and_monotone():
+    m = _motivation(bias_max=0.9, bias_scale=2.0, difficulty_weight=0.5)
+    m.create(0)
+    values = [m.used(0) for _ in range(5)] + [m.failed(0) for _ in range(5)]
+    assert values == sorted(values)
+    assert 0 < values[0] and values[-1] < 0.9
+
+
+def test_below_threshold_the_agent_is_curious_and_tries_untried_pairs_first():
+    rules = chain(3)
+    d = Driver(scenario(rules, pains={"hunger": {"rate": 0.001, "threshold": 0.5}}))
+    events = d.run(9)  # 3 sensors x 3 motors: one pass
+    assert {e.reason for e in events} == {"curious"}
+    assert all(e.winner is None and e.plan == () for e in events)
+    assert len({e.action for e in events}) == 9
+
+
+def test_curiosity_is_bored_after_passes_that_teach_nothing_and_a_new_stage_renews_it():
+    rules = chain(3)
+    sc = scenario(rules, pains={"hunger": {"rate": 0.0, "threshold": 0.5}},
+                  environment={"mode": "graded",
+                               "stages": [{"at": 0, "add": ["Food", "Shop"]},
+                                          {"at": 200, "add": ["Office"]}]})
+    d = Driver(sc, MLParams(boredom_passes=2), mode="graded")
+    events = d.run(200)
+    reasons = [e.reason for e in events]
+    last_curious = max(i for i, r in enumerate(reasons) if r == "curious")
+    assert last_curious < 60  # a few passes over 4 pairs, then bored
+    assert "curious" not in reasons[last_curious + 1:]
+    later = d.run(20)
+    assert later[0].reason == "curious"  # the new stage renewed curiosity
+
+
+def test_no_curiosity_when_boredom_passes_is_zero():
+    d = Driver(scenario(chain(2), pains={"hunger": {"rate": 0.0, "threshold": 0.5}}),
+               MLParams(boredom_passes=0))
+    assert "curious" not in {e.reason for e in d.run(30)}
+
+
+def test_two_primitive_pains_each_win_and_both_are_served():
+    rules = [
+        {"sensor": "Food", "motor": "Eat", "relieves": "hunger", "consumes": "food"},
+        {"sensor": "Well", "motor": "Drink", "relieves": "thirst"},
+        {"sensor": "Shop", "motor": "Buy", "restores": "food", "amount": 2.0},
+    ]
+    pains = {"hunger": {"rate": 0.04, "threshold": 0.2}, "thirst": {"rate": 0.03, "threshold": 0.2}}
+    d = Driver(scenario(rules, pains=pains))
+    events = d.run(3000)
+    tail = events[2000:]
+    winners = {e.winner for e in tail if e.reason == "planned"}
+    assert {"pain:hunger", "pain:thirst"} <= winners
+    for e in tail:
+        if e.winner in ("pain:hunger", "pain:thirst") and e.reason == "planned":
+            readings = {p.name: p.value for p in e.pains if p.primitive}
+            assert readings[e.winner] == max(readings.values())
+    mean = sum(sum(p.value for p in e.pains if p.primitive) for e in tail) / len(tail)
+    assert mean < 0.2
