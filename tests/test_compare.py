@@ -62,14 +62,16 @@ def test_ratio_band_pairs_by_seed_and_takes_the_geometric_mean():
     assert aggregate.geometric_mean([4.0, 9.0, float("nan")]) == pytest.approx(6.0)
 
 
-def test_ratio_after_convergence_starts_at_the_denominators_convergence():
+def test_ratio_after_starts_at_the_denominators_step():
     rl = [record("rl", 0, [1.0, 2.0, 3.0]), record("rl", 1, [1.0, 1.0, 1.0])]
     ml = [
         record("ml", 0, [1.0, 1.0, 1.0], converged_at=200),
         record("ml", 1, [1.0, 1.0, 1.0], converged_at=None),
     ]
-    after = aggregate.ratio_after_convergence(rl, ml)
+    after = aggregate.ratio_after(rl, ml, start="converged_at")
     assert after[0].tolist() == [2.0, 3.0] and after[1].size == 0
+    ml[1]["learned_all_at"] = 300
+    assert aggregate.ratio_after(rl, ml, start="learned_all_at")[1].tolist() == [1.0]
 
 
 def test_curves_of_different_lengths_are_refused():

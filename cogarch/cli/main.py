@@ -20,7 +20,7 @@ app = typer.Typer(
 def _register() -> None:
     # Each module adds its commands to ``app``; keep one line per command module.
     from cogarch.cli import run_cmd, scenario_cmd  # noqa: F401
-    from cogarch.cli import compare_cmd, sweep_cmd  # noqa: F401
+    from cogarch.cli import compare_cmd, reproduce_cmd, sweep_cmd  # noqa: F401
     from cogarch.cli import graph_cmd, trace_cmd  # noqa: F401
 
 

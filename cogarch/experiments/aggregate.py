@@ -88,18 +88,17 @@ def tail_ratios(numerator: Sequence[Record], denominator: Sequence[Record]) -> l
     ]
 
 
-def ratio_after_convergence(
-    numerator: Sequence[Record], denominator: Sequence[Record]
+def ratio_after(
+    numerator: Sequence[Record], denominator: Sequence[Record], *, start: str = "converged_at"
 ) -> list[np.ndarray]:
-    """Per seed: the ratio curve from the step the denominator's run converged (empty if never).
+    """Per seed: the ratio curve from the step in the denominator's field ``start`` on.
 
-    This is the paper's reading of Fig. 4: "after reaching the convergence point ... its mean
-    P_p is from 10 to 250 times smaller".
+    Empty for a seed whose denominator run never reached ``start`` (the field is null).
     """
     steps, ratio = ratio_curves(numerator, denominator)
     out = []
     for (_, den), row in zip(pair(numerator, denominator), ratio, strict=True):
-        at = den["converged_at"]
+        at = den[start]
         out.append(row[steps >= at] if at is not None else np.array([]))
     return out
 

@@ -198,6 +198,19 @@ def _grid(n: int) -> tuple[int, int]:
     return (1, n) if n <= 2 else (2, (n + 1) // 2)
 
 
+def _mark_learned(ax: Axes, ml_runs: Sequence[Record]) -> None:
+    """A dashed line at the median step where ML had learned every dependency (if it did)."""
+    steps = [r["learned_all_at"] for r in ml_runs if r.get("learned_all_at") is not None]
+    if steps:
+        ax.axvline(
+            float(np.median(steps)),
+            color=color("ml"),
+            linestyle="--",
+            linewidth=0.8,
+            label=f"ML learned all (median, {len(steps)}/{len(ml_runs)} runs)",
+        )
+
+
 def fig3(
     records: Sequence[Record],
     path: Path,
@@ -218,6 +231,7 @@ def fig3(
             for a in agents
             if (rs := aggregate.select(records, scenario=scenarios[n], agent=a, mode=mode))
         }
+        _mark_learned(ax, aggregate.select(records, scenario=scenarios[n], agent="ml", mode=mode))
         _pain_axes(
             ax, bands, threshold=(thresholds or {}).get(n), title=f"{letter}) {n} levels, {mode}"
         )
@@ -245,6 +259,7 @@ def fig4(
         num = aggregate.select(records, scenario=scenarios[n], agent=numerator, mode=mode)
         den = aggregate.select(records, scenario=scenarios[n], agent=denominator, mode=mode)
         bands: dict[str, Any] = {numerator: aggregate.ratio_band(num, den)} if num and den else {}
+        _mark_learned(ax, den)
         _ratio_axes(
             ax,
             bands,

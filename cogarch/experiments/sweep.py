@@ -94,7 +94,9 @@ def run_sweep(
         for task in tasks:
             if task.run_id in done and on_result is not None:
                 on_result(task, done[task.run_id], True)
-        todo = [t for t in tasks if t.run_id not in done]
+        # Longest runs first, so the pool does not end waiting on one long run; the order of
+        # execution changes no result (each run depends only on its task).
+        todo = sorted((t for t in tasks if t.run_id not in done), key=lambda t: -t.steps)
         ran = 0
         results = backend.map_unordered(todo)
         while True:

@@ -1,0 +1,101 @@
+"""The reproduction command on a tiny setup: tables, figures, the hand-written text kept."""
+
+from __future__ import annotations
+
+import sys
+
+import pytest
+
+from cogarch.cli.main import main
+from cogarch.experiments import reproduce as rp
+
+pytest.importorskip("matplotlib")
+TINY = [
+    "--levels",
+    "2,3",
+    "--steps",
+    "700",
+    "--seeds",
+    "2",
+    "--baseline",
+    "random",
+    "--workers",
+    "1",
+    "--quiet",
+]
+
+
+def cli(argv, capsys):
+    old = sys.argv
+    sys.argv = ["cogarch", *argv]
+    try:
+        main()
+        code = 0
+    except SystemExit as exc:
+        code = exc.code if isinstance(exc.code, int) else (0 if exc.code is None else 1)
+    finally:
+        sys.argv = old
+    out, err = capsys.readouterr()
+    return code, out, err
+
+
+def test_reproduce_writes_tables_and_figures_and_keeps_prose(tmp_path, capsys):
+    docs, work = tmp_path / "docs", tmp_path / "work"
+    args = ["reproduce", *TINY, "--work", str(work), "--docs", str(docs)]
+    code, _, err = cli(args, capsys)
+    assert code == 0, err
+    text = (docs / "results.md").read_text()
+    assert rp.BEGIN in text and rp.END in text
+    assert "--levels 2,3 --steps 700 --baseline random" in text
+    assert "| 2 | ML |" in text and "| 3 | random |" in text
+    for name in rp.FIGURES.values():
+        assert (docs / "figures" / name).read_bytes()[:4] == b"\x89PNG"
+    # 2 levels x (ml normal, ml graded, random, oracle) x 2 seeds
+    assert len(list((work / "runs").glob("*.json"))) == 2 * 4 * 2
+
+    (docs / "results.md").write_text(
+        "# Mine\n\nHand-written.\n\n" + text.split("\n\n", 2)[2] + "\n## Discussion\n\nStays.\n"
+    )
+    code, _, err = cli(args, capsys)
+    assert code == 0, err
+    again = (docs / "results.md").read_text()
+    assert again.startswith("# Mine\n\nHand-written.") and again.endswith(
+        "## Discussion\n\nStays.\n"
+    )
+    assert again.count(rp.BEGIN) == 1 and "0 run by this command, 16 resumed" in again
+
+    code, _, err = cli([*args, "--fresh"], capsys)
+    assert code == 0 and "16 run by this command" in (docs / "results.md").read_text()
+
+
+def test_setup_plans_the_union_of_both_figures():
+    setup = rp.Setup(seeds=3, levels=(2, 3), steps=100)
+    tasks = rp.plan_reproduction(setup.specs())
+    kinds = {(t.agent, t.mode) for t in tasks}
+    assert kinds == {
+        ("ml", "normal"),
+        ("ml", "graded"),
+        ("falcon", "graded"),
+        ("oracle", "graded"),
+        ("random", "graded"),
+    }
+    assert len(tasks) == len({t.run_id for t in tasks}) == 2 * 3 * 5
+    assert rp.Setup().command(2) == "python tools/reproduce_paper.py --seeds 10 --workers 2"
+
+
+@pytest.mark.parametrize(
+    ("argv", "message"),
+    [
+        (["--baseline", "ghost"], "unknown agent 'ghost'"),
+        (["--baseline", "ml"], "--baseline ml"),
+        (["--seeds", "0"], "--seeds 0"),
+        (["--levels", "3,3"], "--levels 3,3"),
+        (["--steps", "0"], "--steps 0"),
+    ],
+)
+def test_reproduce_bad_input_exits_2(tmp_path, capsys, argv, message):
+    code, _, err = cli(
+        ["reproduce", "--work", str(tmp_path / "w"), "--docs", str(tmp_path / "d"), *argv], capsys
+    )
+    assert code == 2 and message in err
+    assert not (tmp_path / "w").exists() and not (tmp_path / "d").exists()
