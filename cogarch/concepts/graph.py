@@ -4,6 +4,8 @@ Nodes (id: attributes)
 - ``pain:NAME``        kind="pain", primitive=True            a primitive pain of the scenario
 - ``abstract:RES``     kind="pain", primitive=False,          the agent's own pain for lack of
                        resource="RES", bias=float             resource RES
+                       ML agent also: importance=int (uses of RES that reduced a pain),
+                       difficulty=int (failed attempts to get RES); bias is derived from them
 - ``resource:NAME``    kind="resource"
 - ``goal:MOTOR@SENSOR`` kind="goal", sensor, motor            a (sensor, motor) pair
 Every node also has ``label`` (display text) and ``created_at`` (step, or -1 when given).
