@@ -144,3 +144,12 @@ def test_bad_flags_exit_2_before_the_run_and_write_nothing(tmp_path, capsys, ext
     assert message.format(tmp=tmp_path) in err
     assert "Traceback" not in err and out == ""
     assert set(tmp_path.iterdir()) == before
+
+
+def test_td_falcon_steps_render_q_values_and_td_error(capsys):
+    code, out, _ = cli(["run", "paper-6", "--agent", "falcon", "--steps", "20", "--quiet",
+                        "--trace"], capsys)
+    assert code == 0
+    assert len(re.findall(r"^step \d+  falcon  \S+  (exploit|explore)$", out, re.M)) == 20
+    assert re.search(r"^  Q        \S+ -?\d\.\d{3}", out, re.M)
+    assert re.search(r"^  TD       error [+-]\d\.\d{4}, \d+ categories$", out, re.M)

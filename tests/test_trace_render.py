@@ -54,12 +54,11 @@ def test_a_falcon_step_shows_top_q_values_td_error_and_categories():
     c = recorded(colour=False)
     c.print(render_step(falcon_event()))
     text = plain(c)
-    q_line = "Eat@Food 0.812 | Buy@Grocery 0.600 | Work@Office 0.400 | Play@Sandbox 0.300"
-    assert f"  Q        {q_line}\n" in text
-    assert "Study@School" not in text  # only the top four
+    assert "  Q        Eat@Food 0.812 | Buy@Grocery 0.600 | Work@Office 0.400\n" in text
+    assert "Play@Sandbox" not in text  # only the top three
     assert "  TD       error -0.0421, 14 categories\n" in text
     assert "  did      Eat@Food (exploit) -> hunger -0.50\n" in text
-    assert "  learned  * category category 14 #14 (new)\n" in text
+    assert "  learned  * category 14 (new)\n" in text
     assert "plan" not in text
 
 

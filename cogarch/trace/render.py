@@ -13,7 +13,7 @@ from cogarch.events import Learned, PainReading, StepEvent
 
 BAR_WIDTH = 20
 #: Q values shown for a TD-FALCON or Q-learning step.
-TOP_Q = 4
+TOP_Q = 3
 
 REASON_STYLE = {
     "planned": "bold green",
@@ -81,8 +81,11 @@ def pains_lines(text: Text, pains: tuple[PainReading, ...], winner: str | None) 
 
 def learned_text(item: Learned) -> Text:
     mark, style = LEARNED_STYLE.get(item.kind, ("+", "bold"))
-    text = Text(f"{mark} {item.kind.replace('_', ' ')} {item.subject}", style=style)
-    if item.value is not None:
+    kind = item.kind.replace("_", " ")
+    # Subjects like "category 2" already name their kind (and number).
+    named = item.subject.startswith(kind)
+    text = Text(f"{mark} {item.subject}" if named else f"{mark} {kind} {item.subject}", style=style)
+    if item.value is not None and not (named and item.kind == "category"):
         value = f"{item.value:g}" if item.kind == "category" else f"{item.value:.3g}"
         text.append(f" {VALUE_PREFIX.get(item.kind, '=')}{value}", style=style)
     # A detail that only repeats the subject ("goal", "relieves") is noise.
