@@ -23,17 +23,20 @@ def test_show_is_a_tree_from_the_pain_down_to_the_resources(tmp_path, capsys):
     write_graph(paper6_truth(), path)
     code, out, _ = cli(["graph", "show", str(path)], capsys)
     assert code == 0
-    lines = out.splitlines()
     assert "paper-6, 17 nodes, 16 edges" in " ".join(out.split())
-    order = ["pain hunger", "Eat@Food  relieves w=1.00", "consumes food", "Buy@Grocery  restores",
-             "consumes money", "Withdraw@Bank", "Work@Office", "Study@School", "consumes mood",
-             "Play@Sandbox  restores w=1.00"]
-    where = [next(i for i, ln in enumerate(lines) if key in ln) for key in order]
-    assert where == sorted(where)
-    # Deeper in the chain is further right: the tree indents each level.
-    col = [lines[i].index(key.split()[0]) for i, key in zip(where, order, strict=True)]
-    assert col[0] < col[1] < col[2] < col[3] < col[4]
-    assert "[lack of food, bias 0.00]" in out
+    chain = ["Eat@Food relieves w=1.00 | consumes food w=1.00 | lack of food b=0.00",
+             "Buy@Grocery restores w=1.00 | consumes money", "Withdraw@Bank restores",
+             "Work@Office restores", "Study@School restores", "Play@Sandbox restores w=1.00"]
+    lines = out.splitlines()
+    rows = [next(i for i, ln in enumerate(lines) if key.split()[0] in ln) for key in chain]
+    # One tree level per chain level: each goal sits below, and right of, the one it serves.
+    assert rows == sorted(rows)
+    cols = [lines[i].index(key.split()[0]) for i, key in zip(rows, chain, strict=True)]
+    assert cols == [4 * (k + 2) for k in range(len(chain))]
+    assert lines[1].endswith("pain hunger")
+    flat = " ".join(out.replace("│", " ").replace("└──", " ").split())
+    for key in chain:
+        assert key in flat
     assert "not reached" not in out
 
 
@@ -42,7 +45,7 @@ def test_show_lists_what_no_pain_reaches(learned, capsys):
     assert code == 0
     assert "Withdraw@Bank" not in out.split("not reached from a pain:")[0]
     assert "goal:Withdraw@Bank" in out.split("not reached from a pain:")[1]
-    assert "nothing known restores it" in out  # money: only consumed in the sample
+    assert "nothing known restores money" in out  # money: only consumed in the sample
 
 
 def test_check_a_complete_graph_exits_0(tmp_path, capsys):

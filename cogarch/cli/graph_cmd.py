@@ -37,6 +37,17 @@ def _serving(graph: nx.DiGraph, node: str, kind: str) -> list[tuple[str, dict]]:
     return sorted(found, key=lambda x: (-x[1].get("weight", 0.0), x[0]))
 
 
+def _resource_text(graph: nx.DiGraph, res: str, data: dict) -> Text:
+    """``consumes money w=0.71 | lack of money b=1.00`` (the abstract pain, if any)."""
+    text = Text(f"consumes {graph.nodes[res].get('label', res)} {_weight(data)}", style="blue")
+    abstract = f"abstract:{res.partition(':')[2]}"
+    if abstract in graph:
+        a = graph.nodes[abstract]
+        text.append(" | ", style="dim")
+        text.append(f"{a.get('label', abstract)} b={a.get('bias', 0.0):.2f}", style="magenta")
+    return text
+
+
 def _add_goal(
     tree: Tree,
     graph: nx.DiGraph,
@@ -46,29 +57,30 @@ def _add_goal(
     seen: set[str],
     path: frozenset[str],
 ) -> None:
-    """A goal under what it serves, then the resources it consumes and who restores them."""
+    """A goal under what it serves; below it, the goals restoring what it consumes.
+
+    A goal's consumed resource is shown on its own line (one tree level per chain level); only
+    a goal consuming several resources gets one branch per resource.
+    """
     seen.add(goal)
+    consumed = _consumed(graph, goal)
     label = Text(graph.nodes[goal].get("label", goal), style="bold green")
-    label.append(f"  {kind} {_weight(data)}", style="dim")
+    label.append(f" {kind} {_weight(data)}", style="dim")
+    for res, cdata in consumed:
+        seen.update((res, f"abstract:{res.partition(':')[2]}"))
+        if len(consumed) == 1:
+            label.append(" | ", style="dim")
+            label.append_text(_resource_text(graph, res, cdata))
     branch = tree.add(label)
     if goal in path:
         branch.add(Text("(cycle)", style="dim"))
         return
-    for res, cdata in _consumed(graph, goal):
-        seen.add(res)
-        text = Text(f"consumes {graph.nodes[res].get('label', res)}", style="blue")
-        text.append(f"  {_weight(cdata)}", style="dim")
-        abstract = f"abstract:{res.partition(':')[2]}"
-        if abstract in graph:
-            seen.add(abstract)
-            a = graph.nodes[abstract]
-            text.append(
-                f"  [{a.get('label', abstract)}, bias {a.get('bias', 0.0):.2f}]", style="magenta"
-            )
-        sub = branch.add(text)
+    for res, cdata in consumed:
+        sub = branch if len(consumed) == 1 else branch.add(_resource_text(graph, res, cdata))
         restorers = _serving(graph, res, "restores")
         if not restorers:
-            sub.add(Text("nothing known restores it", style="dim"))
+            name = graph.nodes[res].get("label", res)
+            sub.add(Text(f"nothing known restores {name}", style="dim"))
         for g2, rdata in restorers:
             _add_goal(sub, graph, g2, rdata, "restores", seen, path | {goal})
 
