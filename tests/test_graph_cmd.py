@@ -33,7 +33,7 @@ def test_show_is_a_tree_from_the_pain_down_to_the_resources(tmp_path, capsys):
     assert rows == sorted(rows)
     cols = [lines[i].index(key.split()[0]) for i, key in zip(rows, chain, strict=True)]
     assert cols == [4 * (k + 2) for k in range(len(chain))]
-    assert lines[1].endswith("pain hunger")
+    assert any(ln.endswith("└── pain hunger") for ln in lines[:3])
     flat = " ".join(out.replace("│", " ").replace("└──", " ").split())
     for key in chain:
         assert key in flat
