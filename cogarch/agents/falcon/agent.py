@@ -17,6 +17,16 @@ from cogarch.events import EventSink, Learned, Reason, StepEvent, describe_outco
 from cogarch.world import Knowledge, Observation, Visibility
 
 
+def q_update(q: float, td: float, *, alpha: float, bounded: bool) -> float:
+    """Bounded rule Q + alpha TD (1 - Q), or unbounded Q + alpha TD; clipped to [0, 1].
+
+    With r in [0, 1] and Q in [0, 1] the bounded rule never leaves [0, 1] when
+    alpha (1 + gamma) <= 1 (the defaults: 0.5 x 1.5); the clip guards other settings.
+    """
+    new = q + alpha * td * (1.0 - q) if bounded else q + alpha * td
+    return min(1.0, max(0.0, new))
+
+
 class TDFalconAgent:
     """The comparable reinforcement learner; it keeps no concept graph."""
 
@@ -93,8 +103,7 @@ class TDFalconAgent:
             q_next = float(readout_next.q.max())
         q = self._q_sa
         td = r + p.discount * q_next - q
-        q_new = q + p.td_alpha * td * (1.0 - q) if p.bounded else q + p.td_alpha * td
-        q_new = min(1.0, max(0.0, q_new))  # a no-op for the bounded rule when alpha(1+gamma) <= 1
+        q_new = q_update(q, td, alpha=p.td_alpha, bounded=p.bounded)
         j, kind = net.learn(st, action, reward_vector(q_new))
         net.refresh(st_next, j)
         self._obs, self._terms, self._readout = after, st_next, None

@@ -306,15 +306,11 @@ class FusionART:
             v_out = np.full(len(actions), -np.inf)
             j_out = np.full(len(actions), n, dtype=np.int64)
         else:
-            # Best node of another action: the global best, or for its own action the runner-up.
+            # The best node overall stands for "another action": for its own action the in-group
+            # best is at least as good (it is in that group), so no runner-up is needed.
             j1 = int(t_out.argmax())
-            a1 = acts[j1]
-            rest = np.where(acts != a1, t_out, -np.inf)
-            j2 = int(rest.argmax())
-            v2 = rest[j2]
-            own = actions == a1
-            v_out = np.where(own, v2, t_out[j1])
-            j_out = np.where(own, j2 if v2 > -np.inf else n, j1)
+            v_out = np.full(len(actions), t_out[j1])
+            j_out = np.full(len(actions), j1, dtype=np.int64)
         use_in = (v_in > v_out) | ((v_in == v_out) & (j_in < j_out))
         v = np.where(use_in, v_in, v_out)
         j = np.where(use_in, j_in, j_out)
