@@ -179,8 +179,9 @@ def test_vectorised_search_equals_the_sequential_one():
         for i in range(60):  # many near-duplicates so long searches and ties occur
             s = base[rng.integers(len(base))] if i % 2 else rng.random(3)
             q = rng.random()
-            net._commit(complement(np.round(s, 1)), onehot(int(rng.integers(5)), 5),
-                        np.array([q, 1 - q]))
+            net._commit(
+                complement(np.round(s, 1)), onehot(int(rng.integers(5)), 5), np.array([q, 1 - q])
+            )
         for _ in range(10):
             x = complement(np.round(rng.random(3), 1))
             st = net.state_terms(x)
@@ -190,8 +191,14 @@ def test_vectorised_search_equals_the_sequential_one():
             m_a = (net.acts[:n] == a).astype(float)
             t = st.choice + net._c * m_a
             m_r = np.minimum(net.wr_t[:, :n].T, r).sum(axis=1)
-            got = net._search(t, st.uncommitted + net.uncommitted_action_term(),
-                              st.overlap / st.norm, m_a, m_r, net.rho)
+            got = net._search(
+                t,
+                st.uncommitted + net.uncommitted_action_term(),
+                st.overlap / st.norm,
+                m_a,
+                m_r,
+                net.rho,
+            )
             assert got == _sequential_search(net, st, a, r, net.rho), trial
 
 
@@ -236,8 +243,9 @@ def _random_net(rng, *, n, action_dim, ties):
     for _ in range(n):
         x = states[rng.integers(len(states))] if ties else complement(rng.random(4))
         q = float(rng.random())
-        net._commit(x.copy(), onehot(int(rng.integers(action_dim)), action_dim),
-                    np.array([q, 1 - q]))
+        net._commit(
+            x.copy(), onehot(int(rng.integers(action_dim)), action_dim), np.array([q, 1 - q])
+        )
     return net, states
 
 
