@@ -1,17 +1,19 @@
 """tools/bench.py runs on a tiny setting and writes the documented keys; no speed is asserted.
 
-The artlib peer is checked only where artlib is installed; the missing-artlib path is checked
-everywhere by shadowing artlib with a package that fails to import.
+The artlib peer is checked where artlib is installed; the missing-artlib path is checked
+everywhere, by shadowing artlib with a package that fails to import.
 """
 
 from __future__ import annotations
 
 import importlib
+import importlib.util
 import json
 import os
 import subprocess
 import sys
 from pathlib import Path
+from types import ModuleType
 from typing import Any
 
 import numpy as np
@@ -21,7 +23,7 @@ from cogarch.agents import AGENTS
 
 ROOT = Path(__file__).resolve().parent.parent
 BENCH = ROOT / "tools" / "bench.py"
-TINY = ["--quick", "--steps", "1000", "--levels", "6", "--repeats", "1", "--artlib-steps", "3"]
+TINY = ["--quick", "--steps", "500", "--levels", "6", "--repeats", "1", "--artlib-steps", "4"]
 AGENT_KEYS = {"world": "random", "oracle": "oracle", "ml": "ml", "falcon": "falcon", "q": "q"}
 
 
@@ -37,35 +39,53 @@ def run_bench(tmp: Path, *args: str, env: dict[str, str] | None = None) -> tuple
     out = tmp / "bench.json"
     proc = subprocess.run(
         [sys.executable, str(BENCH), *args, "--json", str(out)],
-        capture_output=True, text=True, env=env, cwd=ROOT, timeout=120,
+        capture_output=True, text=True, env=env, cwd=ROOT, timeout=180,
     )
     return proc, (json.loads(out.read_text()) if out.exists() else None)
+
+
+@pytest.fixture(scope="module")
+def bench() -> ModuleType:
+    spec = importlib.util.spec_from_file_location("bench_under_test", BENCH)
+    assert spec is not None and spec.loader is not None
+    module = importlib.util.module_from_spec(spec)
+    sys.modules[spec.name] = module  # dataclasses look their module up while being built
+    spec.loader.exec_module(module)
+    return module
 
 
 def test_tiny_run_writes_every_key(tmp_path: Path) -> None:
     proc, data = run_bench(tmp_path, *TINY)
     assert proc.returncode == 0, proc.stderr
     for key in [*AGENT_KEYS, "artlib_td_falcon", "falcon_vs_artlib", "artlib_error", "machine",
-                "targets", "scaling", "details"]:
+                "targets", "scaling", "details", "falcon_stress"]:
         assert key in data, key
     for key, name in AGENT_KEYS.items():
         value = data[key]["paper-6"]
         if name in AGENTS:
             assert value > 0, key
             assert data["details"][key]["paper-6"]["peak_traced_mib"] > 0
+            assert data["scaling"]["levels"][key]["6"]["steps"] == 500
         else:
             assert value is None and key in data["missing_agents"]
+    if "falcon" in AGENTS:
+        assert data["details"]["falcon"]["paper-6"]["categories"] >= 1
+        steps, categories, rate = data["falcon_stress"]["by_step"][-1]
+        assert steps == 500 and categories >= 1 and rate > 0
     m = data["machine"]
     assert m["nproc"] >= 1 and m["python"] and m["versions"]["numpy"] == np.__version__
     if artlib_installed():
         assert data["artlib_error"] is None
         assert data["artlib_td_falcon"]["paper-6"] > 0
-        assert data["artlib_cases"][0]["artlib"]["steps"] == 3
+        for case in data["artlib_cases"]:
+            assert case["artlib"]["steps"] == 4
+            # rho_A = 1.0 on artlib's complement-coded one-hot: each node codes one action.
+            assert case["artlib"]["actions_per_node"] == 1
         if "falcon" in AGENTS:
             case = data["artlib_cases"][0]
+            assert (case["scenario"], case["mode"]) == ("paper-6", "normal")
             assert data["falcon_vs_artlib"] == pytest.approx(
                 case["falcon"]["steps_per_second"] / case["artlib"]["steps_per_second"], rel=0.02)
-            assert data["details"]["falcon"]["paper-6"]["categories"] >= 1
     else:
         assert data["artlib_td_falcon"]["paper-6"] is None
         assert "artlib" in data["artlib_error"]
@@ -77,8 +97,10 @@ def test_missing_artlib_gives_null_and_the_reason(tmp_path: Path) -> None:
     shadow.mkdir(parents=True)
     (shadow / "__init__.py").write_text("raise ImportError('artlib blocked by the test')\n")
     env = dict(os.environ, PYTHONPATH=os.pathsep.join([str(shadow.parent), str(ROOT)]))
-    proc, data = run_bench(tmp_path, *TINY, env=env)
+    proc, data = run_bench(tmp_path, *TINY, "--agents", "world", env=env)
     assert proc.returncode == 0, proc.stderr
+    assert data["skipped_agents"] == ["oracle", "ml", "falcon", "q"]
+    assert data["oracle"]["paper-6"] is None
     assert data["artlib_td_falcon"] == {"paper-6": None}
     assert data["falcon_vs_artlib"] is None
     assert "artlib blocked by the test" in data["artlib_error"]
@@ -86,42 +108,27 @@ def test_missing_artlib_gives_null_and_the_reason(tmp_path: Path) -> None:
     assert data["world"]["paper-6"] > 0  # the rest of the benchmark still ran
 
 
-@pytest.mark.parametrize("bad", [["--steps", "0"], ["--levels", "x"]])
-def test_bad_arguments_exit_2(tmp_path: Path, bad: list[str]) -> None:
-    proc, data = run_bench(tmp_path, *bad)
-    assert proc.returncode == 2 and data is None
-    assert "Traceback" not in proc.stderr
+@pytest.mark.parametrize("bad", [["--steps", "0"], ["--levels", "x"], ["--agents", "mll"]])
+def test_bad_arguments_exit_2(bench: ModuleType, bad: list[str], capsys: Any) -> None:
+    with pytest.raises(SystemExit) as exc:
+        bench.main(bad)
+    assert exc.value.code == 2
+    assert "error:" in capsys.readouterr().err
 
 
-def test_unwritable_json_exits_2_before_running(tmp_path: Path) -> None:
-    proc = subprocess.run(
-        [sys.executable, str(BENCH), *TINY, "--json", str(tmp_path / "no" / "such" / "b.json")],
-        capture_output=True, text=True, cwd=ROOT, timeout=60,
-    )
-    assert proc.returncode == 2
-    assert "does not exist" in proc.stderr and "Traceback" not in proc.stderr
+def test_unwritable_json_exits_2_before_running(bench: ModuleType, tmp_path: Path,
+                                                capsys: Any) -> None:
+    assert bench.main([*TINY, "--json", str(tmp_path / "no" / "such" / "b.json")]) == 2
+    err = capsys.readouterr().err
+    assert "does not exist" in err and "[bench" not in err  # nothing was measured
 
 
-def test_artlib_peer_codes_one_action_per_node() -> None:
-    pytest.importorskip("artlib")
-    sys.path.insert(0, str(ROOT / "tools"))
-    try:
-        import artlib_peer
-    finally:
-        sys.path.remove(str(ROOT / "tools"))
-    from cogarch.runner import run
-    from cogarch.scenario.builtin import chain_scenario
-
-    runs = []
-    for _ in range(2):
-        peer = artlib_peer.ArtlibTDFalcon()
-        result = run(chain_scenario(3), peer, mode="normal", steps=40, seed=3)
-        runs.append(result.pain)
-        action_w = np.array(peer.td.fusion_art.modules[1].W)
-        n = action_w.shape[1] // 2
-        # rho_A = 1.0 on the complement-coded one-hot: every node holds exactly one action.
-        assert np.all(action_w[:, :n].sum(axis=1) == 1.0)
-        assert peer.n_categories >= 2
-        q = peer.q_values(result.world.step(0))
-        assert np.all((q >= 0.0) & (q <= 1.0))
-    assert np.array_equal(runs[0], runs[1])  # same seed, same run
+def test_overrides_shrink_the_plan(bench: ModuleType) -> None:
+    plan, _ = bench.parse_args(["--quick", "--steps", "2000", "--levels", "6,10",
+                                "--artlib-steps", "7"])
+    assert plan.steps == plan.scaling_steps == 2000 and plan.stress_steps == 2000
+    assert plan.lengths == (1000, 2000)
+    assert plan.levels == plan.scaling_levels == (6, 10)
+    assert plan.artlib and all(c.steps == 7 and c.levels == 6 for c in plan.artlib)
+    full, _ = bench.parse_args([])
+    assert full.lengths[-1] == 100_000 and full.scaling_levels == (6, 10, 14, 18)

@@ -181,6 +181,15 @@ class ArtlibTDFalcon:
         """Committed F2 nodes (artlib has no uncommitted node)."""
         return int(self.td.fusion_art.n_clusters)
 
+    @property
+    def actions_per_node(self) -> int:
+        """Most actions any node codes (1 means the action channel discriminates fully)."""
+        if not self._fitted() or not self.td.fusion_art.modules[1].W:
+            return 0
+        w = np.asarray(self.td.fusion_art.modules[1].W)
+        # The complement half of a node is below 1 exactly at the actions its box spans.
+        return int((w[:, w.shape[1] // 2 :] < 1.0).sum(axis=1).max())
+
     def _fitted(self) -> bool:
         return hasattr(self.td.fusion_art.modules[0], "W")
 

@@ -87,6 +87,8 @@ class Plan:
     length_budget_s: float = 180.0
     artlib: tuple[ArtlibCase, ...] = ()
     artlib_budget_s: float = 240.0
+    stress_steps: int = 15_000
+    stress_budget_s: float = 90.0
     seed: int = 1
 
 
@@ -123,6 +125,14 @@ FULL = Plan(
 HEADLINE = (6, "normal")
 
 
+#: Falcon parameters that let F2 grow to thousands of nodes on paper-18 (normal mode, 324
+#: pairs): near-exact state vigilance, and a node is overwritten only when state *and* action
+#: match. With the reference defaults F2 stays at a few hundred nodes in 10^5 steps here, so
+#: this is how the benchmark reaches the 5,000 categories of the falcon speed target.
+STRESS_PARAMS: dict[str, Any] = {"vigilance": [0.99, 0.2, 0.5], "overwrite": "state_action"}
+STRESS_CATEGORIES = 5_000
+
+
 class OverBudget(Exception):
     """Raised from the progress callback to stop a run at its time budget."""
 
@@ -134,6 +144,7 @@ class Clock:
     agent: Agent
     budget_s: float | None
     checkpoints: frozenset[int] = frozenset()
+    stop_at_categories: int | None = None
     start: float = 0.0
     marks: dict[int, float] = field(default_factory=dict)
     sizes: dict[int, dict[str, Any]] = field(default_factory=dict)
@@ -147,6 +158,9 @@ class Clock:
         self.marks.setdefault(done, now)
         if done in self.checkpoints:
             self.sizes[done] = agent_size(self.agent)
+            cats = self.sizes[done].get("categories", 0)
+            if self.stop_at_categories is not None and cats >= self.stop_at_categories:
+                raise OverBudget(done)
         if self.budget_s is not None and now - self.start > self.budget_s and done < total:
             raise OverBudget(done)
 
@@ -173,10 +187,12 @@ def agent_size(agent: Agent) -> dict[str, Any]:
     if graph is not None:
         out["graph_nodes"] = graph.number_of_nodes()
         out["graph_edges"] = graph.number_of_edges()
-    for attr in ("n_states", "table_size"):
-        value = getattr(agent, attr, None)
-        if isinstance(value, (int, np.integer)):
-            out[attr] = int(value)
+    table = getattr(agent, "table", None)  # tabular Q: one row per state seen
+    if isinstance(table, dict):
+        out["q_states"] = len(table)
+    value = getattr(agent, "actions_per_node", None)  # the artlib peer
+    if isinstance(value, (int, np.integer)):
+        out["actions_per_node"] = int(value)
     return out
 
 
@@ -197,9 +213,10 @@ def timed_run(
     budget_s: float | None = None,
     trace_memory: bool = False,
     checkpoints: tuple[int, ...] = (),
+    stop_at_categories: int | None = None,
 ) -> dict[str, Any]:
     """One run through ``cogarch.runner.run``; steps/s after ``warmup`` and what the agent holds."""
-    clock = Clock(agent, budget_s, frozenset(checkpoints))
+    clock = Clock(agent, budget_s, frozenset(checkpoints), stop_at_categories)
     if trace_memory:
         tracemalloc.start()
         tracemalloc.reset_peak()
@@ -265,8 +282,8 @@ def measure(name: str, levels: int, plan: Plan, *, steps: int, repeats: int) -> 
         "completed": all(r["completed"] for r in runs),
         "warmup": last["warmup"],
         "peak_traced_mib": memory["peak_traced_mib"],
-        **{k: last[k] for k in ("categories", "graph_nodes", "graph_edges", "n_states",
-                                "table_size", "mean_pain", "learned_all_at") if k in last},
+        **{k: last[k] for k in ("categories", "graph_nodes", "graph_edges", "q_states",
+                                "mean_pain", "learned_all_at") if k in last},
     }
 
 
@@ -277,9 +294,10 @@ def log(msg: str) -> None:
     print(f"[bench {dt.datetime.now(dt.UTC):%H:%M:%S}] {msg}", file=sys.stderr, flush=True)
 
 
-def available() -> dict[str, str | None]:
-    """JSON key -> registry name for the agents present now, None for those not registered."""
-    return {key: (name if name in AGENTS else None) for key, name in AGENT_KEYS.items()}
+def available(selected: tuple[str, ...] = tuple(AGENT_KEYS)) -> dict[str, str | None]:
+    """JSON key -> registry name of each selected agent registered now, else None."""
+    return {key: (name if name in AGENTS and key in selected else None)
+            for key, name in AGENT_KEYS.items()}
 
 
 class Errors(list[str]):
@@ -415,6 +433,33 @@ def artlib_section(plan: Plan, agents: dict[str, str | None], errors: Errors) ->
     return out
 
 
+def falcon_stress(plan: Plan, agents: dict[str, str | None], errors: Errors) -> dict[str, Any]:
+    """Our falcon's steps/s as F2 grows to 5,000 nodes (paper-18, normal, STRESS_PARAMS)."""
+    falcon = agents["falcon"]
+    out: dict[str, Any] = {"scenario": "paper-18", "mode": "normal", "params": STRESS_PARAMS,
+                           "by_step": [], "steps_per_second_at_5000": None}
+    if falcon is None:
+        return out
+    scenario = chain_scenario(18)
+    log(f"falcon stress: paper-18 normal, {STRESS_PARAMS}, until {STRESS_CATEGORIES} categories")
+    r = errors.guard("falcon stress", lambda: timed_run(
+        make_agent(falcon, params=agent_params(falcon, STRESS_PARAMS), rules=World(scenario).rules),
+        scenario, steps=plan.stress_steps, seed=plan.seed, mode="normal",
+        budget_s=plan.stress_budget_s,
+        checkpoints=(*range(PROGRESS_EVERY, plan.stress_steps, PROGRESS_EVERY), plan.stress_steps),
+        stop_at_categories=STRESS_CATEGORIES))
+    if r is None:
+        return out
+    out["by_step"] = [[n, r["sizes_at"][n].get("categories"), _round(r["rates_at"].get(n))]
+                      for n in sorted(r["sizes_at"])]
+    out["steps"] = r["steps"]
+    for _, cats, rate in out["by_step"]:
+        if cats is not None and cats >= STRESS_CATEGORIES:
+            out["steps_per_second_at_5000"] = rate
+            break
+    return out
+
+
 # -- machine and report -----------------------------------------------------------------------
 
 
@@ -481,6 +526,8 @@ def targets(result: dict[str, Any]) -> dict[str, Any]:
         "falcon_paper18_steps_per_second": check(result["falcon"].get("paper-18"),
                                                  TARGETS["falcon_paper18"])
         | {"categories": cats.get("categories")},
+        "falcon_at_5000_categories_steps_per_second": check(
+            result["falcon_stress"]["steps_per_second_at_5000"], TARGETS["falcon_paper18"]),
         "falcon_vs_artlib": check(result["falcon_vs_artlib"], TARGETS["falcon_vs_artlib"]),
     }
 
@@ -500,7 +547,7 @@ def markdown(result: dict[str, Any]) -> str:
                 _fmt(d["steps_per_second"]), f"{d['peak_traced_mib']:.1f}"]
         d = (det.get(key) or {}).get(f"paper-{max(levels)}") or {}
         size = ", ".join(f"{k} {d[k]}" for k in ("categories", "graph_nodes", "graph_edges",
-                                                 "n_states", "table_size") if k in d)
+                                                 "q_states") if k in d)
         lines.append(f"| {key} | " + " | ".join(cells) + f" | {size or '-'} |")
     lines += ["", "| artlib case | steps | artlib steps/s | artlib categories | falcon steps/s "
               "| falcon categories | falcon / artlib |", "|---|---:|---:|---:|---:|---:|---:|"]
@@ -539,6 +586,11 @@ def markdown(result: dict[str, Any]) -> str:
             extra = f" ({r['categories']} cat.)" if "categories" in r else ""
             cells += [_fmt(r["rate"]) + extra, _fmt(r["cumulative"])]
         lines.append(f"| {key} | " + " | ".join(cells) + " |")
+    st = result["falcon_stress"]
+    if st["by_step"]:
+        lines += ["", f"| falcon stress ({st['scenario']} {st['mode']}) step | categories | "
+                  "steps/s over the last 1,000 steps |", "|---:|---:|---:|"]
+        lines += [f"| {n:,} | {c} | {_fmt(r)} |" for n, c, r in st["by_step"]]
     lines += ["", "| target | measured | floor | holds |", "|---|---:|---:|---|"]
     for name, t in result["targets"].items():
         lines.append(f"| {name} | {_fmt(t['value'])} | {_fmt(t['floor'])} | {t['holds']} |")
@@ -563,11 +615,14 @@ def parse_args(argv: list[str] | None) -> tuple[Plan, argparse.Namespace]:
                     "table, e.g. 6,18")
     ap.add_argument("--repeats", type=_positive, help="timed runs per measurement")
     ap.add_argument("--artlib-steps", type=_positive, help="steps of every artlib case")
+    ap.add_argument("--agents", type=_agents, default=tuple(AGENT_KEYS),
+                    help="which agents, e.g. world,falcon (default: " + ",".join(AGENT_KEYS) + ")")
     args = ap.parse_args(argv)
     plan = QUICK if args.quick else FULL
     if args.steps is not None:
         lengths = tuple(n for n in plan.lengths if n < args.steps) + (args.steps,)
-        plan = replace(plan, steps=args.steps, scaling_steps=args.steps, lengths=lengths)
+        plan = replace(plan, steps=args.steps, scaling_steps=args.steps, lengths=lengths,
+                       stress_steps=min(plan.stress_steps, args.steps))
     if args.levels is not None:
         plan = replace(plan, levels=args.levels, scaling_levels=args.levels,
                        artlib=tuple(replace(c, levels=min(args.levels)) for c in plan.artlib
@@ -590,6 +645,16 @@ def _positive(text: str) -> int:
     return value
 
 
+def _agents(text: str) -> tuple[str, ...]:
+    names = tuple(t.strip() for t in text.split(",") if t.strip())
+    unknown = [n for n in names if n not in AGENT_KEYS]
+    if unknown or not names:
+        raise argparse.ArgumentTypeError(
+            f"unknown agent(s) {', '.join(unknown) or '(none given)'}; known: "
+            + ", ".join(AGENT_KEYS))
+    return names
+
+
 def _levels(text: str) -> tuple[int, ...]:
     values = tuple(sorted({_positive(t) for t in text.split(",") if t.strip()}))
     if not values:
@@ -607,7 +672,7 @@ def main(argv: list[str] | None = None) -> int:
             return 2
     started = time.perf_counter()
     info = machine()
-    agents = available()
+    agents = available(args.agents)
     errors = Errors()
     log(f"plan: {'quick' if args.quick else 'default'}; agents: "
         + ", ".join(f"{k}={'yes' if v else 'missing'}" for k, v in agents.items()))
@@ -615,6 +680,7 @@ def main(argv: list[str] | None = None) -> int:
     art = artlib_section(plan, agents, errors)
     scaling = {"levels": scaling_levels(plan, agents, errors),
                "run_length": scaling_length(plan, agents, errors)}
+    stress = falcon_stress(plan, agents, errors)
     info["load_average_end"] = _loadavg()
     result: dict[str, Any] = {
         key: {scen: (None if d is None else d["steps_per_second"]) for scen, d in per.items()}
@@ -641,9 +707,11 @@ def main(argv: list[str] | None = None) -> int:
                       "(Python objects and numpy buffers; excludes the interpreter baseline)",
             "world": "the random agent: simulator plus loop",
         },
-        "missing_agents": [k for k, v in agents.items() if v is None],
+        "missing_agents": [k for k in AGENT_KEYS if AGENT_KEYS[k] not in AGENTS],
+        "skipped_agents": [k for k in AGENT_KEYS if k not in args.agents],
         "details": details,
         "scaling": scaling,
+        "falcon_stress": stress,
         "errors": list(errors),
         "wall_seconds": round(time.perf_counter() - started, 1),
     }
