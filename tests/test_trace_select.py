@@ -50,3 +50,23 @@ def test_hidden_steps_still_count_for_winner_changes():
 def test_events_level_without_window():
     select = StepSelector(level="events")
     assert [select(e) for e in ml_events()] == [True, True, True, True, False]
+
+
+def test_weight_and_bias_updates_alone_are_not_events():
+    from cogarch.events import Learned, StepEvent
+
+    def step(i: int, *learned: Learned) -> StepEvent:
+        return StepEvent(step=i, agent="x", action="Eat@Food", reason="planned",
+                         winner="pain:hunger", learned=learned)
+
+    select = StepSelector(level="events")
+    shown = [
+        select(step(0)),  # first step
+        select(step(1, Learned("weight", "goal:Eat@Food -relieves-> pain:hunger", "", 0.6),
+                    Learned("bias", "abstract:food", "", 0.4))),
+        select(step(2, Learned("category", "category 3", "updated", 3.0))),
+        select(step(3, Learned("category", "category 4", "created", 4.0))),
+        select(step(4, Learned("node", "resource:money"))),
+        select(step(5)),
+    ]
+    assert shown == [True, False, False, True, True, False]

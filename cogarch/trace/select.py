@@ -7,7 +7,7 @@ from dataclasses import dataclass
 from typing import Literal
 
 from cogarch.errors import UsageError
-from cogarch.events import StepEvent
+from cogarch.events import Learned, StepEvent
 
 Level = Literal["all", "events"]
 LEVELS: tuple[Level, ...] = ("all", "events")
@@ -47,9 +47,25 @@ def parse_level(text: str, *, option: str = "--trace-level") -> Level:
     return text  # type: ignore[return-value]
 
 
+#: Learned kinds that add to what the agent knows (weight and bias changes only tune it).
+NEW_KINDS = frozenset({"node", "edge", "abstract_pain"})
+#: A TD-FALCON category counts when it was made (or a full network replaced one), not when an
+#: existing one was updated: TD-FALCON updates a category on every step.
+NEW_CATEGORY = frozenset({"created", "replaced", "new"})
+
+
+def is_new(item: Learned) -> bool:
+    return item.kind in NEW_KINDS or (item.kind == "category" and item.detail in NEW_CATEGORY)
+
+
 def is_event(event: StepEvent, previous_winner: str | None) -> bool:
-    """A step worth showing at level ``events``: something was learned, or the winner changed."""
-    return bool(event.learned) or event.winner != previous_winner
+    """A step worth showing at level ``events``: something new was learned (a node, an edge, an
+    abstract pain, a category), or the winning pain changed.
+
+    Weight and bias updates alone do not count: the ML agent makes them on nearly every step, so
+    counting them would make ``events`` almost the same as ``all``.
+    """
+    return any(is_new(x) for x in event.learned) or event.winner != previous_winner
 
 
 class StepSelector:
