@@ -59,8 +59,9 @@ class Learner:
             elif kind is None and self._expected(edge, before, visible):
                 self._weaken(action, edge, log)
         step = before.step
+        edge_to = mem.edge_to[action]
         for target, kind in observed.items():
-            if mem.edge(action, target) is None:
+            if target not in edge_to:
                 self._new_edge(action, target, kind, step, log)  # type: ignore[arg-type]
         mot = self.motivation
         if relieved or any(delta > 0 and mot.has_abstract[c] for c, delta in changed):
@@ -150,7 +151,8 @@ class Learner:
         mot, mem = self.motivation, self.memory
         if not mot.has_abstract[c]:
             return  # difficulty is counted before the abstract pain exists; the node comes later
-        node = mem.graph.nodes[mem.abstract_ids[c]]
+        node = mem.abstract_nodes[c]
+        assert node is not None
         node["bias"] = bias
         node["importance"] = mot.importance[c]
         node["difficulty"] = mot.difficulty[c]

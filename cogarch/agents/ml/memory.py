@@ -53,16 +53,18 @@ class ConceptMemory:
             goal_ranks=_ranks(self.goal_ids),
             resource_ranks=_ranks(self.target_ids[self.n_pains:]),
         )
-        #: Per action id: the edges learned for that goal (empty: no known effect).
+        #: Per action id: the edges learned for that goal (empty: no known effect), and by target.
         self.edges: list[list[KnownEdge]] = [[] for _ in self.goal_ids]
-        self._by_pair: dict[tuple[int, int], KnownEdge] = {}
+        self.edge_to: list[dict[int, KnownEdge]] = [{} for _ in self.goal_ids]
+        #: Per resource index: the abstract pain's node-attribute dict (None until created).
+        self.abstract_nodes: list[dict | None] = [None] * len(k.resources)
         self._goal_of = {g: a for a, g in enumerate(self.goal_ids)}
         self._target_of = {t: i for i, t in enumerate(self.target_ids)}
         for p in self.target_ids[: self.n_pains]:
             add_node(self.graph, p, created_at=0)
 
     def edge(self, action: int, target: int) -> KnownEdge | None:
-        return self._by_pair.get((action, target))
+        return self.edge_to[action].get(target)
 
     def add_goal_edge(
         self, action: int, target: int, kind: EdgeKind, *, weight: float, step: int,
@@ -79,7 +81,7 @@ class ConceptMemory:
         data["tries"], data["successes"] = tries, successes
         known = KnownEdge(target, kind, data)
         self.edges[action].append(known)
-        self._by_pair[(action, target)] = known
+        self.edge_to[action][target] = known
         if kind == "consumes":
             self.index.add_consumes(action, target - self.n_pains)
         else:
@@ -95,7 +97,8 @@ class ConceptMemory:
         add_edge(self.graph, a, r, "about", weight=1.0, created_at=step)
         self.revision += 1
         self.facts += 1
-        return self.graph.nodes[a]
+        node = self.abstract_nodes[resource] = self.graph.nodes[a]
+        return node
 
     def goal_action(self, node: str) -> int | None:
         return self._goal_of.get(node)

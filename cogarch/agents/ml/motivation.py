@@ -63,11 +63,14 @@ class Motivation:
         for i, value in enumerate(pains):
             if value >= self.thresholds[i] and value > best_value:
                 best, best_value = i, value
-        theta, bias, n = self.params.abstract_threshold, self.bias, self.n_pains
-        for c in self.abstract:
-            value = bias[c] * (1.0 - availability[c])
-            if value > 0.0 and value >= theta and value > best_value:
-                best, best_value = n + c, value
+        abstract = self.abstract
+        if abstract:
+            # Only the strongest abstract pain can win; ties go to the earlier-created one.
+            bias = self.bias
+            values = [bias[c] * (1.0 - availability[c]) for c in abstract]
+            value = max(values)
+            if value > best_value and value > 0.0 and value >= self.params.abstract_threshold:
+                best = self.n_pains + abstract[values.index(value)]
         return best
 
     def strongest_primitive(self, pains: Sequence[float]) -> int:

@@ -1,0 +1,181 @@
+"""The ML agent's numbers for docs/ml-agent.md, printed as markdown tables.
+
+    python tools/ml_experiments.py fig2 [--seeds 1-5] [--jobs 2]   # issue 3's criteria + Fig. 2
+    python tools/ml_experiments.py scenarios [--seeds 1-5]         # the non-chain scenarios
+    python tools/ml_experiments.py speed [--repeats 3]             # steps/s on paper-18
+    python tools/ml_experiments.py fig2 --set boredom_passes=0     # any MLParams override
+
+``fig2`` runs ``cogarch.runner.run(chain_scenario(n, mode=m), agent, seed=s)`` for the ML agent
+and the oracle at 6, 10, 14 and 18 levels in graded and normal mode. ``speed`` times the agent
+loop (act, world step, learn, the runner's bookkeeping) on paper-18 after learning: the steps
+from 25,000 to 50,000 of a 50,000-step run, through the runner's progress callback.
+"""
+
+from __future__ import annotations
+
+import argparse
+import statistics
+import sys
+import time
+from concurrent.futures import ProcessPoolExecutor
+from pathlib import Path
+from typing import Any
+
+import yaml
+
+from cogarch.agents.ml import MLParams
+from cogarch.runner import run
+from cogarch.scenario import load_scenario
+from cogarch.scenario.builtin import PAPER_LEVELS, chain_scenario, level_names
+
+ROOT = Path(__file__).resolve().parents[1]
+#: Fig. 2 of the paper gives numbers in the text only for six levels.
+PAPER_FIG2 = {6: ("about 3,850", "over 11,000")}
+OWN_SCENARIOS = ("household", "two-pains")
+
+
+def _seeds(text: str) -> list[int]:
+    lo, _, hi = text.partition("-")
+    return list(range(int(lo), int(hi or lo) + 1))
+
+
+Job = tuple[str, int, str, int, dict[str, Any]]
+
+
+def _one(job: Job) -> dict[str, Any]:
+    kind, size, mode, seed, overrides = job
+    sc = chain_scenario(size, mode=mode) if kind == "chain" else load_scenario(
+        ROOT / "scenarios" / f"{kind}.yaml")
+    if overrides:
+        agents = dict(sc.agents)
+        agents["ml"] = {**agents.get("ml", {}), **overrides}
+        sc = sc.model_copy(update={"agents": agents})
+    ml = run(sc, "ml", mode=mode, seed=seed).record  # type: ignore[arg-type]
+    oracle = run(sc, "oracle", mode=mode, seed=seed).record  # type: ignore[arg-type]
+    random = run(sc, "random", mode=mode, seed=seed).record  # type: ignore[arg-type]
+    return {"kind": kind, "size": size, "mode": mode, "seed": seed, "ml": ml, "oracle": oracle,
+            "random": random}
+
+
+def _run_all(jobs: list[Job], workers: int) -> list[dict[str, Any]]:
+    if workers <= 1:
+        return [_one(j) for j in jobs]
+    with ProcessPoolExecutor(max_workers=workers) as pool:
+        return list(pool.map(_one, jobs))
+
+
+def _median(values: list[float]) -> str:
+    return f"{statistics.median(values):,.0f}" if values else "-"
+
+
+def _criteria_rows(results: list[dict[str, Any]], label: str) -> list[str]:
+    rows = []
+    for r in results:
+        ml, oracle = r["ml"], r["oracle"]
+        bound = 1.5 * oracle["tail_pain"] + 0.02
+        ok = ml["learned_all_at"] is not None and ml["tail_pain"] <= bound
+        la = ml["learned_all_at"]
+        rows.append(
+            f"| {label.format(**r)} | {r['mode']} | {r['seed']} | "
+            f"{'null' if la is None else f'{la:,}'} | {ml['tail_pain']:.4f} | "
+            f"{oracle['tail_pain']:.4f} | {bound:.4f} | {r['random']['tail_pain']:.3f} | "
+            f"{'yes' if ok else 'NO'} |"
+        )
+    return rows
+
+
+_CRITERIA_HEAD = [
+    "| scenario | mode | seed | ML learned_all_at | ML tail pain | oracle tail pain | "
+    "bound 1.5 x oracle + 0.02 | random tail pain | met |",
+    "|---|---|---:|---:|---:|---:|---:|---:|---|",
+]
+
+
+def fig2(seeds: list[int], workers: int, overrides: dict[str, Any]) -> None:
+    jobs = [("chain", n, m, s, overrides)
+            for n in PAPER_LEVELS for m in ("graded", "normal") for s in seeds]
+    results = _run_all(jobs, workers)
+    by = {(r["size"], r["mode"]): [] for r in results}  # type: dict[tuple[int, str], list]
+    for r in results:
+        by[(r["size"], r["mode"])].append(r)
+    met = sum(1 for r in results if r["ml"]["learned_all_at"] is not None
+              and r["ml"]["tail_pain"] <= 1.5 * r["oracle"]["tail_pain"] + 0.02)
+    print(f"### Fig. 2: median learned_all_at (seeds {seeds[0]}-{seeds[-1]})\n")
+    print("| levels | graded | normal | graded, after its last stage appeared | last stage at "
+          "| paper graded | paper normal |")
+    print("|---:|---:|---:|---:|---:|---:|---:|")
+    for n in PAPER_LEVELS:
+        g = [r["ml"]["learned_all_at"] for r in by[(n, "graded")]]
+        nm = [r["ml"]["learned_all_at"] for r in by[(n, "normal")]]
+        last = (len(level_names(n)) - 2) * 500
+        after = [x - last for x in g if x is not None]
+        paper = PAPER_FIG2.get(n, ("not in the text", "not in the text"))
+        print(f"| {n} | {_median([x for x in g if x is not None])} | "
+              f"{_median([x for x in nm if x is not None])} | {_median(after)} | {last:,} | "
+              f"{paper[0]} | {paper[1]} |")
+    print(f"\n### Criteria per run: {met} of {len(results)} runs met both\n")
+    print("\n".join(_CRITERIA_HEAD + _criteria_rows(results, "paper-{size}")))
+
+
+def scenarios(seeds: list[int], workers: int, overrides: dict[str, Any]) -> None:
+    jobs = [(k, 0, m, s, overrides)
+            for k in OWN_SCENARIOS for m in ("normal", "graded") for s in seeds]
+    results = _run_all(jobs, workers)
+    print(f"### Non-chain scenarios (seeds {seeds[0]}-{seeds[-1]})\n")
+    print("\n".join(_CRITERIA_HEAD + _criteria_rows(results, "{kind}")))
+
+
+def speed(repeats: int) -> None:
+    print("### Speed on paper-18 (steps/s of the agent loop, one process)\n")
+    print("Wall clock, and per CPU second of this process (the machine may be shared).\n")
+    print("| agent | mode | steps 25k-50k, wall | steps 25k-50k, CPU | steps 40k-50k, CPU "
+          "| whole run, wall (runner) |")
+    print("|---|---|---:|---:|---:|---:|")
+    for agent in ("ml", "random"):
+        for mode in ("normal", "graded"):
+            wall, cpu, tail, whole = [], [], [], []
+            for _ in range(repeats):
+                marks: dict[int, tuple[float, float]] = {}
+
+                def mark(done: int, total: int, marks: dict = marks) -> None:
+                    marks[done] = (time.perf_counter(), time.process_time())
+
+                rec = run(chain_scenario(18, mode=mode, steps=50_000), agent, seed=1,
+                          progress=mark).record
+                wall.append(25_000 / (marks[50_000][0] - marks[25_000][0]))
+                cpu.append(25_000 / (marks[50_000][1] - marks[25_000][1]))
+                tail.append(10_000 / (marks[50_000][1] - marks[40_000][1]))
+                whole.append(rec["steps_per_second"])
+            name = "ml" if agent == "ml" else "random (the world and loop alone)"
+            print(f"| {name} | {mode} | {statistics.median(wall):,.0f} | "
+                  f"{statistics.median(cpu):,.0f} | {statistics.median(tail):,.0f} | "
+                  f"{statistics.median(whole):,.0f} |")
+
+
+def main(argv: list[str] | None = None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("what", choices=["fig2", "scenarios", "speed"])
+    ap.add_argument("--seeds", default="1-5", help="inclusive range, e.g. 1-5")
+    ap.add_argument("--jobs", type=int, default=2, help="worker processes (at most 2 here)")
+    ap.add_argument("--repeats", type=int, default=3, help="speed: runs per row")
+    ap.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
+                    help="override an ML parameter (validated by MLParams)")
+    args = ap.parse_args(argv)
+    overrides: dict[str, Any] = {}
+    for item in args.set:
+        key, _, value = item.partition("=")
+        overrides[key] = yaml.safe_load(value)
+    MLParams.model_validate(overrides)  # fail early on a bad key or value
+    if overrides:
+        print(f"ML parameter overrides: {overrides}\n")
+    if args.what == "fig2":
+        fig2(_seeds(args.seeds), args.jobs, overrides)
+    elif args.what == "scenarios":
+        scenarios(_seeds(args.seeds), args.jobs, overrides)
+    else:
+        speed(args.repeats)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
