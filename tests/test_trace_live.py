@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import io
+
 from graph_samples import learned_sample
 from rich.console import Console
 from trace_samples import ml_events
@@ -14,7 +16,7 @@ class _GraphHolder:
 
 
 def test_dashboard_shows_step_pain_plan_graph_and_learning():
-    console = Console(record=True, width=100, file=open("/dev/null", "w"))  # noqa: SIM115
+    console = Console(record=True, width=100, file=io.StringIO())
     board = LiveDashboard(console, title="ml on paper-6 (graded)", steps=20, window=3)
     board.attach(_GraphHolder())
     with board:
@@ -35,5 +37,5 @@ def test_dashboard_shows_step_pain_plan_graph_and_learning():
 
 
 def test_no_pain_readings_means_no_average():
-    board = LiveDashboard(Console(file=open("/dev/null", "w")), title="t", steps=1)  # noqa: SIM115
+    board = LiveDashboard(Console(file=io.StringIO()), title="t", steps=1)
     assert board.moving_average is None

@@ -17,7 +17,7 @@ ANSI = re.compile(r"\x1b\[")
 
 def recorded(*, colour: bool) -> Console:
     return Console(record=True, width=100, force_terminal=colour, color_system="standard"
-                   if colour else None, file=open("/dev/null", "w"))  # noqa: SIM115
+                   if colour else None, file=io.StringIO())
 
 
 def plain(console: Console) -> str:
