@@ -52,7 +52,7 @@ def run(
     trace: bool = typer.Option(False, "--trace", help="Print the agent's reasoning, step by step."),
     trace_level: Optional[str] = typer.Option(
         None, "--trace-level", help="all (every step, the default) or events (only steps that "
-        "learned something or changed the winning pain); implies --trace."
+        "learned something new or changed the winning pain); implies --trace."
     ),
     trace_steps: Optional[str] = typer.Option(
         None, "--trace-steps", help="Trace only steps A to B-1 (A:B, A: or :B); implies --trace."
