@@ -249,10 +249,12 @@ def timed_run(
     if record is not None:
         out["mean_pain"] = record["mean_pain"]
         out["learned_all_at"] = record["learned_all_at"]
-    out["rates_at"] = {n: clock.rate(max(0, n - PROGRESS_EVERY), n) for n in checkpoints
-                       if n <= done}
-    out["cumulative_at"] = {n: clock.rate(0, n) for n in checkpoints if n <= done}
-    out["sizes_at"] = clock.sizes
+    if checkpoints:
+        out["rates_at"] = {n: clock.rate(max(0, n - PROGRESS_EVERY), n) for n in checkpoints
+                           if n <= done}
+        out["cumulative_at"] = {n: clock.rate(0, n) for n in checkpoints if n <= done}
+        out["sizes_at"] = clock.sizes
+    out["steps_per_second"] = _round(out["steps_per_second"])
     return out
 
 
