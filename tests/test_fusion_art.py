@@ -6,6 +6,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+from cogarch.agents.falcon import fusion_art
 from cogarch.agents.falcon.fusion_art import (
     FusionART,
     choice_values,
@@ -171,7 +172,9 @@ def _sequential_search(net, st, action, reward, rho):
         t[j] = -np.inf
 
 
-def test_vectorised_search_equals_the_sequential_one():
+@pytest.mark.parametrize("visit", [0, 3, 10**9])  # sorted path, mixed, stopper walk only
+def test_vectorised_search_equals_the_sequential_one(visit, monkeypatch):
+    monkeypatch.setattr(fusion_art, "_VISIT", visit)
     rng = np.random.default_rng(7)
     for trial in range(40):
         net = FusionART(state_dim=6, action_dim=5, rho=(0.2, 0.2, 0.5))

@@ -27,7 +27,7 @@ import numpy as np
 #: reference's exact-state rule, or a node replaced at capacity (least recently learned).
 LearnKind = Literal["created", "updated", "overwritten", "replaced"]
 CHANNELS = 3  # state, action, reward
-_CHUNK = 16  # candidates examined per vectorised step of the resonance search
+_VISIT = 24  # stoppers visited one by one before the resonance search sorts every node
 S, A, R = 0, 1, 2
 
 
@@ -145,6 +145,8 @@ class FusionART:
         self.clock = 0  # learning calls so far (for least-recently-learned replacement)
         self._general = 0  # committed nodes whose action template is not a unit one-hot
         self._c = self.gamma[A] * 1.0 / (self.alpha[A] + 1.0)  # action term of a one-hot match
+        self._best = np.empty(action_dim)  # scratch of the grouped readout
+        self._win = np.empty(action_dim, dtype=np.int64)
         self._allocate(min(initial_capacity, capacity))
 
     # -- storage --------------------------------------------------------------------------------
@@ -296,24 +298,20 @@ class FusionART:
         t_out = st.choice if allowed is None else np.where(allowed, st.choice, -np.inf)
         t_in = t_out + self._c  # exactly the general path's S term + A term for a match
         # Best node per action group, lowest index among equal choice values.
-        best = np.full(self.action_dim, -np.inf)
+        best, win_in = self._best, self._win
+        best.fill(-np.inf)
         np.maximum.at(best, acts, t_in)
         top = np.flatnonzero(t_in == best[acts])
-        win_in = np.full(self.action_dim, n, dtype=np.int64)
+        win_in.fill(n)
         np.minimum.at(win_in, acts[top], top)
-        v_in, j_in = best[actions], win_in[actions]
-        if in_group_only:
-            v_out = np.full(len(actions), -np.inf)
-            j_out = np.full(len(actions), n, dtype=np.int64)
-        else:
+        v, j = best[actions], win_in[actions]
+        if not in_group_only:
             # The best node overall stands for "another action": for its own action the in-group
             # best is at least as good (it is in that group), so no runner-up is needed.
             j1 = int(t_out.argmax())
-            v_out = np.full(len(actions), t_out[j1])
-            j_out = np.full(len(actions), j1, dtype=np.int64)
-        use_in = (v_in > v_out) | ((v_in == v_out) & (j_in < j_out))
-        v = np.where(use_in, v_in, v_out)
-        j = np.where(use_in, j_in, j_out)
+            v1 = t_out[j1]
+            use_in = (v > v1) | ((v == v1) & (j < j1))
+            v, j = np.where(use_in, v, v1), np.where(use_in, j, j1)
         return np.where(v >= t_unc, j, n)  # committed nodes win ties with the uncommitted one
 
     # -- learning -------------------------------------------------------------------------------
@@ -381,32 +379,59 @@ class FusionART:
         """Walk the committed nodes in order of choice (ties: lower index first) until one
         resonates or is overwritten; None when the uncommitted node is reached first.
 
-        Vectorised in chunks: since only failures change rho_S, the state vigilance met by the
-        i-th candidate is the running max of min(m_S + step, 1) over the candidates before it.
+        Only failures change rho_S, so the state vigilance met by a candidate is
+        max(rho_S, min(M + step, 1)) with M the largest m_S of all nodes before it in that order.
+        Only nodes that could stop the search at all ("stoppers") are visited one by one.
         """
         rho_s, rho_a, rho_r = rho
-        by_state = self.overwrite == "state"
-        t = t.copy()
-        while True:
-            live = np.flatnonzero(t >= t_unc)
-            if len(live) == 0:
-                return None
-            if len(live) > _CHUNK:
-                kth = np.partition(t[live], len(live) - _CHUNK)[len(live) - _CHUNK]
-                live = live[t[live] >= kth]  # the chunk's best, with every tie of its last value
-            idx = live[np.lexsort((live, -t[live]))]
-            ms = m_s[idx]
-            raised = np.maximum.accumulate(np.minimum(ms + self.track_step, 1.0))
-            met = np.maximum(rho_s, np.concatenate(([-np.inf], raised[:-1])))
-            ok_a = m_a[idx] >= rho_a
-            resonant = (ms >= met) & ok_a & (m_r[idx] >= rho_r)
-            overwrite = (ms == 1.0) & (ok_a | by_state)
-            stop = resonant | overwrite
-            if stop.any():
-                i = int(stop.argmax())
-                return int(idx[i]), "updated" if resonant[i] else "overwritten"
-            rho_s = max(rho_s, float(raised[-1]))
-            t[idx] = -np.inf
+        ok_a = m_a >= rho_a
+        may_overwrite = m_s == 1.0
+        if self.overwrite == "state_action":
+            may_overwrite &= ok_a
+        reachable = t >= t_unc
+        stoppers = np.flatnonzero(
+            reachable & ((ok_a & (m_r >= rho_r) & (m_s >= rho_s)) | may_overwrite)
+        )
+        if len(stoppers) == 0:
+            return None
+        stoppers = stoppers[np.lexsort((stoppers, -t[stoppers]))]
+        if len(stoppers) > _VISIT:
+            return self._search_sorted(t, reachable, m_s, ok_a, m_r, may_overwrite, rho)
+        index = np.arange(len(t))
+        for p in stoppers:
+            tp = t[p]
+            before = (t > tp) | ((t == tp) & (index < p))
+            top = float(np.max(m_s, where=before, initial=-np.inf))
+            met = max(rho_s, min(top + self.track_step, 1.0))
+            if m_s[p] >= met and ok_a[p] and m_r[p] >= rho_r:
+                return int(p), "updated"
+            if may_overwrite[p]:
+                return int(p), "overwritten"
+        return None
+
+    def _search_sorted(
+        self,
+        t: np.ndarray,
+        reachable: np.ndarray,
+        m_s: np.ndarray,
+        ok_a: np.ndarray,
+        m_r: np.ndarray,
+        may_overwrite: np.ndarray,
+        rho: tuple[float, float, float],
+    ) -> tuple[int, LearnKind] | None:
+        """The same search over a full sort of the reachable nodes (many stoppers)."""
+        rho_s, _, rho_r = rho
+        live = np.flatnonzero(reachable)
+        idx = live[np.lexsort((live, -t[live]))]
+        ms = m_s[idx]
+        raised = np.maximum.accumulate(np.minimum(ms + self.track_step, 1.0))
+        met = np.maximum(rho_s, np.concatenate(([-np.inf], raised[:-1])))
+        resonant = (ms >= met) & ok_a[idx] & (m_r[idx] >= rho_r)
+        stop = resonant | may_overwrite[idx]
+        if not stop.any():
+            return None
+        i = int(stop.argmax())
+        return int(idx[i]), "updated" if resonant[i] else "overwritten"
 
     def _commit(self, x: np.ndarray, x_a: np.ndarray, reward: np.ndarray) -> tuple[int, LearnKind]:
         """The uncommitted node learns the input (w = x), or at capacity the least recently
