@@ -13,6 +13,7 @@ is rewritten, so a rerun refreshes every number without touching the prose.
 
 from __future__ import annotations
 
+import os
 import time
 from collections.abc import Sequence
 from dataclasses import dataclass
@@ -109,6 +110,10 @@ class Reproduction:
     seconds: float
     backend: str
     workers: int
+    #: CPU seconds of this process and its (pool) children: the work, whatever else ran.
+    cpu_seconds: float
+    #: The machine's 1-minute load average when the runs ended (other programs included).
+    load: float
 
     @property
     def records(self) -> list[Record]:
@@ -119,7 +124,7 @@ def run_reproduction(
     setup: Setup, *, work_dir: Path, backend: Backend, on_result: OnResult | None = None
 ) -> Reproduction:
     specs = setup.specs()
-    start = time.perf_counter()
+    start, cpu = time.perf_counter(), _cpu_seconds()
     outcome = run_sweep(
         plan_reproduction(specs),
         backend=backend,
@@ -128,8 +133,29 @@ def run_reproduction(
         on_result=on_result,
     )
     return Reproduction(
-        outcome, setup, time.perf_counter() - start, backend.name, getattr(backend, "workers", 1)
+        outcome,
+        setup,
+        time.perf_counter() - start,
+        backend.name,
+        getattr(backend, "workers", 1),
+        cpu_seconds=_cpu_seconds() - cpu,
+        load=os.getloadavg()[0] if hasattr(os, "getloadavg") else float("nan"),
     )
+
+
+def _cpu_seconds() -> float:
+    """User + system time of this process and its reaped children (the pool's workers).
+
+    Dask workers in other processes are not counted; the local pool is shut down (reaped)
+    before this is read, so its workers are. NaN where ``resource`` is missing (Windows).
+    """
+    try:
+        import resource
+    except ImportError:
+        return float("nan")
+    own = resource.getrusage(resource.RUSAGE_SELF)
+    kids = resource.getrusage(resource.RUSAGE_CHILDREN)
+    return own.ru_utime + own.ru_stime + kids.ru_utime + kids.ru_stime
 
 
 def write_figures(rep: Reproduction, folder: Path) -> dict[str, Path]:
@@ -298,7 +324,8 @@ def generated_section(rep: Reproduction) -> str:
             ],
             ["steps", ", ".join(f"{n} levels: {s:,}" for n, s in steps.items() if s)],
             ["backend", f"{rep.backend}, {rep.workers} worker(s), {_cpus()} CPUs"],
-            ["wall time", f"{rep.seconds / 60:.1f} min"],
+            ["wall time", f"{rep.seconds / 60:.1f} min (load average {rep.load:.1f} at the end)"],
+            ["CPU time", f"{rep.cpu_seconds / 60:.1f} min (this process and its pool workers)"],
             ["median steps/s", ", ".join(f"{plots.label(a)} {v:,.0f}" for a, v in speed.items())],
             ["versions", ", ".join(f"{k} {v}" for k, v in versions().items())],
         ],
@@ -355,8 +382,6 @@ def generated_section(rep: Reproduction) -> str:
 
 
 def _cpus() -> int:
-    import os
-
     return os.cpu_count() or 1
 
 
