@@ -214,6 +214,8 @@ def fig2_rows(records: Sequence[Record], setup: Setup) -> list[list[str]]:
         }
         normal, graded = stats["normal"], stats["graded"]
         ratio = f"{normal.median / graded.median:.2g}" if normal.median and graded.median else "-"
+        last = last_stage_at(n)
+        after = "-" if graded.median is None else f"{graded.median - last:,.0f}"
         paper = PAPER_FIG2.get(n, {})
         rows.append(
             [
@@ -221,11 +223,21 @@ def fig2_rows(records: Sequence[Record], setup: Setup) -> list[list[str]]:
                 _steps(normal),
                 _steps(graded),
                 ratio,
+                f"{last:,}",
+                after,
                 paper.get("normal", "(figure only)"),
                 paper.get("graded", "(figure only)"),
             ]
         )
     return rows
+
+
+def last_stage_at(levels: int) -> int:
+    """The step at which the graded built-in chain shows its last level."""
+    from cogarch.scenario.builtin import chain_scenario
+    from cogarch.world import World
+
+    return World(chain_scenario(levels), mode="graded").rules.stages[-1].at
 
 
 def fig3_rows(records: Sequence[Record], setup: Setup) -> list[list[str]]:
@@ -336,6 +348,8 @@ def generated_section(rep: Reproduction) -> str:
             "### Setup of this run\n\n" + setup_table,
             "### Fig. 2: iterations until ML learned every dependency\n\n"
             "Median [min-max] over the runs that learned, then (runs that learned / runs). "
+            "Graded after last stage: the graded median minus the step at which the last level "
+            "appeared (no rule of that level can be observed before it). "
             "`learned_all_at` is the first step at which the agent's graph holds every rule's "
             "effect and consumption edge and an abstract pain for every consumed resource.\n\n"
             + _table(
@@ -344,6 +358,8 @@ def generated_section(rep: Reproduction) -> str:
                     "normal (ours)",
                     "graded (ours)",
                     "normal / graded",
+                    "last stage at",
+                    "graded after last stage",
                     "paper normal",
                     "paper graded",
                 ],
