@@ -235,3 +235,18 @@ def test_cli_bad_sweep_file_exits_2(tmp_path, capsys):
     assert code == 2 and f"{bad}:3:8: seeds: empty seed list" in err
     code, _, err = cli(["sweep", str(tmp_path / "missing.yaml")], capsys)
     assert code == 2 and "cannot read file" in err
+
+
+def test_sweep_file_scenarios_resolve_relative_to_the_file(tmp_path):
+    from cogarch.scenario.render import render_scenario
+
+    sub = tmp_path / "sweeps"
+    sub.mkdir()
+    (sub / "mine.yaml").write_text(render_scenario(chain_scenario(2, name="mine", steps=300)))
+    (sub / "s.yaml").write_text("scenarios: [mine.yaml, paper-6]\nagents: [oracle]\nseeds: 1\n")
+    from cogarch.experiments.sweepfile import load_sweep
+
+    tasks = plan(load_sweep(sub / "s.yaml"), base_dir=sub)
+    assert [(t.scenario_name, t.steps) for t in tasks] == [("mine", 300), ("paper-6", 20_000)]
+    with pytest.raises(UsageError, match="both named 'paper-6'"):
+        plan(parse_sweep("levels: [6]\nscenarios: [paper-6]\nagents: [oracle]\n"))
