@@ -224,3 +224,19 @@ def test_a_run_works_with_the_rules_behind_a_guard():
     assert agent.concept_graph.number_of_edges() >= 10
     assert not _reaches(agent, RuleTable)
     assert not _reaches(agent, World)
+
+
+def test_warm_start_ignores_malformed_edges_and_clamps_weights():
+    g = new_graph()
+    add_edge(g, "goal:Eat@Food", "pain:hunger", "relieves", weight=1.0)
+    g.edges["goal:Eat@Food", "pain:hunger"]["weight"] = "heavy"  # as a sloppy file may hold
+    add_edge(g, "goal:Eat@Food", "resource:food", "consumes", weight=1.0)
+    g.edges["goal:Eat@Food", "resource:food"]["weight"] = 7.0
+    add_edge(g, "goal:Buy@Shop", "pain:hunger", "restores", weight=0.5)  # wrong kind for a pain
+    agent = MLAgent()
+    world = World(scenario(chain(2)))
+    agent.reset(knowledge=world.knowledge(), rng=np.random.default_rng(0))
+    ws = agent.warm_start(g)
+    assert set(ws.ignored) == {"goal:Eat@Food -relieves-> pain:hunger",
+                               "goal:Buy@Shop -restores-> pain:hunger"}
+    assert agent.concept_graph.edges["goal:Eat@Food", "resource:food"]["weight"] == 1.0

@@ -11,6 +11,7 @@ only lets pain grow. :mod:`.learning` then reads what the step changed. The agen
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import networkx as nx
@@ -133,9 +134,9 @@ class MLAgent:
             if c is not None:
                 if not mot.has_abstract[c]:
                     mot.create(c)
-                    mot.importance[c] = int(data.get("importance", 0))
-                    mot.difficulty[c] = int(data.get("difficulty", 0))
-                    mot.bias[c] = float(data.get("bias", 0.0))
+                    mot.importance[c] = int(_number(data.get("importance", 0)) or 0)
+                    mot.difficulty[c] = int(_number(data.get("difficulty", 0)) or 0)
+                    mot.bias[c] = max(0.0, _number(data.get("bias", 0.0)) or 0.0)
                     mem.add_abstract(c, step=-1, importance=mot.importance[c],
                                      difficulty=mot.difficulty[c])["bias"] = mot.bias[c]
             elif mem.goal_action(node) is None and mem.target(node) is None:
@@ -149,14 +150,16 @@ class MLAgent:
                     ignored.append(name)
                 continue
             a, t = mem.goal_action(u), mem.target(v)
-            if a is None or t is None or kind not in EDGE_KINDS or (
+            weight = _number(data.get("weight", self.params.initial_weight))
+            if a is None or t is None or kind not in EDGE_KINDS or weight is None or (
                 (kind == "relieves") != (t < mem.n_pains)
             ):
                 ignored.append(name)
                 continue
             edge = mem.add_goal_edge(
-                a, t, kind, weight=float(data.get("weight", self.params.initial_weight)), step=-1,
-                tries=int(data.get("tries", 0)), successes=int(data.get("successes", 0)),
+                a, t, kind, weight=min(1.0, max(0.0, weight)), step=-1,
+                tries=int(_number(data.get("tries", 0)) or 0),
+                successes=int(_number(data.get("successes", 0)) or 0),
             )
             if edge is None:
                 ignored.append(name)
@@ -221,6 +224,15 @@ class MLAgent:
         if winner < mem.n_pains:
             return mem.target_ids[winner]
         return mem.abstract_ids[winner - mem.n_pains]
+
+
+def _number(value: object) -> float | None:
+    """A finite float from a graph attribute (files may hold strings), or None."""
+    try:
+        x = float(value)  # type: ignore[arg-type]
+    except (TypeError, ValueError):
+        return None
+    return x if math.isfinite(x) else None
 
 
 def _abstract_resource(mem: ConceptMemory, node: object) -> int | None:

@@ -23,6 +23,7 @@ class Explorer:
         self._rng = rng
         self._boredom = boredom_passes
         self._visible: list[int] = []
+        self._newest: list[int] = []  # pairs that appeared with the latest stage
         self._queues: dict[int, list[int]] = {}
         self._curious: list[int] = []
         self._barren = boredom_passes  # passes in a row that taught nothing; bored at _boredom
@@ -38,6 +39,7 @@ class Explorer:
         old = set(self._visible)
         new = [a for a in actions if a not in old]
         self._visible = list(actions)
+        self._newest = new
         for queue in self._queues.values():
             queue.extend(self._shuffled(new))  # popped from the end: new pairs first
         if self._boredom > 0:
@@ -49,7 +51,9 @@ class Explorer:
         """A pair to try for ``target``; ``serves(a)`` says a pair is already known to serve it."""
         queue = self._queues.get(target)
         if queue is None:
-            queue = self._queues[target] = self._shuffled(self._visible)
+            newest = set(self._newest)
+            queue = self._queues[target] = self._shuffled(
+                [a for a in self._visible if a not in newest]) + self._shuffled(self._newest)
         while True:
             while queue:
                 action = queue.pop()
