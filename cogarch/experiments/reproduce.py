@@ -287,10 +287,26 @@ def fig4_rows(records: Sequence[Record], setup: Setup) -> list[list[str]]:
                 after_text,
                 "-" if np.isnan(before) else f"{before:.0%}",
                 f"{rl_conv.count}/{rl_conv.runs}",
+                ratio_bound(records, name, n),
                 PAPER_RATIO.get(n, "-"),
             ]
         )
     return rows
+
+
+def ratio_bound(records: Sequence[Record], name: str, levels: int) -> str:
+    """The largest RL/ML ratio this world allows: the pain cap over the oracle's tail pain.
+
+    No agent's pain exceeds the cap, and no agent keeps it much below the oracle's (the floor),
+    so no pair of agents can show a larger ratio of tail pains.
+    """
+    from cogarch.scenario.builtin import chain_scenario
+
+    oracle = aggregate.select(records, scenario=name, agent="oracle", mode="graded")
+    if not oracle:
+        return "-"
+    cap = sum(p.max for p in chain_scenario(levels).pains.values())
+    return f"{cap / float(np.mean([r['tail_pain'] for r in oracle])):.3g}"
 
 
 def rl_below_ml_before(rl: Sequence[Record], ml: Sequence[Record]) -> float:
@@ -379,7 +395,9 @@ def generated_section(rep: Reproduction) -> str:
             "every sampled step from ML's `learned_all_at` on (the paper's convergence point, "
             "'having learned all dependencies'), pooled over seeds, median [5th-95th "
             "percentile] (seeds where ML learned all / seeds). RL below ML before: share of the "
-            f"sampled steps before that point where {base}'s moving average was the lower.\n\n"
+            f"sampled steps before that point where {base}'s moving average was the lower. "
+            "Bound on tail ratio: the pain cap over the oracle's mean tail pain, the tail ratio an "
+            "agent stuck at the cap would show against one at the floor.\n\n"
             + _table(
                 [
                     "levels",
@@ -387,6 +405,7 @@ def generated_section(rep: Reproduction) -> str:
                     "ratio after ML learned all",
                     "RL below ML before",
                     "RL converged",
+                    "bound on tail ratio",
                     "paper's ratio",
                 ],
                 fig4_rows(rep.records, setup),
