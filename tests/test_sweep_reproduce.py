@@ -99,3 +99,15 @@ def test_reproduce_bad_input_exits_2(tmp_path, capsys, argv, message):
     )
     assert code == 2 and message in err
     assert not (tmp_path / "w").exists() and not (tmp_path / "d").exists()
+
+
+def test_fresh_refuses_a_folder_that_is_not_a_sweep(tmp_path, capsys):
+    work = tmp_path / "w"
+    (work / "runs").mkdir(parents=True)
+    (work / "runs" / "precious.json").write_text("{}")
+    (work / "manifest.json").write_text('{"kind": "something else"}')
+    code, _, err = cli(
+        ["reproduce", *TINY, "--work", str(work), "--docs", str(tmp_path / "d"), "--fresh"], capsys
+    )
+    assert code == 2 and "holds no cogarch sweep" in err
+    assert (work / "runs" / "precious.json").exists()

@@ -13,9 +13,22 @@ from cogarch.errors import UsageError
 
 
 def remove_sweep_files(folder: Path) -> None:
-    """Delete what a sweep wrote in ``folder`` (run files, summary, manifest), nothing else."""
+    """Delete what a sweep wrote in ``folder`` (run files, summary, manifest), nothing else.
+
+    Only a folder whose manifest says it is a cogarch sweep is touched.
+    """
+    import json
+
     from cogarch.experiments.sweep import MANIFEST, RUNS, SUMMARY
 
+    try:
+        kind = json.loads((folder / MANIFEST).read_text(encoding="utf-8")).get("kind")
+    except (OSError, ValueError, AttributeError):
+        kind = None
+    if kind != "cogarch-sweep":
+        raise UsageError(
+            f"--fresh: {folder} holds no cogarch sweep (no manifest.json); nothing deleted"
+        )
     for path in (folder / RUNS).glob("*.json"):
         path.unlink()
     for name in (SUMMARY, MANIFEST):
@@ -26,9 +39,7 @@ def remove_sweep_files(folder: Path) -> None:
 def reproduce(
     seeds: int = typer.Option(10, "--seeds", help="Seeds per (level, mode, agent)."),
     base_seed: int = typer.Option(0, "--base-seed", help="Root of the derived seeds."),
-    levels: str | None = typer.Option(
-        None, "--levels", help="Chain sizes (default 6,10,14,18)."
-    ),
+    levels: str | None = typer.Option(None, "--levels", help="Chain sizes (default 6,10,14,18)."),
     steps: int | None = typer.Option(
         None, "--steps", help="Steps per run (default: each scenario's)."
     ),
@@ -67,10 +78,14 @@ def reproduce(
         seeds=seeds, base_seed=base_seed, levels=chosen, steps=steps, baseline=baseline
     )
     new_figure(width=1, height=1)  # matplotlib is needed: fail before the runs, not after
-    if docs.exists() and not docs.is_dir():
-        raise UsageError(f"--docs {docs}: is a file, expected a folder")
     be = backend_from_flags(backend, workers, scheduler, connect_timeout)
-    if fresh and work.is_dir():
+    try:
+        (docs / "figures").mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        raise UsageError(
+            f"--docs {docs}: cannot create {docs / 'figures'} ({exc.strerror or exc})"
+        ) from None
+    if fresh and (work / "manifest.json").exists():
         remove_sweep_files(work)
     total = len(rp.plan_reproduction(setup.specs()))
     with progress_bar(total, "reproduce", quiet=quiet) as on_result:
