@@ -356,6 +356,7 @@ def generated_section(rep: Reproduction) -> str:
             ["CPU time", f"{rep.cpu_seconds / 60:.1f} min (this process and its pool workers)"],
             ["median steps/s", ", ".join(f"{plots.label(a)} {v:,.0f}" for a, v in speed.items())],
             ["versions", ", ".join(f"{k} {v}" for k, v in versions().items())],
+            ["code", code_revision()],
         ],
     )
     return "\n\n".join(
@@ -414,6 +415,33 @@ def generated_section(rep: Reproduction) -> str:
             END,
         ]
     )
+
+
+def code_revision() -> str:
+    """The git commit the package was run from, and whether ``cogarch/`` had local changes."""
+    import subprocess
+
+    root = Path(__file__).resolve().parents[2]
+    try:
+        head = subprocess.run(
+            ["git", "rev-parse", "--short=12", "HEAD"],
+            cwd=root,
+            text=True,
+            capture_output=True,
+            check=True,
+            timeout=10,
+        ).stdout.strip()
+        dirty = subprocess.run(
+            ["git", "status", "--porcelain", "--", "cogarch"],
+            cwd=root,
+            text=True,
+            capture_output=True,
+            check=True,
+            timeout=10,
+        ).stdout
+    except (OSError, subprocess.SubprocessError):
+        return "not a git checkout"
+    return f"git {head}" + (" with local changes under cogarch/" if dirty.strip() else "")
 
 
 def _cpus() -> int:
