@@ -50,8 +50,8 @@ def test_reproduce_writes_tables_and_figures_and_keeps_prose(tmp_path, capsys):
     assert "| 2 | ML |" in text and "| 3 | random |" in text
     for name in rp.FIGURES.values():
         assert (docs / "figures" / name).read_bytes()[:4] == b"\x89PNG"
-    # 2 levels x (ml normal, ml graded, random, oracle) x 2 seeds
-    assert len(list((work / "runs").glob("*.json"))) == 2 * 4 * 2
+    # 2 levels x (ml normal, ml graded, random, q, oracle) x 2 seeds
+    assert len(list((work / "runs").glob("*.json"))) == 2 * 5 * 2
 
     (docs / "results.md").write_text(
         "# Mine\n\nHand-written.\n\n" + text.split("\n\n", 2)[2] + "\n## Discussion\n\nStays.\n"
@@ -62,10 +62,10 @@ def test_reproduce_writes_tables_and_figures_and_keeps_prose(tmp_path, capsys):
     assert again.startswith("# Mine\n\nHand-written.") and again.endswith(
         "## Discussion\n\nStays.\n"
     )
-    assert again.count(rp.BEGIN) == 1 and "0 run by this command, 16 resumed" in again
+    assert again.count(rp.BEGIN) == 1 and "0 run by this command, 20 resumed" in again
 
     code, _, err = cli([*args, "--fresh"], capsys)
-    assert code == 0 and "16 run by this command" in (docs / "results.md").read_text()
+    assert code == 0 and "20 run by this command" in (docs / "results.md").read_text()
 
 
 def test_setup_plans_the_union_of_both_figures():
@@ -76,10 +76,11 @@ def test_setup_plans_the_union_of_both_figures():
         ("ml", "normal"),
         ("ml", "graded"),
         ("falcon", "graded"),
+        ("q", "graded"),
         ("oracle", "graded"),
         ("random", "graded"),
     }
-    assert len(tasks) == len({t.run_id for t in tasks}) == 2 * 3 * 5
+    assert len(tasks) == len({t.run_id for t in tasks}) == 2 * 3 * 6
     assert rp.Setup().command(2) == "python tools/reproduce_paper.py --seeds 10 --workers 2"
 
 

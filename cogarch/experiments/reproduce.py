@@ -4,8 +4,8 @@ What runs (every built-in chain at its own length: paper-6 20k, paper-10 30k, pa
 paper-18 50k steps), all on the same derived seeds:
 
 - Fig. 2: ML in ``normal`` and ``graded`` worlds, iterations until it learned every dependency.
-- Fig. 3 and 4: ML (shared with Fig. 2) and TD-FALCON in ``graded`` worlds, plus the oracle
-  (floor) and random (ceiling) agents for scale.
+- Fig. 3 and 4: ML (shared with Fig. 2) and TD-FALCON in ``graded`` worlds, plus tabular
+  Q-learning, the oracle (floor) and the random agent (ceiling) for scale.
 
 ``docs/results.md`` keeps a hand-written account; only the part between the two markers below
 is rewritten, so a rerun refreshes every number without touching the prose.
@@ -46,6 +46,9 @@ COMMAND = "python tools/reproduce_paper.py"
 #: The paper's "convergence point" is "having learned all dependencies" (section IV.C), so the
 #: ratio after convergence starts at ML's ``learned_all_at``, not at its ``converged_at``.
 CONVERGENCE = "learned_all_at"
+#: Agents run beside ML and the baseline for scale: the tabular Q-learner (a second RL agent),
+#: the oracle (the floor) and the random agent (the ceiling). Tables only, not figures.
+CONTEXT = ("q", "oracle", "random")
 
 
 @dataclass(frozen=True)
@@ -84,7 +87,7 @@ class Setup:
             "base_seed": self.base_seed,
             "steps": self.steps,
         }
-        others = [a for a in (self.baseline, "oracle", "random") if a != "ml"]
+        others = [a for a in (self.baseline, *CONTEXT) if a != "ml"]
         return [
             SweepSpec(name="fig2", modes=["normal", "graded"], agents=["ml"], **common),
             SweepSpec(
@@ -243,7 +246,7 @@ def last_stage_at(levels: int) -> int:
 def fig3_rows(records: Sequence[Record], setup: Setup) -> list[list[str]]:
     rows = []
     for n, name in setup.scenarios.items():
-        for agent in dict.fromkeys(("ml", setup.baseline, "oracle", "random")):
+        for agent in dict.fromkeys(("ml", setup.baseline, *CONTEXT)):
             rs = aggregate.select(records, scenario=name, agent=agent, mode="graded")
             if not rs:
                 continue
