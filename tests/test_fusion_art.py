@@ -277,7 +277,7 @@ def test_general_path_with_non_one_hot_action_templates_matches_brute_force():
     assert (j, kind) == (0, "updated")
     assert net.template(0)[1] == pytest.approx([0.5, 0.0, 0.0]) and not net.one_hot
     net._commit(np.array([0.4, 0.6]), onehot(2), np.array([0.9, 0.1]))
-    x = np.array([0.45, 0.55])
+    x = np.array([0.47, 0.53])
     st = net.state_terms(x)
     ro = net.readout(st, np.array([0, 1, 2]))
     w_s = np.vstack([net.template(i)[0] for i in range(2)] + [np.ones(2)])

@@ -27,6 +27,9 @@ import numpy as np
 #: reference's exact-state rule, or a node replaced at capacity (least recently learned).
 LearnKind = Literal["created", "updated", "overwritten", "replaced"]
 CHANNELS = 3  # state, action, reward
+#: State templates and inputs are single precision: the per-step AND over every node is
+#: memory-bound, and readings in [0, 1] need no more than 24 bits of mantissa.
+STATE_DTYPE = np.float32
 _VISIT = 24  # stoppers visited one by one before the resonance search sorts every node
 S, A, R = 0, 1, 2
 
@@ -155,7 +158,7 @@ class FusionART:
         old = self.n
         # State templates are stored transposed (dim, rows): the per-step AND over all nodes then
         # reduces over a short leading axis with long contiguous rows, which numpy does fast.
-        ws_t = np.ones((self.state_dim, rows))
+        ws_t = np.ones((self.state_dim, rows), dtype=STATE_DTYPE)
         wa, wr_t = np.zeros((rows, self.action_dim)), np.zeros((2, rows))
         norm_s, norm_a, norm_r = np.zeros(rows), np.zeros(rows), np.zeros(rows)
         acts, used = np.full(rows, -1, dtype=np.int64), np.zeros(rows, dtype=np.int64)
@@ -174,7 +177,7 @@ class FusionART:
         self.ws_t, self.wa, self.wr_t = ws_t, wa, wr_t
         self.norm_s, self.norm_a, self.norm_r = norm_s, norm_a, norm_r
         self.acts, self.used = acts, used
-        self._buf = np.empty((self.state_dim, rows))
+        self._buf = np.empty((self.state_dim, rows), dtype=STATE_DTYPE)
 
     @property
     def allocated(self) -> int:
@@ -206,6 +209,7 @@ class FusionART:
 
     def state_terms(self, x: np.ndarray) -> StateTerms:
         """The state-channel overlap and choice term of every committed node for input ``x``."""
+        x = np.asarray(x, dtype=STATE_DTYPE)
         n = self.n
         buf = self._buf[:, :n]
         np.minimum(self.ws_t[:, :n], x[:, None], out=buf)
