@@ -9,9 +9,10 @@ What is measured (docs/performance.md explains each choice):
 - steps/s of the agent loop of ``cogarch.runner.run`` (act, world step, learn, pain record, and
   for graph agents the learned-all check), timed with the runner's progress callback every 1,000
   steps; the first ``warmup`` steps of each run are excluded, and the figure is the median over
-  ``repeats`` runs of the same seed (the same work each time). Each agent first does one untimed
-  run, which is also the memory run: peak of the ``tracemalloc``-traced allocations (Python
-  objects and numpy buffers, not the interpreter baseline) while that run executes.
+  ``repeats`` runs of the same seed (the same work each time), taken round-robin over all agents
+  so that load from other processes falls on every agent alike. Before its timed runs each agent
+  does a short untimed run and the memory run: peak of the ``tracemalloc``-traced allocations
+  (Python objects and numpy buffers, not the interpreter baseline) during one whole run.
 - ``world`` is the ``random`` agent: the cost of the simulator and the loop alone.
 - artlib: ``tools/artlib_peer.py`` drives artlib 0.1.12's ``TD_FALCON`` through the same runner on
   the same scenario and seed, over a few hundred steps from a fresh network; our ``falcon`` runs
@@ -263,23 +264,16 @@ def fresh_run(name: str, scenario: Scenario, **kwargs: Any) -> dict[str, Any]:
     return timed_run(build(name, scenario), scenario, **kwargs)
 
 
-def measure(name: str, levels: int, plan: Plan, *, steps: int, repeats: int) -> dict[str, Any]:
-    """One untimed memory run, then ``repeats`` timed runs; the median steps/s after warm-up."""
-    scenario = chain_scenario(levels)
-    warmup = min(plan.warmup, (steps // 2) // PROGRESS_EVERY * PROGRESS_EVERY)
-    common = dict(steps=steps, seed=plan.seed, warmup=warmup, budget_s=plan.budget_s)
-    # Untimed: first-use costs (lazy imports, caches) stay out of both memory and speed.
-    fresh_run(name, scenario, steps=min(steps, 1_000), seed=plan.seed)
-    memory = fresh_run(name, scenario, trace_memory=True, **common)
-    runs = [fresh_run(name, scenario, **common) for _ in range(repeats)]
+def summarize(scenario: Scenario, memory: dict[str, Any], runs: list[dict[str, Any]]
+              ) -> dict[str, Any]:
+    """One table cell: the median steps/s over ``runs``, the memory run's peak, the last size."""
     rates = [r["steps_per_second"] for r in runs if r["steps_per_second"] is not None]
-    last = runs[-1]
+    last = runs[-1] if runs else memory
     return {
         "scenario": scenario.name,
         "mode": World(scenario).mode,
         "steps_per_second": round(statistics.median(rates), 1) if rates else None,
-        "repeats": [None if r is None else round(r, 1) for r in
-                    (x["steps_per_second"] for x in runs)],
+        "repeats": [r["steps_per_second"] for r in runs],
         "steps": last["steps"],
         "completed": all(r["completed"] for r in runs),
         "warmup": last["warmup"],
@@ -314,17 +308,40 @@ class Errors(list[str]):
 
 
 def main_table(plan: Plan, agents: dict[str, str | None], errors: Errors) -> dict[str, Any]:
+    """Every agent x level: memory run first, then the timed repeats round-robin over the cells,
+    so a change of machine load during the bench hits every agent alike."""
+    warmup = min(plan.warmup, (plan.steps // 2) // PROGRESS_EVERY * PROGRESS_EVERY)
+    common = dict(steps=plan.steps, seed=plan.seed, warmup=warmup, budget_s=plan.budget_s)
+    cells = [(key, name, n) for key, name in agents.items() if name is not None
+             for n in plan.levels]
+    memory: dict[tuple[str, int], dict[str, Any]] = {}
+    for key, name, n in cells:
+        log(f"{key} on paper-{n}: warm-up and memory run ({plan.steps} steps)")
+        scenario = chain_scenario(n)
+        # Untimed: first-use costs (lazy imports, caches) stay out of memory and speed.
+        if errors.guard(f"{key} paper-{n}", fresh_run, name, scenario,
+                        steps=min(plan.steps, 1_000), seed=plan.seed) is not None:
+            mem = errors.guard(f"{key} paper-{n}", fresh_run, name, scenario,
+                               trace_memory=True, **common)
+            if mem is not None:
+                memory[key, n] = mem
+    runs: dict[tuple[str, int], list[dict[str, Any]]] = {cell: [] for cell in memory}
+    for r in range(plan.repeats):
+        log(f"timed repeat {r + 1}/{plan.repeats}: {len(runs)} agent x level cells, "
+            f"{plan.steps} steps each")
+        for key, name, n in cells:
+            if (key, n) in runs:
+                out = errors.guard(f"{key} paper-{n}", fresh_run, name, chain_scenario(n),
+                                   **common)
+                if out is not None:
+                    runs[key, n].append(out)
     details: dict[str, Any] = {}
-    for key, name in agents.items():
-        details[key] = {}
-        for levels in plan.levels:
-            if name is None:
-                details[key][f"paper-{levels}"] = None
-                continue
-            log(f"{key} on paper-{levels}: {plan.steps} steps x {plan.repeats} (+1 memory run)")
-            details[key][f"paper-{levels}"] = errors.guard(
-                f"{key} paper-{levels}", measure, name, levels, plan, steps=plan.steps,
-                repeats=plan.repeats)
+    for key in agents:
+        details[key] = {
+            f"paper-{n}": None if (key, n) not in memory
+            else summarize(chain_scenario(n), memory[key, n], runs[key, n])
+            for n in plan.levels
+        }
     return details
 
 
@@ -395,6 +412,11 @@ def artlib_section(plan: Plan, agents: dict[str, str | None], errors: Errors) ->
               mode="normal")
     for case in plan.artlib:
         scenario = chain_scenario(case.levels)
+        before = None
+        if falcon is not None:  # one of our repeats before artlib, the rest after it
+            before = errors.guard(f"falcon same steps paper-{case.levels} {case.mode}",
+                                  fresh_run, falcon, scenario, steps=case.steps, seed=plan.seed,
+                                  mode=case.mode)
         log(f"artlib TD_FALCON: paper-{case.levels} {case.mode}, {case.steps} steps "
             f"(budget {plan.artlib_budget_s:.0f} s)")
         peer = errors.guard(f"artlib paper-{case.levels} {case.mode}", timed_run,
@@ -405,9 +427,10 @@ def artlib_section(plan: Plan, agents: dict[str, str | None], errors: Errors) ->
         if peer is not None and falcon is not None:
             n = peer["steps"]
             log(f"falcon over the same {n} steps, fresh network, x {plan.repeats}")
-            ours = [errors.guard(f"falcon same steps paper-{case.levels} {case.mode}", fresh_run,
-                                 falcon, scenario, steps=n, seed=plan.seed, mode=case.mode)
-                    for _ in range(plan.repeats)]
+            ours = [before] if before is not None and before["steps"] == n else []
+            ours += [errors.guard(f"falcon same steps paper-{case.levels} {case.mode}",
+                                  fresh_run, falcon, scenario, steps=n, seed=plan.seed,
+                                  mode=case.mode) for _ in range(plan.repeats - len(ours))]
             rates = [o["steps_per_second"] for o in ours if o and o["steps_per_second"]]
             if rates:
                 mine = statistics.median(rates)
