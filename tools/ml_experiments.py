@@ -150,6 +150,17 @@ def speed(repeats: int) -> None:
             print(f"| {name} | {mode} | {statistics.median(wall):,.0f} | "
                   f"{statistics.median(cpu):,.0f} | {statistics.median(tail):,.0f} | "
                   f"{statistics.median(whole):,.0f} |")
+    long_steps, window = 200_000, 50_000
+    cpu_at: dict[int, float] = {}
+    run(chain_scenario(18, mode="normal", steps=long_steps), "ml", seed=1,
+        progress=lambda done, total: cpu_at.__setitem__(done, time.process_time()))
+    print(f"\nOne {long_steps:,}-step ML run on paper-18 (normal), steps per CPU second by "
+          f"window:\n")
+    print("| steps | " + " | ".join(f"{a // 1000}k-{(a + window) // 1000}k"
+                                    for a in range(window, long_steps, window)) + " |")
+    print("|---|" + "---:|" * (long_steps // window - 1))
+    print("| ml | " + " | ".join(f"{window / (cpu_at[a + window] - cpu_at[a]):,.0f}"
+                                  for a in range(window, long_steps, window)) + " |")
 
 
 def main(argv: list[str] | None = None) -> int:
