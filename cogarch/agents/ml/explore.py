@@ -5,8 +5,9 @@ every pair is tried once before any is tried again, and pairs that became visibl
 stage go first (untried pairs first). Exploring for a target keeps one pass per target and
 skips pairs already known to serve it. Curiosity is driven by learning progress: it keeps
 making passes while they teach the agent something new (a node, an edge, an abstract pain) and
-is bored after ``boredom_passes`` passes in a row that taught nothing. A new stage renews its
-interest in everything: old pairs may behave differently now that more of the world is visible.
+is bored after ``boredom_passes`` passes in a row that taught nothing, until the agent learns
+something new otherwise. A new stage renews its interest in everything: old pairs may behave
+differently now that more of the world is visible.
 """
 
 from __future__ import annotations
@@ -64,19 +65,17 @@ class Explorer:
                 return self._visible[int(self._rng.integers(len(self._visible)))]
             queue.extend(fresh)
 
-    @property
-    def bored(self) -> bool:
-        return self._barren >= self._boredom and not self._curious
-
     def curious(self, facts: int) -> int | None:
         """The next pair curiosity wants to try, or None when it is bored.
 
         ``facts`` counts what the agent has learned so far (nodes, edges, abstract pains); a pass
-        that ends with the same count as it started with is barren.
+        that ends with the same count as it started with is barren. A bored agent wakes up as
+        soon as the count grows (it learned something while serving its pains).
         """
         if not self._curious:
             if self._facts_at_pass >= 0:
                 self._barren = 0 if facts > self._facts_at_pass else self._barren + 1
+                self._facts_at_pass = facts
             if self._barren >= self._boredom:
                 return None
             self._facts_at_pass = facts
