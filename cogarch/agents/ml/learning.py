@@ -153,9 +153,10 @@ class Learner:
             return  # difficulty is counted before the abstract pain exists; the node comes later
         node = mem.abstract_nodes[c]
         assert node is not None
+        changed = node["bias"] != bias
         node["bias"] = bias
         node["importance"] = mot.importance[c]
         node["difficulty"] = mot.difficulty[c]
         mem.revision += 1
-        if log is not None:
+        if log is not None and changed:  # a saturated bias is not news
             log.append(Learned("bias", mem.abstract_ids[c], "", bias))
