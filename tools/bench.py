@@ -514,6 +514,7 @@ def machine() -> dict[str, Any]:
         "platform": platform.platform(),
         "versions": versions,
         "git_commit": _git_commit(),
+        "started_utc": f"{dt.datetime.now(dt.UTC):%Y-%m-%d %H:%M}",
         "load_average_start": _loadavg(),
     }
 
@@ -557,25 +558,32 @@ def targets(result: dict[str, Any]) -> dict[str, Any]:
     }
 
 
-def markdown(result: dict[str, Any]) -> str:
-    """The tables of docs/performance.md, from one result."""
+def tables(result: dict[str, Any]) -> dict[str, str]:
+    """The markdown tables of docs/performance.md, by section, from one result."""
+    out: dict[str, str] = {}
     det = result["details"]
     levels = result["plan"]["levels"]
-    lines = ["| agent | " + " | ".join(f"paper-{n} steps/s | peak MiB" for n in levels)
+    lines = ["| agent | " + " | ".join(f"paper-{n} steps/s (range of repeats) | peak MiB"
+                                       for n in levels)
              + f" | size at end (paper-{max(levels)}) |",
              "|---|" + "---:|---:|" * len(levels) + "---|"]
     for key in AGENT_KEYS:
         cells = []
         for n in levels:
             d = (det.get(key) or {}).get(f"paper-{n}")
-            cells += ["n/a", "n/a"] if d is None else [
-                _fmt(d["steps_per_second"]), f"{d['peak_traced_mib']:.1f}"]
+            if d is None:
+                cells += ["n/a", "n/a"]
+                continue
+            reps = [r for r in d["repeats"] if r is not None]
+            spread = f" ({_fmt(min(reps))}-{_fmt(max(reps))})" if len(reps) > 1 else ""
+            cells += [_fmt(d["steps_per_second"]) + spread, f"{d['peak_traced_mib']:.1f}"]
         d = (det.get(key) or {}).get(f"paper-{max(levels)}") or {}
-        size = ", ".join(f"{k} {d[k]}" for k in ("categories", "graph_nodes", "graph_edges",
-                                                 "q_states") if k in d)
+        size = ", ".join(f"{k.replace('_', ' ')} {d[k]:,}" for k in
+                         ("categories", "graph_nodes", "graph_edges", "q_states") if k in d)
         lines.append(f"| {key} | " + " | ".join(cells) + f" | {size or '-'} |")
-    lines += ["", "| artlib case | steps | artlib steps/s | artlib categories | falcon steps/s "
-              "| falcon categories | falcon / artlib |", "|---|---:|---:|---:|---:|---:|---:|"]
+    out["main"] = "\n".join(lines)
+    lines = ["| case | steps | artlib steps/s | artlib categories | falcon steps/s "
+             "| falcon categories | falcon / artlib |", "|---|---:|---:|---:|---:|---:|---:|"]
     for c in result["artlib_cases"]:
         a, f = c["artlib"] or {}, c["falcon"] or {}
         lines.append(f"| {c['scenario']} {c['mode']} | {a.get('steps', 'n/a')} | "
@@ -584,11 +592,12 @@ def markdown(result: dict[str, Any]) -> str:
                      f"{_fmt(c['ratio'])} |")
     if result.get("artlib_error"):
         lines.append(f"\nartlib: {result['artlib_error']}")
+    out["artlib"] = "\n".join(lines)
     sl = result["scaling"]["levels"]
     if sl:
         lv = result["plan"]["scaling_levels"]
-        lines += ["", "| agent | " + " | ".join(f"{n} levels" for n in lv) + " |",
-                  "|---|" + "---:|" * len(lv)]
+        lines = ["| agent | " + " | ".join(f"{n} levels" for n in lv) + " |",
+                 "|---|" + "---:|" * len(lv)]
         for key, row in sl.items():
             cells = []
             for n in lv:
@@ -596,9 +605,10 @@ def markdown(result: dict[str, Any]) -> str:
                 cells.append("n/a" if r is None else _fmt(r["steps_per_second"])
                              + ("" if "categories" not in r else f" ({r['categories']} cat.)"))
             lines.append(f"| {key} | " + " | ".join(cells) + " |")
+        out["levels"] = "\n".join(lines)
     ln = result["scaling"]["run_length"]
     lengths = result["plan"]["lengths"]
-    lines += ["", f"| agent ({ln['scenario']}) | " + " | ".join(
+    lines = [f"| agent ({ln['scenario']}) | " + " | ".join(
         f"rate at {n:,} | mean to {n:,}" for n in lengths) + " |",
         "|---|" + "---:|---:|" * len(lengths)]
     for key in AGENT_KEYS:
@@ -611,15 +621,23 @@ def markdown(result: dict[str, Any]) -> str:
             extra = f" ({r['categories']} cat.)" if "categories" in r else ""
             cells += [_fmt(r["rate"]) + extra, _fmt(r["cumulative"])]
         lines.append(f"| {key} | " + " | ".join(cells) + " |")
+    out["length"] = "\n".join(lines)
     st = result["falcon_stress"]
     if st["by_step"]:
-        lines += ["", f"| falcon stress ({st['scenario']} {st['mode']}) step | categories | "
-                  "steps/s over the last 1,000 steps |", "|---:|---:|---:|"]
-        lines += [f"| {n:,} | {c} | {_fmt(r)} |" for n, c, r in st["by_step"]]
-    lines += ["", "| target | measured | floor | holds |", "|---|---:|---:|---|"]
+        lines = [f"| step ({st['scenario']} {st['mode']}) | categories | "
+                 "steps/s over the 1,000 steps before |", "|---:|---:|---:|"]
+        lines += [f"| {n:,} | {c:,} | {_fmt(r)} |" for n, c, r in st["by_step"]]
+        out["stress"] = "\n".join(lines)
+    lines = ["| target | measured | floor | holds |", "|---|---:|---:|---|"]
     for name, t in result["targets"].items():
         lines.append(f"| {name} | {_fmt(t['value'])} | {_fmt(t['floor'])} | {t['holds']} |")
-    return "\n".join(lines) + "\n"
+    out["targets"] = "\n".join(lines)
+    return out
+
+
+def markdown(result: dict[str, Any]) -> str:
+    """Every table of :func:`tables`, one after the other."""
+    return "\n\n".join(tables(result).values()) + "\n"
 
 
 def _fmt(x: float | None) -> str:
