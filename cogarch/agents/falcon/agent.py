@@ -77,8 +77,8 @@ class TDFalconAgent:
         if self._pending is not None:
             a, self._pending = self._pending, None
         else:
-            a, self._reason = self._choose(st, observation, actions)
-        self._q_sa = self._q_of(st, observation, actions, a)
+            a, self._reason = self._choose(st, actions)
+        self._q_sa = self._q_of(st, actions, a)
         self.steps += 1
         return a
 
@@ -91,9 +91,9 @@ class TDFalconAgent:
         actions_next = self._valid(after.visible)
         if p.rule == "sarsa":
             self._obs, self._terms, self._readout = after, st_next, None
-            a_next, self._reason = self._choose(st_next, after, actions_next)
+            a_next, self._reason = self._choose(st_next, actions_next)
             self._pending = a_next
-            q_next = self._q_of(st_next, after, actions_next, a_next)
+            q_next = self._q_of(st_next, actions_next, a_next)
         elif p.direct_access:
             q_next = net.direct_access(st_next, actions_next, default=p.initial_q)[1]
         else:
@@ -150,7 +150,7 @@ class TDFalconAgent:
             )
         return self._readout
 
-    def _choose(self, st: StateTerms, obs: Observation, actions: np.ndarray) -> tuple[int, Reason]:
+    def _choose(self, st: StateTerms, actions: np.ndarray) -> tuple[int, Reason]:
         """Epsilon-greedy over the visible actions, ties broken at random."""
         rng, p = self._rng, self.params
         explore = rng.random() < self.epsilon
@@ -171,7 +171,7 @@ class TDFalconAgent:
         i = ties[0] if len(ties) == 1 else ties[int(rng.integers(len(ties)))]
         return int(actions[i]), "exploit"
 
-    def _q_of(self, st: StateTerms, obs: Observation, actions: np.ndarray, a: int) -> float:
+    def _q_of(self, st: StateTerms, actions: np.ndarray, a: int) -> float:
         """Q(s, a) from the current network."""
         p = self.params
         if p.direct_access:

@@ -26,12 +26,11 @@ import numpy as np
 #: What learning did to the network: a new node, a node refined, a node overwritten by the
 #: reference's exact-state rule, or a node replaced at capacity (least recently learned).
 LearnKind = Literal["created", "updated", "overwritten", "replaced"]
-CHANNELS = 3  # state, action, reward
 #: State templates and inputs are single precision: the per-step AND over every node is
 #: memory-bound, and readings in [0, 1] need no more than 24 bits of mantissa.
 STATE_DTYPE = np.float32
 _VISIT = 24  # stoppers visited one by one before the resonance search sorts every node
-S, A, R = 0, 1, 2
+S, A, R = 0, 1, 2  # channel indices: state, action, reward
 
 
 # -- textbook operations ------------------------------------------------------------------------
