@@ -294,3 +294,20 @@ def test_direct_access_reads_the_action_of_the_best_rewarded_node():
     # Node 1's action is not visible: node 0 wins on the action channel and names action 0.
     a, q, j = net.direct_access(net.state_terms(np.array([0.5, 0.5])), np.array([0, 1]))
     assert (a, j) == (0, 0) and q == pytest.approx(0.2)
+
+
+def test_textbook_operations_agree_with_artlib_fuzzy_art():
+    """Cross-check against artlib's FuzzyART (one channel), where the peer is installed."""
+    artlib = pytest.importorskip("artlib")
+    art = artlib.FuzzyART(rho=0.2, alpha=0.1, beta=0.5)
+    art.dim_original = 3  # what set_data_bounds would set for 3 complement-coded readings
+    rng = np.random.default_rng(5)
+    for _ in range(20):
+        x = complement(rng.random(3))
+        w = complement(rng.random(3)) * rng.random(6)
+        t, _ = art.category_choice(x, w, art.params)
+        m, _ = art.match_criterion(x, w, art.params)
+        ours_t = choice_values([x], [w[None]], alpha=[0.1], gamma=[1.0])[0]
+        assert ours_t == pytest.approx(t, rel=1e-12)
+        assert match_values([x], [w])[0] == pytest.approx(m, rel=1e-12)
+        assert learn_template(w, x, 0.5) == pytest.approx(art.update(x, w, art.params))
