@@ -333,7 +333,7 @@ def generated_section(rep: Reproduction) -> str:
         for n, name in setup.scenarios.items()
     }
     speed: dict[str, float] = {}
-    for agent in dict.fromkeys(("ml", setup.baseline)):
+    for agent in dict.fromkeys(("ml", setup.baseline, *CONTEXT)):
         rs = [r for r in rep.records if r["agent"] == agent and r.get("steps_per_second")]
         if rs:
             speed[agent] = float(np.median([r["steps_per_second"] for r in rs]))
