@@ -16,10 +16,13 @@ What is measured (docs/performance.md explains each choice):
 - ``world`` is the ``random`` agent: the cost of the simulator and the loop alone.
 - artlib: ``tools/artlib_peer.py`` drives artlib 0.1.12's ``TD_FALCON`` through the same runner on
   the same scenario and seed, over a few hundred steps from a fresh network; our ``falcon`` runs
-  the same number of steps from a fresh network right after it, and the ratio is steps/s over
-  steps/s. Absent artlib, its keys are null and ``artlib_error`` says why.
+  the same number of steps from a fresh network (one repeat before the peer, the rest after),
+  and the ratio is steps/s over steps/s. Absent artlib, its keys are null and ``artlib_error``
+  says why.
 - scaling: every agent at 6, 10, 14 and 18 levels, and one long paper-18 run per agent with the
   rate at 10^3, 10^4 and 10^5 steps.
+- stress: our falcon with parameters that grow F2 by about a node per step (``STRESS_PARAMS``),
+  steps/s per 1,000 steps until 5,000 categories.
 
 Agents not registered in ``cogarch.agents.AGENTS`` get null values and a note. Exit status: 0,
 1 when a measurement raised (the JSON still says which), 2 on bad arguments.
@@ -120,9 +123,9 @@ FULL = Plan(
     ),
     artlib_budget_s=240.0,
 )
-#: The case whose ratio is the headline ``falcon_vs_artlib`` (first of the plan on paper-6 in
-#: normal mode: every one of the 36 pairs valid from step 0, the task artlib was measured on in
-#: docs/reference; graded stage 0 shows only 4 pairs, so a few hundred steps there are no test).
+#: The case whose ratio is the headline ``falcon_vs_artlib``: paper-6 in normal mode, every one
+#: of the 36 pairs valid from step 0, the task artlib was measured on in the project's TD-FALCON
+#: reference sheet (graded stage 0 shows only 4 pairs, so a few hundred steps there test little).
 HEADLINE = (6, "normal")
 
 
@@ -220,7 +223,6 @@ def timed_run(
     clock = Clock(agent, budget_s, frozenset(checkpoints), stop_at_categories)
     if trace_memory:
         tracemalloc.start()
-        tracemalloc.reset_peak()
     completed, record = True, None
     try:
         result = run(scenario, agent, mode=mode, steps=steps, seed=seed, progress=clock,
@@ -278,6 +280,7 @@ def summarize(scenario: Scenario, memory: dict[str, Any], runs: list[dict[str, A
         "completed": all(r["completed"] for r in runs),
         "warmup": last["warmup"],
         "peak_traced_mib": memory["peak_traced_mib"],
+        "memory_run_steps": memory["steps"],
         **{k: last[k] for k in ("categories", "graph_nodes", "graph_edges", "q_states",
                                 "mean_pain", "learned_all_at") if k in last},
     }
