@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import os
 import subprocess
 import sys
 from pathlib import Path
@@ -59,6 +60,9 @@ def test_fig2_fig3_fig4_write_pngs(records, tmp_path):
         assert (tmp_path / name).read_bytes()[:8] == PNG
     assert size(tmp_path / "f3.png")[0] > size(tmp_path / "f2.png")[0]  # two panels side by side
     assert not list(tmp_path.glob(".cogarch-*"))
+    mask = os.umask(0o022)
+    os.umask(mask)
+    assert (tmp_path / "f2.png").stat().st_mode & 0o777 == 0o666 & ~mask
 
 
 def test_plots_never_import_pyplot(tmp_path):
