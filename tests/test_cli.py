@@ -9,25 +9,10 @@ from pathlib import Path
 
 import pytest
 
-from cogarch.cli.main import main
 from cogarch.runner import TIMING_KEYS
+from tests.cli_helpers import cli
 
 ROOT = Path(__file__).resolve().parent.parent
-
-
-def cli(argv: list[str], capsys) -> tuple[int, str, str]:
-    """Run the CLI in-process; return (exit status, stdout, stderr)."""
-    old = sys.argv
-    sys.argv = ["cogarch", *argv]
-    try:
-        main()
-        code = 0
-    except SystemExit as exc:
-        code = exc.code if isinstance(exc.code, int) else (0 if exc.code is None else 1)
-    finally:
-        sys.argv = old
-    out, err = capsys.readouterr()
-    return code, out, err
 
 
 def test_run_writes_the_result_file_deterministically(tmp_path, capsys):
