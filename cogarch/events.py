@@ -10,7 +10,10 @@ from __future__ import annotations
 
 from collections.abc import Callable
 from dataclasses import asdict, dataclass, field
-from typing import Any, Literal
+from typing import TYPE_CHECKING, Any, Literal
+
+if TYPE_CHECKING:
+    from cogarch.world import Knowledge, Observation
 
 #: Why the action was chosen. ML: planned / exploring / curious. TD-FALCON and Q: exploit /
 #: explore. Baselines: random / oracle.
@@ -75,13 +78,8 @@ class StepEvent:
 EventSink = Callable[[StepEvent], None]
 
 
-def describe_outcome(
-    pains: tuple[str, ...],
-    resources: tuple[str, ...],
-    relieved: tuple[tuple[int, float], ...],
-    changed: tuple[tuple[int, float], ...],
-) -> str:
-    """A short text of what an action changed, from an observation's ``relieved``/``changed``."""
-    parts = [f"{pains[i]} -{d:.2f}" for i, d in relieved]
-    parts += [f"{resources[i]} {d:+.2f}" for i, d in changed]
+def describe_outcome(knowledge: Knowledge, after: Observation) -> str:
+    """A short text of what the last action changed, e.g. ``hunger -0.42, food -0.22``."""
+    parts = [f"{knowledge.pains[i]} -{d:.2f}" for i, d in after.relieved]
+    parts += [f"{knowledge.resources[i]} {d:+.2f}" for i, d in after.changed]
     return ", ".join(parts) if parts else "nothing"

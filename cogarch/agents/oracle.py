@@ -76,6 +76,6 @@ class OracleAgent:
                     reason="oracle",
                     winner=self._plan[0] if self._plan else None,
                     plan=self._plan,
-                    outcome=describe_outcome(k.pains, k.resources, after.relieved, after.changed),
+                    outcome=describe_outcome(k, after),
                 )
             )

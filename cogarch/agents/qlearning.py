@@ -123,7 +123,7 @@ class QLearningAgent:
                     agent=self.name,
                     action=k.label(action),
                     reason=reason_now,
-                    outcome=describe_outcome(k.pains, k.resources, after.relieved, after.changed),
+                    outcome=describe_outcome(k, after),
                     q_values=shown,
                     td_error=float(td),
                     extra={"states": len(self.table), "epsilon": self.epsilon, "reward": r},

@@ -33,6 +33,6 @@ class RandomAgent:
                     agent=self.name,
                     action=k.label(action),
                     reason="random",
-                    outcome=describe_outcome(k.pains, k.resources, after.relieved, after.changed),
+                    outcome=describe_outcome(k, after),
                 )
             )

@@ -115,7 +115,7 @@ class TDFalconAgent:
                     agent=self.name,
                     action=k.label(action),
                     reason=reason,
-                    outcome=describe_outcome(k.pains, k.resources, after.relieved, after.changed),
+                    outcome=describe_outcome(k, after),
                     learned=(Learned("category", f"category {j}", kind, float(j)),),
                     q_values=shown,
                     td_error=float(td),

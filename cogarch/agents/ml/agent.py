@@ -215,7 +215,7 @@ class MLAgent:
             pains=tuple(readings),
             winner=winner,
             plan=plan,
-            outcome=describe_outcome(k.pains, k.resources, after.relieved, after.changed),
+            outcome=describe_outcome(k, after),
             learned=tuple(learned),
         )
 
