@@ -16,7 +16,9 @@ ROOT = Path(__file__).resolve().parent.parent
 
 
 def _make_scenarios():
-    spec = importlib.util.spec_from_file_location("make_scenarios", ROOT / "tools/make_scenarios.py")
+    spec = importlib.util.spec_from_file_location(
+        "make_scenarios", ROOT / "tools/make_scenarios.py"
+    )
     mod = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(mod)
     return mod
@@ -48,8 +50,10 @@ def test_render_round_trips_with_stages_and_agents():
     from cogarch.scenario import parse_scenario
 
     data = chain_scenario(3).model_dump()
-    data["environment"]["stages"] = [{"at": 0, "add": ["Food", "Grocery"]},
-                                     {"at": 50, "add": ["Bank"]}]
+    data["environment"]["stages"] = [
+        {"at": 0, "add": ["Food", "Grocery"]},
+        {"at": 50, "add": ["Bank"]},
+    ]
     data["agents"] = {"oracle": {"scarce": 0.4}}
     sc = Scenario.model_validate(data)
     assert parse_scenario(render_scenario(sc)) == sc

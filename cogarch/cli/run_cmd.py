@@ -4,7 +4,6 @@ from __future__ import annotations
 
 from contextlib import ExitStack
 from pathlib import Path
-from typing import Optional
 
 import typer
 from rich.table import Table
@@ -30,44 +29,59 @@ def build_run_summary(record: dict) -> Table:
             return f"{v:,.0f}"
         return f"{v:,}" if isinstance(v, int) else f"{v:.4g}" if isinstance(v, float) else str(v)
 
-    for key in ("seed", "steps", "learned_all_at", "converged_at", "tail_pain", "mean_pain",
-                "threshold", "steps_per_second"):
+    for key in (
+        "seed",
+        "steps",
+        "learned_all_at",
+        "converged_at",
+        "tail_pain",
+        "mean_pain",
+        "threshold",
+        "steps_per_second",
+    ):
         table.add_row(key, fmt(key, record[key]))
     if record.get("graph"):
-        table.add_row("graph", f"{record['graph']['nodes']} nodes, {record['graph']['edges']} edges")
+        table.add_row(
+            "graph", f"{record['graph']['nodes']} nodes, {record['graph']['edges']} edges"
+        )
     return table
 
 
 @app.command()
 def run(
-    scenario: Optional[str] = typer.Argument(
+    scenario: str | None = typer.Argument(
         None, help="Scenario file or built-in name (paper-6, paper-10, paper-14, paper-18)."
     ),
     agent: str = typer.Option("ml", "--agent", "-a", help="Agent: ml, falcon, q, oracle, random."),
-    mode: Optional[str] = typer.Option(None, "--mode", help="normal or graded (default: the file's)."),
-    steps: Optional[int] = typer.Option(None, "--steps", help="Steps to run (default: the file's)."),
-    seed: Optional[int] = typer.Option(None, "--seed", help="Seed (default: the file's)."),
-    out: Optional[Path] = typer.Option(None, "--out", "-o", help="Write the result JSON here."),
+    mode: str | None = typer.Option(None, "--mode", help="normal or graded (default: the file's)."),
+    steps: int | None = typer.Option(None, "--steps", help="Steps to run (default: the file's)."),
+    seed: int | None = typer.Option(None, "--seed", help="Seed (default: the file's)."),
+    out: Path | None = typer.Option(None, "--out", "-o", help="Write the result JSON here."),
     quiet: bool = typer.Option(False, "--quiet", "-q", help="No progress bar, no table."),
     trace: bool = typer.Option(False, "--trace", help="Print the agent's reasoning, step by step."),
-    trace_level: Optional[str] = typer.Option(
-        None, "--trace-level", help="all (every step, the default) or events (only steps that "
-        "learned something new or changed the winning pain); implies --trace."
+    trace_level: str | None = typer.Option(
+        None,
+        "--trace-level",
+        help="all (every step, the default) or events (only steps that "
+        "learned something new or changed the winning pain); implies --trace.",
     ),
-    trace_steps: Optional[str] = typer.Option(
+    trace_steps: str | None = typer.Option(
         None, "--trace-steps", help="Trace only steps A to B-1 (A:B, A: or :B); implies --trace."
     ),
     live: bool = typer.Option(False, "--live", help="A live dashboard instead of the trace."),
-    trace_file: Optional[Path] = typer.Option(
+    trace_file: Path | None = typer.Option(
         None, "--trace-file", help="Write every step's events here as JSON lines (.jsonl)."
     ),
-    save_graph: Optional[Path] = typer.Option(
-        None, "--save-graph", help="Write the learned concept graph (.json .graphml .gexf .dot "
-        ".mmd)."
+    save_graph: Path | None = typer.Option(
+        None,
+        "--save-graph",
+        help="Write the learned concept graph (.json .graphml .gexf .dot .mmd).",
     ),
-    load_graph: Optional[Path] = typer.Option(
-        None, "--load-graph", help="Warm-start the agent from a concept graph (.json .graphml "
-        ".gexf); names not in this scenario are ignored."
+    load_graph: Path | None = typer.Option(
+        None,
+        "--load-graph",
+        help="Warm-start the agent from a concept graph (.json .graphml "
+        ".gexf); names not in this scenario are ignored.",
     ),
 ) -> None:
     """Run one agent on one scenario and print a summary; --out writes the result file."""
@@ -93,10 +107,20 @@ def run(
     sc = resolve_scenario(scenario)
     total = sc.steps if steps is None else steps
     # The live dashboard and the printed trace replace the progress bar.
-    show_progress = (not quiet and console.is_terminal and total >= PROGRESS_MIN_STEPS
-                     and traced.level is None and not traced.live)
-    header = {"scenario": sc.name, "agent": agent, "mode": mode or sc.environment.mode,
-              "seed": sc.seed if seed is None else seed, "steps": total}
+    show_progress = (
+        not quiet
+        and console.is_terminal
+        and total >= PROGRESS_MIN_STEPS
+        and traced.level is None
+        and not traced.live
+    )
+    header = {
+        "scenario": sc.name,
+        "agent": agent,
+        "mode": mode or sc.environment.mode,
+        "seed": sc.seed if seed is None else seed,
+        "steps": total,
+    }
     with traced.open(console, header=header, steps=total) as (emit, dashboard), ExitStack() as bars:
         progress = None
         if show_progress:
@@ -109,8 +133,16 @@ def run(
             lambda text: err_console.print(f"note: {text}", highlight=False),
             attach=None if dashboard is None else dashboard.attach,
         )
-        result = run_scenario(sc, agent, mode=mode, steps=steps, seed=seed, emit=emit,
-                              progress=progress, prepare=prepare)
+        result = run_scenario(
+            sc,
+            agent,
+            mode=mode,
+            steps=steps,
+            seed=seed,
+            emit=emit,
+            progress=progress,
+            prepare=prepare,
+        )
     graphs.save_result(result.graph)
     if out is not None:
         write_json_atomic(out, result.record)

@@ -331,7 +331,7 @@ def _compose(text: str, source: str) -> Node:
 
 
 def _validate(doc: Any, conv: _Converter) -> tuple[Scenario | None, list[Issue]]:
-    """Shape validation (strict pydantic); errors under values that failed to convert are dropped."""
+    """Shape validation (strict pydantic); drops errors under values that failed to convert."""
     try:
         return Scenario.model_validate(doc, strict=True), []
     except ValidationError as exc:

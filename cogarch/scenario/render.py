@@ -11,7 +11,9 @@ def _flow(d: dict) -> str:
     """A one-line YAML flow mapping; JSON scalars are valid YAML."""
     items = []
     for k, v in d.items():
-        items.append(f"{k}: {v}" if isinstance(v, str) and v.isidentifier() else f"{k}: {json.dumps(v)}")
+        items.append(
+            f"{k}: {v}" if isinstance(v, str) and v.isidentifier() else f"{k}: {json.dumps(v)}"
+        )
     return "{" + ", ".join(items) + "}"
 
 
@@ -27,13 +29,17 @@ def render_scenario(sc: Scenario, *, header: str = "") -> str:
         f"sensors: [{', '.join(sc.sensors)}]",
         f"motors: [{', '.join(sc.motors)}]",
         "pains:",
-        *(f"  {n}: {_flow(p.model_dump(exclude_defaults=True) | {'threshold': p.threshold})}"
-          for n, p in sc.pains.items()),
+        *(
+            f"  {n}: {_flow(p.model_dump(exclude_defaults=True) | {'threshold': p.threshold})}"
+            for n, p in sc.pains.items()
+        ),
     ]
     if sc.resources:
         lines.append("resources:")
-        lines += [f"  {n}: {_flow(r.model_dump(exclude_defaults=True) | {'tau': r.tau})}"
-                  for n, r in sc.resources.items()]
+        lines += [
+            f"  {n}: {_flow(r.model_dump(exclude_defaults=True) | {'tau': r.tau})}"
+            for n, r in sc.resources.items()
+        ]
     lines.append("rules:")
     lines += [f"  - {_flow(r.model_dump(exclude_none=True))}" for r in sc.rules]
     env = sc.environment

@@ -142,7 +142,9 @@ def _default_groups(
         (0, [sensors[s] for s, d in depth.items() if d <= 1], [])
     ]
     for level in range(2, deepest + 1):
-        groups.append(((level - 1) * every, [sensors[s] for s, d in depth.items() if d == level], []))
+        groups.append(
+            ((level - 1) * every, [sensors[s] for s, d in depth.items() if d == level], [])
+        )
     return groups
 
 
