@@ -1,12 +1,9 @@
-"""Helpers shared by the commands: consoles, atomic writes, argument checks."""
+"""Helpers shared by the commands: consoles and argument checks (atomic writes: cogarch.files)."""
 
 from __future__ import annotations
 
-import json
 import os
-import tempfile
 from pathlib import Path
-from typing import Any
 
 from rich.console import Console
 
@@ -26,19 +23,3 @@ def check_writable(path: Path, what: str = "--out") -> None:
         raise UsageError(f"{what} {path}: is a folder")
     if not os.access(parent, os.W_OK):
         raise UsageError(f"{what} {path}: folder {parent} is not writable")
-
-
-def write_text_atomic(path: Path, text: str) -> None:
-    """Write the whole file or nothing: a temporary file in the same folder, then rename."""
-    fd, tmp = tempfile.mkstemp(dir=path.parent if str(path.parent) else ".", prefix=".cogarch-")
-    try:
-        with os.fdopen(fd, "w", encoding="utf-8") as fh:
-            fh.write(text)
-        os.replace(tmp, path)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
-
-
-def write_json_atomic(path: Path, data: Any) -> None:
-    write_text_atomic(path, json.dumps(data, indent=2, sort_keys=False) + "\n")

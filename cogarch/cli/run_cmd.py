@@ -8,7 +8,8 @@ from pathlib import Path
 import typer
 from rich.table import Table
 
-from cogarch.cli.common import check_writable, console, err_console, write_json_atomic
+from cogarch.cli.common import check_writable, console, err_console
+from cogarch.files import write_json_atomic
 from cogarch.cli.main import app
 from cogarch.errors import UsageError
 

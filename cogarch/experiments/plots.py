@@ -7,14 +7,13 @@ display needed), and every PNG is written to a temporary file and renamed into p
 
 from __future__ import annotations
 
-import os
-import tempfile
 from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
+from cogarch.files import atomic_path
 from cogarch.errors import UsageError
 from cogarch.experiments import aggregate
 from cogarch.experiments.aggregate import Band, Record
@@ -65,23 +64,9 @@ def new_figure(*, width: float, height: float) -> Figure:
 
 
 def save(fig: Figure, path: Path) -> None:
-    """Write ``fig`` as PNG, whole or not at all (temporary file, then rename)."""
-    folder = path.parent if str(path.parent) else Path(".")
-    fd, tmp = tempfile.mkstemp(dir=folder, prefix=".cogarch-", suffix=".png")
-    os.close(fd)
-    try:
+    """Write ``fig`` as PNG, whole or not at all."""
+    with atomic_path(path, suffix=".png") as tmp:
         fig.savefig(tmp, format="png", dpi=DPI, metadata={"Software": None})
-        os.chmod(tmp, 0o666 & ~_umask())  # mkstemp makes 0600; a figure is an ordinary file
-        os.replace(tmp, path)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
-
-
-def _umask() -> int:
-    mask = os.umask(0o022)
-    os.umask(mask)
-    return mask
 
 
 def draw_band(ax: Axes, band: Band, *, name: str, c: str, width: float = 1.4) -> None:

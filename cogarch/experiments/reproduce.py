@@ -21,7 +21,7 @@ from pathlib import Path
 
 import numpy as np
 
-from cogarch.cli.common import write_text_atomic
+from cogarch.files import write_text_atomic
 from cogarch.experiments import aggregate, plots
 from cogarch.experiments.aggregate import Record
 from cogarch.experiments.backends import Backend

@@ -25,7 +25,7 @@ from pathlib import Path
 from typing import Any
 
 from cogarch import __version__
-from cogarch.cli.common import write_json_atomic, write_text_atomic
+from cogarch.files import write_json_atomic, write_text_atomic
 from cogarch.errors import UsageError
 from cogarch.experiments.backends import Backend, Record
 from cogarch.experiments.tasks import RunTask

@@ -99,7 +99,7 @@ def read_graph(path: Path | str) -> nx.DiGraph:
 
 def write_graph(graph: nx.DiGraph, path: Path | str) -> None:
     """Write ``graph`` to ``path`` in the format of its suffix, atomically (all or nothing)."""
-    from cogarch.cli.common import write_text_atomic
+    from cogarch.files import write_text_atomic
 
     path = Path(path)
     text = _module(graph_format(path)).dumps(graph)

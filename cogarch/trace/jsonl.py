@@ -9,8 +9,6 @@ file in the same folder, renamed into place by :meth:`TraceWriter.commit`.
 from __future__ import annotations
 
 import json
-import os
-import tempfile
 from dataclasses import dataclass
 from pathlib import Path
 from types import TracebackType
@@ -18,6 +16,7 @@ from typing import IO, Any
 
 from cogarch.errors import CogarchError
 from cogarch.events import StepEvent
+from cogarch.files import PendingFile
 
 TRACE_FORMAT = "cogarch-trace"
 TRACE_VERSION = 1
@@ -43,13 +42,12 @@ class TraceWriter:
         self.path = Path(path)
         self.header = {"format": TRACE_FORMAT, "version": TRACE_VERSION, **header}
         self._fh: IO[str] | None = None
-        self._tmp: str | None = None
+        self._pending: PendingFile | None = None
         self.count = 0
 
     def __enter__(self) -> TraceWriter:
-        folder = self.path.parent if str(self.path.parent) else Path(".")
-        fd, self._tmp = tempfile.mkstemp(dir=folder, prefix=".cogarch-trace-")
-        self._fh = os.fdopen(fd, "w", encoding="utf-8")
+        self._pending = PendingFile(self.path)
+        self._fh = self._pending.tmp.open("w", encoding="utf-8")
         self._fh.write(json.dumps(self.header) + "\n")
         return self
 
@@ -67,18 +65,19 @@ class TraceWriter:
             self.discard()
 
     def commit(self) -> None:
-        if self._fh is None or self._tmp is None:
-            return
-        self._fh.close()
-        os.replace(self._tmp, self.path)
-        self._fh = self._tmp = None
+        """Move the finished file into place."""
+        self._close(keep=True)
 
     def discard(self) -> None:
+        """Remove the unfinished file."""
+        self._close(keep=False)
+
+    def _close(self, *, keep: bool) -> None:
         if self._fh is not None:
             self._fh.close()
-        if self._tmp is not None:
-            Path(self._tmp).unlink(missing_ok=True)
-        self._fh = self._tmp = None
+        if self._pending is not None:
+            self._pending.commit() if keep else self._pending.discard()
+        self._fh = self._pending = None
 
 
 def read_trace(path: Path | str) -> Trace:

@@ -1,0 +1,61 @@
+"""Whole-or-nothing file writes: readers never see a half-written file, failures leave none."""
+
+from __future__ import annotations
+
+import json
+import os
+import tempfile
+from collections.abc import Iterator
+from contextlib import contextmanager
+from pathlib import Path
+from typing import Any
+
+
+class PendingFile:
+    """A temporary file beside ``path``: :meth:`commit` makes it ``path``, :meth:`discard` drops it.
+
+    The committed file gets the usual mode (0666 less the umask), not mkstemp's private 0600.
+    """
+
+    def __init__(self, path: Path, *, suffix: str = "") -> None:
+        self.path = Path(path)
+        folder = self.path.parent if str(self.path.parent) else Path(".")
+        fd, name = tempfile.mkstemp(dir=folder, prefix=".cogarch-", suffix=suffix)
+        os.close(fd)
+        self.tmp = Path(name)
+
+    def commit(self) -> None:
+        os.chmod(self.tmp, 0o666 & ~_umask())
+        os.replace(self.tmp, self.path)
+
+    def discard(self) -> None:
+        self.tmp.unlink(missing_ok=True)
+
+
+@contextmanager
+def atomic_path(path: Path, *, suffix: str = "") -> Iterator[Path]:
+    """Yield a temporary path beside ``path``; it becomes ``path`` on success, else is removed."""
+    pending = PendingFile(path, suffix=suffix)
+    try:
+        yield pending.tmp
+        pending.commit()
+    except BaseException:
+        pending.discard()
+        raise
+
+
+def _umask() -> int:
+    mask = os.umask(0o022)
+    os.umask(mask)
+    return mask
+
+
+def write_text_atomic(path: Path, text: str) -> None:
+    """Write the whole file or nothing."""
+    with atomic_path(path) as tmp:
+        tmp.write_text(text, encoding="utf-8")
+
+
+def write_json_atomic(path: Path, data: Any) -> None:
+    """Write ``data`` as indented JSON, whole or nothing."""
+    write_text_atomic(path, json.dumps(data, indent=2, sort_keys=False) + "\n")
