@@ -4,15 +4,14 @@ from __future__ import annotations
 
 import json
 import math
-import sys
 
 import numpy as np
 import pytest
 
-from cogarch.cli.main import main
 from cogarch.experiments import aggregate
 from cogarch.experiments.compare import compare
 from cogarch.scenario.builtin import chain_scenario
+from tests.cli_helpers import cli
 
 
 def record(agent: str, seed_index: int, values: list[float], **extra) -> dict:
@@ -27,20 +26,6 @@ def record(agent: str, seed_index: int, values: list[float], **extra) -> dict:
         "converged_at": None,
     }
     return {**base, **extra}
-
-
-def cli(argv, capsys):
-    old = sys.argv
-    sys.argv = ["cogarch", *argv]
-    try:
-        main()
-        code = 0
-    except SystemExit as exc:
-        code = exc.code if isinstance(exc.code, int) else (0 if exc.code is None else 1)
-    finally:
-        sys.argv = old
-    out, err = capsys.readouterr()
-    return code, out, err
 
 
 def test_pain_band_is_mean_with_min_max():

@@ -4,11 +4,9 @@ from __future__ import annotations
 
 import csv
 import json
-import sys
 
 import pytest
 
-from cogarch.cli.main import main
 from cogarch.errors import UsageError
 from cogarch.experiments.backends import LocalBackend, SerialBackend, make_backend
 from cogarch.experiments.sweep import SUMMARY_COLUMNS, run_sweep, summary_csv
@@ -16,22 +14,9 @@ from cogarch.experiments.sweepfile import SweepFileError, override, parse_sweep,
 from cogarch.experiments.tasks import RunTask, derive_seeds, execute, scenario_hash
 from cogarch.runner import TIMING_KEYS
 from cogarch.scenario.builtin import chain_scenario
+from tests.cli_helpers import cli
 
 SMALL = "levels: [2, 3]\nmodes: [graded, normal]\nagents: [oracle, random]\nseeds: 2\nsteps: 300\n"
-
-
-def cli(argv: list[str], capsys) -> tuple[int, str, str]:
-    old = sys.argv
-    sys.argv = ["cogarch", *argv]
-    try:
-        main()
-        code = 0
-    except SystemExit as exc:
-        code = exc.code if isinstance(exc.code, int) else (0 if exc.code is None else 1)
-    finally:
-        sys.argv = old
-    out, err = capsys.readouterr()
-    return code, out, err
 
 
 def deterministic(record: dict) -> dict:

@@ -2,12 +2,11 @@
 
 from __future__ import annotations
 
-import sys
 
 import pytest
 
-from cogarch.cli.main import main
 from cogarch.experiments import reproduce as rp
+from tests.cli_helpers import cli
 
 pytest.importorskip("matplotlib")
 TINY = [
@@ -23,20 +22,6 @@ TINY = [
     "1",
     "--quiet",
 ]
-
-
-def cli(argv, capsys):
-    old = sys.argv
-    sys.argv = ["cogarch", *argv]
-    try:
-        main()
-        code = 0
-    except SystemExit as exc:
-        code = exc.code if isinstance(exc.code, int) else (0 if exc.code is None else 1)
-    finally:
-        sys.argv = old
-    out, err = capsys.readouterr()
-    return code, out, err
 
 
 def test_reproduce_writes_tables_and_figures_and_keeps_prose(tmp_path, capsys):
