@@ -131,7 +131,9 @@ def run(
             task = bar.add_task(f"{agent} on {sc.name}", total=total)
             progress = lambda done, _total: bar.update(task, completed=done)  # noqa: E731
         prepare = graphs.prepare(
-            lambda text: err_console.print(f"note: {text}", highlight=False),
+            lambda text: err_console.print(
+                f"note: {text}", highlight=False, markup=False, soft_wrap=True
+            ),
             attach=None if dashboard is None else dashboard.attach,
         )
         result = run_scenario(

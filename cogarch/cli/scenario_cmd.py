@@ -26,7 +26,10 @@ def validate(
         except ScenarioError as exc:
             problems.extend(str(p) for p in exc.problems)
             continue
-        console.print(f"{path}: ok ({sc.name}, {len(sc.rules)} rules)", highlight=False)
+        console.print(
+            f"{path}: ok ({sc.name}, {len(sc.rules)} rules)",
+            highlight=False, markup=False, soft_wrap=True,
+        )
     if problems:
         for line in problems:
             err_console.print(line, markup=False, highlight=False, soft_wrap=True)
