@@ -50,6 +50,26 @@ def _umask() -> int:
     return mask
 
 
+def read_utf8(path: Path, error: type[Exception], *, max_bytes: int | None = None) -> str:
+    """The text of ``path``; every way reading it can fail raises ``error`` naming the file."""
+    try:
+        if max_bytes is not None and path.stat().st_size > max_bytes:
+            raise error(f"{path}: larger than {max_bytes // 2**20} MB")
+        raw = path.read_bytes()
+    except FileNotFoundError:
+        raise error(f"{path}: no such file") from None
+    except IsADirectoryError:
+        raise error(f"{path}: is a folder") from None
+    except OSError as exc:
+        raise error(f"{path}: cannot read: {exc.strerror}") from None
+    try:
+        return raw.decode("utf-8")
+    except UnicodeDecodeError as exc:
+        raise error(
+            f"{path}: not UTF-8 text (byte 0x{raw[exc.start]:02x} at offset {exc.start})"
+        ) from None
+
+
 def write_text_atomic(path: Path, text: str) -> None:
     """Write the whole file or nothing."""
     with atomic_path(path) as tmp:

@@ -15,6 +15,7 @@ from pathlib import Path
 import networkx as nx
 
 from cogarch.errors import GraphFileError
+from cogarch.files import read_utf8, write_text_atomic
 from cogarch.graphio.schema import validate
 
 #: Largest graph file read (a learned graph of 1,000 rules is well under 1 MB).
@@ -78,29 +79,12 @@ def read_graph(path: Path | str) -> nx.DiGraph:
     """Read, parse and validate the concept graph at ``path`` (format from the suffix)."""
     path = Path(path)
     graph_format(path, read=True)
-    try:
-        if path.stat().st_size > MAX_BYTES:
-            raise GraphFileError(f"{path}: larger than {MAX_BYTES // 2**20} MB")
-        raw = path.read_bytes()
-    except FileNotFoundError:
-        raise GraphFileError(f"{path}: no such file") from None
-    except IsADirectoryError:
-        raise GraphFileError(f"{path}: is a folder") from None
-    except OSError as exc:
-        raise GraphFileError(f"{path}: cannot read: {exc.strerror}") from None
-    try:
-        text = raw.decode("utf-8")
-    except UnicodeDecodeError as exc:
-        raise GraphFileError(
-            f"{path}: not UTF-8 text (byte 0x{raw[exc.start]:02x} at offset {exc.start})"
-        ) from None
+    text = read_utf8(path, GraphFileError, max_bytes=MAX_BYTES)
     return loads_graph(text, path.suffix.lower(), source=str(path))
 
 
 def write_graph(graph: nx.DiGraph, path: Path | str) -> None:
     """Write ``graph`` to ``path`` in the format of its suffix, atomically (all or nothing)."""
-    from cogarch.files import write_text_atomic
-
     path = Path(path)
     text = _module(graph_format(path)).dumps(graph)
     write_text_atomic(path, text)

@@ -16,7 +16,7 @@ from typing import IO, Any
 
 from cogarch.errors import CogarchError
 from cogarch.events import StepEvent
-from cogarch.files import PendingFile
+from cogarch.files import PendingFile, read_utf8
 
 TRACE_FORMAT = "cogarch-trace"
 TRACE_VERSION = 1
@@ -83,18 +83,7 @@ class TraceWriter:
 def read_trace(path: Path | str) -> Trace:
     """Read and check a trace file; TraceFileError names the file and line of any problem."""
     path = Path(path)
-    try:
-        raw = path.read_bytes()
-    except FileNotFoundError:
-        raise TraceFileError(f"{path}: no such file") from None
-    except IsADirectoryError:
-        raise TraceFileError(f"{path}: is a folder") from None
-    except OSError as exc:
-        raise TraceFileError(f"{path}: cannot read: {exc.strerror}") from None
-    try:
-        text = raw.decode("utf-8")
-    except UnicodeDecodeError as exc:
-        raise TraceFileError(f"{path}: not UTF-8 text (offset {exc.start})") from None
+    text = read_utf8(path, TraceFileError)
     lines = text.splitlines()
     if not lines:
         raise TraceFileError(f"{path}: empty file (expected a cogarch trace header)")
