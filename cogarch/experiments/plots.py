@@ -186,8 +186,14 @@ def fig2(
     save(fig, path)
 
 
-def _grid(n: int) -> tuple[int, int]:
-    return (1, n) if n <= 2 else (2, (n + 1) // 2)
+def _panels(levels: Sequence[int]) -> tuple[Figure, list[tuple[Axes, str, int]]]:
+    """A figure with one panel per level, lettered a), b), ...; unused grid cells hidden."""
+    rows, cols = (1, len(levels)) if len(levels) <= 2 else (2, (len(levels) + 1) // 2)
+    fig = new_figure(width=5.5 * cols, height=4 * rows)
+    axes = np.atleast_1d(fig.subplots(rows, cols, squeeze=False).ravel())
+    for ax in axes[len(levels) :]:
+        ax.set_visible(False)
+    return fig, list(zip(axes, "abcdefgh", levels, strict=False))
 
 
 def _mark_learned(ax: Axes, ml_runs: Sequence[Record]) -> None:
@@ -213,11 +219,8 @@ def fig3(
     thresholds: Mapping[int, float] | None = None,
 ) -> None:
     """Moving average of P_p for each agent, one panel per level, with the seeds' spread."""
-    levels = sorted(scenarios)
-    rows, cols = _grid(len(levels))
-    fig = new_figure(width=5.5 * cols, height=4 * rows)
-    axes = np.atleast_1d(fig.subplots(rows, cols, squeeze=False).ravel())
-    for ax, letter, n in zip(axes, "abcdefgh", levels, strict=False):
+    fig, panels = _panels(sorted(scenarios))
+    for ax, letter, n in panels:
         bands = {
             a: aggregate.pain_band(rs)
             for a in agents
@@ -227,8 +230,6 @@ def fig3(
         _pain_axes(
             ax, bands, threshold=(thresholds or {}).get(n), title=f"{letter}) {n} levels, {mode}"
         )
-    for ax in axes[len(levels) :]:
-        ax.set_visible(False)
     fig.suptitle("Fig. 3: moving average of $P_p$ (mean over seeds, band = min..max)")
     save(fig, path)
 
@@ -243,11 +244,8 @@ def fig4(
     mode: str = "graded",
 ) -> None:
     """The paired RL/ML ratio of P_p moving averages, one panel per level, log scale."""
-    levels = sorted(scenarios)
-    rows, cols = _grid(len(levels))
-    fig = new_figure(width=5.5 * cols, height=4 * rows)
-    axes = np.atleast_1d(fig.subplots(rows, cols, squeeze=False).ravel())
-    for ax, letter, n in zip(axes, "abcdefgh", levels, strict=False):
+    fig, panels = _panels(sorted(scenarios))
+    for ax, letter, n in panels:
         num = aggregate.select(records, scenario=scenarios[n], agent=numerator, mode=mode)
         den = aggregate.select(records, scenario=scenarios[n], agent=denominator, mode=mode)
         bands: dict[str, Any] = {numerator: aggregate.ratio_band(num, den)} if num and den else {}
@@ -259,8 +257,6 @@ def fig4(
             title=f"{letter}) {n} levels, {mode}",
             paper=PAPER_RATIO.get(n),
         )
-    for ax in axes[len(levels) :]:
-        ax.set_visible(False)
     fig.suptitle(
         f"Fig. 4: {label(numerator)} / {label(denominator)} ratio of $P_p$ "
         "(geometric mean over seeds, band = min..max)"
