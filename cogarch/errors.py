@@ -4,6 +4,8 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+from cogarch.text import clip, escape_controls
+
 
 class CogarchError(Exception):
     """Base class of every error the CLI reports as bad input (exit status 2)."""
@@ -20,12 +22,15 @@ class Problem:
     reason: str
 
     def __str__(self) -> str:
-        where = self.file
+        """``FILE:LINE:COL: field: reason``; field and reason clipped, control chars escaped."""
+        where = escape_controls(clip(self.file, 500))
+        field = escape_controls(clip(self.field, 200))
+        reason = escape_controls(clip(self.reason, 500))
         if self.line is not None:
             where += f":{self.line}"
             if self.column is not None:
                 where += f":{self.column}"
-        return f"{where}: {self.field}: {self.reason}" if self.field else f"{where}: {self.reason}"
+        return f"{where}: {field}: {reason}" if field else f"{where}: {reason}"
 
 
 class ScenarioError(CogarchError):
@@ -38,6 +43,10 @@ class ScenarioError(CogarchError):
 
 class GraphFileError(CogarchError):
     """A concept-graph file that cannot be read (wrong format, fields or version)."""
+
+
+class OutputError(CogarchError):
+    """An output file that could not be written (disk full, folder gone, no permission, ...)."""
 
 
 class UsageError(CogarchError):

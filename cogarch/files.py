@@ -1,4 +1,11 @@
-"""Whole-or-nothing file writes: readers never see a half-written file, failures leave none."""
+"""Whole-or-nothing file writes: readers never see a half-written file, failures leave none.
+
+Every way writing can fail (disk full, the folder removed mid-run, no permission) becomes an
+:class:`~cogarch.errors.OutputError` naming the file and the reason, after the temporary is
+removed. JSON is written strictly (RFC 8259): results hold no NaN or infinity (scenarios bound
+every magnitude so none can arise), and :func:`dumps_strict` refuses one rather than write
+``NaN``, which other parsers reject.
+"""
 
 from __future__ import annotations
 
@@ -10,6 +17,8 @@ from contextlib import contextmanager
 from pathlib import Path
 from typing import Any
 
+from cogarch.errors import OutputError
+
 
 class PendingFile:
     """A temporary file beside ``path``: :meth:`commit` makes it ``path``, :meth:`discard` drops it.
@@ -20,16 +29,35 @@ class PendingFile:
     def __init__(self, path: Path, *, suffix: str = "") -> None:
         self.path = Path(path)
         folder = self.path.parent if str(self.path.parent) else Path(".")
-        fd, name = tempfile.mkstemp(dir=folder, prefix=".cogarch-", suffix=suffix)
+        try:
+            fd, name = tempfile.mkstemp(dir=folder, prefix=TEMP_PREFIX, suffix=suffix)
+        except OSError as exc:
+            raise output_error(self.path, exc) from None
         os.close(fd)
         self.tmp = Path(name)
 
     def commit(self) -> None:
-        os.chmod(self.tmp, 0o666 & ~_umask())
-        os.replace(self.tmp, self.path)
+        try:
+            os.chmod(self.tmp, 0o666 & ~_umask())
+            os.replace(self.tmp, self.path)
+        except OSError as exc:
+            self.discard()
+            raise output_error(self.path, exc) from None
 
     def discard(self) -> None:
-        self.tmp.unlink(missing_ok=True)
+        try:
+            self.tmp.unlink(missing_ok=True)
+        except OSError:
+            pass  # the folder itself is gone or unreadable: nothing left to remove
+
+
+#: Name prefix of every temporary file; a later run in the same folder removes stale ones.
+TEMP_PREFIX = ".cogarch-"
+
+
+def output_error(path: Path, exc: OSError) -> OutputError:
+    """``exc`` (from writing ``path``) as a message naming the file and the reason."""
+    return OutputError(f"cannot write {path}: {exc.strerror or exc}")
 
 
 @contextmanager
@@ -38,10 +66,13 @@ def atomic_path(path: Path, *, suffix: str = "") -> Iterator[Path]:
     pending = PendingFile(path, suffix=suffix)
     try:
         yield pending.tmp
-        pending.commit()
+    except OSError as exc:
+        pending.discard()
+        raise output_error(Path(path), exc) from None
     except BaseException:
         pending.discard()
         raise
+    pending.commit()
 
 
 def _umask() -> int:
@@ -76,6 +107,16 @@ def write_text_atomic(path: Path, text: str) -> None:
         tmp.write_text(text, encoding="utf-8")
 
 
+def dumps_strict(data: Any, *, where: Path | str, **options: Any) -> str:
+    """``json.dumps`` without NaN or infinity: a non-finite number is an OutputError."""
+    try:
+        return json.dumps(data, allow_nan=False, **options)
+    except ValueError as exc:
+        raise OutputError(
+            f"cannot write {where}: {exc} (results are strict JSON, without NaN or infinity)"
+        ) from None
+
+
 def write_json_atomic(path: Path, data: Any) -> None:
-    """Write ``data`` as indented JSON, whole or nothing."""
-    write_text_atomic(path, json.dumps(data, indent=2, sort_keys=False) + "\n")
+    """Write ``data`` as indented strict JSON, whole or nothing."""
+    write_text_atomic(path, dumps_strict(data, where=path, indent=2, sort_keys=False) + "\n")

@@ -8,20 +8,53 @@ transition. Agents that keep a concept graph expose it as ``concept_graph`` and 
 
 from __future__ import annotations
 
-from typing import Protocol, runtime_checkable
+from typing import Annotated, Any, Protocol, runtime_checkable
 
 import networkx as nx
 import numpy as np
-from pydantic import BaseModel, ConfigDict
+from pydantic import BaseModel, BeforeValidator, ConfigDict, Field, field_validator
 
 from cogarch.events import EventSink
 from cogarch.world import Knowledge, Observation
 
 
-class AgentParams(BaseModel):
-    """Base of every agent's parameters: unknown keys are errors."""
+#: Largest magnitude of any integer parameter: far above every meaningful value, and small
+#: enough that arithmetic, allocation checks and error messages stay cheap.
+MAX_INT = 2**53
 
-    model_config = ConfigDict(extra="forbid", frozen=True)
+
+class AgentParams(BaseModel):
+    """Base of every agent's parameters: strict, finite, bounded; unknown keys are errors.
+
+    Strict: a quoted ``"3"`` is not a number and ``"no"`` is not a boolean (an integer is fine
+    where a float is expected). Floats must be finite (no NaN or infinity) and integers within
+    +-:data:`MAX_INT`. Subclasses inherit all of this, so every field added later is checked
+    the same way, by ``run``, ``sweep`` and ``compare`` alike (they all call
+    :func:`cogarch.agents.agent_params`).
+    """
+
+    model_config = ConfigDict(extra="forbid", frozen=True, strict=True, allow_inf_nan=False)
+
+    @field_validator("*", mode="after")
+    @classmethod
+    def _bounded_ints(cls, value: Any) -> Any:
+        """Every integer (also inside tuples) within +-MAX_INT."""
+        items = value if isinstance(value, tuple) else (value,)
+        for v in items:
+            if isinstance(v, int) and not isinstance(v, bool) and abs(v) > MAX_INT:
+                raise ValueError(f"integer too large (at most {MAX_INT} in magnitude)")
+        return value
+
+
+def _list_to_tuple(value: Any) -> Any:
+    """YAML and JSON give lists; fixed-length parameters are tuples in Python."""
+    return tuple(value) if isinstance(value, list) else value
+
+
+def triple(*, ge: float | None = None, gt: float | None = None, le: float | None = None) -> Any:
+    """A (S, A, R) triple of finite floats, each within the given bounds; lists accepted."""
+    item = Annotated[float, Field(ge=ge, gt=gt, le=le)]
+    return Annotated[tuple[item, item, item], BeforeValidator(_list_to_tuple)]
 
 
 class NoParams(AgentParams):

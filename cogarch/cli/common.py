@@ -14,6 +14,15 @@ console = Console()
 err_console = Console(stderr=True)
 
 
+def print_note(text: str) -> None:
+    """A ``note:`` line on stderr (control characters escaped)."""
+    from cogarch.text import escape_controls
+
+    err_console.print(
+        f"note: {escape_controls(text)}", markup=False, highlight=False, soft_wrap=True
+    )
+
+
 def check_writable(path: Path, what: str = "--out") -> None:
     """Fail before the run, not after it, when ``path`` cannot be written."""
     parent = path.parent if str(path.parent) else Path(".")
@@ -23,3 +32,22 @@ def check_writable(path: Path, what: str = "--out") -> None:
         raise UsageError(f"{what} {path}: is a folder")
     if not os.access(parent, os.W_OK):
         raise UsageError(f"{what} {path}: folder {parent} is not writable")
+
+
+def check_distinct(**paths: Path | None) -> None:
+    """Refuse two options naming the same file: one output would silently replace the other.
+
+    Keyword names are the options' names with ``_`` for ``-`` (``save_graph`` is --save-graph).
+    """
+    seen: dict[str, str] = {}
+    for option, path in paths.items():
+        if path is None:
+            continue
+        flag = "--" + option.replace("_", "-")
+        key = os.path.realpath(path)
+        if key in seen:
+            raise UsageError(f"{seen[key]} and {flag} both name {path}: give each its own file")
+        for key_seen, other in seen.items():
+            if os.path.exists(key) and os.path.exists(key_seen) and os.path.samefile(key, key_seen):
+                raise UsageError(f"{other} and {flag} both name {path} (the same file)")
+        seen[key] = flag

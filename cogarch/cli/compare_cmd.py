@@ -10,7 +10,7 @@ import typer
 from rich.markup import escape
 from rich.table import Table
 
-from cogarch.cli.common import check_writable, console
+from cogarch.cli.common import check_writable, console, print_note
 from cogarch.cli.main import app
 from cogarch.cli.sweep_cmd import (
     backend_from_flags,
@@ -149,6 +149,7 @@ def compare(
                 backend=be,
                 out_dir=out,  # type: ignore[arg-type]
                 on_result=on_result,
+                on_note=print_note,
             )
         except SweepError as exc:
             from cogarch.cli.common import err_console

@@ -31,8 +31,11 @@ def main() -> None:
         app()
     except CogarchError as exc:
         from cogarch.cli.common import err_console
+        from cogarch.text import escape_controls
 
-        err_console.print(f"error: {exc}", markup=False, highlight=False, soft_wrap=True)
+        err_console.print(
+            f"error: {escape_controls(str(exc))}", markup=False, highlight=False, soft_wrap=True
+        )
         sys.exit(2)
     except KeyboardInterrupt:
         sys.exit(130)

@@ -8,7 +8,7 @@ from pathlib import Path
 import typer
 from rich.table import Table
 
-from cogarch.cli.common import check_writable, console, err_console
+from cogarch.cli.common import check_distinct, check_writable, console, err_console
 from cogarch.files import write_json_atomic
 from cogarch.cli.main import app
 from cogarch.errors import UsageError
@@ -99,6 +99,7 @@ def run(
     if seed is not None and not 0 <= seed < 2**63:
         raise UsageError(f"--seed {seed}: expected 0 to 2**63 - 1")
     agent_entry(agent)
+    check_distinct(out=out, save_graph=save_graph, trace_file=trace_file)
     if out is not None:
         check_writable(out)
     traced = TraceOptions.from_flags(

@@ -10,6 +10,7 @@ import typer
 from cogarch.cli.common import console, err_console
 from cogarch.cli.main import app
 from cogarch.errors import ScenarioError
+from cogarch.text import clip, escape_controls
 
 
 @app.command()
@@ -26,8 +27,14 @@ def validate(
         except ScenarioError as exc:
             problems.extend(str(p) for p in exc.problems)
             continue
+        except Exception as exc:  # noqa: BLE001 - one broken file must not stop the others
+            problems.append(
+                f"{escape_controls(str(path))}: could not be checked (internal error "
+                f"{type(exc).__name__}: {escape_controls(clip(str(exc), 200))}); please report it"
+            )
+            continue
         console.print(
-            f"{path}: ok ({sc.name}, {len(sc.rules)} rules)",
+            f"{escape_controls(str(path))}: ok ({sc.name}, {len(sc.rules)} rules)",
             highlight=False, markup=False, soft_wrap=True,
         )
     if problems:

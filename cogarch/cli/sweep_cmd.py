@@ -14,7 +14,7 @@ from typing import Any
 import typer
 from rich.table import Table
 
-from cogarch.cli.common import console, err_console
+from cogarch.cli.common import console, err_console, print_note
 from cogarch.cli.main import app
 from cogarch.errors import UsageError
 
@@ -219,6 +219,7 @@ def sweep(
                 out_dir=out_dir,
                 specs=[spec.model_dump(mode="json")],
                 on_result=on_result,
+                on_note=print_note,
             )
         except SweepError as exc:
             err_console.print(f"error: {exc}", markup=False, highlight=False, soft_wrap=True)

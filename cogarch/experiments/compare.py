@@ -15,7 +15,7 @@ from cogarch.errors import UsageError
 from cogarch.experiments import aggregate
 from cogarch.experiments.aggregate import AgentSummary, Band, Record
 from cogarch.experiments.backends import Backend, SerialBackend
-from cogarch.experiments.sweep import OnResult, run_sweep
+from cogarch.experiments.sweep import OnNote, OnResult, run_sweep
 from cogarch.experiments.tasks import RunTask, derive_seeds
 from cogarch.scenario.model import Mode, Scenario
 
@@ -82,6 +82,7 @@ def compare(
     backend: Backend | None = None,
     out_dir: Path | None = None,
     on_result: OnResult | None = None,
+    on_note: OnNote | None = None,
 ) -> Comparison:
     """Run every agent on ``scenario`` for each seed and gather the records.
 
@@ -103,6 +104,7 @@ def compare(
         out_dir=out_dir,
         specs=[spec],
         on_result=on_result,
+        on_note=on_note,
     )
     records = {a: aggregate.select(outcome.records, agent=a) for a in agents}
     return Comparison(scenario.name, tasks[0].mode, tuple(agents), records)

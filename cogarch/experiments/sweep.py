@@ -6,9 +6,11 @@ Layout of a sweep folder::
     runs/RUN_ID.json     one result record per run (written atomically when the run ends)
     summary.csv          one row per run in plan order, without timing columns
 
-Resume: a run whose file exists is finished and is not run again. Each file is written to a
-temporary name and renamed, so a killed sweep leaves only whole files (a stray ``.cogarch-*``
-temporary is removed on the next start). The summary leaves out the timing fields, so a
+Resume: a run whose file exists and passes :func:`~cogarch.experiments.records.check_record`
+(full schema, the planned task's identity, this version, its checksum) is finished and is not
+run again; any other file is redone, with a note. Each file is written to a temporary name and
+renamed, so a killed sweep leaves only whole files (a stray ``.cogarch-*`` temporary is removed
+on the next start). The summary leaves out the timing fields, so a
 resumed sweep's summary equals an uninterrupted one's byte for byte.
 """
 
@@ -25,10 +27,11 @@ from pathlib import Path
 from typing import Any
 
 from cogarch import __version__
-from cogarch.files import write_json_atomic, write_text_atomic
 from cogarch.errors import UsageError
 from cogarch.experiments.backends import Backend, Record
+from cogarch.experiments.records import MAX_RUN_FILE_BYTES, check_record, seal
 from cogarch.experiments.tasks import RunTask
+from cogarch.files import TEMP_PREFIX, write_json_atomic, write_text_atomic
 
 MANIFEST = "manifest.json"
 SUMMARY = "summary.csv"
@@ -54,6 +57,8 @@ SUMMARY_COLUMNS = (
 
 #: Called once per run as it finishes (``skipped`` when it was already on disk).
 OnResult = Callable[[RunTask, Record, bool], None]
+#: Called with a sentence for the user (a run file that will be redone, and why).
+OnNote = Callable[[str], None]
 
 
 class SweepError(Exception):
@@ -78,6 +83,7 @@ def run_sweep(
     out_dir: Path | None = None,
     specs: Sequence[dict[str, Any]] = (),
     on_result: OnResult | None = None,
+    on_note: OnNote | None = None,
 ) -> SweepOutcome:
     """Run every task not yet finished in ``out_dir`` (all of them when ``out_dir`` is None)."""
     ids = [t.run_id for t in tasks]
@@ -87,7 +93,7 @@ def run_sweep(
         done: dict[str, Record] = {}
         if out_dir is not None:
             _prepare(out_dir, tasks)
-            done = _finished(out_dir, tasks)
+            done = _finished(out_dir, tasks, on_note or (lambda _text: None))
             write_json_atomic(
                 out_dir / MANIFEST, manifest(tasks, specs=specs, backend=backend, status="running")
             )
@@ -109,6 +115,7 @@ def run_sweep(
                     f"a run failed ({type(exc).__name__}: {exc}); "
                     f"{len(done)} finished runs are kept, rerun to resume"
                 ) from exc
+            record = seal(record)
             if out_dir is not None:
                 write_json_atomic(run_path(out_dir, task), record)
             done[task.run_id] = record
@@ -137,33 +144,64 @@ def _prepare(out_dir: Path, tasks: Sequence[RunTask]) -> None:
     except OSError as exc:
         raise UsageError(f"--out {out_dir}: cannot create it ({exc.strerror or exc})") from None
     old = out_dir / MANIFEST
-    if old.exists():
-        try:
-            planned = json.loads(old.read_text(encoding="utf-8")).get("runs")
-        except (OSError, ValueError, AttributeError):
-            planned = None
+    if old.exists() or old.is_symlink():
+        planned = _planned_runs(old)
         if planned != [t.run_id for t in tasks]:
             raise UsageError(
                 f"--out {out_dir}: holds a different sweep (other scenarios, agents, seeds or "
                 f"steps); choose another folder or remove it"
             )
-    for stray in (out_dir / RUNS).glob(".cogarch-*"):
-        stray.unlink(missing_ok=True)
-    for stray in out_dir.glob(".cogarch-*"):
-        stray.unlink(missing_ok=True)
+    for folder in (out_dir / RUNS, out_dir):
+        for stray in folder.glob(TEMP_PREFIX + "*"):
+            stray.unlink(missing_ok=True)
 
 
-def _finished(out_dir: Path, tasks: Sequence[RunTask]) -> dict[str, Record]:
-    """Records of the planned runs already on disk (an unreadable file counts as not done)."""
+def _planned_runs(path: Path) -> list[Any]:
+    """The run ids an existing manifest lists; a file that is no sweep manifest is an error."""
+    why = None
+    try:
+        if path.stat().st_size > MAX_RUN_FILE_BYTES:
+            why = f"larger than {MAX_RUN_FILE_BYTES // 2**20} MB"
+        else:
+            data = json.loads(path.read_text(encoding="utf-8"))
+            if not (isinstance(data, dict) and data.get("kind") == "cogarch-sweep"):
+                why = "not a cogarch sweep manifest"
+            elif not isinstance(data.get("runs"), list):
+                why = "its 'runs' is not a list"
+            else:
+                return list(data["runs"])
+    except IsADirectoryError:
+        why = "is a folder"
+    except OSError as exc:
+        why = f"cannot be read ({exc.strerror or exc})"
+    except (ValueError, RecursionError):
+        why = "not valid JSON (UTF-8)"
+    raise UsageError(
+        f"--out {path.parent}: {path.name} is damaged or foreign ({why}); "
+        "remove it (the run files are kept and checked) or choose another folder"
+    )
+
+
+def _finished(out_dir: Path, tasks: Sequence[RunTask], note: OnNote) -> dict[str, Record]:
+    """Records of the planned runs already on disk that pass the check; the rest are redone."""
     done: dict[str, Record] = {}
     for task in tasks:
         path = run_path(out_dir, task)
-        try:
-            record = json.loads(path.read_text(encoding="utf-8"))
-        except (OSError, ValueError):
+        if not (path.exists() or path.is_symlink()):
             continue
-        if isinstance(record, dict) and record.get("run_id") == task.run_id:
+        if path.is_dir():
+            raise UsageError(f"{path}: is a folder where the run's result file goes; remove it")
+        try:
+            if path.stat().st_size > MAX_RUN_FILE_BYTES:
+                raise ValueError(f"larger than {MAX_RUN_FILE_BYTES // 2**20} MB")
+            record = json.loads(path.read_bytes().decode("utf-8"))
+            why = check_record(record, task)
+        except (OSError, ValueError, RecursionError) as exc:
+            why = f"cannot be read ({getattr(exc, 'strerror', None) or exc})"
+        if why is None:
             done[task.run_id] = record
+        else:
+            note(f"{path}: redoing this run: {why}")
     return done
 
 

@@ -19,7 +19,7 @@ from __future__ import annotations
 
 import os
 from pathlib import Path
-from typing import Annotated, Any, Literal
+from typing import TYPE_CHECKING, Annotated, Any, Literal
 
 from pydantic import (
     BaseModel,
@@ -31,9 +31,12 @@ from pydantic import (
     model_validator,
 )
 
-from cogarch.errors import Problem, ScenarioError, UsageError
+from cogarch.errors import ScenarioError, UsageError
 from cogarch.experiments.tasks import RunTask, derive_seeds
 from cogarch.scenario.model import Mode, Scenario
+
+if TYPE_CHECKING:
+    from cogarch.scenario.loader import LocatedYAML
 
 MAX_LEVELS = 200
 MAX_STEPS = 100_000_000
@@ -127,43 +130,32 @@ def _unique(values: list[Any], what: str) -> list[Any]:
 
 def load_sweep(path: str | os.PathLike[str]) -> SweepSpec:
     """Read and validate a sweep file; raise :class:`SweepFileError` listing every problem."""
-    source = os.fsdecode(os.fspath(path))
-    try:
-        data = Path(path).read_bytes()
-    except OSError as exc:
-        raise SweepFileError(
-            [Problem(source, None, None, "", f"cannot read file: {exc.strerror or exc}")]
-        ) from None
-    return parse_sweep(data, source=source)
+    from cogarch.scenario.loader import read_yaml_file
+
+    return _sweep(read_yaml_file(path, error=SweepFileError))
 
 
 def parse_sweep(data: str | bytes, *, source: str = "<string>") -> SweepSpec:
     """Parse sweep text with the scenario loader's safe YAML and located errors."""
-    from cogarch.scenario import loader
-    from cogarch.scenario.checks import validation_issues
+    from cogarch.scenario.loader import read_yaml
 
-    try:
-        text = loader._decode(data, source) if isinstance(data, bytes | bytearray) else data
-        root = loader._compose(text, source)
-    except ScenarioError as exc:
-        raise SweepFileError(exc.problems) from None
-    conv = loader._Converter()
-    doc = conv.convert(root)
-    problems = [
-        Problem(source, ln, col, loader.format_path(p), why) for p, (ln, col), why in conv.issues
-    ]
+    return _sweep(read_yaml(data, source=source, error=SweepFileError))
+
+
+def _sweep(doc: LocatedYAML) -> SweepSpec:
+    from cogarch.scenario.checks import validation_issues
+    from cogarch.scenario.loader import sorted_problems
+
+    problems = list(doc.problems)
     spec: SweepSpec | None = None
     if not problems:
         try:
-            spec = SweepSpec.model_validate(doc, strict=True)
+            spec = SweepSpec.model_validate(doc.data, strict=True)
         except ValidationError as exc:
-            locate = loader._Locator(source, conv.values, conv.keys)
-            problems = [
-                locate.problem((path, _plain(reason)))
-                for path, reason in validation_issues(exc, SweepSpec)
-            ]
+            issues = validation_issues(exc, SweepSpec)
+            problems = doc.problems_for([(path, _plain(reason)) for path, reason in issues])
     if problems or spec is None:
-        raise SweepFileError(sorted(problems, key=lambda p: (p.line or 0, p.column or 0)))
+        raise SweepFileError(sorted_problems(problems))
     return spec
 
 

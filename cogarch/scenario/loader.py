@@ -18,6 +18,8 @@ What is accepted, and why:
 - Implicit types follow YAML 1.2 rather than 1.1 where 1.1 surprises people: only
   ``true/false`` are booleans (``yes``, ``No``, ``on`` stay strings, so a sensor may be named
   ``No``), ``1e-3`` is a float, and dates stay strings.
+- Numbers are at most :data:`MAX_NUMBER_CHARS` characters (a 5,000-digit integer is refused
+  before it is built) and sexagesimal integers (YAML 1.1's ``1:30``) are plain strings.
 - Duplicate keys are errors (reported at the second one). Keys must be strings.
 - Shapes are then validated by the pydantic models in strict mode (a quoted ``"4"`` is not a
   number; an integer is fine where a float is expected), and cross-field rules by
@@ -43,9 +45,12 @@ from yaml.nodes import MappingNode, Node, ScalarNode, SequenceNode
 from cogarch.errors import Problem, ScenarioError
 from cogarch.scenario.checks import KEY, Issue, Path, check_scenario, validation_issues
 from cogarch.scenario.model import Scenario
+from cogarch.text import shown
 
 MAX_BYTES = 16 * 1024 * 1024
 MAX_DEPTH = 32
+#: Longest number literal: far beyond any meaningful value, short enough to convert cheaply.
+MAX_NUMBER_CHARS = 100
 
 _TAG = "tag:yaml.org,2002:"
 _STR, _INT, _FLOAT, _BOOL, _NULL = (_TAG + t for t in ("str", "int", "float", "bool", "null"))
@@ -64,7 +69,16 @@ _FLOAT_RE = re.compile(
         |\.(?:nan|NaN|NAN))$""",
     re.VERBOSE,
 )
-_DROPPED_RESOLVERS = {_BOOL, _FLOAT, _TAG + "timestamp", _TAG + "merge", _TAG + "value"}
+_INT_RE = re.compile(
+    r"""^(?:[-+]?0b[0-1_]+
+        |[-+]?0[0-7_]+
+        |[-+]?(?:0|[1-9][0-9_]*)
+        |[-+]?0x[0-9a-fA-F_]+)$""",
+    re.VERBOSE,
+)
+_DROPPED_RESOLVERS = {
+    _BOOL, _FLOAT, _INT, _TAG + "timestamp", _TAG + "merge", _TAG + "value"
+}
 
 
 def _implicit_resolvers() -> dict[str | None, list[tuple[str, re.Pattern[str]]]]:
@@ -75,6 +89,8 @@ def _implicit_resolvers() -> dict[str | None, list[tuple[str, re.Pattern[str]]]]
     }
     for first in "tTfF":
         table.setdefault(first, []).append((_BOOL, _BOOL_RE))
+    for first in "-+0123456789":
+        table.setdefault(first, []).append((_INT, _INT_RE))
     for first in "-+0123456789.":
         table.setdefault(first, []).append((_FLOAT, _FLOAT_RE))
     return table
@@ -161,10 +177,17 @@ class _Converter:
         self.bad.add(path)
 
     def _scalar(self, node: ScalarNode, path: Path) -> Any:
+        if node.tag in (_INT, _FLOAT) and len(node.value) > MAX_NUMBER_CHARS:
+            return self._fail(
+                node, path, f"number too long ({len(node.value):,} characters, at most "
+                f"{MAX_NUMBER_CHARS})"
+            )
         try:
             return _SCALARS[node.tag](self._constructor, node)
-        except (ValueError, KeyError, TypeError, OverflowError):
-            return self._fail(node, path, f"{node.value!r} is not a valid {_short_tag(node.tag)}")
+        except (ValueError, KeyError, TypeError, OverflowError, IndexError):
+            return self._fail(
+                node, path, f"{shown(node.value)} is not a valid {_short_tag(node.tag)}"
+            )
 
     def _mapping(self, node: MappingNode, path: Path) -> dict[str, Any]:
         out: dict[str, Any] = {}
@@ -187,9 +210,9 @@ class _Converter:
         """The key as a string, or None (and a problem) when it is not a plain string."""
         if isinstance(node, ScalarNode) and node.tag == _STR:
             return str(node.value)
-        shown = str(node.value) if isinstance(node, ScalarNode) else "a " + type(node).__name__[:-4]
+        what = str(node.value) if isinstance(node, ScalarNode) else "a " + type(node).__name__[:-4]
         self.issues.append(
-            (parent + (shown,), _pos(node), f"keys must be plain strings, got {shown!r}")
+            (parent + (what,), _pos(node), f"keys must be plain strings, got {shown(what)}")
         )
         return None
 
@@ -248,20 +271,16 @@ def _under(path: Path, bad: set[Path]) -> bool:
 # ---------------------------------------------------------------------------------------------
 
 
+def _too_large(source: str, size: int) -> Problem:
+    return Problem(
+        source, 1, 1, "", f"file too large ({size:,} bytes or more, at most {MAX_BYTES:,})"
+    )
+
+
 def _decode(data: bytes, source: str) -> str:
     """Strict UTF-8; a bad byte is reported at its line and (character) column."""
     if len(data) > MAX_BYTES:
-        raise ScenarioError(
-            [
-                Problem(
-                    source,
-                    None,
-                    None,
-                    "",
-                    f"file too large ({len(data)} bytes, at most {MAX_BYTES})",
-                )
-            ]
-        )
+        raise ScenarioError([_too_large(source, len(data))])
     try:
         return data.decode("utf-8")
     except UnicodeDecodeError as exc:
@@ -330,17 +349,90 @@ def _compose(text: str, source: str) -> Node:
     return root
 
 
-def _validate(doc: Any, conv: _Converter) -> tuple[Scenario | None, list[Issue]]:
-    """Shape validation (strict pydantic); drops errors under values that failed to convert."""
+@dataclass(frozen=True)
+class LocatedYAML:
+    """One YAML document as plain Python, with the position of every value and key.
+
+    ``problems`` are those found while reading (tags, keys, duplicates, numbers); values they
+    concern are None in ``data``, and :meth:`problems_for` drops later errors under them.
+    """
+
+    data: Any
+    source: str
+    problems: tuple[Problem, ...]
+    _conv: _Converter = field(repr=False)
+
+    def problems_for(self, issues: list[Issue]) -> list[Problem]:
+        """``(path, reason)`` issues as located problems; noise under unreadable values dropped."""
+        locate = _Locator(self.source, self._conv.values, self._conv.keys)
+        kept = [i for i in issues if not _under(_strip_key(i[0]), self._conv.bad)]
+        return [locate.problem(i) for i in kept]
+
+
+def read_yaml(
+    data: str | bytes, *, source: str = "<string>", error: type[ScenarioError] = ScenarioError
+) -> LocatedYAML:
+    """Read one safe-YAML mapping document (the rules in this module's docstring).
+
+    Decoding and syntax problems raise ``error`` (a :class:`ScenarioError` subclass) at once;
+    problems in the values are returned in :attr:`LocatedYAML.problems`.
+    """
     try:
-        return Scenario.model_validate(doc, strict=True), []
-    except ValidationError as exc:
-        issues = validation_issues(exc, Scenario)
-        return None, [i for i in issues if not _under(_strip_key(i[0]), conv.bad)]
+        text = _decode(data, source) if isinstance(data, bytes | bytearray) else data
+        if len(text) > MAX_BYTES:
+            raise ScenarioError([_too_large(source, len(text))])
+        root = _compose(text, source)
+    except ScenarioError as exc:
+        raise error(exc.problems) from None
+    conv = _Converter()
+    doc = conv.convert(root)
+    problems = tuple(
+        Problem(source, ln, col, format_path(p), why) for p, (ln, col), why in conv.issues
+    )
+    return LocatedYAML(doc, source, problems, conv)
+
+
+def read_yaml_file(
+    path: str | os.PathLike[str], *, error: type[ScenarioError] = ScenarioError
+) -> LocatedYAML:
+    """:func:`read_yaml` of a file, reading at most :data:`MAX_BYTES` (+1, to notice more)."""
+    source = os.fsdecode(os.fspath(path))
+    try:
+        with open(path, "rb") as fh:
+            data = fh.read(MAX_BYTES + 1)
+    except IsADirectoryError:
+        raise error([Problem(source, None, None, "", "cannot read file: is a folder")]) from None
+    except OSError as exc:
+        reason = exc.strerror or str(exc)
+        raise error([Problem(source, None, None, "", f"cannot read file: {reason}")]) from None
+    return read_yaml(data, source=source, error=error)
+
+
+def sorted_problems(problems: list[Problem]) -> list[Problem]:
+    """Problems without repeats, in file order."""
+    return _sorted(problems)
 
 
 def _strip_key(path: Path) -> Path:
     return path[:-1] if path and path[-1] == KEY else path
+
+
+def _scenario(doc: LocatedYAML) -> Scenario:
+    """Shape validation (strict pydantic), then semantic checks when all else passed."""
+    problems = list(doc.problems)
+    issues: list[Issue] = []
+    scenario: Scenario | None = None
+    try:
+        scenario = Scenario.model_validate(doc.data, strict=True)
+    except ValidationError as exc:
+        issues = validation_issues(exc, Scenario)
+    if scenario is not None and not problems:
+        issues = check_scenario(scenario)
+    problems += doc.problems_for(issues)
+    if problems:
+        raise ScenarioError(_sorted(problems))
+    assert scenario is not None  # no problems means validation passed
+    return scenario
 
 
 def parse_scenario(data: str | bytes, *, source: str = "<string>") -> Scenario:
@@ -349,34 +441,22 @@ def parse_scenario(data: str | bytes, *, source: str = "<string>") -> Scenario:
     Stages: decode, compose (syntax), convert (tags, keys), validate shapes, check semantics.
     The semantic checks need a shape-valid scenario, so they run only when all else passed.
     """
-    text = _decode(data, source) if isinstance(data, bytes | bytearray) else data
-    root = _compose(text, source)
-    conv = _Converter()
-    doc = conv.convert(root)
-    problems = [Problem(source, ln, col, format_path(p), why) for p, (ln, col), why in conv.issues]
-    scenario, issues = _validate(doc, conv)
-    if scenario is not None and not problems:
-        issues = check_scenario(scenario)
-    locate = _Locator(source, conv.values, conv.keys)
-    problems += [locate.problem(i) for i in issues]
-    if problems:
-        raise ScenarioError(_sorted(problems))
-    assert scenario is not None  # no problems means validation passed
-    return scenario
+    return _scenario(read_yaml(data, source=source))
 
 
 def load_scenario(path: str | os.PathLike[str]) -> Scenario:
     """Read and parse a scenario file; an unreadable file is a :class:`ScenarioError` too."""
-    source = os.fsdecode(os.fspath(path))
-    try:
-        with open(path, "rb") as fh:
-            data = fh.read(MAX_BYTES + 1)
-    except OSError as exc:
-        reason = exc.strerror or str(exc)
-        raise ScenarioError(
-            [Problem(source, None, None, "", f"cannot read file: {reason}")]
-        ) from None
-    return parse_scenario(data, source=source)
+    return _scenario(read_yaml_file(path))
 
 
-__all__ = ["format_path", "load_scenario", "parse_scenario"]
+__all__ = [
+    "MAX_BYTES",
+    "MAX_DEPTH",
+    "LocatedYAML",
+    "format_path",
+    "load_scenario",
+    "parse_scenario",
+    "read_yaml",
+    "read_yaml_file",
+    "sorted_problems",
+]

@@ -14,6 +14,10 @@ from pydantic import BaseModel, ConfigDict, Field, StringConstraints
 MAX_STEPS = 100_000_000
 MAX_NAME_LENGTH = 64
 MAX_ITEMS = 1_000
+#: Largest pain value or rate: sums over MAX_ITEMS pains stay finite, so every result is.
+MAX_PAIN = 1e6
+#: Largest resource count (units used at the start, units restored by a rule).
+MAX_UNITS = 10**9
 
 #: Names are identifiers: they appear in labels such as ``Eat@Food`` and ``pain:hunger``.
 Name = Annotated[
@@ -34,19 +38,19 @@ class _Strict(BaseModel):
 class PainSpec(_Strict):
     """A primitive pain: grows by ``rate`` every step, capped at ``max``."""
 
-    rate: float = Field(ge=0.0, description="Growth per step.")
+    rate: float = Field(ge=0.0, le=MAX_PAIN, description="Growth per step.")
     threshold: float = Field(
-        default=0.2, ge=0.0, description="Below it the pain does not win attention."
+        default=0.2, ge=0.0, le=MAX_PAIN, description="Below it the pain does not win attention."
     )
-    max: float = Field(default=1.0, gt=0.0, description="Cap of the pain value.")
-    initial: float = Field(default=0.0, ge=0.0, description="Value at step 0.")
+    max: float = Field(default=1.0, gt=0.0, le=MAX_PAIN, description="Cap of the pain value.")
+    initial: float = Field(default=0.0, ge=0.0, le=MAX_PAIN, description="Value at step 0.")
 
 
 class ResourceSpec(_Strict):
     """A resource c with availability f_c = exp(-k_c / tau_c)."""
 
     tau: float = Field(gt=0.0, description="Scaling factor of the availability.")
-    initial_used: int = Field(default=0, ge=0, description="k_c at step 0.")
+    initial_used: int = Field(default=0, ge=0, le=MAX_UNITS, description="k_c at step 0.")
 
 
 class RuleSpec(_Strict):
@@ -60,6 +64,7 @@ class RuleSpec(_Strict):
     amount: float | None = Field(
         default=None,
         gt=0.0,
+        le=MAX_UNITS,
         description=(
             "How much pain it relieves and/or how many units it restores; "
             "default: all of it (pain to 0, k to 0)."

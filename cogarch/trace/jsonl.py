@@ -16,7 +16,7 @@ from typing import IO, Any
 
 from cogarch.errors import CogarchError
 from cogarch.events import StepEvent
-from cogarch.files import PendingFile, read_utf8
+from cogarch.files import PendingFile, dumps_strict, output_error, read_utf8
 
 TRACE_FORMAT = "cogarch-trace"
 TRACE_VERSION = 1
@@ -47,14 +47,26 @@ class TraceWriter:
 
     def __enter__(self) -> TraceWriter:
         self._pending = PendingFile(self.path)
-        self._fh = self._pending.tmp.open("w", encoding="utf-8")
-        self._fh.write(json.dumps(self.header) + "\n")
+        try:
+            self._fh = self._pending.tmp.open("w", encoding="utf-8")
+        except OSError as exc:
+            self.discard()
+            raise output_error(self.path, exc) from None
+        self._write(dumps_strict(self.header, where=self.path))
         return self
 
     def __call__(self, event: StepEvent) -> None:
         assert self._fh is not None, "TraceWriter used outside its with-block"
-        self._fh.write(json.dumps(event.to_dict(), separators=(",", ":")) + "\n")
+        self._write(dumps_strict(event.to_dict(), where=self.path, separators=(",", ":")))
         self.count += 1
+
+    def _write(self, line: str) -> None:
+        assert self._fh is not None
+        try:
+            self._fh.write(line + "\n")
+        except OSError as exc:
+            self.discard()
+            raise output_error(self.path, exc) from None
 
     def __exit__(
         self, kind: type[BaseException] | None, exc: BaseException | None, tb: TracebackType | None
@@ -73,8 +85,15 @@ class TraceWriter:
         self._close(keep=False)
 
     def _close(self, *, keep: bool) -> None:
-        if self._fh is not None:
-            self._fh.close()
+        fh, self._fh = self._fh, None
+        if fh is not None:
+            try:
+                fh.close()  # flushes: a full disk may only show here
+            except OSError as exc:
+                if keep and self._pending is not None:
+                    self._pending.discard()
+                    self._pending = None
+                    raise output_error(self.path, exc) from None
         if self._pending is not None:
             self._pending.commit() if keep else self._pending.discard()
         self._fh = self._pending = None

@@ -6,9 +6,14 @@ from typing import Literal
 
 from pydantic import Field
 
-from cogarch.agents.base import AgentParams
+from cogarch.agents.base import AgentParams, triple
 
-Triple = tuple[float, float, float]
+#: Choice parameters must be positive: alpha_k + |w_jk| divides, and |w_jk| may be 0.
+PositiveTriple = triple(gt=0.0)
+NonNegativeTriple = triple(ge=0.0)
+UnitTriple = triple(ge=0.0, le=1.0)
+#: Most category nodes: each holds a row per channel, so this bounds the network's memory.
+MAX_CAPACITY = 1_000_000
 
 
 class FalconParams(AgentParams):
@@ -25,17 +30,19 @@ class FalconParams(AgentParams):
         default=False,
         description="Direct code access: one search (A = all ones, R = (1, 0)) picks the action.",
     )
-    choice_alpha: Triple = Field(
+    choice_alpha: PositiveTriple = Field(
         default=(0.1, 0.1, 0.1), description="Choice parameters (S, A, R)."
     )
     beta: float = Field(
         default=1.0, gt=0.0, le=1.0, description="Template learning rate (1 = fast)."
     )
-    contribution: Triple = Field(
+    contribution: NonNegativeTriple = Field(
         default=(1.0, 1.0, 1.0), description="Channel contributions gamma_k in the choice function."
     )
-    vigilance: Triple = Field(default=(0.2, 0.2, 0.5), description="Learning vigilance (S, A, R).")
-    performance_vigilance: Triple = Field(
+    vigilance: UnitTriple = Field(
+        default=(0.2, 0.2, 0.5), description="Learning vigilance (S, A, R)."
+    )
+    performance_vigilance: UnitTriple = Field(
         default=(0.0, 0.0, 0.0), description="Vigilance while reading Q values (S, A, R)."
     )
     overwrite: Literal["state", "state_action"] = Field(
@@ -68,14 +75,17 @@ class FalconParams(AgentParams):
         description="level: r = 1 - P_p after the step; change: r = 0.5 + (P_before - P_after)/2. "
         "Both clipped to [0, 1].",
     )
-    capacity: int = Field(default=9999, ge=1, description="Most category nodes (reference: 9999).")
+    capacity: int = Field(
+        default=9999, ge=1, le=MAX_CAPACITY, description="Most category nodes (reference: 9999)."
+    )
     initial_capacity: int = Field(
-        default=256, ge=1, description="Rows allocated at reset; doubled when full."
+        default=256, ge=1, le=MAX_CAPACITY,
+        description="Rows allocated at reset; doubled when full.",
     )
     da_alpha: float = Field(
         default=0.001, gt=0.0, description="Choice parameter of every channel under direct access."
     )
-    da_vigilance: Triple = Field(
+    da_vigilance: UnitTriple = Field(
         default=(0.25, 0.1, 0.5), description="Learning vigilance (S, A, R) under direct access."
     )
     top_q: int = Field(default=5, ge=1, le=50, description="Candidates listed in trace events.")

@@ -1,0 +1,116 @@
+"""Per-run result files of a sweep: their schema, their seal, and the check resume trusts.
+
+A run file is trusted (its run is not redone) only when all of these hold:
+
+- it is one JSON object that validates against :class:`RunRecord` (strict types, finite
+  numbers, counts within the run's length);
+- it names the task that made it: ``run_id``, ``scenario_hash``, scenario, agent, mode, seed,
+  seed index and steps all equal the planned task's, and ``version`` is this cogarch's;
+- its ``checksum`` is the SHA-256 of the rest of the record but the timing fields, so an
+  edited value (a hand-made ``tail_pain``) or a damaged copy is noticed, and the same run
+  gives the same checksum on any machine.
+
+Anything else is redone, with a note saying why (:func:`check_record` returns the reason).
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+from typing import Annotated, Any, Literal
+
+from pydantic import BaseModel, ConfigDict, Field, ValidationError
+
+from cogarch import __version__
+from cogarch.experiments.tasks import RunTask
+from cogarch.runner import TIMING_KEYS
+from cogarch.text import shown
+
+#: Largest run file read back (a 100,000,000-step run's curve is about 25 MB).
+MAX_RUN_FILE_BYTES = 64 * 2**20
+
+_Count = Annotated[int, Field(ge=0)]
+_Amount = Annotated[float, Field(ge=0.0)]
+
+
+class GraphSize(BaseModel):
+    model_config = ConfigDict(extra="forbid", strict=True)
+
+    nodes: _Count
+    edges: _Count
+
+
+class RunRecord(BaseModel):
+    """The result record of one run as the sweep writes it (other keys are kept, and sealed)."""
+
+    model_config = ConfigDict(extra="allow", strict=True, allow_inf_nan=False)
+
+    run_id: str
+    scenario_hash: Annotated[str, Field(pattern=r"^[0-9a-f]{64}$")]
+    seed_index: _Count
+    scenario: str
+    agent: str
+    mode: Literal["normal", "graded"]
+    seed: _Count
+    steps: Annotated[int, Field(gt=0)]
+    learned_all_at: _Count | None
+    converged_at: _Count | None
+    tail_pain: _Amount
+    mean_pain: _Amount
+    threshold: _Amount
+    steps_per_second: _Amount | None
+    elapsed_seconds: _Amount
+    pain_moving_average: list[Annotated[list[_Amount], Field(min_length=2, max_length=2)]]
+    graph: GraphSize | None
+    version: str
+    checksum: Annotated[str, Field(pattern=r"^[0-9a-f]{64}$")]
+
+
+def _digest(record: dict[str, Any]) -> str:
+    body = {k: v for k, v in record.items() if k != "checksum" and k not in TIMING_KEYS}
+    text = json.dumps(body, sort_keys=True, separators=(",", ":"), allow_nan=False)
+    return hashlib.sha256(text.encode("utf-8")).hexdigest()
+
+
+def seal(record: dict[str, Any]) -> dict[str, Any]:
+    """``record`` with its ``checksum`` (SHA-256 of all but the timing) as the last key."""
+    body = {k: v for k, v in record.items() if k != "checksum"}
+    return {**body, "checksum": _digest(body)}
+
+
+def check_record(data: Any, task: RunTask) -> str | None:
+    """None when ``data`` is a trustworthy result of ``task``; else why it is not."""
+    if not isinstance(data, dict):
+        return f"not a JSON object (a {type(data).__name__})"
+    try:
+        rec = RunRecord.model_validate(data)
+    except ValidationError as exc:
+        err = exc.errors()[0]
+        where = ".".join(str(p) for p in err["loc"]) or "the record"
+        more = f" (and {exc.error_count() - 1} more)" if exc.error_count() > 1 else ""
+        return f"{where}: {err['msg']}{more}"
+    expected = {
+        "run_id": task.run_id,
+        "scenario_hash": task.scenario_hash,
+        "scenario": task.scenario_name,
+        "agent": task.agent,
+        "mode": task.mode,
+        "seed": task.seed,
+        "seed_index": task.seed_index,
+        "steps": task.steps,
+        "version": __version__,
+    }
+    for key, want in expected.items():
+        got = getattr(rec, key)
+        if got != want:
+            return f"{key} is {shown(got)}, the planned run's is {shown(want)}"
+    for key in ("learned_all_at", "converged_at"):
+        value = getattr(rec, key)
+        if value is not None and value > rec.steps:
+            return f"{key} {value} is beyond the run's {rec.steps} steps"
+    if rec.checksum != _digest(data):
+        return "checksum does not match its content (edited or damaged)"
+    return None
+
+
+__all__ = ["MAX_RUN_FILE_BYTES", "RunRecord", "check_record", "seal"]
