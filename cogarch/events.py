@@ -26,11 +26,12 @@ LearnedKind = Literal["node", "edge", "abstract_pain", "weight", "bias", "catego
 
 @dataclass(frozen=True, slots=True)
 class PainReading:
-    """One pain as the agent sees it this step."""
+    """One pain as the agent sees it this step, with the threshold it must reach to win."""
 
     name: str  # node id, e.g. "pain:hunger" or "abstract:food"
     value: float
     primitive: bool
+    threshold: float | None = None  # None: not reported (older trace files)
 
 
 @dataclass(frozen=True, slots=True)

@@ -14,7 +14,7 @@ from cogarch.graphio import read_graph, write_graph
 from cogarch.trace import StepSelector, read_trace
 
 ROOT = Path(__file__).resolve().parent.parent
-HEAD = re.compile(r"^step (\d+)  ml  \S+  (planned|exploring|curious)$", re.M)
+HEAD = re.compile(r"^step (\d+)  ml  \S+  (planned|exploring|curious|bored)$", re.M)
 ML = ["run", "paper-6", "--agent", "ml", "--quiet"]
 
 

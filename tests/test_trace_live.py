@@ -25,13 +25,13 @@ def test_dashboard_shows_step_pain_plan_graph_and_learning():
     console.print(board.render())
     text = console.export_text()
     assert "ml on paper-6 (graded)" in text
-    assert "5 / 20" in text
-    # Moving average over the last 3 primitive readings: (0.62 + 0.3 + 0.32) / 3.
-    assert f"{(0.62 + 0.3 + 0.32) / 3:.3f}" in text
+    assert "6 / 20" in text
+    # Moving average over the last 3 primitive readings: (0.3 + 0.32 + 0.04) / 3.
+    assert f"{(0.3 + 0.32 + 0.04) / 3:.3f}" in text
     g = learned_sample()
     assert f"{g.number_of_nodes()} nodes, {g.number_of_edges()} edges" in text
-    assert "lack of food <- Buy@Grocery" in text
-    assert "planned 3, curious 2" in text
+    assert "hunger <- Eat@Food" in text
+    assert "planned 3, curious 2, bored 1" in text
     assert "+ edge goal:Eat@Food -relieves-> pain:hunger" in text
     assert board.learned_total == 2
 

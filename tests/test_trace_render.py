@@ -41,13 +41,14 @@ def test_an_ml_step_shows_pains_winner_plan_action_outcome_and_learning():
     c.print(render_step(chain_event()))
     lines = plain(c).splitlines()
     assert lines[0] == "step 12  ml  Buy@Grocery  planned"
-    assert re.fullmatch(r"  pains    hunger       █{12}░{8} 0\.62 ◀ winner", lines[1])
-    assert re.fullmatch(r"           lack of food █{3}░{17} 0\.14", lines[2])
-    assert lines[3] == "  plan     hunger <- Eat@Food <- Buy@Grocery"
-    assert lines[4] == "  did      Buy@Grocery (planned) -> food +0.22"
-    assert lines[5] == ("  learned  ~ weight goal:Buy@Grocery -restores-> resource:food w=0.6 "
+    assert re.fullmatch(r"  pains    hunger       █{12}░{8} 0\.62 ≥ 0\.20 ◀ winner", lines[1])
+    assert re.fullmatch(r"           lack of food █{3}░{17} 0\.14 < 0\.40", lines[2])
+    assert lines[3] == "  why      planned: hunger 0.62 ≥ 0.20 is the only pain at its threshold"
+    assert lines[4] == "  plan     hunger <- Eat@Food <- Buy@Grocery"
+    assert lines[5] == "  did      Buy@Grocery (planned) -> food +0.22"
+    assert lines[6] == ("  learned  ~ weight goal:Buy@Grocery -restores-> resource:food w=0.6 "
                         "(strengthened)")
-    assert len(lines) == 6
+    assert len(lines) == 7
 
 
 def test_a_falcon_step_shows_top_q_values_td_error_and_categories():
@@ -89,15 +90,25 @@ def test_level_all_prints_every_step_in_the_window():
     assert [h.split()[1] for h in heads] == ["1", "2", "3"]
 
 
-def test_level_events_prints_learning_and_winner_changes_only():
+def test_level_events_prints_learning_first_wins_and_first_kinds_with_the_reason():
     c = recorded(colour=False)
     printer = TracePrinter(c, level="events")
     for e in ml_events():
         printer(e)
-    heads = [ln.split()[1] for ln in plain(c).splitlines() if ln.startswith("step ")]
-    # 0: first step; 1: learned; 2: winner None -> hunger; 3: hunger -> lack of food; 4: same.
-    assert heads == ["0", "1", "2", "3"]
-    assert printer.shown == 4
+    text = plain(c)
+    heads = [ln.split()[1] for ln in text.splitlines() if ln.startswith("step ")]
+    # 0: first curious; 1: learned; 2: hunger's first win, first planned; 3: lack of food's
+    # first win; 4: nothing new; 5: hunger again, but the first bored step.
+    assert heads == ["0", "1", "2", "3", "5"]
+    assert printer.shown == 5
+    shown = [ln for ln in text.splitlines() if ln.startswith("  shown    ")]
+    assert shown == [
+        "  shown    first curious step",
+        "  shown    learned something new",
+        "  shown    hunger wins for the first time; first planned step",
+        "  shown    lack of food wins for the first time",
+        "  shown    first bored step",
+    ]
 
 
 def test_an_agent_without_pain_readings_shows_its_winner():
@@ -106,6 +117,7 @@ def test_an_agent_without_pain_readings_shows_its_winner():
                                   winner=HUNGER, plan=(HUNGER, "goal:Eat@Food"))))
     assert plain(c).splitlines()[1:] == [
         "  winner   hunger",
+        "  why      oracle: the plan through the true rules for the strongest pain that has one",
         "  plan     hunger <- Eat@Food",
         "  did      Eat@Food (oracle) -> nothing",
     ]
@@ -120,3 +132,41 @@ def test_pains_above_one_rescale_the_bars():
     lines = plain(c).splitlines()
     assert "█" * BAR_WIDTH in lines[1]
     assert "█" * (BAR_WIDTH // 2) + "░" * (BAR_WIDTH // 2) in lines[2]
+
+
+def test_every_kind_of_choice_is_explained_where_it_happens():
+    c = recorded(colour=False)
+    for e in ml_events():
+        c.print(render_step(e), soft_wrap=True)
+    text = plain(c)
+    assert "  why      curious: no pain is at its threshold, so it tries pairs" in text
+    assert ("  why      planned: lack of food 0.45 ≥ 0.40 is the strongest of 2 pains at their "
+            "thresholds") in text
+    # Step 5: hunger wins below its threshold: the agent is bored; the abstract pain sits just
+    # under its own threshold, shown with enough digits not to read as a tie.
+    assert "step 5  ml  Eat@Food  bored\n" in text
+    assert "lack of food ████████░░░░░░░░░░░░ 0.3996 < 0.40\n" in text
+    assert ("  why      bored: no pain is at its threshold and curiosity is bored (its last "
+            "passes taught nothing), so it serves its strongest primitive pain, hunger") in text
+    assert "  did      Eat@Food (bored) -> hunger -0.04" in text
+
+
+def test_rl_and_baseline_reasons_are_explained():
+    from cogarch.trace.explain import why
+
+    falcon = falcon_event()
+    assert why(falcon) == "exploit: the action with the highest Q value"
+    for reason, words in (("explore", "epsilon-greedy"), ("random", "uniformly random"),
+                          ("oracle", "true rules")):
+        event = StepEvent(step=0, agent="x", action="Eat@Food", reason=reason)
+        assert words in why(event)
+    exploring = StepEvent(step=0, agent="ml", action="Eat@Food", reason="exploring",
+                          pains=(PainReading(HUNGER, 0.5, True, 0.2),), winner=HUNGER)
+    assert why(exploring) == "exploring: no learned goal serves hunger yet, so it tries a pair for it"
+
+
+def test_a_long_trace_line_is_never_wrapped_by_the_printer():
+    c = Console(record=True, width=40, file=io.StringIO())
+    TracePrinter(c)(chain_event())
+    assert ("  learned  ~ weight goal:Buy@Grocery -restores-> resource:food w=0.6 "
+            "(strengthened)") in plain(c).splitlines()

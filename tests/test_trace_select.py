@@ -40,16 +40,28 @@ def test_level_names():
         parse_level("some")
 
 
-def test_hidden_steps_still_count_for_winner_changes():
-    # Step 3 changes the winner; with the window starting at 4 it is hidden, and step 4 (same
-    # winner as step 3, nothing learned) must not count as a change.
+def test_hidden_steps_still_count_as_seen():
+    # Step 3 is lack of food's first win; with the window starting at 4 it is hidden, and step
+    # 4 (the same winner, nothing learned) must not count as a first win. Step 5 is bored.
     select = StepSelector(level="events", window=Window(4))
-    assert [select(e) for e in ml_events()] == [False, False, False, False, False]
+    assert [select(e) for e in ml_events()] == [False, False, False, False, False, True]
 
 
 def test_events_level_without_window():
     select = StepSelector(level="events")
-    assert [select(e) for e in ml_events()] == [True, True, True, True, False]
+    assert [select(e) for e in ml_events()] == [True, True, True, True, False, True]
+
+
+def test_a_winner_that_alternates_is_shown_once_per_pain():
+    from cogarch.events import StepEvent
+
+    select = StepSelector(level="events")
+    shown = [
+        select(StepEvent(step=i, agent="ml", action="Eat@Food", reason="planned",
+                         winner=("pain:hunger", "abstract:food")[i % 2]))
+        for i in range(1000)
+    ]
+    assert [i for i, s in enumerate(shown) if s] == [0, 1]
 
 
 def test_weight_and_bias_updates_alone_are_not_events():

@@ -5,13 +5,37 @@ from __future__ import annotations
 import os
 from pathlib import Path
 
-from rich.console import Console
+from rich.console import Console, ConsoleDimensions
 
 from cogarch.errors import UsageError
 
+#: Width used when the output is not a terminal (piped, redirected, captured): wide enough
+#: that rich never wraps or cuts a line or a table cell (rich's own default there is 80 columns).
+OFF_TERMINAL_WIDTH = 10_000
+
+
+class CliConsole(Console):
+    """A Console whose width is the terminal's, or unlimited when the output is not a terminal.
+
+    Decided at each use, not at import: the same process may print to a terminal and to a pipe
+    (tests capture stdout after the module was imported). ``COLUMNS`` is ignored off a terminal:
+    a file of results should not depend on the shell it was made in.
+    """
+
+    @property
+    def size(self) -> ConsoleDimensions:
+        if self._width is None and not self.is_terminal:
+            return ConsoleDimensions(OFF_TERMINAL_WIDTH, super().size.height)
+        return super().size
+
+    @size.setter
+    def size(self, new_size: tuple[int, int]) -> None:
+        self._width, self._height = new_size
+
+
 #: Results and tables go to stdout; errors go to stderr.
-console = Console()
-err_console = Console(stderr=True)
+console = CliConsole()
+err_console = CliConsole(stderr=True)
 
 
 def print_note(text: str) -> None:

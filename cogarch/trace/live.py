@@ -20,6 +20,7 @@ from rich.text import Text
 
 from cogarch.events import Learned, StepEvent
 from cogarch.metrics import DEFAULT_WINDOW
+from cogarch.trace.explain import motive
 from cogarch.trace.render import learned_text, pains_lines, plan_chain
 
 #: Learned items kept on screen.
@@ -59,7 +60,7 @@ class LiveDashboard:
 
     def _update(self, event: StepEvent) -> None:
         self.last = event
-        self.reasons[event.reason] += 1
+        self.reasons[motive(event)] += 1
         if event.learned:
             self.learned_total += len(event.learned)
             self.recent.extend((event.step, x) for x in event.learned)
@@ -99,7 +100,7 @@ class LiveDashboard:
         if ev is not None:
             now = Text("now      ", style="dim")
             now.append(ev.action, style="bold")
-            now.append(f" ({ev.reason})")
+            now.append(f" ({motive(ev)})")
             if ev.pains:
                 pains_lines(now, ev.pains, ev.winner)
             if ev.plan:

@@ -21,5 +21,10 @@ class TracePrinter:
 
     def __call__(self, event: StepEvent) -> None:
         if self.select(event):
-            self.console.print(render_step(event))
+            text = render_step(event)
+            if self.select.level == "events":
+                text.append("\n  shown    ", style="dim")
+                text.append("; ".join(self.select.reasons), style="dim")
+            # soft_wrap: a long line is never broken by rich (a pasted line stays one line).
+            self.console.print(text, soft_wrap=True)
             self.shown += 1

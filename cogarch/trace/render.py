@@ -10,6 +10,7 @@ from __future__ import annotations
 from rich.text import Text
 
 from cogarch.events import Learned, PainReading, StepEvent
+from cogarch.trace.explain import compare_text, motive, why
 
 BAR_WIDTH = 20
 #: Q values shown for a TD-FALCON or Q-learning step.
@@ -23,6 +24,7 @@ REASON_STYLE = {
     "explore": "yellow",
     "random": "dim",
     "oracle": "cyan",
+    "bored": "dim magenta",
 }
 LEARNED_STYLE = {
     "node": ("+", "bold green"),
@@ -64,7 +66,7 @@ def _field(text: Text, label: str, first: bool) -> None:
 
 
 def pains_lines(text: Text, pains: tuple[PainReading, ...], winner: str | None) -> None:
-    """Labelled bars, one line per pain, the winner marked."""
+    """Labelled bars, one line per pain, each against its threshold, the winner marked."""
     scale = max(1.0, *(p.value for p in pains))
     names = [short(p.name) for p in pains]
     width = max(len(n) for n in names)
@@ -74,7 +76,7 @@ def pains_lines(text: Text, pains: tuple[PainReading, ...], winner: str | None) 
         _field(text, "pains", i == 0)
         text.append(f"{name:<{width}} ", style="bold" if won else "")
         text.append(bar(p.value, scale), style=f"bold {colour}" if won else colour)
-        text.append(f" {p.value:.2f}", style="bold" if won else "")
+        text.append(f" {compare_text(p)}", style="bold" if won else "")
         if won:
             text.append(" ◀ winner", style="bold")
 
@@ -108,12 +110,17 @@ def render_step(event: StepEvent) -> Text:
     text = Text(f"step {event.step}", style="bold")
     text.append(f"  {event.agent}  ", style="dim")
     text.append(event.action, style="bold")
-    text.append(f"  {event.reason}", style=REASON_STYLE.get(event.reason, ""))
+    kind = motive(event)
+    text.append(f"  {kind}", style=REASON_STYLE.get(kind, ""))
     if event.pains:
         pains_lines(text, event.pains, event.winner)
     elif event.winner is not None:
         _field(text, "winner", True)
         text.append(short(event.winner))
+    reason = why(event)
+    if reason:
+        _field(text, "why", True)
+        text.append(reason, style="italic")
     if event.plan:
         _field(text, "plan", True)
         text.append(plan_chain(event.plan), style="green")
@@ -122,7 +129,7 @@ def render_step(event: StepEvent) -> Text:
         text.append_text(q_text(event.q_values, event.action))
     _field(text, "did", True)
     text.append(event.action, style="bold")
-    text.append(f" ({event.reason})", style=REASON_STYLE.get(event.reason, ""))
+    text.append(f" ({kind})", style=REASON_STYLE.get(kind, ""))
     text.append(f" -> {event.outcome or 'nothing'}")
     if event.td_error is not None or event.categories is not None:
         parts = []

@@ -8,6 +8,8 @@ from typing import Literal
 
 from cogarch.errors import UsageError
 from cogarch.events import Learned, StepEvent
+from cogarch.trace.explain import motive
+from cogarch.trace.render import short
 
 Level = Literal["all", "events"]
 LEVELS: tuple[Level, ...] = ("all", "events")
@@ -58,33 +60,52 @@ def is_new(item: Learned) -> bool:
     return item.kind in NEW_KINDS or (item.kind == "category" and item.detail in NEW_CATEGORY)
 
 
-def is_event(event: StepEvent, previous_winner: str | None) -> bool:
-    """A step worth showing at level ``events``: something new was learned (a node, an edge, an
-    abstract pain, a category), or the winning pain changed.
+def shown_because(
+    event: StepEvent, *, won_before: set[str], kinds_before: set[str]
+) -> list[str]:
+    """Why a step is an event (empty: it is not). Three rules, each bounded:
 
-    Weight and bias updates alone do not count: the ML agent makes them on nearly every step, so
-    counting them would make ``events`` almost the same as ``all``.
+    - it learned something new (a node, an edge, an abstract pain, a new TD-FALCON category):
+      at most a few dozen steps in a run, however long;
+    - a pain wins for the first time: at most one step per pain;
+    - a kind of choice is made for the first time (planned, bored, curious, exploring, explore,
+      exploit, ...): at most one step per kind.
+
+    Weight and bias updates alone do not count, and neither does a winner that merely changes
+    back to one that has won before: the ML agent does both on nearly every step (its winner
+    alternates between hunger and the lack of a resource), so counting them would make
+    ``events`` almost the same as ``all``.
     """
-    return any(is_new(x) for x in event.learned) or event.winner != previous_winner
+    why: list[str] = []
+    if any(is_new(x) for x in event.learned):
+        why.append("learned something new")
+    if event.winner is not None and event.winner not in won_before:
+        why.append(f"{short(event.winner)} wins for the first time")
+    kind = motive(event)
+    if kind not in kinds_before:
+        why.append(f"first {kind} step")
+    return why
 
 
 class StepSelector:
     """Decides, event by event, which steps to show. Feed it every event, in order.
 
-    The winner is compared with the previous *event's* winner (shown or not), so hiding steps
-    never changes which later steps count as events. The first step counts as a change.
+    Hidden steps (outside the window) still count as seen, so a window never changes which
+    later steps are events. ``reasons`` holds why the last event was selected at level events.
     """
 
     def __init__(self, *, level: Level = "all", window: Window | None = None) -> None:
         self.level = level
         self.window = window or Window()
-        self._previous: str | None = None
-        self._first = True
+        self._won: set[str] = set()
+        self._kinds: set[str] = set()
+        self.reasons: list[str] = []
 
     def __call__(self, event: StepEvent) -> bool:
-        changed = self._first or is_event(event, self._previous)
-        self._first = False
-        self._previous = event.winner
+        self.reasons = shown_because(event, won_before=self._won, kinds_before=self._kinds)
+        if event.winner is not None:
+            self._won.add(event.winner)
+        self._kinds.add(motive(event))
         if event.step not in self.window:
             return False
-        return self.level == "all" or changed
+        return self.level == "all" or bool(self.reasons)

@@ -197,10 +197,12 @@ class MLAgent:
     ) -> StepEvent:
         mem, mot, k = self._require(), self._motivation, self._k
         readings = [
-            PainReading(mem.target_ids[i], float(v), True) for i, v in enumerate(before.pains)
+            PainReading(mem.target_ids[i], float(v), True, mot.thresholds[i])
+            for i, v in enumerate(before.pains)
         ]
         readings += [
-            PainReading(mem.abstract_ids[c], mot.abstract_value(c, self._avail), False)
+            PainReading(mem.abstract_ids[c], mot.abstract_value(c, self._avail), False,
+                        self.params.abstract_threshold)
             for c in mot.abstract
         ]
         winner = None if self._winner == NO_WINNER else self._winner_id(self._winner)
