@@ -77,7 +77,12 @@ def coverage(graph: nx.DiGraph, rules: RuleTable) -> Coverage:
 
 
 class LearnedAllTracker:
-    """Finds the first step at which a graph holds every rule, re-checking only on change."""
+    """Finds the first step at which a graph holds every rule, re-checking only on change.
+
+    The convention of ``learned_all_at`` everywhere: the 0-based index of the step after which
+    the graph first holds every rule, the ``N`` of that step's ``step N`` line in the trace, the
+    same count as ``converged_at``; 0 when the graph is complete before the first step (a warm
+    start from a complete graph)."""
 
     def __init__(self, rules: RuleTable) -> None:
         self._required = [e for r in rules.rules for e in required_edges(rules, r)]
@@ -85,7 +90,7 @@ class LearnedAllTracker:
         self.learned_all_at: int | None = None
 
     def update(self, graph: nx.DiGraph, revision: int, step: int) -> None:
-        """Call after step ``step`` (1-based count of steps done)."""
+        """Call after step ``step`` (0-based; call with 0 before the first step as well)."""
         if self.learned_all_at is not None or revision == self._revision:
             return
         self._revision = revision

@@ -79,6 +79,8 @@ def run(
     if prepare is not None:
         prepare(agent)
     tracker = LearnedAllTracker(world.rules) if hasattr(agent, "concept_graph") else None
+    if tracker is not None:  # a warm start may hand it a complete graph: learned at step 0
+        tracker.update(agent.concept_graph, agent.graph_revision, 0)  # type: ignore[attr-defined]
     pain = np.empty(steps, dtype=float)
     act, learn, step = agent.act, agent.learn, world.step
     start = time.perf_counter()
@@ -88,7 +90,7 @@ def run(
         learn(obs, action, after)
         pain[t] = sum(after.pains)
         if tracker is not None:
-            tracker.update(agent.concept_graph, agent.graph_revision, t + 1)  # type: ignore[attr-defined]
+            tracker.update(agent.concept_graph, agent.graph_revision, t)  # type: ignore[attr-defined]
         obs = after
         if progress is not None and (t + 1) % PROGRESS_EVERY == 0:
             progress(t + 1, steps)

@@ -70,7 +70,8 @@ def test_learned_all_at_is_the_first_step_the_graph_holds_every_rule():
 
     sc = chain_scenario(6, steps=50)
     result = run(sc, _Knower(truth_graph(World(sc).rules)))
-    assert result.record["learned_all_at"] == 10
+    # Its graph is complete in learn() of step index 9 (the tenth step): the trace's "step 9".
+    assert result.record["learned_all_at"] == 9
 
 
 def test_metrics_by_hand():
@@ -82,3 +83,14 @@ def test_metrics_by_hand():
     assert tail_pain(np.arange(8.0)) == pytest.approx(6.5)
     assert sample_curve(np.arange(250.0))[-1] == [250, 249.0]
     assert [p[0] for p in sample_curve(np.arange(250.0))] == [100, 200, 250]
+
+
+def test_learned_all_at_is_the_trace_step_that_completed_the_graph():
+    from cogarch.scenario.builtin import resolve_scenario
+    from cogarch.trace.select import is_new
+
+    events = []
+    r = run(resolve_scenario("paper-6"), "ml", mode="normal", steps=600, emit=events.append)
+    at = r.record["learned_all_at"]
+    assert at is not None and events[at].step == at
+    assert any(is_new(x) for x in events[at].learned)  # that step learned the last item

@@ -93,7 +93,7 @@ def test_warm_start_is_applied_before_the_first_step(tmp_path, capsys):
                         "--quiet", "--load-graph", str(ROOT / "knowledge/paper-6.json"),
                         "--out", str(out)], capsys)
     assert code == 0
-    assert json.loads(out.read_text())["learned_all_at"] == 1
+    assert json.loads(out.read_text())["learned_all_at"] == 0  # complete before the first step
     assert "note: warm start from" in err and "(learned on paper-6)" in err
     assert "ignored" not in err
 

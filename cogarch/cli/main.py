@@ -14,7 +14,27 @@ app = typer.Typer(
     add_completion=False,
     no_args_is_help=True,
     pretty_exceptions_enable=False,
+    # Plain click help: no boxes (they wrap at the terminal's width and cut nothing a user can
+    # paste), no "<bool>"/"<str>" type tags after every flag.
+    rich_markup_mode=None,
 )
+
+
+def _version(value: bool) -> None:
+    if value:
+        from cogarch import __version__
+
+        typer.echo(f"cogarch {__version__}")
+        raise typer.Exit()
+
+
+@app.callback()
+def _root(
+    version: bool = typer.Option(
+        False, "--version", callback=_version, is_eager=True, help="Print the version and exit."
+    ),
+) -> None:
+    """Motivated-learning cognitive agents: run, trace, compare and export concept graphs."""
 
 
 def _register() -> None:
@@ -27,8 +47,12 @@ def _register() -> None:
 def main() -> None:
     """Run the CLI; bad input of any kind exits 2 with one readable message, no traceback."""
     _register()
+    from cogarch.cli.helptext import tidy_help
+
+    command = typer.main.get_command(app)
+    tidy_help(command)
     try:
-        app()
+        command(prog_name="cogarch")
     except CogarchError as exc:
         from cogarch.cli.common import err_console
         from cogarch.text import escape_controls

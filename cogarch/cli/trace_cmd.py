@@ -24,7 +24,7 @@ def show(
         help="Only steps where something was learned or the winning pain changed.",
     ),
     steps: str | None = typer.Option(
-        None, "--steps", help="Only steps A to B-1 (A:B, A: or :B; 0-based)."
+        None, "--steps", metavar="A:B", help="Only steps A to B-1 (A:B, A: or :B; 0-based)."
     ),
 ) -> None:
     """Print the steps of a saved trace."""

@@ -1,0 +1,63 @@
+"""``--help`` as a user reads it: ``--steps STEPS``, ``FILE...``, ``[SCENARIO]``.
+
+typer tags every option with its Python type (``--quiet -q <bool>``, ``--steps <int>``) and
+writes arguments as ``{FILE...}...`` or ``[[SWEEP.yaml]]``. :func:`tidy_help` walks the built
+click command once, before it runs, and gives every option taking a value a metavar named after
+the option and every argument the usual click spelling.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+# typer may build its commands on its own copy of click: test by duck type, not by class.
+
+#: The metavar of an option is the last word of its long name, upper-cased (``--trace-file``
+#: -> FILE), except where that word says nothing.
+METAVAR = {
+    "--out": "PATH",
+    "--seeds": "K",
+    "--steps": "N",
+    "--workers": "N",
+    "--seed": "S",
+    "--mode": "normal|graded",
+    "--backend": "local|dask",
+    "--trace-level": "all|events",
+    "--trace-steps": "A:B",
+}
+
+
+def _metavar(option: Any) -> str:
+    long = max(option.opts, key=len)
+    return METAVAR.get(long, long.lstrip("-").rsplit("-", 1)[-1].upper())
+
+
+def _argument_usage(argument: Any) -> str:
+    name = (argument.metavar or argument.name or "ARG").strip("[]{}.")
+    name = name if name.endswith((".yaml", ".jsonl", ".json")) else name.upper()
+    text = f"{name}..." if argument.nargs != 1 else name
+    return text if argument.required else f"[{text}]"
+
+
+def tidy_help(command: Any) -> None:
+    """Set metavars on ``command`` and all its subcommands (in place)."""
+    for param in command.params:
+        kind = getattr(param, "param_type_name", "")
+        if kind == "option":
+            if not param.is_flag and not param.count and param.metavar is None:
+                param.metavar = _metavar(param)
+        elif kind == "argument":
+            usage = _argument_usage(param)
+            shown = usage.strip("[]")
+            # Instance attributes shadow typer's methods: one name, no type tag, click's form.
+            _set(param, "_usage_display_name", lambda usage=usage: usage)
+            _set(param, "_rich_display_name", lambda shown=shown: shown)
+            _set(param, "display_type_rich", lambda ctx: None)
+            _set(param, "make_metavar", lambda *args, usage=usage: usage)
+    for sub in getattr(command, "commands", {}).values():
+        tidy_help(sub)
+
+
+def _set(obj: Any, name: str, value: Any) -> None:
+    if hasattr(obj, name):
+        setattr(obj, name, value)
