@@ -51,8 +51,9 @@ def test_base_is_valid() -> None:
 def test_unknown_resource_in_a_rule() -> None:
     p = only_problem(edit("restores: food, consumes: money", "restores: food, consumes: mony"))
     assert (p.line, p.column, p.field) == (13, 61, "rules[1].consumes")
-    assert p.reason == "unknown resource 'mony' (known: food, money)"
-    assert str(p) == "s.yaml:13:61: rules[1].consumes: unknown resource 'mony' (known: food, money)"
+    assert p.reason == "unknown resource 'mony' (did you mean 'money'? known: food, money)"
+    assert str(p) == ("s.yaml:13:61: rules[1].consumes: unknown resource 'mony' "
+                      "(did you mean 'money'? known: food, money)")
 
 
 @pytest.mark.parametrize(
@@ -175,7 +176,7 @@ def test_unknown_name_in_a_stage() -> None:
 def test_unknown_agent_points_at_its_key() -> None:
     p = only_problem(BASE + "agents:\n  random: {}\n  orcale: {scarce: 0.3}\n")
     assert (p.line, p.column, p.field) == (16, 3, "agents.orcale")
-    assert p.reason.startswith("unknown agent 'orcale' (known: ")
+    assert p.reason.startswith("unknown agent 'orcale' (did you mean 'oracle'? known: ")
     assert "oracle" in p.reason and "random" in p.reason
 
 

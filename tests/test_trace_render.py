@@ -162,7 +162,8 @@ def test_rl_and_baseline_reasons_are_explained():
         assert words in why(event)
     exploring = StepEvent(step=0, agent="ml", action="Eat@Food", reason="exploring",
                           pains=(PainReading(HUNGER, 0.5, True, 0.2),), winner=HUNGER)
-    assert why(exploring) == "exploring: no learned goal serves hunger yet, so it tries a pair for it"
+    assert why(exploring) == (
+        "exploring: no learned goal serves hunger yet, so it tries a pair for it")
 
 
 def test_a_long_trace_line_is_never_wrapped_by_the_printer():

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import os
 from pathlib import Path
+from typing import Any
 
 from rich.console import Console, ConsoleDimensions
 
@@ -75,3 +76,15 @@ def check_distinct(**paths: Path | None) -> None:
             if os.path.exists(key) and os.path.exists(key_seen) and os.path.samefile(key, key_seen):
                 raise UsageError(f"{other} and {flag} both name {path} (the same file)")
         seen[key] = flag
+
+
+def warn_scenario(scenario: Any, source: str) -> None:
+    """Print ``warning: SOURCE: field: reason`` for each of the scenario's warnings."""
+    from cogarch.scenario.checks import scenario_warnings
+    from cogarch.scenario.loader import format_path
+
+    for path, reason in scenario_warnings(scenario):
+        err_console.print(
+            f"warning: {source}: {format_path(path)}: {reason}",
+            markup=False, highlight=False, soft_wrap=True,
+        )

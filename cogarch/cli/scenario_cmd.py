@@ -3,11 +3,10 @@
 from __future__ import annotations
 
 import json
-from pathlib import Path
 
 import typer
 
-from cogarch.cli.common import console, err_console
+from cogarch.cli.common import console, err_console, warn_scenario
 from cogarch.cli.main import app
 from cogarch.errors import ScenarioError
 from cogarch.text import clip, escape_controls
@@ -15,28 +14,35 @@ from cogarch.text import clip, escape_controls
 
 @app.command()
 def validate(
-    scenarios: list[Path] = typer.Argument(..., help="Scenario files to check.", metavar="FILE..."),
+    scenarios: list[str] = typer.Argument(
+        ..., help="Scenario files or built-in names (paper-6, ...) to check.", metavar="FILE..."
+    ),
 ) -> None:
-    """Check scenario files; exit 0 when all are valid, 2 with file:line:column: field: reason."""
-    from cogarch.scenario import load_scenario
+    """Check scenarios; exit 0 when all are valid, 2 with FILE:LINE:COL: field: reason.
+
+    Also warns (on stderr, exit 0) about a world that is valid but cannot be kept free of pain.
+    """
+    from cogarch.scenario.builtin import resolve_scenario
 
     problems: list[str] = []
-    for path in scenarios:
+    for name in scenarios:
         try:
-            sc = load_scenario(path)
+            sc = resolve_scenario(name)
         except ScenarioError as exc:
             problems.extend(str(p) for p in exc.problems)
             continue
         except Exception as exc:  # noqa: BLE001 - one broken file must not stop the others
             problems.append(
-                f"{escape_controls(str(path))}: could not be checked (internal error "
+                f"{escape_controls(name)}: could not be checked (internal error "
                 f"{type(exc).__name__}: {escape_controls(clip(str(exc), 200))}); please report it"
             )
             continue
+        rules = f"{len(sc.rules)} rule{'s' if len(sc.rules) != 1 else ''}"
         console.print(
-            f"{escape_controls(str(path))}: ok ({sc.name}, {len(sc.rules)} rules)",
+            f"{escape_controls(name)}: ok ({sc.name}, {rules})",
             highlight=False, markup=False, soft_wrap=True,
         )
+        warn_scenario(sc, escape_controls(name))
     if problems:
         for line in problems:
             err_console.print(line, markup=False, highlight=False, soft_wrap=True)

@@ -12,6 +12,8 @@ far above), never tuned toward any learner's result.
 
 from __future__ import annotations
 
+import os
+import re
 from pathlib import Path
 
 from cogarch.scenario.model import Scenario
@@ -114,22 +116,53 @@ def _description(levels: int) -> str:
 
 
 BUILTIN = {f"paper-{n}": n for n in PAPER_LEVELS}
+#: Chain sizes a built-in name ``paper-N`` may have (the same as a sweep's ``levels``).
+MAX_CHAIN_LEVELS = 200
+_CHAIN_NAME = re.compile(r"paper-([1-9][0-9]{0,2})")
+#: How the built-in names read in messages and help.
+BUILTIN_NAMES = (
+    f"paper-N, the N-level chain, N from 1 to {MAX_CHAIN_LEVELS}; the paper's sizes are "
+    f"{', '.join(BUILTIN)}"
+)
+
+
+def builtin_levels(name: str) -> int | None:
+    """N for a built-in name ``paper-N`` (1 <= N <= MAX_CHAIN_LEVELS), else None."""
+    m = _CHAIN_NAME.fullmatch(name)
+    if m is None or not 1 <= int(m[1]) <= MAX_CHAIN_LEVELS:
+        return None
+    return int(m[1])
 
 
 def builtin_scenario(name: str) -> Scenario:
-    """A built-in scenario by name (``paper-6``, ``paper-10``, ``paper-14``, ``paper-18``)."""
-    return chain_scenario(BUILTIN[name])
+    """A built-in scenario by name: ``paper-N``, the N-level chain (``paper-6`` ... ``paper-18``
+    are the paper's sizes, with their own step counts)."""
+    levels = builtin_levels(name)
+    if levels is None:
+        raise KeyError(name)
+    return chain_scenario(levels)
 
 
-def resolve_scenario(arg: str | None) -> Scenario:
+def resolve_scenario(arg: str | os.PathLike[str] | None) -> Scenario:
     """A scenario file path, or a built-in name; ``None`` is ``paper-6``.
 
-    An existing file wins over a built-in name; raises ScenarioError for a bad file.
+    An existing file wins over a built-in name; raises ScenarioError for a bad file, and for a
+    name that is neither a file nor built in (listing the built-in names).
     """
+    from cogarch.errors import Problem, ScenarioError
+    from cogarch.scenario.checks import did_you_mean
     from cogarch.scenario.loader import load_scenario
 
     if arg is None:
         return builtin_scenario("paper-6")
-    if not Path(arg).exists() and arg in BUILTIN:
-        return builtin_scenario(arg)
-    return load_scenario(arg)
+    text = os.fsdecode(arg)
+    if not Path(text).exists():
+        if builtin_levels(text) is not None:
+            return builtin_scenario(text)
+        if Path(text).suffix.lower() not in (".yaml", ".yml") and os.sep not in text:
+            raise ScenarioError([Problem(
+                text, None, None, "",
+                f"no such file, and not a built-in scenario ({did_you_mean(text, BUILTIN)}"
+                f"built-in: {BUILTIN_NAMES})",
+            )])
+    return load_scenario(text)

@@ -14,6 +14,7 @@ imported when a scenario actually has an ``agents`` block.
 
 from __future__ import annotations
 
+import difflib
 import types
 from collections.abc import Iterable, Sequence
 from typing import Annotated, Any, Union, get_args, get_origin
@@ -178,7 +179,10 @@ def validation_issues(
             issues.append((path[:-1], f"missing required key {str(loc[-1])!r}"))
         elif kind == "extra_forbidden" and loc:
             known = _fields_at(model, loc[:-1])
-            hint = f" (known: {known_list(known, limit=None)})" if known is not None else ""
+            hint = ""
+            if known is not None:
+                typo = did_you_mean(str(loc[-1]), known)
+                hint = f" ({typo}known: {known_list(known, limit=None)})"
             issues.append((path + (KEY,), f"unknown key {str(loc[-1])!r}{hint}"))
         else:
             issues.append((path, describe_error(err)))
@@ -190,8 +194,18 @@ def validation_issues(
 # ---------------------------------------------------------------------------------------------
 
 
+def did_you_mean(name: str, known: Iterable[str]) -> str:
+    """``"did you mean 'threshold'? "`` for a close known name (a typo), else ``""``."""
+    close = difflib.get_close_matches(name, list(known), n=1, cutoff=0.6)
+    if not close:
+        lowered = {k.lower(): k for k in known}
+        close = [lowered[name.lower()]] if name.lower() in lowered else []
+    return f"did you mean {close[0]!r}? " if close else ""
+
+
 def _unknown(kind: str, name: str, known: Iterable[str]) -> str:
-    return f"unknown {kind} {name!r} (known: {known_list(known)})"
+    known = list(known)
+    return f"unknown {kind} {name!r} ({did_you_mean(name, known)}known: {known_list(known)})"
 
 
 def _check_name_lists(s: Scenario) -> list[Issue]:
@@ -388,11 +402,35 @@ def check_scenario(s: Scenario) -> list[Issue]:
     ]
 
 
+def scenario_warnings(s: Scenario) -> list[Issue]:
+    """Problems that leave a valid scenario but not a winnable world, as ``(path, reason)``.
+
+    A resource that rules consume but none restores only runs out: every use lowers its
+    availability for good, so the pains that need it grow back without end (on such a world
+    even the oracle's tail pain is high).
+    """
+    restored = {r.restores for r in s.rules if r.restores is not None}
+    issues: list[Issue] = []
+    warned: set[str] = set()
+    for i, rule in enumerate(s.rules):
+        c = rule.consumes
+        if c is not None and c not in restored and c not in warned:
+            warned.add(c)
+            issues.append((
+                ("rules", i, "consumes"),
+                f"resource {c!r} is consumed but no rule restores it: it runs out for good, "
+                "and then the pain it serves cannot be kept down",
+            ))
+    return issues
+
+
 __all__ = [
     "KEY",
     "Issue",
     "Path",
     "check_scenario",
     "describe_error",
+    "did_you_mean",
+    "scenario_warnings",
     "validation_issues",
 ]

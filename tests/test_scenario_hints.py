@@ -1,0 +1,101 @@
+"""Hints for a scenario's author: did-you-mean for typos, warnings for unwinnable worlds,
+built-in names (paper-N) wherever a scenario is taken."""
+
+from __future__ import annotations
+
+import pytest
+from cli_helpers import cli
+
+from cogarch.errors import ScenarioError
+from cogarch.scenario import parse_scenario
+from cogarch.scenario.builtin import chain_scenario, resolve_scenario
+from cogarch.scenario.checks import did_you_mean, scenario_warnings
+
+BASE = """\
+format: 1
+name: t
+steps: 100
+sensors: [Food, Grocery]
+motors: [Eat, Buy]
+pains:
+  hunger: {rate: 0.02, threshold: 0.2}
+resources:
+  food: {tau: 4}
+rules:
+  - {sensor: Food, motor: Eat, relieves: hunger, consumes: food}
+"""
+
+
+def problems(text: str) -> list[str]:
+    with pytest.raises(ScenarioError) as exc:
+        parse_scenario(text, source="t.yaml")
+    return [str(p) for p in exc.value.problems]
+
+
+def test_an_unknown_key_close_to_a_known_one_says_did_you_mean():
+    (msg,) = problems(BASE.replace("threshold: 0.2", "thresold: 0.2"))
+    assert msg.startswith("t.yaml:7:24: pains.hunger.thresold: unknown key 'thresold' "
+                          "(did you mean 'threshold'? known: ")
+
+
+def test_an_unknown_name_close_to_a_known_one_says_did_you_mean():
+    (msg,) = problems(BASE.replace("relieves: hunger", "relieves: hungr"))
+    assert "unknown pain 'hungr' (did you mean 'hunger'? known: hunger)" in msg
+
+
+def test_no_suggestion_for_a_name_like_nothing_known():
+    assert did_you_mean("zzz", ["hunger", "food"]) == ""
+    assert did_you_mean("Food", ["food"]) == "did you mean 'food'? "
+
+
+def test_a_resource_consumed_and_never_restored_is_warned_about():
+    sc = parse_scenario(BASE)
+    assert scenario_warnings(sc) == [
+        (("rules", 0, "consumes"),
+         "resource 'food' is consumed but no rule restores it: it runs out for good, and then "
+         "the pain it serves cannot be kept down")]
+    fixed = parse_scenario(BASE + "  - {sensor: Grocery, motor: Buy, restores: food}\n")
+    assert scenario_warnings(fixed) == []
+    assert all(scenario_warnings(chain_scenario(n)) == [] for n in (1, 2, 6, 18))
+
+
+def test_validate_prints_the_warning_and_still_exits_0(tmp_path, capsys):
+    path = tmp_path / "t.yaml"
+    path.write_text(BASE)
+    code, out, err = cli(["validate", str(path)], capsys)
+    assert code == 0
+    assert out == f"{path}: ok (t, 1 rule)\n"
+    assert err == (f"warning: {path}: rules[0].consumes: resource 'food' is consumed but no rule "
+                   "restores it: it runs out for good, and then the pain it serves cannot be "
+                   "kept down\n")
+
+
+def test_validate_takes_built_in_names(capsys):
+    code, out, err = cli(["validate", "paper-6", "paper-7", "scenarios/paper-10.yaml"], capsys)
+    assert code == 0, err
+    assert out.splitlines() == ["paper-6: ok (paper-6, 6 rules)", "paper-7: ok (paper-7, 7 rules)",
+                                "scenarios/paper-10.yaml: ok (paper-10, 10 rules)"]
+
+
+def test_any_chain_size_is_a_built_in_name_like_sweep_levels():
+    assert resolve_scenario("paper-7") == chain_scenario(7)
+    assert resolve_scenario("paper-6") == chain_scenario(6)
+
+
+@pytest.mark.parametrize("command", [["run"], ["validate"], ["compare"]])
+def test_an_unknown_scenario_name_lists_the_built_in_ones(command, capsys):
+    code, out, err = cli([*command, "paper6"], capsys)
+    assert code == 2 and out == ""
+    assert err == ("error: paper6: no such file, and not a built-in scenario (did you mean "
+                   "'paper-6'? built-in: paper-N, the N-level chain, N from 1 to 200; the paper's "
+                   "sizes are paper-6, paper-10, paper-14, paper-18)\n"
+                   if command != ["validate"] else
+                   "paper6: no such file, and not a built-in scenario (did you mean 'paper-6'? "
+                   "built-in: paper-N, the N-level chain, N from 1 to 200; the paper's sizes are "
+                   "paper-6, paper-10, paper-14, paper-18)\n")
+    assert "Traceback" not in err
+
+
+def test_a_missing_yaml_file_still_says_it_cannot_be_read(capsys):
+    code, _, err = cli(["run", "nosuch.yaml"], capsys)
+    assert code == 2 and "nosuch.yaml: cannot read file" in err
