@@ -47,9 +47,11 @@ def graph_format(path: Path | str, *, read: bool = False, suffix: str | None = N
     suffix = (Path(path).suffix if suffix is None else suffix).lower()
     fmt = FORMATS.get(suffix)
     if fmt is None:
-        known = ", ".join(FORMATS)
+        # When reading, only the formats that can be read are worth naming.
+        known = ", ".join(s for s, f in FORMATS.items() if f.readable or not read)
+        what = "readable formats" if read else "known"
         raise GraphFileError(
-            f"{path}: unknown graph format {suffix or '(no suffix)'!r} (known: {known})"
+            f"{path}: unknown graph format {suffix or '(no suffix)'!r} ({what}: {known})"
         )
     if read and not fmt.readable:
         readable = ", ".join(s for s, f in FORMATS.items() if f.readable)

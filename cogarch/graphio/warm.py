@@ -55,6 +55,12 @@ class GraphOptions:
                 raise UsageError(f"--save-graph: agent {name!r} keeps no concept graph")
             if self.graph is not None:
                 result = agent.warm_start(self.graph)  # type: ignore[attr-defined]
+                if getattr(result, "matched", 0) == 0 and graph_size(self.graph) > 0:
+                    raise UsageError(
+                        f"--load-graph {self.load}: nothing in it names anything in this "
+                        f"scenario ({describe_warm_start(self.load, self.graph, result)}); "
+                        "a graph learned on another world cannot start this one"
+                    )
                 note(describe_warm_start(self.load, self.graph, result))
 
         return hook
@@ -66,12 +72,23 @@ class GraphOptions:
             write_graph(graph, self.save)
 
 
+def graph_size(graph: nx.DiGraph) -> int:
+    """Nodes plus edges: what a warm start can copy."""
+    return graph.number_of_nodes() + graph.number_of_edges()
+
+
 def describe_warm_start(path: Path | None, graph: nx.DiGraph, result: object) -> str:
-    """``warm start from P (learned on S): N matched, M ignored (not in this scenario): ...``."""
+    """``warm start from P (learned on S): copied N of its T nodes and edges, M ignored (not in
+    this scenario): ...``."""
     matched = getattr(result, "matched", 0)
     ignored = tuple(getattr(result, "ignored", ()))
     learned_on = graph.graph.get("scenario") or "an unnamed scenario"
-    text = f"warm start from {path} (learned on {learned_on}): {matched} matched"
+    total = graph_size(graph)
+    text = (f"warm start from {path} (learned on {learned_on}): copied {matched} of its "
+            f"{total} nodes and edges")
+    known = total - matched - len(ignored)
+    if known > 0:  # e.g. the primitive pains, which every agent starts with
+        text += f" ({known} already known)"
     if ignored:
         shown = ", ".join(ignored[:SHOW_IGNORED])
         more = f" and {len(ignored) - SHOW_IGNORED} more" if len(ignored) > SHOW_IGNORED else ""
