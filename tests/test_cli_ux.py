@@ -90,3 +90,14 @@ def test_reading_a_drawing_format_names_only_the_readable_ones(tmp_path, capsys)
                    ".json, .graphml, .gexf)\n")
     code, _, err = cli(["graph", "export", GRAPH6, str(tmp_path / "g.txt")], capsys)
     assert code == 2 and "(known: .json, .graphml, .gexf, .dot, .mmd)" in err
+
+
+def test_live_off_a_terminal_prints_one_frame_then_the_summary_on_its_own_line(capsys):
+    code, out, _ = cli(["run", "paper-6", "--steps", "300", "--live"], capsys)
+    assert code == 0
+    lines = out.splitlines()
+    bottom = next(i for i, ln in enumerate(lines) if ln.startswith("╰"))
+    assert lines[bottom].endswith("╯")  # the panel's border line holds nothing else
+    assert lines[bottom + 1].strip() == "ml on paper-6 (graded)"  # the summary's title
+    assert sum(ln.startswith("╭") for ln in lines) == 1  # one frame
+    assert max(len(ln) for ln in lines) < 200  # the panel is as wide as its content

@@ -113,13 +113,25 @@ class LiveDashboard:
                 rec.append(f"\n  {step:>8}  ", style="dim")
                 rec.append_text(learned_text(item))
             parts.append(rec)
-        return Panel(Group(*parts), title=self.title, border_style="blue")  # type: ignore[arg-type]
+        return Panel(
+            Group(*parts),  # type: ignore[arg-type]
+            title=self.title,
+            border_style="blue",
+            # A terminal's width is the panel's; off a terminal the width is unlimited.
+            expand=self.console.is_terminal,
+        )
 
     def __enter__(self) -> LiveDashboard:
-        self._live.start(refresh=True)
+        # Off a terminal nothing can be redrawn: print the last frame once, at the end.
+        if self.console.is_terminal:
+            self._live.start(refresh=True)
         return self
 
     def __exit__(
         self, kind: type[BaseException] | None, exc: BaseException | None, tb: TracebackType | None
     ) -> None:
-        self._live.stop()
+        if self.console.is_terminal:
+            self._live.stop()
+        elif kind is None:
+            # Its own line, ended by a newline (rich's Live leaves the cursor on the border).
+            self.console.print(self.render())
