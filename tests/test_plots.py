@@ -90,3 +90,14 @@ def test_missing_matplotlib_is_a_clear_usage_error(monkeypatch):
     monkeypatch.setitem(sys.modules, "matplotlib.backends.backend_agg", None)
     with pytest.raises(UsageError, match=r"pip install 'cogarch\[plot\]'"):
         plots.new_figure(width=2, height=2)
+
+
+def test_fig2_with_one_level_keeps_its_markers_off_the_edges(records, tmp_path, monkeypatch):
+    shown = []
+    monkeypatch.setattr(plots, "save", lambda fig, path: shown.append(fig))
+    one = {n: name for n, name in list(SCENARIOS.items())[:1]}
+    plots.fig2(records, tmp_path / "f2.png", scenarios=one, agent="oracle")
+    (ax,) = shown[0].axes
+    lo, hi = ax.get_xlim()
+    (n,) = one
+    assert lo <= n - 1 and hi >= n + 1  # the markers at n -/+ 0.125 sit in the middle

@@ -178,6 +178,11 @@ def fig2(
         label="never learned (drawn at run length)",
     )
     ax.set_xticks(levels)
+    # At least one level of margin: with a single level, autoscaling would put the normal and
+    # graded markers (shifted by -/+0.125) on the two edges of the plot.
+    margin = max(1.0, 0.08 * (levels[-1] - levels[0])) if levels else 1.0
+    if levels:
+        ax.set_xlim(levels[0] - margin, levels[-1] + margin)
     ax.set_xlabel("levels of hierarchy")
     ax.set_ylabel("iterations to learn all dependencies")
     ax.set_title(f"Fig. 2: {label(agent)} in normal vs graded worlds")
