@@ -63,8 +63,8 @@ def run(
     trace_level: str | None = typer.Option(
         None,
         "--trace-level",
-        help="all (every step, the default) or events (only steps that "
-        "learned something new or changed the winning pain); implies --trace.",
+        help="all (every step, the default) or events (only steps that learned something "
+        "new, a pain's first win, the first choice of each kind); implies --trace.",
     ),
     trace_steps: str | None = typer.Option(
         None, "--trace-steps", help="Trace only steps A to B-1 (A:B, A: or :B); implies --trace."

@@ -21,7 +21,8 @@ def show(
     events: bool = typer.Option(
         False,
         "--events",
-        help="Only steps where something was learned or the winning pain changed.",
+        help="Only steps that learned something new, a pain's first win, the first choice "
+        "of each kind.",
     ),
     steps: str | None = typer.Option(
         None, "--steps", metavar="A:B", help="Only steps A to B-1 (A:B, A: or :B; 0-based)."

@@ -151,7 +151,7 @@ def resolve_scenario(arg: str | os.PathLike[str] | None) -> Scenario:
     """
     from cogarch.errors import Problem, ScenarioError
     from cogarch.scenario.checks import did_you_mean
-    from cogarch.scenario.loader import load_scenario
+    from cogarch import scenario as package  # its load_scenario, the one public entry
 
     if arg is None:
         return builtin_scenario("paper-6")
@@ -165,4 +165,4 @@ def resolve_scenario(arg: str | os.PathLike[str] | None) -> Scenario:
                 f"no such file, and not a built-in scenario ({did_you_mean(text, BUILTIN)}"
                 f"built-in: {BUILTIN_NAMES})",
             )])
-    return load_scenario(text)
+    return package.load_scenario(text)
