@@ -12,8 +12,14 @@ from collections.abc import Callable
 from dataclasses import asdict, dataclass, field
 from typing import TYPE_CHECKING, Any, Literal
 
+from pydantic import ConfigDict
+
 if TYPE_CHECKING:
     from cogarch.world import Knowledge, Observation
+
+#: How trace files are read back (pydantic validates these dataclasses directly): exact types,
+#: finite numbers, no unknown fields.
+_READ_STRICTLY = ConfigDict(strict=True, allow_inf_nan=False, extra="forbid")
 
 #: Why the action was chosen. ML: planned / exploring / curious. TD-FALCON and Q: exploit /
 #: explore. Baselines: random / oracle.
@@ -28,6 +34,8 @@ LearnedKind = Literal["node", "edge", "abstract_pain", "weight", "bias", "catego
 class PainReading:
     """One pain as the agent sees it this step, with the threshold it must reach to win."""
 
+    __pydantic_config__ = _READ_STRICTLY
+
     name: str  # node id, e.g. "pain:hunger" or "abstract:food"
     value: float
     primitive: bool
@@ -38,6 +46,8 @@ class PainReading:
 class Learned:
     """One thing learned this step, e.g. a new edge ``goal:Eat@Food -relieves-> pain:hunger``."""
 
+    __pydantic_config__ = _READ_STRICTLY
+
     kind: LearnedKind
     subject: str  # node id, or "u -kind-> v" for an edge
     detail: str = ""
@@ -47,6 +57,8 @@ class Learned:
 @dataclass(frozen=True, slots=True)
 class StepEvent:
     """One step of one agent: decision, outcome and learning."""
+
+    __pydantic_config__ = _READ_STRICTLY
 
     step: int  # index of the step (0-based)
     agent: str

@@ -10,12 +10,16 @@ every magnitude so none can arise), and :func:`dumps_strict` refuses one rather 
 from __future__ import annotations
 
 import json
+import math
 import os
+import re
 import tempfile
 from collections.abc import Iterator
 from contextlib import contextmanager
 from pathlib import Path
 from typing import Any
+
+from pydantic_core import from_json
 
 from cogarch.errors import OutputError
 
@@ -120,3 +124,59 @@ def dumps_strict(data: Any, *, where: Path | str, **options: Any) -> str:
 def write_json_atomic(path: Path, data: Any) -> None:
     """Write ``data`` as indented strict JSON, whole or nothing."""
     write_text_atomic(path, dumps_strict(data, where=path, indent=2, sort_keys=False) + "\n")
+
+
+#: Largest integer magnitude in any JSON input (counts, steps, seeds all fit in 63 bits).
+MAX_JSON_INT = 2**63
+_JSON_REASONS = {
+    "recursion limit exceeded": "nested too deeply",
+    "number out of range": "number too long or too large",
+}
+_AT = re.compile(r"^(?P<msg>.*?) at line (?P<line>\d+) column (?P<col>\d+)$")
+
+
+def loads_json(text: str | bytes, *, source: str, error: type[Exception]) -> Any:
+    """Strict JSON (RFC 8259) with bounded nesting and numbers; ``error`` names the place.
+
+    The parser (pydantic-core's) stops at a fixed nesting depth instead of recursing until
+    Python's limit, refuses ``NaN``/``Infinity`` and integers of thousands of digits; after it,
+    numbers that overflow to infinity, integers beyond :data:`MAX_JSON_INT` and strings with
+    lone surrogates (``"\\ud800"``, not text) are refused too.
+    """
+    try:
+        data = from_json(text, allow_inf_nan=False)
+    except ValueError as exc:
+        m = _AT.match(str(exc))
+        if m is None:
+            raise error(f"{source}: not valid JSON: {exc}") from None
+        why = _JSON_REASONS.get(m["msg"], m["msg"])
+        line, col = int(m["line"]), max(1, int(m["col"]))
+        raise error(f"{source}:{line}:{col}: not valid JSON: {why}") from None
+    problem = _unsafe_value(data)
+    if problem is not None:
+        raise error(f"{source}: {problem}")
+    return data
+
+
+def _unsafe_value(data: Any) -> str | None:
+    """Why ``data`` (parsed JSON) holds a value we refuse, or None. Iterative: no recursion."""
+    stack = [data]
+    while stack:
+        v = stack.pop()
+        if isinstance(v, dict):
+            stack.extend(v.keys())
+            stack.extend(v.values())
+        elif isinstance(v, list):
+            stack.extend(v)
+        elif isinstance(v, float):
+            if not math.isfinite(v):
+                return "a number is too large (beyond the floating-point range)"
+        elif isinstance(v, int) and not isinstance(v, bool):
+            if abs(v) > MAX_JSON_INT:
+                return f"an integer is too large (at most {MAX_JSON_INT} in magnitude)"
+        elif isinstance(v, str):
+            try:
+                v.encode("utf-8")
+            except UnicodeEncodeError:
+                return "a string holds a lone surrogate escape (\\ud800-\\udfff): not text"
+    return None

@@ -56,7 +56,7 @@ def test_integer_weights_come_back_as_floats():
 @pytest.mark.parametrize(
     ("text", "message"),
     [
-        ("{", "g.json:1:2: not valid JSON"),
+        ("{", "g.json:1:1: not valid JSON"),
         ("[1, 2]", "expected a JSON object"),
         ('{"graph": {}, "nodes": []}', "missing field 'edges'"),
         ('{"graph": {}, "nodes": {}, "edges": []}', "field 'nodes' must be a JSON list"),

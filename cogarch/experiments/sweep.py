@@ -18,7 +18,6 @@ from __future__ import annotations
 
 import csv
 import io
-import json
 import platform
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
@@ -31,7 +30,7 @@ from cogarch.errors import UsageError
 from cogarch.experiments.backends import Backend, Record
 from cogarch.experiments.records import MAX_RUN_FILE_BYTES, check_record, seal
 from cogarch.experiments.tasks import RunTask
-from cogarch.files import TEMP_PREFIX, write_json_atomic, write_text_atomic
+from cogarch.files import TEMP_PREFIX, loads_json, write_json_atomic, write_text_atomic
 
 MANIFEST = "manifest.json"
 SUMMARY = "summary.csv"
@@ -163,7 +162,7 @@ def _planned_runs(path: Path) -> list[Any]:
         if path.stat().st_size > MAX_RUN_FILE_BYTES:
             why = f"larger than {MAX_RUN_FILE_BYTES // 2**20} MB"
         else:
-            data = json.loads(path.read_text(encoding="utf-8"))
+            data = loads_json(path.read_bytes(), source=str(path), error=ValueError)
             if not (isinstance(data, dict) and data.get("kind") == "cogarch-sweep"):
                 why = "not a cogarch sweep manifest"
             elif not isinstance(data.get("runs"), list):
@@ -174,8 +173,8 @@ def _planned_runs(path: Path) -> list[Any]:
         why = "is a folder"
     except OSError as exc:
         why = f"cannot be read ({exc.strerror or exc})"
-    except (ValueError, RecursionError):
-        why = "not valid JSON (UTF-8)"
+    except ValueError as exc:
+        why = str(exc).removeprefix(f"{path}: ").removeprefix(f"{path}:")
     raise UsageError(
         f"--out {path.parent}: {path.name} is damaged or foreign ({why}); "
         "remove it (the run files are kept and checked) or choose another folder"
@@ -194,9 +193,9 @@ def _finished(out_dir: Path, tasks: Sequence[RunTask], note: OnNote) -> dict[str
         try:
             if path.stat().st_size > MAX_RUN_FILE_BYTES:
                 raise ValueError(f"larger than {MAX_RUN_FILE_BYTES // 2**20} MB")
-            record = json.loads(path.read_bytes().decode("utf-8"))
+            record = loads_json(path.read_bytes(), source=path.name, error=ValueError)
             why = check_record(record, task)
-        except (OSError, ValueError, RecursionError) as exc:
+        except (OSError, ValueError) as exc:
             why = f"cannot be read ({getattr(exc, 'strerror', None) or exc})"
         if why is None:
             done[task.run_id] = record

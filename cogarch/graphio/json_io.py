@@ -12,6 +12,8 @@ import json
 import networkx as nx
 
 from cogarch.errors import GraphFileError
+from cogarch.files import loads_json
+from cogarch.text import shown
 
 
 def dumps(graph: nx.DiGraph) -> str:
@@ -20,12 +22,7 @@ def dumps(graph: nx.DiGraph) -> str:
 
 
 def loads(text: str, *, source: str) -> nx.DiGraph:
-    try:
-        data = json.loads(text)
-    except json.JSONDecodeError as exc:
-        raise GraphFileError(
-            f"{source}:{exc.lineno}:{exc.colno}: not valid JSON: {exc.msg}"
-        ) from None
+    data = loads_json(text, source=source, error=GraphFileError)
     if not isinstance(data, dict):
         raise GraphFileError(f"{source}: expected a JSON object (networkx node-link data)")
     for key, kind in (("graph", dict), ("nodes", list), ("edges", list)):
@@ -41,9 +38,9 @@ def loads(text: str, *, source: str) -> nx.DiGraph:
         if not isinstance(edge, dict) or "source" not in edge or "target" not in edge:
             raise GraphFileError(f"{source}: edges[{i}]: missing field 'source' or 'target'")
         for end in ("source", "target"):
-            if edge[end] not in known:
+            if not isinstance(edge[end], str) or edge[end] not in known:
                 raise GraphFileError(
-                    f"{source}: edges[{i}]: {end} {edge[end]!r} is not a node of the graph"
+                    f"{source}: edges[{i}]: {end} {shown(edge[end])} is not a node of the graph"
                 )
     if data.get("multigraph"):
         raise GraphFileError(f"{source}: a multigraph is not a concept graph")

@@ -8,15 +8,24 @@ file in the same folder, renamed into place by :meth:`TraceWriter.commit`.
 
 from __future__ import annotations
 
-import json
 from dataclasses import dataclass
 from pathlib import Path
 from types import TracebackType
-from typing import IO, Any
+from typing import IO, Any, Literal
+
+from pydantic import BaseModel, ConfigDict, Field, TypeAdapter, ValidationError
 
 from cogarch.errors import CogarchError
 from cogarch.events import StepEvent
-from cogarch.files import PendingFile, dumps_strict, output_error, read_utf8
+from cogarch.files import (
+    MAX_JSON_INT,
+    PendingFile,
+    dumps_strict,
+    loads_json,
+    output_error,
+    read_utf8,
+)
+from cogarch.text import escape_controls, shown
 
 TRACE_FORMAT = "cogarch-trace"
 TRACE_VERSION = 1
@@ -99,37 +108,104 @@ class TraceWriter:
         self._fh = self._pending = None
 
 
+#: Largest trace file read (about 600,000 steps of a full ML trace); see docs/trace-and-graphs.md.
+MAX_TRACE_BYTES = 1024 * 2**20
+#: Largest step index or count in a trace (the scenario limit).
+MAX_STEPS = 100_000_000
+_EVENTS = TypeAdapter(StepEvent)
+
+
+class _Header(BaseModel):
+    model_config = ConfigDict(strict=True, allow_inf_nan=False, extra="allow")
+
+    format: Literal["cogarch-trace"]
+    version: int
+    scenario: str = Field(default="?", max_length=200)
+    agent: str = Field(default="?", max_length=200)
+    mode: str = Field(default="?", max_length=20)
+    seed: int | str = Field(default="?", ge=0, lt=2**63)
+    steps: int | None = Field(default=None, ge=0, le=MAX_STEPS)
+
+
 def read_trace(path: Path | str) -> Trace:
-    """Read and check a trace file; TraceFileError names the file and line of any problem."""
+    """Read and check a trace file; TraceFileError names the file and line of any problem.
+
+    Every line is checked strictly (types, finite numbers, no unknown fields, no control
+    characters in text), so a damaged or hand-made file gives one message, never a traceback.
+    """
     path = Path(path)
-    text = read_utf8(path, TraceFileError)
+    text = read_utf8(path, TraceFileError, max_bytes=MAX_TRACE_BYTES)
     lines = text.splitlines()
     if not lines:
         raise TraceFileError(f"{path}: empty file (expected a cogarch trace header)")
     header = _json_line(path, 1, lines[0])
     if not isinstance(header, dict) or header.get("format") != TRACE_FORMAT:
         raise TraceFileError(f"{path}:1: not a cogarch trace (no {TRACE_FORMAT!r} header)")
-    if header.get("version") != TRACE_VERSION:
+    if header.get("version") != TRACE_VERSION or isinstance(header.get("version"), bool):
         raise TraceFileError(
-            f"{path}:1: trace version {header.get('version')!r} is not supported "
+            f"{path}:1: trace version {shown(header.get('version'))} is not supported "
             f"(this cogarch reads version {TRACE_VERSION})"
         )
+    try:
+        _Header.model_validate(header)
+    except ValidationError as exc:
+        raise TraceFileError(f"{path}:1: bad trace header: {_first(exc)}") from None
+    bad = _control_text(header)
+    if bad is not None:
+        raise TraceFileError(f"{path}:1: bad trace header: {bad}")
     events = []
     for n, line in enumerate(lines[1:], start=2):
         if not line.strip():
             continue
-        data = _json_line(path, n, line)
-        if not isinstance(data, dict):
-            raise TraceFileError(f"{path}:{n}: expected a JSON object (one step event)")
         try:
-            events.append(StepEvent.from_dict(data))
-        except (TypeError, ValueError, KeyError, AttributeError) as exc:
-            raise TraceFileError(f"{path}:{n}: not a step event: {exc}") from None
+            event = _EVENTS.validate_json(line)
+        except ValidationError as exc:
+            if exc.errors()[0]["type"] == "dataclass_type":
+                raise TraceFileError(
+                    f"{path}:{n}: expected a JSON object (one step event)"
+                ) from None
+            raise TraceFileError(f"{path}:{n}: not a step event: {_first(exc)}") from None
+        why = _event_problem(event)
+        if why is not None:
+            raise TraceFileError(f"{path}:{n}: not a step event: {why}")
+        events.append(event)
     return Trace(header, tuple(events))
 
 
+def _first(exc: ValidationError) -> str:
+    """The first error of ``exc`` as ``field: reason`` (JSON syntax errors keep their column)."""
+    err = exc.errors(include_url=False)[0]
+    where = ".".join(str(p) for p in err["loc"])
+    msg = str(err["msg"]).replace("recursion limit exceeded", "nested too deeply")
+    more = f" (and {exc.error_count() - 1} more)" if exc.error_count() > 1 else ""
+    return f"{where}: {msg}{more}" if where else f"{msg}{more}"
+
+
+def _event_problem(event: StepEvent) -> str | None:
+    """What the types cannot say: counts within range, text free of control characters."""
+    if not 0 <= event.step <= MAX_STEPS:
+        return f"step: must be 0 to {MAX_STEPS:,}"
+    if event.categories is not None and not 0 <= event.categories <= MAX_STEPS:
+        return f"categories: must be 0 to {MAX_STEPS:,}"
+    return _control_text(event.to_dict())
+
+
+def _control_text(data: Any) -> str | None:
+    """A message when any string in ``data`` holds a control character (terminal safety)."""
+    stack = [data]
+    while stack:
+        v = stack.pop()
+        if isinstance(v, dict):
+            stack.extend(v.keys())
+            stack.extend(v.values())
+        elif isinstance(v, list | tuple):
+            stack.extend(v)
+        elif isinstance(v, str) and escape_controls(v) != v:
+            return f"text {shown(v)} holds control characters"
+        elif isinstance(v, int) and not isinstance(v, bool) and abs(v) > MAX_JSON_INT:
+            return f"an integer is too large (at most {MAX_JSON_INT} in magnitude)"
+    return None
+
+
 def _json_line(path: Path, n: int, line: str) -> Any:
-    try:
-        return json.loads(line)
-    except json.JSONDecodeError as exc:
-        raise TraceFileError(f"{path}:{n}:{exc.colno}: not valid JSON: {exc.msg}") from None
+    return loads_json(line, source=f"{path}:{n}" if n > 1 else str(path), error=TraceFileError)
