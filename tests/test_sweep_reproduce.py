@@ -3,6 +3,8 @@
 from __future__ import annotations
 
 
+from pathlib import Path
+
 import pytest
 
 from cogarch.experiments import reproduce as rp
@@ -32,6 +34,8 @@ def test_reproduce_writes_tables_and_figures_and_keeps_prose(tmp_path, capsys):
     text = (docs / "results.md").read_text()
     assert rp.BEGIN in text and rp.END in text
     assert "--levels 2,3 --steps 700 --baseline random" in text
+    # The exact command: the folders it used are part of it.
+    assert f"--work {work} --docs {docs}" in text
     assert "| 2 | ML |" in text and "| 3 | random |" in text
     for name in rp.FIGURES.values():
         assert (docs / "figures" / name).read_bytes()[:4] == b"\x89PNG"
@@ -67,6 +71,10 @@ def test_setup_plans_the_union_of_both_figures():
     }
     assert len(tasks) == len({t.run_id for t in tasks}) == 2 * 3 * 6
     assert rp.Setup().command(2) == "python tools/reproduce_paper.py --seeds 10 --workers 2"
+    assert rp.Setup().command(2, work=Path("runs/reproduce"), docs=Path("docs")) == (
+        "python tools/reproduce_paper.py --seeds 10 --workers 2")
+    assert rp.Setup().command(2, work=Path("my runs"), docs=Path("out")) == (
+        "python tools/reproduce_paper.py --seeds 10 --workers 2 --work 'my runs' --docs out")
 
 
 @pytest.mark.parametrize(

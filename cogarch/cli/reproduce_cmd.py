@@ -95,7 +95,7 @@ def reproduce(
             err_console.print(f"error: {exc}", markup=False, highlight=False, soft_wrap=True)
             raise typer.Exit(1) from None
     paths = rp.write_figures(rep, docs / "figures")
-    rp.update_results(docs / "results.md", rp.generated_section(rep))
+    rp.update_results(docs / "results.md", rp.generated_section(rep, docs=docs))
     console.print(
         f"{len(rep.records)} runs ({rep.outcome.ran} now) in {rep.seconds / 60:.1f} min; wrote "
         f"{docs / 'results.md'} and {', '.join(str(p) for p in paths.values())}",

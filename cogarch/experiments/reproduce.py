@@ -14,6 +14,7 @@ is rewritten, so a rerun refreshes every number without touching the prose.
 from __future__ import annotations
 
 import os
+import shlex
 import time
 from collections.abc import Sequence
 from dataclasses import dataclass
@@ -30,6 +31,9 @@ from cogarch.experiments.sweepfile import SweepSpec, plan
 from cogarch.experiments.tasks import RunTask
 
 LEVELS = (6, 10, 14, 18)
+#: The folders ``cogarch reproduce`` uses unless told otherwise (--work, --docs).
+DEFAULT_WORK = Path("runs/reproduce")
+DEFAULT_DOCS = Path("docs")
 DEFAULT_SEEDS = 10
 DEFAULT_WORKERS = 2
 FIGURES = {
@@ -66,9 +70,16 @@ class Setup:
     def scenarios(self) -> dict[int, str]:
         return {n: f"paper-{n}" for n in self.levels}
 
-    def command(self, workers: int) -> str:
-        """The command line that reproduces this setup."""
+    def command(
+        self, workers: int, *, work: Path | None = None, docs: Path | None = None
+    ) -> str:
+        """The command line that reproduces this setup, with the folders it used when they are
+        not the defaults (``--work runs/reproduce``, ``--docs docs``)."""
         flags = [f"--seeds {self.seeds}", f"--workers {workers}"]
+        if work is not None and Path(work) != DEFAULT_WORK:
+            flags.append(f"--work {shlex.quote(str(work))}")
+        if docs is not None and Path(docs) != DEFAULT_DOCS:
+            flags.append(f"--docs {shlex.quote(str(docs))}")
         if self.base_seed:
             flags.append(f"--base-seed {self.base_seed}")
         if self.levels != LEVELS:
@@ -117,6 +128,8 @@ class Reproduction:
     cpu_seconds: float
     #: The machine's 1-minute load average when the runs ended (other programs included).
     load: float
+    #: Where the run files are (the command's --work).
+    work_dir: Path | None = None
 
     @property
     def records(self) -> list[Record]:
@@ -143,6 +156,7 @@ def run_reproduction(
         getattr(backend, "workers", 1),
         cpu_seconds=_cpu_seconds() - cpu,
         load=os.getloadavg()[0] if hasattr(os, "getloadavg") else float("nan"),
+        work_dir=work_dir,
     )
 
 
@@ -324,7 +338,7 @@ def rl_below_ml_before(rl: Sequence[Record], ml: Sequence[Record]) -> float:
     return below / total if total else float("nan")
 
 
-def generated_section(rep: Reproduction) -> str:
+def generated_section(rep: Reproduction, *, docs: Path | None = None) -> str:
     """The generated part of docs/results.md: setup, then one table per figure."""
     setup = rep.setup
     seeds = setup.specs()[0].seed_list()
@@ -342,7 +356,7 @@ def generated_section(rep: Reproduction) -> str:
     setup_table = _table(
         ["what", "value"],
         [
-            ["command", f"`{setup.command(rep.workers)}`"],
+            ["command", f"`{setup.command(rep.workers, work=rep.work_dir, docs=docs)}`"],
             [
                 "runs",
                 f"{len(rep.records)} ({rep.outcome.ran} run by this command, "
