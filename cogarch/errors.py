@@ -51,3 +51,20 @@ class OutputError(CogarchError):
 
 class UsageError(CogarchError):
     """A bad command-line argument (unknown agent, bad range, unwritable path, ...)."""
+
+
+class FieldError(UsageError):
+    """A bad run setting; ``field`` names it (``steps``, ``seed``, ``mode``, ``agents``, ...).
+
+    The library names fields, not flags: each command maps ``field`` to its own flag.
+    """
+
+    def __init__(self, field: str, reason: str, *, value: str | None = None) -> None:
+        self.field, self.reason, self.value = field, reason, value
+        super().__init__(self.named(field))
+
+    def named(self, name: str) -> str:
+        """The message with ``name`` (a field or a flag such as ``--steps``) in front."""
+        return f"{name} {self.value}: {self.reason}" if self.value is not None else (
+            f"{name}: {self.reason}"
+        )

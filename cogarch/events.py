@@ -1,9 +1,9 @@
 """Typed events: what an agent decided and learned in one step.
 
-Agents never print. When given a sink at reset they emit one :class:`StepEvent` per step, at the
-end of ``learn``; the trace renderer, the JSON-lines trace file and the tests consume them. Fields
-that do not apply to an agent stay at their defaults (the ML agent has no Q values, TD-FALCON
-has no plan).
+Agents never print. When given a sink at reset they may emit one :class:`StepEvent` per step, at
+the end of ``learn``; the runner completes its envelope (step, agent, action, outcome). The trace
+renderer, the JSON-lines trace file and the tests consume them. Fields that do not apply to an
+agent stay at their defaults (the ML agent has no Q values, TD-FALCON has no plan).
 """
 
 from __future__ import annotations
@@ -22,8 +22,10 @@ if TYPE_CHECKING:
 _READ_STRICTLY = ConfigDict(strict=True, allow_inf_nan=False, extra="forbid")
 
 #: Why the action was chosen. ML: planned / exploring / curious. TD-FALCON and Q: exploit /
-#: explore. Baselines: random / oracle.
-Reason = Literal["planned", "exploring", "curious", "exploit", "explore", "random", "oracle"]
+#: explore. Baselines: random / oracle. ``unstated``: the agent emitted no event that step.
+Reason = Literal[
+    "planned", "exploring", "curious", "exploit", "explore", "random", "oracle", "unstated"
+]
 
 #: What was learned: a new node, a new edge, a new abstract pain, a changed weight, a new or
 #: updated TD-FALCON category, a changed bias.
@@ -56,14 +58,18 @@ class Learned:
 
 @dataclass(frozen=True, slots=True)
 class StepEvent:
-    """One step of one agent: decision, outcome and learning."""
+    """One step of one agent: decision, outcome and learning.
+
+    The runner fills the envelope (``step``, ``agent``, ``action``, ``outcome``); an agent sets
+    only what it alone knows, and need not emit at all.
+    """
 
     __pydantic_config__ = _READ_STRICTLY
 
-    step: int  # index of the step (0-based)
-    agent: str
-    action: str  # "Motor@Sensor"
-    reason: Reason
+    step: int = 0  # index of the step (0-based)
+    agent: str = ""
+    action: str = ""  # "Motor@Sensor"
+    reason: Reason = "unstated"
     pains: tuple[PainReading, ...] = ()
     winner: str | None = None  # winning pain node id; None when curious
     plan: tuple[str, ...] = ()  # winner first, then goals down to the action, e.g.

@@ -21,7 +21,7 @@ from typing import Any
 
 from pydantic_core import from_json
 
-from cogarch.errors import OutputError
+from cogarch.errors import OutputError, UsageError
 
 
 class PendingFile:
@@ -180,3 +180,14 @@ def _unsafe_value(data: Any) -> str | None:
             except UnicodeEncodeError:
                 return "a string holds a lone surrogate escape (\\ud800-\\udfff): not text"
     return None
+
+
+def check_writable(path: Path, what: str = "--out") -> None:
+    """Fail before the run, not after it, when ``path`` cannot be written (``what``: its flag)."""
+    parent = path.parent if str(path.parent) else Path(".")
+    if not parent.is_dir():
+        raise UsageError(f"{what} {path}: folder {parent} does not exist")
+    if path.is_dir():
+        raise UsageError(f"{what} {path}: is a folder")
+    if not os.access(parent, os.W_OK):
+        raise UsageError(f"{what} {path}: folder {parent} is not writable")

@@ -7,24 +7,28 @@ the agent's, so the same scenario, seed and agent give the same run bit for bit.
 from __future__ import annotations
 
 import time
-from collections.abc import Callable
-from dataclasses import dataclass
+from collections.abc import Callable, Mapping
+from dataclasses import dataclass, replace
 from typing import Any
 
 import networkx as nx
 import numpy as np
 
 from cogarch import __version__
-from cogarch.agents import Agent, agent_params, make_agent
+from cogarch.agents import Agent, GraphAgent, make_agent
+from cogarch.concepts.graph import pain_id
 from cogarch.evaluation import LearnedAllTracker
-from cogarch.events import EventSink
+from cogarch.events import EventSink, PainReading, StepEvent, describe_outcome
 from cogarch.metrics import converged_at, moving_average, sample_curve, tail_pain
+from cogarch.runspec import RunSpec
 from cogarch.scenario.model import Mode, Scenario
-from cogarch.world import World
+from cogarch.world import Knowledge, Observation, World
 
 #: Called as ``progress(steps_done, steps_total)`` every ``PROGRESS_EVERY`` steps.
 Progress = Callable[[int, int], None]
 PROGRESS_EVERY = 1_000
+#: A result record (reference section 7): plain JSON-able data.
+Record = dict[str, Any]
 #: Keys of a result that depend on timing; everything else is deterministic.
 TIMING_KEYS = ("steps_per_second", "elapsed_seconds")
 
@@ -33,7 +37,7 @@ TIMING_KEYS = ("steps_per_second", "elapsed_seconds")
 class RunResult:
     """A finished run: the pain trace, the agent (with its graph), and the result record."""
 
-    record: dict[str, Any]
+    record: Record
     pain: np.ndarray
     agent: Agent
     world: World
@@ -56,41 +60,82 @@ def run(
     mode: Mode | None = None,
     steps: int | None = None,
     seed: int | None = None,
+    overrides: Mapping[str, Any] | None = None,
     emit: EventSink | None = None,
     progress: Progress | None = None,
     prepare: Callable[[Agent], None] | None = None,
 ) -> RunResult:
-    """Run ``agent`` (a registry name or a built agent) and return the scored result.
+    """Run ``agent`` (a spec ``NAME[@PRESET]`` or a built agent) and return the scored result.
 
     ``prepare`` is called once after ``reset`` (e.g. to warm-start the agent's graph).
     """
-    world = World(scenario, mode=mode)
-    steps = scenario.steps if steps is None else steps
-    seed = scenario.seed if seed is None else seed
     if isinstance(agent, str):
-        name = agent
-        params = agent_params(name, scenario.agents.get(name))
-        agent = make_agent(name, params=params, rules=world.rules)
+        spec = RunSpec.build(
+            scenario, agent=agent, mode=mode, seed=seed, steps=steps, overrides=overrides
+        )
+    else:
+        if overrides:
+            raise ValueError("overrides apply to agents built by name, not to a built agent")
+        spec = RunSpec.built(scenario, agent.name, mode=mode, seed=seed, steps=steps)
+    return run_spec(
+        spec,
+        scenario=scenario,
+        agent=None if isinstance(agent, str) else agent,
+        emit=emit,
+        progress=progress,
+        prepare=prepare,
+    )
+
+
+#: Called before each world step with the step index, observation and chosen action; raises to
+#: stop the run (the contract checker's hook).
+StepCheck = Callable[[int, Observation, object], None]
+
+
+def run_spec(
+    spec: RunSpec,
+    *,
+    scenario: Scenario | None = None,
+    agent: Agent | None = None,
+    emit: EventSink | None = None,
+    progress: Progress | None = None,
+    prepare: Callable[[Agent], None] | None = None,
+    check: StepCheck | None = None,
+) -> RunResult:
+    """Run ``spec`` (``scenario`` saves rebuilding it; ``agent`` replaces the registry's)."""
+    scenario = spec.world_scenario() if scenario is None else scenario
+    world = World(scenario, mode=spec.mode)
+    steps, seed = spec.steps, spec.seed
+    if agent is None:
+        agent = make_agent(spec.agent, params=spec.params(scenario), rules=world.rules)
     world_rng, agent_rng = agent_rng_pair(seed)
     obs = world.reset(rng=world_rng)
+    knowledge = world.knowledge(scenario.agents.get(agent.name))
+    envelope = None if emit is None else Envelope(knowledge, agent.name, emit)
     agent.reset(
-        knowledge=world.knowledge(scenario.agents.get(agent.name)), rng=agent_rng, emit=emit
+        knowledge=knowledge, rng=agent_rng, emit=None if envelope is None else envelope.collect
     )
     if prepare is not None:
         prepare(agent)
-    tracker = LearnedAllTracker(world.rules) if hasattr(agent, "concept_graph") else None
-    if tracker is not None:  # a warm start may hand it a complete graph: learned at step 0
-        tracker.update(agent.concept_graph, agent.graph_revision, 0)  # type: ignore[attr-defined]
+    graph_agent = agent if isinstance(agent, GraphAgent) else None
+    tracker = LearnedAllTracker(world.rules) if graph_agent is not None else None
+    if graph_agent is not None and tracker is not None:
+        # a warm start may hand it a complete graph: learned at step 0
+        tracker.update(graph_agent.concept_graph, graph_agent.graph_revision, 0)
     pain = np.empty(steps, dtype=float)
     act, learn, step = agent.act, agent.learn, world.step
     start = time.perf_counter()
     for t in range(steps):
         action = act(obs)
+        if check is not None:
+            check(t, obs, action)
         after = step(action)
         learn(obs, action, after)
+        if envelope is not None:
+            envelope.send(obs, action, after)
         pain[t] = sum(after.pains)
         if tracker is not None:
-            tracker.update(agent.concept_graph, agent.graph_revision, t)  # type: ignore[attr-defined]
+            tracker.update(graph_agent.concept_graph, graph_agent.graph_revision, t)  # type: ignore[union-attr]
         obs = after
         if progress is not None and (t + 1) % PROGRESS_EVERY == 0:
             progress(t + 1, steps)
@@ -99,7 +144,7 @@ def run(
         progress(steps, steps)
     record = score(
         scenario=scenario,
-        agent=agent.name,
+        agent=spec.label,
         mode=world.mode,
         seed=seed,
         pain=pain,
@@ -107,7 +152,47 @@ def run(
         graph=getattr(agent, "concept_graph", None),
         elapsed=elapsed,
     )
+    if spec.overrides:
+        record["overrides"] = dict(spec.overrides)
     return RunResult(record=record, pain=pain, agent=agent, world=world)
+
+
+class Envelope:
+    """Fills each step's event envelope (step, agent, action, outcome) for the agent.
+
+    An agent emits at most one :class:`StepEvent` per step with what only it knows (reason,
+    pains, plan, learned, ...); one that emits nothing still gets a plain event.
+    """
+
+    def __init__(self, knowledge: Knowledge, agent: str, sink: EventSink) -> None:
+        self._k, self._agent, self._sink = knowledge, agent, sink
+        self._pending: list[StepEvent] = []
+
+    def collect(self, event: StepEvent) -> None:
+        self._pending.append(event)
+
+    def send(self, before: Observation, action: int, after: Observation) -> None:
+        k, pending = self._k, self._pending
+        if len(pending) > 1:
+            raise ValueError(
+                f"agent {self._agent!r} emitted {len(pending)} events at step {before.step}, "
+                "expected at most one"
+            )
+        base = pending[0] if pending else StepEvent(
+            pains=tuple(
+                PainReading(pain_id(n), float(v), True) for n, v in zip(k.pains, before.pains)
+            )
+        )
+        pending.clear()
+        self._sink(
+            replace(
+                base,
+                step=before.step,
+                agent=self._agent,
+                action=k.label(action),
+                outcome=describe_outcome(k, after),
+            )
+        )
 
 
 def score(
@@ -120,7 +205,7 @@ def score(
     learned_all_at: int | None,
     graph: nx.DiGraph | None,
     elapsed: float,
-) -> dict[str, Any]:
+) -> Record:
     """The result record of reference section 7."""
     threshold = sum(p.threshold for p in scenario.pains.values())
     avg = moving_average(pain)

@@ -8,6 +8,7 @@ import numpy as np
 
 from cogarch.agents.ml import MLAgent, MLParams
 from cogarch.events import StepEvent
+from cogarch.runner import Envelope
 from cogarch.scenario.model import Scenario
 from cogarch.world import Observation, World
 
@@ -41,8 +42,9 @@ class Driver:
         self.agent = MLAgent(params or MLParams())
         self.events: list[StepEvent] = []
         self.obs = self.world.reset(rng=np.random.default_rng(seed))
+        self.envelope = Envelope(self.k, self.agent.name, self.events.append)
         self.agent.reset(knowledge=self.k, rng=np.random.default_rng(seed + 1),
-                         emit=self.events.append)
+                         emit=self.envelope.collect)
 
     def action(self, label: str) -> int:
         motor, _, sensor = label.partition("@")
@@ -52,6 +54,7 @@ class Driver:
         a = self.action(label)
         after = self.world.step(a)
         self.agent.learn(self.obs, a, after)
+        self.envelope.send(self.obs, a, after)
         self.obs = after
         return after
 
@@ -60,6 +63,7 @@ class Driver:
         a = self.agent.act(self.obs)
         after = self.world.step(a)
         self.agent.learn(self.obs, a, after)
+        self.envelope.send(self.obs, a, after)
         self.obs = after
         return self.events[-1]
 

@@ -1,11 +1,13 @@
-"""Every registered agent meets the agent contract (cogarch.agents.check) on shipped worlds."""
+"""Every registered agent meets the agent contract (cogarch.contract) on shipped worlds."""
 
 from __future__ import annotations
 
 import pytest
 
 from cogarch.agents import AGENTS, agent_params, make_agent
-from cogarch.agents.check import ContractError, check_agent, check_graph
+from cogarch.contract import ContractError, check_agent, check_graph
+from cogarch.events import StepEvent
+from cogarch.runner import run
 from cogarch.concepts import truth_graph
 from cogarch.scenario.builtin import chain_scenario
 from cogarch.world import World
@@ -40,9 +42,49 @@ def test_checker_catches_invisible_actions():
         check_agent(_Cheater, chain_scenario(6, mode="graded"), steps=5)
 
 
-def test_checker_catches_missing_events():
-    with pytest.raises(ContractError, match="events emitted"):
-        check_agent(_Cheater, chain_scenario(6, mode="normal"), steps=5)
+class _Silent:
+    """Emits no events at all: the runner fills in a plain event for each step."""
+
+    name = "silent"
+
+    def reset(self, *, knowledge, rng, emit=None):
+        self.rng = rng
+
+    def act(self, observation):
+        actions = observation.visible.actions
+        return actions[int(self.rng.integers(len(actions)))]
+
+    def learn(self, before, action, after):
+        pass
+
+
+class _Chatty(_Silent):
+    """Emits two events in one step."""
+
+    name = "chatty"
+
+    def reset(self, *, knowledge, rng, emit=None):
+        self.rng, self.emit = rng, emit
+
+    def learn(self, before, action, after):
+        if self.emit is not None:
+            self.emit(StepEvent(reason="random"))
+            self.emit(StepEvent(reason="random"))
+
+
+def test_an_agent_that_emits_no_events_passes():
+    check_agent(_Silent, chain_scenario(6, mode="graded"), steps=50)
+    events = []
+    run(chain_scenario(6), _Silent(), steps=3, seed=1, emit=events.append)
+    assert [(e.step, e.agent, e.reason) for e in events] == [
+        (0, "silent", "unstated"), (1, "silent", "unstated"), (2, "silent", "unstated")]
+    assert [p.name for p in events[0].pains][0] == "pain:hunger"
+    assert all(e.action and e.outcome for e in events)
+
+
+def test_checker_catches_two_events_in_one_step():
+    with pytest.raises(ContractError, match="emitted 2 events at step 0"):
+        check_agent(_Chatty, chain_scenario(6, mode="normal"), steps=5)
 
 
 def test_truth_graph_follows_the_schema():

@@ -26,7 +26,9 @@ def _decide(d: Driver, pains, availability):
     """Let the agent decide on a crafted observation; return (action label, plan, reason)."""
     obs = Observation(d.obs.step, tuple(pains), tuple(availability), d.obs.visible)
     a = d.agent.act(obs)
-    d.agent.learn(obs, a, Observation(obs.step + 1, obs.pains, obs.availability, obs.visible, a))
+    after = Observation(obs.step + 1, obs.pains, obs.availability, obs.visible, a)
+    d.agent.learn(obs, a, after)
+    d.envelope.send(obs, a, after)
     ev = d.events[-1]
     return ev.action, ev.plan, ev.reason
 

@@ -7,11 +7,13 @@ import json
 
 import pytest
 
-from cogarch.errors import UsageError
+from cogarch.errors import FieldError, UsageError
 from cogarch.experiments.backends import LocalBackend, SerialBackend, make_backend
 from cogarch.experiments.sweep import SUMMARY_COLUMNS, run_sweep, summary_csv
 from cogarch.experiments.sweepfile import SweepFileError, override, parse_sweep, plan
-from cogarch.experiments.tasks import RunTask, derive_seeds, execute, scenario_hash
+from cogarch.experiments.tasks import derive_seeds
+from cogarch.experiments.tasks import execute
+from cogarch.runspec import RunSpec, scenario_hash
 from cogarch.runner import TIMING_KEYS
 from cogarch.scenario.builtin import chain_scenario
 from tests.cli_helpers import cli
@@ -46,13 +48,13 @@ def test_plan_is_the_product_in_a_fixed_order_and_seeds_are_shared():
 
 def test_run_id_changes_with_anything_the_result_depends_on():
     sc = chain_scenario(3)
-    base = RunTask.build(sc, agent="oracle", mode="graded", seed_index=0, seed=7, steps=100)
+    base = RunSpec.build(sc, agent="oracle", mode="graded", seed_index=0, seed=7, steps=100)
     variants = [
-        RunTask.build(sc, agent="random", mode="graded", seed_index=0, seed=7, steps=100),
-        RunTask.build(sc, agent="oracle", mode="normal", seed_index=0, seed=7, steps=100),
-        RunTask.build(sc, agent="oracle", mode="graded", seed_index=0, seed=8, steps=100),
-        RunTask.build(sc, agent="oracle", mode="graded", seed_index=0, seed=7, steps=101),
-        RunTask.build(
+        RunSpec.build(sc, agent="random", mode="graded", seed_index=0, seed=7, steps=100),
+        RunSpec.build(sc, agent="oracle", mode="normal", seed_index=0, seed=7, steps=100),
+        RunSpec.build(sc, agent="oracle", mode="graded", seed_index=0, seed=8, steps=100),
+        RunSpec.build(sc, agent="oracle", mode="graded", seed_index=0, seed=7, steps=101),
+        RunSpec.build(
             chain_scenario(3, rate=0.03),
             agent="oracle",
             mode="graded",
@@ -69,7 +71,7 @@ def test_execute_matches_a_plain_run():
     from cogarch.runner import run
 
     sc = chain_scenario(3)
-    task = RunTask.build(sc, agent="random", mode="normal", seed_index=0, seed=11, steps=400)
+    task = RunSpec.build(sc, agent="random", mode="normal", seed_index=0, seed=11, steps=400)
     direct = run(sc, "random", mode="normal", steps=400, seed=11).record
     rec = execute(task)
     assert rec["run_id"] == task.run_id and rec["seed_index"] == 0
@@ -153,16 +155,17 @@ def test_sweep_file_errors_are_located():
         parse_sweep("agents: [oracle]\n")
 
 
-def test_flags_override_the_file_and_bad_flags_name_the_flag():
+def test_flags_override_the_file_and_bad_values_name_the_field():
     spec = override(parse_sweep(SMALL), seeds=[5, 6, 7], agents=["random"])
     assert spec.seed_list() == [5, 6, 7] and spec.levels == [2, 3] and spec.agents == ["random"]
-    with pytest.raises(UsageError, match="--agents: unknown agent 'zzz'"):
+    with pytest.raises(FieldError, match="^agents: unknown agent 'zzz'") as err:
         override(None, levels=[6], agents=["zzz"])
-    with pytest.raises(UsageError, match="--seeds: empty seed list"):
+    assert err.value.field == "agents"
+    with pytest.raises(FieldError, match="^seeds: empty seed list"):
         override(None, levels=[6], agents=["oracle"], seeds=[])
-    with pytest.raises(UsageError, match="--backend 'spark'"):
+    with pytest.raises(FieldError, match="^backend 'spark'"):
         make_backend("spark", workers=1)
-    with pytest.raises(UsageError, match="--scheduler only applies"):
+    with pytest.raises(FieldError, match="^scheduler: only applies"):
         make_backend("local", workers=2, scheduler="tcp://127.0.0.1:8786")
 
 

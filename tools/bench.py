@@ -47,7 +47,7 @@ import numpy as np
 
 from cogarch import __version__
 from cogarch.agents import AGENTS, Agent, agent_params, make_agent
-from cogarch.cli.common import check_writable
+from cogarch.files import check_writable
 from cogarch.files import write_json_atomic
 from cogarch.errors import UsageError
 from cogarch.runner import PROGRESS_EVERY, run

@@ -13,6 +13,7 @@ import argparse
 import statistics
 
 from cogarch.runner import run
+from cogarch.scenario.model import MODES
 from cogarch.scenario.builtin import CHAIN_DEFAULTS, PAPER_LEVELS, chain_scenario
 
 
@@ -26,7 +27,7 @@ def main() -> None:
     print("| scenario | steps | mode | oracle tail pain | random tail pain | criterion |")
     print("|---|---:|---|---|---|---|")
     for n in PAPER_LEVELS:
-        for mode in ("normal", "graded"):
+        for mode in MODES:
             sc = chain_scenario(n, mode=mode)
             cells, tails = [], {}
             for agent in ("oracle", "random"):

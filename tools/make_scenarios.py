@@ -12,6 +12,7 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
+from cogarch.scenario.model import MODES
 from cogarch.scenario.builtin import PAPER_LEVELS, chain_scenario
 from cogarch.scenario.render import render_scenario
 
@@ -36,7 +37,7 @@ def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawTextHelpFormatter)
     ap.add_argument("--levels", type=int, help="write one N-level chain instead")
     ap.add_argument("--out", type=Path, help="with --levels: the file to write")
-    ap.add_argument("--mode", choices=["normal", "graded"], default="graded")
+    ap.add_argument("--mode", choices=list(MODES), default="graded")
     args = ap.parse_args()
     if args.levels is not None:
         out = args.out or Path(f"chain-{args.levels}.yaml")

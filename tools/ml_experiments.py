@@ -26,6 +26,7 @@ import yaml
 from cogarch.agents.ml import MLParams
 from cogarch.runner import run
 from cogarch.scenario import load_scenario
+from cogarch.scenario.model import MODES
 from cogarch.scenario.builtin import PAPER_LEVELS, chain_scenario, level_names
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -119,7 +120,7 @@ def fig2(seeds: list[int], workers: int, overrides: dict[str, Any]) -> None:
 
 def scenarios(seeds: list[int], workers: int, overrides: dict[str, Any]) -> None:
     jobs = [(k, 0, m, s, overrides)
-            for k in OWN_SCENARIOS for m in ("normal", "graded") for s in seeds]
+            for k in OWN_SCENARIOS for m in MODES for s in seeds]
     results = _run_all(jobs, workers)
     print(f"### Non-chain scenarios (seeds {seeds[0]}-{seeds[-1]})\n")
     print("\n".join(_CRITERIA_HEAD + _criteria_rows(results, "{kind}")))
@@ -132,7 +133,7 @@ def speed(repeats: int) -> None:
           "| whole run, wall (runner) |")
     print("|---|---|---:|---:|---:|---:|")
     for agent in ("ml", "random"):
-        for mode in ("normal", "graded"):
+        for mode in MODES:
             wall, cpu, tail, whole = [], [], [], []
             for _ in range(repeats):
                 marks: dict[int, tuple[float, float]] = {}

@@ -7,13 +7,15 @@ results in ``docs/results.md`` and ``docs/figures/``, run files in ``runs/reprod
 
 from __future__ import annotations
 
+import os
+import subprocess
 import sys
 from pathlib import Path
 
-sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
-
-from cogarch.cli.main import main  # noqa: E402
+ROOT = Path(__file__).resolve().parent.parent
 
 if __name__ == "__main__":
-    sys.argv = ["cogarch", "reproduce", *sys.argv[1:]]
-    main()
+    env = dict(os.environ)
+    env["PYTHONPATH"] = os.pathsep.join(p for p in (str(ROOT), env.get("PYTHONPATH")) if p)
+    command = [sys.executable, "-m", "cogarch", "reproduce", *sys.argv[1:]]
+    sys.exit(subprocess.run(command, env=env, check=False).returncode)

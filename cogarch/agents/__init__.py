@@ -13,7 +13,7 @@ from dataclasses import dataclass
 from typing import Any
 
 from cogarch.agents.base import Agent, AgentParams, GraphAgent, NoParams
-from cogarch.errors import UsageError
+from cogarch.errors import FieldError
 from cogarch.world import RuleTable
 
 
@@ -49,11 +49,46 @@ AGENTS: dict[str, AgentEntry] = {
 
 
 def agent_entry(name: str) -> AgentEntry:
+    """The registry entry of agent ``name`` (a :class:`FieldError` naming ``agent`` if unknown)."""
     try:
         return AGENTS[name]
     except KeyError:
         known = ", ".join(sorted(AGENTS))
-        raise UsageError(f"unknown agent {name!r} (known: {known})") from None
+        raise FieldError("agent", f"unknown agent {name!r} (known: {known})") from None
+
+
+@dataclass(frozen=True)
+class AgentSpec:
+    """An agent as commands and sweep files name it: ``NAME`` or ``NAME@PRESET``.
+
+    ``NAME@PRESET`` is agent NAME with its parameter ``preset`` set to PRESET.
+    """
+
+    name: str
+    preset: str | None = None
+
+    @classmethod
+    def parse(cls, text: str) -> AgentSpec:
+        """``"ml"`` or ``"ml@paper"``; an unknown agent or one without presets is an error."""
+        name, at, preset = text.partition("@")
+        if at and not preset:
+            raise FieldError("agent", f"{text!r}: expected NAME or NAME@PRESET")
+        spec = cls(name, preset or None)
+        _, params_cls = agent_entry(name).classes()
+        if spec.preset is not None and "preset" not in params_cls.model_fields:
+            raise FieldError(
+                "agent", f"{text!r}: agent {name!r} has no presets (no parameter 'preset')"
+            )
+        return spec
+
+    @property
+    def label(self) -> str:
+        """How runs of this spec are named in records and tables: ``ml`` or ``ml@paper``."""
+        return self.name if self.preset is None else f"{self.name}@{self.preset}"
+
+    def overrides(self) -> dict[str, Any]:
+        """The parameter values the spec itself sets (``{"preset": PRESET}`` or nothing)."""
+        return {} if self.preset is None else {"preset": self.preset}
 
 
 def agent_params(name: str, values: Mapping[str, Any] | None = None) -> AgentParams:
@@ -75,6 +110,7 @@ __all__ = [
     "Agent",
     "AgentEntry",
     "AgentParams",
+    "AgentSpec",
     "GraphAgent",
     "NoParams",
     "agent_entry",

@@ -14,7 +14,7 @@ from pydantic import Field
 from cogarch.agents.base import AgentParams
 from cogarch.concepts import goal_id, pain_id, resource_id, truth_graph
 from cogarch.deliberation import plan_backward
-from cogarch.events import EventSink, StepEvent, describe_outcome
+from cogarch.events import EventSink, StepEvent
 from cogarch.world import Knowledge, Observation, RuleTable
 
 
@@ -67,15 +67,10 @@ class OracleAgent:
 
     def learn(self, before: Observation, action: int, after: Observation) -> None:
         if self._emit is not None:
-            k = self._k
             self._emit(
                 StepEvent(
-                    step=before.step,
-                    agent=self.name,
-                    action=k.label(action),
                     reason="oracle",
                     winner=self._plan[0] if self._plan else None,
                     plan=self._plan,
-                    outcome=describe_outcome(k, after),
                 )
             )

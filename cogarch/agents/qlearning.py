@@ -15,7 +15,7 @@ from pydantic import Field
 
 from cogarch.agents.base import AgentParams
 from cogarch.agents.falcon.encoding import reward
-from cogarch.events import EventSink, Reason, StepEvent, describe_outcome
+from cogarch.events import EventSink, Reason, StepEvent
 from cogarch.world import Knowledge, Observation, Visibility
 
 
@@ -116,14 +116,9 @@ class QLearningAgent:
         if p.rule == "sarsa":
             self._pending, self._reason = a_next, reason
         if self._emit is not None:
-            k = self._k
             self._emit(
                 StepEvent(
-                    step=before.step,
-                    agent=self.name,
-                    action=k.label(action),
                     reason=reason_now,
-                    outcome=describe_outcome(k, after),
                     q_values=shown,
                     td_error=float(td),
                     extra={"states": len(self.table), "epsilon": self.epsilon, "reward": r},

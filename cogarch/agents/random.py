@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 
 from cogarch.agents.base import NoParams
-from cogarch.events import EventSink, StepEvent, describe_outcome
+from cogarch.events import EventSink, StepEvent
 from cogarch.world import Knowledge, Observation
 
 
@@ -26,13 +26,8 @@ class RandomAgent:
 
     def learn(self, before: Observation, action: int, after: Observation) -> None:
         if self._emit is not None:
-            k = self._k
             self._emit(
                 StepEvent(
-                    step=before.step,
-                    agent=self.name,
-                    action=k.label(action),
                     reason="random",
-                    outcome=describe_outcome(k, after),
                 )
             )

@@ -3,12 +3,15 @@
 from __future__ import annotations
 
 import os
+from collections.abc import Iterator
+from contextlib import contextmanager
 from pathlib import Path
 from typing import Any
 
 from rich.console import Console, ConsoleDimensions
 
-from cogarch.errors import UsageError
+from cogarch.errors import CogarchError, FieldError, UsageError
+from cogarch.files import check_writable as check_writable  # re-exported for the commands
 
 #: Width used when the output is not a terminal (piped, redirected, captured): wide enough
 #: that rich never wraps or cuts a line or a table cell (rich's own default there is 80 columns).
@@ -48,17 +51,6 @@ def print_note(text: str) -> None:
     )
 
 
-def check_writable(path: Path, what: str = "--out") -> None:
-    """Fail before the run, not after it, when ``path`` cannot be written."""
-    parent = path.parent if str(path.parent) else Path(".")
-    if not parent.is_dir():
-        raise UsageError(f"{what} {path}: folder {parent} does not exist")
-    if path.is_dir():
-        raise UsageError(f"{what} {path}: is a folder")
-    if not os.access(parent, os.W_OK):
-        raise UsageError(f"{what} {path}: folder {parent} is not writable")
-
-
 def check_distinct(**paths: Path | None) -> None:
     """Refuse two options naming the same file: one output would silently replace the other.
 
@@ -88,3 +80,30 @@ def warn_scenario(scenario: Any, source: str) -> None:
             f"warning: {source}: {format_path(path)}: {reason}",
             markup=False, highlight=False, soft_wrap=True,
         )
+
+
+def flag(field: str) -> str:
+    """The command-line flag of a library field: ``base_seed`` -> ``--base-seed``."""
+    return "--" + field.replace("_", "-")
+
+
+def message(exc: CogarchError) -> str:
+    """What the CLI prints for ``exc``: a :class:`FieldError` under its flag (``--steps 0``)."""
+    if isinstance(exc, FieldError):
+        return exc.named(flag(exc.field))
+    return str(exc)
+
+
+@contextmanager
+def flags(**renamed: str) -> Iterator[None]:
+    """Report a :class:`FieldError` under this command's flag where it is not ``--FIELD``.
+
+    ``with flags(agent="--agents"):`` turns ``agent: unknown agent ...`` into
+    ``--agents: unknown agent ...``.
+    """
+    try:
+        yield
+    except FieldError as exc:
+        if exc.field not in renamed:
+            raise
+        raise UsageError(exc.named(renamed[exc.field])) from None

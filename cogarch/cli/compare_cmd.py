@@ -10,12 +10,13 @@ import typer
 from rich.markup import escape
 from rich.table import Table
 
-from cogarch.cli.common import check_writable, console, print_note
+from cogarch.cli.common import check_writable, console, flags, print_note
 from cogarch.cli.main import app
-from cogarch.cli.sweep_cmd import (
+from cogarch.cli.options import (
+    SET_HELP,
     backend_from_flags,
-    check_mode,
     fmt_stat,
+    parse_sets,
     progress_bar,
     split_ints,
     split_names,
@@ -107,27 +108,32 @@ def compare(
     connect_timeout: float = typer.Option(
         10.0, "--connect-timeout", help="Seconds to wait for the Dask scheduler."
     ),
+    set_values: list[str] | None = typer.Option(None, "--set", help=SET_HELP),
     quiet: bool = typer.Option(False, "--quiet", "-q", help="No progress bar, no tables."),
 ) -> None:
     """Compare agents on one scenario over seeds: curves with spread, ratio curve, a table."""
-    from cogarch.agents import agent_entry
+    from cogarch.agents import AgentSpec
     from cogarch.experiments.compare import compare as run_compare
     from cogarch.experiments.sweep import SweepError
+    from cogarch.experiments.sweepfile import MAX_SEEDS
     from cogarch.scenario.builtin import resolve_scenario
+    from cogarch.scenario.model import SEED_BITS, check_mode, check_steps, seed_in_range
 
     names = split_names(agents, "--agents") or []
-    for name in names:
-        agent_entry(name)
-    check_mode(mode)
+    with flags(agent="--agents"):
+        plain = [AgentSpec.parse(name).name for name in names]
+    if mode is not None:
+        check_mode(mode)
     if seeds is not None and seed_list is not None:
         raise UsageError("give --seeds (a count) or --seed-list, not both")
-    if seeds is not None and not 1 <= seeds <= 10_000:
-        raise UsageError(f"--seeds {seeds}: expected 1 to 10,000")
+    if seeds is not None and not 1 <= seeds <= MAX_SEEDS:
+        raise UsageError(f"--seeds {seeds}: expected 1 to {MAX_SEEDS:,}")
     explicit = split_ints(seed_list, "--seed-list")
-    if explicit is not None and any(not 0 <= s < 2**63 for s in explicit):
-        raise UsageError("--seed-list: seeds must be 0 to 2**63 - 1")
-    if steps is not None and not 1 <= steps <= 100_000_000:
-        raise UsageError(f"--steps {steps}: expected 1 to 100,000,000")
+    if explicit is not None and not all(seed_in_range(s) for s in explicit):
+        raise UsageError(f"--seed-list: seeds must be 0 to 2**{SEED_BITS} - 1")
+    if steps is not None:
+        check_steps(steps)
+    overrides = parse_sets(set_values, plain)
     if plot is not None:
         check_writable(plot, "--plot")
         from cogarch.experiments.plots import new_figure
@@ -150,6 +156,7 @@ def compare(
                 out_dir=out,  # type: ignore[arg-type]
                 on_result=on_result,
                 on_note=print_note,
+                overrides=overrides,
             )
         except SweepError as exc:
             from cogarch.cli.common import err_console

@@ -54,11 +54,11 @@ def main() -> None:
     try:
         command(prog_name="cogarch")
     except CogarchError as exc:
-        from cogarch.cli.common import err_console
+        from cogarch.cli.common import err_console, message
         from cogarch.text import escape_controls
 
         err_console.print(
-            f"error: {escape_controls(str(exc))}", markup=False, highlight=False, soft_wrap=True
+            f"error: {escape_controls(message(exc))}", markup=False, highlight=False, soft_wrap=True
         )
         sys.exit(2)
     except KeyboardInterrupt:

@@ -8,7 +8,7 @@ import typer
 
 from cogarch.cli.common import console, err_console
 from cogarch.cli.main import app
-from cogarch.cli.sweep_cmd import backend_from_flags, progress_bar, split_ints
+from cogarch.cli.options import backend_from_flags, progress_bar, split_ints
 from cogarch.errors import UsageError
 
 
@@ -57,16 +57,16 @@ def reproduce(
 ) -> None:
     """Run the reproduction, write docs/results.md's tables and docs/figures/*.png."""
     from cogarch.agents import agent_entry
+    from cogarch.scenario.model import check_seed, check_steps
     from cogarch.experiments import reproduce as rp
     from cogarch.experiments.plots import new_figure
     from cogarch.experiments.sweep import SweepError
 
     if not 1 <= seeds <= 1000:
         raise UsageError(f"--seeds {seeds}: expected 1 to 1,000")
-    if steps is not None and not 1 <= steps <= 100_000_000:
-        raise UsageError(f"--steps {steps}: expected 1 to 100,000,000")
-    if not 0 <= base_seed < 2**63:
-        raise UsageError(f"--base-seed {base_seed}: expected 0 to 2**63 - 1")
+    if steps is not None:
+        check_steps(steps)
+    check_seed(base_seed, field="base_seed")
     chosen = tuple(split_ints(levels, "--levels") or rp.LEVELS)
     if any(not 1 <= n <= 200 for n in chosen) or len(set(chosen)) != len(chosen):
         raise UsageError(f"--levels {levels}: expected distinct sizes from 1 to 200")

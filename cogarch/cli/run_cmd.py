@@ -9,9 +9,9 @@ import typer
 from rich.table import Table
 
 from cogarch.cli.common import check_distinct, check_writable, console, err_console
+from cogarch.cli.options import SET_HELP, parse_sets
 from cogarch.files import write_json_atomic
 from cogarch.cli.main import app
-from cogarch.errors import UsageError
 
 #: Runs shorter than this finish too fast for a progress bar to help.
 PROGRESS_MIN_STEPS = 20_000
@@ -53,7 +53,9 @@ def run(
     scenario: str | None = typer.Argument(
         None, help="Scenario file or built-in name (paper-6, paper-10, paper-14, paper-18)."
     ),
-    agent: str = typer.Option("ml", "--agent", "-a", help="Agent: ml, falcon, q, oracle, random."),
+    agent: str = typer.Option(
+        "ml", "--agent", "-a", help="Agent: ml, falcon, q, oracle, random (NAME@PRESET: a preset)."
+    ),
     mode: str | None = typer.Option(None, "--mode", help="normal or graded (default: the file's)."),
     steps: int | None = typer.Option(None, "--steps", help="Steps to run (default: the file's)."),
     seed: int | None = typer.Option(None, "--seed", help="Seed (default: the file's)."),
@@ -78,6 +80,7 @@ def run(
         "--save-graph",
         help="Write the learned concept graph (.json .graphml .gexf .dot .mmd).",
     ),
+    set_values: list[str] | None = typer.Option(None, "--set", help=SET_HELP),
     load_graph: Path | None = typer.Option(
         None,
         "--load-graph",
@@ -86,28 +89,34 @@ def run(
     ),
 ) -> None:
     """Run one agent on one scenario and print a summary; --out writes the result file."""
-    from cogarch.agents import agent_entry
-    from cogarch.graphio.warm import GraphOptions
-    from cogarch.trace.session import TraceOptions
-    from cogarch.runner import run as run_scenario
+    from cogarch.agents import AgentSpec
+    from cogarch.cli.graph_options import GraphOptions
+    from cogarch.cli.trace_options import TraceOptions
+    from cogarch.runner import run_spec
+    from cogarch.runspec import RunSpec
     from cogarch.scenario.builtin import resolve_scenario
+    from cogarch.scenario.model import check_mode, check_seed, check_steps
 
-    if mode is not None and mode not in ("normal", "graded"):
-        raise UsageError(f"--mode {mode!r}: expected normal or graded")
-    if steps is not None and not 1 <= steps <= 100_000_000:
-        raise UsageError(f"--steps {steps}: expected 1 to 100,000,000")
-    if seed is not None and not 0 <= seed < 2**63:
-        raise UsageError(f"--seed {seed}: expected 0 to 2**63 - 1")
-    agent_entry(agent)
+    if mode is not None:
+        check_mode(mode)
+    if steps is not None:
+        check_steps(steps)
+    if seed is not None:
+        check_seed(seed)
+    name = AgentSpec.parse(agent).name
+    overrides = parse_sets(set_values, [name])
     check_distinct(out=out, save_graph=save_graph, trace_file=trace_file)
     if out is not None:
         check_writable(out)
     traced = TraceOptions.from_flags(
         trace=trace, level=trace_level, steps=trace_steps, live=live, file=trace_file
     )
-    graphs = GraphOptions.from_flags(load=load_graph, save=save_graph, agent=agent)
+    graphs = GraphOptions.from_flags(load=load_graph, save=save_graph, agent=name)
     sc = resolve_scenario(scenario)
-    total = sc.steps if steps is None else steps
+    spec = RunSpec.build(
+        sc, agent=agent, mode=mode, seed=seed, steps=steps, overrides=overrides.get(name)
+    )
+    total = spec.steps
     # The live dashboard and the printed trace replace the progress bar.
     show_progress = (
         not quiet
@@ -118,9 +127,9 @@ def run(
     )
     header = {
         "scenario": sc.name,
-        "agent": agent,
-        "mode": mode or sc.environment.mode,
-        "seed": sc.seed if seed is None else seed,
+        "agent": spec.label,
+        "mode": spec.mode,
+        "seed": spec.seed,
         "steps": total,
     }
     with traced.open(console, header=header, steps=total) as (emit, dashboard), ExitStack() as bars:
@@ -129,7 +138,7 @@ def run(
             from rich.progress import Progress
 
             bar = bars.enter_context(Progress(console=console, transient=True))
-            task = bar.add_task(f"{agent} on {sc.name}", total=total)
+            task = bar.add_task(f"{spec.label} on {sc.name}", total=total)
             progress = lambda done, _total: bar.update(task, completed=done)  # noqa: E731
         prepare = graphs.prepare(
             lambda text: err_console.print(
@@ -137,16 +146,7 @@ def run(
             ),
             attach=None if dashboard is None else dashboard.attach,
         )
-        result = run_scenario(
-            sc,
-            agent,
-            mode=mode,
-            steps=steps,
-            seed=seed,
-            emit=emit,
-            progress=progress,
-            prepare=prepare,
-        )
+        result = run_spec(spec, scenario=sc, emit=emit, progress=progress, prepare=prepare)
     graphs.save_result(result.graph)
     if out is not None:
         write_json_atomic(out, result.record)

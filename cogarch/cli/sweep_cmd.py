@@ -1,13 +1,7 @@
-"""``cogarch sweep``: levels x modes x agents x seeds in parallel, resumable, with a summary.
-
-Also holds the pieces ``cogarch compare`` shares: list flags, the backend flags, the progress bar.
-"""
+"""``cogarch sweep``: levels x modes x agents x seeds in parallel, resumable, with a summary."""
 
 from __future__ import annotations
 
-import os
-from collections.abc import Callable, Iterator
-from contextlib import contextmanager
 from pathlib import Path
 from typing import Any
 
@@ -15,97 +9,17 @@ import typer
 from rich.table import Table
 
 from cogarch.cli.common import console, err_console, print_note
+from cogarch.cli.options import (
+    SET_HELP,
+    backend_from_flags,
+    fmt_stat,
+    parse_sets,
+    progress_bar,
+    split_ints,
+    split_names,
+)
 from cogarch.cli.main import app
 from cogarch.errors import UsageError
-
-
-def split_names(value: str | None, flag: str) -> list[str] | None:
-    """``"ml,falcon"`` -> ``["ml", "falcon"]``; None stays None; an empty list is an error."""
-    if value is None:
-        return None
-    names = [v.strip() for v in value.split(",") if v.strip()]
-    if not names:
-        raise UsageError(f"{flag}: empty list")
-    return names
-
-
-def split_ints(value: str | None, flag: str) -> list[int] | None:
-    names = split_names(value, flag)
-    if names is None:
-        return None
-    try:
-        return [int(v) for v in names]
-    except ValueError:
-        raise UsageError(f"{flag} {value!r}: expected integers separated by commas") from None
-
-
-def check_mode(mode: str | None) -> None:
-    if mode is not None and mode not in ("normal", "graded"):
-        raise UsageError(f"--mode {mode!r}: expected normal or graded")
-
-
-def backend_from_flags(
-    backend: str, workers: int | None, scheduler: str | None, timeout: float
-) -> Any:
-    from cogarch.experiments.backends import make_backend
-
-    if timeout <= 0:
-        raise UsageError(f"--connect-timeout {timeout:g}: expected a positive number of seconds")
-    return make_backend(
-        backend,
-        workers=default_workers() if workers is None else workers,
-        scheduler=scheduler,
-        timeout=timeout,
-    )
-
-
-def default_workers() -> int:
-    return os.cpu_count() or 1
-
-
-@contextmanager
-def progress_bar(total: int, what: str, *, quiet: bool) -> Iterator[Callable[..., None]]:
-    """A rich progress bar over runs; yields the ``on_result`` callback that advances it."""
-    if quiet:
-        yield lambda task, record, skipped: None
-        return
-    from rich.progress import (
-        BarColumn,
-        MofNCompleteColumn,
-        Progress,
-        TextColumn,
-        TimeElapsedColumn,
-        TimeRemainingColumn,
-    )
-
-    with Progress(
-        TextColumn("{task.description}"),
-        BarColumn(),
-        MofNCompleteColumn(),
-        TimeElapsedColumn(),
-        TimeRemainingColumn(),
-        TextColumn("{task.fields[last]}"),
-        console=err_console,
-        transient=False,
-    ) as bar:
-        job = bar.add_task(what, total=total, last="")
-        skipped = 0
-
-        def on_result(task: Any, record: dict[str, Any], was_skipped: bool) -> None:
-            nonlocal skipped
-            skipped += was_skipped
-            note = f"{skipped} already done" if was_skipped else task.run_id
-            bar.update(job, advance=1, last=note)
-
-        yield on_result
-
-
-def fmt_stat(stat: Any) -> str:
-    """``median [min-max] k/K`` of a step count over seeds, or ``never 0/K``."""
-    if stat.count == 0:
-        return f"never 0/{stat.runs}"
-    spread = f" [{stat.lo:,}-{stat.hi:,}]" if stat.count > 1 else ""
-    return f"{stat.median:,.0f}{spread} {stat.count}/{stat.runs}"
 
 
 def summary_table(records: list[dict[str, Any]], title: str) -> Table:
@@ -185,6 +99,7 @@ def sweep(
     connect_timeout: float = typer.Option(
         10.0, "--connect-timeout", help="Seconds to wait for the Dask scheduler."
     ),
+    set_values: list[str] | None = typer.Option(None, "--set", help=SET_HELP),
     quiet: bool = typer.Option(False, "--quiet", "-q", help="No progress bar, no table."),
 ) -> None:
     """Run a sweep in parallel; rerunning the same sweep skips the runs already finished."""
@@ -209,7 +124,14 @@ def sweep(
         steps=steps,
     )
     be = backend_from_flags(backend, workers, scheduler, connect_timeout)
-    tasks = plan(spec, base_dir=spec_file.parent if spec_file is not None else None)
+    from cogarch.agents import AgentSpec
+
+    overrides = parse_sets(set_values, [AgentSpec.parse(a).name for a in spec.agents])
+    tasks = plan(
+        spec,
+        base_dir=spec_file.parent if spec_file is not None else None,
+        overrides=overrides,
+    )
     out_dir = out if out is not None else Path("runs") / spec.name
     with progress_bar(len(tasks), f"sweep {spec.name}", quiet=quiet) as on_result:
         try:

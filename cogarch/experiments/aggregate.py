@@ -16,7 +16,8 @@ from typing import Any
 
 import numpy as np
 
-Record = dict[str, Any]
+from cogarch.runner import Record
+
 
 
 @dataclass(frozen=True)

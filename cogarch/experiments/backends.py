@@ -12,11 +12,12 @@ from collections.abc import Callable, Iterable, Iterator
 from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor, wait
 from typing import Any, Protocol
 
-from cogarch.errors import UsageError
-from cogarch.experiments.tasks import RunTask, execute
+from cogarch.runner import Record
+from cogarch.errors import FieldError
+from cogarch.experiments.tasks import execute
+from cogarch.runspec import RunSpec
 
-Record = dict[str, Any]
-Execute = Callable[[RunTask], Record]
+Execute = Callable[[RunSpec], Record]
 
 #: Seconds to wait for a Dask scheduler before giving up (an unreachable address fails fast).
 DEFAULT_CONNECT_TIMEOUT = 10.0
@@ -28,8 +29,8 @@ class Backend(Protocol):
     name: str
 
     def map_unordered(
-        self, tasks: Iterable[RunTask], fn: Execute = execute
-    ) -> Iterator[tuple[RunTask, Record]]: ...
+        self, tasks: Iterable[RunSpec], fn: Execute = execute
+    ) -> Iterator[tuple[RunSpec, Record]]: ...
 
     def __enter__(self) -> Backend: ...
 
@@ -42,8 +43,8 @@ class SerialBackend:
     name = "serial"
 
     def map_unordered(
-        self, tasks: Iterable[RunTask], fn: Execute = execute
-    ) -> Iterator[tuple[RunTask, Record]]:
+        self, tasks: Iterable[RunSpec], fn: Execute = execute
+    ) -> Iterator[tuple[RunSpec, Record]]:
         for task in tasks:
             yield task, fn(task)
 
@@ -66,7 +67,7 @@ class LocalBackend:
 
     def __init__(self, workers: int) -> None:
         if workers < 1:
-            raise UsageError(f"--workers {workers}: expected at least 1")
+            raise FieldError("workers", "expected at least 1", value=str(workers))
         self.workers = workers
         self._pool: ProcessPoolExecutor | None = None
 
@@ -81,10 +82,10 @@ class LocalBackend:
             self._pool = None
 
     def map_unordered(
-        self, tasks: Iterable[RunTask], fn: Execute = execute
-    ) -> Iterator[tuple[RunTask, Record]]:
+        self, tasks: Iterable[RunSpec], fn: Execute = execute
+    ) -> Iterator[tuple[RunSpec, Record]]:
         assert self._pool is not None, "use LocalBackend as a context manager"
-        pending: dict[Future[Record], RunTask] = {}
+        pending: dict[Future[Record], RunSpec] = {}
         queue = iter(tasks)
         limit = 2 * self.workers
 
@@ -123,8 +124,8 @@ class DaskBackend:
         try:
             from distributed import Client, LocalCluster
         except ImportError:
-            raise UsageError(
-                "--backend dask needs dask and distributed: pip install 'cogarch[dask]'"
+            raise FieldError(
+                "backend", "dask needs dask and distributed: pip install 'cogarch[dask]'"
             ) from None
         if self.address is None:
             self._cluster = LocalCluster(
@@ -135,16 +136,19 @@ class DaskBackend:
         try:
             self._client = Client(self.address, timeout=self.timeout)
         except (OSError, TimeoutError) as exc:
-            raise UsageError(
-                f"--scheduler {self.address}: cannot reach a Dask scheduler within "
-                f"{self.timeout:g} s ({type(exc).__name__}: {exc})"
+            raise FieldError(
+                "scheduler",
+                f"cannot reach a Dask scheduler within {self.timeout:g} s "
+                f"({type(exc).__name__}: {exc})",
+                value=str(self.address),
             ) from None
         except ValueError as exc:  # a malformed address
-            raise UsageError(f"--scheduler {self.address}: {exc}") from None
+            raise FieldError("scheduler", str(exc), value=str(self.address)) from None
         except Exception as exc:  # something answered, but it is not a Dask scheduler
-            raise UsageError(
-                f"--scheduler {self.address}: not a usable Dask scheduler "
-                f"({type(exc).__name__}: {str(exc)[:200]})"
+            raise FieldError(
+                "scheduler",
+                f"not a usable Dask scheduler ({type(exc).__name__}: {str(exc)[:200]})",
+                value=str(self.address),
             ) from None
         return self
 
@@ -156,8 +160,8 @@ class DaskBackend:
         self._client = self._cluster = None
 
     def map_unordered(
-        self, tasks: Iterable[RunTask], fn: Execute = execute
-    ) -> Iterator[tuple[RunTask, Record]]:
+        self, tasks: Iterable[RunSpec], fn: Execute = execute
+    ) -> Iterator[tuple[RunSpec, Record]]:
         from distributed import as_completed
 
         assert self._client is not None, "use DaskBackend as a context manager"
@@ -183,11 +187,11 @@ def make_backend(
 ) -> Backend:
     """The backend for ``--backend NAME``: ``local`` (``--workers 1``: in-process) or ``dask``."""
     if workers < 1:
-        raise UsageError(f"--workers {workers}: expected at least 1")
+        raise FieldError("workers", "expected at least 1", value=str(workers))
     if name == "local":
         if scheduler is not None:
-            raise UsageError("--scheduler only applies to --backend dask")
+            raise FieldError("scheduler", "only applies to backend dask")
         return SerialBackend() if workers == 1 else LocalBackend(workers)
     if name == "dask":
         return DaskBackend(scheduler, workers=workers, timeout=timeout)
-    raise UsageError(f"--backend {name!r}: expected local or dask")
+    raise FieldError("backend", "expected local or dask", value=repr(name))

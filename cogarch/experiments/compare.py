@@ -7,16 +7,18 @@ Runs go through the sweep machinery, so a comparison with an output folder resum
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Any
 
-from cogarch.errors import UsageError
+from cogarch.errors import FieldError
 from cogarch.experiments import aggregate
 from cogarch.experiments.aggregate import AgentSummary, Band, Record
 from cogarch.experiments.backends import Backend, SerialBackend
 from cogarch.experiments.sweep import OnNote, OnResult, run_sweep
-from cogarch.experiments.tasks import RunTask, derive_seeds
+from cogarch.experiments.tasks import derive_seeds
+from cogarch.runspec import RunSpec
 from cogarch.scenario.model import Mode, Scenario
 
 
@@ -56,16 +58,25 @@ def plan_comparison(
     seeds: Sequence[int],
     mode: Mode | None = None,
     steps: int | None = None,
-) -> list[RunTask]:
+    overrides: Mapping[str, Mapping[str, Any]] | None = None,
+) -> list[RunSpec]:
     """One task per agent and seed; seed ``i`` is shared by every agent (paired runs)."""
     if not agents:
-        raise UsageError("--agents: give at least one agent")
+        raise FieldError("agents", "give at least one agent")
     if len(set(agents)) != len(agents):
-        raise UsageError("--agents: an agent is listed twice")
+        raise FieldError("agents", "an agent is listed twice")
     if not seeds:
-        raise UsageError("--seeds: need at least one seed")
+        raise FieldError("seeds", "need at least one seed")
     return [
-        RunTask.build(scenario, agent=a, mode=mode, seed_index=i, seed=s, steps=steps)
+        RunSpec.build(
+            scenario,
+            agent=a,
+            mode=mode,
+            seed_index=i,
+            seed=s,
+            steps=steps,
+            overrides=(overrides or {}).get(a.partition("@")[0]),
+        )
         for a in agents
         for i, s in enumerate(seeds)
     ]
@@ -83,14 +94,18 @@ def compare(
     out_dir: Path | None = None,
     on_result: OnResult | None = None,
     on_note: OnNote | None = None,
+    overrides: Mapping[str, Mapping[str, Any]] | None = None,
 ) -> Comparison:
     """Run every agent on ``scenario`` for each seed and gather the records.
 
-    ``seeds`` is a count (derived from ``base_seed`` with SeedSequence) or explicit seeds.
+    ``seeds`` is a count (derived from ``base_seed`` with SeedSequence) or explicit seeds;
+    ``overrides`` maps an agent name to parameter values set for its runs.
     """
     seed_list = derive_seeds(base_seed, seeds) if isinstance(seeds, int) else list(seeds)
-    tasks = plan_comparison(scenario, agents=agents, seeds=seed_list, mode=mode, steps=steps)
-    spec = {
+    tasks = plan_comparison(
+        scenario, agents=agents, seeds=seed_list, mode=mode, steps=steps, overrides=overrides
+    )
+    spec: dict[str, Any] = {
         "kind": "compare",
         "scenario": scenario.name,
         "agents": list(agents),
@@ -98,6 +113,9 @@ def compare(
         "mode": tasks[0].mode,
         "steps": tasks[0].steps,
     }
+    given = {a: dict(v) for a, v in (overrides or {}).items() if v}
+    if given:  # plain comparisons keep the manifest they always had
+        spec["overrides"] = given
     outcome = run_sweep(
         tasks,
         backend=backend or SerialBackend(),

@@ -22,7 +22,7 @@ from typing import Annotated, Any, Literal
 from pydantic import BaseModel, ConfigDict, Field, ValidationError
 
 from cogarch import __version__
-from cogarch.experiments.tasks import RunTask
+from cogarch.runspec import RunSpec
 from cogarch.runner import TIMING_KEYS
 from cogarch.text import shown
 
@@ -78,7 +78,7 @@ def seal(record: dict[str, Any]) -> dict[str, Any]:
     return {**body, "checksum": _digest(body)}
 
 
-def check_record(data: Any, task: RunTask) -> str | None:
+def check_record(data: Any, task: RunSpec) -> str | None:
     """None when ``data`` is a trustworthy result of ``task``; else why it is not."""
     if not isinstance(data, dict):
         return f"not a JSON object (a {type(data).__name__})"

@@ -28,7 +28,8 @@ from cogarch.experiments.aggregate import Record
 from cogarch.experiments.backends import Backend
 from cogarch.experiments.sweep import OnResult, SweepOutcome, run_sweep, versions
 from cogarch.experiments.sweepfile import SweepSpec, plan
-from cogarch.experiments.tasks import RunTask
+from cogarch.runspec import RunSpec
+from cogarch.scenario.model import MODES
 
 LEVELS = (6, 10, 14, 18)
 #: The folders ``cogarch reproduce`` uses unless told otherwise (--work, --docs).
@@ -100,15 +101,15 @@ class Setup:
         }
         others = [a for a in (self.baseline, *CONTEXT) if a != "ml"]
         return [
-            SweepSpec(name="fig2", modes=["normal", "graded"], agents=["ml"], **common),
+            SweepSpec(name="fig2", modes=list(MODES), agents=["ml"], **common),
             SweepSpec(
                 name="fig3-4", modes=["graded"], agents=list(dict.fromkeys(others)), **common
             ),
         ]
 
 
-def plan_reproduction(specs: Sequence[SweepSpec]) -> list[RunTask]:
-    tasks: dict[str, RunTask] = {}
+def plan_reproduction(specs: Sequence[SweepSpec]) -> list[RunSpec]:
+    tasks: dict[str, RunSpec] = {}
     for spec in specs:
         for t in plan(spec):
             tasks.setdefault(t.run_id, t)
@@ -227,7 +228,7 @@ def fig2_rows(records: Sequence[Record], setup: Setup) -> list[list[str]]:
                     for r in aggregate.select(records, scenario=name, agent="ml", mode=m)
                 ]
             )
-            for m in ("normal", "graded")
+            for m in MODES
         }
         normal, graded = stats["normal"], stats["graded"]
         ratio = f"{normal.median / graded.median:.2g}" if normal.median and graded.median else "-"

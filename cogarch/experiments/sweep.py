@@ -26,11 +26,11 @@ from pathlib import Path
 from typing import Any
 
 from cogarch import __version__
-from cogarch.errors import UsageError
+from cogarch.errors import FieldError, UsageError
 from cogarch.experiments.backends import Backend, Record
 from cogarch.experiments.records import MAX_RUN_FILE_BYTES, check_record, seal
-from cogarch.experiments.tasks import RunTask
 from cogarch.files import TEMP_PREFIX, loads_json, write_json_atomic, write_text_atomic
+from cogarch.runspec import RunSpec
 
 MANIFEST = "manifest.json"
 SUMMARY = "summary.csv"
@@ -55,7 +55,7 @@ SUMMARY_COLUMNS = (
 )
 
 #: Called once per run as it finishes (``skipped`` when it was already on disk).
-OnResult = Callable[[RunTask, Record, bool], None]
+OnResult = Callable[[RunSpec, Record, bool], None]
 #: Called with a sentence for the user (a run file that will be redone, and why).
 OnNote = Callable[[str], None]
 
@@ -68,7 +68,7 @@ class SweepError(Exception):
 class SweepOutcome:
     """What a sweep produced: the records in plan order, and how many ran or were skipped."""
 
-    tasks: list[RunTask]
+    tasks: list[RunSpec]
     records: list[Record]
     ran: int
     skipped: int
@@ -76,7 +76,7 @@ class SweepOutcome:
 
 
 def run_sweep(
-    tasks: Sequence[RunTask],
+    tasks: Sequence[RunSpec],
     *,
     backend: Backend,
     out_dir: Path | None = None,
@@ -130,25 +130,29 @@ def run_sweep(
     return SweepOutcome(list(tasks), records, ran, len(tasks) - ran, out_dir)
 
 
-def run_path(out_dir: Path, task: RunTask) -> Path:
+def run_path(out_dir: Path, task: RunSpec) -> Path:
     return out_dir / RUNS / f"{task.run_id}.json"
 
 
-def _prepare(out_dir: Path, tasks: Sequence[RunTask]) -> None:
+def _prepare(out_dir: Path, tasks: Sequence[RunSpec]) -> None:
     """Create the folders; refuse a folder that holds a different sweep; drop stray temporaries."""
     if out_dir.exists() and not out_dir.is_dir():
-        raise UsageError(f"--out {out_dir}: is a file, expected a folder")
+        raise FieldError("out", "is a file, expected a folder", value=str(out_dir))
     try:
         (out_dir / RUNS).mkdir(parents=True, exist_ok=True)
     except OSError as exc:
-        raise UsageError(f"--out {out_dir}: cannot create it ({exc.strerror or exc})") from None
+        raise FieldError(
+            "out", f"cannot create it ({exc.strerror or exc})", value=str(out_dir)
+        ) from None
     old = out_dir / MANIFEST
     if old.exists() or old.is_symlink():
         planned = _planned_runs(old)
         if planned != [t.run_id for t in tasks]:
-            raise UsageError(
-                f"--out {out_dir}: holds a different sweep (other scenarios, agents, seeds or "
-                f"steps); choose another folder or remove it"
+            raise FieldError(
+                "out",
+                "holds a different sweep (other scenarios, agents, seeds or steps); "
+                "choose another folder or remove it",
+                value=str(out_dir),
             )
     for folder in (out_dir / RUNS, out_dir):
         for stray in folder.glob(TEMP_PREFIX + "*"):
@@ -175,13 +179,15 @@ def _planned_runs(path: Path) -> list[Any]:
         why = f"cannot be read ({exc.strerror or exc})"
     except ValueError as exc:
         why = str(exc).removeprefix(f"{path}: ").removeprefix(f"{path}:")
-    raise UsageError(
-        f"--out {path.parent}: {path.name} is damaged or foreign ({why}); "
-        "remove it (the run files are kept and checked) or choose another folder"
+    raise FieldError(
+        "out",
+        f"{path.name} is damaged or foreign ({why}); "
+        "remove it (the run files are kept and checked) or choose another folder",
+        value=str(path.parent),
     )
 
 
-def _finished(out_dir: Path, tasks: Sequence[RunTask], note: OnNote) -> dict[str, Record]:
+def _finished(out_dir: Path, tasks: Sequence[RunSpec], note: OnNote) -> dict[str, Record]:
     """Records of the planned runs already on disk that pass the check; the rest are redone."""
     done: dict[str, Record] = {}
     for task in tasks:
@@ -238,10 +244,9 @@ def versions(*, dask: bool = False) -> dict[str, str]:
 
 
 def manifest(
-    tasks: Sequence[RunTask], *, specs: Sequence[dict[str, Any]], backend: Backend, status: str
+    tasks: Sequence[RunSpec], *, specs: Sequence[dict[str, Any]], backend: Backend, status: str
 ) -> dict[str, Any]:
     """What the sweep was: its specs, scenario hashes and lengths, agent parameters, versions."""
-    from cogarch.agents import agent_params
     from cogarch.scenario.model import Scenario
 
     scenarios: dict[str, Any] = {}
@@ -249,13 +254,13 @@ def manifest(
         if t.scenario_name in scenarios:
             continue
         sc = Scenario.model_validate(t.scenario)
-        agents = sorted({u.agent for u in tasks if u.scenario_name == t.scenario_name})
+        runs = {u.label: u for u in tasks if u.scenario_name == t.scenario_name}
         scenarios[t.scenario_name] = {
             "hash": t.scenario_hash,
             "default_steps": sc.steps,
             "rules": len(sc.rules),
             "agent_params": {
-                a: agent_params(a, sc.agents.get(a)).model_dump(mode="json") for a in agents
+                label: runs[label].params(sc).model_dump(mode="json") for label in sorted(runs)
             },
         }
     return {

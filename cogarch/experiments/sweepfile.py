@@ -18,6 +18,7 @@ duplicate keys refused, positions kept), so its mistakes are reported the same w
 from __future__ import annotations
 
 import os
+from collections.abc import Mapping
 from pathlib import Path
 from typing import TYPE_CHECKING, Annotated, Any, Literal
 
@@ -31,15 +32,15 @@ from pydantic import (
     model_validator,
 )
 
-from cogarch.errors import ScenarioError, UsageError
-from cogarch.experiments.tasks import RunTask, derive_seeds
-from cogarch.scenario.model import Mode, Scenario
+from cogarch.errors import FieldError, ScenarioError, UsageError
+from cogarch.experiments.tasks import derive_seeds
+from cogarch.runspec import RunSpec
+from cogarch.scenario.model import MAX_STEPS, SEED_BITS, SEED_BOUND, Mode, Scenario, seed_in_range
 
 if TYPE_CHECKING:
     from cogarch.scenario.loader import LocatedYAML
 
 MAX_LEVELS = 200
-MAX_STEPS = 100_000_000
 MAX_SEEDS = 10_000
 
 
@@ -61,8 +62,8 @@ def _check_seeds(value: Any) -> int | list[int]:
         if not value:
             raise ValueError("empty seed list (give a count, e.g. 5, or at least one seed)")
         for v in value:
-            if not (is_int(v) and 0 <= v < 2**63):
-                raise ValueError(f"seeds must be integers 0 to 2**63 - 1, got {v!r}")
+            if not seed_in_range(v):
+                raise ValueError(f"seeds must be integers 0 to 2**{SEED_BITS} - 1, got {v!r}")
         return _unique([int(v) for v in value], "seed")
     raise ValueError(f"expected a seed count (e.g. 5) or a list of seeds, got {value!r}")
 
@@ -79,17 +80,19 @@ class SweepSpec(BaseModel):
     modes: list[Mode] | None = None
     agents: list[str] = Field(min_length=1)
     seeds: Annotated[int | list[int], PlainValidator(_check_seeds)] = 5
-    base_seed: Annotated[int, Field(ge=0, lt=2**63)] = 0
+    base_seed: Annotated[int, Field(ge=0, lt=SEED_BOUND)] = 0
     steps: Annotated[int, Field(ge=1, le=MAX_STEPS)] | None = None
 
     @field_validator("agents")
     @classmethod
     def _known_agents(cls, agents: list[str]) -> list[str]:
-        from cogarch.agents import AGENTS
+        from cogarch.agents import AgentSpec
 
         for name in agents:
-            if name not in AGENTS:
-                raise ValueError(f"unknown agent {name!r} (known: {', '.join(sorted(AGENTS))})")
+            try:
+                AgentSpec.parse(name)
+            except FieldError as exc:
+                raise ValueError(exc.reason) from None
         return _unique(agents, "agent")
 
     @field_validator("modes")
@@ -167,7 +170,7 @@ def _plain(reason: str) -> str:
 def override(spec: SweepSpec | None, **flags: Any) -> SweepSpec:
     """``spec`` with the given command-line values (None = not given) put over it.
 
-    A bad value is a :class:`UsageError` naming the flag (``--agents``, ``--seeds``, ...).
+    A bad value is a :class:`FieldError` naming the field (``agents``, ``seeds``, ...).
     """
     given = {k: v for k, v in flags.items() if v is not None}
     data = {**(spec.model_dump(exclude_unset=True) if spec is not None else {}), **given}
@@ -175,12 +178,11 @@ def override(spec: SweepSpec | None, **flags: Any) -> SweepSpec:
         return SweepSpec.model_validate(data)
     except ValidationError as exc:
         err = exc.errors(include_url=False)[0]
-        field = str(err["loc"][0]) if err["loc"] else ""
-        flag = {"base_seed": "--base-seed"}.get(field, f"--{field}") if field else "sweep"
+        field = str(err["loc"][0]) if err["loc"] else "sweep"
         reason = _plain(str(err["msg"]))
         if err["type"] == "missing":
             reason = "required (give it on the command line or in the sweep file)"
-        raise UsageError(f"{flag}: {reason}") from None
+        raise FieldError(field, reason) from None
 
 
 def scenarios_of(spec: SweepSpec, *, base_dir: Path | None = None) -> list[Scenario]:
@@ -201,23 +203,32 @@ def scenarios_of(spec: SweepSpec, *, base_dir: Path | None = None) -> list[Scena
     return out
 
 
-def plan(spec: SweepSpec, *, base_dir: Path | None = None) -> list[RunTask]:
-    """Every run of the sweep, in a fixed order: scenario, mode, agent, seed index."""
+def plan(
+    spec: SweepSpec,
+    *,
+    base_dir: Path | None = None,
+    overrides: Mapping[str, Mapping[str, Any]] | None = None,
+) -> list[RunSpec]:
+    """Every run of the sweep, in a fixed order: scenario, mode, agent, seed index.
+
+    ``overrides`` maps an agent name to parameter values set for its runs.
+    """
     seeds = spec.seed_list()
-    tasks: list[RunTask] = []
+    tasks: list[RunSpec] = []
     for scenario in scenarios_of(spec, base_dir=base_dir):
         modes: list[Mode | None] = list(spec.modes) if spec.modes else [None]
         for mode in modes:
             for agent in spec.agents:
                 for i, seed in enumerate(seeds):
                     tasks.append(
-                        RunTask.build(
+                        RunSpec.build(
                             scenario,
                             agent=agent,
                             mode=mode,
                             seed_index=i,
                             seed=seed,
                             steps=spec.steps,
+                            overrides=(overrides or {}).get(agent.partition("@")[0]),
                         )
                     )
     return tasks

@@ -7,11 +7,17 @@ field path so the loader can point at the line and column.
 
 from __future__ import annotations
 
-from typing import Annotated, Any, Literal
+from typing import Annotated, Any, Literal, cast, get_args
 
 from pydantic import BaseModel, ConfigDict, Field, StringConstraints
 
+from cogarch.errors import FieldError
+
+#: The limits of a run, kept here only: every reader and command checks against these.
 MAX_STEPS = 100_000_000
+SEED_BITS = 63
+#: Seeds are 0 to ``SEED_BOUND - 1`` (numpy's generators take any such integer).
+SEED_BOUND = 2**SEED_BITS
 MAX_NAME_LENGTH = 64
 MAX_ITEMS = 1_000
 #: Largest pain value or rate: sums over MAX_ITEMS pains stay finite, so every result is.
@@ -27,6 +33,7 @@ Name = Annotated[
     ),
 ]
 Mode = Literal["normal", "graded"]
+MODES: tuple[Mode, ...] = get_args(Mode)
 
 
 class _Strict(BaseModel):
@@ -97,7 +104,7 @@ class Scenario(_Strict):
     format: Literal[1]
     name: Name
     description: str = ""
-    seed: int = Field(default=1, ge=0, lt=2**63)
+    seed: int = Field(default=1, ge=0, lt=SEED_BOUND)
     steps: int = Field(gt=0, le=MAX_STEPS)
     sensors: list[Name] = Field(min_length=1, max_length=MAX_ITEMS)
     motors: list[Name] = Field(min_length=1, max_length=MAX_ITEMS)
@@ -108,3 +115,29 @@ class Scenario(_Strict):
     agents: dict[Name, dict[str, Any]] = Field(
         default_factory=dict, description="Per-agent parameter overrides, validated per agent."
     )
+
+
+def check_steps(steps: int, *, field: str = "steps") -> int:
+    """``steps`` if it is 1 to :data:`MAX_STEPS`, else a :class:`FieldError` naming ``field``."""
+    if not 1 <= steps <= MAX_STEPS:
+        raise FieldError(field, f"expected 1 to {MAX_STEPS:,}", value=str(steps))
+    return steps
+
+
+def check_seed(seed: int, *, field: str = "seed") -> int:
+    """``seed`` if it is 0 to ``SEED_BOUND - 1``, else a :class:`FieldError` naming ``field``."""
+    if not 0 <= seed < SEED_BOUND:
+        raise FieldError(field, f"expected 0 to 2**{SEED_BITS} - 1", value=str(seed))
+    return seed
+
+
+def seed_in_range(seed: object) -> bool:
+    """True for an int (not a bool) from 0 to ``SEED_BOUND - 1``."""
+    return isinstance(seed, int) and not isinstance(seed, bool) and 0 <= seed < SEED_BOUND
+
+
+def check_mode(mode: str, *, field: str = "mode") -> Mode:
+    """``mode`` if it is one of :data:`MODES`, else a :class:`FieldError` naming ``field``."""
+    if mode not in MODES:
+        raise FieldError(field, "expected " + " or ".join(MODES), value=repr(mode))
+    return cast(Mode, mode)

@@ -13,7 +13,7 @@ import numpy as np
 from cogarch.agents.falcon.encoding import reward, reward_vector, state_vector
 from cogarch.agents.falcon.fusion_art import FusionART, Readout, StateTerms
 from cogarch.agents.falcon.params import FalconParams
-from cogarch.events import EventSink, Learned, Reason, StepEvent, describe_outcome
+from cogarch.events import EventSink, Learned, Reason, StepEvent
 from cogarch.world import Knowledge, Observation, Visibility
 
 
@@ -108,14 +108,9 @@ class TDFalconAgent:
         net.refresh(st_next, j)
         self._obs, self._terms, self._readout = after, st_next, None
         if self._emit is not None:
-            k = self._k
             self._emit(
                 StepEvent(
-                    step=before.step,
-                    agent=self.name,
-                    action=k.label(action),
                     reason=reason,
-                    outcome=describe_outcome(k, after),
                     learned=(Learned("category", f"category {j}", kind, float(j)),),
                     q_values=shown,
                     td_error=float(td),

@@ -24,7 +24,7 @@ from cogarch.agents.ml.motivation import NO_WINNER, Motivation
 from cogarch.agents.ml.params import MLParams
 from cogarch.concepts import add_node, new_graph
 from cogarch.concepts.graph import EDGE_KINDS
-from cogarch.events import EventSink, Learned, PainReading, StepEvent, describe_outcome
+from cogarch.events import EventSink, Learned, PainReading, StepEvent
 from cogarch.world import Knowledge, Observation, Visibility
 
 _REASONS = ("planned", "exploring", "curious")
@@ -115,7 +115,7 @@ class MLAgent:
         log: list[Learned] | None = [] if self._emit is not None else None
         self._learner.update(before, action, after, visible=self._res_visible, log=log)
         if self._emit is not None:
-            self._emit(self._event(before, action, after, log or []))
+            self._emit(self._event(before, log or []))
 
     # -- warm start ---------------------------------------------------------------------------
 
@@ -192,10 +192,9 @@ class MLAgent:
             return availability
         return [a if v else 1.0 for a, v in zip(availability, self._res_visible, strict=True)]
 
-    def _event(
-        self, before: Observation, action: int, after: Observation, learned: list[Learned]
-    ) -> StepEvent:
-        mem, mot, k = self._require(), self._motivation, self._k
+    def _event(self, before: Observation, learned: list[Learned]) -> StepEvent:
+        """This step's event; the runner adds the step, action and outcome."""
+        mem, mot = self._require(), self._motivation
         readings = [
             PainReading(mem.target_ids[i], float(v), True, mot.thresholds[i])
             for i, v in enumerate(before.pains)
@@ -210,14 +209,10 @@ class MLAgent:
         if winner is not None:
             plan = (winner, *(mem.goal_ids[g] for g in self._goals))
         return StepEvent(
-            step=before.step,
-            agent=self.name,
-            action=k.label(action),
             reason=_REASONS[self._reason],  # type: ignore[arg-type]
             pains=tuple(readings),
             winner=winner,
             plan=plan,
-            outcome=describe_outcome(k, after),
             learned=tuple(learned),
         )
 

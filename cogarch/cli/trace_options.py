@@ -16,6 +16,7 @@ from typing import Any
 
 from rich.console import Console
 
+from cogarch.cli.common import check_writable
 from cogarch.errors import UsageError
 from cogarch.events import EventSink, StepEvent
 from cogarch.trace.jsonl import TraceWriter
@@ -45,7 +46,6 @@ class TraceOptions:
     ) -> TraceOptions:
         """Check the run flags. ``--trace-level`` or ``--trace-steps`` alone turn the trace on;
         ``--live`` draws a dashboard instead of printing steps, so the two exclude each other."""
-        from cogarch.cli.common import check_writable
 
         lvl = parse_level(level) if level is not None else None
         window = parse_window(steps, option="--trace-steps") if steps is not None else None

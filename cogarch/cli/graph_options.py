@@ -9,6 +9,7 @@ from pathlib import Path
 
 import networkx as nx
 
+from cogarch.cli.common import check_writable
 from cogarch.errors import UsageError
 
 #: Ignored node ids listed in the warm-start note; the rest are counted.
@@ -25,7 +26,6 @@ class GraphOptions:
     def from_flags(cls, *, load: Path | None, save: Path | None, agent: str) -> GraphOptions:
         """Check both paths and read the warm-start graph (bad files fail here, before the run)."""
         from cogarch.agents import agent_entry
-        from cogarch.cli.common import check_writable
         from cogarch.graphio import graph_format, read_graph
 
         graph = None

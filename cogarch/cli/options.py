@@ -1,0 +1,124 @@
+"""Option parsing the run commands share: lists, seeds, ``--set``, backends, progress bars."""
+
+from __future__ import annotations
+
+import os
+from collections.abc import Callable, Iterator
+from contextlib import contextmanager
+from typing import Any
+
+from cogarch.cli.common import err_console
+from cogarch.errors import UsageError
+
+SET_HELP = "Agent parameter KEY=VALUE (or AGENT.KEY=VALUE); repeatable."
+
+
+def split_names(value: str | None, flag: str) -> list[str] | None:
+    """``"ml,falcon"`` -> ``["ml", "falcon"]``; None stays None; an empty list is an error."""
+    if value is None:
+        return None
+    names = [v.strip() for v in value.split(",") if v.strip()]
+    if not names:
+        raise UsageError(f"{flag}: empty list")
+    return names
+
+
+def split_ints(value: str | None, flag: str) -> list[int] | None:
+    names = split_names(value, flag)
+    if names is None:
+        return None
+    try:
+        return [int(v) for v in names]
+    except ValueError:
+        raise UsageError(f"{flag} {value!r}: expected integers separated by commas") from None
+
+
+def backend_from_flags(
+    backend: str, workers: int | None, scheduler: str | None, timeout: float
+) -> Any:
+    from cogarch.experiments.backends import make_backend
+
+    if timeout <= 0:
+        raise UsageError(f"--connect-timeout {timeout:g}: expected a positive number of seconds")
+    return make_backend(
+        backend,
+        workers=default_workers() if workers is None else workers,
+        scheduler=scheduler,
+        timeout=timeout,
+    )
+
+
+def default_workers() -> int:
+    return os.cpu_count() or 1
+
+
+@contextmanager
+def progress_bar(total: int, what: str, *, quiet: bool) -> Iterator[Callable[..., None]]:
+    """A rich progress bar over runs; yields the ``on_result`` callback that advances it."""
+    if quiet:
+        yield lambda task, record, skipped: None
+        return
+    from rich.progress import (
+        BarColumn,
+        MofNCompleteColumn,
+        Progress,
+        TextColumn,
+        TimeElapsedColumn,
+        TimeRemainingColumn,
+    )
+
+    with Progress(
+        TextColumn("{task.description}"),
+        BarColumn(),
+        MofNCompleteColumn(),
+        TimeElapsedColumn(),
+        TimeRemainingColumn(),
+        TextColumn("{task.fields[last]}"),
+        console=err_console,
+        transient=False,
+    ) as bar:
+        job = bar.add_task(what, total=total, last="")
+        skipped = 0
+
+        def on_result(task: Any, record: dict[str, Any], was_skipped: bool) -> None:
+            nonlocal skipped
+            skipped += was_skipped
+            note = f"{skipped} already done" if was_skipped else task.run_id
+            bar.update(job, advance=1, last=note)
+
+        yield on_result
+
+
+def fmt_stat(stat: Any) -> str:
+    """``median [min-max] k/K`` of a step count over seeds, or ``never 0/K``."""
+    if stat.count == 0:
+        return f"never 0/{stat.runs}"
+    spread = f" [{stat.lo:,}-{stat.hi:,}]" if stat.count > 1 else ""
+    return f"{stat.median:,.0f}{spread} {stat.count}/{stat.runs}"
+
+
+
+def parse_sets(values: list[str] | None, agents: list[str]) -> dict[str, dict[str, Any]]:
+    """``--set KEY=VALUE`` (repeatable) as parameter overrides per agent name.
+
+    ``KEY`` applies to every agent run; ``AGENT.KEY`` to that agent only. VALUE is read as a
+    YAML scalar or list (``0.3``, ``true``, ``[0.3, 0.2, 0.5]``, ``sarsa``).
+    """
+    import yaml
+
+    out: dict[str, dict[str, Any]] = {a: {} for a in agents}
+    for item in values or ():
+        key, eq, text = item.partition("=")
+        key = key.strip()
+        if not eq or not key:
+            raise UsageError(f"--set {item!r}: expected KEY=VALUE (or AGENT.KEY=VALUE)")
+        try:
+            value = yaml.safe_load(text) if text.strip() else ""
+        except yaml.YAMLError:
+            raise UsageError(f"--set {item!r}: VALUE is not a YAML scalar or list") from None
+        target, dot, param = key.rpartition(".")
+        if dot and target not in out:
+            raise UsageError(f"--set {item!r}: agent {target!r} is not in this run")
+        for agent in [target] if dot else agents:
+            out[agent][param] = value
+    return out

@@ -1,0 +1,142 @@
+"""What one run is (:class:`RunSpec`): scenario, agent, parameters, mode, seed, steps.
+
+Every command, sweep, reproduction, benchmark and tool builds its runs through
+:meth:`RunSpec.build`, which fills the defaults from the scenario (its mode, seed and steps),
+checks the limits of :mod:`cogarch.scenario.model` and validates the agent's parameters (the
+scenario's ``agents.NAME`` block, then the agent spec's preset, then ``--set`` values). Bad
+values raise :class:`~cogarch.errors.FieldError` naming the field; the CLI maps it to a flag.
+
+A spec carries the whole scenario as JSON-able data, so it can be shipped to another process or
+a Dask worker and rebuilt there. Its ``run_id`` names everything the result depends on, so a
+result file found on disk belongs to exactly one run.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+from collections.abc import Mapping
+from dataclasses import dataclass, field
+from typing import Any
+
+from pydantic import ValidationError
+
+from cogarch.agents import AgentParams, AgentSpec, agent_entry
+from cogarch.errors import FieldError
+from cogarch.scenario.model import Mode, Scenario, check_mode, check_seed, check_steps
+
+#: One parameter override, e.g. ``("eta", 0.3)``; a run keeps them sorted by key.
+Override = tuple[str, Any]
+
+
+def scenario_hash(scenario: Scenario) -> str:
+    """SHA-256 of the scenario's canonical JSON: equal hashes, equal worlds."""
+    text = json.dumps(scenario.model_dump(mode="json"), sort_keys=True, separators=(",", ":"))
+    return hashlib.sha256(text.encode("utf-8")).hexdigest()
+
+
+def resolve_params(
+    scenario: Scenario, agent: AgentSpec, overrides: Mapping[str, Any] | None = None
+) -> AgentParams:
+    """Agent ``agent``'s parameters: the scenario's block, then its preset, then ``overrides``."""
+    _, params_cls = agent_entry(agent.name).classes()
+    values = {**scenario.agents.get(agent.name, {}), **agent.overrides(), **(overrides or {})}
+    try:
+        return params_cls.model_validate(values)
+    except ValidationError as exc:
+        err = exc.errors(include_url=False)[0]
+        key = ".".join(str(x) for x in err["loc"]) or "parameters"
+        raise FieldError(
+            "set", f"agent {agent.name!r} parameter {key}: {err['msg']}"
+        ) from None
+
+
+@dataclass(frozen=True)
+class RunSpec:
+    """Everything one run needs; ``run_id`` is unique per scenario, agent, parameters, mode,
+    seed and steps."""
+
+    scenario_name: str
+    scenario_hash: str
+    agent: str  # the agent's registry name
+    mode: Mode
+    seed_index: int
+    seed: int
+    steps: int
+    scenario: dict[str, Any] = field(repr=False, compare=False, hash=False)
+    #: Parameter values set for this run beyond the scenario's block (preset, --set), by key.
+    overrides: tuple[Override, ...] = ()
+    preset: str | None = None
+
+    @property
+    def label(self) -> str:
+        """The agent as records and tables name it: ``ml``, or ``ml@extended`` for a preset."""
+        return self.agent if self.preset is None else f"{self.agent}@{self.preset}"
+
+    @property
+    def run_id(self) -> str:
+        key = f"{self.scenario_hash}|{self.agent}|{self.mode}|{self.seed}|{self.steps}"
+        if self.overrides:  # runs without overrides keep the ids they always had
+            key += "|" + json.dumps(dict(self.overrides), sort_keys=True, separators=(",", ":"))
+        digest = hashlib.sha256(key.encode("utf-8")).hexdigest()[:10]
+        return f"{self.scenario_name}.{self.mode}.{self.label}.s{self.seed_index:03d}.{digest}"
+
+    @classmethod
+    def build(
+        cls,
+        scenario: Scenario,
+        *,
+        agent: str,
+        mode: str | None = None,
+        seed_index: int = 0,
+        seed: int | None = None,
+        steps: int | None = None,
+        overrides: Mapping[str, Any] | None = None,
+    ) -> RunSpec:
+        """Resolve defaults from ``scenario`` and check every value (``agent``: NAME[@PRESET])."""
+        spec = AgentSpec.parse(agent)
+        extra = {**spec.overrides(), **(overrides or {})}
+        resolve_params(scenario, spec, overrides)  # fail now, not in a worker
+        return cls(
+            scenario_name=scenario.name,
+            scenario_hash=scenario_hash(scenario),
+            agent=spec.name,
+            mode=scenario.environment.mode if mode is None else check_mode(mode),
+            seed_index=seed_index,
+            seed=scenario.seed if seed is None else check_seed(seed),
+            steps=scenario.steps if steps is None else check_steps(steps),
+            scenario=scenario.model_dump(mode="json"),
+            overrides=tuple(sorted(extra.items())),
+            preset=spec.preset,
+        )
+
+    @classmethod
+    def built(
+        cls,
+        scenario: Scenario,
+        agent: str,
+        *,
+        mode: str | None = None,
+        seed: int | None = None,
+        steps: int | None = None,
+    ) -> RunSpec:
+        """The spec of a run of an agent the caller built (its parameters are its own)."""
+        return cls(
+            scenario_name=scenario.name,
+            scenario_hash=scenario_hash(scenario),
+            agent=agent,
+            mode=scenario.environment.mode if mode is None else check_mode(mode),
+            seed_index=0,
+            seed=scenario.seed if seed is None else check_seed(seed),
+            steps=scenario.steps if steps is None else check_steps(steps),
+            scenario=scenario.model_dump(mode="json"),
+        )
+
+    def world_scenario(self) -> Scenario:
+        """The scenario rebuilt from the spec's data."""
+        return Scenario.model_validate(self.scenario)
+
+    def params(self, scenario: Scenario | None = None) -> AgentParams:
+        """The agent's resolved parameters."""
+        sc = self.world_scenario() if scenario is None else scenario
+        return resolve_params(sc, AgentSpec(self.agent), dict(self.overrides))
