@@ -122,8 +122,7 @@ def compare(
     names = split_names(agents, "--agents") or []
     with flags(agent="--agents"):
         plain = [AgentSpec.parse(name).name for name in names]
-    if mode is not None:
-        check_mode(mode)
+    chosen_mode = None if mode is None else check_mode(mode)
     if seeds is not None and seed_list is not None:
         raise UsageError("give --seeds (a count) or --seed-list, not both")
     if seeds is not None and not 1 <= seeds <= MAX_SEEDS:
@@ -150,10 +149,10 @@ def compare(
                 agents=names,
                 seeds=seed_arg,
                 base_seed=base_seed,
-                mode=mode,
+                mode=chosen_mode,
                 steps=steps,
                 backend=be,
-                out_dir=out,  # type: ignore[arg-type]
+                out_dir=out,
                 on_result=on_result,
                 on_note=print_note,
                 overrides=overrides,

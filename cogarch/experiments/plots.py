@@ -13,10 +13,11 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
+from cogarch.runner import Record
 from cogarch.files import atomic_path
 from cogarch.errors import UsageError
 from cogarch.experiments import aggregate
-from cogarch.experiments.aggregate import Band, Record
+from cogarch.experiments.aggregate import Band
 
 if TYPE_CHECKING:
     from matplotlib.axes import Axes
@@ -140,7 +141,7 @@ def fig2(
     fig = new_figure(width=7, height=4.5)
     ax = fig.subplots()
     levels = sorted(scenarios)
-    styles = {
+    styles: dict[str, dict[str, Any]] = {
         "normal": dict(linewidth=3.0, color="black"),
         "graded": dict(linewidth=1.0, color="tab:blue"),
     }

@@ -22,9 +22,9 @@ from pathlib import Path
 
 import numpy as np
 
+from cogarch.runner import Record
 from cogarch.files import write_text_atomic
 from cogarch.experiments import aggregate, plots
-from cogarch.experiments.aggregate import Record
 from cogarch.experiments.backends import Backend
 from cogarch.experiments.sweep import OnResult, SweepOutcome, run_sweep, versions
 from cogarch.experiments.sweepfile import SweepSpec, plan

@@ -27,9 +27,10 @@ from typing import Any
 
 from cogarch import __version__
 from cogarch.errors import FieldError, UsageError
-from cogarch.experiments.backends import Backend, Record
+from cogarch.experiments.backends import Backend
 from cogarch.experiments.records import MAX_RUN_FILE_BYTES, check_record, seal
 from cogarch.files import TEMP_PREFIX, loads_json, write_json_atomic, write_text_atomic
+from cogarch.runner import Record
 from cogarch.runspec import RunSpec
 
 MANIFEST = "manifest.json"

@@ -9,6 +9,7 @@ against the schema (:mod:`cogarch.graphio.schema`); a bad file raises
 from __future__ import annotations
 
 import importlib
+from types import ModuleType
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -61,7 +62,7 @@ def graph_format(path: Path | str, *, read: bool = False, suffix: str | None = N
     return fmt
 
 
-def _module(fmt: GraphFormat):  # a format module: dumps(graph), loads(text, source=)
+def _module(fmt: GraphFormat) -> ModuleType:  # a format module: dumps(graph), loads(text, source=)
     return importlib.import_module(f"cogarch.graphio.{fmt.module}")
 
 

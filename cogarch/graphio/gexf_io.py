@@ -24,7 +24,7 @@ def dumps(graph: nx.DiGraph) -> str:
     flat = flat_copy(graph)
     writer = GEXFWriter(encoding="utf-8", prettyprint=True)
     writer.add_graph(flat)
-    meta: Element = writer.xml.find("meta")  # type: ignore[assignment]
+    meta: Element = writer.xml.find("meta")
     meta.attrib.pop("lastmodifieddate", None)
     meta.find("creator").text = "cogarch"  # type: ignore[union-attr]
     SubElement(meta, "description").text = json.dumps(flat.graph, sort_keys=True)

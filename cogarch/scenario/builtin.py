@@ -15,6 +15,7 @@ from __future__ import annotations
 import os
 import re
 from pathlib import Path
+from typing import Any
 
 from cogarch.scenario.model import Scenario
 
@@ -41,7 +42,7 @@ CHAIN_LEVELS: tuple[tuple[str, str, str], ...] = (
 )
 
 #: Shared world parameters of the built-in chains (see docs/calibration.md).
-CHAIN_DEFAULTS = {
+CHAIN_DEFAULTS: dict[str, Any] = {
     "rate": 0.02,  # hunger growth per step
     "threshold": 0.2,  # pain threshold (curiosity below it; converged_at uses it)
     "tau": 4.0,  # availability scale of every resource

@@ -16,7 +16,7 @@ from __future__ import annotations
 
 import difflib
 import types
-from collections.abc import Iterable, Sequence
+from collections.abc import Iterable, Mapping, Sequence
 from typing import Annotated, Any, Union, get_args, get_origin
 
 from pydantic import BaseModel, ValidationError
@@ -99,7 +99,7 @@ def known_list(names: Iterable[str], limit: int | None = _MAX_KNOWN_SHOWN) -> st
     return ", ".join(ordered[:limit]) + f", ... and {len(ordered) - limit} more"
 
 
-def describe_error(err: dict[str, Any]) -> str:
+def describe_error(err: Mapping[str, Any]) -> str:
     """A short reason for one pydantic error (``"must be > 0"``, ``"expected a number ..."``)."""
     kind: str = err["type"]
     ctx: dict[str, Any] = err.get("ctx") or {}

@@ -34,7 +34,7 @@ import os
 import re
 from collections.abc import Callable
 from dataclasses import dataclass, field
-from typing import Any
+from typing import Any, cast
 
 import yaml
 from pydantic import ValidationError
@@ -111,7 +111,7 @@ class _ScenarioLoader(yaml.SafeLoader):
             raise _NotAllowed(
                 None, None, f"aliases (*{event.anchor}) are not allowed", event.start_mark
             )
-        return super().compose_node(parent, index)  # type: ignore[no-any-return]
+        return super().compose_node(parent, index)
 
 
 # ---------------------------------------------------------------------------------------------
@@ -170,7 +170,7 @@ class _Converter:
             return self._mapping(node, path)
         if isinstance(node, SequenceNode):
             return [self.convert(item, path + (i,)) for i, item in enumerate(node.value)]
-        return self._scalar(node, path)
+        return self._scalar(cast(ScalarNode, node), path)
 
     def _fail(self, node: Node, path: Path, reason: str) -> None:
         self.issues.append((path, _pos(node), reason))

@@ -7,7 +7,7 @@ field path so the loader can point at the line and column.
 
 from __future__ import annotations
 
-from typing import Annotated, Any, Literal, cast, get_args
+from typing import Annotated, Any, Literal, get_args
 
 from pydantic import BaseModel, ConfigDict, Field, StringConstraints
 
@@ -140,4 +140,4 @@ def check_mode(mode: str, *, field: str = "mode") -> Mode:
     """``mode`` if it is one of :data:`MODES`, else a :class:`FieldError` naming ``field``."""
     if mode not in MODES:
         raise FieldError(field, "expected " + " or ".join(MODES), value=repr(mode))
-    return cast(Mode, mode)
+    return mode

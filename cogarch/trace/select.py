@@ -46,7 +46,7 @@ def parse_window(text: str, *, option: str = "--steps") -> Window:
 def parse_level(text: str, *, option: str = "--trace-level") -> Level:
     if text not in LEVELS:
         raise UsageError(f"{option} {text!r}: expected all or events")
-    return text  # type: ignore[return-value]
+    return text
 
 
 #: Learned kinds that add to what the agent knows (weight and bias changes only tune it).

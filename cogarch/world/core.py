@@ -130,7 +130,7 @@ class World:
         """Start a run: every counter and pain at its initial value, stage 0."""
         self._rng = rng
         self._t = 0
-        self._k = list(self._k0)
+        self._k: list[float] = list(self._k0)
         self._f = [math.exp(-k / tau) for k, tau in zip(self._k, self._tau)]
         self._pains = list(self._p0)
         self._stage = 0

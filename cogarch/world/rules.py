@@ -89,6 +89,7 @@ def compile_rules(scenario: Scenario, *, mode: Mode | None = None) -> RuleTable:
         for r in scenario.rules
     )
     mode = mode or scenario.environment.mode
+    groups: list[tuple[int, list[str], list[str]]]
     if mode == "normal":
         groups = [(0, list(sensors), [])]
     elif scenario.environment.stages is not None:

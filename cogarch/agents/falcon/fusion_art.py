@@ -65,7 +65,7 @@ def match_values(
     out = []
     for x, w in zip(inputs, templates, strict=True):
         norm = 0.0 if x is None else float(x.sum())
-        out.append(1.0 if norm == 0.0 else float(np.minimum(x, w).sum()) / norm)
+        out.append(1.0 if x is None or norm == 0.0 else float(np.minimum(x, w).sum()) / norm)
     return out
 
 
@@ -147,6 +147,15 @@ class FusionART:
         self.clock = 0  # learning calls so far (for least-recently-learned replacement)
         self._general = 0  # committed nodes whose action template is not a unit one-hot
         self._c = self.gamma[A] * 1.0 / (self.alpha[A] + 1.0)  # action term of a one-hot match
+        # Node storage, (re)sized by _allocate.
+        self.ws_t: np.ndarray
+        self.wa: np.ndarray
+        self.wr_t: np.ndarray
+        self.norm_s: np.ndarray
+        self.norm_a: np.ndarray
+        self.norm_r: np.ndarray
+        self.acts: np.ndarray
+        self.used: np.ndarray
         self._best = np.empty(action_dim)  # scratch of the grouped readout
         self._win = np.empty(action_dim, dtype=np.int64)
         self._allocate(min(initial_capacity, capacity))

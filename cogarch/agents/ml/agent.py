@@ -22,7 +22,7 @@ from cogarch.agents.ml.learning import Learner
 from cogarch.agents.ml.memory import ConceptMemory
 from cogarch.agents.ml.motivation import NO_WINNER, Motivation
 from cogarch.agents.ml.params import MLParams
-from cogarch.concepts import add_node, new_graph
+from cogarch.concepts import new_graph
 from cogarch.concepts.graph import EDGE_KINDS
 from cogarch.events import EventSink, Learned, PainReading, StepEvent
 from cogarch.world import Knowledge, Observation, Visibility
@@ -68,7 +68,8 @@ class MLAgent:
         self._avail: tuple[float, ...] | list[float] = [1.0] * len(knowledge.resources)
         self._all_visible = False
         self._decided_for: Observation | None = None
-        self._winner, self._goals, self._reason = NO_WINNER, [], CURIOUS
+        self._goals: list[int] = []
+        self._winner, self._reason = NO_WINNER, CURIOUS
 
     @property
     def concept_graph(self) -> nx.DiGraph:
@@ -85,25 +86,22 @@ class MLAgent:
             self._on_stage(observation.visible)
         avail = self._avail = self._view(observation.availability)
         self._decided_for = observation
-        mot = self._motivation
+        mot, mem = self._motivation, self._require()
         winner = mot.winner(observation.pains, avail)
         if winner == NO_WINNER:
-            action = self._explorer.curious(self._memory.facts)  # type: ignore[union-attr]
+            action = self._explorer.curious(mem.facts)
             if action is not None:
                 self._winner, self._goals, self._reason = NO_WINNER, [], CURIOUS
                 return action
             winner = mot.strongest_primitive(observation.pains)
         self._winner = winner
-        goals = self._memory.index.plan(  # type: ignore[union-attr]
-            winner, availability=avail, can_do=self._can_do, scarce=self.params.scarce
-        )
+        goals = mem.plan(winner, availability=avail, can_do=self._can_do, scarce=self.params.scarce)
         self._goals = goals
         if goals:
             self._reason = PLANNED
             return goals[-1]
         self._reason = EXPLORING
-        serves = self._memory.index.serves[winner]  # type: ignore[union-attr]
-        return self._explorer.explore(winner, lambda a: any(g == a for g, _ in serves))
+        return self._explorer.explore(winner, lambda a: mem.serves(winner, a))
 
     def learn(self, before: Observation, action: int, after: Observation) -> None:
         if self._decided_for is not before:  # learning from a step it did not decide
@@ -138,7 +136,7 @@ class MLAgent:
                     mot.difficulty[c] = int(_number(data.get("difficulty", 0)) or 0)
                     mot.bias[c] = max(0.0, _number(data.get("bias", 0.0)) or 0.0)
                     mem.add_abstract(c, step=-1, importance=mot.importance[c],
-                                     difficulty=mot.difficulty[c])["bias"] = mot.bias[c]
+                                     difficulty=mot.difficulty[c], bias=mot.bias[c])
             elif mem.goal_action(node) is None and mem.target(node) is None:
                 ignored.append(str(node))
         for u, v, data in graph.edges(data=True):
@@ -164,11 +162,9 @@ class MLAgent:
             if edge is None:
                 ignored.append(name)
         for node in graph.nodes:
-            if node not in mem.graph and (
-                mem.goal_action(node) is not None or mem.target(node) is not None
-            ):
-                add_node(mem.graph, node, created_at=-1)
-        mem.revision += 1
+            if mem.goal_action(node) is not None or mem.target(node) is not None:
+                mem.add_known_node(node)
+        mem.touch()
         matched = mem.graph.number_of_nodes() + mem.graph.number_of_edges() - size
         return WarmStart(matched=matched, ignored=tuple(ignored))
 

@@ -62,7 +62,7 @@ class Learner:
         edge_to = mem.edge_to[action]
         for target, kind in observed.items():
             if target not in edge_to:
-                self._new_edge(action, target, kind, step, log)  # type: ignore[arg-type]
+                self._new_edge(action, target, kind, step, log)
         mot = self.motivation
         if relieved or any(delta > 0 and mot.has_abstract[c] for c, delta in changed):
             for c, delta in changed:
@@ -81,23 +81,15 @@ class Learner:
         return visible[c]
 
     def _strengthen(self, action: int, edge: KnownEdge, log: list[Learned] | None) -> None:
-        d = edge.data
-        d["tries"] += 1
-        d["successes"] += 1
-        d["weight"] += self.params.eta * (1.0 - d["weight"])
-        self.memory.revision += 1
+        weight = self.memory.strengthen(edge, self.params.eta)
         if log is not None:
-            name = self._edge_name(action, edge)
-            log.append(Learned("weight", name, "strengthened", d["weight"]))
+            log.append(Learned("weight", self._edge_name(action, edge), "strengthened", weight))
 
     def _weaken(self, action: int, edge: KnownEdge, log: list[Learned] | None) -> None:
-        d = edge.data
-        d["tries"] += 1
         p = self.params
-        d["weight"] = max(p.min_weight, d["weight"] - p.eta_failure * d["weight"])
-        self.memory.revision += 1
+        weight = self.memory.weaken(edge, p.eta_failure, p.min_weight)
         if log is not None:
-            log.append(Learned("weight", self._edge_name(action, edge), "weakened", d["weight"]))
+            log.append(Learned("weight", self._edge_name(action, edge), "weakened", weight))
 
     def _new_edge(
         self, action: int, target: int, kind: str, step: int, log: list[Learned] | None
@@ -151,12 +143,8 @@ class Learner:
         mot, mem = self.motivation, self.memory
         if not mot.has_abstract[c]:
             return  # difficulty is counted before the abstract pain exists; the node comes later
-        node = mem.abstract_nodes[c]
-        assert node is not None
-        changed = node["bias"] != bias
-        node["bias"] = bias
-        node["importance"] = mot.importance[c]
-        node["difficulty"] = mot.difficulty[c]
-        mem.revision += 1
+        changed = mem.set_abstract(
+            c, bias=bias, importance=mot.importance[c], difficulty=mot.difficulty[c]
+        )
         if log is not None and changed:  # a saturated bias is not news
             log.append(Learned("bias", mem.abstract_ids[c], "", bias))

@@ -1,13 +1,19 @@
 """The agent's concept graph (networkx, the graph of record) and the fast indices beside it.
 
-Every learned fact lives in the graph, in the schema of :mod:`cogarch.concepts.graph`. For the
-per-step hot path the memory also keeps int-indexed lists that hold *the same* edge-data dicts
-networkx stores, so updating a weight through the index updates the graph; nothing is rebuilt
-per step. Targets are ints: primitive pain ``i`` is ``i``, resource ``c`` is ``n_pains + c``.
+Every learned fact lives in the graph, in the schema of :mod:`cogarch.concepts.graph`, and
+:class:`ConceptMemory` is the graph's only writer: learning and warm start go through its methods
+(:meth:`~ConceptMemory.add_goal_edge`, :meth:`~ConceptMemory.strengthen`,
+:meth:`~ConceptMemory.weaken`, :meth:`~ConceptMemory.add_abstract`,
+:meth:`~ConceptMemory.set_abstract`, :meth:`~ConceptMemory.add_known_node`), each of which bumps
+``revision``. For the per-step hot path the memory also keeps int-indexed lists that hold *the
+same* edge-data dicts networkx stores, so nothing is rebuilt per step. Targets are ints: primitive
+pain ``i`` is ``i``, resource ``c`` is ``n_pains + c``. Deliberation is reached only through
+:meth:`~ConceptMemory.plan` and :meth:`~ConceptMemory.serves`.
 """
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass
 
 import networkx as nx
@@ -99,6 +105,61 @@ class ConceptMemory:
         self.facts += 1
         node = self.abstract_nodes[resource] = self.graph.nodes[a]
         return node
+
+    def strengthen(self, edge: KnownEdge, eta: float) -> float:
+        """An observed, expected effect: one more try and success, ``w += eta (1 - w)``."""
+        d = edge.data
+        d["tries"] += 1
+        d["successes"] += 1
+        d["weight"] += eta * (1.0 - d["weight"])
+        self.revision += 1
+        return float(d["weight"])
+
+    def weaken(self, edge: KnownEdge, eta_failure: float, min_weight: float) -> float:
+        """An expected effect that did not happen: one more try, ``w -= eta_failure w``."""
+        d = edge.data
+        d["tries"] += 1
+        d["weight"] = max(min_weight, d["weight"] - eta_failure * d["weight"])
+        self.revision += 1
+        return float(d["weight"])
+
+    def set_abstract(
+        self, resource: int, *, bias: float, importance: int, difficulty: int
+    ) -> bool:
+        """Store the abstract pain's bias and counts on its node; True if the bias changed."""
+        node = self.abstract_nodes[resource]
+        assert node is not None, "set_abstract before add_abstract"
+        changed = bool(node["bias"] != bias)
+        node["bias"] = bias
+        node["importance"] = importance
+        node["difficulty"] = difficulty
+        self.revision += 1
+        return changed
+
+    def add_known_node(self, node: str) -> bool:
+        """Add a node this scenario names (warm start); True if it is new."""
+        if node in self.graph:
+            return False
+        add_node(self.graph, node, created_at=-1)
+        return True
+
+    def touch(self) -> None:
+        """Mark the graph changed (after a batch of writes, e.g. a warm start)."""
+        self.revision += 1
+
+    # -- deliberation, through a narrow interface ------------------------------------------------
+
+    def plan(
+        self, winner: int, *, availability: Sequence[float], can_do: Sequence[bool], scarce: float
+    ) -> list[int]:
+        """Goals (action ids) that serve target ``winner``, from the winner down to the action."""
+        return self.index.plan(winner, availability=availability, can_do=can_do, scarce=scarce)
+
+    def serves(self, target: int, action: int) -> bool:
+        """True if the goal of ``action`` is known to relieve or restore ``target``."""
+        return any(g == action for g, _ in self.index.serves[target])
+
+    # -- names ------------------------------------------------------------------------------------
 
     def goal_action(self, node: str) -> int | None:
         return self._goal_of.get(node)
