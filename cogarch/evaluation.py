@@ -12,7 +12,16 @@ from dataclasses import dataclass, field
 
 import networkx as nx
 
-from cogarch.concepts import abstract_id, goal_id, pain_id, resource_id
+from cogarch.concepts import (
+    abstract_id,
+    add_edge,
+    add_node,
+    goal_id,
+    new_graph,
+    pain_id,
+    resource_id,
+)
+from cogarch.concepts.graph import EdgeKind
 from cogarch.world import Rule, RuleTable
 
 
@@ -34,10 +43,10 @@ class Coverage:
         return all(r.status == "learned" for r in self.rules)
 
 
-def required_edges(rules: RuleTable, rule: Rule) -> list[tuple[str, str, str]]:
+def required_edges(rules: RuleTable, rule: Rule) -> list[tuple[str, str, EdgeKind]]:
     """The (u, v, kind) edges a graph must hold for ``rule`` to count as learned."""
     goal = goal_id(rules.motors[rule.motor], rules.sensors[rule.sensor])
-    out = []
+    out: list[tuple[str, str, EdgeKind]] = []
     if rule.relieves is not None:
         out.append((goal, pain_id(rules.pains[rule.relieves]), "relieves"))
     if rule.restores is not None:
@@ -47,6 +56,24 @@ def required_edges(rules: RuleTable, rule: Rule) -> list[tuple[str, str, str]]:
         out.append((goal, resource_id(res), "consumes"))
         out.append((abstract_id(res), resource_id(res), "about"))
     return out
+
+
+def truth_graph(rules: RuleTable) -> nx.DiGraph:
+    """The true dependency graph of a rule table, in the concept-graph schema (weights 1).
+
+    It holds exactly the :func:`required_edges` of every rule, so it has an abstract pain for
+    every consumed resource. The oracle plans on it; evaluation compares learned graphs with it.
+    """
+    g = new_graph()
+    for p in rules.pains:
+        add_node(g, pain_id(p))
+    for r in rules.resources:
+        add_node(g, resource_id(r))
+    for rule in rules.rules:
+        add_node(g, goal_id(rules.motors[rule.motor], rules.sensors[rule.sensor]))
+        for u, v, kind in required_edges(rules, rule):
+            add_edge(g, u, v, kind, weight=1.0)
+    return g
 
 
 def _holds(graph: nx.DiGraph, u: str, v: str, kind: str) -> bool:

@@ -8,7 +8,7 @@ from cogarch.agents import AGENTS, agent_params, make_agent
 from cogarch.contract import ContractError, check_agent, check_graph
 from cogarch.events import StepEvent
 from cogarch.runner import run
-from cogarch.concepts import truth_graph
+from cogarch.evaluation import truth_graph
 from cogarch.scenario.builtin import chain_scenario
 from cogarch.world import World
 

@@ -5,7 +5,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from cogarch.concepts import add_edge, new_graph, truth_graph
+from cogarch.concepts import add_edge, new_graph
+from cogarch.evaluation import truth_graph
 from cogarch.deliberation import GoalIndex, plan_backward
 from cogarch.runner import run
 from cogarch.scenario.builtin import chain_scenario

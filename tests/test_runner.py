@@ -6,7 +6,7 @@ import networkx as nx
 import numpy as np
 import pytest
 
-from cogarch.concepts import truth_graph
+from cogarch.evaluation import truth_graph
 from cogarch.metrics import converged_at, moving_average, sample_curve, tail_pain
 from cogarch.runner import TIMING_KEYS, run
 from cogarch.scenario.builtin import chain_scenario

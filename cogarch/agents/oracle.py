@@ -1,6 +1,6 @@
 """The oracle: perfect knowledge of the rules, the same backward planner as the ML agent.
 
-It plans on the true dependency graph (:func:`cogarch.concepts.truth_graph`) for the largest
+It plans on the true dependency graph (:func:`cogarch.evaluation.truth_graph`) for the largest
 primitive pain, restoring any consumed resource whose availability is below ``scarce``. Its
 mean pain is the floor every learner is measured against. It is a strong hand-written policy,
 not a proven optimum.
@@ -12,8 +12,9 @@ import numpy as np
 from pydantic import Field
 
 from cogarch.agents.base import AgentParams
-from cogarch.concepts import goal_id, pain_id, resource_id, truth_graph
+from cogarch.concepts import goal_id, pain_id, resource_id
 from cogarch.deliberation import plan_backward
+from cogarch.evaluation import truth_graph
 from cogarch.events import EventSink, StepEvent
 from cogarch.world import Knowledge, Observation, RuleTable
 

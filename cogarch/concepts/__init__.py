@@ -13,7 +13,6 @@ from cogarch.concepts.graph import (
     new_graph,
     pain_id,
     resource_id,
-    truth_graph,
 )
 
 __all__ = [
@@ -29,5 +28,4 @@ __all__ = [
     "new_graph",
     "pain_id",
     "resource_id",
-    "truth_graph",
 ]

@@ -26,7 +26,6 @@ from typing import Literal
 
 import networkx as nx
 
-from cogarch.world.rules import RuleTable
 
 FORMAT_NAME = "cogarch-concepts"
 FORMAT_VERSION = 1
@@ -94,28 +93,3 @@ def edges_of_kind(graph: nx.DiGraph, kind: EdgeKind) -> Iterator[tuple[str, str,
     for u, v, data in graph.edges(data=True):
         if data.get("kind") == kind:
             yield u, v, data
-
-
-def truth_graph(rules: RuleTable) -> nx.DiGraph:
-    """The true dependency graph of a rule table, in the same schema (weights 1).
-
-    It has an abstract pain for every consumed resource. The oracle plans on it; evaluation
-    compares learned graphs against it.
-    """
-    g = new_graph()
-    for p in rules.pains:
-        add_node(g, pain_id(p))
-    for r in rules.resources:
-        add_node(g, resource_id(r))
-    for rule in rules.rules:
-        goal = goal_id(rules.motors[rule.motor], rules.sensors[rule.sensor])
-        add_node(g, goal)
-        if rule.relieves is not None:
-            add_edge(g, goal, pain_id(rules.pains[rule.relieves]), "relieves", weight=1.0)
-        if rule.restores is not None:
-            add_edge(g, goal, resource_id(rules.resources[rule.restores]), "restores", weight=1.0)
-        if rule.consumes is not None:
-            res = rules.resources[rule.consumes]
-            add_edge(g, goal, resource_id(res), "consumes", weight=1.0)
-            add_edge(g, abstract_id(res), resource_id(res), "about", weight=1.0)
-    return g
