@@ -24,6 +24,7 @@ from typing import Any
 import yaml
 
 from cogarch.agents.ml import MLParams
+from cogarch.experiments.paper import FIG2_LEARNED_ALL
 from cogarch.runner import run
 from cogarch.scenario import load_scenario
 from cogarch.scenario.model import MODES
@@ -31,7 +32,6 @@ from cogarch.scenario.builtin import PAPER_LEVELS, chain_scenario, level_names
 
 ROOT = Path(__file__).resolve().parents[1]
 #: Fig. 2 of the paper gives numbers in the text only for six levels.
-PAPER_FIG2 = {6: ("about 3,850", "over 11,000")}
 OWN_SCENARIOS = ("household", "two-pains")
 
 
@@ -110,7 +110,8 @@ def fig2(seeds: list[int], workers: int, overrides: dict[str, Any]) -> None:
         nm = [r["ml"]["learned_all_at"] for r in by[(n, "normal")]]
         last = (len(level_names(n)) - 2) * 500
         after = [x - last for x in g if x is not None]
-        paper = PAPER_FIG2.get(n, ("not in the text", "not in the text"))
+        said = FIG2_LEARNED_ALL.get(n, {})
+        paper = (said.get("graded", "not in the text"), said.get("normal", "not in the text"))
         print(f"| {n} | {_median([x for x in g if x is not None])} | "
               f"{_median([x for x in nm if x is not None])} | {_median(after)} | {last:,} | "
               f"{paper[0]} | {paper[1]} |")

@@ -58,6 +58,7 @@ def reproduce(
     """Run the reproduction, write docs/results.md's tables and docs/figures/*.png."""
     from cogarch.agents import agent_entry
     from cogarch.scenario.model import check_seed, check_steps
+    from cogarch.experiments import report
     from cogarch.experiments import reproduce as rp
     from cogarch.experiments.plots import new_figure
     from cogarch.experiments.sweep import SweepError
@@ -94,8 +95,8 @@ def reproduce(
         except SweepError as exc:
             err_console.print(f"error: {exc}", markup=False, highlight=False, soft_wrap=True)
             raise typer.Exit(1) from None
-    paths = rp.write_figures(rep, docs / "figures")
-    rp.update_results(docs / "results.md", rp.generated_section(rep, docs=docs))
+    paths = report.write_figures(rep, docs / "figures")
+    report.update_results(docs / "results.md", report.generated_section(rep, docs=docs))
     console.print(
         f"{len(rep.records)} runs ({rep.outcome.ran} now) in {rep.seconds / 60:.1f} min; wrote "
         f"{docs / 'results.md'} and {', '.join(str(p) for p in paths.values())}",

@@ -18,6 +18,7 @@ from cogarch.files import atomic_path
 from cogarch.errors import UsageError
 from cogarch.experiments import aggregate
 from cogarch.experiments.aggregate import Band
+from cogarch.experiments.paper import RATIO_RANGE
 
 if TYPE_CHECKING:
     from matplotlib.axes import Axes
@@ -39,8 +40,6 @@ COLORS = {
     "oracle": "tab:green",
     "random": "tab:gray",
 }
-#: The ranges of the RL/ML ratio the paper reports (Fig. 4 text), drawn for reference.
-PAPER_RATIO = {6: (10.0, 250.0), 10: (100.0, 1000.0), 14: (100.0, 1000.0), 18: (100.0, 1000.0)}
 DPI = 120
 
 
@@ -261,7 +260,7 @@ def fig4(
             bands,
             reference=denominator,
             title=f"{letter}) {n} levels, {mode}",
-            paper=PAPER_RATIO.get(n),
+            paper=RATIO_RANGE.get(n),
         )
     fig.suptitle(
         f"Fig. 4: {label(numerator)} / {label(denominator)} ratio of $P_p$ "
