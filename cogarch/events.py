@@ -86,6 +86,10 @@ class StepEvent:
 
     @classmethod
     def from_dict(cls, data: dict[str, Any]) -> StepEvent:
+        """The event of :meth:`to_dict`; the envelope (step, agent, action, reason) is required."""
+        missing = [k for k in ENVELOPE if k not in data]
+        if missing:
+            raise TypeError(f"missing field(s) {', '.join(missing)}")
         d = dict(data)
         d["pains"] = tuple(PainReading(**p) for p in d.get("pains", ()))
         d["learned"] = tuple(Learned(**x) for x in d.get("learned", ()))
@@ -95,6 +99,8 @@ class StepEvent:
 
 
 EventSink = Callable[[StepEvent], None]
+#: Fields every stored event has (the runner fills them; agents need not).
+ENVELOPE = ("step", "agent", "action", "reason")
 
 
 def describe_outcome(knowledge: Knowledge, after: Observation) -> str:
