@@ -2,8 +2,9 @@
 
 The package is laid out by architecture layer, from the bottom up (imports point down only):
 
-- :mod:`cogarch.errors`, :mod:`cogarch.events`, :mod:`cogarch.files`, :mod:`cogarch.metrics` -
-  leaves: domain errors, typed step events, atomic file writes, pain metrics;
+- :mod:`cogarch.text`, :mod:`cogarch.errors`, :mod:`cogarch.events`, :mod:`cogarch.files`,
+  :mod:`cogarch.metrics` - leaves: safe text for messages, domain errors, typed step events,
+  strict JSON and atomic file writes, pain metrics;
 - :mod:`cogarch.scenario` - the YAML scenario format (models and run limits, safe loader, checks,
   built-ins);
 - :mod:`cogarch.world` - the simulator of the paper's resource world;

@@ -19,6 +19,7 @@ PACKAGE = ROOT / "cogarch"
 #: do not import each other. ``agents.reinforcement`` (what RL learners share) sits below the
 #: Gymnasium environment ``gym``, which sits below the deep agents ``agents.deep*``.
 LAYERS: list[tuple[str, ...]] = [
+    ("text",),
     ("errors",),
     ("events", "files", "metrics"),
     ("scenario",),

@@ -2,16 +2,21 @@
 
 from __future__ import annotations
 
-from typing import Literal
+from typing import TYPE_CHECKING, Literal, TypeAlias
 
 from pydantic import Field
 
 from cogarch.agents.base import AgentParams, triple
 
 #: Choice parameters must be positive: alpha_k + |w_jk| divides, and |w_jk| may be 0.
-PositiveTriple = triple(gt=0.0)
-NonNegativeTriple = triple(ge=0.0)
-UnitTriple = triple(ge=0.0, le=1.0)
+if TYPE_CHECKING:  # to a type checker each is a plain (S, A, R) triple
+    PositiveTriple: TypeAlias = tuple[float, float, float]
+    NonNegativeTriple: TypeAlias = tuple[float, float, float]
+    UnitTriple: TypeAlias = tuple[float, float, float]
+else:
+    PositiveTriple = triple(gt=0.0)
+    NonNegativeTriple = triple(ge=0.0)
+    UnitTriple = triple(ge=0.0, le=1.0)
 #: Most category nodes: each holds a row per channel, so this bounds the network's memory.
 MAX_CAPACITY = 1_000_000
 
