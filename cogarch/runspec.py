@@ -15,7 +15,7 @@ from __future__ import annotations
 
 import hashlib
 import json
-from collections.abc import Mapping
+from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -27,6 +27,35 @@ from cogarch.scenario.model import Mode, Scenario, check_mode, check_seed, check
 
 #: One parameter override, e.g. ``("eta", 0.3)``; a run keeps them sorted by key.
 Override = tuple[str, Any]
+
+
+def parse_overrides(items: Iterable[str], agents: Sequence[str]) -> dict[str, dict[str, Any]]:
+    """``KEY=VALUE`` items as parameter overrides per agent name (``--set`` of the commands).
+
+    ``KEY`` applies to every agent of ``agents``; ``AGENT.KEY`` to that agent only. VALUE is read
+    as a YAML scalar or list (``0.3``, ``true``, ``[0.3, 0.2, 0.5]``, ``sarsa``); the values are
+    validated when a run is built.
+    """
+    import yaml
+
+    out: dict[str, dict[str, Any]] = {a: {} for a in agents}
+    for item in items:
+        key, eq, text = item.partition("=")
+        key = key.strip()
+        if not eq or not key:
+            raise FieldError("set", "expected KEY=VALUE (or AGENT.KEY=VALUE)", value=repr(item))
+        try:
+            value = yaml.safe_load(text) if text.strip() else ""
+        except yaml.YAMLError:
+            raise FieldError(
+                "set", "VALUE is not a YAML scalar or list", value=repr(item)
+            ) from None
+        target, dot, param = key.rpartition(".")
+        if dot and target not in out:
+            raise FieldError("set", f"agent {target!r} is not in this run", value=repr(item))
+        for agent in [target] if dot else agents:
+            out[agent][param] = value
+    return out
 
 
 def scenario_hash(scenario: Scenario) -> str:

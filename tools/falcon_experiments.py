@@ -21,6 +21,7 @@ import numpy as np
 
 from cogarch.agents import AGENTS, make_agent
 from cogarch.agents.falcon import FalconParams
+from cogarch.runspec import parse_overrides
 from cogarch.metrics import moving_average
 from cogarch.runner import run
 from cogarch.scenario.builtin import chain_scenario
@@ -86,10 +87,8 @@ def eat_report(seeds: int, overrides: dict[str, Any]) -> None:
 
 
 def parse_set(items: list[str]) -> dict[str, Any]:
-    out: dict[str, Any] = {}
-    for item in items:
-        key, _, value = item.partition("=")
-        out[key] = json.loads(value) if value[:1] in "[{0123456789-tf" else value
+    """``KEY=VALUE`` overrides of TD-FALCON's parameters (the commands' ``--set`` parser)."""
+    out = parse_overrides(items, ["falcon"])["falcon"]
     FalconParams(**out)  # fail early on a bad key or value
     return out
 

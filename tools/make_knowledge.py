@@ -12,12 +12,12 @@ a scenario or the agent changed. tests/test_knowledge.py checks the committed fi
 from __future__ import annotations
 
 import argparse
-import hashlib
 import sys
 from pathlib import Path
 
 import networkx as nx
 
+from cogarch import runspec
 from cogarch.graphio import dumps_graph
 from cogarch.runner import run
 from cogarch.scenario import Scenario, load_scenario
@@ -29,8 +29,8 @@ SCENARIOS = tuple(f"paper-{n}" for n in PAPER_LEVELS)
 
 
 def scenario_hash(sc: Scenario) -> str:
-    """A short hash of the scenario's content (not its comments or layout)."""
-    return hashlib.sha256(sc.model_dump_json().encode("utf-8")).hexdigest()[:16]
+    """The scenario's content hash (the one of :mod:`cogarch.runspec`), first 16 digits."""
+    return runspec.scenario_hash(sc)[:16]
 
 
 def scenario_of(name: str) -> Scenario:

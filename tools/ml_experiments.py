@@ -21,10 +21,10 @@ from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
 from typing import Any
 
-import yaml
 
 from cogarch.agents.ml import MLParams
 from cogarch.experiments.paper import FIG2_LEARNED_ALL
+from cogarch.runspec import parse_overrides
 from cogarch.runner import run
 from cogarch.scenario import load_scenario
 from cogarch.scenario.model import MODES
@@ -174,10 +174,7 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
                     help="override an ML parameter (validated by MLParams)")
     args = ap.parse_args(argv)
-    overrides: dict[str, Any] = {}
-    for item in args.set:
-        key, _, value = item.partition("=")
-        overrides[key] = yaml.safe_load(value)
+    overrides = parse_overrides(args.set, ["ml"])["ml"]
     MLParams.model_validate(overrides)  # fail early on a bad key or value
     if overrides:
         print(f"ML parameter overrides: {overrides}\n")

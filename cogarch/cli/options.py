@@ -97,28 +97,8 @@ def fmt_stat(stat: Any) -> str:
     return f"{stat.median:,.0f}{spread} {stat.count}/{stat.runs}"
 
 
-
 def parse_sets(values: list[str] | None, agents: list[str]) -> dict[str, dict[str, Any]]:
-    """``--set KEY=VALUE`` (repeatable) as parameter overrides per agent name.
+    """``--set KEY=VALUE`` (repeatable) as parameter overrides per agent name."""
+    from cogarch.runspec import parse_overrides
 
-    ``KEY`` applies to every agent run; ``AGENT.KEY`` to that agent only. VALUE is read as a
-    YAML scalar or list (``0.3``, ``true``, ``[0.3, 0.2, 0.5]``, ``sarsa``).
-    """
-    import yaml
-
-    out: dict[str, dict[str, Any]] = {a: {} for a in agents}
-    for item in values or ():
-        key, eq, text = item.partition("=")
-        key = key.strip()
-        if not eq or not key:
-            raise UsageError(f"--set {item!r}: expected KEY=VALUE (or AGENT.KEY=VALUE)")
-        try:
-            value = yaml.safe_load(text) if text.strip() else ""
-        except yaml.YAMLError:
-            raise UsageError(f"--set {item!r}: VALUE is not a YAML scalar or list") from None
-        target, dot, param = key.rpartition(".")
-        if dot and target not in out:
-            raise UsageError(f"--set {item!r}: agent {target!r} is not in this run")
-        for agent in [target] if dot else agents:
-            out[agent][param] = value
-    return out
+    return parse_overrides(values or (), agents)

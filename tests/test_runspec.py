@@ -1,0 +1,116 @@
+"""RunSpec resolves a run once: defaults, limits, NAME@PRESET and --set overrides."""
+
+from __future__ import annotations
+
+import hashlib
+import json
+
+import pytest
+
+from cli_helpers import cli
+from cogarch.agents import AGENTS, AgentEntry, AgentParams, AgentSpec
+from cogarch.agents.random import RandomAgent
+from cogarch.errors import FieldError
+from cogarch.runner import run
+from cogarch.runspec import RunSpec, parse_overrides, scenario_hash
+from cogarch.scenario.builtin import chain_scenario
+from cogarch.scenario.model import MAX_STEPS, check_mode, check_seed, check_steps
+
+
+class PresetParams(AgentParams):
+    """A test agent's parameters with a ``preset`` (no shipped agent has one yet)."""
+
+    preset: str = "paper"
+    speed: float = 1.0
+
+
+class PresetAgent(RandomAgent):
+    name = "presetty"
+
+    def __init__(self, params: PresetParams | None = None) -> None:
+        self.params = params or PresetParams()
+
+
+@pytest.fixture
+def presetty(monkeypatch):
+    entry = AgentEntry("presetty", "test agent", __name__, "PresetAgent", "PresetParams")
+    monkeypatch.setitem(AGENTS, "presetty", entry)
+    return entry
+
+
+def test_defaults_come_from_the_scenario():
+    sc = chain_scenario(3)
+    spec = RunSpec.build(sc, agent="random")
+    assert (spec.mode, spec.seed, spec.steps) == (sc.environment.mode, sc.seed, sc.steps)
+    assert spec.label == "random" and spec.overrides == ()
+
+
+def test_run_ids_without_overrides_are_the_ones_they_always_were():
+    sc = chain_scenario(3)
+    spec = RunSpec.build(sc, agent="ml", mode="graded", seed_index=2, seed=7, steps=500)
+    key = f"{scenario_hash(sc)}|ml|graded|7|500"
+    digest = hashlib.sha256(key.encode("utf-8")).hexdigest()[:10]
+    assert spec.run_id == f"paper-3.graded.ml.s002.{digest}"
+
+
+def test_overrides_name_a_different_run_and_are_recorded():
+    sc = chain_scenario(3)
+    plain = RunSpec.build(sc, agent="ml", steps=300, seed=1)
+    tuned = RunSpec.build(sc, agent="ml", steps=300, seed=1, overrides={"eta": 0.5})
+    assert tuned.run_id != plain.run_id and tuned.params().eta == 0.5
+    record = run(sc, "ml", steps=300, seed=1, overrides={"eta": 0.5}).record
+    assert record["agent"] == "ml" and record["overrides"] == {"eta": 0.5}
+    assert "overrides" not in run(sc, "ml", steps=300, seed=1).record
+
+
+def test_limits_are_checked_with_the_field_named():
+    assert check_steps(MAX_STEPS) == MAX_STEPS and check_seed(0) == 0
+    assert check_mode("graded") == "graded"
+    with pytest.raises(FieldError, match=r"^steps 0: expected 1 to 100,000,000$"):
+        check_steps(0)
+    with pytest.raises(FieldError, match=r"^seed -1: expected 0 to 2\*\*63 - 1$"):
+        check_seed(-1)
+    with pytest.raises(FieldError, match=r"^mode 'fast': expected normal or graded$") as err:
+        RunSpec.build(chain_scenario(3), agent="random", mode="fast")
+    assert err.value.named("--mode") == "--mode 'fast': expected normal or graded"
+
+
+def test_preset_needs_an_agent_with_a_preset_parameter(presetty):
+    with pytest.raises(FieldError, match="agent 'random' has no presets"):
+        AgentSpec.parse("random@paper")
+    with pytest.raises(FieldError, match="expected NAME or NAME@PRESET"):
+        AgentSpec.parse("presetty@")
+    spec = RunSpec.build(chain_scenario(3), agent="presetty@fast", steps=50)
+    assert spec.label == "presetty@fast" and spec.params().preset == "fast"
+    assert ".presetty@fast." in spec.run_id
+    record = run(chain_scenario(3), "presetty@fast", steps=50).record
+    assert record["agent"] == "presetty@fast" and record["overrides"] == {"preset": "fast"}
+
+
+def test_parse_overrides_applies_keys_to_all_or_one_agent():
+    got = parse_overrides(["eta=0.3", "q.bins=[1, 2]", "ml.rule=sarsa"], ["ml", "q"])
+    assert got == {"ml": {"eta": 0.3, "rule": "sarsa"}, "q": {"eta": 0.3, "bins": [1, 2]}}
+    for bad, why in [("eta", "expected KEY=VALUE"), ("x.eta=1", "agent 'x' is not in this run"),
+                     ("eta=[1", "not a YAML scalar")]:
+        with pytest.raises(FieldError, match=why):
+            parse_overrides([bad], ["ml"])
+
+
+def test_bad_override_values_name_the_parameter():
+    with pytest.raises(FieldError, match="agent 'ml' parameter nonsense"):
+        RunSpec.build(chain_scenario(3), agent="ml", overrides={"nonsense": 1})
+
+
+def test_cli_set_and_preset(tmp_path, capsys):
+    out = tmp_path / "r.json"
+    code, _, err = cli(["run", "paper-6", "--steps", "200", "--set", "eta=0.5", "-q", "--out",
+                        str(out)], capsys)
+    assert code == 0, err
+    assert json.loads(out.read_text())["overrides"] == {"eta": 0.5}
+    code, _, err = cli(["run", "paper-6", "--agent", "ml@paper", "--steps", "5"], capsys)
+    assert code == 2 and "--agent: 'ml@paper': agent 'ml' has no presets" in err
+    code, _, err = cli(["run", "paper-6", "--steps", "5", "--set", "zz=1"], capsys)
+    assert code == 2 and "--set: agent 'ml' parameter zz" in err
+    code, _, err = cli(["compare", "paper-6", "--agents", "random,q", "--steps", "50",
+                        "--seeds", "1", "--workers", "1", "--set", "q.bins=3", "-q"], capsys)
+    assert code == 0, err
