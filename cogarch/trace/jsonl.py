@@ -14,9 +14,10 @@ from types import TracebackType
 from typing import IO, Any, Literal
 
 from pydantic import BaseModel, ConfigDict, Field, TypeAdapter, ValidationError
+from pydantic_core import from_json
 
 from cogarch.errors import CogarchError
-from cogarch.events import StepEvent
+from cogarch.events import ENVELOPE, StepEvent
 from cogarch.files import (
     MAX_JSON_INT,
     PendingFile,
@@ -165,11 +166,18 @@ def read_trace(path: Path | str) -> Trace:
                     f"{path}:{n}: expected a JSON object (one step event)"
                 ) from None
             raise TraceFileError(f"{path}:{n}: not a step event: {_first(exc)}") from None
-        why = _event_problem(event)
+        why = _event_problem(event) or _missing_envelope(line)
         if why is not None:
             raise TraceFileError(f"{path}:{n}: not a step event: {why}")
         events.append(event)
     return Trace(header, tuple(events))
+
+
+def _missing_envelope(line: str) -> str | None:
+    """A stored event must carry its whole envelope; the defaults are for agents, not files."""
+    data = from_json(line)
+    missing = [k for k in ENVELOPE if k not in data]
+    return f"missing field(s) {', '.join(missing)}" if missing else None
 
 
 def _first(exc: ValidationError) -> str:
