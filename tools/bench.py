@@ -35,7 +35,6 @@ import datetime as dt
 import os
 import platform
 import statistics
-import subprocess
 import sys
 import time
 import tracemalloc
@@ -47,6 +46,8 @@ import numpy as np
 
 from cogarch import __version__
 from cogarch.agents import AGENTS, Agent, agent_params, make_agent
+from cogarch.experiments.provenance import code_revision
+from cogarch.runspec import RunSpec
 from cogarch.files import check_writable
 from cogarch.files import write_json_atomic
 from cogarch.errors import UsageError
@@ -203,7 +204,7 @@ def agent_size(agent: Agent) -> dict[str, Any]:
 
 def build(name: str, scenario: Scenario) -> Agent:
     """A fresh agent ``name`` with the scenario's parameters for it."""
-    params = agent_params(name, scenario.agents.get(name))
+    params = RunSpec.build(scenario, agent=name).params(scenario)
     return make_agent(name, params=params, rules=World(scenario).rules)
 
 
@@ -517,19 +518,10 @@ def machine() -> dict[str, Any]:
         "python": platform.python_version(),
         "platform": platform.platform(),
         "versions": versions,
-        "git_commit": _git_commit(),
+        "git_commit": code_revision(),
         "started_utc": f"{dt.datetime.now(dt.UTC):%Y-%m-%d %H:%M}",
         "load_average_start": _loadavg(),
     }
-
-
-def _git_commit() -> str | None:
-    try:
-        return subprocess.run(["git", "rev-parse", "--short", "HEAD"], capture_output=True,
-                              text=True, cwd=Path(__file__).parent, timeout=10,
-                              check=True).stdout.strip() or None
-    except Exception:
-        return None
 
 
 def _loadavg() -> list[float] | None:
