@@ -17,12 +17,13 @@ from __future__ import annotations
 
 import hashlib
 import json
-from typing import Annotated, Any, Literal
+from typing import Annotated, Any
 
 from pydantic import BaseModel, ConfigDict, Field, ValidationError
 
 from cogarch import __version__
 from cogarch.runspec import RunSpec
+from cogarch.scenario.model import Mode
 from cogarch.runner import TIMING_KEYS
 from cogarch.text import shown
 
@@ -50,7 +51,7 @@ class RunRecord(BaseModel):
     seed_index: _Count
     scenario: str
     agent: str
-    mode: Literal["normal", "graded"]
+    mode: Mode
     seed: _Count
     steps: Annotated[int, Field(gt=0)]
     learned_all_at: _Count | None

@@ -18,6 +18,7 @@ from pydantic_core import from_json
 
 from cogarch.errors import CogarchError
 from cogarch.events import ENVELOPE, StepEvent
+from cogarch.scenario.model import MAX_STEPS, SEED_BOUND
 from cogarch.files import (
     MAX_JSON_INT,
     PendingFile,
@@ -111,8 +112,6 @@ class TraceWriter:
 
 #: Largest trace file read (about 600,000 steps of a full ML trace); see docs/trace-and-graphs.md.
 MAX_TRACE_BYTES = 1024 * 2**20
-#: Largest step index or count in a trace (the scenario limit).
-MAX_STEPS = 100_000_000
 _EVENTS = TypeAdapter(StepEvent)
 
 
@@ -124,7 +123,7 @@ class _Header(BaseModel):
     scenario: str = Field(default="?", max_length=200)
     agent: str = Field(default="?", max_length=200)
     mode: str = Field(default="?", max_length=20)
-    seed: int | str = Field(default="?", ge=0, lt=2**63)
+    seed: int | str = Field(default="?", ge=0, lt=SEED_BOUND)
     steps: int | None = Field(default=None, ge=0, le=MAX_STEPS)
 
 
