@@ -38,8 +38,9 @@ from typing import Any, cast
 
 import yaml
 from pydantic import ValidationError
-from yaml.composer import ComposerError
+from yaml.composer import Composer, ComposerError
 from yaml.constructor import SafeConstructor
+from yaml.resolver import Resolver
 from yaml.nodes import MappingNode, Node, ScalarNode, SequenceNode
 
 from cogarch.errors import Problem, ScenarioError
@@ -49,6 +50,11 @@ from cogarch.text import shown
 
 MAX_BYTES = 16 * 1024 * 1024
 MAX_DEPTH = 32
+#: Most values (scalars, lists, mappings, keys included) in one document: a scenario at every
+#: limit has about 40,000, so this refuses a huge document before it costs time and memory.
+MAX_NODES = 100_000
+#: Most items in one list or mapping (a sweep's seed list may have 10,000).
+MAX_COLLECTION = 10_000
 #: Longest number literal: far beyond any meaningful value, short enough to convert cheaply.
 MAX_NUMBER_CHARS = 100
 
@@ -100,10 +106,12 @@ class _NotAllowed(ComposerError):
     """A construct that is valid YAML but refused in scenarios (aliases)."""
 
 
-class _ScenarioLoader(yaml.SafeLoader):
-    """A SafeLoader that only composes (we never call its constructor) and rejects aliases."""
+class _RejectAliases(Composer):
+    """The composer, refusing aliases before it would resolve one, and deep nesting before it
+    would recurse (so the error has a line, and Python's recursion limit is never reached)."""
 
-    yaml_implicit_resolvers = _implicit_resolvers()
+    _depth = 0
+    _nodes = 0
 
     def compose_node(self, parent: Node | None, index: Any) -> Node | None:
         if self.check_event(yaml.AliasEvent):
@@ -111,7 +119,55 @@ class _ScenarioLoader(yaml.SafeLoader):
             raise _NotAllowed(
                 None, None, f"aliases (*{event.anchor}) are not allowed", event.start_mark
             )
-        return super().compose_node(parent, index)
+        if self._depth > MAX_DEPTH + 1:
+            raise _NotAllowed(
+                None, None, f"nested more than {MAX_DEPTH} levels deep",
+                self.peek_event().start_mark,
+            )
+        self._nodes += 1
+        if self._nodes > MAX_NODES:
+            raise _NotAllowed(
+                None, None, f"more than {MAX_NODES:,} values in one file",
+                self.peek_event().start_mark,
+            )
+        self._depth += 1
+        try:
+            node = Composer.compose_node(self, parent, index)
+        finally:
+            self._depth -= 1
+        if isinstance(node, SequenceNode | MappingNode) and len(node.value) > MAX_COLLECTION:
+            what = "a list" if isinstance(node, SequenceNode) else "a mapping"
+            raise _NotAllowed(
+                None, None, f"{what} of {len(node.value):,} items (at most {MAX_COLLECTION:,})",
+                node.start_mark,
+            )
+        return node  # type: ignore[no-any-return]
+
+
+class _ScenarioLoader(_RejectAliases, yaml.SafeLoader):
+    """A SafeLoader that only composes (we never call its constructor) and rejects aliases."""
+
+    yaml_implicit_resolvers = _implicit_resolvers()
+
+
+try:  # libyaml's event parser, with our Python composer and resolvers: about 10x faster
+    from yaml._yaml import CParser
+except ImportError:  # PyYAML built without libyaml
+    _Loader: type = _ScenarioLoader
+else:
+
+    class _FastScenarioLoader(_RejectAliases, CParser, SafeConstructor, Resolver):  # type: ignore[misc]
+        """:class:`_ScenarioLoader` with libyaml parsing the text."""
+
+        yaml_implicit_resolvers = _implicit_resolvers()
+
+        def __init__(self, stream: str) -> None:
+            CParser.__init__(self, stream)
+            Composer.__init__(self)
+            SafeConstructor.__init__(self)
+            Resolver.__init__(self)
+
+    _Loader = _FastScenarioLoader
 
 
 # ---------------------------------------------------------------------------------------------
@@ -257,9 +313,17 @@ class _Locator:
         return Problem(self.source, line, col, format_path(path), reason)
 
 
+#: Most problems listed for one file; the rest are counted.
+MAX_PROBLEMS = 50
+
+
 def _sorted(problems: list[Problem]) -> list[Problem]:
-    unique = list(dict.fromkeys(problems))
-    return sorted(unique, key=lambda p: (p.line or 0, p.column or 0))
+    unique = sorted(dict.fromkeys(problems), key=lambda p: (p.line or 0, p.column or 0))
+    if len(unique) <= MAX_PROBLEMS:
+        return unique
+    rest = len(unique) - MAX_PROBLEMS
+    last = Problem(unique[0].file, None, None, "", f"... and {rest:,} more problems")
+    return [*unique[:MAX_PROBLEMS], last]
 
 
 def _under(path: Path, bad: set[Path]) -> bool:
@@ -325,7 +389,7 @@ def _yaml_problem(exc: yaml.YAMLError, text: str, source: str) -> Problem:
 def _compose(text: str, source: str) -> Node:
     """The single document's root node; errors for syntax, several documents, empty input."""
     try:
-        root = yaml.compose(text, Loader=_ScenarioLoader)
+        root = yaml.compose(text, Loader=_Loader)
     except yaml.YAMLError as exc:
         raise ScenarioError([_yaml_problem(exc, text, source)]) from None
     except RecursionError:

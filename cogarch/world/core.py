@@ -35,10 +35,11 @@ class Visibility:
 
     @classmethod
     def of(cls, index: int, stage: Stage, n_actions: int) -> Visibility:
+        actions = stage.actions
         mask = np.zeros(n_actions, dtype=bool)
-        mask[list(stage.actions)] = True
+        mask[np.fromiter(actions, dtype=np.int64, count=len(actions))] = True
         mask.setflags(write=False)
-        return cls(index, stage.sensors, stage.motors, stage.resources, stage.actions, mask)
+        return cls(index, stage.sensors, stage.motors, stage.resources, actions, mask)
 
 
 @dataclass(frozen=True, slots=True)
@@ -107,8 +108,9 @@ class World:
         self._rate = [p.rate for p in specs]
         self._max = [p.max for p in specs]
         self._p0 = [min(p.initial, p.max) for p in specs]
-        n = self.rules.n_actions
-        self._visibility = [Visibility.of(i, st, n) for i, st in enumerate(self.rules.stages)]
+        # Built when a run reaches the stage, and only the current one is kept: all stages of
+        # a 1,000-level graded world at once would need hundreds of GB.
+        self._visible: Visibility | None = None
         self._rng: np.random.Generator | None = None
 
     def knowledge(self, params: Mapping[str, Any] | None = None) -> Knowledge:
@@ -134,7 +136,7 @@ class World:
         self._f = [math.exp(-k / tau) for k, tau in zip(self._k, self._tau)]
         self._pains = list(self._p0)
         self._stage = 0
-        self._vis = self._visibility[0]
+        self._vis = self._visibility(0)
         self._introduced = [i in self._vis.resources for i in range(len(self._k))]
         self._mask = self._vis.mask
         self._next_at = self._next_stage_at()
@@ -199,6 +201,12 @@ class World:
         f, intro = self._f, self._introduced
         return tuple(f[i] if intro[i] else 0.0 for i in range(len(f)))
 
+    def _visibility(self, index: int) -> Visibility:
+        """Stage ``index``'s visibility; the same object for every step of that stage."""
+        if self._visible is None or self._visible.stage != index:
+            self._visible = Visibility.of(index, self.rules.stages[index], self.rules.n_actions)
+        return self._visible
+
     def _next_stage_at(self) -> int:
         nxt = self._stage + 1
         return self.rules.stages[nxt].at if nxt < len(self.rules.stages) else -1
@@ -207,6 +215,6 @@ class World:
         while self._t == self._next_at:
             self._stage += 1
             self._next_at = self._next_stage_at()
-        self._vis = self._visibility[self._stage]
+        self._vis = self._visibility(self._stage)
         self._mask = self._vis.mask
         self._introduced = [i in self._vis.resources for i in range(len(self._k))]

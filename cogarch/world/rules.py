@@ -27,13 +27,25 @@ class Rule:
 
 @dataclass(frozen=True, slots=True)
 class Stage:
-    """What is visible from step ``at`` on (cumulative over earlier stages)."""
+    """What is visible from step ``at`` on (cumulative over earlier stages).
+
+    The visible pairs are not stored: at 1,000 levels a graded world has 1,000 stages of up to
+    a million pairs each. :attr:`actions` builds them when asked (the world asks once per stage
+    it reaches), so a rule table is O(stages x names) in memory, about 50 MB at the limits.
+    """
 
     at: int
     sensors: frozenset[int]
     motors: frozenset[int]
     resources: frozenset[int]  # introduced resources; the others are plentiful and hidden
-    actions: tuple[int, ...]  # visible (sensor, motor) pairs, sorted
+    n_motors: int
+
+    @property
+    def actions(self) -> tuple[int, ...]:
+        """Visible (sensor, motor) pairs as action ids, sorted."""
+        ms = sorted(self.motors)
+        nm = self.n_motors
+        return tuple(s * nm + m for s in sorted(self.sensors) for m in ms)
 
 
 @dataclass(frozen=True)
@@ -195,14 +207,13 @@ def _stages(
             for r in visible_rules
             if r.consumes is not None and r.consumes not in restorable
         }
-        actions = tuple(sorted(s * len(motors) + m for s in vis_s for m in vis_m))
         out.append(
             Stage(
                 at=at,
                 sensors=frozenset(vis_s),
                 motors=frozenset(vis_m),
                 resources=frozenset(x for x in introduced if x is not None),
-                actions=actions,
+                n_motors=len(motors),
             )
         )
     return tuple(out)
