@@ -34,7 +34,7 @@ import os
 import re
 from collections.abc import Callable
 from dataclasses import dataclass, field
-from typing import Any, cast
+from typing import TYPE_CHECKING, Any, cast
 
 import yaml
 from pydantic import ValidationError
@@ -113,6 +113,12 @@ class _RejectAliases(Composer):
     _depth = 0
     _nodes = 0
 
+    if TYPE_CHECKING:  # provided by the parser it is mixed with
+
+        def check_event(self, *choices: Any) -> bool: ...
+
+        def peek_event(self) -> Any: ...
+
     def compose_node(self, parent: Node | None, index: Any) -> Node | None:
         if self.check_event(yaml.AliasEvent):
             event = self.peek_event()
@@ -141,7 +147,7 @@ class _RejectAliases(Composer):
                 None, None, f"{what} of {len(node.value):,} items (at most {MAX_COLLECTION:,})",
                 node.start_mark,
             )
-        return node  # type: ignore[no-any-return]
+        return node
 
 
 class _ScenarioLoader(_RejectAliases, yaml.SafeLoader):
@@ -156,7 +162,7 @@ except ImportError:  # PyYAML built without libyaml
     _Loader: type = _ScenarioLoader
 else:
 
-    class _FastScenarioLoader(_RejectAliases, CParser, SafeConstructor, Resolver):  # type: ignore[misc]
+    class _FastScenarioLoader(_RejectAliases, CParser, SafeConstructor, Resolver):
         """:class:`_ScenarioLoader` with libyaml parsing the text."""
 
         yaml_implicit_resolvers = _implicit_resolvers()
