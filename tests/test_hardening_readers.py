@@ -148,3 +148,38 @@ def test_a_sweep_file_is_read_with_the_scenario_loaders_bounds(tmp_path):
         load_sweep(path)
     with pytest.raises(ScenarioError, match="is a folder"):
         load_sweep(tmp_path)
+
+
+STRICT_GRAPH_CASES = {
+    "version_1_5": (lambda d: set_at(d, ["graph", "version"], 1.5), "format version 1.5"),
+    "version_text": (lambda d: set_at(d, ["graph", "version"], "1"), "format version '1'"),
+    "version_true": (lambda d: set_at(d, ["graph", "version"], True), "format version True"),
+    "directed_no": (lambda d: set_at(d, ["directed"], "no"), "'directed' must be true"),
+    "label_number": (lambda d: set_at(d, ["nodes", 0, "label"], 5), "'label' must be text"),
+    "label_escape": (
+        lambda d: set_at(d, ["nodes", 0, "label"], "\x1b[2Jgone"), "holds control characters"
+    ),
+}
+
+
+@pytest.mark.parametrize("case", sorted(STRICT_GRAPH_CASES))
+def test_a_graph_json_the_schema_used_to_accept_is_refused(tmp_path, capsys, case):
+    mutate, message = STRICT_GRAPH_CASES[case]
+    data = graph_json()
+    mutate(data)
+    path = tmp_path / "g.json"
+    path.write_text(json.dumps(data), encoding="utf-8")
+    code, _, err = cli(["graph", "show", str(path)], capsys)
+    assert code == 2 and message in err and "\x1b" not in err
+
+
+def test_a_graphml_file_with_two_graphs_is_refused(tmp_path, capsys):
+    from cogarch.graphio import dumps_graph
+
+    one = dumps_graph(read_graph(KNOWLEDGE), ".graphml")
+    head, _, rest = one.partition("<graph ")
+    body, _, tail = rest.rpartition("</graph>")
+    path = tmp_path / "two.graphml"
+    path.write_text(f"{head}<graph {body}</graph><graph {body}</graph>{tail}", encoding="utf-8")
+    code, _, err = cli(["graph", "show", str(path)], capsys)
+    assert code == 2 and "holds 2" in err

@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from xml.etree.ElementTree import ParseError
+from xml.etree.ElementTree import ParseError, fromstring
 
 import networkx as nx
 
@@ -14,7 +14,20 @@ def dumps(graph: nx.DiGraph) -> str:
     return "\n".join(nx.generate_graphml(flat_copy(graph), prettyprint=True)) + "\n"
 
 
+_GRAPH = "{http://graphml.graphdrawing.org/xmlns}graph"
+
+
 def loads(text: str, *, source: str) -> nx.DiGraph:
+    try:
+        root = fromstring(text)
+    except ParseError as exc:
+        line, col = exc.position
+        raise GraphFileError(f"{source}:{line}:{col}: not valid XML: {exc}") from None
+    graphs = len(root.findall(_GRAPH)) + len(root.findall("graph"))
+    if graphs > 1:
+        raise GraphFileError(
+            f"{source}: a concept graph file holds one graph, this one holds {graphs}"
+        )
     try:
         graph = nx.parse_graphml(text, force_multigraph=False)
     except ParseError as exc:

@@ -44,7 +44,11 @@ def loads(text: str, *, source: str) -> nx.DiGraph:
                 )
     if data.get("multigraph"):
         raise GraphFileError(f"{source}: a multigraph is not a concept graph")
-    if data.get("directed") is False:
-        raise GraphFileError(f"{source}: an undirected graph is not a concept graph")
+    if data.get("multigraph") not in (None, False):
+        raise GraphFileError(f"{source}: field 'multigraph' must be false")
+    if data.get("directed", True) is not True:
+        raise GraphFileError(
+            f"{source}: field 'directed' must be true (an undirected graph is not a concept graph)"
+        )
     data = {**data, "directed": True, "multigraph": False}
     return nx.node_link_graph(data, edges="edges")

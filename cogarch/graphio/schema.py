@@ -16,6 +16,7 @@ import networkx as nx
 
 from cogarch.concepts import EDGE_KINDS, FORMAT_NAME, FORMAT_VERSION
 from cogarch.errors import GraphFileError
+from cogarch.text import escape_controls, shown
 
 #: Fields with a fixed type; a file may store them as text (GraphML, GEXF) or ints (JSON).
 FLOAT_FIELDS = ("weight", "bias")
@@ -115,7 +116,7 @@ def _coerce(problems: _Problems, where: str, key: str, value: Any) -> Any:
             if str(value).lower() in ("true", "false"):
                 return str(value).lower() == "true"
             raise ValueError
-    except (TypeError, ValueError):
+    except (TypeError, ValueError, OverflowError):
         kind = (
             "a number"
             if key in FLOAT_FIELDS
@@ -123,7 +124,7 @@ def _coerce(problems: _Problems, where: str, key: str, value: Any) -> Any:
             if key in INT_FIELDS
             else ("true or false")
         )
-        problems.add(where, f"field {key!r} must be {kind}, got {value!r}")
+        problems.add(where, f"field {key!r} must be {kind}, got {shown(value)}")
         return None
     return value
 
@@ -137,17 +138,13 @@ def _check_header(graph: nx.DiGraph, problems: _Problems) -> None:
     version = graph.graph.get("version")
     if version is None:
         problems.add("graph", f"missing field 'version' (expected {FORMAT_VERSION})")
-    else:
-        try:
-            v = int(version)
-        except (TypeError, ValueError):
-            v = None
-        if v != FORMAT_VERSION or isinstance(version, bool):
-            problems.add(
-                "graph",
-                f"format version {version!r} is not supported (this cogarch reads version "
-                f"{FORMAT_VERSION})",
-            )
+    elif type(version) is not int or version != FORMAT_VERSION:
+        # Exactly the integer: 1.5, "1" and true are not version 1.
+        problems.add(
+            "graph",
+            f"format version {shown(version)} is not supported (this cogarch reads version "
+            f"{FORMAT_VERSION})",
+        )
     # Stop early: a file of another format would otherwise list every node as a problem.
     problems.raise_if_any()
 
@@ -164,6 +161,7 @@ def validate(graph: nx.DiGraph, *, source: str) -> nx.DiGraph:
         problems.add("graph", "must be a directed graph without parallel edges")
         problems.raise_if_any()
     _check_header(graph, problems)
+    _check_text(graph, problems)
     clean = nx.DiGraph()
     clean.graph.update(graph.graph)
     clean.graph["version"] = FORMAT_VERSION
@@ -178,6 +176,27 @@ def validate(graph: nx.DiGraph, *, source: str) -> nx.DiGraph:
             clean.add_edge(u, v, **attrs)
     problems.raise_if_any()
     return clean
+
+
+def _check_text(graph: nx.DiGraph, problems: _Problems) -> None:
+    """Ids and labels are text, and no text holds control characters (they reach terminals)."""
+
+    def bad(value: Any) -> bool:
+        return isinstance(value, str) and escape_controls(value) != value
+
+    for key, value in graph.graph.items():
+        if bad(key) or bad(value):
+            problems.add("graph", f"field {shown(key)} holds control characters")
+    for node, data in graph.nodes(data=True):
+        if bad(node) or any(bad(k) or bad(v) for k, v in data.items()):
+            problems.add(f"node {shown(node)}", "holds control characters")
+        if "label" in data and not isinstance(data["label"], str):
+            got = shown(data["label"])
+            problems.add(f"node {shown(node)}", f"field 'label' must be text, got {got}")
+    for u, v, data in graph.edges(data=True):
+        if any(bad(k) or bad(x) for k, x in data.items()):
+            problems.add(f"edge {shown(u)} -> {shown(v)}", "holds control characters")
+    problems.raise_if_any()
 
 
 def _check_node(problems: _Problems, node: Any, data: dict[str, Any]) -> dict[str, Any] | None:
