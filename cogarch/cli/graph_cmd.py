@@ -48,47 +48,71 @@ def _resource_text(graph: nx.DiGraph, res: str, data: dict) -> Text:
     return text
 
 
-def _add_goal(
-    tree: Tree,
-    graph: nx.DiGraph,
-    goal: str,
-    data: dict,
-    kind: str,
-    seen: set[str],
-    path: frozenset[str],
-) -> None:
-    """A goal under what it serves; below it, the goals restoring what it consumes.
+#: Deepest nesting drawn; a deeper chain continues in a tree of its own (numbered), so each
+#: printed line stays short and the output grows linearly with the graph.
+MAX_TREE_DEPTH = 40
 
-    A goal's consumed resource is shown on its own line (one tree level per chain level); only
-    a goal consuming several resources gets one branch per resource.
-    """
-    seen.add(goal)
+
+def _goal_label(graph: nx.DiGraph, goal: str, data: dict, kind: str) -> tuple[Text, list]:
+    """A goal's line (with its consumed resource when it has one) and what it consumes."""
     consumed = _consumed(graph, goal)
     label = Text(graph.nodes[goal].get("label", goal), style="bold green")
     label.append(f" {kind} {_weight(data)}", style="dim")
-    for res, cdata in consumed:
-        seen.update((res, f"abstract:{res.partition(':')[2]}"))
-        if len(consumed) == 1:
-            label.append(" | ", style="dim")
-            label.append_text(_resource_text(graph, res, cdata))
-    branch = tree.add(label)
-    if goal in path:
-        branch.add(Text("(cycle)", style="dim"))
-        return
-    for res, cdata in consumed:
-        sub = branch if len(consumed) == 1 else branch.add(_resource_text(graph, res, cdata))
+    if len(consumed) == 1:
+        label.append(" | ", style="dim")
+        label.append_text(_resource_text(graph, *consumed[0]))
+    return label, consumed
+
+
+def graph_tree(graph: nx.DiGraph, *, title: str) -> tuple[Tree, list[str]]:
+    """The tree from each primitive pain down, and the nodes no pain reaches.
+
+    Each goal is drawn in full once; where it appears again (a goal serving two others, or a
+    cycle) its line says ``(shown above)`` and its subtree is not repeated, so the output is
+    linear in the graph. Built with an explicit stack: no recursion limit on long chains.
+    A goal's consumed resource is shown on its own line (one tree level per chain level); only
+    a goal consuming several resources gets one branch per resource.
+    """
+    root = Tree(Text(title, style="bold"))
+    seen: set[str] = set()
+    expanded: set[str] = set()
+    more: list[tuple[str, dict, str]] = []  # chains continued in a tree of their own
+    # (parent, goal, edge data, kind, depth)
+    stack: list[tuple[Tree, str, dict, str, int]] = []
+
+    def push_restorers(sub: Tree, res: str, depth: int) -> None:
         restorers = _serving(graph, res, "restores")
         if not restorers:
             name = graph.nodes[res].get("label", res)
             sub.add(Text(f"nothing known restores {name}", style="dim"))
-        for g2, rdata in restorers:
-            _add_goal(sub, graph, g2, rdata, "restores", seen, path | {goal})
+        for g2, rdata in reversed(restorers):
+            stack.append((sub, g2, rdata, "restores", depth + 1))
 
+    def drain() -> None:
+        while stack:
+            parent, goal, data, kind, depth = stack.pop()
+            seen.add(goal)
+            label, consumed = _goal_label(graph, goal, data, kind)
+            for res, _ in consumed:
+                seen.update((res, f"abstract:{res.partition(':')[2]}"))
+            if goal in expanded:
+                label.append(" (shown above)", style="dim")
+                parent.add(label)
+                continue
+            if depth > MAX_TREE_DEPTH:
+                number = len(more) + 1
+                parent.add(Text(f"... continued in [{number}]", style="dim"))
+                more.append((goal, data, kind))
+                continue
+            expanded.add(goal)
+            branch = parent.add(label)
+            subs = [
+                (res, branch if len(consumed) == 1 else branch.add(_resource_text(graph, res, d)))
+                for res, d in consumed
+            ]
+            for res, sub in reversed(subs):
+                push_restorers(sub, res, depth)
 
-def graph_tree(graph: nx.DiGraph, *, title: str) -> tuple[Tree, list[str]]:
-    """The tree from each primitive pain down, and the nodes no pain reaches."""
-    root = Tree(Text(title, style="bold"))
-    seen: set[str] = set()
     pains = [n for n, d in graph.nodes(data=True) if d.get("kind") == "pain" and d.get("primitive")]
     for pain in pains:
         seen.add(pain)
@@ -96,8 +120,16 @@ def graph_tree(graph: nx.DiGraph, *, title: str) -> tuple[Tree, list[str]]:
         goals = _serving(graph, pain, "relieves")
         if not goals:
             branch.add(Text("nothing known relieves it", style="dim"))
-        for goal, data in goals:
-            _add_goal(branch, graph, goal, data, "relieves", seen, frozenset())
+        for goal, data in reversed(goals):
+            stack.append((branch, goal, data, "relieves", 1))
+        drain()
+    done = 0
+    while done < len(more):
+        goal, data, kind = more[done]
+        done += 1
+        cont = root.add(Text(f"[{done}] continued", style="bold"))
+        stack.append((cont, goal, data, kind, 1))
+        drain()
     return root, [n for n in graph.nodes if n not in seen]
 
 
