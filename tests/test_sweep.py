@@ -152,7 +152,14 @@ def test_sweep_file_errors_are_located():
     with pytest.raises(SweepFileError, match="aliases"):
         parse_sweep("levels: &l [6]\nscenarios: *l\nagents: [oracle]\n")
     with pytest.raises(SweepFileError, match="nothing to run"):
-        parse_sweep("agents: [oracle]\n")
+        parse_sweep("levels: []\nagents: [oracle]\n")
+
+
+def test_a_sweep_without_agents_or_levels_runs_ml_and_falcon_on_the_paper_sizes():
+    spec = parse_sweep("seeds: 2\n")
+    assert spec.agents == ["ml", "falcon"] and spec.levels == [6, 10, 14, 18]
+    assert parse_sweep("scenarios: [paper-6]\n").levels == []
+    assert override(None, levels=[6]).agents == ["ml", "falcon"]
 
 
 def test_flags_override_the_file_and_bad_values_name_the_field():
@@ -188,7 +195,7 @@ def test_cli_sweep_from_file_then_resume(tmp_path, capsys):
         (["--levels", "3", "--agents", "oracle", "--seed-list", ","], "--seed-list: empty list"),
         (["--levels", "3", "--agents", "oracle", "--seeds", "0"], "--seeds: a seed count must be"),
         (["--levels", "x", "--agents", "oracle"], "--levels 'x': expected integers"),
-        (["--agents", "oracle"], "nothing to run"),
+        (["--levels", ",", "--agents", "oracle"], "--levels: empty list"),
         (["--levels", "3", "--agents", "oracle", "--modes", "sideways"], "--modes"),
         (["--levels", "3", "--agents", "oracle", "--workers", "0"], "--workers 0"),
         (

@@ -9,10 +9,13 @@ duplicate keys refused, positions kept), so its mistakes are reported the same w
     levels: [6, 10]            # built-in chains (cogarch.scenario.builtin.chain_scenario)
     scenarios: [my-world.yaml] # and/or scenario files or built-in names, relative to this file
     modes: [graded]            # default: each scenario's own mode
-    agents: [ml, falcon]
+    agents: [ml, falcon]       # the default
     seeds: 5                   # a count (derived from base_seed) or an explicit list [1, 2, 3]
     base_seed: 0
     steps: 20000               # default: each scenario's own length
+
+With neither ``levels`` nor ``scenarios`` the sweep runs the paper's sizes, levels 6, 10, 14
+and 18 (as ``cogarch sweep`` with no file does).
 """
 
 from __future__ import annotations
@@ -42,6 +45,9 @@ if TYPE_CHECKING:
 
 MAX_LEVELS = 200
 MAX_SEEDS = 10_000
+#: What a sweep runs when it names no agents, and no levels or scenarios.
+DEFAULT_AGENTS = ("ml", "falcon")
+DEFAULT_LEVELS = (6, 10, 14, 18)
 
 
 class SweepFileError(ScenarioError):
@@ -78,7 +84,7 @@ class SweepSpec(BaseModel):
     levels: list[Annotated[int, Field(ge=1, le=MAX_LEVELS)]] = []
     scenarios: list[Annotated[str, Field(min_length=1)]] = []
     modes: list[Mode] | None = None
-    agents: list[str] = Field(min_length=1)
+    agents: list[str] = Field(default_factory=lambda: list(DEFAULT_AGENTS), min_length=1)
     seeds: Annotated[int | list[int], PlainValidator(_check_seeds)] = 5
     base_seed: Annotated[int, Field(ge=0, lt=SEED_BOUND)] = 0
     steps: Annotated[int, Field(ge=1, le=MAX_STEPS)] | None = None
@@ -106,6 +112,14 @@ class SweepSpec(BaseModel):
     @classmethod
     def _levels(cls, levels: list[int]) -> list[int]:
         return _unique(levels, "level")
+
+    @model_validator(mode="before")
+    @classmethod
+    def _default_levels(cls, data: Any) -> Any:
+        """Neither levels nor scenarios: the paper's sizes."""
+        if isinstance(data, Mapping) and "levels" not in data and not data.get("scenarios"):
+            return {**data, "levels": list(DEFAULT_LEVELS)}
+        return data
 
     @model_validator(mode="after")
     def _something_to_run(self) -> SweepSpec:
