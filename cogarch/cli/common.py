@@ -23,18 +23,24 @@ class CliConsole(Console):
 
     Decided at each use, not at import: the same process may print to a terminal and to a pipe
     (tests capture stdout after the module was imported). ``COLUMNS`` is ignored off a terminal:
-    a file of results should not depend on the shell it was made in.
+    a file of results should not depend on the shell it was made in (rich reads ``COLUMNS``
+    into the width when the console is made; only a width given here is kept off a terminal).
     """
+
+    def __init__(self, *args: Any, **kwargs: Any) -> None:
+        super().__init__(*args, **kwargs)
+        self._given_width = kwargs.get("width")
 
     @property
     def size(self) -> ConsoleDimensions:
-        if self._width is None and not self.is_terminal:
+        if self._given_width is None and not self.is_terminal:
             return ConsoleDimensions(OFF_TERMINAL_WIDTH, super().size.height)
         return super().size
 
     @size.setter
     def size(self, new_size: tuple[int, int]) -> None:
         self._width, self._height = new_size
+        self._given_width = new_size[0]
 
 
 #: Results and tables go to stdout; errors go to stderr.

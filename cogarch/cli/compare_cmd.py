@@ -10,18 +10,21 @@ import typer
 from rich.markup import escape
 from rich.table import Table
 
-from cogarch.cli.common import check_writable, console, flags, print_note
+from cogarch.cli import tables
+from cogarch.cli.common import check_writable, console, flags, print_note, warn_scenario
 from cogarch.cli.main import app
 from cogarch.cli.options import (
     SET_HELP,
     backend_from_flags,
     fmt_stat,
+    has_graph,
     parse_sets,
     progress_bar,
     split_ints,
     split_names,
 )
 from cogarch.errors import UsageError
+from cogarch.text import escape_controls
 
 #: Points of the text curve table.
 CHECKPOINTS = 8
@@ -32,16 +35,15 @@ def comparison_table(cmp: Any) -> Table:
     from cogarch.experiments.aggregate import geometric_mean
 
     ratios = cmp.tail_ratios()
-    table = Table(title=f"{cmp.scenario} ({cmp.mode}): {len(cmp.records[cmp.reference])} seeds")
-    for col in (
+    table = tables.table(
         "agent",
         "learned_all_at",
         "converged_at",
         "tail pain",
         "mean pain",
         f"tail / {cmp.reference}",
-    ):
-        table.add_column(col, justify="left" if col == "agent" else "right")
+        title=f"{cmp.scenario} ({cmp.mode}): {len(cmp.records[cmp.reference])} seeds",
+    )
     for s in cmp.summaries():
         r = ratios.get(s.agent)
         ratio = (
@@ -55,7 +57,7 @@ def comparison_table(cmp: Any) -> Table:
         )
         table.add_row(
             s.agent,
-            fmt_stat(s.learned_all_at),
+            fmt_stat(s.learned_all_at, applies=has_graph(cmp.records[s.agent])),
             fmt_stat(s.converged_at),
             f"{s.tail_pain_mean:.4f} ± {s.tail_pain_sd:.4f}",
             f"{s.mean_pain:.4f}",
@@ -76,10 +78,11 @@ def curve_table(cmp: Any) -> Table:
     idx = np.unique(
         np.linspace(0, len(steps) - 1, min(CHECKPOINTS, len(steps))).round().astype(int)
     )
-    table = Table(title="moving average of P_p (window 200), mean over seeds")
-    table.add_column("step", no_wrap=True)
-    for i in idx:
-        table.add_column(f"{int(steps[i]):,}", justify="right")
+    table = tables.table(
+        "step",
+        *(f"{int(steps[i]):,}" for i in idx),
+        title="moving average of P_p (window 200), mean over seeds",
+    )
     for agent, band in bands.items():
         table.add_row(agent, *(f"{band.center[i]:.3f}" for i in idx))
     for agent, band in cmp.ratio_bands().items():
@@ -140,6 +143,7 @@ def compare(
         new_figure(width=1, height=1)  # fail now, not after the runs, if matplotlib is missing
     be = backend_from_flags(backend, workers, scheduler, connect_timeout)
     sc = resolve_scenario(scenario)
+    warn_scenario(sc, escape_controls(scenario))
     seed_arg: int | list[int] = explicit if explicit is not None else (seeds or 5)
     total = len(names) * (len(seed_arg) if isinstance(seed_arg, list) else seed_arg)
     with progress_bar(total, f"compare on {sc.name}", quiet=quiet) as on_result:

@@ -7,10 +7,10 @@ from pathlib import Path
 
 import networkx as nx
 import typer
-from rich.table import Table
 from rich.text import Text
 from rich.tree import Tree
 
+from cogarch.cli import tables
 from cogarch.cli.common import check_writable, console, err_console
 from cogarch.cli.main import app
 
@@ -176,10 +176,7 @@ def check(
             highlight=False,
         )
     cov = coverage(graph, rules)
-    table = Table(title=f"{path} against {sc.name}")
-    table.add_column("rule")
-    table.add_column("status")
-    table.add_column("detail")
+    table = tables.table("rule", "status", "detail", title=f"{path} against {sc.name}")
     for rc in cov.rules:
         detail = "; ".join(
             f"{what}: {', '.join(items)}"

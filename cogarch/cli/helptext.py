@@ -24,6 +24,12 @@ METAVAR = {
     "--backend": "local|dask",
     "--trace-level": "all|events",
     "--trace-steps": "A:B",
+    "--set": "KEY=VALUE",
+    "--plot": "PNG",
+    "--work": "DIR",
+    "--docs": "DIR",
+    "--connect-timeout": "SECONDS",
+    "--scheduler": "ADDRESS",
 }
 
 

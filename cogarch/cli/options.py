@@ -54,8 +54,12 @@ def default_workers() -> int:
 
 @contextmanager
 def progress_bar(total: int, what: str, *, quiet: bool) -> Iterator[Callable[..., None]]:
-    """A rich progress bar over runs; yields the ``on_result`` callback that advances it."""
-    if quiet:
+    """A rich progress bar over runs; yields the ``on_result`` callback that advances it.
+
+    Only on a terminal: piped or redirected, a bar cannot be redrawn and would leave its last
+    frame in the log (or a ``0/1`` frame before an error).
+    """
+    if quiet or not err_console.is_terminal:
         yield lambda task, record, skipped: None
         return
     from rich.progress import (
@@ -89,8 +93,20 @@ def progress_bar(total: int, what: str, *, quiet: bool) -> Iterator[Callable[...
         yield on_result
 
 
-def fmt_stat(stat: Any) -> str:
-    """``median [min-max] k/K`` of a step count over seeds, or ``never 0/K``."""
+#: learned_all_at of an agent that keeps no concept graph: it does not apply (not "never").
+NO_GRAPH = "n/a (no graph)"
+
+
+def has_graph(records: Any) -> bool:
+    """Whether the agent of these result records keeps a concept graph."""
+    return any(r.get("graph") for r in records)
+
+
+def fmt_stat(stat: Any, *, applies: bool = True) -> str:
+    """``median [min-max] k/K`` of a step count over seeds, ``never 0/K``, or, for a measure
+    that does not apply to the agent (``applies=False``), ``n/a (no graph)``."""
+    if not applies:
+        return NO_GRAPH
     if stat.count == 0:
         return f"never 0/{stat.runs}"
     spread = f" [{stat.lo:,}-{stat.hi:,}]" if stat.count > 1 else ""

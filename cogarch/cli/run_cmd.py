@@ -8,10 +8,19 @@ from pathlib import Path
 import typer
 from rich.table import Table
 
-from cogarch.cli.common import check_distinct, check_writable, console, err_console
+from cogarch.cli import tables
+from cogarch.cli.common import (
+    check_distinct,
+    check_writable,
+    console,
+    err_console,
+    warn_scenario,
+)
 from cogarch.cli.options import SET_HELP, parse_sets
 from cogarch.files import write_json_atomic
 from cogarch.cli.main import app
+from cogarch.errors import UsageError
+from cogarch.text import escape_controls
 
 #: Runs shorter than this finish too fast for a progress bar to help.
 PROGRESS_MIN_STEPS = 20_000
@@ -19,9 +28,9 @@ PROGRESS_MIN_STEPS = 20_000
 
 def build_run_summary(record: dict) -> Table:
     """The rich table printed after a run."""
-    table = Table(title=f"{record['agent']} on {record['scenario']} ({record['mode']})")
-    table.add_column("metric")
-    table.add_column("value", justify="right")
+    table = tables.table(
+        "metric", "value", title=f"{record['agent']} on {record['scenario']} ({record['mode']})"
+    )
 
     def fmt(key: str, v: object) -> str:
         if v is None:
@@ -108,11 +117,16 @@ def run(
     check_distinct(out=out, save_graph=save_graph, trace_file=trace_file)
     if out is not None:
         check_writable(out)
+    if live and quiet:
+        raise UsageError(
+            "--live and --quiet: --live draws a dashboard, --quiet prints nothing; give one of them"
+        )
     traced = TraceOptions.from_flags(
         trace=trace, level=trace_level, steps=trace_steps, live=live, file=trace_file
     )
     graphs = GraphOptions.from_flags(load=load_graph, save=save_graph, agent=name)
     sc = resolve_scenario(scenario)
+    warn_scenario(sc, escape_controls(scenario or "paper-6"))
     spec = RunSpec.build(
         sc, agent=agent, mode=mode, seed=seed, steps=steps, overrides=overrides.get(name)
     )

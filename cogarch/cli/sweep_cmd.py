@@ -8,11 +8,13 @@ from typing import Any
 import typer
 from rich.table import Table
 
+from cogarch.cli import tables
 from cogarch.cli.common import console, err_console, print_note
 from cogarch.cli.options import (
     SET_HELP,
     backend_from_flags,
     fmt_stat,
+    has_graph,
     parse_sets,
     progress_bar,
     split_ints,
@@ -26,8 +28,7 @@ def summary_table(records: list[dict[str, Any]], title: str) -> Table:
     """One row per (scenario, mode, agent): runs, learned_all_at, converged_at, tail pain."""
     from cogarch.experiments import aggregate
 
-    table = Table(title=title)
-    for col in (
+    table = tables.table(
         "scenario",
         "mode",
         "agent",
@@ -36,8 +37,8 @@ def summary_table(records: list[dict[str, Any]], title: str) -> Table:
         "converged_at",
         "tail pain",
         "mean pain",
-    ):
-        table.add_column(col, justify="left" if col in ("scenario", "mode", "agent") else "right")
+        title=title,
+    )
     groups: dict[tuple[str, str, str], list[dict[str, Any]]] = {}
     for r in records:
         groups.setdefault((r["scenario"], r["mode"], r["agent"]), []).append(r)
@@ -48,7 +49,7 @@ def summary_table(records: list[dict[str, Any]], title: str) -> Table:
             mode,
             agent,
             str(s.runs),
-            fmt_stat(s.learned_all_at),
+            fmt_stat(s.learned_all_at, applies=has_graph(rs)),
             fmt_stat(s.converged_at),
             f"{s.tail_pain_mean:.4f} ± {s.tail_pain_sd:.4f}",
             f"{s.mean_pain:.4f}",
@@ -64,7 +65,7 @@ def sweep(
         metavar="[SWEEP.yaml]",
     ),
     levels: str | None = typer.Option(
-        None, "--levels", help="Built-in chain sizes, e.g. 6,10,14,18."
+        None, "--levels", help="Built-in chain sizes (default, without --scenarios: 6,10,14,18)."
     ),
     scenarios: str | None = typer.Option(
         None, "--scenarios", help="Scenario files or built-in names, comma-separated."
@@ -72,9 +73,11 @@ def sweep(
     modes: str | None = typer.Option(
         None, "--modes", help="normal,graded (default: each scenario's own)."
     ),
-    agents: str | None = typer.Option(None, "--agents", help="Agents, e.g. ml,falcon,oracle."),
+    agents: str | None = typer.Option(
+        None, "--agents", help="Agents, e.g. ml,falcon,oracle (default: the file's, or ml,falcon)."
+    ),
     seeds: int | None = typer.Option(
-        None, "--seeds", help="Number of seeds (derived from --base-seed)."
+        None, "--seeds", help="Number of seeds, derived from --base-seed (default 5)."
     ),
     seed_list: str | None = typer.Option(None, "--seed-list", help="Explicit seeds, e.g. 1,2,3."),
     base_seed: int | None = typer.Option(
@@ -133,7 +136,8 @@ def sweep(
         overrides=overrides,
     )
     out_dir = out if out is not None else Path("runs") / spec.name
-    with progress_bar(len(tasks), f"sweep {spec.name}", quiet=quiet) as on_result:
+    title = "sweep" if spec.name == "sweep" else f"sweep {spec.name}"
+    with progress_bar(len(tasks), title, quiet=quiet) as on_result:
         try:
             outcome = run_sweep(
                 tasks,
@@ -150,7 +154,7 @@ def sweep(
         console.print(
             summary_table(
                 outcome.records,
-                f"sweep {spec.name}: {len(tasks)} runs "
+                f"{title}: {len(tasks)} runs "
                 f"({outcome.ran} run now, {outcome.skipped} already done)",
             )
         )

@@ -193,5 +193,11 @@ def make_backend(
             raise FieldError("scheduler", "only applies to backend dask")
         return SerialBackend() if workers == 1 else LocalBackend(workers)
     if name == "dask":
+        import importlib.util
+
+        if importlib.util.find_spec("distributed") is None:  # say so now, before any output
+            raise FieldError(
+                "backend", "dask needs dask and distributed: pip install 'cogarch[dask]'"
+            )
         return DaskBackend(scheduler, workers=workers, timeout=timeout)
     raise FieldError("backend", "expected local or dask", value=repr(name))
