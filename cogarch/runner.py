@@ -161,7 +161,8 @@ class Envelope:
     """Fills each step's event envelope (step, agent, action, outcome) for the agent.
 
     An agent emits at most one :class:`StepEvent` per step with what only it knows (reason,
-    pains, plan, learned, ...); one that emits nothing still gets a plain event.
+    pains, plan, learned, ...); one that emits nothing still gets a plain event. An event
+    without pains gets the primitive pains the agent acted on, with their thresholds.
     """
 
     def __init__(self, knowledge: Knowledge, agent: str, sink: EventSink) -> None:
@@ -178,11 +179,12 @@ class Envelope:
                 f"agent {self._agent!r} emitted {len(pending)} events at step {before.step}, "
                 "expected at most one"
             )
-        base = pending[0] if pending else StepEvent(
-            pains=tuple(
-                PainReading(pain_id(n), float(v), True) for n, v in zip(k.pains, before.pains)
-            )
-        )
+        base = pending[0] if pending else StepEvent()
+        if not base.pains:  # the primitive pains it acted on, for every agent's trace
+            base = replace(base, pains=tuple(
+                PainReading(pain_id(n), float(v), True, t)
+                for n, v, t in zip(k.pains, before.pains, k.pain_thresholds, strict=True)
+            ))
         pending.clear()
         self._sink(
             replace(

@@ -155,7 +155,8 @@ def test_rl_and_baseline_reasons_are_explained():
     from cogarch.trace.explain import why
 
     falcon = falcon_event()
-    assert why(falcon) == "exploit: the action with the highest Q value"
+    assert why(falcon) == (
+        "exploit: the action it rates best so far (an RL learner: the highest Q value)")
     for reason, words in (("explore", "epsilon-greedy"), ("random", "uniformly random"),
                           ("oracle", "true rules")):
         event = StepEvent(step=0, agent="x", action="Eat@Food", reason=reason)

@@ -29,8 +29,8 @@ MEANING = {
     ),
     "curious": "no pain is at its threshold, so it tries pairs to learn what they do",
     "exploring": "no learned goal serves the winner yet, so it tries a pair for it",
-    "exploit": "the action with the highest Q value",
-    "explore": "a random action (epsilon-greedy)",
+    "exploit": "the action it rates best so far (an RL learner: the highest Q value)",
+    "explore": "a random action instead of its best (an RL learner: epsilon-greedy)",
     "oracle": "the plan through the true rules for the strongest pain that has one",
     "random": "a uniformly random visible pair",
 }
