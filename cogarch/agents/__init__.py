@@ -12,6 +12,7 @@ from collections.abc import Mapping
 from dataclasses import dataclass
 from typing import Any
 
+from cogarch.agents import custom
 from cogarch.agents.base import Agent, AgentParams, GraphAgent, NoParams
 from cogarch.errors import FieldError
 from cogarch.world import RuleTable
@@ -27,6 +28,9 @@ class AgentEntry:
     privileged: bool = False  # reads the rule table (the oracle only)
 
     def classes(self) -> tuple[type, type[AgentParams]]:
+        if custom.is_path(self.name):  # an agent of one's own: package.module:Class
+            cls, params, _ = custom.load(self.name)
+            return cls, params
         mod = importlib.import_module(self.module)
         return getattr(mod, self.cls), getattr(mod, self.params)
 
@@ -49,12 +53,20 @@ AGENTS: dict[str, AgentEntry] = {
 
 
 def agent_entry(name: str) -> AgentEntry:
-    """The registry entry of agent ``name`` (a :class:`FieldError` naming ``agent`` if unknown)."""
+    """The registry entry of agent ``name`` (a :class:`FieldError` naming ``agent`` if unknown);
+    ``package.module:Class`` names an agent of one's own (:mod:`cogarch.agents.custom`)."""
+    if custom.is_path(name):
+        cls, _, _ = custom.load(name)
+        module, _, class_name = name.partition(":")
+        summary = (cls.__doc__ or "").strip().split("\n")[0]
+        return AgentEntry(name, summary, module, class_name, "")
     try:
         return AGENTS[name]
     except KeyError:
         known = ", ".join(sorted(AGENTS))
-        raise FieldError("agent", f"unknown agent {name!r} (known: {known})") from None
+        raise FieldError(
+            "agent", f"unknown agent {name!r} (known: {known}; or package.module:Class)"
+        ) from None
 
 
 @dataclass(frozen=True)
@@ -102,6 +114,8 @@ def make_agent(name: str, *, params: AgentParams | None = None, rules: RuleTable
     entry = agent_entry(name)
     cls, params_cls = entry.classes()
     p = params if params is not None else params_cls()
+    if custom.is_path(name) and not custom.load(name)[2]:
+        return cls()  # a class of one's own without Params
     return cls(p, rules=rules) if entry.privileged else cls(p)
 
 
