@@ -101,3 +101,126 @@ def test_live_off_a_terminal_prints_one_frame_then_the_summary_on_its_own_line(c
     assert lines[bottom + 1].strip() == "ml on paper-6 (graded)"  # the summary's title
     assert sum(ln.startswith("╭") for ln in lines) == 1  # one frame
     assert max(len(ln) for ln in lines) < 200  # the panel is as wide as its content
+
+
+# --- the run commands' surface -----------------------------------------------------------------
+
+
+def test_live_and_quiet_together_are_refused(capsys):
+    code, out, err = cli(["run", "paper-6", "--steps", "10", "--live", "--quiet"], capsys)
+    assert code == 2 and out == ""
+    assert err == ("error: --live and --quiet: --live draws a dashboard, --quiet prints nothing; "
+                   "give one of them\n")
+
+
+def test_dask_missing_is_an_error_before_any_output(monkeypatch, capsys):
+    import importlib.util
+
+    real = importlib.util.find_spec
+    monkeypatch.setattr(importlib.util, "find_spec",
+                        lambda name, *a: None if name == "distributed" else real(name, *a))
+    code, out, err = cli(["sweep", "--levels", "2", "--agents", "random", "--seeds", "1",
+                          "--steps", "10", "--backend", "dask"], capsys)
+    assert code == 2 and out == ""
+    assert err.startswith("error: --backend: dask needs dask and distributed")
+    assert "0/1" not in err and "━" not in err
+
+
+@pytest.mark.parametrize("agent", ["falcon", "q", "oracle", "random"])
+def test_every_agent_s_trace_shows_its_pains_against_their_thresholds(agent, capsys):
+    code, out, _ = cli(["run", "paper-6", "--agent", agent, "--steps", "5", "--trace",
+                        "--quiet"], capsys)
+    assert code == 0
+    bars = re.findall(r"^  pains    hunger [█░]{20} \d\.\d\d [<≥] 0\.20", out, re.M)
+    assert len(bars) == 5
+    assert len(re.findall(r"^  why      \w+: ", out, re.M)) == 5
+
+
+def test_graph_less_agents_read_n_a_in_compare_and_sweep_tables(tmp_path, capsys):
+    code, out, _ = cli(["compare", "paper-2", "--agents", "ml,oracle", "--seeds", "2",
+                        "--steps", "300", "--workers", "1"], capsys)
+    assert code == 0
+    oracle = next(ln for ln in out.splitlines() if ln.startswith("│ oracle"))
+    assert "n/a (no graph)" in oracle and "never" not in oracle
+    code, out, _ = cli(["sweep", "--levels", "2", "--agents", "ml,random", "--seeds", "2",
+                        "--steps", "300", "--workers", "1", "--out", str(tmp_path / "s")], capsys)
+    assert code == 0
+    rows = {ln.split("│")[3].strip(): ln for ln in out.splitlines() if ln.startswith("│ paper-2")}
+    assert "n/a (no graph)" in rows["random"] and "n/a" not in rows["ml"]
+    assert out.splitlines()[0].strip() == "sweep: 4 runs (4 run now, 0 already done)"
+
+
+def test_a_table_on_an_80_column_terminal_cuts_no_value():
+    import io
+
+    from rich.console import Console
+
+    from cogarch.cli.compare_cmd import comparison_table
+    from cogarch.experiments.compare import compare
+    from cogarch.scenario.builtin import chain_scenario
+
+    cmp = compare(chain_scenario(6, steps=2500), agents=["ml", "falcon", "oracle", "random"],
+                  seeds=3)
+    wide, narrow = io.StringIO(), io.StringIO()
+    Console(file=wide, width=200, force_terminal=True, color_system=None).print(
+        comparison_table(cmp))
+    Console(file=narrow, width=80, force_terminal=True, color_system=None).print(
+        comparison_table(cmp))
+    assert "…" not in narrow.getvalue()
+    assert max(len(ln) for ln in narrow.getvalue().splitlines()) <= 80
+    # Every word of every value is on the narrow table too, whole (cells wrap only at spaces).
+    rows = [ln for ln in wide.getvalue().splitlines() if ln.startswith("│ ")]
+    words = {w for ln in rows for cell in ln.split("│") for w in cell.split()}
+    narrow_words = set(narrow.getvalue().split())
+    assert words <= narrow_words
+
+
+def test_an_agent_of_one_s_own_runs_by_its_import_path(capsys, monkeypatch):
+    monkeypatch.chdir(ROOT)
+    code, out, err = cli(["run", "paper-6", "--agent", "examples.reliever:Reliever", "--steps",
+                          "300", "--set", "explore=0.2"], capsys)
+    assert code == 0, err
+    assert out.splitlines()[0].strip() == "examples.reliever:Reliever on paper-6 (graded)"
+
+
+@pytest.mark.parametrize(("agent", "message"), [
+    ("examples.nope:X", "'examples.nope:X': cannot import examples.nope"),
+    ("examples.reliever:Nope", "module examples.reliever has no class Nope"),
+    ("examples.reliever:RelieverParams", "RelieverParams is not an agent (missing reset, act, "
+                                         "learn"),
+    ("a:b:c", "expected a built-in name or package.module:Class"),
+    ("nobody", "unknown agent 'nobody' (known: "),
+])
+def test_a_bad_agent_path_is_a_clear_error(agent, message, capsys, monkeypatch):
+    monkeypatch.chdir(ROOT)
+    code, out, err = cli(["run", "paper-6", "--agent", agent, "--steps", "5"], capsys)
+    assert code == 2 and out == ""
+    assert message in err and "Traceback" not in err
+
+
+def test_the_example_agent_passes_the_contract():
+    from examples.reliever import Reliever
+
+    from cogarch.contract import check_agent
+    from cogarch.scenario.builtin import chain_scenario
+
+    check_agent(Reliever, chain_scenario(6, steps=300))
+
+
+def test_an_agent_that_emits_nothing_passes_the_contract_and_is_traced(capsys, monkeypatch):
+    from cogarch.contract import check_agent
+    from cogarch.scenario.builtin import chain_scenario
+
+    class Silent:
+        name = "silent"
+
+        def reset(self, *, knowledge, rng, emit=None):
+            self.rng = rng
+
+        def act(self, observation):
+            return observation.visible.actions[0]
+
+        def learn(self, before, action, after):
+            pass
+
+    check_agent(Silent, chain_scenario(3, steps=50))

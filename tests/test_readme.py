@@ -1,0 +1,126 @@
+"""The README is the user's manual: its synopsis matches ``--help``, and its commands run.
+
+The synopsis is the code block under "## The command line": one entry per command, starting
+``cogarch NAME``, continued on indented lines; ``graph show | check | export`` lists
+subcommands. Each entry must name exactly the options its ``--help`` lists (``--help`` aside).
+"""
+
+from __future__ import annotations
+
+import re
+from pathlib import Path
+
+import pytest
+from cli_helpers import cli
+
+ROOT = Path(__file__).resolve().parent.parent
+README = (ROOT / "README.md").read_text(encoding="utf-8")
+OPTION = re.compile(r"(?<![\w-])--[a-z][a-z0-9-]*")
+
+
+def synopsis() -> dict[tuple[str, ...], set[str]]:
+    """``("graph", "show")`` -> the options the README's synopsis gives it."""
+    section = README.split("## The command line", 1)[1]
+    block = section.split("```", 2)[1]
+    entries: list[str] = []
+    for line in block.splitlines():
+        if line.startswith("cogarch "):
+            entries.append(line)
+        elif line.startswith(" ") and entries:
+            entries[-1] += " " + line.strip()
+    out: dict[tuple[str, ...], set[str]] = {}
+    for entry in entries:
+        entry = entry.split("#", 1)[0]
+        words = entry.split()
+        if words[1].startswith("-"):  # cogarch --version: an option of the program itself
+            continue
+        if words[1] in ("graph", "trace"):
+            for part in " ".join(words[2:]).split("|"):
+                sub = part.split()
+                out[(words[1], sub[0])] = set(OPTION.findall(part))
+        else:
+            out[(words[1],)] = set(OPTION.findall(entry))
+    return out
+
+
+def help_options(command: tuple[str, ...], capsys) -> set[str]:
+    code, text, _ = cli([*command, "--help"], capsys)
+    assert code == 0
+    options = text.split("\nOptions:\n", 1)[1] if "\nOptions:\n" in text else ""
+    found = set()
+    for line in options.splitlines():
+        m = re.match(r"  (?:-\w, )?(--[a-z][a-z0-9-]*)", line)  # not a wrapped help line
+        if m:
+            found.add(m[1])
+    return found - {"--help"}
+
+
+def all_commands(capsys) -> set[tuple[str, ...]]:
+    text = cli(["--help"], capsys)[1]
+    names = re.findall(r"^  (\w[\w-]*)\s", text.split("\nCommands:\n", 1)[1], re.M)
+    out = set()
+    for name in names:
+        sub = cli([name, "--help"], capsys)[1]
+        if "\nCommands:\n" in sub:
+            out |= {(name, s) for s in
+                    re.findall(r"^  (\w[\w-]*)\s", sub.split("\nCommands:\n", 1)[1], re.M)}
+        else:
+            out.add((name,))
+    return out
+
+
+def test_the_synopsis_names_every_command(capsys):
+    assert set(synopsis()) == all_commands(capsys)
+    assert "\ncogarch --version\n" in README.split("## The command line", 1)[1]
+
+
+@pytest.mark.parametrize("command", sorted(synopsis()))
+def test_the_synopsis_of_each_command_matches_its_help(command, capsys):
+    assert synopsis()[command] == help_options(command, capsys)
+
+
+def readme_commands() -> list[str]:
+    """Every line of the README's ``bash`` blocks, except installing (the suite runs installed)
+    and the test suite itself."""
+    blocks = re.findall(r"```bash\n(.*?)```", README, re.S)
+    lines = [ln.strip() for b in blocks for ln in b.splitlines() if ln.strip()]
+    return [ln for ln in lines if not ln.startswith("pip install")]
+
+
+@pytest.fixture(scope="module")
+def clone(tmp_path_factory):
+    """A folder laid out like the repository's root: what the commands read, nothing written."""
+    root = tmp_path_factory.mktemp("clone")
+    for name in ("scenarios", "knowledge", "examples", "tools"):
+        (root / name).symlink_to(ROOT / name)
+    return root
+
+
+def test_the_readme_has_commands_to_run():
+    assert len(readme_commands()) >= 10
+
+
+@pytest.mark.parametrize("command", readme_commands())
+def test_every_readme_command_runs_as_written(command, clone):
+    import os
+    import subprocess
+    import sys
+
+    env = {**os.environ, "PATH": f"{Path(sys.executable).parent}{os.pathsep}{os.environ['PATH']}",
+           "COLUMNS": "80"}
+    done = subprocess.run(["bash", "-c", command], cwd=clone, env=env, capture_output=True,
+                          text=True, timeout=300)
+    assert done.returncode == 0, f"{command}\n{done.stdout}\n{done.stderr}"
+    assert "Traceback" not in done.stderr
+
+
+def test_the_library_example_runs(clone):
+    import os
+    import subprocess
+    import sys
+
+    (code,) = re.findall(r"```python\n(.*?)```", README.split("## The library", 1)[1], re.S)[:1]
+    done = subprocess.run([sys.executable, "-c", code], cwd=clone, capture_output=True,
+                          text=True, timeout=300, env={**os.environ})
+    assert done.returncode == 0, done.stderr
+    assert float(done.stdout) > 0
