@@ -62,7 +62,7 @@ def test_trace_show_renders_a_saved_trace_like_the_run(tmp_path, capsys):
 
 
 def test_live_dashboard_off_a_terminal_prints_its_last_frame(capsys):
-    code, out, _ = cli([*ML, "--steps", "500", "--live"], capsys)
+    code, out, _ = cli(["run", "paper-6", "--agent", "ml", "--steps", "500", "--live"], capsys)
     assert code == 0
     assert "ml on paper-6 (graded)" in out
     assert "500 / 500" in out
