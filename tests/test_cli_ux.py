@@ -190,6 +190,7 @@ def test_an_agent_of_one_s_own_runs_by_its_import_path(capsys, monkeypatch):
                                          "learn"),
     ("a:b:c", "expected a built-in name or package.module:Class"),
     ("nobody", "unknown agent 'nobody' (known: "),
+    ("flacon", "unknown agent 'flacon' (did you mean 'falcon'? known: "),
 ])
 def test_a_bad_agent_path_is_a_clear_error(agent, message, capsys, monkeypatch):
     monkeypatch.chdir(ROOT)

@@ -65,8 +65,18 @@ def agent_entry(name: str) -> AgentEntry:
     except KeyError:
         known = ", ".join(sorted(AGENTS))
         raise FieldError(
-            "agent", f"unknown agent {name!r} (known: {known}; or package.module:Class)"
+            "agent",
+            f"unknown agent {name!r} ({_did_you_mean(name)}known: {known}; "
+            "or package.module:Class)",
         ) from None
+
+
+def _did_you_mean(name: str) -> str:
+    """``"did you mean 'falcon'? "`` for a close registry name (a typo), else ``""``."""
+    import difflib
+
+    close = difflib.get_close_matches(name, list(AGENTS), n=1, cutoff=0.6)
+    return f"did you mean {close[0]!r}? " if close else ""
 
 
 @dataclass(frozen=True)
