@@ -61,7 +61,7 @@ class MLAgent:
             thresholds=knowledge.pain_thresholds, n_resources=len(knowledge.resources), params=p
         )
         self._learner = Learner(mem, self._motivation, p)
-        self._explorer = Explorer(rng=rng, boredom_passes=p.boredom_passes)
+        self._explorer = Explorer(rng=rng, boredom_passes=p.boredom)
         self._vis: Visibility | None = None
         self._can_do: list[bool] = []
         self._res_visible: list[bool] = [False] * len(knowledge.resources)

@@ -20,14 +20,15 @@ import numpy as np
 class Explorer:
     """Per-target exploration passes and the per-stage curiosity budget."""
 
-    def __init__(self, *, rng: np.random.Generator, boredom_passes: int) -> None:
+    def __init__(self, *, rng: np.random.Generator, boredom_passes: float) -> None:
         self._rng = rng
         self._boredom = boredom_passes
         self._visible: list[int] = []
         self._newest: list[int] = []  # pairs that appeared with the latest stage
         self._queues: dict[int, list[int]] = {}
         self._curious: list[int] = []
-        self._barren = boredom_passes  # passes in a row that taught nothing; bored at _boredom
+        # Passes in a row that taught nothing; bored at _boredom (math.inf: never bored).
+        self._barren: float = boredom_passes
         self._facts_at_pass = -1
 
     def _shuffled(self, actions: Sequence[int]) -> list[int]:

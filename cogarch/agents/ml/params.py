@@ -7,13 +7,37 @@ choice and what the paper leaves open.
 
 from __future__ import annotations
 
+import math
+from typing import Annotated, Literal
+
 from pydantic import Field
 
 from cogarch.agents.base import AgentParams
 
+Preset = Literal["paper", "extended"]
+#: What each preset sets for the fields left unset (None). docs/ml-agent.md quotes, mechanism
+#: by mechanism, the sentence of the paper each one follows or departs from.
+PRESETS: dict[str, dict[str, int | str]] = {
+    # The paper: act on a pain only while it is above its threshold; below every threshold the
+    # agent is curious, and curiosity never tires.
+    "paper": {"boredom_passes": "never"},
+    # cogarch's extension: curiosity is bored after two barren passes, and the bored agent
+    # keeps serving its strongest primitive pain below threshold.
+    "extended": {"boredom_passes": 2},
+}
+
 
 class MLParams(AgentParams):
     """Learning rates, thresholds, the bias formula and the exploration budget."""
+
+    preset: Preset = Field(
+        default="extended",
+        description=(
+            "paper: the paper's rules (act on a pain only above its threshold, curiosity "
+            "otherwise, never bored); extended: curiosity tires and the bored agent serves its "
+            "strongest pain below threshold. Fields set explicitly override the preset."
+        ),
+    )
 
     initial_weight: float = Field(
         default=0.5, gt=0.0, le=1.0,
@@ -58,10 +82,21 @@ class MLParams(AgentParams):
             "The planner restores a goal's input first when its availability is below this."
         ),
     )
-    boredom_passes: int = Field(
-        default=2, ge=0, le=10_000,
+    boredom_passes: Annotated[int, Field(ge=0, le=10_000)] | Literal["never"] | None = Field(
+        default=None,
         description=(
             "Curiosity is bored after this many passes over the visible pairs in a row that "
-            "taught nothing new (0: never curious); a new stage renews it."
+            "taught nothing new (0: never curious; never: never bored); a new stage renews "
+            "it. Unset: the preset's (paper: never, extended: 2)."
         ),
     )
+
+    @property
+    def boredom(self) -> float:
+        """Barren passes before boredom as used: ``math.inf`` when curiosity never tires."""
+        value: int | str = (
+            PRESETS[self.preset]["boredom_passes"]
+            if self.boredom_passes is None
+            else self.boredom_passes
+        )
+        return math.inf if value == "never" else float(value)

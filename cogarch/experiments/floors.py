@@ -1,0 +1,169 @@
+"""Floors for the reproduction's tables: the exact optimum where it can be computed, a searched
+oracle elsewhere, and the hard bound ``rate`` everywhere.
+
+- *exact* (small chains): :func:`cogarch.analysis.exact_floor`, the average-pain optimal policy
+  of the true model, bracketed by two bounded models (their gap is shown).
+- *searched oracle* (every chain): the oracle (backward planning on the true rules) with its
+  one parameter ``scarce`` chosen by search on simulated runs of the true world, on seeds the
+  evaluation never uses. It is a policy that exists, so it is an upper bound on the floor, not
+  the floor.
+- *rate*: pain after a step is at least the sum of the pains' rates, whatever the policy.
+
+Runs go through :func:`cogarch.experiments.sweep.run_sweep` (resumable) in two folders,
+``search/`` and ``eval/``, under the work folder.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from cogarch.analysis import Floor, exact_floor, rate_bound
+from cogarch.experiments.aggregate import Record
+from cogarch.experiments.backends import Backend
+from cogarch.experiments.sweep import run_sweep
+from cogarch.experiments.tasks import RunTask, derive_seeds
+from cogarch.scenario.builtin import chain_scenario
+from cogarch.scenario.model import Scenario
+
+#: Chains small enough for the exact floor in seconds (5 levels takes minutes: 122,451 states).
+EXACT_LEVELS = (2, 3, 4)
+#: Values of the oracle's ``scarce`` tried by the search.
+SCARCE_GRID = (0.3, 0.4, 0.5, 0.6, 0.7, 0.8, 0.9)
+#: Seeds of the search runs: never used by an evaluation (those come from SeedSequence).
+SEARCH_SEEDS = (1001, 1002, 1003)
+SEARCH_STEPS = 10_000
+#: ML presets compared with the exact floor on the small chains.
+ML_PRESETS = ("paper", "extended")
+
+
+@dataclass(frozen=True)
+class FloorSetup:
+    """Which chains get which floor, and the evaluation seeds (shared with the reproduction)."""
+
+    exact_levels: tuple[int, ...] = EXACT_LEVELS
+    levels: tuple[int, ...] = (6, 10, 14, 18)
+    seeds: int = 10
+    base_seed: int = 0
+    steps: int | None = None
+    grid: tuple[float, ...] = SCARCE_GRID
+    search_seeds: tuple[int, ...] = SEARCH_SEEDS
+    search_steps: int = SEARCH_STEPS
+
+
+@dataclass(frozen=True)
+class Label:
+    """What one evaluation run is: chain size and the agent as the tables name it."""
+
+    levels: int
+    agent: str  # "oracle", "oracle (searched)", "ML paper", "ML extended"
+
+
+@dataclass(frozen=True)
+class FloorResult:
+    """Everything the floor tables need."""
+
+    setup: FloorSetup
+    exact: dict[int, Floor]
+    chosen: dict[int, float]  # levels -> searched scarce
+    search: dict[int, dict[float, float]]  # levels -> scarce -> mean tail pain on search seeds
+    runs: dict[Label, list[Record]] = field(default_factory=dict)
+    rate: dict[int, float] = field(default_factory=dict)
+
+    def tail(self, levels: int, agent: str) -> tuple[float, float, int] | None:
+        """Mean and sd of the tail pain over seeds, and the run count (None if not run)."""
+        rs = self.runs.get(Label(levels, agent))
+        if not rs:
+            return None
+        tails = np.array([r["tail_pain"] for r in rs], dtype=float)
+        return float(tails.mean()), float(tails.std(ddof=1)) if len(tails) > 1 else 0.0, len(tails)
+
+
+def _with(scenario: Scenario, name: str, agents: dict[str, dict[str, object]]) -> Scenario:
+    return scenario.model_copy(update={"name": name, "agents": agents})
+
+
+def _oracle(levels: int, scarce: float, *, steps: int | None = None) -> Scenario:
+    sc = chain_scenario(levels, steps=steps)
+    tag = f"{scarce:.2f}".replace(".", "_")
+    return _with(sc, f"chain-{levels}-oracle-scarce-{tag}", {"oracle": {"scarce": scarce}})
+
+
+def search_tasks(setup: FloorSetup) -> list[RunTask]:
+    """The oracle at every ``scarce`` of the grid, normal worlds, on the search seeds."""
+    out = []
+    for n in dict.fromkeys((*setup.exact_levels, *setup.levels)):
+        for x in setup.grid:
+            sc = _oracle(n, x)
+            for i, seed in enumerate(setup.search_seeds):
+                out.append(
+                    RunTask.build(
+                        sc,
+                        agent="oracle",
+                        mode="normal",
+                        seed_index=i,
+                        seed=seed,
+                        steps=setup.search_steps,
+                    )
+                )
+    return out
+
+
+def choose(records: Sequence[Record], tasks: Sequence[RunTask]) -> dict[int, dict[float, float]]:
+    """Mean tail pain per (levels, scarce) of the search runs."""
+    table: dict[int, dict[float, list[float]]] = {}
+    for t, r in zip(tasks, records, strict=True):
+        sc = Scenario.model_validate(t.scenario)
+        n, x = len(sc.rules), float(sc.agents["oracle"]["scarce"])
+        table.setdefault(n, {}).setdefault(x, []).append(float(r["tail_pain"]))
+    return {n: {x: float(np.mean(v)) for x, v in row.items()} for n, row in table.items()}
+
+
+def eval_tasks(setup: FloorSetup, chosen: dict[int, float]) -> list[tuple[Label, RunTask]]:
+    """Graded runs on the evaluation seeds: the searched oracle on every chain; the default
+    oracle and both ML presets on the small chains (the big ones are in the main sweep)."""
+    seeds = derive_seeds(setup.base_seed, setup.seeds)
+    out: list[tuple[Label, RunTask]] = []
+
+    def add(label: Label, sc: Scenario, agent: str) -> None:
+        for i, seed in enumerate(seeds):
+            out.append(
+                (
+                    label,
+                    RunTask.build(
+                        sc, agent=agent, mode="graded", seed_index=i, seed=seed, steps=setup.steps
+                    ),
+                )
+            )
+
+    for n in dict.fromkeys((*setup.exact_levels, *setup.levels)):
+        add(Label(n, "oracle (searched)"), _oracle(n, chosen[n], steps=None), "oracle")
+    for n in setup.exact_levels:
+        sc = chain_scenario(n)
+        add(Label(n, "oracle"), _with(sc, f"chain-{n}", {}), "oracle")
+        for preset in ML_PRESETS:
+            add(
+                Label(n, f"ML {preset}"),
+                _with(sc, f"chain-{n}-ml-{preset}", {"ml": {"preset": preset}}),
+                "ml",
+            )
+    return out
+
+
+def run_floors(setup: FloorSetup, *, work_dir: Path, backend: Backend) -> FloorResult:
+    """Search, then evaluate, then solve the small chains exactly (each sweep resumable)."""
+    s_tasks = search_tasks(setup)
+    s_out = run_sweep(s_tasks, backend=backend, out_dir=work_dir / "search")
+    search = choose(s_out.records, s_tasks)
+    chosen = {n: min(row, key=lambda x: (row[x], x)) for n, row in search.items()}
+    labelled = eval_tasks(setup, chosen)
+    e_out = run_sweep([t for _, t in labelled], backend=backend, out_dir=work_dir / "eval")
+    runs: dict[Label, list[Record]] = {}
+    for (label, _), record in zip(labelled, e_out.records, strict=True):
+        runs.setdefault(label, []).append(record)
+    exact = {n: exact_floor(chain_scenario(n), max_used=6, tol=1e-9) for n in setup.exact_levels}
+    rate = {n: rate_bound(chain_scenario(n)) for n in (*setup.exact_levels, *setup.levels)}
+    return FloorResult(setup, exact, chosen, search, runs, rate)

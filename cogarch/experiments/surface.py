@@ -1,0 +1,293 @@
+"""Fig. 2 as a surface: ML's ``learned_all_at``, normal vs graded, over levels x stage interval.
+
+The paper's Fig. 2 compares one graded schedule with the normal world. Whether graded wins
+depends on how often a new level appears (``environment.every``): this experiment runs every
+(levels, interval, preset) cell, normal and graded, on the same seeds, and reports the
+graded/normal ratio of the median ``learned_all_at`` counted from step 0 (like for like: both
+learn the whole world). A run stops as soon as the agent has learned everything (nothing after
+that changes ``learned_all_at``), or at ``cap`` steps (then it counts as not learned).
+
+Distractors are extra sensors and motors that take part in no rule (``Decoy*``, ``Fidget*``):
+``d`` of each make the world ``(levels + d)^2`` pairs instead of ``levels^2``. In graded worlds
+they are spread over the stages (stage j shows its own share), so the world grows in both.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterable, Iterator, Sequence
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from cogarch.experiments.aggregate import Record
+from cogarch.experiments.backends import Backend, Execute
+from cogarch.experiments.sweep import OnResult, SweepOutcome, run_sweep
+from cogarch.experiments.tasks import RunTask
+from cogarch.scenario.builtin import CHAIN_DEFAULTS, chain_scenario
+from cogarch.scenario.model import Mode, Scenario
+
+LEVELS = (6, 10, 14, 18, 30, 50)
+INTERVALS = (25, 50, 100, 250, 500)
+PRESETS = ("paper", "extended")
+SEEDS = (1, 2, 3, 4, 5)
+#: Steps after which a run that has not learned everything counts as not learned.
+CAP = 150_000
+MODES: tuple[Mode, ...] = ("normal", "graded")
+
+
+@dataclass(frozen=True)
+class SurfaceSpec:
+    """One surface: its grid, seeds, the step cap and the distractor count per world."""
+
+    levels: tuple[int, ...] = LEVELS
+    intervals: tuple[int, ...] = INTERVALS
+    presets: tuple[str, ...] = PRESETS
+    seeds: tuple[int, ...] = SEEDS
+    distractors: int = 0
+    cap: int = CAP
+
+    @property
+    def name(self) -> str:
+        return "fig2-surface" + (f"-d{self.distractors}" if self.distractors else "")
+
+
+def distracted_chain(
+    levels: int, *, every: int, distractors: int = 0, mode: Mode = "graded", steps: int = CAP
+) -> Scenario:
+    """The built-in ``levels``-level chain plus ``distractors`` sensors and motors doing nothing."""
+    base = chain_scenario(levels, mode=mode, every=every, steps=steps)
+    if distractors == 0:
+        return base.model_copy(update={"name": f"chain-{levels}-e{every}"})
+    data = base.model_dump(mode="json")
+    decoys = [f"Decoy{i + 1}" for i in range(distractors)]
+    fidgets = [f"Fidget{i + 1}" for i in range(distractors)]
+    data["name"] = f"chain-{levels}-e{every}-d{distractors}"
+    data["sensors"] += decoys
+    data["motors"] += fidgets
+    # The default chain stages made explicit (two levels at 0, one more every `every`), each
+    # stage also showing its share of the distractors.
+    n_stages = max(1, levels - 1)
+    stages: list[dict[str, Any]] = [{"at": 0, "add": list(base.sensors[:2])}] + [
+        {"at": (j - 1) * every, "add": [base.sensors[j]]} for j in range(2, levels)
+    ]
+    for i, (s, m) in enumerate(zip(decoys, fidgets, strict=True)):
+        stages[i * n_stages // distractors]["add"] += [s, m]
+    data["environment"] = {"mode": mode, "every": every, "stages": stages}
+    return Scenario.model_validate(data)
+
+
+def cell_scenario(levels: int, *, every: int, preset: str, distractors: int, cap: int) -> Scenario:
+    """The scenario of one surface cell, the ML preset in its ``agents.ml`` block."""
+    sc = distracted_chain(levels, every=every, distractors=distractors, steps=cap)
+    return sc.model_copy(
+        update={"name": f"{sc.name}-{preset}", "agents": {"ml": {"preset": preset}}}
+    )
+
+
+def plan_surface(spec: SurfaceSpec) -> list[RunTask]:
+    """Every run of the surface. Normal worlds do not depend on the interval: one per level."""
+    tasks: list[RunTask] = []
+    for n in spec.levels:
+        for preset in spec.presets:
+            normal = cell_scenario(
+                n,
+                every=spec.intervals[0],
+                preset=preset,
+                distractors=spec.distractors,
+                cap=spec.cap,
+            )
+            normal = normal.model_copy(
+                update={"name": normal.name.replace(f"-e{spec.intervals[0]}", "")}
+            )
+            for i, seed in enumerate(spec.seeds):
+                tasks.append(
+                    RunTask.build(
+                        normal, agent="ml", mode="normal", seed_index=i, seed=seed, steps=spec.cap
+                    )
+                )
+            for every in spec.intervals:
+                sc = cell_scenario(
+                    n, every=every, preset=preset, distractors=spec.distractors, cap=spec.cap
+                )
+                for i, seed in enumerate(spec.seeds):
+                    tasks.append(
+                        RunTask.build(
+                            sc, agent="ml", mode="graded", seed_index=i, seed=seed, steps=spec.cap
+                        )
+                    )
+    return tasks
+
+
+def run_until_learned(task: RunTask) -> Record:
+    """Run ``task`` (an ML run) until it has learned everything or ``task.steps`` steps.
+
+    The same world and agent generators as :func:`cogarch.runner.run`, so ``learned_all_at``
+    equals a full-length run's.
+    """
+    from cogarch.agents import agent_params, make_agent
+    from cogarch.evaluation import LearnedAllTracker
+    from cogarch.runner import agent_rng_pair
+    from cogarch.world import World
+
+    scenario = Scenario.model_validate(task.scenario)
+    world = World(scenario, mode=task.mode)
+    agent = make_agent(
+        task.agent,
+        params=agent_params(task.agent, scenario.agents.get(task.agent)),
+        rules=world.rules,
+    )
+    world_rng, agent_rng = agent_rng_pair(task.seed)
+    obs = world.reset(rng=world_rng)
+    agent.reset(knowledge=world.knowledge(scenario.agents.get(task.agent)), rng=agent_rng)
+    tracker = LearnedAllTracker(world.rules)
+    steps = 0
+    for t in range(task.steps):
+        action = agent.act(obs)
+        after = world.step(action)
+        agent.learn(obs, action, after)
+        obs = after
+        steps = t + 1
+        tracker.update(agent.concept_graph, agent.graph_revision, steps)  # type: ignore[attr-defined]
+        if tracker.learned_all_at is not None:
+            break
+    return {
+        "run_id": task.run_id,
+        "scenario": task.scenario_name,
+        "scenario_hash": task.scenario_hash,
+        "agent": task.agent,
+        "mode": task.mode,
+        "seed_index": task.seed_index,
+        "seed": task.seed,
+        "steps": steps,
+        "cap": task.steps,
+        "learned_all_at": tracker.learned_all_at,
+        "levels": len(world.rules.rules),
+        "every": scenario.environment.every,
+        "preset": (scenario.agents.get("ml") or {}).get("preset"),
+        "distractors": len(scenario.sensors) - len(world.rules.rules),
+    }
+
+
+class _Until:
+    """A backend that maps :func:`run_until_learned` instead of a full run."""
+
+    def __init__(self, backend: Backend, fn: Execute = run_until_learned) -> None:
+        self._backend, self._fn = backend, fn
+        self.name = backend.name
+        self.workers = getattr(backend, "workers", 1)
+
+    def map_unordered(
+        self, tasks: Iterable[RunTask], fn: Execute | None = None
+    ) -> Iterator[tuple[RunTask, Record]]:
+        return self._backend.map_unordered(tasks, self._fn)
+
+    def __enter__(self) -> _Until:
+        self._backend.__enter__()
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self._backend.__exit__(*exc)
+
+
+def run_surface(
+    spec: SurfaceSpec, *, work_dir: Path | None, backend: Backend, on_result: OnResult | None = None
+) -> SweepOutcome:
+    """Run (or resume from ``work_dir``) every run of the surface."""
+    return run_sweep(
+        plan_surface(spec),
+        backend=_Until(backend),  # type: ignore[arg-type]
+        out_dir=work_dir,
+        specs=[
+            {
+                "name": spec.name,
+                **{k: list(v) if isinstance(v, tuple) else v for k, v in spec.__dict__.items()},
+            }
+        ],
+        on_result=on_result,
+    )
+
+
+# ---------------------------------------------------------------------------------------------
+# The surface as numbers
+# ---------------------------------------------------------------------------------------------
+
+
+@dataclass(frozen=True)
+class Cell:
+    """One (levels, interval, preset) cell: medians over seeds; None where a run did not learn."""
+
+    levels: int
+    every: int
+    preset: str
+    normal: float | None
+    graded: float | None
+    normal_learned: int
+    graded_learned: int
+    runs: int
+    cap: int
+
+    @property
+    def ratio(self) -> float | None:
+        """Graded over normal median ``learned_all_at``, from step 0 (< 1: graded is faster).
+
+        A side that did not learn in every run counts at the cap, so the ratio is a bound then.
+        """
+        if self.normal_learned == 0 and self.graded_learned == 0:
+            return None
+        g = self.graded if self.graded is not None else float(self.cap)
+        n = self.normal if self.normal is not None else float(self.cap)
+        return g / n
+
+
+def _median(values: Sequence[int | None], cap: int) -> tuple[float | None, int]:
+    """Median with runs that did not learn counted at the cap; None when none learned."""
+    learned = [v for v in values if v is not None]
+    if not learned:
+        return None, 0
+    return float(np.median([cap if v is None else v for v in values])), len(learned)
+
+
+def cells(records: Sequence[Record], spec: SurfaceSpec) -> list[Cell]:
+    """Every cell of the surface from its run records."""
+    out = []
+    for n in spec.levels:
+        for preset in spec.presets:
+            mine = [r for r in records if r["preset"] == preset and r["levels"] == n]
+            normal = [r["learned_all_at"] for r in mine if r["mode"] == "normal"]
+            nm, nl = _median(normal, spec.cap)
+            for every in spec.intervals:
+                graded = [
+                    r["learned_all_at"]
+                    for r in mine
+                    if r["mode"] == "graded" and r["every"] == every
+                ]
+                gm, gl = _median(graded, spec.cap)
+                out.append(Cell(n, every, preset, nm, gm, nl, gl, len(graded), spec.cap))
+    return out
+
+
+def last_stage_at(levels: int, every: int) -> int:
+    """When the default graded chain shows its last level: ``(levels - 2) * every``."""
+    return max(0, levels - 2) * every
+
+
+def wins_from_step_0(cell_list: Sequence[Cell]) -> list[Cell]:
+    """The cells where graded ML learned everything sooner than normal ML, counted from step 0."""
+    return [c for c in cell_list if c.ratio is not None and c.ratio < 1.0]
+
+
+__all__ = [
+    "CAP",
+    "CHAIN_DEFAULTS",
+    "Cell",
+    "SurfaceSpec",
+    "cells",
+    "distracted_chain",
+    "last_stage_at",
+    "plan_surface",
+    "run_surface",
+    "run_until_learned",
+    "wins_from_step_0",
+]
