@@ -131,8 +131,8 @@ def build_model(scenario: Scenario, *, max_used: int, variant: str = "upper") ->
     rt = world.rules
     stage = rt.stages[-1]
     specs = [scenario.pains[p] for p in rt.pains]
-    for name, p in zip(rt.pains, specs):
-        if p.rate <= 0:
+    for name, spec in zip(rt.pains, specs):
+        if spec.rate <= 0:
             raise FloorError(f"pains.{name}.rate is 0: the floor needs pains that grow")
     units = tuple(_units(p.max, p.rate, f"pains.{n}.max") for n, p in zip(rt.pains, specs))
     init_pains = tuple(
@@ -169,12 +169,16 @@ def build_model(scenario: Scenario, *, max_used: int, variant: str = "upper") ->
 
     base = [digits[i] for i in range(len(sizes))]
     fail_next = index(grow(base))
-    cost = sum(rate * digits[i] for i, rate in enumerate(p.rate for p in specs))
-    cost = np.asarray(cost, dtype=float)
+    cost = np.zeros(n_states)
+    for i, spec in enumerate(specs):
+        cost += spec.rate * digits[i]
 
     actions: list[int] = []
     labels: list[str] = []
-    succ, fail, prob, allowed = [], [], [], []
+    succ: list[np.ndarray] = []
+    fail: list[np.ndarray] = []
+    prob: list[np.ndarray] = []
+    allowed: list[np.ndarray] = []
     for r in rules:
         d = list(base)
         p = np.ones(n_states)
