@@ -179,3 +179,17 @@ def test_same_seed_same_trajectory():
         world.reset(rng=rng)
         runs.append([world.step(a % 36) for a in range(0, 3000, 7)])
     assert runs[0] == runs[1]
+
+
+def test_restoring_a_full_resource_changes_nothing():
+    rules = [
+        {"sensor": "Food", "motor": "Eat", "relieves": "hunger", "consumes": "food"},
+        {"sensor": "Shop", "motor": "Buy", "restores": "food", "amount": 2},
+    ]
+    for sc in (make_scenario(), make_scenario(rules=rules)):
+        world, obs = fresh(sc)
+        after = world.step(BUY)  # food is full (k = 0)
+        assert after.changed == () and after.relieved == ()
+        assert after.availability == obs.availability == (1.0,)
+        eaten = world.step(EAT)  # k is still 0: the next meal uses the first unit
+        assert eaten.changed == ((0, pytest.approx(math.exp(-1 / 2.0) - 1.0)),)

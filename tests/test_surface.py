@@ -1,0 +1,74 @@
+"""Fig. 2 as a surface: the cell runs, the distractor worlds and the ratio, on small settings."""
+
+from __future__ import annotations
+
+import pytest
+
+from cogarch.experiments.surface import (
+    Cell,
+    SurfaceSpec,
+    cells,
+    distracted_chain,
+    plan_surface,
+    run_until_learned,
+    wins_from_step_0,
+)
+from cogarch.experiments.tasks import RunTask
+from cogarch.runner import run
+from cogarch.world import World
+
+
+def test_an_early_stopped_run_learns_at_the_same_step_as_a_full_run():
+    sc = distracted_chain(5, every=50, distractors=2, steps=4_000)
+    sc = sc.model_copy(update={"agents": {"ml": {"preset": "paper"}}})
+    for mode in ("normal", "graded"):
+        full = run(sc, "ml", mode=mode, seed=3).record["learned_all_at"]
+        task = RunTask.build(sc, agent="ml", mode=mode, seed_index=0, seed=3, steps=4_000)
+        rec = run_until_learned(task)
+        assert full is not None and rec["learned_all_at"] == full == rec["steps"]
+        assert (rec["levels"], rec["distractors"], rec["preset"]) == (5, 2, "paper")
+
+
+def test_distractors_do_nothing_and_are_spread_over_the_stages():
+    sc = distracted_chain(6, every=100, distractors=4)
+    assert sc.sensors[6:] == ["Decoy1", "Decoy2", "Decoy3", "Decoy4"]
+    assert len(sc.rules) == 6
+    stages = World(sc, mode="graded").rules.stages
+    assert [s.at for s in stages] == [0, 100, 200, 300, 400]
+    seen = [len(s.sensors) for s in stages]
+    assert seen[0] > 2 and seen[-1] == 10 and seen == sorted(seen)
+    plain = World(distracted_chain(6, every=100), mode="graded").rules.stages
+    assert [s.at for s in plain] == [0, 100, 200, 300, 400]
+
+
+def test_normal_runs_are_shared_by_every_interval():
+    spec = SurfaceSpec(levels=(3,), intervals=(10, 20), presets=("paper",), seeds=(1, 2))
+    tasks = plan_surface(spec)
+    assert sum(t.mode == "normal" for t in tasks) == 2
+    assert sum(t.mode == "graded" for t in tasks) == 4
+    assert len({t.run_id for t in tasks}) == 6
+
+
+def _rec(mode, every, at, preset="paper", levels=6):
+    return {"mode": mode, "every": every, "learned_all_at": at, "preset": preset,
+            "levels": levels}
+
+
+def test_cells_take_medians_from_step_0_and_count_misses_at_the_cap():
+    spec = SurfaceSpec(levels=(6,), intervals=(25, 500), presets=("paper",), seeds=(1, 2, 3),
+                       cap=10_000)
+    records = [_rec("normal", 25, v) for v in (100, 300, 200)]
+    records += [_rec("graded", 25, v) for v in (50, 150, 90)]
+    records += [_rec("graded", 500, v) for v in (2_100, None, 2_050)]
+    fast, slow = cells(records, spec)
+    assert (fast.normal, fast.graded, fast.ratio) == (200, 90, pytest.approx(0.45))
+    assert (slow.graded, slow.graded_learned, slow.runs) == (2_100, 2, 3)
+    assert slow.ratio == pytest.approx(2_100 / 200)
+    assert wins_from_step_0([fast, slow]) == [fast]
+
+
+def test_a_ratio_is_none_only_when_neither_side_learned():
+    miss = Cell(6, 25, "paper", None, None, 0, 0, 5, 1_000)
+    assert miss.ratio is None
+    half = Cell(6, 25, "paper", None, 400.0, 0, 5, 5, 1_000)
+    assert half.ratio == pytest.approx(0.4)
