@@ -1,4 +1,4 @@
-"""The metric definitions the docs quote, at their boundaries (threshold equality, window length)."""
+"""The metric definitions the docs quote, at their boundaries (threshold equality, window)."""
 
 from __future__ import annotations
 
