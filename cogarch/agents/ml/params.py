@@ -8,9 +8,10 @@ choice and what the paper leaves open.
 from __future__ import annotations
 
 import math
-from typing import Annotated, Literal
+from typing import Literal
 
-from pydantic import Field
+from pydantic import Field, field_validator
+from pydantic_core import PydanticCustomError
 
 from cogarch.agents.base import AgentParams
 
@@ -82,14 +83,28 @@ class MLParams(AgentParams):
             "The planner restores a goal's input first when its availability is below this."
         ),
     )
-    boredom_passes: Annotated[int, Field(ge=0, le=10_000)] | Literal["never"] | None = Field(
+    boredom_passes: int | Literal["never"] | None = Field(
         default=None,
         description=(
             "Curiosity is bored after this many passes over the visible pairs in a row that "
-            "taught nothing new (0: never curious; never: never bored); a new stage renews "
-            "it. Unset: the preset's (paper: never, extended: 2)."
+            "taught nothing new (0 to 10,000; 0: never curious; never: never bored); a new "
+            "stage renews it. Unset: the preset's (paper: never, extended: 2)."
         ),
     )
+
+    @field_validator("boredom_passes", mode="before")
+    @classmethod
+    def _passes(cls, value: object) -> object:
+        """One clear message for the union (an integer 0 to 10,000, or ``never``)."""
+        if value is None or value == "never" and isinstance(value, str):
+            return value
+        if isinstance(value, bool) or not isinstance(value, int) or not 0 <= value <= 10_000:
+            raise PydanticCustomError(
+                "boredom_passes",
+                "expected an integer from 0 to 10,000 or never, got {value}",
+                {"value": repr(value)},
+            )
+        return value
 
     @property
     def boredom(self) -> float:
