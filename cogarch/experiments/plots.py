@@ -267,3 +267,39 @@ def fig4(
         "(geometric mean over seeds, band = min..max)"
     )
     save(fig, path)
+
+
+def surface_heatmap(
+    panels: Sequence[tuple[str, Sequence[int], Sequence[int], np.ndarray]], path: Path
+) -> None:
+    """Fig. 2 as a surface: one heatmap of graded/normal per panel, levels x stage interval.
+
+    Each panel is ``(title, levels, intervals, ratio)`` with ``ratio[i, j]`` for levels[i] and
+    intervals[j] (NaN: no run learned). The colour scale is log2 and centred on 1: blue cells
+    are where graded ML learned everything sooner than normal ML, counted from step 0.
+    """
+    from matplotlib.colors import TwoSlopeNorm
+
+    fig = new_figure(width=4.6 * len(panels), height=4.2)
+    axes = np.atleast_1d(fig.subplots(1, len(panels), squeeze=False).ravel())
+    finite = [np.log2(r[np.isfinite(r)]) for _, _, _, r in panels]
+    span = max([float(np.max(np.abs(f))) for f in finite if f.size] + [1.0])
+    norm = TwoSlopeNorm(vmin=-span, vcenter=0.0, vmax=span)
+    image = None
+    for ax, (title, levels, intervals, ratio) in zip(axes, panels, strict=True):
+        image = ax.imshow(np.log2(ratio), cmap="RdBu_r", norm=norm, aspect="auto", origin="lower")
+        for i in range(len(levels)):
+            for j in range(len(intervals)):
+                v = ratio[i, j]
+                dark = np.isfinite(v) and abs(np.log2(v)) > 0.6 * span
+                ax.text(j, i, "-" if not np.isfinite(v) else f"{v:.2g}", ha="center",
+                        va="center", fontsize="small", color="white" if dark else "black")
+        ax.set_xticks(range(len(intervals)), [str(x) for x in intervals])
+        ax.set_yticks(range(len(levels)), [str(n) for n in levels])
+        ax.set_xlabel("steps between stages (graded)")
+        ax.set_ylabel("levels")
+        ax.set_title(title, fontsize="medium")
+    if image is not None:
+        bar = fig.colorbar(image, ax=list(axes), shrink=0.8)
+        bar.set_label("log2(graded / normal learned_all_at)")
+    save(fig, path)

@@ -14,6 +14,7 @@ they are spread over the stages (stage j shows its own share), so the world grow
 
 from __future__ import annotations
 
+import time
 from collections.abc import Iterable, Iterator, Sequence
 from dataclasses import dataclass
 from pathlib import Path
@@ -25,7 +26,7 @@ from cogarch.experiments.aggregate import Record
 from cogarch.experiments.backends import Backend, Execute
 from cogarch.experiments.sweep import OnResult, SweepOutcome, run_sweep
 from cogarch.experiments.tasks import RunTask
-from cogarch.scenario.builtin import CHAIN_DEFAULTS, chain_scenario
+from cogarch.scenario.builtin import chain_scenario
 from cogarch.scenario.model import Mode, Scenario
 
 LEVELS = (6, 10, 14, 18, 30, 50)
@@ -45,12 +46,16 @@ class SurfaceSpec:
     intervals: tuple[int, ...] = INTERVALS
     presets: tuple[str, ...] = PRESETS
     seeds: tuple[int, ...] = SEEDS
-    distractors: int = 0
+    #: Distractor sensors (and as many motors) per real level: 1.0 doubles both.
+    distractor_ratio: float = 0.0
     cap: int = CAP
 
     @property
     def name(self) -> str:
-        return "fig2-surface" + (f"-d{self.distractors}" if self.distractors else "")
+        return "fig2-surface" + (f"-x{self.distractor_ratio:g}" if self.distractor_ratio else "")
+
+    def distractors(self, levels: int) -> int:
+        return round(self.distractor_ratio * levels)
 
 
 def distracted_chain(
@@ -91,12 +96,9 @@ def plan_surface(spec: SurfaceSpec) -> list[RunTask]:
     tasks: list[RunTask] = []
     for n in spec.levels:
         for preset in spec.presets:
+            d = spec.distractors(n)
             normal = cell_scenario(
-                n,
-                every=spec.intervals[0],
-                preset=preset,
-                distractors=spec.distractors,
-                cap=spec.cap,
+                n, every=spec.intervals[0], preset=preset, distractors=d, cap=spec.cap
             )
             normal = normal.model_copy(
                 update={"name": normal.name.replace(f"-e{spec.intervals[0]}", "")}
@@ -108,9 +110,7 @@ def plan_surface(spec: SurfaceSpec) -> list[RunTask]:
                     )
                 )
             for every in spec.intervals:
-                sc = cell_scenario(
-                    n, every=every, preset=preset, distractors=spec.distractors, cap=spec.cap
-                )
+                sc = cell_scenario(n, every=every, preset=preset, distractors=d, cap=spec.cap)
                 for i, seed in enumerate(spec.seeds):
                     tasks.append(
                         RunTask.build(
@@ -143,6 +143,7 @@ def run_until_learned(task: RunTask) -> Record:
     agent.reset(knowledge=world.knowledge(scenario.agents.get(task.agent)), rng=agent_rng)
     tracker = LearnedAllTracker(world.rules)
     steps = 0
+    start = time.perf_counter()
     for t in range(task.steps):
         action = agent.act(obs)
         after = world.step(action)
@@ -167,6 +168,7 @@ def run_until_learned(task: RunTask) -> Record:
         "every": scenario.environment.every,
         "preset": (scenario.agents.get("ml") or {}).get("preset"),
         "distractors": len(scenario.sensors) - len(world.rules.rules),
+        "elapsed_seconds": round(time.perf_counter() - start, 3),
     }
 
 
@@ -268,6 +270,16 @@ def cells(records: Sequence[Record], spec: SurfaceSpec) -> list[Cell]:
     return out
 
 
+def ratio_grid(cell_list: Sequence[Cell], spec: SurfaceSpec, preset: str) -> np.ndarray:
+    """graded/normal per (levels, interval) of one preset, NaN where neither side learned."""
+    at = {(c.levels, c.every): c.ratio for c in cell_list if c.preset == preset}
+    return np.array(
+        [[np.nan if at.get((n, e)) is None else at[(n, e)] for e in spec.intervals]
+         for n in spec.levels],
+        dtype=float,
+    )
+
+
 def last_stage_at(levels: int, every: int) -> int:
     """When the default graded chain shows its last level: ``(levels - 2) * every``."""
     return max(0, levels - 2) * every
@@ -280,13 +292,13 @@ def wins_from_step_0(cell_list: Sequence[Cell]) -> list[Cell]:
 
 __all__ = [
     "CAP",
-    "CHAIN_DEFAULTS",
     "Cell",
     "SurfaceSpec",
     "cells",
     "distracted_chain",
     "last_stage_at",
     "plan_surface",
+    "ratio_grid",
     "run_surface",
     "run_until_learned",
     "wins_from_step_0",
