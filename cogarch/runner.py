@@ -15,14 +15,14 @@ import networkx as nx
 import numpy as np
 
 from cogarch import __version__
-from cogarch.agents import Agent, GraphAgent, make_agent
+from cogarch.agents import Agent, GraphAgent, agent_entry, make_agent
 from cogarch.concepts.graph import pain_id
 from cogarch.evaluation import LearnedAllTracker
 from cogarch.events import EventSink, PainReading, StepEvent, describe_outcome
 from cogarch.metrics import converged_at, moving_average, sample_curve, tail_pain
 from cogarch.runspec import RunSpec
 from cogarch.scenario.model import Mode, Scenario
-from cogarch.world import Knowledge, Observation, World
+from cogarch.world import Knowledge, Observation, World, sealed_rules
 
 #: Called as ``progress(steps_done, steps_total)`` every ``PROGRESS_EVERY`` steps.
 Progress = Callable[[int, int], None]
@@ -108,37 +108,42 @@ def run_spec(
     steps, seed = spec.steps, spec.seed
     if agent is None:
         agent = make_agent(spec.agent, params=spec.params(scenario), rules=world.rules)
+        privileged = agent_entry(spec.agent).privileged
+    else:
+        privileged = bool(getattr(agent, "privileged", False))
     world_rng, agent_rng = agent_rng_pair(seed)
     obs = world.reset(rng=world_rng)
     knowledge = world.knowledge(scenario.agents.get(agent.name))
     envelope = None if emit is None else Envelope(knowledge, agent.name, emit)
-    agent.reset(
-        knowledge=knowledge, rng=agent_rng, emit=None if envelope is None else envelope.collect
-    )
-    if prepare is not None:
-        prepare(agent)
     graph_agent = agent if isinstance(agent, GraphAgent) else None
     tracker = LearnedAllTracker(world.rules) if graph_agent is not None else None
-    if graph_agent is not None and tracker is not None:
-        # a warm start may hand it a complete graph: learned at step 0
-        tracker.update(graph_agent.concept_graph, graph_agent.graph_revision, 0)
     pain = np.empty(steps, dtype=float)
-    act, learn, step = agent.act, agent.learn, world.step
-    start = time.perf_counter()
-    for t in range(steps):
-        action = act(obs)
-        if check is not None:
-            check(t, obs, action)
-        after = step(action)
-        learn(obs, action, after)
-        if envelope is not None:
-            envelope.send(obs, action, after)
-        pain[t] = sum(after.pains)
-        if tracker is not None:
-            tracker.update(graph_agent.concept_graph, graph_agent.graph_revision, t)  # type: ignore[union-attr]
-        obs = after
-        if progress is not None and (t + 1) % PROGRESS_EVERY == 0:
-            progress(t + 1, steps)
+    # A learner may not read the rules: the table is sealed from its reset to the last step.
+    with sealed_rules(not privileged):
+        agent.reset(
+            knowledge=knowledge, rng=agent_rng, emit=None if envelope is None else envelope.collect
+        )
+        if prepare is not None:
+            prepare(agent)
+        if graph_agent is not None and tracker is not None:
+            # a warm start may hand it a complete graph: learned at step 0
+            tracker.update(graph_agent.concept_graph, graph_agent.graph_revision, 0)
+        act, learn, step = agent.act, agent.learn, world.step
+        start = time.perf_counter()
+        for t in range(steps):
+            action = act(obs)
+            if check is not None:
+                check(t, obs, action)
+            after = step(action)
+            learn(obs, action, after)
+            if envelope is not None:
+                envelope.send(obs, action, after)
+            pain[t] = sum(after.pains)
+            if tracker is not None:
+                tracker.update(graph_agent.concept_graph, graph_agent.graph_revision, t)  # type: ignore[union-attr]
+            obs = after
+            if progress is not None and (t + 1) % PROGRESS_EVERY == 0:
+                progress(t + 1, steps)
     elapsed = time.perf_counter() - start
     if progress is not None:
         progress(steps, steps)

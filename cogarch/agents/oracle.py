@@ -27,6 +27,7 @@ class OracleParams(AgentParams):
 
 class OracleAgent:
     name = "oracle"
+    privileged = True  # it reads the rule table, by design
 
     def __init__(self, params: OracleParams | None = None, *, rules: RuleTable) -> None:
         self.params = params or OracleParams()

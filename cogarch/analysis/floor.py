@@ -319,6 +319,7 @@ class FloorPolicyAgent:
     """
 
     name = "floor"
+    privileged = True  # built from the rules
 
     def __init__(self, floor: Floor) -> None:
         self.floor = floor

@@ -129,7 +129,7 @@ def run_until_learned(task: RunTask) -> Record:
     from cogarch.agents import agent_params, make_agent
     from cogarch.evaluation import LearnedAllTracker
     from cogarch.runner import agent_rng_pair
-    from cogarch.world import World
+    from cogarch.world import World, sealed_rules
 
     scenario = Scenario.model_validate(task.scenario)
     world = World(scenario, mode=task.mode)
@@ -140,19 +140,22 @@ def run_until_learned(task: RunTask) -> Record:
     )
     world_rng, agent_rng = agent_rng_pair(task.seed)
     obs = world.reset(rng=world_rng)
-    agent.reset(knowledge=world.knowledge(scenario.agents.get(task.agent)), rng=agent_rng)
+    knowledge = world.knowledge(scenario.agents.get(task.agent))
     tracker = LearnedAllTracker(world.rules)
+    levels = len(world.rules.rules)
     steps = 0
     start = time.perf_counter()
-    for t in range(task.steps):
-        action = agent.act(obs)
-        after = world.step(action)
-        agent.learn(obs, action, after)
-        obs = after
-        steps = t + 1
-        tracker.update(agent.concept_graph, agent.graph_revision, steps)  # type: ignore[attr-defined]
-        if tracker.learned_all_at is not None:
-            break
+    with sealed_rules():  # as in the runner: the learner may not read the rules
+        agent.reset(knowledge=knowledge, rng=agent_rng)
+        for t in range(task.steps):
+            action = agent.act(obs)
+            after = world.step(action)
+            agent.learn(obs, action, after)
+            obs = after
+            steps = t + 1
+            tracker.update(agent.concept_graph, agent.graph_revision, steps)  # type: ignore[attr-defined]
+            if tracker.learned_all_at is not None:
+                break
     return {
         "run_id": task.run_id,
         "scenario": task.scenario_name,
@@ -164,10 +167,10 @@ def run_until_learned(task: RunTask) -> Record:
         "steps": steps,
         "cap": task.steps,
         "learned_all_at": tracker.learned_all_at,
-        "levels": len(world.rules.rules),
+        "levels": levels,
         "every": scenario.environment.every,
         "preset": (scenario.agents.get("ml") or {}).get("preset"),
-        "distractors": len(scenario.sensors) - len(world.rules.rules),
+        "distractors": len(scenario.sensors) - levels,
         "elapsed_seconds": round(time.perf_counter() - start, 3),
     }
 

@@ -111,6 +111,13 @@ class World:
         # Built when a run reaches the stage, and only the current one is kept: all stages of
         # a 1,000-level graded world at once would need hundreds of GB.
         self._visible: Visibility | None = None
+        # Plain copies of what a step reads, so the world runs while the rule table is sealed.
+        self._n_actions = self.rules.n_actions
+        self._stages = self.rules.stages
+        self._stage_at = [st.at for st in self._stages]
+        self._by_action: dict[int, tuple[int | None, int | None, int | None, float | None]] = {
+            r.action: (r.consumes, r.restores, r.relieves, r.amount) for r in self.rules.rules
+        }
         self._rng: np.random.Generator | None = None
 
     def knowledge(self, params: Mapping[str, Any] | None = None) -> Knowledge:
@@ -146,28 +153,26 @@ class World:
         """Do one (sensor, motor) pair; return the observation after it."""
         if self._rng is None:
             raise RuntimeError("World.step called before World.reset")
-        if not 0 <= action < self.rules.n_actions:
-            raise ValueError(f"action {action} is not in 0..{self.rules.n_actions - 1}")
+        if not 0 <= action < self._n_actions:
+            raise ValueError(f"action {action} is not in 0..{self._n_actions - 1}")
         relieved: tuple[tuple[int, float], ...] = ()
         changed: list[tuple[int, float]] = []
-        rule = self.rules.by_action.get(action) if self._mask[action] else None
+        rule = self._by_action.get(action) if self._mask[action] else None
         if rule is not None:
             ok = True
-            c = rule.consumes
+            c, r, p, rule_amount = rule
             if c is not None and self._introduced[c]:
                 ok = self._rng.random() < self._f[c]
                 if ok:
                     changed.append((c, self._use(c, +1)))
             if ok:
-                r = rule.restores
                 if r is not None and self._k[r] > 0:
-                    amount = self._k[r] if rule.amount is None else min(self._k[r], rule.amount)
+                    amount = self._k[r] if rule_amount is None else min(self._k[r], rule_amount)
                     # A visible restorer always makes its resource introduced (see rules.py).
                     changed.append((r, self._use(r, -amount)))
-                p = rule.relieves
                 if p is not None:
                     before = self._pains[p]
-                    after = 0.0 if rule.amount is None else max(0.0, before - rule.amount)
+                    after = 0.0 if rule_amount is None else max(0.0, before - rule_amount)
                     self._pains[p] = after
                     if before > after:
                         relieved = ((p, before - after),)
@@ -204,12 +209,12 @@ class World:
     def _visibility(self, index: int) -> Visibility:
         """Stage ``index``'s visibility; the same object for every step of that stage."""
         if self._visible is None or self._visible.stage != index:
-            self._visible = Visibility.of(index, self.rules.stages[index], self.rules.n_actions)
+            self._visible = Visibility.of(index, self._stages[index], self._n_actions)
         return self._visible
 
     def _next_stage_at(self) -> int:
         nxt = self._stage + 1
-        return self.rules.stages[nxt].at if nxt < len(self.rules.stages) else -1
+        return self._stage_at[nxt] if nxt < len(self._stage_at) else -1
 
     def _advance_stage(self) -> None:
         while self._t == self._next_at:

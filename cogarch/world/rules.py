@@ -3,17 +3,57 @@
 A goal is a (sensor, motor) pair; its action id is ``sensor_index * n_motors + motor_index``
 (the paper's pair id). The rule table is hidden from every learner; only the world, the oracle
 and the evaluation read it.
+
+The table is *sealed* while a non-privileged agent runs: the runner enters
+:func:`sealed_rules` around the agent's reset and the run loop, and every attribute read of a
+:class:`RuleTable` or :class:`Rule` then raises :class:`RulesSealedError`, however the object was
+reached (an import, a reference, the garbage collector). The world reads only the plain copies
+it made when it was built, so it runs unchanged inside the seal.
 """
 
 from __future__ import annotations
 
+from collections.abc import Iterator
+from contextlib import contextmanager
+from contextvars import ContextVar
 from dataclasses import dataclass
+from typing import Any
 
 from cogarch.scenario.model import Mode, Scenario
 
+_SEALED: ContextVar[bool] = ContextVar("cogarch_rules_sealed", default=False)
+
+
+class RulesSealedError(RuntimeError):
+    """Code running inside a non-privileged agent's run read the rule table."""
+
+
+@contextmanager
+def sealed_rules(active: bool = True) -> Iterator[None]:
+    """While active, reading any :class:`RuleTable` or :class:`Rule` raises."""
+    token = _SEALED.set(active)
+    try:
+        yield
+    finally:
+        _SEALED.reset(token)
+
+
+class _Sealable:
+    """Attribute reads raise while :func:`sealed_rules` is active."""
+
+    __slots__ = ()
+
+    def __getattribute__(self, name: str) -> Any:
+        if name != "__class__" and _SEALED.get():
+            raise RulesSealedError(
+                f"{object.__getattribute__(self, '__class__').__name__}.{name} read during a "
+                "run of a non-privileged agent: learners may not read the rules"
+            )
+        return object.__getattribute__(self, name)
+
 
 @dataclass(frozen=True, slots=True)
-class Rule:
+class Rule(_Sealable):
     """One compiled rule. Indices refer to :class:`RuleTable`'s name tuples."""
 
     sensor: int
@@ -49,7 +89,7 @@ class Stage:
 
 
 @dataclass(frozen=True)
-class RuleTable:
+class RuleTable(_Sealable):
     """The scenario's names, rules indexed by action, and its stage schedule."""
 
     sensors: tuple[str, ...]
