@@ -167,3 +167,90 @@ def run_floors(setup: FloorSetup, *, work_dir: Path, backend: Backend) -> FloorR
     exact = {n: exact_floor(chain_scenario(n), max_used=6, tol=1e-9) for n in setup.exact_levels}
     rate = {n: rate_bound(chain_scenario(n)) for n in (*setup.exact_levels, *setup.levels)}
     return FloorResult(setup, exact, chosen, search, runs, rate)
+
+
+# ---------------------------------------------------------------------------------------------
+# Tables
+# ---------------------------------------------------------------------------------------------
+
+SEARCHED = "oracle (searched)"
+
+
+def floor_of(result: FloorResult, levels: int) -> tuple[float, str]:
+    """The floor a table uses for ``levels`` and its kind: exact where solved, else searched."""
+    if levels in result.exact:
+        f = result.exact[levels]
+        return f.gain, f"exact optimum (value iteration, within {max(f.gap, 1e-12):.0e})"
+    tail = result.tail(levels, SEARCHED)
+    if tail is None:
+        raise KeyError(f"no floor for {levels} levels")
+    return tail[0], (
+        f"searched oracle (scarce {result.chosen[levels]:g}): a policy that exists, so an "
+        "upper bound on the optimum"
+    )
+
+
+def mean_sd(values: Sequence[float]) -> str:
+    if not values:
+        return "-"
+    a = np.asarray(values, dtype=float)
+    sd = float(a.std(ddof=1)) if len(a) > 1 else 0.0
+    return f"{a.mean():.4f} ± {sd:.4f}"
+
+
+def floor_rows(
+    result: FloorResult,
+    records: Sequence[Record],
+    *,
+    ml_agents: Sequence[str],
+    cap: float = 1.0,
+) -> list[list[str]]:
+    """One row per chain: the floor and its kind, the hard bound, the oracles and ML presets.
+
+    Small chains take every agent from the floor runs; the paper chains take the default oracle
+    and the ML presets from the reproduction's graded records (``records``).
+    """
+    rows = []
+    for n in dict.fromkeys((*result.setup.exact_levels, *result.setup.levels)):
+        value, kind = floor_of(result, n)
+        searched = [r["tail_pain"] for r in result.runs.get(Label(n, SEARCHED), [])]
+        if n in result.setup.exact_levels:
+            oracle = [r["tail_pain"] for r in result.runs.get(Label(n, "oracle"), [])]
+            mls = [
+                [r["tail_pain"] for r in result.runs.get(Label(n, f"ML {p}"), [])]
+                for p in ML_PRESETS
+            ]
+        else:
+            name = f"paper-{n}"
+            mine = [r for r in records if r["scenario"] == name and r["mode"] == "graded"]
+            oracle = [r["tail_pain"] for r in mine if r["agent"] == "oracle"]
+            mls = [[r["tail_pain"] for r in mine if r["agent"] == a] for a in ml_agents]
+        rate = result.rate[n]
+        rows.append(
+            [
+                str(n),
+                f"{value:.4f}",
+                kind,
+                f"{mean_sd(searched)} (scarce {result.chosen[n]:g})",
+                mean_sd(oracle),
+                *(mean_sd(m) for m in mls),
+                f"{rate:.4f}",
+                f"{cap / value:.3g}",
+                f"{cap / rate:.3g}",
+            ]
+        )
+    return rows
+
+
+FLOOR_HEADER = (
+    "levels",
+    "floor",
+    "kind of floor",
+    "searched oracle",
+    "oracle (scarce 0.5)",
+    "ML paper",
+    "ML extended",
+    "rate (hard bound)",
+    "cap / floor",
+    "cap / rate",
+)

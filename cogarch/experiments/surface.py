@@ -306,3 +306,53 @@ __all__ = [
     "run_until_learned",
     "wins_from_step_0",
 ]
+
+
+# ---------------------------------------------------------------------------------------------
+# Tables and sentences
+# ---------------------------------------------------------------------------------------------
+
+
+def _steps(value: float | None, learned: int, runs: int) -> str:
+    if value is None:
+        return f"never (0/{runs})"
+    more = "" if learned == runs else f", {learned}/{runs} learned"
+    return f"{value:,.0f}{more}"
+
+
+def surface_header(spec: SurfaceSpec) -> list[str]:
+    return ["levels", "normal (median)", *(f"every {e}" for e in spec.intervals)]
+
+
+def surface_rows(cell_list: Sequence[Cell], spec: SurfaceSpec, preset: str) -> list[list[str]]:
+    """One row per level: normal's median, then graded/normal (graded's median) per interval."""
+    rows = []
+    for n in spec.levels:
+        mine = [c for c in cell_list if c.levels == n and c.preset == preset]
+        if not mine:
+            continue
+        first = mine[0]
+        row = [str(n), _steps(first.normal, first.normal_learned, len(spec.seeds))]
+        for c in sorted(mine, key=lambda c: spec.intervals.index(c.every)):
+            ratio = "-" if c.ratio is None else f"{c.ratio:.2f}"
+            row.append(f"{ratio} ({_steps(c.graded, c.graded_learned, c.runs)})")
+        rows.append(row)
+    return rows
+
+
+def where_graded_wins(cell_list: Sequence[Cell], spec: SurfaceSpec, preset: str) -> str:
+    """A sentence: the cells where graded ML learns everything sooner, counted from step 0."""
+    mine = [c for c in cell_list if c.preset == preset]
+    wins = wins_from_step_0(mine)
+    if not wins:
+        return f"graded wins in none of the {len(mine)} cells"
+    parts = []
+    for n in spec.levels:
+        at = [c.every for c in wins if c.levels == n]
+        if at:
+            parts.append(f"{n} levels with a stage every {', '.join(map(str, at))} steps")
+    never = [n for n in spec.levels if not any(c.levels == n for c in wins)]
+    text = f"graded wins in {len(wins)} of the {len(mine)} cells: " + "; ".join(parts)
+    if never:
+        text += f"; at {', '.join(map(str, never))} levels it never wins"
+    return text
