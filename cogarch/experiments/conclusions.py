@@ -1,0 +1,139 @@
+"""The reproduction's conclusions, written from its numbers: every sentence quotes them.
+
+:func:`conclusions` takes the numbers the generated tables show (medians, tails, ratios, the
+floors and the Fig. 2 surface) and returns the sentences, so a rerun that changes a number
+changes the sentence that quotes it, and a sentence can only say what its numbers say.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass
+
+from cogarch.experiments.floors import SEARCHED, FloorResult, floor_of
+from cogarch.experiments.surface import Cell, SurfaceSpec, where_graded_wins
+
+#: (preset, levels) -> (normal median learned_all_at, graded median), None where none learned.
+Fig2 = Mapping[tuple[str, int], tuple[float | None, float | None]]
+
+
+@dataclass(frozen=True)
+class Numbers:
+    """What the conclusions quote, as the generated tables show it."""
+
+    levels: tuple[int, ...]
+    fig2: Fig2
+    last_stage: Mapping[int, int]
+    every: int
+    tails: Mapping[tuple[str, int], float]  # (table label, levels) -> mean tail pain, graded
+    ratios: Mapping[tuple[str, str, int], float]  # (RL label, ML label, levels) -> tail ratio
+    rl_agents: Sequence[str]  # table labels, e.g. "TD-FALCON (RL)"
+    paper_ratio: Mapping[int, str]
+    floors: FloorResult
+    surface: tuple[Sequence[Cell], SurfaceSpec]
+    distracted: tuple[Sequence[Cell], SurfaceSpec] | None = None
+    cap: float = 1.0
+
+
+def _n(x: float | None) -> str:
+    return "never" if x is None else f"{x:,.0f}"
+
+
+def conclusions(num: Numbers) -> list[str]:
+    """The sentences, in the order the tables appear."""
+    out: list[str] = []
+    lo, hi = num.levels[0], num.levels[-1]
+    # Fig. 2 at the built-in schedule.
+    n_lo, g_lo = num.fig2[("paper", lo)]
+    n_hi, g_hi = num.fig2[("paper", hi)]
+    later = [n for n in num.levels if _later(num.fig2[("paper", n)])]
+    direction = (
+        "later than" if len(later) == len(num.levels)
+        else "sooner than" if not later
+        else f"later than (at {', '.join(map(str, later))} levels) or sooner than"
+    )
+    out.append(
+        f"Fig. 2 at the built-in schedule (a new level every {num.every} steps): graded ML "
+        f"(paper preset) learns everything {direction} normal ML, counted from step 0: "
+        f"{_n(g_lo)} against {_n(n_lo)} steps at {lo} levels, {_n(g_hi)} against {_n(n_hi)} at "
+        f"{hi}; the last level appears only at step {num.last_stage[lo]:,} and "
+        f"{num.last_stage[hi]:,}."
+    )
+    ne_hi = num.fig2[("extended", hi)][0]
+    out.append(
+        f"The presets learn at the same pace: normal ML needs {_n(n_hi)} steps (paper) and "
+        f"{_n(ne_hi)} (extended) at {hi} levels."
+    )
+    cells, spec = num.surface
+    out.append(
+        "Over the surface (levels x stage interval, seeds "
+        f"{spec.seeds[0]}-{spec.seeds[-1]}, paper preset), "
+        + where_graded_wins(cells, spec, "paper")
+        + "; with the extended preset, "
+        + where_graded_wins(cells, spec, "extended")
+        + "."
+    )
+    if num.distracted is not None:
+        dc, dspec = num.distracted
+        out.append(
+            f"With {dspec.distractor_ratio:g} distractor sensor and motor per real level "
+            "(pairs that do nothing), paper preset: " + where_graded_wins(dc, dspec, "paper")
+            + "."
+        )
+    # Floors.
+    fr = num.floors
+    if fr.exact:
+        n = max(fr.exact)
+        f = fr.exact[n]
+        parts = [
+            f"{label} {t[0]:.4f}"
+            for label, agent in (
+                ("the searched oracle", SEARCHED),
+                ("the default oracle", "oracle"),
+                ("ML extended", "ML extended"),
+                ("ML paper", "ML paper"),
+            )
+            if (t := fr.tail(n, agent)) is not None
+        ]
+        out.append(
+            f"On the {n}-level chain the optimal policy's average pain is {f.gain:.4f} (value "
+            f"iteration on the true model, exact within {max(f.gap, 1e-12):.0e}); "
+            + ", ".join(parts)
+            + "."
+        )
+    for n in (lo, hi):
+        floor, _ = floor_of(fr, n)
+        p, e = num.tails.get(("ML paper", n)), num.tails.get(("ML extended", n))
+        if p is None or e is None:
+            continue
+        out.append(
+            f"At {n} levels ML's tail pain is {p:.4f} (paper preset) and {e:.4f} (extended), "
+            f"against {floor:.4f} for the searched oracle (scarce {fr.chosen[n]:g}), the best "
+            "policy found; the floor is no lower than "
+            f"{fr.rate[n]:.4f}, the pain's growth per step."
+        )
+    for rl in num.rl_agents:
+        r = [num.ratios.get((rl, "ML paper", n)) for n in (lo, hi)]
+        x = [num.ratios.get((rl, "ML extended", n)) for n in (lo, hi)]
+        if None in r or None in x:
+            continue
+        out.append(
+            f"{rl} / ML tail ratio (paper preset): {r[0]:.3g} at {lo} levels and {r[1]:.3g} at "
+            f"{hi} (the paper: {num.paper_ratio.get(lo, '-')} and "
+            f"{num.paper_ratio.get(hi, '-')}); against ML extended {x[0]:.3g} and {x[1]:.3g}."
+        )
+    b_lo, b_hi = (num.cap / floor_of(fr, n)[0] for n in (lo, hi))
+    out.append(
+        f"Pain after a step is at least the sum of the rates ({fr.rate[lo]:.2g}), so no tail "
+        f"ratio can exceed {num.cap / fr.rate[lo]:.3g}; with the searched oracle as the floor, "
+        f"the largest ratio a pair of agents can show is {b_lo:.3g} at {lo} levels and "
+        f"{b_hi:.3g} at {hi}."
+    )
+    return out
+
+
+def _later(pair: tuple[float | None, float | None]) -> bool:
+    normal, graded = pair
+    if graded is None:
+        return normal is not None
+    return normal is not None and graded > normal

@@ -1,0 +1,66 @@
+"""The generated conclusions quote the numbers they are given, and follow their direction."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from cogarch.analysis import exact_floor
+from cogarch.experiments.conclusions import Numbers, conclusions
+from cogarch.experiments.floors import SEARCHED, FloorResult, FloorSetup, Label
+from cogarch.experiments.surface import Cell, SurfaceSpec
+from cogarch.scenario.builtin import chain_scenario
+
+
+def _floors() -> FloorResult:
+    setup = FloorSetup(exact_levels=(2,), levels=(6, 18), seeds=2)
+    runs = {
+        Label(6, SEARCHED): [{"tail_pain": 0.04}, {"tail_pain": 0.042}],
+        Label(18, SEARCHED): [{"tail_pain": 0.05}, {"tail_pain": 0.05}],
+        Label(2, SEARCHED): [{"tail_pain": 0.0284}],
+        Label(2, "ML paper"): [{"tail_pain": 0.059}],
+    }
+    return FloorResult(setup, {2: exact_floor(chain_scenario(2), max_used=6)},
+                       {2: 0.7, 6: 0.7, 18: 0.6}, {}, runs, {2: 0.02, 6: 0.02, 18: 0.02})
+
+
+def _numbers(graded_18: float) -> Numbers:
+    spec = SurfaceSpec(levels=(6, 18), intervals=(25, 500), presets=("paper", "extended"),
+                       seeds=(1, 2))
+    cells = [Cell(n, e, p, 100.0 * n, g, 2, 2, 2, 1_000) for n in (6, 18)
+             for e, g in ((25, 90.0 * n if n == 18 else 700.0), (500, 5_000.0))
+             for p in ("paper", "extended")]
+    return Numbers(
+        levels=(6, 18),
+        fig2={("paper", 6): (107.0, 2_067.0), ("paper", 18): (4_105.0, graded_18),
+              ("extended", 6): (107.0, 2_061.0), ("extended", 18): (4_100.0, 8_791.0)},
+        last_stage={6: 2_000, 18: 8_000},
+        every=500,
+        tails={("ML paper", 6): 0.1201, ("ML extended", 6): 0.0555,
+               ("ML paper", 18): 0.125, ("ML extended", 18): 0.0592},
+        ratios={("RL", "ML paper", 6): 7.3, ("RL", "ML paper", 18): 8.0,
+                ("RL", "ML extended", 6): 15.6, ("RL", "ML extended", 18): 16.9},
+        rl_agents=("RL",),
+        paper_ratio={6: "10-250", 18: "100-1000"},
+        floors=_floors(),
+        surface=(cells, spec),
+    )
+
+
+def test_every_sentence_quotes_its_numbers():
+    text = conclusions(_numbers(8_695.0))
+    assert "later than normal ML" in text[0]
+    assert "8,695 against 4,105 at 18" in text[0] and "step 2,000 and 8,000" in text[0]
+    assert "4,105 steps (paper) and 4,100 (extended)" in text[1]
+    assert "graded wins in 1 of the 4 cells: 18 levels with a stage every 25 steps" in text[2]
+    assert "at 6 levels it never wins" in text[2]
+    assert f"{_floors().exact[2].gain:.4f}" in text[3] and "ML paper 0.0590" in text[3]
+    assert "0.1201 (paper preset) and 0.0555 (extended), against 0.0410" in text[4]
+    assert "RL / ML tail ratio (paper preset): 7.3 at 6 levels and 8 at 18" in text[6]
+    assert "against ML extended 15.6 and 16.9" in text[6]
+    assert "cannot exceed 50" in text[7] or "can exceed 50" in text[7]
+    assert f"{1 / 0.041:.3g} at 6 levels and {1 / 0.05:.3g} at 18" in text[7]
+
+
+def test_the_direction_follows_the_numbers():
+    assert "later than (at 6 levels) or sooner than" in conclusions(_numbers(3_000.0))[0]
+    assert np.isfinite(_floors().exact[2].gain)
