@@ -25,7 +25,7 @@ def test_an_early_stopped_run_learns_at_the_same_step_as_a_full_run():
         full = run(sc, "ml", mode=mode, seed=3).record["learned_all_at"]
         task = RunTask.build(sc, agent="ml", mode=mode, seed_index=0, seed=3, steps=4_000)
         rec = run_until_learned(task)
-        assert full is not None and rec["learned_all_at"] == full == rec["steps"]
+        assert full is not None and rec["learned_all_at"] == full == rec["steps"] - 1
         assert (rec["levels"], rec["distractors"], rec["preset"]) == (5, 2, "paper")
 
 

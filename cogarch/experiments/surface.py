@@ -153,7 +153,8 @@ def run_until_learned(task: RunTask) -> Record:
             agent.learn(obs, action, after)
             obs = after
             steps = t + 1
-            tracker.update(agent.concept_graph, agent.graph_revision, steps)  # type: ignore[attr-defined]
+            # Step t (counted from 0, like the runner's learned_all_at).
+            tracker.update(agent.concept_graph, agent.graph_revision, t)  # type: ignore[attr-defined]
             if tracker.learned_all_at is not None:
                 break
     return {
