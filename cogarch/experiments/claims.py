@@ -1,0 +1,270 @@
+"""The reproduction's tables for the paper's claims: both ML presets, every RL agent, the floors.
+
+The reproduction runs the ML agent with both presets (:data:`ML_AGENTS`; the headline tables use
+:data:`HEADLINE_ML`, the paper's rules) and every RL agent of :data:`RL_AGENTS`; each RL agent
+gets its RL/ML ratio beside the paper's. Each table names the floor it uses and its kind, with
+``rate`` (the hard bound) beside it. The functions read records; they run nothing.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Mapping, Sequence
+
+import numpy as np
+
+from cogarch.experiments import aggregate
+from cogarch.experiments.aggregate import Record
+from cogarch.experiments.conclusions import Numbers
+from cogarch.experiments.floors import FloorResult, floor_of
+from cogarch.experiments.surface import Cell, SurfaceSpec
+
+#: The ML agent as the reproduction runs it: the paper's rules, then cogarch's extension.
+ML_AGENTS = ("ml@paper", "ml@extended")
+HEADLINE_ML = ML_AGENTS[0]
+#: The RL agents set against ML, one RL/ML ratio each. Extend it as RL agents land, e.g.
+#: ``falcon@cogarch-0.1``, ``dyna``, ``dqn``, ``ppo``; the first is the one drawn in Figs. 3-4.
+RL_AGENTS: tuple[str, ...] = ("falcon", "q")
+#: The ratio after ML "converged" starts at ML's ``learned_all_at``: the paper's convergence
+#: point is "having learned all dependencies" (section IV.C).
+CONVERGENCE = "learned_all_at"
+#: Agents shown for scale: the oracle (backward planning on the true rules) and random.
+SCALE = ("oracle", "random")
+LABELS = {
+    "ml@paper": "ML paper",
+    "ml@extended": "ML extended",
+    "falcon": "TD-FALCON",
+    "q": "Q-learning",
+    "oracle": "oracle (scarce 0.5)",
+    "random": "random",
+}
+
+
+def label(agent: str) -> str:
+    return LABELS.get(agent, agent)
+
+
+def steps_text(stat: aggregate.Stat) -> str:
+    if stat.count == 0:
+        return f"never (0/{stat.runs})"
+    spread = f" [{stat.lo:,}-{stat.hi:,}]" if stat.count > 1 else ""
+    return f"{stat.median:,.0f}{spread} ({stat.count}/{stat.runs})"
+
+
+def table(header: Sequence[str], rows: Sequence[Sequence[str]]) -> str:
+    lines = ["| " + " | ".join(header) + " |", "|" + "|".join("---" for _ in header) + "|"]
+    lines += ["| " + " | ".join(r) + " |" for r in rows]
+    return "\n".join(lines)
+
+
+def _learned(records: Sequence[Record], name: str, agent: str, mode: str) -> aggregate.Stat:
+    rs = aggregate.select(records, scenario=name, agent=agent, mode=mode)
+    return aggregate.Stat.of([r["learned_all_at"] for r in rs])
+
+
+FIG2_HEADER = (
+    "preset",
+    "levels",
+    "normal",
+    "graded",
+    "graded / normal",
+    "last stage at",
+    "paper normal",
+    "paper graded",
+)
+
+
+def fig2_rows(
+    records: Sequence[Record],
+    scenarios: Mapping[int, str],
+    *,
+    last_stage: Mapping[int, int],
+    paper: Mapping[int, Mapping[str, str]],
+) -> list[list[str]]:
+    """``learned_all_at`` normal vs graded, both counted from step 0, per preset and level."""
+    rows = []
+    for agent in ML_AGENTS:
+        for n, name in scenarios.items():
+            normal = _learned(records, name, agent, "normal")
+            graded = _learned(records, name, agent, "graded")
+            if normal.runs == 0 and graded.runs == 0:
+                continue
+            ratio = (
+                f"{graded.median / normal.median:.3g}" if normal.median and graded.median else "-"
+            )
+            p = paper.get(n, {})
+            rows.append(
+                [
+                    label(agent).removeprefix("ML "),
+                    str(n),
+                    steps_text(normal),
+                    steps_text(graded),
+                    ratio,
+                    f"{last_stage[n]:,}",
+                    p.get("normal", "(figure only)"),
+                    p.get("graded", "(figure only)"),
+                ]
+            )
+    return rows
+
+
+FIG3_HEADER = ("levels", "agent", "converged_at", "tail pain", "mean pain")
+
+
+def fig3_rows(
+    records: Sequence[Record],
+    scenarios: Mapping[int, str],
+    *,
+    rl_agents: Sequence[str],
+    floors: FloorResult,
+) -> list[list[str]]:
+    """Graded runs of every agent, then the floor (with its kind) and the hard bound."""
+    rows = []
+    for n, name in scenarios.items():
+        for agent in dict.fromkeys((*ML_AGENTS, *rl_agents, *SCALE)):
+            rs = aggregate.select(records, scenario=name, agent=agent, mode="graded")
+            if not rs:
+                continue
+            s = aggregate.summarize(agent, rs)
+            rows.append(
+                [
+                    str(n),
+                    label(agent),
+                    steps_text(s.converged_at),
+                    f"{s.tail_pain_mean:.4f} ± {s.tail_pain_sd:.4f}",
+                    f"{s.mean_pain:.4f}",
+                ]
+            )
+        value, kind = floor_of(floors, n)
+        rows.append([str(n), f"floor: {kind}", "-", f"{value:.4f}", "-"])
+        rows.append([str(n), "rate (hard bound: pain after any step)", "-",
+                     f"{floors.rate[n]:.4f}", "-"])
+    return rows
+
+
+def rl_below_ml_before(rl: Sequence[Record], ml: Sequence[Record]) -> float:
+    """Share of curve points before ML learned all (all, if never) where RL's pain is lower."""
+    steps, ratio = aggregate.ratio_curves(rl, ml)
+    below = total = 0
+    for (_, m), row in zip(aggregate.pair(rl, ml), ratio, strict=True):
+        at = m[CONVERGENCE]
+        mask = steps < at if at is not None else np.ones_like(steps, dtype=bool)
+        below += int(np.sum(row[mask] < 1.0))
+        total += int(mask.sum())
+    return below / total if total else float("nan")
+
+
+def tail_ratio(records: Sequence[Record], name: str, rl: str, ml: str) -> tuple[float, str]:
+    """Geometric mean over paired seeds of RL's tail pain over ML's, and its text."""
+    a = aggregate.select(records, scenario=name, agent=rl, mode="graded")
+    b = aggregate.select(records, scenario=name, agent=ml, mode="graded")
+    if not a or not b:
+        return float("nan"), "-"
+    tails = aggregate.tail_ratios(a, b)
+    g = aggregate.geometric_mean(tails)
+    return g, f"{g:.3g} [{np.nanmin(tails):.3g}-{np.nanmax(tails):.3g}]"
+
+
+FIG4_HEADER = (
+    "levels",
+    "RL agent",
+    "RL / ML paper (tail)",
+    "RL / ML extended (tail)",
+    "RL / ML paper after ML learned all",
+    "RL below ML before",
+    "RL converged",
+    "bound: cap / floor",
+    "hard bound: cap / rate",
+    "paper's ratio",
+)
+
+
+def fig4_rows(
+    records: Sequence[Record],
+    scenarios: Mapping[int, str],
+    *,
+    rl_agents: Sequence[str],
+    floors: FloorResult,
+    paper_ratio: Callable[[int], str],
+    cap: float = 1.0,
+) -> list[list[str]]:
+    """One row per (level, RL agent): its ratios to both ML presets, the bounds, the paper's."""
+    rows = []
+    for n, name in scenarios.items():
+        ml = aggregate.select(records, scenario=name, agent=HEADLINE_ML, mode="graded")
+        floor, kind = floor_of(floors, n)
+        for agent in rl_agents:
+            rl = aggregate.select(records, scenario=name, agent=agent, mode="graded")
+            if not rl or not ml:
+                continue
+            after = [a for a in aggregate.ratio_after(rl, ml, start=CONVERGENCE) if a.size]
+            if after:
+                pooled = np.concatenate(after)
+                after_text = (
+                    f"{np.median(pooled):.3g} [{np.percentile(pooled, 5):.3g}-"
+                    f"{np.percentile(pooled, 95):.3g}] ({len(after)}/{len(ml)})"
+                )
+            else:
+                after_text = f"ML never learned all (0/{len(ml)})"
+            before = rl_below_ml_before(rl, ml)
+            conv = aggregate.Stat.of([r["converged_at"] for r in rl])
+            rows.append(
+                [
+                    str(n),
+                    label(agent),
+                    tail_ratio(records, name, agent, ML_AGENTS[0])[1],
+                    tail_ratio(records, name, agent, ML_AGENTS[1])[1],
+                    after_text,
+                    "-" if np.isnan(before) else f"{before:.0%}",
+                    f"{conv.count}/{conv.runs}",
+                    f"{cap / floor:.3g} ({kind.split(':')[0].split(' (')[0]})",
+                    f"{cap / floors.rate[n]:.3g}",
+                    paper_ratio(n),
+                ]
+            )
+    return rows
+
+
+def numbers(
+    records: Sequence[Record],
+    scenarios: Mapping[int, str],
+    *,
+    rl_agents: Sequence[str],
+    last_stage: Mapping[int, int],
+    every: int,
+    floors: FloorResult,
+    surface: tuple[Sequence[Cell], SurfaceSpec],
+    distracted: tuple[Sequence[Cell], SurfaceSpec] | None,
+    paper_ratio: Callable[[int], str],
+) -> Numbers:
+    """What the conclusions quote, taken from the same records as the tables."""
+    fig2: dict[tuple[str, int], tuple[float | None, float | None]] = {}
+    tails: dict[tuple[str, int], float] = {}
+    ratios: dict[tuple[str, str, int], float] = {}
+    for n, name in scenarios.items():
+        for agent in ML_AGENTS:
+            preset = agent.split("@")[1]
+            fig2[(preset, n)] = (
+                _learned(records, name, agent, "normal").median,
+                _learned(records, name, agent, "graded").median,
+            )
+            rs = aggregate.select(records, scenario=name, agent=agent, mode="graded")
+            if rs:
+                tails[(label(agent), n)] = float(np.mean([r["tail_pain"] for r in rs]))
+            for rl in rl_agents:
+                g, _ = tail_ratio(records, name, rl, agent)
+                if np.isfinite(g):
+                    ratios[(label(rl), label(agent), n)] = g
+    levels = tuple(scenarios)
+    return Numbers(
+        levels=levels,
+        fig2=fig2,
+        last_stage=last_stage,
+        every=every,
+        tails=tails,
+        ratios=ratios,
+        rl_agents=tuple(label(a) for a in rl_agents),
+        paper_ratio={n: paper_ratio(n) for n in levels},
+        floors=floors,
+        surface=surface,
+        distracted=distracted,
+    )
