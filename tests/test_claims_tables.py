@@ -1,0 +1,98 @@
+"""Every generated column of the reproduction's claim tables, on hand-made records."""
+
+from __future__ import annotations
+
+import pytest
+
+from cogarch.experiments.claims import (
+    FIG4_HEADER,
+    fig2_rows,
+    fig3_rows,
+    fig4_rows,
+    numbers,
+)
+from cogarch.experiments.floors import SEARCHED, FloorResult, FloorSetup, Label
+from cogarch.experiments.surface import SurfaceSpec
+
+NAME = "paper-6"
+
+
+def rec(agent, mode, seed, *, tail, learned=None, conv=0, curve=None):
+    return {
+        "scenario": NAME, "agent": agent, "mode": mode, "seed_index": seed, "seed": seed,
+        "tail_pain": tail, "mean_pain": tail, "learned_all_at": learned, "converged_at": conv,
+        "steps": 400, "pain_moving_average": curve or [[100, tail], [200, tail], [300, tail],
+                                                       [400, tail]],
+    }
+
+
+def records():
+    rs = []
+    for s in (0, 1):
+        rs.append(rec("ml@paper", "normal", s, tail=0.1, learned=100 + 100 * s))
+        rs.append(rec("ml@paper", "graded", s, tail=0.1, learned=250,
+                      curve=[[100, 0.5], [200, 0.2], [300, 0.1], [400, 0.1]]))
+        rs.append(rec("ml@extended", "normal", s, tail=0.05, learned=150))
+        rs.append(rec("ml@extended", "graded", s, tail=0.05, learned=260))
+        rs.append(rec("falcon", "graded", s, tail=0.8 if s == 0 else 0.2, conv=None,
+                      curve=[[100, 0.4], [200, 0.4], [300, 0.8], [400, 0.8]]))
+        rs.append(rec("oracle", "graded", s, tail=0.05))
+    return rs
+
+
+def floors(searched=0.04):
+    setup = FloorSetup(exact_levels=(), levels=(6,), seeds=2)
+    runs = {Label(6, SEARCHED): [{"tail_pain": searched}, {"tail_pain": searched}]}
+    return FloorResult(setup, {}, {6: 0.7}, {}, runs, {6: 0.02})
+
+
+def test_fig2_columns_count_both_modes_from_step_0():
+    rows = fig2_rows(records(), {6: NAME}, last_stage={6: 2_000},
+                     paper={6: {"normal": "over 11,000", "graded": "about 3,850"}})
+    paper, extended = rows
+    assert paper == ["paper", "6", "150 [100-200] (2/2)", "250 [250-250] (2/2)", "1.67", "2,000",
+                     "over 11,000", "about 3,850"]
+    assert extended[:5] == ["extended", "6", "150 [150-150] (2/2)", "260 [260-260] (2/2)", "1.73"]
+
+
+def test_fig3_shows_the_floor_with_its_kind_and_the_rate():
+    rows = fig3_rows(records(), {6: NAME}, rl_agents=("falcon",), floors=floors())
+    by_agent = {r[1]: r for r in rows}
+    assert by_agent["ML paper"][3] == "0.1000 ± 0.0000"
+    assert by_agent["TD-FALCON"][2] == "never (0/2)"
+    floor = next(r for r in rows if r[1].startswith("floor: searched oracle (scarce 0.7)"))
+    assert floor[3] == "0.0400"
+    assert next(r for r in rows if r[1].startswith("rate"))[3] == "0.0200"
+
+
+def test_fig4_columns():
+    (row,) = fig4_rows(records(), {6: NAME}, rl_agents=("falcon",), floors=floors(),
+                       paper_ratio=lambda n: "10-250")
+    col = dict(zip(FIG4_HEADER, row, strict=True))
+    assert col["RL / ML paper (tail)"] == "4 [2-8]"  # sqrt(8 * 2): geometric mean of 8 and 2
+    assert col["RL / ML extended (tail)"] == "8 [4-16]"
+    # From ML's learned_all_at (250) on: the points at 300 and 400 of both seeds, 0.8 / 0.1.
+    assert col["RL / ML paper after ML learned all"] == "8 [8-8] (2/2)"
+    # Before 250: points 100 and 200; RL (0.4) is below ML (0.5) at 100 only.
+    assert col["RL below ML before"] == "50%"
+    assert col["RL converged"] == "0/2"
+    # The bound uses the floor's tail (0.04), not ML's (0.1): 1 / 0.04 = 25.
+    assert col["bound: cap / floor"] == "25 (searched oracle)"
+    assert col["hard bound: cap / rate"] == "50"
+    assert col["paper's ratio"] == "10-250"
+
+
+def test_the_bound_follows_the_floor_not_ml():
+    (row,) = fig4_rows(records(), {6: NAME}, rl_agents=("falcon",), floors=floors(0.05),
+                       paper_ratio=lambda n: "-")
+    assert dict(zip(FIG4_HEADER, row, strict=True))["bound: cap / floor"].startswith("20 ")
+
+
+def test_numbers_for_the_conclusions_come_from_the_same_records():
+    spec = SurfaceSpec(levels=(6,), intervals=(25,), seeds=(1,))
+    num = numbers(records(), {6: NAME}, rl_agents=("falcon",), last_stage={6: 2_000},
+                  every=500, floors=floors(), surface=([], spec), distracted=None,
+                  paper_ratio=lambda n: "10-250")
+    assert num.fig2[("paper", 6)] == (150.0, 250.0)
+    assert num.tails[("ML extended", 6)] == pytest.approx(0.05)
+    assert num.ratios[("TD-FALCON", "ML paper", 6)] == pytest.approx(4.0)
