@@ -268,3 +268,108 @@ def numbers(
         surface=surface,
         distracted=distracted,
     )
+
+
+def sections(
+    records: Sequence[Record],
+    scenarios: Mapping[int, str],
+    *,
+    rl_agents: Sequence[str],
+    floors: FloorResult,
+    surface: tuple[Sequence[Cell], SurfaceSpec],
+    distracted: tuple[Sequence[Cell], SurfaceSpec] | None,
+    last_stage: Mapping[int, int],
+    every: int,
+    paper_fig2: Mapping[int, Mapping[str, str]],
+    paper_ratio: Callable[[int], str],
+    surface_figure: str | None,
+) -> list[str]:
+    """The generated sections for the claims: conclusions first, then one table per claim."""
+    from cogarch.experiments.conclusions import conclusions
+    from cogarch.experiments.floors import FLOOR_HEADER, floor_rows
+    from cogarch.experiments.surface import surface_header, surface_rows
+
+    num = numbers(
+        records, scenarios, rl_agents=rl_agents, last_stage=last_stage, every=every,
+        floors=floors, surface=surface, distracted=distracted, paper_ratio=paper_ratio,
+    )
+    out = [
+        "### Conclusions (written by the generator from the tables below)\n\n"
+        + "\n".join(f"- {s}" for s in conclusions(num)),
+        "### The floor: the best possible average pain, and the hard bound\n\n"
+        "Tail pain (mean P_p over the last 25 % of steps), mean ± sd over seeds, graded worlds. "
+        "*Floor*: on 2-4 levels the exact optimum of the true model (average-pain value "
+        "iteration, bracketed between two bounded models to the gap shown); elsewhere the "
+        "searched oracle, a policy that exists and so an upper bound on the optimum. *Searched "
+        "oracle*: the oracle with `scarce` chosen from "
+        f"{', '.join(f'{x:g}' for x in floors.setup.grid)} by its mean tail pain on seeds "
+        f"{', '.join(map(str, floors.setup.search_seeds))} ({floors.setup.search_steps:,}-step "
+        "normal runs), seeds the evaluation never uses. *rate*: pain after any step is at "
+        "least the sum of the pains' rates, whatever the policy. *cap / floor*: the largest "
+        "tail ratio any pair of agents can show in that world; *cap / rate*: the hard bound.\n\n"
+        + table(
+            FLOOR_HEADER,
+            floor_rows(floors, records, ml_agents=ML_AGENTS),
+        ),
+        "### Fig. 2: iterations until ML learned every dependency, both from step 0\n\n"
+        f"The built-in schedule: two levels at step 0, one more every {every} steps. Median "
+        "[min-max] over the runs that learned, then (runs that learned / runs); graded / normal "
+        "below 1 means graded learned everything sooner. *Last stage at*: no rule of the last "
+        "level can be observed before it. `learned_all_at` is the first step (from 0) at which "
+        "the agent's graph holds every rule's effect and consumption edge and an abstract pain "
+        "for every consumed resource.\n\n"
+        + table(
+            FIG2_HEADER,
+            fig2_rows(records, scenarios, last_stage=last_stage, paper=paper_fig2),
+        ),
+    ]
+    cells, spec = surface
+    blocks = []
+    for preset in spec.presets:
+        blocks.append(
+            f"ML {preset}:\n\n" + table(surface_header(spec), surface_rows(cells, spec, preset))
+        )
+    if distracted is not None:
+        dc, dspec = distracted
+        for preset in dspec.presets:
+            blocks.append(
+                f"ML {preset}, with {dspec.distractor_ratio:g} distractor sensor and motor per "
+                "level (pairs that do nothing, spread over the stages):\n\n"
+                + table(surface_header(dspec), surface_rows(dc, dspec, preset))
+            )
+    figure = "" if surface_figure is None else f"\n\n![fig2 surface](figures/{surface_figure})"
+    out.append(
+        "### Fig. 2 as a surface: graded / normal over levels x stage interval\n\n"
+        f"Seeds {', '.join(map(str, spec.seeds))}; each run stops when ML has learned "
+        f"everything, or at {spec.cap:,} steps (then it counts at the cap, and the cell says how "
+        "many learned). Each cell: the ratio of the graded median `learned_all_at` to the "
+        "normal median, both from step 0 (below 1: graded is faster), and the graded median in "
+        "brackets. Normal worlds do not depend on the interval.\n\n"
+        + "\n\n".join(blocks)
+        + figure
+    )
+    out.append(
+        "### Fig. 3: moving average of P_p, graded worlds\n\n"
+        "`converged_at`: first step after which the moving average (window 200) stays below "
+        "the threshold to the end, median [min-max] (runs that converged / runs). Tail pain: "
+        "mean P_p over the last 25 % of steps, mean ± sd over seeds. The floor rows say which "
+        "floor and what kind; the rate row is the hard bound.\n\n"
+        + table(FIG3_HEADER, fig3_rows(records, scenarios, rl_agents=rl_agents, floors=floors))
+    )
+    out.append(
+        "### Fig. 4: RL / ML ratio of P_p, graded worlds, one row per RL agent\n\n"
+        "Tail ratios: the RL agent's tail pain over ML's on the same seed, geometric mean "
+        "[min-max] over seeds, against each ML preset. After ML learned all: the ratio of the "
+        "two moving averages at every sampled step from ML's (paper preset) `learned_all_at` on "
+        "(the paper's convergence point, 'having learned all dependencies'), pooled over seeds, "
+        "median [5th-95th percentile] (seeds where ML learned all / seeds). RL below ML before: "
+        "share of the sampled steps before that point where the RL agent's moving average was "
+        "the lower. Bounds: the pain cap over the floor of the floor table (its kind in "
+        "brackets) and over the rate.\n\n"
+        + table(
+            FIG4_HEADER,
+            fig4_rows(records, scenarios, rl_agents=rl_agents, floors=floors,
+                      paper_ratio=paper_ratio),
+        )
+    )
+    return out
