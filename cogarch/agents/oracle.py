@@ -1,9 +1,10 @@
 """The oracle: perfect knowledge of the rules, the same backward planner as the ML agent.
 
 It plans on the true dependency graph (:func:`cogarch.evaluation.truth_graph`) for the largest
-primitive pain, restoring any consumed resource whose availability is below ``scarce``. Its
-mean pain is the floor every learner is measured against. It is a strong hand-written policy,
-not a proven optimum.
+primitive pain, restoring any consumed resource whose availability is below ``scarce``. It is a
+strong hand-written policy, not a proven optimum and so not a floor: the exact optimum of small
+worlds is :func:`cogarch.analysis.exact_floor`, and the reproduction's floor on larger ones is
+this oracle with ``scarce`` chosen by search (:mod:`cogarch.experiments.floors`).
 """
 
 from __future__ import annotations
