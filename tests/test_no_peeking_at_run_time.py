@@ -53,3 +53,12 @@ def test_the_world_steps_inside_the_seal():
         for _ in range(20):
             obs = world.step(obs.visible.actions[0])
     assert obs.visible.stage == 1
+
+
+def test_ml_explores_and_is_curious_inside_the_seal():
+    # Without curiosity every pain is served by exploring for it: the explorer's whole code runs
+    # inside the seal; with either preset, curiosity's does.
+    sc = chain_scenario(4, steps=3_000)
+    for block in ({"boredom_passes": 0}, {"preset": "paper"}, {"preset": "extended"}):
+        result = run(sc.model_copy(update={"agents": {"ml": block}}), "ml", seed=2)
+        assert result.record["learned_all_at"] is not None
