@@ -25,7 +25,7 @@ LAYERS: list[tuple[str, ...]] = [
     ("scenario",),
     ("world",),
     ("concepts",),
-    ("deliberation", "evaluation", "graphio"),
+    ("deliberation", "evaluation", "graphio", "analysis"),
     ("agents.reinforcement",),
     ("agents",),
     ("gym",),

@@ -13,17 +13,16 @@ from cogarch.experiments.surface import (
     run_until_learned,
     wins_from_step_0,
 )
-from cogarch.experiments.tasks import RunTask
 from cogarch.runner import run
+from cogarch.runspec import RunSpec
 from cogarch.world import World
 
 
 def test_an_early_stopped_run_learns_at_the_same_step_as_a_full_run():
     sc = distracted_chain(5, every=50, distractors=2, steps=4_000)
-    sc = sc.model_copy(update={"agents": {"ml": {"preset": "paper"}}})
     for mode in ("normal", "graded"):
-        full = run(sc, "ml", mode=mode, seed=3).record["learned_all_at"]
-        task = RunTask.build(sc, agent="ml", mode=mode, seed_index=0, seed=3, steps=4_000)
+        full = run(sc, "ml@paper", mode=mode, seed=3).record["learned_all_at"]
+        task = RunSpec.build(sc, agent="ml@paper", mode=mode, seed_index=0, seed=3, steps=4_000)
         rec = run_until_learned(task)
         assert full is not None and rec["learned_all_at"] == full == rec["steps"] - 1
         assert (rec["levels"], rec["distractors"], rec["preset"]) == (5, 2, "paper")

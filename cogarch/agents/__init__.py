@@ -40,7 +40,7 @@ AGENTS: dict[str, AgentEntry] = {
     for e in [
         AgentEntry("random", "uniform over visible pairs (the ceiling)", "cogarch.agents.random",
                    "RandomAgent", "NoParams"),
-        AgentEntry("oracle", "reads the rules, plans backward (not a floor)", "cogarch.agents.oracle",
+        AgentEntry("oracle", "reads the rules, plans backward", "cogarch.agents.oracle",
                    "OracleAgent", "OracleParams", privileged=True),
         AgentEntry("falcon", "TD-FALCON: fusion ART with bounded Q-learning (the RL baseline)",
                    "cogarch.agents.falcon", "TDFalconAgent", "FalconParams"),

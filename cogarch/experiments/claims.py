@@ -13,7 +13,7 @@ from collections.abc import Callable, Mapping, Sequence
 import numpy as np
 
 from cogarch.experiments import aggregate
-from cogarch.experiments.aggregate import Record
+from cogarch.runner import Record
 from cogarch.experiments.conclusions import Numbers
 from cogarch.experiments.floors import FloorResult, floor_of
 from cogarch.experiments.surface import Cell, SurfaceSpec

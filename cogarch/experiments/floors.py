@@ -22,12 +22,12 @@ from pathlib import Path
 import numpy as np
 
 from cogarch.analysis import Floor, exact_floor, rate_bound
-from cogarch.experiments.aggregate import Record
 from cogarch.experiments.backends import Backend
 from cogarch.experiments.sweep import run_sweep
-from cogarch.experiments.tasks import RunTask, derive_seeds
+from cogarch.experiments.tasks import derive_seeds
+from cogarch.runner import Record
+from cogarch.runspec import RunSpec
 from cogarch.scenario.builtin import chain_scenario
-from cogarch.scenario.model import Scenario
 
 #: Chains small enough for the exact floor in seconds (5 levels takes minutes: 122,451 states).
 EXACT_LEVELS = (2, 3, 4)
@@ -36,6 +36,7 @@ SCARCE_GRID = (0.3, 0.4, 0.5, 0.6, 0.7, 0.8, 0.9)
 #: Seeds of the search runs: never used by an evaluation (those come from SeedSequence).
 SEARCH_SEEDS = (1001, 1002, 1003)
 SEARCH_STEPS = 10_000
+SEARCHED_LABEL = "oracle (searched)"
 #: ML presets compared with the exact floor on the small chains.
 ML_PRESETS = ("paper", "extended")
 
@@ -82,74 +83,48 @@ class FloorResult:
         return float(tails.mean()), float(tails.std(ddof=1)) if len(tails) > 1 else 0.0, len(tails)
 
 
-def _with(scenario: Scenario, name: str, agents: dict[str, dict[str, object]]) -> Scenario:
-    return scenario.model_copy(update={"name": name, "agents": agents})
-
-
-def _oracle(levels: int, scarce: float, *, steps: int | None = None) -> Scenario:
-    sc = chain_scenario(levels, steps=steps)
-    tag = f"{scarce:.2f}".replace(".", "_")
-    return _with(sc, f"chain-{levels}-oracle-scarce-{tag}", {"oracle": {"scarce": scarce}})
-
-
-def search_tasks(setup: FloorSetup) -> list[RunTask]:
+def search_tasks(setup: FloorSetup) -> list[RunSpec]:
     """The oracle at every ``scarce`` of the grid, normal worlds, on the search seeds."""
     out = []
     for n in dict.fromkeys((*setup.exact_levels, *setup.levels)):
+        sc = chain_scenario(n)
         for x in setup.grid:
-            sc = _oracle(n, x)
             for i, seed in enumerate(setup.search_seeds):
-                out.append(
-                    RunTask.build(
-                        sc,
-                        agent="oracle",
-                        mode="normal",
-                        seed_index=i,
-                        seed=seed,
-                        steps=setup.search_steps,
-                    )
-                )
+                out.append(RunSpec.build(sc, agent="oracle", mode="normal", seed_index=i,
+                                         seed=seed, steps=setup.search_steps,
+                                         overrides={"scarce": x}))
     return out
 
 
-def choose(records: Sequence[Record], tasks: Sequence[RunTask]) -> dict[int, dict[float, float]]:
+def choose(records: Sequence[Record], tasks: Sequence[RunSpec]) -> dict[int, dict[float, float]]:
     """Mean tail pain per (levels, scarce) of the search runs."""
     table: dict[int, dict[float, list[float]]] = {}
     for t, r in zip(tasks, records, strict=True):
-        sc = Scenario.model_validate(t.scenario)
-        n, x = len(sc.rules), float(sc.agents["oracle"]["scarce"])
+        n = len(t.world_scenario().rules)
+        x = float(dict(t.overrides)["scarce"])
         table.setdefault(n, {}).setdefault(x, []).append(float(r["tail_pain"]))
     return {n: {x: float(np.mean(v)) for x, v in row.items()} for n, row in table.items()}
 
 
-def eval_tasks(setup: FloorSetup, chosen: dict[int, float]) -> list[tuple[Label, RunTask]]:
+def eval_tasks(setup: FloorSetup, chosen: dict[int, float]) -> list[tuple[Label, RunSpec]]:
     """Graded runs on the evaluation seeds: the searched oracle on every chain; the default
     oracle and both ML presets on the small chains (the big ones are in the main sweep)."""
     seeds = derive_seeds(setup.base_seed, setup.seeds)
-    out: list[tuple[Label, RunTask]] = []
+    out: list[tuple[Label, RunSpec]] = []
 
-    def add(label: Label, sc: Scenario, agent: str) -> None:
+    def add(label: Label, n: int, agent: str, overrides: dict[str, float] | None = None) -> None:
+        sc = chain_scenario(n)
         for i, seed in enumerate(seeds):
-            out.append(
-                (
-                    label,
-                    RunTask.build(
-                        sc, agent=agent, mode="graded", seed_index=i, seed=seed, steps=setup.steps
-                    ),
-                )
-            )
+            out.append((label, RunSpec.build(sc, agent=agent, mode="graded", seed_index=i,
+                                             seed=seed, steps=setup.steps,
+                                             overrides=overrides)))
 
     for n in dict.fromkeys((*setup.exact_levels, *setup.levels)):
-        add(Label(n, "oracle (searched)"), _oracle(n, chosen[n], steps=None), "oracle")
+        add(Label(n, SEARCHED_LABEL), n, "oracle", {"scarce": chosen[n]})
     for n in setup.exact_levels:
-        sc = chain_scenario(n)
-        add(Label(n, "oracle"), _with(sc, f"chain-{n}", {}), "oracle")
+        add(Label(n, "oracle"), n, "oracle")
         for preset in ML_PRESETS:
-            add(
-                Label(n, f"ML {preset}"),
-                _with(sc, f"chain-{n}-ml-{preset}", {"ml": {"preset": preset}}),
-                "ml",
-            )
+            add(Label(n, f"ML {preset}"), n, f"ml@{preset}")
     return out
 
 
@@ -173,7 +148,7 @@ def run_floors(setup: FloorSetup, *, work_dir: Path, backend: Backend) -> FloorR
 # Tables
 # ---------------------------------------------------------------------------------------------
 
-SEARCHED = "oracle (searched)"
+SEARCHED = SEARCHED_LABEL
 
 
 def floor_of(result: FloorResult, levels: int) -> tuple[float, str]:

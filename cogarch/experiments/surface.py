@@ -22,10 +22,10 @@ from typing import Any
 
 import numpy as np
 
-from cogarch.experiments.aggregate import Record
 from cogarch.experiments.backends import Backend, Execute
 from cogarch.experiments.sweep import OnResult, SweepOutcome, run_sweep
-from cogarch.experiments.tasks import RunTask
+from cogarch.runner import Record
+from cogarch.runspec import RunSpec
 from cogarch.scenario.builtin import chain_scenario
 from cogarch.scenario.model import Mode, Scenario
 
@@ -83,61 +83,48 @@ def distracted_chain(
     return Scenario.model_validate(data)
 
 
-def cell_scenario(levels: int, *, every: int, preset: str, distractors: int, cap: int) -> Scenario:
-    """The scenario of one surface cell, the ML preset in its ``agents.ml`` block."""
-    sc = distracted_chain(levels, every=every, distractors=distractors, steps=cap)
-    return sc.model_copy(
-        update={"name": f"{sc.name}-{preset}", "agents": {"ml": {"preset": preset}}}
-    )
-
-
-def plan_surface(spec: SurfaceSpec) -> list[RunTask]:
+def plan_surface(spec: SurfaceSpec) -> list[RunSpec]:
     """Every run of the surface. Normal worlds do not depend on the interval: one per level."""
-    tasks: list[RunTask] = []
+    tasks: list[RunSpec] = []
     for n in spec.levels:
+        d = spec.distractors(n)
+        normal = distracted_chain(n, every=spec.intervals[0], distractors=d, steps=spec.cap)
+        normal = normal.model_copy(
+            update={"name": normal.name.replace(f"-e{spec.intervals[0]}", "")}
+        )
+        graded = {
+            every: distracted_chain(n, every=every, distractors=d, steps=spec.cap)
+            for every in spec.intervals
+        }
         for preset in spec.presets:
-            d = spec.distractors(n)
-            normal = cell_scenario(
-                n, every=spec.intervals[0], preset=preset, distractors=d, cap=spec.cap
-            )
-            normal = normal.model_copy(
-                update={"name": normal.name.replace(f"-e{spec.intervals[0]}", "")}
-            )
+            agent = f"ml@{preset}"
             for i, seed in enumerate(spec.seeds):
-                tasks.append(
-                    RunTask.build(
-                        normal, agent="ml", mode="normal", seed_index=i, seed=seed, steps=spec.cap
-                    )
-                )
-            for every in spec.intervals:
-                sc = cell_scenario(n, every=every, preset=preset, distractors=d, cap=spec.cap)
+                tasks.append(RunSpec.build(normal, agent=agent, mode="normal", seed_index=i,
+                                           seed=seed, steps=spec.cap))
+            for sc in graded.values():
                 for i, seed in enumerate(spec.seeds):
-                    tasks.append(
-                        RunTask.build(
-                            sc, agent="ml", mode="graded", seed_index=i, seed=seed, steps=spec.cap
-                        )
-                    )
+                    tasks.append(RunSpec.build(sc, agent=agent, mode="graded", seed_index=i,
+                                               seed=seed, steps=spec.cap))
     return tasks
 
 
-def run_until_learned(task: RunTask) -> Record:
+def run_until_learned(task: RunSpec) -> Record:
     """Run ``task`` (an ML run) until it has learned everything or ``task.steps`` steps.
 
     The same world and agent generators as :func:`cogarch.runner.run`, so ``learned_all_at``
     equals a full-length run's.
     """
-    from cogarch.agents import agent_params, make_agent
+    from cogarch.agents import GraphAgent, make_agent
     from cogarch.evaluation import LearnedAllTracker
     from cogarch.runner import agent_rng_pair
     from cogarch.world import World, sealed_rules
 
-    scenario = Scenario.model_validate(task.scenario)
+    # The runner's loop, stopped once everything is learned (its check hook can only abort).
+    scenario = task.world_scenario()
     world = World(scenario, mode=task.mode)
-    agent = make_agent(
-        task.agent,
-        params=agent_params(task.agent, scenario.agents.get(task.agent)),
-        rules=world.rules,
-    )
+    agent = make_agent(task.agent, params=task.params(scenario), rules=world.rules)
+    if not isinstance(agent, GraphAgent):
+        raise ValueError(f"{task.label}: the surface needs an agent with a concept graph")
     world_rng, agent_rng = agent_rng_pair(task.seed)
     obs = world.reset(rng=world_rng)
     knowledge = world.knowledge(scenario.agents.get(task.agent))
@@ -154,14 +141,14 @@ def run_until_learned(task: RunTask) -> Record:
             obs = after
             steps = t + 1
             # Step t (counted from 0, like the runner's learned_all_at).
-            tracker.update(agent.concept_graph, agent.graph_revision, t)  # type: ignore[attr-defined]
+            tracker.update(agent.concept_graph, agent.graph_revision, t)
             if tracker.learned_all_at is not None:
                 break
     return {
         "run_id": task.run_id,
         "scenario": task.scenario_name,
         "scenario_hash": task.scenario_hash,
-        "agent": task.agent,
+        "agent": task.label,
         "mode": task.mode,
         "seed_index": task.seed_index,
         "seed": task.seed,
@@ -170,7 +157,7 @@ def run_until_learned(task: RunTask) -> Record:
         "learned_all_at": tracker.learned_all_at,
         "levels": levels,
         "every": scenario.environment.every,
-        "preset": (scenario.agents.get("ml") or {}).get("preset"),
+        "preset": task.preset,
         "distractors": len(scenario.sensors) - levels,
         "elapsed_seconds": round(time.perf_counter() - start, 3),
     }
@@ -185,8 +172,8 @@ class _Until:
         self.workers = getattr(backend, "workers", 1)
 
     def map_unordered(
-        self, tasks: Iterable[RunTask], fn: Execute | None = None
-    ) -> Iterator[tuple[RunTask, Record]]:
+        self, tasks: Iterable[RunSpec], fn: Execute | None = None
+    ) -> Iterator[tuple[RunSpec, Record]]:
         return self._backend.map_unordered(tasks, self._fn)
 
     def __enter__(self) -> _Until:
@@ -203,7 +190,7 @@ def run_surface(
     """Run (or resume from ``work_dir``) every run of the surface."""
     return run_sweep(
         plan_surface(spec),
-        backend=_Until(backend),  # type: ignore[arg-type]
+        backend=_Until(backend),
         out_dir=work_dir,
         specs=[
             {
