@@ -62,5 +62,5 @@ def test_every_sentence_quotes_its_numbers():
 
 
 def test_the_direction_follows_the_numbers():
-    assert "later than (at 6 levels) or sooner than" in conclusions(_numbers(3_000.0))[0]
+    assert "later (at 6 levels) or no later (at 18) than" in conclusions(_numbers(3_000.0))[0]
     assert np.isfinite(_floors().exact[2].gain)

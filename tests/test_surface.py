@@ -24,7 +24,8 @@ def test_an_early_stopped_run_learns_at_the_same_step_as_a_full_run():
         full = run(sc, "ml@paper", mode=mode, seed=3).record["learned_all_at"]
         task = RunSpec.build(sc, agent="ml@paper", mode=mode, seed_index=0, seed=3, steps=4_000)
         rec = run_until_learned(task)
-        assert full is not None and rec["learned_all_at"] == full == rec["steps"] - 1
+        assert full is not None and rec["learned_all_at"] == full == rec["steps_run"] - 1
+        assert rec["steps"] == 4_000
         assert (rec["levels"], rec["distractors"], rec["preset"]) == (5, 2, "paper")
 
 

@@ -20,10 +20,27 @@ TINY = [
     "2",
     "--baseline",
     "random",
+    "--exact-levels",
+    "2",
+    "--surface-levels",
+    "3",
+    "--surface-intervals",
+    "10,50",
+    "--surface-seeds",
+    "1",
+    "--distractor-levels",
+    "3",
     "--workers",
     "1",
     "--quiet",
 ]
+#: 2 levels x 2 seeds x (ML paper and extended, normal and graded; random, falcon, q, oracle)
+MAIN = 2 * 2 * 8
+#: search: levels 2 and 3 x 7 values of scarce x 3 seeds; evaluation: the searched oracle on
+#: both chains, the oracle and both ML presets on the 2-level one, x 2 seeds
+FLOORS = 2 * 7 * 3 + (2 + 3) * 2
+#: two surfaces (without and with distractors) x 2 presets x (normal + 2 intervals) x 1 seed
+SURFACE = 2 * 2 * 3
 
 
 def test_reproduce_writes_tables_and_figures_and_keeps_prose(tmp_path, capsys):
@@ -33,14 +50,15 @@ def test_reproduce_writes_tables_and_figures_and_keeps_prose(tmp_path, capsys):
     assert code == 0, err
     text = (docs / "results.md").read_text()
     assert rp.BEGIN in text and rp.END in text
-    assert "--levels 2,3 --steps 700 --baseline random" in text
-    # The exact command: the folders it used are part of it.
-    assert f"--work {work} --docs {docs}" in text
-    assert "| 2 | ML |" in text and "| 3 | random |" in text
-    for name in rp.FIGURES.values():
+    assert "--levels 2,3 --steps 700 --rl-agents random,falcon,q --exact-levels 2" in text
+    assert "| 2 | ML paper |" in text and "| 3 | random |" in text
+    for title in ("### Conclusions", "### The floor", "exact optimum (value iteration",
+                  "### Fig. 2 as a surface", "distractor", "| 2 | random |", "cap / rate"):
+        assert title in text, title
+    for name in (*rp.FIGURES.values(), rp.SURFACE_FIGURE):
         assert (docs / "figures" / name).read_bytes()[:4] == b"\x89PNG"
-    # 2 levels x (ml normal, ml graded, random, q, oracle) x 2 seeds
-    assert len(list((work / "runs").glob("*.json"))) == 2 * 5 * 2
+    assert len(list((work / "runs").glob("*.json"))) == MAIN
+    total = MAIN + FLOORS + SURFACE
 
     (docs / "results.md").write_text(
         "# Mine\n\nHand-written.\n\n" + text.split("\n\n", 2)[2] + "\n## Discussion\n\nStays.\n"
@@ -51,25 +69,27 @@ def test_reproduce_writes_tables_and_figures_and_keeps_prose(tmp_path, capsys):
     assert again.startswith("# Mine\n\nHand-written.") and again.endswith(
         "## Discussion\n\nStays.\n"
     )
-    assert again.count(rp.BEGIN) == 1 and "0 run by this command, 20 resumed" in again
+    assert again.count(rp.BEGIN) == 1 and f"0 run by this command, {total} resumed" in again
 
     code, _, err = cli([*args, "--fresh"], capsys)
-    assert code == 0 and "20 run by this command" in (docs / "results.md").read_text()
+    assert code == 0 and f"{total} run by this command" in (docs / "results.md").read_text()
 
 
 def test_setup_plans_the_union_of_both_figures():
     setup = rp.Setup(seeds=3, levels=(2, 3), steps=100)
     tasks = rp.plan_reproduction(setup.specs())
-    kinds = {(t.agent, t.mode) for t in tasks}
+    kinds = {(t.label, t.mode) for t in tasks}
     assert kinds == {
-        ("ml", "normal"),
-        ("ml", "graded"),
+        ("ml@paper", "normal"),
+        ("ml@paper", "graded"),
+        ("ml@extended", "normal"),
+        ("ml@extended", "graded"),
         ("falcon", "graded"),
         ("q", "graded"),
         ("oracle", "graded"),
         ("random", "graded"),
     }
-    assert len(tasks) == len({t.run_id for t in tasks}) == 2 * 3 * 6
+    assert len(tasks) == len({t.run_id for t in tasks}) == 2 * 3 * 8
     assert rp.Setup().command(2) == "python tools/reproduce_paper.py --seeds 10 --workers 2"
     assert rp.Setup().command(2, work=Path("runs/reproduce"), docs=Path("docs")) == (
         "python tools/reproduce_paper.py --seeds 10 --workers 2")
@@ -82,6 +102,10 @@ def test_setup_plans_the_union_of_both_figures():
     [
         (["--baseline", "ghost"], "unknown agent 'ghost'"),
         (["--baseline", "ml"], "--baseline ml"),
+        (["--rl-agents", "q,ml@extended"], "--rl-agents ml@extended"),
+        (["--surface-levels", "6,6"], "--surface-levels 6,6"),
+        (["--surface-intervals", "none"], "--surface-intervals none"),
+        (["--exact-levels", "9"], "--exact-levels 9"),
         (["--seeds", "0"], "--seeds 0"),
         (["--levels", "3,3"], "--levels 3,3"),
         (["--steps", "0"], "--steps 0"),

@@ -1,4 +1,4 @@
-"""``cogarch reproduce``: the paper's Figs. 2-4 from one resumable sweep, into docs/."""
+"""``cogarch reproduce``: the paper's Figs. 2-4, the floors and the Fig. 2 surface, into docs/."""
 
 from __future__ import annotations
 
@@ -8,7 +8,7 @@ import typer
 
 from cogarch.cli.common import console, err_console
 from cogarch.cli.main import app
-from cogarch.cli.options import backend_from_flags, progress_bar, split_ints
+from cogarch.cli.options import backend_from_flags, progress_bar, split_ints, split_names
 from cogarch.errors import UsageError
 
 
@@ -35,6 +35,23 @@ def remove_sweep_files(folder: Path) -> None:
         (folder / name).unlink(missing_ok=True)
 
 
+def _sizes(
+    value: str | None, flag: str, default: tuple[int, ...], *, top: int, low: int = 1,
+    empty: bool = True,
+) -> tuple[int, ...]:
+    """Distinct integers from ``low`` to ``top`` (``none``: no entries, where allowed)."""
+    if value is None:
+        return default
+    if value.strip().lower() == "none":
+        if not empty:
+            raise UsageError(f"{flag} none: at least one value is needed")
+        return ()
+    got = tuple(split_ints(value, flag) or ())
+    if not got or any(not low <= n <= top for n in got) or len(set(got)) != len(got):
+        raise UsageError(f"{flag} {value}: expected distinct integers from {low} to {top:,}")
+    return got
+
+
 @app.command()
 def reproduce(
     seeds: int = typer.Option(10, "--seeds", help="Seeds per (level, mode, agent)."),
@@ -43,7 +60,27 @@ def reproduce(
     steps: int | None = typer.Option(
         None, "--steps", help="Steps per run (default: each scenario's)."
     ),
-    baseline: str = typer.Option("falcon", "--baseline", help="The RL agent set against ML."),
+    baseline: str | None = typer.Option(
+        None, "--baseline", help="The RL agent drawn in Figs. 3-4 (put first of --rl-agents)."
+    ),
+    rl_agents: str | None = typer.Option(
+        None, "--rl-agents", help="RL agents set against ML, NAME[@PRESET],... (default falcon,q)."
+    ),
+    exact_levels: str | None = typer.Option(
+        None, "--exact-levels", help="Chains solved exactly (default 2,3,4; none)."
+    ),
+    surface_levels: str | None = typer.Option(
+        None, "--surface-levels", help="Fig. 2 surface levels (default 6,10,14,18; none)."
+    ),
+    surface_intervals: str | None = typer.Option(
+        None, "--surface-intervals", help="Steps between stages (default 25,50,100,250,500)."
+    ),
+    surface_seeds: str | None = typer.Option(
+        None, "--surface-seeds", help="Seeds of the surface (default 1,2,3,4,5)."
+    ),
+    distractor_levels: str | None = typer.Option(
+        None, "--distractor-levels", help="Surface levels with distractors (default 6,10,14; none)."
+    ),
     work: Path = typer.Option(Path("runs/reproduce"), "--work", help="Sweep folder (resumable)."),
     docs: Path = typer.Option(Path("docs"), "--docs", help="Where results.md and figures/ go."),
     workers: int = typer.Option(2, "--workers", "-w", help="Parallel runs."),
@@ -71,12 +108,37 @@ def reproduce(
     chosen = tuple(split_ints(levels, "--levels") or rp.LEVELS)
     if any(not 1 <= n <= 200 for n in chosen) or len(set(chosen)) != len(chosen):
         raise UsageError(f"--levels {levels}: expected distinct sizes from 1 to 200")
-    for name in dict.fromkeys(("ml", baseline, "oracle", "random")):
-        agent_entry(name)
-    if baseline == "ml":
-        raise UsageError("--baseline ml: the baseline must be another agent than ML")
+    from cogarch.agents import AgentSpec
+    from cogarch.errors import FieldError
+
+    names = split_names(rl_agents, "--rl-agents") or list(rp.RL_AGENTS)
+    if baseline is not None:
+        names = [baseline, *(n for n in names if n != baseline)]
+    for name in dict.fromkeys((*names, "oracle", "random")):
+        try:
+            AgentSpec.parse(name)
+        except FieldError as exc:
+            raise UsageError(f"--rl-agents {name}: {exc}") from None
+        agent_entry(name.split("@")[0])
+        if name.split("@")[0] == "ml":
+            flag = "--baseline" if name == baseline else "--rl-agents"
+            raise UsageError(f"{flag} {name}: the RL agents must be other agents than ML")
     setup = rp.Setup(
-        seeds=seeds, base_seed=base_seed, levels=chosen, steps=steps, baseline=baseline
+        seeds=seeds,
+        base_seed=base_seed,
+        levels=chosen,
+        steps=steps,
+        rl_agents=tuple(dict.fromkeys(names)),
+        exact_levels=_sizes(exact_levels, "--exact-levels", rp.EXACT, top=4),
+        surface_levels=_sizes(surface_levels, "--surface-levels", rp.SURFACE_LEVELS, top=200),
+        surface_intervals=_sizes(
+            surface_intervals, "--surface-intervals", rp.SURFACE_INTERVALS, top=100_000, empty=False
+        ),
+        surface_seeds=_sizes(surface_seeds, "--surface-seeds", rp.SURFACE_SEEDS, top=2**62, low=0,
+                             empty=False),
+        distractor_levels=_sizes(
+            distractor_levels, "--distractor-levels", rp.DISTRACTOR_LEVELS, top=200
+        ),
     )
     new_figure(width=1, height=1)  # matplotlib is needed: fail before the runs, not after
     be = backend_from_flags(backend, workers, scheduler, connect_timeout)
@@ -86,9 +148,11 @@ def reproduce(
         raise UsageError(
             f"--docs {docs}: cannot create {docs / 'figures'} ({exc.strerror or exc})"
         ) from None
-    if fresh and (work / "manifest.json").exists():
-        remove_sweep_files(work)
-    total = len(rp.plan_reproduction(setup.specs()))
+    if fresh:
+        for folder in (work, *rp.sub_folders(work)):
+            if (folder / "manifest.json").exists():
+                remove_sweep_files(folder)
+    total = setup.total_runs()
     with progress_bar(total, "reproduce", quiet=quiet) as on_result:
         try:
             rep = rp.run_reproduction(setup, work_dir=work, backend=be, on_result=on_result)
@@ -98,7 +162,7 @@ def reproduce(
     paths = report.write_figures(rep, docs / "figures")
     report.update_results(docs / "results.md", report.generated_section(rep, docs=docs))
     console.print(
-        f"{len(rep.records)} runs ({rep.outcome.ran} now) in {rep.seconds / 60:.1f} min; wrote "
+        f"{rep.ran + rep.resumed} runs ({rep.ran} now) in {rep.seconds / 60:.1f} min; wrote "
         f"{docs / 'results.md'} and {', '.join(str(p) for p in paths.values())}",
         highlight=False,
     )

@@ -47,10 +47,12 @@ def conclusions(num: Numbers) -> list[str]:
     n_lo, g_lo = num.fig2[("paper", lo)]
     n_hi, g_hi = num.fig2[("paper", hi)]
     later = [n for n in num.levels if _later(num.fig2[("paper", n)])]
+    others = [n for n in num.levels if n not in later]
     direction = (
-        "later than" if len(later) == len(num.levels)
-        else "sooner than" if not later
-        else f"later than (at {', '.join(map(str, later))} levels) or sooner than"
+        "later than" if not others
+        else "no later than" if not later
+        else f"later (at {', '.join(map(str, later))} levels) or no later (at "
+        f"{', '.join(map(str, others))}) than"
     )
     out.append(
         f"Fig. 2 at the built-in schedule (a new level every {num.every} steps): graded ML "
@@ -67,7 +69,7 @@ def conclusions(num: Numbers) -> list[str]:
     cells, spec = num.surface
     out.append(
         "Over the surface (levels x stage interval, seeds "
-        f"{spec.seeds[0]}-{spec.seeds[-1]}, paper preset), "
+        f"{', '.join(map(str, spec.seeds))}, paper preset), "
         + where_graded_wins(cells, spec, "paper")
         + "; with the extended preset, "
         + where_graded_wins(cells, spec, "extended")

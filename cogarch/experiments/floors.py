@@ -23,7 +23,7 @@ import numpy as np
 
 from cogarch.analysis import Floor, exact_floor, rate_bound
 from cogarch.experiments.backends import Backend
-from cogarch.experiments.sweep import run_sweep
+from cogarch.experiments.sweep import OnResult, run_sweep
 from cogarch.experiments.tasks import derive_seeds
 from cogarch.runner import Record
 from cogarch.runspec import RunSpec
@@ -73,6 +73,8 @@ class FloorResult:
     search: dict[int, dict[float, float]]  # levels -> scarce -> mean tail pain on search seeds
     runs: dict[Label, list[Record]] = field(default_factory=dict)
     rate: dict[int, float] = field(default_factory=dict)
+    ran: int = 0  # runs made now (search and evaluation)
+    skipped: int = 0  # runs found on disk
 
     def tail(self, levels: int, agent: str) -> tuple[float, float, int] | None:
         """Mean and sd of the tail pain over seeds, and the run count (None if not run)."""
@@ -128,20 +130,25 @@ def eval_tasks(setup: FloorSetup, chosen: dict[int, float]) -> list[tuple[Label,
     return out
 
 
-def run_floors(setup: FloorSetup, *, work_dir: Path, backend: Backend) -> FloorResult:
+def run_floors(
+    setup: FloorSetup, *, work_dir: Path, backend: Backend, on_result: OnResult | None = None
+) -> FloorResult:
     """Search, then evaluate, then solve the small chains exactly (each sweep resumable)."""
     s_tasks = search_tasks(setup)
-    s_out = run_sweep(s_tasks, backend=backend, out_dir=work_dir / "search")
+    s_out = run_sweep(s_tasks, backend=backend, out_dir=work_dir / "search", on_result=on_result)
     search = choose(s_out.records, s_tasks)
     chosen = {n: min(row, key=lambda x: (row[x], x)) for n, row in search.items()}
     labelled = eval_tasks(setup, chosen)
-    e_out = run_sweep([t for _, t in labelled], backend=backend, out_dir=work_dir / "eval")
+    e_out = run_sweep(
+        [t for _, t in labelled], backend=backend, out_dir=work_dir / "eval", on_result=on_result
+    )
     runs: dict[Label, list[Record]] = {}
     for (label, _), record in zip(labelled, e_out.records, strict=True):
         runs.setdefault(label, []).append(record)
     exact = {n: exact_floor(chain_scenario(n), max_used=6, tol=1e-9) for n in setup.exact_levels}
     rate = {n: rate_bound(chain_scenario(n)) for n in (*setup.exact_levels, *setup.levels)}
-    return FloorResult(setup, exact, chosen, search, runs, rate)
+    return FloorResult(setup, exact, chosen, search, runs, rate, ran=s_out.ran + e_out.ran,
+                       skipped=s_out.skipped + e_out.skipped)
 
 
 # ---------------------------------------------------------------------------------------------

@@ -94,7 +94,7 @@ def check_record(data: Any, task: RunSpec) -> str | None:
         "run_id": task.run_id,
         "scenario_hash": task.scenario_hash,
         "scenario": task.scenario_name,
-        "agent": task.agent,
+        "agent": task.label,  # NAME or NAME@PRESET, as the runner records it
         "mode": task.mode,
         "seed": task.seed,
         "seed_index": task.seed_index,

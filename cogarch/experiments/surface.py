@@ -24,6 +24,7 @@ import numpy as np
 
 from cogarch.experiments.backends import Backend, Execute
 from cogarch.experiments.sweep import OnResult, SweepOutcome, run_sweep
+from cogarch import __version__
 from cogarch.runner import Record
 from cogarch.runspec import RunSpec
 from cogarch.scenario.builtin import chain_scenario
@@ -131,6 +132,7 @@ def run_until_learned(task: RunSpec) -> Record:
     tracker = LearnedAllTracker(world.rules)
     levels = len(world.rules.rules)
     steps = 0
+    pains: list[float] = []
     start = time.perf_counter()
     with sealed_rules():  # as in the runner: the learner may not read the rules
         agent.reset(knowledge=knowledge, rng=agent_rng)
@@ -140,26 +142,39 @@ def run_until_learned(task: RunSpec) -> Record:
             agent.learn(obs, action, after)
             obs = after
             steps = t + 1
+            pains.append(sum(after.pains))
             # Step t (counted from 0, like the runner's learned_all_at).
             tracker.update(agent.concept_graph, agent.graph_revision, t)
             if tracker.learned_all_at is not None:
                 break
+    pain = np.asarray(pains, dtype=float)
     return {
         "run_id": task.run_id,
-        "scenario": task.scenario_name,
         "scenario_hash": task.scenario_hash,
+        "seed_index": task.seed_index,
+        "scenario": task.scenario_name,
         "agent": task.label,
         "mode": task.mode,
-        "seed_index": task.seed_index,
         "seed": task.seed,
-        "steps": steps,
-        "cap": task.steps,
+        "steps": task.steps,  # the planned length (the cap); steps_run says where it stopped
         "learned_all_at": tracker.learned_all_at,
+        "converged_at": None,  # not measured: the run stops when learning is done
+        "tail_pain": round(float(pain[-max(1, len(pain) // 4):].mean()), 6) if steps else 0.0,
+        "mean_pain": round(float(pain.mean()), 6) if steps else 0.0,
+        "threshold": sum(p.threshold for p in scenario.pains.values()),
+        "steps_per_second": None,
+        "elapsed_seconds": round(time.perf_counter() - start, 3),
+        "pain_moving_average": [],
+        "graph": {
+            "nodes": agent.concept_graph.number_of_nodes(),
+            "edges": agent.concept_graph.number_of_edges(),
+        },
+        "version": __version__,
+        "steps_run": steps,
         "levels": levels,
         "every": scenario.environment.every,
         "preset": task.preset,
         "distractors": len(scenario.sensors) - levels,
-        "elapsed_seconds": round(time.perf_counter() - start, 3),
     }
 
 
