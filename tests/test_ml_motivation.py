@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import pytest
+
 from cogarch.agents.ml import MLParams
 from cogarch.agents.ml.motivation import NO_WINNER, Motivation
 from ml_helpers import Driver, chain, scenario
@@ -71,14 +73,17 @@ def test_no_curiosity_when_boredom_passes_is_zero():
     assert "curious" not in {e.reason for e in d.run(30)}
 
 
-def test_two_primitive_pains_each_win_and_both_are_served():
+@pytest.mark.parametrize("preset, bound", [("paper", 0.4), ("extended", 0.2)])
+def test_two_primitive_pains_each_win_and_both_are_served(preset, bound):
+    # The paper's agent serves a pain only above its threshold, so the sum stays below the sum
+    # of the thresholds (0.4); the extended one also serves pains below it.
     rules = [
         {"sensor": "Food", "motor": "Eat", "relieves": "hunger", "consumes": "food"},
         {"sensor": "Well", "motor": "Drink", "relieves": "thirst"},
         {"sensor": "Shop", "motor": "Buy", "restores": "food", "amount": 2.0},
     ]
     pains = {"hunger": {"rate": 0.04, "threshold": 0.2}, "thirst": {"rate": 0.03, "threshold": 0.2}}
-    d = Driver(scenario(rules, pains=pains))
+    d = Driver(scenario(rules, pains=pains), MLParams(preset=preset))
     events = d.run(3000)
     tail = events[2000:]
     winners = {e.winner for e in tail if e.reason == "planned"}
@@ -88,4 +93,4 @@ def test_two_primitive_pains_each_win_and_both_are_served():
             readings = {p.name: p.value for p in e.pains if p.primitive}
             assert readings[e.winner] == max(readings.values())
     mean = sum(sum(p.value for p in e.pains if p.primitive) for e in tail) / len(tail)
-    assert mean < 0.2
+    assert mean < bound

@@ -19,11 +19,16 @@ SCENARIOS = Path(__file__).resolve().parents[1] / "scenarios"
 def test_ml_learns_every_rule_and_approaches_the_oracle(name, mode):
     sc = load_scenario(SCENARIOS / f"{name}.yaml")
     for seed in (1, 2):
-        ml = run(sc, "ml", mode=mode, steps=6000, seed=seed)
         oracle = run(sc, "oracle", mode=mode, steps=6000, seed=seed)
-        assert ml.record["learned_all_at"] is not None
-        assert coverage(ml.graph, ml.world.rules).complete
-        assert ml.record["tail_pain"] <= 1.5 * oracle.record["tail_pain"] + 0.02
+        for agent in ("ml@paper", "ml@extended"):
+            ml = run(sc, agent, mode=mode, steps=6000, seed=seed)
+            assert ml.record["learned_all_at"] is not None
+            assert coverage(ml.graph, ml.world.rules).complete
+            if agent == "ml@extended":
+                assert ml.record["tail_pain"] <= 1.5 * oracle.record["tail_pain"] + 0.02
+            else:  # the paper's agent lets each pain climb to its threshold before it acts
+                assert ml.record["tail_pain"] < ml.record["threshold"]
+                assert ml.record["converged_at"] is not None
 
 
 def test_distractors_stay_out_of_the_graph():

@@ -107,8 +107,12 @@ def test_cli_set_and_preset(tmp_path, capsys):
                         str(out)], capsys)
     assert code == 0, err
     assert json.loads(out.read_text())["overrides"] == {"eta": 0.5}
-    code, _, err = cli(["run", "paper-6", "--agent", "ml@paper", "--steps", "5"], capsys)
-    assert code == 2 and "--agent: 'ml@paper': agent 'ml' has no presets" in err
+    code, _, err = cli(["run", "paper-6", "--agent", "random@paper", "--steps", "5"], capsys)
+    assert code == 2 and "--agent: 'random@paper': agent 'random' has no presets" in err
+    code, _, err = cli(["run", "paper-6", "--agent", "ml@extended", "--steps", "200", "-q",
+                        "--out", str(out)], capsys)
+    assert code == 0, err
+    assert json.loads(out.read_text())["agent"] == "ml@extended"
     code, _, err = cli(["run", "paper-6", "--steps", "5", "--set", "zz=1"], capsys)
     assert code == 2 and "--set: agent 'ml' parameter zz" in err
     code, _, err = cli(["compare", "paper-6", "--agents", "random,q", "--steps", "50",

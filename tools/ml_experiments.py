@@ -1,6 +1,7 @@
 """The ML agent's numbers for docs/ml-agent.md, printed as markdown tables.
 
-    python tools/ml_experiments.py fig2 [--seeds 1-5] [--jobs 2]   # issue 3's criteria + Fig. 2
+    python tools/ml_experiments.py fig2 [--seeds 1-5] [--jobs 2]   # acceptance criteria + Fig. 2
+    python tools/ml_experiments.py fig2 --set preset=extended      # the same, extended preset
     python tools/ml_experiments.py scenarios [--seeds 1-5]         # the non-chain scenarios
     python tools/ml_experiments.py speed [--repeats 3]             # steps/s on paper-18
     python tools/ml_experiments.py fig2 --set boredom_passes=0     # any MLParams override
@@ -102,18 +103,18 @@ def fig2(seeds: list[int], workers: int, overrides: dict[str, Any]) -> None:
     met = sum(1 for r in results if r["ml"]["learned_all_at"] is not None
               and r["ml"]["tail_pain"] <= 1.5 * r["oracle"]["tail_pain"] + 0.02)
     print(f"### Fig. 2: median learned_all_at (seeds {seeds[0]}-{seeds[-1]})\n")
-    print("| levels | graded | normal | graded, after its last stage appeared | last stage at "
+    print("| levels | graded | normal | graded / normal (both from step 0) | last stage at "
           "| paper graded | paper normal |")
     print("|---:|---:|---:|---:|---:|---:|---:|")
     for n in PAPER_LEVELS:
         g = [r["ml"]["learned_all_at"] for r in by[(n, "graded")]]
         nm = [r["ml"]["learned_all_at"] for r in by[(n, "normal")]]
         last = (len(level_names(n)) - 2) * 500
-        after = [x - last for x in g if x is not None]
+        gs, ns = [x for x in g if x is not None], [x for x in nm if x is not None]
+        ratio = f"{statistics.median(gs) / statistics.median(ns):.3g}" if gs and ns else "-"
         said = FIG2_LEARNED_ALL.get(n, {})
         paper = (said.get("graded", "not in the text"), said.get("normal", "not in the text"))
-        print(f"| {n} | {_median([x for x in g if x is not None])} | "
-              f"{_median([x for x in nm if x is not None])} | {_median(after)} | {last:,} | "
+        print(f"| {n} | {_median(gs)} | {_median(ns)} | {ratio} | {last:,} | "
               f"{paper[0]} | {paper[1]} |")
     print(f"\n### Criteria per run: {met} of {len(results)} runs met both\n")
     print("\n".join(_CRITERIA_HEAD + _criteria_rows(results, "paper-{size}")))
@@ -127,7 +128,7 @@ def scenarios(seeds: list[int], workers: int, overrides: dict[str, Any]) -> None
     print("\n".join(_CRITERIA_HEAD + _criteria_rows(results, "{kind}")))
 
 
-def speed(repeats: int) -> None:
+def speed(repeats: int, overrides: dict[str, Any]) -> None:
     print("### Speed on paper-18 (steps/s of the agent loop, one process)\n")
     print("Wall clock, and per CPU second of this process (the machine may be shared).\n")
     print("| agent | mode | steps 25k-50k, wall | steps 25k-50k, CPU | steps 40k-50k, CPU "
@@ -143,7 +144,7 @@ def speed(repeats: int) -> None:
                     marks[done] = (time.perf_counter(), time.process_time())
 
                 rec = run(chain_scenario(18, mode=mode, steps=50_000), agent, seed=1,
-                          progress=mark).record
+                          progress=mark, overrides=overrides if agent == "ml" else None).record
                 wall.append(25_000 / (marks[50_000][0] - marks[25_000][0]))
                 cpu.append(25_000 / (marks[50_000][1] - marks[25_000][1]))
                 tail.append(10_000 / (marks[50_000][1] - marks[40_000][1]))
@@ -154,7 +155,7 @@ def speed(repeats: int) -> None:
                   f"{statistics.median(whole):,.0f} |")
     long_steps, window = 200_000, 50_000
     cpu_at: dict[int, float] = {}
-    run(chain_scenario(18, mode="normal", steps=long_steps), "ml", seed=1,
+    run(chain_scenario(18, mode="normal", steps=long_steps), "ml", seed=1, overrides=overrides,
         progress=lambda done, total: cpu_at.__setitem__(done, time.process_time()))
     print(f"\nOne {long_steps:,}-step ML run on paper-18 (normal), steps per CPU second by "
           f"window:\n")
@@ -183,7 +184,7 @@ def main(argv: list[str] | None = None) -> int:
     elif args.what == "scenarios":
         scenarios(_seeds(args.seeds), args.jobs, overrides)
     else:
-        speed(args.repeats)
+        speed(args.repeats, overrides)
     return 0
 
 

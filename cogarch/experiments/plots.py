@@ -28,6 +28,8 @@ if TYPE_CHECKING:
 
 LABELS = {
     "ml": "ML",
+    "ml@paper": "ML (paper)",
+    "ml@extended": "ML (extended)",
     "falcon": "TD-FALCON (RL)",
     "q": "Q-learning",
     "oracle": "oracle",
@@ -35,6 +37,8 @@ LABELS = {
 }
 COLORS = {
     "ml": "tab:blue",
+    "ml@paper": "tab:blue",
+    "ml@extended": "tab:purple",
     "falcon": "tab:red",
     "q": "tab:orange",
     "oracle": "tab:green",

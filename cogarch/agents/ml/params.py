@@ -32,7 +32,7 @@ class MLParams(AgentParams):
     """Learning rates, thresholds, the bias formula and the exploration budget."""
 
     preset: Preset = Field(
-        default="extended",
+        default="paper",
         description=(
             "paper: the paper's rules (act on a pain only above its threshold, curiosity "
             "otherwise, never bored); extended: curiosity tires and the bored agent serves its "
