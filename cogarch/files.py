@@ -33,8 +33,10 @@ class PendingFile:
     def __init__(self, path: Path, *, suffix: str = "") -> None:
         self.path = Path(path)
         folder = self.path.parent if str(self.path.parent) else Path(".")
+        remove_stale_temporaries(folder)
         try:
-            fd, name = tempfile.mkstemp(dir=folder, prefix=TEMP_PREFIX, suffix=suffix)
+            prefix = f"{TEMP_PREFIX}{os.getpid()}-"
+            fd, name = tempfile.mkstemp(dir=folder, prefix=prefix, suffix=suffix)
         except OSError as exc:
             raise output_error(self.path, exc) from None
         os.close(fd)
@@ -55,8 +57,40 @@ class PendingFile:
             pass  # the folder itself is gone or unreadable: nothing left to remove
 
 
-#: Name prefix of every temporary file; a later run in the same folder removes stale ones.
+#: Name prefix of every temporary file (then the writing process's id and a random part); a
+#: later run in the same folder removes those whose process is gone (killed with -9).
 TEMP_PREFIX = ".cogarch-"
+_CLEANED: set[str] = set()
+
+
+def remove_stale_temporaries(folder: Path) -> None:
+    """Remove ``.cogarch-PID-*`` files in ``folder`` whose process no longer runs (once each)."""
+    key = os.path.realpath(folder)
+    if key in _CLEANED:
+        return
+    _CLEANED.add(key)
+    try:
+        names = [e.name for e in os.scandir(folder) if e.name.startswith(TEMP_PREFIX)]
+    except OSError:
+        return
+    for name in names:
+        pid_text = name[len(TEMP_PREFIX) :].partition("-")[0]
+        if not pid_text.isdigit() or _alive(int(pid_text)):
+            continue
+        try:
+            os.unlink(os.path.join(folder, name))
+        except OSError:
+            pass
+
+
+def _alive(pid: int) -> bool:
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    except (PermissionError, OverflowError):
+        return True
+    return True
 
 
 def output_error(path: Path, exc: OSError) -> OutputError:

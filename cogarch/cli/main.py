@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import signal
 import sys
 
 import typer
@@ -44,8 +45,27 @@ def _register() -> None:
     from cogarch.cli import graph_cmd, trace_cmd  # noqa: F401
 
 
+class Terminated(BaseException):
+    """SIGTERM or SIGHUP, raised in the main thread so cleanup runs as for Ctrl-C."""
+
+    def __init__(self, signum: int) -> None:
+        super().__init__(signum)
+        self.signum = signum
+
+
+def _terminate(signum: int, _frame: object) -> None:
+    raise Terminated(signum)
+
+
 def main() -> None:
-    """Run the CLI; bad input of any kind exits 2 with one readable message, no traceback."""
+    """Run the CLI; bad input of any kind exits 2 with one readable message, no traceback.
+
+    SIGTERM and SIGHUP behave like Ctrl-C: the run stops, temporaries are removed (every
+    writer discards its temporary on any exception), and the exit status is 128 + the signal.
+    """
+    for sig in (signal.SIGTERM, getattr(signal, "SIGHUP", None)):
+        if sig is not None:
+            signal.signal(sig, _terminate)
     _register()
     from cogarch.cli.helptext import tidy_help
 
@@ -63,3 +83,5 @@ def main() -> None:
         sys.exit(2)
     except KeyboardInterrupt:
         sys.exit(130)
+    except Terminated as exc:
+        sys.exit(128 + exc.signum)

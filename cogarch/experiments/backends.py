@@ -8,6 +8,7 @@ every backend gives the same records for the same sweep; only the timing fields 
 from __future__ import annotations
 
 import multiprocessing
+import os
 from collections.abc import Callable, Iterable, Iterator
 from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor, wait
 from typing import Any, Protocol
@@ -55,6 +56,37 @@ class SerialBackend:
         return None
 
 
+def end_with_parent(parent: int) -> None:
+    """In a pool worker: die when ``parent`` does (even by kill -9), instead of lingering.
+
+    Linux asks the kernel (``PR_SET_PDEATHSIG``); elsewhere a daemon thread polls the parent.
+    """
+    import signal
+    import sys
+    import threading
+
+    if sys.platform.startswith("linux"):
+        import ctypes
+
+        try:
+            libc = ctypes.CDLL(None, use_errno=True)
+            libc.prctl(1, signal.SIGTERM)  # PR_SET_PDEATHSIG = 1
+        except (OSError, AttributeError):
+            pass
+        if os.getppid() != parent:  # the parent died before prctl took effect
+            os._exit(1)
+        return
+
+    def watch() -> None:
+        import time
+
+        while os.getppid() == parent:
+            time.sleep(1.0)
+        os._exit(1)
+
+    threading.Thread(target=watch, daemon=True).start()
+
+
 class LocalBackend:
     """A pool of ``workers`` processes on this machine.
 
@@ -73,7 +105,12 @@ class LocalBackend:
 
     def __enter__(self) -> LocalBackend:
         ctx = multiprocessing.get_context("spawn")
-        self._pool = ProcessPoolExecutor(max_workers=self.workers, mp_context=ctx)
+        self._pool = ProcessPoolExecutor(
+            max_workers=self.workers,
+            mp_context=ctx,
+            initializer=end_with_parent,
+            initargs=(os.getpid(),),
+        )
         return self
 
     def __exit__(self, *exc: object) -> None:

@@ -97,20 +97,25 @@ class TraceWriter:
 
     def _close(self, *, keep: bool) -> None:
         fh, self._fh = self._fh, None
-        if fh is not None:
-            try:
+        pending, self._pending = self._pending, None
+        try:
+            if fh is not None:
                 fh.close()  # flushes: a full disk may only show here
-            except OSError as exc:
-                if keep and self._pending is not None:
-                    self._pending.discard()
-                    self._pending = None
-                    raise output_error(self.path, exc) from None
-        if self._pending is not None:
-            self._pending.commit() if keep else self._pending.discard()
-        self._fh = self._pending = None
+        except OSError as exc:
+            if pending is not None:
+                pending.discard()
+            if keep:
+                raise output_error(self.path, exc) from None
+            return
+        except BaseException:  # a signal while flushing: never leave the temporary behind
+            if pending is not None:
+                pending.discard()
+            raise
+        if pending is not None:
+            pending.commit() if keep else pending.discard()
 
 
-#: Largest trace file read (about 600,000 steps of a full ML trace); see docs/trace-and-graphs.md.
+#: Largest trace file read (about 1.5 million paper-6 ML steps); see docs/trace-and-graphs.md.
 MAX_TRACE_BYTES = 1024 * 2**20
 _EVENTS = TypeAdapter(StepEvent)
 

@@ -1,0 +1,89 @@
+"""Clean shutdown: SIGTERM/SIGHUP like Ctrl-C, workers end with the parent, no stale temporaries."""
+
+from __future__ import annotations
+
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+
+from cogarch.files import TEMP_PREFIX, write_text_atomic
+
+ROOT = Path(__file__).resolve().parent.parent
+ENV = {**os.environ, "PYTHONPATH": str(ROOT) + os.pathsep + os.environ.get("PYTHONPATH", "")}
+
+
+def wait_for(predicate, timeout: float = 60.0) -> bool:
+    deadline = time.monotonic() + timeout
+    while time.monotonic() < deadline:
+        if predicate():
+            return True
+        time.sleep(0.05)
+    return False
+
+
+@pytest.mark.parametrize("sig", [signal.SIGTERM, signal.SIGHUP])
+def test_a_signal_stops_a_run_like_ctrl_c_and_removes_its_temporaries(tmp_path, sig):
+    trace = tmp_path / "t.jsonl"
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "cogarch", "run", "paper-6", "--steps", "5000000", "--quiet",
+         "--trace-file", str(trace)],
+        env=ENV, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE,
+    )
+    assert wait_for(lambda: any(tmp_path.glob(TEMP_PREFIX + "*"))), "no temporary appeared"
+    proc.send_signal(sig)
+    assert proc.wait(timeout=60) == 128 + sig
+    assert b"Traceback" not in proc.stderr.read()  # type: ignore[union-attr]
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_stale_temporaries_of_dead_processes_are_removed_by_the_next_write(tmp_path):
+    dead = subprocess.Popen([sys.executable, "-c", "pass"])
+    dead.wait()
+    stale = tmp_path / f"{TEMP_PREFIX}{dead.pid}-abc.json"
+    live = tmp_path / f"{TEMP_PREFIX}{os.getpid()}-xyz.json"
+    other = tmp_path / "keep.json"
+    for p in (stale, live, other):
+        p.write_text("x")
+    write_text_atomic(tmp_path / "out.txt", "hello")
+    assert not stale.exists() and live.exists() and other.exists()
+
+
+def children_of(pid: int) -> list[int]:
+    out = []
+    for entry in Path("/proc").iterdir():
+        if entry.name.isdigit():
+            try:
+                fields = (entry / "stat").read_text().rsplit(")", 1)[1].split()
+            except OSError:
+                continue
+            if int(fields[1]) == pid:
+                out.append(int(entry.name))
+    return out
+
+
+@pytest.mark.skipif(not Path("/proc/self/stat").exists(), reason="needs /proc")
+def test_sweep_workers_end_when_the_parent_is_killed(tmp_path):
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "cogarch", "sweep", "--levels", "3", "--agents", "random",
+         "--seeds", "4", "--steps", "3000000", "--workers", "2", "--quiet",
+         "--out", str(tmp_path / "s")],
+        env=ENV, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
+    )
+    assert wait_for(lambda: len(children_of(proc.pid)) >= 3, 120), "the workers did not start"
+    workers = children_of(proc.pid)  # two workers and multiprocessing's resource tracker
+    proc.send_signal(signal.SIGKILL)
+    proc.wait(timeout=30)
+
+    def gone(pid: int) -> bool:
+        try:
+            state = Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()[0]
+        except OSError:
+            return True
+        return state == "Z"
+
+    assert wait_for(lambda: all(gone(p) for p in workers), timeout=30), "workers outlived it"
