@@ -113,7 +113,8 @@ def run_spec(
         privileged = bool(getattr(agent, "privileged", False))
     world_rng, agent_rng = agent_rng_pair(seed)
     obs = world.reset(rng=world_rng)
-    knowledge = world.knowledge(scenario.agents.get(agent.name))
+    # The agent is told the run's length (a learner's schedule may span the run).
+    knowledge = replace(world.knowledge(scenario.agents.get(agent.name)), steps=steps)
     envelope = None if emit is None else Envelope(knowledge, agent.name, emit)
     graph_agent = agent if isinstance(agent, GraphAgent) else None
     tracker = LearnedAllTracker(world.rules) if graph_agent is not None else None

@@ -16,6 +16,8 @@ from cogarch.world import World
 @pytest.mark.parametrize("mode", ["normal", "graded"])
 @pytest.mark.parametrize("name", sorted(AGENTS))
 def test_registered_agent_meets_the_contract(name, mode):
+    if AGENTS[name].module.startswith("cogarch.agents.deep."):
+        pytest.importorskip("sb3_contrib")  # the rl extra
     sc = chain_scenario(6, mode=mode)
     rules = World(sc).rules
     check_agent(lambda: make_agent(name, params=agent_params(name), rules=rules), sc,

@@ -48,6 +48,10 @@ AGENTS: dict[str, AgentEntry] = {
                    "cogarch.agents.qlearning", "QLearningAgent", "QParams"),
         AgentEntry("ml", "motivated learning: pains, abstract goals, backward planning",
                    "cogarch.agents.ml", "MLAgent", "MLParams"),
+        AgentEntry("dqn", "DQN (Stable-Baselines3), masked to visible pairs; extra rl",
+                   "cogarch.agents.deep.dqn", "DQNAgent", "DQNParams"),
+        AgentEntry("ppo", "maskable PPO (sb3-contrib); extra rl",
+                   "cogarch.agents.deep.ppo", "PPOAgent", "PPOParams"),
     ]
 }
 

@@ -1,0 +1,188 @@
+"""DQN (Stable-Baselines3) as a cogarch agent: it learns online, one world step at a time.
+
+The SB3 model is driven step by step exactly as ``DQN.learn`` drives it (``collect_rollouts``
+with one environment), but over the run's own steps: each transition goes into SB3's replay
+buffer, ``_on_step`` updates the exploration rate and the target network, and every
+``train_freq`` steps past ``learning_starts`` SB3's own ``train`` does ``gradient_steps``
+updates. Defaults are SB3's published DQN defaults (the ``DQN`` signature and its documentation,
+stable-baselines3 2.x: the Nature-DQN values with SB3's optimizer and learning rate); the
+exploration schedule's horizon is the run's length, as ``learn(total_timesteps=steps)`` sets it.
+
+One change for this world, named: actions are masked to the visible pairs (exploring draws
+uniformly among them, exploiting takes the best visible Q), because an agent may only pick
+visible pairs; SB3's DQN has no masks of its own, so its training target is left as SB3 computes
+it (max over every action). Randomness comes only from the agent's generator (see
+:mod:`cogarch.agents.deep.torchutil`), so a seed gives the same run on CPU.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+from pydantic import Field
+
+from cogarch.agents.base import AgentParams
+from cogarch.agents.deep.features import ObservationLayout, RewardMode, step_reward
+from cogarch.agents.deep.torchutil import require_rl, seeded, configure_torch
+from cogarch.events import EventSink, Reason, StepEvent, describe_outcome
+from cogarch.world import Knowledge, Observation
+
+
+class DQNParams(AgentParams):
+    """SB3 ``DQN`` arguments (defaults: SB3's) and cogarch's reward and trace settings."""
+
+    learning_rate: float = Field(default=1e-4, gt=0.0, le=1.0, description="Adam step size.")
+    buffer_size: int = Field(default=1_000_000, ge=1, description="Replay buffer capacity.")
+    learning_starts: int = Field(
+        default=100, ge=0, description="Steps of uniform exploration before learning."
+    )
+    batch_size: int = Field(default=32, ge=1, description="Minibatch per gradient step.")
+    tau: float = Field(default=1.0, gt=0.0, le=1.0, description="Target update coefficient.")
+    gamma: float = Field(default=0.99, ge=0.0, le=1.0, description="Discount.")
+    train_freq: int = Field(default=4, ge=1, description="Steps between training calls.")
+    gradient_steps: int = Field(default=1, ge=1, description="Gradient steps per training call.")
+    target_update_interval: int = Field(
+        default=10_000, ge=1, description="Steps between target-network updates."
+    )
+    exploration_fraction: float = Field(
+        default=0.1, ge=0.0, le=1.0, description="Share of the run over which epsilon falls."
+    )
+    exploration_initial_eps: float = Field(
+        default=1.0, ge=0.0, le=1.0, description="First epsilon."
+    )
+    exploration_final_eps: float = Field(default=0.05, ge=0.0, le=1.0, description="Last epsilon.")
+    max_grad_norm: float = Field(default=10.0, gt=0.0, description="Gradient clipping norm.")
+    net_arch: tuple[int, ...] = Field(
+        default=(64, 64), min_length=1, description="Hidden layer sizes of the Q network."
+    )
+    reward: RewardMode = Field(
+        default="level", description="As TD-FALCON: 1 - P_p, or 0.5 + half the drop of P_p."
+    )
+    top_q: int = Field(default=5, ge=1, le=50, description="Candidates listed in trace events.")
+
+
+class DQNAgent:
+    name = "dqn"
+
+    def __init__(self, params: DQNParams | None = None) -> None:
+        self.params = params or DQNParams()
+        require_rl(self.name, ("torch", "stable_baselines3"))
+
+    def reset(
+        self, *, knowledge: Knowledge, rng: np.random.Generator, emit: EventSink | None = None
+    ) -> None:
+        import torch
+        from gymnasium import spaces
+        from stable_baselines3 import DQN
+        from stable_baselines3.common.logger import Logger
+
+        configure_torch()
+        self._torch = torch
+        self._k, self._rng, self._emit = knowledge, rng, emit
+        self.layout = ObservationLayout(knowledge)
+        p = self.params
+        self.total_steps = max(1, knowledge.steps)
+        low, high = self.layout.bounds()
+        with seeded(rng):
+            model = DQN(
+                "MlpPolicy",
+                env=None,
+                learning_rate=p.learning_rate,
+                # A buffer longer than the run never wraps, so this changes nothing but memory.
+                buffer_size=min(p.buffer_size, self.total_steps),
+                learning_starts=p.learning_starts,
+                batch_size=p.batch_size,
+                tau=p.tau,
+                gamma=p.gamma,
+                train_freq=p.train_freq,
+                gradient_steps=p.gradient_steps,
+                target_update_interval=p.target_update_interval,
+                exploration_fraction=p.exploration_fraction,
+                exploration_initial_eps=p.exploration_initial_eps,
+                exploration_final_eps=p.exploration_final_eps,
+                max_grad_norm=p.max_grad_norm,
+                policy_kwargs={"net_arch": list(p.net_arch)},
+                device="cpu",
+                _init_setup_model=False,
+            )
+            model.observation_space = spaces.Box(low=low, high=high, dtype=np.float32)
+            model.action_space = spaces.Discrete(knowledge.n_actions)
+            model.n_envs = 1
+            model._setup_model()
+        model.set_logger(Logger(folder=None, output_formats=[]))
+        model._total_timesteps = self.total_steps
+        model.exploration_rate = p.exploration_initial_eps
+        self.model = model
+        self._x: np.ndarray | None = None
+        self._reason: Reason = "explore"
+        self._shown: tuple[tuple[str, float], ...] = ()
+
+    @property
+    def epsilon(self) -> float:
+        """The exploration rate of the next decision (uniform before ``learning_starts``)."""
+        m = self.model
+        return 1.0 if m.num_timesteps < self.params.learning_starts else float(m.exploration_rate)
+
+    def _q(self, x: np.ndarray) -> np.ndarray:
+        with self._torch.no_grad():
+            return self.model.q_net(self._torch.as_tensor(x[None]))[0].numpy()
+
+    def act(self, observation: Observation) -> int:
+        x = self._x = self.layout.encode(observation)
+        actions = np.asarray(observation.visible.actions)
+        q = None
+        if self._emit is not None:
+            q = self._q(x)[actions]
+            top = np.argsort(-q, kind="stable")[: self.params.top_q]
+            self._shown = tuple((self._k.label(int(actions[i])), float(q[i])) for i in top)
+        if self.model.num_timesteps < self.params.learning_starts or (
+            self._rng.random() < self.model.exploration_rate
+        ):
+            self._reason = "explore"
+            return int(actions[int(self._rng.integers(len(actions)))])
+        if q is None:
+            q = self._q(x)[actions]
+        self._reason = "exploit"
+        return int(actions[int(np.argmax(q))])
+
+    def learn(self, before: Observation, action: int, after: Observation) -> None:
+        p, m = self.params, self.model
+        x = self._x if self._x is not None else self.layout.encode(before)
+        x_next = self.layout.encode(after)
+        r = step_reward(before, after, p.reward)
+        epsilon = self.epsilon
+        td = self._td_error(x, action, r, x_next) if self._emit is not None else None
+        m.replay_buffer.add(  # type: ignore[union-attr]
+            x[None], x_next[None], np.array([action]), np.array([r]), np.array([False]), [{}]
+        )
+        m.num_timesteps += 1
+        m._update_current_progress_remaining(m.num_timesteps, self.total_steps)
+        m._on_step()
+        if m.num_timesteps > p.learning_starts and m.num_timesteps % p.train_freq == 0:
+            with seeded(self._rng):
+                m.train(gradient_steps=p.gradient_steps, batch_size=p.batch_size)
+        self._x = None
+        if self._emit is not None:
+            k = self._k
+            extra: dict[str, Any] = {"epsilon": epsilon, "reward": r, "updates": m._n_updates}
+            self._emit(
+                StepEvent(
+                    step=before.step,
+                    agent=self.name,
+                    action=k.label(action),
+                    reason=self._reason,
+                    outcome=describe_outcome(k, after),
+                    q_values=self._shown,
+                    td_error=td,
+                    extra=extra,
+                )
+            )
+
+    def _td_error(self, x: np.ndarray, action: int, r: float, x_next: np.ndarray) -> float:
+        """r + gamma max_a' Q_target(s', a') - Q(s, a): the error SB3's next update would see."""
+        torch = self._torch
+        with torch.no_grad():
+            q = float(self.model.q_net(torch.as_tensor(x[None]))[0, action])
+            nxt = float(self.model.q_net_target(torch.as_tensor(x_next[None]))[0].max())
+        return r + self.params.gamma * nxt - q

@@ -1,0 +1,84 @@
+"""The flat observation vector and the reward: what the deep learners and the Gymnasium env see.
+
+The vector (float32), field by field, in this order:
+
+1. ``availability:R`` for each resource R in the scenario's resource order: f_R in (0, 1] once R is
+   introduced, 0.0 before (graded worlds), exactly as :class:`~cogarch.world.Observation` gives it;
+2. ``pain:P`` for each primitive pain P: its value after the step, in [0, max_P];
+3. ``sensor:S`` for each sensor S: 1.0 if visible in the current stage, else 0.0;
+4. ``motor:M`` for each motor M: 1.0 if visible, else 0.0.
+
+Fields 1-2 are the state TD-FALCON and the Q-learner read (section 5 of the reference); 3-4 make
+the visible pairs, i.e. the action mask (every visible sensor with every visible motor), part of
+the state. The rule table is never in it.
+
+The reward is the one the RL agents learn from (``level``: r = 1 - P_p after the step, clipped to
+[0, 1]; ``change``: 0.5 + half the drop of P_p), defined once, in :func:`step_reward`.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+from typing import Literal
+
+import numpy as np
+
+# The reward is the RL learners' shared signal; this import is its one use in the deep stack.
+from cogarch.agents.falcon.encoding import reward as _shared_reward
+from cogarch.world import Knowledge, Observation, Visibility
+
+RewardMode = Literal["level", "change"]
+
+
+def step_reward(before: Observation, after: Observation, mode: RewardMode = "level") -> float:
+    """The reward of one transition: the same signal TD-FALCON and Q learn from."""
+    return _shared_reward(before, after, mode)
+
+
+@dataclass(frozen=True)
+class ObservationLayout:
+    """The flat observation of a world with the names and sizes in ``knowledge``."""
+
+    knowledge: Knowledge
+    _flags: dict[int, tuple[float, ...]] = field(default_factory=dict, repr=False, compare=False)
+
+    @property
+    def names(self) -> tuple[str, ...]:
+        """One name per field, e.g. ``availability:food``, ``pain:hunger``, ``sensor:Food``."""
+        k = self.knowledge
+        return (
+            tuple(f"availability:{r}" for r in k.resources)
+            + tuple(f"pain:{p}" for p in k.pains)
+            + tuple(f"sensor:{s}" for s in k.sensors)
+            + tuple(f"motor:{m}" for m in k.motors)
+        )
+
+    @property
+    def size(self) -> int:
+        k = self.knowledge
+        return len(k.resources) + len(k.pains) + len(k.sensors) + len(k.motors)
+
+    def bounds(self, pain_max: Sequence[float] | None = None) -> tuple[np.ndarray, np.ndarray]:
+        """(low, high) of every field; pains are bounded by ``pain_max`` (infinite if None)."""
+        k = self.knowledge
+        low = np.zeros(self.size, dtype=np.float32)
+        high = np.ones(self.size, dtype=np.float32)
+        n_r = len(k.resources)
+        tops = [np.inf] * len(k.pains) if pain_max is None else list(pain_max)
+        high[n_r : n_r + len(k.pains)] = tops
+        return low, high
+
+    def _visible_flags(self, vis: Visibility) -> tuple[float, ...]:
+        flags = self._flags.get(vis.stage)
+        if flags is None:
+            k = self.knowledge
+            flags = tuple(1.0 if i in vis.sensors else 0.0 for i in range(len(k.sensors)))
+            flags += tuple(1.0 if i in vis.motors else 0.0 for i in range(len(k.motors)))
+            self._flags[vis.stage] = flags
+        return flags
+
+    def encode(self, obs: Observation) -> np.ndarray:
+        """The observation as a new float32 vector of :attr:`size` fields."""
+        values = obs.availability + obs.pains + self._visible_flags(obs.visible)
+        return np.array(values, dtype=np.float32)

@@ -1,0 +1,182 @@
+"""Maskable PPO (sb3-contrib) as a cogarch agent: it learns online, one world step at a time.
+
+The sb3-contrib model is driven step by step exactly as ``MaskablePPO.learn`` drives it
+(``collect_rollouts`` with one environment and masking on), but over the run's own steps: each
+transition goes into its ``MaskableRolloutBuffer`` with the visible-pair mask; when ``n_steps``
+transitions are in, the returns and advantages are computed (GAE, bootstrapped from the value of
+the current observation: the world never ends) and sb3-contrib's own ``train`` runs ``n_epochs``
+over the rollout. Defaults are sb3-contrib's published ``MaskablePPO`` defaults (its signature
+and documentation, 2.x, the same as SB3's PPO). The action is drawn from the masked policy with
+the agent's generator (sb3 would draw it from torch's global one); all other randomness is
+seeded from that generator too (see :mod:`cogarch.agents.deep.torchutil`), so a seed gives the
+same run on CPU. ``why`` is ``exploit`` when the draw is the policy's most probable visible pair,
+else ``explore``.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+from pydantic import Field
+
+from cogarch.agents.base import AgentParams
+from cogarch.agents.deep.features import ObservationLayout, RewardMode, step_reward
+from cogarch.agents.deep.torchutil import require_rl, seeded, configure_torch
+from cogarch.events import EventSink, Reason, StepEvent, describe_outcome
+from cogarch.world import Knowledge, Observation
+
+
+class PPOParams(AgentParams):
+    """sb3-contrib ``MaskablePPO`` arguments (defaults: its own) and cogarch's settings."""
+
+    learning_rate: float = Field(default=3e-4, gt=0.0, le=1.0, description="Adam step size.")
+    n_steps: int = Field(default=2048, ge=2, description="Steps per rollout before an update.")
+    batch_size: int = Field(default=64, ge=2, description="Minibatch size.")
+    n_epochs: int = Field(default=10, ge=1, description="Passes over each rollout.")
+    gamma: float = Field(default=0.99, ge=0.0, le=1.0, description="Discount.")
+    gae_lambda: float = Field(default=0.95, ge=0.0, le=1.0, description="GAE lambda.")
+    clip_range: float = Field(default=0.2, gt=0.0, description="Policy ratio clip.")
+    normalize_advantage: bool = Field(default=True, description="Normalise advantages.")
+    ent_coef: float = Field(default=0.0, ge=0.0, description="Entropy bonus coefficient.")
+    vf_coef: float = Field(default=0.5, ge=0.0, description="Value loss coefficient.")
+    max_grad_norm: float = Field(default=0.5, gt=0.0, description="Gradient clipping norm.")
+    target_kl: float | None = Field(default=None, gt=0.0, description="Early-stop KL, or none.")
+    net_arch: tuple[int, ...] = Field(
+        default=(64, 64), min_length=1, description="Hidden sizes of the policy and value nets."
+    )
+    reward: RewardMode = Field(
+        default="level", description="As TD-FALCON: 1 - P_p, or 0.5 + half the drop of P_p."
+    )
+    top_q: int = Field(default=5, ge=1, le=50, description="Candidates listed in trace events.")
+
+
+class PPOAgent:
+    name = "ppo"
+
+    def __init__(self, params: PPOParams | None = None) -> None:
+        self.params = params or PPOParams()
+        require_rl(self.name, ("torch", "stable_baselines3", "sb3_contrib"))
+
+    def reset(
+        self, *, knowledge: Knowledge, rng: np.random.Generator, emit: EventSink | None = None
+    ) -> None:
+        import torch
+        from gymnasium import spaces
+        from sb3_contrib import MaskablePPO
+        from stable_baselines3.common.logger import Logger
+
+        configure_torch()
+        self._torch = torch
+        self._k, self._rng, self._emit = knowledge, rng, emit
+        self.layout = ObservationLayout(knowledge)
+        p = self.params
+        self.total_steps = max(1, knowledge.steps)
+        low, high = self.layout.bounds()
+        with seeded(rng):
+            model = MaskablePPO(
+                "MlpPolicy",
+                env=None,
+                learning_rate=p.learning_rate,
+                n_steps=p.n_steps,
+                batch_size=p.batch_size,
+                n_epochs=p.n_epochs,
+                gamma=p.gamma,
+                gae_lambda=p.gae_lambda,
+                clip_range=p.clip_range,
+                normalize_advantage=p.normalize_advantage,
+                ent_coef=p.ent_coef,
+                vf_coef=p.vf_coef,
+                max_grad_norm=p.max_grad_norm,
+                target_kl=p.target_kl,
+                policy_kwargs={"net_arch": list(p.net_arch)},
+                device="cpu",
+                _init_setup_model=False,
+            )
+            model.observation_space = spaces.Box(low=low, high=high, dtype=np.float32)
+            model.action_space = spaces.Discrete(knowledge.n_actions)
+            model.n_envs = 1
+            model._setup_model()
+        model.set_logger(Logger(folder=None, output_formats=[]))
+        model._total_timesteps = self.total_steps
+        model.policy.set_training_mode(False)
+        self.model = model
+        self._episode_start = True
+        self._pending: tuple[np.ndarray, Any, Any, float, float] | None = None
+        self._reason: Reason = "explore"
+        self._shown: tuple[tuple[str, float], ...] = ()
+
+    def act(self, observation: Observation) -> int:
+        torch, policy = self._torch, self.model.policy
+        x = self.layout.encode(observation)
+        mask = observation.visible.mask
+        with torch.no_grad():  # ActorCriticPolicy.forward, without torch's sampling
+            latent_pi, latent_vf = policy.mlp_extractor(
+                policy.extract_features(torch.as_tensor(x[None]))
+            )
+            logits = policy.action_net(latent_pi)[0].numpy().astype(np.float64)
+            value = policy.value_net(latent_vf)
+        logits[~mask] = -np.inf  # MaskableCategorical: masked pairs get probability 0
+        logp = logits - (logits.max() + np.log(np.exp(logits - logits.max()).sum()))
+        probs = np.exp(logp)
+        cdf = np.cumsum(probs)
+        a = int(np.searchsorted(cdf, self._rng.random() * cdf[-1], side="right"))
+        a = min(a, len(probs) - 1)
+        self._reason = "exploit" if probs[a] >= probs.max() else "explore"
+        if self._emit is not None:
+            actions = np.asarray(observation.visible.actions)
+            top = actions[np.argsort(-probs[actions], kind="stable")[: self.params.top_q]]
+            self._shown = tuple((self._k.label(int(b)), float(probs[b])) for b in top)
+        log_prob = torch.tensor([logp[a]], dtype=torch.float32)
+        self._pending = (x, value, log_prob, float(value[0, 0]), float(probs[a]))
+        return a
+
+    def learn(self, before: Observation, action: int, after: Observation) -> None:
+        p, m = self.params, self.model
+        if self._pending is None:  # learn without act: evaluate the policy on ``before``
+            self.act(before)
+        assert self._pending is not None
+        x, value, log_prob, v, prob = self._pending
+        self._pending = None
+        r = step_reward(before, after, p.reward)
+        buf = m.rollout_buffer
+        buf.add(
+            x[None],
+            np.array([[action]]),
+            np.array([r]),
+            np.array([self._episode_start]),
+            value,
+            log_prob,
+            action_masks=before.visible.mask[None].copy(),
+        )
+        self._episode_start = False
+        m.num_timesteps += 1
+        if buf.full:
+            torch = self._torch
+            with torch.no_grad():
+                last = m.policy.predict_values(torch.as_tensor(self.layout.encode(after)[None]))
+            buf.compute_returns_and_advantage(last_values=last, dones=np.array([False]))
+            m._update_current_progress_remaining(m.num_timesteps, self.total_steps)
+            with seeded(self._rng):
+                m.train()
+            m.policy.set_training_mode(False)
+            buf.reset()
+        if self._emit is not None:
+            k = self._k
+            extra: dict[str, Any] = {
+                "value": v,
+                "probability": prob,
+                "reward": r,
+                "updates": m._n_updates,
+            }
+            self._emit(
+                StepEvent(
+                    step=before.step,
+                    agent=self.name,
+                    action=k.label(action),
+                    reason=self._reason,
+                    outcome=describe_outcome(k, after),
+                    q_values=self._shown,
+                    extra=extra,
+                )
+            )

@@ -1,0 +1,63 @@
+"""What both deep agents need around torch: the extra check and seeded, global-state-free calls.
+
+Stable-Baselines3 draws from global generators: torch's for network initialisation and action
+sampling, numpy's legacy ``np.random`` for replay and minibatch sampling. :func:`seeded` runs a
+block with both seeded from the agent's own generator and restores them afterwards, so a run
+depends only on its seed and leaves the process's generators as it found them. Torch runs on one
+thread: the networks are small, and the result then does not depend on the machine's core count;
+and without torch's per-call argument checks on distributions (they change no number).
+"""
+
+from __future__ import annotations
+
+import importlib.util
+from collections.abc import Iterator
+from contextlib import contextmanager
+
+import numpy as np
+
+from cogarch.errors import UsageError
+
+_RL_MODULES = {
+    "torch": "torch",
+    "stable_baselines3": "stable-baselines3",
+    "sb3_contrib": "sb3-contrib",
+}
+
+
+def require_rl(agent: str, modules: tuple[str, ...]) -> None:
+    """Raise UsageError (exit 2) naming the extra when a module the agent needs is missing."""
+    missing = [_RL_MODULES[m] for m in modules if importlib.util.find_spec(m) is None]
+    if missing:
+        raise UsageError(
+            f"--agent {agent} needs {', '.join(missing)}: pip install 'cogarch[rl]'"
+        )
+
+
+@contextmanager
+def seeded(rng: np.random.Generator) -> Iterator[None]:
+    """Run the block with the global torch and numpy generators seeded from ``rng``; restore."""
+    import torch
+
+    seed = int(rng.integers(2**63 - 1))
+    state = np.random.get_state()
+    with torch.random.fork_rng(devices=[]):
+        torch.manual_seed(seed)
+        np.random.seed(seed % 2**32)
+        try:
+            yield
+        finally:
+            np.random.set_state(state)
+
+
+def configure_torch() -> None:
+    """One thread (small networks; results independent of the core count), no argument checks.
+
+    torch's distributions re-check their arguments on every construction, which is most of a
+    small policy's cost; turning the checks off changes no number.
+    """
+    import torch
+
+    if torch.get_num_threads() != 1:
+        torch.set_num_threads(1)
+    torch.distributions.Distribution.set_default_validate_args(False)

@@ -1,0 +1,99 @@
+"""A Gymnasium environment over any cogarch scenario and mode: one life, cut by truncation only.
+
+- Actions: ``Discrete(|S| x |M|)``, the world's action ids (``sensor * |M| + motor``);
+  :meth:`CogarchEnv.action_masks` gives the visible pairs (the sb3-contrib convention). An
+  invisible pair may be stepped: as in the world, it does nothing.
+- Observation: the flat float32 vector of :mod:`cogarch.agents.deep.features` (availabilities,
+  primitive pains, visible sensors, visible motors), the one the ``dqn`` and ``ppo`` agents see.
+- Reward: :func:`cogarch.agents.deep.features.step_reward`, the signal TD-FALCON, Q, DQN and PPO
+  learn from (``level``: 1 - P_p after the step).
+- Episodes: ``terminated`` is always False (the world never ends); ``truncated`` is True every
+  ``episode_steps`` steps since the last reset (default: the scenario's ``steps``). ``reset()``
+  without a seed continues the same life (so vector-env autoreset keeps one life);
+  ``reset(seed=S)`` starts a new life seeded exactly as ``cogarch run --seed S`` seeds the world.
+  The first reset without a seed uses the scenario's seed, as ``cogarch run`` does without
+  ``--seed``.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import gymnasium as gym
+import numpy as np
+
+from cogarch.agents.deep.features import ObservationLayout, RewardMode, step_reward
+from cogarch.runner import agent_rng_pair
+from cogarch.scenario.builtin import resolve_scenario
+from cogarch.scenario.model import Mode, Scenario
+from cogarch.world import Observation, World
+
+
+class CogarchEnv(gym.Env[np.ndarray, np.int64]):
+    """One cogarch world as a ``gymnasium.Env`` (see the module docstring for the contract)."""
+
+    metadata: dict[str, Any] = {"render_modes": []}
+
+    def __init__(
+        self,
+        scenario: Scenario | str = "paper-6",
+        *,
+        mode: Mode | None = None,
+        episode_steps: int | None = None,
+        reward: RewardMode = "level",
+    ) -> None:
+        self.scenario = resolve_scenario(scenario) if isinstance(scenario, str) else scenario
+        self.world = World(self.scenario, mode=mode)
+        self.mode: Mode = self.world.mode
+        self.knowledge = self.world.knowledge()
+        self.layout = ObservationLayout(self.knowledge)
+        if episode_steps is not None and episode_steps < 1:
+            raise ValueError(f"episode_steps must be at least 1, got {episode_steps}")
+        self.episode_steps = self.scenario.steps if episode_steps is None else episode_steps
+        self.reward_mode: RewardMode = reward
+        pain_max = [self.scenario.pains[p].max for p in self.knowledge.pains]
+        low, high = self.layout.bounds(pain_max)
+        self.observation_space = gym.spaces.Box(low=low, high=high, dtype=np.float32)
+        self.action_space = gym.spaces.Discrete(self.knowledge.n_actions)
+        self._obs: Observation | None = None
+        self._since_reset = 0
+
+    @property
+    def observation(self) -> Observation:
+        """The world's current observation (the cogarch object, not the vector)."""
+        if self._obs is None:
+            raise gym.error.ResetNeeded("call reset() before reading the observation")
+        return self._obs
+
+    def reset(
+        self, *, seed: int | None = None, options: dict[str, Any] | None = None
+    ) -> tuple[np.ndarray, dict[str, Any]]:
+        """A new life when seeded (or on the first reset); otherwise the same life goes on."""
+        super().reset(seed=seed)
+        if seed is not None or self._obs is None:
+            world_rng, _ = agent_rng_pair(self.scenario.seed if seed is None else seed)
+            self._obs = self.world.reset(rng=world_rng)
+        self._since_reset = 0
+        return self.layout.encode(self._obs), self._info(self._obs)
+
+    def step(self, action: Any) -> tuple[np.ndarray, float, bool, bool, dict[str, Any]]:
+        """One (sensor, motor) pair; truncated every ``episode_steps`` steps, never terminated."""
+        before = self.observation
+        after = self.world.step(int(action))
+        self._obs = after
+        self._since_reset += 1
+        r = step_reward(before, after, self.reward_mode)
+        truncated = self._since_reset % self.episode_steps == 0
+        return self.layout.encode(after), r, False, truncated, self._info(after)
+
+    def action_masks(self) -> np.ndarray:
+        """True for each visible (sensor, motor) pair (the sb3-contrib ``MaskablePPO`` hook)."""
+        return self.observation.visible.mask.copy()
+
+    def _info(self, obs: Observation) -> dict[str, Any]:
+        return {
+            "step": obs.step,
+            "pain": obs.pain,
+            "stage": obs.visible.stage,
+            "action_mask": obs.visible.mask.copy(),
+        }

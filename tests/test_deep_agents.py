@@ -1,0 +1,110 @@
+"""The deep RL peers (dqn: SB3 DQN, ppo: sb3-contrib MaskablePPO): online, seeded, traced."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+pytest.importorskip("torch")
+pytest.importorskip("stable_baselines3")
+pytest.importorskip("sb3_contrib")
+
+import torch  # noqa: E402
+
+from cogarch.agents import agent_params, make_agent  # noqa: E402
+from cogarch.agents.deep import torchutil  # noqa: E402
+from cogarch.agents.deep.dqn import DQNAgent, DQNParams  # noqa: E402
+from cogarch.agents.deep.ppo import PPOAgent, PPOParams  # noqa: E402
+from cogarch.errors import UsageError  # noqa: E402
+from cogarch.events import StepEvent  # noqa: E402
+from cogarch.runner import TIMING_KEYS, run  # noqa: E402
+from cogarch.scenario.builtin import chain_scenario  # noqa: E402
+
+# Small enough for CI, long enough that both learners update several times.
+SMOKE = {"dqn": DQNParams(), "ppo": PPOParams(n_steps=64, batch_size=32, n_epochs=2)}
+STEPS = 400
+
+
+def smoke_run(name: str, *, seed: int = 1, mode: str = "graded", emit=None):
+    sc = chain_scenario(6)
+    agent = DQNAgent(SMOKE["dqn"]) if name == "dqn" else PPOAgent(SMOKE["ppo"])
+    return run(sc, agent, mode=mode, steps=STEPS, seed=seed, emit=emit)
+
+
+def stable(record: dict) -> dict:
+    return {k: v for k, v in record.items() if k not in TIMING_KEYS}
+
+
+@pytest.mark.parametrize("name", ["dqn", "ppo"])
+def test_smoke_run_learns_online_and_is_deterministic(name):
+    np_state, torch_state = np.random.get_state()[1].copy(), torch.get_rng_state().clone()
+    first = smoke_run(name)
+    assert first.record["steps"] == STEPS and first.record["agent"] == name
+    assert first.agent.model._n_updates > 0  # it trained during the run
+    assert first.agent.model.num_timesteps == STEPS
+    # The process's global generators are left as they were.
+    np.testing.assert_array_equal(np.random.get_state()[1], np_state)
+    assert torch.equal(torch.get_rng_state(), torch_state)
+    again = smoke_run(name)
+    assert stable(again.record) == stable(first.record)
+    np.testing.assert_array_equal(again.pain, first.pain)
+    other = smoke_run(name, seed=2)
+    assert not np.array_equal(other.pain, first.pain)
+
+
+@pytest.mark.parametrize("name", ["dqn", "ppo"])
+def test_trace_events_say_why_and_give_value_estimates(name):
+    events: list[StepEvent] = []
+    traced = smoke_run(name, emit=events.append)
+    assert len(events) == STEPS
+    np.testing.assert_array_equal(traced.pain, smoke_run(name).pain)  # tracing changes nothing
+    reasons = {e.reason for e in events}
+    assert reasons <= {"explore", "exploit"} and "explore" in reasons
+    assert all(e.q_values for e in events)
+    assert all(e.q_values[0][0] for e in events)
+    assert all(0.0 <= e.extra["reward"] <= 1.0 for e in events)
+    if name == "dqn":
+        assert all(isinstance(e.td_error, float) for e in events)
+        assert events[0].extra["epsilon"] == 1.0 and events[-1].extra["epsilon"] < 1.0
+        late = [e for e in events if e.step >= SMOKE["dqn"].learning_starts]
+        assert any(e.reason == "exploit" for e in late)
+    else:
+        assert all(0.0 < e.extra["probability"] <= 1.0 for e in events)
+        assert all(np.isfinite(e.extra["value"]) for e in events)
+        probs = [q for _, q in events[0].q_values]
+        assert probs == sorted(probs, reverse=True)
+
+
+@pytest.mark.parametrize("name", ["dqn", "ppo"])
+def test_actions_stay_on_visible_pairs(name):
+    events: list[StepEvent] = []
+    smoke_run(name, emit=events.append)
+    early = {e.action for e in events if e.step < 500}
+    assert early <= {"Eat@Food", "Buy@Food", "Eat@Grocery", "Buy@Grocery"}
+
+
+def test_parameters_come_from_the_registry_and_are_strict():
+    assert agent_params("dqn", {"learning_starts": 10}).learning_starts == 10
+    assert agent_params("ppo", {}).n_steps == 2048
+    with pytest.raises(ValueError, match="nosuch"):
+        agent_params("ppo", {"nosuch": 1})
+    agent = make_agent("dqn", params=agent_params("dqn", {"net_arch": [32]}), rules=None)
+    assert agent.params.net_arch == (32,)
+
+
+def test_library_defaults_are_the_published_ones():
+    d, p = DQNParams(), PPOParams()
+    assert (d.learning_rate, d.buffer_size, d.learning_starts) == (1e-4, 10**6, 100)
+    assert d.batch_size == 32
+    assert (d.train_freq, d.target_update_interval, d.exploration_final_eps) == (4, 10_000, 0.05)
+    assert (p.learning_rate, p.n_steps, p.batch_size, p.n_epochs) == (3e-4, 2048, 64, 10)
+    assert (p.gamma, p.gae_lambda, p.clip_range, p.ent_coef) == (0.99, 0.95, 0.2, 0.0)
+
+
+def test_missing_extra_is_a_usage_error(monkeypatch):
+    real = torchutil.importlib.util.find_spec
+    monkeypatch.setattr(
+        torchutil.importlib.util, "find_spec", lambda n: None if n == "torch" else real(n)
+    )
+    with pytest.raises(UsageError, match=r"--agent dqn needs torch: pip install 'cogarch\[rl\]'"):
+        DQNAgent()

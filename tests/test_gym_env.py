@@ -1,0 +1,132 @@
+"""The Gymnasium environment: API checks, one life, and the same world as ``cogarch run``."""
+
+from __future__ import annotations
+
+import warnings
+
+import numpy as np
+import pytest
+
+gym = pytest.importorskip("gymnasium")
+
+from gymnasium.utils.env_checker import check_env  # noqa: E402
+
+import cogarch.gym as cgym  # noqa: E402
+from cogarch.agents.falcon.encoding import reward as falcon_reward  # noqa: E402
+from cogarch.gym import ENV_IDS, CogarchEnv, env_id  # noqa: E402
+from cogarch.runner import agent_rng_pair, run  # noqa: E402
+from cogarch.scenario.builtin import BUILTIN, builtin_scenario, chain_scenario  # noqa: E402
+
+
+def test_every_builtin_chain_is_registered_in_both_modes():
+    assert len(ENV_IDS) == 2 * len(BUILTIN)
+    assert "cogarch/paper-6-graded-v0" in ENV_IDS
+    for i in ENV_IDS:
+        assert i in gym.registry
+
+
+@pytest.mark.parametrize("name", ENV_IDS)
+def test_check_env_passes_without_a_warning(name):
+    env = gym.make(name)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        check_env(env.unwrapped)
+    env.close()
+
+
+def random_loop(env: CogarchEnv, seed: int, steps: int) -> np.ndarray:
+    """A gymnasium random-agent loop drawing as cogarch's random agent draws."""
+    _, agent_rng = agent_rng_pair(seed)
+    env.reset(seed=seed)
+    pains = []
+    for _ in range(steps):
+        visible = np.flatnonzero(env.action_masks())
+        action = visible[int(agent_rng.integers(len(visible)))]
+        _, _, terminated, _, info = env.step(action)
+        assert not terminated
+        pains.append(info["pain"])
+    return np.array(pains)
+
+
+@pytest.mark.parametrize("mode", ["normal", "graded"])
+@pytest.mark.parametrize("levels", [6, 10])
+def test_seeded_env_reproduces_a_cogarch_run(levels, mode):
+    sc = chain_scenario(levels)
+    seed, steps = 7, 3_000
+    expected = run(sc, "random", mode=mode, steps=steps, seed=seed).pain
+    got = random_loop(CogarchEnv(sc, mode=mode), seed, steps)
+    np.testing.assert_array_equal(got, expected)
+    other = random_loop(CogarchEnv(sc, mode=mode), seed + 1, steps)
+    assert not np.array_equal(other, expected)
+
+
+def test_reset_without_seed_continues_the_life_and_a_seed_starts_a_new_one():
+    env = CogarchEnv("paper-6", mode="graded")
+    first, _ = env.reset(seed=3)
+    for _ in range(40):
+        obs, *_ = env.step(0)  # Eat@Food: hunger relieved while food lasts
+    again, info = env.reset()
+    np.testing.assert_array_equal(again, obs)
+    assert info["step"] == 40
+    restarted, info = env.reset(seed=3)
+    np.testing.assert_array_equal(restarted, first)
+    assert info["step"] == 0
+
+
+def test_truncation_only_and_vector_autoreset_keeps_one_life():
+    env = CogarchEnv("paper-6", episode_steps=5)
+    env.reset(seed=1)
+    flags = [env.step(7)[2:4] for _ in range(12)]
+    assert [t for t, _ in flags] == [False] * 12
+    assert [tr for _, tr in flags] == ([False] * 4 + [True]) * 2 + [False] * 2  # every 5 steps
+    vec = gym.vector.SyncVectorEnv([lambda: CogarchEnv("paper-6", episode_steps=5)])
+    vec.reset(seed=2)
+    steps = []
+    for _ in range(13):
+        _, _, term, trunc, info = vec.step(np.array([0]))
+        assert not term[0]
+        steps.append(int(info["step"][0]))
+    # Autoreset after each truncation repeats the observation: the world's clock never restarts.
+    assert steps == [1, 2, 3, 4, 5, 5, 6, 7, 8, 9, 10, 10, 11]
+
+
+def test_reward_is_the_rl_agents_signal_and_the_observation_is_documented():
+    env = CogarchEnv("paper-6", mode="graded")
+    x, _ = env.reset(seed=5)
+    names = env.layout.names
+    assert len(names) == env.observation_space.shape[0] == 5 + 1 + 6 + 6
+    assert names[0] == "availability:food" and names[5] == "pain:hunger"
+    assert names[6] == "sensor:Food" and names[-1] == "motor:Play"
+    field = dict(zip(names, x))
+    assert field["availability:food"] == 1.0
+    assert field["availability:money"] == 0.0  # its restorer (Bank) is not visible yet
+    assert field["sensor:Grocery"] == 1.0 and field["sensor:Bank"] == 0.0
+    assert field["motor:Buy"] == 1.0 and field["motor:Withdraw"] == 0.0
+    before = env.observation
+    _, r, *_ = env.step(1)  # Buy@Food: no rule, nothing happens; hunger grows
+    assert r == pytest.approx(1.0 - env.observation.pain)
+    assert r == falcon_reward(before, env.observation, "level")
+    change = CogarchEnv("paper-6", reward="change")
+    change.reset(seed=5)
+    assert change.step(1)[1] == pytest.approx(0.5 - 0.5 * 0.02)
+
+
+def test_action_masks_are_the_visible_pairs_and_an_invisible_pair_does_nothing():
+    env = CogarchEnv("paper-6", mode="graded")
+    env.reset(seed=1)
+    mask = env.action_masks()
+    assert mask.dtype == bool and mask.sum() == 4  # Food, Grocery x Eat, Buy
+    assert list(np.flatnonzero(mask)) == [0, 1, 6, 7]
+    assert not mask[35]
+    before = env.observation.availability
+    env.step(35)  # Play@Sandbox is not visible yet
+    assert env.observation.availability == before
+    mask[:] = False
+    assert env.action_masks().sum() == 4  # a copy, not the world's own array
+
+
+def test_builtin_scenario_object_and_name_make_the_same_env():
+    a = CogarchEnv(builtin_scenario("paper-10"), mode="normal")
+    b = gym.make(env_id("paper-10", "normal")).unwrapped
+    np.testing.assert_array_equal(a.reset(seed=1)[0], b.reset(seed=1)[0])
+    assert cgym.MODES == ("normal", "graded")
