@@ -132,3 +132,17 @@ def test_overrides_shrink_the_plan(bench: ModuleType) -> None:
     assert plan.artlib and all(c.steps == 7 and c.levels == 6 for c in plan.artlib)
     full, _ = bench.parse_args([])
     assert full.lengths[-1] == 100_000 and full.scaling_levels == (6, 10, 14, 18)
+
+
+def test_deep_rows_time_the_env_beside_the_world_and_each_deep_agent(tmp_path: Path) -> None:
+    pytest.importorskip("sb3_contrib")
+    proc, data = run_bench(tmp_path, "--deep", "--levels", "6", "--steps", "200",
+                           "--repeats", "1")
+    assert proc.returncode == 0, proc.stderr
+    row = data["deep"]["levels"]["6"]
+    for key in ("world", "env", "gym.make"):
+        assert row[key] > 0, key
+    assert row["env_vs_world"] == pytest.approx(row["env"] / row["world"], rel=0.01)
+    for name in ("dqn", "ppo"):
+        assert row[name]["steps"] == 200 and row[name]["steps_per_second"] > 0
+    assert "| 6 |" in proc.stdout and "--deep" in data["plan"]["command"]

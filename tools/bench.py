@@ -3,6 +3,7 @@
     python tools/bench.py --quick --json bench.json     # < 10 minutes on 2 cores
     python tools/bench.py --json docs/bench.json        # the default plan, < 30 minutes
     python tools/bench.py --quick --steps 2000 --levels 6 --repeats 1 --artlib-steps 3
+    python tools/bench.py --deep --json bench-deep.json  # only the Gymnasium env and dqn/ppo
 
 What is measured (docs/performance.md explains each choice):
 
@@ -58,6 +59,7 @@ from cogarch.world import World
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 import artlib_peer  # noqa: E402  (a sibling tool module, not part of the cogarch package)
+import bench_gym  # noqa: E402  (the env and deep-agent rows, ``--deep``)
 
 #: JSON key -> registry name, in table order. ``world`` is the random agent.
 AGENT_KEYS: dict[str, str] = {
@@ -656,6 +658,8 @@ def parse_args(argv: list[str] | None) -> tuple[Plan, argparse.Namespace]:
     ap.add_argument("--artlib-steps", type=_positive, help="steps of every artlib case")
     ap.add_argument("--agents", type=_agents, default=tuple(AGENT_KEYS),
                     help="which agents, e.g. world,falcon (default: " + ",".join(AGENT_KEYS) + ")")
+    ap.add_argument("--deep", action="store_true", help="only the Gymnasium env and the dqn/ppo "
+                    "rows (tools/bench_gym.py); --levels, --steps and --repeats apply")
     args = ap.parse_args(argv)
     plan = QUICK if args.quick else FULL
     if args.steps is not None:
@@ -711,6 +715,8 @@ def main(argv: list[str] | None = None) -> int:
             return 2
     started = time.perf_counter()
     info = machine()
+    if args.deep:
+        return deep_main(args, info, started, argv)
     agents = available(args.agents)
     errors = Errors()
     log(f"plan: {'quick' if args.quick else 'default'}; agents: "
@@ -761,6 +767,26 @@ def main(argv: list[str] | None = None) -> int:
     print(markdown(result))
     log(f"done in {result['wall_seconds']:.0f} s")
     return 1 if errors else 0
+
+
+def deep_main(args: argparse.Namespace, info: dict[str, Any], started: float,
+              argv: list[str] | None) -> int:
+    """``--deep``: the env rows (random policy, 20,000 steps, median of 3) and dqn/ppo runs."""
+    levels = args.levels or (6, 18)
+    deep = bench_gym.measure(levels=levels, env_steps=args.steps or 20_000,
+                             deep_steps=args.steps or 10_000, repeats=args.repeats or 3)
+    info["load_average_end"] = _loadavg()
+    result = {"deep": deep, "machine": info,
+              "plan": {"name": "deep", "command": "python tools/bench.py "
+                       + " ".join(sys.argv[1:] if argv is None else argv)},
+              "wall_seconds": round(time.perf_counter() - started, 1)}
+    if args.json is not None:
+        write_json_atomic(args.json, result)
+        log(f"wrote {args.json}")
+    print(bench_gym.table(deep))
+    log(f"done in {result['wall_seconds']:.0f} s")
+    errors = [r[n].get("error") for r in deep["levels"].values() for n in ("dqn", "ppo")]
+    return 1 if any(errors) else 0
 
 
 if __name__ == "__main__":
