@@ -136,15 +136,16 @@ class DQNAgent:
             q = self._q(x)[actions]
             top = np.argsort(-q, kind="stable")[: self.params.top_q]
             self._shown = tuple((self._k.label(int(actions[i])), float(q[i])) for i in top)
-        if self.model.num_timesteps < self.params.learning_starts or (
-            self._rng.random() < self.model.exploration_rate
-        ):
+        # One draw decides explore/exploit, as the shared masked epsilon-greedy does.
+        if self._rng.random() < self.epsilon:
             self._reason = "explore"
             return int(actions[int(self._rng.integers(len(actions)))])
         if q is None:
             q = self._q(x)[actions]
         self._reason = "exploit"
-        return int(actions[int(np.argmax(q))])
+        ties = np.flatnonzero(q == q.max())
+        i = ties[0] if len(ties) == 1 else ties[int(self._rng.integers(len(ties)))]
+        return int(actions[i])
 
     def learn(self, before: Observation, action: int, after: Observation) -> None:
         p, m = self.params, self.model
