@@ -90,6 +90,9 @@ def test_parameters_come_from_the_registry_and_are_strict():
         agent_params("ppo", {"nosuch": 1})
     agent = make_agent("dqn", params=agent_params("dqn", {"net_arch": [32]}), rules=None)
     assert agent.params.net_arch == (32,)
+    for bad in ({"net_arch": [0]}, {"net_arch": []}, {"learning_rate": float("nan")}):
+        with pytest.raises(ValueError):
+            agent_params("dqn", bad)
 
 
 def test_library_defaults_are_the_published_ones():

@@ -23,7 +23,7 @@ import numpy as np
 from pydantic import Field
 
 from cogarch.agents.base import AgentParams
-from cogarch.agents.deep.features import ObservationLayout, RewardMode, step_reward
+from cogarch.agents.deep.features import NetArch, ObservationLayout, RewardMode, step_reward
 from cogarch.agents.deep.torchutil import require_rl, seeded, configure_torch
 from cogarch.events import EventSink, Reason, StepEvent, describe_outcome
 from cogarch.world import Knowledge, Observation
@@ -53,9 +53,7 @@ class DQNParams(AgentParams):
     )
     exploration_final_eps: float = Field(default=0.05, ge=0.0, le=1.0, description="Last epsilon.")
     max_grad_norm: float = Field(default=10.0, gt=0.0, description="Gradient clipping norm.")
-    net_arch: tuple[int, ...] = Field(
-        default=(64, 64), min_length=1, description="Hidden layer sizes of the Q network."
-    )
+    net_arch: NetArch = Field(default=(64, 64), description="Hidden layer sizes of the Q network.")
     reward: RewardMode = Field(
         default="level", description="As TD-FALCON: 1 - P_p, or 0.5 + half the drop of P_p."
     )
@@ -87,7 +85,7 @@ class DQNAgent:
         with seeded(rng):
             model = DQN(
                 "MlpPolicy",
-                env=None,
+                env=None,  # type: ignore[arg-type]  # spaces set below, as SB3's load does
                 learning_rate=p.learning_rate,
                 # A buffer longer than the run never wraps, so this changes nothing but memory.
                 buffer_size=min(p.buffer_size, self.total_steps),

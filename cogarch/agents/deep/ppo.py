@@ -21,7 +21,7 @@ import numpy as np
 from pydantic import Field
 
 from cogarch.agents.base import AgentParams
-from cogarch.agents.deep.features import ObservationLayout, RewardMode, step_reward
+from cogarch.agents.deep.features import NetArch, ObservationLayout, RewardMode, step_reward
 from cogarch.agents.deep.torchutil import require_rl, seeded, configure_torch
 from cogarch.events import EventSink, Reason, StepEvent, describe_outcome
 from cogarch.world import Knowledge, Observation
@@ -42,9 +42,7 @@ class PPOParams(AgentParams):
     vf_coef: float = Field(default=0.5, ge=0.0, description="Value loss coefficient.")
     max_grad_norm: float = Field(default=0.5, gt=0.0, description="Gradient clipping norm.")
     target_kl: float | None = Field(default=None, gt=0.0, description="Early-stop KL, or none.")
-    net_arch: tuple[int, ...] = Field(
-        default=(64, 64), min_length=1, description="Hidden sizes of the policy and value nets."
-    )
+    net_arch: NetArch = Field(default=(64, 64), description="Hidden sizes, policy and value nets.")
     reward: RewardMode = Field(
         default="level", description="As TD-FALCON: 1 - P_p, or 0.5 + half the drop of P_p."
     )
@@ -76,7 +74,7 @@ class PPOAgent:
         with seeded(rng):
             model = MaskablePPO(
                 "MlpPolicy",
-                env=None,
+                env=None,  # type: ignore[arg-type]  # spaces set below, as SB3's load does
                 learning_rate=p.learning_rate,
                 n_steps=p.n_steps,
                 batch_size=p.batch_size,
