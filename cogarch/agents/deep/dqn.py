@@ -25,7 +25,7 @@ from pydantic import Field
 from cogarch.agents.base import AgentParams
 from cogarch.agents.deep.features import NetArch, ObservationLayout, RewardMode, step_reward
 from cogarch.agents.deep.torchutil import require_rl, seeded, configure_torch
-from cogarch.events import EventSink, Reason, StepEvent, describe_outcome
+from cogarch.events import EventSink, Reason, StepEvent
 from cogarch.world import Knowledge, Observation
 
 
@@ -163,15 +163,10 @@ class DQNAgent:
                 m.train(gradient_steps=p.gradient_steps, batch_size=p.batch_size)
         self._x = None
         if self._emit is not None:
-            k = self._k
             extra: dict[str, Any] = {"epsilon": epsilon, "reward": r, "updates": m._n_updates}
             self._emit(
-                StepEvent(
-                    step=before.step,
-                    agent=self.name,
-                    action=k.label(action),
+                StepEvent(  # the runner fills step, agent, action and outcome
                     reason=self._reason,
-                    outcome=describe_outcome(k, after),
                     q_values=self._shown,
                     td_error=td,
                     extra=extra,
