@@ -23,6 +23,7 @@ from cogarch.metrics import converged_at, moving_average, sample_curve, tail_pai
 from cogarch.runspec import RunSpec
 from cogarch.scenario.model import Mode, Scenario
 from cogarch.world import Knowledge, Observation, World, sealed_rules
+from cogarch.world.seeding import agent_rng_pair as agent_rng_pair  # re-exported
 
 #: Called as ``progress(steps_done, steps_total)`` every ``PROGRESS_EVERY`` steps.
 Progress = Callable[[int, int], None]
@@ -45,12 +46,6 @@ class RunResult:
     @property
     def graph(self) -> nx.DiGraph | None:
         return getattr(self.agent, "concept_graph", None)
-
-
-def agent_rng_pair(seed: int) -> tuple[np.random.Generator, np.random.Generator]:
-    """The world's and the agent's generators for ``seed``."""
-    world_ss, agent_ss = np.random.SeedSequence(seed).spawn(2)
-    return np.random.default_rng(world_ss), np.random.default_rng(agent_ss)
 
 
 def run(

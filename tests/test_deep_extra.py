@@ -3,6 +3,8 @@
 from __future__ import annotations
 
 import importlib.util
+import subprocess
+import sys
 
 import pytest
 
@@ -20,3 +22,17 @@ def test_run_without_the_extra_exits_2(name, missing, monkeypatch, capsys):
     assert code == 2
     assert f"--agent {name} needs" in err and "pip install 'cogarch[rl]'" in err
     assert "Traceback" not in err + out
+
+
+def test_parameters_and_the_observation_need_no_gymnasium():
+    code = (
+        "import sys; sys.modules['gymnasium'] = None\n"  # as if not installed
+        "from cogarch.agents import agent_params\n"
+        "assert agent_params('dqn', {'learning_starts': 5}).learning_starts == 5\n"
+        "import cogarch.gym as g\n"
+        "from cogarch.gym.observation import ObservationLayout\n"
+        "try:\n    g.CogarchEnv\nexcept ImportError as e:\n    print(e)\n"
+    )
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                         timeout=120, check=True).stdout
+    assert "cogarch.gym needs gymnasium: pip install 'cogarch[gym]'" in out

@@ -62,11 +62,24 @@ def deep_rate(name: str, levels: int, steps: int, seed: int) -> dict[str, Any]:
             "elapsed_seconds": record["elapsed_seconds"], "tail_pain": record["tail_pain"]}
 
 
+def versions() -> dict[str, str | None]:
+    """Versions of the libraries these rows run (None where not installed)."""
+    from importlib.metadata import PackageNotFoundError, version
+
+    out: dict[str, str | None] = {}
+    for name in ("gymnasium", "torch", "stable-baselines3", "sb3-contrib"):
+        try:
+            out[name] = version(name)
+        except PackageNotFoundError:
+            out[name] = None
+    return out
+
+
 def measure(*, levels: tuple[int, ...], env_steps: int, deep_steps: int, repeats: int,
             seed: int = 1, mode: str = "graded") -> dict[str, Any]:
     """Every row, at every level count; deep agents missing their extra get a null and why."""
     out: dict[str, Any] = {"mode": mode, "env_steps": env_steps, "deep_steps": deep_steps,
-                           "repeats": repeats, "levels": {}}
+                           "repeats": repeats, "versions": versions(), "levels": {}}
     for n in levels:
         row: dict[str, Any] = {}
         loops = {"world": (world_loop, {}), "env": (env_loop, {"make": False}),

@@ -13,17 +13,12 @@ or without the import, ``gym.make("cogarch.gym:cogarch/paper-6-graded-v0")``.
 
 from __future__ import annotations
 
-try:
-    import gymnasium
-except ImportError:  # pragma: no cover - exercised only without the extra
-    raise ImportError(
-        "cogarch.gym needs gymnasium: pip install 'cogarch[gym]'"
-    ) from None
+from typing import Any
 
-from cogarch.gym.env import CogarchEnv
 from cogarch.scenario.builtin import BUILTIN
 
 MODES = ("normal", "graded")
+_NEEDS = "cogarch.gym needs gymnasium: pip install 'cogarch[gym]'"
 
 
 def env_id(scenario: str, mode: str) -> str:
@@ -34,13 +29,28 @@ def env_id(scenario: str, mode: str) -> str:
 #: Every registered id.
 ENV_IDS: tuple[str, ...] = tuple(env_id(name, mode) for name in BUILTIN for mode in MODES)
 
-for _name in BUILTIN:
-    for _mode in MODES:
-        if env_id(_name, _mode) not in gymnasium.registry:
-            gymnasium.register(
-                id=env_id(_name, _mode),
-                entry_point="cogarch.gym.env:CogarchEnv",
-                kwargs={"scenario": _name, "mode": _mode},
-            )
+try:
+    import gymnasium
+except ImportError:  # the observation module (numpy only) still imports, for agents.deep
+    gymnasium = None
+
+if gymnasium is not None:
+    from cogarch.gym.env import CogarchEnv
+
+    for _name in BUILTIN:
+        for _mode in MODES:
+            if env_id(_name, _mode) not in gymnasium.registry:
+                gymnasium.register(
+                    id=env_id(_name, _mode),
+                    entry_point="cogarch.gym.env:CogarchEnv",
+                    kwargs={"scenario": _name, "mode": _mode},
+                )
+else:
+
+    def __getattr__(name: str) -> Any:
+        if name == "CogarchEnv":
+            raise ImportError(_NEEDS)
+        raise AttributeError(f"module 'cogarch.gym' has no attribute {name!r}")
+
 
 __all__ = ["ENV_IDS", "MODES", "CogarchEnv", "env_id"]

@@ -3,9 +3,9 @@
 - Actions: ``Discrete(|S| x |M|)``, the world's action ids (``sensor * |M| + motor``);
   :meth:`CogarchEnv.action_masks` gives the visible pairs (the sb3-contrib convention). An
   invisible pair may be stepped: as in the world, it does nothing.
-- Observation: the flat float32 vector of :mod:`cogarch.agents.deep.features` (availabilities,
+- Observation: the flat float32 vector of :mod:`cogarch.gym.observation` (availabilities,
   primitive pains, visible sensors, visible motors), the one the ``dqn`` and ``ppo`` agents see.
-- Reward: :func:`cogarch.agents.deep.features.step_reward`, the signal TD-FALCON, Q, DQN and PPO
+- Reward: :func:`cogarch.gym.observation.step_reward`, the signal TD-FALCON, Q, DQN and PPO
   learn from (``level``: 1 - P_p after the step).
 - Episodes: ``terminated`` is always False (the world never ends); ``truncated`` is True every
   ``episode_steps`` steps since the last reset (default: the scenario's ``steps``). ``reset()``
@@ -22,11 +22,11 @@ from typing import Any
 import gymnasium as gym
 import numpy as np
 
-from cogarch.agents.deep.features import ObservationLayout, RewardMode, step_reward
-from cogarch.runner import agent_rng_pair
 from cogarch.scenario.builtin import resolve_scenario
 from cogarch.scenario.model import Mode, Scenario
+from cogarch.gym.observation import ObservationLayout, RewardMode, step_reward
 from cogarch.world import Observation, World
+from cogarch.world.seeding import agent_rng_pair
 
 
 class CogarchEnv(gym.Env[np.ndarray, np.int64]):

@@ -23,8 +23,8 @@ import numpy as np
 from pydantic import Field
 
 from cogarch.agents.base import AgentParams
-from cogarch.agents.deep.features import NetArch, ObservationLayout, RewardMode, step_reward
-from cogarch.agents.deep.torchutil import require_rl, seeded, configure_torch
+from cogarch.agents.deep.torchutil import NetArch, configure_torch, require_rl, seeded
+from cogarch.gym.observation import ObservationLayout, RewardMode, step_reward
 from cogarch.events import EventSink, Reason, StepEvent
 from cogarch.world import Knowledge, Observation
 

@@ -13,10 +13,20 @@ from __future__ import annotations
 import importlib.util
 from collections.abc import Iterator
 from contextlib import contextmanager
+from typing import Annotated
 
 import numpy as np
+from pydantic import BeforeValidator, Field
 
 from cogarch.errors import UsageError
+
+#: Hidden layer sizes of a deep agent's networks: 1 to 8 layers of 1 to 4,096 units (YAML lists
+#: accepted).
+NetArch = Annotated[
+    tuple[Annotated[int, Field(ge=1, le=4096)], ...],
+    Field(min_length=1, max_length=8),
+    BeforeValidator(lambda v: tuple(v) if isinstance(v, list) else v),
+]
 
 _RL_MODULES = {
     "torch": "torch",

@@ -20,24 +20,16 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 from dataclasses import dataclass, field
-from typing import Annotated, Literal
+from typing import Literal
 
 import numpy as np
-from pydantic import BeforeValidator, Field
 
-# The reward is the RL learners' shared signal; this import is its one use in the deep stack.
+# The reward is the RL learners' shared signal; this import is its one use here and in agents.deep.
 from cogarch.agents.falcon.encoding import reward as _shared_reward
 from cogarch.world import Knowledge, Observation, Visibility
 
 RewardMode = Literal["level", "change"]
 
-#: Hidden layer sizes of a deep agent's networks: 1 to 8 layers of 1 to 4,096 units (YAML lists
-#: accepted).
-NetArch = Annotated[
-    tuple[Annotated[int, Field(ge=1, le=4096)], ...],
-    Field(min_length=1, max_length=8),
-    BeforeValidator(lambda v: tuple(v) if isinstance(v, list) else v),
-]
 
 
 def step_reward(before: Observation, after: Observation, mode: RewardMode = "level") -> float:
