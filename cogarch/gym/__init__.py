@@ -32,7 +32,7 @@ ENV_IDS: tuple[str, ...] = tuple(env_id(name, mode) for name in BUILTIN for mode
 try:
     import gymnasium
 except ImportError:  # the observation module (numpy only) still imports, for agents.deep
-    gymnasium = None
+    gymnasium = None  # type: ignore[assignment]
 
 if gymnasium is not None:
     from cogarch.gym.env import CogarchEnv
