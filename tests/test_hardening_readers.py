@@ -183,3 +183,27 @@ def test_a_graphml_file_with_two_graphs_is_refused(tmp_path, capsys):
     path.write_text(f"{head}<graph {body}</graph><graph {body}</graph>{tail}", encoding="utf-8")
     code, _, err = cli(["graph", "show", str(path)], capsys)
     assert code == 2 and "holds 2" in err
+
+
+def test_a_gexf_attribute_class_networkx_cannot_read_is_exit_2(tmp_path, capsys):
+    # Found by python tools/fuzz.py --count 3000 --seed 11: networkx raised RuntimeError.
+    from cogarch.graphio import dumps_graph
+
+    text = dumps_graph(read_graph(KNOWLEDGE), ".gexf")
+    assert 'class="node"' in text
+    path = tmp_path / "g.gexf"
+    path.write_text(text.replace('class="node"', 'class="bogus"', 1), encoding="utf-8")
+    code, _, err = cli(["graph", "show", str(path)], capsys)
+    assert code == 2 and "unknown attribute class" in err
+
+
+@pytest.mark.parametrize("suffix", [".gexf"])  # GraphML is parsed from text: no decoding
+def test_an_xml_declaration_with_an_unknown_encoding_is_exit_2(tmp_path, capsys, suffix):
+    # Found by python tools/fuzz.py --count 3000 --seed 11: LookupError from the XML parser.
+    from cogarch.graphio import dumps_graph
+
+    text = dumps_graph(read_graph(KNOWLEDGE), suffix)
+    path = tmp_path / f"g{suffix}"
+    path.write_text(text.replace("utf-8", "ut0", 1).replace("UTF-8", "ut0", 1), encoding="utf-8")
+    code, _, err = cli(["graph", "show", str(path)], capsys)
+    assert code == 2 and str(path) in err

@@ -39,12 +39,18 @@ def loads(text: str, *, source: str) -> nx.DiGraph:
     except ParseError as exc:
         line, col = exc.position
         raise GraphFileError(f"{source}:{line}:{col}: not valid XML: {exc}") from None
+    except LookupError as exc:  # an XML declaration naming an unknown encoding
+        raise GraphFileError(f"{source}: not valid XML: {exc}") from None
     if root.tag.rpartition("}")[2] != "gexf":
         raise GraphFileError(f"{source}: not a GEXF file (root element <{root.tag}>)")
     try:
         graph = nx.read_gexf(io.BytesIO(data))
     except (nx.NetworkXError, KeyError, ValueError, TypeError, AttributeError) as exc:
         raise GraphFileError(f"{source}: not a readable GEXF graph: {exc}") from None
+    except RuntimeError:  # networkx's reader re-raises nothing on an unknown attribute class
+        raise GraphFileError(
+            f"{source}: not a readable GEXF graph (an unknown attribute class)"
+        ) from None
     if not isinstance(graph, nx.DiGraph) or graph.is_multigraph():
         raise GraphFileError(f"{source}: GEXF graph must be directed, without parallel edges")
     graph.graph.clear()  # networkx's mode/defaults; the graph's own attributes follow

@@ -23,6 +23,8 @@ def loads(text: str, *, source: str) -> nx.DiGraph:
     except ParseError as exc:
         line, col = exc.position
         raise GraphFileError(f"{source}:{line}:{col}: not valid XML: {exc}") from None
+    except LookupError as exc:  # an XML declaration naming an unknown encoding
+        raise GraphFileError(f"{source}: not valid XML: {exc}") from None
     graphs = len(root.findall(_GRAPH)) + len(root.findall("graph"))
     if graphs > 1:
         raise GraphFileError(
