@@ -10,8 +10,9 @@ from pydantic import ValidationError
 
 from cogarch.agents import agent_params, make_agent
 from cogarch.agents.falcon import FalconParams, TDFalconAgent
-from cogarch.agents.falcon.agent import q_update
-from cogarch.agents.falcon.encoding import reward, state_vector
+from cogarch.agents.falcon.agent import q_update, td_target
+from cogarch.agents.falcon.encoding import state_vector
+from cogarch.agents.reinforcement import reward
 from cogarch.runner import run
 from cogarch.scenario.builtin import chain_scenario
 from cogarch.scenario.model import Scenario
@@ -171,10 +172,60 @@ def test_parameters_come_from_the_scenario_block():
     assert isinstance(agent, TDFalconAgent) and agent.params == FalconParams()
 
 
-def test_epsilon_decays_per_step_to_its_floor():
+def test_epsilon_falls_to_its_floor_at_half_the_run():
     agent = TDFalconAgent()
     sc = chain_scenario(6, steps=1200)
     run(sc, agent, seed=1)
     assert agent.steps == 1200 and agent.epsilon == 0.005
+    agent.steps = 300  # a quarter of the run: half way from 0.5 to 0.005
+    assert agent.epsilon == pytest.approx(0.5 - 0.495 / 2)
+    agent.steps = 600
+    assert agent.epsilon == pytest.approx(0.005)
+
+
+def test_preset_cogarch_01_decays_per_step():
+    agent = TDFalconAgent(FalconParams(preset="cogarch-0.1"))
+    run(chain_scenario(6, steps=1200), agent, seed=1)
     agent.steps = 100
     assert agent.epsilon == pytest.approx(0.5 - 0.05)
+    agent.steps = 990
+    assert agent.epsilon == pytest.approx(0.005)
+
+
+def test_presets_and_explicit_fields():
+    new, old = FalconParams(), FalconParams(preset="cogarch-0.1")
+    assert (new.target, new.discount, new.epsilon_decay, new.explore_fraction) == (
+        "scaled", 0.9, None, 0.5)
+    assert (old.target, old.discount, old.epsilon_decay) == ("unscaled", 0.5, 0.0005)
+    mixed = agent_params("falcon", {"preset": "cogarch-0.1", "discount": 0.9})
+    assert mixed.discount == 0.9 and mixed.target == "unscaled"  # explicit fields win
+    with pytest.raises(ValidationError, match="preset"):
+        agent_params("falcon", {"preset": "cogarch-9"})
+
+
+def test_td_targets_by_hand():
+    # r = 0.8, max Q' = 0.6, gamma = 0.9
+    assert td_target(0.8, 0.6, discount=0.9, target="scaled") == pytest.approx(0.08 + 0.54)
+    assert td_target(0.8, 0.6, discount=0.9, target="immediate") == pytest.approx(0.8)
+    assert td_target(0.8, 0.6, discount=0.9, target="unscaled") == pytest.approx(1.34)
+    grid = np.linspace(0.0, 1.0, 11)
+    for r, q_next in itertools.product(grid, grid):
+        assert 0.0 <= td_target(r, q_next, discount=0.9, target="scaled") <= 1.0
+
+
+def test_first_step_by_hand():
+    # One level, one action (Eat@Food); hunger 0 -> 0.02 after the step, so r = 0.98.
+    # The empty network reads Q = 0.5 everywhere: target 0.1 * 0.98 + 0.9 * 0.5 = 0.548,
+    # TD = 0.048, Q_new = 0.5 + 0.5 * 0.048 * (1 - 0.5) = 0.512.
+    events = []
+    run(chain_scenario(1, mode="normal", steps=1), "falcon", seed=1, emit=events.append)
+    (e,) = events
+    assert e.extra["reward"] == pytest.approx(0.98)
+    assert e.td_error == pytest.approx(0.048)
+    assert e.extra["q_new"] == pytest.approx(0.512)
+    old = []
+    run(chain_scenario(1, mode="normal", steps=1), TDFalconAgent(FalconParams(
+        preset="cogarch-0.1")), seed=1, emit=old.append)
+    # cogarch 0.1: TD = 0.98 + 0.5 * 0.5 - 0.5 = 0.73, Q_new = 0.5 + 0.5 * 0.73 * 0.5 = 0.6825
+    assert old[0].td_error == pytest.approx(0.73)
+    assert old[0].extra["q_new"] == pytest.approx(0.6825)

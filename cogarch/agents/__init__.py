@@ -46,6 +46,8 @@ AGENTS: dict[str, AgentEntry] = {
                    "cogarch.agents.falcon", "TDFalconAgent", "FalconParams"),
         AgentEntry("q", "tabular Q-learning over discretised availabilities and pains",
                    "cogarch.agents.qlearning", "QLearningAgent", "QParams"),
+        AgentEntry("dyna", "Dyna-Q with prioritized sweeping on q's discretised state",
+                   "cogarch.agents.dyna", "DynaAgent", "DynaParams"),
         AgentEntry("ml", "motivated learning: pains, abstract goals, backward planning",
                    "cogarch.agents.ml", "MLAgent", "MLParams"),
         AgentEntry("dqn", "DQN (Stable-Baselines3), masked to visible pairs; extra rl",

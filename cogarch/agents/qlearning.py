@@ -3,23 +3,46 @@
 The state is each resource's availability and each primitive pain, discretised into ``bins``
 equal-width bins over [0, 1] (availability 0 where not visible gets bin 0); the table maps a
 state key to a row of Q values over every (sensor, motor) pair, invisible pairs masked. Reward,
-exploration schedule and events are the TD-FALCON agent's, so the two compare directly.
+exploration schedule and events are the ones every RL learner shares
+(:mod:`cogarch.agents.reinforcement`), so the learners compare directly.
 """
 
 from __future__ import annotations
 
-from typing import Literal
+from typing import Any, Literal
 
 import numpy as np
-from pydantic import Field
+from pydantic import Field, model_validator
 
 from cogarch.agents.base import AgentParams
-from cogarch.agents.falcon.encoding import reward
-from cogarch.events import EventSink, Reason, StepEvent
-from cogarch.world import Knowledge, Observation, Visibility
+from cogarch.agents.reinforcement import (
+    EPSILON_FLOOR,
+    EPSILON_START,
+    EXPLORE_FRACTION,
+    EpsilonSchedule,
+    RewardMode,
+    VisibleActions,
+    apply_preset,
+    epsilon_greedy,
+    reward,
+    rl_event,
+    state_key,
+    top_candidates,
+)
+from cogarch.events import EventSink, Reason
+from cogarch.world import Knowledge, Observation
+
+#: cogarch 0.1's schedule: epsilon falling 0.0005 per step (floor at step 990).
+Q_PRESETS: dict[str, dict[str, Any]] = {"default": {}, "cogarch-0.1": {"epsilon_decay": 0.0005}}
 
 
 class QParams(AgentParams):
+    """Tabular learner's parameters; ``preset`` names defaults that explicit fields override."""
+
+    preset: Literal["default", "cogarch-0.1"] = Field(
+        default="default",
+        description="Named defaults: default, or cogarch-0.1 (epsilon falls 0.0005 per step).",
+    )
     bins: int = Field(default=5, ge=1, le=1000, description="Bins per availability / pain reading.")
     alpha: float = Field(default=0.5, gt=0.0, le=1.0, description="Learning rate.")
     discount: float = Field(default=0.9, ge=0.0, lt=1.0, description="Discount gamma.")
@@ -29,13 +52,30 @@ class QParams(AgentParams):
         "(optimistic, so every visible pair is tried in each state).",
     )
     rule: Literal["q", "sarsa"] = Field(default="q", description="Q-learning or SARSA.")
-    epsilon: float = Field(default=0.5, ge=0.0, le=1.0, description="Initial exploration rate.")
-    epsilon_decay: float = Field(default=0.0005, ge=0.0, description="Decrease per step.")
-    epsilon_min: float = Field(default=0.005, ge=0.0, le=1.0, description="Floor of epsilon.")
-    reward: Literal["level", "change"] = Field(
+    epsilon: float = Field(
+        default=EPSILON_START, ge=0.0, le=1.0, description="Initial exploration rate."
+    )
+    explore_fraction: float = Field(
+        default=EXPLORE_FRACTION,
+        ge=0.0,
+        le=1.0,
+        description="Fraction of the run over which epsilon falls linearly to its floor.",
+    )
+    epsilon_decay: float | None = Field(
+        default=None, ge=0.0, description="If set, epsilon falls by this much per step instead."
+    )
+    epsilon_min: float = Field(
+        default=EPSILON_FLOOR, ge=0.0, le=1.0, description="Floor of epsilon."
+    )
+    reward: RewardMode = Field(
         default="level", description="As TD-FALCON: 1 - P_p, or 0.5 + half the drop of P_p."
     )
     top_q: int = Field(default=5, ge=1, le=50, description="Candidates listed in trace events.")
+
+    @model_validator(mode="before")
+    @classmethod
+    def _preset(cls, data: Any) -> Any:
+        return apply_preset(data, Q_PRESETS)
 
 
 class QLearningAgent:
@@ -52,21 +92,19 @@ class QLearningAgent:
         p = self.params
         self._q0 = 1.0 / (1.0 - p.discount) if p.initial_q is None else p.initial_q
         self.steps = 0
-        self._actions: dict[int, np.ndarray] = {}
+        self.schedule = EpsilonSchedule.of(p, horizon=knowledge.steps)
+        self._valid = VisibleActions()
         self._pending: int | None = None
         self._reason: Reason = "explore"
         self._shown: tuple[tuple[str, float], ...] = ()
 
     @property
     def epsilon(self) -> float:
-        p = self.params
-        return max(p.epsilon_min, p.epsilon - p.epsilon_decay * self.steps)
+        return self.schedule(self.steps)
 
     def key(self, obs: Observation) -> bytes:
         """The discretised state: one bin index per availability and pain."""
-        b = self.params.bins
-        raw = np.clip(np.array(obs.availability + obs.pains), 0.0, 1.0)
-        return np.minimum((raw * b).astype(np.int16), b - 1).tobytes()
+        return state_key(obs, bins=self.params.bins)
 
     def _row(self, key: bytes) -> np.ndarray:
         row = self.table.get(key)
@@ -74,23 +112,12 @@ class QLearningAgent:
             row = self.table[key] = np.full(self._k.n_actions, self._q0)
         return row
 
-    def _valid(self, vis: Visibility) -> np.ndarray:
-        arr = self._actions.get(vis.stage)
-        if arr is None:
-            arr = self._actions[vis.stage] = np.sort(np.asarray(vis.actions, dtype=np.int64))
-        return arr
-
     def _choose(self, obs: Observation) -> tuple[int, Reason]:
         actions = self._valid(obs.visible)
         q = self._row(self.key(obs))[actions]
         if self._emit is not None:
-            top = np.argsort(-q, kind="stable")[: self.params.top_q]
-            self._shown = tuple((self._k.label(int(actions[i])), float(q[i])) for i in top)
-        if self._rng.random() < self.epsilon:
-            return int(actions[int(self._rng.integers(len(actions)))]), "explore"
-        ties = np.flatnonzero(q == q.max())
-        i = ties[0] if len(ties) == 1 else ties[int(self._rng.integers(len(ties)))]
-        return int(actions[i]), "exploit"
+            self._shown = top_candidates(self._k, actions, q, self.params.top_q)
+        return epsilon_greedy(q, actions, epsilon=self.epsilon, rng=self._rng)
 
     def act(self, observation: Observation) -> int:
         if self._pending is not None:
@@ -117,10 +144,12 @@ class QLearningAgent:
             self._pending, self._reason = a_next, reason
         if self._emit is not None:
             self._emit(
-                StepEvent(
+                rl_event(
                     reason=reason_now,
                     q_values=shown,
-                    td_error=float(td),
-                    extra={"states": len(self.table), "epsilon": self.epsilon, "reward": r},
+                    td_error=td,
+                    epsilon=self.epsilon,
+                    reward=r,
+                    extra={"states": len(self.table)},
                 )
             )

@@ -10,18 +10,39 @@ from __future__ import annotations
 
 import numpy as np
 
-from cogarch.agents.falcon.encoding import reward, reward_vector, state_vector
+from cogarch.agents.falcon.encoding import reward_vector, state_vector
 from cogarch.agents.falcon.fusion_art import FusionART, Readout, StateTerms
 from cogarch.agents.falcon.params import FalconParams
-from cogarch.events import EventSink, Learned, Reason, StepEvent
-from cogarch.world import Knowledge, Observation, Visibility
+from cogarch.agents.reinforcement import (
+    EpsilonSchedule,
+    VisibleActions,
+    epsilon_greedy,
+    reward,
+    rl_event,
+    top_candidates,
+)
+from cogarch.events import EventSink, Learned, Reason
+from cogarch.world import Knowledge, Observation
+
+
+def td_target(r: float, q_next: float, *, discount: float, target: str) -> float:
+    """The TD target: (1 - gamma) r + gamma Q' (scaled), r (immediate) or r + gamma Q' (unscaled).
+
+    With r and Q' in [0, 1] the scaled and immediate targets stay in [0, 1], which the bounded
+    rule assumes; the unscaled one (cogarch 0.1) reaches 1 + gamma.
+    """
+    if target == "scaled":
+        return (1.0 - discount) * r + discount * q_next
+    if target == "immediate":
+        return r
+    return r + discount * q_next
 
 
 def q_update(q: float, td: float, *, alpha: float, bounded: bool) -> float:
     """Bounded rule Q + alpha TD (1 - Q), or unbounded Q + alpha TD; clipped to [0, 1].
 
-    With r in [0, 1] and Q in [0, 1] the bounded rule never leaves [0, 1] when
-    alpha (1 + gamma) <= 1 (the defaults: 0.5 x 1.5); the clip guards other settings.
+    With a target and Q in [0, 1] the bounded rule never leaves [0, 1] (Q moves towards the
+    target by at most alpha (1 - Q) of the gap); the clip guards the unscaled target.
     """
     new = q + alpha * td * (1.0 - q) if bounded else q + alpha * td
     return min(1.0, max(0.0, new))
@@ -55,8 +76,9 @@ class TDFalconAgent:
             capacity=p.capacity,
             initial_capacity=p.initial_capacity,
         )
-        self.steps = 0  # actions taken (epsilon decays per step)
-        self._actions: dict[int, np.ndarray] = {}
+        self.steps = 0  # actions taken (epsilon follows them)
+        self.schedule = EpsilonSchedule.of(p, horizon=knowledge.steps)
+        self._valid = VisibleActions()
         self._obs: Observation | None = None  # the observation _terms/_readout describe
         self._terms: StateTerms | None = None
         self._readout: Readout | None = None
@@ -67,9 +89,8 @@ class TDFalconAgent:
 
     @property
     def epsilon(self) -> float:
-        """Exploration rate now: linear per-step decay to the floor."""
-        p = self.params
-        return max(p.epsilon_min, p.epsilon - p.epsilon_decay * self.steps)
+        """Exploration rate now (the shared schedule, after ``steps`` actions)."""
+        return self.schedule(self.steps)
 
     def act(self, observation: Observation) -> int:
         st = self._state(observation)
@@ -102,30 +123,26 @@ class TDFalconAgent:
             )
             q_next = float(readout_next.q.max())
         q = self._q_sa
-        td = r + p.discount * q_next - q
+        td = td_target(r, q_next, discount=p.discount, target=p.target) - q
         q_new = q_update(q, td, alpha=p.td_alpha, bounded=p.bounded)
         j, kind = net.learn(st, action, reward_vector(q_new))
         net.refresh(st_next, j)
         self._obs, self._terms, self._readout = after, st_next, None
         if self._emit is not None:
             self._emit(
-                StepEvent(
+                rl_event(
                     reason=reason,
-                    learned=(Learned("category", f"category {j}", kind, float(j)),),
                     q_values=shown,
-                    td_error=float(td),
+                    td_error=td,
+                    epsilon=self.epsilon,
+                    reward=r,
+                    learned=(Learned("category", f"category {j}", kind, float(j)),),
                     categories=net.n,
-                    extra={"q_new": q_new, "epsilon": self.epsilon, "reward": r},
+                    extra={"q_new": q_new},
                 )
             )
 
     # -- internals ------------------------------------------------------------------------------
-
-    def _valid(self, vis: Visibility) -> np.ndarray:
-        arr = self._actions.get(vis.stage)
-        if arr is None:
-            arr = self._actions[vis.stage] = np.sort(np.asarray(vis.actions, dtype=np.int64))
-        return arr
 
     def _state(self, obs: Observation) -> StateTerms:
         """State terms of ``obs`` (kept from the last learning step when it is that state)."""
@@ -148,8 +165,8 @@ class TDFalconAgent:
     def _choose(self, st: StateTerms, actions: np.ndarray) -> tuple[int, Reason]:
         """Epsilon-greedy over the visible actions, ties broken at random."""
         rng, p = self._rng, self.params
-        explore = rng.random() < self.epsilon
         if p.direct_access:
+            explore = rng.random() < self.epsilon
             a_da, q_da, _ = self.net.direct_access(st, actions, default=p.initial_q)
             if self._emit is not None and a_da is not None:
                 self._shown = ((self._k.label(a_da), q_da),)
@@ -158,13 +175,8 @@ class TDFalconAgent:
             return a_da, "exploit"
         ro = self._all_q(st, actions)
         if self._emit is not None:
-            top = np.argsort(-ro.q, kind="stable")[: p.top_q]
-            self._shown = tuple((self._k.label(int(actions[i])), float(ro.q[i])) for i in top)
-        if explore:
-            return int(actions[int(rng.integers(len(actions)))]), "explore"
-        ties = np.flatnonzero(ro.q == ro.q.max())
-        i = ties[0] if len(ties) == 1 else ties[int(rng.integers(len(ties)))]
-        return int(actions[i]), "exploit"
+            self._shown = top_candidates(self._k, actions, ro.q, p.top_q)
+        return epsilon_greedy(ro.q, actions, epsilon=self.epsilon, rng=rng)
 
     def _q_of(self, st: StateTerms, actions: np.ndarray, a: int) -> float:
         """Q(s, a) from the current network."""

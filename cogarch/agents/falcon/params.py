@@ -1,12 +1,24 @@
-"""TD-FALCON parameters: the reference defaults (``td-falcon.md``), overridable per scenario."""
+"""TD-FALCON parameters: the reference defaults (``td-falcon.md``), overridable per scenario.
+
+``preset`` names a set of defaults; fields given explicitly override it. ``reference`` (the
+default) is the reference's network and its adaptation to a continuing task (targets in [0, 1],
+epsilon by run fraction); ``cogarch-0.1`` is cogarch 0.1's adaptation (unscaled reward with
+gamma 0.5, epsilon falling 0.0005 per step), kept so old results can be rerun.
+"""
 
 from __future__ import annotations
 
-from typing import TYPE_CHECKING, Literal, TypeAlias
+from typing import TYPE_CHECKING, Any, Literal, TypeAlias
 
-from pydantic import Field
+from pydantic import Field, model_validator
 
 from cogarch.agents.base import AgentParams, triple
+from cogarch.agents.reinforcement import (
+    EPSILON_FLOOR,
+    EPSILON_START,
+    EXPLORE_FRACTION,
+    apply_preset,
+)
 
 #: Choice parameters must be positive: alpha_k + |w_jk| divides, and |w_jk| may be 0.
 if TYPE_CHECKING:  # to a type checker each is a plain (S, A, R) triple
@@ -20,9 +32,23 @@ else:
 #: Most category nodes: each holds a row per channel, so this bounds the network's memory.
 MAX_CAPACITY = 1_000_000
 
+FalconPreset = Literal["reference", "cogarch-0.1"]
+
+#: Field values of each preset (fields not named keep their defaults).
+FALCON_PRESETS: dict[str, dict[str, Any]] = {
+    "reference": {},
+    "cogarch-0.1": {"target": "unscaled", "discount": 0.5, "epsilon_decay": 0.0005},
+}
+
 
 class FalconParams(AgentParams):
     """Defaults are the reference's (Tan, Lu & Xiao 2008 and their released code) unless noted."""
+
+    preset: FalconPreset = Field(
+        default="reference",
+        description="Named defaults: reference (default) or cogarch-0.1 (the 0.1 release's "
+        "adaptation); explicit fields override the preset.",
+    )
 
     rule: Literal["q", "sarsa"] = Field(
         default="q", description="TD rule: Q-learning (reference default) or SARSA."
@@ -57,24 +83,41 @@ class FalconParams(AgentParams):
     )
     track_step: float = Field(default=0.001, gt=0.0, description="Match-tracking step on rho_S.")
     td_alpha: float = Field(default=0.5, gt=0.0, le=1.0, description="TD learning rate.")
+    target: Literal["scaled", "immediate", "unscaled"] = Field(
+        default="scaled",
+        description="TD target: scaled (1 - gamma) r + gamma max Q' (in [0, 1], as the bounded "
+        "rule assumes); immediate r (the reference's per-step scheme, no bootstrapping); "
+        "unscaled r + gamma max Q' (cogarch 0.1, reaches 1 + gamma).",
+    )
     discount: float = Field(
-        default=0.5,
+        default=0.9,
         ge=0.0,
         lt=1.0,
-        description="Discount gamma: the reference's 0.5 for a reward given every step (0.9 is "
-        "its value for a reward only at the end of a trial).",
+        description="Discount gamma: the reference's 0.9, its value for the bootstrapping "
+        "(delayed-reward) scheme; unused by the immediate target.",
     )
     initial_q: float = Field(
         default=0.5, ge=0.0, le=1.0, description="Q when the uncommitted node wins."
     )
-    epsilon: float = Field(default=0.5, ge=0.0, le=1.0, description="Initial exploration rate.")
-    epsilon_decay: float = Field(
-        default=0.0005,
-        ge=0.0,
-        description="Decrease of epsilon per step (the reference's per-trial 0.0005; here every "
-        "step ends with a reward, so a step plays the part of a trial).",
+    epsilon: float = Field(
+        default=EPSILON_START, ge=0.0, le=1.0, description="Initial exploration rate."
     )
-    epsilon_min: float = Field(default=0.005, ge=0.0, le=1.0, description="Floor of epsilon.")
+    explore_fraction: float = Field(
+        default=EXPLORE_FRACTION,
+        ge=0.0,
+        le=1.0,
+        description="Fraction of the run over which epsilon falls linearly to its floor (the "
+        "reference reaches its floor after 990 of 2,000 trials).",
+    )
+    epsilon_decay: float | None = Field(
+        default=None,
+        ge=0.0,
+        description="If set, epsilon falls by this much per step instead (cogarch 0.1: 0.0005, "
+        "the reference's per-trial decrement applied per step).",
+    )
+    epsilon_min: float = Field(
+        default=EPSILON_FLOOR, ge=0.0, le=1.0, description="Floor of epsilon."
+    )
     reward: Literal["level", "change"] = Field(
         default="level",
         description="level: r = 1 - P_p after the step; change: r = 0.5 + (P_before - P_after)/2. "
@@ -94,3 +137,8 @@ class FalconParams(AgentParams):
         default=(0.25, 0.1, 0.5), description="Learning vigilance (S, A, R) under direct access."
     )
     top_q: int = Field(default=5, ge=1, le=50, description="Candidates listed in trace events.")
+
+    @model_validator(mode="before")
+    @classmethod
+    def _preset(cls, data: Any) -> Any:
+        return apply_preset(data, FALCON_PRESETS)

@@ -1,0 +1,272 @@
+"""Dyna-Q with prioritized sweeping (Sutton & Barto 2018, section 8.4; Moore & Atkeson 1993).
+
+A model-based tabular learner on the same discretised state as ``q``: it learns a model of the
+world from every real step and plans on it, as the ML agent does, but with neither pains nor
+concepts. Per step:
+
+1. **Model.** The visited pair's counts: visits n(s, a), summed reward, successor counts
+   n(s, a, s'). The world is stochastic (a rule succeeds with probability f_c) and the binned
+   state hides part of it, so the model is the sample average, not the last outcome (S&B's
+   tabular Dyna-Q keeps the last outcome because its example worlds are deterministic).
+2. **Direct update.** Q(s, a) = r_bar + gamma sum_s' p(s' | s, a) V(s'), V(s') = max over the
+   actions seen visible at s': the full backup of the visited pair from its model (for a pair
+   seen once it is the one-step Q-learning target).
+3. **Sweeping.** A change of V(s) by dV gives each predecessor (s_bar, a_bar) of s the priority
+   gamma p(s | s_bar, a_bar) |dV| (Moore & Atkeson's bound on its backup's change); pairs above
+   ``theta`` enter a max-priority queue, and up to ``planning_steps`` of them are popped and
+   backed up, each one's change of V queuing its own predecessors.
+
+Exploration, reward and events are the ones every RL learner shares
+(:mod:`cogarch.agents.reinforcement`); initial values are optimistic as in ``q`` (1 / (1 -
+gamma), the largest return), so every visible pair is tried in each state.
+"""
+
+from __future__ import annotations
+
+import heapq
+import numpy as np
+from pydantic import Field
+
+from cogarch.agents.base import AgentParams
+from cogarch.agents.reinforcement import (
+    EPSILON_FLOOR,
+    EPSILON_START,
+    EXPLORE_FRACTION,
+    EpsilonSchedule,
+    RewardMode,
+    VisibleActions,
+    epsilon_greedy,
+    reward,
+    rl_event,
+    state_key,
+    top_candidates,
+)
+from cogarch.events import EventSink, Reason
+from cogarch.world import Knowledge, Observation
+
+
+class DynaParams(AgentParams):
+    """Dyna-Q's parameters; the shared ones (bins, discount, exploration, reward) as in ``q``."""
+
+    bins: int = Field(default=5, ge=1, le=1000, description="Bins per availability / pain reading.")
+    discount: float = Field(default=0.9, ge=0.0, lt=1.0, description="Discount gamma.")
+    initial_q: float | None = Field(
+        default=None,
+        description="Q of a pair never visited; default 1 / (1 - discount), the largest return.",
+    )
+    planning_steps: int = Field(
+        default=10, ge=0, le=10_000, description="Most queued backups per real step (n)."
+    )
+    theta: float = Field(
+        default=1e-4, ge=0.0, description="Priority a pair needs to enter the sweeping queue."
+    )
+    epsilon: float = Field(
+        default=EPSILON_START, ge=0.0, le=1.0, description="Initial exploration rate."
+    )
+    explore_fraction: float = Field(
+        default=EXPLORE_FRACTION,
+        ge=0.0,
+        le=1.0,
+        description="Fraction of the run over which epsilon falls linearly to its floor.",
+    )
+    epsilon_decay: float | None = Field(
+        default=None, ge=0.0, description="If set, epsilon falls by this much per step instead."
+    )
+    epsilon_min: float = Field(
+        default=EPSILON_FLOOR, ge=0.0, le=1.0, description="Floor of epsilon."
+    )
+    reward: RewardMode = Field(default="level", description="1 - P_p, or 0.5 + half its drop.")
+    top_q: int = Field(default=5, ge=1, le=50, description="Candidates listed in trace events.")
+
+
+class SweepingModel:
+    """Tabular Q values, a sample-average model and the prioritized-sweeping queue.
+
+    States are small ints (``add_state``); a pair is ``s * n_actions + a``. Plain data and
+    plain loops, no world: the agent feeds it transitions, the tests feed it hand-made ones.
+    """
+
+    def __init__(
+        self, *, n_actions: int, discount: float, initial_q: float, theta: float
+    ) -> None:
+        self.n_actions, self.discount, self.initial_q, self.theta = (
+            n_actions,
+            discount,
+            initial_q,
+            theta,
+        )
+        self.q: list[np.ndarray] = []  # per state: Q over every action id
+        self.v: list[float] = []  # per state: max Q over its visible actions
+        self.visible: list[np.ndarray] = []  # per state: the visible action ids last seen there
+        self.visits: dict[int, int] = {}  # pair -> n(s, a)
+        self.reward_sum: dict[int, float] = {}  # pair -> summed reward
+        self.successors: dict[int, dict[int, int]] = {}  # pair -> {s': n(s, a, s')}
+        self.predecessors: list[dict[int, None]] = []  # per state: pairs that led to it
+        self.queued: dict[int, float] = {}  # pair -> its priority in the queue
+        self._heap: list[tuple[float, int, int]] = []  # (-priority, insertion no., pair)
+        self._pushes = 0
+
+    # -- states ----------------------------------------------------------------------------------
+
+    def add_state(self, visible: np.ndarray) -> int:
+        """A new state with the given visible actions; returns its index."""
+        self.q.append(np.full(self.n_actions, self.initial_q))
+        self.visible.append(visible)
+        self.v.append(self.initial_q)
+        self.predecessors.append({})
+        return len(self.q) - 1
+
+    def see(self, s: int, visible: np.ndarray) -> None:
+        """Record the actions visible at ``s`` now; if they changed, so may V(s)."""
+        if self.visible[s] is not visible:
+            self.visible[s] = visible
+            self._revalue(s)
+
+    # -- model and backups -----------------------------------------------------------------------
+
+    def backup(self, sa: int) -> float:
+        """r_bar + gamma sum_s' p(s' | s, a) V(s') from the model of pair ``sa``."""
+        acc = 0.0
+        v = self.v
+        for s2, c in self.successors[sa].items():
+            acc += c * v[s2]
+        return (self.reward_sum[sa] + self.discount * acc) / self.visits[sa]
+
+    def observe(self, s: int, a: int, r: float, s2: int) -> None:
+        """A real transition: update the model, then back the pair up (the direct update)."""
+        sa = s * self.n_actions + a
+        n = self.visits.get(sa)
+        if n is None:
+            self.visits[sa], self.reward_sum[sa], self.successors[sa] = 1, r, {s2: 1}
+        else:
+            self.visits[sa] = n + 1
+            self.reward_sum[sa] += r
+            succ = self.successors[sa]
+            succ[s2] = succ.get(s2, 0) + 1
+        self.predecessors[s2][sa] = None
+        self.queued.pop(sa, None)  # backed up now; a queued entry would be stale
+        self._update(sa)
+
+    def plan(self, n: int) -> int:
+        """Pop and back up up to ``n`` queued pairs, highest priority first; returns how many."""
+        done, heap, queued = 0, self._heap, self.queued
+        while done < n and heap:
+            neg, _, sa = heapq.heappop(heap)
+            if queued.get(sa) != -neg:
+                continue  # superseded by a higher priority, or already backed up
+            del queued[sa]
+            self._update(sa)
+            done += 1
+        return done
+
+    def _update(self, sa: int) -> None:
+        s, a = divmod(sa, self.n_actions)
+        row, value = self.q[s], self.backup(sa)
+        before, row[a] = float(row[a]), value
+        old = self.v[s]
+        if value >= old:  # a was visible at s (it was taken there), so it is the new max
+            self._changed(s, old, value)
+        elif before == old:  # the max may have fallen
+            self._revalue(s)
+
+    def _revalue(self, s: int) -> None:
+        """Recompute V(s) from the visible actions' Q values."""
+        self._changed(s, self.v[s], float(self.q[s][self.visible[s]].max()))
+
+    def _changed(self, s: int, old: float, new: float) -> None:
+        """Set V(s); queue its predecessors by how much their backups can change."""
+        self.v[s] = new
+        dv = abs(new - old)
+        if dv == 0.0:
+            return
+        g, theta, queued = self.discount * dv, self.theta, self.queued
+        for sa in self.predecessors[s]:
+            pr = g * self.successors[sa][s] / self.visits[sa]
+            if pr > theta and pr > queued.get(sa, 0.0):
+                queued[sa] = pr
+                self._pushes += 1
+                heapq.heappush(self._heap, (-pr, self._pushes, sa))
+
+    @property
+    def pairs(self) -> int:
+        """Pairs in the model (visited at least once)."""
+        return len(self.visits)
+
+
+class DynaAgent:
+    """Dyna-Q with prioritized sweeping over the binned availabilities and pains."""
+
+    name = "dyna"
+
+    def __init__(self, params: DynaParams | None = None) -> None:
+        self.params = params or DynaParams()
+
+    def reset(
+        self, *, knowledge: Knowledge, rng: np.random.Generator, emit: EventSink | None = None
+    ) -> None:
+        p = self.params
+        self._k, self._rng, self._emit = knowledge, rng, emit
+        q0 = 1.0 / (1.0 - p.discount) if p.initial_q is None else p.initial_q
+        self.model = SweepingModel(
+            n_actions=knowledge.n_actions, discount=p.discount, initial_q=q0, theta=p.theta
+        )
+        self.index: dict[bytes, int] = {}  # state key -> state number
+        self.steps = 0
+        self.schedule = EpsilonSchedule.of(p, horizon=knowledge.steps)
+        self._valid = VisibleActions()
+        self._last: tuple[Observation, int] | None = None  # the observation last indexed
+        self._reason: Reason = "explore"
+        self._shown: tuple[tuple[str, float], ...] = ()
+
+    @property
+    def epsilon(self) -> float:
+        return self.schedule(self.steps)
+
+    def state(self, obs: Observation) -> int:
+        """The state number of ``obs`` (its binned readings), noting its visible actions."""
+        if self._last is not None and self._last[0] is obs:
+            return self._last[1]
+        key = state_key(obs, bins=self.params.bins)
+        visible = self._valid(obs.visible)
+        s = self.index.get(key)
+        if s is None:
+            s = self.index[key] = self.model.add_state(visible)
+        else:
+            self.model.see(s, visible)
+        self._last = (obs, s)
+        return s
+
+    def act(self, observation: Observation) -> int:
+        s = self.state(observation)
+        actions = self._valid(observation.visible)
+        q = self.model.q[s][actions]
+        if self._emit is not None:
+            self._shown = top_candidates(self._k, actions, q, self.params.top_q)
+        a, self._reason = epsilon_greedy(q, actions, epsilon=self.epsilon, rng=self._rng)
+        self.steps += 1
+        return a
+
+    def learn(self, before: Observation, action: int, after: Observation) -> None:
+        p, m = self.params, self.model
+        s = self.state(before)
+        r = reward(before, after, p.reward)
+        s2 = self.state(after)
+        td = r + p.discount * m.v[s2] - float(m.q[s][action])  # the one-step TD error
+        m.observe(s, action, r, s2)
+        planned = m.plan(p.planning_steps)
+        if self._emit is not None:
+            self._emit(
+                rl_event(
+                    reason=self._reason,
+                    q_values=self._shown,
+                    td_error=td,
+                    epsilon=self.epsilon,
+                    reward=r,
+                    extra={
+                        "states": len(m.q),
+                        "model_pairs": m.pairs,
+                        "planning_updates": planned,
+                        "queued": len(m.queued),
+                    },
+                )
+            )
