@@ -24,7 +24,8 @@ from cogarch.agents import AGENTS
 ROOT = Path(__file__).resolve().parent.parent
 BENCH = ROOT / "tools" / "bench.py"
 TINY = ["--quick", "--steps", "500", "--levels", "6", "--repeats", "1", "--artlib-steps", "4"]
-AGENT_KEYS = {"world": "random", "oracle": "oracle", "ml": "ml", "falcon": "falcon", "q": "q"}
+AGENT_KEYS = {"world": "random", "oracle": "oracle", "ml": "ml", "falcon": "falcon", "q": "q",
+              "dyna": "dyna"}
 
 
 def artlib_installed() -> bool:
@@ -99,7 +100,7 @@ def test_missing_artlib_gives_null_and_the_reason(tmp_path: Path) -> None:
     env = dict(os.environ, PYTHONPATH=os.pathsep.join([str(shadow.parent), str(ROOT)]))
     proc, data = run_bench(tmp_path, *TINY, "--agents", "world", env=env)
     assert proc.returncode == 0, proc.stderr
-    assert data["skipped_agents"] == ["oracle", "ml", "falcon", "q"]
+    assert data["skipped_agents"] == [k for k in AGENT_KEYS if k != "world"]
     assert data["oracle"]["paper-6"] is None
     assert data["artlib_td_falcon"] == {"paper-6": None}
     assert data["falcon_vs_artlib"] is None

@@ -101,6 +101,9 @@ class PeerSettings:
         """The peer set up as our falcon's parameters say (attributes of ``FalconParams``)."""
         d = cls()
         vig = tuple(getattr(params, "vigilance", (d.rho[0], 0.2, d.rho[2])))
+        # Our default schedule follows the run's length, which the peer is not told (it runs a
+        # few hundred steps for speed); it keeps its per-step decay unless one is set.
+        decay = getattr(params, "epsilon_decay", None)
         return cls(
             rho=(float(vig[0]), d.rho[1], float(vig[2])),
             choice_alpha=tuple(float(a) for a in getattr(params, "choice_alpha", d.choice_alpha)),
@@ -109,7 +112,7 @@ class PeerSettings:
             discount=float(getattr(params, "discount", d.discount)),
             match_tracking_step=float(getattr(params, "track_step", d.match_tracking_step)),
             epsilon=float(getattr(params, "epsilon", d.epsilon)),
-            epsilon_decay=float(getattr(params, "epsilon_decay", d.epsilon_decay)),
+            epsilon_decay=d.epsilon_decay if decay is None else float(decay),
             epsilon_min=float(getattr(params, "epsilon_min", d.epsilon_min)),
         )
 

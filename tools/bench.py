@@ -68,8 +68,10 @@ AGENT_KEYS: dict[str, str] = {
     "ml": "ml",
     "falcon": "falcon",
     "q": "q",
+    "dyna": "dyna",
 }
-TARGETS = {"ml_paper18": 20_000.0, "falcon_paper18": 1_000.0, "falcon_vs_artlib": 100.0}
+TARGETS = {"ml_paper18": 20_000.0, "falcon_paper18": 1_000.0, "falcon_vs_artlib": 100.0,
+           "dyna_paper18": 5_000.0}
 MiB = 1024 * 1024
 
 
@@ -198,6 +200,9 @@ def agent_size(agent: Agent) -> dict[str, Any]:
     table = getattr(agent, "table", None)  # tabular Q: one row per state seen
     if isinstance(table, dict):
         out["q_states"] = len(table)
+    model = getattr(agent, "model", None)  # dyna: states and (state, action) pairs modelled
+    if hasattr(model, "pairs") and hasattr(model, "q"):
+        out["model_states"], out["model_pairs"] = len(model.q), int(model.pairs)
     value = getattr(agent, "actions_per_node", None)  # the artlib peer
     if isinstance(value, (int, np.integer)):
         out["actions_per_node"] = int(value)
@@ -286,7 +291,8 @@ def summarize(scenario: Scenario, memory: dict[str, Any], runs: list[dict[str, A
         "peak_traced_mib": memory["peak_traced_mib"],
         "memory_run_steps": memory["steps"],
         **{k: last[k] for k in ("categories", "graph_nodes", "graph_edges", "q_states",
-                                "mean_pain", "learned_all_at") if k in last},
+                                "model_states", "model_pairs", "mean_pain", "learned_all_at")
+           if k in last},
     }
 
 
@@ -553,6 +559,8 @@ def targets(result: dict[str, Any]) -> dict[str, Any]:
         "falcon_at_5000_categories_steps_per_second": check(
             result["falcon_stress"]["steps_per_second_at_5000"], TARGETS["falcon_paper18"]),
         "falcon_vs_artlib": check(result["falcon_vs_artlib"], TARGETS["falcon_vs_artlib"]),
+        "dyna_paper18_steps_per_second": check((result.get("dyna") or {}).get("paper-18"),
+                                               TARGETS["dyna_paper18"]),
     }
 
 
@@ -577,7 +585,8 @@ def tables(result: dict[str, Any]) -> dict[str, str]:
             cells += [_fmt(d["steps_per_second"]) + spread, f"{d['peak_traced_mib']:.1f}"]
         d = (det.get(key) or {}).get(f"paper-{max(levels)}") or {}
         size = ", ".join(f"{k.replace('_', ' ')} {d[k]:,}" for k in
-                         ("categories", "graph_nodes", "graph_edges", "q_states") if k in d)
+                         ("categories", "graph_nodes", "graph_edges", "q_states",
+                          "model_states", "model_pairs") if k in d)
         lines.append(f"| {key} | " + " | ".join(cells) + f" | {size or '-'} |")
     out["main"] = "\n".join(lines)
     lines = ["| case | steps | artlib steps/s | artlib categories | falcon steps/s "

@@ -1,12 +1,15 @@
 """TD-FALCON beside the other agents on the paper's graded chains: the numbers in docs/td-falcon.md.
 
 Runs every (levels, agent, seed) with the built-in scenarios, prints per-seed tail pain, the
-mean over seeds, the RL/ML, RL/oracle and RL/random ratios of mean tail pain (same seeds), and
-the moving average of P_p sampled every ``--every`` steps. ``--set key=value`` overrides one
-TD-FALCON parameter (repeatable), for the settings compared in the doc.
+mean over seeds, each RL agent's ratios to ML and random (mean tail pain, same seeds), and the
+moving average of P_p sampled every ``--every`` steps. An agent is ``NAME`` or ``NAME@PRESET``
+(the agent with parameter ``preset=PRESET``). ``--set key=value`` overrides one TD-FALCON
+parameter (repeatable) and ``--encoding`` its state encoding, for the settings compared in the
+doc; every falcon run also reports what its network looks like at the end (``--diagnose``).
 
     python tools/falcon_experiments.py --levels 6 10 --seeds 5 --jobs 2
-    python tools/falcon_experiments.py --levels 6 --set discount=0.9 --agents falcon
+    python tools/falcon_experiments.py --levels 6 --set discount=0.5 --agents falcon
+    python tools/falcon_experiments.py --levels 6 10 --agents falcon falcon@cogarch-0.1 q dyna
     python tools/falcon_experiments.py --eat --seeds 10    # the one-level world of the tests
 """
 
@@ -19,29 +22,104 @@ from typing import Any
 
 import numpy as np
 
-from cogarch.agents import AGENTS, make_agent
-from cogarch.agents.falcon import FalconParams
-from cogarch.runspec import parse_overrides
+from cogarch.agents import AGENTS, Agent, agent_params, make_agent
+from cogarch.agents.falcon import FalconParams, TDFalconAgent
+from cogarch.agents.falcon.fusion_art import complement
+from cogarch.agents.reinforcement import readings
 from cogarch.metrics import moving_average
 from cogarch.runner import run
+from cogarch.runspec import parse_overrides
 from cogarch.scenario.builtin import chain_scenario
 from cogarch.scenario.model import Scenario
-from cogarch.world import World
+from cogarch.world import Knowledge, Observation, World
+
+#: State encodings tried in the diagnosis (``--encoding``).
+ENCODINGS = ("readings", "pain-weighted", "pain-only")
 
 
-def one(job: tuple[int, str, int, dict[str, Any], int | None, int]) -> dict[str, Any]:
-    levels, agent, seed, overrides, steps, every = job
+class EncodedFalcon(TDFalconAgent):
+    """TD-FALCON with another state encoding (the diagnosis of docs/td-falcon.md).
+
+    ``pain-weighted``: the pains repeated once per resource, so pains weigh as much as all
+    availabilities together in the state match; ``pain-only``: the pains alone.
+    """
+
+    def __init__(self, params: FalconParams, encoding: str) -> None:
+        super().__init__(params)
+        self.encoding = encoding
+
+    def _raw(self, obs: Observation) -> np.ndarray:
+        x = readings(obs)
+        n_res = len(obs.availability)
+        pains = x[n_res:]
+        if self.encoding == "pain-only":
+            return pains
+        return np.concatenate([x[:n_res], np.tile(pains, max(1, n_res))])
+
+    def state_size(self, knowledge: Knowledge) -> int:
+        n_res, n_pain = len(knowledge.resources), len(knowledge.pains)
+        if self.encoding == "pain-only":
+            return 2 * n_pain
+        return 2 * (n_res + n_pain * max(1, n_res))
+
+    def encode(self, obs: Observation) -> np.ndarray:
+        return complement(self._raw(obs))
+
+
+def build(spec: str, sc: Scenario, overrides: dict[str, Any], encoding: str) -> str | Agent:
+    """``NAME`` or ``NAME@PRESET``; falcon with ``--set``/``--encoding`` changes applied."""
+    name, _, preset = spec.partition("@")
+    values: dict[str, Any] = {"preset": preset} if preset else {}
+    if name == "falcon":
+        values.update(overrides)
+    if not values and encoding == "readings":
+        return name
+    params = agent_params(name, values)
+    if name == "falcon" and encoding != "readings":
+        assert isinstance(params, FalconParams)
+        return EncodedFalcon(params, encoding)
+    return make_agent(name, params=params, rules=World(sc).rules)
+
+
+def network_stats(agent: TDFalconAgent, n_res: int) -> dict[str, Any]:
+    """What TD-FALCON's categories look like at the end of a run.
+
+    ``per_pair``: committed nodes per action that has any; ``span_avail``/``span_pain``: mean
+    width (upper minus lower end) of the nodes' state boxes on the availability and the pain
+    readings; ``q_spread``: mean over actions of (max - min) of the nodes' Q (w_R[0]).
+    """
+    net = agent.net
+    n = net.n
+    if n == 0:
+        return {"categories": 0}
+    ws = net.ws_t[:, :n].astype(float)  # (dim, nodes)
+    d = ws.shape[0] // 2
+    span = (1.0 - ws[d:]) - ws[:d]  # (readings, nodes)
+    if getattr(agent, "encoding", "readings") == "pain-only":
+        n_res = 0
+    acts = net.acts[:n]
+    q = net.wr_t[0, :n].astype(float)
+    groups = {int(a): q[acts == a] for a in np.unique(acts)}
+    out: dict[str, Any] = {
+        "categories": int(n),
+        "per_pair": round(n / len(groups), 2),
+        "q_spread": round(float(np.mean([g.max() - g.min() for g in groups.values()])), 3),
+    }
+    out["span_avail"] = round(float(span[:n_res].mean()), 3) if n_res else None
+    out["span_pain"] = round(float(span[n_res:].mean()), 3)
+    return out
+
+
+def one(job: tuple[int, str, int, dict[str, Any], int | None, int, str]) -> dict[str, Any]:
+    levels, spec, seed, overrides, steps, every, encoding = job
     sc = chain_scenario(levels, mode="graded", steps=steps)
-    if agent == "falcon" and overrides:
-        built = make_agent("falcon", params=FalconParams(**overrides), rules=World(sc).rules)
-        res = run(sc, built, seed=seed)
-    else:
-        res = run(sc, agent, seed=seed)
+    res = run(sc, build(spec, sc, overrides, encoding), seed=seed)
     avg = moving_average(res.pain)
-    extra = {"categories": res.agent.net.n} if agent == "falcon" else {}
+    n_res = len(res.world.rules.resources)
+    extra = network_stats(res.agent, n_res) if isinstance(res.agent, TDFalconAgent) else {}
     return {
         "levels": levels,
-        "agent": agent,
+        "agent": spec,
         "seed": seed,
         "tail_pain": res.record["tail_pain"],
         "steps_per_second": res.record["steps_per_second"],
@@ -71,6 +149,7 @@ def eat_report(seeds: int, overrides: dict[str, Any]) -> None:
     for label, agent in (
         ("falcon", "falcon"),
         ("q", "q"),
+        ("dyna", "dyna"),
         ("random", "random"),
         ("oracle", "oracle"),
     ):
@@ -104,26 +183,28 @@ def main() -> None:
     ap.add_argument("--set", action="append", default=[], metavar="KEY=VALUE")
     ap.add_argument("--json", help="also write all rows to this file")
     ap.add_argument("--eat", action="store_true", help="only the one-level eat-when-hungry world")
+    ap.add_argument("--encoding", choices=ENCODINGS, default="readings",
+                    help="falcon's state encoding (diagnosis)")
     args = ap.parse_args()
     overrides = parse_set(args.set)
     if args.eat:
         print(f"eat-when-hungry, 3000 steps, tail pain, seeds 1-{args.seeds} {overrides or ''}")
         eat_report(args.seeds, overrides)
         return
-    agents = [a for a in args.agents if a in AGENTS]
+    agents = [a for a in args.agents if a.partition("@")[0] in AGENTS]
     skipped = sorted(set(args.agents) - set(agents))
     if skipped:
         print(f"not registered, skipped: {', '.join(skipped)}")
     jobs = [
-        (lv, a, s, overrides, args.steps, args.every)
+        (lv, a, s, overrides, args.steps, args.every, args.encoding)
         for lv in args.levels
         for a in agents
         for s in range(1, args.seeds + 1)
     ]
     with ProcessPoolExecutor(max_workers=args.jobs) as pool:
         rows = list(pool.map(one, jobs))
-    if overrides:
-        print(f"falcon overrides: {overrides}")
+    if overrides or args.encoding != "readings":
+        print(f"falcon overrides: {overrides}, encoding {args.encoding}")
     for lv in args.levels:
         mine = [r for r in rows if r["levels"] == lv]
         tails_of = {a: [r["tail_pain"] for r in mine if r["agent"] == a] for a in agents}
@@ -133,16 +214,21 @@ def main() -> None:
             rs = [r for r in mine if r["agent"] == a]
             tails = " ".join(f"{r['tail_pain']:.4f}" for r in rs)
             sps = np.mean([r["steps_per_second"] for r in rs])
-            cats = f"  categories {[r['categories'] for r in rs]}" if a == "falcon" else ""
-            print(f"  {a:7s} {tails}  mean {mean[a]:.4f}  {sps:,.0f}/s{cats}")
-        if "falcon" in mean:
-            for other in ("ml", "oracle", "random", "q"):
-                if other in mean and mean[other] > 0:
-                    print(f"  falcon/{other} = {mean['falcon'] / mean[other]:.2f}")
+            print(f"  {a:18s} {tails}  mean {mean[a]:.4f}  {sps:,.0f}/s")
+            if "categories" in rs[0]:
+                keys = ("categories", "per_pair", "span_avail", "span_pain", "q_spread")
+                for key in keys:
+                    vals = " ".join(str(r.get(key)) for r in rs)
+                    print(f"  {'':18s} {key}: {vals}")
+        for a in agents:
+            ratios = [f"{a}/{o} = {mean[a] / mean[o]:.2f}" for o in ("ml", "random", "oracle")
+                      if o in mean and o != a and mean[o] > 0]
+            if a.partition("@")[0] in ("falcon", "q", "dyna") and ratios:
+                print("  " + ", ".join(ratios))
         print(f"  moving average of P_p (W=200), mean over seeds, every {args.every} steps:")
         for a in agents:
             curve = np.mean([r["curve"] for r in mine if r["agent"] == a], axis=0)
-            print(f"  {a:7s} " + " ".join(f"{v:.3f}" for v in curve))
+            print(f"  {a:18s} " + " ".join(f"{v:.3f}" for v in curve))
     if args.json:
         with open(args.json, "w") as f:
             json.dump(rows, f)

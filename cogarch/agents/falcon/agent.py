@@ -65,7 +65,7 @@ class TDFalconAgent:
         self._k, self._rng, self._emit = knowledge, rng, emit
         direct = p.direct_access
         self.net = FusionART(
-            state_dim=2 * (len(knowledge.resources) + len(knowledge.pains)),
+            state_dim=self.state_size(knowledge),
             action_dim=knowledge.n_actions,
             alpha=(p.da_alpha,) * 3 if direct else p.choice_alpha,
             gamma=p.contribution,
@@ -108,7 +108,7 @@ class TDFalconAgent:
         reason, shown = self._reason, self._shown  # of this step's decision
         r = reward(before, after, p.reward)
         st = self._state(before)
-        st_next = net.state_terms(state_vector(after))
+        st_next = net.state_terms(self.encode(after))
         actions_next = self._valid(after.visible)
         if p.rule == "sarsa":
             self._obs, self._terms, self._readout = after, st_next, None
@@ -142,6 +142,16 @@ class TDFalconAgent:
                 )
             )
 
+    # -- encoding (one place, so experiments can vary it) ---------------------------------------
+
+    def state_size(self, knowledge: Knowledge) -> int:
+        """Inputs of the state channel: 2 x (resources + pains), complement-coded."""
+        return 2 * (len(knowledge.resources) + len(knowledge.pains))
+
+    def encode(self, obs: Observation) -> np.ndarray:
+        """The state channel's input for ``obs`` (:func:`~.encoding.state_vector`)."""
+        return state_vector(obs)
+
     # -- internals ------------------------------------------------------------------------------
 
     def _state(self, obs: Observation) -> StateTerms:
@@ -149,7 +159,7 @@ class TDFalconAgent:
         if self._obs is not obs or self._terms is None:
             self._obs, self._terms, self._readout = (
                 obs,
-                self.net.state_terms(state_vector(obs)),
+                self.net.state_terms(self.encode(obs)),
                 None,
             )
         return self._terms
