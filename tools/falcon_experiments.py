@@ -23,6 +23,7 @@ from typing import Any
 import numpy as np
 
 from cogarch.agents import AGENTS, Agent, agent_params, make_agent
+from cogarch.agents.dyna import DynaAgent
 from cogarch.agents.falcon import FalconParams, TDFalconAgent
 from cogarch.agents.falcon.fusion_art import complement
 from cogarch.agents.reinforcement import readings
@@ -110,6 +111,17 @@ def network_stats(agent: TDFalconAgent, n_res: int) -> dict[str, Any]:
     return out
 
 
+def coverage_stats(agent: DynaAgent) -> dict[str, Any]:
+    """How much of its binned state space dyna saw: states, pairs, pairs seen only once."""
+    visits = agent.model.visits
+    return {
+        "states": len(agent.model.q),
+        "pairs": len(visits),
+        "pairs_once": round(sum(1 for v in visits.values() if v == 1) / max(1, len(visits)), 3),
+        "steps_per_state": round(agent.steps / max(1, len(agent.model.q)), 1),
+    }
+
+
 def one(job: tuple[int, str, int, dict[str, Any], int | None, int, str]) -> dict[str, Any]:
     levels, spec, seed, overrides, steps, every, encoding = job
     sc = chain_scenario(levels, mode="graded", steps=steps)
@@ -117,6 +129,8 @@ def one(job: tuple[int, str, int, dict[str, Any], int | None, int, str]) -> dict
     avg = moving_average(res.pain)
     n_res = len(res.world.rules.resources)
     extra = network_stats(res.agent, n_res) if isinstance(res.agent, TDFalconAgent) else {}
+    if isinstance(res.agent, DynaAgent):
+        extra = coverage_stats(res.agent)
     return {
         "levels": levels,
         "agent": spec,
@@ -215,8 +229,12 @@ def main() -> None:
             tails = " ".join(f"{r['tail_pain']:.4f}" for r in rs)
             sps = np.mean([r["steps_per_second"] for r in rs])
             print(f"  {a:18s} {tails}  mean {mean[a]:.4f}  {sps:,.0f}/s")
+            keys: tuple[str, ...] = ()
             if "categories" in rs[0]:
                 keys = ("categories", "per_pair", "span_avail", "span_pain", "q_spread")
+            elif "pairs" in rs[0]:
+                keys = ("states", "pairs", "pairs_once", "steps_per_state")
+            if keys:
                 for key in keys:
                     vals = " ".join(str(r.get(key)) for r in rs)
                     print(f"  {'':18s} {key}: {vals}")
