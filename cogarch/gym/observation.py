@@ -25,7 +25,7 @@ from typing import Literal
 import numpy as np
 
 # The reward is the RL learners' shared signal; this import is its one use here and in agents.deep.
-from cogarch.agents.falcon.encoding import reward as _shared_reward
+from cogarch.agents.reinforcement import reward as _shared_reward
 from cogarch.world import Knowledge, Observation, Visibility
 
 RewardMode = Literal["level", "change"]

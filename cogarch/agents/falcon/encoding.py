@@ -13,7 +13,9 @@ from __future__ import annotations
 import numpy as np
 
 from cogarch.agents.falcon.fusion_art import complement
-from cogarch.agents.reinforcement import readings
+from cogarch.agents.reinforcement import readings, reward
+
+__all__ = ["reward", "reward_vector", "state_vector"]  # reward: the shared one, re-exported
 from cogarch.world import Observation
 
 
