@@ -18,6 +18,8 @@ TINY = [
     "700",
     "--seeds",
     "2",
+    "--rl-agents",
+    "falcon,q",
     "--baseline",
     "random",
     "--exact-levels",
@@ -85,16 +87,18 @@ def test_setup_plans_the_union_of_both_figures():
         ("ml@extended", "normal"),
         ("ml@extended", "graded"),
         ("falcon", "graded"),
+        ("falcon@cogarch-0.1", "graded"),
         ("q", "graded"),
+        ("dyna", "graded"),
         ("oracle", "graded"),
         ("random", "graded"),
     }
-    assert len(tasks) == len({t.run_id for t in tasks}) == 2 * 3 * 8
-    assert rp.Setup().command(2) == "python tools/reproduce_paper.py --seeds 10 --workers 2"
+    assert len(tasks) == len({t.run_id for t in tasks}) == 2 * 3 * 10
+    assert rp.Setup().command(2) == "python tools/reproduce_paper.py --seeds 5 --workers 2"
     assert rp.Setup().command(2, work=Path("runs/reproduce"), docs=Path("docs")) == (
-        "python tools/reproduce_paper.py --seeds 10 --workers 2")
+        "python tools/reproduce_paper.py --seeds 5 --workers 2")
     assert rp.Setup().command(2, work=Path("my runs"), docs=Path("out")) == (
-        "python tools/reproduce_paper.py --seeds 10 --workers 2 --work 'my runs' --docs out")
+        "python tools/reproduce_paper.py --seeds 5 --workers 2 --work 'my runs' --docs out")
 
 
 @pytest.mark.parametrize(

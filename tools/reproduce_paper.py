@@ -1,7 +1,7 @@
 """Reproduce the paper's Figs. 2-4: ``python tools/reproduce_paper.py [cogarch reproduce flags]``.
 
 The same as ``cogarch reproduce``; works from a fresh clone without installing the package
-(matplotlib is still needed: ``pip install -e '.[plot]'``). Default: 10 seeds on 2 workers,
+(matplotlib is still needed: ``pip install -e '.[plot]'``). Default: 5 seeds on 2 workers,
 results in ``docs/results.md`` and ``docs/figures/``, run files in ``runs/reproduce``.
 """
 

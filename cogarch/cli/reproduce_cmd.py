@@ -64,7 +64,10 @@ def reproduce(
         None, "--baseline", help="The RL agent drawn in Figs. 3-4 (put first of --rl-agents)."
     ),
     rl_agents: str | None = typer.Option(
-        None, "--rl-agents", help="RL agents set against ML, NAME[@PRESET],... (default falcon,q)."
+        None,
+        "--rl-agents",
+        help="RL agents set against ML, NAME[@PRESET],..."
+        " (default falcon,falcon@cogarch-0.1,q,dyna).",
     ),
     exact_levels: str | None = typer.Option(
         None, "--exact-levels", help="Chains solved exactly (default 2,3,4; none)."

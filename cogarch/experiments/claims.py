@@ -21,9 +21,10 @@ from cogarch.experiments.surface import Cell, SurfaceSpec
 #: The ML agent as the reproduction runs it: the paper's rules, then cogarch's extension.
 ML_AGENTS = ("ml@paper", "ml@extended")
 HEADLINE_ML = ML_AGENTS[0]
-#: The RL agents set against ML, one RL/ML ratio each. Extend it as RL agents land, e.g.
-#: ``falcon@cogarch-0.1``, ``dyna``, ``dqn``, ``ppo``; the first is the one drawn in Figs. 3-4.
-RL_AGENTS: tuple[str, ...] = ("falcon", "q")
+#: The RL agents set against ML, one RL/ML ratio each; the first is the one drawn in Figs. 3-4.
+#: TD-FALCON with its defaults and with cogarch 0.1's settings, tabular Q and Dyna-Q. The deep
+#: agents (``dqn``, ``ppo``) cost minutes per run on a CPU; docs/deep-rl.md measures them.
+RL_AGENTS: tuple[str, ...] = ("falcon", "falcon@cogarch-0.1", "q", "dyna")
 #: The ratio after ML "converged" starts at ML's ``learned_all_at``: the paper's convergence
 #: point is "having learned all dependencies" (section IV.C).
 CONVERGENCE = "learned_all_at"

@@ -39,7 +39,9 @@ LEVELS = (6, 10, 14, 18)
 #: The folders ``cogarch reproduce`` uses unless told otherwise (--work, --docs).
 DEFAULT_WORK = Path("runs/reproduce")
 DEFAULT_DOCS = Path("docs")
-DEFAULT_SEEDS = 10
+#: Five seeds: with four RL agents (TD-FALCON runs about 1,000 steps/s) ten seeds cost about an
+#: hour on two cores. ``--seeds 10`` keeps these five runs and adds five (seeds are derived).
+DEFAULT_SEEDS = 5
 DEFAULT_WORKERS = 2
 FIGURES = {
     "fig2": "fig2_iterations_to_learn.png",
