@@ -32,7 +32,11 @@ from cogarch.agents.reinforcement import (
     EPSILON_FLOOR,
     EPSILON_START,
     EXPLORE_FRACTION,
+    Epsilon,
+    EpsilonDecay,
+    EpsilonMin,
     EpsilonSchedule,
+    ExploreFraction,
     RewardMode,
     VisibleActions,
     epsilon_greedy,
@@ -60,21 +64,10 @@ class DynaParams(AgentParams):
     theta: float = Field(
         default=1e-4, ge=0.0, description="Priority a pair needs to enter the sweeping queue."
     )
-    epsilon: float = Field(
-        default=EPSILON_START, ge=0.0, le=1.0, description="Initial exploration rate."
-    )
-    explore_fraction: float = Field(
-        default=EXPLORE_FRACTION,
-        ge=0.0,
-        le=1.0,
-        description="Fraction of the run over which epsilon falls linearly to its floor.",
-    )
-    epsilon_decay: float | None = Field(
-        default=None, ge=0.0, description="If set, epsilon falls by this much per step instead."
-    )
-    epsilon_min: float = Field(
-        default=EPSILON_FLOOR, ge=0.0, le=1.0, description="Floor of epsilon."
-    )
+    epsilon: Epsilon = EPSILON_START
+    explore_fraction: ExploreFraction = EXPLORE_FRACTION
+    epsilon_decay: EpsilonDecay = None
+    epsilon_min: EpsilonMin = EPSILON_FLOOR
     reward: RewardMode = Field(default="level", description="1 - P_p, or 0.5 + half its drop.")
     top_q: int = Field(default=5, ge=1, le=50, description="Candidates listed in trace events.")
 

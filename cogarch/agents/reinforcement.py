@@ -24,9 +24,10 @@ from __future__ import annotations
 
 from collections.abc import Mapping
 from dataclasses import dataclass
-from typing import Any, Literal, Protocol
+from typing import Annotated, Any, Literal, Protocol
 
 import numpy as np
+from pydantic import Field
 
 from cogarch.events import Learned, Reason, StepEvent
 from cogarch.world import Knowledge, Observation, Visibility
@@ -63,6 +64,27 @@ def state_key(obs: Observation, *, bins: int) -> bytes:
     x = np.array(obs.availability + obs.pains, dtype=float)
     x *= bins
     return np.minimum(np.maximum(x, 0.0), bins - 1).astype(np.int16).tobytes()
+
+
+#: The exploration fields every RL learner's parameters declare, each defined once here:
+#: ``epsilon: Epsilon = EPSILON_START``, ``explore_fraction: ExploreFraction = EXPLORE_FRACTION``,
+#: ``epsilon_decay: EpsilonDecay = None``, ``epsilon_min: EpsilonMin = EPSILON_FLOOR``. Annotated
+#: types rather than a base class, so each learner keeps its fields in its own order (a base
+#: class's fields come first, and that order is what manifests, records and ``--help`` show).
+Epsilon = Annotated[float, Field(ge=0.0, le=1.0, description="Initial exploration rate.")]
+ExploreFraction = Annotated[
+    float,
+    Field(
+        ge=0.0,
+        le=1.0,
+        description="Fraction of the run over which epsilon falls linearly to its floor.",
+    ),
+]
+EpsilonDecay = Annotated[
+    float | None,
+    Field(ge=0.0, description="If set, epsilon falls by this much per step instead."),
+]
+EpsilonMin = Annotated[float, Field(ge=0.0, le=1.0, description="Floor of epsilon.")]
 
 
 class ExploreParams(Protocol):
@@ -206,7 +228,11 @@ __all__ = [
     "EPSILON_FLOOR",
     "EPSILON_START",
     "EXPLORE_FRACTION",
+    "Epsilon",
+    "EpsilonDecay",
+    "EpsilonMin",
     "EpsilonSchedule",
+    "ExploreFraction",
     "ExploreParams",
     "RewardMode",
     "VisibleActions",

@@ -17,6 +17,10 @@ from cogarch.agents.reinforcement import (
     EPSILON_FLOOR,
     EPSILON_START,
     EXPLORE_FRACTION,
+    Epsilon,
+    EpsilonDecay,
+    EpsilonMin,
+    ExploreFraction,
     apply_preset,
 )
 
@@ -99,25 +103,18 @@ class FalconParams(AgentParams):
     initial_q: float = Field(
         default=0.5, ge=0.0, le=1.0, description="Q when the uncommitted node wins."
     )
-    epsilon: float = Field(
-        default=EPSILON_START, ge=0.0, le=1.0, description="Initial exploration rate."
-    )
-    explore_fraction: float = Field(
+    epsilon: Epsilon = EPSILON_START
+    explore_fraction: ExploreFraction = Field(
         default=EXPLORE_FRACTION,
-        ge=0.0,
-        le=1.0,
         description="Fraction of the run over which epsilon falls linearly to its floor (the "
         "reference reaches its floor after 990 of 2,000 trials).",
     )
-    epsilon_decay: float | None = Field(
+    epsilon_decay: EpsilonDecay = Field(
         default=None,
-        ge=0.0,
         description="If set, epsilon falls by this much per step instead (cogarch 0.1: 0.0005, "
         "the reference's per-trial decrement applied per step).",
     )
-    epsilon_min: float = Field(
-        default=EPSILON_FLOOR, ge=0.0, le=1.0, description="Floor of epsilon."
-    )
+    epsilon_min: EpsilonMin = EPSILON_FLOOR
     reward: Literal["level", "change"] = Field(
         default="level",
         description="level: r = 1 - P_p after the step; change: r = 0.5 + (P_before - P_after)/2. "
