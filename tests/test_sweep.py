@@ -121,6 +121,29 @@ def test_rerun_skips_everything_and_a_different_sweep_is_refused(tmp_path):
         )
 
 
+def test_replan_reuses_the_runs_an_earlier_plan_made_and_describes_the_new_one(tmp_path):
+    small = plan(parse_sweep(SMALL))
+    run_sweep(small, backend=SerialBackend(), out_dir=tmp_path)
+    stamps = {p: p.stat().st_mtime_ns for p in (tmp_path / "runs").glob("*.json")}
+    grown = plan(parse_sweep(SMALL.replace("seeds: 2", "seeds: 3")))
+    out = run_sweep(grown, backend=SerialBackend(), out_dir=tmp_path, replan=True)
+    assert out.skipped == len(small) and out.ran == len(grown) - len(small)
+    assert {p: p.stat().st_mtime_ns for p in stamps} == stamps  # reused, not rewritten
+    manifest = json.loads((tmp_path / "manifest.json").read_text())
+    assert manifest["runs"] == [t.run_id for t in grown]
+    # Shrinking keeps the extra run files on disk and leaves them out of the summary.
+    back = run_sweep(small, backend=SerialBackend(), out_dir=tmp_path, replan=True)
+    assert back.ran == 0 and len(list((tmp_path / "runs").glob("*.json"))) == len(grown)
+    rows = list(csv.DictReader((tmp_path / "summary.csv").open()))
+    assert [r["run_id"] for r in rows] == [t.run_id for t in small]
+
+
+def test_replan_still_refuses_a_damaged_manifest(tmp_path):
+    (tmp_path / "manifest.json").write_text("{not json")
+    with pytest.raises(UsageError, match="damaged or foreign"):
+        run_sweep(plan(parse_sweep(SMALL)), backend=SerialBackend(), out_dir=tmp_path, replan=True)
+
+
 def test_a_damaged_run_file_is_redone_and_stray_temporaries_are_removed(tmp_path):
     tasks = plan(parse_sweep(SMALL))
     first = run_sweep(tasks, backend=SerialBackend(), out_dir=tmp_path)

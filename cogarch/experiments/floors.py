@@ -133,14 +133,17 @@ def eval_tasks(setup: FloorSetup, chosen: dict[int, float]) -> list[tuple[Label,
 def run_floors(
     setup: FloorSetup, *, work_dir: Path, backend: Backend, on_result: OnResult | None = None
 ) -> FloorResult:
-    """Search, then evaluate, then solve the small chains exactly (each sweep resumable)."""
+    """Search, then evaluate, then solve the small chains exactly (each sweep resumable; a
+    folder of an earlier setup, e.g. fewer seeds, is reused)."""
     s_tasks = search_tasks(setup)
-    s_out = run_sweep(s_tasks, backend=backend, out_dir=work_dir / "search", on_result=on_result)
+    s_out = run_sweep(s_tasks, backend=backend, out_dir=work_dir / "search", on_result=on_result,
+                      replan=True)
     search = choose(s_out.records, s_tasks)
     chosen = {n: min(row, key=lambda x: (row[x], x)) for n, row in search.items()}
     labelled = eval_tasks(setup, chosen)
     e_out = run_sweep(
-        [t for _, t in labelled], backend=backend, out_dir=work_dir / "eval", on_result=on_result
+        [t for _, t in labelled], backend=backend, out_dir=work_dir / "eval", on_result=on_result,
+        replan=True,
     )
     runs: dict[Label, list[Record]] = {}
     for (label, _), record in zip(labelled, e_out.records, strict=True):

@@ -202,7 +202,7 @@ class _Until:
 def run_surface(
     spec: SurfaceSpec, *, work_dir: Path | None, backend: Backend, on_result: OnResult | None = None
 ) -> SweepOutcome:
-    """Run (or resume from ``work_dir``) every run of the surface."""
+    """Run (or resume from ``work_dir``, also one of an earlier surface) every run of it."""
     return run_sweep(
         plan_surface(spec),
         backend=_Until(backend),
@@ -214,6 +214,7 @@ def run_surface(
             }
         ],
         on_result=on_result,
+        replan=True,
     )
 
 

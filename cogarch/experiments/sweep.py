@@ -84,15 +84,21 @@ def run_sweep(
     specs: Sequence[dict[str, Any]] = (),
     on_result: OnResult | None = None,
     on_note: OnNote | None = None,
+    replan: bool = False,
 ) -> SweepOutcome:
-    """Run every task not yet finished in ``out_dir`` (all of them when ``out_dir`` is None)."""
+    """Run every task not yet finished in ``out_dir`` (all of them when ``out_dir`` is None).
+
+    ``replan``: the folder may hold an earlier plan (a reproduction that grows its seeds or
+    agents); its run files stay on disk, those still planned are reused, and the summary and
+    manifest describe the new plan. Without it a folder of another sweep is refused.
+    """
     ids = [t.run_id for t in tasks]
     if len(set(ids)) != len(ids):
         raise UsageError("the sweep plans the same run twice")
     with backend:  # connect first: an unreachable scheduler must fail before any file is made
         done: dict[str, Record] = {}
         if out_dir is not None:
-            _prepare(out_dir, tasks)
+            _prepare(out_dir, tasks, replan=replan)
             done = _finished(out_dir, tasks, on_note or (lambda _text: None))
             write_json_atomic(
                 out_dir / MANIFEST, manifest(tasks, specs=specs, backend=backend, status="running")
@@ -135,7 +141,7 @@ def run_path(out_dir: Path, task: RunSpec) -> Path:
     return out_dir / RUNS / f"{task.run_id}.json"
 
 
-def _prepare(out_dir: Path, tasks: Sequence[RunSpec]) -> None:
+def _prepare(out_dir: Path, tasks: Sequence[RunSpec], *, replan: bool = False) -> None:
     """Create the folders; refuse a folder that holds a different sweep; drop stray temporaries."""
     if out_dir.exists() and not out_dir.is_dir():
         raise FieldError("out", "is a file, expected a folder", value=str(out_dir))
@@ -147,8 +153,8 @@ def _prepare(out_dir: Path, tasks: Sequence[RunSpec]) -> None:
         ) from None
     old = out_dir / MANIFEST
     if old.exists() or old.is_symlink():
-        planned = _planned_runs(old)
-        if planned != [t.run_id for t in tasks]:
+        planned = _planned_runs(old)  # read even when replanning: a damaged file is an error
+        if not replan and planned != [t.run_id for t in tasks]:
             raise FieldError(
                 "out",
                 "holds a different sweep (other scenarios, agents, seeds or steps); "
