@@ -167,6 +167,17 @@ def test_rl_and_baseline_reasons_are_explained():
         "exploring: no learned goal serves hunger yet, so it tries a pair for it")
 
 
+def test_ppo_explore_and_exploit_say_it_samples_its_policy_not_epsilon_greedy():
+    from cogarch.trace.explain import why
+
+    for agent in ("ppo", "ppo@custom"):
+        explore = why(StepEvent(step=0, agent=agent, action="Eat@Food", reason="explore"))
+        exploit = why(StepEvent(step=0, agent=agent, action="Eat@Food", reason="exploit"))
+        assert "epsilon" not in explore and "not its most probable" in explore
+        assert "Q value" not in exploit and "most probable visible pair" in exploit
+    assert "epsilon-greedy" in why(StepEvent(step=0, agent="dqn", action="E@F", reason="explore"))
+
+
 def test_a_long_trace_line_is_never_wrapped_by_the_printer():
     c = Console(record=True, width=40, file=io.StringIO())
     TracePrinter(c)(chain_event())

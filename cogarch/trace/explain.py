@@ -12,6 +12,8 @@ the agents' rules to follow a trace:
 - ``curious``: no pain reaches its threshold, so the ML agent tries pairs to learn what they do;
 - ``exploring``: the winner has no known goal that serves it, so a pair is tried for it;
 - ``exploit`` / ``explore``: an RL learner's greedy action (highest Q) or its epsilon-random one;
+  for a policy-gradient learner (``ppo``), a draw from its policy that was or was not the
+  policy's most probable visible pair;
 - ``oracle``: the plan through the true rules for the strongest pain that has one;
 - ``random``: a uniformly random visible pair.
 """
@@ -34,6 +36,18 @@ MEANING = {
     "oracle": "the plan through the true rules for the strongest pain that has one",
     "random": "a uniformly random visible pair",
 }
+#: Agents whose explore / exploit mean something else: PPO samples its action from its policy.
+AGENT_MEANING = {
+    "ppo": {
+        "exploit": "a draw from its policy that was the policy's most probable visible pair",
+        "explore": "a draw from its policy that was not its most probable visible pair",
+    },
+}
+
+
+def meaning(kind: str, agent: str = "") -> str:
+    """What a kind of choice means for this agent (its own wording, else the shared one)."""
+    return AGENT_MEANING.get(agent.split("@")[0], {}).get(kind, MEANING.get(kind, ""))
 
 
 def _reading(event: StepEvent, name: str | None) -> PainReading | None:
@@ -83,7 +97,7 @@ def why(event: StepEvent) -> str:
     if kind == "exploring" and name:
         return f"exploring: no learned goal serves {name} yet, so it tries a pair for it"
     if kind in MEANING:
-        return f"{kind}: {MEANING[kind]}"
+        return f"{kind}: {meaning(kind, event.agent)}"
     return ""
 
 
