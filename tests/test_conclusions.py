@@ -64,3 +64,35 @@ def test_every_sentence_quotes_its_numbers():
 def test_the_direction_follows_the_numbers():
     assert "later (at 6 levels) or no later (at 18) than" in conclusions(_numbers(3_000.0))[0]
     assert np.isfinite(_floors().exact[2].gain)
+
+
+def _with_rl(tails: dict, ratios: dict) -> Numbers:
+    from dataclasses import replace
+
+    base = _numbers(8_695.0)
+    return replace(base, rl_agents=("A", "B"), tails={**base.tails, **tails},
+                   ratios={**base.ratios, **ratios})
+
+
+def test_the_best_rl_agent_is_the_lowest_tail_at_each_size_and_the_verdict_follows():
+    from cogarch.experiments.conclusions import best_rl_sentence
+
+    num = _with_rl(
+        {("A", 6): 0.3, ("B", 6): 0.5, ("A", 18): 0.9, ("B", 18): 0.6},
+        {("A", "ML paper", 6): 2.5, ("B", "ML paper", 6): 4.2,
+         ("A", "ML paper", 18): 7.2, ("B", "ML paper", 18): 4.8},
+    )
+    text = best_rl_sentence(num)
+    assert "A at 6 levels (tail pain 0.3000, 2.5 x ML paper)" in text
+    assert "B at 18 levels (tail pain 0.6000, 4.8 x ML paper)" in text
+    assert "stays below the best RL agent's at every size" in text
+    assert "ratio grows with the size (2.5 at 6 levels, 4.8 at 18)" in text
+    assert text in conclusions(num)
+
+    beaten = best_rl_sentence(_with_rl(
+        {("A", 6): 0.1, ("A", 18): 0.9},
+        {("A", "ML paper", 6): 0.83, ("A", "ML paper", 18): 0.7},
+    ))
+    assert "does not survive against it: at 6, 18 levels" in beaten
+    assert "does not grow" in beaten
+    assert best_rl_sentence(_numbers(8_695.0)) == ""  # no RL tails: no sentence

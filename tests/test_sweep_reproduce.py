@@ -77,6 +77,19 @@ def test_reproduce_writes_tables_and_figures_and_keeps_prose(tmp_path, capsys):
     assert code == 0 and f"{total} run by this command" in (docs / "results.md").read_text()
 
 
+def test_reproduce_with_more_seeds_reuses_its_work_folder(tmp_path, capsys):
+    docs, work = tmp_path / "docs", tmp_path / "work"
+    one = [a if a != "2" or TINY[i - 1] != "--seeds" else "1" for i, a in enumerate(TINY)]
+    code, _, err = cli(["reproduce", *one, "--work", str(work), "--docs", str(docs)], capsys)
+    assert code == 0, err
+    before = len(list((work / "runs").glob("*.json")))
+    code, _, err = cli(["reproduce", *TINY, "--work", str(work), "--docs", str(docs)], capsys)
+    assert code == 0, err
+    assert before == MAIN // 2 and len(list((work / "runs").glob("*.json"))) == MAIN
+    text = (docs / "results.md").read_text()
+    assert "resumed from disk" in text and "different sweep" not in err
+
+
 def test_setup_plans_the_union_of_both_figures():
     setup = rp.Setup(seeds=3, levels=(2, 3), steps=100)
     tasks = rp.plan_reproduction(setup.specs())
@@ -133,3 +146,26 @@ def test_fresh_refuses_a_folder_that_is_not_a_sweep(tmp_path, capsys):
     )
     assert code == 2 and "holds no cogarch sweep" in err
     assert (work / "runs" / "precious.json").exists()
+
+
+def test_a_missing_extra_stops_reproduce_before_any_run(tmp_path, capsys, monkeypatch):
+    import importlib.util
+
+    real = importlib.util.find_spec
+    monkeypatch.setattr(importlib.util, "find_spec",
+                        lambda name, *a: None if name == "torch" else real(name, *a))
+    code, _, err = cli(["reproduce", "--rl-agents", "q,dqn", "--work", str(tmp_path / "w"),
+                        "--docs", str(tmp_path / "d")], capsys)
+    assert code == 2 and "--rl-agents dqn: cannot run here" in err and "cogarch[rl]" in err
+    assert "--rl-agents q" in err
+    assert not (tmp_path / "w").exists() and not (tmp_path / "d").exists()
+
+
+def test_the_command_line_defaults_are_the_reproductions():
+    import inspect
+
+    from cogarch.cli.reproduce_cmd import reproduce
+
+    params = inspect.signature(reproduce).parameters
+    assert params["seeds"].default.default == rp.DEFAULT_SEEDS
+    assert ",".join(rp.RL_AGENTS) in params["rl_agents"].default.help

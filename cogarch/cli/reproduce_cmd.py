@@ -52,9 +52,26 @@ def _sizes(
     return got
 
 
+def _check_installed(name: str, names: list[str]) -> None:
+    """Fail before any run when an agent cannot be made here (dqn, ppo: torch and SB3 missing)."""
+    from cogarch.agents import agent_entry
+
+    cls, params = agent_entry(name.split("@")[0]).classes()
+    try:
+        cls(params())
+    except UsageError as exc:
+        rest = ",".join(n for n in names if n != name) or "falcon"
+        raise UsageError(
+            f"--rl-agents {name}: cannot run here ({exc}); install it or leave it out, "
+            f"e.g. --rl-agents {rest}"
+        ) from None
+
+
 @app.command()
 def reproduce(
-    seeds: int = typer.Option(10, "--seeds", help="Seeds per (level, mode, agent)."),
+    seeds: int = typer.Option(
+        5, "--seeds", help="Seeds per (level, mode, agent); more seeds reuse the runs made."
+    ),
     base_seed: int = typer.Option(0, "--base-seed", help="Root of the derived seeds."),
     levels: str | None = typer.Option(None, "--levels", help="Chain sizes (default 6,10,14,18)."),
     steps: int | None = typer.Option(
@@ -67,7 +84,7 @@ def reproduce(
         None,
         "--rl-agents",
         help="RL agents set against ML, NAME[@PRESET],..."
-        " (default falcon,falcon@cogarch-0.1,q,dyna).",
+        " (default falcon,falcon@cogarch-0.1,q,dyna,dqn,ppo; dqn and ppo need the rl extra).",
     ),
     exact_levels: str | None = typer.Option(
         None, "--exact-levels", help="Chains solved exactly (default 2,3,4; none)."
@@ -123,6 +140,7 @@ def reproduce(
         except FieldError as exc:
             raise UsageError(f"--rl-agents {name}: {exc}") from None
         agent_entry(name.split("@")[0])
+        _check_installed(name, names)
         if name.split("@")[0] == "ml":
             flag = "--baseline" if name == baseline else "--rl-agents"
             raise UsageError(f"{flag} {name}: the RL agents must be other agents than ML")

@@ -22,9 +22,9 @@ from cogarch.experiments.surface import Cell, SurfaceSpec
 ML_AGENTS = ("ml@paper", "ml@extended")
 HEADLINE_ML = ML_AGENTS[0]
 #: The RL agents set against ML, one RL/ML ratio each; the first is the one drawn in Figs. 3-4.
-#: TD-FALCON with its defaults and with cogarch 0.1's settings, tabular Q and Dyna-Q. The deep
-#: agents (``dqn``, ``ppo``) cost minutes per run on a CPU; docs/deep-rl.md measures them.
-RL_AGENTS: tuple[str, ...] = ("falcon", "falcon@cogarch-0.1", "q", "dyna")
+#: TD-FALCON with its defaults and with cogarch 0.1's settings, tabular Q, Dyna-Q, and the deep
+#: learners DQN and maskable PPO (extra ``rl``; about a minute per run on one idle core).
+RL_AGENTS: tuple[str, ...] = ("falcon", "falcon@cogarch-0.1", "q", "dyna", "dqn", "ppo")
 #: The ratio after ML "converged" starts at ML's ``learned_all_at``: the paper's convergence
 #: point is "having learned all dependencies" (section IV.C).
 CONVERGENCE = "learned_all_at"
@@ -35,6 +35,8 @@ LABELS = {
     "ml@extended": "ML extended",
     "falcon": "TD-FALCON",
     "q": "Q-learning",
+    "dqn": "DQN",
+    "ppo": "maskable PPO",
     "oracle": "oracle (scarce 0.5)",
     "random": "random",
 }
@@ -252,6 +254,10 @@ def numbers(
             if rs:
                 tails[(label(agent), n)] = float(np.mean([r["tail_pain"] for r in rs]))
             for rl in rl_agents:
+                if agent == HEADLINE_ML and (got := aggregate.select(
+                    records, scenario=name, agent=rl, mode="graded"
+                )):
+                    tails[(label(rl), n)] = float(np.mean([r["tail_pain"] for r in got]))
                 g, _ = tail_ratio(records, name, rl, agent)
                 if np.isfinite(g):
                     ratios[(label(rl), label(agent), n)] = g

@@ -124,6 +124,9 @@ def conclusions(num: Numbers) -> list[str]:
             f"{hi} (the paper: {num.paper_ratio.get(lo, '-')} and "
             f"{num.paper_ratio.get(hi, '-')}); against ML extended {x[0]:.3g} and {x[1]:.3g}."
         )
+    best = best_rl_sentence(num)
+    if best:
+        out.append(best)
     b_lo, b_hi = (num.cap / floor_of(fr, n)[0] for n in (lo, hi))
     out.append(
         f"Pain after a step is at least the sum of the rates ({fr.rate[lo]:.2g}), so no tail "
@@ -132,6 +135,47 @@ def conclusions(num: Numbers) -> list[str]:
         f"{b_hi:.3g} at {hi}."
     )
     return out
+
+
+def best_rl_sentence(num: Numbers, ml: str = "ML paper") -> str:
+    """The paper's claim against the best RL agent we ran at each size (lowest mean tail pain):
+    does ML's tail pain stay below it, and does the gap grow with the number of levels?"""
+    best: dict[int, tuple[str, float, float]] = {}
+    for n in num.levels:
+        got = [(num.tails[(rl, n)], rl) for rl in num.rl_agents
+               if (rl, n) in num.tails and (rl, ml, n) in num.ratios]
+        if got:
+            tail, rl = min(got)
+            best[n] = (rl, tail, num.ratios[(rl, ml, n)])
+    if not best:
+        return ""
+    which = "; ".join(f"{rl} at {n} levels (tail pain {t:.4f}, {r:.3g} x {ml})"
+                      for n, (rl, t, r) in best.items())
+    behind = [n for n, (_, _, r) in best.items() if r <= 1.0]
+    if behind:
+        verdict = (
+            "the paper's claim does not survive against it: at "
+            f"{', '.join(map(str, behind))} levels the best RL agent's tail pain is at or below "
+            f"{ml}'s"
+        )
+    else:
+        verdict = (
+            f"so {ml}'s tail pain stays below the best RL agent's at every size run, and the "
+            "first half of the paper's claim survives"
+        )
+    sizes = sorted(best)
+    first, last = best[sizes[0]][2], best[sizes[-1]][2]
+    if len(sizes) > 1:
+        trend = "grows" if last > first else "does not grow"
+        verdict += (
+            f"; the best RL / ML ratio {trend} with the size ({first:.3g} at {sizes[0]} levels, "
+            f"{last:.3g} at {sizes[-1]}), where the paper's grows from "
+            f"{num.paper_ratio.get(sizes[0], '-')} to {num.paper_ratio.get(sizes[-1], '-')}"
+        )
+    return (
+        f"The best RL agent of the {len(num.rl_agents)} we ran, by mean tail pain at each size: "
+        f"{which}; {verdict}."
+    )
 
 
 def _later(pair: tuple[float | None, float | None]) -> bool:

@@ -32,6 +32,8 @@ LABELS = {
     "ml@extended": "ML (extended)",
     "falcon": "TD-FALCON (RL)",
     "q": "Q-learning",
+    "dqn": "DQN",
+    "ppo": "maskable PPO",
     "oracle": "oracle",
     "random": "random",
 }
@@ -40,7 +42,11 @@ COLORS = {
     "ml@paper": "tab:blue",
     "ml@extended": "tab:purple",
     "falcon": "tab:red",
+    "falcon@cogarch-0.1": "tab:pink",
     "q": "tab:orange",
+    "dyna": "tab:brown",
+    "dqn": "tab:olive",
+    "ppo": "tab:cyan",
     "oracle": "tab:green",
     "random": "tab:gray",
 }
@@ -226,8 +232,11 @@ def fig3(
     agents: Sequence[str] = ("ml", "falcon"),
     mode: str = "graded",
     thresholds: Mapping[int, float] | None = None,
+    title: str = "Fig. 3: moving average of $P_p$ (mean over seeds, band = min..max)",
 ) -> None:
-    """Moving average of P_p for each agent, one panel per level, with the seeds' spread."""
+    """Moving average of P_p for each agent, one panel per level, with the seeds' spread; the
+    first ML agent named marks when it had learned every dependency."""
+    ml = next((a for a in agents if a.split("@")[0] == "ml"), "ml")
     fig, panels = _panels(sorted(scenarios))
     for ax, letter, n in panels:
         bands = {
@@ -235,11 +244,11 @@ def fig3(
             for a in agents
             if (rs := aggregate.select(records, scenario=scenarios[n], agent=a, mode=mode))
         }
-        _mark_learned(ax, aggregate.select(records, scenario=scenarios[n], agent="ml", mode=mode))
+        _mark_learned(ax, aggregate.select(records, scenario=scenarios[n], agent=ml, mode=mode))
         _pain_axes(
             ax, bands, threshold=(thresholds or {}).get(n), title=f"{letter}) {n} levels, {mode}"
         )
-    fig.suptitle("Fig. 3: moving average of $P_p$ (mean over seeds, band = min..max)")
+    fig.suptitle(title)
     save(fig, path)
 
 

@@ -29,7 +29,8 @@ from cogarch.scenario.builtin import CHAIN_DEFAULTS
 
 
 def write_figures(rep: Reproduction, folder: Path) -> dict[str, Path]:
-    """Figs. 2-4 (headline: ML with the paper's rules, the first RL agent) and the surface."""
+    """Figs. 2-4 (headline: ML with the paper's rules, the first RL agent), Fig. 3 with every
+    agent, and the surface."""
     records, setup = rep.records, rep.setup
     scenarios = setup.scenarios
     folder.mkdir(parents=True, exist_ok=True)
@@ -46,6 +47,14 @@ def write_figures(rep: Reproduction, folder: Path) -> dict[str, Path]:
         scenarios=scenarios,
         agents=(HEADLINE_ML, setup.baseline),
         thresholds=thresholds,
+    )
+    plots.fig3(
+        records,
+        paths["fig3-all"],
+        scenarios=scenarios,
+        agents=tuple(dict.fromkeys((HEADLINE_ML, *setup.rl_agents, *CONTEXT))),
+        thresholds=thresholds,
+        title="Fig. 3, every agent: moving average of $P_p$ (mean over seeds, band = min..max)",
     )
     plots.fig4(
         records, paths["fig4"], scenarios=scenarios, numerator=setup.baseline,
@@ -89,6 +98,11 @@ def generated_section(rep: Reproduction, *, docs: Path | None = None) -> str:
         rs = [r for r in rep.records if r["agent"] == agent and r.get("steps_per_second")]
         if rs:
             speed[agent] = float(np.median([r["steps_per_second"] for r in rs]))
+    # What the runs cost, from their own records: unlike the wall time, this counts runs made
+    # by earlier (resumed) invocations too.
+    cost: dict[str, float] = {}
+    for r in rep.records:
+        cost[r["agent"]] = cost.get(r["agent"], 0.0) + float(r.get("elapsed_seconds") or 0.0)
     figs = [*FIGURES.values(), *([SURFACE_FIGURE] if rep.surfaces else [])]
     total = len(rep.records) + rep.ran + rep.resumed - rep.outcome.ran - rep.outcome.skipped
     setup_table = table(
@@ -113,6 +127,13 @@ def generated_section(rep: Reproduction, *, docs: Path | None = None) -> str:
             ["backend", f"{rep.backend}, {rep.workers} worker(s), {cpus()} CPUs"],
             ["wall time", f"{rep.seconds / 60:.1f} min (load average {rep.load:.1f} at the end)"],
             ["CPU time", f"{rep.cpu_seconds / 60:.1f} min (this process and its pool workers)"],
+            [
+                "run time in the records",
+                f"{sum(cost.values()) / 60:.1f} min for the paper's experiments, whichever "
+                "invocation made them (" + ", ".join(
+                    f"{label(a)} {v / 60:.1f}" for a, v in sorted(cost.items(), key=lambda x: -x[1])
+                ) + ")",
+            ],
             ["median steps/s", ", ".join(f"{label(a)} {v:,.0f}" for a, v in speed.items())],
             ["versions", ", ".join(f"{k} {v}" for k, v in versions().items())],
             ["code", code_revision()],

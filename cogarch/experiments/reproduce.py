@@ -4,8 +4,9 @@ What runs (every built-in chain at its own length: paper-6 20k, paper-10 30k, pa
 paper-18 50k steps), all on the same derived seeds:
 
 - Fig. 2: ML in ``normal`` and ``graded`` worlds, iterations until it learned every dependency.
-- Fig. 3 and 4: ML (shared with Fig. 2) and TD-FALCON in ``graded`` worlds, plus tabular
-  Q-learning, the oracle (floor) and the random agent (ceiling) for scale.
+- Fig. 3 and 4: ML (shared with Fig. 2) and every RL agent of :data:`RL_AGENTS` (TD-FALCON,
+  tabular Q, Dyna-Q, DQN, maskable PPO) in ``graded`` worlds, plus the oracle and the random
+  agent for scale; Fig. 3 draws ML against the first RL agent, a second figure every agent.
 
 ``docs/results.md`` keeps a hand-written account; only the part between the two markers below
 is rewritten, so a rerun refreshes every number without touching the prose. This module runs the
@@ -46,6 +47,7 @@ DEFAULT_WORKERS = 2
 FIGURES = {
     "fig2": "fig2_iterations_to_learn.png",
     "fig3": "fig3_pain_moving_average.png",
+    "fig3-all": "fig3_every_agent.png",
     "fig4": "fig4_rl_ml_ratio.png",
 }
 #: Fig. 2 as a surface: graded / normal over levels x stage interval, one panel per preset.
@@ -241,6 +243,7 @@ def run_reproduction(
         out_dir=work_dir,
         specs=[s.model_dump(mode="json") for s in specs],
         on_result=on_result,
+        replan=True,  # growing --seeds or --rl-agents reuses every run already made
     )
     floors = run_floors(
         setup.floor_setup(), work_dir=work_dir / FLOORS_DIR, backend=backend, on_result=on_result
