@@ -10,20 +10,28 @@ command runs:
   passes on names the step and the action taken (agents need not emit at all);
 - :func:`check_graph` - a concept graph, when the agent has one, follows the schema of
   :mod:`cogarch.concepts.graph` (the validator of :mod:`cogarch.graphio.schema`) and
-  ``graph_revision`` is an int.
+  ``graph_revision`` is an int;
+- :func:`check_checkpoint` - a run stopped part-way and continued from its checkpoint takes the
+  same actions, emits the same events and ends with the same record and graph as an
+  uninterrupted run (agents that set ``checkpoints = False`` or whose state cannot be pickled
+  are skipped: ``--checkpoint`` refuses them, saying why).
 """
 
 from __future__ import annotations
 
+import tempfile
 from collections.abc import Callable
+from pathlib import Path
 
 import networkx as nx
 
 from cogarch.agents.base import Agent
+from cogarch.checkpoint import CheckpointError
 from cogarch.errors import GraphFileError
 from cogarch.events import StepEvent
 from cogarch.graphio.schema import validate
-from cogarch.runner import RunResult, run_spec
+from cogarch.graphio import json_io
+from cogarch.runner import TIMING_KEYS, Checkpoints, RunResult, run_spec
 from cogarch.runspec import RunSpec
 from cogarch.scenario.model import Mode, Scenario
 from cogarch.world import Knowledge, Observation
@@ -124,3 +132,69 @@ def check_agent(
     check_determinism(first, second, seed=seed)
     check_events(events, first, result.world.knowledge())
     check_graph_agent(result.agent)
+    check_checkpoint(make, spec, scenario, whole=(first, events, result), stop_at=steps * 2 // 3)
+
+
+class _Stop(Exception):
+    """Stops a run part-way, as a kill would."""
+
+
+def _comparable(result: RunResult) -> tuple[dict, str | None]:
+    record = {k: v for k, v in result.record.items() if k not in TIMING_KEYS}
+    graph = result.graph
+    return record, None if graph is None else json_io.dumps(graph)
+
+
+def check_checkpoint(
+    make: MakeAgent,
+    spec: RunSpec,
+    scenario: Scenario,
+    *,
+    whole: tuple[list[int], list[StepEvent], RunResult],
+    stop_at: int,
+) -> None:
+    """A run stopped at ``stop_at`` and continued from its last checkpoint equals ``whole``."""
+    if not getattr(make(), "checkpoints", True):
+        return
+    actions_whole, events_whole, result_whole = whole
+    actions: list[int] = []
+    events: list[StepEvent] = []
+    stopping = [stop_at]
+
+    def check(t: int, obs: Observation, action: object) -> None:
+        check_action(t, obs, action)
+        if t in stopping:  # once: the continued run goes on past it
+            stopping.clear()
+            raise _Stop
+        actions.append(action)  # type: ignore[arg-type]
+
+    every = max(1, stop_at // 2)
+    with tempfile.TemporaryDirectory() as tmp:
+        path = Path(tmp) / "checkpoint"
+        try:
+            run_spec(spec, scenario=scenario, agent=make(), emit=events.append, check=check,
+                     checkpoints=Checkpoints.at(path, spec, every=every))
+        except _Stop:
+            pass
+        except CheckpointError:  # its state cannot be pickled: --checkpoint refuses it, says why
+            return
+        cont = Checkpoints.at(path, spec, every=every, resume=path)
+        assert cont.resume is not None
+        at = cont.resume.step
+        del actions[at:], events[at:]  # what a kill loses: the steps after the checkpoint
+        resumed = run_spec(spec, scenario=scenario, agent=make(), emit=events.append,
+                           check=check, checkpoints=cont)
+    if actions != actions_whole or [e.to_dict() for e in events] != [
+        e.to_dict() for e in events_whole
+    ]:
+        t = next((i for i, (a, b) in enumerate(zip(actions, actions_whole)) if a != b), at)
+        raise ContractError(
+            f"checkpoint: a run continued from step {at} differs from the uninterrupted run "
+            f"(actions or events, from step {t}); the agent's state is not all in the agent, "
+            "or it depends on something a checkpoint does not restore"
+        )
+    if _comparable(resumed) != _comparable(result_whole):
+        raise ContractError(
+            f"checkpoint: a run continued from step {at} ends with another record or graph "
+            "than the uninterrupted run"
+        )

@@ -44,7 +44,7 @@ class PendingFile:
 
     def commit(self) -> None:
         try:
-            os.chmod(self.tmp, 0o666 & ~_umask())
+            os.chmod(self.tmp, committed_mode())
             os.replace(self.tmp, self.path)
         except OSError as exc:
             self.discard()
@@ -111,6 +111,11 @@ def atomic_path(path: Path, *, suffix: str = "") -> Iterator[Path]:
         pending.discard()
         raise
     pending.commit()
+
+
+def committed_mode() -> int:
+    """The mode a finished output file gets: 0666 less the umask (as ``open`` would give)."""
+    return 0o666 & ~_umask()
 
 
 def _umask() -> int:

@@ -6,16 +6,26 @@ the agent's, so the same scenario, seed and agent give the same run bit for bit.
 
 from __future__ import annotations
 
+import io
+import pickle
 import time
 from collections.abc import Callable, Mapping
-from dataclasses import dataclass, replace
-from typing import Any
+from dataclasses import dataclass, field, replace
+from pathlib import Path
+from typing import Any, Protocol
 
 import networkx as nx
 import numpy as np
 
 from cogarch import __version__
 from cogarch.agents import Agent, GraphAgent, agent_entry, make_agent
+from cogarch.checkpoint import (
+    Checkpoint,
+    CheckpointError,
+    read_checkpoint,
+    run_binding,
+    write_checkpoint,
+)
 from cogarch.concepts.graph import pain_id
 from cogarch.evaluation import LearnedAllTracker
 from cogarch.events import EventSink, PainReading, StepEvent, describe_outcome
@@ -87,6 +97,85 @@ def run(
 StepCheck = Callable[[int, Observation, object], None]
 
 
+class TraceMark(Protocol):
+    """A trace sink that can say how far it got (for a checkpoint to continue it from there)."""
+
+    def mark(self) -> dict[str, int]: ...
+
+
+@dataclass
+class Checkpoints:
+    """Where and how often :func:`run_spec` saves the run's state, and what it continues from.
+
+    ``binding`` (:func:`cogarch.checkpoint.run_binding`) ties each file to this run; ``trace``,
+    when the run writes a trace file, records its length in each checkpoint; ``resume`` is the
+    checkpoint to continue from (read and verified by :func:`cogarch.checkpoint.read_checkpoint`).
+    """
+
+    path: Path
+    every: int
+    binding: dict[str, Any]
+    resume: Checkpoint | None = None
+    trace: TraceMark | None = None
+    written: int = field(default=0, init=False)  # checkpoints written by this process
+
+    @classmethod
+    def at(
+        cls,
+        path: Path,
+        spec: RunSpec,
+        *,
+        every: int,
+        resume: Path | None = None,
+        extra: Mapping[str, Any] | None = None,
+    ) -> Checkpoints:
+        """Checkpoints of ``spec``'s run to ``path``; continuing from ``resume`` if given
+        (verified against the run: another run's or a damaged file is a CheckpointError)."""
+        binding = run_binding(spec, dict(extra or {}))
+        found = None if resume is None else read_checkpoint(resume, binding=binding)
+        return cls(path=Path(path), every=every, binding=binding, resume=found)
+
+
+class _Pickler(pickle.Pickler):
+    """Pickles the run's state; objects rebuilt from the spec are saved by name only."""
+
+    def __init__(self, fh: io.BytesIO, shared: Mapping[str, object]) -> None:
+        super().__init__(fh, protocol=pickle.HIGHEST_PROTOCOL)
+        self._ids = {id(o): name for name, o in shared.items() if o is not None}
+
+    def persistent_id(self, obj: object) -> str | None:
+        return self._ids.get(id(obj))
+
+
+class _Unpickler(pickle.Unpickler):
+    def __init__(self, fh: io.BytesIO, shared: Mapping[str, object]) -> None:
+        super().__init__(fh)
+        self._shared = shared
+
+    def persistent_load(self, pid: object) -> object:
+        if not isinstance(pid, str) or self._shared.get(pid) is None:
+            raise pickle.UnpicklingError(f"unknown shared object {pid!r}")
+        return self._shared[pid]
+
+
+def _dump_state(state: tuple[Any, ...], shared: Mapping[str, object]) -> bytes:
+    """The run's state as bytes; the seal is lifted (the runner pickles, not the agent)."""
+    fh = io.BytesIO()
+    with sealed_rules(False):
+        _Pickler(fh, shared).dump(state)
+    return fh.getvalue()
+
+
+def _load_state(data: bytes, shared: Mapping[str, object], where: Path) -> tuple[Any, ...]:
+    try:
+        state = _Unpickler(io.BytesIO(data), shared).load()
+    except Exception as exc:  # signed by us, yet unreadable: say so, never a traceback
+        raise CheckpointError(f"{where}: cannot restore the run's state: {exc}") from None
+    if not isinstance(state, tuple) or len(state) != 6:
+        raise CheckpointError(f"{where}: cannot restore the run's state: unexpected contents")
+    return state
+
+
 def run_spec(
     spec: RunSpec,
     *,
@@ -96,8 +185,14 @@ def run_spec(
     progress: Progress | None = None,
     prepare: Callable[[Agent], None] | None = None,
     check: StepCheck | None = None,
+    checkpoints: Checkpoints | None = None,
 ) -> RunResult:
-    """Run ``spec`` (``scenario`` saves rebuilding it; ``agent`` replaces the registry's)."""
+    """Run ``spec`` (``scenario`` saves rebuilding it; ``agent`` replaces the registry's).
+
+    With ``checkpoints`` the whole state is saved every ``checkpoints.every`` steps (and at step
+    0), and a run given ``checkpoints.resume`` continues from it exactly; ``prepare`` is then
+    not called again (the warm start is part of the saved state).
+    """
     scenario = spec.world_scenario() if scenario is None else scenario
     world = World(scenario, mode=spec.mode)
     steps, seed = spec.steps, spec.seed
@@ -106,27 +201,69 @@ def run_spec(
         privileged = agent_entry(spec.agent).privileged
     else:
         privileged = bool(getattr(agent, "privileged", False))
+    if checkpoints is not None and not getattr(agent, "checkpoints", True):
+        raise CheckpointError(
+            f"agent {spec.label!r} cannot be checkpointed: "
+            f"{getattr(agent, 'checkpoint_refusal', 'it does not support checkpoints')}"
+        )
     world_rng, agent_rng = agent_rng_pair(seed)
     obs = world.reset(rng=world_rng)
     # The agent is told the run's length (a learner's schedule may span the run).
     knowledge = replace(world.knowledge(scenario.agents.get(agent.name)), steps=steps)
     envelope = None if emit is None else Envelope(knowledge, agent.name, emit)
-    graph_agent = agent if isinstance(agent, GraphAgent) else None
-    tracker = LearnedAllTracker(world.rules) if graph_agent is not None else None
+    shared = {"scenario": scenario, "rules": world.rules, "knowledge": knowledge,
+              "envelope": envelope}
     pain = np.empty(steps, dtype=float)
+    first, elapsed_before = 0, 0.0
+    resume = None if checkpoints is None else checkpoints.resume
+    if resume is not None:
+        world, agent, tracker, obs, done, first = _load_state(
+            resume.state, shared, checkpoints.path  # type: ignore[union-attr]
+        )
+        pain[:first] = done
+        elapsed_before = float(resume.header.get("elapsed", 0.0))
+    else:
+        tracker = LearnedAllTracker(world.rules) if isinstance(agent, GraphAgent) else None
+    graph_agent = agent if isinstance(agent, GraphAgent) else None
+
+    def save(t: int, elapsed: float) -> None:
+        """Checkpoint the state after ``t`` steps (``checkpoints`` is set)."""
+        assert checkpoints is not None
+        try:
+            state = _dump_state((world, agent, tracker, obs, pain[:t].copy(), t), shared)
+        except (pickle.PicklingError, TypeError, AttributeError) as exc:
+            raise CheckpointError(
+                f"agent {spec.label!r} cannot be checkpointed: its state cannot be saved ({exc})"
+            ) from None
+        header = {
+            "step": t,
+            "run": checkpoints.binding,
+            "elapsed": elapsed,
+            "trace": None if checkpoints.trace is None else checkpoints.trace.mark(),
+        }
+        write_checkpoint(checkpoints.path, header=header, state=state)
+        checkpoints.written += 1
+
+    every = checkpoints.every if checkpoints is not None else 0
+    next_save = (first // every + 1) * every if every > 0 else steps + 1
     # A learner may not read the rules: the table is sealed from its reset to the last step.
     with sealed_rules(not privileged):
-        agent.reset(
-            knowledge=knowledge, rng=agent_rng, emit=None if envelope is None else envelope.collect
-        )
-        if prepare is not None:
-            prepare(agent)
-        if graph_agent is not None and tracker is not None:
-            # a warm start may hand it a complete graph: learned at step 0
-            tracker.update(graph_agent.concept_graph, graph_agent.graph_revision, 0)
+        if resume is None:
+            agent.reset(
+                knowledge=knowledge,
+                rng=agent_rng,
+                emit=None if envelope is None else envelope.collect,
+            )
+            if prepare is not None:
+                prepare(agent)
+            if graph_agent is not None and tracker is not None:
+                # a warm start may hand it a complete graph: learned at step 0
+                tracker.update(graph_agent.concept_graph, graph_agent.graph_revision, 0)
+            if checkpoints is not None:
+                save(0, 0.0)
         act, learn, step = agent.act, agent.learn, world.step
         start = time.perf_counter()
-        for t in range(steps):
+        for t in range(first, steps):
             action = act(obs)
             if check is not None:
                 check(t, obs, action)
@@ -140,7 +277,11 @@ def run_spec(
             obs = after
             if progress is not None and (t + 1) % PROGRESS_EVERY == 0:
                 progress(t + 1, steps)
-    elapsed = time.perf_counter() - start
+            if t + 1 == next_save:
+                if t + 1 < steps:
+                    save(t + 1, elapsed_before + time.perf_counter() - start)
+                next_save += every
+    elapsed = elapsed_before + time.perf_counter() - start
     if progress is not None:
         progress(steps, steps)
     record = score(

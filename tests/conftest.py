@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import os
+from collections.abc import Iterator
 from typing import Any
 
 import pytest
@@ -31,3 +33,15 @@ def make_scenario(**overrides: Any) -> Scenario:
 @pytest.fixture
 def tiny() -> Scenario:
     return make_scenario()
+
+
+@pytest.fixture(autouse=True, scope="session")
+def _checkpoint_key(tmp_path_factory: pytest.TempPathFactory) -> Iterator[None]:
+    """Checkpoints signed with a key of the test session's, not the user's own."""
+    old = os.environ.get("COGARCH_CHECKPOINT_KEY")
+    os.environ["COGARCH_CHECKPOINT_KEY"] = str(tmp_path_factory.mktemp("key") / "checkpoint.key")
+    yield
+    if old is None:
+        os.environ.pop("COGARCH_CHECKPOINT_KEY", None)
+    else:
+        os.environ["COGARCH_CHECKPOINT_KEY"] = old

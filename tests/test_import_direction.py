@@ -22,6 +22,7 @@ LAYERS: list[tuple[str, ...]] = [
     ("text",),
     ("errors",),
     ("events", "files", "metrics"),
+    ("checkpoint",),
     ("scenario",),
     ("world",),
     ("concepts",),

@@ -2,8 +2,10 @@
 
 from __future__ import annotations
 
+import hashlib
 from contextlib import ExitStack
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import typer
 from rich.table import Table
@@ -20,10 +22,17 @@ from cogarch.cli.options import SET_HELP, parse_sets
 from cogarch.files import write_json_atomic
 from cogarch.cli.main import app
 from cogarch.errors import UsageError
+from cogarch.scenario.model import MAX_STEPS
 from cogarch.text import escape_controls
+
+if TYPE_CHECKING:
+    from cogarch.runner import Checkpoints
+    from cogarch.runspec import RunSpec
 
 #: Runs shorter than this finish too fast for a progress bar to help.
 PROGRESS_MIN_STEPS = 20_000
+#: Default steps between checkpoints: a paper run's checkpoint costs a few milliseconds.
+CHECKPOINT_EVERY = 1_000
 
 
 def build_run_summary(record: dict) -> Table:
@@ -96,6 +105,23 @@ def run(
         help="Warm-start the agent from a concept graph (.json .graphml "
         ".gexf); names not in this scenario are ignored.",
     ),
+    checkpoint: Path | None = typer.Option(
+        None,
+        "--checkpoint",
+        help="Save the run's whole state here every --checkpoint-every steps (signed; removed "
+        "when the run finishes), so --resume continues a killed run exactly.",
+    ),
+    checkpoint_every: int | None = typer.Option(
+        None,
+        "--checkpoint-every",
+        help=f"Steps between checkpoints (default {CHECKPOINT_EVERY:,}).",
+    ),
+    resume: Path | None = typer.Option(
+        None,
+        "--resume",
+        help="Continue the run saved in this checkpoint (give the command that wrote it); "
+        "checkpoints keep going to it unless --checkpoint names another file.",
+    ),
 ) -> None:
     """Run one agent on one scenario and print a summary; --out writes the result file."""
     from cogarch.agents import AgentSpec
@@ -114,9 +140,24 @@ def run(
         check_seed(seed)
     name = AgentSpec.parse(agent).name
     overrides = parse_sets(set_values, [name])
-    check_distinct(out=out, save_graph=save_graph, trace_file=trace_file)
+    ck_path = checkpoint if checkpoint is not None else resume
+    traced_file = None if trace_file is None else trace_file.with_name(trace_file.name + ".partial")
+    check_distinct(out=out, save_graph=save_graph, trace_file=trace_file, checkpoint=ck_path,
+                   trace_partial=traced_file if ck_path is not None else None)
     if out is not None:
         check_writable(out)
+    if checkpoint_every is not None:
+        if ck_path is None:
+            raise UsageError("--checkpoint-every needs --checkpoint (or --resume)")
+        if not 1 <= checkpoint_every <= MAX_STEPS:
+            raise UsageError(f"--checkpoint-every {checkpoint_every}: must be 1 to {MAX_STEPS:,}")
+    if ck_path is not None:
+        check_writable(ck_path, "--checkpoint" if checkpoint is not None else "--resume")
+        if live or trace or trace_level is not None or trace_steps is not None:
+            raise UsageError(
+                "--checkpoint/--resume continue the result, the saved graph and the trace file; "
+                "the printed trace and the live dashboard cannot be continued (use --trace-file)"
+            )
     if live and quiet:
         raise UsageError(
             "--live and --quiet: --live draws a dashboard, --quiet prints nothing; give one of them"
@@ -146,7 +187,23 @@ def run(
         "seed": spec.seed,
         "steps": total,
     }
-    with traced.open(console, header=header, steps=total) as (emit, dashboard), ExitStack() as bars:
+    checkpoints = None
+    if ck_path is not None:
+        checkpoints = _checkpoints(
+            spec, path=ck_path, every=checkpoint_every or CHECKPOINT_EVERY, resume=resume,
+            trace_file=trace_file is not None, load_graph=load_graph,
+        )
+    resume_mark = None
+    if checkpoints is not None and checkpoints.resume is not None:
+        resume_mark = checkpoints.resume.header.get("trace")
+        if trace_file is not None and not isinstance(resume_mark, dict):
+            raise UsageError(f"--resume {resume}: the checkpoint holds no trace file's mark")
+    with traced.open(
+        console, header=header, steps=total, checkpointed=checkpoints is not None,
+        resume=resume_mark,
+    ) as (emit, dashboard, writer), ExitStack() as bars:
+        if checkpoints is not None:
+            checkpoints.trace = writer
         progress = None
         if show_progress:
             from rich.progress import Progress
@@ -160,9 +217,38 @@ def run(
             ),
             attach=None if dashboard is None else dashboard.attach,
         )
-        result = run_spec(spec, scenario=sc, emit=emit, progress=progress, prepare=prepare)
+        result = run_spec(
+            spec, scenario=sc, emit=emit, progress=progress, prepare=prepare,
+            checkpoints=checkpoints,
+        )
     graphs.save_result(result.graph)
     if out is not None:
         write_json_atomic(out, result.record)
+    if ck_path is not None:
+        from cogarch.checkpoint import remove_checkpoint
+
+        remove_checkpoint(ck_path)  # the run finished: nothing left to continue
     if not quiet:
         console.print(build_run_summary(result.record))
+
+
+def _checkpoints(
+    spec: RunSpec,
+    *,
+    path: Path,
+    every: int,
+    resume: Path | None,
+    trace_file: bool,
+    load_graph: Path | None,
+) -> Checkpoints:
+    """The run's checkpoint settings; with ``resume``, the verified checkpoint to continue."""
+    from cogarch.runner import Checkpoints
+
+    warm = None
+    if load_graph is not None:
+        try:
+            warm = hashlib.sha256(load_graph.read_bytes()).hexdigest()
+        except OSError:
+            warm = None  # the graph loader reports it
+    extra = {"trace_file": trace_file, "load_graph": warm}
+    return Checkpoints.at(path, spec, every=every, resume=resume, extra=extra)

@@ -8,7 +8,7 @@ trace file into place, only if the run finished.
 
 from __future__ import annotations
 
-from collections.abc import Iterator
+from collections.abc import Iterator, Mapping
 from contextlib import ExitStack, contextmanager
 from dataclasses import dataclass
 from pathlib import Path
@@ -64,23 +64,43 @@ class TraceOptions:
     def any(self) -> bool:
         return self.level is not None or self.live or self.file is not None
 
+    @property
+    def partial(self) -> Path | None:
+        """Where a checkpointed run keeps its trace file until the run finishes."""
+        return None if self.file is None else self.file.with_name(self.file.name + ".partial")
+
     @contextmanager
     def open(
-        self, console: Console, *, header: dict[str, Any], steps: int
-    ) -> Iterator[tuple[EventSink | None, LiveDashboard | None]]:
-        """(event sink or None, dashboard or None) for the run inside the block."""
+        self,
+        console: Console,
+        *,
+        header: dict[str, Any],
+        steps: int,
+        checkpointed: bool = False,
+        resume: Mapping[str, int] | None = None,
+    ) -> Iterator[tuple[EventSink | None, LiveDashboard | None, TraceWriter | None]]:
+        """(event sink or None, dashboard or None, trace writer or None) for the run inside.
+
+        ``checkpointed``: the trace file grows in :attr:`partial` until the run finishes;
+        ``resume`` (a checkpoint's trace mark) continues it from that checkpoint.
+        """
         sinks: list[EventSink] = []
         dashboard = None
+        writer = None
         with ExitStack() as stack:
             if self.file is not None:
-                sinks.append(stack.enter_context(TraceWriter(self.file, header)))
+                writer = stack.enter_context(TraceWriter(
+                    self.file, header, partial=self.partial if checkpointed else None,
+                    resume=resume,
+                ))
+                sinks.append(writer)
             if self.level is not None:
                 sinks.append(TracePrinter(console, level=self.level, window=self.window))
             if self.live:
                 title = f"{header.get('agent')} on {header.get('scenario')} ({header.get('mode')})"
                 dashboard = stack.enter_context(LiveDashboard(console, title=title, steps=steps))
                 sinks.append(dashboard)
-            yield _fan_out(sinks), dashboard
+            yield _fan_out(sinks), dashboard, writer
 
 
 def _fan_out(sinks: list[EventSink]) -> EventSink | None:

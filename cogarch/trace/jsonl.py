@@ -8,6 +8,8 @@ file in the same folder, renamed into place by :meth:`TraceWriter.commit`.
 
 from __future__ import annotations
 
+import os
+from collections.abc import Mapping
 from dataclasses import dataclass
 from pathlib import Path
 from types import TracebackType
@@ -22,6 +24,7 @@ from cogarch.scenario.model import MAX_STEPS, SEED_BOUND
 from cogarch.files import (
     MAX_JSON_INT,
     PendingFile,
+    committed_mode,
     dumps_strict,
     loads_json,
     output_error,
@@ -46,17 +49,33 @@ class Trace:
 class TraceWriter:
     """An event sink that writes JSON lines; use as a context manager around the run.
 
-    Leaving the block normally renames the file into place; an exception removes it.
+    Leaving the block normally renames the file into place; an exception removes it. With
+    ``partial`` (a checkpointed run) the lines go to that named file instead, which an
+    exception keeps, so that a run continued from a checkpoint (``resume``, the checkpoint's
+    :meth:`mark`) cuts it back to the checkpoint's step and appends from there.
     """
 
-    def __init__(self, path: Path, header: dict[str, Any]) -> None:
+    def __init__(
+        self,
+        path: Path,
+        header: dict[str, Any],
+        *,
+        partial: Path | None = None,
+        resume: Mapping[str, int] | None = None,
+    ) -> None:
         self.path = Path(path)
         self.header = {"format": TRACE_FORMAT, "version": TRACE_VERSION, **header}
         self._fh: IO[str] | None = None
         self._pending: PendingFile | None = None
+        self._partial = None if partial is None else Path(partial)
+        self._resume = resume
+        self._marked = resume is not None  # a checkpoint refers to the partial file
         self.count = 0
 
     def __enter__(self) -> TraceWriter:
+        if self._partial is not None:
+            self._open_partial(self._partial)
+            return self
         self._pending = PendingFile(self.path)
         try:
             self._fh = self._pending.tmp.open("w", encoding="utf-8")
@@ -65,6 +84,55 @@ class TraceWriter:
             raise output_error(self.path, exc) from None
         self._write(dumps_strict(self.header, where=self.path))
         return self
+
+    def _open_partial(self, partial: Path) -> None:
+        """Start ``partial`` afresh, or cut it back to the resumed checkpoint's mark."""
+        head = dumps_strict(self.header, where=self.path)
+        if self._resume is None:
+            try:
+                self._fh = partial.open("w", encoding="utf-8")
+            except OSError as exc:
+                raise output_error(partial, exc) from None
+            self._write(head)
+            return
+        size, count = int(self._resume["bytes"]), int(self._resume["events"])
+        try:
+            # killed after the finished trace was moved into place: continue that one
+            src = self.path if not partial.exists() and self.path.is_file() else partial
+            with src.open("rb") as fh:
+                first = fh.readline()
+                have = fh.seek(0, os.SEEK_END)
+                fh.seek(max(0, size - 1))
+                last = fh.read(1)
+            if first != (head + "\n").encode("utf-8") or have < size or last != b"\n":
+                raise TraceFileError(
+                    f"{src}: not the trace this checkpoint continues (it holds {have:,} bytes, "
+                    f"the checkpoint expects at least {size:,} of this run's trace); "
+                    "rerun without --resume"
+                )
+            if src != partial:
+                os.replace(src, partial)
+            os.truncate(partial, size)
+            self._fh = partial.open("a", encoding="utf-8")
+        except FileNotFoundError:
+            raise TraceFileError(
+                f"{partial}: the trace written before the checkpoint is missing, so it cannot "
+                "be continued; rerun without --resume"
+            ) from None
+        except OSError as exc:
+            raise output_error(partial, exc) from None
+        self.count = count
+
+    def mark(self) -> dict[str, int]:
+        """How far the file got (bytes, events), flushed: a checkpoint continues from here."""
+        assert self._fh is not None, "TraceWriter used outside its with-block"
+        try:
+            self._fh.flush()
+            size = os.fstat(self._fh.fileno()).st_size
+        except OSError as exc:
+            raise output_error(self._partial or self.path, exc) from None
+        self._marked = True
+        return {"bytes": size, "events": self.count}
 
     def __call__(self, event: StepEvent) -> None:
         assert self._fh is not None, "TraceWriter used outside its with-block"
@@ -96,6 +164,9 @@ class TraceWriter:
         self._close(keep=False)
 
     def _close(self, *, keep: bool) -> None:
+        if self._partial is not None:
+            self._close_partial(self._partial, keep=keep)
+            return
         fh, self._fh = self._fh, None
         pending, self._pending = self._pending, None
         try:
@@ -113,6 +184,23 @@ class TraceWriter:
             raise
         if pending is not None:
             pending.commit() if keep else pending.discard()
+
+
+    def _close_partial(self, partial: Path, *, keep: bool) -> None:
+        """Finished: the partial file becomes the trace; otherwise it stays for a resume (or
+        goes, when no checkpoint refers to it yet)."""
+        fh, self._fh = self._fh, None
+        try:
+            if fh is not None:
+                fh.close()
+            if not keep and not self._marked:
+                partial.unlink(missing_ok=True)
+            if keep:
+                os.chmod(partial, committed_mode())
+                os.replace(partial, self.path)
+        except OSError as exc:
+            if keep:
+                raise output_error(self.path, exc) from None
 
 
 #: Largest trace file read (about 1.5 million paper-6 ML steps); see docs/trace-and-graphs.md.
