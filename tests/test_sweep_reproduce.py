@@ -103,10 +103,12 @@ def test_setup_plans_the_union_of_both_figures():
         ("falcon@cogarch-0.1", "graded"),
         ("q", "graded"),
         ("dyna", "graded"),
+        ("dqn", "graded"),
+        ("ppo", "graded"),
         ("oracle", "graded"),
         ("random", "graded"),
     }
-    assert len(tasks) == len({t.run_id for t in tasks}) == 2 * 3 * 10
+    assert len(tasks) == len({t.run_id for t in tasks}) == 2 * 3 * 12
     assert rp.Setup().command(2) == "python tools/reproduce_paper.py --seeds 5 --workers 2"
     assert rp.Setup().command(2, work=Path("runs/reproduce"), docs=Path("docs")) == (
         "python tools/reproduce_paper.py --seeds 5 --workers 2")

@@ -54,11 +54,13 @@ def _sizes(
 
 def _check_installed(name: str, names: list[str]) -> None:
     """Fail before any run when an agent cannot be made here (dqn, ppo: torch and SB3 missing)."""
-    from cogarch.agents import agent_entry
+    from cogarch.agents import AgentSpec, make_agent
+    from cogarch.scenario.builtin import chain_scenario
+    from cogarch.world import World
 
-    cls, params = agent_entry(name.split("@")[0]).classes()
+    spec = AgentSpec.parse(name)
     try:
-        cls(params())
+        make_agent(spec.name, rules=World(chain_scenario(2)).rules)
     except UsageError as exc:
         rest = ",".join(n for n in names if n != name) or "falcon"
         raise UsageError(
