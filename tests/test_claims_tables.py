@@ -96,3 +96,6 @@ def test_numbers_for_the_conclusions_come_from_the_same_records():
     assert num.fig2[("paper", 6)] == (150.0, 250.0)
     assert num.tails[("ML extended", 6)] == pytest.approx(0.05)
     assert num.ratios[("TD-FALCON", "ML paper", 6)] == pytest.approx(4.0)
+    # What the best-RL sentence quotes: the RL agents' tails and the scale agents' (no random here).
+    assert num.tails[("TD-FALCON", 6)] == pytest.approx(0.5)
+    assert ("oracle (scarce 0.5)", 6) in num.tails and ("random", 6) not in num.tails

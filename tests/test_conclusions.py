@@ -83,16 +83,18 @@ def test_the_best_rl_agent_is_the_lowest_tail_at_each_size_and_the_verdict_follo
          ("A", "ML paper", 18): 7.2, ("B", "ML paper", 18): 4.8},
     )
     text = best_rl_sentence(num)
-    assert "A at 6 levels (tail pain 0.3000, 2.5 x ML paper)" in text
-    assert "B at 18 levels (tail pain 0.6000, 4.8 x ML paper)" in text
+    assert "A at 6 levels (tail pain 0.3000; 2.5 x ML paper)" in text
+    assert "B at 18 levels (tail pain 0.6000; 4.8 x ML paper)" in text
+    assert f"cap over ML paper's tail pain ({1 / 0.1201:.3g} at 6 levels, 8 at 18 levels)" in text
     assert "stays below the best RL agent's at every size" in text
     assert "ratio grows with the size (2.5 at 6 levels, 4.8 at 18)" in text
     assert text in conclusions(num)
 
     beaten = best_rl_sentence(_with_rl(
-        {("A", 6): 0.1, ("A", 18): 0.9},
+        {("A", 6): 0.1, ("A", 18): 0.9, ("random", 6): 0.55},
         {("A", "ML paper", 6): 0.83, ("A", "ML paper", 18): 0.7},
     ))
     assert "does not survive against it: at 6, 18 levels" in beaten
+    assert "A at 6 levels (tail pain 0.1000, random 0.5500; 0.83 x ML paper)" in beaten
     assert "does not grow" in beaten
     assert best_rl_sentence(_numbers(8_695.0)) == ""  # no RL tails: no sentence

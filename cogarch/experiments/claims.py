@@ -34,7 +34,9 @@ LABELS = {
     "ml@paper": "ML paper",
     "ml@extended": "ML extended",
     "falcon": "TD-FALCON",
+    "falcon@cogarch-0.1": "TD-FALCON (cogarch 0.1)",
     "q": "Q-learning",
+    "dyna": "Dyna-Q",
     "dqn": "DQN",
     "ppo": "maskable PPO",
     "oracle": "oracle (scarce 0.5)",
@@ -261,6 +263,9 @@ def numbers(
                 g, _ = tail_ratio(records, name, rl, agent)
                 if np.isfinite(g):
                     ratios[(label(rl), label(agent), n)] = g
+        for agent in SCALE:
+            if rs := aggregate.select(records, scenario=name, agent=agent, mode="graded"):
+                tails[(label(agent), n)] = float(np.mean([r["tail_pain"] for r in rs]))
     levels = tuple(scenarios)
     return Numbers(
         levels=levels,

@@ -139,7 +139,8 @@ def conclusions(num: Numbers) -> list[str]:
 
 def best_rl_sentence(num: Numbers, ml: str = "ML paper") -> str:
     """The paper's claim against the best RL agent we ran at each size (lowest mean tail pain):
-    does ML's tail pain stay below it, and does the gap grow with the number of levels?"""
+    does ML's tail pain stay below it, does the gap grow with the number of levels, and how
+    close is that agent to random and to the largest ratio the pain cap allows?"""
     best: dict[int, tuple[str, float, float]] = {}
     for n in num.levels:
         got = [(num.tails[(rl, n)], rl) for rl in num.rl_agents
@@ -149,8 +150,13 @@ def best_rl_sentence(num: Numbers, ml: str = "ML paper") -> str:
             best[n] = (rl, tail, num.ratios[(rl, ml, n)])
     if not best:
         return ""
-    which = "; ".join(f"{rl} at {n} levels (tail pain {t:.4f}, {r:.3g} x {ml})"
-                      for n, (rl, t, r) in best.items())
+
+    def at(n: int) -> str:
+        rl, t, r = best[n]
+        rand = num.tails.get(("random", n))
+        vs = "" if rand is None else f", random {rand:.4f}"
+        return f"{rl} at {n} levels (tail pain {t:.4f}{vs}; {r:.3g} x {ml})"
+
     behind = [n for n, (_, _, r) in best.items() if r <= 1.0]
     if behind:
         verdict = (
@@ -164,17 +170,26 @@ def best_rl_sentence(num: Numbers, ml: str = "ML paper") -> str:
             "first half of the paper's claim survives"
         )
     sizes = sorted(best)
-    first, last = best[sizes[0]][2], best[sizes[-1]][2]
+    lo, hi = sizes[0], sizes[-1]
     if len(sizes) > 1:
+        first, last = best[lo][2], best[hi][2]
         trend = "grows" if last > first else "does not grow"
         verdict += (
-            f"; the best RL / ML ratio {trend} with the size ({first:.3g} at {sizes[0]} levels, "
-            f"{last:.3g} at {sizes[-1]}), where the paper's grows from "
-            f"{num.paper_ratio.get(sizes[0], '-')} to {num.paper_ratio.get(sizes[-1], '-')}"
+            f"; the best RL / ML ratio {trend} with the size ({first:.3g} at {lo} levels, "
+            f"{last:.3g} at {hi}), where the paper's grows from "
+            f"{num.paper_ratio.get(lo, '-')} to {num.paper_ratio.get(hi, '-')}"
         )
+        ceiling = [(n, num.cap / num.tails[(ml, n)]) for n in (lo, hi) if (ml, n) in num.tails]
+        if ceiling:
+            verdict += (
+                f"; no agent can show more than the pain cap over {ml}'s tail pain ("
+                + ", ".join(f"{c:.3g} at {n} levels" for n, c in ceiling)
+                + "), so a ratio near it means an RL agent near the cap"
+            )
     return (
         f"The best RL agent of the {len(num.rl_agents)} we ran, by mean tail pain at each size: "
-        f"{which}; {verdict}."
+        + "; ".join(at(n) for n in sizes)
+        + f"; {verdict}."
     )
 
 
