@@ -31,7 +31,9 @@ LABELS = {
     "ml@paper": "ML (paper)",
     "ml@extended": "ML (extended)",
     "falcon": "TD-FALCON (RL)",
+    "falcon@cogarch-0.1": "TD-FALCON (cogarch 0.1)",
     "q": "Q-learning",
+    "dyna": "Dyna-Q",
     "dqn": "DQN",
     "ppo": "maskable PPO",
     "oracle": "oracle",
@@ -233,9 +235,11 @@ def fig3(
     mode: str = "graded",
     thresholds: Mapping[int, float] | None = None,
     title: str = "Fig. 3: moving average of $P_p$ (mean over seeds, band = min..max)",
+    shared_legend: bool = False,
 ) -> None:
     """Moving average of P_p for each agent, one panel per level, with the seeds' spread; the
-    first ML agent named marks when it had learned every dependency."""
+    first ML agent named marks when it had learned every dependency. ``shared_legend``: one
+    legend under the panels instead of one per panel (for many agents)."""
     ml = next((a for a in agents if a.split("@")[0] == "ml"), "ml")
     fig, panels = _panels(sorted(scenarios))
     for ax, letter, n in panels:
@@ -248,6 +252,11 @@ def fig3(
         _pain_axes(
             ax, bands, threshold=(thresholds or {}).get(n), title=f"{letter}) {n} levels, {mode}"
         )
+        if shared_legend and (legend := ax.get_legend()) is not None:
+            legend.remove()
+    if shared_legend and panels:
+        handles, names = panels[0][0].get_legend_handles_labels()
+        fig.legend(handles, names, loc="outside lower center", ncol=5, fontsize="small")
     fig.suptitle(title)
     save(fig, path)
 

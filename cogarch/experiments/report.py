@@ -55,6 +55,7 @@ def write_figures(rep: Reproduction, folder: Path) -> dict[str, Path]:
         agents=tuple(dict.fromkeys((HEADLINE_ML, *setup.rl_agents, *CONTEXT))),
         thresholds=thresholds,
         title="Fig. 3, every agent: moving average of $P_p$ (mean over seeds, band = min..max)",
+        shared_legend=True,
     )
     plots.fig4(
         records, paths["fig4"], scenarios=scenarios, numerator=setup.baseline,
