@@ -23,7 +23,7 @@ import numpy as np
 from pydantic import Field
 
 from cogarch.agents.base import AgentParams
-from cogarch.agents.deep.torchutil import NetArch, configure_torch, require_rl, seeded
+from cogarch.agents.deep.torchutil import NetArch, offline_model, require_rl, seeded
 from cogarch.gym.observation import ObservationLayout, RewardMode, step_reward
 from cogarch.events import EventSink, Reason, StepEvent
 from cogarch.world import Knowledge, Observation
@@ -78,45 +78,35 @@ class DQNAgent:
         self, *, knowledge: Knowledge, rng: np.random.Generator, emit: EventSink | None = None
     ) -> None:
         import torch
-        from gymnasium import spaces
         from stable_baselines3 import DQN
-        from stable_baselines3.common.logger import Logger
 
-        configure_torch()
         self._torch = torch
         self._k, self._rng, self._emit = knowledge, rng, emit
         self.layout = ObservationLayout(knowledge)
         p = self.params
         self.total_steps = max(1, knowledge.steps)
-        low, high = self.layout.bounds()
-        with seeded(rng):
-            model = DQN(
-                "MlpPolicy",
-                env=None,  # type: ignore[arg-type]  # spaces set below, as SB3's load does
-                learning_rate=p.learning_rate,
-                # A buffer longer than the run never wraps, so this changes nothing but memory.
-                buffer_size=min(p.buffer_size, self.total_steps),
-                learning_starts=p.learning_starts,
-                batch_size=p.batch_size,
-                tau=p.tau,
-                gamma=p.gamma,
-                train_freq=p.train_freq,
-                gradient_steps=p.gradient_steps,
-                target_update_interval=p.target_update_interval,
-                exploration_fraction=p.exploration_fraction,
-                exploration_initial_eps=p.exploration_initial_eps,
-                exploration_final_eps=p.exploration_final_eps,
-                max_grad_norm=p.max_grad_norm,
-                policy_kwargs={"net_arch": list(p.net_arch)},
-                device="cpu",
-                _init_setup_model=False,
-            )
-            model.observation_space = spaces.Box(low=low, high=high, dtype=np.float32)
-            model.action_space = spaces.Discrete(knowledge.n_actions)
-            model.n_envs = 1
-            model._setup_model()
-        model.set_logger(Logger(folder=None, output_formats=[]))
-        model._total_timesteps = self.total_steps
+        model = offline_model(
+            DQN,
+            layout=self.layout,
+            n_actions=knowledge.n_actions,
+            total_steps=self.total_steps,
+            rng=rng,
+            net_arch=p.net_arch,
+            learning_rate=p.learning_rate,
+            # A buffer longer than the run never wraps, so this changes nothing but memory.
+            buffer_size=min(p.buffer_size, self.total_steps),
+            learning_starts=p.learning_starts,
+            batch_size=p.batch_size,
+            tau=p.tau,
+            gamma=p.gamma,
+            train_freq=p.train_freq,
+            gradient_steps=p.gradient_steps,
+            target_update_interval=p.target_update_interval,
+            exploration_fraction=p.exploration_fraction,
+            exploration_initial_eps=p.exploration_initial_eps,
+            exploration_final_eps=p.exploration_final_eps,
+            max_grad_norm=p.max_grad_norm,
+        )
         model.exploration_rate = p.exploration_initial_eps
         self.model = model
         self._x: np.ndarray | None = None
@@ -159,7 +149,7 @@ class DQNAgent:
         r = step_reward(before, after, p.reward)
         epsilon = self.epsilon
         td = self._td_error(x, action, r, x_next) if self._emit is not None else None
-        m.replay_buffer.add(  # type: ignore[union-attr]
+        m.replay_buffer.add(
             x[None], x_next[None], np.array([action]), np.array([r]), np.array([False]), [{}]
         )
         m.num_timesteps += 1

@@ -21,7 +21,7 @@ import numpy as np
 from pydantic import Field
 
 from cogarch.agents.base import AgentParams
-from cogarch.agents.deep.torchutil import NetArch, configure_torch, require_rl, seeded
+from cogarch.agents.deep.torchutil import NetArch, offline_model, require_rl, seeded
 from cogarch.gym.observation import ObservationLayout, RewardMode, step_reward
 from cogarch.events import EventSink, Reason, StepEvent
 from cogarch.world import Knowledge, Observation
@@ -67,43 +67,33 @@ class PPOAgent:
         self, *, knowledge: Knowledge, rng: np.random.Generator, emit: EventSink | None = None
     ) -> None:
         import torch
-        from gymnasium import spaces
         from sb3_contrib import MaskablePPO
-        from stable_baselines3.common.logger import Logger
 
-        configure_torch()
         self._torch = torch
         self._k, self._rng, self._emit = knowledge, rng, emit
         self.layout = ObservationLayout(knowledge)
         p = self.params
         self.total_steps = max(1, knowledge.steps)
-        low, high = self.layout.bounds()
-        with seeded(rng):
-            model = MaskablePPO(
-                "MlpPolicy",
-                env=None,  # type: ignore[arg-type]  # spaces set below, as SB3's load does
-                learning_rate=p.learning_rate,
-                n_steps=p.n_steps,
-                batch_size=p.batch_size,
-                n_epochs=p.n_epochs,
-                gamma=p.gamma,
-                gae_lambda=p.gae_lambda,
-                clip_range=p.clip_range,
-                normalize_advantage=p.normalize_advantage,
-                ent_coef=p.ent_coef,
-                vf_coef=p.vf_coef,
-                max_grad_norm=p.max_grad_norm,
-                target_kl=p.target_kl,
-                policy_kwargs={"net_arch": list(p.net_arch)},
-                device="cpu",
-                _init_setup_model=False,
-            )
-            model.observation_space = spaces.Box(low=low, high=high, dtype=np.float32)
-            model.action_space = spaces.Discrete(knowledge.n_actions)
-            model.n_envs = 1
-            model._setup_model()
-        model.set_logger(Logger(folder=None, output_formats=[]))
-        model._total_timesteps = self.total_steps
+        model = offline_model(
+            MaskablePPO,
+            layout=self.layout,
+            n_actions=knowledge.n_actions,
+            total_steps=self.total_steps,
+            rng=rng,
+            net_arch=p.net_arch,
+            learning_rate=p.learning_rate,
+            n_steps=p.n_steps,
+            batch_size=p.batch_size,
+            n_epochs=p.n_epochs,
+            gamma=p.gamma,
+            gae_lambda=p.gae_lambda,
+            clip_range=p.clip_range,
+            normalize_advantage=p.normalize_advantage,
+            ent_coef=p.ent_coef,
+            vf_coef=p.vf_coef,
+            max_grad_norm=p.max_grad_norm,
+            target_kl=p.target_kl,
+        )
         model.policy.set_training_mode(False)
         self.model = model
         self._episode_start = True

@@ -13,12 +13,13 @@ from __future__ import annotations
 import importlib.util
 from collections.abc import Iterator
 from contextlib import contextmanager
-from typing import Annotated
+from typing import Annotated, Any
 
 import numpy as np
 from pydantic import BeforeValidator, Field
 
 from cogarch.errors import UsageError
+from cogarch.gym.observation import ObservationLayout
 
 #: Hidden layer sizes of a deep agent's networks: 1 to 8 layers of 1 to 4,096 units (YAML lists
 #: accepted).
@@ -71,3 +72,42 @@ def configure_torch() -> None:
     if torch.get_num_threads() != 1:
         torch.set_num_threads(1)
     torch.distributions.Distribution.set_default_validate_args(False)
+
+
+def offline_model(
+    model_cls: Any,
+    *,
+    layout: ObservationLayout,
+    n_actions: int,
+    total_steps: int,
+    rng: np.random.Generator,
+    net_arch: tuple[int, ...],
+    **kwargs: Any,
+) -> Any:
+    """An SB3 model with no environment: spaces from ``layout``, seeded networks, no logging.
+
+    Built as SB3's ``load`` builds one (``_init_setup_model=False``, then the spaces, then
+    ``_setup_model``), on the CPU, inside :func:`seeded` so its initial weights come from
+    ``rng``, after :func:`configure_torch`; ``kwargs`` are the algorithm's own hyperparameters.
+    """
+    from gymnasium import spaces
+    from stable_baselines3.common.logger import Logger
+
+    configure_torch()
+    low, high = layout.bounds()
+    with seeded(rng):
+        model = model_cls(
+            "MlpPolicy",
+            env=None,  # spaces set below, as SB3's load does
+            **kwargs,
+            policy_kwargs={"net_arch": list(net_arch)},
+            device="cpu",
+            _init_setup_model=False,
+        )
+        model.observation_space = spaces.Box(low=low, high=high, dtype=np.float32)
+        model.action_space = spaces.Discrete(n_actions)
+        model.n_envs = 1
+        model._setup_model()
+    model.set_logger(Logger(folder=None, output_formats=[]))
+    model._total_timesteps = total_steps
+    return model
