@@ -14,14 +14,20 @@ from cogarch.cli import tables
 from cogarch.cli.common import check_writable, console, flags, print_note, warn_scenario
 from cogarch.cli.main import app
 from cogarch.cli.options import (
-    SET_HELP,
     backend_from_flags,
+    backend_option,
+    connect_timeout_option,
     fmt_stat,
     has_graph,
+    mode_option,
     parse_sets,
     progress_bar,
+    scheduler_option,
+    seed_list_option,
+    set_option,
     split_ints,
     split_names,
+    workers_option,
 )
 from cogarch.errors import UsageError
 from cogarch.text import escape_controls
@@ -95,23 +101,19 @@ def compare(
     scenario: str = typer.Argument(..., help="Scenario file or built-in name (paper-6, ...)."),
     agents: str = typer.Option("ml,falcon", "--agents", help="Agents, first is the reference."),
     seeds: int | None = typer.Option(None, "--seeds", help="Number of seeds (default 5)."),
-    seed_list: str | None = typer.Option(None, "--seed-list", help="Explicit seeds, e.g. 1,2,3."),
+    seed_list: str | None = seed_list_option(),
     base_seed: int = typer.Option(0, "--base-seed", help="Root of the derived seeds."),
-    mode: str | None = typer.Option(None, "--mode", help="normal or graded (default: the file's)."),
+    mode: str | None = mode_option(),
     steps: int | None = typer.Option(None, "--steps", help="Steps per run (default: the file's)."),
     plot: Path | None = typer.Option(None, "--plot", help="Write the curves as a PNG here."),
     out: Path | None = typer.Option(
         None, "--out", "-o", help="Keep run files, summary and manifest in this folder (resumable)."
     ),
-    workers: int | None = typer.Option(
-        None, "--workers", "-w", help="Parallel runs (default: CPU count)."
-    ),
-    backend: str = typer.Option("local", "--backend", help="local (process pool) or dask."),
-    scheduler: str | None = typer.Option(None, "--scheduler", help="Dask scheduler address."),
-    connect_timeout: float = typer.Option(
-        10.0, "--connect-timeout", help="Seconds to wait for the Dask scheduler."
-    ),
-    set_values: list[str] | None = typer.Option(None, "--set", help=SET_HELP),
+    workers: int | None = workers_option(),
+    backend: str = backend_option(),
+    scheduler: str | None = scheduler_option(),
+    connect_timeout: float = connect_timeout_option(),
+    set_values: list[str] | None = set_option(),
     quiet: bool = typer.Option(False, "--quiet", "-q", help="No progress bar, no tables."),
 ) -> None:
     """Compare agents on one scenario over seeds: curves with spread, ratio curve, a table."""

@@ -7,10 +7,50 @@ from collections.abc import Callable, Iterator
 from contextlib import contextmanager
 from typing import Any
 
+import typer
+
 from cogarch.cli.common import err_console
 from cogarch.errors import UsageError
 
 SET_HELP = "Agent parameter KEY=VALUE (or AGENT.KEY=VALUE); repeatable."
+
+
+# The options several commands declare, each declared here once (a fresh typer.Option per use).
+def workers_option(
+    default: int | None = None, *, help: str = "Parallel runs (default: CPU count)."
+) -> Any:
+    """``--workers/-w N``: how many runs at once."""
+    return typer.Option(default, "--workers", "-w", help=help)
+
+
+def backend_option() -> Any:
+    """``--backend local|dask``."""
+    return typer.Option("local", "--backend", help="local (process pool) or dask.")
+
+
+def scheduler_option(*, help: str = "Dask scheduler address.") -> Any:
+    """``--scheduler ADDRESS`` of a Dask cluster."""
+    return typer.Option(None, "--scheduler", help=help)
+
+
+def connect_timeout_option() -> Any:
+    """``--connect-timeout SECONDS`` for the Dask scheduler."""
+    return typer.Option(10.0, "--connect-timeout", help="Seconds to wait for the Dask scheduler.")
+
+
+def set_option() -> Any:
+    """``--set KEY=VALUE``, repeatable: agent parameters."""
+    return typer.Option(None, "--set", help=SET_HELP)
+
+
+def mode_option() -> Any:
+    """``--mode normal|graded``, defaulting to the scenario file's."""
+    return typer.Option(None, "--mode", help="normal or graded (default: the file's).")
+
+
+def seed_list_option() -> Any:
+    """``--seed-list LIST``: explicit seeds."""
+    return typer.Option(None, "--seed-list", help="Explicit seeds, e.g. 1,2,3.")
 
 
 def split_names(value: str | None, flag: str) -> list[str] | None:

@@ -8,7 +8,16 @@ import typer
 
 from cogarch.cli.common import console, err_console
 from cogarch.cli.main import app
-from cogarch.cli.options import backend_from_flags, progress_bar, split_ints, split_names
+from cogarch.cli.options import (
+    backend_from_flags,
+    backend_option,
+    connect_timeout_option,
+    progress_bar,
+    scheduler_option,
+    split_ints,
+    split_names,
+    workers_option,
+)
 from cogarch.errors import UsageError
 
 
@@ -105,12 +114,10 @@ def reproduce(
     ),
     work: Path = typer.Option(Path("runs/reproduce"), "--work", help="Sweep folder (resumable)."),
     docs: Path = typer.Option(Path("docs"), "--docs", help="Where results.md and figures/ go."),
-    workers: int = typer.Option(2, "--workers", "-w", help="Parallel runs."),
-    backend: str = typer.Option("local", "--backend", help="local (process pool) or dask."),
-    scheduler: str | None = typer.Option(None, "--scheduler", help="Dask scheduler address."),
-    connect_timeout: float = typer.Option(
-        10.0, "--connect-timeout", help="Seconds to wait for the Dask scheduler."
-    ),
+    workers: int = workers_option(2, help="Parallel runs."),
+    backend: str = backend_option(),
+    scheduler: str | None = scheduler_option(),
+    connect_timeout: float = connect_timeout_option(),
     fresh: bool = typer.Option(False, "--fresh", help="Delete earlier run files in --work first."),
     quiet: bool = typer.Option(False, "--quiet", "-q", help="No progress bar."),
 ) -> None:

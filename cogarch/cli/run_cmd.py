@@ -18,7 +18,7 @@ from cogarch.cli.common import (
     err_console,
     warn_scenario,
 )
-from cogarch.cli.options import SET_HELP, parse_sets
+from cogarch.cli.options import mode_option, parse_sets, set_option
 from cogarch.files import write_json_atomic
 from cogarch.cli.main import app
 from cogarch.errors import UsageError
@@ -74,7 +74,7 @@ def run(
     agent: str = typer.Option(
         "ml", "--agent", "-a", help="Agent: ml, falcon, q, oracle, random (NAME@PRESET: a preset)."
     ),
-    mode: str | None = typer.Option(None, "--mode", help="normal or graded (default: the file's)."),
+    mode: str | None = mode_option(),
     steps: int | None = typer.Option(None, "--steps", help="Steps to run (default: the file's)."),
     seed: int | None = typer.Option(None, "--seed", help="Seed (default: the file's)."),
     out: Path | None = typer.Option(None, "--out", "-o", help="Write the result JSON here."),
@@ -98,7 +98,7 @@ def run(
         "--save-graph",
         help="Write the learned concept graph (.json .graphml .gexf .dot .mmd).",
     ),
-    set_values: list[str] | None = typer.Option(None, "--set", help=SET_HELP),
+    set_values: list[str] | None = set_option(),
     load_graph: Path | None = typer.Option(
         None,
         "--load-graph",

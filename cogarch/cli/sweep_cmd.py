@@ -11,14 +11,19 @@ from rich.table import Table
 from cogarch.cli import tables
 from cogarch.cli.common import console, err_console, print_note
 from cogarch.cli.options import (
-    SET_HELP,
     backend_from_flags,
+    backend_option,
+    connect_timeout_option,
     fmt_stat,
     has_graph,
     parse_sets,
     progress_bar,
+    scheduler_option,
+    seed_list_option,
+    set_option,
     split_ints,
     split_names,
+    workers_option,
 )
 from cogarch.cli.main import app
 from cogarch.errors import UsageError
@@ -79,7 +84,7 @@ def sweep(
     seeds: int | None = typer.Option(
         None, "--seeds", help="Number of seeds, derived from --base-seed (default 5)."
     ),
-    seed_list: str | None = typer.Option(None, "--seed-list", help="Explicit seeds, e.g. 1,2,3."),
+    seed_list: str | None = seed_list_option(),
     base_seed: int | None = typer.Option(
         None, "--base-seed", help="Root of the derived seeds (default 0)."
     ),
@@ -92,17 +97,13 @@ def sweep(
     out: Path | None = typer.Option(
         None, "--out", "-o", help="Output folder (default: runs/NAME)."
     ),
-    workers: int | None = typer.Option(
-        None, "--workers", "-w", help="Parallel runs (default: CPU count)."
+    workers: int | None = workers_option(),
+    backend: str = backend_option(),
+    scheduler: str | None = scheduler_option(
+        help="Dask scheduler address (default: a local Dask cluster)."
     ),
-    backend: str = typer.Option("local", "--backend", help="local (process pool) or dask."),
-    scheduler: str | None = typer.Option(
-        None, "--scheduler", help="Dask scheduler address (default: a local Dask cluster)."
-    ),
-    connect_timeout: float = typer.Option(
-        10.0, "--connect-timeout", help="Seconds to wait for the Dask scheduler."
-    ),
-    set_values: list[str] | None = typer.Option(None, "--set", help=SET_HELP),
+    connect_timeout: float = connect_timeout_option(),
+    set_values: list[str] | None = set_option(),
     quiet: bool = typer.Option(False, "--quiet", "-q", help="No progress bar, no table."),
 ) -> None:
     """Run a sweep in parallel; rerunning the same sweep skips the runs already finished."""
