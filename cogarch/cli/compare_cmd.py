@@ -38,7 +38,7 @@ CHECKPOINTS = 8
 
 def comparison_table(cmp: Any) -> Table:
     """Per agent: learned_all_at, converged_at, tail pain, and the tail ratio to the first agent."""
-    from cogarch.experiments.aggregate import geometric_mean
+    from cogarch.experiments.aggregate import ratio_text
 
     ratios = cmp.tail_ratios()
     table = tables.table(
@@ -52,15 +52,7 @@ def comparison_table(cmp: Any) -> Table:
     )
     for s in cmp.summaries():
         r = ratios.get(s.agent)
-        ratio = (
-            "-"
-            if r is None
-            else (
-                f"{geometric_mean(r):.3g} [{np.nanmin(r):.3g}-{np.nanmax(r):.3g}]"
-                if len(r) > 1
-                else f"{r[0]:.3g}"
-            )
-        )
+        ratio = "-" if r is None else ratio_text(r) if len(r) > 1 else f"{r[0]:.3g}"
         table.add_row(
             s.agent,
             fmt_stat(s.learned_all_at, applies=has_graph(cmp.records[s.agent])),

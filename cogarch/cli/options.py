@@ -149,8 +149,7 @@ def fmt_stat(stat: Any, *, applies: bool = True) -> str:
         return NO_GRAPH
     if stat.count == 0:
         return f"never 0/{stat.runs}"
-    spread = f" [{stat.lo:,}-{stat.hi:,}]" if stat.count > 1 else ""
-    return f"{stat.median:,.0f}{spread} {stat.count}/{stat.runs}"
+    return f"{stat.spread_text()} {stat.count}/{stat.runs}"
 
 
 def parse_sets(values: list[str] | None, agents: list[str]) -> dict[str, dict[str, Any]]:

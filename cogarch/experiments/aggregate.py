@@ -121,6 +121,11 @@ class Stat:
             return cls(0, len(values), None, None, None)
         return cls(len(have), len(values), float(median(have)), min(have), max(have))
 
+    def spread_text(self) -> str:
+        """``median [min-max]`` of the runs that have a count (no spread for one run)."""
+        spread = f" [{self.lo:,}-{self.hi:,}]" if self.count > 1 else ""
+        return f"{self.median:,.0f}{spread}"
+
 
 @dataclass(frozen=True)
 class AgentSummary:
@@ -157,3 +162,9 @@ def select(records: Iterable[Record], **match: Any) -> list[Record]:
 def geometric_mean(values: Sequence[float]) -> float:
     vals = np.asarray([v for v in values if np.isfinite(v) and v > 0], dtype=float)
     return float(np.exp(np.log(vals).mean())) if len(vals) else float("nan")
+
+
+def ratio_text(ratios: Sequence[float]) -> str:
+    """``geometric mean [min-max]`` of paired ratios, to three significant digits."""
+    g = geometric_mean(ratios)
+    return f"{g:.3g} [{np.nanmin(ratios):.3g}-{np.nanmax(ratios):.3g}]"

@@ -51,8 +51,7 @@ def label(agent: str) -> str:
 def steps_text(stat: aggregate.Stat) -> str:
     if stat.count == 0:
         return f"never (0/{stat.runs})"
-    spread = f" [{stat.lo:,}-{stat.hi:,}]" if stat.count > 1 else ""
-    return f"{stat.median:,.0f}{spread} ({stat.count}/{stat.runs})"
+    return f"{stat.spread_text()} ({stat.count}/{stat.runs})"
 
 
 def table(header: Sequence[str], rows: Sequence[Sequence[str]]) -> str:
@@ -165,8 +164,7 @@ def tail_ratio(records: Sequence[Record], name: str, rl: str, ml: str) -> tuple[
     if not a or not b:
         return float("nan"), "-"
     tails = aggregate.tail_ratios(a, b)
-    g = aggregate.geometric_mean(tails)
-    return g, f"{g:.3g} [{np.nanmin(tails):.3g}-{np.nanmax(tails):.3g}]"
+    return aggregate.geometric_mean(tails), aggregate.ratio_text(tails)
 
 
 FIG4_HEADER = (
