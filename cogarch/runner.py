@@ -42,6 +42,16 @@ PROGRESS_EVERY = 1_000
 Record = dict[str, Any]
 #: Keys of a result that depend on timing; everything else is deterministic.
 TIMING_KEYS = ("steps_per_second", "elapsed_seconds")
+#: A result's scalar outcome, in the order the run summary and a sweep's summary.csv list it.
+OUTCOME_KEYS = (
+    "seed",
+    "steps",
+    "learned_all_at",
+    "converged_at",
+    "tail_pain",
+    "mean_pain",
+    "threshold",
+)
 
 
 @dataclass

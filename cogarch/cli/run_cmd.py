@@ -37,6 +37,8 @@ CHECKPOINT_EVERY = 1_000
 
 def build_run_summary(record: dict) -> Table:
     """The rich table printed after a run."""
+    from cogarch.runner import OUTCOME_KEYS
+
     table = tables.table(
         "metric", "value", title=f"{record['agent']} on {record['scenario']} ({record['mode']})"
     )
@@ -48,16 +50,7 @@ def build_run_summary(record: dict) -> Table:
             return f"{v:,.0f}"
         return f"{v:,}" if isinstance(v, int) else f"{v:.4g}" if isinstance(v, float) else str(v)
 
-    for key in (
-        "seed",
-        "steps",
-        "learned_all_at",
-        "converged_at",
-        "tail_pain",
-        "mean_pain",
-        "threshold",
-        "steps_per_second",
-    ):
+    for key in (*OUTCOME_KEYS, "steps_per_second"):
         table.add_row(key, fmt(key, record[key]))
     if record.get("graph"):
         table.add_row(

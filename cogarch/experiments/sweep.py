@@ -30,7 +30,7 @@ from cogarch.errors import FieldError, UsageError
 from cogarch.experiments.backends import Backend
 from cogarch.experiments.records import MAX_RUN_FILE_BYTES, check_record, seal
 from cogarch.files import TEMP_PREFIX, loads_json, write_json_atomic, write_text_atomic
-from cogarch.runner import Record
+from cogarch.runner import OUTCOME_KEYS, Record
 from cogarch.runspec import RunSpec
 
 MANIFEST = "manifest.json"
@@ -44,13 +44,7 @@ SUMMARY_COLUMNS = (
     "mode",
     "agent",
     "seed_index",
-    "seed",
-    "steps",
-    "learned_all_at",
-    "converged_at",
-    "tail_pain",
-    "mean_pain",
-    "threshold",
+    *OUTCOME_KEYS,
     "graph_nodes",
     "graph_edges",
 )
