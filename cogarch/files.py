@@ -197,17 +197,28 @@ def loads_json(text: str | bytes, *, source: str, error: type[Exception]) -> Any
     return data
 
 
-def _unsafe_value(data: Any) -> str | None:
-    """Why ``data`` (parsed JSON) holds a value we refuse, or None. Iterative: no recursion."""
+def scalars(data: Any) -> Iterator[Any]:
+    """Every key and non-container value inside nested dicts, lists and tuples.
+
+    Iterative (no recursion, so any depth of JSON is safe); a depth-first order that is fixed
+    for the same data, so the first value a check refuses is always the same one.
+    """
     stack = [data]
     while stack:
         v = stack.pop()
         if isinstance(v, dict):
             stack.extend(v.keys())
             stack.extend(v.values())
-        elif isinstance(v, list):
+        elif isinstance(v, list | tuple):
             stack.extend(v)
-        elif isinstance(v, float):
+        else:
+            yield v
+
+
+def _unsafe_value(data: Any) -> str | None:
+    """Why ``data`` (parsed JSON) holds a value we refuse, or None."""
+    for v in scalars(data):
+        if isinstance(v, float):
             if not math.isfinite(v):
                 return "a number is too large (beyond the floating-point range)"
         elif isinstance(v, int) and not isinstance(v, bool):

@@ -29,6 +29,7 @@ from cogarch.files import (
     loads_json,
     output_error,
     read_utf8,
+    scalars,
 )
 from cogarch.text import escape_controls, shown
 
@@ -292,15 +293,8 @@ def _event_problem(event: StepEvent) -> str | None:
 
 def _control_text(data: Any) -> str | None:
     """A message when any string in ``data`` holds a control character (terminal safety)."""
-    stack = [data]
-    while stack:
-        v = stack.pop()
-        if isinstance(v, dict):
-            stack.extend(v.keys())
-            stack.extend(v.values())
-        elif isinstance(v, list | tuple):
-            stack.extend(v)
-        elif isinstance(v, str) and escape_controls(v) != v:
+    for v in scalars(data):
+        if isinstance(v, str) and escape_controls(v) != v:
             return f"text {shown(v)} holds control characters"
         elif isinstance(v, int) and not isinstance(v, bool) and abs(v) > MAX_JSON_INT:
             return f"an integer is too large (at most {MAX_JSON_INT} in magnitude)"
