@@ -6,6 +6,8 @@ moving average of P_p sampled every ``--every`` steps. An agent is ``NAME`` or `
 (the agent with parameter ``preset=PRESET``). ``--set key=value`` overrides one TD-FALCON
 parameter (repeatable) and ``--encoding`` its state encoding, for the settings compared in the
 doc; every falcon run also reports what its network looks like at the end (``--diagnose``).
+Each run is a :class:`~cogarch.runspec.RunSpec` executed on the library's backend (``--jobs 1``:
+in this process; more: a spawned process pool, as ``cogarch sweep`` runs).
 
     python tools/falcon_experiments.py --levels 6 10 --seeds 5 --jobs 2
     python tools/falcon_experiments.py --levels 6 --set discount=0.5 --agents falcon
@@ -17,22 +19,23 @@ from __future__ import annotations
 
 import argparse
 import json
-from concurrent.futures import ProcessPoolExecutor
+from functools import partial
 from typing import Any
 
 import numpy as np
 
-from cogarch.agents import AGENTS, Agent, agent_params, make_agent
+from cogarch.agents import AGENTS
 from cogarch.agents.dyna import DynaAgent
 from cogarch.agents.falcon import FalconParams, TDFalconAgent
 from cogarch.agents.falcon.fusion_art import complement
 from cogarch.agents.reinforcement import readings
+from cogarch.experiments.backends import make_backend
 from cogarch.metrics import moving_average
-from cogarch.runner import run
-from cogarch.runspec import parse_overrides
+from cogarch.runner import Record, run, run_spec
+from cogarch.runspec import RunSpec, parse_overrides
 from cogarch.scenario.builtin import chain_scenario
 from cogarch.scenario.model import Scenario
-from cogarch.world import Knowledge, Observation, World
+from cogarch.world import Knowledge, Observation
 
 #: State encodings tried in the diagnosis (``--encoding``).
 ENCODINGS = ("readings", "pain-weighted", "pain-only")
@@ -67,19 +70,16 @@ class EncodedFalcon(TDFalconAgent):
         return complement(self._raw(obs))
 
 
-def build(spec: str, sc: Scenario, overrides: dict[str, Any], encoding: str) -> str | Agent:
-    """``NAME`` or ``NAME@PRESET``; falcon with ``--set``/``--encoding`` changes applied."""
-    name, _, preset = spec.partition("@")
-    values: dict[str, Any] = {"preset": preset} if preset else {}
-    if name == "falcon":
-        values.update(overrides)
-    if not values and encoding == "readings":
-        return name
-    params = agent_params(name, values)
-    if name == "falcon" and encoding != "readings":
-        assert isinstance(params, FalconParams)
-        return EncodedFalcon(params, encoding)
-    return make_agent(name, params=params, rules=World(sc).rules)
+def task(
+    levels: int, agent: str, seed: int, overrides: dict[str, Any], steps: int | None
+) -> RunSpec:
+    """One run of ``agent`` (``NAME`` or ``NAME@PRESET``) on the graded chain; ``--set``
+    applies to falcon only."""
+    sc = chain_scenario(levels, mode="graded", steps=steps)
+    name = agent.partition("@")[0]
+    return RunSpec.build(
+        sc, agent=agent, seed=seed, overrides=overrides if name == "falcon" else None
+    )
 
 
 def network_stats(agent: TDFalconAgent, n_res: int) -> dict[str, Any]:
@@ -122,19 +122,22 @@ def coverage_stats(agent: DynaAgent) -> dict[str, Any]:
     }
 
 
-def one(job: tuple[int, str, int, dict[str, Any], int | None, int, str]) -> dict[str, Any]:
-    levels, spec, seed, overrides, steps, every, encoding = job
-    sc = chain_scenario(levels, mode="graded", steps=steps)
-    res = run(sc, build(spec, sc, overrides, encoding), seed=seed)
+def one(spec: RunSpec, *, every: int, encoding: str) -> Record:
+    """Run ``spec`` (falcon with the ``--encoding`` state encoding) and its table row."""
+    agent = None
+    if spec.agent == "falcon" and encoding != "readings":
+        params = spec.params()
+        assert isinstance(params, FalconParams)
+        agent = EncodedFalcon(params, encoding)
+    res = run_spec(spec, agent=agent)
     avg = moving_average(res.pain)
     n_res = len(res.world.rules.resources)
     extra = network_stats(res.agent, n_res) if isinstance(res.agent, TDFalconAgent) else {}
     if isinstance(res.agent, DynaAgent):
         extra = coverage_stats(res.agent)
     return {
-        "levels": levels,
-        "agent": spec,
-        "seed": seed,
+        "agent": spec.label,
+        "seed": spec.seed,
         "tail_pain": res.record["tail_pain"],
         "steps_per_second": res.record["steps_per_second"],
         "curve": [round(float(avg[t - 1]), 4) for t in range(every, len(avg) + 1, every)],
@@ -159,7 +162,6 @@ def eat_when_hungry() -> Scenario:
 
 def eat_report(seeds: int, overrides: dict[str, Any]) -> None:
     sc = eat_when_hungry()
-    rules = World(sc).rules
     for label, agent in (
         ("falcon", "falcon"),
         ("q", "q"),
@@ -167,13 +169,11 @@ def eat_report(seeds: int, overrides: dict[str, Any]) -> None:
         ("random", "random"),
         ("oracle", "oracle"),
     ):
-        tails = []
-        for seed in range(1, seeds + 1):
-            if agent == "falcon" and overrides:
-                agent_obj = make_agent("falcon", params=FalconParams(**overrides), rules=rules)
-                tails.append(run(sc, agent_obj, seed=seed).record["tail_pain"])
-            else:
-                tails.append(run(sc, agent, seed=seed).record["tail_pain"])
+        mine = overrides if agent == "falcon" else None
+        tails = [
+            run(sc, agent, seed=seed, overrides=mine).record["tail_pain"]
+            for seed in range(1, seeds + 1)
+        ]
         print(
             f"  {label:7s} " + " ".join(f"{t:.4f}" for t in tails) + f"  mean {np.mean(tails):.4f}"
         )
@@ -209,14 +209,18 @@ def main() -> None:
     skipped = sorted(set(args.agents) - set(agents))
     if skipped:
         print(f"not registered, skipped: {', '.join(skipped)}")
-    jobs = [
-        (lv, a, s, overrides, args.steps, args.every, args.encoding)
+    tasks = [
+        (lv, task(lv, a, s, overrides, args.steps))
         for lv in args.levels
         for a in agents
         for s in range(1, args.seeds + 1)
     ]
-    with ProcessPoolExecutor(max_workers=args.jobs) as pool:
-        rows = list(pool.map(one, jobs))
+    done: dict[str, Record] = {}
+    with make_backend("local", workers=max(1, args.jobs)) as backend:
+        fn = partial(one, every=args.every, encoding=args.encoding)
+        for spec, row in backend.map_unordered((t for _, t in tasks), fn):
+            done[spec.run_id] = row
+    rows = [{"levels": lv, **done[t.run_id]} for lv, t in tasks]
     if overrides or args.encoding != "readings":
         print(f"falcon overrides: {overrides}, encoding {args.encoding}")
     for lv in args.levels:

@@ -6,8 +6,10 @@
     python tools/ml_experiments.py speed [--repeats 3]             # steps/s on paper-18
     python tools/ml_experiments.py fig2 --set boredom_passes=0     # any MLParams override
 
-``fig2`` runs ``cogarch.runner.run(chain_scenario(n, mode=m), agent, seed=s)`` for the ML agent
-and the oracle at 6, 10, 14 and 18 levels in graded and normal mode. ``speed`` times the agent
+``fig2`` runs the ML agent, the oracle and the random agent on ``chain_scenario(n, mode=m)`` at
+6, 10, 14 and 18 levels in graded and normal mode, each run a :class:`~cogarch.runspec.RunSpec`
+executed on the library's backend (``--jobs 1``: in this process; more: a spawned process pool,
+as ``cogarch sweep`` runs). ``speed`` times the agent
 loop (act, world step, learn, the runner's bookkeeping) on paper-18 after learning: the steps
 from 25,000 to 50,000 of a 50,000-step run, through the runner's progress callback.
 """
@@ -18,18 +20,18 @@ import argparse
 import statistics
 import sys
 import time
-from concurrent.futures import ProcessPoolExecutor
+from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
-
 from cogarch.agents.ml import MLParams
+from cogarch.experiments.backends import make_backend
 from cogarch.experiments.paper import FIG2_LEARNED_ALL
-from cogarch.runspec import parse_overrides
-from cogarch.runner import run
+from cogarch.runner import Record, run
+from cogarch.runspec import RunSpec, parse_overrides
 from cogarch.scenario import load_scenario
-from cogarch.scenario.model import MODES
 from cogarch.scenario.builtin import PAPER_LEVELS, chain_scenario, level_names
+from cogarch.scenario.model import MODES, check_seed
 
 ROOT = Path(__file__).resolve().parents[1]
 #: Fig. 2 of the paper gives numbers in the text only for six levels.
@@ -37,33 +39,42 @@ OWN_SCENARIOS = ("household", "two-pains")
 
 
 def _seeds(text: str) -> list[int]:
+    """``1-5`` (inclusive) or ``3``: each seed checked against the scenario model's bound."""
     lo, _, hi = text.partition("-")
-    return list(range(int(lo), int(hi or lo) + 1))
+    return [check_seed(s) for s in range(int(lo), int(hi or lo) + 1)]
 
 
+#: One row of a table: (scenario kind, chain size, mode, seed, ML parameter overrides).
 Job = tuple[str, int, str, int, dict[str, Any]]
+#: The agents run for every row (``--set`` applies to ML only).
+ROW_AGENTS = ("ml", "oracle", "random")
 
 
-def _one(job: Job) -> dict[str, Any]:
+def _specs(job: Job) -> dict[str, RunSpec]:
+    """The row's runs, one spec per agent of :data:`ROW_AGENTS`."""
     kind, size, mode, seed, overrides = job
     sc = chain_scenario(size, mode=mode) if kind == "chain" else load_scenario(
         ROOT / "scenarios" / f"{kind}.yaml")
-    if overrides:
-        agents = dict(sc.agents)
-        agents["ml"] = {**agents.get("ml", {}), **overrides}
-        sc = sc.model_copy(update={"agents": agents})
-    ml = run(sc, "ml", mode=mode, seed=seed).record  # type: ignore[arg-type]
-    oracle = run(sc, "oracle", mode=mode, seed=seed).record  # type: ignore[arg-type]
-    random = run(sc, "random", mode=mode, seed=seed).record  # type: ignore[arg-type]
-    return {"kind": kind, "size": size, "mode": mode, "seed": seed, "ml": ml, "oracle": oracle,
-            "random": random}
+    return {
+        agent: RunSpec.build(
+            sc, agent=agent, mode=mode, seed=seed, overrides=overrides if agent == "ml" else None
+        )
+        for agent in ROW_AGENTS
+    }
 
 
-def _run_all(jobs: list[Job], workers: int) -> list[dict[str, Any]]:
-    if workers <= 1:
-        return [_one(j) for j in jobs]
-    with ProcessPoolExecutor(max_workers=workers) as pool:
-        return list(pool.map(_one, jobs))
+def _run_all(jobs: Sequence[Job], workers: int) -> list[dict[str, Any]]:
+    """Every job's rows, in job order, its runs executed on the library's local backend."""
+    specs = [_specs(j) for j in jobs]
+    records: dict[str, Record] = {}
+    with make_backend("local", workers=max(1, workers)) as backend:
+        for task, record in backend.map_unordered(s for row in specs for s in row.values()):
+            records[task.run_id] = record
+    return [
+        {"kind": kind, "size": size, "mode": mode, "seed": seed,
+         **{agent: records[spec.run_id] for agent, spec in row.items()}}
+        for (kind, size, mode, seed, _), row in zip(jobs, specs, strict=True)
+    ]
 
 
 def _median(values: list[float]) -> str:
