@@ -104,9 +104,10 @@ class PeerSettings:
         # Our default schedule follows the run's length, which the peer is not told (it runs a
         # few hundred steps for speed); it keeps its per-step decay unless one is set.
         decay = getattr(params, "epsilon_decay", None)
+        alpha = tuple(getattr(params, "choice_alpha", d.choice_alpha))
         return cls(
             rho=(float(vig[0]), d.rho[1], float(vig[2])),
-            choice_alpha=tuple(float(a) for a in getattr(params, "choice_alpha", d.choice_alpha)),
+            choice_alpha=(float(alpha[0]), float(alpha[1]), float(alpha[2])),
             beta=float(getattr(params, "beta", d.beta)),
             td_alpha=float(getattr(params, "td_alpha", d.td_alpha)),
             discount=float(getattr(params, "discount", d.discount)),

@@ -54,7 +54,7 @@ from cogarch.files import write_json_atomic
 from cogarch.errors import UsageError
 from cogarch.runner import PROGRESS_EVERY, run
 from cogarch.scenario.builtin import chain_scenario
-from cogarch.scenario.model import Scenario
+from cogarch.scenario.model import Scenario, check_mode
 from cogarch.world import World
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
@@ -200,7 +200,7 @@ def agent_size(agent: Agent) -> dict[str, Any]:
     table = getattr(agent, "table", None)  # tabular Q: one row per state seen
     if isinstance(table, dict):
         out["q_states"] = len(table)
-    model = getattr(agent, "model", None)  # dyna: states and (state, action) pairs modelled
+    model: Any = getattr(agent, "model", None)  # dyna: states and (state, action) pairs modelled
     if hasattr(model, "pairs") and hasattr(model, "q"):
         out["model_states"], out["model_pairs"] = len(model.q), int(model.pairs)
     value = getattr(agent, "actions_per_node", None)  # the artlib peer
@@ -234,8 +234,8 @@ def timed_run(
         tracemalloc.start()
     completed, record = True, None
     try:
-        result = run(scenario, agent, mode=mode, steps=steps, seed=seed, progress=clock,
-                     prepare=clock.begin)  # type: ignore[arg-type]
+        result = run(scenario, agent, mode=None if mode is None else check_mode(mode),
+                     steps=steps, seed=seed, progress=clock, prepare=clock.begin)
         record = result.record
     except (OverBudget, artlib_peer.PeerOverBudget):
         completed = False

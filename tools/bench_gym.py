@@ -16,6 +16,7 @@ from __future__ import annotations
 
 import statistics
 import time
+from collections.abc import Callable
 from typing import Any
 
 import numpy as np
@@ -82,8 +83,11 @@ def measure(*, levels: tuple[int, ...], env_steps: int, deep_steps: int, repeats
                            "repeats": repeats, "versions": versions(), "levels": {}}
     for n in levels:
         row: dict[str, Any] = {}
-        loops = {"world": (world_loop, {}), "env": (env_loop, {"make": False}),
-                 "gym.make": (env_loop, {"make": True})}
+        loops: dict[str, tuple[Callable[..., float], dict[str, Any]]] = {
+            "world": (world_loop, {}),
+            "env": (env_loop, {"make": False}),
+            "gym.make": (env_loop, {"make": True}),
+        }
         for key, (fn, kw) in loops.items():
             fn(n, mode, env_steps, seed, **kw)  # warm-up (imports, caches)
             rates = [fn(n, mode, env_steps, seed, **kw) for _ in range(repeats)]

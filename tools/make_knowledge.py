@@ -40,6 +40,7 @@ def scenario_of(name: str) -> Scenario:
 def learn(sc: Scenario, *, steps: int | None = None) -> nx.DiGraph:
     """The graph the ML agent learns on ``sc`` (its own seed and mode), with provenance."""
     result = run(sc, AGENT, steps=steps)
+    assert result.graph is not None, "the ML agent keeps a concept graph"
     graph = result.graph.copy()
     graph.graph.update(
         scenario=sc.name,

@@ -34,7 +34,7 @@ def median(values: list[int | None]) -> str:
     middle = keyed[(n - 1) // 2 : n // 2 + 1]
     if any(v is None for v in middle):
         return "never"
-    return f"{statistics.median(middle):,g}"
+    return f"{statistics.median([v for v in middle if v is not None]):,g}"
 
 
 def main() -> None:

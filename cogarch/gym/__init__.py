@@ -16,8 +16,7 @@ from __future__ import annotations
 from typing import Any
 
 from cogarch.scenario.builtin import BUILTIN
-
-MODES = ("normal", "graded")
+from cogarch.scenario.model import MODES
 _NEEDS = "cogarch.gym needs gymnasium: pip install 'cogarch[gym]'"
 
 
@@ -29,10 +28,17 @@ def env_id(scenario: str, mode: str) -> str:
 #: Every registered id.
 ENV_IDS: tuple[str, ...] = tuple(env_id(name, mode) for name in BUILTIN for mode in MODES)
 
-try:
-    import gymnasium
-except ImportError:  # the observation module (numpy only) still imports, for agents.deep
-    gymnasium = None  # type: ignore[assignment]
+def _gymnasium() -> Any:
+    """The gymnasium module, or None without the extra (the observation module, numpy only,
+    still imports, for agents.deep)."""
+    try:
+        import gymnasium
+    except ImportError:
+        return None
+    return gymnasium
+
+
+gymnasium = _gymnasium()
 
 if gymnasium is not None:
     from cogarch.gym.env import CogarchEnv
