@@ -82,6 +82,28 @@ def test_any_chain_size_is_a_built_in_name_like_sweep_levels():
     assert resolve_scenario("paper-6") == chain_scenario(6)
 
 
+@pytest.mark.parametrize(
+    "command",
+    [
+        ["run", "--steps", "10", "--quiet"],
+        ["compare", "--agents", "random", "--seeds", "1", "--steps", "10", "-w", "1", "-q"],
+        ["validate"],
+    ],
+)
+def test_a_built_in_name_wins_over_a_folder_of_that_name(command, tmp_path, monkeypatch, capsys):
+    monkeypatch.chdir(tmp_path)
+    (tmp_path / "paper-6").mkdir()
+    (tmp_path / "other").mkdir()
+    code, out, err = cli([*command, "paper-6"], capsys)
+    assert code == 0, err
+    assert resolve_scenario("paper-6") == chain_scenario(6)
+    code, out, err = cli([*command, "other"], capsys)  # a folder that is no built-in name
+    assert code == 2 and "other: cannot read file: is a folder" in err
+    (tmp_path / "paper-7").write_text("format: 1\n")  # an existing file still wins
+    code, out, err = cli([*command, "paper-7"], capsys)
+    assert code == 2 and "paper-7:1:1" in err
+
+
 @pytest.mark.parametrize("command", [["run"], ["validate"], ["compare"]])
 def test_an_unknown_scenario_name_lists_the_built_in_ones(command, capsys):
     code, out, err = cli([*command, "paper6"], capsys)

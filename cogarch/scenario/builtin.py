@@ -147,8 +147,9 @@ def builtin_scenario(name: str) -> Scenario:
 def resolve_scenario(arg: str | os.PathLike[str] | None) -> Scenario:
     """A scenario file path, or a built-in name; ``None`` is ``paper-6``.
 
-    An existing file wins over a built-in name; raises ScenarioError for a bad file, and for a
-    name that is neither a file nor built in (listing the built-in names).
+    An existing file wins over a built-in name, a built-in name over a folder (``paper-6``
+    means the chain even where a folder ``paper-6`` exists); raises ScenarioError for a bad
+    file, and for a name that is neither a file nor built in (listing the built-in names).
     """
     from cogarch.errors import Problem, ScenarioError
     from cogarch.scenario.checks import did_you_mean
@@ -157,10 +158,11 @@ def resolve_scenario(arg: str | os.PathLike[str] | None) -> Scenario:
     if arg is None:
         return builtin_scenario("paper-6")
     text = os.fsdecode(arg)
-    if not Path(text).exists():
-        if builtin_levels(text) is not None:
-            return builtin_scenario(text)
-        if Path(text).suffix.lower() not in (".yaml", ".yml") and os.sep not in text:
+    path = Path(text)
+    if not path.is_file() and builtin_levels(text) is not None:
+        return builtin_scenario(text)
+    if not path.exists():
+        if path.suffix.lower() not in (".yaml", ".yml") and os.sep not in text:
             raise ScenarioError([Problem(
                 text, None, None, "",
                 f"no such file, and not a built-in scenario ({did_you_mean(text, BUILTIN)}"
