@@ -50,9 +50,10 @@ def mutate(data: bytes, rng: random.Random, *, rounds: int = 3) -> bytes:
 
 
 def _scenario(data: bytes, tmp: Path) -> None:
+    from cogarch.agents import parameter_models
     from cogarch.scenario.loader import parse_scenario
 
-    parse_scenario(data, source="fuzz.yaml")
+    parse_scenario(data, source="fuzz.yaml", agent_models=parameter_models)
 
 
 def _sweep(data: bytes, tmp: Path) -> None:

@@ -17,6 +17,7 @@ from pydantic import ValidationError
 
 from cogarch.agents import AGENTS, agent_params
 from cogarch.errors import ScenarioError
+from cogarch.agents import parameter_models
 from cogarch.scenario.loader import parse_scenario
 from tests.cli_helpers import cli
 from tests.fuzz_corpus import check, mutate, seeds
@@ -95,6 +96,6 @@ def test_any_value_in_any_scenario_field_is_accepted_or_located(key, value):
     except ValueError:
         return
     try:
-        parse_scenario(text, source="h.yaml")
+        parse_scenario(text, source="h.yaml", agent_models=parameter_models)
     except ScenarioError as exc:
         assert all(p.line is not None for p in exc.problems)

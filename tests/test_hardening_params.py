@@ -10,7 +10,7 @@ from pathlib import Path
 import pytest
 from pydantic import Field, ValidationError
 
-from cogarch.agents import agent_params
+from cogarch.agents import agent_params, parameter_models
 from cogarch.agents.base import MAX_INT, AgentParams, triple
 from cogarch.errors import ScenarioError
 from cogarch.scenario.loader import parse_scenario
@@ -31,7 +31,7 @@ rules:
 
 def problems(extra: str, *, base: str = BASE) -> list[str]:
     with pytest.raises(ScenarioError) as info:
-        parse_scenario(base + extra, source="s.yaml")
+        parse_scenario(base + extra, source="s.yaml", agent_models=parameter_models)
     return [str(p) for p in info.value.problems]
 
 
@@ -175,10 +175,10 @@ def test_a_crash_in_one_file_does_not_stop_validate(tmp_path, capsys, monkeypatc
     bad.write_text(BASE, encoding="utf-8")
     real = scenario_pkg.load_scenario
 
-    def flaky(path):
+    def flaky(path, **kwargs):
         if Path(path).name == "bad.yaml":
             raise RecursionError("simulated")
-        return real(path)
+        return real(path, **kwargs)
 
     monkeypatch.setattr(scenario_pkg, "load_scenario", flaky)
     code, out, err = cli(["validate", str(bad), str(good)], capsys)

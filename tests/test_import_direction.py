@@ -39,10 +39,8 @@ LAYERS: list[tuple[str, ...]] = [
     ("__main__",),
 ]
 RANK = {unit: i for i, layer in enumerate(LAYERS) for unit in layer}
-#: Known upward imports, each with its reason. Keep this empty-able: do not add to it lightly.
-#: The scenario loader validates ``agents.NAME`` blocks against the agent registry (lazily, so
-#: loading a scenario does not import the learners).
-ALLOWED = {("cogarch/scenario/checks.py", "cogarch.agents")}
+#: Known upward imports, each with its reason. Keep it empty: do not add to it lightly.
+ALLOWED: set[tuple[str, str]] = set()
 
 
 def unit_of(module: str) -> str:

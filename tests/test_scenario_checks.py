@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import pytest
 
+from cogarch.agents import parameter_models
 from cogarch.errors import Problem, ScenarioError
 from cogarch.scenario import parse_scenario
 from cogarch.scenario.checks import check_scenario, describe_error, known_list
@@ -28,7 +29,7 @@ rules:
 
 def problems_of(text: str) -> list[Problem]:
     with pytest.raises(ScenarioError) as info:
-        parse_scenario(text, source="s.yaml")
+        parse_scenario(text, source="s.yaml", agent_models=parameter_models)
     return info.value.problems
 
 
@@ -190,6 +191,20 @@ def test_agent_parameters_are_validated() -> None:
     assert found[0].reason == "must be <= 1, got 1.5"
     assert found[1].reason == "unknown key 'depth' (known: scarce)"
     assert found[2].reason.startswith("unknown key 'x'")
+
+
+def test_agent_blocks_are_checked_only_against_the_models_given() -> None:
+    text = BASE + "agents:\n  oracle: {scarce: 1.5}\n  nobody: {}\n"
+    assert parse_scenario(text).agents["nobody"] == {}  # the format alone knows no agents
+    models = {"oracle": parameter_models()["oracle"]}
+    found = problems_of(text)
+    with pytest.raises(ScenarioError) as info:
+        parse_scenario(text, source="s.yaml", agent_models=lambda: models)
+    assert [p.field for p in info.value.problems] == [p.field for p in found] == [
+        "agents.oracle.scarce",
+        "agents.nobody",
+    ]
+    assert "known: oracle)" in info.value.problems[1].reason
 
 
 def test_agent_parameter_zero_is_out_of_range() -> None:

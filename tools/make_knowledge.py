@@ -20,6 +20,7 @@ import networkx as nx
 from cogarch import runspec
 from cogarch.graphio import dumps_graph
 from cogarch.runner import run
+from cogarch.agents import parameter_models
 from cogarch.scenario import Scenario, load_scenario
 from cogarch.scenario.builtin import PAPER_LEVELS
 
@@ -34,7 +35,7 @@ def scenario_hash(sc: Scenario) -> str:
 
 
 def scenario_of(name: str) -> Scenario:
-    return load_scenario(ROOT / "scenarios" / f"{name}.yaml")
+    return load_scenario(ROOT / "scenarios" / f"{name}.yaml", agent_models=parameter_models)
 
 
 def learn(sc: Scenario, *, steps: int | None = None) -> nx.DiGraph:

@@ -24,6 +24,7 @@ from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
+from cogarch.agents import parameter_models
 from cogarch.agents.ml import MLParams
 from cogarch.experiments.backends import make_backend
 from cogarch.experiments.paper import FIG2_LEARNED_ALL
@@ -54,7 +55,7 @@ def _specs(job: Job) -> dict[str, RunSpec]:
     """The row's runs, one spec per agent of :data:`ROW_AGENTS`."""
     kind, size, mode, seed, overrides = job
     sc = chain_scenario(size, mode=mode) if kind == "chain" else load_scenario(
-        ROOT / "scenarios" / f"{kind}.yaml")
+        ROOT / "scenarios" / f"{kind}.yaml", agent_models=parameter_models)
     return {
         agent: RunSpec.build(
             sc, agent=agent, mode=mode, seed=seed, overrides=overrides if agent == "ml" else None

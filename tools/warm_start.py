@@ -17,6 +17,7 @@ from pathlib import Path
 
 from cogarch.graphio import read_graph
 from cogarch.runner import run
+from cogarch.agents import parameter_models
 from cogarch.scenario.builtin import resolve_scenario
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -44,7 +45,7 @@ def main() -> None:
     ap.add_argument("--seeds", default="1-5")
     args = ap.parse_args()
     graph = read_graph(args.graph)
-    sc = resolve_scenario(args.target)
+    sc = resolve_scenario(args.target, agent_models=parameter_models)
     seeds = seeds_of(args.seeds)
     print(f"ML agent on {sc.name} ({sc.steps:,} steps), warm start from {args.graph.name} "
           f"(learned on {graph.graph.get('scenario')}); learned_all_at by seed\n")

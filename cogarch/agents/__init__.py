@@ -2,13 +2,14 @@
 
 Entries name their module lazily, so ``cogarch validate`` does not import numpy-heavy learners
 it does not need. Each entry has a parameter model (pydantic, unknown keys forbidden); a
-scenario's ``agents.NAME`` block is validated against it when the scenario is loaded.
+scenario's ``agents.NAME`` block is validated against it when the scenario is loaded with
+``agent_models=parameter_models`` (:data:`PARAMETER_MODELS`).
 """
 
 from __future__ import annotations
 
 import importlib
-from collections.abc import Mapping
+from collections.abc import Iterator, Mapping
 from dataclasses import dataclass
 from typing import Any
 
@@ -56,6 +57,29 @@ AGENTS: dict[str, AgentEntry] = {
                    "cogarch.agents.deep.ppo", "PPOAgent", "PPOParams"),
     ]
 }
+
+
+class _ParameterModels(Mapping[str, type[AgentParams]]):
+    """Every registered agent's parameter model by name, its module imported when looked up."""
+
+    def __getitem__(self, name: str) -> type[AgentParams]:
+        return AGENTS[name].classes()[1]
+
+    def __iter__(self) -> Iterator[str]:
+        return iter(AGENTS)
+
+    def __len__(self) -> int:
+        return len(AGENTS)
+
+
+#: What a scenario's ``agents.NAME`` blocks are checked against (the scenario layer, below the
+#: agents, takes it as ``agent_models``).
+PARAMETER_MODELS: Mapping[str, type[AgentParams]] = _ParameterModels()
+
+
+def parameter_models() -> Mapping[str, type[AgentParams]]:
+    """:data:`PARAMETER_MODELS`, as the scenario loaders' ``agent_models`` argument."""
+    return PARAMETER_MODELS
 
 
 def agent_entry(name: str) -> AgentEntry:
@@ -137,6 +161,7 @@ def make_agent(name: str, *, params: AgentParams | None = None, rules: RuleTable
 
 __all__ = [
     "AGENTS",
+    "PARAMETER_MODELS",
     "Agent",
     "AgentEntry",
     "AgentParams",
@@ -146,4 +171,5 @@ __all__ = [
     "agent_entry",
     "agent_params",
     "make_agent",
+    "parameter_models",
 ]

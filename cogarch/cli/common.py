@@ -6,12 +6,17 @@ import os
 from collections.abc import Iterator
 from contextlib import contextmanager
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from rich.console import Console, ConsoleDimensions
 
 from cogarch.errors import CogarchError, FieldError, UsageError
 from cogarch.files import check_writable as check_writable  # re-exported for the commands
+
+if TYPE_CHECKING:
+    from collections.abc import Mapping
+
+    from pydantic import BaseModel
 
 #: Width used when the output is not a terminal (piped, redirected, captured): wide enough
 #: that rich never wraps or cuts a line or a table cell (rich's own default there is 80 columns).
@@ -113,3 +118,11 @@ def flags(**renamed: str) -> Iterator[None]:
         if exc.field not in renamed:
             raise
         raise UsageError(exc.named(renamed[exc.field])) from None
+
+
+def agent_models() -> Mapping[str, type[BaseModel]]:
+    """The agents' parameter models for the scenario loaders, the registry imported only when a
+    scenario has ``agents`` blocks (``cogarch validate`` stays light)."""
+    from cogarch.agents import PARAMETER_MODELS
+
+    return PARAMETER_MODELS

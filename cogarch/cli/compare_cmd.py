@@ -113,6 +113,7 @@ def compare(
     from cogarch.experiments.compare import compare as run_compare
     from cogarch.experiments.sweep import SweepError
     from cogarch.experiments.sweepfile import MAX_SEEDS
+    from cogarch.cli.common import agent_models
     from cogarch.scenario.builtin import resolve_scenario
     from cogarch.scenario.model import SEED_BITS, check_mode, check_steps, seed_in_range
 
@@ -136,7 +137,7 @@ def compare(
 
         new_figure(width=1, height=1)  # fail now, not after the runs, if matplotlib is missing
     be = backend_from_flags(backend, workers, scheduler, connect_timeout)
-    sc = resolve_scenario(scenario)
+    sc = resolve_scenario(scenario, agent_models=agent_models)
     warn_scenario(sc, escape_controls(scenario))
     seed_arg: int | list[int] = explicit if explicit is not None else (seeds or 5)
     total = len(names) * (len(seed_arg) if isinstance(seed_arg, list) else seed_arg)

@@ -162,11 +162,12 @@ def check(
     extra edges. Exit 0 when every rule is learned, 1 when not, 2 on bad input."""
     from cogarch.evaluation import coverage
     from cogarch.graphio import read_graph
+    from cogarch.cli.common import agent_models
     from cogarch.scenario.builtin import resolve_scenario
     from cogarch.world.rules import compile_rules
 
     graph = read_graph(path)
-    sc = resolve_scenario(scenario)
+    sc = resolve_scenario(scenario, agent_models=agent_models)
     rules = compile_rules(sc)
     learned_on = graph.graph.get("scenario")
     if learned_on and learned_on != sc.name:

@@ -122,6 +122,7 @@ def run(
     from cogarch.cli.trace_options import TraceOptions
     from cogarch.runner import run_spec
     from cogarch.runspec import RunSpec
+    from cogarch.cli.common import agent_models
     from cogarch.scenario.builtin import resolve_scenario
     from cogarch.scenario.model import check_mode, check_seed, check_steps
 
@@ -159,7 +160,7 @@ def run(
         trace=trace, level=trace_level, steps=trace_steps, live=live, file=trace_file
     )
     graphs = GraphOptions.from_flags(load=load_graph, save=save_graph, agent=name)
-    sc = resolve_scenario(scenario)
+    sc = resolve_scenario(scenario, agent_models=agent_models)
     warn_scenario(sc, escape_controls(scenario or "paper-6"))
     spec = RunSpec.build(
         sc, agent=agent, mode=mode, seed=seed, steps=steps, overrides=overrides.get(name)

@@ -22,12 +22,13 @@ def validate(
 
     Also warns (on stderr, exit 0) about a world that is valid but cannot be kept free of pain.
     """
+    from cogarch.cli.common import agent_models
     from cogarch.scenario.builtin import resolve_scenario
 
     problems: list[str] = []
     for name in scenarios:
         try:
-            sc = resolve_scenario(name)
+            sc = resolve_scenario(name, agent_models=agent_models)
         except ScenarioError as exc:
             problems.extend(str(p) for p in exc.problems)
             continue

@@ -204,12 +204,17 @@ def scenarios_of(spec: SweepSpec, *, base_dir: Path | None = None) -> list[Scena
 
     Scenario files are resolved relative to ``base_dir`` (the sweep file's folder).
     """
+    from cogarch.agents import parameter_models
     from cogarch.scenario.builtin import chain_scenario, resolve_scenario
 
     out = [chain_scenario(n) for n in spec.levels]
     for entry in spec.scenarios:
         candidate = (base_dir / entry) if base_dir is not None else Path(entry)
-        out.append(resolve_scenario(str(candidate) if candidate.exists() else entry))
+        out.append(
+            resolve_scenario(
+                str(candidate) if candidate.is_file() else entry, agent_models=parameter_models
+            )
+        )
     names = [s.name for s in out]
     dup = next((n for n in names if names.count(n) > 1), None)
     if dup is not None:

@@ -22,6 +22,7 @@ from typing import Any
 import gymnasium as gym
 import numpy as np
 
+from cogarch.agents import parameter_models
 from cogarch.scenario.builtin import resolve_scenario
 from cogarch.scenario.model import Mode, Scenario
 from cogarch.gym.observation import ObservationLayout, RewardMode, step_reward
@@ -42,7 +43,11 @@ class CogarchEnv(gym.Env[np.ndarray, np.int64]):
         episode_steps: int | None = None,
         reward: RewardMode = "level",
     ) -> None:
-        self.scenario = resolve_scenario(scenario) if isinstance(scenario, str) else scenario
+        self.scenario = (
+            resolve_scenario(scenario, agent_models=parameter_models)
+            if isinstance(scenario, str)
+            else scenario
+        )
         self.world = World(self.scenario, mode=mode)
         self.mode: Mode = self.world.mode
         self.knowledge = self.world.knowledge()

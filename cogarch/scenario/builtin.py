@@ -17,6 +17,7 @@ import re
 from pathlib import Path
 from typing import Any
 
+from cogarch.scenario.checks import AgentModels
 from cogarch.scenario.model import Scenario
 
 #: (sensor, motor, resource this level consumes); level i restores what level i-1 consumes.
@@ -144,7 +145,9 @@ def builtin_scenario(name: str) -> Scenario:
     return chain_scenario(levels)
 
 
-def resolve_scenario(arg: str | os.PathLike[str] | None) -> Scenario:
+def resolve_scenario(
+    arg: str | os.PathLike[str] | None, *, agent_models: AgentModels | None = None
+) -> Scenario:
     """A scenario file path, or a built-in name; ``None`` is ``paper-6``.
 
     An existing file wins over a built-in name, a built-in name over a folder (``paper-6``
@@ -168,4 +171,4 @@ def resolve_scenario(arg: str | os.PathLike[str] | None) -> Scenario:
                 f"no such file, and not a built-in scenario ({did_you_mean(text, BUILTIN)}"
                 f"built-in: {BUILTIN_NAMES})",
             )])
-    return package.load_scenario(text)
+    return package.load_scenario(text, agent_models=agent_models)

@@ -8,15 +8,17 @@ the scenario document (``("rules", 2, "consumes")``); the loader turns the path 
 column. A path ending in :data:`KEY` points at a mapping *key* rather than at its value (same
 marker pydantic uses for dict-key errors).
 
-Only light modules are imported at module level; the agent registry (which pulls in numpy) is
-imported when a scenario actually has an ``agents`` block.
+The scenario layer sits below the agents, so it does not know their parameters: a caller that
+wants the ``agents.NAME`` blocks checked passes ``agent_models`` (:data:`AgentModels`, e.g.
+:data:`cogarch.agents.PARAMETER_MODELS`), called only for a scenario that has such blocks, so
+loading a scenario without them never imports the learners.
 """
 
 from __future__ import annotations
 
 import difflib
 import types
-from collections.abc import Iterable, Mapping, Sequence
+from collections.abc import Callable, Iterable, Mapping, Sequence
 from typing import Annotated, Any, Union, get_args, get_origin
 
 from pydantic import BaseModel, ValidationError
@@ -32,6 +34,9 @@ Issue = tuple[Path, str]
 
 #: Last element of a path that points at a mapping key instead of its value.
 KEY = "[key]"
+#: The parameter models of the agents a scenario's ``agents.NAME`` blocks may configure, by
+#: agent name; called only when a scenario has such blocks.
+AgentModels = Callable[[], Mapping[str, type[BaseModel]]]
 
 _MAX_KNOWN_SHOWN = 10
 _MAX_SHOWN_CHARS = 40
@@ -371,34 +376,36 @@ def _check_stages(s: Scenario) -> list[Issue]:
     return issues
 
 
-def _check_agents(s: Scenario) -> list[Issue]:
-    """Each ``agents.NAME`` must be a registered agent whose parameters validate."""
-    if not s.agents:
+def _check_agents(s: Scenario, agent_models: AgentModels | None) -> list[Issue]:
+    """Each ``agents.NAME`` must be a known agent whose parameters validate."""
+    if not s.agents or agent_models is None:
         return []
-    from cogarch.agents import AGENTS, agent_params  # lazy: the registry imports numpy
-
+    models = agent_models()
     issues: list[Issue] = []
     for name, block in s.agents.items():
-        if name not in AGENTS:
-            issues.append((("agents", name, KEY), _unknown("agent", name, AGENTS)))
+        if name not in models:
+            issues.append((("agents", name, KEY), _unknown("agent", name, models)))
             continue
+        model = models[name]
         try:
-            agent_params(name, block)
+            model.model_validate(dict(block))
         except ValidationError as exc:
-            _, params_cls = AGENTS[name].classes()
-            issues.extend(validation_issues(exc, params_cls, prefix=("agents", name)))
+            issues.extend(validation_issues(exc, model, prefix=("agents", name)))
     return issues
 
 
-def check_scenario(s: Scenario) -> list[Issue]:
-    """Every cross-field problem of a shape-valid scenario, as ``(path, reason)`` pairs."""
+def check_scenario(s: Scenario, *, agent_models: AgentModels | None = None) -> list[Issue]:
+    """Every cross-field problem of a shape-valid scenario, as ``(path, reason)`` pairs.
+
+    ``agents.NAME`` blocks are checked against ``agent_models`` when it is given.
+    """
     return [
         *_check_name_lists(s),
         *_check_rule_names(s),
         *_check_rule_shapes(s),
         *_check_restoration_cycles(s),
         *_check_stages(s),
-        *_check_agents(s),
+        *_check_agents(s, agent_models),
     ]
 
 
@@ -426,6 +433,7 @@ def scenario_warnings(s: Scenario) -> list[Issue]:
 
 __all__ = [
     "KEY",
+    "AgentModels",
     "Issue",
     "Path",
     "check_scenario",

@@ -44,7 +44,14 @@ from yaml.resolver import Resolver
 from yaml.nodes import MappingNode, Node, ScalarNode, SequenceNode
 
 from cogarch.errors import Problem, ScenarioError
-from cogarch.scenario.checks import KEY, Issue, Path, check_scenario, validation_issues
+from cogarch.scenario.checks import (
+    KEY,
+    AgentModels,
+    Issue,
+    Path,
+    check_scenario,
+    validation_issues,
+)
 from cogarch.scenario.model import Scenario
 from cogarch.text import shown
 
@@ -487,7 +494,7 @@ def _strip_key(path: Path) -> Path:
     return path[:-1] if path and path[-1] == KEY else path
 
 
-def _scenario(doc: LocatedYAML) -> Scenario:
+def _scenario(doc: LocatedYAML, agent_models: AgentModels | None) -> Scenario:
     """Shape validation (strict pydantic), then semantic checks when all else passed."""
     problems = list(doc.problems)
     issues: list[Issue] = []
@@ -497,7 +504,7 @@ def _scenario(doc: LocatedYAML) -> Scenario:
     except ValidationError as exc:
         issues = validation_issues(exc, Scenario)
     if scenario is not None and not problems:
-        issues = check_scenario(scenario)
+        issues = check_scenario(scenario, agent_models=agent_models)
     problems += doc.problems_for(issues)
     if problems:
         raise ScenarioError(_sorted(problems))
@@ -505,18 +512,24 @@ def _scenario(doc: LocatedYAML) -> Scenario:
     return scenario
 
 
-def parse_scenario(data: str | bytes, *, source: str = "<string>") -> Scenario:
+def parse_scenario(
+    data: str | bytes, *, source: str = "<string>", agent_models: AgentModels | None = None
+) -> Scenario:
     """Parse and check a scenario document; raise :class:`ScenarioError` listing every problem.
 
     Stages: decode, compose (syntax), convert (tags, keys), validate shapes, check semantics.
-    The semantic checks need a shape-valid scenario, so they run only when all else passed.
+    The semantic checks need a shape-valid scenario, so they run only when all else passed;
+    ``agents.NAME`` blocks are checked against ``agent_models`` when it is given (pass
+    :data:`cogarch.agents.PARAMETER_MODELS`'s getter, as every command does).
     """
-    return _scenario(read_yaml(data, source=source))
+    return _scenario(read_yaml(data, source=source), agent_models)
 
 
-def load_scenario(path: str | os.PathLike[str]) -> Scenario:
+def load_scenario(
+    path: str | os.PathLike[str], *, agent_models: AgentModels | None = None
+) -> Scenario:
     """Read and parse a scenario file; an unreadable file is a :class:`ScenarioError` too."""
-    return _scenario(read_yaml_file(path))
+    return _scenario(read_yaml_file(path), agent_models)
 
 
 __all__ = [
