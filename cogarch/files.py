@@ -21,7 +21,7 @@ from typing import Any
 
 from pydantic_core import from_json
 
-from cogarch.errors import OutputError, UsageError
+from cogarch.errors import FieldError, OutputError
 
 
 class PendingFile:
@@ -232,12 +232,13 @@ def _unsafe_value(data: Any) -> str | None:
     return None
 
 
-def check_writable(path: Path, what: str = "--out") -> None:
-    """Fail before the run, not after it, when ``path`` cannot be written (``what``: its flag)."""
+def check_writable(path: Path, field: str = "out") -> None:
+    """Fail before the run, not after it, when ``path`` cannot be written: a
+    :class:`~cogarch.errors.FieldError` naming ``field`` (the CLI shows its flag)."""
     parent = path.parent if str(path.parent) else Path(".")
     if not parent.is_dir():
-        raise UsageError(f"{what} {path}: folder {parent} does not exist")
+        raise FieldError(field, f"folder {parent} does not exist", value=str(path))
     if path.is_dir():
-        raise UsageError(f"{what} {path}: is a folder")
+        raise FieldError(field, "is a folder", value=str(path))
     if not os.access(parent, os.W_OK):
-        raise UsageError(f"{what} {path}: folder {parent} is not writable")
+        raise FieldError(field, f"folder {parent} is not writable", value=str(path))

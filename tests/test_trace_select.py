@@ -5,7 +5,7 @@ from __future__ import annotations
 import pytest
 from trace_samples import ml_events
 
-from cogarch.errors import UsageError
+from cogarch.errors import FieldError
 from cogarch.trace import StepSelector, Window, parse_level, parse_window
 
 
@@ -23,9 +23,13 @@ def test_window_forms(text, window):
 
 
 @pytest.mark.parametrize("text", ["3", "a:b", "-1:4", "7:3", "4:4", "1:2:3", ""])
-def test_bad_windows_are_usage_errors(text):
-    with pytest.raises(UsageError, match="--steps"):
+def test_bad_windows_are_field_errors(text):
+    with pytest.raises(FieldError, match="^steps ") as info:
         parse_window(text)
+    assert info.value.field == "steps"  # the library names the field; cli/ maps it to a flag
+    with pytest.raises(FieldError) as info:
+        parse_window(text, field="trace_steps")
+    assert info.value.named("--trace-steps").startswith(f"--trace-steps {text!r}: ")
 
 
 def test_window_is_half_open():
@@ -36,8 +40,9 @@ def test_window_is_half_open():
 
 def test_level_names():
     assert parse_level("events") == "events"
-    with pytest.raises(UsageError, match="expected all or events"):
+    with pytest.raises(FieldError, match="expected all or events") as info:
         parse_level("some")
+    assert info.value.field == "trace_level"
 
 
 def test_hidden_steps_still_count_as_seen():

@@ -51,7 +51,7 @@ from cogarch.experiments.provenance import code_revision
 from cogarch.runspec import RunSpec
 from cogarch.files import check_writable
 from cogarch.files import write_json_atomic
-from cogarch.errors import UsageError
+from cogarch.errors import FieldError
 from cogarch.runner import PROGRESS_EVERY, run
 from cogarch.scenario.builtin import chain_scenario
 from cogarch.scenario.model import Scenario, check_mode
@@ -718,9 +718,9 @@ def main(argv: list[str] | None = None) -> int:
     plan, args = parse_args(argv)
     if args.json is not None:
         try:
-            check_writable(args.json, "--json")
-        except UsageError as exc:
-            print(f"error: {exc}", file=sys.stderr)
+            check_writable(args.json, "json")
+        except FieldError as exc:
+            print(f"error: {exc.named('--json')}", file=sys.stderr)
             return 2
     started = time.perf_counter()
     info = machine()

@@ -132,7 +132,7 @@ def compare(
         check_steps(steps)
     overrides = parse_sets(set_values, plain)
     if plot is not None:
-        check_writable(plot, "--plot")
+        check_writable(plot, "plot")
         from cogarch.experiments.plots import new_figure
 
         new_figure(width=1, height=1)  # fail now, not after the runs, if matplotlib is missing

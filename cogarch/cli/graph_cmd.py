@@ -11,7 +11,7 @@ from rich.text import Text
 from rich.tree import Tree
 
 from cogarch.cli import tables
-from cogarch.cli.common import check_writable, console, err_console
+from cogarch.cli.common import check_writable, console, err_console, flags
 from cogarch.cli.main import app
 
 graph_app = typer.Typer(
@@ -208,7 +208,8 @@ def export(
     from cogarch.graphio import graph_format, read_graph, write_graph
 
     fmt = graph_format(out)
-    check_writable(out, "OUT")
+    with flags(out="OUT"):  # an argument, not a flag
+        check_writable(out, "out")
     graph = read_graph(path)
     write_graph(graph, out)
     console.print(

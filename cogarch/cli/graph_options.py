@@ -31,7 +31,7 @@ class GraphOptions:
         graph = None
         if save is not None:
             graph_format(save)
-            check_writable(save, "--save-graph")
+            check_writable(save, "save_graph")
         if load is not None:
             cls_, _ = agent_entry(agent).classes()
             if not callable(getattr(cls_, "warm_start", None)):

@@ -31,7 +31,7 @@ def show(
     """Print the steps of a saved trace."""
     from cogarch.trace import TracePrinter, parse_window, read_trace
 
-    window = parse_window(steps, option="--steps") if steps is not None else None
+    window = parse_window(steps, field="steps") if steps is not None else None
     trace = read_trace(path)
     h = trace.header
     console.print(

@@ -48,7 +48,7 @@ class TraceOptions:
         ``--live`` draws a dashboard instead of printing steps, so the two exclude each other."""
 
         lvl = parse_level(level) if level is not None else None
-        window = parse_window(steps, option="--trace-steps") if steps is not None else None
+        window = parse_window(steps, field="trace_steps") if steps is not None else None
         printed = trace or lvl is not None or window is not None
         if printed and live:
             raise UsageError("--live draws a dashboard; it cannot be combined with --trace, "
@@ -56,7 +56,7 @@ class TraceOptions:
         if file is not None:
             if file.suffix.lower() not in (".jsonl", ".ndjson"):
                 raise UsageError(f"--trace-file {file}: expected a .jsonl file")
-            check_writable(file, "--trace-file")
+            check_writable(file, "trace_file")
         return cls(level=(lvl or "all") if printed else None, window=window, live=live,
                    file=file)
 

@@ -6,7 +6,7 @@ import re
 from dataclasses import dataclass
 from typing import Literal
 
-from cogarch.errors import UsageError
+from cogarch.errors import FieldError
 from cogarch.events import Learned, StepEvent
 from cogarch.trace.explain import motive
 from cogarch.trace.render import short
@@ -31,21 +31,22 @@ class Window:
         return f"{self.start}:{'' if self.stop is None else self.stop}"
 
 
-def parse_window(text: str, *, option: str = "--steps") -> Window:
-    """``"A:B"``, ``"A:"`` or ``":B"`` as a :class:`Window`; UsageError otherwise."""
+def parse_window(text: str, *, field: str = "steps") -> Window:
+    """``"A:B"``, ``"A:"`` or ``":B"`` as a :class:`Window`; a FieldError naming ``field``."""
     m = _WINDOW.match(text)
     if m is None:
-        raise UsageError(f"{option} {text!r}: expected A:B (steps A to B-1), A: or :B")
+        raise FieldError(field, "expected A:B (steps A to B-1), A: or :B", value=repr(text))
     start = int(m[1]) if m[1] else 0
     stop = int(m[2]) if m[2] else None
     if stop is not None and stop <= start:
-        raise UsageError(f"{option} {text!r}: B must be greater than A")
+        raise FieldError(field, "B must be greater than A", value=repr(text))
     return Window(start, stop)
 
 
-def parse_level(text: str, *, option: str = "--trace-level") -> Level:
+def parse_level(text: str, *, field: str = "trace_level") -> Level:
+    """``all`` or ``events``; a FieldError naming ``field`` otherwise."""
     if text not in LEVELS:
-        raise UsageError(f"{option} {text!r}: expected all or events")
+        raise FieldError(field, "expected all or events", value=repr(text))
     return text
 
 
