@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from types import SimpleNamespace
+
 import pytest
 
 from cogarch.agents.ml import MLParams
@@ -9,8 +11,14 @@ from cogarch.agents.ml.motivation import NO_WINNER, Motivation
 from ml_helpers import Driver, chain, scenario
 
 
-def _motivation(**params) -> Motivation:
-    return Motivation(thresholds=[0.2, 0.3], n_resources=2, params=MLParams(**params))
+def _motivation(*, biases: dict[int, float] | None = None, **params) -> Motivation:
+    """Motivation over a stand-in memory whose abstract pains (resource -> bias) are given."""
+    biases = biases or {}
+    memory = SimpleNamespace(
+        abstract_order=list(biases),
+        abstract_nodes=[{"bias": biases[c]} if c in biases else None for c in range(2)],
+    )
+    return Motivation(thresholds=[0.2, 0.3], memory=memory, params=MLParams(**params))
 
 
 def test_the_strongest_pain_above_its_threshold_wins():
@@ -23,9 +31,8 @@ def test_the_strongest_pain_above_its_threshold_wins():
 
 
 def test_abstract_pains_compete_with_value_bias_times_lack():
-    m = _motivation(abstract_threshold=0.3)
-    m.create(1)
-    m.bias[1] = 0.8
+    m = _motivation(abstract_threshold=0.3, biases={1: 0.8})
+    assert m.abstract == [1] and m.bias(0) == 0.0
     assert m.abstract_value(1, [1.0, 0.25]) == 0.8 * 0.75
     assert m.winner([0.5, 0.0], [1.0, 0.25]) == 2 + 1  # 0.6 beats hunger's 0.5
     assert m.winner([0.7, 0.0], [1.0, 0.25]) == 0
@@ -36,10 +43,10 @@ def test_abstract_pains_compete_with_value_bias_times_lack():
 
 def test_bias_is_bounded_and_monotone():
     m = _motivation(bias_max=0.9, bias_scale=2.0, difficulty_weight=0.5)
-    m.create(0)
-    values = [m.used(0) for _ in range(5)] + [m.failed(0) for _ in range(5)]
-    assert values == sorted(values)
+    values = [m.bias_of(i, 0) for i in range(1, 6)] + [m.bias_of(5, d) for d in range(1, 6)]
+    assert values == sorted(values) and len(set(values)) == len(values)
     assert 0 < values[0] and values[-1] < 0.9
+    assert m.bias_of(0, 2) == m.bias_of(1, 0)  # difficulty_weight 0.5: two failures, one use
 
 
 def test_below_threshold_the_agent_is_curious_and_tries_untried_pairs_first():

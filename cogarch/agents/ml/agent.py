@@ -58,7 +58,7 @@ class MLAgent:
         self._k, self._emit = knowledge, emit
         self._memory = mem = ConceptMemory(knowledge)
         self._motivation = Motivation(
-            thresholds=knowledge.pain_thresholds, n_resources=len(knowledge.resources), params=p
+            thresholds=knowledge.pain_thresholds, memory=mem, params=p
         )
         self._learner = Learner(mem, self._motivation, p)
         self._explorer = Explorer(rng=rng, boredom_passes=p.boredom)
@@ -124,19 +124,19 @@ class MLAgent:
         Everything naming a sensor, motor, pain or resource this scenario lacks is ignored.
         """
         mem = self._require()
-        mot = self._motivation
         size = mem.graph.number_of_nodes() + mem.graph.number_of_edges()
         ignored: list[str] = []
         for node, data in graph.nodes(data=True):
             c = _abstract_resource(mem, node)
             if c is not None:
-                if not mot.has_abstract[c]:
-                    mot.create(c)
-                    mot.importance[c] = int(_number(data.get("importance", 0)) or 0)
-                    mot.difficulty[c] = int(_number(data.get("difficulty", 0)) or 0)
-                    mot.bias[c] = max(0.0, _number(data.get("bias", 0.0)) or 0.0)
-                    mem.add_abstract(c, step=-1, importance=mot.importance[c],
-                                     difficulty=mot.difficulty[c], bias=mot.bias[c])
+                if not mem.has_abstract(c):
+                    mem.add_abstract(
+                        c,
+                        step=-1,
+                        importance=int(_number(data.get("importance", 0)) or 0),
+                        difficulty=int(_number(data.get("difficulty", 0)) or 0),
+                        bias=max(0.0, _number(data.get("bias", 0.0)) or 0.0),
+                    )
             elif mem.goal_action(node) is None and mem.target(node) is None:
                 ignored.append(str(node))
         for u, v, data in graph.edges(data=True):

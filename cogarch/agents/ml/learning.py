@@ -24,7 +24,8 @@ from cogarch.world import Observation
 
 
 class Learner:
-    """Applies one transition to the memory (graph) and the motivation (abstract pains)."""
+    """Applies one transition to the memory (the graph, where every learned fact lives); the
+    bias of an abstract pain is motivation's formula over the counts stored there."""
 
     def __init__(self, memory: ConceptMemory, motivation: Motivation, params: MLParams) -> None:
         self.memory = memory
@@ -63,8 +64,7 @@ class Learner:
         for target, kind in observed.items():
             if target not in edge_to:
                 self._new_edge(action, target, kind, step, log)
-        mot = self.motivation
-        if relieved or any(delta > 0 and mot.has_abstract[c] for c, delta in changed):
+        if relieved or any(delta > 0 and mem.has_abstract(c) for c, delta in changed):
             for c, delta in changed:
                 if delta < 0:
                     self._useful_use(c, step, log)
@@ -125,26 +125,37 @@ class Learner:
             if self._expected(edge, before, visible):
                 self._weaken(action, edge, log)
                 if edge.kind == "consumes":
-                    self._set_bias(edge.target - n, self.motivation.failed(edge.target - n), log)
+                    self._failed_to_get(edge.target - n, log)
 
     # -- abstract pains -------------------------------------------------------------------------
 
     def _useful_use(self, c: int, step: int, log: list[Learned] | None) -> None:
-        mot, mem = self.motivation, self.memory
-        if not mot.has_abstract[c]:
-            mot.create(c)
-            mem.add_abstract(c, step=step, importance=0, difficulty=mot.difficulty[c])
+        """A use of ``c`` that reduced a pain: one more importance (the abstract pain first)."""
+        mem = self.memory
+        if not mem.has_abstract(c):
+            mem.add_abstract(c, step=step, importance=0, difficulty=mem.early_difficulty[c])
             if log is not None:
                 log.append(Learned("abstract_pain", mem.abstract_ids[c],
                                    "lack of " + mem.target_ids[mem.n_pains + c].partition(":")[2]))
-        self._set_bias(c, mot.used(c), log)
+        importance, difficulty = mem.abstract_counts(c)
+        self._set_bias(c, importance + 1, difficulty, log)
 
-    def _set_bias(self, c: int, bias: float, log: list[Learned] | None) -> None:
-        mot, mem = self.motivation, self.memory
-        if not mot.has_abstract[c]:
-            return  # difficulty is counted before the abstract pain exists; the node comes later
-        changed = mem.set_abstract(
-            c, bias=bias, importance=mot.importance[c], difficulty=mot.difficulty[c]
+    def _failed_to_get(self, c: int, log: list[Learned] | None) -> None:
+        """A failed attempt to get ``c``: one more difficulty (kept aside until the node exists)."""
+        mem = self.memory
+        if not mem.has_abstract(c):
+            mem.count_early_failure(c)
+            return
+        importance, difficulty = mem.abstract_counts(c)
+        self._set_bias(c, importance, difficulty + 1, log)
+
+    def _set_bias(
+        self, c: int, importance: int, difficulty: int, log: list[Learned] | None
+    ) -> None:
+        """Store the counts and the bias motivation derives from them on the abstract pain."""
+        bias = self.motivation.bias_of(importance, difficulty)
+        changed = self.memory.set_abstract(
+            c, bias=bias, importance=importance, difficulty=difficulty
         )
         if log is not None and changed:  # a saturated bias is not news
-            log.append(Learned("bias", mem.abstract_ids[c], "", bias))
+            log.append(Learned("bias", self.memory.abstract_ids[c], "", bias))

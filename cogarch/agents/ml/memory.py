@@ -62,8 +62,14 @@ class ConceptMemory:
         #: Per action id: the edges learned for that goal (empty: no known effect), and by target.
         self.edges: list[list[KnownEdge]] = [[] for _ in self.goal_ids]
         self.edge_to: list[dict[int, KnownEdge]] = [{} for _ in self.goal_ids]
-        #: Per resource index: the abstract pain's node-attribute dict (None until created).
+        #: Per resource index: the abstract pain's node-attribute dict (None until created); its
+        #: ``bias``, ``importance`` and ``difficulty`` are where those facts live.
         self.abstract_nodes: list[dict | None] = [None] * len(k.resources)
+        #: Resource indices with an abstract pain, in the order they were created.
+        self.abstract_order: list[int] = []
+        #: Failed attempts to get a resource counted before its abstract pain exists; they move
+        #: onto the node (its ``difficulty``) when it is created.
+        self.early_difficulty: list[int] = [0] * len(k.resources)
         self._goal_of = {g: a for a, g in enumerate(self.goal_ids)}
         self._target_of = {t: i for i, t in enumerate(self.target_ids)}
         for p in self.target_ids[: self.n_pains]:
@@ -104,7 +110,24 @@ class ConceptMemory:
         self.revision += 1
         self.facts += 1
         node = self.abstract_nodes[resource] = self.graph.nodes[a]
+        self.abstract_order.append(resource)
+        self.early_difficulty[resource] = 0
         return node
+
+    def has_abstract(self, resource: int) -> bool:
+        return self.abstract_nodes[resource] is not None
+
+    def abstract_counts(self, resource: int) -> tuple[int, int]:
+        """(importance, difficulty) of ``resource``: from its abstract pain's node, or (0, the
+        failures counted so far) before it exists."""
+        node = self.abstract_nodes[resource]
+        if node is None:
+            return 0, self.early_difficulty[resource]
+        return int(node["importance"]), int(node["difficulty"])
+
+    def count_early_failure(self, resource: int) -> None:
+        """A failed attempt to get ``resource`` before its abstract pain exists."""
+        self.early_difficulty[resource] += 1
 
     def strengthen(self, edge: KnownEdge, eta: float) -> float:
         """An observed, expected effect: one more try and success, ``w += eta (1 - w)``."""

@@ -13,49 +13,48 @@ from __future__ import annotations
 
 import math
 from collections.abc import Sequence
+from typing import Any
 
+from cogarch.agents.ml.memory import ConceptMemory
 from cogarch.agents.ml.params import MLParams
 
 NO_WINNER = -1
 
 
 class Motivation:
-    """Pain values and the winner. Winners use the memory's target ints (pain i, or P + c)."""
+    """Pain values and the winner. Winners use the memory's target ints (pain i, or P + c).
 
-    def __init__(self, *, thresholds: Sequence[float], n_resources: int, params: MLParams) -> None:
+    The abstract pains, their order and their biases are read from the memory (the graph is
+    where they live); motivation only computes values and picks the winner.
+    """
+
+    def __init__(
+        self, *, thresholds: Sequence[float], memory: ConceptMemory, params: MLParams
+    ) -> None:
         self.params = params
         self.thresholds = list(thresholds)
         self.n_pains = len(self.thresholds)
-        self.has_abstract = [False] * n_resources
-        self.abstract: list[int] = []  # resource indices with an abstract pain, in creation order
-        self.bias = [0.0] * n_resources
-        self.importance = [0] * n_resources
-        self.difficulty = [0] * n_resources
+        self._memory = memory
 
-    def create(self, resource: int) -> None:
-        if not self.has_abstract[resource]:
-            self.has_abstract[resource] = True
-            self.abstract.append(resource)
+    @property
+    def abstract(self) -> list[int]:
+        """Resource indices with an abstract pain, in creation order."""
+        return self._memory.abstract_order
 
-    def used(self, resource: int) -> float:
-        """One use of ``resource`` that reduced a pain; returns the new bias."""
-        self.importance[resource] += 1
-        return self._rebias(resource)
-
-    def failed(self, resource: int) -> float:
-        """One failed attempt to get ``resource``; returns the new bias."""
-        self.difficulty[resource] += 1
-        return self._rebias(resource)
-
-    def _rebias(self, c: int) -> float:
+    def bias_of(self, importance: int, difficulty: int) -> float:
+        """``b_c`` for these counts: bounded by ``bias_max``, growing with both."""
         p = self.params
-        drive = self.importance[c] + p.difficulty_weight * self.difficulty[c]
-        self.bias[c] = p.bias_max * (1.0 - math.exp(-drive / p.bias_scale))
-        return self.bias[c]
+        drive = importance + p.difficulty_weight * difficulty
+        return p.bias_max * (1.0 - math.exp(-drive / p.bias_scale))
+
+    def bias(self, resource: int) -> float:
+        """The abstract pain's current bias (0 before it exists)."""
+        node = self._memory.abstract_nodes[resource]
+        return 0.0 if node is None else float(node["bias"])
 
     def abstract_value(self, resource: int, availability: Sequence[float]) -> float:
         """P_c from the agent's view of f_c (1.0 where not visible)."""
-        return self.bias[resource] * (1.0 - availability[resource])
+        return self.bias(resource) * (1.0 - availability[resource])
 
     def winner(self, pains: Sequence[float], availability: Sequence[float]) -> int:
         """The strongest pain at or above its threshold, or NO_WINNER (ties: the earlier)."""
@@ -63,11 +62,11 @@ class Motivation:
         for i, value in enumerate(pains):
             if value >= self.thresholds[i] and value > best_value:
                 best, best_value = i, value
-        abstract = self.abstract
+        abstract = self._memory.abstract_order
         if abstract:
             # Only the strongest abstract pain can win; ties go to the earlier-created one.
-            bias = self.bias
-            values = [bias[c] * (1.0 - availability[c]) for c in abstract]
+            nodes: list[Any] = self._memory.abstract_nodes  # each one in ``abstract`` exists
+            values = [nodes[c]["bias"] * (1.0 - availability[c]) for c in abstract]
             value = max(values)
             if value > best_value and value > 0.0 and value >= self.params.abstract_threshold:
                 best = self.n_pains + abstract[values.index(value)]
