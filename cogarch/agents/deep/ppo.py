@@ -21,8 +21,8 @@ import numpy as np
 from pydantic import Field
 
 from cogarch.agents.base import AgentParams
-from cogarch.agents.deep.torchutil import NetArch, offline_model, require_rl, seeded
-from cogarch.gym.observation import ObservationLayout, RewardMode, step_reward
+from cogarch.agents.deep.torchutil import NetArch, OfflineAgent, require_rl, seeded
+from cogarch.gym.observation import RewardMode, step_reward
 from cogarch.events import EventSink, Reason, StepEvent
 from cogarch.world import Knowledge, Observation
 
@@ -49,7 +49,7 @@ class PPOParams(AgentParams):
     top_q: int = Field(default=5, ge=1, le=50, description="Candidates listed in trace events.")
 
 
-class PPOAgent:
+class PPOAgent(OfflineAgent):
     name = "ppo"
     #: Refuse ``--checkpoint``: the network draws from torch's global generators, which are not
     #: part of the agent's state, so a continued run would not be identical.
@@ -66,20 +66,12 @@ class PPOAgent:
     def reset(
         self, *, knowledge: Knowledge, rng: np.random.Generator, emit: EventSink | None = None
     ) -> None:
-        import torch
         from sb3_contrib import MaskablePPO
 
-        self._torch = torch
-        self._k, self._rng, self._emit = knowledge, rng, emit
-        self.layout = ObservationLayout(knowledge)
+        self._setup(knowledge, rng, emit)
         p = self.params
-        self.total_steps = max(1, knowledge.steps)
-        model = offline_model(
+        model = self._model(
             MaskablePPO,
-            layout=self.layout,
-            n_actions=knowledge.n_actions,
-            total_steps=self.total_steps,
-            rng=rng,
             net_arch=p.net_arch,
             learning_rate=p.learning_rate,
             n_steps=p.n_steps,

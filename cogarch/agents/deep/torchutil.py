@@ -19,7 +19,9 @@ import numpy as np
 from pydantic import BeforeValidator, Field
 
 from cogarch.errors import UsageError
+from cogarch.events import EventSink
 from cogarch.gym.observation import ObservationLayout
+from cogarch.world import Knowledge
 
 #: Hidden layer sizes of a deep agent's networks: 1 to 8 layers of 1 to 4,096 units (YAML lists
 #: accepted).
@@ -111,3 +113,36 @@ def offline_model(
     model.set_logger(Logger(folder=None, output_formats=[]))
     model._total_timesteps = total_steps
     return model
+
+
+class OfflineAgent:
+    """What both deep agents set up at reset: torch, the observation layout, the run's length,
+    and their SB3 model (:func:`offline_model`) seeded from the agent's generator."""
+
+    _torch: Any
+    _k: Knowledge
+    _rng: np.random.Generator
+    _emit: EventSink | None
+    layout: ObservationLayout
+    total_steps: int
+
+    def _setup(
+        self, knowledge: Knowledge, rng: np.random.Generator, emit: EventSink | None
+    ) -> None:
+        import torch
+
+        self._torch = torch
+        self._k, self._rng, self._emit = knowledge, rng, emit
+        self.layout = ObservationLayout(knowledge)
+        self.total_steps = max(1, knowledge.steps)
+
+    def _model(self, model_cls: Any, *, net_arch: tuple[int, ...], **kwargs: Any) -> Any:
+        return offline_model(
+            model_cls,
+            layout=self.layout,
+            n_actions=self._k.n_actions,
+            total_steps=self.total_steps,
+            rng=self._rng,
+            net_arch=net_arch,
+            **kwargs,
+        )
