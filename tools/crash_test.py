@@ -58,7 +58,7 @@ def _cogarch(args: list[str], env: dict[str, str]) -> subprocess.Popen[bytes]:
 
 def session_members(sid: int) -> list[int]:
     """Live (not zombie) processes of session ``sid`` (Linux /proc; empty elsewhere)."""
-    out = []
+    out: list[int] = []
     proc = Path("/proc")
     if not proc.is_dir():
         return out

@@ -146,7 +146,7 @@ def run(
         if not 1 <= checkpoint_every <= MAX_STEPS:
             raise UsageError(f"--checkpoint-every {checkpoint_every}: must be 1 to {MAX_STEPS:,}")
     if ck_path is not None:
-        check_writable(ck_path, "--checkpoint" if checkpoint is not None else "--resume")
+        check_writable(ck_path, "checkpoint" if checkpoint is not None else "resume")
         if live or trace or trace_level is not None or trace_steps is not None:
             raise UsageError(
                 "--checkpoint/--resume continue the result, the saved graph and the trace file; "
