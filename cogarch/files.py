@@ -13,7 +13,9 @@ import json
 import math
 import os
 import re
+import signal
 import tempfile
+import threading
 from collections.abc import Iterator
 from contextlib import contextmanager
 from pathlib import Path
@@ -34,13 +36,17 @@ class PendingFile:
         self.path = Path(path)
         folder = self.path.parent if str(self.path.parent) else Path(".")
         remove_stale_temporaries(folder)
-        try:
-            prefix = f"{TEMP_PREFIX}{os.getpid()}-"
-            fd, name = tempfile.mkstemp(dir=folder, prefix=prefix, suffix=suffix)
-        except OSError as exc:
-            raise output_error(self.path, exc) from None
-        os.close(fd)
-        self.tmp = Path(name)
+        # The file and its entry in _PENDING appear together: a signal in between would leave
+        # a temporary nothing knows of.
+        with _signals_deferred():
+            try:
+                prefix = f"{TEMP_PREFIX}{os.getpid()}-"
+                fd, name = tempfile.mkstemp(dir=folder, prefix=prefix, suffix=suffix)
+            except OSError as exc:
+                raise output_error(self.path, exc) from None
+            os.close(fd)
+            self.tmp = Path(name)
+            _PENDING.add(name)
 
     def commit(self) -> None:
         try:
@@ -49,12 +55,48 @@ class PendingFile:
         except OSError as exc:
             self.discard()
             raise output_error(self.path, exc) from None
+        _PENDING.discard(str(self.tmp))
 
     def discard(self) -> None:
         try:
             self.tmp.unlink(missing_ok=True)
         except OSError:
             pass  # the folder itself is gone or unreadable: nothing left to remove
+        _PENDING.discard(str(self.tmp))
+
+
+#: Temporaries this process made and has neither committed nor discarded yet.
+_PENDING: set[str] = set()
+_DEFERRED = tuple(
+    getattr(signal, name) for name in ("SIGINT", "SIGTERM", "SIGHUP", "SIGALRM")
+    if hasattr(signal, name)
+)
+
+
+@contextmanager
+def _signals_deferred() -> Iterator[None]:
+    """Hold SIGINT, SIGTERM, SIGHUP and SIGALRM until the block is done (main thread only)."""
+    if not hasattr(signal, "pthread_sigmask") or threading.current_thread() is not (
+        threading.main_thread()
+    ):
+        yield
+        return
+    old = signal.pthread_sigmask(signal.SIG_BLOCK, _DEFERRED)
+    try:
+        yield
+    finally:
+        signal.pthread_sigmask(signal.SIG_SETMASK, old)
+
+
+def remove_pending_temporaries() -> None:
+    """Remove every temporary this process still holds (a stop request cut its writer short:
+    one that came while it was being set up, before it could clean up after itself)."""
+    for name in list(_PENDING):
+        try:
+            os.unlink(name)
+        except OSError:
+            pass
+        _PENDING.discard(name)
 
 
 #: Name prefix of every temporary file (then the writing process's id and a random part); a

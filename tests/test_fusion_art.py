@@ -29,7 +29,7 @@ def net_with(nodes, *, state_dim=2, action_dim=3, **kw) -> FusionART:
     """A network whose committed nodes are ``(w_S, action, w_R)`` triples, in order."""
     net = FusionART(state_dim=state_dim, action_dim=action_dim, **kw)
     for ws, a, wr in nodes:
-        net._commit(np.asarray(ws, float), onehot(a, action_dim), np.asarray(wr, float))
+        net._commit(np.asarray(ws, float), a, np.asarray(wr, float))
     return net
 
 
@@ -154,7 +154,7 @@ def test_overwrite_rule_on_a_failing_action_channel():
 def _sequential_search(net, st, action, reward, rho):
     """The textbook search, one candidate at a time (the reference for the vectorised one)."""
     n = net.n
-    m_a = net.wa[:n, action]
+    m_a = net.action_weight(action)
     t = st.choice + net.gamma[1] * m_a / (net.alpha[1] + net.norm_a[:n])
     m_s = st.overlap / st.norm
     m_r = np.minimum(net.wr_t[:, :n].T, reward).sum(axis=1) / reward.sum()
@@ -183,7 +183,7 @@ def test_vectorised_search_equals_the_sequential_one(visit, monkeypatch):
             s = base[rng.integers(len(base))] if i % 2 else rng.random(3)
             q = rng.random()
             net._commit(
-                complement(np.round(s, 1)), onehot(int(rng.integers(5)), 5), np.array([q, 1 - q])
+                complement(np.round(s, 1)), int(rng.integers(5)), np.array([q, 1 - q])
             )
         for _ in range(10):
             x = complement(np.round(rng.random(3), 1))
@@ -208,7 +208,7 @@ def test_vectorised_search_equals_the_sequential_one(visit, monkeypatch):
 def test_arrays_grow_geometrically_and_keep_weights():
     net = FusionART(state_dim=2, action_dim=3, initial_capacity=2)
     for i in range(5):
-        net._commit(np.array([0.1 * i, 0.9]), onehot(i % 3), np.array([0.5, 0.5]))
+        net._commit(np.array([0.1 * i, 0.9]), i % 3, np.array([0.5, 0.5]))
     assert net.n == 5 and net.allocated == 8
     assert [net.template(i)[0][0] for i in range(5)] == pytest.approx([0, 0.1, 0.2, 0.3, 0.4])
     assert list(net.acts[:5]) == [0, 1, 2, 0, 1]
@@ -247,7 +247,7 @@ def _random_net(rng, *, n, action_dim, ties):
         x = states[rng.integers(len(states))] if ties else complement(rng.random(4))
         q = float(rng.random())
         net._commit(
-            x.copy(), onehot(int(rng.integers(action_dim)), action_dim), np.array([q, 1 - q])
+            x.copy(), int(rng.integers(action_dim)), np.array([q, 1 - q])
         )
     return net, states
 
@@ -276,7 +276,7 @@ def test_general_path_with_non_one_hot_action_templates_matches_brute_force():
     j, kind = net.learn(net.state_terms(np.array([0.5, 0.5])), 1, np.array([0.6, 0.4]))
     assert (j, kind) == (0, "updated")
     assert net.template(0)[1] == pytest.approx([0.5, 0.0, 0.0]) and not net.one_hot
-    net._commit(np.array([0.4, 0.6]), onehot(2), np.array([0.9, 0.1]))
+    net._commit(np.array([0.4, 0.6]), 2, np.array([0.9, 0.1]))
     x = np.array([0.47, 0.53])
     st = net.state_terms(x)
     ro = net.readout(st, np.array([0, 1, 2]))

@@ -34,9 +34,14 @@ def test_a_signal_stops_a_run_like_ctrl_c_and_removes_its_temporaries(tmp_path, 
          "--trace-file", str(trace)],
         env=ENV, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE,
     )
-    assert wait_for(lambda: any(tmp_path.glob(TEMP_PREFIX + "*"))), "no temporary appeared"
-    proc.send_signal(sig)
-    assert proc.wait(timeout=60) == 128 + sig
+    try:
+        assert wait_for(lambda: any(tmp_path.glob(TEMP_PREFIX + "*"))), "no temporary appeared"
+        proc.send_signal(sig)
+        assert proc.wait(timeout=60) == 128 + sig
+    finally:
+        if proc.poll() is None:  # a failed check leaves no run behind
+            proc.kill()
+            proc.wait()
     assert b"Traceback" not in proc.stderr.read()  # type: ignore[union-attr]
     assert list(tmp_path.iterdir()) == []
 
@@ -87,3 +92,45 @@ def test_sweep_workers_end_when_the_parent_is_killed(tmp_path):
         return state == "Z"
 
     assert wait_for(lambda: all(gone(p) for p in workers), timeout=30), "workers outlived it"
+
+
+SWALLOWED = """
+import os, signal, sys, time
+from cogarch.cli import main as m
+signal.signal(signal.SIGTERM, m._terminate)
+sys.unraisablehook = m._quiet_unraisable
+
+class Swallow:
+    def __del__(self):  # an exception raised in here is printed and dropped by Python
+        os.kill(os.getpid(), signal.SIGTERM)
+        for _ in range(10_000):
+            pass
+
+try:
+    Swallow()
+    deadline = time.monotonic() + 20
+    while time.monotonic() < deadline:
+        pass
+    sys.exit(0)  # the stop request was lost
+except m.Terminated as exc:
+    m._stop_reraising()
+    sys.exit(128 + exc.signum)
+"""
+
+
+def test_a_stop_request_python_drops_is_raised_again():
+    # The signal's exception is raised inside __del__, where Python drops it (as some C paths
+    # drop one raised in an isinstance check made by C code): the run must stop all the same.
+    proc = subprocess.run([sys.executable, "-c", SWALLOWED], env=ENV, capture_output=True,
+                          timeout=60)
+    assert proc.returncode == 128 + signal.SIGTERM, proc.stderr.decode()[-2000:]
+    assert b"Traceback" not in proc.stderr  # the dropped one is not printed either
+
+
+def test_a_temporary_cut_short_while_being_set_up_is_removed(tmp_path):
+    from cogarch.files import PendingFile, remove_pending_temporaries
+
+    pending = PendingFile(tmp_path / "out.json")  # a stop request before its writer's with-block
+    assert pending.tmp.exists()
+    remove_pending_temporaries()  # what main() does on SIGTERM, SIGHUP and Ctrl-C
+    assert list(tmp_path.iterdir()) == []

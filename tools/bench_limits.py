@@ -79,7 +79,7 @@ def main() -> None:
     ap.add_argument("--cases", default="load,world,run,show")
     ap.add_argument("--levels", type=int, default=1000)
     ap.add_argument("--steps", type=int, default=10_000)
-    ap.add_argument("--agents", default="random,oracle,ml,q,falcon")
+    ap.add_argument("--agents", default="random,oracle,ml,q,dyna,falcon,dqn,ppo")
     ap.add_argument("--timeout", type=float, default=600.0)
     args = ap.parse_args()
     cases = args.cases.split(",")

@@ -38,8 +38,10 @@ from cogarch.agents.reinforcement import (
     EpsilonSchedule,
     ExploreFraction,
     RewardMode,
+    SparseRow,
     VisibleActions,
     epsilon_greedy,
+    q_row,
     reward,
     rl_event,
     state_key,
@@ -88,7 +90,8 @@ class SweepingModel:
             initial_q,
             theta,
         )
-        self.q: list[np.ndarray] = []  # per state: Q over every action id
+        # per state: Q over every action id (only the values set, at 10^6 actions)
+        self.q: list[np.ndarray | SparseRow] = []
         self.v: list[float] = []  # per state: max Q over its visible actions
         self.visible: list[np.ndarray] = []  # per state: the visible action ids last seen there
         self.visits: dict[int, int] = {}  # pair -> n(s, a)
@@ -103,7 +106,7 @@ class SweepingModel:
 
     def add_state(self, visible: np.ndarray) -> int:
         """A new state with the given visible actions; returns its index."""
-        self.q.append(np.full(self.n_actions, self.initial_q))
+        self.q.append(q_row(self.n_actions, self.initial_q))
         self.visible.append(visible)
         self.v.append(self.initial_q)
         self.predecessors.append({})

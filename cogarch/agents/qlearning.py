@@ -25,9 +25,11 @@ from cogarch.agents.reinforcement import (
     EpsilonSchedule,
     ExploreFraction,
     RewardMode,
+    SparseRow,
     VisibleActions,
     apply_preset,
     epsilon_greedy,
+    q_row,
     reward,
     rl_event,
     state_key,
@@ -81,7 +83,8 @@ class QLearningAgent:
         self, *, knowledge: Knowledge, rng: np.random.Generator, emit: EventSink | None = None
     ) -> None:
         self._k, self._rng, self._emit = knowledge, rng, emit
-        self.table: dict[bytes, np.ndarray] = {}
+        # a row per state: full, or at 1,000 levels (10^6 actions) only the values learned
+        self.table: dict[bytes, np.ndarray | SparseRow] = {}
         p = self.params
         self._q0 = 1.0 / (1.0 - p.discount) if p.initial_q is None else p.initial_q
         self.steps = 0
@@ -99,10 +102,10 @@ class QLearningAgent:
         """The discretised state: one bin index per availability and pain."""
         return state_key(obs, bins=self.params.bins)
 
-    def _row(self, key: bytes) -> np.ndarray:
+    def _row(self, key: bytes) -> np.ndarray | SparseRow:
         row = self.table.get(key)
         if row is None:
-            row = self.table[key] = np.full(self._k.n_actions, self._q0)
+            row = self.table[key] = q_row(self._k.n_actions, self._q0)
         return row
 
     def _choose(self, obs: Observation) -> tuple[int, Reason]:

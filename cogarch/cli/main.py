@@ -8,6 +8,7 @@ import sys
 import typer
 
 from cogarch.errors import CogarchError
+from cogarch.files import remove_pending_temporaries
 
 app = typer.Typer(
     name="cogarch",
@@ -53,8 +54,55 @@ class Terminated(BaseException):
         self.signum = signum
 
 
+#: The signal that asked the program to stop, once one did.
+_PENDING: list[int] = []
+#: How often a stop request that got lost is raised again (seconds).
+RERAISE_EVERY = 0.05
+
+
 def _terminate(signum: int, _frame: object) -> None:
+    """Raise :class:`Terminated`, and keep raising it until :func:`main` has it.
+
+    Python raises a signal handler's exception at whatever bytecode runs when the signal
+    arrives; a few C paths (an ``isinstance`` check made by C code, for one) clear such an
+    error, so it could be lost and the run would go on. A timer (SIGALRM) raises it again
+    every :data:`RERAISE_EVERY` seconds until :func:`main` stops the timer, except while it is
+    already propagating (cleanup then runs undisturbed).
+    """
+    if not _PENDING:
+        _PENDING.append(signum)
+        if hasattr(signal, "setitimer"):
+            signal.signal(signal.SIGALRM, _raise_again)
+            signal.setitimer(signal.ITIMER_REAL, RERAISE_EVERY, RERAISE_EVERY)
     raise Terminated(signum)
+
+
+def _raise_again(_signum: int, _frame: object) -> None:
+    if _PENDING and not _propagating():
+        raise Terminated(_PENDING[0])
+
+
+def _propagating() -> bool:
+    """True while a :class:`Terminated` is being handled (an except, finally or __exit__)."""
+    exc: BaseException | None = sys.exc_info()[1]
+    seen = 0
+    while exc is not None and seen < 100:
+        if isinstance(exc, Terminated):
+            return True
+        exc, seen = exc.__context__, seen + 1
+    return False
+
+
+def _quiet_unraisable(unraisable: sys.UnraisableHookArgs) -> None:
+    """A stop request dropped inside a finalizer is raised again: no need to print it."""
+    if isinstance(unraisable.exc_value, Terminated):
+        return
+    sys.__unraisablehook__(unraisable)
+
+
+def _stop_reraising() -> None:
+    if _PENDING and hasattr(signal, "setitimer"):
+        signal.setitimer(signal.ITIMER_REAL, 0.0)
 
 
 def main() -> None:
@@ -66,6 +114,7 @@ def main() -> None:
     for sig in (signal.SIGTERM, getattr(signal, "SIGHUP", None)):
         if sig is not None:
             signal.signal(sig, _terminate)
+    sys.unraisablehook = _quiet_unraisable
     _register()
     from cogarch.cli.helptext import tidy_help
 
@@ -82,6 +131,9 @@ def main() -> None:
         )
         sys.exit(2)
     except KeyboardInterrupt:
+        remove_pending_temporaries()
         sys.exit(130)
     except Terminated as exc:
+        _stop_reraising()
+        remove_pending_temporaries()
         sys.exit(128 + exc.signum)

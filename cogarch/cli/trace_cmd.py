@@ -28,18 +28,33 @@ def show(
         None, "--steps", metavar="A:B", help="Only steps A to B-1 (A:B, A: or :B; 0-based)."
     ),
 ) -> None:
-    """Print the steps of a saved trace."""
+    """Print the steps of a saved trace.
+
+    With ``--steps A:B`` the file is read as a stream up to step B (bounded memory): the
+    steps shown and the count in the first line are the same as from reading it whole.
+    """
     from cogarch.trace import TracePrinter, parse_window, read_trace
+    from cogarch.trace.jsonl import count_events, open_trace
 
     window = parse_window(steps, field="steps") if steps is not None else None
-    trace = read_trace(path)
-    h = trace.header
+    stop = None if window is None else window.stop
+    if stop is None:
+        trace = read_trace(path)
+        h, stream, count = trace.header, iter(trace.events), len(trace.events)
+    else:
+        h, stream = open_trace(path)
+        count = count_events(path)
     console.print(
         f"trace of {h.get('agent', '?')} on {h.get('scenario', '?')} "
-        f"({h.get('mode', '?')}, seed {h.get('seed', '?')}): {len(trace.events):,} steps",
+        f"({h.get('mode', '?')}, seed {h.get('seed', '?')}): {count:,} steps",
         style="dim",
         highlight=False,
     )
     printer = TracePrinter(console, level="events" if events else "all", window=window)
-    for event in trace.events:
+    for event in stream:
+        # a trace's steps run in order: none after step B-1 is in the window
+        if stop is not None and event.step >= stop:
+            break
         printer(event)
+        if stop is not None and event.step >= stop - 1:
+            break

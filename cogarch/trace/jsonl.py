@@ -9,7 +9,7 @@ file in the same folder, renamed into place by :meth:`TraceWriter.commit`.
 from __future__ import annotations
 
 import os
-from collections.abc import Mapping
+from collections.abc import Iterator, Mapping
 from dataclasses import dataclass
 from pathlib import Path
 from types import TracebackType
@@ -229,10 +229,29 @@ def read_trace(path: Path | str) -> Trace:
     """
     path = Path(path)
     text = read_utf8(path, TraceFileError, max_bytes=MAX_TRACE_BYTES)
-    lines = text.splitlines()
-    if not lines:
+    header, events = _checked(path, enumerate(text.splitlines(), start=1))
+    return Trace(header, tuple(events))
+
+
+def open_trace(path: Path | str) -> tuple[dict[str, Any], Iterator[StepEvent]]:
+    """The checked header of a trace file and an iterator over its events, read as needed.
+
+    The same checks and messages as :func:`read_trace`, line by line: memory stays bounded,
+    and a reader that stops early (``trace show --steps A:B``) reads no further than it
+    needs; a problem in a line is raised when the iterator reaches it.
+    """
+    path = Path(path)
+    return _checked(path, _lines(path))
+
+
+def _checked(
+    path: Path, lines: Iterator[tuple[int, str]]
+) -> tuple[dict[str, Any], Iterator[StepEvent]]:
+    """The checked header from the first of ``lines``; the events of the rest, lazily."""
+    first = next(lines, None)
+    if first is None:
         raise TraceFileError(f"{path}: empty file (expected a cogarch trace header)")
-    header = _json_line(path, 1, lines[0])
+    header = _json_line(path, 1, first[1])
     if not isinstance(header, dict) or header.get("format") != TRACE_FORMAT:
         raise TraceFileError(f"{path}:1: not a cogarch trace (no {TRACE_FORMAT!r} header)")
     if header.get("version") != TRACE_VERSION or isinstance(header.get("version"), bool):
@@ -247,8 +266,17 @@ def read_trace(path: Path | str) -> Trace:
     bad = _control_text(header)
     if bad is not None:
         raise TraceFileError(f"{path}:1: bad trace header: {bad}")
-    events = []
-    for n, line in enumerate(lines[1:], start=2):
+    return header, _events(path, lines)
+
+
+def count_events(path: Path | str) -> int:
+    """How many events :func:`read_trace` returns from a sound file, counted without parsing
+    them (one pass over the bytes, bounded memory)."""
+    return sum(1 for n, line in _lines(Path(path)) if n > 1 and line.strip())
+
+
+def _events(path: Path, lines: Iterator[tuple[int, str]]) -> Iterator[StepEvent]:
+    for n, line in lines:
         if not line.strip():
             continue
         try:
@@ -262,8 +290,51 @@ def read_trace(path: Path | str) -> Trace:
         why = _event_problem(event) or _missing_envelope(line)
         if why is not None:
             raise TraceFileError(f"{path}:{n}: not a step event: {why}")
-        events.append(event)
-    return Trace(header, tuple(events))
+        yield event
+
+
+def _lines(path: Path) -> Iterator[tuple[int, str]]:
+    """(number, text) of each line of ``path``, the lines ``str.splitlines`` of the whole text
+    would give, read one line at a time (bounded memory); the size cap and UTF-8 checks are
+    :func:`~cogarch.files.read_utf8`'s, with the same messages."""
+    try:
+        if path.stat().st_size > MAX_TRACE_BYTES:
+            raise TraceFileError(f"{path}: larger than {MAX_TRACE_BYTES // 2**20} MB")
+        fh = path.open("rb")
+    except FileNotFoundError:
+        raise TraceFileError(f"{path}: no such file") from None
+    except IsADirectoryError:
+        raise TraceFileError(f"{path}: is a folder") from None
+    except OSError as exc:
+        raise TraceFileError(f"{path}: cannot read: {exc.strerror}") from None
+    return _split(path, fh)
+
+
+def _split(path: Path, fh: IO[bytes]) -> Iterator[tuple[int, str]]:
+    n = offset = 0
+    with fh:
+        while True:
+            try:
+                raw = fh.readline()
+            except IsADirectoryError:
+                raise TraceFileError(f"{path}: is a folder") from None
+            except OSError as exc:
+                raise TraceFileError(f"{path}: cannot read: {exc.strerror}") from None
+            if not raw:
+                return
+            try:
+                text = raw.decode("utf-8")
+            except UnicodeDecodeError as exc:
+                raise TraceFileError(
+                    f"{path}: not UTF-8 text (byte 0x{raw[exc.start]:02x} at offset "
+                    f"{offset + exc.start})"
+                ) from None
+            offset += len(raw)
+            # b"\n" never occurs inside a UTF-8 sequence, and every break splitlines knows
+            # ends within such a line, so the pieces are the whole text's lines
+            for line in text.splitlines():
+                n += 1
+                yield n, line
 
 
 def _missing_envelope(line: str) -> str | None:

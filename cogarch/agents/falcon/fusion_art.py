@@ -117,6 +117,12 @@ class FusionART:
     Nodes ``0 .. n-1`` are committed; node ``n`` is the one uncommitted node (all weights 1,
     never stored). Arrays start at ``initial_capacity`` rows and double up to ``capacity``; a
     commit at capacity replaces the least recently learned node instead (documented policy).
+
+    A committed node's action template has at most one non-zero weight: it starts as the
+    one-hot input, and learning (``(1 - beta) w + beta min(x, w)``) never makes a zero weight
+    non-zero. So it is stored as that weight's action (``hot_a``, -1 when none is left) and value
+    (``hot_v``), not as a row over every action: a 1,000-level chain has 10^6 actions, where full
+    rows took 8 MB a node. Every readout computes the numbers the full rows gave.
     """
 
     def __init__(
@@ -149,7 +155,8 @@ class FusionART:
         self._c = self.gamma[A] * 1.0 / (self.alpha[A] + 1.0)  # action term of a one-hot match
         # Node storage, (re)sized by _allocate.
         self.ws_t: np.ndarray
-        self.wa: np.ndarray
+        self.hot_a: np.ndarray  # the action of a node's one non-zero action weight, or -1
+        self.hot_v: np.ndarray  # that weight (1.0 for a one-hot template)
         self.wr_t: np.ndarray
         self.norm_s: np.ndarray
         self.norm_a: np.ndarray
@@ -167,22 +174,21 @@ class FusionART:
         # State templates are stored transposed (dim, rows): the per-step AND over all nodes then
         # reduces over a short leading axis with long contiguous rows, which numpy does fast.
         ws_t = np.ones((self.state_dim, rows), dtype=STATE_DTYPE)
-        wa, wr_t = np.zeros((rows, self.action_dim)), np.zeros((2, rows))
+        hot_a, hot_v = np.full(rows, -1, dtype=np.int64), np.zeros(rows)
+        wr_t = np.zeros((2, rows))
         norm_s, norm_a, norm_r = np.zeros(rows), np.zeros(rows), np.zeros(rows)
         acts, used = np.full(rows, -1, dtype=np.int64), np.zeros(rows, dtype=np.int64)
         if old:
-            ws_t[:, :old], wa[:old], wr_t[:, :old] = (
-                self.ws_t[:, :old],
-                self.wa[:old],
-                self.wr_t[:, :old],
-            )
+            ws_t[:, :old], wr_t[:, :old] = self.ws_t[:, :old], self.wr_t[:, :old]
+            hot_a[:old], hot_v[:old] = self.hot_a[:old], self.hot_v[:old]
             norm_s[:old], norm_a[:old], norm_r[:old] = (
                 self.norm_s[:old],
                 self.norm_a[:old],
                 self.norm_r[:old],
             )
             acts[:old], used[:old] = self.acts[:old], self.used[:old]
-        self.ws_t, self.wa, self.wr_t = ws_t, wa, wr_t
+        self.ws_t, self.wr_t = ws_t, wr_t
+        self.hot_a, self.hot_v = hot_a, hot_v
         self.norm_s, self.norm_a, self.norm_r = norm_s, norm_a, norm_r
         self.acts, self.used = acts, used
         self._buf = np.empty((self.state_dim, rows), dtype=STATE_DTYPE)
@@ -192,22 +198,39 @@ class FusionART:
         return self.ws_t.shape[1]
 
     def template(self, j: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """(w_S, w_A, w_R) of committed node ``j`` (copies)."""
-        return self.ws_t[:, j].copy(), self.wa[j].copy(), self.wr_t[:, j].copy()
+        """(w_S, w_A, w_R) of committed node ``j`` (copies; w_A as a full row)."""
+        wa = np.zeros(self.action_dim)
+        if self.hot_a[j] >= 0:
+            wa[self.hot_a[j]] = self.hot_v[j]
+        return self.ws_t[:, j].copy(), wa, self.wr_t[:, j].copy()
+
+    def action_weights(self, actions: np.ndarray) -> np.ndarray:
+        """w_A of every committed node at each of ``actions``: shape (n, len(actions))."""
+        n = self.n
+        hot = self.hot_a[:n, None] == np.asarray(actions, dtype=np.int64)[None, :]
+        return np.where(hot, self.hot_v[:n, None], 0.0)
+
+    def action_weight(self, action: int) -> np.ndarray:
+        """w_A of every committed node at ``action``."""
+        n = self.n
+        return np.where(self.hot_a[:n] == action, self.hot_v[:n], 0.0)
 
     @property
     def one_hot(self) -> bool:
         """True while the fast grouped readout applies (every action template a unit one-hot)."""
         return self._general == 0
 
-    def _set_node(self, j: int, ws: np.ndarray, wa: np.ndarray, wr: np.ndarray) -> None:
+    def _set_node(self, j: int, ws: np.ndarray, action: int, weight: float, wr: np.ndarray) -> None:
+        """Node ``j`` := (ws, w_A with ``weight`` at ``action`` and zeros elsewhere, wr)."""
         if j < self.n and self.acts[j] < 0:  # a committed general node is being rewritten
             self._general -= 1
-        self.ws_t[:, j], self.wa[j], self.wr_t[:, j] = ws, wa, wr
-        self.norm_s[j], self.norm_a[j], self.norm_r[j] = _norm(ws), wa.sum(), wr.sum()
-        hot = np.flatnonzero(wa)
-        if len(hot) == 1 and wa[hot[0]] == 1.0:
-            self.acts[j] = hot[0]
+        if weight == 0.0:
+            action, weight = -1, 0.0
+        self.ws_t[:, j], self.wr_t[:, j] = ws, wr
+        self.hot_a[j], self.hot_v[j] = action, weight
+        self.norm_s[j], self.norm_a[j], self.norm_r[j] = _norm(ws), weight, wr.sum()
+        if action >= 0 and weight == 1.0:
+            self.acts[j] = action
         else:
             self.acts[j] = -1
             self._general += 1
@@ -288,7 +311,7 @@ class FusionART:
         rho_a: float,
     ) -> np.ndarray:
         n = self.n
-        wa = self.wa[:n][:, actions]
+        wa = self.action_weights(actions)
         t = st.choice[:, None] + self.gamma[A] * wa / (self.alpha[A] + self.norm_a[:n, None])
         if allowed is not None:
             t[~allowed] = -np.inf
@@ -346,15 +369,13 @@ class FusionART:
         rho_s, rho_a, rho_r = self.rho if rho is None else tuple(rho)
         self.clock += 1
         n = self.n
-        x_a = np.zeros(self.action_dim)
-        x_a[action] = 1.0
         t_unc = st.uncommitted + self.uncommitted_action_term()
         if n:
             if self.one_hot:
                 m_a = (self.acts[:n] == action).astype(float)  # |onehot AND w| / |onehot|
                 t = st.choice + self._c * m_a
             else:
-                m_a = self.wa[:n, action]
+                m_a = self.action_weight(action)
                 t = st.choice + self.gamma[A] * m_a / (self.alpha[A] + self.norm_a[:n])
             r_norm = float(reward.sum())
             wr = self.wr_t
@@ -368,16 +389,21 @@ class FusionART:
             if hit is not None:
                 j, kind = hit
                 if kind == "updated":
+                    # w_A's one non-zero weight learns like the full row's would: against 1 at
+                    # the input's action, against 0 (so it shrinks) at any other
+                    hot, w = int(self.hot_a[j]), float(self.hot_v[j])
+                    x = 1.0 if hot == action else 0.0
                     self._set_node(
                         j,
                         learn_template(self.ws_t[:, j], st.x, self.beta),
-                        learn_template(self.wa[j], x_a, self.beta),
+                        hot,
+                        (1.0 - self.beta) * w + self.beta * min(x, w),
                         learn_template(self.wr_t[:, j], reward, self.beta),
                     )
                 else:
-                    self._set_node(j, st.x.copy(), x_a, reward.copy())
+                    self._set_node(j, st.x.copy(), action, 1.0, reward.copy())
                 return j, kind
-        return self._commit(st.x, x_a, reward)
+        return self._commit(st.x, action, reward)
 
     def _search(
         self,
@@ -445,17 +471,17 @@ class FusionART:
         i = int(stop.argmax())
         return int(idx[i]), "updated" if resonant[i] else "overwritten"
 
-    def _commit(self, x: np.ndarray, x_a: np.ndarray, reward: np.ndarray) -> tuple[int, LearnKind]:
-        """The uncommitted node learns the input (w = x), or at capacity the least recently
-        learned node is replaced."""
+    def _commit(self, x: np.ndarray, action: int, reward: np.ndarray) -> tuple[int, LearnKind]:
+        """The uncommitted node learns the input (w = x, w_A one-hot at ``action``), or at
+        capacity the least recently learned node is replaced."""
         if self.n >= self.capacity:
             j = int(self.used[: self.n].argmin())
-            self._set_node(j, x.copy(), x_a, reward.copy())
+            self._set_node(j, x.copy(), action, 1.0, reward.copy())
             return j, "replaced"
         if self.n == self.allocated:
             self._allocate(min(2 * self.allocated, self.capacity))
         j = self.n
-        self._set_node(j, x.copy(), x_a, reward.copy())
+        self._set_node(j, x.copy(), action, 1.0, reward.copy())
         self.n += 1
         return j, "created"
 
@@ -484,7 +510,7 @@ class FusionART:
             valid[actions] = True
             overlap_a = valid[self.acts[:n]].astype(float)
         else:
-            overlap_a = self.wa[:n][:, actions].sum(axis=1)
+            overlap_a = self.action_weights(actions).sum(axis=1)
         t = (
             st.choice
             + g_a * overlap_a / (self.alpha[A] + self.norm_a[:n])
@@ -493,7 +519,7 @@ class FusionART:
         j = int(t.argmax())
         if not t[j] >= t_unc:
             return None, default, n
-        w = self.wa[j, actions]
+        w = np.where(actions == self.hot_a[j], self.hot_v[j], 0.0)
         if w.max() <= 0.0:
             return None, float(self.wr_t[0, j]), j
         return int(actions[int(w.argmax())]), float(self.wr_t[0, j]), j
