@@ -62,13 +62,6 @@ class DQNParams(AgentParams):
 
 class DQNAgent(OfflineAgent):
     name = "dqn"
-    #: Refuse ``--checkpoint``: the network draws from torch's global generators, which are not
-    #: part of the agent's state, so a continued run would not be identical.
-    checkpoints = False
-    checkpoint_refusal = (
-        "its network draws from torch's global generators, which a checkpoint does not hold, "
-        "so a continued run would differ from an uninterrupted one"
-    )
 
     def __init__(self, params: DQNParams | None = None) -> None:
         self.params = params or DQNParams()

@@ -51,13 +51,6 @@ class PPOParams(AgentParams):
 
 class PPOAgent(OfflineAgent):
     name = "ppo"
-    #: Refuse ``--checkpoint``: the network draws from torch's global generators, which are not
-    #: part of the agent's state, so a continued run would not be identical.
-    checkpoints = False
-    checkpoint_refusal = (
-        "its network draws from torch's global generators, which a checkpoint does not hold, "
-        "so a continued run would differ from an uninterrupted one"
-    )
 
     def __init__(self, params: PPOParams | None = None) -> None:
         self.params = params or PPOParams()

@@ -119,6 +119,14 @@ class OfflineAgent:
     """What both deep agents set up at reset: torch, the observation layout, the run's length,
     and their SB3 model (:func:`offline_model`) seeded from the agent's generator."""
 
+    #: Refuse ``--checkpoint``: the network draws from torch's global generators, which are not
+    #: part of the agent's state, so a continued run would not be identical.
+    checkpoints = False
+    checkpoint_refusal = (
+        "its network draws from torch's global generators, which a checkpoint does not hold, "
+        "so a continued run would differ from an uninterrupted one"
+    )
+
     _torch: Any
     _k: Knowledge
     _rng: np.random.Generator
