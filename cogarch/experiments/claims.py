@@ -250,18 +250,11 @@ def numbers(
                 _learned(records, name, agent, "normal").median,
                 _learned(records, name, agent, "graded").median,
             )
-            rs = aggregate.select(records, scenario=name, agent=agent, mode="graded")
-            if rs:
-                tails[(label(agent), n)] = float(np.mean([r["tail_pain"] for r in rs]))
             for rl in rl_agents:
-                if agent == HEADLINE_ML and (got := aggregate.select(
-                    records, scenario=name, agent=rl, mode="graded"
-                )):
-                    tails[(label(rl), n)] = float(np.mean([r["tail_pain"] for r in got]))
                 g, _ = tail_ratio(records, name, rl, agent)
                 if np.isfinite(g):
                     ratios[(label(rl), label(agent), n)] = g
-        for agent in SCALE:
+        for agent in dict.fromkeys((*ML_AGENTS, *rl_agents, *SCALE)):
             if rs := aggregate.select(records, scenario=name, agent=agent, mode="graded"):
                 tails[(label(agent), n)] = float(np.mean([r["tail_pain"] for r in rs]))
     levels = tuple(scenarios)
