@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import typer
 
@@ -19,6 +20,9 @@ from cogarch.cli.options import (
     workers_option,
 )
 from cogarch.errors import UsageError
+
+if TYPE_CHECKING:
+    from cogarch.world.rules import RuleTable
 
 
 def remove_sweep_files(folder: Path) -> None:
@@ -61,15 +65,12 @@ def _sizes(
     return got
 
 
-def _check_installed(name: str, names: list[str]) -> None:
+def _check_installed(name: str, names: list[str], rules: RuleTable) -> None:
     """Fail before any run when an agent cannot be made here (dqn, ppo: torch and SB3 missing)."""
-    from cogarch.agents import AgentSpec, make_agent
-    from cogarch.scenario.builtin import chain_scenario
-    from cogarch.world import World
+    from cogarch.agents import make_agent
 
-    spec = AgentSpec.parse(name)
     try:
-        make_agent(spec.name, rules=World(chain_scenario(2)).rules)
+        make_agent(name.split("@")[0], rules=rules)
     except UsageError as exc:
         rest = ",".join(n for n in names if n != name) or "falcon"
         raise UsageError(
@@ -139,20 +140,23 @@ def reproduce(
         raise UsageError(f"--levels {levels}: expected distinct sizes from 1 to 200")
     from cogarch.agents import AgentSpec
     from cogarch.errors import FieldError
+    from cogarch.scenario.builtin import chain_scenario
+    from cogarch.world import World
 
     names = split_names(rl_agents, "--rl-agents") or list(rp.RL_AGENTS)
     if baseline is not None:
         names = [baseline, *(n for n in names if n != baseline)]
+    rules = World(chain_scenario(2)).rules  # any world: the agents are only built, not run
     for name in dict.fromkeys((*names, "oracle", "random")):
         try:
             AgentSpec.parse(name)
         except FieldError as exc:
             raise UsageError(f"--rl-agents {name}: {exc}") from None
         agent_entry(name.split("@")[0])
-        _check_installed(name, names)
         if name.split("@")[0] == "ml":
             flag = "--baseline" if name == baseline else "--rl-agents"
             raise UsageError(f"{flag} {name}: the RL agents must be other agents than ML")
+        _check_installed(name, names, rules)
     setup = rp.Setup(
         seeds=seeds,
         base_seed=base_seed,
