@@ -2,7 +2,8 @@
 
 The sb3-contrib model is driven step by step exactly as ``MaskablePPO.learn`` drives it
 (``collect_rollouts`` with one environment and masking on), but over the run's own steps: each
-transition goes into its ``MaskableRolloutBuffer`` with the visible-pair mask; when ``n_steps``
+transition goes into its rollout buffer with the visible-pair mask (a ``MaskableRolloutBuffer``
+that stores each distinct mask once, :mod:`cogarch.agents.deep.rollout`); when ``n_steps``
 transitions are in, the returns and advantages are computed (GAE, bootstrapped from the value of
 the current observation: the world never ends) and sb3-contrib's own ``train`` runs ``n_epochs``
 over the rollout. Defaults are sb3-contrib's published ``MaskablePPO`` defaults (its signature
@@ -61,6 +62,8 @@ class PPOAgent(OfflineAgent):
     ) -> None:
         from sb3_contrib import MaskablePPO
 
+        from cogarch.agents.deep.rollout import MaskTableRolloutBuffer
+
         self._setup(knowledge, rng, emit)
         p = self.params
         model = self._model(
@@ -78,6 +81,7 @@ class PPOAgent(OfflineAgent):
             vf_coef=p.vf_coef,
             max_grad_norm=p.max_grad_norm,
             target_kl=p.target_kl,
+            rollout_buffer_class=MaskTableRolloutBuffer,
         )
         model.policy.set_training_mode(False)
         self.model = model
