@@ -134,6 +134,14 @@ def test_kill_9_at_random_moments_then_resume_gives_identical_outputs(tmp_path):
     assert sum(o.kills for o in outcomes) >= 4  # most kills happened before their run ended
 
 
+def test_crash_test_saves_a_graph_only_for_agents_that_keep_one():
+    # The tool once passed --save-graph to the oracle, so its default run failed at once.
+    crash = _tools_module("crash_test")
+    assert [crash.keeps_graph(a) for a in ("ml", "ml@paper", "oracle", "q", "falcon")] == [
+        True, True, False, False, False,
+    ]
+
+
 # --- refusals: another run's checkpoint, damaged files, agents that cannot be continued -----
 
 

@@ -130,6 +130,14 @@ def _killed_until_done(
     return
 
 
+def keeps_graph(agent: str) -> bool:
+    """Whether ``agent`` (a name or NAME@PRESET) keeps a concept graph to save."""
+    from cogarch.agents import AgentSpec, agent_entry
+
+    cls, _ = agent_entry(AgentSpec.parse(agent).name).classes()
+    return hasattr(cls, "concept_graph")
+
+
 def crash_run(
     work: Path,
     agent: str,
@@ -144,7 +152,7 @@ def crash_run(
     """``cogarch run`` of ``agent`` killed ``kills`` times, resumed each time, compared."""
     outcome = Outcome(f"run {agent} {scenario} {steps} steps")
     env = _env(work / "key")
-    graph = agent in ("ml", "oracle")
+    graph = keeps_graph(agent)
 
     def args(folder: Path) -> list[str]:
         a = ["run", scenario, "-a", agent, "--steps", str(steps), "--quiet",
