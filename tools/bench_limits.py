@@ -3,11 +3,13 @@
     python tools/bench_limits.py                       # all cases, 1,000 levels, 10,000 steps
     python tools/bench_limits.py --cases load,world,show --levels 1000
     python tools/bench_limits.py --cases run --agents ml,oracle --steps 10000 --timeout 600
+    python tools/bench_limits.py --cases run --agents dqn --modes graded --timeout 0
 
 Cases: ``load`` (parse the N-level chain), ``world`` (World() in both modes), ``run`` (each agent
-for ``--steps`` steps in both modes), ``show`` (graph show on diamond graphs and on chains of
-growing size: lines and seconds must grow linearly). Peak memory is the child's max RSS from
-``wait4``; a case past ``--timeout`` is killed and reported as such. Prints a Markdown table.
+for ``--steps`` steps in each of ``--modes``), ``show`` (graph show on diamond graphs and on
+chains of growing size: lines and seconds must grow linearly). Peak memory is the child's max
+RSS from ``wait4``; a case past ``--timeout`` seconds (0: no limit) is killed and reported as
+such. Prints a Markdown table.
 """
 
 from __future__ import annotations
@@ -56,7 +58,7 @@ def measure(argv: list[str], timeout: float) -> tuple[str, float, int, str]:
     start = time.perf_counter()
     env = {**os.environ, "PYTHONPATH": str(ROOT)}
     proc = subprocess.Popen(argv, stdout=subprocess.PIPE, stderr=subprocess.PIPE, env=env)
-    deadline = start + timeout
+    deadline = start + timeout if timeout > 0 else float("inf")
     while True:
         pid, status, usage = os.wait4(proc.pid, os.WNOHANG)
         if pid:
@@ -80,7 +82,8 @@ def main() -> None:
     ap.add_argument("--levels", type=int, default=1000)
     ap.add_argument("--steps", type=int, default=10_000)
     ap.add_argument("--agents", default="random,oracle,ml,q,dyna,falcon,dqn,ppo")
-    ap.add_argument("--timeout", type=float, default=600.0)
+    ap.add_argument("--modes", default="normal,graded", help="modes of the run case")
+    ap.add_argument("--timeout", type=float, default=600.0, help="seconds per case; 0: none")
     args = ap.parse_args()
     cases = args.cases.split(",")
     py = sys.executable
@@ -106,7 +109,7 @@ def main() -> None:
                 row(f"World() {mode}", [py, "-c", WORLD.format(path=path, mode=mode)])
         if "run" in cases:
             for agent in args.agents.split(","):
-                for mode in ("normal", "graded"):
+                for mode in args.modes.split(","):
                     row(
                         f"run {agent} {mode}",
                         [py, "-m", "cogarch", "run", path, "--agent", agent, "--mode", mode,
