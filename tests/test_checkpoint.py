@@ -121,17 +121,17 @@ def test_kill_9_at_random_moments_then_resume_gives_identical_outputs(tmp_path):
     crash = _tools_module("crash_test")
     rng = random.Random(15)
     outcomes = [
-        crash.crash_run(tmp_path, "ml", kills=3, rng=rng, steps=4000, every=150,
-                        delays=(0.3, 3.0)),
-        crash.crash_run(tmp_path, "q", kills=2, rng=rng, steps=4000, every=150,
-                        delays=(0.3, 3.0)),
-        crash.crash_sweep(tmp_path, kills=2, rng=rng, delays=(0.5, 4.0),
+        crash.crash_run(tmp_path, "ml", kills=3, rng=rng, steps=4000, every=150),
+        crash.crash_run(tmp_path, "q", kills=2, rng=rng, steps=4000, every=150),
+        crash.crash_sweep(tmp_path, kills=2, rng=rng,
                           flags=("--levels", "3", "--agents", "q,random", "--seeds", "2",
                                  "--steps", "10000", "--workers", "2")),
     ]
     for outcome in outcomes:
         assert outcome.problems == [], outcome.name
-    assert sum(o.kills for o in outcomes) >= 4  # most kills happened before their run ended
+        # Kill moments are fractions (at most 0.8) of the uninterrupted run's time, so the first
+        # start, which does all the work, is always killed: on a fast machine as on a slow one.
+        assert outcome.kills >= 1, outcome.name
 
 
 def test_crash_test_saves_a_graph_only_for_agents_that_keep_one():

@@ -1,7 +1,9 @@
 """Kill ``cogarch run --checkpoint`` and ``cogarch sweep`` at random moments, resume, compare.
 
 Each case runs once uninterrupted, then again under kill -9 at seeded random moments (during
-start-up, mid-run, while a checkpoint or an output is being written), each time restarting
+start-up, mid-run, while a checkpoint or an output is being written), each drawn as a fraction
+of the uninterrupted run's wall time, so that kills land on fast and slow machines alike; each
+time restarting
 with ``--resume`` (``run``) or the same command (``sweep``) until a restart finishes. The
 outputs must be byte-identical to the uninterrupted run's (result records minus their timing
 keys), and nothing may be left behind: no temporaries, no checkpoint or partial trace, no
@@ -130,6 +132,15 @@ def _killed_until_done(
     return
 
 
+def _timed(
+    argv: list[str], env: dict[str, str]
+) -> tuple[subprocess.CompletedProcess[bytes], float]:
+    """Run ``argv`` to the end: the finished process and its wall time in seconds."""
+    start = time.monotonic()
+    done = subprocess.run(argv, env=env, capture_output=True)
+    return done, time.monotonic() - start
+
+
 def keeps_graph(agent: str) -> bool:
     """Whether ``agent`` (a name or NAME@PRESET) keeps a concept graph to save."""
     from cogarch.agents import AgentSpec, agent_entry
@@ -147,7 +158,7 @@ def crash_run(
     scenario: str = "paper-6",
     steps: int = 6000,
     every: int = 200,
-    delays: tuple[float, float] = (0.3, 4.0),
+    moments: tuple[float, float] = (0.05, 0.8),
 ) -> Outcome:
     """``cogarch run`` of ``agent`` killed ``kills`` times, resumed each time, compared."""
     outcome = Outcome(f"run {agent} {scenario} {steps} steps")
@@ -162,11 +173,11 @@ def crash_run(
     ref, crash = work / f"{agent}-ref", work / f"{agent}-crash"
     ref.mkdir(parents=True)
     crash.mkdir(parents=True)
-    done = subprocess.run([sys.executable, "-m", "cogarch", *args(ref)], env=env,
-                          capture_output=True)
+    done, seconds = _timed([sys.executable, "-m", "cogarch", *args(ref)], env)
     if done.returncode != 0:
         outcome.problems.append(f"the uninterrupted run failed: {done.stderr.decode()[-500:]}")
         return outcome
+    delays = (moments[0] * seconds, moments[1] * seconds)
     ck = crash / "ck"
     cp = ["--checkpoint-every", str(every)]
     # every start continues the latest checkpoint, or starts afresh while none exists yet
@@ -194,18 +205,18 @@ def crash_sweep(
     rng: random.Random,
     flags: tuple[str, ...] = ("--levels", "3", "--agents", "q,random", "--seeds", "2",
                               "--steps", "20000", "--workers", "2"),
-    delays: tuple[float, float] = (0.5, 5.0),
+    moments: tuple[float, float] = (0.05, 0.8),
 ) -> Outcome:
     """``cogarch sweep`` killed ``kills`` times, restarted each time (it resumes), compared."""
     outcome = Outcome("sweep " + " ".join(flags))
     env = _env(work / "key")
     ref, crash = work / "sweep-ref", work / "sweep-crash"
     base = ["sweep", *flags, "--quiet"]
-    done = subprocess.run([sys.executable, "-m", "cogarch", *base, "--out", str(ref)], env=env,
-                          capture_output=True)
+    done, seconds = _timed([sys.executable, "-m", "cogarch", *base, "--out", str(ref)], env)
     if done.returncode != 0:
         outcome.problems.append(f"the uninterrupted sweep failed: {done.stderr.decode()[-500:]}")
         return outcome
+    delays = (moments[0] * seconds, moments[1] * seconds)
     _killed_until_done(outcome, [*base, "--out", str(crash)], None, ready=None, kills=kills,
                        rng=rng, delays=delays, env=env)
     if outcome.problems:
