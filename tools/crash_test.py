@@ -3,8 +3,8 @@
 Each case runs once uninterrupted, then again under kill -9 at seeded random moments (during
 start-up, mid-run, while a checkpoint or an output is being written), each drawn as a fraction
 of the uninterrupted run's wall time, so that kills land on fast and slow machines alike; each
-time restarting
-with ``--resume`` (``run``) or the same command (``sweep``) until a restart finishes. The
+time restarting with ``--resume`` (``run``) or the same command (``sweep``) until a restart
+finishes. The
 outputs must be byte-identical to the uninterrupted run's (result records minus their timing
 keys), and nothing may be left behind: no temporaries, no checkpoint or partial trace, no
 process of the killed command's session.
@@ -132,13 +132,15 @@ def _killed_until_done(
     return
 
 
-def _timed(
-    argv: list[str], env: dict[str, str]
-) -> tuple[subprocess.CompletedProcess[bytes], float]:
-    """Run ``argv`` to the end: the finished process and its wall time in seconds."""
+def _reference(
+    argv: list[str], env: dict[str, str], moments: tuple[float, float]
+) -> tuple[subprocess.CompletedProcess[bytes], tuple[float, float]]:
+    """Run the uninterrupted command: the finished process, and the range of kill delays in
+    seconds (``moments``, fractions of its wall time)."""
     start = time.monotonic()
     done = subprocess.run(argv, env=env, capture_output=True)
-    return done, time.monotonic() - start
+    seconds = time.monotonic() - start
+    return done, (moments[0] * seconds, moments[1] * seconds)
 
 
 def keeps_graph(agent: str) -> bool:
@@ -173,11 +175,10 @@ def crash_run(
     ref, crash = work / f"{agent}-ref", work / f"{agent}-crash"
     ref.mkdir(parents=True)
     crash.mkdir(parents=True)
-    done, seconds = _timed([sys.executable, "-m", "cogarch", *args(ref)], env)
+    done, delays = _reference([sys.executable, "-m", "cogarch", *args(ref)], env, moments)
     if done.returncode != 0:
         outcome.problems.append(f"the uninterrupted run failed: {done.stderr.decode()[-500:]}")
         return outcome
-    delays = (moments[0] * seconds, moments[1] * seconds)
     ck = crash / "ck"
     cp = ["--checkpoint-every", str(every)]
     # every start continues the latest checkpoint, or starts afresh while none exists yet
@@ -212,11 +213,12 @@ def crash_sweep(
     env = _env(work / "key")
     ref, crash = work / "sweep-ref", work / "sweep-crash"
     base = ["sweep", *flags, "--quiet"]
-    done, seconds = _timed([sys.executable, "-m", "cogarch", *base, "--out", str(ref)], env)
+    done, delays = _reference(
+        [sys.executable, "-m", "cogarch", *base, "--out", str(ref)], env, moments
+    )
     if done.returncode != 0:
         outcome.problems.append(f"the uninterrupted sweep failed: {done.stderr.decode()[-500:]}")
         return outcome
-    delays = (moments[0] * seconds, moments[1] * seconds)
     _killed_until_done(outcome, [*base, "--out", str(crash)], None, ready=None, kills=kills,
                        rng=rng, delays=delays, env=env)
     if outcome.problems:

@@ -58,6 +58,8 @@ class MaskTableRolloutBuffer(MaskableRolloutBuffer):
         self, batch_inds: np.ndarray, env: Any = None
     ) -> MaskableRolloutBufferSamples:
         masks = np.stack([self.mask_table[i] for i in self.action_masks[batch_inds].ravel()])
+        # The fields of MaskableRolloutBuffer._get_samples; not RolloutBuffer's, which would cast
+        # the actions to float32.
         data = (
             self.observations[batch_inds],
             self.actions[batch_inds],
