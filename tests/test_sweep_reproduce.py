@@ -163,6 +163,24 @@ def test_a_missing_extra_stops_reproduce_before_any_run(tmp_path, capsys, monkey
     assert not (tmp_path / "w").exists() and not (tmp_path / "d").exists()
 
 
+def test_a_missing_extra_is_named_after_the_flags_and_left_out_of_the_suggestion(
+    tmp_path, capsys, monkeypatch
+):
+    import importlib.util
+
+    real = importlib.util.find_spec
+    monkeypatch.setattr(importlib.util, "find_spec",
+                        lambda name, *a: None if name == "torch" else real(name, *a))
+    base = ["reproduce", "--work", str(tmp_path / "w"), "--docs", str(tmp_path / "d")]
+    # A bad flag is reported as itself, though the default agents need the missing extra.
+    code, _, err = cli([*base, "--exact-levels", "9"], capsys)
+    assert code == 2 and "--exact-levels 9" in err and "cannot run here" not in err
+    # The suggestion leaves out every agent that cannot run here, not only the first.
+    code, _, err = cli([*base, "--rl-agents", "q,dqn,ppo"], capsys)
+    assert code == 2 and "--rl-agents dqn: cannot run here" in err
+    assert err.rstrip().endswith("e.g. --rl-agents q"), err
+
+
 def test_the_command_line_defaults_are_the_reproductions():
     import inspect
 

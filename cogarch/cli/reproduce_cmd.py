@@ -65,18 +65,27 @@ def _sizes(
     return got
 
 
-def _check_installed(name: str, names: list[str], rules: RuleTable) -> None:
-    """Fail before any run when an agent cannot be made here (dqn, ppo: torch and SB3 missing)."""
+def _check_installed(names: list[str], rules: RuleTable) -> None:
+    """Fail before any run when an agent cannot be made here (dqn, ppo: torch and SB3 missing).
+
+    Called after every flag is checked, so a bad flag is reported as itself; the suggested
+    ``--rl-agents`` leaves out every agent that cannot run here, not only the first.
+    """
     from cogarch.agents import make_agent
 
-    try:
-        make_agent(name.split("@")[0], rules=rules)
-    except UsageError as exc:
-        rest = ",".join(n for n in names if n != name) or "falcon"
+    missing: dict[str, UsageError] = {}
+    for name in names:
+        try:
+            make_agent(name.split("@")[0], rules=rules)
+        except UsageError as exc:
+            missing[name] = exc
+    if missing:
+        name, exc = next(iter(missing.items()))
+        rest = ",".join(n for n in names if n not in missing) or "falcon"
         raise UsageError(
             f"--rl-agents {name}: cannot run here ({exc}); install it or leave it out, "
             f"e.g. --rl-agents {rest}"
-        ) from None
+        )
 
 
 @app.command()
@@ -156,7 +165,6 @@ def reproduce(
         if name.split("@")[0] == "ml":
             flag = "--baseline" if name == baseline else "--rl-agents"
             raise UsageError(f"{flag} {name}: the RL agents must be other agents than ML")
-        _check_installed(name, names, rules)
     setup = rp.Setup(
         seeds=seeds,
         base_seed=base_seed,
@@ -174,6 +182,7 @@ def reproduce(
             distractor_levels, "--distractor-levels", rp.DISTRACTOR_LEVELS, top=200
         ),
     )
+    _check_installed(list(dict.fromkeys(names)), rules)
     new_figure(width=1, height=1)  # matplotlib is needed: fail before the runs, not after
     be = backend_from_flags(backend, workers, scheduler, connect_timeout)
     try:
