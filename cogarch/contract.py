@@ -25,7 +25,8 @@ from pathlib import Path
 
 import networkx as nx
 
-from cogarch.agents.base import Agent
+from cogarch.agents.base import Agent, capabilities
+from cogarch.callbacks import CheckAction
 from cogarch.checkpoint import CheckpointError
 from cogarch.errors import GraphFileError
 from cogarch.events import StepEvent
@@ -69,7 +70,7 @@ def episode(
             scenario=scenario,
             agent=make(),
             emit=None if events is None else events.append,
-            check=check,
+            callbacks=[CheckAction(check)],
         )
     except ValueError as exc:  # the runner's envelope: more than one event in a step
         raise ContractError(str(exc)) from None
@@ -108,7 +109,7 @@ def check_graph(graph: nx.DiGraph) -> None:
 
 def check_graph_agent(agent: Agent) -> None:
     """An agent with ``concept_graph`` keeps an int ``graph_revision`` and a valid graph."""
-    graph = getattr(agent, "concept_graph", None)
+    graph = capabilities(agent).graph_of(agent)
     if graph is None:
         return
     if not isinstance(getattr(agent, "graph_revision", None), int):
@@ -154,7 +155,7 @@ def check_checkpoint(
     stop_at: int,
 ) -> None:
     """A run stopped at ``stop_at`` and continued from its last checkpoint equals ``whole``."""
-    if not getattr(make(), "checkpoints", True):
+    if not capabilities(make()).checkpoints:
         return
     actions_whole, events_whole, result_whole = whole
     actions: list[int] = []
@@ -172,8 +173,8 @@ def check_checkpoint(
     with tempfile.TemporaryDirectory() as tmp:
         path = Path(tmp) / "checkpoint"
         try:
-            run_spec(spec, scenario=scenario, agent=make(), emit=events.append, check=check,
-                     checkpoints=Checkpoints.at(path, spec, every=every))
+            run_spec(spec, scenario=scenario, agent=make(), emit=events.append,
+                     callbacks=[CheckAction(check), Checkpoints.at(path, spec, every=every)])
         except _Stop:
             pass
         except CheckpointError:  # its state cannot be pickled: --checkpoint refuses it, says why
@@ -183,7 +184,7 @@ def check_checkpoint(
         at = cont.resume.step
         del actions[at:], events[at:]  # what a kill loses: the steps after the checkpoint
         resumed = run_spec(spec, scenario=scenario, agent=make(), emit=events.append,
-                           check=check, checkpoints=cont)
+                           callbacks=[CheckAction(check), cont])
     if actions != actions_whole or [e.to_dict() for e in events] != [
         e.to_dict() for e in events_whole
     ]:

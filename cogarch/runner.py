@@ -9,7 +9,7 @@ from __future__ import annotations
 import io
 import pickle
 import time
-from collections.abc import Callable, Mapping
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any, Protocol
@@ -17,8 +17,8 @@ from typing import Any, Protocol
 import networkx as nx
 import numpy as np
 
-from cogarch import __version__
-from cogarch.agents import Agent, GraphAgent, agent_entry, make_agent
+from cogarch.agents import Agent, GraphAgent, capabilities, make_agent
+from cogarch.callbacks import Callback, RunState, implements
 from cogarch.checkpoint import (
     Checkpoint,
     CheckpointError,
@@ -29,29 +29,14 @@ from cogarch.checkpoint import (
 from cogarch.concepts.graph import pain_id
 from cogarch.evaluation import LearnedAllTracker
 from cogarch.events import EventSink, PainReading, StepEvent, describe_outcome
-from cogarch.metrics import converged_at, moving_average, sample_curve, tail_pain
+from cogarch.record import OUTCOME_KEYS as OUTCOME_KEYS  # re-exported
+from cogarch.record import TIMING_KEYS as TIMING_KEYS  # re-exported
+from cogarch.record import Record as Record  # re-exported
+from cogarch.record import score
 from cogarch.runspec import RunSpec
 from cogarch.scenario.model import Mode, Scenario
 from cogarch.world import Knowledge, Observation, World, sealed_rules
 from cogarch.world.seeding import agent_rng_pair as agent_rng_pair  # re-exported
-
-#: Called as ``progress(steps_done, steps_total)`` every ``PROGRESS_EVERY`` steps.
-Progress = Callable[[int, int], None]
-PROGRESS_EVERY = 1_000
-#: A result record (reference section 7): plain JSON-able data.
-Record = dict[str, Any]
-#: Keys of a result that depend on timing; everything else is deterministic.
-TIMING_KEYS = ("steps_per_second", "elapsed_seconds")
-#: A result's scalar outcome, in the order the run summary and a sweep's summary.csv list it.
-OUTCOME_KEYS = (
-    "seed",
-    "steps",
-    "learned_all_at",
-    "converged_at",
-    "tail_pain",
-    "mean_pain",
-    "threshold",
-)
 
 
 @dataclass
@@ -65,7 +50,7 @@ class RunResult:
 
     @property
     def graph(self) -> nx.DiGraph | None:
-        return getattr(self.agent, "concept_graph", None)
+        return capabilities(self.agent).graph_of(self.agent)
 
 
 def run(
@@ -77,12 +62,13 @@ def run(
     seed: int | None = None,
     overrides: Mapping[str, Any] | None = None,
     emit: EventSink | None = None,
-    progress: Progress | None = None,
     prepare: Callable[[Agent], None] | None = None,
+    callbacks: Sequence[Callback] = (),
 ) -> RunResult:
     """Run ``agent`` (a spec ``NAME[@PRESET]`` or a built agent) and return the scored result.
 
-    ``prepare`` is called once after ``reset`` (e.g. to warm-start the agent's graph).
+    ``prepare`` is called once after ``reset`` (e.g. to warm-start the agent's graph);
+    ``callbacks`` observe the run and may stop it (:mod:`cogarch.callbacks`).
     """
     if isinstance(agent, str):
         spec = RunSpec.build(
@@ -97,14 +83,9 @@ def run(
         scenario=scenario,
         agent=None if isinstance(agent, str) else agent,
         emit=emit,
-        progress=progress,
         prepare=prepare,
+        callbacks=callbacks,
     )
-
-
-#: Called before each world step with the step index, observation and chosen action; raises to
-#: stop the run (the contract checker's hook).
-StepCheck = Callable[[int, Observation, object], None]
 
 
 class TraceMark(Protocol):
@@ -114,8 +95,9 @@ class TraceMark(Protocol):
 
 
 @dataclass
-class Checkpoints:
-    """Where and how often :func:`run_spec` saves the run's state, and what it continues from.
+class Checkpoints(Callback):
+    """Saves the run's whole state to ``path`` at step 0 and every ``every`` steps; with
+    ``resume``, the run continues from that checkpoint instead of starting.
 
     ``binding`` (:func:`cogarch.checkpoint.run_binding`) ties each file to this run; ``trace``,
     when the run writes a trace file, records its length in each checkpoint; ``resume`` is the
@@ -128,6 +110,7 @@ class Checkpoints:
     resume: Checkpoint | None = None
     trace: TraceMark | None = None
     written: int = field(default=0, init=False)  # checkpoints written by this process
+    name = "checkpoint"
 
     @classmethod
     def at(
@@ -144,6 +127,46 @@ class Checkpoints:
         binding = run_binding(spec, dict(extra or {}))
         found = None if resume is None else read_checkpoint(resume, binding=binding)
         return cls(path=Path(path), every=every, binding=binding, resume=found)
+
+    def restore(self, shared: Mapping[str, object]) -> tuple[Any, ...]:
+        """The state saved in ``resume``: (world, agent, tracker, observation, pain, step)."""
+        assert self.resume is not None
+        try:
+            state = _Unpickler(io.BytesIO(self.resume.state), shared).load()
+        except Exception as exc:  # signed by us, yet unreadable: say so, never a traceback
+            raise CheckpointError(f"{self.path}: cannot restore the run's state: {exc}") from None
+        if not isinstance(state, tuple) or len(state) != 6:
+            raise CheckpointError(
+                f"{self.path}: cannot restore the run's state: unexpected contents"
+            )
+        return state
+
+    def on_start(self, run: RunState) -> None:
+        if self.resume is None:
+            self._save(run, elapsed=0.0)
+
+    def on_step(self, run: RunState) -> None:
+        if run.t % self.every == 0 and run.t < run.steps:
+            self._save(run, elapsed=run.elapsed())
+
+    def _save(self, run: RunState, *, elapsed: float) -> None:
+        t = run.t
+        state = (run.world, run.agent, run.tracker, run.obs, run.pain[:t].copy(), t)
+        try:
+            data = _dump_state(state, run.shared)
+        except (pickle.PicklingError, TypeError, AttributeError) as exc:
+            raise CheckpointError(
+                f"agent {run.spec.label!r} cannot be checkpointed: its state cannot be saved "
+                f"({exc})"
+            ) from None
+        header = {
+            "step": t,
+            "run": self.binding,
+            "elapsed": elapsed,
+            "trace": None if self.trace is None else self.trace.mark(),
+        }
+        write_checkpoint(self.path, header=header, state=data)
+        self.written += 1
 
 
 class _Pickler(pickle.Pickler):
@@ -176,46 +199,34 @@ def _dump_state(state: tuple[Any, ...], shared: Mapping[str, object]) -> bytes:
     return fh.getvalue()
 
 
-def _load_state(data: bytes, shared: Mapping[str, object], where: Path) -> tuple[Any, ...]:
-    try:
-        state = _Unpickler(io.BytesIO(data), shared).load()
-    except Exception as exc:  # signed by us, yet unreadable: say so, never a traceback
-        raise CheckpointError(f"{where}: cannot restore the run's state: {exc}") from None
-    if not isinstance(state, tuple) or len(state) != 6:
-        raise CheckpointError(f"{where}: cannot restore the run's state: unexpected contents")
-    return state
-
-
 def run_spec(
     spec: RunSpec,
     *,
     scenario: Scenario | None = None,
     agent: Agent | None = None,
     emit: EventSink | None = None,
-    progress: Progress | None = None,
     prepare: Callable[[Agent], None] | None = None,
-    check: StepCheck | None = None,
-    checkpoints: Checkpoints | None = None,
+    callbacks: Sequence[Callback] = (),
 ) -> RunResult:
     """Run ``spec`` (``scenario`` saves rebuilding it; ``agent`` replaces the registry's).
 
-    With ``checkpoints`` the whole state is saved every ``checkpoints.every`` steps (and at step
-    0), and a run given ``checkpoints.resume`` continues from it exactly; ``prepare`` is then
-    not called again (the warm start is part of the saved state).
+    ``callbacks`` observe the run and may stop it (:mod:`cogarch.callbacks`); checkpoint saves
+    are one (:class:`Checkpoints`), and a run whose :class:`Checkpoints` has a ``resume``
+    continues from that state exactly; ``prepare`` is then not called again (the warm start is
+    part of the saved state).
     """
     scenario = spec.world_scenario() if scenario is None else scenario
     world = World(scenario, mode=spec.mode)
     steps, seed = spec.steps, spec.seed
     if agent is None:
         agent = make_agent(spec.agent, params=spec.params(scenario), rules=world.rules)
-        privileged = agent_entry(spec.agent).privileged
-    else:
-        privileged = bool(getattr(agent, "privileged", False))
-    if checkpoints is not None and not getattr(agent, "checkpoints", True):
+    caps = capabilities(agent)
+    saves = [cb for cb in callbacks if isinstance(cb, Checkpoints)]
+    if saves and not caps.checkpoints:
         raise CheckpointError(
-            f"agent {spec.label!r} cannot be checkpointed: "
-            f"{getattr(agent, 'checkpoint_refusal', 'it does not support checkpoints')}"
+            f"agent {spec.label!r} cannot be checkpointed: {caps.checkpoint_refusal}"
         )
+    resume = next((cb for cb in saves if cb.resume is not None), None)
     world_rng, agent_rng = agent_rng_pair(seed)
     obs = world.reset(rng=world_rng)
     # The agent is told the run's length (a learner's schedule may span the run).
@@ -225,39 +236,21 @@ def run_spec(
               "envelope": envelope}
     pain = np.empty(steps, dtype=float)
     first, elapsed_before = 0, 0.0
-    resume = None if checkpoints is None else checkpoints.resume
     if resume is not None:
-        world, agent, tracker, obs, done, first = _load_state(
-            resume.state, shared, checkpoints.path  # type: ignore[union-attr]
-        )
+        world, agent, tracker, obs, done, first = resume.restore(shared)
         pain[:first] = done
-        elapsed_before = float(resume.header.get("elapsed", 0.0))
+        elapsed_before = float(resume.resume.header.get("elapsed", 0.0))  # type: ignore[union-attr]
     else:
         tracker = LearnedAllTracker(world.rules) if isinstance(agent, GraphAgent) else None
     graph_agent = agent if isinstance(agent, GraphAgent) else None
-
-    def save(t: int, elapsed: float) -> None:
-        """Checkpoint the state after ``t`` steps (``checkpoints`` is set)."""
-        assert checkpoints is not None
-        try:
-            state = _dump_state((world, agent, tracker, obs, pain[:t].copy(), t), shared)
-        except (pickle.PicklingError, TypeError, AttributeError) as exc:
-            raise CheckpointError(
-                f"agent {spec.label!r} cannot be checkpointed: its state cannot be saved ({exc})"
-            ) from None
-        header = {
-            "step": t,
-            "run": checkpoints.binding,
-            "elapsed": elapsed,
-            "trace": None if checkpoints.trace is None else checkpoints.trace.mark(),
-        }
-        write_checkpoint(checkpoints.path, header=header, state=state)
-        checkpoints.written += 1
-
-    every = checkpoints.every if checkpoints is not None else 0
-    next_save = (first // every + 1) * every if every > 0 else steps + 1
+    state = RunState(spec=spec, scenario=scenario, world=world, agent=agent, tracker=tracker,
+                     pain=pain, obs=obs, t=first, shared=shared, elapsed_before=elapsed_before)
+    on_act = [cb for cb in callbacks if implements(cb, "on_act")]
+    on_stage = [cb for cb in callbacks if implements(cb, "on_stage")]
+    on_step = [cb for cb in callbacks if implements(cb, "on_step")]
+    stopped_by: Callback | None = None
     # A learner may not read the rules: the table is sealed from its reset to the last step.
-    with sealed_rules(not privileged):
+    with sealed_rules(not caps.privileged):
         if resume is None:
             agent.reset(
                 knowledge=knowledge,
@@ -269,14 +262,17 @@ def run_spec(
             if graph_agent is not None and tracker is not None:
                 # a warm start may hand it a complete graph: learned at step 0
                 tracker.update(graph_agent.concept_graph, graph_agent.graph_revision, 0)
-            if checkpoints is not None:
-                save(0, 0.0)
+        for cb in callbacks:
+            cb.on_start(state)
         act, learn, step = agent.act, agent.learn, world.step
-        start = time.perf_counter()
+        state.started = time.perf_counter()
+        t = first - 1
         for t in range(first, steps):
             action = act(obs)
-            if check is not None:
-                check(t, obs, action)
+            if on_act:
+                state.obs, state.t = obs, t
+                for cb in on_act:
+                    cb.on_act(state, action)
             after = step(action)
             learn(obs, action, after)
             if envelope is not None:
@@ -284,29 +280,38 @@ def run_spec(
             pain[t] = sum(after.pains)
             if tracker is not None:
                 tracker.update(graph_agent.concept_graph, graph_agent.graph_revision, t)  # type: ignore[union-attr]
+            if on_stage and after.visible.stage != obs.visible.stage:
+                state.obs, state.action, state.t = after, action, t + 1
+                for cb in on_stage:
+                    cb.on_stage(state)
             obs = after
-            if progress is not None and (t + 1) % PROGRESS_EVERY == 0:
-                progress(t + 1, steps)
-            if t + 1 == next_save:
-                if t + 1 < steps:
-                    save(t + 1, elapsed_before + time.perf_counter() - start)
-                next_save += every
-    elapsed = elapsed_before + time.perf_counter() - start
-    if progress is not None:
-        progress(steps, steps)
+            if on_step:
+                state.obs, state.action, state.t = after, action, t + 1
+                for cb in on_step:
+                    if cb.on_step(state) is False:
+                        stopped_by = cb
+                if stopped_by is not None:
+                    break
+        state.obs, state.t = obs, t + 1
+    elapsed = state.elapsed()
+    for cb in callbacks:
+        cb.on_end(state)
+    ran = state.t
     record = score(
         scenario=scenario,
         agent=spec.label,
         mode=world.mode,
         seed=seed,
-        pain=pain,
-        learned_all_at=None if tracker is None else tracker.learned_all_at,
-        graph=getattr(agent, "concept_graph", None),
+        pain=pain if ran == steps else pain[:ran],
+        learned_all_at=state.learned_all_at,
+        graph=caps.graph_of(agent),
         elapsed=elapsed,
+        planned_steps=None if stopped_by is None else steps,
+        stopped_by=None if stopped_by is None else stopped_by.name,
     )
     if spec.overrides:
         record["overrides"] = dict(spec.overrides)
-    return RunResult(record=record, pain=pain, agent=agent, world=world)
+    return RunResult(record=record, pain=pain[:ran], agent=agent, world=world)
 
 
 class Envelope:
@@ -347,39 +352,3 @@ class Envelope:
                 outcome=describe_outcome(k, after),
             )
         )
-
-
-def score(
-    *,
-    scenario: Scenario,
-    agent: str,
-    mode: Mode,
-    seed: int,
-    pain: np.ndarray,
-    learned_all_at: int | None,
-    graph: nx.DiGraph | None,
-    elapsed: float,
-) -> Record:
-    """The result record of reference section 7."""
-    threshold = sum(p.threshold for p in scenario.pains.values())
-    avg = moving_average(pain)
-    steps = len(pain)
-    return {
-        "scenario": scenario.name,
-        "agent": agent,
-        "mode": mode,
-        "seed": seed,
-        "steps": steps,
-        "learned_all_at": learned_all_at,
-        "converged_at": converged_at(avg, threshold),
-        "tail_pain": round(tail_pain(pain), 6),
-        "mean_pain": round(float(pain.mean()), 6),
-        "threshold": threshold,
-        "steps_per_second": round(steps / elapsed, 1) if elapsed > 0 else None,
-        "elapsed_seconds": round(elapsed, 3),
-        "pain_moving_average": sample_curve(avg),
-        "graph": None
-        if graph is None
-        else {"nodes": graph.number_of_nodes(), "edges": graph.number_of_edges()},
-        "version": __version__,
-    }

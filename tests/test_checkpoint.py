@@ -23,6 +23,7 @@ from cogarch import checkpoint as ck_module
 from cogarch.checkpoint import CheckpointError, read_checkpoint, run_binding
 from cogarch.contract import ContractError, check_agent
 from cogarch.graphio import json_io
+from cogarch.callbacks import CheckAction
 from cogarch.runner import TIMING_KEYS, Checkpoints, run_spec
 from cogarch.runspec import RunSpec
 from cogarch.scenario.builtin import chain_scenario, resolve_scenario
@@ -68,7 +69,7 @@ def _segment(spec: RunSpec, sc, folder: Path, *, stop: int | None, resume: bool)
     partial = folder / "t.jsonl.partial"
     with TraceWriter(folder / "t.jsonl", _header(spec), partial=partial, resume=mark) as writer:
         cps.trace = writer
-        return run_spec(spec, scenario=sc, emit=writer, check=check, checkpoints=cps)
+        return run_spec(spec, scenario=sc, emit=writer, callbacks=[CheckAction(check), cps])
 
 
 @pytest.mark.parametrize("mode", ["graded", "normal"])
@@ -159,7 +160,7 @@ def stopped(tmp_path):
             raise Stop
 
     with pytest.raises(Stop):
-        run_spec(spec, scenario=sc, check=check, checkpoints=cps)
+        run_spec(spec, scenario=sc, callbacks=[CheckAction(check), cps])
     return path
 
 
@@ -300,7 +301,7 @@ def test_an_agent_that_opts_out_refuses_checkpoints(tmp_path):
     spec = RunSpec.built(sc, "torchlike", steps=10)
     with pytest.raises(CheckpointError, match="cannot be checkpointed: its state"):
         run_spec(spec, scenario=sc, agent=_TorchLike(),
-                 checkpoints=Checkpoints.at(tmp_path / "c", spec, every=5))
+                 callbacks=[Checkpoints.at(tmp_path / "c", spec, every=5)])
     assert not (tmp_path / "c").exists()
 
 

@@ -52,7 +52,8 @@ from cogarch.runspec import RunSpec
 from cogarch.files import check_writable
 from cogarch.files import write_json_atomic
 from cogarch.errors import FieldError
-from cogarch.runner import PROGRESS_EVERY, run
+from cogarch.callbacks import ProgressCallback
+from cogarch.runner import run
 from cogarch.scenario.builtin import chain_scenario
 from cogarch.scenario.model import Scenario, check_mode
 from cogarch.world import World
@@ -73,6 +74,9 @@ AGENT_KEYS: dict[str, str] = {
 TARGETS = {"ml_paper18": 20_000.0, "falcon_paper18": 1_000.0, "falcon_vs_artlib": 100.0,
            "dyna_paper18": 5_000.0}
 MiB = 1024 * 1024
+
+#: Steps between the progress marks the clock times.
+PROGRESS_EVERY = 1_000
 
 
 @dataclass(frozen=True)
@@ -235,7 +239,8 @@ def timed_run(
     completed, record = True, None
     try:
         result = run(scenario, agent, mode=None if mode is None else check_mode(mode),
-                     steps=steps, seed=seed, progress=clock, prepare=clock.begin)
+                     steps=steps, seed=seed, prepare=clock.begin,
+                     callbacks=[ProgressCallback(clock, every=PROGRESS_EVERY)])
         record = result.record
     except (OverBudget, artlib_peer.PeerOverBudget):
         completed = False

@@ -28,6 +28,7 @@ from cogarch.agents import parameter_models
 from cogarch.agents.ml import MLParams
 from cogarch.experiments.backends import make_backend
 from cogarch.experiments.paper import FIG2_LEARNED_ALL
+from cogarch.callbacks import ProgressCallback
 from cogarch.runner import Record, run
 from cogarch.runspec import RunSpec, parse_overrides
 from cogarch.scenario import load_scenario
@@ -156,7 +157,8 @@ def speed(repeats: int, overrides: dict[str, Any]) -> None:
                     marks[done] = (time.perf_counter(), time.process_time())
 
                 rec = run(chain_scenario(18, mode=mode, steps=50_000), agent, seed=1,
-                          progress=mark, overrides=overrides if agent == "ml" else None).record
+                          callbacks=[ProgressCallback(mark)],
+                          overrides=overrides if agent == "ml" else None).record
                 wall.append(25_000 / (marks[50_000][0] - marks[25_000][0]))
                 cpu.append(25_000 / (marks[50_000][1] - marks[25_000][1]))
                 tail.append(10_000 / (marks[50_000][1] - marks[40_000][1]))
@@ -168,7 +170,9 @@ def speed(repeats: int, overrides: dict[str, Any]) -> None:
     long_steps, window = 200_000, 50_000
     cpu_at: dict[int, float] = {}
     run(chain_scenario(18, mode="normal", steps=long_steps), "ml", seed=1, overrides=overrides,
-        progress=lambda done, total: cpu_at.__setitem__(done, time.process_time()))
+        callbacks=[ProgressCallback(
+            lambda done, total: cpu_at.__setitem__(done, time.process_time())
+        )])
     print(f"\nOne {long_steps:,}-step ML run on paper-18 (normal), steps per CPU second by "
           f"window:\n")
     print("| steps | " + " | ".join(f"{a // 1000}k-{(a + window) // 1000}k"

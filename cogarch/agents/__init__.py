@@ -14,7 +14,15 @@ from dataclasses import dataclass
 from typing import Any
 
 from cogarch.agents import custom
-from cogarch.agents.base import Agent, AgentParams, GraphAgent, NoParams
+from cogarch.agents.base import (
+    Agent,
+    AgentParams,
+    Capabilities,
+    GraphAgent,
+    NoParams,
+    WarmStartable,
+    capabilities,
+)
 from cogarch.errors import FieldError
 from cogarch.world import RuleTable
 
@@ -26,7 +34,6 @@ class AgentEntry:
     module: str
     cls: str
     params: str
-    privileged: bool = False  # reads the rule table (the oracle only)
 
     def classes(self) -> tuple[type, type[AgentParams]]:
         if custom.is_path(self.name):  # an agent of one's own: package.module:Class
@@ -42,7 +49,7 @@ AGENTS: dict[str, AgentEntry] = {
         AgentEntry("random", "uniform over visible pairs (the ceiling)", "cogarch.agents.random",
                    "RandomAgent", "NoParams"),
         AgentEntry("oracle", "reads the rules, plans backward", "cogarch.agents.oracle",
-                   "OracleAgent", "OracleParams", privileged=True),
+                   "OracleAgent", "OracleParams"),
         AgentEntry("falcon", "TD-FALCON: fusion ART with bounded Q-learning (the RL baseline)",
                    "cogarch.agents.falcon", "TDFalconAgent", "FalconParams"),
         AgentEntry("q", "tabular Q-learning over discretised availabilities and pains",
@@ -151,12 +158,11 @@ def agent_params(name: str, values: Mapping[str, Any] | None = None) -> AgentPar
 
 def make_agent(name: str, *, params: AgentParams | None = None, rules: RuleTable) -> Agent:
     """Build agent ``name``. ``rules`` is passed on only to privileged agents (the oracle)."""
-    entry = agent_entry(name)
-    cls, params_cls = entry.classes()
+    cls, params_cls = agent_entry(name).classes()
     p = params if params is not None else params_cls()
     if custom.is_path(name) and not custom.load(name)[2]:
         return cls()  # a class of one's own without Params
-    return cls(p, rules=rules) if entry.privileged else cls(p)
+    return cls(p, rules=rules) if capabilities(cls).privileged else cls(p)
 
 
 __all__ = [
@@ -166,10 +172,13 @@ __all__ = [
     "AgentEntry",
     "AgentParams",
     "AgentSpec",
+    "Capabilities",
     "GraphAgent",
     "NoParams",
     "agent_entry",
+    "WarmStartable",
     "agent_params",
+    "capabilities",
     "make_agent",
     "parameter_models",
 ]

@@ -8,6 +8,7 @@ transition. Agents that keep a concept graph expose it as ``concept_graph`` and 
 
 from __future__ import annotations
 
+from dataclasses import dataclass
 from typing import Annotated, Any, Protocol, runtime_checkable
 
 import networkx as nx
@@ -82,3 +83,56 @@ class GraphAgent(Agent, Protocol):
 
     concept_graph: nx.DiGraph
     graph_revision: int
+
+
+@runtime_checkable
+class WarmStartable(GraphAgent, Protocol):
+    """A graph agent that can start from a concept graph exported earlier (after ``reset``).
+
+    ``warm_start`` returns what it copied: an object with ``matched`` (nodes and edges copied)
+    and ``ignored`` (ids naming nothing in this scenario).
+    """
+
+    def warm_start(self, graph: nx.DiGraph) -> Any: ...
+
+
+#: Why an agent that declares ``checkpoints = False`` without a reason cannot be checkpointed.
+NO_CHECKPOINT_REASON = "it does not support checkpoints"
+
+
+@dataclass(frozen=True)
+class Capabilities:
+    """What an agent can do beyond the :class:`Agent` protocol, declared on its class.
+
+    An agent declares them as class attributes (``privileged = True``, ``checkpoints = False``
+    with ``checkpoint_refusal = "why"``) or by implementing a protocol (:class:`GraphAgent`,
+    :class:`WarmStartable`); undeclared means the default below. :func:`capabilities` is the
+    one place they are read, so a plug-in agent declares them the same way.
+    """
+
+    #: Reads the rule table (the oracle, the exact floor's policy): never sealed from it.
+    privileged: bool = False
+    #: Its state can be pickled into a checkpoint and continued exactly.
+    checkpoints: bool = True
+    checkpoint_refusal: str = NO_CHECKPOINT_REASON
+    #: Keeps a concept graph (``concept_graph``, ``graph_revision``).
+    concept_graph: bool = False
+    #: Can start from an exported concept graph (``warm_start``).
+    warm_start: bool = False
+
+    def graph_of(self, agent: object) -> nx.DiGraph | None:
+        """``agent``'s concept graph, or None for an agent that keeps none."""
+        return agent.concept_graph if self.concept_graph else None  # type: ignore[attr-defined]
+
+
+def capabilities(agent: object) -> Capabilities:
+    """The capabilities an agent (a class or an instance) declares."""
+    cls = agent if isinstance(agent, type) else type(agent)
+    has_graph = hasattr(cls, "concept_graph") or hasattr(agent, "concept_graph")
+    return Capabilities(
+        privileged=bool(getattr(cls, "privileged", False)),
+        checkpoints=bool(getattr(cls, "checkpoints", True)),
+        checkpoint_refusal=str(getattr(cls, "checkpoint_refusal", NO_CHECKPOINT_REASON)),
+        concept_graph=has_graph,
+        warm_start=has_graph and callable(getattr(cls, "warm_start", None)),
+    )

@@ -80,10 +80,10 @@ def _check_installed(names: list[str], rules: RuleTable) -> None:
         except UsageError as exc:
             missing[name] = exc
     if missing:
-        name, exc = next(iter(missing.items()))
+        first, why = next(iter(missing.items()))
         rest = ",".join(n for n in names if n not in missing) or "falcon"
         raise UsageError(
-            f"--rl-agents {name}: cannot run here ({exc}); install it or leave it out, "
+            f"--rl-agents {first}: cannot run here ({why}); install it or leave it out, "
             f"e.g. --rl-agents {rest}"
         )
 

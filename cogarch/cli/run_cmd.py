@@ -120,6 +120,7 @@ def run(
     from cogarch.agents import AgentSpec
     from cogarch.cli.graph_options import GraphOptions
     from cogarch.cli.trace_options import TraceOptions
+    from cogarch.callbacks import Callback, ProgressCallback
     from cogarch.runner import run_spec
     from cogarch.runspec import RunSpec
     from cogarch.cli.common import agent_models
@@ -198,23 +199,22 @@ def run(
     ) as (emit, dashboard, writer), ExitStack() as bars:
         if checkpoints is not None:
             checkpoints.trace = writer
-        progress = None
+        callbacks: list[Callback] = [] if checkpoints is None else [checkpoints]
         if show_progress:
             from rich.progress import Progress
 
             bar = bars.enter_context(Progress(console=console, transient=True))
             task = bar.add_task(f"{spec.label} on {sc.name}", total=total)
-            progress = lambda done, _total: bar.update(task, completed=done)  # noqa: E731
+            callbacks.append(ProgressCallback(
+                lambda done, _total: bar.update(task, completed=done)
+            ))
         prepare = graphs.prepare(
             lambda text: err_console.print(
                 f"note: {text}", highlight=False, markup=False, soft_wrap=True
             ),
             attach=None if dashboard is None else dashboard.attach,
         )
-        result = run_spec(
-            spec, scenario=sc, emit=emit, progress=progress, prepare=prepare,
-            checkpoints=checkpoints,
-        )
+        result = run_spec(spec, scenario=sc, emit=emit, prepare=prepare, callbacks=callbacks)
     graphs.save_result(result.graph)
     if out is not None:
         write_json_atomic(out, result.record)

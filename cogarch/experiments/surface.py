@@ -14,7 +14,6 @@ they are spread over the stages (stage j shows its own share), so the world grow
 
 from __future__ import annotations
 
-import time
 from collections.abc import Iterable, Iterator, Sequence
 from dataclasses import dataclass
 from pathlib import Path
@@ -24,7 +23,7 @@ import numpy as np
 
 from cogarch.experiments.backends import Backend, Execute
 from cogarch.experiments.sweep import OnResult, SweepOutcome, run_sweep
-from cogarch import __version__
+from cogarch.experiments.tasks import tagged
 from cogarch.runner import Record
 from cogarch.runspec import RunSpec
 from cogarch.scenario.builtin import chain_scenario
@@ -112,65 +111,23 @@ def plan_surface(spec: SurfaceSpec) -> list[RunSpec]:
 def run_until_learned(task: RunSpec) -> Record:
     """Run ``task`` (an ML run) until it has learned everything or ``task.steps`` steps.
 
-    The same world and agent generators as :func:`cogarch.runner.run`, so ``learned_all_at``
-    equals a full-length run's.
+    The runner's loop with a :class:`~cogarch.callbacks.StopWhenLearned` callback, so
+    ``learned_all_at`` equals a full-length run's; the record is the runner's (``steps_run``
+    says where a stopped run stopped), tagged like every sweep record and with the cell it
+    belongs to.
     """
-    from cogarch.agents import GraphAgent, make_agent
-    from cogarch.evaluation import LearnedAllTracker
-    from cogarch.runner import agent_rng_pair
-    from cogarch.world import World, sealed_rules
+    from cogarch.agents import agent_entry, capabilities
+    from cogarch.callbacks import StopWhenLearned
+    from cogarch.runner import run_spec
 
-    # The runner's loop, stopped once everything is learned (its check hook can only abort).
-    scenario = task.world_scenario()
-    world = World(scenario, mode=task.mode)
-    agent = make_agent(task.agent, params=task.params(scenario), rules=world.rules)
-    if not isinstance(agent, GraphAgent):
+    if not capabilities(agent_entry(task.agent).classes()[0]).concept_graph:
         raise ValueError(f"{task.label}: the surface needs an agent with a concept graph")
-    world_rng, agent_rng = agent_rng_pair(task.seed)
-    obs = world.reset(rng=world_rng)
-    knowledge = world.knowledge(scenario.agents.get(task.agent))
-    tracker = LearnedAllTracker(world.rules)
-    levels = len(world.rules.rules)
-    steps = 0
-    pains: list[float] = []
-    start = time.perf_counter()
-    with sealed_rules():  # as in the runner: the learner may not read the rules
-        agent.reset(knowledge=knowledge, rng=agent_rng)
-        for t in range(task.steps):
-            action = agent.act(obs)
-            after = world.step(action)
-            agent.learn(obs, action, after)
-            obs = after
-            steps = t + 1
-            pains.append(sum(after.pains))
-            # Step t (counted from 0, like the runner's learned_all_at).
-            tracker.update(agent.concept_graph, agent.graph_revision, t)
-            if tracker.learned_all_at is not None:
-                break
-    pain = np.asarray(pains, dtype=float)
+    scenario = task.world_scenario()
+    result = run_spec(task, scenario=scenario, callbacks=[StopWhenLearned()])
+    levels = len(result.world.rules.rules)
     return {
-        "run_id": task.run_id,
-        "scenario_hash": task.scenario_hash,
-        "seed_index": task.seed_index,
-        "scenario": task.scenario_name,
-        "agent": task.label,
-        "mode": task.mode,
-        "seed": task.seed,
-        "steps": task.steps,  # the planned length (the cap); steps_run says where it stopped
-        "learned_all_at": tracker.learned_all_at,
-        "converged_at": None,  # not measured: the run stops when learning is done
-        "tail_pain": round(float(pain[-max(1, len(pain) // 4):].mean()), 6) if steps else 0.0,
-        "mean_pain": round(float(pain.mean()), 6) if steps else 0.0,
-        "threshold": sum(p.threshold for p in scenario.pains.values()),
-        "steps_per_second": None,
-        "elapsed_seconds": round(time.perf_counter() - start, 3),
-        "pain_moving_average": [],
-        "graph": {
-            "nodes": agent.concept_graph.number_of_nodes(),
-            "edges": agent.concept_graph.number_of_edges(),
-        },
-        "version": __version__,
-        "steps_run": steps,
+        **tagged(task, result.record),
+        "steps_run": len(result.pain),
         "levels": levels,
         "every": scenario.environment.every,
         "preset": task.preset,

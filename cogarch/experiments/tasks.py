@@ -32,7 +32,11 @@ def execute(task: RunSpec) -> Record:
     """
     from cogarch.runner import run_spec
 
-    record = run_spec(task).record
+    return tagged(task, run_spec(task).record)
+
+
+def tagged(task: RunSpec, record: Record) -> Record:
+    """``record`` with the identity of the sweep run it belongs to in front."""
     return {
         "run_id": task.run_id,
         "scenario_hash": task.scenario_hash,
@@ -41,4 +45,4 @@ def execute(task: RunSpec) -> Record:
     }
 
 
-__all__ = ["RunSpec", "derive_seeds", "execute", "scenario_hash"]
+__all__ = ["RunSpec", "derive_seeds", "execute", "scenario_hash", "tagged"]

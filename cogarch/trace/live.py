@@ -18,6 +18,7 @@ from rich.progress_bar import ProgressBar
 from rich.table import Table
 from rich.text import Text
 
+from cogarch.agents.base import capabilities
 from cogarch.events import Learned, StepEvent
 from cogarch.metrics import DEFAULT_WINDOW
 from cogarch.trace.explain import motive
@@ -90,7 +91,7 @@ class LiveDashboard:
         head.add_row("", ProgressBar(total=self.steps, completed=done, width=40))
         avg = self.moving_average
         head.add_row(f"pain (avg of {self._pains.maxlen})", "-" if avg is None else f"{avg:.3f}")
-        graph = getattr(self._agent, "concept_graph", None)
+        graph = capabilities(self._agent).graph_of(self._agent)
         if graph is not None:
             head.add_row(
                 "graph", f"{graph.number_of_nodes()} nodes, {graph.number_of_edges()} edges"
