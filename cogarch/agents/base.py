@@ -9,11 +9,12 @@ transition. Agents that keep a concept graph expose it as ``concept_graph`` and 
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Annotated, Any, Protocol, runtime_checkable
+from collections.abc import Mapping
+from typing import Annotated, Any, ClassVar, Protocol, runtime_checkable
 
 import networkx as nx
 import numpy as np
-from pydantic import BaseModel, BeforeValidator, ConfigDict, Field, field_validator
+from pydantic import BaseModel, BeforeValidator, ConfigDict, Field, field_validator, model_validator
 
 from cogarch.events import EventSink
 from cogarch.world import Knowledge, Observation
@@ -35,6 +36,25 @@ class AgentParams(BaseModel):
     """
 
     model_config = ConfigDict(extra="forbid", frozen=True, strict=True, allow_inf_nan=False)
+
+    #: Named parameter sets, chosen by a ``preset`` field (``NAME@PRESET`` on the command
+    #: line): each maps fields to the values the preset gives them. A preset fills only the
+    #: fields the input leaves out, so a field set explicitly overrides it.
+    PRESETS: ClassVar[Mapping[str, Mapping[str, Any]]] = {}
+
+    @model_validator(mode="before")
+    @classmethod
+    def _fill_preset(cls, data: Any) -> Any:
+        """The input with its preset's values (or the default preset's) where it gives none.
+
+        An unknown preset name is left for the ``preset`` field's own validation to report.
+        """
+        if not cls.PRESETS or not isinstance(data, Mapping) or "preset" not in cls.model_fields:
+            return data
+        name = data.get("preset", cls.model_fields["preset"].default)
+        if isinstance(name, str) and name in cls.PRESETS:
+            return {**cls.PRESETS[name], **data}
+        return data
 
     @field_validator("*", mode="after")
     @classmethod

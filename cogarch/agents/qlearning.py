@@ -9,10 +9,12 @@ exploration schedule and events are the ones every RL learner shares
 
 from __future__ import annotations
 
-from typing import Any, Literal
+from collections.abc import Mapping
+
+from typing import Any, ClassVar, Literal
 
 import numpy as np
-from pydantic import Field, model_validator
+from pydantic import Field
 
 from cogarch.agents.base import AgentParams
 from cogarch.agents.reinforcement import (
@@ -27,7 +29,6 @@ from cogarch.agents.reinforcement import (
     RewardMode,
     SparseRow,
     VisibleActions,
-    apply_preset,
     epsilon_greedy,
     q_row,
     reward,
@@ -44,6 +45,8 @@ Q_PRESETS: dict[str, dict[str, Any]] = {"default": {}, "cogarch-0.1": {"epsilon_
 
 class QParams(AgentParams):
     """Tabular learner's parameters; ``preset`` names defaults that explicit fields override."""
+
+    PRESETS: ClassVar[Mapping[str, Mapping[str, Any]]] = Q_PRESETS
 
     preset: Literal["default", "cogarch-0.1"] = Field(
         default="default",
@@ -66,11 +69,6 @@ class QParams(AgentParams):
         default="level", description="As TD-FALCON: 1 - P_p, or 0.5 + half the drop of P_p."
     )
     top_q: int = Field(default=5, ge=1, le=50, description="Candidates listed in trace events.")
-
-    @model_validator(mode="before")
-    @classmethod
-    def _preset(cls, data: Any) -> Any:
-        return apply_preset(data, Q_PRESETS)
 
 
 class QLearningAgent:

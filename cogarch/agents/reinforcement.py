@@ -142,20 +142,6 @@ class EpsilonSchedule:
         return self.explore_fraction * self.horizon
 
 
-def apply_preset(data: Any, presets: Mapping[str, Mapping[str, Any]]) -> Any:
-    """Parameter input with ``data["preset"]``'s values filled in where ``data`` gives none.
-
-    For a pydantic ``model_validator(mode="before")``: explicit fields override the preset; an
-    unknown preset name is left for the ``preset`` field's own validation to report.
-    """
-    if not isinstance(data, Mapping):
-        return data
-    name = data.get("preset")
-    if isinstance(name, str) and name in presets:
-        return {**presets[name], **data}
-    return data
-
-
 class VisibleActions:
     """Sorted visible action ids per graded stage, built once per stage."""
 
@@ -287,7 +273,6 @@ __all__ = [
     "RewardMode",
     "SparseRow",
     "VisibleActions",
-    "apply_preset",
     "epsilon_greedy",
     "greedy_index",
     "q_row",

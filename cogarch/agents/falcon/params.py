@@ -8,9 +8,11 @@ gamma 0.5, epsilon falling 0.0005 per step), kept so old results can be rerun.
 
 from __future__ import annotations
 
-from typing import TYPE_CHECKING, Any, Literal, TypeAlias
+from collections.abc import Mapping
 
-from pydantic import Field, model_validator
+from typing import Any, ClassVar, Literal, TYPE_CHECKING, TypeAlias
+
+from pydantic import Field
 
 from cogarch.agents.base import AgentParams, triple
 from cogarch.agents.reinforcement import (
@@ -21,7 +23,6 @@ from cogarch.agents.reinforcement import (
     EpsilonDecay,
     EpsilonMin,
     ExploreFraction,
-    apply_preset,
 )
 
 #: Choice parameters must be positive: alpha_k + |w_jk| divides, and |w_jk| may be 0.
@@ -47,6 +48,8 @@ FALCON_PRESETS: dict[str, dict[str, Any]] = {
 
 class FalconParams(AgentParams):
     """Defaults are the reference's (Tan, Lu & Xiao 2008 and their released code) unless noted."""
+
+    PRESETS: ClassVar[Mapping[str, Mapping[str, Any]]] = FALCON_PRESETS
 
     preset: FalconPreset = Field(
         default="reference",
@@ -134,8 +137,3 @@ class FalconParams(AgentParams):
         default=(0.25, 0.1, 0.5), description="Learning vigilance (S, A, R) under direct access."
     )
     top_q: int = Field(default=5, ge=1, le=50, description="Candidates listed in trace events.")
-
-    @model_validator(mode="before")
-    @classmethod
-    def _preset(cls, data: Any) -> Any:
-        return apply_preset(data, FALCON_PRESETS)

@@ -8,7 +8,8 @@ choice and what the paper leaves open.
 from __future__ import annotations
 
 import math
-from typing import Literal
+from collections.abc import Mapping
+from typing import Any, ClassVar, Literal
 
 from pydantic import Field, field_validator
 from pydantic_core import PydanticCustomError
@@ -16,9 +17,9 @@ from pydantic_core import PydanticCustomError
 from cogarch.agents.base import AgentParams
 
 Preset = Literal["paper", "extended"]
-#: What each preset sets for the fields left unset (None). docs/ml-agent.md quotes, mechanism
-#: by mechanism, the sentence of the paper each one follows or departs from.
-PRESETS: dict[str, dict[str, int | str]] = {
+#: What each preset sets for the fields the input leaves out. docs/ml-agent.md quotes,
+#: mechanism by mechanism, the sentence of the paper each one follows or departs from.
+PRESETS: dict[str, dict[str, Any]] = {
     # The paper: act on a pain only while it is above its threshold; below every threshold the
     # agent is curious, and curiosity never tires.
     "paper": {"boredom_passes": "never"},
@@ -30,6 +31,8 @@ PRESETS: dict[str, dict[str, int | str]] = {
 
 class MLParams(AgentParams):
     """Learning rates, thresholds, the bias formula and the exploration budget."""
+
+    PRESETS: ClassVar[Mapping[str, Mapping[str, Any]]] = PRESETS
 
     preset: Preset = Field(
         default="paper",
@@ -83,8 +86,8 @@ class MLParams(AgentParams):
             "The planner restores a goal's input first when its availability is below this."
         ),
     )
-    boredom_passes: int | Literal["never"] | None = Field(
-        default=None,
+    boredom_passes: int | Literal["never"] = Field(
+        default="never",
         description=(
             "Curiosity is bored after this many passes over the visible pairs in a row that "
             "taught nothing new (0 to 10,000; 0: never curious; never: never bored); a new "
@@ -96,7 +99,7 @@ class MLParams(AgentParams):
     @classmethod
     def _passes(cls, value: object) -> object:
         """One clear message for the union (an integer 0 to 10,000, or ``never``)."""
-        if value is None or value == "never" and isinstance(value, str):
+        if value == "never" and isinstance(value, str):
             return value
         if isinstance(value, bool) or not isinstance(value, int) or not 0 <= value <= 10_000:
             raise PydanticCustomError(
@@ -109,9 +112,5 @@ class MLParams(AgentParams):
     @property
     def boredom(self) -> float:
         """Barren passes before boredom as used: ``math.inf`` when curiosity never tires."""
-        value: int | str = (
-            PRESETS[self.preset]["boredom_passes"]
-            if self.boredom_passes is None
-            else self.boredom_passes
-        )
+        value = self.boredom_passes
         return math.inf if value == "never" else float(value)
