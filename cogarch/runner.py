@@ -218,8 +218,10 @@ def run_spec(
     scenario = spec.world_scenario() if scenario is None else scenario
     world = World(scenario, mode=spec.mode)
     steps, seed = spec.steps, spec.seed
+    params = None
     if agent is None:
-        agent = make_agent(spec.agent, params=spec.params(scenario), rules=world.rules)
+        params = spec.params(scenario)
+        agent = make_agent(spec.agent, params=params, rules=world.rules)
     caps = capabilities(agent)
     saves = [cb for cb in callbacks if isinstance(cb, Checkpoints)]
     if saves and not caps.checkpoints:
@@ -311,6 +313,9 @@ def run_spec(
     )
     if spec.overrides:
         record["overrides"] = dict(spec.overrides)
+    # What ran: every parameter as resolved (scenario block, preset, overrides); None for an
+    # agent the caller built, whose parameters are its own.
+    record["params"] = None if params is None else params.model_dump(mode="json")
     return RunResult(record=record, pain=pain[:ran], agent=agent, world=world)
 
 

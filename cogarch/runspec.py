@@ -125,7 +125,14 @@ class RunSpec:
         """Resolve defaults from ``scenario`` and check every value (``agent``: NAME[@PRESET])."""
         spec = AgentSpec.parse(agent)
         extra = {**spec.overrides(), **(overrides or {})}
-        resolve_params(scenario, spec, overrides)  # fail now, not in a worker
+        params = resolve_params(scenario, spec, overrides)  # fail now, not in a worker
+        # A preset set anywhere (the scenario's agents block, --set preset=...) names the run
+        # as NAME@PRESET does, so a record says which preset ran.
+        chosen = getattr(params, "preset", None)
+        given = {**scenario.agents.get(spec.name, {}), **extra}
+        preset = spec.preset if spec.preset is not None else (
+            chosen if "preset" in given and isinstance(chosen, str) else None
+        )
         return cls(
             scenario_name=scenario.name,
             scenario_hash=scenario_hash(scenario),
@@ -136,7 +143,7 @@ class RunSpec:
             steps=scenario.steps if steps is None else check_steps(steps),
             scenario=scenario.model_dump(mode="json"),
             overrides=tuple(sorted(extra.items())),
-            preset=spec.preset,
+            preset=preset,
         )
 
     @classmethod

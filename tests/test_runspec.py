@@ -63,6 +63,22 @@ def test_overrides_name_a_different_run_and_are_recorded():
     assert "overrides" not in run(sc, "ml", steps=300, seed=1).record
 
 
+def test_a_record_says_what_ran_its_preset_and_every_parameter():
+    sc = chain_scenario(3)
+    data = sc.model_dump(mode="json")
+    data["agents"] = {"ml": {"preset": "extended", "eta": 0.3}}
+    from cogarch.scenario.model import Scenario
+
+    ext = Scenario.model_validate(data)
+    record = run(ext, "ml", steps=200, seed=1).record
+    # The preset set in the scenario's block names the run, as ml@extended would.
+    assert record["agent"] == "ml@extended"
+    assert record["params"]["preset"] == "extended" and record["params"]["eta"] == 0.3
+    plain = run(sc, "ml", steps=200, seed=1).record
+    assert plain["agent"] == "ml" and plain["params"]["preset"] == "paper"
+    assert plain["params"]["eta"] == RunSpec.build(sc, agent="ml").params().eta
+
+
 def test_limits_are_checked_with_the_field_named():
     assert check_steps(MAX_STEPS) == MAX_STEPS and check_seed(0) == 0
     assert check_mode("graded") == "graded"
