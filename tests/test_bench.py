@@ -55,6 +55,7 @@ def bench() -> ModuleType:
     return module
 
 
+@pytest.mark.slow
 def test_tiny_run_writes_every_key(tmp_path: Path) -> None:
     proc, data = run_bench(tmp_path, *TINY)
     assert proc.returncode == 0, proc.stderr
@@ -135,6 +136,7 @@ def test_overrides_shrink_the_plan(bench: ModuleType) -> None:
     assert full.lengths[-1] == 100_000 and full.scaling_levels == (6, 10, 14, 18)
 
 
+@pytest.mark.slow
 def test_deep_rows_time_the_env_beside_the_world_and_each_deep_agent(tmp_path: Path) -> None:
     pytest.importorskip("sb3_contrib")
     proc, data = run_bench(tmp_path, "--deep", "--levels", "6", "--steps", "200",

@@ -73,7 +73,9 @@ def _segment(spec: RunSpec, sc, folder: Path, *, stop: int | None, resume: bool)
 
 
 @pytest.mark.parametrize("mode", ["graded", "normal"])
-@pytest.mark.parametrize("agent", AGENTS)
+@pytest.mark.parametrize(
+    "agent", [pytest.param(a, marks=pytest.mark.slow) if a == "falcon" else a for a in AGENTS]
+)
 def test_runs_stopped_at_random_steps_continue_to_identical_outputs(tmp_path, agent, mode):
     sc = chain_scenario(6, mode=mode)
     spec = RunSpec.build(sc, agent=agent, steps=1200, seed=3)
@@ -117,6 +119,7 @@ def _tools_module(name: str):
     return module
 
 
+@pytest.mark.slow
 @pytest.mark.skipif(not Path("/proc/self/stat").exists(), reason="needs /proc")
 def test_kill_9_at_random_moments_then_resume_gives_identical_outputs(tmp_path):
     crash = _tools_module("crash_test")

@@ -64,6 +64,7 @@ def test_state_encoding_and_reward():
     assert reward(obs, nxt, "change") == pytest.approx(0.5 + 0.5 * (obs.pain - nxt.pain))
 
 
+@pytest.mark.slow
 def test_learns_eat_when_hungry_near_the_oracle():
     sc = eat_when_hungry()
     tails = {s: run(sc, "falcon", seed=s).record["tail_pain"] for s in range(1, 6)}
@@ -77,6 +78,7 @@ def test_learns_eat_when_hungry_near_the_oracle():
     assert max(tails.values()) < 2 * rand
 
 
+@pytest.mark.slow
 def test_unbounded_option_learns_eat_when_hungry_on_every_seed():
     sc = eat_when_hungry()
     oracle = run(sc, "oracle", seed=1).record["tail_pain"]

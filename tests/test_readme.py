@@ -100,7 +100,14 @@ def test_the_readme_has_commands_to_run():
     assert len(readme_commands()) >= 10
 
 
-@pytest.mark.parametrize("command", readme_commands())
+@pytest.mark.parametrize(
+    "command",
+    [
+        # the multi-run commands take seconds each: outside the fast loop
+        pytest.param(c, marks=pytest.mark.slow) if c.split()[1:2] in (["compare"], ["sweep"]) else c
+        for c in readme_commands()
+    ],
+)
 def test_every_readme_command_runs_as_written(command, clone):
     import os
     import subprocess

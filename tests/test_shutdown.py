@@ -71,6 +71,7 @@ def children_of(pid: int) -> list[int]:
     return out
 
 
+@pytest.mark.slow
 @pytest.mark.skipif(not Path("/proc/self/stat").exists(), reason="needs /proc")
 def test_sweep_workers_end_when_the_parent_is_killed(tmp_path):
     proc = subprocess.Popen(

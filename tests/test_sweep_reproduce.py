@@ -45,6 +45,7 @@ FLOORS = 2 * 7 * 3 + (2 + 3) * 2
 SURFACE = 2 * 2 * 3
 
 
+@pytest.mark.slow
 def test_reproduce_writes_tables_and_figures_and_keeps_prose(tmp_path, capsys):
     docs, work = tmp_path / "docs", tmp_path / "work"
     args = ["reproduce", *TINY, "--work", str(work), "--docs", str(docs)]
@@ -77,6 +78,7 @@ def test_reproduce_writes_tables_and_figures_and_keeps_prose(tmp_path, capsys):
     assert code == 0 and f"{total} run by this command" in (docs / "results.md").read_text()
 
 
+@pytest.mark.slow
 def test_reproduce_with_more_seeds_reuses_its_work_folder(tmp_path, capsys):
     docs, work = tmp_path / "docs", tmp_path / "work"
     one = [a if a != "2" or TINY[i - 1] != "--seeds" else "1" for i, a in enumerate(TINY)]

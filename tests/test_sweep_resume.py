@@ -43,6 +43,7 @@ class Stop(Exception):
     pass
 
 
+@pytest.mark.slow
 def test_sweep_killed_half_way_resumes_without_redoing_finished_runs(tmp_path):
     out = tmp_path / "killed"
     env = {**os.environ, "PYTHONPATH": str(ROOT) + os.pathsep + os.environ.get("PYTHONPATH", "")}
@@ -95,6 +96,7 @@ def test_sweep_killed_half_way_resumes_without_redoing_finished_runs(tmp_path):
     assert summary_csv(resumed.records) == summary_csv(whole.records)
 
 
+@pytest.mark.slow
 def test_sweep_interrupted_on_a_pool_resumes_to_the_same_summary(tmp_path):
     tasks = plan(override(None, levels=[2, 3], agents=["oracle", "random"], seeds=3, steps=2000))
     count = 0
