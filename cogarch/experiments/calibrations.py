@@ -1,0 +1,286 @@
+"""The paper's RL/ML claim measured across world calibrations.
+
+The paper states its worlds in words: it gives no pain cap, threshold or growth rate. The ratio
+of RL's pain to ML's that a world can show depends on them: with pain capped at 1 and a
+threshold of 0.2, ML's tail pain cannot fall far below the threshold while RL's cannot rise
+above the cap, so the ratio is bounded by our calibration, not by the learners. This
+experiment runs the same learners on a grid of calibrations (cap 1 or uncapped, threshold 0.05
+or 0.2, rate 0.002 or 0.02) at several sizes, graded worlds, the reproduction's seeds, and
+reports per cell the best RL agent's ratio to both ML presets: the tail ratio and the ratio of
+the moving averages after ML (paper preset) has learned everything, which is how the paper
+reads its curves (median, 95th percentile, maximum).
+
+"Uncapped" sets each pain's ``max`` to a value the run cannot reach (its initial value plus
+its rate times the run's length, plus one), so the pain grows until it is relieved.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from cogarch.experiments import aggregate
+from cogarch.record import Record
+from cogarch.runspec import RunSpec
+from cogarch.scenario.builtin import chain_scenario
+from cogarch.scenario.model import Scenario
+
+ML_PAPER, ML_EXTENDED = "ml@paper", "ml@extended"
+#: The measure "after ML learned all" starts at this field of ML's (paper preset) record.
+LEARNED = "learned_all_at"
+
+
+@dataclass(frozen=True, order=True)
+class Calibration:
+    """One world calibration: every pain's cap (None: uncapped), threshold and growth rate."""
+
+    cap: float | None
+    threshold: float
+    rate: float
+
+    @property
+    def key(self) -> str:
+        """A short name that is also a scenario-name suffix (no dots): ``cap1-t0p2-r0p02``."""
+        cap = "uncapped" if self.cap is None else f"cap{self.cap:g}"
+        return f"{cap}-t{self.threshold:g}-r{self.rate:g}".replace(".", "p")
+
+    @property
+    def label(self) -> str:
+        cap = "uncapped" if self.cap is None else f"cap {self.cap:g}"
+        return f"{cap}, threshold {self.threshold:g}, rate {self.rate:g}"
+
+    def apply(self, scenario: Scenario) -> Scenario:
+        """``scenario`` with every pain recalibrated, renamed ``NAME-KEY``."""
+        data = scenario.model_dump(mode="json")
+        for pain in data["pains"].values():
+            pain["rate"], pain["threshold"] = self.rate, self.threshold
+            if self.cap is None:  # a max the run cannot reach
+                pain["max"] = float(math.ceil(pain.get("initial", 0.0)
+                                              + self.rate * scenario.steps + 1.0))
+            else:
+                pain["max"] = self.cap
+        data["name"] = f"{scenario.name}-{self.key}"
+        return Scenario.model_validate(data)
+
+
+#: The shipped worlds' calibration (docs/calibration.md).
+DEFAULT = Calibration(cap=1.0, threshold=0.2, rate=0.02)
+#: The grid: cap 1 and uncapped, threshold 0.05 and 0.2, rate 0.002 and 0.02.
+GRID: tuple[Calibration, ...] = tuple(
+    Calibration(cap, t, r) for cap in (1.0, None) for t in (0.05, 0.2) for r in (0.002, 0.02)
+)
+
+
+def paper_range(levels: int) -> tuple[float, float]:
+    """The paper's RL/ML ratio after convergence: 10-250 at 6 levels, 100-1000 at 10-18."""
+    return (10.0, 250.0) if levels <= 6 else (100.0, 1000.0)
+
+
+def world(levels: int, calibration: Calibration) -> Scenario:
+    """The graded ``levels``-level chain, recalibrated."""
+    return calibration.apply(chain_scenario(levels, mode="graded"))
+
+
+def plan(
+    *,
+    levels: Sequence[int],
+    calibrations: Sequence[Calibration],
+    rl_agents: Sequence[str],
+    seeds: Sequence[int],
+    params: Mapping[str, Mapping[str, Any]] | None = None,
+    steps: int | None = None,
+) -> list[RunSpec]:
+    """Every run: per size and calibration, both ML presets and each RL agent on every seed.
+
+    ``params`` gives per agent (as named in ``rl_agents``) parameter overrides, e.g. the best
+    parameters of a tuning study.
+    """
+    tasks = []
+    for n in levels:
+        for cal in calibrations:
+            sc = world(n, cal)
+            for agent in (ML_PAPER, ML_EXTENDED, *rl_agents):
+                over = dict((params or {}).get(agent, {}))
+                for i, seed in enumerate(seeds):
+                    tasks.append(RunSpec.build(sc, agent=agent, mode="graded", seed_index=i,
+                                               seed=seed, steps=steps, overrides=over or None))
+    return tasks
+
+
+@dataclass(frozen=True)
+class Cell:
+    """One (size, calibration) cell: the best RL agent and its ratios to ML."""
+
+    levels: int
+    calibration: Calibration
+    best_rl: str
+    tails: dict[str, float]  # mean tail pain per agent
+    tail_ratio: dict[str, float]  # best RL / ML preset, geometric mean over paired seeds
+    tail_ratio_text: dict[str, str]
+    after: tuple[float, float, float] | None  # median, 95th percentile, max (vs ML paper)
+    after_seeds: tuple[int, int]  # seeds where ML learned all, seeds
+
+    @property
+    def paper(self) -> tuple[float, float]:
+        return paper_range(self.levels)
+
+    def reaches(self, value: float) -> bool:
+        """Whether ``value`` is at least the low end of the paper's range."""
+        return math.isfinite(value) and value >= self.paper[0]
+
+
+def cells(
+    records: Sequence[Record],
+    *,
+    levels: Sequence[int],
+    calibrations: Sequence[Calibration],
+    rl_agents: Sequence[str],
+) -> list[Cell]:
+    """The grid's cells from its records (the runs :func:`plan` made)."""
+    out = []
+    for n in levels:
+        for cal in calibrations:
+            name = world(n, cal).name
+            runs = {a: aggregate.select(records, scenario=name, agent=a, mode="graded")
+                    for a in (ML_PAPER, ML_EXTENDED, *rl_agents)}
+            tails = {a: float(np.mean([r["tail_pain"] for r in rs]))
+                     for a, rs in runs.items() if rs}
+            present = [a for a in rl_agents if a in tails]
+            if not present or ML_PAPER not in tails:
+                continue
+            best = min(present, key=lambda a: (tails[a], a))
+            ratio, text = {}, {}
+            for ml in (ML_PAPER, ML_EXTENDED):
+                if runs[ml]:
+                    r = aggregate.tail_ratios(runs[best], runs[ml])
+                    ratio[ml] = aggregate.geometric_mean(r)
+                    text[ml] = aggregate.ratio_text(r)
+            after_rows = [a for a in aggregate.ratio_after(runs[best], runs[ML_PAPER],
+                                                           start=LEARNED) if a.size]
+            pooled = np.concatenate(after_rows) if after_rows else np.array([])
+            pooled = pooled[np.isfinite(pooled)]
+            after = None if pooled.size == 0 else (
+                float(np.median(pooled)), float(np.percentile(pooled, 95)), float(pooled.max())
+            )
+            learned = sum(r[LEARNED] is not None for r in runs[ML_PAPER])
+            out.append(Cell(n, cal, best, tails, ratio, text, after,
+                            (learned, len(runs[ML_PAPER]))))
+    return out
+
+
+def _g(value: float) -> str:
+    return "-" if not math.isfinite(value) else f"{value:.3g}"
+
+
+HEADER = (
+    "levels",
+    "calibration",
+    "best RL (mean tail)",
+    "ML paper tail",
+    "ML extended tail",
+    "best RL / ML paper (tail)",
+    "best RL / ML extended (tail)",
+    "after ML learned all: median / p95 / max",
+    "paper's ratio",
+)
+
+
+def rows(cell_list: Sequence[Cell]) -> list[list[str]]:
+    """The table of :data:`HEADER`, one row per cell."""
+    out = []
+    for c in cell_list:
+        lo, hi = c.paper
+        after = ("ML never learned all" if c.after is None else
+                 " / ".join(_g(v) for v in c.after)) + f" ({c.after_seeds[0]}/{c.after_seeds[1]})"
+        out.append([
+            str(c.levels),
+            c.calibration.label,
+            f"{c.best_rl} ({c.tails[c.best_rl]:.4g})",
+            f"{c.tails[ML_PAPER]:.4g}",
+            f"{c.tails[ML_EXTENDED]:.4g}" if ML_EXTENDED in c.tails else "-",
+            c.tail_ratio_text.get(ML_PAPER, "-"),
+            c.tail_ratio_text.get(ML_EXTENDED, "-"),
+            after,
+            f"{lo:g}-{hi:g}",
+        ])
+    return out
+
+
+def conclusions(cell_list: Sequence[Cell]) -> list[str]:
+    """Sentences from the numbers: where the paper's magnitudes appear, and where they do not."""
+    if not cell_list:
+        return ["No cell of the grid has both ML and an RL agent: nothing to conclude."]
+    out = []
+    by_cal: dict[Calibration, list[Cell]] = {}
+    for c in cell_list:
+        by_cal.setdefault(c.calibration, []).append(c)
+    for cal, cs in sorted(by_cal.items(), key=lambda kv: kv[0].key):
+        tail_hits = [c.levels for c in cs if c.reaches(c.tail_ratio.get(ML_PAPER, math.nan))]
+        after_hits = [c.levels for c in cs if c.after is not None and c.reaches(c.after[0])]
+        top = max(cs, key=lambda c: c.tail_ratio.get(ML_PAPER, -math.inf))
+        where = ", ".join(str(n) for n in tail_hits) or "no size"
+        out.append(
+            f"{cal.label}: the best RL agent's tail pain over ML paper's reaches the low end of "
+            f"the paper's range at {where} ({len(tail_hits)} of {len(cs)} sizes; largest "
+            f"{_g(top.tail_ratio.get(ML_PAPER, math.nan))} at {top.levels} levels, "
+            f"{top.best_rl}); the median ratio after ML learned all reaches it at "
+            f"{', '.join(str(n) for n in after_hits) or 'no size'}."
+        )
+    return out
+
+
+def heatmap(cell_list: Sequence[Cell], path: Path) -> None:
+    """Best RL / ML paper tail ratio per (calibration, size), colour and label on one log10
+    scale (the colour bar is labelled in ratio units)."""
+    from matplotlib.colors import LogNorm
+
+    from cogarch.experiments.plots import new_figure, save
+
+    levels = sorted({c.levels for c in cell_list})
+    cals = sorted({c.calibration for c in cell_list}, key=lambda c: c.key)
+    grid = np.full((len(cals), len(levels)), np.nan)
+    for c in cell_list:
+        grid[cals.index(c.calibration), levels.index(c.levels)] = c.tail_ratio.get(ML_PAPER,
+                                                                                    np.nan)
+    finite = grid[np.isfinite(grid) & (grid > 0)]
+    lo = float(finite.min()) if finite.size else 0.1
+    hi = float(finite.max()) if finite.size else 10.0
+    fig = new_figure(width=2.2 + 1.3 * len(levels), height=1.6 + 0.5 * len(cals))
+    ax = fig.add_subplot(1, 1, 1)
+    norm = LogNorm(vmin=min(lo, 1.0), vmax=max(hi, 1000.0))
+    image = ax.imshow(np.where(grid > 0, grid, np.nan), cmap="viridis", norm=norm,
+                      aspect="auto", origin="upper")
+    for i in range(len(cals)):
+        for j in range(len(levels)):
+            v = grid[i, j]
+            ax.text(j, i, "-" if not np.isfinite(v) else f"{v:.3g}", ha="center", va="center",
+                    fontsize="small",
+                    color="black" if np.isfinite(v) and norm(v) > 0.6 else "white")
+    ax.set_xticks(range(len(levels)), [str(n) for n in levels])
+    ax.set_yticks(range(len(cals)), [c.label for c in cals], fontsize="small")
+    ax.set_xlabel("levels (graded)")
+    ax.set_title("best RL / ML paper, tail pain", fontsize="medium")
+    bar = fig.colorbar(image, ax=ax)
+    bar.set_label("ratio (log scale); paper: 10-250 at 6, 100-1000 at 10-18")
+    save(fig, path)
+
+
+__all__ = [
+    "DEFAULT",
+    "GRID",
+    "HEADER",
+    "Calibration",
+    "Cell",
+    "cells",
+    "conclusions",
+    "heatmap",
+    "paper_range",
+    "plan",
+    "rows",
+    "world",
+]
