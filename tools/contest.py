@@ -73,7 +73,7 @@ def main() -> None:
     seeds = derive_seeds(0, args.seeds)
     tasks = cal.plan(levels=levels, calibrations=cal.GRID, rl_agents=rl, seeds=seeds,
                      params=params, steps=args.steps)
-    start, cpu = time.time(), time.process_time()
+    start = time.time()
     done = [0]
 
     def progress(task: object, record: object, resumed: bool) -> None:
@@ -97,8 +97,9 @@ def main() -> None:
         elif not a.startswith(("--work=", "--docs=")):
             shown.append(a)
     command = " ".join(["python tools/contest.py", *shown])
-    tuned = ", ".join(f"{a} ({Path(f).name})" for a, f in
-                      (p.split("=", 1) for p in args.params)) or "none (every agent at its defaults)"
+    tuned = ", ".join(
+        f"{a} ({Path(f).name})" for a, f in (p.split("=", 1) for p in args.params)
+    ) or "none (every agent at its defaults)"
     page = "\n".join([
         "# The RL/ML claim across world calibrations",
         "",
