@@ -4,14 +4,14 @@ from __future__ import annotations
 
 import pytest
 
-from cogarch.experiments.claims import (
+from cogarch.paper.claims import (
     FIG4_HEADER,
     fig2_rows,
     fig3_rows,
     fig4_rows,
     numbers,
 )
-from cogarch.experiments.floors import SEARCHED, FloorResult, FloorSetup, Label
+from cogarch.paper.floors import SEARCHED, FloorResult, FloorSetup, Label
 from cogarch.experiments.surface import SurfaceSpec
 
 NAME = "paper-6"

@@ -4,9 +4,9 @@ from __future__ import annotations
 
 import numpy as np
 
-from cogarch.analysis import exact_floor
-from cogarch.experiments.conclusions import Numbers, conclusions
-from cogarch.experiments.floors import SEARCHED, FloorResult, FloorSetup, Label
+from cogarch.paper.optimum import exact_floor
+from cogarch.paper.conclusions import Numbers, conclusions
+from cogarch.paper.floors import SEARCHED, FloorResult, FloorSetup, Label
 from cogarch.experiments.surface import Cell, SurfaceSpec
 from cogarch.scenario.builtin import chain_scenario
 
@@ -75,7 +75,7 @@ def _with_rl(tails: dict, ratios: dict) -> Numbers:
 
 
 def test_the_best_rl_agent_is_the_lowest_tail_at_each_size_and_the_verdict_follows():
-    from cogarch.experiments.conclusions import best_rl_sentence
+    from cogarch.paper.conclusions import best_rl_sentence
 
     num = _with_rl(
         {("A", 6): 0.3, ("B", 6): 0.5, ("A", 18): 0.9, ("B", 18): 0.6},

@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from cogarch.analysis import FloorError, FloorPolicyAgent, build_model, exact_floor, rate_bound
+from cogarch.paper.optimum import FloorError, FloorPolicyAgent, build_model, exact_floor, rate_bound
 from cogarch.runner import run
 from cogarch.scenario.builtin import chain_scenario
 from tests.conftest import make_scenario

@@ -6,7 +6,7 @@ from pathlib import Path
 
 import pytest
 
-from cogarch.analysis import rate_bound
+from cogarch.paper.optimum import rate_bound
 from cogarch.runner import run
 from cogarch.scenario import load_scenario
 from cogarch.world import World

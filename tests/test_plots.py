@@ -14,6 +14,7 @@ from cogarch.experiments import plots
 from cogarch.experiments.sweep import run_sweep
 from cogarch.experiments.backends import SerialBackend
 from cogarch.experiments.sweepfile import override, plan
+from cogarch.paper import figures
 
 pytest.importorskip("matplotlib")
 ROOT = Path(__file__).resolve().parent.parent
@@ -45,15 +46,15 @@ def size(path: Path) -> tuple[int, int]:
 
 def test_fig2_fig3_fig4_write_pngs(records, tmp_path):
     # Oracle and random have no graph, so Fig. 2 shows only "never learned" markers here.
-    plots.fig2(records, tmp_path / "f2.png", scenarios=SCENARIOS, agent="oracle")
-    plots.fig3(
+    figures.fig2(records, tmp_path / "f2.png", scenarios=SCENARIOS, agent="oracle")
+    figures.fig3(
         records,
         tmp_path / "f3.png",
         scenarios=SCENARIOS,
         agents=("oracle", "random"),
         thresholds={2: 0.2, 3: 0.2},
     )
-    plots.fig4(
+    figures.fig4(
         records, tmp_path / "f4.png", scenarios=SCENARIOS, numerator="random", denominator="oracle"
     )
     for name in ("f2.png", "f3.png", "f4.png"):
@@ -94,9 +95,9 @@ def test_missing_matplotlib_is_a_clear_usage_error(monkeypatch):
 
 def test_fig2_with_one_level_keeps_its_markers_off_the_edges(records, tmp_path, monkeypatch):
     shown = []
-    monkeypatch.setattr(plots, "save", lambda fig, path: shown.append(fig))
+    monkeypatch.setattr(figures, "save", lambda fig, path: shown.append(fig))
     one = {n: name for n, name in list(SCENARIOS.items())[:1]}
-    plots.fig2(records, tmp_path / "f2.png", scenarios=one, agent="oracle")
+    figures.fig2(records, tmp_path / "f2.png", scenarios=one, agent="oracle")
     (ax,) = shown[0].axes
     lo, hi = ax.get_xlim()
     (n,) = one

@@ -7,7 +7,7 @@ from pathlib import Path
 
 import pytest
 
-from cogarch.experiments import reproduce as rp
+from cogarch.paper import reproduce as rp
 from tests.cli_helpers import cli
 
 pytest.importorskip("matplotlib")

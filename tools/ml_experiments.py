@@ -27,7 +27,7 @@ from typing import Any
 from cogarch.agents import parameter_models
 from cogarch.agents.ml import MLParams
 from cogarch.experiments.backends import make_backend
-from cogarch.experiments.paper import FIG2_LEARNED_ALL
+from cogarch.paper.published import FIG2_LEARNED_ALL
 from cogarch.runner import Record, run
 from cogarch.runspec import RunSpec, parse_overrides
 from cogarch.scenario import load_scenario

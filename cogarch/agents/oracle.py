@@ -3,8 +3,8 @@
 It plans on the true dependency graph (:func:`cogarch.evaluation.truth_graph`) for the largest
 primitive pain, restoring any consumed resource whose availability is below ``scarce``. It is a
 strong hand-written policy, not a proven optimum and so not a floor: the exact optimum of small
-worlds is :func:`cogarch.analysis.exact_floor`, and the reproduction's floor on larger ones is
-this oracle with ``scarce`` chosen by search (:mod:`cogarch.experiments.floors`).
+worlds is :func:`cogarch.paper.optimum.exact_floor`, and the reproduction's floor on larger ones
+is this oracle with ``scarce`` chosen by search (:mod:`cogarch.paper.floors`).
 """
 
 from __future__ import annotations

@@ -125,8 +125,8 @@ def reproduce(
     """Run the reproduction, write docs/results.md's tables and docs/figures/*.png."""
     from cogarch.agents import agent_entry
     from cogarch.scenario.model import check_seed, check_steps
-    from cogarch.experiments import report
-    from cogarch.experiments import reproduce as rp
+    from cogarch.paper import report
+    from cogarch.paper import reproduce as rp
     from cogarch.experiments.plots import new_figure
     from cogarch.experiments.sweep import SweepError
 

@@ -1,8 +1,8 @@
 """Floors for the reproduction's tables: the exact optimum where it can be computed, a searched
 oracle elsewhere, and the hard bound ``rate`` everywhere.
 
-- *exact* (small chains): :func:`cogarch.analysis.exact_floor`, the average-pain optimal policy
-  of the true model, bracketed by two bounded models (their gap is shown).
+- *exact* (small chains): :func:`cogarch.paper.optimum.exact_floor`, the average-pain optimal
+  policy of the true model, bracketed by two bounded models (their gap is shown).
 - *searched oracle* (every chain): the oracle (backward planning on the true rules) with its
   one parameter ``scarce`` chosen by search on simulated runs of the true world, on seeds the
   evaluation never uses. It is a policy that exists, so it is an upper bound on the floor, not
@@ -21,7 +21,7 @@ from pathlib import Path
 
 import numpy as np
 
-from cogarch.analysis import Floor, exact_floor, rate_bound
+from cogarch.paper.optimum import Floor, exact_floor, rate_bound
 from cogarch.experiments.backends import Backend
 from cogarch.experiments.sweep import OnResult, run_sweep
 from cogarch.experiments.tasks import derive_seeds

@@ -10,8 +10,9 @@ paper-18 50k steps), all on the same derived seeds:
 
 ``docs/results.md`` keeps a hand-written account; only the part between the two markers below
 is rewritten, so a rerun refreshes every number without touching the prose. This module runs the
-experiment; :mod:`.report` writes the figures and the section, :mod:`.provenance` says where the
-result came from, :mod:`.paper` holds the numbers the paper reports.
+experiment; :mod:`.report` writes the figures and the section,
+:mod:`cogarch.experiments.provenance` says where the result came from, :mod:`.published` holds
+the numbers the paper reports.
 """
 
 from __future__ import annotations
@@ -25,10 +26,10 @@ from pathlib import Path
 
 from cogarch.runner import Record
 from cogarch.experiments.backends import Backend
-from cogarch.experiments.claims import ML_AGENTS
-from cogarch.experiments.claims import RL_AGENTS as RL_AGENTS
-from cogarch.experiments.floors import EXACT_LEVELS, SEARCH_STEPS, FloorResult, FloorSetup
-from cogarch.experiments.floors import eval_tasks, run_floors, search_tasks
+from cogarch.paper.claims import ML_AGENTS
+from cogarch.paper.claims import RL_AGENTS as RL_AGENTS
+from cogarch.paper.floors import EXACT_LEVELS, SEARCH_STEPS, FloorResult, FloorSetup
+from cogarch.paper.floors import eval_tasks, run_floors, search_tasks
 from cogarch.experiments.surface import INTERVALS, SEEDS, SurfaceSpec, plan_surface, run_surface
 from cogarch.experiments.sweep import OnResult, SweepOutcome, run_sweep
 from cogarch.experiments import provenance
@@ -43,7 +44,6 @@ DEFAULT_DOCS = Path("docs")
 #: Five seeds: with four RL agents (TD-FALCON runs about 1,000 steps/s) ten seeds cost about an
 #: hour on two cores. ``--seeds 10`` keeps these five runs and adds five (seeds are derived).
 DEFAULT_SEEDS = 5
-DEFAULT_WORKERS = 2
 FIGURES = {
     "fig2": "fig2_iterations_to_learn.png",
     "fig3": "fig3_pain_moving_average.png",

@@ -14,8 +14,8 @@ import numpy as np
 
 from cogarch.experiments import aggregate
 from cogarch.runner import Record
-from cogarch.experiments.conclusions import Numbers
-from cogarch.experiments.floors import FloorResult, floor_of
+from cogarch.paper.conclusions import Numbers
+from cogarch.paper.floors import FloorResult, floor_of
 from cogarch.experiments.surface import Cell, SurfaceSpec
 
 #: The ML agent as the reproduction runs it: the paper's rules, then cogarch's extension.
@@ -288,8 +288,8 @@ def sections(
     surface_figure: str | None,
 ) -> list[str]:
     """The generated sections for the claims: conclusions first, then one table per claim."""
-    from cogarch.experiments.conclusions import conclusions
-    from cogarch.experiments.floors import FLOOR_HEADER, floor_rows
+    from cogarch.paper.conclusions import conclusions
+    from cogarch.paper.floors import FLOOR_HEADER, floor_rows
     from cogarch.experiments.surface import surface_header, surface_rows
 
     num = numbers(

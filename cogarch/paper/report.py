@@ -1,7 +1,7 @@
 """The reproduction's report: the figures and the generated section of ``docs/results.md``.
 
-Reads a finished :class:`~cogarch.experiments.reproduce.Reproduction`; it runs nothing. Numbers
-the paper reports come from :mod:`cogarch.experiments.paper`.
+Reads a finished :class:`~cogarch.paper.reproduce.Reproduction`; it runs nothing. Numbers
+the paper reports come from :mod:`cogarch.paper.published`.
 """
 
 from __future__ import annotations
@@ -10,11 +10,12 @@ from pathlib import Path
 
 import numpy as np
 
-from cogarch.experiments import aggregate, plots
-from cogarch.experiments.claims import HEADLINE_ML, ML_AGENTS, label, sections, table
-from cogarch.experiments.paper import FIG2_LEARNED_ALL, ratio_text
+from cogarch.experiments import aggregate
+from cogarch.paper import figures
+from cogarch.paper.claims import HEADLINE_ML, ML_AGENTS, label, sections, table
+from cogarch.paper.published import FIG2_LEARNED_ALL, ratio_text
 from cogarch.experiments.provenance import code_revision, cpus, versions
-from cogarch.experiments.reproduce import (
+from cogarch.paper.reproduce import (
     BEGIN,
     COMMAND,
     CONTEXT,
@@ -40,15 +41,15 @@ def write_figures(rep: Reproduction, folder: Path) -> dict[str, Path]:
         for n in setup.levels
         if (rs := aggregate.select(records, scenario=scenarios[n]))
     }
-    plots.fig2(records, paths["fig2"], scenarios=scenarios, agent=HEADLINE_ML)
-    plots.fig3(
+    figures.fig2(records, paths["fig2"], scenarios=scenarios, agent=HEADLINE_ML)
+    figures.fig3(
         records,
         paths["fig3"],
         scenarios=scenarios,
         agents=(HEADLINE_ML, setup.baseline),
         thresholds=thresholds,
     )
-    plots.fig3(
+    figures.fig3(
         records,
         paths["fig3-all"],
         scenarios=scenarios,
@@ -57,7 +58,7 @@ def write_figures(rep: Reproduction, folder: Path) -> dict[str, Path]:
         title="Fig. 3, every agent: moving average of $P_p$ (mean over seeds, band = min..max)",
         shared_legend=True,
     )
-    plots.fig4(
+    figures.fig4(
         records, paths["fig4"], scenarios=scenarios, numerator=setup.baseline,
         denominator=HEADLINE_ML,
     )
@@ -70,7 +71,7 @@ def write_figures(rep: Reproduction, folder: Path) -> dict[str, Path]:
                            ratio_grid(cell_list, spec, preset)))
     if panels:
         paths["surface"] = folder / SURFACE_FIGURE
-        plots.surface_heatmap(panels, paths["surface"])
+        figures.surface_heatmap(panels, paths["surface"])
     return paths
 
 

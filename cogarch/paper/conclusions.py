@@ -10,7 +10,7 @@ from __future__ import annotations
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 
-from cogarch.experiments.floors import SEARCHED, FloorResult, floor_of
+from cogarch.paper.floors import SEARCHED, FloorResult, floor_of
 from cogarch.experiments.surface import Cell, SurfaceSpec, where_graded_wins
 
 #: (preset, levels) -> (normal median learned_all_at, graded median), None where none learned.
