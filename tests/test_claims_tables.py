@@ -12,7 +12,7 @@ from cogarch.paper.claims import (
     numbers,
 )
 from cogarch.paper.floors import SEARCHED, FloorResult, FloorSetup, Label
-from cogarch.experiments.surface import SurfaceSpec
+from cogarch.paper.surface import SurfaceSpec
 
 NAME = "paper-6"
 

@@ -7,7 +7,7 @@ import numpy as np
 from cogarch.paper.optimum import exact_floor
 from cogarch.paper.conclusions import Numbers, conclusions
 from cogarch.paper.floors import SEARCHED, FloorResult, FloorSetup, Label
-from cogarch.experiments.surface import Cell, SurfaceSpec
+from cogarch.paper.surface import Cell, SurfaceSpec
 from cogarch.scenario.builtin import chain_scenario
 
 

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import pytest
 
-from cogarch.experiments.surface import (
+from cogarch.paper.surface import (
     Cell,
     SurfaceSpec,
     cells,

@@ -16,7 +16,7 @@ from cogarch.experiments import aggregate
 from cogarch.runner import Record
 from cogarch.paper.conclusions import Numbers
 from cogarch.paper.floors import FloorResult, floor_of
-from cogarch.experiments.surface import Cell, SurfaceSpec
+from cogarch.paper.surface import Cell, SurfaceSpec
 
 #: The ML agent as the reproduction runs it: the paper's rules, then cogarch's extension.
 ML_AGENTS = ("ml@paper", "ml@extended")
@@ -290,7 +290,7 @@ def sections(
     """The generated sections for the claims: conclusions first, then one table per claim."""
     from cogarch.paper.conclusions import conclusions
     from cogarch.paper.floors import FLOOR_HEADER, floor_rows
-    from cogarch.experiments.surface import surface_header, surface_rows
+    from cogarch.paper.surface import surface_header, surface_rows
 
     num = numbers(
         records, scenarios, rl_agents=rl_agents, last_stage=last_stage, every=every,

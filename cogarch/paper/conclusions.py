@@ -11,7 +11,7 @@ from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 
 from cogarch.paper.floors import SEARCHED, FloorResult, floor_of
-from cogarch.experiments.surface import Cell, SurfaceSpec, where_graded_wins
+from cogarch.paper.surface import Cell, SurfaceSpec, where_graded_wins
 
 #: (preset, levels) -> (normal median learned_all_at, graded median), None where none learned.
 Fig2 = Mapping[tuple[str, int], tuple[float | None, float | None]]

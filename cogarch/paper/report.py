@@ -24,7 +24,7 @@ from cogarch.paper.reproduce import (
     SURFACE_FIGURE,
     Reproduction,
 )
-from cogarch.experiments.surface import Cell, SurfaceSpec, cells, ratio_grid
+from cogarch.paper.surface import Cell, SurfaceSpec, cells, ratio_grid
 from cogarch.files import write_text_atomic
 from cogarch.scenario.builtin import CHAIN_DEFAULTS
 

@@ -30,7 +30,7 @@ from cogarch.paper.claims import ML_AGENTS
 from cogarch.paper.claims import RL_AGENTS as RL_AGENTS
 from cogarch.paper.floors import EXACT_LEVELS, SEARCH_STEPS, FloorResult, FloorSetup
 from cogarch.paper.floors import eval_tasks, run_floors, search_tasks
-from cogarch.experiments.surface import INTERVALS, SEEDS, SurfaceSpec, plan_surface, run_surface
+from cogarch.paper.surface import INTERVALS, SEEDS, SurfaceSpec, plan_surface, run_surface
 from cogarch.experiments.sweep import OnResult, SweepOutcome, run_sweep
 from cogarch.experiments import provenance
 from cogarch.experiments.sweepfile import SweepSpec, plan
