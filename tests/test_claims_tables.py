@@ -76,16 +76,36 @@ def test_fig4_columns():
     # Before 250: points 100 and 200; RL (0.4) is below ML (0.5) at 100 only.
     assert col["RL below ML before"] == "50%"
     assert col["RL converged"] == "0/2"
-    # The bound uses the floor's tail (0.04), not ML's (0.1): 1 / 0.04 = 25.
-    assert col["bound: cap / floor"] == "25 (searched oracle)"
-    assert col["hard bound: cap / rate"] == "50"
+    # The bound uses the floor's tail (0.04), not ML's (0.1): 1 / 0.04 = 25; the floor is the
+    # searched oracle, an upper bound on the optimum, so 25 is a lower bound on the largest ratio.
+    assert col["largest ratio: cap / floor"] == "≥ 25 (searched oracle)"
+    assert col["ceiling: cap / rate"] == "50"
     assert col["paper's ratio"] == "10-250"
 
 
 def test_the_bound_follows_the_floor_not_ml():
     (row,) = fig4_rows(records(), {6: NAME}, rl_agents=("falcon",), floors=floors(0.05),
                        paper_ratio=lambda n: "-")
-    assert dict(zip(FIG4_HEADER, row, strict=True))["bound: cap / floor"].startswith("20 ")
+    assert dict(zip(FIG4_HEADER, row, strict=True))["largest ratio: cap / floor"].startswith(
+        "≥ 20 ")
+
+
+def test_the_floor_table_writes_a_searched_floor_as_a_lower_bound_and_an_exact_one_as_is():
+    from cogarch.paper.floors import FLOOR_HEADER, floor_rows
+    from cogarch.paper.optimum import exact_floor
+    from cogarch.scenario.builtin import chain_scenario
+
+    fr = floors()
+    exact = exact_floor(chain_scenario(2), max_used=6)
+    both = FloorResult(
+        FloorSetup(exact_levels=(2,), levels=(6,), seeds=2), {2: exact}, {2: 0.7, 6: 0.7}, {},
+        {**fr.runs, Label(2, SEARCHED): [{"tail_pain": 0.03}]}, {2: 0.02, 6: 0.02},
+    )
+    rows = {r[0]: dict(zip(FLOOR_HEADER, r, strict=True)) for r in floor_rows(
+        both, records(), ml_agents=("ml@paper", "ml@extended"))}
+    assert rows["6"]["largest ratio: cap / floor"] == "≥ 25"
+    assert rows["2"]["largest ratio: cap / floor"] == f"{1 / exact.gain:.3g}"
+    assert rows["6"]["ceiling: cap / rate"] == "50"
 
 
 def test_numbers_for_the_conclusions_come_from_the_same_records():

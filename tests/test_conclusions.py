@@ -57,8 +57,11 @@ def test_every_sentence_quotes_its_numbers():
     assert "0.1201 (paper preset) and 0.0555 (extended), against 0.0410" in text[4]
     assert "RL / ML tail ratio (paper preset): 7.3 at 6 levels and 8 at 18" in text[6]
     assert "against ML extended 15.6 and 16.9" in text[6]
-    assert "cannot exceed 50" in text[7] or "can exceed 50" in text[7]
-    assert f"{1 / 0.041:.3g} at 6 levels and {1 / 0.05:.3g} at 18" in text[7]
+    assert "can exceed 50 (cap / rate, the only ceiling)" in text[7]
+    # Cap over the searched oracle is a lower bound on the largest ratio, not a ceiling.
+    assert (f"the largest ratio a pair of agents can show is at least {1 / 0.041:.3g} at 6 levels"
+            f" and {1 / 0.05:.3g} at 18 levels") in text[7]
+    assert "a lower bound, not a ceiling" in text[7]
 
 
 def test_the_direction_follows_the_numbers():
@@ -98,3 +101,33 @@ def test_the_best_rl_agent_is_the_lowest_tail_at_each_size_and_the_verdict_follo
     assert "A at 6 levels (tail pain 0.1000, random 0.5500; 0.83 x ML paper)" in beaten
     assert "does not grow" in beaten
     assert best_rl_sentence(_numbers(8_695.0)) == ""  # no RL tails: no sentence
+
+
+def test_one_level_says_each_thing_once():
+    from dataclasses import replace
+
+    base = _numbers(8_695.0)
+    cells, spec = base.surface
+    one = replace(
+        base, levels=(6,), surface=([c for c in cells if c.levels == 6], replace(spec, levels=(6,))),
+        floors=replace(base.floors, setup=replace(base.floors.setup, levels=(6,))),
+    )
+    text = conclusions(one)
+    assert len(text) == len(set(text))  # no bullet twice
+    joined = " ".join(text)
+    assert "at 6 levels, 2,067 against 107 at 6" not in joined
+    assert "2,067 against 107 steps at 6 levels;" in text[0]
+    assert "step 2,000 and 2,000" not in joined and "only at step 2,000." in text[0]
+    assert "10-250 and 10-250" not in joined and "(the paper: 10-250)" in joined
+    assert "7.3 at 6 levels (the paper: 10-250); against ML extended 15.6." in joined
+    assert "at least 24.4 at 6 levels (cap over" in joined and "and 24.4" not in joined
+
+
+def test_the_presets_pace_follows_the_numbers():
+    from dataclasses import replace
+
+    base = _numbers(8_695.0)
+    fig2 = {**base.fig2, ("extended", 18): (9_000.0, 9_500.0)}
+    assert conclusions(replace(base, fig2=fig2))[1].startswith(
+        "The presets learn at different paces: normal ML needs 4,105 steps (paper) and 9,000")
+    assert conclusions(base)[1].startswith("The presets learn at the same pace")

@@ -15,7 +15,7 @@ import numpy as np
 from cogarch.experiments import aggregate
 from cogarch.runner import Record
 from cogarch.paper.conclusions import Numbers
-from cogarch.paper.floors import FloorResult, floor_of
+from cogarch.paper.floors import FloorResult, floor_of, largest_ratio_text
 from cogarch.paper.surface import Cell, SurfaceSpec
 
 #: The ML agent as the reproduction runs it: the paper's rules, then cogarch's extension.
@@ -175,8 +175,8 @@ FIG4_HEADER = (
     "RL / ML paper after ML learned all",
     "RL below ML before",
     "RL converged",
-    "bound: cap / floor",
-    "hard bound: cap / rate",
+    "largest ratio: cap / floor",
+    "ceiling: cap / rate",
     "paper's ratio",
 )
 
@@ -194,7 +194,7 @@ def fig4_rows(
     rows = []
     for n, name in scenarios.items():
         ml = aggregate.select(records, scenario=name, agent=HEADLINE_ML, mode="graded")
-        floor, kind = floor_of(floors, n)
+        _, kind = floor_of(floors, n)
         for agent in rl_agents:
             rl = aggregate.select(records, scenario=name, agent=agent, mode="graded")
             if not rl or not ml:
@@ -219,7 +219,7 @@ def fig4_rows(
                     after_text,
                     "-" if np.isnan(before) else f"{before:.0%}",
                     f"{conv.count}/{conv.runs}",
-                    f"{cap / floor:.3g} ({kind.split(':')[0].split(' (')[0]})",
+                    f"{largest_ratio_text(floors, n, cap)} ({kind.split(':')[0].split(' (')[0]})",
                     f"{cap / floors.rate[n]:.3g}",
                     paper_ratio(n),
                 ]
@@ -308,8 +308,11 @@ def sections(
         f"{', '.join(f'{x:g}' for x in floors.setup.grid)} by its mean tail pain on seeds "
         f"{', '.join(map(str, floors.setup.search_seeds))} ({floors.setup.search_steps:,}-step "
         "normal runs), seeds the evaluation never uses. *rate*: pain after any step is at "
-        "least the sum of the pains' rates, whatever the policy. *cap / floor*: the largest "
-        "tail ratio any pair of agents can show in that world; *cap / rate*: the hard bound.\n\n"
+        "least the sum of the pains' rates, whatever the policy. *Largest ratio*: the pain cap "
+        "over the floor; over the exact optimum it is the largest tail ratio a pair of agents "
+        "can show in that world; over the searched oracle (an upper bound on the optimum) it is "
+        "only a lower bound on that largest ratio, written ≥. *Ceiling*: cap / rate, the only "
+        "upper bound on a tail ratio.\n\n"
         + table(
             FLOOR_HEADER,
             floor_rows(floors, records, ml_agents=ML_AGENTS),
@@ -367,8 +370,9 @@ def sections(
         "(the paper's convergence point, 'having learned all dependencies'), pooled over seeds, "
         "median [5th-95th percentile] (seeds where ML learned all / seeds). RL below ML before: "
         "share of the sampled steps before that point where the RL agent's moving average was "
-        "the lower. Bounds: the pain cap over the floor of the floor table (its kind in "
-        "brackets) and over the rate.\n\n"
+        "the lower. Largest ratio: the pain cap over the floor of the floor table (its kind in "
+        "brackets); over the searched oracle a lower bound (≥) on the largest ratio a pair of "
+        "agents can show. Ceiling: the pain cap over the rate, the only upper bound.\n\n"
         + table(
             FIG4_HEADER,
             fig4_rows(records, scenarios, rl_agents=rl_agents, floors=floors,

@@ -54,17 +54,25 @@ def conclusions(num: Numbers) -> list[str]:
         else f"later (at {', '.join(map(str, later))} levels) or no later (at "
         f"{', '.join(map(str, others))}) than"
     )
+    at_hi = "" if hi == lo else f", {_n(g_hi)} against {_n(n_hi)} at {hi}"
+    last = (
+        f"step {num.last_stage[lo]:,}" if hi == lo
+        else f"step {num.last_stage[lo]:,} and {num.last_stage[hi]:,}"
+    )
     out.append(
         f"Fig. 2 at the built-in schedule (a new level every {num.every} steps): graded ML "
         f"(paper preset) learns everything {direction} normal ML, counted from step 0: "
-        f"{_n(g_lo)} against {_n(n_lo)} steps at {lo} levels, {_n(g_hi)} against {_n(n_hi)} at "
-        f"{hi}; the last level appears only at step {num.last_stage[lo]:,} and "
-        f"{num.last_stage[hi]:,}."
+        f"{_n(g_lo)} against {_n(n_lo)} steps at {lo} levels{at_hi}; the last level appears "
+        f"only at {last}."
     )
     ne_hi = num.fig2[("extended", hi)][0]
+    pace = (
+        "The presets learn at the same pace: " if _close(n_hi, ne_hi)
+        else "The presets learn at different paces: "
+    )
     out.append(
-        f"The presets learn at the same pace: normal ML needs {_n(n_hi)} steps (paper) and "
-        f"{_n(ne_hi)} (extended) at {hi} levels."
+        f"{pace}normal ML needs {_n(n_hi)} steps (paper) and {_n(ne_hi)} (extended) at {hi} "
+        "levels."
     )
     cells, spec = num.surface
     out.append(
@@ -103,7 +111,7 @@ def conclusions(num: Numbers) -> list[str]:
             + ", ".join(parts)
             + "."
         )
-    for n in (lo, hi):
+    for n in dict.fromkeys((lo, hi)):
         floor, _ = floor_of(fr, n)
         p, e = num.tails.get(("ML paper", n)), num.tails.get(("ML extended", n))
         if p is None or e is None:
@@ -115,26 +123,54 @@ def conclusions(num: Numbers) -> list[str]:
             f"{fr.rate[n]:.4f}, the pain's growth per step."
         )
     for rl in num.rl_agents:
-        r = [num.ratios.get((rl, "ML paper", n)) for n in (lo, hi)]
-        x = [num.ratios.get((rl, "ML extended", n)) for n in (lo, hi)]
+        sizes = tuple(dict.fromkeys((lo, hi)))
+        r = [num.ratios.get((rl, "ML paper", n)) for n in sizes]
+        x = [num.ratios.get((rl, "ML extended", n)) for n in sizes]
         if None in r or None in x:
             continue
+        ours = " and ".join(
+            f"{v:.3g} at {n} levels" if i == 0 else f"{v:.3g} at {n}"
+            for i, (v, n) in enumerate(zip(r, sizes, strict=True))
+        )
+        theirs = " and ".join(num.paper_ratio.get(n, "-") for n in sizes)
         out.append(
-            f"{rl} / ML tail ratio (paper preset): {r[0]:.3g} at {lo} levels and {r[1]:.3g} at "
-            f"{hi} (the paper: {num.paper_ratio.get(lo, '-')} and "
-            f"{num.paper_ratio.get(hi, '-')}); against ML extended {x[0]:.3g} and {x[1]:.3g}."
+            f"{rl} / ML tail ratio (paper preset): {ours} (the paper: {theirs}); against ML "
+            "extended " + " and ".join(f"{v:.3g}" for v in x) + "."
         )
     best = best_rl_sentence(num)
     if best:
         out.append(best)
-    b_lo, b_hi = (num.cap / floor_of(fr, n)[0] for n in (lo, hi))
-    out.append(
-        f"Pain after a step is at least the sum of the rates ({fr.rate[lo]:.2g}), so no tail "
-        f"ratio can exceed {num.cap / fr.rate[lo]:.3g}; with the searched oracle as the floor, "
-        f"the largest ratio a pair of agents can show is {b_lo:.3g} at {lo} levels and "
-        f"{b_hi:.3g} at {hi}."
-    )
+    out.append(bound_sentence(num))
     return out
+
+
+def bound_sentence(num: Numbers) -> str:
+    """What bounds a tail ratio: cap / rate is the only ceiling; cap over the searched oracle,
+    itself an upper bound on the optimum, is a lower bound on the largest ratio a pair can show
+    (cap over the exact optimum is that largest ratio)."""
+    fr = num.floors
+    lo, hi = num.levels[0], num.levels[-1]
+    text = (
+        f"Pain after a step is at least the sum of the rates ({fr.rate[lo]:.2g}), so no tail "
+        f"ratio can exceed {num.cap / fr.rate[lo]:.3g} (cap / rate, the only ceiling)"
+    )
+    searched = [n for n in dict.fromkeys((lo, hi)) if n not in fr.exact]
+    exact = [n for n in dict.fromkeys((lo, hi)) if n in fr.exact]
+    if searched:
+        text += (
+            "; the searched oracle is an upper bound on the optimum, so the largest ratio a "
+            "pair of agents can show is at least "
+            + " and ".join(
+                f"{num.cap / floor_of(fr, n)[0]:.3g} at {n} levels" for n in searched
+            )
+            + " (cap over the searched oracle), a lower bound, not a ceiling"
+        )
+    if exact:
+        text += (
+            "; with the exact optimum as the floor it is "
+            + " and ".join(f"{num.cap / fr.exact[n].gain:.3g} at {n} levels" for n in exact)
+        )
+    return text + "."
 
 
 def best_rl_sentence(num: Numbers, ml: str = "ML paper") -> str:
@@ -191,6 +227,13 @@ def best_rl_sentence(num: Numbers, ml: str = "ML paper") -> str:
         + "; ".join(at(n) for n in sizes)
         + f"; {verdict}."
     )
+
+
+def _close(a: float | None, b: float | None, within: float = 0.1) -> bool:
+    """Both measured and within ``within`` (relative) of each other."""
+    if a is None or b is None:
+        return a is None and b is None
+    return abs(a - b) <= within * max(abs(a), abs(b), 1.0)
 
 
 def _later(pair: tuple[float | None, float | None]) -> bool:

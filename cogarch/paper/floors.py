@@ -175,6 +175,14 @@ def floor_of(result: FloorResult, levels: int) -> tuple[float, str]:
     )
 
 
+def largest_ratio_text(result: FloorResult, levels: int, cap: float = 1.0) -> str:
+    """Cap over the floor: the largest tail ratio a pair of agents can show where the floor is
+    the exact optimum; where it is the searched oracle (an upper bound on the optimum), only a
+    lower bound on that largest ratio, written ``≥``."""
+    value, _ = floor_of(result, levels)
+    return f"{cap / value:.3g}" if levels in result.exact else f"≥ {cap / value:.3g}"
+
+
 def mean_sd(values: Sequence[float]) -> str:
     if not values:
         return "-"
@@ -220,7 +228,7 @@ def floor_rows(
                 mean_sd(oracle),
                 *(mean_sd(m) for m in mls),
                 f"{rate:.4f}",
-                f"{cap / value:.3g}",
+                largest_ratio_text(result, n, cap),
                 f"{cap / rate:.3g}",
             ]
         )
@@ -236,6 +244,6 @@ FLOOR_HEADER = (
     "ML paper",
     "ML extended",
     "rate (hard bound)",
-    "cap / floor",
-    "cap / rate",
+    "largest ratio: cap / floor",
+    "ceiling: cap / rate",
 )
