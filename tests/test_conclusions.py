@@ -109,7 +109,8 @@ def test_one_level_says_each_thing_once():
     base = _numbers(8_695.0)
     cells, spec = base.surface
     one = replace(
-        base, levels=(6,), surface=([c for c in cells if c.levels == 6], replace(spec, levels=(6,))),
+        base, levels=(6,),
+        surface=([c for c in cells if c.levels == 6], replace(spec, levels=(6,))),
         floors=replace(base.floors, setup=replace(base.floors.setup, levels=(6,))),
     )
     text = conclusions(one)
