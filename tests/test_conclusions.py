@@ -26,7 +26,11 @@ def _floors() -> FloorResult:
 def _numbers(graded_18: float) -> Numbers:
     spec = SurfaceSpec(levels=(6, 18), intervals=(25, 500), presets=("paper", "extended"),
                        seeds=(1, 2))
-    cells = [Cell(n, e, p, 100.0 * n, g, 2, 2, 2, 1_000) for n in (6, 18)
+    # Paired seeds: graded faster on all 20 where its median is lower, slower on all 20 where
+    # it is higher, except the (6, 500) cell, an undecided 9 : 11.
+    cells = [Cell(n, e, p, 100.0 * n, g, 2, 2, 2, 1_000,
+                  *((9, 11) if (n, e) == (6, 500) else (20, 0) if g < 100 * n else (0, 20)))
+             for n in (6, 18)
              for e, g in ((25, 90.0 * n if n == 18 else 700.0), (500, 5_000.0))
              for p in ("paper", "extended")]
     return Numbers(
@@ -51,8 +55,9 @@ def test_every_sentence_quotes_its_numbers():
     assert "later than normal ML" in text[0]
     assert "8,695 against 4,105 at 18" in text[0] and "step 2,000 and 8,000" in text[0]
     assert "4,105 steps (paper) and 4,100 (extended)" in text[1]
-    assert "graded wins in 1 of the 4 cells: 18 levels with a stage every 25 steps" in text[2]
-    assert "at 6 levels it never wins" in text[2]
+    assert ("graded wins in 1 of the 3 decided cells: 18 levels with a stage every 25 steps; "
+            "it is slower in 2; 1 of the 4 cells undecided") in text[2]
+    assert "2 paired seeds" in text[2]
     assert f"{_floors().exact[2].gain:.4f}" in text[3] and "ML paper 0.0590" in text[3]
     assert "0.1201 (paper preset) and 0.0555 (extended), against 0.0410" in text[4]
     assert "RL / ML tail ratio (paper preset): 7.3 at 6 levels and 8 at 18" in text[6]

@@ -16,7 +16,7 @@ from cogarch.experiments import aggregate
 from cogarch.runner import Record
 from cogarch.paper.conclusions import Numbers
 from cogarch.paper.floors import FloorResult, floor_of, largest_ratio_text
-from cogarch.paper.surface import Cell, SurfaceSpec
+from cogarch.paper.surface import ALPHA, Cell, SurfaceSpec
 
 #: The ML agent as the reproduction runs it: the paper's rules, then cogarch's extension.
 ML_AGENTS = ("ml@paper", "ml@extended")
@@ -52,6 +52,14 @@ def steps_text(stat: aggregate.Stat) -> str:
     if stat.count == 0:
         return f"never (0/{stat.runs})"
     return f"{stat.spread_text()} ({stat.count}/{stat.runs})"
+
+
+def seeds_text(seeds: Sequence[int]) -> str:
+    """Seeds as text, a run of consecutive ones as ``first-last`` (``1-20``, ``1, 3, 5``)."""
+    seeds = list(seeds)
+    if len(seeds) > 2 and seeds == list(range(seeds[0], seeds[0] + len(seeds))):
+        return f"{seeds[0]}-{seeds[-1]}"
+    return ", ".join(map(str, seeds))
 
 
 def table(header: Sequence[str], rows: Sequence[Sequence[str]]) -> str:
@@ -346,11 +354,15 @@ def sections(
     figure = "" if surface_figure is None else f"\n\n![fig2 surface](figures/{surface_figure})"
     out.append(
         "### Fig. 2 as a surface: graded / normal over levels x stage interval\n\n"
-        f"Seeds {', '.join(map(str, spec.seeds))}; each run stops when ML has learned "
-        f"everything, or at {spec.cap:,} steps (then it counts at the cap, and the cell says how "
-        "many learned). Each cell: the ratio of the graded median `learned_all_at` to the "
-        "normal median, both from step 0 (below 1: graded is faster), and the graded median in "
-        "brackets. Normal worlds do not depend on the interval.\n\n"
+        f"Seeds {seeds_text(spec.seeds)}, paired: seed i runs the normal and every graded "
+        f"world; each run stops when ML has learned everything, or at {spec.cap:,} steps (then "
+        "it counts at the cap, and the cell says how many learned). Each cell: the ratio of the "
+        "graded median `learned_all_at` to the normal median, both from step 0 (below 1: "
+        "graded is faster); in brackets the graded median, the seeds on which graded learned "
+        "sooner than normal on the same seed out of the untied pairs, and the two-sided exact "
+        f"sign test's p on those pairs. A cell with p >= {ALPHA:g} is *undecided*: the seeds do "
+        "not tell graded from normal there, and the conclusions count only decided cells. "
+        "Normal worlds do not depend on the interval.\n\n"
         + "\n\n".join(blocks)
         + figure
     )

@@ -76,8 +76,8 @@ def conclusions(num: Numbers) -> list[str]:
     )
     cells, spec = num.surface
     out.append(
-        "Over the surface (levels x stage interval, seeds "
-        f"{', '.join(map(str, spec.seeds))}, paper preset), "
+        f"Over the surface (levels x stage interval, {len(spec.seeds)} paired seeds, paper "
+        "preset), "
         + where_graded_wins(cells, spec, "paper")
         + "; with the extended preset, "
         + where_graded_wins(cells, spec, "extended")

@@ -12,7 +12,7 @@ import numpy as np
 
 from cogarch.experiments import aggregate
 from cogarch.paper import figures
-from cogarch.paper.claims import HEADLINE_ML, ML_AGENTS, label, sections, table
+from cogarch.paper.claims import HEADLINE_ML, ML_AGENTS, label, sections, seeds_text, table
 from cogarch.paper.published import FIG2_LEARNED_ALL, ratio_text
 from cogarch.experiments.provenance import code_revision, cpus, versions
 from cogarch.paper.reproduce import (
@@ -122,7 +122,7 @@ def generated_section(rep: Reproduction, *, docs: Path | None = None) -> str:
                 "seeds",
                 f"{len(seeds)}, derived with `SeedSequence({setup.base_seed})`; "
                 "seed i is shared by every agent, level and mode (the surface: seeds "
-                f"{', '.join(map(str, setup.surface_seeds))})",
+                f"{seeds_text(setup.surface_seeds)})",
             ],
             ["steps", ", ".join(f"{n} levels: {s:,}" for n, s in steps.items() if s)],
             ["RL agents", ", ".join(f"`{a}`" for a in setup.rl_agents)],

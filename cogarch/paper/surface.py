@@ -14,6 +14,7 @@ they are spread over the stages (stage j shows its own share), so the world grow
 
 from __future__ import annotations
 
+import math
 import time
 from collections.abc import Iterable, Iterator, Sequence
 from dataclasses import dataclass
@@ -33,7 +34,11 @@ from cogarch.scenario.model import Mode, Scenario
 LEVELS = (6, 10, 14, 18, 30, 50)
 INTERVALS = (25, 50, 100, 250, 500)
 PRESETS = ("paper", "extended")
-SEEDS = (1, 2, 3, 4, 5)
+#: Twenty paired seeds: with five, a cell's sign test can never reject at 0.05 (the smallest
+#: two-sided p is 2 / 2^5 = 0.0625); with twenty, 15 of 20 seeds one way give p = 0.041.
+SEEDS = tuple(range(1, 21))
+#: Two-sided level of each cell's paired sign test.
+ALPHA = 0.05
 #: Steps after which a run that has not learned everything counts as not learned.
 CAP = 150_000
 MODES: tuple[Mode, ...] = ("normal", "graded")
@@ -225,7 +230,12 @@ def run_surface(
 
 @dataclass(frozen=True)
 class Cell:
-    """One (levels, interval, preset) cell: medians over seeds; None where a run did not learn."""
+    """One (levels, interval, preset) cell: medians over seeds; None where a run did not learn.
+
+    ``faster`` and ``slower`` count the seeds on which graded ML learned everything sooner or
+    later than normal ML on the same seed (a run that did not learn counts at the cap; ties,
+    such as both at the cap, count in neither): the paired sign test reads them.
+    """
 
     levels: int
     every: int
@@ -236,6 +246,8 @@ class Cell:
     graded_learned: int
     runs: int
     cap: int
+    faster: int = 0
+    slower: int = 0
 
     @property
     def ratio(self) -> float | None:
@@ -249,6 +261,34 @@ class Cell:
         n = self.normal if self.normal is not None else float(self.cap)
         return g / n
 
+    @property
+    def p_value(self) -> float:
+        """Two-sided exact sign test on the paired seeds (1.0 with no untied pair)."""
+        return sign_test(self.faster, self.slower)
+
+    @property
+    def decided(self) -> bool:
+        """The paired seeds reject 'graded and normal are equally likely to be faster'."""
+        return self.p_value < ALPHA
+
+    @property
+    def graded_wins(self) -> bool:
+        """Decided, and graded ML was the faster on most paired seeds."""
+        return self.decided and self.faster > self.slower
+
+
+def sign_test(wins: int, losses: int) -> float:
+    """Two-sided exact sign test: the probability, if each untied pair were a fair coin, of a
+    split at least as uneven as ``wins`` : ``losses``. Chosen over Wilcoxon's signed-rank test
+    because a run that never learned is censored at the cap: the sign of its difference is
+    known, its size is not."""
+    n = wins + losses
+    if n == 0:
+        return 1.0
+    k = min(wins, losses)
+    tail = sum(math.comb(n, i) for i in range(k + 1)) / 2**n
+    return min(1.0, 2.0 * tail)
+
 
 def _median(values: Sequence[int | None], cap: int) -> tuple[float | None, int]:
     """Median with runs that did not learn counted at the cap; None when none learned."""
@@ -258,22 +298,33 @@ def _median(values: Sequence[int | None], cap: int) -> tuple[float | None, int]:
     return float(np.median([cap if v is None else v for v in values])), len(learned)
 
 
+def _paired_signs(normal: Sequence[Record], graded: Sequence[Record], cap: int) -> tuple[int, int]:
+    """Seeds where graded learned sooner, and later, than normal on the same seed."""
+    at = {r["seed"]: cap if r["learned_all_at"] is None else r["learned_all_at"] for r in normal}
+    faster = slower = 0
+    for r in graded:
+        if r["seed"] not in at:
+            continue
+        g = cap if r["learned_all_at"] is None else r["learned_all_at"]
+        faster += g < at[r["seed"]]
+        slower += g > at[r["seed"]]
+    return faster, slower
+
+
 def cells(records: Sequence[Record], spec: SurfaceSpec) -> list[Cell]:
     """Every cell of the surface from its run records."""
     out = []
     for n in spec.levels:
         for preset in spec.presets:
             mine = [r for r in records if r["preset"] == preset and r["levels"] == n]
-            normal = [r["learned_all_at"] for r in mine if r["mode"] == "normal"]
-            nm, nl = _median(normal, spec.cap)
+            normal_runs = [r for r in mine if r["mode"] == "normal"]
+            nm, nl = _median([r["learned_all_at"] for r in normal_runs], spec.cap)
             for every in spec.intervals:
-                graded = [
-                    r["learned_all_at"]
-                    for r in mine
-                    if r["mode"] == "graded" and r["every"] == every
-                ]
-                gm, gl = _median(graded, spec.cap)
-                out.append(Cell(n, every, preset, nm, gm, nl, gl, len(graded), spec.cap))
+                graded_runs = [r for r in mine if r["mode"] == "graded" and r["every"] == every]
+                gm, gl = _median([r["learned_all_at"] for r in graded_runs], spec.cap)
+                faster, slower = _paired_signs(normal_runs, graded_runs, spec.cap)
+                out.append(Cell(n, every, preset, nm, gm, nl, gl, len(graded_runs), spec.cap,
+                                faster, slower))
     return out
 
 
@@ -292,22 +343,33 @@ def last_stage_at(levels: int, every: int) -> int:
     return max(0, levels - 2) * every
 
 
+def decided_grid(cell_list: Sequence[Cell], spec: SurfaceSpec, preset: str) -> np.ndarray:
+    """Whether each (levels, interval) cell of one preset is decided by its sign test."""
+    at = {(c.levels, c.every): c.decided for c in cell_list if c.preset == preset}
+    return np.array([[at.get((n, e), False) for e in spec.intervals] for n in spec.levels],
+                    dtype=bool)
+
+
 def wins_from_step_0(cell_list: Sequence[Cell]) -> list[Cell]:
-    """The cells where graded ML learned everything sooner than normal ML, counted from step 0."""
-    return [c for c in cell_list if c.ratio is not None and c.ratio < 1.0]
+    """The decided cells where graded ML learned everything sooner than normal ML, counted
+    from step 0, on most paired seeds."""
+    return [c for c in cell_list if c.graded_wins]
 
 
 __all__ = [
+    "ALPHA",
     "CAP",
     "Cell",
     "SurfaceSpec",
     "cells",
+    "decided_grid",
     "distracted_chain",
     "last_stage_at",
     "plan_surface",
     "ratio_grid",
     "run_surface",
     "run_until_learned",
+    "sign_test",
     "wins_from_step_0",
 ]
 
@@ -329,7 +391,8 @@ def surface_header(spec: SurfaceSpec) -> list[str]:
 
 
 def surface_rows(cell_list: Sequence[Cell], spec: SurfaceSpec, preset: str) -> list[list[str]]:
-    """One row per level: normal's median, then graded/normal (graded's median) per interval."""
+    """One row per level: normal's median, then per interval graded/normal, graded's median and
+    the cell's sign test (``undecided`` where p >= ALPHA)."""
     rows = []
     for n in spec.levels:
         mine = [c for c in cell_list if c.levels == n and c.preset == preset]
@@ -339,24 +402,38 @@ def surface_rows(cell_list: Sequence[Cell], spec: SurfaceSpec, preset: str) -> l
         row = [str(n), _steps(first.normal, first.normal_learned, len(spec.seeds))]
         for c in sorted(mine, key=lambda c: spec.intervals.index(c.every)):
             ratio = "-" if c.ratio is None else f"{c.ratio:.2f}"
-            row.append(f"{ratio} ({_steps(c.graded, c.graded_learned, c.runs)})")
+            verdict = f"p {c.p_value:.2g}" + ("" if c.decided else ", undecided")
+            row.append(
+                f"{ratio} ({_steps(c.graded, c.graded_learned, c.runs)}; "
+                f"{c.faster}/{c.faster + c.slower} faster, {verdict})"
+            )
         rows.append(row)
     return rows
 
 
 def where_graded_wins(cell_list: Sequence[Cell], spec: SurfaceSpec, preset: str) -> str:
-    """A sentence: the cells where graded ML learns everything sooner, counted from step 0."""
+    """A sentence: of the cells the sign test decides, where graded ML learns everything sooner,
+    counted from step 0, and how many cells it leaves undecided."""
     mine = [c for c in cell_list if c.preset == preset]
+    decided = [c for c in mine if c.decided]
+    undecided = len(mine) - len(decided)
     wins = wins_from_step_0(mine)
+    losses = len(decided) - len(wins)
+    rest = (
+        f"{undecided} of the {len(mine)} cells undecided (paired sign test, two-sided, "
+        f"p >= {ALPHA:g})"
+    )
+    if not decided:
+        return f"no cell is decided: {rest}"
     if not wins:
-        return f"graded wins in none of the {len(mine)} cells"
+        return f"graded wins in none of the {len(decided)} decided cells (slower in all); {rest}"
     parts = []
     for n in spec.levels:
         at = [c.every for c in wins if c.levels == n]
         if at:
             parts.append(f"{n} levels with a stage every {', '.join(map(str, at))} steps")
-    never = [n for n in spec.levels if not any(c.levels == n for c in wins)]
-    text = f"graded wins in {len(wins)} of the {len(mine)} cells: " + "; ".join(parts)
-    if never:
-        text += f"; at {', '.join(map(str, never))} levels it never wins"
+    text = (
+        f"graded wins in {len(wins)} of the {len(decided)} decided cells: " + "; ".join(parts)
+        + f"; it is slower in {losses}; {rest}"
+    )
     return text
