@@ -108,7 +108,7 @@ def reproduce(
         None, "--surface-intervals", help="Steps between stages (default 25,50,100,250,500)."
     ),
     surface_seeds: str | None = typer.Option(
-        None, "--surface-seeds", help="Seeds of the surface (default 1,2,3,4,5)."
+        None, "--surface-seeds", help="Paired seeds of the surface (default 1-20)."
     ),
     distractor_levels: str | None = typer.Option(
         None, "--distractor-levels", help="Surface levels with distractors (default 6,10,14; none)."
