@@ -82,7 +82,7 @@ def test_the_sign_test_is_exact_and_two_sided():
 
 
 def _paired(faster, slower, ties=0, every=25):
-    """Records of one cell: ``faster`` seeds where graded beats normal, ``slower`` where it loses."""
+    """One cell's records: ``faster`` seeds where graded wins, ``slower`` where it loses."""
     out = []
     for i in range(faster + slower + ties):
         out.append(_rec("normal", every, 1_000, seed=i))

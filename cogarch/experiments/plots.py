@@ -101,13 +101,18 @@ def ratio_axes(
     reference: str,
     title: str,
     paper: tuple[float, float] | None = None,
+    names: Mapping[str, str] | None = None,
+    colors: Mapping[str, str] | None = None,
 ) -> None:
+    """Ratio bands on a log scale; ``names`` and ``colors`` replace a band's default legend
+    name (``agent / reference``) and colour."""
     if paper is not None:
         ax.axhspan(
             *paper, color="gold", alpha=0.25, label=f"paper's range {paper[0]:g}-{paper[1]:g}"
         )
     for i, (agent, band) in enumerate(bands.items()):
-        draw_band(ax, band, name=f"{label(agent)} / {label(reference)}", c=color(agent, i + 1))
+        name = (names or {}).get(agent, f"{label(agent)} / {label(reference)}")
+        draw_band(ax, band, name=name, c=(colors or {}).get(agent, color(agent, i + 1)))
     ax.axhline(1.0, color="black", linestyle=":", linewidth=0.8)
     ax.set_yscale("log")
     ax.set_title(title)

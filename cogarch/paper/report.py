@@ -12,7 +12,7 @@ import numpy as np
 
 from cogarch.experiments import aggregate
 from cogarch.paper import figures
-from cogarch.paper.claims import HEADLINE_ML, ML_AGENTS, label, sections, seeds_text, table
+from cogarch.paper.claims import ML_AGENTS, label, sections, seeds_text, table
 from cogarch.paper.published import FIG2_LEARNED_ALL, ratio_text
 from cogarch.experiments.provenance import code_revision, cpus, versions
 from cogarch.paper.reproduce import (
@@ -24,14 +24,14 @@ from cogarch.paper.reproduce import (
     SURFACE_FIGURE,
     Reproduction,
 )
-from cogarch.paper.surface import Cell, SurfaceSpec, cells, ratio_grid
+from cogarch.paper.surface import Cell, SurfaceSpec, cells, decided_grid, ratio_grid
 from cogarch.files import write_text_atomic
 from cogarch.scenario.builtin import CHAIN_DEFAULTS
 
 
 def write_figures(rep: Reproduction, folder: Path) -> dict[str, Path]:
-    """Figs. 2-4 (headline: ML with the paper's rules, the first RL agent), Fig. 3 with every
-    agent, and the surface."""
+    """Figs. 2-4 (both ML presets, the first RL agent), Fig. 3 with every agent, and the
+    surface."""
     records, setup = rep.records, rep.setup
     scenarios = setup.scenarios
     folder.mkdir(parents=True, exist_ok=True)
@@ -41,26 +41,25 @@ def write_figures(rep: Reproduction, folder: Path) -> dict[str, Path]:
         for n in setup.levels
         if (rs := aggregate.select(records, scenario=scenarios[n]))
     }
-    figures.fig2(records, paths["fig2"], scenarios=scenarios, agent=HEADLINE_ML)
+    figures.fig2(records, paths["fig2"], scenarios=scenarios, agents=ML_AGENTS)
     figures.fig3(
         records,
         paths["fig3"],
         scenarios=scenarios,
-        agents=(HEADLINE_ML, setup.baseline),
+        agents=(*ML_AGENTS, setup.baseline),
         thresholds=thresholds,
     )
     figures.fig3(
         records,
         paths["fig3-all"],
         scenarios=scenarios,
-        agents=tuple(dict.fromkeys((HEADLINE_ML, *setup.rl_agents, *CONTEXT))),
+        agents=tuple(dict.fromkeys((*ML_AGENTS, *setup.rl_agents, *CONTEXT))),
         thresholds=thresholds,
         title="Fig. 3, every agent: moving average of $P_p$ (mean over seeds, band = min..max)",
-        shared_legend=True,
     )
     figures.fig4(
         records, paths["fig4"], scenarios=scenarios, numerator=setup.baseline,
-        denominator=HEADLINE_ML,
+        denominators=ML_AGENTS,
     )
     panels = []
     for spec, cell_list in surface_cells(rep):
@@ -68,7 +67,8 @@ def write_figures(rep: Reproduction, folder: Path) -> dict[str, Path]:
             ratio = spec.distractor_ratio
             extra = f", {ratio:g} distractor per level" if ratio else ""
             panels.append((f"ML {preset}{extra}", spec.levels, spec.intervals,
-                           ratio_grid(cell_list, spec, preset)))
+                           ratio_grid(cell_list, spec, preset),
+                           decided_grid(cell_list, spec, preset)))
     if panels:
         paths["surface"] = folder / SURFACE_FIGURE
         figures.surface_heatmap(panels, paths["surface"])
