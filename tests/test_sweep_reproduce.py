@@ -171,3 +171,14 @@ def test_the_command_line_defaults_are_the_reproductions():
     params = inspect.signature(reproduce).parameters
     assert params["seeds"].default.default == rp.DEFAULT_SEEDS
     assert ",".join(rp.RL_AGENTS) in params["rl_agents"].default.help
+
+
+def test_a_new_page_names_the_command_that_ran_and_claims_no_hand_written_part(tmp_path):
+    from cogarch.paper import report
+
+    page = tmp_path / "results.md"
+    report.update_results(page, rp.BEGIN + "\nnumbers\n" + rp.END)
+    text = page.read_text()
+    assert "`cogarch reproduce` wrote this page" in text
+    assert "written by hand" not in text and "tools/" not in text
+    assert text.count(rp.BEGIN) == 1 and "numbers" in text

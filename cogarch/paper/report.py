@@ -163,8 +163,8 @@ def generated_section(rep: Reproduction, *, docs: Path | None = None) -> str:
 
 TEMPLATE_HEAD = """# Results: reproducing Starzyk, Raif & Tan (2010)
 
-Everything between the markers below is written by `{command}` from the run it just made;
-the rest of this page is written by hand.
+`{command}` wrote this page from the run it just made. When it runs again it rewrites only the
+part between the two markers below: text you add outside them stays.
 
 """
 
