@@ -21,8 +21,8 @@ def rec(agent, mode, seed, *, tail, learned=None, conv=0, curve=None):
     return {
         "scenario": NAME, "agent": agent, "mode": mode, "seed_index": seed, "seed": seed,
         "tail_pain": tail, "mean_pain": tail, "learned_all_at": learned, "converged_at": conv,
-        "steps": 400, "pain_moving_average": curve or [[100, tail], [200, tail], [300, tail],
-                                                       [400, tail]],
+        "steps": 400, "threshold": 0.2,
+        "pain_moving_average": curve or [[100, tail], [200, tail], [300, tail], [400, tail]],
     }
 
 
@@ -59,7 +59,11 @@ def test_fig3_shows_the_floor_with_its_kind_and_the_rate():
     rows = fig3_rows(records(), {6: NAME}, rl_agents=("falcon",), floors=floors())
     by_agent = {r[1]: r for r in rows}
     assert by_agent["ML paper"][3] == "0.1000 ± 0.0000"
-    assert by_agent["TD-FALCON"][2] == "never (0/2)"
+    # recovered_at: TD-FALCON rose above the threshold and stayed; ML paper's average was at or
+    # above it up to step 200 and below from 300 on; ML extended never reached it.
+    assert by_agent["TD-FALCON"][2] == "never (0/2 that rose above)"
+    assert by_agent["ML paper"][2] == "300 [300-300] (2/2 that rose above)"
+    assert by_agent["ML extended"][2] == "never above (2/2)"
     floor = next(r for r in rows if r[1].startswith("floor: searched oracle (scarce 0.7)"))
     assert floor[3] == "0.0400"
     assert next(r for r in rows if r[1].startswith("rate"))[3] == "0.0200"
@@ -75,7 +79,7 @@ def test_fig4_columns():
     assert col["RL / ML paper after ML learned all"] == "8 [8-8] (2/2)"
     # Before 250: points 100 and 200; RL (0.4) is below ML (0.5) at 100 only.
     assert col["RL below ML before"] == "50%"
-    assert col["RL converged"] == "0/2"
+    assert col["RL recovered"] == "0/2"
     # The bound uses the floor's tail (0.04), not ML's (0.1): 1 / 0.04 = 25; the floor is the
     # searched oracle, an upper bound on the optimum, so 25 is a lower bound on the largest ratio.
     assert col["largest ratio: cap / floor"] == "≥ 25 (searched oracle)"
@@ -119,3 +123,16 @@ def test_numbers_for_the_conclusions_come_from_the_same_records():
     # What the best-RL sentence quotes: the RL agents' tails and the scale agents' (no random here).
     assert num.tails[("TD-FALCON", 6)] == pytest.approx(0.5)
     assert ("oracle (scarce 0.5)", 6) in num.tails and ("random", 6) not in num.tails
+
+
+def test_recovered_at_counts_only_after_the_average_reached_the_threshold():
+    from cogarch.paper.claims import NEVER_ABOVE, recovered_at, recovered_text
+
+    low = rec("ml@paper", "graded", 0, tail=0.1, curve=[[100, 0.0], [200, 0.1], [300, 0.19]])
+    assert low["converged_at"] == 0 and recovered_at(low) == NEVER_ABOVE  # 0 says nothing
+    dip = rec("q", "graded", 0, tail=0.1,
+              curve=[[100, 0.1], [200, 0.3], [300, 0.1], [400, 0.25], [500, 0.1], [600, 0.1]])
+    assert recovered_at(dip) == 500
+    stuck = rec("random", "graded", 0, tail=0.5, curve=[[100, 0.1], [200, 0.5]])
+    assert recovered_at(stuck) is None
+    assert recovered_text([low, dip, stuck]) == "500 (1/2 that rose above); never above 1/3"

@@ -62,6 +62,43 @@ def seeds_text(seeds: Sequence[int]) -> str:
     return ", ".join(map(str, seeds))
 
 
+#: Sentinel of :func:`recovered_at` for a run whose moving average never reached the threshold.
+NEVER_ABOVE = "never above"
+
+
+def recovered_at(record: Record) -> int | None | str:
+    """``recovered_at``: the first sampled step from which the moving average of P_p (window
+    200, the record's curve, sampled every 100 steps) stays below the threshold to the end,
+    counted only once it has been at or above the threshold.
+
+    ``converged_at`` (reference section 6) is 0 for any run whose pain starts below the
+    threshold and stays there, as ML's and the oracle's do, so it cannot tell them from an agent
+    that recovers; this measure has no value for such a run (:data:`NEVER_ABOVE`) and is None
+    for a run that rose above the threshold and was still there at its end.
+    """
+    threshold = float(record["threshold"])
+    curve = record.get("pain_moving_average") or []
+    above = [i for i, (_, v) in enumerate(curve) if v >= threshold]
+    if not above:
+        return NEVER_ABOVE
+    last = above[-1]
+    return int(curve[last + 1][0]) if last + 1 < len(curve) else None
+
+
+def recovered_text(records: Sequence[Record]) -> str:
+    """``recovered_at`` over runs: median [min-max] (runs that recovered / runs that rose above
+    the threshold), then how many never rose above it."""
+    values = [recovered_at(r) for r in records]
+    rose = [v for v in values if v != NEVER_ABOVE]
+    never = len(values) - len(rose)
+    if not rose:
+        return f"never above ({never}/{len(values)})"
+    stat = aggregate.Stat.of([v for v in rose if not isinstance(v, str)])
+    head = "never" if stat.count == 0 else stat.spread_text()
+    text = f"{head} ({stat.count}/{len(rose)} that rose above)"
+    return text + (f"; never above {never}/{len(values)}" if never else "")
+
+
 def table(header: Sequence[str], rows: Sequence[Sequence[str]]) -> str:
     lines = ["| " + " | ".join(header) + " |", "|" + "|".join("---" for _ in header) + "|"]
     lines += ["| " + " | ".join(r) + " |" for r in rows]
@@ -119,7 +156,7 @@ def fig2_rows(
     return rows
 
 
-FIG3_HEADER = ("levels", "agent", "converged_at", "tail pain", "mean pain")
+FIG3_HEADER = ("levels", "agent", "recovered_at", "tail pain", "mean pain")
 
 
 def fig3_rows(
@@ -141,7 +178,7 @@ def fig3_rows(
                 [
                     str(n),
                     label(agent),
-                    steps_text(s.converged_at),
+                    recovered_text(rs),
                     f"{s.tail_pain_mean:.4f} ± {s.tail_pain_sd:.4f}",
                     f"{s.mean_pain:.4f}",
                 ]
@@ -182,7 +219,7 @@ FIG4_HEADER = (
     "RL / ML extended (tail)",
     "RL / ML paper after ML learned all",
     "RL below ML before",
-    "RL converged",
+    "RL recovered",
     "largest ratio: cap / floor",
     "ceiling: cap / rate",
     "paper's ratio",
@@ -217,7 +254,9 @@ def fig4_rows(
             else:
                 after_text = f"ML never learned all (0/{len(ml)})"
             before = rl_below_ml_before(rl, ml)
-            conv = aggregate.Stat.of([r["converged_at"] for r in rl])
+            rec = [recovered_at(r) for r in rl]
+            rose = [v for v in rec if v != NEVER_ABOVE]
+            recovered = sum(v is not None for v in rose)
             rows.append(
                 [
                     str(n),
@@ -226,7 +265,10 @@ def fig4_rows(
                     tail_ratio(records, name, agent, ML_AGENTS[1])[1],
                     after_text,
                     "-" if np.isnan(before) else f"{before:.0%}",
-                    f"{conv.count}/{conv.runs}",
+                    f"{recovered}/{len(rose)}" + (
+                        f" (never above {len(rec) - len(rose)}/{len(rec)})"
+                        if len(rose) < len(rec) else ""
+                    ),
                     f"{largest_ratio_text(floors, n, cap)} ({kind.split(':')[0].split(' (')[0]})",
                     f"{cap / floors.rate[n]:.3g}",
                     paper_ratio(n),
@@ -368,8 +410,15 @@ def sections(
     )
     out.append(
         "### Fig. 3: moving average of P_p, graded worlds\n\n"
-        "`converged_at`: first step after which the moving average (window 200) stays below "
-        "the threshold to the end, median [min-max] (runs that converged / runs). Tail pain: "
+        "`recovered_at`: the first sampled step (the curve is sampled every 100 steps) from "
+        "which the moving average (window 200) stays below the threshold to the end, counted "
+        "only once it has been at or above the threshold; median [min-max] (runs that "
+        "recovered / runs that rose above the threshold), then the runs whose average never "
+        "reached the threshold (nothing to recover from). It replaces `converged_at` here "
+        "(reference section 6: the first step after which the average stays below the "
+        "threshold, still in every record and sweep summary), which is 0 for any run whose "
+        "pain starts below the threshold and stays there, and so cannot tell such a run from "
+        "one that recovers. Tail pain: "
         "mean P_p over the last 25 % of steps, mean ± sd over seeds. The floor rows say which "
         "floor and what kind; the rate row is the hard bound.\n\n"
         + table(FIG3_HEADER, fig3_rows(records, scenarios, rl_agents=rl_agents, floors=floors))
@@ -382,9 +431,11 @@ def sections(
         "(the paper's convergence point, 'having learned all dependencies'), pooled over seeds, "
         "median [5th-95th percentile] (seeds where ML learned all / seeds). RL below ML before: "
         "share of the sampled steps before that point where the RL agent's moving average was "
-        "the lower. Largest ratio: the pain cap over the floor of the floor table (its kind in "
-        "brackets); over the searched oracle a lower bound (≥) on the largest ratio a pair of "
-        "agents can show. Ceiling: the pain cap over the rate, the only upper bound.\n\n"
+        "the lower. RL recovered: runs with a `recovered_at` / runs that rose above the "
+        "threshold (as in the Fig. 3 table). Largest ratio: the pain cap over the floor of the "
+        "floor table (its kind in brackets); over the searched oracle a lower bound (≥) on the "
+        "largest ratio a pair of agents can show. Ceiling: the pain cap over the rate, the "
+        "only upper bound.\n\n"
         + table(
             FIG4_HEADER,
             fig4_rows(records, scenarios, rl_agents=rl_agents, floors=floors,
