@@ -137,3 +137,22 @@ def test_the_presets_pace_follows_the_numbers():
     assert conclusions(replace(base, fig2=fig2))[1].startswith(
         "The presets learn at different paces: normal ML needs 4,105 steps (paper) and 9,000")
     assert conclusions(base)[1].startswith("The presets learn at the same pace")
+
+
+def test_each_rl_agent_is_set_against_random_at_every_size():
+    from cogarch.paper.conclusions import against_random_sentences
+
+    num = _with_rl(
+        {("A", 6): 0.37, ("B", 6): 0.5, ("A", 18): 0.801, ("random", 6): 0.5,
+         ("random", 18): 0.8},
+        {("A", "ML paper", 6): 3.0, ("A", "ML paper", 18): 6.4},
+    )
+    text = against_random_sentences(num)
+    assert text == [
+        "A against the random agent (mean tail pain, graded): 26 % below at 6 levels, the same "
+        "(within 0.5 %) at 18 levels.",
+        "B against the random agent (mean tail pain, graded): the same (within 0.5 %) at 6 "
+        "levels.",
+    ]
+    assert set(text) <= set(conclusions(num))
+    assert against_random_sentences(_numbers(8_695.0)) == []  # no random run: nothing to say

@@ -137,10 +137,37 @@ def conclusions(num: Numbers) -> list[str]:
             f"{rl} / ML tail ratio (paper preset): {ours} (the paper: {theirs}); against ML "
             "extended " + " and ".join(f"{v:.3g}" for v in x) + "."
         )
+    out += against_random_sentences(num)
     best = best_rl_sentence(num)
     if best:
         out.append(best)
     out.append(bound_sentence(num))
+    return out
+
+
+def _vs(tail: float, random: float) -> str:
+    """``tail`` against ``random``'s as a share: ``12 % below``, ``3 % above``, ``the same``."""
+    share = (tail - random) / random
+    if abs(share) < 0.005:
+        return "the same (within 0.5 %)"
+    return f"{abs(share):.0%} {'below' if share < 0 else 'above'}".replace("%", " %")
+
+
+def against_random_sentences(num: Numbers) -> list[str]:
+    """One sentence per RL agent: its mean tail pain against the random agent's at every size
+    run (the README's summary of the RL side links here, so it is never written by hand)."""
+    out = []
+    for rl in num.rl_agents:
+        parts = [
+            f"{_vs(num.tails[(rl, n)], num.tails[('random', n)])} at {n} levels"
+            for n in num.levels
+            if (rl, n) in num.tails and num.tails.get(("random", n))
+        ]
+        if parts:
+            out.append(
+                f"{rl} against the random agent (mean tail pain, graded): " + ", ".join(parts)
+                + "."
+            )
     return out
 
 
