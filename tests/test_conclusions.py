@@ -58,6 +58,7 @@ def test_every_sentence_quotes_its_numbers():
     assert ("graded wins in 1 of the 3 decided cells: 18 levels with a stage every 25 steps; "
             "it is slower in 2; 1 of the 4 cells undecided") in text[2]
     assert "2 paired seeds" in text[2]
+    assert text[2].count("paired sign test") == 1  # the test is named once, not per preset
     assert f"{_floors().exact[2].gain:.4f}" in text[3] and "ML paper 0.0590" in text[3]
     assert "0.1201 (paper preset) and 0.0555 (extended), against 0.0410" in text[4]
     assert "RL / ML tail ratio (paper preset): 7.3 at 6 levels and 8 at 18" in text[6]

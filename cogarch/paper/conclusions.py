@@ -80,14 +80,15 @@ def conclusions(num: Numbers) -> list[str]:
         "preset), "
         + where_graded_wins(cells, spec, "paper")
         + "; with the extended preset, "
-        + where_graded_wins(cells, spec, "extended")
+        + where_graded_wins(cells, spec, "extended", explain=False)
         + "."
     )
     if num.distracted is not None:
         dc, dspec = num.distracted
         out.append(
             f"With {dspec.distractor_ratio:g} distractor sensor and motor per real level "
-            "(pairs that do nothing), paper preset: " + where_graded_wins(dc, dspec, "paper")
+            "(pairs that do nothing), paper preset: "
+            + where_graded_wins(dc, dspec, "paper", explain=False)
             + "."
         )
     # Floors.

@@ -411,17 +411,18 @@ def surface_rows(cell_list: Sequence[Cell], spec: SurfaceSpec, preset: str) -> l
     return rows
 
 
-def where_graded_wins(cell_list: Sequence[Cell], spec: SurfaceSpec, preset: str) -> str:
+def where_graded_wins(
+    cell_list: Sequence[Cell], spec: SurfaceSpec, preset: str, *, explain: bool = True
+) -> str:
     """A sentence: of the cells the sign test decides, where graded ML learns everything sooner,
-    counted from step 0, and how many cells it leaves undecided."""
+    counted from step 0, and how many cells it leaves undecided (``explain``: name the test)."""
     mine = [c for c in cell_list if c.preset == preset]
     decided = [c for c in mine if c.decided]
     undecided = len(mine) - len(decided)
     wins = wins_from_step_0(mine)
     losses = len(decided) - len(wins)
-    rest = (
-        f"{undecided} of the {len(mine)} cells undecided (paired sign test, two-sided, "
-        f"p >= {ALPHA:g})"
+    rest = f"{undecided} of the {len(mine)} cells undecided" + (
+        f" (paired sign test, two-sided, p >= {ALPHA:g})" if explain else ""
     )
     if not decided:
         return f"no cell is decided: {rest}"
