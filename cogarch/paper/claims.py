@@ -360,9 +360,9 @@ def sections(
         "normal runs), seeds the evaluation never uses. *rate*: pain after any step is at "
         "least the sum of the pains' rates, whatever the policy. *Largest ratio*: the pain cap "
         "over the floor; over the exact optimum it is the largest tail ratio a pair of agents "
-        "can show in that world; over the searched oracle (an upper bound on the optimum) it is "
-        "only a lower bound on that largest ratio, written ≥. *Ceiling*: cap / rate, the only "
-        "upper bound on a tail ratio.\n\n"
+        "can show in that world (up to the noise of a finite run's tail); over the searched "
+        "oracle (an upper bound on the optimum) it is only a lower bound on that largest "
+        "ratio, written ≥. *Ceiling*: cap / rate, the only upper bound on a tail ratio.\n\n"
         + table(
             FLOOR_HEADER,
             floor_rows(floors, records, ml_agents=ML_AGENTS),
