@@ -14,7 +14,6 @@ they are spread over the stages (stage j shows its own share), so the world grow
 
 from __future__ import annotations
 
-import math
 import time
 from collections.abc import Iterable, Iterator, Sequence
 from dataclasses import dataclass
@@ -285,9 +284,12 @@ def sign_test(wins: int, losses: int) -> float:
     n = wins + losses
     if n == 0:
         return 1.0
-    k = min(wins, losses)
-    tail = sum(math.comb(n, i) for i in range(k + 1)) / 2**n
-    return min(1.0, 2.0 * tail)
+    # sum of C(n, i) for i <= min(wins, losses), in exact integers
+    total, c = 0, 1
+    for i in range(min(wins, losses) + 1):
+        total += c
+        c = c * (n - i) // (i + 1)
+    return min(1.0, 2.0 * total / 2**n)
 
 
 def _median(values: Sequence[int | None], cap: int) -> tuple[float | None, int]:
