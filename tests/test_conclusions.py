@@ -157,3 +157,6 @@ def test_each_rl_agent_is_set_against_random_at_every_size():
     ]
     assert set(text) <= set(conclusions(num))
     assert against_random_sentences(_numbers(8_695.0)) == []  # no random run: nothing to say
+    from dataclasses import replace
+
+    assert against_random_sentences(replace(num, rl_agents=("random",))) == []

@@ -159,6 +159,8 @@ def against_random_sentences(num: Numbers) -> list[str]:
     run (the README's summary of the RL side links here, so it is never written by hand)."""
     out = []
     for rl in num.rl_agents:
+        if rl == "random":  # set against random as an RL agent: nothing to compare
+            continue
         parts = [
             f"{_vs(num.tails[(rl, n)], num.tails[('random', n)])} at {n} levels"
             for n in num.levels
