@@ -4,10 +4,10 @@ from __future__ import annotations
 
 import numpy as np
 
-from cogarch.analysis import exact_floor
-from cogarch.experiments.conclusions import Numbers, conclusions
-from cogarch.experiments.floors import SEARCHED, FloorResult, FloorSetup, Label
-from cogarch.experiments.surface import Cell, SurfaceSpec
+from cogarch.paper.optimum import exact_floor
+from cogarch.paper.conclusions import Numbers, conclusions
+from cogarch.paper.floors import SEARCHED, FloorResult, FloorSetup, Label
+from cogarch.paper.surface import Cell, SurfaceSpec
 from cogarch.scenario.builtin import chain_scenario
 
 
@@ -26,7 +26,11 @@ def _floors() -> FloorResult:
 def _numbers(graded_18: float) -> Numbers:
     spec = SurfaceSpec(levels=(6, 18), intervals=(25, 500), presets=("paper", "extended"),
                        seeds=(1, 2))
-    cells = [Cell(n, e, p, 100.0 * n, g, 2, 2, 2, 1_000) for n in (6, 18)
+    # Paired seeds: graded faster on all 20 where its median is lower, slower on all 20 where
+    # it is higher, except the (6, 500) cell, an undecided 9 : 11.
+    cells = [Cell(n, e, p, 100.0 * n, g, 2, 2, 2, 1_000,
+                  *((9, 11) if (n, e) == (6, 500) else (20, 0) if g < 100 * n else (0, 20)))
+             for n in (6, 18)
              for e, g in ((25, 90.0 * n if n == 18 else 700.0), (500, 5_000.0))
              for p in ("paper", "extended")]
     return Numbers(
@@ -51,14 +55,19 @@ def test_every_sentence_quotes_its_numbers():
     assert "later than normal ML" in text[0]
     assert "8,695 against 4,105 at 18" in text[0] and "step 2,000 and 8,000" in text[0]
     assert "4,105 steps (paper) and 4,100 (extended)" in text[1]
-    assert "graded wins in 1 of the 4 cells: 18 levels with a stage every 25 steps" in text[2]
-    assert "at 6 levels it never wins" in text[2]
+    assert ("graded wins in 1 of the 3 decided cells: 18 levels with a stage every 25 steps; "
+            "it is slower in 2; 1 of the 4 cells undecided") in text[2]
+    assert "2 paired seeds" in text[2]
+    assert text[2].count("paired sign test") == 1  # the test is named once, not per preset
     assert f"{_floors().exact[2].gain:.4f}" in text[3] and "ML paper 0.0590" in text[3]
     assert "0.1201 (paper preset) and 0.0555 (extended), against 0.0410" in text[4]
     assert "RL / ML tail ratio (paper preset): 7.3 at 6 levels and 8 at 18" in text[6]
     assert "against ML extended 15.6 and 16.9" in text[6]
-    assert "cannot exceed 50" in text[7] or "can exceed 50" in text[7]
-    assert f"{1 / 0.041:.3g} at 6 levels and {1 / 0.05:.3g} at 18" in text[7]
+    assert "can exceed 50 (cap / rate, the only ceiling)" in text[7]
+    # Cap over the searched oracle is a lower bound on the largest ratio, not a ceiling.
+    assert (f"the largest ratio a pair of agents can show is at least {1 / 0.041:.3g} at 6 levels"
+            f" and {1 / 0.05:.3g} at 18 levels") in text[7]
+    assert "a lower bound, not a ceiling" in text[7]
 
 
 def test_the_direction_follows_the_numbers():
@@ -75,7 +84,7 @@ def _with_rl(tails: dict, ratios: dict) -> Numbers:
 
 
 def test_the_best_rl_agent_is_the_lowest_tail_at_each_size_and_the_verdict_follows():
-    from cogarch.experiments.conclusions import best_rl_sentence
+    from cogarch.paper.conclusions import best_rl_sentence
 
     num = _with_rl(
         {("A", 6): 0.3, ("B", 6): 0.5, ("A", 18): 0.9, ("B", 18): 0.6},
@@ -98,3 +107,56 @@ def test_the_best_rl_agent_is_the_lowest_tail_at_each_size_and_the_verdict_follo
     assert "A at 6 levels (tail pain 0.1000, random 0.5500; 0.83 x ML paper)" in beaten
     assert "does not grow" in beaten
     assert best_rl_sentence(_numbers(8_695.0)) == ""  # no RL tails: no sentence
+
+
+def test_one_level_says_each_thing_once():
+    from dataclasses import replace
+
+    base = _numbers(8_695.0)
+    cells, spec = base.surface
+    one = replace(
+        base, levels=(6,),
+        surface=([c for c in cells if c.levels == 6], replace(spec, levels=(6,))),
+        floors=replace(base.floors, setup=replace(base.floors.setup, levels=(6,))),
+    )
+    text = conclusions(one)
+    assert len(text) == len(set(text))  # no bullet twice
+    joined = " ".join(text)
+    assert "at 6 levels, 2,067 against 107 at 6" not in joined
+    assert "2,067 against 107 steps at 6 levels;" in text[0]
+    assert "step 2,000 and 2,000" not in joined and "only at step 2,000." in text[0]
+    assert "10-250 and 10-250" not in joined and "(the paper: 10-250)" in joined
+    assert "7.3 at 6 levels (the paper: 10-250); against ML extended 15.6." in joined
+    assert "at least 24.4 at 6 levels (cap over" in joined and "and 24.4" not in joined
+
+
+def test_the_presets_pace_follows_the_numbers():
+    from dataclasses import replace
+
+    base = _numbers(8_695.0)
+    fig2 = {**base.fig2, ("extended", 18): (9_000.0, 9_500.0)}
+    assert conclusions(replace(base, fig2=fig2))[1].startswith(
+        "The presets learn at different paces: normal ML needs 4,105 steps (paper) and 9,000")
+    assert conclusions(base)[1].startswith("The presets learn at the same pace")
+
+
+def test_each_rl_agent_is_set_against_random_at_every_size():
+    from cogarch.paper.conclusions import against_random_sentences
+
+    num = _with_rl(
+        {("A", 6): 0.37, ("B", 6): 0.5, ("A", 18): 0.801, ("random", 6): 0.5,
+         ("random", 18): 0.8},
+        {("A", "ML paper", 6): 3.0, ("A", "ML paper", 18): 6.4},
+    )
+    text = against_random_sentences(num)
+    assert text == [
+        "A against the random agent (mean tail pain, graded): 26 % below at 6 levels, the same "
+        "(within 0.5 %) at 18 levels.",
+        "B against the random agent (mean tail pain, graded): the same (within 0.5 %) at 6 "
+        "levels.",
+    ]
+    assert set(text) <= set(conclusions(num))
+    assert against_random_sentences(_numbers(8_695.0)) == []  # no random run: nothing to say
+    from dataclasses import replace
+
+    assert against_random_sentences(replace(num, rl_agents=("random",))) == []

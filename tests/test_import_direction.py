@@ -28,7 +28,7 @@ LAYERS: list[tuple[str, ...]] = [
     ("record",),
     ("world",),
     ("concepts",),
-    ("deliberation", "evaluation", "graphio", "analysis"),
+    ("deliberation", "evaluation", "graphio"),
     ("agents.reinforcement",),
     ("agents",),
     ("gym",),
@@ -37,6 +37,7 @@ LAYERS: list[tuple[str, ...]] = [
     ("runner",),
     ("contract", "trace"),
     ("experiments",),
+    ("paper",),
     ("cli",),
     ("__main__",),
 ]

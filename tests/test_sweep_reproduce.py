@@ -7,7 +7,7 @@ from pathlib import Path
 
 import pytest
 
-from cogarch.experiments import reproduce as rp
+from cogarch.paper import reproduce as rp
 from tests.cli_helpers import cli
 
 pytest.importorskip("matplotlib")
@@ -111,11 +111,11 @@ def test_setup_plans_the_union_of_both_figures():
         ("random", "graded"),
     }
     assert len(tasks) == len({t.run_id for t in tasks}) == 2 * 3 * 12
-    assert rp.Setup().command(2) == "python tools/reproduce_paper.py --seeds 5 --workers 2"
+    assert rp.Setup().command(2) == "cogarch reproduce --seeds 5 --workers 2"
     assert rp.Setup().command(2, work=Path("runs/reproduce"), docs=Path("docs")) == (
-        "python tools/reproduce_paper.py --seeds 5 --workers 2")
+        "cogarch reproduce --seeds 5 --workers 2")
     assert rp.Setup().command(2, work=Path("my runs"), docs=Path("out")) == (
-        "python tools/reproduce_paper.py --seeds 5 --workers 2 --work 'my runs' --docs out")
+        "cogarch reproduce --seeds 5 --workers 2 --work 'my runs' --docs out")
 
 
 @pytest.mark.parametrize(
@@ -191,3 +191,14 @@ def test_the_command_line_defaults_are_the_reproductions():
     params = inspect.signature(reproduce).parameters
     assert params["seeds"].default.default == rp.DEFAULT_SEEDS
     assert ",".join(rp.RL_AGENTS) in params["rl_agents"].default.help
+
+
+def test_a_new_page_names_the_command_that_ran_and_claims_no_hand_written_part(tmp_path):
+    from cogarch.paper import report
+
+    page = tmp_path / "results.md"
+    report.update_results(page, rp.BEGIN + "\nnumbers\n" + rp.END)
+    text = page.read_text()
+    assert "`cogarch reproduce` wrote this page" in text
+    assert "written by hand" not in text and "tools/" not in text
+    assert text.count(rp.BEGIN) == 1 and "numbers" in text

@@ -117,7 +117,7 @@ def reproduce(
         None, "--surface-intervals", help="Steps between stages (default 25,50,100,250,500)."
     ),
     surface_seeds: str | None = typer.Option(
-        None, "--surface-seeds", help="Seeds of the surface (default 1,2,3,4,5)."
+        None, "--surface-seeds", help="Paired seeds of the surface (default 1-20)."
     ),
     distractor_levels: str | None = typer.Option(
         None, "--distractor-levels", help="Surface levels with distractors (default 6,10,14; none)."
@@ -134,8 +134,8 @@ def reproduce(
     """Run the reproduction, write docs/results.md's tables and docs/figures/*.png."""
     from cogarch.agents import agent_entry
     from cogarch.scenario.model import check_seed, check_steps
-    from cogarch.experiments import report
-    from cogarch.experiments import reproduce as rp
+    from cogarch.paper import report
+    from cogarch.paper import reproduce as rp
     from cogarch.experiments.plots import new_figure
     from cogarch.experiments.sweep import SweepError
 

@@ -1,7 +1,7 @@
 """The reproduction's report: the figures and the generated section of ``docs/results.md``.
 
-Reads a finished :class:`~cogarch.experiments.reproduce.Reproduction`; it runs nothing. Numbers
-the paper reports come from :mod:`cogarch.experiments.paper`.
+Reads a finished :class:`~cogarch.paper.reproduce.Reproduction`; it runs nothing. Numbers
+the paper reports come from :mod:`cogarch.paper.published`.
 """
 
 from __future__ import annotations
@@ -10,11 +10,12 @@ from pathlib import Path
 
 import numpy as np
 
-from cogarch.experiments import aggregate, plots
-from cogarch.experiments.claims import HEADLINE_ML, ML_AGENTS, label, sections, table
-from cogarch.experiments.paper import FIG2_LEARNED_ALL, ratio_text
+from cogarch.experiments import aggregate
+from cogarch.paper import figures
+from cogarch.paper.claims import ML_AGENTS, label, sections, seeds_text, table
+from cogarch.paper.published import FIG2_LEARNED_ALL, ratio_text
 from cogarch.experiments.provenance import code_revision, cpus, versions
-from cogarch.experiments.reproduce import (
+from cogarch.paper.reproduce import (
     BEGIN,
     COMMAND,
     CONTEXT,
@@ -23,14 +24,14 @@ from cogarch.experiments.reproduce import (
     SURFACE_FIGURE,
     Reproduction,
 )
-from cogarch.experiments.surface import Cell, SurfaceSpec, cells, ratio_grid
+from cogarch.paper.surface import Cell, SurfaceSpec, cells, decided_grid, ratio_grid
 from cogarch.files import write_text_atomic
 from cogarch.scenario.builtin import CHAIN_DEFAULTS
 
 
 def write_figures(rep: Reproduction, folder: Path) -> dict[str, Path]:
-    """Figs. 2-4 (headline: ML with the paper's rules, the first RL agent), Fig. 3 with every
-    agent, and the surface."""
+    """Figs. 2-4 (both ML presets, the first RL agent), Fig. 3 with every agent, and the
+    surface."""
     records, setup = rep.records, rep.setup
     scenarios = setup.scenarios
     folder.mkdir(parents=True, exist_ok=True)
@@ -40,26 +41,25 @@ def write_figures(rep: Reproduction, folder: Path) -> dict[str, Path]:
         for n in setup.levels
         if (rs := aggregate.select(records, scenario=scenarios[n]))
     }
-    plots.fig2(records, paths["fig2"], scenarios=scenarios, agent=HEADLINE_ML)
-    plots.fig3(
+    figures.fig2(records, paths["fig2"], scenarios=scenarios, agents=ML_AGENTS)
+    figures.fig3(
         records,
         paths["fig3"],
         scenarios=scenarios,
-        agents=(HEADLINE_ML, setup.baseline),
+        agents=(*ML_AGENTS, setup.baseline),
         thresholds=thresholds,
     )
-    plots.fig3(
+    figures.fig3(
         records,
         paths["fig3-all"],
         scenarios=scenarios,
-        agents=tuple(dict.fromkeys((HEADLINE_ML, *setup.rl_agents, *CONTEXT))),
+        agents=tuple(dict.fromkeys((*ML_AGENTS, *setup.rl_agents, *CONTEXT))),
         thresholds=thresholds,
         title="Fig. 3, every agent: moving average of $P_p$ (mean over seeds, band = min..max)",
-        shared_legend=True,
     )
-    plots.fig4(
+    figures.fig4(
         records, paths["fig4"], scenarios=scenarios, numerator=setup.baseline,
-        denominator=HEADLINE_ML,
+        denominators=ML_AGENTS,
     )
     panels = []
     for spec, cell_list in surface_cells(rep):
@@ -67,10 +67,11 @@ def write_figures(rep: Reproduction, folder: Path) -> dict[str, Path]:
             ratio = spec.distractor_ratio
             extra = f", {ratio:g} distractor per level" if ratio else ""
             panels.append((f"ML {preset}{extra}", spec.levels, spec.intervals,
-                           ratio_grid(cell_list, spec, preset)))
+                           ratio_grid(cell_list, spec, preset),
+                           decided_grid(cell_list, spec, preset)))
     if panels:
         paths["surface"] = folder / SURFACE_FIGURE
-        plots.surface_heatmap(panels, paths["surface"])
+        figures.surface_heatmap(panels, paths["surface"])
     return paths
 
 
@@ -121,7 +122,7 @@ def generated_section(rep: Reproduction, *, docs: Path | None = None) -> str:
                 "seeds",
                 f"{len(seeds)}, derived with `SeedSequence({setup.base_seed})`; "
                 "seed i is shared by every agent, level and mode (the surface: seeds "
-                f"{', '.join(map(str, setup.surface_seeds))})",
+                f"{seeds_text(setup.surface_seeds)})",
             ],
             ["steps", ", ".join(f"{n} levels: {s:,}" for n, s in steps.items() if s)],
             ["RL agents", ", ".join(f"`{a}`" for a in setup.rl_agents)],
@@ -162,8 +163,8 @@ def generated_section(rep: Reproduction, *, docs: Path | None = None) -> str:
 
 TEMPLATE_HEAD = """# Results: reproducing Starzyk, Raif & Tan (2010)
 
-Everything between the markers below is written by `{command}` from the run it just made;
-the rest of this page is written by hand.
+`{command}` wrote this page from the run it just made. When it runs again it rewrites only the
+part between the two markers below: text you add outside them stays.
 
 """
 

@@ -14,9 +14,9 @@ import numpy as np
 
 from cogarch.experiments import aggregate
 from cogarch.runner import Record
-from cogarch.experiments.conclusions import Numbers
-from cogarch.experiments.floors import FloorResult, floor_of
-from cogarch.experiments.surface import Cell, SurfaceSpec
+from cogarch.paper.conclusions import Numbers
+from cogarch.paper.floors import FloorResult, floor_of, largest_ratio_text
+from cogarch.paper.surface import ALPHA, Cell, SurfaceSpec
 
 #: The ML agent as the reproduction runs it: the paper's rules, then cogarch's extension.
 ML_AGENTS = ("ml@paper", "ml@extended")
@@ -52,6 +52,51 @@ def steps_text(stat: aggregate.Stat) -> str:
     if stat.count == 0:
         return f"never (0/{stat.runs})"
     return f"{stat.spread_text()} ({stat.count}/{stat.runs})"
+
+
+def seeds_text(seeds: Sequence[int]) -> str:
+    """Seeds as text, a run of consecutive ones as ``first-last`` (``1-20``, ``1, 3, 5``)."""
+    seeds = list(seeds)
+    if len(seeds) > 2 and seeds == list(range(seeds[0], seeds[0] + len(seeds))):
+        return f"{seeds[0]}-{seeds[-1]}"
+    return ", ".join(map(str, seeds))
+
+
+#: Sentinel of :func:`recovered_at` for a run whose moving average never reached the threshold.
+NEVER_ABOVE = "never above"
+
+
+def recovered_at(record: Record) -> int | None | str:
+    """``recovered_at``: the first sampled step from which the moving average of P_p (window
+    200, the record's curve, sampled every 100 steps) stays below the threshold to the end,
+    counted only once it has been at or above the threshold.
+
+    ``converged_at`` (reference section 6) is 0 for any run whose pain starts below the
+    threshold and stays there, as ML's and the oracle's do, so it cannot tell them from an agent
+    that recovers; this measure has no value for such a run (:data:`NEVER_ABOVE`) and is None
+    for a run that rose above the threshold and was still there at its end.
+    """
+    threshold = float(record["threshold"])
+    curve = record.get("pain_moving_average") or []
+    above = [i for i, (_, v) in enumerate(curve) if v >= threshold]
+    if not above:
+        return NEVER_ABOVE
+    last = above[-1]
+    return int(curve[last + 1][0]) if last + 1 < len(curve) else None
+
+
+def recovered_text(records: Sequence[Record]) -> str:
+    """``recovered_at`` over runs: median [min-max] (runs that recovered / runs that rose above
+    the threshold), then how many never rose above it."""
+    values = [recovered_at(r) for r in records]
+    rose = [v for v in values if v != NEVER_ABOVE]
+    never = len(values) - len(rose)
+    if not rose:
+        return f"never above ({never}/{len(values)})"
+    stat = aggregate.Stat.of([v for v in rose if not isinstance(v, str)])
+    head = "never" if stat.count == 0 else stat.spread_text()
+    text = f"{head} ({stat.count}/{len(rose)} that rose above)"
+    return text + (f"; never above {never}/{len(values)}" if never else "")
 
 
 def table(header: Sequence[str], rows: Sequence[Sequence[str]]) -> str:
@@ -111,7 +156,7 @@ def fig2_rows(
     return rows
 
 
-FIG3_HEADER = ("levels", "agent", "converged_at", "tail pain", "mean pain")
+FIG3_HEADER = ("levels", "agent", "recovered_at", "tail pain", "mean pain")
 
 
 def fig3_rows(
@@ -133,7 +178,7 @@ def fig3_rows(
                 [
                     str(n),
                     label(agent),
-                    steps_text(s.converged_at),
+                    recovered_text(rs),
                     f"{s.tail_pain_mean:.4f} ± {s.tail_pain_sd:.4f}",
                     f"{s.mean_pain:.4f}",
                 ]
@@ -174,9 +219,9 @@ FIG4_HEADER = (
     "RL / ML extended (tail)",
     "RL / ML paper after ML learned all",
     "RL below ML before",
-    "RL converged",
-    "bound: cap / floor",
-    "hard bound: cap / rate",
+    "RL recovered",
+    "largest ratio: cap / floor",
+    "ceiling: cap / rate",
     "paper's ratio",
 )
 
@@ -194,7 +239,7 @@ def fig4_rows(
     rows = []
     for n, name in scenarios.items():
         ml = aggregate.select(records, scenario=name, agent=HEADLINE_ML, mode="graded")
-        floor, kind = floor_of(floors, n)
+        _, kind = floor_of(floors, n)
         for agent in rl_agents:
             rl = aggregate.select(records, scenario=name, agent=agent, mode="graded")
             if not rl or not ml:
@@ -209,7 +254,9 @@ def fig4_rows(
             else:
                 after_text = f"ML never learned all (0/{len(ml)})"
             before = rl_below_ml_before(rl, ml)
-            conv = aggregate.Stat.of([r["converged_at"] for r in rl])
+            rec = [recovered_at(r) for r in rl]
+            rose = [v for v in rec if v != NEVER_ABOVE]
+            recovered = sum(v is not None for v in rose)
             rows.append(
                 [
                     str(n),
@@ -218,8 +265,11 @@ def fig4_rows(
                     tail_ratio(records, name, agent, ML_AGENTS[1])[1],
                     after_text,
                     "-" if np.isnan(before) else f"{before:.0%}",
-                    f"{conv.count}/{conv.runs}",
-                    f"{cap / floor:.3g} ({kind.split(':')[0].split(' (')[0]})",
+                    f"{recovered}/{len(rose)}" + (
+                        f" (never above {len(rec) - len(rose)}/{len(rec)})"
+                        if len(rose) < len(rec) else ""
+                    ),
+                    f"{largest_ratio_text(floors, n, cap)} ({kind.split(':')[0].split(' (')[0]})",
                     f"{cap / floors.rate[n]:.3g}",
                     paper_ratio(n),
                 ]
@@ -288,9 +338,9 @@ def sections(
     surface_figure: str | None,
 ) -> list[str]:
     """The generated sections for the claims: conclusions first, then one table per claim."""
-    from cogarch.experiments.conclusions import conclusions
-    from cogarch.experiments.floors import FLOOR_HEADER, floor_rows
-    from cogarch.experiments.surface import surface_header, surface_rows
+    from cogarch.paper.conclusions import conclusions
+    from cogarch.paper.floors import FLOOR_HEADER, floor_rows
+    from cogarch.paper.surface import surface_header, surface_rows
 
     num = numbers(
         records, scenarios, rl_agents=rl_agents, last_stage=last_stage, every=every,
@@ -308,8 +358,11 @@ def sections(
         f"{', '.join(f'{x:g}' for x in floors.setup.grid)} by its mean tail pain on seeds "
         f"{', '.join(map(str, floors.setup.search_seeds))} ({floors.setup.search_steps:,}-step "
         "normal runs), seeds the evaluation never uses. *rate*: pain after any step is at "
-        "least the sum of the pains' rates, whatever the policy. *cap / floor*: the largest "
-        "tail ratio any pair of agents can show in that world; *cap / rate*: the hard bound.\n\n"
+        "least the sum of the pains' rates, whatever the policy. *Largest ratio*: the pain cap "
+        "over the floor; over the exact optimum it is the largest tail ratio a pair of agents "
+        "can show in that world (up to the noise of a finite run's tail); over the searched "
+        "oracle (an upper bound on the optimum) it is only a lower bound on that largest "
+        "ratio, written ≥. *Ceiling*: cap / rate, the only upper bound on a tail ratio.\n\n"
         + table(
             FLOOR_HEADER,
             floor_rows(floors, records, ml_agents=ML_AGENTS),
@@ -343,18 +396,29 @@ def sections(
     figure = "" if surface_figure is None else f"\n\n![fig2 surface](figures/{surface_figure})"
     out.append(
         "### Fig. 2 as a surface: graded / normal over levels x stage interval\n\n"
-        f"Seeds {', '.join(map(str, spec.seeds))}; each run stops when ML has learned "
-        f"everything, or at {spec.cap:,} steps (then it counts at the cap, and the cell says how "
-        "many learned). Each cell: the ratio of the graded median `learned_all_at` to the "
-        "normal median, both from step 0 (below 1: graded is faster), and the graded median in "
-        "brackets. Normal worlds do not depend on the interval.\n\n"
+        f"Seeds {seeds_text(spec.seeds)}, paired: seed i runs the normal and every graded "
+        f"world; each run stops when ML has learned everything, or at {spec.cap:,} steps (then "
+        "it counts at the cap, and the cell says how many learned). Each cell: the ratio of the "
+        "graded median `learned_all_at` to the normal median, both from step 0 (below 1: "
+        "graded is faster); in brackets the graded median, the seeds on which graded learned "
+        "sooner than normal on the same seed out of the untied pairs, and the two-sided exact "
+        f"sign test's p on those pairs. A cell with p >= {ALPHA:g} is *undecided*: the seeds do "
+        "not tell graded from normal there, and the conclusions count only decided cells. "
+        "Normal worlds do not depend on the interval.\n\n"
         + "\n\n".join(blocks)
         + figure
     )
     out.append(
         "### Fig. 3: moving average of P_p, graded worlds\n\n"
-        "`converged_at`: first step after which the moving average (window 200) stays below "
-        "the threshold to the end, median [min-max] (runs that converged / runs). Tail pain: "
+        "`recovered_at`: the first sampled step (the curve is sampled every 100 steps) from "
+        "which the moving average (window 200) stays below the threshold to the end, counted "
+        "only once it has been at or above the threshold; median [min-max] (runs that "
+        "recovered / runs that rose above the threshold), then the runs whose average never "
+        "reached the threshold (nothing to recover from). It replaces `converged_at` here "
+        "(reference section 6: the first step after which the average stays below the "
+        "threshold, still in every record and sweep summary), which is 0 for any run whose "
+        "pain starts below the threshold and stays there, and so cannot tell such a run from "
+        "one that recovers. Tail pain: "
         "mean P_p over the last 25 % of steps, mean ± sd over seeds. The floor rows say which "
         "floor and what kind; the rate row is the hard bound.\n\n"
         + table(FIG3_HEADER, fig3_rows(records, scenarios, rl_agents=rl_agents, floors=floors))
@@ -367,8 +431,11 @@ def sections(
         "(the paper's convergence point, 'having learned all dependencies'), pooled over seeds, "
         "median [5th-95th percentile] (seeds where ML learned all / seeds). RL below ML before: "
         "share of the sampled steps before that point where the RL agent's moving average was "
-        "the lower. Bounds: the pain cap over the floor of the floor table (its kind in "
-        "brackets) and over the rate.\n\n"
+        "the lower. RL recovered: runs with a `recovered_at` / runs that rose above the "
+        "threshold (as in the Fig. 3 table). Largest ratio: the pain cap over the floor of the "
+        "floor table (its kind in brackets); over the searched oracle a lower bound (≥) on the "
+        "largest ratio a pair of agents can show. Ceiling: the pain cap over the rate, the "
+        "only upper bound.\n\n"
         + table(
             FIG4_HEADER,
             fig4_rows(records, scenarios, rl_agents=rl_agents, floors=floors,
