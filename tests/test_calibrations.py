@@ -6,7 +6,7 @@ import math
 
 import pytest
 
-from cogarch.experiments import calibrations as cal
+from cogarch.paper import calibrations as cal
 from cogarch.runner import run_spec
 from cogarch.world import World
 

@@ -21,7 +21,7 @@ from typing import Any
 
 import yaml
 
-from cogarch.experiments import calibrations as cal
+from cogarch.paper import calibrations as cal
 from cogarch.experiments.backends import make_backend
 from cogarch.experiments.sweep import run_sweep
 from cogarch.experiments.tasks import derive_seeds

@@ -25,6 +25,7 @@ from typing import Any
 import numpy as np
 
 from cogarch.experiments import aggregate
+from cogarch.paper.published import RATIO_RANGE
 from cogarch.record import Record
 from cogarch.runspec import RunSpec
 from cogarch.scenario.builtin import chain_scenario
@@ -77,8 +78,9 @@ GRID: tuple[Calibration, ...] = tuple(
 
 
 def paper_range(levels: int) -> tuple[float, float]:
-    """The paper's RL/ML ratio after convergence: 10-250 at 6 levels, 100-1000 at 10-18."""
-    return (10.0, 250.0) if levels <= 6 else (100.0, 1000.0)
+    """The paper's RL/ML ratio after convergence at ``levels`` (10-250 at 6, 100-1000 at
+    10-18); a size the paper did not run takes the range of the nearest size it did."""
+    return RATIO_RANGE[min(RATIO_RANGE, key=lambda n: (abs(n - levels), n))]
 
 
 def world(levels: int, calibration: Calibration) -> Scenario:
