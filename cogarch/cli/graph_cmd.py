@@ -217,3 +217,37 @@ def export(
         f"{graph.number_of_edges()} edges)",
         highlight=False,
     )
+
+
+@graph_app.command("draw")
+def draw(
+    path: Path = typer.Argument(..., help="A concept graph (.json, .graphml, .gexf)."),
+    out: Path = typer.Argument(..., help="The picture; the format is the suffix: .svg .png .html."),
+    max_nodes: int = typer.Option(
+        400, "--max-nodes", help="Draw at most this many nodes (whole levels, from the top); "
+        "the rest are counted in a note on the picture.",
+    ),
+) -> None:
+    """Draw a concept graph as its hierarchy: pains at the top, each dependency level below the
+    one it serves (written atomically)."""
+    from cogarch.errors import UsageError
+    from cogarch.graphio import read_graph
+    from cogarch.report.draw import DRAW_SUFFIXES, draw_graph
+
+    if out.suffix.lower() not in DRAW_SUFFIXES:
+        raise UsageError(
+            f"{out}: unknown picture format {out.suffix or '(no suffix)'!r} "
+            f"(known: {', '.join(DRAW_SUFFIXES)})"
+        )
+    if not 1 <= max_nodes <= 100_000:
+        raise UsageError(f"--max-nodes {max_nodes}: must be 1 to 100,000")
+    with flags(out="OUT"):
+        check_writable(out, "out")
+    graph = read_graph(path)
+    lay = draw_graph(graph, out, source=str(path), max_nodes=max_nodes)
+    drawn = sum(1 for n in lay.pos if n in graph)
+    console.print(
+        f"wrote {out} ({drawn:,} of {graph.number_of_nodes():,} nodes in {lay.levels:,} levels"
+        + (f"; {lay.note}" if lay.note else "") + ")",
+        highlight=False, markup=False,
+    )
