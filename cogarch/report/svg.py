@@ -47,8 +47,9 @@ def _xy(lay: Layout, node: str) -> tuple[float, float]:
     return MARGIN + x * X_UNIT, MARGIN + y * Y_UNIT
 
 
-def graph_svg(graph: nx.DiGraph, lay: Layout, *, svg_id: str = "graph") -> tuple[str, list[str],
-                                                                                list[tuple[str, str]]]:
+def graph_svg(
+    graph: nx.DiGraph, lay: Layout, *, svg_id: str = "graph"
+) -> tuple[str, list[str], list[tuple[str, str]]]:
     """The ``<svg>`` markup, the drawn node ids in ``n{i}`` order and the edges in ``e{j}``
     order (so a script can address them)."""
     width = MARGIN * 2 + lay.width * X_UNIT

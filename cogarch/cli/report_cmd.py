@@ -1,0 +1,82 @@
+"""``cogarch report``: a self-contained HTML page of a traced run or of a compare/sweep folder."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import typer
+
+from cogarch.cli.common import check_writable, console
+from cogarch.cli.main import app
+
+
+@app.command("report")
+def report(
+    source: Path = typer.Argument(
+        ..., help="A trace file (cogarch run --trace-file) or a compare/sweep folder (--out DIR)."
+    ),
+    out: Path = typer.Option(..., "--out", help="The page to write (.html), atomically."),
+    scenario: str | None = typer.Option(
+        None, "--scenario", help="Run page: the scenario file the run used, when its name is "
+        "not a built-in one (for the stage changes, parameters and learned_all_at).",
+    ),
+    record: Path | None = typer.Option(
+        None, "--record", help="Run page: the run's result file (cogarch run --out) for its exact "
+        "summary and the parameters it set.",
+    ),
+    max_nodes: int = typer.Option(
+        400, "--max-nodes", help="Run page: draw at most this many graph nodes (whole levels "
+        "from the top; the page says how many more there are).",
+    ),
+) -> None:
+    """Write one HTML file (every script, style and datum inline; nothing is fetched) to open in
+    a browser: for a trace, the pains over time, a step scrubber with the concept graph, the why
+    line and what was learned, the events and the summary; for a compare or sweep folder, every
+    agent's pain band, the summary table and the ratio to the reference agent."""
+    from cogarch.errors import UsageError
+    from cogarch.report.html import require_report_extra
+
+    require_report_extra()
+    if out.suffix.lower() not in (".html", ".htm"):
+        raise UsageError(f"--out {out}: the page is HTML; name it .html")
+    check_writable(out, "out")
+    if not 1 <= max_nodes <= 100_000:
+        raise UsageError(f"--max-nodes {max_nodes}: must be 1 to 100,000")
+    if source.is_dir():
+        if scenario is not None or record is not None:
+            raise UsageError("--scenario and --record are for a trace file, not a folder")
+        from cogarch.report.compare_page import write_compare_page
+
+        size = write_compare_page(source, out)
+        what = "compare/sweep page"
+    else:
+        from cogarch.report.run_page import write_run_page
+
+        sc = None
+        if scenario is not None:
+            from cogarch.cli.common import agent_models
+            from cogarch.scenario.builtin import resolve_scenario
+
+            sc = resolve_scenario(scenario, agent_models=agent_models)
+        rec = None if record is None else _record(record)
+        size = write_run_page(source, out, scenario=sc, record=rec, max_nodes=max_nodes)
+        what = "run page"
+    console.print(f"wrote {out} ({what}, {size / 2**20:.1f} MB): open it in a browser",
+                  highlight=False, markup=False)
+
+
+def _record(path: Path) -> dict:
+    """A run's result file, checked enough to show (a JSON object of a run)."""
+    from cogarch.errors import UsageError
+    from cogarch.files import loads_json, read_utf8
+
+    data = loads_json(read_utf8(path, UsageError, max_bytes=64 * 2**20), source=str(path),
+                      error=UsageError)
+    if not isinstance(data, dict) or "tail_pain" not in data or "agent" not in data:
+        raise UsageError(f"--record {path}: not a run's result file (cogarch run --out)")
+    for key in ("learned_all_at", "converged_at"):
+        if data.get(key) is not None and not isinstance(data[key], int):
+            raise UsageError(f"--record {path}: {key}: expected a step count, got "
+                             f"{json.dumps(data[key])[:40]}")
+    return data

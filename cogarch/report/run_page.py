@@ -1,0 +1,508 @@
+"""``cogarch report RUN.jsonl``: one self-contained page of a traced run.
+
+What it shows: the pains over time (each primitive and abstract pain, its threshold, the stage
+changes of a graded world), a step scrubber (slider, arrow keys) that shows at the chosen step
+the concept graph as learned by then, the action, the why line (through
+:func:`cogarch.trace.explain.why`, the sentence ``trace show`` prints), the plan chain, the outcome
+and what was learned; the list of events (the steps ``--trace-level events`` selects, each a
+link to its step); the run's summary.
+
+Bounded size: curves are averaged into at most :data:`MAX_POINTS` points per pain, the per-step
+texts are stored once each (a table of distinct strings, each step an index into it), an edge's
+weight is kept only when it changes by :data:`WEIGHT_STEP` or more; every step stays reachable
+with the scrubber and every event is kept. A 20,000-step paper-6 trace (1.9 MB per 3,000 steps)
+makes a page of about 6 MB, 4.8 MB of which is plotly.js (docs/trace-and-graphs.md).
+"""
+
+from __future__ import annotations
+
+import math
+import re
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import networkx as nx
+
+from cogarch.concepts.graph import add_edge, add_node, new_graph
+from cogarch.events import StepEvent
+from cogarch.files import write_text_atomic
+from cogarch.report.hierarchy import MAX_NODES, layout
+from cogarch.report.html import data_script, esc, page, plotly_js, script
+from cogarch.report.svg import graph_svg, legend_html
+from cogarch.trace.explain import motive, why
+from cogarch.trace.jsonl import TraceFileError, open_trace
+from cogarch.trace.render import learned_text, plan_chain, q_text, short
+from cogarch.trace.select import StepSelector
+
+#: Points per pain curve at most (bucket means over equal runs of steps).
+MAX_POINTS = 2_000
+#: An edge's weight is stored again only when it moved by at least this much (the label shows
+#: two decimals).
+WEIGHT_STEP = 0.01
+#: Stage-change lines drawn at most (a 1,000-level graded world has 1,000 stages).
+MAX_STAGE_LINES = 200
+_EDGE = re.compile(r"^(.+?) -(relieves|restores|consumes|about)-> (.+)$")
+
+
+class _Strings:
+    """A table of distinct strings: each step refers to its texts by index (bounds the page)."""
+
+    def __init__(self) -> None:
+        self.index: dict[str, int] = {"": 0}
+        self.items: list[str] = [""]
+
+    def __call__(self, text: str) -> int:
+        i = self.index.get(text)
+        if i is None:
+            i = self.index[text] = len(self.items)
+            self.items.append(text)
+        return i
+
+
+@dataclass
+class _Curve:
+    """One pain's bucketed values (``None`` where it was not yet felt) and its threshold."""
+
+    primitive: bool
+    sums: dict[int, float] = field(default_factory=dict)
+    counts: dict[int, int] = field(default_factory=dict)
+    threshold: float | None = None
+
+
+@dataclass
+class RunData:
+    """Everything the page shows, gathered in one pass over the trace."""
+
+    header: dict[str, Any]
+    steps: int = 0
+    first_step: int = 0
+    strings: _Strings = field(default_factory=_Strings)
+    rows: list[list[Any]] = field(default_factory=list)
+    curves: dict[str, _Curve] = field(default_factory=dict)
+    events: list[dict[str, Any]] = field(default_factory=list)
+    graph: nx.DiGraph = field(default_factory=new_graph)
+    weights: dict[tuple[str, str], list[list[float]]] = field(default_factory=dict)
+    pain_sum: list[float] = field(default_factory=list)
+    categories: int | None = None
+    bucket: int = 1
+
+
+def _bucket_size(steps: int | None) -> int:
+    return max(1, math.ceil((steps or 1) / MAX_POINTS))
+
+
+def collect(path: Path) -> RunData:
+    """Read ``path`` with the project's trace reader (its checks and caps) and gather the page."""
+    header, events = open_trace(path)
+    data = RunData(header=dict(header))
+    data.bucket = _bucket_size(header.get("steps"))
+    selector = StepSelector(level="events")
+    s = data.strings
+    for n, event in enumerate(events):
+        if n == 0:
+            data.first_step = event.step
+        elif event.step != data.first_step + n:
+            raise TraceFileError(
+                f"{path}: step {event.step} follows step {data.first_step + n - 1}: a report "
+                "needs every step in order (as cogarch run --trace-file writes them)"
+            )
+        data.steps += 1
+        if selector(event):
+            data.events.append({
+                "step": event.step,
+                "why": s("; ".join(selector.reasons)),
+                "action": s(event.action),
+            })
+        _learn(data, event)
+        _pains(data, event)
+        data.rows.append([
+            s(event.action),
+            s(motive(event)),
+            s(why(event)),
+            s(plan_chain(event.plan)),
+            s(event.outcome or "nothing"),
+            [s(learned_text(x).plain) for x in event.learned],
+            s(q_text(event.q_values, event.action).plain if event.q_values else ""),
+            s(short(event.winner) if event.winner else ""),
+        ])
+        if event.categories is not None:
+            data.categories = event.categories
+    return data
+
+
+def _pains(data: RunData, event: StepEvent) -> None:
+    b = (event.step - data.first_step) // data.bucket
+    total = 0.0
+    for p in event.pains:
+        c = data.curves.get(p.name)
+        if c is None:
+            c = data.curves[p.name] = _Curve(primitive=p.primitive)
+        c.sums[b] = c.sums.get(b, 0.0) + p.value
+        c.counts[b] = c.counts.get(b, 0) + 1
+        if p.threshold is not None:
+            c.threshold = p.threshold
+        if p.primitive:
+            total += p.value
+        if p.primitive and p.name not in data.graph:
+            add_node(data.graph, p.name, created_at=event.step)
+    data.pain_sum.append(total)
+
+
+def _learn(data: RunData, event: StepEvent) -> None:
+    """Grow the graph as the trace says it was learned (nodes, edges, weights, biases)."""
+    g = data.graph
+    for item in event.learned:
+        try:
+            if item.kind in ("node", "abstract_pain"):
+                add_node(g, item.subject, created_at=event.step)
+                if item.kind == "abstract_pain":
+                    res = "resource:" + item.subject.partition(":")[2]
+                    add_edge(g, item.subject, res, "about", weight=1.0, created_at=event.step)
+                continue
+            m = _EDGE.match(item.subject)
+            if m is None:
+                continue  # a category, a bias: not an edge
+            u, kind, v = m.groups()
+            weight = float(item.value) if item.value is not None else 0.0
+            if item.kind == "edge":
+                add_edge(g, u, v, kind, weight=weight, created_at=event.step)  # type: ignore[arg-type]
+                data.weights[(u, v)] = [[event.step, round(weight, 3)]]
+            elif item.kind == "weight" and g.has_edge(u, v):
+                g.edges[u, v]["weight"] = weight
+                hist = data.weights.setdefault((u, v), [])
+                if not hist or abs(hist[-1][1] - weight) >= WEIGHT_STEP:
+                    hist.append([event.step, round(weight, 3)])
+        except ValueError:
+            continue  # an id outside the concept schema (a custom agent's): not drawn
+
+
+def tail_from_trace(pain_sum: list[float], fraction: float = 0.25) -> float | None:
+    """Mean primitive pain over the last quarter, from the pains each step started with (the
+    runner's pain after step t is the pain step t + 1 starts with, so this is the record's
+    ``tail_pain`` shifted by one step)."""
+    after = pain_sum[1:]
+    if not after:
+        return None
+    n = max(1, round(len(after) * fraction))
+    return sum(after[-n:]) / n
+
+
+def _resolve(name: str | None) -> Any:
+    """The built-in or file scenario of this name, or None when there is none."""
+    from cogarch.errors import CogarchError
+    from cogarch.scenario.builtin import resolve_scenario
+
+    if not name:
+        return None
+    try:
+        return resolve_scenario(name)
+    except (CogarchError, OSError, ValueError):
+        return None
+
+
+def replay_learned_all(data: RunData, scenario: Any, mode: str | None) -> int | None:
+    """``learned_all_at`` of the run, from the graph the trace builds (the runner's tracker)."""
+    from cogarch.evaluation import LearnedAllTracker
+    from cogarch.world.rules import compile_rules
+
+    rules = compile_rules(scenario, mode=mode)  # type: ignore[arg-type]
+    tracker = LearnedAllTracker(rules)
+    g = new_graph()
+    created = sorted(
+        [(d.get("created_at", 0), 0, n, None, None) for n, d in data.graph.nodes(data=True)]
+        + [(d.get("created_at", 0), 1, u, v, d) for u, v, d in data.graph.edges(data=True)],
+        key=lambda t: (t[0], t[1]),
+    )
+    # weights can fall back to 0 and rise again; a rule counts as held with any weight > 0,
+    # which every edge has when learned and keeps unless it is weakened to nothing
+    revision = 0
+    i = 0
+    for step in sorted({t[0] for t in created}):
+        while i < len(created) and created[i][0] == step:
+            _, is_edge, u, v, d = created[i]
+            if is_edge:
+                g.add_edge(u, v, **{**d, "weight": 1.0})
+            else:
+                g.add_node(u, **data.graph.nodes[u])
+            i += 1
+        revision += 1
+        tracker.update(g, revision, step)
+        if tracker.learned_all_at is not None:
+            return tracker.learned_all_at
+    return None
+
+
+def stage_steps(scenario: Any, mode: str | None) -> list[int]:
+    from cogarch.world.rules import compile_rules
+
+    rules = compile_rules(scenario, mode=mode)  # type: ignore[arg-type]
+    return [st.at for st in rules.stages if st.at > 0]
+
+
+def _summary_rows(data: RunData, record: dict[str, Any] | None, scenario: Any,
+                  source: str) -> tuple[list[tuple[str, str]], list[int], str]:
+    h = data.header
+    rows: list[tuple[str, str]] = [
+        ("trace", source),
+        ("scenario", str(h.get("scenario"))),
+        ("agent", str(h.get("agent"))),
+        ("mode", str(h.get("mode"))),
+        ("seed", str(h.get("seed"))),
+        ("steps", f"{data.steps:,} traced" + (
+            f" of {h['steps']:,}" if isinstance(h.get("steps"), int) else "")),
+    ]
+    stages: list[int] = []
+    note = ""
+    if record is not None:
+        for key in ("learned_all_at", "converged_at", "tail_pain", "mean_pain", "threshold"):
+            if key in record:
+                rows.append((key, "never" if record[key] is None else str(record[key])))
+        if record.get("overrides"):
+            rows.append(("parameters set", ", ".join(
+                f"{k}={v}" for k, v in sorted(record["overrides"].items()))))
+    else:
+        tail = tail_from_trace(data.pain_sum)
+        rows.append(("tail pain (from the trace)", "n/a" if tail is None else f"{tail:.6f}"))
+    if scenario is not None:
+        try:
+            stages = stage_steps(scenario, h.get("mode"))
+            if record is None and data.graph.number_of_edges():
+                at = replay_learned_all(data, scenario, h.get("mode"))
+                rows.append(
+                    ("learned_all_at (from the trace)", "never" if at is None else f"{at:,}")
+                )
+            params = _params(scenario, h, record)
+            if params:
+                rows.append(("agent parameters", params))
+        except Exception as exc:  # a scenario of another shape than the trace's run: say so
+            note = f"the scenario {h.get('scenario')!r} does not fit this trace ({exc})"
+    else:
+        note = (
+            f"scenario {h.get('scenario')!r} is not built in: give --scenario FILE for its stage "
+            "changes, parameters and learned_all_at"
+        )
+    if data.categories is not None:
+        rows.append(("categories at the end", f"{data.categories:,}"))
+    if record is None:
+        note = (note + "; " if note else "") + (
+            "give --record RESULT.json (cogarch run --out) for the run's exact summary and the "
+            "parameters it set")
+    return rows, stages, note
+
+
+def _params(scenario: Any, header: dict[str, Any], record: dict[str, Any] | None) -> str:
+    from cogarch.runspec import RunSpec
+
+    spec = RunSpec.build(
+        scenario, agent=str(header.get("agent")), mode=header.get("mode"),
+        overrides=(record or {}).get("overrides"),
+    )
+    params = spec.params(scenario).model_dump(mode="json")
+    return ", ".join(f"{k}={v}" for k, v in params.items())
+
+
+def _curve_traces(data: RunData) -> list[dict[str, Any]]:
+    """One line per pain (bucket means) and a dashed line at each threshold."""
+    traces: list[dict[str, Any]] = []
+    b = data.bucket
+    palette = ["#d62728", "#9467bd", "#1f77b4", "#2ca02c", "#ff7f0e", "#8c564b", "#e377c2",
+               "#7f7f7f", "#bcbd22", "#17becf"]
+    last = data.first_step + data.steps - 1
+    for i, (name, c) in enumerate(data.curves.items()):
+        keys = sorted(c.sums)
+        xs = [min(data.first_step + k * b + (b - 1) / 2, last) for k in keys]
+        ys = [round(c.sums[k] / c.counts[k], 4) for k in keys]
+        color = palette[i % len(palette)]
+        label = short(name) + ("" if c.primitive else " (abstract)")
+        traces.append({
+            "type": "scatter", "mode": "lines", "x": xs, "y": ys, "name": label,
+            "line": {"color": color, "width": 1.5 if c.primitive else 1.0,
+                     "dash": "solid" if c.primitive else "dot"},
+            "legendgroup": name, "yaxis": "y" if c.primitive else "y2",
+        })
+        if c.threshold is not None and xs:
+            traces.append({
+                "type": "scatter", "mode": "lines", "x": [xs[0], xs[-1]],
+                "y": [c.threshold, c.threshold], "name": f"{label} threshold",
+                "line": {"color": color, "width": 1, "dash": "dash"}, "legendgroup": name,
+                "showlegend": False, "hoverinfo": "name+y", "yaxis": "y" if c.primitive else "y2",
+            })
+    return traces
+
+
+def build_page(
+    path: Path, *, scenario: Any = None, record: dict[str, Any] | None = None,
+    max_nodes: int = MAX_NODES,
+) -> str:
+    """The HTML text of the run page of the trace at ``path``."""
+    data = collect(path)
+    if scenario is None:
+        scenario = _resolve(data.header.get("scenario"))
+    summary, stages, note = _summary_rows(data, record, scenario, str(path))
+    title = f"{data.header.get('agent')} on {data.header.get('scenario')}"
+    lay = layout(data.graph, max_nodes=max_nodes)
+    svg, nodes, edges = graph_svg(data.graph, lay)
+    node_at = [data.graph.nodes[n].get("created_at", 0) for n in nodes]
+    edge_at = [data.graph.edges[u, v].get("created_at", 0) for u, v in edges]
+    edge_w = [data.weights.get((u, v), [[data.graph.edges[u, v].get("created_at", 0),
+                                         data.graph.edges[u, v].get("weight", 1.0)]])
+              for u, v in edges]
+    shown_stages = stages[:MAX_STAGE_LINES]
+    payload = {
+        "first": data.first_step,
+        "n": data.steps,
+        "strings": data.strings.items,
+        "rows": data.rows,
+        "events": data.events,
+        "traces": _curve_traces(data),
+        "stages": shown_stages,
+        "graph": {"ids": nodes, "at": node_at, "edgeAt": edge_at, "weights": edge_w},
+    }
+    if not data.graph.number_of_nodes():
+        graph_html = '<p class="note" id="nograph">this agent keeps no concept graph</p>'
+    else:
+        graph_html = (
+            legend_html()
+            + (f'<p class="note">{esc(lay.note)}</p>' if lay.note else "")
+            + f'<div class="graphbox">{svg}</div>'
+        )
+    stage_note = ""
+    if len(stages) > MAX_STAGE_LINES:
+        stage_note = f" (the first {MAX_STAGE_LINES} of {len(stages):,} stage changes drawn)"
+    body = f"""
+<h1>{esc(title)}</h1>
+<table class="kv" id="summary">{''.join(
+        f'<tr><td>{esc(k)}</td><td>{esc(v)}</td></tr>' for k, v in summary)}</table>
+{f'<p class="note">{esc(note)}</p>' if note else ''}
+<h2>Pains over time</h2>
+<p class="note">primitive pains on top, the agent's abstract pains below, each as the
+agent felt it at the start of each step (mean over {data.bucket:,}
+step{'s' if data.bucket > 1 else ''} per point), its threshold dashed, the grey
+lines the stage changes{esc(stage_note)}, the black line the scrubber's step; click the chart to
+move there</p>
+<div id="pains" style="height:420px"></div>
+<h2>Step <span id="stepno"></span></h2>
+<div class="scrub"><input type="range" id="scrubber" min="{data.first_step}"
+max="{data.first_step + max(data.steps - 1, 0)}" value="{data.first_step}" step="1"
+aria-label="step"> <span class="note">drag, or use the arrow keys (shift: 100 steps)</span></div>
+<div class="cols"><div class="left">
+<table class="kv" id="step"><tr><td>action</td><td id="action"></td></tr>
+<tr><td>kind</td><td id="kind"></td></tr>
+<tr><td>why</td><td id="why"></td></tr>
+<tr><td>plan</td><td id="plan"></td></tr>
+<tr><td>Q</td><td id="q"></td></tr>
+<tr><td>outcome</td><td id="outcome"></td></tr>
+<tr><td>learned</td><td><ul id="learned"></ul></td></tr></table>
+<h2>Events ({len(data.events):,})</h2>
+<p class="note">the steps <code>--trace-level events</code> shows: something new learned, a
+pain winning for the first time, a first kind of choice</p>
+<ol id="events"></ol>
+</div><div class="right"><h2>Concept graph at this step</h2>{graph_html}</div></div>
+"""
+    style = """
+.cols{display:flex;gap:1.5em;align-items:flex-start}.left{flex:1 1 40%;min-width:320px}
+.right{flex:1 1 60%;overflow:auto}.graphbox{overflow:auto;max-height:80vh;border:1px solid #ddd}
+#scrubber{width:70%}#events{max-height:24em;overflow:auto;padding-left:3.5em}
+#events a.cur{font-weight:bold;background:#ffef9f}#learned{margin:0;padding-left:1.2em}
+g.n.plan circle{stroke:#000;stroke-width:3}g.hidden{display:none}
+"""
+    body += data_script("run-data", payload)
+    return page(f"cogarch report: {title}", body,
+                scripts=[script(plotly_js()), script(RUN_JS)], style=style)
+
+
+def write_run_page(path: Path, out: Path, **kwargs: Any) -> int:
+    """Write the page of ``path`` to ``out`` atomically; its size in bytes."""
+    text = build_page(path, **kwargs)
+    write_text_atomic(out, text)
+    return len(text.encode("utf-8"))
+
+
+RUN_JS = r"""
+(function(){
+"use strict";
+var D = JSON.parse(document.getElementById("run-data").textContent);
+var S = D.strings, first = D.first, last = D.first + D.n - 1;
+var slider = document.getElementById("scrubber");
+var G = D.graph, nodeEls = [], edgeEls = [], idIndex = {};
+for (var i = 0; i < G.ids.length; i++) {
+  nodeEls.push(document.getElementById("n" + i)); idIndex[G.ids[i]] = i;
+}
+for (var j = 0; j < G.edgeAt.length; j++) edgeEls.push(document.getElementById("e" + j));
+var shapes = D.stages.map(function(s){ return {type:"line", xref:"x", yref:"paper", x0:s, x1:s,
+  y0:0, y1:1, line:{color:"#bbb", width:1}}; });
+shapes.push({type:"line", xref:"x", yref:"paper", x0:first, x1:first, y0:0, y1:1,
+  line:{color:"#000", width:1.5}});
+var cursor = shapes.length - 1;
+var chart = document.getElementById("pains");
+Plotly.newPlot(chart, D.traces, {margin:{l:50,r:10,t:40,b:40}, shapes:shapes,
+  xaxis:{title:{text:"step"}, anchor:"y2"},
+  yaxis:{title:{text:"primitive"}, rangemode:"tozero", domain:[0.56, 1]},
+  yaxis2:{title:{text:"abstract"}, rangemode:"tozero", domain:[0, 0.44]},
+  legend:{orientation:"h", y:1.12}}, {displayModeBar:false, responsive:true});
+chart.on("plotly_click", function(ev){
+  if (ev.points && ev.points.length) setStep(Math.round(ev.points[0].x));
+});
+var list = document.getElementById("events"), links = [];
+D.events.forEach(function(e){
+  var li = document.createElement("li"), a = document.createElement("a");
+  a.href = "#"; a.dataset.step = e.step;
+  a.textContent = "step " + e.step + ": " + S[e.action] + " (" + S[e.why] + ")";
+  a.addEventListener("click", function(ev){ ev.preventDefault(); setStep(e.step); });
+  li.appendChild(a); list.appendChild(li); links.push(a);
+});
+function weightAt(hist, s){
+  var lo = 0, hi = hist.length - 1, w = hist[0][1];
+  while (lo <= hi) { var mid = (lo + hi) >> 1;
+    if (hist[mid][0] <= s) { w = hist[mid][1]; lo = mid + 1; } else hi = mid - 1; }
+  return w;
+}
+function text(id, value){ document.getElementById(id).textContent = value; }
+function setStep(s){
+  s = Math.max(first, Math.min(last, s | 0));
+  slider.value = s;
+  var r = D.rows[s - first];
+  text("stepno", s); text("action", S[r[0]]); text("kind", S[r[1]]);
+  text("why", S[r[2]] || "-"); text("plan", S[r[3]] || "-"); text("q", S[r[6]] || "-");
+  text("outcome", S[r[4]]);
+  var ul = document.getElementById("learned"); ul.textContent = "";
+  r[5].forEach(function(k){ var li = document.createElement("li"); li.textContent = S[k];
+    ul.appendChild(li); });
+  if (!r[5].length) { var li = document.createElement("li"); li.textContent = "nothing";
+    ul.appendChild(li); }
+  var plan = {};
+  var chain = S[r[3]] ? S[r[3]].split(" <- ") : [];
+  for (var i = 0; i < nodeEls.length; i++) {
+    var on = G.at[i] <= s;
+    nodeEls[i].classList.toggle("hidden", !on);
+    var label = nodeEls[i].querySelector("text").textContent;
+    nodeEls[i].classList.toggle("plan", on && chain.indexOf(label) >= 0);
+  }
+  for (var j = 0; j < edgeEls.length; j++) {
+    var shown = G.edgeAt[j] <= s;
+    edgeEls[j].classList.toggle("hidden", !shown);
+    if (shown) {
+      var w = weightAt(G.weights[j], s);
+      var line = edgeEls[j].querySelector("line");
+      line.setAttribute("stroke-width", (0.6 + 3 * Math.max(0, Math.min(1, w))).toFixed(2));
+      var t = edgeEls[j].querySelector("text.w"); if (t) t.textContent = w.toFixed(2);
+    }
+  }
+  links.forEach(function(a){ a.classList.toggle("cur", +a.dataset.step === s); });
+  var upd = {}; upd["shapes[" + cursor + "].x0"] = s; upd["shapes[" + cursor + "].x1"] = s;
+  Plotly.relayout(chart, upd);
+  document.body.dataset.step = s;
+}
+slider.addEventListener("input", function(){ setStep(+slider.value); });
+document.addEventListener("keydown", function(ev){
+  var by = ev.shiftKey ? 100 : 1;
+  if (ev.key === "ArrowRight" || ev.key === "ArrowUp") { setStep(+slider.value + by); }
+  else if (ev.key === "ArrowLeft" || ev.key === "ArrowDown") { setStep(+slider.value - by); }
+  else return;
+  ev.preventDefault();
+});
+setStep(first);
+document.body.dataset.ready = "1";
+})();
+"""
