@@ -1,0 +1,340 @@
+"""cogarch report and cogarch graph draw without a browser: content, escaping, bounds, bad input.
+
+The pages' behaviour in a real browser is tests/test_report_browser.py's.
+"""
+
+from __future__ import annotations
+
+import json
+import re
+import sys
+from html.parser import HTMLParser
+from pathlib import Path
+
+import networkx as nx
+import pytest
+from cli_helpers import cli
+from report_samples import GOAL, HOSTILE, hostile_trace
+
+from cogarch.concepts import abstract_id, add_edge, goal_id, new_graph, pain_id, resource_id
+from cogarch.graphio import read_graph, write_graph
+from cogarch.trace import StepSelector, read_trace
+
+pytest.importorskip("plotly", reason="the report extra (plotly) is not installed")
+
+ROOT = Path(__file__).resolve().parent.parent
+
+
+class _Page(HTMLParser):
+    """The scripts of a page (their text) and its visible text."""
+
+    def __init__(self) -> None:
+        super().__init__()
+        self.scripts: list[tuple[dict[str, str | None], str]] = []
+        self.text: list[str] = []
+        self._in: dict[str, str | None] | None = None
+
+    def handle_starttag(self, tag: str, attrs: list[tuple[str, str | None]]) -> None:
+        if tag == "script":
+            self._in = dict(attrs)
+            self.scripts.append((self._in, ""))
+
+    def handle_endtag(self, tag: str) -> None:
+        if tag == "script":
+            self._in = None
+
+    def handle_data(self, data: str) -> None:
+        if self._in is not None:
+            attrs, text = self.scripts[-1]
+            self.scripts[-1] = (attrs, text + data)
+        else:
+            self.text.append(data)
+
+
+def parse(path: Path) -> _Page:
+    p = _Page()
+    p.feed(path.read_text(encoding="utf-8"))
+    return p
+
+
+@pytest.fixture(scope="module")
+def ml_trace(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    path = tmp_path_factory.mktemp("trace") / "run.jsonl"
+    from cogarch.cli.main import main  # noqa: F401 (the commands register on first use)
+
+    argv = sys.argv
+    sys.argv = ["cogarch", "run", "paper-6", "--steps", "800", "--trace-file", str(path),
+                "--quiet"]
+    try:
+        main()
+    except SystemExit as exc:
+        assert not exc.code
+    finally:
+        sys.argv = argv
+    return path
+
+
+def run_data(page: Path) -> dict:
+    scripts = [t for a, t in parse(page).scripts if a.get("id") == "run-data"]
+    assert len(scripts) == 1
+    return json.loads(scripts[0])
+
+
+def test_run_page_holds_every_step_every_event_and_the_graph(ml_trace, tmp_path, capsys):
+    out = tmp_path / "run.html"
+    code, stdout, err = cli(["report", str(ml_trace), "--out", str(out)], capsys)
+    assert code == 0, err
+    assert "open it in a browser" in stdout
+    data = run_data(out)
+    trace = read_trace(ml_trace)
+    assert data["n"] == len(trace.events) == 800
+    assert len(data["rows"]) == 800
+    strings = data["strings"]
+    # the scrubber's texts are the trace's, step by step
+    for event in (trace.events[0], trace.events[508]):
+        row = data["rows"][event.step]
+        assert strings[row[0]] == event.action
+    selector = StepSelector(level="events")
+    want = [e.step for e in trace.events if selector(e)]
+    assert [e["step"] for e in data["events"]] == want
+    assert 508 in want  # hunger's first win: a planned step
+    # the graph grows: at step 0 only hunger, at the end the goals learned so far
+    at = dict(zip(data["graph"]["ids"], data["graph"]["at"], strict=True))
+    assert at["pain:hunger"] == 0 and at["goal:Eat@Food"] == 1
+    assert at["goal:Withdraw@Bank"] == 511
+    # the stage changes of graded paper-6, from its rule table
+    assert data["stages"][:2] == [500, 1000]
+    text = "".join(parse(out).text)
+    assert "learned_all_at" in text and "tail pain (from the trace)" in text
+
+
+def test_run_page_why_line_is_explains(ml_trace, tmp_path, capsys):
+    """The why line comes from cogarch.trace.explain.why, as trace show prints it."""
+    from cogarch.trace.explain import why
+
+    out = tmp_path / "run.html"
+    assert cli(["report", str(ml_trace), "--out", str(out)], capsys)[0] == 0
+    data = run_data(out)
+    trace = read_trace(ml_trace)
+    for event in trace.events[500:520]:
+        assert data["strings"][data["rows"][event.step][2]] == why(event)
+
+
+def test_record_gives_the_exact_summary(ml_trace, tmp_path, capsys):
+    record = tmp_path / "r.json"
+    record.write_text(json.dumps({"agent": "ml", "tail_pain": 0.123456, "learned_all_at": None,
+                                  "converged_at": 7, "overrides": {"eta": 0.3}}))
+    out = tmp_path / "run.html"
+    code, _, err = cli(["report", str(ml_trace), "--out", str(out), "--record", str(record)],
+                       capsys)
+    assert code == 0, err
+    text = " ".join(parse(out).text)
+    assert "0.123456" in text and "eta=0.3" in text and "never" in text
+
+
+def test_user_strings_are_escaped(tmp_path, capsys):
+    trace = hostile_trace(tmp_path / "evil.jsonl")
+    out = tmp_path / "evil.html"
+    code, _, err = cli(["report", str(trace), "--out", str(out)], capsys)
+    assert code == 0, err
+    page = parse(out)
+    # exactly the page's own three script elements: plotly.js, the data island, the page script
+    assert len(page.scripts) == 3
+    island = next(t for a, t in page.scripts if a.get("id") == "run-data")
+    assert "<" not in island and ">" not in island
+    assert GOAL in json.loads(island)["graph"]["ids"]
+    html_text = out.read_text(encoding="utf-8")
+    assert html_text.count("<script") == 3 and html_text.count("</script>") == 3
+    assert "&lt;script&gt;alert(&quot;x&quot;)&lt;/script&gt;" in html_text
+    assert HOSTILE in "".join(page.text)  # shown as text, not run
+
+
+def test_pages_forbid_every_request(tmp_path, capsys):
+    out = tmp_path / "evil.html"
+    assert cli(["report", str(hostile_trace(tmp_path / "t.jsonl")), "--out", str(out)],
+               capsys)[0] == 0
+    head = out.read_text(encoding="utf-8")[:2000]
+    assert "Content-Security-Policy" in head and "default-src 'none'" in head
+    markup = re.sub(r"<script[^>]*>.*?</script>", "", out.read_text(encoding="utf-8"), flags=re.S)
+    assert not re.search(r"""(src|href)=["']?(https?:|//)""", markup)  # (plotly.js names
+    # its web site in strings; the browser test checks no request is made)
+
+
+@pytest.mark.parametrize("content, says", [
+    ("hello\n", "not JSON"),
+    ('{"format": "something-else"}\n', "not a cogarch trace"),
+    ("", "empty file"),
+])
+def test_bad_trace_exits_2(tmp_path, capsys, content, says):
+    bad = tmp_path / "bad.jsonl"
+    bad.write_text(content)
+    out = tmp_path / "out.html"
+    code, _, err = cli(["report", str(bad), "--out", str(out)], capsys)
+    assert code == 2 and "Traceback" not in err
+    assert str(bad) in err and (says in err or "not" in err), err
+    assert not out.exists()
+
+
+def test_truncated_trace_exits_2_naming_the_line(ml_trace, tmp_path, capsys):
+    raw = ml_trace.read_bytes()
+    cut = tmp_path / "cut.jsonl"
+    cut.write_bytes(raw[: len(raw) // 2])  # ends in the middle of an event
+    out = tmp_path / "out.html"
+    code, _, err = cli(["report", str(cut), "--out", str(out)], capsys)
+    assert code == 2 and "Traceback" not in err
+    assert re.search(rf"{re.escape(str(cut))}:\d+:", err), err
+    assert not out.exists()
+
+
+def test_trace_with_a_gap_exits_2(ml_trace, tmp_path, capsys):
+    lines = ml_trace.read_text().splitlines(keepends=True)
+    gap = tmp_path / "gap.jsonl"
+    gap.write_text("".join(lines[:10] + lines[20:]))
+    code, _, err = cli(["report", str(gap), "--out", str(tmp_path / "o.html")], capsys)
+    assert code == 2 and "follows step" in err
+
+
+def test_folder_that_is_not_a_compare_exits_2(tmp_path, capsys):
+    (tmp_path / "some").mkdir()
+    (tmp_path / "some" / "x.txt").write_text("hi")
+    out = tmp_path / "o.html"
+    code, _, err = cli(["report", str(tmp_path / "some"), "--out", str(out)], capsys)
+    assert code == 2 and "not a compare or sweep folder" in err and not out.exists()
+    (tmp_path / "some" / "manifest.json").write_text('{"kind": "other"}')
+    code, _, err = cli(["report", str(tmp_path / "some"), "--out", str(out)], capsys)
+    assert code == 2 and "not a cogarch sweep manifest" in err
+
+
+@pytest.fixture(scope="module")
+def compare_dir(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    from cogarch.experiments.compare import compare
+    from cogarch.scenario.builtin import builtin_scenario
+
+    out = tmp_path_factory.mktemp("cmp") / "cmp"
+    compare(builtin_scenario("paper-6"), agents=["ml", "random"], seeds=2, steps=400,
+            out_dir=out)
+    return out
+
+
+def test_compare_page_has_every_agent_band_table_and_links(compare_dir, tmp_path, capsys):
+    out = tmp_path / "pages" / "cmp.html"
+    out.parent.mkdir()
+    code, _, err = cli(["report", str(compare_dir), "--out", str(out)], capsys)
+    assert code == 0, err
+    page = parse(out)
+    charts = json.loads(next(t for a, t in page.scripts if a.get("id") == "compare-data"))
+    assert [c["id"] for c in charts] == ["pain0", "ratio0"]
+    names = [t.get("name", "") for t in charts[0]["traces"]]
+    assert any(n.startswith("ml ") for n in names) and any(n.startswith("random ") for n in names)
+    assert any("random / ml" == t.get("name") for t in charts[1]["traces"])
+    html_text = out.read_text(encoding="utf-8")
+    links = re.findall(r'href="([^"]+\.json)"', html_text)
+    assert len(links) == 4
+    for link in links:  # relative to the page, so they open from disk
+        assert (out.parent / link).resolve().is_file()
+    assert "tail / ml" in html_text
+
+
+def test_damaged_record_exits_2(compare_dir, tmp_path, capsys):
+    import shutil
+
+    copy = tmp_path / "copy"
+    shutil.copytree(compare_dir, copy)
+    run = sorted((copy / "runs").glob("*.json"))[0]
+    data = json.loads(run.read_text())
+    data["tail_pain"] = 0.0001
+    run.write_text(json.dumps(data))
+    out = tmp_path / "o.html"
+    code, _, err = cli(["report", str(copy), "--out", str(out)], capsys)
+    assert code == 2 and run.name in err and "checksum" in err and not out.exists()
+
+
+def test_missing_extra_exits_2_with_the_hint(tmp_path, capsys, monkeypatch):
+    monkeypatch.setitem(sys.modules, "plotly", None)  # import plotly raises ImportError
+    trace = hostile_trace(tmp_path / "t.jsonl")
+    code, _, err = cli(["report", str(trace), "--out", str(tmp_path / "o.html")], capsys)
+    assert code == 2 and "pip install 'cogarch[report]'" in err
+
+
+# -- graph draw ---------------------------------------------------------------------------------
+
+
+def test_draw_paper18_in_every_format(tmp_path, capsys):
+    graph = ROOT / "knowledge" / "paper-18.json"
+    for suffix, magic in ((".svg", b"<?xml"), (".png", b"\x89PNG"), (".html", b"<!DOCTYPE")):
+        out = tmp_path / f"g{suffix}"
+        code, stdout, err = cli(["graph", "draw", str(graph), str(out)], capsys)
+        assert code == 0, err
+        assert out.read_bytes().startswith(magic)
+        assert "53 of 53 nodes in 36 levels" in stdout
+    svg = (tmp_path / "g.svg").read_text()
+    assert "Build@Workshop" in svg or "Build@Workshop" in (tmp_path / "g.html").read_text()
+
+
+def test_draw_is_deterministic(tmp_path, capsys):
+    graph = ROOT / "knowledge" / "paper-6.json"
+    for name in ("a.svg", "b.svg", "a.png", "b.png"):
+        assert cli(["graph", "draw", str(graph), str(tmp_path / name)], capsys)[0] == 0
+    assert (tmp_path / "a.svg").read_bytes() == (tmp_path / "b.svg").read_bytes()
+    assert (tmp_path / "a.png").read_bytes() == (tmp_path / "b.png").read_bytes()
+
+
+def chain(levels: int) -> nx.DiGraph:
+    """A chain of ``levels`` rules: hunger <- M0@S0 -consumes-> r0 <- M1@S1 -consumes-> r1 ..."""
+    g = new_graph(scenario=f"chain-{levels}")
+    add_edge(g, goal_id("M0", "S0"), pain_id("hunger"), "relieves", weight=1.0)
+    for i in range(levels - 1):
+        res = f"r{i}"
+        add_edge(g, goal_id(f"M{i}", f"S{i}"), resource_id(res), "consumes", weight=1.0)
+        add_edge(g, abstract_id(res), resource_id(res), "about", weight=1.0)
+        add_edge(g, goal_id(f"M{i + 1}", f"S{i + 1}"), resource_id(res), "restores", weight=1.0)
+    return g
+
+
+def test_hierarchy_levels_follow_the_dependencies():
+    from cogarch.report.hierarchy import layout, levels
+
+    g = chain(4)
+    lv = levels(g)
+    assert lv[pain_id("hunger")] == 0
+    assert lv[goal_id("M0", "S0")] == 1
+    assert lv[resource_id("r0")] == lv[abstract_id("r0")] == 2
+    assert lv[goal_id("M1", "S1")] == 3
+    lay = layout(g)
+    ys = {n: y for n, (_, y) in lay.pos.items()}
+    assert ys[pain_id("hunger")] < ys[goal_id("M0", "S0")] < ys[resource_id("r0")]
+    assert lay.note == ""
+
+
+def test_large_graph_is_capped_with_a_note(tmp_path, capsys):
+    big = tmp_path / "big.json"
+    write_graph(chain(1000), big)
+    out = tmp_path / "big.png"
+    code, stdout, err = cli(["graph", "draw", str(big), str(out), "--max-nodes", "120"], capsys)
+    assert code == 0, err
+    assert "not drawn" in stdout and "of 2,999 nodes" in stdout
+    from cogarch.report.hierarchy import layout
+
+    lay = layout(read_graph(big), max_nodes=120)
+    assert len(lay.pos) <= 120 and "not drawn" in lay.note
+
+
+def test_wide_level_collapses_into_more():
+    from cogarch.report.hierarchy import MORE, layout
+
+    g = new_graph()
+    for i in range(100):
+        add_edge(g, goal_id(f"M{i}", "S"), pain_id("hunger"), "relieves", weight=0.5)
+    lay = layout(g, max_row=10)
+    stand_ins = [n for n in lay.pos if n.startswith(MORE)]
+    assert len(stand_ins) == 1 and lay.more[stand_ins[0]] == 90
+
+
+def test_draw_bad_input_exits_2(tmp_path, capsys):
+    graph = ROOT / "knowledge" / "paper-6.json"
+    code, _, err = cli(["graph", "draw", str(graph), str(tmp_path / "g.jpg")], capsys)
+    assert code == 2 and "unknown picture format" in err
+    bad = tmp_path / "bad.json"
+    bad.write_text("{}")
+    code, _, err = cli(["graph", "draw", str(bad), str(tmp_path / "g.svg")], capsys)
+    assert code == 2 and str(bad) in err and not (tmp_path / "g.svg").exists()
