@@ -275,6 +275,6 @@ charts.forEach(function(c){
     xaxis:{title:{text:"step"}}, yaxis:{title:{text:c.y}, type:c.log ? "log" : "linear"},
     legend:{orientation:"h"}}, {displayModeBar:false, responsive:true});
 });
-document.body.dataset.ready = "1";
+document.body.dataset.ready = String(Math.round(performance.now()));
 })();
 """

@@ -503,6 +503,6 @@ document.addEventListener("keydown", function(ev){
   ev.preventDefault();
 });
 setStep(first);
-document.body.dataset.ready = "1";
+document.body.dataset.ready = String(Math.round(performance.now()));
 })();
 """

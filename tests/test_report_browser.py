@@ -1,0 +1,216 @@
+"""The report pages in a real headless browser: Chromium from the system's packages, driven by
+Selenium with the system's chromedriver (nothing is downloaded at run time).
+
+Checked: the charts and the graph render, the scrubber (slider and arrow keys) changes the graph
+and the why line, clicking an event moves the scrubber, the console shows no error, and the page
+makes no request but for its own file. Skipped, saying why, without chromium, chromedriver,
+selenium or the report extra. CI: ``apt-get install -y chromium chromium-driver`` and
+``pip install selenium plotly`` (the dev extra).
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import shutil
+import time
+from collections.abc import Iterator
+from pathlib import Path
+from typing import Any
+
+import pytest
+from cli_helpers import cli
+from report_samples import HOSTILE, hostile_trace
+
+pytest.importorskip("plotly", reason="the report extra (plotly) is not installed")
+webdriver = pytest.importorskip("selenium.webdriver", reason="selenium is not installed")
+
+CHROMIUM = next(
+    (p for p in map(shutil.which, ("chromium", "chromium-browser", "google-chrome")) if p), None
+)
+CHROMEDRIVER = shutil.which("chromedriver")
+if CHROMIUM is None or CHROMEDRIVER is None:
+    pytest.skip(
+        "no chromium/chromedriver on PATH (apt-get install -y chromium chromium-driver)",
+        allow_module_level=True,
+    )
+
+pytestmark = pytest.mark.slow
+ROOT = Path(__file__).resolve().parent.parent
+STEPS = 1200
+
+
+@pytest.fixture(scope="module")
+def browser() -> Iterator[Any]:
+    from selenium.webdriver.chrome.service import Service
+
+    os.environ.setdefault("SE_OFFLINE", "true")  # selenium-manager must not fetch anything
+    options = webdriver.ChromeOptions()
+    options.binary_location = str(CHROMIUM)
+    for arg in ("--headless=new", "--no-sandbox", "--disable-gpu", "--disable-dev-shm-usage",
+                "--window-size=1400,1000", "--no-first-run", "--disable-extensions"):
+        options.add_argument(arg)
+    options.set_capability("goog:loggingPrefs", {"browser": "ALL", "performance": "ALL"})
+    driver = webdriver.Chrome(service=Service(str(CHROMEDRIVER)), options=options)
+    try:
+        yield driver
+    finally:
+        driver.quit()
+
+
+def open_page(driver: Any, path: Path, *, ready: bool = True) -> None:
+    """Load ``path`` and wait until the page's script has run; clears the logs before."""
+    driver.get_log("browser")
+    driver.get_log("performance")
+    driver.get(path.resolve().as_uri())
+    if not ready:
+        return
+    deadline = time.monotonic() + 30
+    while not driver.execute_script("return document.body && document.body.dataset.ready"):
+        assert time.monotonic() < deadline, "the page's script never finished"
+        time.sleep(0.05)
+
+
+def errors(driver: Any) -> list[dict[str, Any]]:
+    return [e for e in driver.get_log("browser") if e["level"] == "SEVERE"]
+
+
+def requests(driver: Any) -> list[str]:
+    """Every URL the page asked for (Chrome's network log)."""
+    out = []
+    for entry in driver.get_log("performance"):
+        msg = json.loads(entry["message"])["message"]
+        if msg["method"] == "Network.requestWillBeSent":
+            out.append(msg["params"]["request"]["url"])
+    return out
+
+
+@pytest.fixture(scope="module")
+def run_page(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    import sys
+
+    folder = tmp_path_factory.mktemp("run")
+    trace = folder / "run.jsonl"
+    argv = sys.argv
+    from cogarch.cli.main import main
+
+    for args in (["run", "paper-6", "--steps", str(STEPS), "--trace-file", str(trace), "--quiet"],
+                 ["report", str(trace), "--out", str(folder / "run.html")]):
+        sys.argv = ["cogarch", *args]
+        try:
+            main()
+        except SystemExit as exc:
+            assert not exc.code
+        finally:
+            sys.argv = argv
+    return folder / "run.html"
+
+
+def state(driver: Any) -> dict[str, Any]:
+    """What the page shows now: the step, the why line, the visible graph nodes and edges."""
+    return driver.execute_script(
+        """return {step: +document.getElementById('scrubber').value,
+        shown: document.getElementById('stepno').textContent,
+        why: document.getElementById('why').textContent,
+        action: document.getElementById('action').textContent,
+        nodes: document.querySelectorAll('#graph g.n:not(.hidden)').length,
+        edges: document.querySelectorAll('#graph g.e:not(.hidden)').length,
+        width: document.querySelector('#graph g.e:not(.hidden) line') ?
+               document.querySelector('#graph g.e:not(.hidden) line').getAttribute('stroke-width')
+               : null};"""
+    )
+
+
+def test_run_page_renders_without_errors_or_requests(browser, run_page):
+    open_page(browser, run_page)
+    traces = browser.execute_script(
+        "return document.querySelectorAll('#pains .scatterlayer .trace').length")
+    assert traces >= 2  # hunger and its threshold at least, drawn as SVG by plotly
+    assert browser.execute_script("return document.querySelectorAll('#graph g.n').length") > 5
+    assert errors(browser) == []
+    assert requests(browser) == [run_page.resolve().as_uri()]
+
+
+def test_scrubber_changes_the_graph_and_the_why_line(browser, run_page):
+    from selenium.webdriver.common.by import By
+    from selenium.webdriver.common.keys import Keys
+
+    open_page(browser, run_page)
+    start = state(browser)
+    assert start["step"] == 0 and start["shown"] == "0" and start["nodes"] == 1  # hunger only
+    assert start["why"].startswith("curious")
+    # drag: the slider's value changes and it fires input, as a mouse drag does
+    browser.execute_script(
+        "var s = document.getElementById('scrubber'); s.value = 508;"
+        "s.dispatchEvent(new Event('input'));")
+    at = state(browser)
+    assert at["step"] == 508 and at["shown"] == "508"
+    assert at["nodes"] > start["nodes"] and at["edges"] > 0
+    assert at["why"].startswith("planned: hunger") and at["why"] != start["why"]
+    # the keys: right arrow one step, shift+right a hundred
+    slider = browser.find_element(By.ID, "scrubber")
+    slider.send_keys(Keys.ARROW_RIGHT)
+    assert state(browser)["step"] == 509
+    browser.find_element(By.TAG_NAME, "body").send_keys(Keys.SHIFT, Keys.ARROW_RIGHT)
+    assert state(browser)["step"] in (609, 610)  # the slider may take the plain key too
+    browser.execute_script(
+        "var s = document.getElementById('scrubber'); s.value = s.max;"
+        "s.dispatchEvent(new Event('input'));")
+    end = state(browser)
+    assert end["step"] == STEPS - 1 and end["nodes"] > at["nodes"]
+    assert errors(browser) == []
+
+
+def test_clicking_an_event_moves_the_scrubber(browser, run_page):
+    from selenium.webdriver.common.by import By
+
+    open_page(browser, run_page)
+    link = browser.find_element(By.CSS_SELECTOR, '#events a[data-step="511"]')
+    browser.execute_script("arguments[0].scrollIntoView()", link)
+    link.click()
+    now = state(browser)
+    assert now["step"] == 511 and now["action"] == "Withdraw@Bank"
+    assert "cur" in link.get_attribute("class")
+    assert browser.execute_script("return location.hash") == ""  # the link did not navigate
+    assert errors(browser) == []
+
+
+def test_hostile_names_show_as_text(browser, tmp_path, capsys):
+    from selenium.common.exceptions import NoAlertPresentException
+
+    out = tmp_path / "evil.html"
+    assert cli(["report", str(hostile_trace(tmp_path / "t.jsonl")), "--out", str(out)],
+               capsys)[0] == 0
+    open_page(browser, out)
+    with pytest.raises(NoAlertPresentException):
+        browser.switch_to.alert.text  # noqa: B018 (no script of the names ran)
+    assert HOSTILE in browser.execute_script("return document.querySelector('h1').textContent")
+    assert errors(browser) == []
+
+
+def test_compare_page_renders(browser, tmp_path, capsys):
+    from cogarch.experiments.compare import compare
+    from cogarch.scenario.builtin import builtin_scenario
+
+    folder = tmp_path / "cmp"
+    compare(builtin_scenario("paper-6"), agents=["ml", "random"], seeds=2, steps=400,
+            out_dir=folder)
+    out = tmp_path / "cmp.html"
+    assert cli(["report", str(folder), "--out", str(out)], capsys)[0] == 0
+    open_page(browser, out)
+    counts = browser.execute_script(
+        "return Array.from(document.querySelectorAll('.chart')).map("
+        "function(c){ return c.querySelectorAll('.scatterlayer .trace').length; });")
+    assert counts and all(c >= 3 for c in counts)  # band hi, band lo, mean per agent
+    assert errors(browser) == []
+    assert requests(browser) == [out.resolve().as_uri()]
+
+
+def test_graph_draw_html_renders(browser, tmp_path, capsys):
+    out = tmp_path / "g.html"
+    assert cli(["graph", "draw", str(ROOT / "knowledge" / "paper-18.json"), str(out)],
+               capsys)[0] == 0
+    open_page(browser, out, ready=False)
+    assert browser.execute_script("return document.querySelectorAll('svg g.n').length") == 53
+    assert errors(browser) == []
+    assert requests(browser) == [out.resolve().as_uri()]
