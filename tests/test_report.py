@@ -103,7 +103,7 @@ def test_run_page_holds_every_step_every_event_and_the_graph(ml_trace, tmp_path,
     assert at["pain:hunger"] == 0 and at["goal:Eat@Food"] == 1
     assert at["goal:Withdraw@Bank"] == 511
     # the stage changes of graded paper-6, from its rule table
-    assert data["stages"][:2] == [500, 1000]
+    assert data["stages"] == [500]  # the stage changes within the run's 800 steps
     text = "".join(parse(out).text)
     assert "learned_all_at" in text and "tail pain (from the trace)" in text
 
@@ -338,3 +338,28 @@ def test_draw_bad_input_exits_2(tmp_path, capsys):
     bad.write_text("{}")
     code, _, err = cli(["graph", "draw", str(bad), str(tmp_path / "g.svg")], capsys)
     assert code == 2 and str(bad) in err and not (tmp_path / "g.svg").exists()
+
+
+def test_window_shows_its_steps_with_the_graph_learned_before(ml_trace, tmp_path, capsys):
+    out = tmp_path / "w.html"
+    code, _, err = cli(["report", str(ml_trace), "--out", str(out), "--steps", "500:510"], capsys)
+    assert code == 0, err
+    data = run_data(out)
+    assert data["first"] == 500 and data["n"] == 10 and len(data["rows"]) == 10
+    assert [e["step"] for e in data["events"]] == [507, 508]  # as over the whole run
+    at = dict(zip(data["graph"]["ids"], data["graph"]["at"], strict=True))
+    assert at["goal:Eat@Food"] == 1 and "goal:Withdraw@Bank" not in at  # learned at 511
+    assert data["stages"] == [500]
+    code, _, err = cli(["report", str(ml_trace), "--out", str(out), "--steps", "900:"], capsys)
+    assert code == 2 and "no step of the trace" in err
+
+
+def test_too_long_a_run_asks_for_a_window(ml_trace, tmp_path, capsys, monkeypatch):
+    from cogarch.report import run_page
+
+    monkeypatch.setattr(run_page, "MAX_PAGE_STEPS", 300)
+    out = tmp_path / "o.html"
+    code, _, err = cli(["report", str(ml_trace), "--out", str(out)], capsys)
+    assert code == 2 and "--steps A:B" in err and not out.exists()
+    code, _, err = cli(["report", str(ml_trace), "--out", str(out), "--steps", "100:350"], capsys)
+    assert code == 0, err

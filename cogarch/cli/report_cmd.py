@@ -25,6 +25,10 @@ def report(
         None, "--record", help="Run page: the run's result file (cogarch run --out) for its exact "
         "summary and the parameters it set.",
     ),
+    steps: str | None = typer.Option(
+        None, "--steps", metavar="A:B", help="Run page: only steps A to B-1 (A:B, A: or :B; "
+        "0-based); the graph still holds what was learned before A.",
+    ),
     max_nodes: int = typer.Option(
         400, "--max-nodes", help="Run page: draw at most this many graph nodes (whole levels "
         "from the top; the page says how many more there are).",
@@ -44,8 +48,8 @@ def report(
     if not 1 <= max_nodes <= 100_000:
         raise UsageError(f"--max-nodes {max_nodes}: must be 1 to 100,000")
     if source.is_dir():
-        if scenario is not None or record is not None:
-            raise UsageError("--scenario and --record are for a trace file, not a folder")
+        if scenario is not None or record is not None or steps is not None:
+            raise UsageError("--scenario, --record and --steps are for a trace file, not a folder")
         from cogarch.report.compare_page import write_compare_page
 
         size = write_compare_page(source, out)
@@ -60,7 +64,11 @@ def report(
 
             sc = resolve_scenario(scenario, agent_models=agent_models)
         rec = None if record is None else _record(record)
-        size = write_run_page(source, out, scenario=sc, record=rec, max_nodes=max_nodes)
+        from cogarch.trace import parse_window
+
+        window = None if steps is None else parse_window(steps, field="steps")
+        size = write_run_page(source, out, scenario=sc, record=rec, max_nodes=max_nodes,
+                              window=window)
         what = "run page"
     console.print(f"wrote {out} ({what}, {size / 2**20:.1f} MB): open it in a browser",
                   highlight=False, markup=False)

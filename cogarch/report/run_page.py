@@ -10,8 +10,9 @@ link to its step); the run's summary.
 Bounded size: curves are averaged into at most :data:`MAX_POINTS` points per pain, the per-step
 texts are stored once each (a table of distinct strings, each step an index into it), an edge's
 weight is kept only when it changes by :data:`WEIGHT_STEP` or more; every step stays reachable
-with the scrubber and every event is kept. A 20,000-step paper-6 trace (1.9 MB per 3,000 steps)
-makes a page of about 6 MB, 4.8 MB of which is plotly.js (docs/trace-and-graphs.md).
+with the scrubber and every event is kept. A 20,000-step paper-6 ML trace (14 MB) makes a page
+of 5.6 MB, 4.8 MB of which is plotly.js; a page holds at most :data:`MAX_PAGE_STEPS` steps, a
+longer run is shown a window at a time (docs/trace-and-graphs.md).
 """
 
 from __future__ import annotations
@@ -25,6 +26,7 @@ from typing import Any
 import networkx as nx
 
 from cogarch.concepts.graph import add_edge, add_node, new_graph
+from cogarch.errors import UsageError
 from cogarch.events import StepEvent
 from cogarch.files import write_text_atomic
 from cogarch.report.hierarchy import MAX_NODES, layout
@@ -33,13 +35,15 @@ from cogarch.report.svg import graph_svg, legend_html
 from cogarch.trace.explain import motive, why
 from cogarch.trace.jsonl import TraceFileError, open_trace
 from cogarch.trace.render import learned_text, plan_chain, q_text, short
-from cogarch.trace.select import StepSelector
+from cogarch.trace.select import StepSelector, Window
 
 #: Points per pain curve at most (bucket means over equal runs of steps).
 MAX_POINTS = 2_000
 #: An edge's weight is stored again only when it moved by at least this much (the label shows
 #: two decimals).
 WEIGHT_STEP = 0.01
+#: Steps on one page at most (about 10 MB of page); a longer run is shown a window at a time.
+MAX_PAGE_STEPS = 100_000
 #: Stage-change lines drawn at most (a 1,000-level graded world has 1,000 stages).
 MAX_STAGE_LINES = 200
 _EDGE = re.compile(r"^(.+?) -(relieves|restores|consumes|about)-> (.+)$")
@@ -92,29 +96,48 @@ def _bucket_size(steps: int | None) -> int:
     return max(1, math.ceil((steps or 1) / MAX_POINTS))
 
 
-def collect(path: Path) -> RunData:
-    """Read ``path`` with the project's trace reader (its checks and caps) and gather the page."""
+def collect(path: Path, window: Window | None = None) -> RunData:
+    """Read ``path`` with the project's trace reader (its checks and caps) and gather the page.
+
+    With ``window`` only its steps are on the page; the graph still holds what was learned
+    before it, and events are selected as over the whole run (a window never changes which
+    steps are events, as in ``trace show``). The file is read no further than the window.
+    """
+    window = window or Window()
     header, events = open_trace(path)
     data = RunData(header=dict(header))
-    data.bucket = _bucket_size(header.get("steps"))
-    selector = StepSelector(level="events")
+    total = header.get("steps")
+    stop = window.stop if window.stop is not None else total
+    data.bucket = _bucket_size(None if stop is None else max(1, stop - window.start))
+    if stop is not None and stop - window.start > MAX_PAGE_STEPS:
+        raise UsageError(_too_many(path, stop - window.start))
+    selector = StepSelector(level="events", window=window)
     s = data.strings
-    for n, event in enumerate(events):
-        if n == 0:
-            data.first_step = event.step
-        elif event.step != data.first_step + n:
+    prev: int | None = None
+    for event in events:
+        if prev is not None and event.step != prev + 1:
             raise TraceFileError(
-                f"{path}: step {event.step} follows step {data.first_step + n - 1}: a report "
-                "needs every step in order (as cogarch run --trace-file writes them)"
+                f"{path}: step {event.step} follows step {prev}: a report needs every step in "
+                "order (as cogarch run --trace-file writes them)"
             )
+        prev = event.step
+        if window.stop is not None and event.step >= window.stop:
+            break
+        shown = selector(event)
+        _learn(data, event)
+        if event.step not in window:
+            continue
+        if not data.steps:
+            data.first_step = event.step
         data.steps += 1
-        if selector(event):
+        if data.steps > MAX_PAGE_STEPS:
+            raise UsageError(_too_many(path, data.steps))
+        if shown:
             data.events.append({
                 "step": event.step,
                 "why": s("; ".join(selector.reasons)),
                 "action": s(event.action),
             })
-        _learn(data, event)
         _pains(data, event)
         data.rows.append([
             s(event.action),
@@ -128,7 +151,16 @@ def collect(path: Path) -> RunData:
         ])
         if event.categories is not None:
             data.categories = event.categories
+    if not data.steps:
+        raise UsageError(f"{path}: no step of the trace is in --steps {window}")
     return data
+
+
+def _too_many(path: Path, steps: int) -> str:
+    return (
+        f"{path}: {steps:,} steps; a page holds at most {MAX_PAGE_STEPS:,} (about 10 MB): "
+        "pick a window with --steps A:B"
+    )
 
 
 def _pains(data: RunData, event: StepEvent) -> None:
@@ -249,8 +281,10 @@ def _summary_rows(data: RunData, record: dict[str, Any] | None, scenario: Any,
         ("agent", str(h.get("agent"))),
         ("mode", str(h.get("mode"))),
         ("seed", str(h.get("seed"))),
-        ("steps", f"{data.steps:,} traced" + (
-            f" of {h['steps']:,}" if isinstance(h.get("steps"), int) else "")),
+        ("steps", (
+            f"{data.steps:,} traced" if data.first_step == 0 else
+            f"{data.first_step:,} to {data.first_step + data.steps - 1:,} ({data.steps:,} steps)"
+        ) + (f" of {h['steps']:,}" if isinstance(h.get("steps"), int) else "")),
     ]
     stages: list[int] = []
     note = ""
@@ -263,7 +297,11 @@ def _summary_rows(data: RunData, record: dict[str, Any] | None, scenario: Any,
                 f"{k}={v}" for k, v in sorted(record["overrides"].items()))))
     else:
         tail = tail_from_trace(data.pain_sum)
-        rows.append(("tail pain (from the trace)", "n/a" if tail is None else f"{tail:.6f}"))
+        whole = data.first_step == 0 and data.steps == h.get("steps")
+        rows.append((
+            "tail pain (from the trace)" if whole else "tail pain (of the steps shown)",
+            "n/a" if tail is None else f"{tail:.6f}",
+        ))
     if scenario is not None:
         try:
             stages = stage_steps(scenario, h.get("mode"))
@@ -333,10 +371,10 @@ def _curve_traces(data: RunData) -> list[dict[str, Any]]:
 
 def build_page(
     path: Path, *, scenario: Any = None, record: dict[str, Any] | None = None,
-    max_nodes: int = MAX_NODES,
+    max_nodes: int = MAX_NODES, window: Window | None = None,
 ) -> str:
-    """The HTML text of the run page of the trace at ``path``."""
-    data = collect(path)
+    """The HTML text of the run page of the trace at ``path`` (its ``window`` of steps)."""
+    data = collect(path, window)
     if scenario is None:
         scenario = _resolve(data.header.get("scenario"))
     summary, stages, note = _summary_rows(data, record, scenario, str(path))
@@ -348,6 +386,8 @@ def build_page(
     edge_w = [data.weights.get((u, v), [[data.graph.edges[u, v].get("created_at", 0),
                                          data.graph.edges[u, v].get("weight", 1.0)]])
               for u, v in edges]
+    last = data.first_step + data.steps - 1
+    stages = [s for s in stages if data.first_step <= s <= last]
     shown_stages = stages[:MAX_STAGE_LINES]
     payload = {
         "first": data.first_step,
