@@ -35,6 +35,7 @@ LAYERS: list[tuple[str, ...]] = [
     ("runner",),
     ("contract", "trace"),
     ("experiments",),
+    ("report",),
     ("cli",),
     ("__main__",),
 ]
