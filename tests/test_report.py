@@ -363,3 +363,26 @@ def test_too_long_a_run_asks_for_a_window(ml_trace, tmp_path, capsys, monkeypatc
     assert code == 2 and "--steps A:B" in err and not out.exists()
     code, _, err = cli(["report", str(ml_trace), "--out", str(out), "--steps", "100:350"], capsys)
     assert code == 0, err
+
+
+def test_unfinished_sweep_is_reported_with_a_note(compare_dir, tmp_path, capsys):
+    import shutil
+
+    copy = tmp_path / "copy"
+    shutil.copytree(compare_dir, copy)
+    sorted((copy / "runs").glob("*random*.json"))[0].unlink()
+    out = tmp_path / "o.html"
+    code, _, err = cli(["report", str(copy), "--out", str(out)], capsys)
+    assert code == 0, err
+    text = " ".join(parse(out).text)
+    assert "1 of 4 planned runs have no record yet" in text
+
+
+def test_draw_without_matplotlib_exits_2_with_the_hint(tmp_path, capsys, monkeypatch):
+    monkeypatch.setitem(sys.modules, "matplotlib.backends.backend_agg", None)
+    graph = ROOT / "knowledge" / "paper-6.json"
+    code, _, err = cli(["graph", "draw", str(graph), str(tmp_path / "g.png")], capsys)
+    assert code == 2 and "pip install 'cogarch[report]'" in err
+    assert not (tmp_path / "g.png").exists()
+    code, _, err = cli(["graph", "draw", str(graph), str(tmp_path / "g.html")], capsys)
+    assert code == 0, err  # the html picture needs neither matplotlib nor plotly

@@ -221,16 +221,13 @@ def tail_from_trace(pain_sum: list[float], fraction: float = 0.25) -> float | No
 
 
 def _resolve(name: str | None) -> Any:
-    """The built-in or file scenario of this name, or None when there is none."""
-    from cogarch.errors import CogarchError
-    from cogarch.scenario.builtin import resolve_scenario
+    """The built-in scenario of this name (``paper-N``), or None: a file is only read when the
+    user names it (``--scenario``), never guessed from a name in the trace."""
+    from cogarch.scenario.builtin import builtin_levels, builtin_scenario
 
-    if not name:
+    if not name or builtin_levels(name) is None:
         return None
-    try:
-        return resolve_scenario(name)
-    except (CogarchError, OSError, ValueError):
-        return None
+    return builtin_scenario(name)
 
 
 def replay_learned_all(data: RunData, scenario: Any, mode: str | None) -> int | None:
