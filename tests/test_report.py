@@ -386,3 +386,16 @@ def test_draw_without_matplotlib_exits_2_with_the_hint(tmp_path, capsys, monkeyp
     assert not (tmp_path / "g.png").exists()
     code, _, err = cli(["graph", "draw", str(graph), str(tmp_path / "g.html")], capsys)
     assert code == 0, err  # the html picture needs neither matplotlib nor plotly
+
+
+def test_agent_without_a_graph_says_so(tmp_path, capsys):
+    trace = tmp_path / "falcon.jsonl"
+    code, _, err = cli(["run", "paper-6", "--agent", "falcon", "--steps", "60", "--trace-file",
+                        str(trace), "--quiet"], capsys)
+    assert code == 0, err
+    out = tmp_path / "f.html"
+    assert cli(["report", str(trace), "--out", str(out)], capsys)[0] == 0
+    text = " ".join(parse(out).text)
+    assert "this agent keeps no concept graph (it made" in text
+    data = run_data(out)
+    assert data["abstract"] is False and data["rows"][0][6]  # its Q values are shown

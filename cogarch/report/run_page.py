@@ -90,6 +90,7 @@ class RunData:
     pain_sum: list[float] = field(default_factory=list)
     categories: int | None = None
     bucket: int = 1
+    learned_graph: bool = False  # the trace learned a concept node or edge
 
 
 def _bucket_size(steps: int | None) -> int:
@@ -188,6 +189,7 @@ def _learn(data: RunData, event: StepEvent) -> None:
         try:
             if item.kind in ("node", "abstract_pain"):
                 add_node(g, item.subject, created_at=event.step)
+                data.learned_graph = True
                 if item.kind == "abstract_pain":
                     res = "resource:" + item.subject.partition(":")[2]
                     add_edge(g, item.subject, res, "about", weight=1.0, created_at=event.step)
@@ -199,6 +201,7 @@ def _learn(data: RunData, event: StepEvent) -> None:
             weight = float(item.value) if item.value is not None else 0.0
             if item.kind == "edge":
                 add_edge(g, u, v, kind, weight=weight, created_at=event.step)  # type: ignore[arg-type]
+                data.learned_graph = True
                 data.weights[(u, v)] = [[event.step, round(weight, 3)]]
             elif item.kind == "weight" and g.has_edge(u, v):
                 g.edges[u, v]["weight"] = weight
@@ -394,10 +397,15 @@ def build_page(
         "events": data.events,
         "traces": _curve_traces(data),
         "stages": shown_stages,
+        "abstract": any(not c.primitive for c in data.curves.values()),
         "graph": {"ids": nodes, "at": node_at, "edgeAt": edge_at, "weights": edge_w},
     }
-    if not data.graph.number_of_nodes():
-        graph_html = '<p class="note" id="nograph">this agent keeps no concept graph</p>'
+    if not data.learned_graph:
+        graph_html = (
+            '<p class="note" id="nograph">this agent keeps no concept graph'
+            + (f" (it made {data.categories:,} TD-FALCON categories)" if data.categories else "")
+            + "</p>"
+        )
     else:
         graph_html = (
             legend_html()
@@ -413,7 +421,7 @@ def build_page(
         f'<tr><td>{esc(k)}</td><td>{esc(v)}</td></tr>' for k, v in summary)}</table>
 {f'<p class="note">{esc(note)}</p>' if note else ''}
 <h2>Pains over time</h2>
-<p class="note">primitive pains on top, the agent's abstract pains below, each as the
+<p class="note">primitive pains on top, the agent's abstract pains (if any) below, each as the
 agent felt it at the start of each step (mean over {data.bucket:,}
 step{'s' if data.bucket > 1 else ''} per point), its threshold dashed, the grey
 lines the stage changes{esc(stage_note)}, the black line the scrubber's step; click the chart to
@@ -475,8 +483,8 @@ var cursor = shapes.length - 1;
 var chart = document.getElementById("pains");
 Plotly.newPlot(chart, D.traces, {margin:{l:50,r:10,t:40,b:40}, shapes:shapes,
   xaxis:{title:{text:"step"}, anchor:"y2"},
-  yaxis:{title:{text:"primitive"}, rangemode:"tozero", domain:[0.56, 1]},
-  yaxis2:{title:{text:"abstract"}, rangemode:"tozero", domain:[0, 0.44]},
+  yaxis:{title:{text:"primitive"}, rangemode:"tozero", domain:D.abstract ? [0.56, 1] : [0, 1]},
+  yaxis2:{title:{text:"abstract"}, rangemode:"tozero", domain:[0, 0.44], visible:D.abstract},
   legend:{orientation:"h", y:1.12}}, {displayModeBar:false, responsive:true});
 chart.on("plotly_click", function(ev){
   if (ev.points && ev.points.length) setStep(Math.round(ev.points[0].x));
