@@ -399,3 +399,23 @@ def test_agent_without_a_graph_says_so(tmp_path, capsys):
     assert "this agent keeps no concept graph (it made" in text
     data = run_data(out)
     assert data["abstract"] is False and data["rows"][0][6]  # its Q values are shown
+
+
+def test_curves_stay_bounded_without_a_step_count(ml_trace, tmp_path, capsys, monkeypatch):
+    from cogarch.report import run_page
+
+    monkeypatch.setattr(run_page, "MAX_POINTS", 50)
+    lines = ml_trace.read_text().splitlines(keepends=True)
+    header = json.loads(lines[0])
+    del header["steps"]  # a hand-made header: the length is known only at the end
+    bare = tmp_path / "bare.jsonl"
+    bare.write_text(json.dumps(header) + "\n" + "".join(lines[1:]))
+    out = tmp_path / "o.html"
+    assert cli(["report", str(bare), "--out", str(out)], capsys)[0] == 0
+    data = run_data(out)
+    assert all(len(t["x"]) <= 50 for t in data["traces"])
+    assert max(len(t["x"]) for t in data["traces"]) > 25
+    empty = tmp_path / "empty.jsonl"
+    empty.write_text(lines[0])
+    code, _, err = cli(["report", str(empty), "--out", str(out)], capsys)
+    assert code == 2 and "holds no steps" in err

@@ -153,8 +153,27 @@ def collect(path: Path, window: Window | None = None) -> RunData:
         if event.categories is not None:
             data.categories = event.categories
     if not data.steps:
+        if window == Window():
+            raise TraceFileError(f"{path}: the trace holds no steps")
         raise UsageError(f"{path}: no step of the trace is in --steps {window}")
+    _merge_buckets(data)
     return data
+
+
+def _merge_buckets(data: RunData) -> None:
+    """At most MAX_POINTS points per curve: buckets were sized from the header's step count,
+    so a trace of another length (a hand-made header) is merged here."""
+    merge = math.ceil(math.ceil(data.steps / data.bucket) / MAX_POINTS)
+    if merge <= 1:
+        return
+    data.bucket *= merge
+    for c in data.curves.values():
+        sums: dict[int, float] = {}
+        counts: dict[int, int] = {}
+        for k, v in c.sums.items():
+            sums[k // merge] = sums.get(k // merge, 0.0) + v
+            counts[k // merge] = counts.get(k // merge, 0) + c.counts[k]
+        c.sums, c.counts = sums, counts
 
 
 def _too_many(path: Path, steps: int) -> str:
