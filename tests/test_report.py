@@ -419,3 +419,17 @@ def test_curves_stay_bounded_without_a_step_count(ml_trace, tmp_path, capsys, mo
     empty.write_text(lines[0])
     code, _, err = cli(["report", str(empty), "--out", str(out)], capsys)
     assert code == 2 and "holds no steps" in err
+
+
+def test_sweep_page_has_one_section_per_scenario(tmp_path, capsys):
+    folder = tmp_path / "sw"
+    code, _, err = cli(["sweep", "--levels", "2,3", "--agents", "ml,random", "--seeds", "2",
+                        "--steps", "300", "--out", str(folder), "--quiet"], capsys)
+    assert code == 0, err
+    out = tmp_path / "sw.html"
+    assert cli(["report", str(folder), "--out", str(out)], capsys)[0] == 0
+    page = parse(out)
+    charts = json.loads(next(t for a, t in page.scripts if a.get("id") == "compare-data"))
+    assert [c["id"] for c in charts] == ["pain0", "ratio0", "pain1", "ratio1"]
+    text = " ".join(page.text)
+    assert "cogarch sweep" in text and "paper-2 (graded)" in text and "paper-3 (graded)" in text
