@@ -37,7 +37,7 @@ LAYERS: list[tuple[str, ...]] = [
     ("runner",),
     ("contract", "trace"),
     ("experiments",),
-    ("paper",),
+    ("paper", "report"),
     ("cli",),
     ("__main__",),
 ]
