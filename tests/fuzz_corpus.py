@@ -3,7 +3,7 @@
 Seeds are real files (the shipped scenarios, a knowledge graph, a trace and a run file the tool
 wrote); a mutation flips, inserts, deletes or duplicates bytes, or swaps in a hostile token
 (huge numbers, NaN, deep nesting, escapes, wrong types). Used by tests/test_fuzz.py (a few
-hundred cases, seconds) and by ``python tools/fuzz.py`` (as many as asked).
+hundred cases, seconds) and by ``python tests/fuzz.py`` (as many as asked).
 """
 
 from __future__ import annotations

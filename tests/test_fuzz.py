@@ -1,7 +1,7 @@
 """Fuzzing every reader in-process and through the CLI: no traceback, only exit 0 or 2.
 
 Bounded for CI (a few hundred seeded mutations, hypothesis at a fixed example count); larger
-runs: ``python tools/fuzz.py --count 20000``.
+runs: ``python tests/fuzz.py --count 20000``.
 """
 
 from __future__ import annotations

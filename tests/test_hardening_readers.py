@@ -186,7 +186,7 @@ def test_a_graphml_file_with_two_graphs_is_refused(tmp_path, capsys):
 
 
 def test_a_gexf_attribute_class_networkx_cannot_read_is_exit_2(tmp_path, capsys):
-    # Found by python tools/fuzz.py --count 3000 --seed 11: networkx raised RuntimeError.
+    # Found by python tests/fuzz.py --count 3000 --seed 11: networkx raised RuntimeError.
     from cogarch.graphio import dumps_graph
 
     text = dumps_graph(read_graph(KNOWLEDGE), ".gexf")
@@ -199,7 +199,7 @@ def test_a_gexf_attribute_class_networkx_cannot_read_is_exit_2(tmp_path, capsys)
 
 @pytest.mark.parametrize("suffix", [".gexf"])  # GraphML is parsed from text: no decoding
 def test_an_xml_declaration_with_an_unknown_encoding_is_exit_2(tmp_path, capsys, suffix):
-    # Found by python tools/fuzz.py --count 3000 --seed 11: LookupError from the XML parser.
+    # Found by python tests/fuzz.py --count 3000 --seed 11: LookupError from the XML parser.
     from cogarch.graphio import dumps_graph
 
     text = dumps_graph(read_graph(KNOWLEDGE), suffix)

@@ -40,10 +40,22 @@ SHOW = """
 import time
 from rich.console import Console
 from cogarch.cli.graph_cmd import graph_tree
-from tests.test_graph_show_scaling import diamonds
+import networkx as nx
 from cogarch.evaluation import truth_graph
+from cogarch.concepts import add_edge, add_node
 from cogarch.scenario.builtin import chain_scenario
 from cogarch.world import World
+def diamonds(levels):  # the graph of tests/test_graph_show_scaling.py: 2**levels paths
+    g = nx.DiGraph(format="cogarch-concepts", version=1, scenario="diamonds")
+    add_node(g, "pain:hunger")
+    add_edge(g, "goal:Eat@Food", "pain:hunger", "relieves", weight=1.0)
+    add_edge(g, "goal:Eat@Food", "resource:r0", "consumes", weight=1.0)
+    for i in range(levels):
+        for side in ("A", "B"):
+            goal = "goal:M" + side + str(i) + "@S" + str(i)
+            add_edge(g, goal, "resource:r" + str(i), "restores", weight=1.0)
+            add_edge(g, goal, "resource:r" + str(i + 1), "consumes", weight=1.0)
+    return g
 g = diamonds({n}) if {kind!r} == "diamond" else truth_graph(World(chain_scenario({n})).rules)
 console = Console(width=200, record=True, file=open(__import__("os").devnull, "w"))
 start = time.perf_counter()

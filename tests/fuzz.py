@@ -1,6 +1,6 @@
 """Larger fuzzing runs than the test suite's: seeded mutations of every reader's seed files.
 
-    python tools/fuzz.py --count 20000 [--seed 1] [--readers scenario,trace]
+    python tests/fuzz.py --count 20000 [--seed 1] [--readers scenario,trace]
 
 Reports, per reader, how many inputs were accepted, refused with a message (CogarchError), and
 crashed (any other exception: each crash's input is saved under --keep for a regression test).
