@@ -30,7 +30,7 @@ def test_parameters_and_the_observation_need_no_gymnasium():
         "from cogarch.agents import agent_params\n"
         "assert agent_params('dqn', {'learning_starts': 5}).learning_starts == 5\n"
         "import cogarch.gym as g\n"
-        "from cogarch.gym.observation import ObservationLayout\n"
+        "from cogarch.rl import ObservationLayout\n"
         "try:\n    g.CogarchEnv\nexcept ImportError as e:\n    print(e)\n"
     )
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,

@@ -12,7 +12,7 @@ from cogarch.agents import agent_params, make_agent
 from cogarch.agents.falcon import FalconParams, TDFalconAgent
 from cogarch.agents.falcon.agent import q_update, td_target
 from cogarch.agents.falcon.encoding import state_vector
-from cogarch.agents.reinforcement import reward
+from cogarch.rl import reward
 from cogarch.runner import run
 from cogarch.scenario.builtin import chain_scenario
 from cogarch.scenario.model import Scenario

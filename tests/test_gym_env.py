@@ -12,8 +12,8 @@ gym = pytest.importorskip("gymnasium")
 from gymnasium.utils.env_checker import check_env  # noqa: E402
 
 import cogarch.gym as cgym  # noqa: E402
-from cogarch.agents.falcon.encoding import reward as falcon_reward  # noqa: E402
 from cogarch.gym import ENV_IDS, CogarchEnv, env_id  # noqa: E402
+from cogarch.rl import reward as shared_reward  # noqa: E402
 from cogarch.runner import agent_rng_pair, run  # noqa: E402
 from cogarch.scenario.builtin import BUILTIN, builtin_scenario, chain_scenario  # noqa: E402
 
@@ -105,7 +105,7 @@ def test_reward_is_the_rl_agents_signal_and_the_observation_is_documented():
     before = env.observation
     _, r, *_ = env.step(1)  # Buy@Food: no rule, nothing happens; hunger grows
     assert r == pytest.approx(1.0 - env.observation.pain)
-    assert r == falcon_reward(before, env.observation, "level")
+    assert r == shared_reward(before, env.observation, "level")
     change = CogarchEnv("paper-6", reward="change")
     change.reset(seed=5)
     assert change.step(1)[1] == pytest.approx(0.5 - 0.5 * 0.02)

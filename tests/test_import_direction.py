@@ -2,12 +2,14 @@
 
 Every ``import`` of a ``cogarch`` module anywhere in the package (lazy imports inside functions
 included, ``if TYPE_CHECKING:`` blocks excluded) must go to a lower layer or stay in its own
-unit; ``tools/`` never import the CLI. A strict order of layers also rules out package cycles.
+top-level package; a strict order of layers rules out cycles between packages, and no package
+has a cycle among its own modules either. ``tools/`` never import the CLI or ``tests/``.
 """
 
 from __future__ import annotations
 
 import ast
+import re
 from pathlib import Path
 
 import pytest
@@ -15,9 +17,10 @@ import pytest
 ROOT = Path(__file__).resolve().parent.parent
 PACKAGE = ROOT / "cogarch"
 
-#: Units from the bottom up; a unit may import only units of lower layers. Units in one layer
-#: do not import each other. ``agents.reinforcement`` (what RL learners share) sits below the
-#: Gymnasium environment ``gym``, which sits below the deep agents ``agents.deep*``.
+#: Top-level packages (units) from the bottom up; a unit may import only units of lower layers.
+#: Units in one layer do not import each other. ``rl`` (what every RL learner shares: reward,
+#: readings, observation vector, exploration, events) sits below both the agents and the
+#: Gymnasium environment ``gym``, which do not import each other.
 LAYERS: list[tuple[str, ...]] = [
     ("text",),
     ("errors",),
@@ -27,10 +30,8 @@ LAYERS: list[tuple[str, ...]] = [
     ("world",),
     ("concepts",),
     ("deliberation", "evaluation", "graphio", "analysis"),
-    ("agents.reinforcement",),
-    ("agents",),
-    ("gym",),
-    ("agents.deep",),
+    ("rl",),
+    ("agents", "gym"),
     ("runspec",),
     ("runner",),
     ("contract", "trace"),
@@ -44,16 +45,9 @@ ALLOWED: set[tuple[str, str]] = set()
 
 
 def unit_of(module: str) -> str:
-    """The layered unit of a dotted module name under ``cogarch``."""
+    """The layered unit of a dotted module name under ``cogarch``: its top-level package."""
     parts = module.split(".")[1:]
-    if not parts:
-        return "cogarch"
-    if parts[0] == "agents" and len(parts) > 1:
-        if parts[1] == "reinforcement":
-            return "agents.reinforcement"
-        if parts[1].startswith("deep"):
-            return "agents.deep"
-    return parts[0]
+    return parts[0] if parts else "cogarch"
 
 
 def module_name(path: Path) -> str:
@@ -136,12 +130,151 @@ def test_tools_never_import_the_cli():
     assert bad == []
 
 
+#: An import of the test suite, also inside code a tool runs in a child process (a string).
+_TESTS_IMPORT = re.compile(r"^\s*(?:from\s+tests(?:\.|\s)|import\s+tests\b)", re.MULTILINE)
+
+
+def tools_importing_tests(texts: dict[str, str] | None = None) -> list[str]:
+    """``tools/X.py:LINE`` of every import of ``tests`` in ``tools/`` (the product must not
+    depend on the test suite: a tool that needs a test's helper gets it from the library)."""
+    if texts is None:
+        texts = {
+            str(path.relative_to(ROOT)): path.read_text(encoding="utf-8")
+            for path in sorted((ROOT / "tools").glob("*.py"))
+        }
+    return [
+        f"{name}:{text.count(chr(10), 0, m.start()) + 1}: imports the test suite"
+        for name, text in texts.items()
+        for m in _TESTS_IMPORT.finditer(text)
+    ]
+
+
+def test_tools_never_import_the_tests():
+    assert tools_importing_tests() == []
+
+
+def test_the_check_catches_a_tool_importing_the_tests():
+    code = 'import os\nSHOW = """\nfrom tests.samples import g\n"""\nimport tests.x\n'
+    assert tools_importing_tests({"tools/t.py": code}) == [
+        "tools/t.py:3: imports the test suite",
+        "tools/t.py:5: imports the test suite",
+    ]
+    assert tools_importing_tests({"tools/t.py": "import testsuite\nfrom testing import x\n"}) == []
+
+
+def module_edges(path: Path, modules: set[str]) -> set[str]:
+    """The modules of ``modules`` that ``path`` imports (``from pkg import mod`` names ``mod``;
+    ``from pkg import name`` names ``pkg``), outside ``if TYPE_CHECKING:``."""
+    tree = ast.parse(path.read_text(encoding="utf-8"))
+    skip = _type_checking_lines(tree)
+    this = module_name(path)
+    package = this if path.name == "__init__.py" else this.rpartition(".")[0]
+    out: set[str] = set()
+    for node in ast.walk(tree):
+        if getattr(node, "lineno", None) in skip:
+            continue
+        if isinstance(node, ast.Import):
+            out.update(a.name for a in node.names if a.name in modules)
+        elif isinstance(node, ast.ImportFrom):
+            if node.level:
+                base = package.split(".")[: len(package.split(".")) - node.level + 1]
+                mod = ".".join(base + ([node.module] if node.module else []))
+            else:
+                mod = node.module or ""
+            subs = [f"{mod}.{a.name}" for a in node.names if f"{mod}.{a.name}" in modules]
+            out.update(subs)
+            if len(subs) < len(node.names) and mod in modules:
+                out.add(mod)
+    out.discard(this)
+    return out
+
+
+def cycles(graph: dict[str, set[str]]) -> list[list[str]]:
+    """The strongly connected components of more than one module, each sorted (Tarjan)."""
+    index: dict[str, int] = {}
+    low: dict[str, int] = {}
+    stack: list[str] = []
+    found: list[list[str]] = []
+    for root in sorted(graph):
+        if root in index:
+            continue
+        work = [(root, iter(sorted(graph[root])))]
+        index[root] = low[root] = len(index)
+        stack.append(root)
+        while work:
+            v, it = work[-1]
+            for w in it:
+                if w not in index:
+                    index[w] = low[w] = len(index)
+                    stack.append(w)
+                    work.append((w, iter(sorted(graph[w]))))
+                    break
+                if w in stack:
+                    low[v] = min(low[v], index[w])
+            else:
+                work.pop()
+                if work:
+                    low[work[-1][0]] = min(low[work[-1][0]], low[v])
+                if low[v] == index[v]:
+                    comp = []
+                    while True:
+                        w = stack.pop()
+                        comp.append(w)
+                        if w == v:
+                            break
+                    if len(comp) > 1:
+                        found.append(sorted(comp))
+    return sorted(found)
+
+
+def package_cycles() -> list[list[str]]:
+    """Cycles among the modules of one top-level package (the layers rule out the others)."""
+    paths = {module_name(p): p for p in PACKAGE.rglob("*.py")}
+    modules = set(paths)
+    graph = {
+        m: {d for d in module_edges(p, modules) if unit_of(d) == unit_of(m)}
+        for m, p in paths.items()
+    }
+    return cycles(graph)
+
+
+#: Cycles inside a package that the branches merged with this one remove (issue 21: ``app`` in
+#: its own module; the trace's explanation and rendering). The test fails when one is gone as
+#: well as when a new one appears: the list can only shrink, and must end empty.
+KNOWN_CYCLES: list[list[str]] = [
+    [
+        "cogarch.cli.compare_cmd",
+        "cogarch.cli.graph_cmd",
+        "cogarch.cli.main",
+        "cogarch.cli.reproduce_cmd",
+        "cogarch.cli.run_cmd",
+        "cogarch.cli.scenario_cmd",
+        "cogarch.cli.sweep_cmd",
+        "cogarch.cli.trace_cmd",
+    ],
+    ["cogarch.trace.explain", "cogarch.trace.render"],
+]
+
+
+def test_no_package_has_a_cycle_among_its_modules():
+    assert package_cycles() == KNOWN_CYCLES
+
+
+def test_the_cycle_check_finds_a_circle():
+    graph = {"a": {"b"}, "b": {"c"}, "c": {"a"}, "d": {"a"}, "e": {"e"}}
+    assert cycles(graph) == [["a", "b", "c"]]
+    assert cycles({"a": {"b"}, "b": set()}) == []
+
+
 @pytest.mark.parametrize(
     ("src", "line", "expected"),
     [
         ("cogarch/world/core.py", "from cogarch.cli.common import console\n", "world imports"),
         ("cogarch/agents/ml/agent.py", "from cogarch.runner import run\n", "agents imports"),
         ("cogarch/concepts/graph.py", "from cogarch.agents import AGENTS\n", "concepts imports"),
+        ("cogarch/gym/env.py", "from cogarch.agents import parameter_models\n", "gym imports"),
+        ("cogarch/agents/deep/dqn.py", "from cogarch.gym import env_id\n", "agents imports"),
+        ("cogarch/rl/rewards.py", "from cogarch.agents.reinforcement import q_row\n", "rl imports"),
     ],
 )
 def test_the_check_catches_an_upward_import(tmp_path, monkeypatch, src, line, expected):
@@ -156,3 +289,17 @@ def test_the_check_catches_an_upward_import(tmp_path, monkeypatch, src, line, ex
 
     monkeypatch.setattr(Path, "read_text", patched)
     assert any(expected in v for v in violations())
+
+
+def test_the_check_catches_a_cycle_inside_a_package(monkeypatch):
+    path = ROOT / "cogarch/rl/state.py"
+    text = path.read_text(encoding="utf-8")
+    original = Path.read_text
+
+    def patched(self: Path, *args: object, **kwargs: object) -> str:
+        if self == path:  # the package's __init__ imports rl.state: a circle
+            return "from cogarch.rl import reward\n" + text
+        return original(self, *args, **kwargs)  # type: ignore[arg-type]
+
+    monkeypatch.setattr(Path, "read_text", patched)
+    assert ["cogarch.rl", "cogarch.rl.state"] in package_cycles()

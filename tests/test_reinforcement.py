@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from cogarch.agents.qlearning import QLearningAgent, QParams
-from cogarch.agents.reinforcement import (
+from cogarch.rl import (
     EpsilonSchedule,
     epsilon_greedy,
     greedy_index,

@@ -28,7 +28,7 @@ from cogarch.agents import AGENTS
 from cogarch.agents.dyna import DynaAgent
 from cogarch.agents.falcon import FalconParams, TDFalconAgent
 from cogarch.agents.falcon.fusion_art import complement
-from cogarch.agents.reinforcement import readings
+from cogarch.rl import readings
 from cogarch.experiments.backends import make_backend
 from cogarch.metrics import moving_average
 from cogarch.runner import Record, run, run_spec
@@ -53,7 +53,7 @@ class EncodedFalcon(TDFalconAgent):
         self.encoding = encoding
 
     def _raw(self, obs: Observation) -> np.ndarray:
-        x = readings(obs)
+        x = readings(obs, self._k.pain_max)
         n_res = len(obs.availability)
         pains = x[n_res:]
         if self.encoding == "pain-only":

@@ -16,8 +16,8 @@ concepts. Per step:
    ``theta`` enter a max-priority queue, and up to ``planning_steps`` of them are popped and
    backed up, each one's change of V queuing its own predecessors.
 
-Exploration, reward and events are the ones every RL learner shares
-(:mod:`cogarch.agents.reinforcement`); initial values are optimistic as in ``q`` (1 / (1 -
+Exploration, reward, state encoding and events are the ones every RL learner shares
+(:mod:`cogarch.rl`); initial values are optimistic as in ``q`` (1 / (1 -
 gamma), the largest return), so every visible pair is tried in each state.
 """
 
@@ -28,23 +28,24 @@ import numpy as np
 from pydantic import Field
 
 from cogarch.agents.base import AgentParams
-from cogarch.agents.reinforcement import (
+from cogarch.agents.reinforcement import SparseRow, VisibleActions, q_row
+from cogarch.rl import (
     EPSILON_FLOOR,
     EPSILON_START,
     EXPLORE_FRACTION,
+    REWARD_HELP,
+    Bins,
     Epsilon,
     EpsilonDecay,
     EpsilonMin,
     EpsilonSchedule,
     ExploreFraction,
+    Readings,
     RewardMode,
-    SparseRow,
-    VisibleActions,
+    StateEncoding,
     epsilon_greedy,
-    q_row,
     reward,
     rl_event,
-    state_key,
     top_candidates,
 )
 from cogarch.events import EventSink, Reason
@@ -52,9 +53,10 @@ from cogarch.world import Knowledge, Observation
 
 
 class DynaParams(AgentParams):
-    """Dyna-Q's parameters; the shared ones (bins, discount, exploration, reward) as in ``q``."""
+    """Dyna-Q's parameters; the shared ones (state, discount, exploration, reward) as in ``q``."""
 
-    bins: int = Field(default=5, ge=1, le=1000, description="Bins per availability / pain reading.")
+    bins: Bins = 5
+    readings: Readings = "all"
     discount: float = Field(default=0.9, ge=0.0, lt=1.0, description="Discount gamma.")
     initial_q: float | None = Field(
         default=None,
@@ -70,7 +72,7 @@ class DynaParams(AgentParams):
     explore_fraction: ExploreFraction = EXPLORE_FRACTION
     epsilon_decay: EpsilonDecay = None
     epsilon_min: EpsilonMin = EPSILON_FLOOR
-    reward: RewardMode = Field(default="level", description="1 - P_p, or 0.5 + half its drop.")
+    reward: RewardMode = Field(default="level", description=REWARD_HELP)
     top_q: int = Field(default=5, ge=1, le=50, description="Candidates listed in trace events.")
 
 
@@ -210,6 +212,7 @@ class DynaAgent:
         self.steps = 0
         self.schedule = EpsilonSchedule.of(p, horizon=knowledge.steps)
         self._valid = VisibleActions()
+        self._state = StateEncoding.of(knowledge, bins=p.bins, readings=p.readings)
         self._last: tuple[Observation, int] | None = None  # the observation last indexed
         self._reason: Reason = "explore"
         self._shown: tuple[tuple[str, float], ...] = ()
@@ -222,7 +225,7 @@ class DynaAgent:
         """The state number of ``obs`` (its binned readings), noting its visible actions."""
         if self._last is not None and self._last[0] is obs:
             return self._last[1]
-        key = state_key(obs, bins=self.params.bins)
+        key = self._state.key(obs)
         visible = self._valid(obs.visible)
         s = self.index.get(key)
         if s is None:

@@ -1,10 +1,11 @@
 """Tabular Q-learning: the textbook baseline under the same interface as TD-FALCON.
 
-The state is each resource's availability and each primitive pain, discretised into ``bins``
-equal-width bins over [0, 1] (availability 0 where not visible gets bin 0); the table maps a
-state key to a row of Q values over every (sensor, motor) pair, invisible pairs masked. Reward,
-exploration schedule and events are the ones every RL learner shares
-(:mod:`cogarch.agents.reinforcement`), so the learners compare directly.
+The state is each resource's availability and each primitive pain over its cap, discretised into
+``bins`` equal-width bins over [0, 1] (availability 0 where not visible gets bin 0); ``readings``
+chooses which of them make the state (:class:`cogarch.rl.StateEncoding`, default all). The table
+maps a state key to a row of Q values over every (sensor, motor) pair, invisible pairs masked.
+Reward, exploration schedule and events are the ones every RL learner shares (:mod:`cogarch.rl`),
+so the learners compare directly.
 """
 
 from __future__ import annotations
@@ -15,31 +16,35 @@ import numpy as np
 from pydantic import Field, model_validator
 
 from cogarch.agents.base import AgentParams
-from cogarch.agents.reinforcement import (
+from cogarch.agents.reinforcement import SparseRow, VisibleActions, apply_preset, q_row
+from cogarch.rl import (
     EPSILON_FLOOR,
     EPSILON_START,
     EXPLORE_FRACTION,
+    REWARD_HELP,
+    Bins,
     Epsilon,
     EpsilonDecay,
     EpsilonMin,
     EpsilonSchedule,
     ExploreFraction,
+    Readings,
     RewardMode,
-    SparseRow,
-    VisibleActions,
-    apply_preset,
+    StateEncoding,
     epsilon_greedy,
-    q_row,
     reward,
     rl_event,
-    state_key,
     top_candidates,
 )
 from cogarch.events import EventSink, Reason
 from cogarch.world import Knowledge, Observation
 
 #: cogarch 0.1's schedule: epsilon falling 0.0005 per step (floor at step 990).
-Q_PRESETS: dict[str, dict[str, Any]] = {"default": {}, "cogarch-0.1": {"epsilon_decay": 0.0005}}
+#: cogarch-0.1 also keeps 0.1's reward, 1 - P_p clipped to [0, 1].
+Q_PRESETS: dict[str, dict[str, Any]] = {
+    "default": {},
+    "cogarch-0.1": {"epsilon_decay": 0.0005, "reward": "clipped"},
+}
 
 
 class QParams(AgentParams):
@@ -47,9 +52,11 @@ class QParams(AgentParams):
 
     preset: Literal["default", "cogarch-0.1"] = Field(
         default="default",
-        description="Named defaults: default, or cogarch-0.1 (epsilon falls 0.0005 per step).",
+        description="Named defaults: default, or cogarch-0.1 (epsilon falls 0.0005 per step, "
+        "reward clipped).",
     )
-    bins: int = Field(default=5, ge=1, le=1000, description="Bins per availability / pain reading.")
+    bins: Bins = 5
+    readings: Readings = "all"
     alpha: float = Field(default=0.5, gt=0.0, le=1.0, description="Learning rate.")
     discount: float = Field(default=0.9, ge=0.0, lt=1.0, description="Discount gamma.")
     initial_q: float | None = Field(
@@ -62,9 +69,7 @@ class QParams(AgentParams):
     explore_fraction: ExploreFraction = EXPLORE_FRACTION
     epsilon_decay: EpsilonDecay = None
     epsilon_min: EpsilonMin = EPSILON_FLOOR
-    reward: RewardMode = Field(
-        default="level", description="As TD-FALCON: 1 - P_p, or 0.5 + half the drop of P_p."
-    )
+    reward: RewardMode = Field(default="level", description=REWARD_HELP)
     top_q: int = Field(default=5, ge=1, le=50, description="Candidates listed in trace events.")
 
     @model_validator(mode="before")
@@ -90,6 +95,7 @@ class QLearningAgent:
         self.steps = 0
         self.schedule = EpsilonSchedule.of(p, horizon=knowledge.steps)
         self._valid = VisibleActions()
+        self._state = StateEncoding.of(knowledge, bins=p.bins, readings=p.readings)
         self._pending: int | None = None
         self._reason: Reason = "explore"
         self._shown: tuple[tuple[str, float], ...] = ()
@@ -99,8 +105,8 @@ class QLearningAgent:
         return self.schedule(self.steps)
 
     def key(self, obs: Observation) -> bytes:
-        """The discretised state: one bin index per availability and pain."""
-        return state_key(obs, bins=self.params.bins)
+        """The discretised state: one bin index per reading (:class:`~cogarch.rl.StateEncoding`)."""
+        return self._state.key(obs)
 
     def _row(self, key: bytes) -> np.ndarray | SparseRow:
         row = self.table.get(key)

@@ -3,16 +3,24 @@
 - Actions: ``Discrete(|S| x |M|)``, the world's action ids (``sensor * |M| + motor``);
   :meth:`CogarchEnv.action_masks` gives the visible pairs (the sb3-contrib convention). An
   invisible pair may be stepped: as in the world, it does nothing.
-- Observation: the flat float32 vector of :mod:`cogarch.gym.observation` (availabilities,
+- Observation: the flat float32 vector of :class:`cogarch.rl.ObservationLayout` (availabilities,
   primitive pains, visible sensors, visible motors), the one the ``dqn`` and ``ppo`` agents see.
-- Reward: :func:`cogarch.gym.observation.step_reward`, the signal TD-FALCON, Q, DQN and PPO
-  learn from (``level``: 1 - P_p after the step).
+- Reward: :func:`cogarch.rl.reward`, the signal Q, Dyna-Q, DQN and PPO learn from (``level``:
+  r = 1 - P_p after the step, unclipped, so the return is the step count minus the summed pain
+  that cogarch scores, in every world; ``clipped`` and ``change`` as in :mod:`cogarch.rl.rewards`).
+- ``info`` (after ``reset`` and every ``step``): ``step`` (the world's step count), ``pain``
+  (P_p, the sum of the primitive pains after the step: what cogarch scores), ``stage`` (the
+  graded stage, 0 in normal mode) and ``action_mask`` (a copy of :meth:`CogarchEnv.action_masks`).
 - Episodes: ``terminated`` is always False (the world never ends); ``truncated`` is True every
   ``episode_steps`` steps since the last reset (default: the scenario's ``steps``). ``reset()``
   without a seed continues the same life (so vector-env autoreset keeps one life);
   ``reset(seed=S)`` starts a new life seeded exactly as ``cogarch run --seed S`` seeds the world.
   The first reset without a seed uses the scenario's seed, as ``cogarch run`` does without
   ``--seed``.
+- Scenario: a :class:`~cogarch.scenario.model.Scenario`, a built-in name (``paper-N``) or a
+  scenario file's path. The env runs no agent, so a file's ``agents`` blocks are not checked
+  unless the caller passes ``agent_models`` (e.g. ``cogarch.agents.parameter_models``, as
+  ``cogarch run`` checks them); the env imports no agent.
 """
 
 from __future__ import annotations
@@ -22,10 +30,10 @@ from typing import Any
 import gymnasium as gym
 import numpy as np
 
-from cogarch.agents import parameter_models
-from cogarch.scenario.builtin import resolve_scenario
+from cogarch.rl import ObservationLayout, RewardMode, reward
+from cogarch.scenario.builtin import MAX_CHAIN_LEVELS, builtin_levels, resolve_scenario
+from cogarch.scenario.checks import AgentModels
 from cogarch.scenario.model import Mode, Scenario
-from cogarch.gym.observation import ObservationLayout, RewardMode, step_reward
 from cogarch.world import Observation, World
 from cogarch.world.seeding import agent_rng_pair
 
@@ -42,9 +50,10 @@ class CogarchEnv(gym.Env[np.ndarray, np.int64]):
         mode: Mode | None = None,
         episode_steps: int | None = None,
         reward: RewardMode = "level",
+        agent_models: AgentModels | None = None,
     ) -> None:
         self.scenario = (
-            resolve_scenario(scenario, agent_models=parameter_models)
+            resolve_scenario(scenario, agent_models=agent_models)
             if isinstance(scenario, str)
             else scenario
         )
@@ -87,7 +96,7 @@ class CogarchEnv(gym.Env[np.ndarray, np.int64]):
         after = self.world.step(int(action))
         self._obs = after
         self._since_reset += 1
-        r = step_reward(before, after, self.reward_mode)
+        r = reward(before, after, self.reward_mode)
         truncated = self._since_reset % self.episode_steps == 0
         return self.layout.encode(after), r, False, truncated, self._info(after)
 
@@ -102,3 +111,17 @@ class CogarchEnv(gym.Env[np.ndarray, np.int64]):
             "stage": obs.visible.stage,
             "action_mask": obs.visible.mask.copy(),
         }
+
+
+def paper_env(levels: int = 6, mode: Mode | None = None, **kwargs: Any) -> CogarchEnv:
+    """The built-in chain of ``levels`` levels (``paper-N``, 1 to 200) as an env.
+
+    The entry point of ``gymnasium.make("cogarch/paper-v0", levels=N, mode=M)``; ``mode`` None
+    is the chain's own mode, as ``cogarch run paper-N`` without ``--mode``; other keywords go to
+    :class:`CogarchEnv`.
+    """
+    if isinstance(levels, bool) or not isinstance(levels, int) or builtin_levels(
+        f"paper-{levels}"
+    ) is None:
+        raise ValueError(f"levels must be an int from 1 to {MAX_CHAIN_LEVELS}, got {levels!r}")
+    return CogarchEnv(f"paper-{levels}", mode=mode, **kwargs)

@@ -75,12 +75,19 @@ class Knowledge:
     pains: tuple[str, ...]
     resources: tuple[str, ...]
     pain_thresholds: tuple[float, ...]
+    #: Each pain's cap (its ``max``), in :attr:`pains` order.
+    pain_max: tuple[float, ...]
     steps: int
     params: Mapping[str, Any] = field(default_factory=lambda: MappingProxyType({}))
 
     @property
     def n_actions(self) -> int:
         return len(self.sensors) * len(self.motors)
+
+    @property
+    def pain_bound(self) -> float:
+        """The world's bound on P_p: the sum of the pains' caps (P_p never exceeds it)."""
+        return sum(self.pain_max)
 
     def action(self, sensor: int, motor: int) -> int:
         return sensor * len(self.motors) + motor
@@ -129,6 +136,7 @@ class World:
             pains=self.rules.pains,
             resources=self.rules.resources,
             pain_thresholds=tuple(self.scenario.pains[p].threshold for p in self.rules.pains),
+            pain_max=tuple(self.scenario.pains[p].max for p in self.rules.pains),
             steps=self.scenario.steps,
             params=MappingProxyType(dict(params or {})),
         )

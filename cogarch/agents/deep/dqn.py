@@ -24,8 +24,8 @@ from pydantic import Field
 
 from cogarch.agents.base import AgentParams
 from cogarch.agents.deep.torchutil import NetArch, OfflineAgent, require_rl, seeded
-from cogarch.gym.observation import RewardMode, step_reward
 from cogarch.events import EventSink, Reason, StepEvent
+from cogarch.rl import REWARD_HELP, RewardMode, reward
 from cogarch.world import Knowledge, Observation
 
 
@@ -54,9 +54,7 @@ class DQNParams(AgentParams):
     exploration_final_eps: float = Field(default=0.05, ge=0.0, le=1.0, description="Last epsilon.")
     max_grad_norm: float = Field(default=10.0, gt=0.0, description="Gradient clipping norm.")
     net_arch: NetArch = Field(default=(64, 64), description="Hidden layer sizes of the Q network.")
-    reward: RewardMode = Field(
-        default="level", description="As TD-FALCON: 1 - P_p, or 0.5 + half the drop of P_p."
-    )
+    reward: RewardMode = Field(default="level", description=REWARD_HELP)
     top_q: int = Field(default=5, ge=1, le=50, description="Candidates listed in trace events.")
 
 
@@ -131,7 +129,7 @@ class DQNAgent(OfflineAgent):
         p, m = self.params, self.model
         x = self._x if self._x is not None else self.layout.encode(before)
         x_next = self.layout.encode(after)
-        r = step_reward(before, after, p.reward)
+        r = reward(before, after, p.reward)
         epsilon = self.epsilon
         td = self._td_error(x, action, r, x_next) if self._emit is not None else None
         m.replay_buffer.add(

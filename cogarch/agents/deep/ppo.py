@@ -23,8 +23,8 @@ from pydantic import Field
 
 from cogarch.agents.base import AgentParams
 from cogarch.agents.deep.torchutil import NetArch, OfflineAgent, require_rl, seeded
-from cogarch.gym.observation import RewardMode, step_reward
 from cogarch.events import EventSink, Reason, StepEvent
+from cogarch.rl import REWARD_HELP, RewardMode, reward
 from cogarch.world import Knowledge, Observation
 
 
@@ -44,9 +44,7 @@ class PPOParams(AgentParams):
     max_grad_norm: float = Field(default=0.5, gt=0.0, description="Gradient clipping norm.")
     target_kl: float | None = Field(default=None, gt=0.0, description="Early-stop KL, or none.")
     net_arch: NetArch = Field(default=(64, 64), description="Hidden sizes, policy and value nets.")
-    reward: RewardMode = Field(
-        default="level", description="As TD-FALCON: 1 - P_p, or 0.5 + half the drop of P_p."
-    )
+    reward: RewardMode = Field(default="level", description=REWARD_HELP)
     top_q: int = Field(default=5, ge=1, le=50, description="Candidates listed in trace events.")
 
 
@@ -122,7 +120,7 @@ class PPOAgent(OfflineAgent):
         assert self._pending is not None
         x, value, log_prob, v, prob = self._pending
         self._pending = None
-        r = step_reward(before, after, p.reward)
+        r = reward(before, after, p.reward)
         buf = m.rollout_buffer
         buf.add(
             x[None],

@@ -20,7 +20,7 @@ from pydantic import BeforeValidator, Field
 
 from cogarch.errors import UsageError
 from cogarch.events import EventSink
-from cogarch.gym.observation import ObservationLayout
+from cogarch.rl import ObservationLayout
 from cogarch.world import Knowledge
 
 #: Hidden layer sizes of a deep agent's networks: 1 to 8 layers of 1 to 4,096 units (YAML lists

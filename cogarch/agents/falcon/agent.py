@@ -13,11 +13,11 @@ import numpy as np
 from cogarch.agents.falcon.encoding import reward_vector, state_vector
 from cogarch.agents.falcon.fusion_art import FusionART, Readout, StateTerms
 from cogarch.agents.falcon.params import FalconParams
-from cogarch.agents.reinforcement import (
+from cogarch.agents.reinforcement import VisibleActions
+from cogarch.rl import (
     EpsilonSchedule,
-    VisibleActions,
+    bounded_reward,
     epsilon_greedy,
-    reward,
     rl_event,
     top_candidates,
 )
@@ -79,6 +79,8 @@ class TDFalconAgent:
         self.steps = 0  # actions taken (epsilon follows them)
         self.schedule = EpsilonSchedule.of(p, horizon=knowledge.steps)
         self._valid = VisibleActions()
+        # the reward field holds [0, 1]: the shared reward scaled by the world's bound on P_p
+        self._bound = knowledge.pain_bound
         self._obs: Observation | None = None  # the observation _terms/_readout describe
         self._terms: StateTerms | None = None
         self._readout: Readout | None = None
@@ -106,7 +108,7 @@ class TDFalconAgent:
     def learn(self, before: Observation, action: int, after: Observation) -> None:
         p, net = self.params, self.net
         reason, shown = self._reason, self._shown  # of this step's decision
-        r = reward(before, after, p.reward)
+        r = bounded_reward(before, after, p.reward, bound=self._bound)
         st = self._state(before)
         st_next = net.state_terms(self.encode(after))
         actions_next = self._valid(after.visible)
@@ -150,7 +152,7 @@ class TDFalconAgent:
 
     def encode(self, obs: Observation) -> np.ndarray:
         """The state channel's input for ``obs`` (:func:`~.encoding.state_vector`)."""
-        return state_vector(obs)
+        return state_vector(obs, self._k.pain_max)
 
     # -- internals ------------------------------------------------------------------------------
 

@@ -1,27 +1,33 @@
 """Observation -> TD-FALCON input: complement-coded state, one-hot action, reward channel.
 
 State: each resource's availability in the scenario's fixed resource order (0.0 where not yet
-visible, as the observation gives it) followed by each primitive pain clipped to [0, 1], then
-the complement of all of them, (s, 1 - s). Actions are ids 0 .. |S| x |M| - 1, one-hot, never
-complement-coded; invisible ones are masked, so the action space grows without a restart.
-The readings and the reward are those every RL learner shares
-(:mod:`cogarch.agents.reinforcement`).
+visible, as the observation gives it) followed by each primitive pain divided by its ``max`` (in
+[0, 1] in every world, never clipped below the cap), then the complement of all of them,
+(s, 1 - s). Actions are ids 0 .. |S| x |M| - 1, one-hot, never complement-coded; invisible ones
+are masked, so the action space grows without a restart. The readings and the reward are those
+every RL learner shares (:mod:`cogarch.rl`); the reward field holds values in [0, 1], so the
+agent learns from the shared reward scaled by the world's bound (:func:`cogarch.rl.bounded_reward`).
 """
 
 from __future__ import annotations
 
+from collections.abc import Sequence
+
 import numpy as np
 
 from cogarch.agents.falcon.fusion_art import complement
-from cogarch.agents.reinforcement import readings, reward
-
-__all__ = ["reward", "reward_vector", "state_vector"]  # reward: the shared one, re-exported
+from cogarch.rl import readings
 from cogarch.world import Observation
 
+__all__ = ["reward_vector", "state_vector"]
 
-def state_vector(obs: Observation) -> np.ndarray:
-    """Complement-coded state of an observation: 2 x (resources + pains) values in [0, 1]."""
-    return complement(readings(obs))
+
+def state_vector(obs: Observation, pain_max: Sequence[float] | None = None) -> np.ndarray:
+    """Complement-coded state of an observation: 2 x (resources + pains) values in [0, 1].
+
+    ``pain_max``: the pains' caps (:attr:`~cogarch.world.Knowledge.pain_max`; None: 1 each).
+    """
+    return complement(readings(obs, pain_max))
 
 
 def reward_vector(q: float) -> np.ndarray:

@@ -2,8 +2,9 @@
 
 ``preset`` names a set of defaults; fields given explicitly override it. ``reference`` (the
 default) is the reference's network and its adaptation to a continuing task (targets in [0, 1],
-epsilon by run fraction); ``cogarch-0.1`` is cogarch 0.1's adaptation (unscaled reward with
-gamma 0.5, epsilon falling 0.0005 per step), kept so old results can be rerun.
+epsilon by run fraction); ``cogarch-0.1`` is cogarch 0.1's adaptation (unscaled target with
+gamma 0.5, epsilon falling 0.0005 per step, the reward 1 - P_p clipped to [0, 1]), kept so old
+results can be rerun.
 """
 
 from __future__ import annotations
@@ -13,7 +14,8 @@ from typing import TYPE_CHECKING, Any, Literal, TypeAlias
 from pydantic import Field, model_validator
 
 from cogarch.agents.base import AgentParams, triple
-from cogarch.agents.reinforcement import (
+from cogarch.agents.reinforcement import apply_preset
+from cogarch.rl import (
     EPSILON_FLOOR,
     EPSILON_START,
     EXPLORE_FRACTION,
@@ -21,7 +23,7 @@ from cogarch.agents.reinforcement import (
     EpsilonDecay,
     EpsilonMin,
     ExploreFraction,
-    apply_preset,
+    RewardMode,
 )
 
 #: Choice parameters must be positive: alpha_k + |w_jk| divides, and |w_jk| may be 0.
@@ -41,7 +43,12 @@ FalconPreset = Literal["reference", "cogarch-0.1"]
 #: Field values of each preset (fields not named keep their defaults).
 FALCON_PRESETS: dict[str, dict[str, Any]] = {
     "reference": {},
-    "cogarch-0.1": {"target": "unscaled", "discount": 0.5, "epsilon_decay": 0.0005},
+    "cogarch-0.1": {
+        "target": "unscaled",
+        "discount": 0.5,
+        "epsilon_decay": 0.0005,
+        "reward": "clipped",
+    },
 }
 
 
@@ -115,10 +122,11 @@ class FalconParams(AgentParams):
         "the reference's per-trial decrement applied per step).",
     )
     epsilon_min: EpsilonMin = EPSILON_FLOOR
-    reward: Literal["level", "change"] = Field(
+    reward: RewardMode = Field(
         default="level",
-        description="level: r = 1 - P_p after the step; change: r = 0.5 + (P_before - P_after)/2. "
-        "Both clipped to [0, 1].",
+        description="level: r = 1 - P_p / B after the step, B the sum of the pains' max (the "
+        "shared reward scaled into [0, 1]); change: r = 0.5 + (P_before - P_after) / (2 B); "
+        "clipped: 1 - P_p clipped to [0, 1] (cogarch 0.1).",
     )
     capacity: int = Field(
         default=9999, ge=1, le=MAX_CAPACITY, description="Most category nodes (reference: 9999)."

@@ -1,4 +1,4 @@
-"""The flat observation vector and the reward: what the deep learners and the Gymnasium env see.
+"""The flat observation vector: what the deep learners and the Gymnasium env see.
 
 The vector (float32), field by field, in this order:
 
@@ -8,33 +8,24 @@ The vector (float32), field by field, in this order:
 3. ``sensor:S`` for each sensor S: 1.0 if visible in the current stage, else 0.0;
 4. ``motor:M`` for each motor M: 1.0 if visible, else 0.0.
 
-Fields 1-2 are the state TD-FALCON and the Q-learner read (section 5 of the reference); 3-4 make
+Fields 1-2 are the readings TD-FALCON and the Q-learner see (section 5 of the reference; they
+divide each pain by its cap, :func:`cogarch.rl.readings`); 3-4 make
 the visible pairs, i.e. the action mask (every visible sensor with every visible motor), part of
 the state. The rule table is never in it.
 
-The reward is the one the RL agents learn from (``level``: r = 1 - P_p after the step, clipped to
-[0, 1]; ``change``: 0.5 + half the drop of P_p), defined once, in :func:`step_reward`.
+The vector is not clipped or normalised: pains run up to their caps, which the Gymnasium env's
+observation space states (:meth:`ObservationLayout.bounds`). The reward next to it is the shared
+one (:func:`cogarch.rl.reward`).
 """
 
 from __future__ import annotations
 
 from collections.abc import Sequence
 from dataclasses import dataclass, field
-from typing import Literal
 
 import numpy as np
 
-# The reward is the RL learners' shared signal; this import is its one use here and in agents.deep.
-from cogarch.agents.reinforcement import reward as _shared_reward
 from cogarch.world import Knowledge, Observation, Visibility
-
-RewardMode = Literal["level", "change"]
-
-
-
-def step_reward(before: Observation, after: Observation, mode: RewardMode = "level") -> float:
-    """The reward of one transition: the same signal TD-FALCON and Q learn from."""
-    return _shared_reward(before, after, mode)
 
 
 @dataclass(frozen=True)
@@ -83,3 +74,6 @@ class ObservationLayout:
         """The observation as a new float32 vector of :attr:`size` fields."""
         values = obs.availability + obs.pains + self._visible_flags(obs.visible)
         return np.array(values, dtype=np.float32)
+
+
+__all__ = ["ObservationLayout"]

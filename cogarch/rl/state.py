@@ -1,0 +1,115 @@
+"""What a reinforcement learner reads of an observation, and the tabular learners' state.
+
+- **Readings** (:func:`readings`): the availabilities in the scenario's resource order (0.0 where
+  a resource is not visible yet, each in [0, 1]) then each primitive pain divided by its ``max``
+  (so in [0, 1] in every world, never clipped below the world's cap). TD-FALCON's state field
+  complement-codes them.
+- **State encodings** (:class:`StateEncoding`): how ``q`` and ``dyna`` turn the readings into a
+  table key, a named choice their parameters declare (so a tuner can search it):
+
+  - ``bins``: equal-width bins per reading over [0, 1]; bin i holds [i / bins, (i + 1) / bins),
+    a reading of exactly 1 falls in the last bin;
+  - ``readings``: which readings make the state: ``all`` (default: availabilities and pains),
+    ``pains`` (the pains only: the state a learner of the pains alone sees) or ``availability``
+    (the availabilities only).
+
+  The key is the int16 bin indices' bytes. The default (5 bins, ``all``) is cogarch's encoding
+  since 0.1; in the paper's chains (one pain, ``max`` 1) it is the same key as before pains were
+  normalised, bit for bit.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+from typing import Annotated, Literal
+
+import numpy as np
+from pydantic import Field
+
+from cogarch.world import Knowledge, Observation
+
+StateReadings = Literal["all", "pains", "availability"]
+
+#: The parameter fields of a tabular state encoding, defined once (see :mod:`cogarch.rl.explore`
+#: for why these are annotated types, not a base class).
+Bins = Annotated[
+    int, Field(ge=1, le=1000, description="Bins per reading (each reading in [0, 1]).")
+]
+Readings = Annotated[
+    StateReadings,
+    Field(
+        description="Readings in the state: all (availabilities and pains / max), pains, or "
+        "availability."
+    ),
+]
+
+
+def _scale(pain_max: Sequence[float] | None) -> np.ndarray | None:
+    """The divisors of the pain readings, or None where every cap is 1 (nothing to divide)."""
+    if pain_max is None or all(m == 1.0 for m in pain_max):
+        return None
+    return np.array(pain_max, dtype=float)
+
+
+def readings(obs: Observation, pain_max: Sequence[float] | None = None) -> np.ndarray:
+    """Availabilities then primitive pains of ``obs``, each pain over its cap (float64, [0, 1]).
+
+    ``pain_max`` is the pains' caps (:attr:`~cogarch.world.Knowledge.pain_max`); None means 1 each.
+    """
+    x = np.array(obs.availability + obs.pains, dtype=float)
+    scale = _scale(pain_max)
+    if scale is not None:
+        x[len(obs.availability) :] /= scale
+    return x
+
+
+@dataclass(frozen=True)
+class StateEncoding:
+    """A tabular learner's state: which readings, binned how (see the module docstring)."""
+
+    bins: int = 5
+    readings: StateReadings = "all"
+    pain_max: tuple[float, ...] | None = None
+    _scale: np.ndarray | None = field(init=False, repr=False, compare=False)
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "_scale", _scale(self.pain_max))
+
+    @classmethod
+    def of(
+        cls, knowledge: Knowledge, *, bins: int, readings: StateReadings = "all"
+    ) -> StateEncoding:
+        """The encoding of a world with ``knowledge``'s pain caps."""
+        return cls(bins=bins, readings=readings, pain_max=knowledge.pain_max)
+
+    def key(self, obs: Observation) -> bytes:
+        """The discretised state of ``obs`` as bytes (the int16 bin index of each reading)."""
+        n_r = len(obs.availability)
+        if self.readings == "all":
+            x = np.array(obs.availability + obs.pains, dtype=float)
+            if self._scale is not None:
+                x[n_r:] /= self._scale
+        elif self.readings == "pains":
+            x = np.array(obs.pains, dtype=float)
+            if self._scale is not None:
+                x /= self._scale
+        else:
+            x = np.array(obs.availability, dtype=float)
+        x *= self.bins
+        return np.minimum(np.maximum(x, 0.0), self.bins - 1).astype(np.int16).tobytes()
+
+
+def state_key(
+    obs: Observation,
+    *,
+    bins: int,
+    readings: StateReadings = "all",
+    pain_max: Sequence[float] | None = None,
+) -> bytes:
+    """:meth:`StateEncoding.key` of a one-off encoding (learners build theirs once per run)."""
+    caps = None if pain_max is None else tuple(pain_max)
+    return StateEncoding(bins=bins, readings=readings, pain_max=caps).key(obs)
+
+
+__all__ = ["Bins", "Readings", "StateEncoding", "StateReadings", "readings", "state_key"]
