@@ -40,6 +40,36 @@ def test_direct_update_and_sweep_by_hand():
     assert m.queued == {}
 
 
+def test_sweeping_priority_weighs_the_change_by_the_transition_probability():
+    # Pair (0, 1) leads to state 1 half the time and to state 2 the other half: when V(1) rises
+    # by dV, its backup can change by at most gamma p(1 | 0, 1) dV = 0.5 * 0.5 * dV, not 0.5 dV.
+    m = SweepingModel(n_actions=2, discount=0.5, initial_q=0.0, theta=0.0)
+    for _ in range(3):
+        m.add_state(BOTH)
+    m.observe(0, 1, 0.0, 1)
+    m.observe(0, 1, 0.0, 2)
+    assert m.successors[1] == {1: 1, 2: 1} and m.queued == {}
+    m.observe(1, 0, 1.0, 2)  # Q(1, 0) = 1: V(1) rises by 1
+    assert m.v[1] == 1.0
+    assert m.queued == {1: 0.25}
+    # a threshold between gamma p dV and gamma dV keeps the pair out of the queue
+    t = SweepingModel(n_actions=2, discount=0.5, initial_q=0.0, theta=0.3)
+    for _ in range(3):
+        t.add_state(BOTH)
+    t.observe(0, 1, 0.0, 1)
+    t.observe(0, 1, 0.0, 2)
+    t.observe(1, 0, 1.0, 2)
+    assert t.queued == {}
+    # three of four visits to state 1: p = 3/4
+    m.observe(0, 1, 0.0, 1)
+    m.observe(0, 1, 0.0, 1)
+    m.plan(1000)
+    before = m.v[1]
+    m.observe(1, 0, 3.0, 2)  # Q(1, 0) = (1 + 3) / 2 = 2: V(1) rises by 1 again
+    assert m.v[1] - before == 1.0
+    assert m.queued[1] == 0.5 * 0.75 * 1.0
+
+
 def test_model_is_the_sample_average():
     m = two_states()
     m.observe(1, 0, 0.0, 1)  # V(1) stays 0 (Q10 = 0 + 0.5 * 0)
