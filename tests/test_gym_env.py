@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import warnings
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -16,6 +17,9 @@ from cogarch.gym import ENV_IDS, CogarchEnv, env_id  # noqa: E402
 from cogarch.rl import reward as shared_reward  # noqa: E402
 from cogarch.runner import agent_rng_pair, run  # noqa: E402
 from cogarch.scenario.builtin import BUILTIN, builtin_scenario, chain_scenario  # noqa: E402
+
+ROOT = Path(__file__).resolve().parent.parent
+TWO_PAINS = ROOT / "scenarios" / "two-pains.yaml"
 
 
 def test_every_builtin_chain_is_registered_in_both_modes():
@@ -32,6 +36,76 @@ def test_check_env_passes_without_a_warning(name):
         warnings.simplefilter("error")
         check_env(env.unwrapped)
     env.close()
+
+
+@pytest.mark.parametrize(
+    ("name", "kwargs"),
+    [
+        ("cogarch/paper-6-graded-v0", {}),
+        (cgym.PAPER_ID, {"levels": 7, "mode": "graded"}),
+        (cgym.SCENARIO_ID, {"scenario": str(TWO_PAINS), "mode": "normal"}),
+    ],
+)
+def test_check_env_of_gymnasium_make_itself_gives_no_warning(name, kwargs):
+    # Before: make wrapped the env (OrderEnforcing, PassiveEnvChecker) and check_env warned that
+    # the env "is different from the unwrapped version"; the ids now register no wrappers.
+    env = gym.make(name, **kwargs)
+    assert env is env.unwrapped and isinstance(env, CogarchEnv)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        check_env(env)
+    with pytest.raises(gym.error.ResetNeeded):
+        CogarchEnv("paper-6").step(0)  # the order the wrapper enforced, enforced by the env
+
+
+@pytest.mark.parametrize("mode", ["normal", "graded"])
+def test_any_chain_size_by_keyword_is_the_cogarch_run_of_that_chain(mode):
+    env = gym.make(cgym.PAPER_ID, levels=7, mode=mode)
+    assert env.unwrapped.scenario.name == "paper-7" and env.unwrapped.mode == mode
+    seed, steps = 3, 1_500
+    expected = run(chain_scenario(7), "random", mode=mode, steps=steps, seed=seed).pain
+    np.testing.assert_array_equal(random_loop(env.unwrapped, seed, steps), expected)
+    default = gym.make(cgym.PAPER_ID)
+    assert default.unwrapped.scenario.name == "paper-6"
+    assert default.unwrapped.mode == CogarchEnv("paper-6").mode  # the chain's own mode
+
+
+@pytest.mark.parametrize("levels", [0, 201, "7", 7.0, True])
+def test_a_chain_size_out_of_range_is_a_clear_error(levels):
+    with pytest.raises(ValueError, match="levels must be an int from 1 to 200"):
+        gym.make(cgym.PAPER_ID, levels=levels)
+
+
+def test_make_from_a_yaml_path(tmp_path):
+    env = gym.make(cgym.SCENARIO_ID, scenario=str(TWO_PAINS), mode="graded")
+    assert env.unwrapped.scenario.name == "two-pains"
+    direct = CogarchEnv(str(TWO_PAINS), mode="graded")
+    np.testing.assert_array_equal(env.reset(seed=2)[0], direct.reset(seed=2)[0])
+    for a in (0, 8, 3):
+        np.testing.assert_array_equal(env.step(a)[0], direct.step(a)[0])
+    # a file's agents block is checked only when the caller passes the agents' models
+    bad = tmp_path / "bad-agents.yaml"
+    bad.write_text(
+        TWO_PAINS.read_text(encoding="utf-8") + "agents:\n  q: {bins: 0}\n", encoding="utf-8"
+    )
+    CogarchEnv(str(bad))  # the env runs no agent
+    from cogarch.agents import parameter_models
+    from cogarch.errors import ScenarioError
+
+    with pytest.raises(ScenarioError, match="bins"):
+        gym.make(cgym.SCENARIO_ID, scenario=str(bad), agent_models=parameter_models)
+
+
+def test_the_info_keys_are_the_documented_ones():
+    env = CogarchEnv("paper-6", mode="graded")
+    _, info = env.reset(seed=1)
+    assert set(info) == {"step", "pain", "stage", "action_mask"}
+    _, _, _, _, info = env.step(0)
+    assert info["step"] == 1 and info["pain"] == env.observation.pain
+    assert info["stage"] == 0 and info["action_mask"].tolist() == env.action_masks().tolist()
+    docs = (ROOT / "docs" / "deep-rl.md").read_text(encoding="utf-8")
+    for key in info:
+        assert f"`info[\"{key}\"]`" in docs
 
 
 def random_loop(env: CogarchEnv, seed: int, steps: int) -> np.ndarray:
