@@ -6,8 +6,9 @@
 - Observation: the flat float32 vector of :class:`cogarch.rl.ObservationLayout` (availabilities,
   primitive pains, visible sensors, visible motors), the one the ``dqn`` and ``ppo`` agents see.
 - Reward: :func:`cogarch.rl.reward`, the signal Q, Dyna-Q, DQN and PPO learn from (``level``:
-  r = 1 - P_p after the step, unclipped, so the return is the step count minus the summed pain
-  that cogarch scores, in every world; ``clipped`` and ``change`` as in :mod:`cogarch.rl.rewards`).
+  r = 1 - P_p after the step, unclipped, so the undiscounted return over any span of steps is
+  its length minus the summed pain cogarch scores, in every world; ``clipped`` and ``change`` as
+  in :mod:`cogarch.rl.rewards`).
 - ``info`` (after ``reset`` and every ``step``): ``step`` (the world's step count), ``pain``
   (P_p, the sum of the primitive pains after the step: what cogarch scores), ``stage`` (the
   graded stage, 0 in normal mode) and ``action_mask`` (a copy of :meth:`CogarchEnv.action_masks`).

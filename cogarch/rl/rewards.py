@@ -4,9 +4,11 @@ The paper scores an agent by its primitive pain P_p, the sum of the primitive pa
 step, and the tables report its mean. The shared reward is an exact decreasing affine function of
 that score in every world:
 
-- ``level`` (default): r = 1 - P_p after the step, not clipped. A run's return is its step count
-  minus the summed P_p, so maximising the (undiscounted) return is minimising the scored mean pain,
-  whatever the pains' caps: with two pains of ``max`` 1, P_p reaches 2 and r reaches -1.
+- ``level`` (default): r = 1 - P_p after the step, not clipped. Over any span of T steps the
+  undiscounted return is T minus the span's summed P_p, T (1 - mean P_p), so a higher return over
+  a span (the whole run, its tail) is exactly a lower mean pain over it, whatever the pains' caps:
+  with two pains of ``max`` 1, P_p reaches 2 and r reaches -1. The learners maximise a discounted
+  return, so the signal ranks policies as the score does; it does not make a learner optimal.
 - ``clipped``: r = 1 - P_p clipped to [0, 1], cogarch 0.1's reward, kept for its presets
   (``q@cogarch-0.1``, ``falcon@cogarch-0.1``). Wherever P_p may exceed 1 it is 0 for every such
   step, so the learner is blind there; in the paper's chains (one pain, ``max`` 1) it equals
