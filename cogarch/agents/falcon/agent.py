@@ -4,6 +4,11 @@ Per step: read Q(s, a) for every visible action in one batched readout, act epsi
 then read Q(s', .) once (it gives the TD target and, patched with what learning changed, the
 next choice), compute Q_new with the bounded rule and let the network learn (s, a, Q_new).
 Options: SARSA, the unbounded rule with clipping, direct code access (one search per step).
+
+The reward is the shared one scaled by the world's bound on P_p (the sum of the pains' ``max``,
+``Knowledge.pain_bound``): r = 1 - P_p / B in [0, 1], the range fusion ART's reward field holds,
+still an exact decreasing affine function of the score (:func:`cogarch.rl.bounded_reward`; in
+the paper's chains B = 1 and r = 1 - P_p).
 """
 
 from __future__ import annotations
