@@ -222,3 +222,27 @@ def test_the_state_encoding_is_a_parameter_of_the_tabular_learners(agent):
     assert default["tail_pain"] == explicit["tail_pain"]
     pains_only = run(sc, agent, steps=1_500, seed=2, overrides={"readings": "pains"}).record
     assert pains_only["tail_pain"] != default["tail_pain"]
+
+
+def test_pain_bins_read_the_pains_in_their_own_bins():
+    world = World(chain_scenario(6))
+    k = world.knowledge()
+    coarse = StateEncoding.of(k, bins=2, pain_bins=5)
+    same = StateEncoding.of(k, bins=2, pain_bins=2)
+    assert same.key(world.reset(rng=np.random.default_rng(0))) == StateEncoding.of(
+        k, bins=2
+    ).key(world.reset(rng=np.random.default_rng(0)))
+    seen_pain_bins = set()
+    for _, _, after in random_transitions(world, 1_500, 6):
+        key = np.frombuffer(coarse.key(after), dtype=np.int16)
+        avail, pain = key[: len(k.resources)], key[len(k.resources) :]
+        assert (avail == np.frombuffer(same.key(after), dtype=np.int16)[: len(k.resources)]).all()
+        assert pain[0] == min(4, int(after.pains[0] * 5))
+        seen_pain_bins.add(int(pain[0]))
+    assert len(seen_pain_bins) > 2  # finer than the stocks' two bins
+    assert np.frombuffer(
+        StateEncoding.of(k, bins=2, readings="pains", pain_bins=5).key(after), dtype=np.int16
+    ).tolist() == [min(4, int(after.pains[0] * 5))]
+    assert agent_params("q", {"pain_bins": 5}).pain_bins == 5
+    with pytest.raises(Exception, match="pain_bins"):
+        agent_params("dyna", {"pain_bins": 0})

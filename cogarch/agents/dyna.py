@@ -40,6 +40,7 @@ from cogarch.rl import (
     EpsilonMin,
     EpsilonSchedule,
     ExploreFraction,
+    PainBins,
     Readings,
     RewardMode,
     StateEncoding,
@@ -57,6 +58,7 @@ class DynaParams(AgentParams):
 
     bins: Bins = 5
     readings: Readings = "all"
+    pain_bins: PainBins = None
     discount: float = Field(default=0.9, ge=0.0, lt=1.0, description="Discount gamma.")
     initial_q: float | None = Field(
         default=None,
@@ -212,7 +214,9 @@ class DynaAgent:
         self.steps = 0
         self.schedule = EpsilonSchedule.of(p, horizon=knowledge.steps)
         self._valid = VisibleActions()
-        self._state = StateEncoding.of(knowledge, bins=p.bins, readings=p.readings)
+        self._state = StateEncoding.of(
+            knowledge, bins=p.bins, readings=p.readings, pain_bins=p.pain_bins
+        )
         self._last: tuple[Observation, int] | None = None  # the observation last indexed
         self._reason: Reason = "explore"
         self._shown: tuple[tuple[str, float], ...] = ()

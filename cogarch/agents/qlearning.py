@@ -28,6 +28,7 @@ from cogarch.rl import (
     EpsilonMin,
     EpsilonSchedule,
     ExploreFraction,
+    PainBins,
     Readings,
     RewardMode,
     StateEncoding,
@@ -57,6 +58,7 @@ class QParams(AgentParams):
     )
     bins: Bins = 5
     readings: Readings = "all"
+    pain_bins: PainBins = None
     alpha: float = Field(default=0.5, gt=0.0, le=1.0, description="Learning rate.")
     discount: float = Field(default=0.9, ge=0.0, lt=1.0, description="Discount gamma.")
     initial_q: float | None = Field(
@@ -95,7 +97,9 @@ class QLearningAgent:
         self.steps = 0
         self.schedule = EpsilonSchedule.of(p, horizon=knowledge.steps)
         self._valid = VisibleActions()
-        self._state = StateEncoding.of(knowledge, bins=p.bins, readings=p.readings)
+        self._state = StateEncoding.of(
+            knowledge, bins=p.bins, readings=p.readings, pain_bins=p.pain_bins
+        )
         self._pending: int | None = None
         self._reason: Reason = "explore"
         self._shown: tuple[tuple[str, float], ...] = ()

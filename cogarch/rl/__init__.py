@@ -34,7 +34,15 @@ from cogarch.rl.explore import (
     greedy_index,
 )
 from cogarch.rl.observation import ObservationLayout
-from cogarch.rl.state import Bins, Readings, StateEncoding, StateReadings, readings, state_key
+from cogarch.rl.state import (
+    Bins,
+    PainBins,
+    Readings,
+    StateEncoding,
+    StateReadings,
+    readings,
+    state_key,
+)
 from cogarch.rl.rewards import REWARD_HELP, RewardMode, bounded_reward, reward
 
 __all__ = [
@@ -50,6 +58,7 @@ __all__ = [
     "ExploreFraction",
     "ExploreParams",
     "ObservationLayout",
+    "PainBins",
     "Readings",
     "RewardMode",
     "StateEncoding",

@@ -11,7 +11,9 @@
     a reading of exactly 1 falls in the last bin;
   - ``readings``: which readings make the state: ``all`` (default: availabilities and pains),
     ``pains`` (the pains only: the state a learner of the pains alone sees) or ``availability``
-    (the availabilities only).
+    (the availabilities only);
+  - ``pain_bins``: the pains' own number of bins (default: ``bins``), so availabilities can be
+    read coarsely and pains finely, or the other way round.
 
   The key is the int16 bin indices' bytes. The default (5 bins, ``all``) is cogarch's encoding
   since 0.1; in the paper's chains (one pain, ``max`` 1) it is the same key as before pains were
@@ -35,6 +37,10 @@ StateReadings = Literal["all", "pains", "availability"]
 #: for why these are annotated types, not a base class).
 Bins = Annotated[
     int, Field(ge=1, le=1000, description="Bins per reading (each reading in [0, 1]).")
+]
+PainBins = Annotated[
+    int | None,
+    Field(ge=1, le=1000, description="Bins per pain reading; default: bins."),
 ]
 Readings = Annotated[
     StateReadings,
@@ -71,6 +77,7 @@ class StateEncoding:
     bins: int = 5
     readings: StateReadings = "all"
     pain_max: tuple[float, ...] | None = None
+    pain_bins: int | None = None
     _scale: np.ndarray | None = field(init=False, repr=False, compare=False)
 
     def __post_init__(self) -> None:
@@ -78,26 +85,42 @@ class StateEncoding:
 
     @classmethod
     def of(
-        cls, knowledge: Knowledge, *, bins: int, readings: StateReadings = "all"
+        cls,
+        knowledge: Knowledge,
+        *,
+        bins: int,
+        readings: StateReadings = "all",
+        pain_bins: int | None = None,
     ) -> StateEncoding:
         """The encoding of a world with ``knowledge``'s pain caps."""
-        return cls(bins=bins, readings=readings, pain_max=knowledge.pain_max)
+        return cls(
+            bins=bins, readings=readings, pain_max=knowledge.pain_max, pain_bins=pain_bins
+        )
 
     def key(self, obs: Observation) -> bytes:
         """The discretised state of ``obs`` as bytes (the int16 bin index of each reading)."""
         n_r = len(obs.availability)
+        bins = self.bins
         if self.readings == "all":
             x = np.array(obs.availability + obs.pains, dtype=float)
             if self._scale is not None:
                 x[n_r:] /= self._scale
+            pb = self.pain_bins
+            if pb is not None and pb != bins:  # the pains in their own number of bins
+                x[:n_r] *= bins
+                x[n_r:] *= pb
+                x[:n_r] = np.minimum(np.maximum(x[:n_r], 0.0), bins - 1)
+                x[n_r:] = np.minimum(np.maximum(x[n_r:], 0.0), pb - 1)
+                return x.astype(np.int16).tobytes()
         elif self.readings == "pains":
             x = np.array(obs.pains, dtype=float)
             if self._scale is not None:
                 x /= self._scale
+            bins = self.bins if self.pain_bins is None else self.pain_bins
         else:
             x = np.array(obs.availability, dtype=float)
-        x *= self.bins
-        return np.minimum(np.maximum(x, 0.0), self.bins - 1).astype(np.int16).tobytes()
+        x *= bins
+        return np.minimum(np.maximum(x, 0.0), bins - 1).astype(np.int16).tobytes()
 
 
 def state_key(
@@ -112,4 +135,12 @@ def state_key(
     return StateEncoding(bins=bins, readings=readings, pain_max=caps).key(obs)
 
 
-__all__ = ["Bins", "Readings", "StateEncoding", "StateReadings", "readings", "state_key"]
+__all__ = [
+    "Bins",
+    "PainBins",
+    "Readings",
+    "StateEncoding",
+    "StateReadings",
+    "readings",
+    "state_key",
+]
