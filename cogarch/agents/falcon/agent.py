@@ -4,6 +4,11 @@ Per step: read Q(s, a) for every visible action in one batched readout, act epsi
 then read Q(s', .) once (it gives the TD target and, patched with what learning changed, the
 next choice), compute Q_new with the bounded rule and let the network learn (s, a, Q_new).
 Options: SARSA, the unbounded rule with clipping, direct code access (one search per step).
+
+The reward is the shared one scaled by the world's bound on P_p (the sum of the pains' ``max``,
+``Knowledge.pain_bound``): r = 1 - P_p / B in [0, 1], the range fusion ART's reward field holds,
+still an exact decreasing affine function of the score (:func:`cogarch.rl.bounded_reward`; in
+the paper's chains B = 1 and r = 1 - P_p).
 """
 
 from __future__ import annotations
@@ -13,11 +18,11 @@ import numpy as np
 from cogarch.agents.falcon.encoding import reward_vector, state_vector
 from cogarch.agents.falcon.fusion_art import FusionART, Readout, StateTerms
 from cogarch.agents.falcon.params import FalconParams
-from cogarch.agents.reinforcement import (
+from cogarch.agents.reinforcement import VisibleActions
+from cogarch.rl import (
     EpsilonSchedule,
-    VisibleActions,
+    bounded_reward,
     epsilon_greedy,
-    reward,
     rl_event,
     top_candidates,
 )
@@ -79,6 +84,8 @@ class TDFalconAgent:
         self.steps = 0  # actions taken (epsilon follows them)
         self.schedule = EpsilonSchedule.of(p, horizon=knowledge.steps)
         self._valid = VisibleActions()
+        # the reward field holds [0, 1]: the shared reward scaled by the world's bound on P_p
+        self._bound = knowledge.pain_bound
         self._obs: Observation | None = None  # the observation _terms/_readout describe
         self._terms: StateTerms | None = None
         self._readout: Readout | None = None
@@ -106,7 +113,7 @@ class TDFalconAgent:
     def learn(self, before: Observation, action: int, after: Observation) -> None:
         p, net = self.params, self.net
         reason, shown = self._reason, self._shown  # of this step's decision
-        r = reward(before, after, p.reward)
+        r = bounded_reward(before, after, p.reward, bound=self._bound)
         st = self._state(before)
         st_next = net.state_terms(self.encode(after))
         actions_next = self._valid(after.visible)
@@ -150,7 +157,7 @@ class TDFalconAgent:
 
     def encode(self, obs: Observation) -> np.ndarray:
         """The state channel's input for ``obs`` (:func:`~.encoding.state_vector`)."""
-        return state_vector(obs)
+        return state_vector(obs, self._k.pain_max)
 
     # -- internals ------------------------------------------------------------------------------
 
