@@ -2,11 +2,11 @@
 
 from __future__ import annotations
 
-import importlib.util
 from pathlib import Path
 
 import pytest
 
+from cogarch.paper import shipped
 from cogarch.scenario import Scenario, load_scenario
 from cogarch.scenario.builtin import BUILTIN, builtin_scenario, chain_scenario, resolve_scenario
 from cogarch.scenario.render import render_scenario
@@ -15,17 +15,8 @@ from cogarch.world import World
 ROOT = Path(__file__).resolve().parent.parent
 
 
-def _make_scenarios():
-    spec = importlib.util.spec_from_file_location(
-        "make_scenarios", ROOT / "tools/make_scenarios.py"
-    )
-    mod = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(mod)
-    return mod
-
-
 def test_shipped_files_are_current():
-    for rel, text in _make_scenarios().expected_files().items():
+    for rel, text in shipped.scenario_files().items():
         assert (ROOT / rel).read_text(encoding="utf-8") == text, (
             f"{rel} is stale: run python tools/make_scenarios.py"
         )
