@@ -12,7 +12,7 @@ from rich.table import Table
 
 from cogarch.cli import tables
 from cogarch.cli.common import check_writable, console, flags, print_note, warn_scenario
-from cogarch.cli.main import app
+from cogarch.cli.app import command_app
 from cogarch.cli.options import (
     backend_from_flags,
     backend_option,
@@ -31,6 +31,9 @@ from cogarch.cli.options import (
 )
 from cogarch.errors import UsageError
 from cogarch.text import escape_controls
+
+#: This module's commands, mounted lazily on the root (see cogarch.cli.app).
+app = command_app()
 
 #: Points of the text curve table.
 CHECKPOINTS = 8

@@ -12,7 +12,10 @@ from rich.tree import Tree
 
 from cogarch.cli import tables
 from cogarch.cli.common import check_writable, console, err_console, flags
-from cogarch.cli.main import app
+from cogarch.cli.app import command_app
+
+#: This module's commands, mounted lazily on the root (see cogarch.cli.app).
+app = command_app()
 
 graph_app = typer.Typer(
     help="Read, check and convert concept graphs (.json, .graphml, .gexf; export also .dot, .mmd).",

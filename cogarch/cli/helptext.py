@@ -3,7 +3,8 @@
 typer tags every option with its Python type (``--quiet -q <bool>``, ``--steps <int>``) and
 writes arguments as ``{FILE...}...`` or ``[[SWEEP.yaml]]``. :func:`tidy_help` walks the built
 click command once, before it runs, and gives every option taking a value a metavar named after
-the option and every argument the usual click spelling.
+the option and every argument the usual click spelling, and every subcommand its whole first
+sentence as its one-line help (click's own cuts it with "..." to fit 80 columns).
 """
 
 from __future__ import annotations
@@ -60,8 +61,22 @@ def tidy_help(command: Any) -> None:
             _set(param, "_rich_display_name", lambda shown=shown: shown)
             _set(param, "display_type_rich", lambda ctx: None)
             _set(param, "make_metavar", lambda *args, usage=usage: usage)
-    for sub in getattr(command, "commands", {}).values():
+    subs = getattr(command, "commands", None)
+    if subs is None:
+        return
+    # A lazy mapping (the root's) walks only what it has built: the rest is tidied on load.
+    for sub in subs.loaded() if hasattr(subs, "loaded") else subs.values():
+        if not sub.short_help and sub.help:
+            # click cuts a derived one-line help with "..." at 80 columns: give it whole.
+            sub.short_help = summary(sub.help)
         tidy_help(sub)
+
+
+def summary(text: str) -> str:
+    """The one-line help of a command: the first sentence of its help, on one line."""
+    first = " ".join(text.split("\n\n", 1)[0].split())
+    end = first.find(". ")
+    return first if end < 0 else first[: end + 1]
 
 
 def _set(obj: Any, name: str, value: Any) -> None:

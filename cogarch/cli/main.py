@@ -1,4 +1,4 @@
-"""Entry point: builds the typer app from the command modules and maps errors to exit 2."""
+"""Entry point: runs the root command (:mod:`cogarch.cli.app`) and maps errors to exit 2."""
 
 from __future__ import annotations
 
@@ -7,44 +7,8 @@ import sys
 
 import typer
 
+from cogarch.cli.app import app
 from cogarch.errors import CogarchError
-from cogarch.files import remove_pending_temporaries
-
-app = typer.Typer(
-    name="cogarch",
-    help="Motivated-learning cognitive agents: run, trace, compare and export concept graphs.",
-    add_completion=False,
-    no_args_is_help=True,
-    pretty_exceptions_enable=False,
-    # Plain click help: no boxes (they wrap at the terminal's width and cut nothing a user can
-    # paste), no "<bool>"/"<str>" type tags after every flag.
-    rich_markup_mode=None,
-)
-
-
-def _version(value: bool) -> None:
-    if value:
-        from cogarch import __version__
-
-        typer.echo(f"cogarch {__version__}")
-        raise typer.Exit()
-
-
-@app.callback()
-def _root(
-    version: bool = typer.Option(
-        False, "--version", callback=_version, is_eager=True, help="Print the version and exit."
-    ),
-) -> None:
-    """Motivated-learning cognitive agents: run, trace, compare and export concept graphs."""
-
-
-def _register() -> None:
-    # Each module adds its commands to ``app``; keep one line per command module.
-    from cogarch.cli import run_cmd, scenario_cmd  # noqa: F401
-    from cogarch.cli import compare_cmd, reproduce_cmd, sweep_cmd  # noqa: F401
-    from cogarch.cli import graph_cmd, trace_cmd  # noqa: F401
-
 
 class Terminated(BaseException):
     """SIGTERM or SIGHUP, raised in the main thread so cleanup runs as for Ctrl-C."""
@@ -115,7 +79,6 @@ def main() -> None:
         if sig is not None:
             signal.signal(sig, _terminate)
     sys.unraisablehook = _quiet_unraisable
-    _register()
     from cogarch.cli.helptext import tidy_help
 
     command = typer.main.get_command(app)
@@ -131,9 +94,19 @@ def main() -> None:
         )
         sys.exit(2)
     except KeyboardInterrupt:
-        remove_pending_temporaries()
+        _remove_pending_temporaries()
         sys.exit(130)
     except Terminated as exc:
         _stop_reraising()
-        remove_pending_temporaries()
+        _remove_pending_temporaries()
         sys.exit(128 + exc.signum)
+
+
+def _remove_pending_temporaries() -> None:
+    """Remove half-written files; none can be pending unless :mod:`cogarch.files` was loaded.
+
+    Looked up, not imported: ``--version`` and ``--help`` load no file code (nor pydantic_core).
+    """
+    files = sys.modules.get("cogarch.files")
+    if files is not None:
+        files.remove_pending_temporaries()

@@ -8,7 +8,7 @@ from typing import TYPE_CHECKING
 import typer
 
 from cogarch.cli.common import console, err_console
-from cogarch.cli.main import app
+from cogarch.cli.app import command_app
 from cogarch.cli.options import (
     backend_from_flags,
     backend_option,
@@ -23,6 +23,9 @@ from cogarch.errors import UsageError
 
 if TYPE_CHECKING:
     from cogarch.world.rules import RuleTable
+
+#: This module's commands, mounted lazily on the root (see cogarch.cli.app).
+app = command_app()
 
 
 def remove_sweep_files(folder: Path) -> None:
@@ -80,10 +83,10 @@ def _check_installed(names: list[str], rules: RuleTable) -> None:
         except UsageError as exc:
             missing[name] = exc
     if missing:
-        name, exc = next(iter(missing.items()))
+        name, problem = next(iter(missing.items()))
         rest = ",".join(n for n in names if n not in missing) or "falcon"
         raise UsageError(
-            f"--rl-agents {name}: cannot run here ({exc}); install it or leave it out, "
+            f"--rl-agents {name}: cannot run here ({problem}); install it or leave it out, "
             f"e.g. --rl-agents {rest}"
         )
 

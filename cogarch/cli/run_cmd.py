@@ -20,7 +20,7 @@ from cogarch.cli.common import (
 )
 from cogarch.cli.options import mode_option, parse_sets, set_option
 from cogarch.files import write_json_atomic
-from cogarch.cli.main import app
+from cogarch.cli.app import command_app
 from cogarch.errors import UsageError
 from cogarch.scenario.model import MAX_STEPS
 from cogarch.text import escape_controls
@@ -28,6 +28,9 @@ from cogarch.text import escape_controls
 if TYPE_CHECKING:
     from cogarch.runner import Checkpoints
     from cogarch.runspec import RunSpec
+
+#: This module's commands, mounted lazily on the root (see cogarch.cli.app).
+app = command_app()
 
 #: Runs shorter than this finish too fast for a progress bar to help.
 PROGRESS_MIN_STEPS = 20_000

@@ -7,9 +7,12 @@ import json
 import typer
 
 from cogarch.cli.common import console, err_console, warn_scenario
-from cogarch.cli.main import app
+from cogarch.cli.app import command_app
 from cogarch.errors import ScenarioError
 from cogarch.text import clip, escape_controls
+
+#: This module's commands, mounted lazily on the root (see cogarch.cli.app).
+app = command_app()
 
 
 @app.command()

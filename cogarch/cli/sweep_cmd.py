@@ -25,8 +25,11 @@ from cogarch.cli.options import (
     split_names,
     workers_option,
 )
-from cogarch.cli.main import app
+from cogarch.cli.app import command_app
 from cogarch.errors import UsageError
+
+#: This module's commands, mounted lazily on the root (see cogarch.cli.app).
+app = command_app()
 
 
 def summary_table(records: list[dict[str, Any]], title: str) -> Table:

@@ -7,7 +7,10 @@ from pathlib import Path
 import typer
 
 from cogarch.cli.common import console
-from cogarch.cli.main import app
+from cogarch.cli.app import command_app
+
+#: This module's commands, mounted lazily on the root (see cogarch.cli.app).
+app = command_app()
 
 trace_app = typer.Typer(
     help="Read saved reasoning traces (cogarch run --trace-file).", no_args_is_help=True
