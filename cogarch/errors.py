@@ -8,7 +8,14 @@ from cogarch.text import clip, escape_controls
 
 
 class CogarchError(Exception):
-    """Base class of every error the CLI reports as bad input (exit status 2)."""
+    """Base class of every error the CLI reports in one line, without a traceback.
+
+    Most are bad input (exit status 2); a subclass whose cause is not the input sets its own
+    :attr:`exit_status` (a sweep whose run failed on a worker exits 1).
+    """
+
+    #: What ``cogarch`` exits with when this error stops a command.
+    exit_status: int = 2
 
 
 @dataclass(frozen=True, slots=True)

@@ -216,7 +216,7 @@ def test_cli_sweep_from_file_then_resume(tmp_path, capsys):
     [
         (["--levels", "3", "--agents", "oracle,nobody"], "--agents: unknown agent 'nobody'"),
         (["--levels", "3", "--agents", "oracle", "--seed-list", ","], "--seed-list: empty list"),
-        (["--levels", "3", "--agents", "oracle", "--seeds", "0"], "--seeds: a seed count must be"),
+        (["--levels", "3", "--agents", "oracle", "--seeds", "0"], "--seeds 0: expected 1 to"),
         (["--levels", "x", "--agents", "oracle"], "--levels 'x': expected integers"),
         (["--levels", ",", "--agents", "oracle"], "--levels: empty list"),
         (["--levels", "3", "--agents", "oracle", "--modes", "sideways"], "--modes"),

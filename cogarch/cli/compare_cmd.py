@@ -16,20 +16,23 @@ from cogarch.cli.app import command_app
 from cogarch.cli.options import (
     backend_from_flags,
     backend_option,
+    base_seed_option,
     connect_timeout_option,
     fmt_stat,
     has_graph,
     mode_option,
     parse_sets,
     progress_bar,
+    quiet_option,
     scheduler_option,
     seed_list_option,
+    seeds_from_flags,
+    seeds_option,
     set_option,
-    split_ints,
     split_names,
+    steps_option,
     workers_option,
 )
-from cogarch.errors import UsageError
 from cogarch.text import escape_controls
 
 #: This module's commands, mounted lazily on the root (see cogarch.cli.app).
@@ -95,11 +98,11 @@ def curve_table(cmp: Any) -> Table:
 def compare(
     scenario: str = typer.Argument(..., help="Scenario file or built-in name (paper-6, ...)."),
     agents: str = typer.Option("ml,falcon", "--agents", help="Agents, first is the reference."),
-    seeds: int | None = typer.Option(None, "--seeds", help="Number of seeds (default 5)."),
+    seeds: int | None = seeds_option(help="Number of seeds (default 5)."),
     seed_list: str | None = seed_list_option(),
-    base_seed: int = typer.Option(0, "--base-seed", help="Root of the derived seeds."),
+    base_seed: int = base_seed_option(),
     mode: str | None = mode_option(),
-    steps: int | None = typer.Option(None, "--steps", help="Steps per run (default: the file's)."),
+    steps: int | None = steps_option(help="Steps per run (default: the file's)."),
     plot: Path | None = typer.Option(None, "--plot", help="Write the curves as a PNG here."),
     out: Path | None = typer.Option(
         None, "--out", "-o", help="Keep run files, summary and manifest in this folder (resumable)."
@@ -109,28 +112,20 @@ def compare(
     scheduler: str | None = scheduler_option(),
     connect_timeout: float = connect_timeout_option(),
     set_values: list[str] | None = set_option(),
-    quiet: bool = typer.Option(False, "--quiet", "-q", help="No progress bar, no tables."),
+    quiet: bool = quiet_option(help="No progress bar, no tables."),
 ) -> None:
     """Compare agents on one scenario over seeds: curves with spread, ratio curve, a table."""
     from cogarch.agents import AgentSpec
     from cogarch.experiments.compare import compare as run_compare
-    from cogarch.experiments.sweep import SweepError
-    from cogarch.experiments.sweepfile import MAX_SEEDS
     from cogarch.cli.common import agent_models
     from cogarch.scenario.builtin import resolve_scenario
-    from cogarch.scenario.model import SEED_BITS, check_mode, check_steps, seed_in_range
+    from cogarch.scenario.model import check_mode, check_steps
 
     names = split_names(agents, "--agents") or []
     with flags(agent="--agents"):
         plain = [AgentSpec.parse(name).name for name in names]
     chosen_mode = None if mode is None else check_mode(mode)
-    if seeds is not None and seed_list is not None:
-        raise UsageError("give --seeds (a count) or --seed-list, not both")
-    if seeds is not None and not 1 <= seeds <= MAX_SEEDS:
-        raise UsageError(f"--seeds {seeds}: expected 1 to {MAX_SEEDS:,}")
-    explicit = split_ints(seed_list, "--seed-list")
-    if explicit is not None and not all(seed_in_range(s) for s in explicit):
-        raise UsageError(f"--seed-list: seeds must be 0 to 2**{SEED_BITS} - 1")
+    chosen_seeds = seeds_from_flags(seeds, seed_list)
     if steps is not None:
         check_steps(steps)
     overrides = parse_sets(set_values, plain)
@@ -142,28 +137,22 @@ def compare(
     be = backend_from_flags(backend, workers, scheduler, connect_timeout)
     sc = resolve_scenario(scenario, agent_models=agent_models)
     warn_scenario(sc, escape_controls(scenario))
-    seed_arg: int | list[int] = explicit if explicit is not None else (seeds or 5)
+    seed_arg: int | list[int] = 5 if chosen_seeds is None else chosen_seeds
     total = len(names) * (len(seed_arg) if isinstance(seed_arg, list) else seed_arg)
     with progress_bar(total, f"compare on {sc.name}", quiet=quiet) as on_result:
-        try:
-            cmp = run_compare(
-                sc,
-                agents=names,
-                seeds=seed_arg,
-                base_seed=base_seed,
-                mode=chosen_mode,
-                steps=steps,
-                backend=be,
-                out_dir=out,
-                on_result=on_result,
-                on_note=print_note,
-                overrides=overrides,
-            )
-        except SweepError as exc:
-            from cogarch.cli.common import err_console
-
-            err_console.print(f"error: {exc}", markup=False, highlight=False, soft_wrap=True)
-            raise typer.Exit(1) from None
+        cmp = run_compare(
+            sc,
+            agents=names,
+            seeds=seed_arg,
+            base_seed=base_seed,
+            mode=chosen_mode,
+            steps=steps,
+            backend=be,
+            out_dir=out,
+            on_result=on_result,
+            on_note=print_note,
+            overrides=overrides,
+        )
     if plot is not None:
         from cogarch.experiments.plots import comparison
 

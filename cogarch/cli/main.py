@@ -92,7 +92,7 @@ def main() -> None:
         err_console.print(
             f"error: {escape_controls(message(exc))}", markup=False, highlight=False, soft_wrap=True
         )
-        sys.exit(2)
+        sys.exit(exc.exit_status)
     except KeyboardInterrupt:
         _remove_pending_temporaries()
         sys.exit(130)

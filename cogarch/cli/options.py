@@ -53,6 +53,28 @@ def seed_list_option() -> Any:
     return typer.Option(None, "--seed-list", help="Explicit seeds, e.g. 1,2,3.")
 
 
+def seeds_option(default: int | None = None, *, help: str = "Number of seeds.") -> Any:
+    """``--seeds K``: how many seeds, derived from ``--base-seed``."""
+    return typer.Option(default, "--seeds", help=help)
+
+
+def base_seed_option(
+    default: int | None = 0, *, help: str = "Root of the derived seeds."
+) -> Any:
+    """``--base-seed S``: the root the seeds of ``--seeds`` are derived from."""
+    return typer.Option(default, "--base-seed", help=help)
+
+
+def steps_option(*, help: str = "Steps per run (default: each scenario's).") -> Any:
+    """``--steps N``, defaulting to the scenario's own."""
+    return typer.Option(None, "--steps", help=help)
+
+
+def quiet_option(*, help: str = "No progress bar, no table.") -> Any:
+    """``--quiet/-q``: print nothing but errors and the closing lines."""
+    return typer.Option(False, "--quiet", "-q", help=help)
+
+
 def split_names(value: str | None, flag: str) -> list[str] | None:
     """``"ml,falcon"`` -> ``["ml", "falcon"]``; None stays None; an empty list is an error."""
     if value is None:
@@ -71,6 +93,21 @@ def split_ints(value: str | None, flag: str) -> list[int] | None:
         return [int(v) for v in names]
     except ValueError:
         raise UsageError(f"{flag} {value!r}: expected integers separated by commas") from None
+
+
+def seeds_from_flags(seeds: int | None, seed_list: str | None) -> int | list[int] | None:
+    """The seeds ``--seeds K`` or ``--seed-list A,B,...`` ask for (not both), checked against
+    the library's limits; None when neither flag is given."""
+    from cogarch.scenario.model import SEED_BITS, check_seed_count, seed_in_range
+
+    if seeds is not None and seed_list is not None:
+        raise UsageError("give --seeds (a count) or --seed-list, not both")
+    if seeds is not None:
+        return check_seed_count(seeds)
+    explicit = split_ints(seed_list, "--seed-list")
+    if explicit is not None and not all(seed_in_range(s) for s in explicit):
+        raise UsageError(f"--seed-list: seeds must be 0 to 2**{SEED_BITS} - 1")
+    return explicit
 
 
 def backend_from_flags(

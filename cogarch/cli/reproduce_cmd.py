@@ -7,16 +7,20 @@ from typing import TYPE_CHECKING
 
 import typer
 
-from cogarch.cli.common import console, err_console
+from cogarch.cli.common import console
 from cogarch.cli.app import command_app
 from cogarch.cli.options import (
     backend_from_flags,
     backend_option,
+    base_seed_option,
     connect_timeout_option,
     progress_bar,
+    quiet_option,
     scheduler_option,
+    seeds_option,
     split_ints,
     split_names,
+    steps_option,
     workers_option,
 )
 from cogarch.errors import UsageError
@@ -93,14 +97,12 @@ def _check_installed(names: list[str], rules: RuleTable) -> None:
 
 @app.command()
 def reproduce(
-    seeds: int = typer.Option(
-        5, "--seeds", help="Seeds per (level, mode, agent); more seeds reuse the runs made."
+    seeds: int = seeds_option(
+        5, help="Seeds per (level, mode, agent); more seeds reuse the runs made."
     ),
-    base_seed: int = typer.Option(0, "--base-seed", help="Root of the derived seeds."),
+    base_seed: int = base_seed_option(),
     levels: str | None = typer.Option(None, "--levels", help="Chain sizes (default 6,10,14,18)."),
-    steps: int | None = typer.Option(
-        None, "--steps", help="Steps per run (default: each scenario's)."
-    ),
+    steps: int | None = steps_option(),
     baseline: str | None = typer.Option(
         None, "--baseline", help="The RL agent drawn in Figs. 3-4 (put first of --rl-agents)."
     ),
@@ -132,24 +134,22 @@ def reproduce(
     scheduler: str | None = scheduler_option(),
     connect_timeout: float = connect_timeout_option(),
     fresh: bool = typer.Option(False, "--fresh", help="Delete earlier run files in --work first."),
-    quiet: bool = typer.Option(False, "--quiet", "-q", help="No progress bar."),
+    quiet: bool = quiet_option(help="No progress bar."),
 ) -> None:
     """Run the reproduction, write docs/results.md's tables and docs/figures/*.png."""
     from cogarch.agents import agent_entry
-    from cogarch.scenario.model import check_seed, check_steps
+    from cogarch.scenario.model import MAX_LEVELS, check_seed, check_seed_count, check_steps
     from cogarch.experiments import report
     from cogarch.experiments import reproduce as rp
     from cogarch.experiments.plots import new_figure
-    from cogarch.experiments.sweep import SweepError
 
-    if not 1 <= seeds <= 1000:
-        raise UsageError(f"--seeds {seeds}: expected 1 to 1,000")
+    check_seed_count(seeds)
     if steps is not None:
         check_steps(steps)
     check_seed(base_seed, field="base_seed")
     chosen = tuple(split_ints(levels, "--levels") or rp.LEVELS)
-    if any(not 1 <= n <= 200 for n in chosen) or len(set(chosen)) != len(chosen):
-        raise UsageError(f"--levels {levels}: expected distinct sizes from 1 to 200")
+    if any(not 1 <= n <= MAX_LEVELS for n in chosen) or len(set(chosen)) != len(chosen):
+        raise UsageError(f"--levels {levels}: expected distinct sizes from 1 to {MAX_LEVELS}")
     from cogarch.agents import AgentSpec
     from cogarch.errors import FieldError
     from cogarch.scenario.builtin import chain_scenario
@@ -175,14 +175,16 @@ def reproduce(
         steps=steps,
         rl_agents=tuple(dict.fromkeys(names)),
         exact_levels=_sizes(exact_levels, "--exact-levels", rp.EXACT, top=4),
-        surface_levels=_sizes(surface_levels, "--surface-levels", rp.SURFACE_LEVELS, top=200),
+        surface_levels=_sizes(
+            surface_levels, "--surface-levels", rp.SURFACE_LEVELS, top=MAX_LEVELS
+        ),
         surface_intervals=_sizes(
             surface_intervals, "--surface-intervals", rp.SURFACE_INTERVALS, top=100_000, empty=False
         ),
         surface_seeds=_sizes(surface_seeds, "--surface-seeds", rp.SURFACE_SEEDS, top=2**62, low=0,
                              empty=False),
         distractor_levels=_sizes(
-            distractor_levels, "--distractor-levels", rp.DISTRACTOR_LEVELS, top=200
+            distractor_levels, "--distractor-levels", rp.DISTRACTOR_LEVELS, top=MAX_LEVELS
         ),
     )
     _check_installed(list(dict.fromkeys(names)), rules)
@@ -200,11 +202,7 @@ def reproduce(
                 remove_sweep_files(folder)
     total = setup.total_runs()
     with progress_bar(total, "reproduce", quiet=quiet) as on_result:
-        try:
-            rep = rp.run_reproduction(setup, work_dir=work, backend=be, on_result=on_result)
-        except SweepError as exc:
-            err_console.print(f"error: {exc}", markup=False, highlight=False, soft_wrap=True)
-            raise typer.Exit(1) from None
+        rep = rp.run_reproduction(setup, work_dir=work, backend=be, on_result=on_result)
     paths = report.write_figures(rep, docs / "figures")
     report.update_results(docs / "results.md", report.generated_section(rep, docs=docs))
     console.print(

@@ -18,7 +18,7 @@ from cogarch.cli.common import (
     err_console,
     warn_scenario,
 )
-from cogarch.cli.options import mode_option, parse_sets, set_option
+from cogarch.cli.options import mode_option, parse_sets, quiet_option, set_option, steps_option
 from cogarch.files import write_json_atomic
 from cogarch.cli.app import command_app
 from cogarch.errors import UsageError
@@ -71,10 +71,10 @@ def run(
         "ml", "--agent", "-a", help="Agent: ml, falcon, q, oracle, random (NAME@PRESET: a preset)."
     ),
     mode: str | None = mode_option(),
-    steps: int | None = typer.Option(None, "--steps", help="Steps to run (default: the file's)."),
+    steps: int | None = steps_option(help="Steps to run (default: the file's)."),
     seed: int | None = typer.Option(None, "--seed", help="Seed (default: the file's)."),
     out: Path | None = typer.Option(None, "--out", "-o", help="Write the result JSON here."),
-    quiet: bool = typer.Option(False, "--quiet", "-q", help="No progress bar, no table."),
+    quiet: bool = quiet_option(),
     trace: bool = typer.Option(False, "--trace", help="Print the agent's reasoning, step by step."),
     trace_level: str | None = typer.Option(
         None,

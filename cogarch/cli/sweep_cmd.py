@@ -9,24 +9,28 @@ import typer
 from rich.table import Table
 
 from cogarch.cli import tables
-from cogarch.cli.common import console, err_console, print_note
+from cogarch.cli.common import console, print_note
 from cogarch.cli.options import (
     backend_from_flags,
     backend_option,
+    base_seed_option,
     connect_timeout_option,
     fmt_stat,
     has_graph,
     parse_sets,
     progress_bar,
+    quiet_option,
     scheduler_option,
     seed_list_option,
+    seeds_from_flags,
+    seeds_option,
     set_option,
     split_ints,
     split_names,
+    steps_option,
     workers_option,
 )
 from cogarch.cli.app import command_app
-from cogarch.errors import UsageError
 
 #: This module's commands, mounted lazily on the root (see cogarch.cli.app).
 app = command_app()
@@ -84,16 +88,12 @@ def sweep(
     agents: str | None = typer.Option(
         None, "--agents", help="Agents, e.g. ml,falcon,oracle (default: the file's, or ml,falcon)."
     ),
-    seeds: int | None = typer.Option(
-        None, "--seeds", help="Number of seeds, derived from --base-seed (default 5)."
+    seeds: int | None = seeds_option(
+        help="Number of seeds, derived from --base-seed (default 5)."
     ),
     seed_list: str | None = seed_list_option(),
-    base_seed: int | None = typer.Option(
-        None, "--base-seed", help="Root of the derived seeds (default 0)."
-    ),
-    steps: int | None = typer.Option(
-        None, "--steps", help="Steps per run (default: each scenario's)."
-    ),
+    base_seed: int | None = base_seed_option(None, help="Root of the derived seeds (default 0)."),
+    steps: int | None = steps_option(),
     name: str | None = typer.Option(
         None, "--name", help="Sweep name (default: the file's, or 'sweep')."
     ),
@@ -107,18 +107,13 @@ def sweep(
     ),
     connect_timeout: float = connect_timeout_option(),
     set_values: list[str] | None = set_option(),
-    quiet: bool = typer.Option(False, "--quiet", "-q", help="No progress bar, no table."),
+    quiet: bool = quiet_option(),
 ) -> None:
     """Run a sweep in parallel; rerunning the same sweep skips the runs already finished."""
-    from cogarch.experiments.sweep import SweepError, run_sweep
+    from cogarch.experiments.sweep import run_sweep
     from cogarch.experiments.sweepfile import load_sweep, override, plan
 
     base = load_sweep(spec_file) if spec_file is not None else None
-    if seeds is not None and seed_list is not None:
-        raise UsageError("give --seeds (a count) or --seed-list, not both")
-    seed_value: int | list[int] | None = (
-        seeds if seeds is not None else split_ints(seed_list, "--seed-list")
-    )
     spec = override(
         base,
         name=name,
@@ -126,7 +121,7 @@ def sweep(
         scenarios=split_names(scenarios, "--scenarios"),
         modes=split_names(modes, "--modes"),
         agents=split_names(agents, "--agents"),
-        seeds=seed_value,
+        seeds=seeds_from_flags(seeds, seed_list),
         base_seed=base_seed,
         steps=steps,
     )
@@ -142,18 +137,14 @@ def sweep(
     out_dir = out if out is not None else Path("runs") / spec.name
     title = "sweep" if spec.name == "sweep" else f"sweep {spec.name}"
     with progress_bar(len(tasks), title, quiet=quiet) as on_result:
-        try:
-            outcome = run_sweep(
-                tasks,
-                backend=be,
-                out_dir=out_dir,
-                specs=[spec.model_dump(mode="json")],
-                on_result=on_result,
-                on_note=print_note,
-            )
-        except SweepError as exc:
-            err_console.print(f"error: {exc}", markup=False, highlight=False, soft_wrap=True)
-            raise typer.Exit(1) from None
+        outcome = run_sweep(
+            tasks,
+            backend=be,
+            out_dir=out_dir,
+            specs=[spec.model_dump(mode="json")],
+            on_result=on_result,
+            on_note=print_note,
+        )
     if not quiet:
         console.print(
             summary_table(

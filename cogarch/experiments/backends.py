@@ -17,6 +17,7 @@ from cogarch.runner import Record
 from cogarch.errors import FieldError
 from cogarch.experiments.tasks import execute
 from cogarch.runspec import RunSpec
+from cogarch.scenario.model import check_workers
 
 Execute = Callable[[RunSpec], Record]
 
@@ -98,9 +99,7 @@ class LocalBackend:
     name = "local"
 
     def __init__(self, workers: int) -> None:
-        if workers < 1:
-            raise FieldError("workers", "expected at least 1", value=str(workers))
-        self.workers = workers
+        self.workers = check_workers(workers)
         self._pool: ProcessPoolExecutor | None = None
 
     def __enter__(self) -> LocalBackend:
@@ -223,8 +222,7 @@ def make_backend(
     timeout: float = DEFAULT_CONNECT_TIMEOUT,
 ) -> Backend:
     """The backend for ``--backend NAME``: ``local`` (``--workers 1``: in-process) or ``dask``."""
-    if workers < 1:
-        raise FieldError("workers", "expected at least 1", value=str(workers))
+    check_workers(workers)
     if name == "local":
         if scheduler is not None:
             raise FieldError("scheduler", "only applies to backend dask")

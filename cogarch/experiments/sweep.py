@@ -26,7 +26,7 @@ from pathlib import Path
 from typing import Any
 
 from cogarch import __version__
-from cogarch.errors import FieldError, UsageError
+from cogarch.errors import CogarchError, FieldError, UsageError
 from cogarch.experiments.backends import Backend
 from cogarch.experiments.records import MAX_RUN_FILE_BYTES, check_record, seal
 from cogarch.files import TEMP_PREFIX, loads_json, write_json_atomic, write_text_atomic
@@ -55,8 +55,13 @@ OnResult = Callable[[RunSpec, Record, bool], None]
 OnNote = Callable[[str], None]
 
 
-class SweepError(Exception):
-    """A run failed on its worker; finished runs are kept, so rerunning resumes."""
+class SweepError(CogarchError):
+    """A run failed on its worker; finished runs are kept, so rerunning resumes.
+
+    Not bad input, so the CLI exits 1 (and prints the one line, as for any CogarchError).
+    """
+
+    exit_status = 1
 
 
 @dataclass(frozen=True)

@@ -38,13 +38,20 @@ from pydantic import (
 from cogarch.errors import FieldError, ScenarioError, UsageError
 from cogarch.experiments.tasks import derive_seeds
 from cogarch.runspec import RunSpec
-from cogarch.scenario.model import MAX_STEPS, SEED_BITS, SEED_BOUND, Mode, Scenario, seed_in_range
+from cogarch.scenario.model import (
+    MAX_LEVELS,
+    MAX_SEEDS,
+    MAX_STEPS,
+    SEED_BITS,
+    SEED_BOUND,
+    Mode,
+    Scenario,
+    seed_in_range,
+)
 
 if TYPE_CHECKING:
     from cogarch.scenario.loader import LocatedYAML
 
-MAX_LEVELS = 200
-MAX_SEEDS = 10_000
 #: What a sweep runs when it names no agents, and no levels or scenarios.
 DEFAULT_AGENTS = ("ml", "falcon")
 DEFAULT_LEVELS = (6, 10, 14, 18)

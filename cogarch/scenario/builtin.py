@@ -18,7 +18,7 @@ from pathlib import Path
 from typing import Any
 
 from cogarch.scenario.checks import AgentModels
-from cogarch.scenario.model import Scenario
+from cogarch.scenario.model import MAX_LEVELS, Scenario
 
 #: (sensor, motor, resource this level consumes); level i restores what level i-1 consumes.
 CHAIN_LEVELS: tuple[tuple[str, str, str], ...] = (
@@ -119,7 +119,7 @@ def _description(levels: int) -> str:
 
 BUILTIN = {f"paper-{n}": n for n in PAPER_LEVELS}
 #: Chain sizes a built-in name ``paper-N`` may have (the same as a sweep's ``levels``).
-MAX_CHAIN_LEVELS = 200
+MAX_CHAIN_LEVELS = MAX_LEVELS
 _CHAIN_NAME = re.compile(r"paper-([1-9][0-9]{0,2})")
 #: How the built-in names read in messages and help.
 BUILTIN_NAMES = (

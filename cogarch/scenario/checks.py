@@ -27,10 +27,10 @@ from cogarch.scenario.model import Scenario
 
 #: One element of a path into the document: a mapping key or a list index.
 PathElem = str | int
-#: A path into the document, e.g. ``("pains", "hunger", "rate")``.
-Path = tuple[PathElem, ...]
+#: Where a field is in the document (not a file path), e.g. ``("pains", "hunger", "rate")``.
+FieldPath = tuple[PathElem, ...]
 #: A problem found by a check: where (a path) and what (a reason).
-Issue = tuple[Path, str]
+Issue = tuple[FieldPath, str]
 
 #: Last element of a path that points at a mapping key instead of its value.
 KEY = "[key]"
@@ -167,7 +167,7 @@ def _fields_at(model: type[BaseModel], loc: Sequence[PathElem]) -> list[str] | N
 
 
 def validation_issues(
-    error: ValidationError, model: type[BaseModel], prefix: Path = ()
+    error: ValidationError, model: type[BaseModel], prefix: FieldPath = ()
 ) -> list[Issue]:
     """Turn every error of a pydantic ``ValidationError`` into an :data:`Issue`.
 
@@ -177,7 +177,7 @@ def validation_issues(
     """
     issues: list[Issue] = []
     for err in error.errors(include_url=False):
-        loc: Path = tuple(err["loc"])
+        loc: FieldPath = tuple(err["loc"])
         path = prefix + loc
         kind = err["type"]
         if kind == "missing" and loc:
@@ -343,7 +343,7 @@ def _check_stages(s: Scenario) -> list[Issue]:
     stages = s.environment.stages
     if not stages:
         return []
-    base: Path = ("environment", "stages")
+    base: FieldPath = ("environment", "stages")
     issues: list[Issue] = []
     if stages[0].at != 0:
         issues.append((base + (0, "at"), f"the first stage must be at step 0, got {stages[0].at}"))
@@ -435,7 +435,7 @@ __all__ = [
     "KEY",
     "AgentModels",
     "Issue",
-    "Path",
+    "FieldPath",
     "check_scenario",
     "describe_error",
     "did_you_mean",

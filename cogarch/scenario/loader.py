@@ -48,7 +48,7 @@ from cogarch.scenario.checks import (
     KEY,
     AgentModels,
     Issue,
-    Path,
+    FieldPath,
     check_scenario,
     validation_issues,
 )
@@ -217,13 +217,13 @@ class _Converter:
     errors at or under them are noise and are dropped.
     """
 
-    values: dict[Path, _Pos] = field(default_factory=dict)
-    keys: dict[Path, _Pos] = field(default_factory=dict)
-    issues: list[tuple[Path, _Pos, str]] = field(default_factory=list)
-    bad: set[Path] = field(default_factory=set)
+    values: dict[FieldPath, _Pos] = field(default_factory=dict)
+    keys: dict[FieldPath, _Pos] = field(default_factory=dict)
+    issues: list[tuple[FieldPath, _Pos, str]] = field(default_factory=list)
+    bad: set[FieldPath] = field(default_factory=set)
     _constructor: SafeConstructor = field(default_factory=SafeConstructor)
 
-    def convert(self, node: Node, path: Path = ()) -> Any:
+    def convert(self, node: Node, path: FieldPath = ()) -> Any:
         self.values[path] = _pos(node)
         if len(path) > MAX_DEPTH:
             return self._fail(node, path, f"nested more than {MAX_DEPTH} levels deep")
@@ -241,11 +241,11 @@ class _Converter:
             return [self.convert(item, path + (i,)) for i, item in enumerate(node.value)]
         return self._scalar(cast(ScalarNode, node), path)
 
-    def _fail(self, node: Node, path: Path, reason: str) -> None:
+    def _fail(self, node: Node, path: FieldPath, reason: str) -> None:
         self.issues.append((path, _pos(node), reason))
         self.bad.add(path)
 
-    def _scalar(self, node: ScalarNode, path: Path) -> Any:
+    def _scalar(self, node: ScalarNode, path: FieldPath) -> Any:
         if node.tag in (_INT, _FLOAT) and len(node.value) > MAX_NUMBER_CHARS:
             return self._fail(
                 node, path, f"number too long ({len(node.value):,} characters, at most "
@@ -258,7 +258,7 @@ class _Converter:
                 node, path, f"{shown(node.value)} is not a valid {_short_tag(node.tag)}"
             )
 
-    def _mapping(self, node: MappingNode, path: Path) -> dict[str, Any]:
+    def _mapping(self, node: MappingNode, path: FieldPath) -> dict[str, Any]:
         out: dict[str, Any] = {}
         for key_node, value_node in node.value:
             key = self._key(key_node, path)
@@ -275,7 +275,7 @@ class _Converter:
             out[key] = self.convert(value_node, child)
         return out
 
-    def _key(self, node: Node, parent: Path) -> str | None:
+    def _key(self, node: Node, parent: FieldPath) -> str | None:
         """The key as a string, or None (and a problem) when it is not a plain string."""
         if isinstance(node, ScalarNode) and node.tag == _STR:
             return str(node.value)
@@ -291,7 +291,7 @@ class _Converter:
 # ---------------------------------------------------------------------------------------------
 
 
-def format_path(path: Path) -> str:
+def format_path(path: FieldPath) -> str:
     """``("rules", 2, "consumes")`` -> ``"rules[2].consumes"``."""
     out = ""
     for elem in path:
@@ -307,8 +307,8 @@ class _Locator:
     """Maps document paths to (line, column) using what the converter recorded."""
 
     source: str
-    values: dict[Path, _Pos]
-    keys: dict[Path, _Pos]
+    values: dict[FieldPath, _Pos]
+    keys: dict[FieldPath, _Pos]
 
     def problem(self, issue: Issue) -> Problem:
         path, reason = issue
@@ -339,7 +339,7 @@ def _sorted(problems: list[Problem]) -> list[Problem]:
     return [*unique[:MAX_PROBLEMS], last]
 
 
-def _under(path: Path, bad: set[Path]) -> bool:
+def _under(path: FieldPath, bad: set[FieldPath]) -> bool:
     return any(path[: len(b)] == b for b in bad)
 
 
@@ -490,7 +490,7 @@ def sorted_problems(problems: list[Problem]) -> list[Problem]:
     return _sorted(problems)
 
 
-def _strip_key(path: Path) -> Path:
+def _strip_key(path: FieldPath) -> FieldPath:
     return path[:-1] if path and path[-1] == KEY else path
 
 

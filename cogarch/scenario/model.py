@@ -24,6 +24,12 @@ MAX_ITEMS = 1_000
 MAX_PAIN = 1e6
 #: Largest resource count (units used at the start, units restored by a rule).
 MAX_UNITS = 10**9
+#: Largest chain: a built-in ``paper-N`` and a sweep's or reproduction's ``levels``.
+MAX_LEVELS = 200
+#: Most seeds of one sweep, comparison or reproduction cell.
+MAX_SEEDS = 10_000
+#: Most parallel runs: each is a process (or a Dask task); more only exhausts memory.
+MAX_WORKERS = 1_024
 
 #: Names are identifiers: they appear in labels such as ``Eat@Food`` and ``pain:hunger``.
 Name = Annotated[
@@ -129,6 +135,27 @@ def check_seed(seed: int, *, field: str = "seed") -> int:
     if not 0 <= seed < SEED_BOUND:
         raise FieldError(field, f"expected 0 to 2**{SEED_BITS} - 1", value=str(seed))
     return seed
+
+
+def check_seed_count(seeds: int, *, field: str = "seeds") -> int:
+    """``seeds`` if it is 1 to :data:`MAX_SEEDS`, else a :class:`FieldError` naming ``field``."""
+    if not 1 <= seeds <= MAX_SEEDS:
+        raise FieldError(field, f"expected 1 to {MAX_SEEDS:,}", value=str(seeds))
+    return seeds
+
+
+def check_levels(levels: int, *, field: str = "levels") -> int:
+    """``levels`` if it is 1 to :data:`MAX_LEVELS`, else a :class:`FieldError` naming ``field``."""
+    if not 1 <= levels <= MAX_LEVELS:
+        raise FieldError(field, f"expected 1 to {MAX_LEVELS}", value=str(levels))
+    return levels
+
+
+def check_workers(workers: int, *, field: str = "workers") -> int:
+    """``workers`` if it is 1 to :data:`MAX_WORKERS`, else a :class:`FieldError`."""
+    if not 1 <= workers <= MAX_WORKERS:
+        raise FieldError(field, f"expected 1 to {MAX_WORKERS:,}", value=str(workers))
+    return workers
 
 
 def seed_in_range(seed: object) -> bool:
