@@ -52,11 +52,59 @@ def test_a_resource_consumed_and_never_restored_is_warned_about():
     sc = parse_scenario(BASE)
     assert scenario_warnings(sc) == [
         (("rules", 0, "consumes"),
-         "resource 'food' is consumed but no rule restores it: it runs out for good, and then "
-         "the pain it serves cannot be kept down")]
+         "resource 'food' is consumed by rules[0] (Eat@Food) but no rule restores it: it runs "
+         "out for good, and then the pain it serves cannot be kept down")]
     fixed = parse_scenario(BASE + "  - {sensor: Grocery, motor: Buy, restores: food}\n")
     assert scenario_warnings(fixed) == []
     assert all(scenario_warnings(chain_scenario(n)) == [] for n in (1, 2, 6, 18))
+    assert all(scenario_warnings(chain_scenario(n), unused=True) == [] for n in (1, 6, 18))
+
+
+def test_the_warning_names_every_rule_that_consumes_the_resource():
+    sc = parse_scenario(BASE
+                        + "  - {sensor: Grocery, motor: Eat, relieves: hunger, consumes: food}\n"
+                        + "  - {sensor: Grocery, motor: Buy, consumes: food}\n")
+    ((path, reason),) = scenario_warnings(sc)
+    assert path == ("rules", 0, "consumes")
+    assert ("consumed by rules[0] (Eat@Food), rules[1] (Eat@Grocery) and rules[2] (Buy@Grocery) "
+            "but no rule restores it") in reason
+
+
+UNRELIEVED = BASE.replace("  hunger: {rate: 0.02, threshold: 0.2}\n",
+                          "  hunger: {rate: 0.02, threshold: 0.2}\n  thirst: {rate: 0.03}\n")
+FIXED = UNRELIEVED + "  - {sensor: Grocery, motor: Buy, restores: food}\n"
+
+
+def test_a_pain_no_rule_relieves_is_warned_about_with_its_line(tmp_path, capsys):
+    path = tmp_path / "t.yaml"
+    path.write_text(FIXED)
+    code, out, err = cli(["validate", str(path)], capsys)
+    assert code == 0 and out == f"{path}: ok (t, 2 rules)\n"
+    assert err == (f"warning: {path}:8:3: pains.thirst: pain 'thirst' is relieved by no rule: it "
+                   "grows to its max (1) and stays there, whatever the agent does\n")
+    # A pain that never rises is no problem.
+    quiet = parse_scenario(FIXED.replace("thirst: {rate: 0.03}", "thirst: {rate: 0}"))
+    assert scenario_warnings(quiet, unused=True) == []
+
+
+def test_validate_warns_about_what_does_nothing_and_run_does_not(tmp_path, capsys):
+    text = FIXED.replace("thirst: {rate: 0.03}", "thirst: {rate: 0}").replace(
+        "sensors: [Food, Grocery]", "sensors: [Food, Grocery, Stone]").replace(
+        "motors: [Eat, Buy]", "motors: [Eat, Buy, Kick]").replace(
+        "  food: {tau: 4}\n", "  food: {tau: 4}\n  spare: {tau: 2}\n")
+    text += "  - {sensor: Stone, motor: Buy, restores: spare}\n"
+    path = tmp_path / "t.yaml"
+    path.write_text(text)
+    code, _, err = cli(["validate", str(path)], capsys)
+    assert code == 0
+    assert err.splitlines() == [
+        f"warning: {path}:5:20: motors[2]: motor 'Kick' is in no rule: acting on it does "
+        "nothing (fine for a distractor)",
+        f"warning: {path}:11:3: resources.spare: resource 'spare' is consumed by no rule "
+        "(restored by rules[2] (Buy@Stone), to no effect): its availability changes nothing",
+    ]
+    code, _, err = cli(["run", str(path), "--agent", "random", "--quiet"], capsys)
+    assert code == 0 and "warning" not in err
 
 
 def test_validate_prints_the_warning_and_still_exits_0(tmp_path, capsys):
@@ -65,9 +113,15 @@ def test_validate_prints_the_warning_and_still_exits_0(tmp_path, capsys):
     code, out, err = cli(["validate", str(path)], capsys)
     assert code == 0
     assert out == f"{path}: ok (t, 1 rule)\n"
-    assert err == (f"warning: {path}: rules[0].consumes: resource 'food' is consumed but no rule "
-                   "restores it: it runs out for good, and then the pain it serves cannot be "
-                   "kept down\n")
+    assert err.splitlines() == [
+        f"warning: {path}:4:17: sensors[1]: sensor 'Grocery' is in no rule: acting on it does "
+        "nothing (fine for a distractor)",
+        f"warning: {path}:5:15: motors[1]: motor 'Buy' is in no rule: acting on it does nothing "
+        "(fine for a distractor)",
+        f"warning: {path}:11:60: rules[0].consumes: resource 'food' is consumed by rules[0] "
+        "(Eat@Food) but no rule restores it: it runs out for good, and then the pain it serves "
+        "cannot be kept down",
+    ]
 
 
 def test_validate_takes_built_in_names(capsys):

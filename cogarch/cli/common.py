@@ -81,15 +81,33 @@ def check_distinct(**paths: Path | None) -> None:
         seen[key] = flag
 
 
-def warn_scenario(scenario: Any, source: str) -> None:
-    """Print ``warning: SOURCE: field: reason`` for each of the scenario's warnings."""
-    from cogarch.scenario.checks import scenario_warnings
-    from cogarch.scenario.loader import format_path
+def warn_scenario(scenario: Any, source: str, *, unused: bool = False) -> None:
+    """Print ``warning: FILE:LINE:COL: field: reason`` for each of the scenario's warnings.
 
-    for path, reason in scenario_warnings(scenario):
+    ``source`` is what the user named: a file is read again for the positions (a built-in
+    name has none); ``unused`` adds what does nothing (see ``scenario_warnings``).
+    """
+    from cogarch.errors import Problem
+    from cogarch.scenario.checks import KEY, scenario_warnings
+    from cogarch.scenario.loader import format_path, read_yaml_file
+
+    issues = scenario_warnings(scenario, unused=unused)
+    if not issues:
+        return
+    problems: list[Problem] | None = None
+    if os.path.isfile(source):
+        try:
+            problems = read_yaml_file(source).problems_for(issues)
+        except CogarchError:  # changed since it was loaded: the warnings without positions
+            problems = None
+    if problems is None or len(problems) != len(issues):
+        problems = [
+            Problem(source, None, None, format_path(tuple(p for p in path if p != KEY)), why)
+            for path, why in issues
+        ]
+    for problem in sorted(problems, key=lambda p: (p.line or 0, p.column or 0)):
         err_console.print(
-            f"warning: {source}: {format_path(path)}: {reason}",
-            markup=False, highlight=False, soft_wrap=True,
+            f"warning: {problem}", markup=False, highlight=False, soft_wrap=True
         )
 
 

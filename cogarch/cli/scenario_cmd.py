@@ -23,7 +23,11 @@ def validate(
 ) -> None:
     """Check scenarios; exit 0 when all are valid, 2 with FILE:LINE:COL: field: reason.
 
-    Also warns (on stderr, exit 0) about a world that is valid but cannot be kept free of pain.
+    Also warns, on stderr as FILE:LINE:COL: field: reason, with exit status 0: about a
+    world that cannot be kept free of pain (a pain no rule relieves; a resource consumed but
+    never restored, naming every rule that consumes it) and about what does nothing (a
+    resource no rule consumes; a sensor or motor in no rule, fine for a distractor).
+    run and compare print the first kind too.
     """
     from cogarch.cli.common import agent_models
     from cogarch.scenario.builtin import resolve_scenario
@@ -46,7 +50,7 @@ def validate(
             f"{escape_controls(name)}: ok ({sc.name}, {rules})",
             highlight=False, markup=False, soft_wrap=True,
         )
-        warn_scenario(sc, escape_controls(name))
+        warn_scenario(sc, escape_controls(name), unused=True)
     if problems:
         for line in problems:
             err_console.print(line, markup=False, highlight=False, soft_wrap=True)

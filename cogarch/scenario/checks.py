@@ -409,26 +409,71 @@ def check_scenario(s: Scenario, *, agent_models: AgentModels | None = None) -> l
     ]
 
 
-def scenario_warnings(s: Scenario) -> list[Issue]:
-    """Problems that leave a valid scenario but not a winnable world, as ``(path, reason)``.
+def scenario_warnings(s: Scenario, *, unused: bool = False) -> list[Issue]:
+    """What leaves a valid scenario but not a winnable world, as ``(path, reason)``.
 
-    A resource that rules consume but none restores only runs out: every use lowers its
-    availability for good, so the pains that need it grow back without end (on such a world
-    even the oracle's tail pain is high).
+    - A resource that rules consume but none restores only runs out: every use lowers its
+      availability for good, so the pains that need it grow back without end (on such a world
+      even the oracle's tail pain is high). The warning names every rule that consumes it.
+    - A pain no rule relieves grows to its ``max`` and stays there, whatever an agent does.
+
+    With ``unused`` (``cogarch validate``), also what does nothing: a resource no rule
+    consumes (restoring it changes nothing), and a sensor or motor in no rule (acting on it
+    does nothing: fine for a distractor, a typo otherwise).
     """
-    restored = {r.restores for r in s.rules if r.restores is not None}
     issues: list[Issue] = []
-    warned: set[str] = set()
+    consumers: dict[str, list[int]] = {}
+    restorers: dict[str, list[int]] = {}
+    relieved: set[str] = set()
     for i, rule in enumerate(s.rules):
-        c = rule.consumes
-        if c is not None and c not in restored and c not in warned:
-            warned.add(c)
+        if rule.consumes is not None:
+            consumers.setdefault(rule.consumes, []).append(i)
+        if rule.restores is not None:
+            restorers.setdefault(rule.restores, []).append(i)
+        if rule.relieves is not None:
+            relieved.add(rule.relieves)
+    for resource, rules in consumers.items():
+        if resource not in restorers:
             issues.append((
-                ("rules", i, "consumes"),
-                f"resource {c!r} is consumed but no rule restores it: it runs out for good, "
-                "and then the pain it serves cannot be kept down",
+                ("rules", rules[0], "consumes"),
+                f"resource {resource!r} is consumed {_by_rules(s, rules)} but no rule restores "
+                "it: it runs out for good, and then the pain it serves cannot be kept down",
             ))
+    for pain, spec in s.pains.items():
+        if pain not in relieved and (spec.rate > 0 or spec.initial > 0):
+            issues.append((
+                ("pains", pain, KEY),
+                f"pain {pain!r} is relieved by no rule: it grows to its max ({spec.max:g}) and "
+                "stays there, whatever the agent does",
+            ))
+    if not unused:
+        return issues
+    for resource in s.resources:
+        if resource not in consumers:
+            restored = restorers.get(resource)
+            also = f" (restored {_by_rules(s, restored)}, to no effect)" if restored else ""
+            issues.append((
+                ("resources", resource, KEY),
+                f"resource {resource!r} is consumed by no rule{also}: its availability "
+                "changes nothing",
+            ))
+    in_rules = {"sensors": {r.sensor for r in s.rules}, "motors": {r.motor for r in s.rules}}
+    for kind, names in (("sensors", s.sensors), ("motors", s.motors)):
+        for i, name in enumerate(names):
+            if name not in in_rules[kind]:
+                issues.append((
+                    (kind, i),
+                    f"{kind[:-1]} {name!r} is in no rule: acting on it does nothing (fine for "
+                    "a distractor)",
+                ))
     return issues
+
+
+def _by_rules(s: Scenario, indices: list[int]) -> str:
+    """``by rules[0] (Eat@Food) and rules[2] (Buy@Market)``: every rule, by index and label."""
+    named = [f"rules[{i}] ({s.rules[i].motor}@{s.rules[i].sensor})" for i in indices]
+    listed = named[0] if len(named) == 1 else ", ".join(named[:-1]) + " and " + named[-1]
+    return f"by {listed}"
 
 
 __all__ = [
