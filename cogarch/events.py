@@ -80,9 +80,22 @@ class StepEvent:
     td_error: float | None = None
     categories: int | None = None  # TD-FALCON category count after the step
     extra: dict[str, Any] = field(default_factory=dict)
+    #: The candidates the choice weighed, best (the one taken) first, with their scores; ML:
+    #: the goals that could serve the winner, scored weight x availability of what each
+    #: consumes. Set only when there was more than one.
+    alternatives: tuple[tuple[str, float], ...] = ()
+    #: The agent's own sentence for the trace's ``why`` line (a plug-in's way to explain its
+    #: choice); empty: the trace explains ``reason`` itself.
+    why: str = ""
 
     def to_dict(self) -> dict[str, Any]:
-        return asdict(self)
+        """The event as plain data; ``alternatives`` and ``why`` only when set, so the trace
+        files of agents that give neither read as before they existed."""
+        data = asdict(self)
+        for key in OPTIONAL:
+            if not data[key]:
+                del data[key]
+        return data
 
     @classmethod
     def from_dict(cls, data: dict[str, Any]) -> StepEvent:
@@ -101,6 +114,8 @@ class StepEvent:
 EventSink = Callable[[StepEvent], None]
 #: Fields every stored event has (the runner fills them; agents need not).
 ENVELOPE = ("step", "agent", "action", "reason")
+#: Fields a stored event holds only when the agent set them.
+OPTIONAL = ("alternatives", "why")
 
 
 def describe_outcome(knowledge: Knowledge, after: Observation) -> str:

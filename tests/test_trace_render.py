@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import io
 import re
+from dataclasses import replace
 
 from rich.console import Console
 from trace_samples import HUNGER, chain_event, falcon_event, ml_events
@@ -156,8 +157,13 @@ def test_rl_and_baseline_reasons_are_explained():
 
     falcon = falcon_event()
     assert why(falcon) == (
-        "exploit: the action it rates best so far (an RL learner: the highest Q value)")
-    for reason, words in (("explore", "epsilon-greedy"), ("random", "uniformly random"),
+        "exploit: the highest Q value of the visible pairs: Eat@Food 0.812, ahead of "
+        "Buy@Grocery 0.600, Work@Office 0.400 and 2 more")
+    explored = replace(falcon, reason="explore", action="Play@Sandbox")
+    assert why(explored) == (
+        "explore: a random action instead of its best (epsilon-greedy); its best was Eat@Food "
+        "(0.812)")
+    for reason, words in (("explore", "instead of its best"), ("random", "uniformly random"),
                           ("oracle", "true rules")):
         event = StepEvent(step=0, agent="x", action="Eat@Food", reason=reason)
         assert words in why(event)
@@ -175,7 +181,8 @@ def test_ppo_explore_and_exploit_say_it_samples_its_policy_not_epsilon_greedy():
         exploit = why(StepEvent(step=0, agent=agent, action="Eat@Food", reason="exploit"))
         assert "epsilon" not in explore and "not its most probable" in explore
         assert "Q value" not in exploit and "most probable visible pair" in exploit
-    assert "epsilon-greedy" in why(StepEvent(step=0, agent="dqn", action="E@F", reason="explore"))
+    assert "epsilon-greedy" in why(StepEvent(step=0, agent="dqn", action="E@F", reason="explore",
+                                             q_values=(("E@F", 0.1),)))
 
 
 def test_a_long_trace_line_is_never_wrapped_by_the_printer():
@@ -183,3 +190,100 @@ def test_a_long_trace_line_is_never_wrapped_by_the_printer():
     TracePrinter(c)(chain_event())
     assert ("  learned  ~ weight goal:Buy@Grocery -restores-> resource:food w=0.6 "
             "(strengthened)") in plain(c).splitlines()
+
+
+def test_an_exploit_tie_broken_the_other_way_names_the_chosen_action_first():
+    from cogarch.trace.explain import why
+
+    tied = replace(falcon_event(), action="Buy@Grocery",
+                   q_values=(("Eat@Food", 0.5), ("Buy@Grocery", 0.5)))
+    assert why(tied).endswith(": Buy@Grocery 0.500, ahead of Eat@Food 0.500")
+
+
+def test_a_plug_in_without_q_values_is_not_explained_in_rl_words():
+    from cogarch.trace.explain import why
+
+    for reason in ("exploit", "explore"):
+        text = why(StepEvent(step=0, agent="mypkg.agents:Greedy", action="Eat@Food",
+                             reason=reason))
+        assert "Q value" not in text and "epsilon" not in text and "RL" not in text
+    assert why(StepEvent(step=0, agent="x", action="E@F", reason="exploit")) == (
+        "exploit: the action it rates best so far")
+
+
+def test_a_plug_in_gives_its_own_sentence():
+    from cogarch.trace.explain import why
+
+    event = StepEvent(step=0, agent="mypkg.agents:Greedy", action="Eat@Food", reason="exploit",
+                      why="Eat@Food relieved hunger\x1b[31m most often\nso far",
+                      q_values=(("Eat@Food", 1.0),))
+    assert why(event) == "exploit: Eat@Food relieved hunger\\x1b[31m most often so far"
+
+
+def test_ml_names_the_goals_it_weighed_and_their_scores():
+    from cogarch.trace.explain import why
+
+    meal = "abstract:meal"
+    event = StepEvent(
+        step=3, agent="ml", action="Cook@Stove", reason="planned",
+        pains=(PainReading(HUNGER, 0.1, True, 0.2), PainReading(meal, 0.45, False, 0.4)),
+        winner=meal, plan=(meal, "goal:Cook@Stove"),
+        alternatives=(("goal:Cook@Stove", 0.81), ("goal:Buy@Shop", 0.4)),
+    )
+    assert why(event) == (
+        "planned: lack of meal 0.45 ≥ 0.40 is the only pain at its threshold; it weighed the "
+        "goals serving it (weight × availability): Cook@Stove 0.810, ahead of Buy@Shop 0.400")
+    # Stored and read back: the alternatives survive; an event without them stores no key.
+    assert event.to_dict()["alternatives"] == (("goal:Cook@Stove", 0.81), ("goal:Buy@Shop", 0.4))
+    assert "alternatives" not in replace(event, alternatives=()).to_dict()
+    assert "why" not in event.to_dict()
+
+
+MEAL = """\
+format: 1
+name: meal
+steps: 1500
+sensors: [Food, Stove, Shop]
+motors: [Eat, Cook, Buy]
+pains:
+  hunger: {rate: 0.02}
+resources:
+  meal: {tau: 3.0}
+rules:
+  - {sensor: Food, motor: Eat, relieves: hunger, consumes: meal}
+  - {sensor: Stove, motor: Cook, restores: meal, amount: 1}
+  - {sensor: Shop, motor: Buy, restores: meal, amount: 2}
+"""
+
+
+def test_a_real_ml_trace_names_both_rules_that_restore_meal(tmp_path, capsys):
+    from cli_helpers import cli
+
+    from cogarch.trace.jsonl import read_trace
+
+    scenario, trace = tmp_path / "meal.yaml", tmp_path / "meal.jsonl"
+    scenario.write_text(MEAL)
+    code, _, err = cli(["run", str(scenario), "--quiet", "--trace-file", str(trace),
+                        "--out", str(tmp_path / "traced.json")], capsys)
+    assert code == 0, err
+    weighed = [e for e in read_trace(trace).events if e.alternatives]
+    assert weighed, "no step weighed the two rules that restore meal"
+    for event in weighed:
+        assert event.winner == "abstract:meal"
+        assert {a for a, _ in event.alternatives} == {"goal:Cook@Stove", "goal:Buy@Shop"}
+        assert event.alternatives[0][0] == event.plan[1]  # the one taken comes first
+        scores = [s for _, s in event.alternatives]
+        assert scores == sorted(scores, reverse=True)
+    code, out, _ = cli(["trace", "show", str(trace)], capsys)
+    assert "it weighed the goals serving it (weight × availability): " in out
+    # Tracing changes nothing of the run itself.
+    code, _, _ = cli(["run", str(scenario), "--quiet", "--out", str(tmp_path / "plain.json")],
+                     capsys)
+    import json
+
+    traced, plain_run = (json.loads((tmp_path / f"{n}.json").read_text())
+                         for n in ("traced", "plain"))
+    for record in (traced, plain_run):
+        record.pop("steps_per_second", None)
+        record.pop("elapsed_seconds", None)
+    assert traced == plain_run

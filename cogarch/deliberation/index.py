@@ -33,6 +33,24 @@ class GoalIndex:
         if resource not in self.consumes[goal]:
             self.consumes[goal].append(resource)
 
+    def candidates(
+        self, target: int, *, availability: Sequence[float], can_do: Sequence[bool]
+    ) -> list[tuple[int, float]]:
+        """Every goal that can serve ``target`` now, with the score :meth:`plan` ranks it by
+        (its weight times the availability of what it consumes), best first: the first is the
+        one :meth:`plan` picks (ties go to the smaller node id)."""
+        scored: list[tuple[int, float]] = []
+        for goal, data in self.serves[target]:
+            if not can_do[goal]:
+                continue
+            score = data["weight"]
+            for c in self.consumes[goal]:
+                score *= availability[c]
+            scored.append((goal, score))
+        rank = self._rank
+        scored.sort(key=lambda gs: (-gs[1], rank[gs[0]]))
+        return scored
+
     def plan(
         self,
         target: int,

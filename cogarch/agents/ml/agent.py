@@ -70,6 +70,8 @@ class MLAgent:
         self._decided_for: Observation | None = None
         self._goals: list[int] = []
         self._winner, self._reason = NO_WINNER, CURIOUS
+        #: What the plan weighed for the winner (goal, score), kept only when tracing.
+        self._weighed: list[tuple[int, float]] = []
 
     @property
     def concept_graph(self) -> nx.DiGraph:
@@ -97,8 +99,11 @@ class MLAgent:
         self._winner = winner
         goals = mem.plan(winner, availability=avail, can_do=self._can_do, scarce=self.params.scarce)
         self._goals = goals
+        self._weighed = []
         if goals:
             self._reason = PLANNED
+            if self._emit is not None:  # only a trace needs the alternatives: plan() is hot
+                self._weighed = mem.candidates(winner, availability=avail, can_do=self._can_do)
             return goals[-1]
         self._reason = EXPLORING
         return self._explorer.explore(winner, lambda a: mem.serves(winner, a))
@@ -110,6 +115,7 @@ class MLAgent:
                 self._on_stage(before.visible)
             self._avail = self._view(before.availability)
             self._winner, self._goals, self._reason = NO_WINNER, [], CURIOUS
+            self._weighed = []
         log: list[Learned] | None = [] if self._emit is not None else None
         self._learner.update(before, action, after, visible=self._res_visible, log=log)
         if self._emit is not None:
@@ -204,12 +210,15 @@ class MLAgent:
         plan: tuple[str, ...] = ()
         if winner is not None:
             plan = (winner, *(mem.goal_ids[g] for g in self._goals))
+        # Alternatives only where there were some: a lone candidate adds nothing to the trace.
+        weighed = self._weighed if winner is not None and len(self._weighed) > 1 else []
         return StepEvent(
             reason=_REASONS[self._reason],  # type: ignore[arg-type]
             pains=tuple(readings),
             winner=winner,
             plan=plan,
             learned=tuple(learned),
+            alternatives=tuple((mem.goal_ids[g], float(score)) for g, score in weighed),
         )
 
     def _winner_id(self, winner: int) -> str:

@@ -178,6 +178,12 @@ class ConceptMemory:
         """Goals (action ids) that serve target ``winner``, from the winner down to the action."""
         return self.index.plan(winner, availability=availability, can_do=can_do, scarce=scarce)
 
+    def candidates(
+        self, target: int, *, availability: Sequence[float], can_do: Sequence[bool]
+    ) -> list[tuple[int, float]]:
+        """The goals that could serve ``target`` now and their scores, best first."""
+        return self.index.candidates(target, availability=availability, can_do=can_do)
+
     def serves(self, target: int, action: int) -> bool:
         """True if the goal of ``action`` is known to relieve or restore ``target``."""
         return any(g == action for g, _ in self.index.serves[target])
