@@ -3,7 +3,8 @@
 from __future__ import annotations
 
 import hashlib
-from contextlib import ExitStack
+from collections.abc import Iterator
+from contextlib import ExitStack, contextmanager
 from pathlib import Path
 from typing import TYPE_CHECKING
 
@@ -193,9 +194,13 @@ def run(
     resume_mark = None
     if checkpoints is not None and checkpoints.resume is not None:
         resume_mark = checkpoints.resume.header.get("trace")
+        err_console.print(
+            f"note: continuing from step {checkpoints.resume.step:,} of {total:,} (checkpoint "
+            f"{escape_controls(str(resume))})", highlight=False, markup=False, soft_wrap=True,
+        )
         if trace_file is not None and not isinstance(resume_mark, dict):
             raise UsageError(f"--resume {resume}: the checkpoint holds no trace file's mark")
-    with traced.open(
+    with _say_how_to_resume(checkpoints, ck_path, resume, total), traced.open(
         console, header=header, steps=total, checkpointed=checkpoints is not None,
         resume=resume_mark,
     ) as (emit, dashboard, writer), ExitStack() as bars:
@@ -227,6 +232,66 @@ def run(
         remove_checkpoint(ck_path)  # the run finished: nothing left to continue
     if not quiet:
         console.print(build_run_summary(result.record))
+
+
+@contextmanager
+def _say_how_to_resume(
+    checkpoints: Checkpoints | None, path: Path | None, resumed: Path | None, steps: int
+) -> Iterator[None]:
+    """When Ctrl-C, SIGTERM or SIGHUP stops a checkpointed run: what was kept, how to go on."""
+    try:
+        yield
+    except BaseException as exc:
+        from cogarch.cli.main import Terminated
+
+        if checkpoints is not None and path is not None and isinstance(
+            exc, KeyboardInterrupt | Terminated
+        ):
+            err_console.print(
+                _kept(checkpoints, path, resumed, steps),
+                highlight=False, markup=False, soft_wrap=True,
+            )
+        raise
+
+
+def _kept(checkpoints: Checkpoints, path: Path, resumed: Path | None, steps: int) -> str:
+    """``stopped: CK holds steps 0 to N ...; to continue: cogarch run ... --resume CK``."""
+    import shlex
+    import sys
+
+    from cogarch.checkpoint import read_checkpoint
+    from cogarch.errors import CogarchError
+
+    for where in dict.fromkeys(p for p in (path, resumed) if p is not None):
+        try:
+            step = read_checkpoint(where, binding=checkpoints.binding).step
+        except CogarchError:
+            continue
+        args = _without_resume(sys.argv[1:])
+        again = shlex.join(["cogarch", *args, "--resume", str(where)])
+        return escape_controls(
+            f"stopped: the checkpoint {where} keeps the run up to step {step:,} of {steps:,} "
+            f"(with the trace file so far); the result and graph files are written when it "
+            f"finishes. To continue from step {step:,}: {again}"
+        )
+    return escape_controls(
+        f"stopped before the first checkpoint (every {checkpoints.every:,} steps): nothing was "
+        "kept to resume; rerun the command to start again"
+    )
+
+
+def _without_resume(args: list[str]) -> list[str]:
+    """The command's arguments without its ``--resume FILE`` (the message adds the right one)."""
+    kept: list[str] = []
+    skip = False
+    for arg in args:
+        if skip:
+            skip = False
+        elif arg == "--resume":
+            skip = True
+        elif not arg.startswith("--resume="):
+            kept.append(arg)
+    return kept
 
 
 def _checkpoints(
