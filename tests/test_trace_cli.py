@@ -153,3 +153,24 @@ def test_td_falcon_steps_render_q_values_and_td_error(capsys):
     assert len(re.findall(r"^step \d+  falcon  \S+  (exploit|explore)$", out, re.M)) == 20
     assert re.search(r"^  Q        \S+ -?\d\.\d{3}", out, re.M)
     assert re.search(r"^  TD       error [+-]\d\.\d{4}, \d+ categories$", out, re.M)
+
+
+@pytest.mark.parametrize(
+    ("name", "content", "what"),
+    [
+        ("graph.json", '{\n "directed": true,\n "graph": {"format": "cogarch-concepts"},\n'
+         ' "nodes": [\n', "a concept graph"),
+        ("graph.graphml", "<?xml version='1.0'?>\n<graphml xmlns='x'>\n", "a concept graph"),
+        ("result.json", '{"agent": "ml", "learned_all_at": 3, "mean_pain": 0.1}',
+         "a run's result file"),
+        ("s.yaml", "format: 1\nname: s\nrules:\n  - {}\n", "a scenario file"),
+    ],
+)
+def test_another_cogarch_file_is_named_for_what_it_is(tmp_path, capsys, name, content, what):
+    path = tmp_path / name
+    path.write_text(content)
+    for extra in ([], ["--steps", "0:5"]):
+        code, out, err = cli(["trace", "show", str(path), *extra], capsys)
+        assert code == 2 and out == ""
+        assert err == (f"error: {path}: this is not a trace (it looks like {what}); a trace is the "
+                       "JSON-lines file cogarch run --trace-file writes\n")

@@ -2,11 +2,14 @@
 
 from __future__ import annotations
 
+import re
 from pathlib import Path
 
 import typer
 
 from cogarch.cli.common import console
+from cogarch.errors import CogarchError, UsageError
+from cogarch.text import escape_controls
 from cogarch.cli.app import command_app
 
 #: This module's commands, mounted lazily on the root (see cogarch.cli.app).
@@ -33,7 +36,7 @@ def show(
 ) -> None:
     """Print the steps of a saved trace.
 
-    With ``--steps A:B`` the file is read as a stream up to step B (bounded memory): the
+    With --steps A:B the file is read as a stream up to step B (bounded memory): the
     steps shown and the count in the first line are the same as from reading it whole.
     """
     from cogarch.trace import TracePrinter, parse_window, read_trace
@@ -41,12 +44,21 @@ def show(
 
     window = parse_window(steps, field="steps") if steps is not None else None
     stop = None if window is None else window.stop
-    if stop is None:
-        trace = read_trace(path)
-        h, stream, count = trace.header, iter(trace.events), len(trace.events)
-    else:
-        h, stream = open_trace(path)
-        count = count_events(path)
+    try:
+        if stop is None:
+            trace = read_trace(path)
+            h, stream, count = trace.header, iter(trace.events), len(trace.events)
+        else:
+            h, stream = open_trace(path)
+            count = count_events(path)
+    except CogarchError as exc:
+        other = looks_like(path)
+        if other is None:
+            raise
+        raise UsageError(
+            f"{escape_controls(str(path))}: this is not a trace (it looks like {other}); a "
+            "trace is the JSON-lines file cogarch run --trace-file writes"
+        ) from exc
     console.print(
         f"trace of {h.get('agent', '?')} on {h.get('scenario', '?')} "
         f"({h.get('mode', '?')}, seed {h.get('seed', '?')}): {count:,} steps",
@@ -61,3 +73,30 @@ def show(
         printer(event)
         if stop is not None and event.step >= stop - 1:
             break
+
+
+#: How much of a file :func:`looks_like` reads.
+SNIFF_BYTES = 64 * 1024
+
+
+def looks_like(path: Path) -> str | None:
+    """What another cogarch file given as a trace is (``a concept graph``, ...), or None."""
+    from cogarch.checkpoint import MAGIC
+
+    try:
+        with open(path, "rb") as fh:
+            head = fh.read(SNIFF_BYTES)
+    except OSError:
+        return None
+    if head.startswith(MAGIC):
+        return "a checkpoint"
+    text = head.decode("utf-8", "replace")
+    if '"cogarch-trace"' in text.split("\n", 1)[0]:
+        return None  # a trace (a damaged one: its own error says what is wrong)
+    if "cogarch-concepts" in text or "<graphml" in text or "<gexf" in text:
+        return "a concept graph"
+    if '"learned_all_at"' in text and '"mean_pain"' in text:
+        return "a run's result file"
+    if re.search(r"(?m)^format:\s*1\b", text) and re.search(r"(?m)^rules:", text):
+        return "a scenario file"
+    return None
