@@ -14,6 +14,7 @@ from cogarch.cli import tables
 from cogarch.cli.common import check_writable, console, flags, print_note, warn_scenario
 from cogarch.cli.app import command_app
 from cogarch.cli.options import (
+    SCENARIO_HELP,
     backend_from_flags,
     backend_option,
     base_seed_option,
@@ -96,7 +97,7 @@ def curve_table(cmp: Any) -> Table:
 
 @app.command()
 def compare(
-    scenario: str = typer.Argument(..., help="Scenario file or built-in name (paper-6, ...)."),
+    scenario: str = typer.Argument(..., help=SCENARIO_HELP),
     agents: str = typer.Option("ml,falcon", "--agents", help="Agents, first is the reference."),
     seeds: int | None = seeds_option(help="Number of seeds (default 5)."),
     seed_list: str | None = seed_list_option(),

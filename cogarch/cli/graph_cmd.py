@@ -159,7 +159,10 @@ def show(
 @graph_app.command("check")
 def check(
     path: Path = typer.Argument(..., help="A concept graph (.json, .graphml, .gexf)."),
-    scenario: str = typer.Argument(..., help="Scenario file or built-in name to check against."),
+    scenario: str = typer.Argument(
+        ..., help="The scenario whose rules the graph is checked against: a file (.yaml) or a "
+        "built-in chain paper-N."
+    ),
 ) -> None:
     """Compare a graph with a scenario's rules: each rule learned, missing or wrong, and the
     extra edges. Exit 0 when every rule is learned, 1 when not, 2 on bad input."""

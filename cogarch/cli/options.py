@@ -11,8 +11,27 @@ import typer
 
 from cogarch.cli.common import err_console
 from cogarch.errors import UsageError
+from cogarch.scenario.model import MAX_LEVELS
 
 SET_HELP = "Agent parameter KEY=VALUE (or AGENT.KEY=VALUE); repeatable."
+#: What a SCENARIO argument takes, as every command's help says it.
+SCENARIO_HELP = (
+    f"A scenario file (.yaml) or a built-in chain paper-N, N from 1 to {MAX_LEVELS} (the "
+    "paper's sizes: paper-6, paper-10, paper-14, paper-18)."
+)
+
+
+def agent_help(default: str = "ml") -> str:
+    """``--agent``'s help, from the registry: every agent, presets, and one's own."""
+    from cogarch.agents import AGENTS
+
+    names = [default, *(name for name in AGENTS if name != default)]
+    extra = [e.name for e in AGENTS.values() if e.summary.endswith("extra rl")]
+    needs = f" ({' and '.join(extra)} need the rl extra)" if extra else ""
+    return (
+        f"Agent: {', '.join(names)}{needs}; NAME@PRESET for a preset, e.g. ml@extended; "
+        "package.module:Class for an agent of your own."
+    )
 
 
 # The options several commands declare, each declared here once (a fresh typer.Option per use).

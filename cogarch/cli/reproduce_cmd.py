@@ -113,10 +113,15 @@ def reproduce(
         " (default falcon,falcon@cogarch-0.1,q,dyna,dqn,ppo; dqn and ppo need the rl extra).",
     ),
     exact_levels: str | None = typer.Option(
-        None, "--exact-levels", help="Chains solved exactly (default 2,3,4; none)."
+        None,
+        "--exact-levels",
+        help="Chain sizes (1 to 4) whose lowest achievable average pain (the tables' floor) is "
+        "computed exactly by value iteration (default 2,3,4; 'none' to skip them).",
     ),
     surface_levels: str | None = typer.Option(
-        None, "--surface-levels", help="Fig. 2 surface levels (default 6,10,14,18; none)."
+        None,
+        "--surface-levels",
+        help="Chain sizes of Fig. 2's surface (default 6,10,14,18; 'none' to skip the surface).",
     ),
     surface_intervals: str | None = typer.Option(
         None, "--surface-intervals", help="Steps between stages (default 25,50,100,250,500)."
@@ -125,7 +130,9 @@ def reproduce(
         None, "--surface-seeds", help="Seeds of the surface (default 1,2,3,4,5)."
     ),
     distractor_levels: str | None = typer.Option(
-        None, "--distractor-levels", help="Surface levels with distractors (default 6,10,14; none)."
+        None,
+        "--distractor-levels",
+        help="Surface levels also run with distractors (default 6,10,14; 'none' to skip them).",
     ),
     work: Path = typer.Option(Path("runs/reproduce"), "--work", help="Sweep folder (resumable)."),
     docs: Path = typer.Option(Path("docs"), "--docs", help="Where results.md and figures/ go."),

@@ -19,7 +19,15 @@ from cogarch.cli.common import (
     err_console,
     warn_scenario,
 )
-from cogarch.cli.options import mode_option, parse_sets, quiet_option, set_option, steps_option
+from cogarch.cli.options import (
+    SCENARIO_HELP,
+    agent_help,
+    mode_option,
+    parse_sets,
+    quiet_option,
+    set_option,
+    steps_option,
+)
 from cogarch.files import write_json_atomic
 from cogarch.cli.app import command_app
 from cogarch.errors import UsageError
@@ -66,11 +74,9 @@ def build_run_summary(record: dict) -> Table:
 @app.command()
 def run(
     scenario: str | None = typer.Argument(
-        None, help="Scenario file or built-in name (paper-6, paper-10, paper-14, paper-18)."
+        None, help=f"{SCENARIO_HELP[:-1]}; default paper-6."
     ),
-    agent: str = typer.Option(
-        "ml", "--agent", "-a", help="Agent: ml, falcon, q, oracle, random (NAME@PRESET: a preset)."
-    ),
+    agent: str = typer.Option("ml", "--agent", "-a", help=agent_help()),
     mode: str | None = mode_option(),
     steps: int | None = steps_option(help="Steps to run (default: the file's)."),
     seed: int | None = typer.Option(None, "--seed", help="Seed (default: the file's)."),

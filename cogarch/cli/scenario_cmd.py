@@ -18,7 +18,9 @@ app = command_app()
 @app.command()
 def validate(
     scenarios: list[str] = typer.Argument(
-        ..., help="Scenario files or built-in names (paper-6, ...) to check.", metavar="FILE..."
+        ...,
+        help="Scenario files (.yaml) or built-in chains paper-N (N from 1 to 200) to check.",
+        metavar="FILE...",
     ),
 ) -> None:
     """Check scenarios; exit 0 when all are valid, 2 with FILE:LINE:COL: field: reason.
