@@ -1,6 +1,7 @@
-"""The README is the user's manual: its synopsis matches ``--help``, and its commands run.
+"""The README and docs/cli.md are the user's manual: the synopsis matches ``--help``, and the
+README's commands run as written.
 
-The synopsis is the code block under "## The command line": one entry per command, starting
+The synopsis is the code block under docs/cli.md's "## Synopsis": one entry per command, starting
 ``cogarch NAME``, continued on indented lines; ``graph show | check | export`` lists
 subcommands. Each entry must name exactly the options its ``--help`` lists (``--help`` aside).
 """
@@ -15,12 +16,13 @@ from cli_helpers import cli
 
 ROOT = Path(__file__).resolve().parent.parent
 README = (ROOT / "README.md").read_text(encoding="utf-8")
+CLI_DOC = (ROOT / "docs" / "cli.md").read_text(encoding="utf-8")
 OPTION = re.compile(r"(?<![\w-])--[a-z][a-z0-9-]*")
 
 
 def synopsis() -> dict[tuple[str, ...], set[str]]:
     """``("graph", "show")`` -> the options the README's synopsis gives it."""
-    section = README.split("## The command line", 1)[1]
+    section = CLI_DOC.split("## Synopsis", 1)[1]
     block = section.split("```", 2)[1]
     entries: list[str] = []
     for line in block.splitlines():
@@ -71,7 +73,7 @@ def all_commands(capsys) -> set[tuple[str, ...]]:
 
 def test_the_synopsis_names_every_command(capsys):
     assert set(synopsis()) == all_commands(capsys)
-    assert "\ncogarch --version\n" in README.split("## The command line", 1)[1]
+    assert "\ncogarch --version\n" in CLI_DOC.split("## Synopsis", 1)[1]
 
 
 @pytest.mark.parametrize("command", sorted(synopsis()))
@@ -84,7 +86,22 @@ def readme_commands() -> list[str]:
     and the test suite itself."""
     blocks = re.findall(r"```bash\n(.*?)```", README, re.S)
     lines = [ln.strip() for b in blocks for ln in b.splitlines() if ln.strip()]
-    return [ln for ln in lines if not ln.startswith("pip install")]
+    return [ln for ln in lines if not ln.startswith(("pip install", "pytest"))]
+
+
+def test_the_readme_gives_the_test_commands_as_the_project_runs_them():
+    blocks = re.findall(r"```bash\n(.*?)```", README, re.S)
+    lines = {ln.strip() for b in blocks for ln in b.splitlines()}
+    assert 'pip install -e ".[dev]" && pytest' in lines
+    assert 'pytest -m "not slow"' in lines
+
+
+def test_every_relative_link_of_the_readme_and_docs_exists():
+    for page in (ROOT / "README.md", *(ROOT / "docs").glob("*.md")):
+        for target in re.findall(r"\]\(([^)#\s]+)(?:#[^)]*)?\)", page.read_text(encoding="utf-8")):
+            if "://" in target:
+                continue
+            assert (page.parent / target).exists(), f"{page.name}: {target}"
 
 
 @pytest.fixture(scope="module")
