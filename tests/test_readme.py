@@ -141,3 +141,22 @@ def test_the_library_example_runs(clone):
                           text=True, timeout=300, env={**os.environ})
     assert done.returncode == 0, done.stderr
     assert float(done.stdout) > 0
+
+
+@pytest.mark.slow
+def test_the_tours_sweep_shows_ml_learning_everything(tmp_path, clone):
+    """With 2,000 steps it showed ML ``never 0/2``: paper-6's last stage appears at step 2,000."""
+    import csv
+    import os
+    import subprocess
+    import sys
+
+    (line,) = [c for c in readme_commands() if c.startswith("cogarch sweep")]
+    command = line.replace("--out runs/try", f"--out {tmp_path / 'try'}")
+    env = {**os.environ, "PATH": f"{Path(sys.executable).parent}{os.pathsep}{os.environ['PATH']}"}
+    done = subprocess.run(["bash", "-c", command], cwd=clone, env=env, capture_output=True,
+                          text=True, timeout=300)
+    assert done.returncode == 0, done.stderr
+    with open(tmp_path / "try" / "summary.csv", newline="") as fh:
+        rows = [r for r in csv.DictReader(fh) if r["agent"] == "ml"]
+    assert rows and all(r["learned_all_at"] not in ("", "None") for r in rows), rows
