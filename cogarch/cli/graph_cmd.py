@@ -1,5 +1,5 @@
-"""``cogarch graph show|check|export``: read a concept graph, compare it with a scenario's
-rules, convert it between formats."""
+"""``cogarch graph show|check|export|draw``: read a concept graph, compare it with a scenario's
+rules, convert it between formats, draw it."""
 
 from __future__ import annotations
 
@@ -12,10 +12,14 @@ from rich.tree import Tree
 
 from cogarch.cli import tables
 from cogarch.cli.common import check_writable, console, err_console, flags
-from cogarch.cli.main import app
+from cogarch.cli.app import command_app
+
+#: This module's commands, mounted lazily on the root (see cogarch.cli.app).
+app = command_app()
 
 graph_app = typer.Typer(
-    help="Read, check and convert concept graphs (.json, .graphml, .gexf; export also .dot, .mmd).",
+    help="Read, check, convert and draw concept graphs (.json, .graphml, .gexf; export also .dot, "
+    ".mmd; draw .svg, .png, .html).",
     no_args_is_help=True,
 )
 app.add_typer(graph_app, name="graph")
@@ -156,7 +160,10 @@ def show(
 @graph_app.command("check")
 def check(
     path: Path = typer.Argument(..., help="A concept graph (.json, .graphml, .gexf)."),
-    scenario: str = typer.Argument(..., help="Scenario file or built-in name to check against."),
+    scenario: str = typer.Argument(
+        ..., help="The scenario whose rules the graph is checked against: a file (.yaml) or a "
+        "built-in chain paper-N."
+    ),
 ) -> None:
     """Compare a graph with a scenario's rules: each rule learned, missing or wrong, and the
     extra edges. Exit 0 when every rule is learned, 1 when not, 2 on bad input."""

@@ -11,8 +11,27 @@ import typer
 
 from cogarch.cli.common import err_console
 from cogarch.errors import UsageError
+from cogarch.scenario.model import MAX_LEVELS
 
 SET_HELP = "Agent parameter KEY=VALUE (or AGENT.KEY=VALUE); repeatable."
+#: What a SCENARIO argument takes, as every command's help says it.
+SCENARIO_HELP = (
+    f"A scenario file (.yaml) or a built-in chain paper-N, N from 1 to {MAX_LEVELS} (the "
+    "paper's sizes: paper-6, paper-10, paper-14, paper-18)."
+)
+
+
+def agent_help(default: str = "ml") -> str:
+    """``--agent``'s help, from the registry: every agent, presets, and one's own."""
+    from cogarch.agents import AGENTS
+
+    names = [default, *(name for name in AGENTS if name != default)]
+    extra = [e.name for e in AGENTS.values() if e.summary.endswith("extra rl")]
+    needs = f" ({' and '.join(extra)} need the rl extra)" if extra else ""
+    return (
+        f"Agent: {', '.join(names)}{needs}; NAME@PRESET for a preset, e.g. ml@extended; "
+        "package.module:Class for an agent of your own."
+    )
 
 
 # The options several commands declare, each declared here once (a fresh typer.Option per use).
@@ -53,6 +72,28 @@ def seed_list_option() -> Any:
     return typer.Option(None, "--seed-list", help="Explicit seeds, e.g. 1,2,3.")
 
 
+def seeds_option(default: int | None = None, *, help: str = "Number of seeds.") -> Any:
+    """``--seeds K``: how many seeds, derived from ``--base-seed``."""
+    return typer.Option(default, "--seeds", help=help)
+
+
+def base_seed_option(
+    default: int | None = 0, *, help: str = "Root of the derived seeds."
+) -> Any:
+    """``--base-seed S``: the root the seeds of ``--seeds`` are derived from."""
+    return typer.Option(default, "--base-seed", help=help)
+
+
+def steps_option(*, help: str = "Steps per run (default: each scenario's).") -> Any:
+    """``--steps N``, defaulting to the scenario's own."""
+    return typer.Option(None, "--steps", help=help)
+
+
+def quiet_option(*, help: str = "No progress bar, no table.") -> Any:
+    """``--quiet/-q``: print nothing but errors and the closing lines."""
+    return typer.Option(False, "--quiet", "-q", help=help)
+
+
 def split_names(value: str | None, flag: str) -> list[str] | None:
     """``"ml,falcon"`` -> ``["ml", "falcon"]``; None stays None; an empty list is an error."""
     if value is None:
@@ -71,6 +112,21 @@ def split_ints(value: str | None, flag: str) -> list[int] | None:
         return [int(v) for v in names]
     except ValueError:
         raise UsageError(f"{flag} {value!r}: expected integers separated by commas") from None
+
+
+def seeds_from_flags(seeds: int | None, seed_list: str | None) -> int | list[int] | None:
+    """The seeds ``--seeds K`` or ``--seed-list A,B,...`` ask for (not both), checked against
+    the library's limits; None when neither flag is given."""
+    from cogarch.scenario.model import SEED_BITS, check_seed_count, seed_in_range
+
+    if seeds is not None and seed_list is not None:
+        raise UsageError("give --seeds (a count) or --seed-list, not both")
+    if seeds is not None:
+        return check_seed_count(seeds)
+    explicit = split_ints(seed_list, "--seed-list")
+    if explicit is not None and not all(seed_in_range(s) for s in explicit):
+        raise UsageError(f"--seed-list: seeds must be 0 to 2**{SEED_BITS} - 1")
+    return explicit
 
 
 def backend_from_flags(

@@ -8,7 +8,10 @@ from pathlib import Path
 import typer
 
 from cogarch.cli.common import check_writable, console
-from cogarch.cli.main import app
+from cogarch.cli.app import command_app
+
+#: This module's command, mounted lazily on the root (see cogarch.cli.app).
+app = command_app()
 
 
 @app.command("report")
@@ -34,10 +37,12 @@ def report(
         "from the top; the page says how many more there are).",
     ),
 ) -> None:
-    """Write one HTML file (every script, style and datum inline; nothing is fetched) to open in
-    a browser: for a trace, the pains over time, a step scrubber with the concept graph, the why
-    line and what was learned, the events and the summary; for a compare or sweep folder, every
-    agent's pain band, the summary table and the ratio to the reference agent."""
+    """Write a self-contained HTML page of a traced run or of a compare or sweep folder.
+
+    Every script, style and datum is inline and nothing is fetched. For a trace: the pains over
+    time, a step scrubber with the concept graph, the why line and what was learned, the events
+    and the summary; for a compare or sweep folder: every agent's pain band, the summary table
+    and the ratio to the reference agent."""
     from cogarch.errors import UsageError
     from cogarch.report.html import require_report_extra
 

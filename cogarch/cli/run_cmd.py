@@ -3,7 +3,8 @@
 from __future__ import annotations
 
 import hashlib
-from contextlib import ExitStack
+from collections.abc import Iterator
+from contextlib import ExitStack, contextmanager
 from pathlib import Path
 from typing import TYPE_CHECKING
 
@@ -18,9 +19,17 @@ from cogarch.cli.common import (
     err_console,
     warn_scenario,
 )
-from cogarch.cli.options import mode_option, parse_sets, set_option
+from cogarch.cli.options import (
+    SCENARIO_HELP,
+    agent_help,
+    mode_option,
+    parse_sets,
+    quiet_option,
+    set_option,
+    steps_option,
+)
 from cogarch.files import write_json_atomic
-from cogarch.cli.main import app
+from cogarch.cli.app import command_app
 from cogarch.errors import UsageError
 from cogarch.scenario.model import MAX_STEPS
 from cogarch.text import escape_controls
@@ -28,6 +37,9 @@ from cogarch.text import escape_controls
 if TYPE_CHECKING:
     from cogarch.runner import Checkpoints
     from cogarch.runspec import RunSpec
+
+#: This module's commands, mounted lazily on the root (see cogarch.cli.app).
+app = command_app()
 
 #: Runs shorter than this finish too fast for a progress bar to help.
 PROGRESS_MIN_STEPS = 20_000
@@ -62,16 +74,14 @@ def build_run_summary(record: dict) -> Table:
 @app.command()
 def run(
     scenario: str | None = typer.Argument(
-        None, help="Scenario file or built-in name (paper-6, paper-10, paper-14, paper-18)."
+        None, help=f"{SCENARIO_HELP[:-1]}; default paper-6."
     ),
-    agent: str = typer.Option(
-        "ml", "--agent", "-a", help="Agent: ml, falcon, q, oracle, random (NAME@PRESET: a preset)."
-    ),
+    agent: str = typer.Option("ml", "--agent", "-a", help=agent_help()),
     mode: str | None = mode_option(),
-    steps: int | None = typer.Option(None, "--steps", help="Steps to run (default: the file's)."),
+    steps: int | None = steps_option(help="Steps to run (default: the file's)."),
     seed: int | None = typer.Option(None, "--seed", help="Seed (default: the file's)."),
     out: Path | None = typer.Option(None, "--out", "-o", help="Write the result JSON here."),
-    quiet: bool = typer.Option(False, "--quiet", "-q", help="No progress bar, no table."),
+    quiet: bool = quiet_option(),
     trace: bool = typer.Option(False, "--trace", help="Print the agent's reasoning, step by step."),
     trace_level: str | None = typer.Option(
         None,
@@ -191,9 +201,13 @@ def run(
     resume_mark = None
     if checkpoints is not None and checkpoints.resume is not None:
         resume_mark = checkpoints.resume.header.get("trace")
+        err_console.print(
+            f"note: continuing from step {checkpoints.resume.step:,} of {total:,} (checkpoint "
+            f"{escape_controls(str(resume))})", highlight=False, markup=False, soft_wrap=True,
+        )
         if trace_file is not None and not isinstance(resume_mark, dict):
             raise UsageError(f"--resume {resume}: the checkpoint holds no trace file's mark")
-    with traced.open(
+    with _say_how_to_resume(checkpoints, ck_path, resume, total), traced.open(
         console, header=header, steps=total, checkpointed=checkpoints is not None,
         resume=resume_mark,
     ) as (emit, dashboard, writer), ExitStack() as bars:
@@ -224,6 +238,66 @@ def run(
         remove_checkpoint(ck_path)  # the run finished: nothing left to continue
     if not quiet:
         console.print(build_run_summary(result.record))
+
+
+@contextmanager
+def _say_how_to_resume(
+    checkpoints: Checkpoints | None, path: Path | None, resumed: Path | None, steps: int
+) -> Iterator[None]:
+    """When Ctrl-C, SIGTERM or SIGHUP stops a checkpointed run: what was kept, how to go on."""
+    try:
+        yield
+    except BaseException as exc:
+        from cogarch.cli.main import Terminated
+
+        if checkpoints is not None and path is not None and isinstance(
+            exc, KeyboardInterrupt | Terminated
+        ):
+            err_console.print(
+                _kept(checkpoints, path, resumed, steps),
+                highlight=False, markup=False, soft_wrap=True,
+            )
+        raise
+
+
+def _kept(checkpoints: Checkpoints, path: Path, resumed: Path | None, steps: int) -> str:
+    """``stopped: CK holds steps 0 to N ...; to continue: cogarch run ... --resume CK``."""
+    import shlex
+    import sys
+
+    from cogarch.checkpoint import read_checkpoint
+    from cogarch.errors import CogarchError
+
+    for where in dict.fromkeys(p for p in (path, resumed) if p is not None):
+        try:
+            step = read_checkpoint(where, binding=checkpoints.binding).step
+        except CogarchError:
+            continue
+        args = _without_resume(sys.argv[1:])
+        again = shlex.join(["cogarch", *args, "--resume", str(where)])
+        return escape_controls(
+            f"stopped: the checkpoint {where} keeps the run up to step {step:,} of {steps:,} "
+            f"(with the trace file so far); the result and graph files are written when it "
+            f"finishes. To continue from step {step:,}: {again}"
+        )
+    return escape_controls(
+        f"stopped before the first checkpoint (every {checkpoints.every:,} steps): nothing was "
+        "kept to resume; rerun the command to start again"
+    )
+
+
+def _without_resume(args: list[str]) -> list[str]:
+    """The command's arguments without its ``--resume FILE`` (the message adds the right one)."""
+    kept: list[str] = []
+    skip = False
+    for arg in args:
+        if skip:
+            skip = False
+        elif arg == "--resume":
+            skip = True
+        elif not arg.startswith("--resume="):
+            kept.append(arg)
+    return kept
 
 
 def _checkpoints(
