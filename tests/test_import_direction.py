@@ -241,26 +241,10 @@ def package_cycles() -> list[list[str]]:
     return cycles(graph)
 
 
-#: Cycles inside a package that the branches merged with this one remove (issue 21: ``app`` in
-#: its own module; the trace's explanation and rendering). The test fails when one is gone as
-#: well as when a new one appears: the list can only shrink, and must end empty.
-KNOWN_CYCLES: list[list[str]] = [
-    [
-        "cogarch.cli.compare_cmd",
-        "cogarch.cli.graph_cmd",
-        "cogarch.cli.main",
-        "cogarch.cli.reproduce_cmd",
-        "cogarch.cli.run_cmd",
-        "cogarch.cli.scenario_cmd",
-        "cogarch.cli.sweep_cmd",
-        "cogarch.cli.trace_cmd",
-    ],
-    ["cogarch.trace.explain", "cogarch.trace.render"],
-]
 
 
 def test_no_package_has_a_cycle_among_its_modules():
-    assert package_cycles() == KNOWN_CYCLES
+    assert package_cycles() == []
 
 
 def test_the_cycle_check_finds_a_circle():

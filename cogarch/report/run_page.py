@@ -34,7 +34,8 @@ from cogarch.report.html import data_script, esc, page, plotly_js, script
 from cogarch.report.svg import graph_svg, legend_html
 from cogarch.trace.explain import motive, why
 from cogarch.trace.jsonl import TraceFileError, open_trace
-from cogarch.trace.render import learned_text, plan_chain, q_text, short
+from cogarch.trace.explain import short
+from cogarch.trace.render import learned_text, plan_chain, q_text
 from cogarch.trace.select import StepSelector, Window
 
 #: Points per pain curve at most (bucket means over equal runs of steps).

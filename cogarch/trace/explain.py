@@ -169,6 +169,14 @@ def _ranked(values: tuple[tuple[str, float], ...]) -> str:
 
 
 def _label(node: str | None) -> str:
-    from cogarch.trace.render import short
-
     return short(node or "")
+
+
+def short(node: str) -> str:
+    """Display name of a node id: ``pain:hunger`` -> hunger, ``abstract:food`` -> lack of food,
+    ``goal:Eat@Food`` -> Eat@Food, ``resource:food`` -> food."""
+    prefix, sep, name = node.partition(":")
+    if not sep:
+        return node
+    return f"lack of {name}" if prefix == "abstract" else name
+

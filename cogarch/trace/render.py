@@ -10,7 +10,7 @@ from __future__ import annotations
 from rich.text import Text
 
 from cogarch.events import Learned, PainReading, StepEvent
-from cogarch.trace.explain import compare_text, motive, why
+from cogarch.trace.explain import compare_text, motive, short, why
 
 BAR_WIDTH = 20
 #: Q values shown for a TD-FALCON or Q-learning step.
@@ -34,15 +34,6 @@ LEARNED_STYLE = {
     "bias": ("~", "yellow"),
     "category": ("*", "cyan"),
 }
-
-
-def short(node: str) -> str:
-    """Display name of a node id: ``pain:hunger`` -> hunger, ``abstract:food`` -> lack of food,
-    ``goal:Eat@Food`` -> Eat@Food, ``resource:food`` -> food."""
-    prefix, sep, name = node.partition(":")
-    if not sep:
-        return node
-    return f"lack of {name}" if prefix == "abstract" else name
 
 
 def plan_chain(plan: tuple[str, ...]) -> str:

@@ -9,7 +9,7 @@ from typing import Literal
 from cogarch.errors import FieldError
 from cogarch.events import Learned, StepEvent
 from cogarch.trace.explain import motive
-from cogarch.trace.render import short
+from cogarch.trace.explain import short
 
 Level = Literal["all", "events"]
 LEVELS: tuple[Level, ...] = ("all", "events")
