@@ -24,9 +24,12 @@ gamma), the largest return), so every visible pair is tried in each state.
 from __future__ import annotations
 
 import heapq
+from typing import ClassVar
+
 import numpy as np
 from pydantic import Field
 
+from cogarch.agents import search
 from cogarch.agents.base import AgentParams
 from cogarch.agents.reinforcement import SparseRow, VisibleActions, q_row
 from cogarch.rl import (
@@ -76,6 +79,23 @@ class DynaParams(AgentParams):
     epsilon_min: EpsilonMin = EPSILON_FLOOR
     reward: RewardMode = Field(default="level", description=REWARD_HELP)
     top_q: int = Field(default=5, ge=1, le=50, description="Candidates listed in trace events.")
+
+    #: What ``cogarch tune dyna`` searches (:mod:`cogarch.agents.search`); Dyna-Q has no
+    #: learning rate (its backups are full expectations over the sample-average model).
+    SEARCH_SPACE: ClassVar[search.SearchSpace] = (
+        search.BINS,
+        search.READINGS,
+        search.PAIN_BINS,
+        search.DISCOUNT,
+        search.EXPLORE,
+        search.INITIAL_Q,
+        search.IntRange(
+            "planning_steps", 0, 30,
+            why="Queued backups per real step: 0 is one-step learning from the model, the "
+            "default 10; a step's cost grows with n, so 30 (three times the default) bounds a "
+            "trial's time.",
+        ),
+    )
 
 
 class SweepingModel:

@@ -9,9 +9,12 @@ is this oracle with ``scarce`` chosen by search (:mod:`cogarch.paper.floors`).
 
 from __future__ import annotations
 
+from typing import ClassVar
+
 import numpy as np
 from pydantic import Field
 
+from cogarch.agents import search
 from cogarch.agents.base import AgentParams
 from cogarch.concepts import goal_id, pain_id, resource_id
 from cogarch.deliberation import plan_backward
@@ -23,6 +26,16 @@ from cogarch.world import Knowledge, Observation, RuleTable
 class OracleParams(AgentParams):
     scarce: float = Field(
         default=0.5, gt=0.0, le=1.0, description="Restore a resource whose f_c is below this."
+    )
+
+    #: What ``cogarch tune oracle`` searches: the grid the reproduction's floors search
+    #: (0.3 to 0.9 in steps of 0.1).
+    SEARCH_SPACE: ClassVar[search.SearchSpace] = (
+        search.FloatRange(
+            "scarce", 0.3, 0.9, step=0.1,
+            why="The floors' grid: below 0.3 a resource is nearly gone before the plan turns "
+            "to it, above 0.9 the plan restores resources that are nearly full.",
+        ),
     )
 
 

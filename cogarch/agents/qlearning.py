@@ -17,6 +17,7 @@ from typing import Any, ClassVar, Literal
 import numpy as np
 from pydantic import Field
 
+from cogarch.agents import search
 from cogarch.agents.base import AgentParams
 from cogarch.agents.reinforcement import SparseRow, VisibleActions, q_row
 from cogarch.rl import (
@@ -77,6 +78,22 @@ class QParams(AgentParams):
     epsilon_min: EpsilonMin = EPSILON_FLOOR
     reward: RewardMode = Field(default="level", description=REWARD_HELP)
     top_q: int = Field(default=5, ge=1, le=50, description="Candidates listed in trace events.")
+
+    #: What ``cogarch tune q`` searches (:mod:`cogarch.agents.search`).
+    SEARCH_SPACE: ClassVar[search.SearchSpace] = (
+        search.BINS,
+        search.READINGS,
+        search.PAIN_BINS,
+        search.FloatRange(
+            "alpha", 0.05, 1.0, log=True,
+            why="The model's upper bound is 1 (the last sample replaces the estimate); below "
+            "0.05 a pair updated a handful of times in a run barely leaves its initial value. "
+            "Log scale: what matters is the order of magnitude.",
+        ),
+        search.DISCOUNT,
+        search.EXPLORE,
+        search.INITIAL_Q,
+    )
 
 
 class QLearningAgent:

@@ -15,6 +15,7 @@ from typing import Any, ClassVar, Literal, TYPE_CHECKING, TypeAlias
 
 from pydantic import Field
 
+from cogarch.agents import search
 from cogarch.agents.base import AgentParams, triple
 from cogarch.rl import (
     EPSILON_FLOOR,
@@ -145,3 +146,26 @@ class FalconParams(AgentParams):
         default=(0.25, 0.1, 0.5), description="Learning vigilance (S, A, R) under direct access."
     )
     top_q: int = Field(default=5, ge=1, le=50, description="Candidates listed in trace events.")
+
+    #: What ``cogarch tune falcon`` searches (:mod:`cogarch.agents.search`).
+    SEARCH_SPACE: ClassVar[search.SearchSpace] = (
+        search.FloatRange(
+            "td_alpha", 0.05, 1.0, log=True,
+            why="TD learning rate: the model's upper bound is 1; below 0.05 a node's Q barely "
+            "moves in the visits a run gives it. Log scale.",
+        ),
+        search.FloatRange(
+            "vigilance", 0.0, 0.8, index=0,
+            why="rho_S, the state field's learning vigilance (the A and R ones keep their "
+            "values): 0 lets one node code many states, higher values split states into finer "
+            "categories; the reference uses 0.2, and near 1 every distinct reading is a node "
+            "of its own, a table with more states than the run can visit.",
+        ),
+        search.DISCOUNT,
+        search.EXPLORE,
+        search.FloatRange(
+            "initial_q", 0.0, 1.0,
+            why="Q of the uncommitted node: the bounded rule keeps Q in [0, 1], so the whole "
+            "interval, from pessimistic to optimistic.",
+        ),
+    )

@@ -14,6 +14,7 @@ from typing import Any, ClassVar, Literal
 from pydantic import Field, field_validator
 from pydantic_core import PydanticCustomError
 
+from cogarch.agents import search
 from cogarch.agents.base import AgentParams
 
 Preset = Literal["paper", "extended"]
@@ -92,6 +93,47 @@ class MLParams(AgentParams):
             "Curiosity is bored after this many passes over the visible pairs in a row that "
             "taught nothing new (0 to 10,000; 0: never curious; never: never bored); a new "
             "stage renews it. Unset: the preset's (paper: never, extended: 2)."
+        ),
+    )
+
+    #: What ``cogarch tune ml`` (and ``ml@extended``) searches (:mod:`cogarch.agents.search`):
+    #: the numeric constants of the formulas; ``boredom_passes`` is left to the preset, which
+    #: is what tells the presets apart.
+    SEARCH_SPACE: ClassVar[search.SearchSpace] = (
+        search.FloatRange(
+            "eta", 0.02, 1.0, log=True,
+            why="Strengthening rate: 1 sets a seen effect's weight to 1 at once; below 0.02 an "
+            "edge needs over a hundred observations to approach 1. Log scale.",
+        ),
+        search.FloatRange(
+            "eta_failure", 0.01, 0.5, log=True,
+            why="Weakening rate on a failed expectation: above 0.5 two random failures halve an "
+            "edge twice over; below 0.01 failures are all but ignored. Log scale.",
+        ),
+        search.FloatRange(
+            "initial_weight", 0.1, 1.0,
+            why="Weight of a first-seen edge: the model's upper bound is 1; below 0.1 a new "
+            "edge starts near the floor of a learned one (min_weight 0.01).",
+        ),
+        search.FloatRange(
+            "abstract_threshold", 0.05, 0.9,
+            why="An abstract pain below this does not compete: near 0 every abstract pain "
+            "competes, near 1 almost none does.",
+        ),
+        search.FloatRange(
+            "scarce", 0.2, 0.9,
+            why="The planner restores an input first below this availability; the oracle's "
+            "searched grid (0.3 to 0.9), widened down to 0.2 for a learner that acts later.",
+        ),
+        search.FloatRange(
+            "bias_scale", 0.5, 20.0, log=True,
+            why="Scale of the bias formula: at 0.5 one use of a resource nearly saturates its "
+            "bias, at 20 it takes tens of uses. Log scale.",
+        ),
+        search.FloatRange(
+            "difficulty_weight", 0.0, 5.0,
+            why="A failed attempt against a useful use: 0 ignores difficulty, 5 weighs a "
+            "failure as five uses.",
         ),
     )
 
