@@ -1,0 +1,165 @@
+"""Parameter files: the agents' parameter values ``cogarch tune`` found, for ``--params``.
+
+The format (``best.yaml``)::
+
+    agents:            # required: per agent name, its parameter values
+      dyna:
+        bins: 2
+        discount: 0.93
+    tuned:             # optional, ignored when read: where the values came from
+      agent: dyna
+      value: 0.41
+
+Keys under ``agents.NAME`` are NAME's parameters, checked against its parameter model; the
+names are the agents' plain names (``ml``, not ``ml@extended``: a preset is the run's choice).
+A run applies a file's values as that agent's overrides after the scenario's block and the
+preset, and before ``--set``, which wins per key. Problems are reported ``FILE:LINE:COL``.
+"""
+
+from __future__ import annotations
+
+import os
+from collections.abc import Mapping, Sequence
+from pathlib import Path
+from typing import Any
+
+from pydantic import ValidationError
+
+from cogarch.errors import FieldError, Problem, ScenarioError
+
+#: The top-level keys of a parameter file.
+TOP_KEYS = ("agents", "tuned")
+
+
+class ParamsFileError(ScenarioError):
+    """A parameter file that cannot be used; ``FILE:LINE:COL: field: reason`` per problem."""
+
+
+def load_params(
+    path: str | os.PathLike[str], *, agents: Sequence[str] | None = None
+) -> dict[str, dict[str, Any]]:
+    """The parameter values per agent in the file at ``path``, each block validated.
+
+    ``agents``, when given, are the plain names of the agents of the run: a block for another
+    agent is an error (the file was meant for another run).
+    """
+    from cogarch.agents import agent_entry
+    from cogarch.scenario.checks import KEY, validation_issues
+    from cogarch.scenario.loader import read_yaml_file, sorted_problems
+
+    doc = read_yaml_file(path, error=ParamsFileError)
+    source = doc.source
+    problems = list(doc.problems)
+    issues: list[tuple[tuple[Any, ...], str]] = []
+    data = doc.data
+    out: dict[str, dict[str, Any]] = {}
+    if not problems:
+        if not isinstance(data, dict):
+            raise ParamsFileError(
+                [Problem(source, 1, 1, "", "expected a mapping with the key 'agents'")]
+            )
+        for key in data:
+            if key not in TOP_KEYS:
+                issues.append(((key, KEY), f"unknown key {key!r} (known: agents, tuned)"))
+        blocks = data.get("agents")
+        if "agents" not in data:
+            issues.append(((), "missing required key 'agents'"))
+        elif not isinstance(blocks, dict) or not blocks:
+            issues.append((("agents",), "expected a mapping of agent names to parameters"))
+        else:
+            for name, values in blocks.items():
+                where: tuple[Any, ...] = ("agents", name)
+                try:
+                    entry = agent_entry(str(name))
+                except FieldError as exc:
+                    issues.append(((*where, KEY), exc.reason))
+                    continue
+                if agents is not None and name not in agents:
+                    issues.append(
+                        ((*where, KEY), f"agent {name!r} is not in this run "
+                         f"(agents: {', '.join(agents)})")
+                    )
+                    continue
+                if not isinstance(values, dict):
+                    issues.append((where, "expected a mapping of parameter names to values"))
+                    continue
+                if "preset" in values:
+                    issues.append(
+                        ((*where, "preset", KEY), "a preset is the run's choice (NAME@PRESET), "
+                         "not a parameter file's")
+                    )
+                    continue
+                _, params_cls = entry.classes()
+                try:
+                    params_cls.model_validate(values)
+                except ValidationError as exc:
+                    issues.extend(validation_issues(exc, params_cls, where))
+                    continue
+                out[str(name)] = dict(values)
+        problems.extend(doc.problems_for(issues))
+    if problems:
+        raise ParamsFileError(sorted_problems(problems))
+    return out
+
+
+def load_params_files(
+    paths: Sequence[str | os.PathLike[str]] | None, *, agents: Sequence[str]
+) -> dict[str, dict[str, Any]]:
+    """Every file's blocks merged, later files winning per key; ``agents`` as in
+    :func:`load_params`."""
+    merged: dict[str, dict[str, Any]] = {}
+    for path in paths or ():
+        for name, values in load_params(path, agents=agents).items():
+            merged.setdefault(name, {}).update(values)
+    return merged
+
+
+def apply_params(
+    from_files: Mapping[str, Mapping[str, Any]],
+    sets: Mapping[str, Mapping[str, Any]],
+    agents: Sequence[str],
+) -> dict[str, dict[str, Any]]:
+    """Per agent: the files' values, then the ``--set`` values over them (``--set`` wins)."""
+    return {a: {**from_files.get(a, {}), **sets.get(a, {})} for a in agents}
+
+
+def dump_params(
+    agent: str, values: Mapping[str, Any], *, tuned: Mapping[str, Any] | None = None
+) -> str:
+    """The text of a parameter file holding ``values`` for ``agent`` (and ``tuned`` notes)."""
+    import yaml
+
+    doc: dict[str, Any] = {"agents": {agent: {k: _plain(v) for k, v in values.items()}}}
+    if tuned:
+        doc["tuned"] = {k: _plain(v) for k, v in tuned.items()}
+    header = (
+        "# Parameters found by cogarch tune; apply them with --params FILE "
+        "(run, compare, sweep).\n"
+    )
+    return header + yaml.safe_dump(doc, sort_keys=False, default_flow_style=None)
+
+
+def _plain(value: Any) -> Any:
+    """Tuples as lists, so the safe dumper writes plain YAML."""
+    if isinstance(value, tuple | list):
+        return [_plain(v) for v in value]
+    if isinstance(value, Mapping):
+        return {k: _plain(v) for k, v in value.items()}
+    return value
+
+
+def write_params(path: Path, agent: str, values: Mapping[str, Any], **kw: Any) -> None:
+    """Write :func:`dump_params` to ``path`` atomically (the whole file or nothing)."""
+    from cogarch.files import write_text_atomic
+
+    write_text_atomic(path, dump_params(agent, values, **kw))
+
+
+__all__ = [
+    "ParamsFileError",
+    "apply_params",
+    "dump_params",
+    "load_params",
+    "load_params_files",
+    "write_params",
+]

@@ -1,0 +1,374 @@
+"""An Optuna study of one agent on one scenario: the library side of ``cogarch tune``.
+
+- **Search space**: what the agent's parameter model declares (:mod:`cogarch.agents.search`).
+- **Seeds**: the tuning seeds are ``1001, 1002, ...`` (:func:`tuning_seeds`), the rule the
+  reproduction's floors already use for the oracle's search (small fixed integers), while every
+  evaluation seed is derived from ``SeedSequence(base_seed)`` (63-bit values,
+  :func:`cogarch.experiments.tasks.derive_seeds`), and the built-in scenarios' own seeds are
+  below 1001; the tests check that none of them is a tuning seed.
+- **Objective**: the mean tail pain (mean pain over the last 25 % of the steps) over the tuning
+  seeds; each trial's runs go through :func:`cogarch.runner.run_spec`, seed after seed.
+- **Pruning**: a :class:`~cogarch.callbacks.ReportEvery` callback reports, every tenth of a run,
+  the mean pain over every step the trial has run so far (all its seeds, in the same order in
+  every trial, so a step number means the same budget in every trial); a
+  :class:`optuna.pruners.MedianPruner` stops a trial worse than the median of the earlier
+  trials at the same step, after :data:`PRUNER_STARTUP` full trials and half of the first run.
+  The mean so far counts exploration, which the tail does not: the pruner can stop a trial
+  that explores long and would have ended well. That is the price of stopping early.
+- **Reproducible**: a :class:`optuna.samplers.TPESampler` seeded with the study's seed and
+  trials run one after another, so the same seed gives the same trials, parameters and values.
+- **Resumable**: the study lives in ``DIR/study.db`` (SQLite, Optuna's RDB storage, which
+  ``optuna-dashboard`` opens). Opening it again continues it up to the total number of trials
+  asked; a trial left RUNNING by a killed process is marked FAIL and its parameters are tried
+  again first. A resumed study's sampler restarts from its seed, so the trials after the
+  resume are not the ones an uninterrupted study would have run.
+- **Identity**: the agent, scenario (name and hash), mode, steps, tuning seeds, sampler seed
+  and search space are the study's user attributes; a database of another study is refused.
+"""
+
+from __future__ import annotations
+
+import os
+from collections.abc import Callable, Iterator, Mapping
+from contextlib import contextmanager
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import TYPE_CHECKING, Any
+
+from cogarch.agents.search import Choice, Dimension, FloatRange, IntRange, dimension_name
+from cogarch.errors import CogarchError
+
+if TYPE_CHECKING:
+    import optuna
+
+    from cogarch.scenario.model import Scenario
+
+#: The name of the one study in a ``study.db``.
+STUDY_NAME = "cogarch-tune"
+#: Version of the study's user attributes (bumped when their meaning changes).
+FORMAT = 1
+#: First tuning seed; trial runs use ``TUNING_SEED_BASE + i`` for seed ``i``.
+TUNING_SEED_BASE = 1001
+#: Most tuning seeds a study may use.
+MAX_TUNING_SEEDS = 100
+#: Trials that always run to the end before the pruner may stop one.
+PRUNER_STARTUP = 3
+#: Trials the TPE sampler draws at random before it models the results.
+SAMPLER_STARTUP = 5
+#: Intermediate values per run (every tenth of it).
+REPORTS_PER_RUN = 10
+
+
+class TuneError(CogarchError):
+    """Bad input to a study: unknown agent, empty space, a database of another study."""
+
+
+def tuning_seeds(count: int) -> list[int]:
+    """The ``count`` tuning seeds: ``1001, 1002, ...`` (disjoint from every evaluation seed)."""
+    if not 1 <= count <= MAX_TUNING_SEEDS:
+        raise TuneError(f"--seeds {count}: expected 1 to {MAX_TUNING_SEEDS}")
+    return [TUNING_SEED_BASE + i for i in range(count)]
+
+
+@dataclass(frozen=True)
+class TuneSetup:
+    """One study: the agent (``NAME[@PRESET]``), the world, the budget and the seeds."""
+
+    agent: str
+    scenario: Scenario
+    mode: str
+    steps: int
+    seeds: tuple[int, ...]
+    seed: int = 0  # the sampler's
+
+    def identity(self) -> dict[str, Any]:
+        """What a study's database must agree on to be continued by this setup."""
+        from cogarch.runspec import scenario_hash
+
+        return {
+            "format": FORMAT,
+            "agent": self.agent,
+            "scenario": self.scenario.name,
+            "scenario_hash": scenario_hash(self.scenario),
+            "mode": self.mode,
+            "steps": self.steps,
+            "seeds": list(self.seeds),
+            "sampler_seed": self.seed,
+            "space": [dimension_name(d) for d in self.space()],
+        }
+
+    def space(self) -> tuple[Dimension, ...]:
+        """The agent's declared search space (an empty one is a :class:`TuneError`)."""
+        from cogarch.agents import AgentSpec, agent_entry
+        from cogarch.agents.search import search_space
+
+        spec = AgentSpec.parse(self.agent)
+        dims = search_space(agent_entry(spec.name).classes()[1])
+        if not dims:
+            raise TuneError(
+                f"agent {spec.name!r}: empty search space (its parameters declare no "
+                "SEARCH_SPACE), nothing to tune"
+            )
+        return dims
+
+    def base_values(self) -> dict[str, Any]:
+        """The agent's resolved parameters (scenario block, preset) as plain values."""
+        from cogarch.agents import AgentSpec
+        from cogarch.runspec import resolve_params
+
+        return resolve_params(self.scenario, AgentSpec.parse(self.agent)).model_dump()
+
+
+def overrides_of(
+    params: Mapping[str, Any], dims: tuple[Dimension, ...], base: Mapping[str, Any]
+) -> dict[str, Any]:
+    """A trial's sampled values (by dimension name) as parameter overrides (by field).
+
+    A tuple element (``vigilance[0]``) becomes the whole tuple, the other elements from ``base``.
+    """
+    out: dict[str, Any] = {}
+    for dim in dims:
+        value = params[dimension_name(dim)]
+        if isinstance(dim, FloatRange) and dim.step is not None:
+            value = round(value, 10)  # a grid point, not 0.30000000000000004
+        if isinstance(dim, FloatRange) and dim.index is not None:
+            whole = list(out.get(dim.field, base[dim.field]))
+            whole[dim.index] = value
+            out[dim.field] = whole
+        else:
+            out[dim.field] = value
+    return out
+
+
+def suggest(trial: optuna.Trial, dims: tuple[Dimension, ...]) -> dict[str, Any]:
+    """Sample every dimension of ``dims`` in ``trial``; values by dimension name."""
+    values: dict[str, Any] = {}
+    for dim in dims:
+        name = dimension_name(dim)
+        if isinstance(dim, IntRange):
+            values[name] = trial.suggest_int(name, dim.low, dim.high, log=dim.log)
+        elif isinstance(dim, FloatRange):
+            values[name] = trial.suggest_float(
+                name, dim.low, dim.high, log=dim.log, step=dim.step
+            )
+        elif isinstance(dim, Choice):
+            values[name] = trial.suggest_categorical(name, list(dim.values))
+    return values
+
+
+@dataclass
+class Objective:
+    """Mean tail pain over the tuning seeds of the parameters a trial samples."""
+
+    setup: TuneSetup
+    dims: tuple[Dimension, ...]
+    base: dict[str, Any]
+    #: Called after each run of a trial: (trial number, seed index, its record).
+    on_run: Callable[[int, int, dict[str, Any]], None] | None = None
+    runs: int = field(default=0, init=False)
+
+    def __call__(self, trial: optuna.Trial) -> float:
+        import optuna
+
+        from cogarch.callbacks import ReportEvery
+        from cogarch.runner import run_spec
+        from cogarch.runspec import RunSpec
+
+        s = self.setup
+        overrides = overrides_of(suggest(trial, self.dims), self.dims, self.base)
+        trial.set_user_attr("overrides", overrides)
+        every = max(1, s.steps // REPORTS_PER_RUN)
+        done_sum, tails = 0.0, []
+        for i, seed in enumerate(s.seeds):
+            spec = RunSpec.build(s.scenario, agent=s.agent, mode=s.mode, seed_index=i,
+                                 seed=seed, steps=s.steps, overrides=overrides)
+            before = i * s.steps
+
+            def report(t: int, mean: float, before: int = before, done: float = done_sum) -> bool:
+                trial.report((done + mean * t) / (before + t), before + t)
+                return not trial.should_prune()
+
+            result = run_spec(spec, scenario=s.scenario,
+                              callbacks=[ReportEvery(report, every=every)])
+            self.runs += 1
+            if self.on_run is not None:
+                self.on_run(trial.number, i, result.record)
+            if result.record.get("stopped_by") == ReportEvery.name:
+                raise optuna.TrialPruned()
+            done_sum += float(result.pain.sum())
+            tails.append(float(result.record["tail_pain"]))
+            if i + 1 < len(s.seeds):  # the boundary between two runs is a report step too
+                trial.report(done_sum / (before + s.steps), before + s.steps)
+                if trial.should_prune():
+                    raise optuna.TrialPruned()
+        trial.set_user_attr("tail_pains", tails)
+        return sum(tails) / len(tails)
+
+
+@contextmanager
+def _locked(folder: Path) -> Iterator[None]:
+    """Hold ``folder/study.lock`` while the study runs: two processes may not both run it."""
+    try:
+        import fcntl
+    except ImportError:  # no advisory locks on this platform: run unguarded
+        yield
+        return
+    path = folder / "study.lock"
+    fd = os.open(path, os.O_RDWR | os.O_CREAT, 0o644)
+    try:
+        try:
+            fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except BlockingIOError:
+            raise TuneError(f"{folder}: another cogarch tune is running this study") from None
+        yield
+    finally:
+        os.close(fd)
+
+
+def _storage(db: Path) -> optuna.storages.RDBStorage:
+    import optuna
+    import sqlalchemy.exc
+
+    try:
+        return optuna.storages.RDBStorage(f"sqlite:///{db.resolve()}")
+    except (sqlalchemy.exc.SQLAlchemyError, RuntimeError, ValueError) as exc:
+        raise TuneError(f"{db}: not a study database Optuna can open ({exc})") from None
+
+
+def open_study(setup: TuneSetup, db: Path) -> optuna.Study:
+    """The study in ``db``: created if absent, else checked to be ``setup``'s own.
+
+    Trials a killed process left RUNNING are marked FAIL and their parameters queued to be
+    tried again.
+    """
+    import optuna
+
+    identity = setup.identity()
+    existed = db.exists() and db.stat().st_size > 0
+    storage = _storage(db)
+    names = [s.study_name for s in optuna.get_all_study_summaries(storage)] if existed else []
+    if existed and STUDY_NAME not in names:
+        raise TuneError(
+            f"{db}: holds no cogarch tune study (studies: {', '.join(names) or 'none'}); "
+            "give another --out"
+        )
+    study = optuna.create_study(
+        storage=storage,
+        study_name=STUDY_NAME,
+        direction="minimize",
+        load_if_exists=True,
+        sampler=optuna.samplers.TPESampler(seed=setup.seed, n_startup_trials=SAMPLER_STARTUP),
+        pruner=optuna.pruners.MedianPruner(
+            n_startup_trials=PRUNER_STARTUP, n_warmup_steps=max(1, setup.steps // 2)
+        ),
+    )
+    found = study.user_attrs
+    if not found:
+        if study.trials:
+            raise TuneError(f"{db}: a study without cogarch's attributes; give another --out")
+        for key, value in identity.items():
+            study.set_user_attr(key, value)
+    else:
+        differ = [k for k in identity if found.get(k) != identity[k]]
+        if differ:
+            said = ", ".join(f"{k} {found.get(k)!r} (asked: {identity[k]!r})" for k in differ)
+            raise TuneError(
+                f"{db}: a study of another setup: {said}; give another --out, or the same "
+                "agent, scenario, --mode, --steps, --seeds and --seed"
+            )
+    _retry_stale(study)
+    return study
+
+
+def _retry_stale(study: optuna.Study) -> None:
+    """Mark the trials left RUNNING as FAIL; queue their parameters to be tried first."""
+    from optuna.trial import TrialState
+
+    storage = study._storage  # the public API has no way to fail another process's trial
+    for t in study.get_trials(deepcopy=False, states=(TrialState.RUNNING,)):
+        storage.set_trial_state_values(t._trial_id, TrialState.FAIL)
+        if t.params:
+            study.enqueue_trial(t.params, user_attrs={"retry_of": t.number})
+
+
+def finished(study: optuna.Study) -> int:
+    """Trials that count towards the total: completed and pruned ones."""
+    from optuna.trial import TrialState
+
+    return len(study.get_trials(deepcopy=False, states=(TrialState.COMPLETE, TrialState.PRUNED)))
+
+
+@dataclass(frozen=True)
+class Best:
+    """The study's best trial: its number, value and parameter overrides."""
+
+    number: int
+    value: float
+    overrides: dict[str, Any]
+    finished: int
+    pruned: int
+
+
+def best_of(study: optuna.Study) -> Best | None:
+    """The best completed trial (None when no trial completed)."""
+    from optuna.trial import TrialState
+
+    done = study.get_trials(deepcopy=False, states=(TrialState.COMPLETE,))
+    if not done:
+        return None
+    best = min(done, key=lambda t: (t.value, t.number))
+    pruned = len(study.get_trials(deepcopy=False, states=(TrialState.PRUNED,)))
+    return Best(best.number, float(best.value),  # type: ignore[arg-type]
+                dict(best.user_attrs["overrides"]), len(done) + pruned, pruned)
+
+
+def run_study(
+    setup: TuneSetup,
+    folder: Path,
+    *,
+    trials: int,
+    timeout: float | None = None,
+    on_trial: Callable[[optuna.Study, optuna.trial.FrozenTrial], None] | None = None,
+    on_open: Callable[[optuna.Study], None] | None = None,
+) -> optuna.Study:
+    """Run ``setup``'s study in ``folder/study.db`` until ``trials`` trials have finished
+    (completed or pruned, counting those of earlier processes) or ``timeout`` seconds pass
+    (checked between trials)."""
+    import optuna
+
+    dims = setup.space()
+    folder.mkdir(parents=True, exist_ok=True)
+    optuna.logging.set_verbosity(optuna.logging.WARNING)
+    with _locked(folder):
+        study = open_study(setup, folder / "study.db")
+        if on_open is not None:
+            on_open(study)
+        left = trials - finished(study)
+        if left > 0:
+            objective = Objective(setup, dims, setup.base_values())
+            study.optimize(
+                objective,
+                n_trials=left,
+                timeout=timeout,
+                callbacks=[] if on_trial is None else [on_trial],
+                catch=(),
+                gc_after_trial=False,
+            )
+    return study
+
+
+__all__ = [
+    "Best",
+    "Objective",
+    "STUDY_NAME",
+    "TUNING_SEED_BASE",
+    "TuneError",
+    "TuneSetup",
+    "best_of",
+    "finished",
+    "open_study",
+    "overrides_of",
+    "run_study",
+    "suggest",
+    "tuning_seeds",
+]
