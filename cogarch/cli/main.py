@@ -45,6 +45,7 @@ def _register() -> None:
     from cogarch.cli import compare_cmd, reproduce_cmd, sweep_cmd  # noqa: F401
     from cogarch.cli import graph_cmd, trace_cmd  # noqa: F401
     from cogarch.cli import report_cmd  # noqa: F401
+    from cogarch.cli import tune_cmd  # noqa: F401
 
 
 class Terminated(BaseException):

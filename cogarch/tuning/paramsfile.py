@@ -136,7 +136,7 @@ def dump_params(
         "# Parameters found by cogarch tune; apply them with --params FILE "
         "(run, compare, sweep).\n"
     )
-    return header + yaml.safe_dump(doc, sort_keys=False, default_flow_style=None)
+    return header + yaml.safe_dump(doc, sort_keys=False, default_flow_style=False)
 
 
 def _plain(value: Any) -> Any:
