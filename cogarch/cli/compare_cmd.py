@@ -29,6 +29,7 @@ from cogarch.cli.options import (
     split_names,
     workers_option,
 )
+from cogarch.cli.params_option import params_option, with_params
 from cogarch.errors import UsageError
 from cogarch.text import escape_controls
 
@@ -106,6 +107,7 @@ def compare(
     scheduler: str | None = scheduler_option(),
     connect_timeout: float = connect_timeout_option(),
     set_values: list[str] | None = set_option(),
+    params: list[Path] | None = params_option(),
     quiet: bool = typer.Option(False, "--quiet", "-q", help="No progress bar, no tables."),
 ) -> None:
     """Compare agents on one scenario over seeds: curves with spread, ratio curve, a table."""
@@ -130,7 +132,7 @@ def compare(
         raise UsageError(f"--seed-list: seeds must be 0 to 2**{SEED_BITS} - 1")
     if steps is not None:
         check_steps(steps)
-    overrides = parse_sets(set_values, plain)
+    overrides = with_params(params, parse_sets(set_values, plain), plain)
     if plot is not None:
         check_writable(plot, "plot")
         from cogarch.experiments.plots import new_figure

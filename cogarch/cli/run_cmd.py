@@ -19,6 +19,7 @@ from cogarch.cli.common import (
     warn_scenario,
 )
 from cogarch.cli.options import mode_option, parse_sets, set_option
+from cogarch.cli.params_option import params_option, with_params
 from cogarch.files import write_json_atomic
 from cogarch.cli.main import app
 from cogarch.errors import UsageError
@@ -92,6 +93,7 @@ def run(
         help="Write the learned concept graph (.json .graphml .gexf .dot .mmd).",
     ),
     set_values: list[str] | None = set_option(),
+    params: list[Path] | None = params_option(),
     load_graph: Path | None = typer.Option(
         None,
         "--load-graph",
@@ -134,7 +136,7 @@ def run(
     if seed is not None:
         check_seed(seed)
     name = AgentSpec.parse(agent).name
-    overrides = parse_sets(set_values, [name])
+    overrides = with_params(params, parse_sets(set_values, [name]), [name])
     ck_path = checkpoint if checkpoint is not None else resume
     traced_file = None if trace_file is None else trace_file.with_name(trace_file.name + ".partial")
     check_distinct(out=out, save_graph=save_graph, trace_file=trace_file, checkpoint=ck_path,

@@ -26,6 +26,7 @@ from cogarch.cli.options import (
     workers_option,
 )
 from cogarch.cli.main import app
+from cogarch.cli.params_option import params_option, with_params
 from cogarch.errors import UsageError
 
 
@@ -104,6 +105,7 @@ def sweep(
     ),
     connect_timeout: float = connect_timeout_option(),
     set_values: list[str] | None = set_option(),
+    params: list[Path] | None = params_option(),
     quiet: bool = typer.Option(False, "--quiet", "-q", help="No progress bar, no table."),
 ) -> None:
     """Run a sweep in parallel; rerunning the same sweep skips the runs already finished."""
@@ -130,7 +132,8 @@ def sweep(
     be = backend_from_flags(backend, workers, scheduler, connect_timeout)
     from cogarch.agents import AgentSpec
 
-    overrides = parse_sets(set_values, [AgentSpec.parse(a).name for a in spec.agents])
+    plain = [AgentSpec.parse(a).name for a in spec.agents]
+    overrides = with_params(params, parse_sets(set_values, plain), plain)
     tasks = plan(
         spec,
         base_dir=spec_file.parent if spec_file is not None else None,
