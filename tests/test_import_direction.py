@@ -37,7 +37,7 @@ LAYERS: list[tuple[str, ...]] = [
     ("runspec", "warmstart"),
     ("runner",),
     ("contract", "trace"),
-    ("experiments",),
+    ("experiments", "tuning"),
     ("paper", "report"),
     ("cli",),
     ("__main__",),

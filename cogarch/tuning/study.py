@@ -10,9 +10,10 @@
   seeds; each trial's runs go through :func:`cogarch.runner.run_spec`, seed after seed.
 - **Pruning**: a :class:`~cogarch.callbacks.ReportEvery` callback reports, every tenth of a run,
   the mean pain over every step the trial has run so far (all its seeds, in the same order in
-  every trial, so a step number means the same budget in every trial); a
-  :class:`optuna.pruners.MedianPruner` stops a trial worse than the median of the earlier
-  trials at the same step, after :data:`PRUNER_STARTUP` full trials and half of the first run.
+  every trial, so a step number means the same budget in every trial); the pruner
+  (:func:`pruner`) stops a trial whose latest value is worse than the median of the completed
+  trials at the same step, after :data:`PRUNER_STARTUP` completed trials and half of the first
+  run.
   The mean so far counts exploration, which the tail does not: the pruner can stop a trial
   that explores long and would have ended well. That is the price of stopping early.
 - **Reproducible**: a :class:`optuna.samplers.TPESampler` seeded with the study's seed and
@@ -205,6 +206,35 @@ class Objective:
         return sum(tails) / len(tails)
 
 
+def pruner(*, startup: int, warmup: int) -> optuna.pruners.BasePruner:
+    """Stop a trial whose latest value is above the median of the completed trials' values at
+    the same step, once ``startup`` trials completed and after step ``warmup``.
+
+    Not Optuna's :class:`~optuna.pruners.MedianPruner`: that one compares the trial's *best*
+    value over all its steps, and the mean pain so far starts near 0 and rises as a graded run
+    reveals its levels, so the best value is always an early one and no trial was ever pruned
+    (measured on paper-6 at 2,000 steps).
+    """
+    import optuna
+    from optuna.trial import TrialState
+
+    class LatestMedianPruner(optuna.pruners.BasePruner):
+        def prune(self, study: optuna.Study, trial: optuna.trial.FrozenTrial) -> bool:
+            step = trial.last_step
+            if step is None or step < warmup:
+                return False
+            done = study.get_trials(deepcopy=False, states=(TrialState.COMPLETE,))
+            others = sorted(t.intermediate_values[step] for t in done
+                            if step in t.intermediate_values)
+            if len(done) < startup or not others:
+                return False
+            n = len(others)
+            median = (others[(n - 1) // 2] + others[n // 2]) / 2
+            return trial.intermediate_values[step] > median
+
+    return LatestMedianPruner()
+
+
 @contextmanager
 def _locked(folder: Path) -> Iterator[None]:
     """Hold ``folder/study.lock`` while the study runs: two processes may not both run it."""
@@ -258,9 +288,7 @@ def open_study(setup: TuneSetup, db: Path) -> optuna.Study:
         direction="minimize",
         load_if_exists=True,
         sampler=optuna.samplers.TPESampler(seed=setup.seed, n_startup_trials=SAMPLER_STARTUP),
-        pruner=optuna.pruners.MedianPruner(
-            n_startup_trials=PRUNER_STARTUP, n_warmup_steps=max(1, setup.steps // 2)
-        ),
+        pruner=pruner(startup=PRUNER_STARTUP, warmup=max(1, setup.steps // 2)),
     )
     found = study.user_attrs
     if not found:
@@ -368,6 +396,7 @@ __all__ = [
     "finished",
     "open_study",
     "overrides_of",
+    "pruner",
     "run_study",
     "suggest",
     "tuning_seeds",
