@@ -158,6 +158,12 @@ def test_a_database_of_another_study_exits_2(
     assert code == 2 and "study.db" in err and "Traceback" not in err
 
 
+def test_tune_help_is_plain(capsys: pytest.CaptureFixture[str]) -> None:
+    code, out, _ = cli(["tune", "--help"], capsys)
+    assert code == 0 and out.startswith("Usage: cogarch tune [OPTIONS] AGENT SCENARIO\n")
+    assert "--trials N" in out and "--timeout SECONDS" in out and "<int>" not in out
+
+
 def test_unknown_agent_and_bad_flags_exit_2(capsys: pytest.CaptureFixture[str]) -> None:
     code, _, err = cli(["tune", "dyan", "paper-6"], capsys)
     assert code == 2 and "unknown agent 'dyan'" in err and "did you mean 'dyna'" in err

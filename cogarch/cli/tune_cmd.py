@@ -39,12 +39,13 @@ def tune(
     scenario: str = typer.Argument(..., help="Scenario file or built-in name (paper-6, ...)."),
     mode: str | None = mode_option(),
     trials: int = typer.Option(
-        DEFAULT_TRIALS, "--trials", help="Trials in the study in all (completed or pruned, "
-        "counting those of an earlier, interrupted command)."
+        DEFAULT_TRIALS, "--trials", metavar="N",
+        help="Trials in the study in all (completed or pruned, counting those of an earlier, "
+        "interrupted command).",
     ),
     steps: int | None = typer.Option(None, "--steps", help="Steps per run (default: the file's)."),
     timeout: float | None = typer.Option(
-        None, "--timeout", help="Start no trial after this many seconds."
+        None, "--timeout", metavar="SECONDS", help="Start no trial after this many seconds."
     ),
     seeds: int = typer.Option(
         DEFAULT_SEEDS, "--seeds", help="Tuning seeds per trial (seeds 1001, 1002, ...: never an "
@@ -52,7 +53,7 @@ def tune(
     ),
     seed: int = typer.Option(0, "--seed", help="Seed of the sampler (same seed, same study)."),
     out: Path | None = typer.Option(
-        None, "--out", "-o", help="Study folder: study.db and best.yaml (default: "
+        None, "--out", "-o", metavar="DIR", help="Study folder: study.db and best.yaml (default: "
         "runs/tune-AGENT-SCENARIO)."
     ),
     quiet: bool = typer.Option(False, "--quiet", "-q", help="No progress bar, no table."),
