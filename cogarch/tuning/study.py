@@ -32,7 +32,7 @@ from __future__ import annotations
 import os
 from collections.abc import Callable, Iterator, Mapping
 from contextlib import contextmanager
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
@@ -164,9 +164,6 @@ class Objective:
     setup: TuneSetup
     dims: tuple[Dimension, ...]
     base: dict[str, Any]
-    #: Called after each run of a trial: (trial number, seed index, its record).
-    on_run: Callable[[int, int, dict[str, Any]], None] | None = None
-    runs: int = field(default=0, init=False)
 
     def __call__(self, trial: optuna.Trial) -> float:
         import optuna
@@ -191,9 +188,6 @@ class Objective:
 
             result = run_spec(spec, scenario=s.scenario,
                               callbacks=[ReportEvery(report, every=every)])
-            self.runs += 1
-            if self.on_run is not None:
-                self.on_run(trial.number, i, result.record)
             if result.record.get("stopped_by") == ReportEvery.name:
                 raise optuna.TrialPruned()
             done_sum += float(result.pain.sum())
@@ -260,7 +254,10 @@ def _storage(db: Path) -> optuna.storages.RDBStorage:
     import sqlalchemy.exc
 
     try:
-        return optuna.storages.RDBStorage(f"sqlite:///{db.resolve()}")
+        # a reader (optuna-dashboard) may hold the file for a moment: wait, do not fail
+        return optuna.storages.RDBStorage(
+            f"sqlite:///{db.resolve()}", engine_kwargs={"connect_args": {"timeout": 60}}
+        )
     except (sqlalchemy.exc.SQLAlchemyError, RuntimeError, ValueError) as exc:
         raise TuneError(f"{db}: not a study database Optuna can open ({exc})") from None
 
