@@ -15,7 +15,14 @@ import yaml
 
 from cli_helpers import cli
 from cogarch.agents import agent_entry, agent_params
-from cogarch.agents.search import Choice, FloatRange, IntRange, search_space
+from cogarch.agents.search import (
+    Choice,
+    FloatRange,
+    IntRange,
+    describe_range,
+    dimension_name,
+    search_space,
+)
 from cogarch.experiments.tasks import derive_seeds
 from cogarch.scenario.builtin import resolve_scenario
 
@@ -54,6 +61,14 @@ def test_declared_ranges_are_values_the_model_accepts(name: str) -> None:
                 whole[dim.index] = v
                 v = whole
             agent_params(name, {dim.field: v})  # raises if the range leaves the model's bounds
+
+
+def test_the_docs_list_every_declared_range() -> None:
+    text = (ROOT / "docs" / "tuning.md").read_text(encoding="utf-8")
+    for name in TUNED:
+        for dim in search_space(agent_entry(name).classes()[1]):
+            row = f"| {name} | `{dimension_name(dim)}` | {describe_range(dim)} |"
+            assert row in text, row
 
 
 def test_random_has_nothing_to_tune(capsys: pytest.CaptureFixture[str], tmp_path: Path) -> None:

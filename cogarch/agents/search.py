@@ -62,6 +62,18 @@ def dimension_name(dim: Dimension) -> str:
     return dim.field if index is None else f"{dim.field}[{index}]"
 
 
+def describe_range(dim: Dimension) -> str:
+    """``0.05 to 1, log``, ``2 to 6`` or ``one of null, 0.0``: the range as docs show it."""
+    if isinstance(dim, Choice):
+        return "one of " + ", ".join("null" if v is None else str(v) for v in dim.values)
+    text = f"{dim.low:g} to {dim.high:g}"
+    if dim.log:
+        text += ", log"
+    if isinstance(dim, FloatRange) and dim.step is not None:
+        text += f", step {dim.step:g}"
+    return text
+
+
 def search_space(params_cls: type) -> SearchSpace:
     """``params_cls.SEARCH_SPACE``, or ``()`` when the model declares none."""
     space: Sequence[Dimension] = getattr(params_cls, "SEARCH_SPACE", ())
@@ -121,6 +133,7 @@ __all__ = [
     "FloatRange",
     "IntRange",
     "SearchSpace",
+    "describe_range",
     "dimension_name",
     "search_space",
 ]
