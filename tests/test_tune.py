@@ -223,6 +223,14 @@ def test_a_bad_params_file_exits_2_with_its_place(
     assert not Path("sw").exists()
 
 
+@pytest.mark.slow
+def test_trials_in_worker_processes_stop_at_the_total(tmp_path: Path) -> None:
+    study = run_study(_setup(steps=300), tmp_path / "w", trials=5, workers=2)
+    states = [t.state.name for t in study.trials]
+    assert len(states) == 5 and set(states) <= {"COMPLETE", "PRUNED"}
+    assert best_of(study) is not None
+
+
 def _count(db: Path) -> tuple[int, int]:
     """(finished, running) trials of the study in ``db``."""
     study = optuna.load_study(study_name=STUDY_NAME, storage=f"sqlite:///{db}")

@@ -29,6 +29,8 @@ DEFAULT_TRIALS = 20
 DEFAULT_SEEDS = 3
 #: Most trials one command may ask for.
 MAX_TRIALS = 10_000
+#: Most worker processes.
+MAX_WORKERS = 256
 
 
 @app.command()
@@ -56,6 +58,11 @@ def tune(
         None, "--out", "-o", metavar="DIR", help="Study folder: study.db and best.yaml (default: "
         "runs/tune-AGENT-SCENARIO)."
     ),
+    workers: int = typer.Option(
+        1, "--workers", "-w", metavar="N",
+        help="Trials at once, each in a process of its own (more than 1: the study is no "
+        "longer reproducible from --seed).",
+    ),
     quiet: bool = typer.Option(False, "--quiet", "-q", help="No progress bar, no table."),
 ) -> None:
     """Tune an agent's parameters on one scenario; rerun the same command to continue it."""
@@ -76,6 +83,8 @@ def tune(
         spec = AgentSpec.parse(agent)
     if not 1 <= trials <= MAX_TRIALS:
         raise UsageError(f"--trials {trials}: expected 1 to {MAX_TRIALS:,}")
+    if not 1 <= workers <= MAX_WORKERS:
+        raise UsageError(f"--workers {workers}: expected 1 to {MAX_WORKERS}")
     if timeout is not None and not timeout > 0:
         raise UsageError(f"--timeout {timeout:g}: expected a positive number of seconds")
     seed_list = tuning_seeds(seeds)
@@ -97,7 +106,7 @@ def tune(
     if folder.exists() and not folder.is_dir():
         raise UsageError(f"--out {folder}: not a folder")
     check_writable(folder / "best.yaml" if folder.exists() else folder)
-    best = _run(setup, folder, trials=trials, timeout=timeout, quiet=quiet)
+    best = _run(setup, folder, trials=trials, timeout=timeout, workers=workers, quiet=quiet)
     if best is None:
         err_console.print(
             f"error: no trial of {folder / 'study.db'} completed (all pruned or failed)",
@@ -112,14 +121,14 @@ def tune(
         console.print(f"best {best.value:.6f}: {_inline(best.overrides)}", highlight=False)
 
 
-def _run(setup: TuneSetup, folder: Path, *, trials: int, timeout: float | None,
+def _run(setup: TuneSetup, folder: Path, *, trials: int, timeout: float | None, workers: int,
          quiet: bool) -> Best | None:
     from cogarch.tuning.study import best_of, run_study
 
     with _progress(trials, f"tune {setup.agent} on {setup.scenario.name}", quiet=quiet) as (
         on_open, on_trial
     ):
-        study = run_study(setup, folder, trials=trials, timeout=timeout,
+        study = run_study(setup, folder, trials=trials, timeout=timeout, workers=workers,
                           on_open=on_open, on_trial=on_trial)
     return best_of(study)
 

@@ -262,6 +262,22 @@ def _storage(db: Path) -> optuna.storages.RDBStorage:
         raise TuneError(f"{db}: not a study database Optuna can open ({exc})") from None
 
 
+def _study(
+    setup: TuneSetup, storage: optuna.storages.RDBStorage, *, sampler_seed: int
+) -> optuna.Study:
+    """The study in ``storage`` (created if absent) with the sampler and pruner of ``setup``."""
+    import optuna
+
+    return optuna.create_study(
+        storage=storage,
+        study_name=STUDY_NAME,
+        direction="minimize",
+        load_if_exists=True,
+        sampler=optuna.samplers.TPESampler(seed=sampler_seed, n_startup_trials=SAMPLER_STARTUP),
+        pruner=pruner(startup=PRUNER_STARTUP, warmup=max(1, setup.steps // 2)),
+    )
+
+
 def open_study(setup: TuneSetup, db: Path) -> optuna.Study:
     """The study in ``db``: created if absent, else checked to be ``setup``'s own.
 
@@ -279,14 +295,7 @@ def open_study(setup: TuneSetup, db: Path) -> optuna.Study:
             f"{db}: holds no cogarch tune study (studies: {', '.join(names) or 'none'}); "
             "give another --out"
         )
-    study = optuna.create_study(
-        storage=storage,
-        study_name=STUDY_NAME,
-        direction="minimize",
-        load_if_exists=True,
-        sampler=optuna.samplers.TPESampler(seed=setup.seed, n_startup_trials=SAMPLER_STARTUP),
-        pruner=pruner(startup=PRUNER_STARTUP, warmup=max(1, setup.steps // 2)),
-    )
+    study = _study(setup, storage, sampler_seed=setup.seed)
     found = study.user_attrs
     if not found:
         if study.trials:
@@ -353,23 +362,33 @@ def run_study(
     *,
     trials: int,
     timeout: float | None = None,
+    workers: int = 1,
     on_trial: Callable[[optuna.Study, optuna.trial.FrozenTrial], None] | None = None,
     on_open: Callable[[optuna.Study], None] | None = None,
 ) -> optuna.Study:
     """Run ``setup``'s study in ``folder/study.db`` until ``trials`` trials have finished
     (completed or pruned, counting those of earlier processes) or ``timeout`` seconds pass
-    (checked between trials)."""
+    (checked between trials).
+
+    ``workers`` > 1 runs that many trials at once, in processes of their own sharing the
+    database (Optuna's way of running a study in parallel). The trials then start in an order
+    that depends on timing, each worker's sampler is seeded ``seed + worker``, and the study is
+    no longer reproducible from its seed; with one worker it is.
+    """
     import optuna
 
     dims = setup.space()
+    if workers < 1:
+        raise TuneError(f"--workers {workers}: expected at least 1")
     folder.mkdir(parents=True, exist_ok=True)
     optuna.logging.set_verbosity(optuna.logging.WARNING)
+    db = folder / "study.db"
     with _locked(folder):
-        study = open_study(setup, folder / "study.db")
+        study = open_study(setup, db)
         if on_open is not None:
             on_open(study)
         left = trials - finished(study)
-        if left > 0:
+        if left > 0 and workers == 1:
             objective = Objective(setup, dims, setup.base_values())
             study.optimize(
                 objective,
@@ -379,7 +398,105 @@ def run_study(
                 catch=(),
                 gc_after_trial=False,
             )
+        elif left > 0:
+            _run_workers(setup, db, study, trials=trials, timeout=timeout,
+                         workers=min(workers, left), on_trial=on_trial)
     return study
+
+
+def _run_workers(
+    setup: TuneSetup,
+    db: Path,
+    study: optuna.Study,
+    *,
+    trials: int,
+    timeout: float | None,
+    workers: int,
+    on_trial: Callable[[optuna.Study, optuna.trial.FrozenTrial], None] | None,
+) -> None:
+    """Run the study's remaining trials in ``workers`` processes; report each finished trial."""
+    import multiprocessing
+    import time
+
+    from optuna.trial import TrialState
+
+    ctx = multiprocessing.get_context("spawn")
+    lock = ctx.Lock()
+    deadline = None if timeout is None else time.time() + timeout
+    procs = [ctx.Process(target=_worker, args=(setup, str(db), trials, deadline, i, lock),
+                         daemon=True) for i in range(workers)]
+    seen = {t.number for t in study.get_trials(deepcopy=False)
+            if t.state in (TrialState.COMPLETE, TrialState.PRUNED)}
+    try:
+        for p in procs:
+            p.start()
+        while True:
+            alive = any(p.is_alive() for p in procs)
+            for t in study.get_trials(deepcopy=False):
+                if t.number not in seen and t.state in (TrialState.COMPLETE, TrialState.PRUNED):
+                    seen.add(t.number)
+                    if on_trial is not None:
+                        on_trial(study, t)
+            if not alive:
+                break
+            time.sleep(0.2)
+    finally:
+        for p in procs:  # a stop request (Ctrl-C) stops the workers with the command
+            if p.is_alive():
+                p.terminate()
+            p.join()
+    failed = [p.exitcode for p in procs if p.exitcode != 0]
+    if failed:
+        raise RuntimeError(f"{len(failed)} of {workers} tuning workers failed (exit {failed})")
+
+
+def _die_with_parent() -> None:
+    """On Linux, have the kernel kill this worker when the command dies (even by kill -9), so
+    no orphan keeps writing to a study that a rerun continues."""
+    import ctypes
+    import signal
+    import sys
+
+    if sys.platform.startswith("linux"):
+        try:
+            ctypes.CDLL(None, use_errno=True).prctl(1, int(signal.SIGKILL))  # PR_SET_PDEATHSIG
+        except (OSError, AttributeError):
+            pass
+
+
+def _worker(setup: TuneSetup, db: str, trials: int, deadline: float | None, index: int,
+            lock: Any) -> None:
+    """One worker process: ask for a trial while fewer than ``trials`` are finished or
+    running, run it, tell its result."""
+    import time
+
+    import optuna
+    from optuna.trial import TrialState
+
+    _die_with_parent()
+    parent = os.getppid()
+    optuna.logging.set_verbosity(optuna.logging.WARNING)
+    study = _study(setup, _storage(Path(db)), sampler_seed=setup.seed + index)
+    objective = Objective(setup, setup.space(), setup.base_values())
+    while os.getppid() == parent:
+        with lock:
+            if deadline is not None and time.time() >= deadline:
+                return
+            states = [t.state for t in study.get_trials(deepcopy=False)]
+            busy = sum(s in (TrialState.COMPLETE, TrialState.PRUNED, TrialState.RUNNING)
+                       for s in states)
+            if busy >= trials:
+                return
+            trial = study.ask()
+        try:
+            value = objective(trial)
+        except optuna.TrialPruned:
+            study.tell(trial, state=TrialState.PRUNED)
+        except BaseException:
+            study.tell(trial, state=TrialState.FAIL)
+            raise
+        else:
+            study.tell(trial, value)
 
 
 __all__ = [
