@@ -107,6 +107,14 @@ def test_a_study_is_reproducible_from_its_seed(tmp_path: Path) -> None:
     assert [t.params for t in c.trials] != [t.params for t in a.trials[:2]]
 
 
+def test_the_oracles_grid_is_searched_point_by_point(tmp_path: Path) -> None:
+    """The oracle's scarce on the floors' grid: each of the 7 points once, then the study ends."""
+    setup = TuneSetup("oracle", resolve_scenario("paper-6"), "normal", 300, (1001,))
+    study = run_study(setup, tmp_path / "o", trials=9)
+    scarce = sorted(t.params["scarce"] for t in study.trials)
+    assert scarce == [0.3, 0.4, 0.5, 0.6, 0.7, 0.8, 0.9]
+
+
 @pytest.mark.slow
 def test_bad_trials_are_pruned(tmp_path: Path) -> None:
     """8 trials of q at 2,000 steps x 2 seeds: 3 were pruned when measured (seed 0)."""

@@ -16,7 +16,8 @@
   run.
   The mean so far counts exploration, which the tail does not: the pruner can stop a trial
   that explores long and would have ended well. That is the price of stopping early.
-- **Reproducible**: a :class:`optuna.samplers.TPESampler` seeded with the study's seed and
+- **Reproducible**: a :class:`optuna.samplers.TPESampler` seeded with the study's seed (a
+  :class:`optuna.samplers.GridSampler` for a small finite space such as the oracle's) and
   trials run one after another, so the same seed gives the same trials, parameters and values.
 - **Resumable**: the study lives in ``DIR/study.db`` (SQLite, Optuna's RDB storage, which
   ``optuna-dashboard`` opens). Opening it again continues it up to the total number of trials
@@ -56,6 +57,8 @@ MAX_TUNING_SEEDS = 100
 PRUNER_STARTUP = 3
 #: Trials the TPE sampler draws at random before it models the results.
 SAMPLER_STARTUP = 5
+#: Most points of a finite space searched point by point (:func:`sampler`).
+MAX_GRID = 100
 #: Intermediate values per run (every tenth of it).
 REPORTS_PER_RUN = 10
 
@@ -262,6 +265,37 @@ def _storage(db: Path) -> optuna.storages.RDBStorage:
         raise TuneError(f"{db}: not a study database Optuna can open ({exc})") from None
 
 
+def grid_of(dims: tuple[Dimension, ...]) -> dict[str, list[Any]] | None:
+    """Every point of ``dims`` by dimension name when each is finite (integers, a stepped
+    float, a choice) and there are at most :data:`MAX_GRID` points; else None."""
+    grid: dict[str, list[Any]] = {}
+    size = 1
+    for dim in dims:
+        if isinstance(dim, IntRange) and not dim.log:
+            values: list[Any] = list(range(dim.low, dim.high + 1))
+        elif isinstance(dim, FloatRange) and dim.step is not None and not dim.log:
+            n = int(round((dim.high - dim.low) / dim.step))
+            values = [round(dim.low + k * dim.step, 10) for k in range(n + 1)]
+        elif isinstance(dim, Choice):
+            values = list(dim.values)
+        else:
+            return None
+        grid[dimension_name(dim)] = values
+        size *= len(values)
+    return grid if size <= MAX_GRID else None
+
+
+def sampler(dims: tuple[Dimension, ...], *, seed: int) -> optuna.samplers.BaseSampler:
+    """A grid sampler (every point once, in an order drawn from ``seed``) for a small finite
+    space, such as the oracle's ``scarce`` on the floors' grid; else TPE seeded with ``seed``."""
+    import optuna
+
+    grid = grid_of(dims)
+    if grid is not None:
+        return optuna.samplers.GridSampler(grid, seed=seed)
+    return optuna.samplers.TPESampler(seed=seed, n_startup_trials=SAMPLER_STARTUP)
+
+
 def _study(
     setup: TuneSetup, storage: optuna.storages.RDBStorage, *, sampler_seed: int
 ) -> optuna.Study:
@@ -273,7 +307,7 @@ def _study(
         study_name=STUDY_NAME,
         direction="minimize",
         load_if_exists=True,
-        sampler=optuna.samplers.TPESampler(seed=sampler_seed, n_startup_trials=SAMPLER_STARTUP),
+        sampler=sampler(setup.space(), seed=sampler_seed),
         pruner=pruner(startup=PRUNER_STARTUP, warmup=max(1, setup.steps // 2)),
     )
 
@@ -508,10 +542,12 @@ __all__ = [
     "TuneSetup",
     "best_of",
     "finished",
+    "grid_of",
     "open_study",
     "overrides_of",
     "pruner",
     "run_study",
+    "sampler",
     "suggest",
     "tuning_seeds",
 ]
