@@ -107,6 +107,7 @@ def test_a_study_is_reproducible_from_its_seed(tmp_path: Path) -> None:
     assert [t.params for t in c.trials] != [t.params for t in a.trials[:2]]
 
 
+@pytest.mark.slow
 def test_the_oracles_grid_is_searched_point_by_point(tmp_path: Path) -> None:
     """The oracle's scarce on the floors' grid: each of the 7 points once, then the study ends."""
     setup = TuneSetup("oracle", resolve_scenario("paper-6"), "normal", 300, (1001,))
@@ -127,6 +128,7 @@ def test_bad_trials_are_pruned(tmp_path: Path) -> None:
     assert best is not None and best.pruned == len(pruned) and best.finished == 8
 
 
+@pytest.mark.slow
 def test_tune_writes_best_yaml_that_run_applies(
     capsys: pytest.CaptureFixture[str], tmp_path: Path
 ) -> None:
