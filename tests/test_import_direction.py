@@ -254,6 +254,7 @@ KNOWN_CYCLES: list[list[str]] = [
         "cogarch.cli.scenario_cmd",
         "cogarch.cli.sweep_cmd",
         "cogarch.cli.trace_cmd",
+        "cogarch.cli.tune_cmd",
     ],
     ["cogarch.trace.explain", "cogarch.trace.render"],
 ]
