@@ -205,11 +205,13 @@ def _fmt(value: Any) -> str:
 
 def best_table(setup: TuneSetup, best: Best) -> Any:
     """The best trial's parameters and value."""
+    seeds = (f"seed {setup.seeds[0]}" if len(setup.seeds) == 1
+             else f"seeds {setup.seeds[0]}-{setup.seeds[-1]}")
     table = tables.table(
         "parameter", "value",
         title=f"{setup.agent} on {setup.scenario.name} ({setup.mode}, {setup.steps:,} steps, "
-        f"seeds {setup.seeds[0]}-{setup.seeds[-1]}): best of {best.finished} trials "
-        f"({best.pruned} pruned) is trial {best.number}",
+        f"{seeds}): best of {best.finished} trials ({best.pruned} pruned) is trial "
+        f"{best.number}",
     )
     for key, value in best.overrides.items():
         table.add_row(key, _fmt(value))
