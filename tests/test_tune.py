@@ -139,7 +139,8 @@ def test_tune_writes_best_yaml_that_run_applies(
     assert "mean tail pain" in stdout and (out / "study.db").exists()
     doc = yaml.safe_load((out / "best.yaml").read_text())
     best = doc["agents"]["q"]
-    assert set(best) == {"bins", "alpha", "discount", "explore_fraction", "initial_q"}
+    assert set(best) == {"bins", "readings", "pain_bins", "alpha", "discount", "explore_fraction",
+                         "initial_q"}
     assert doc["tuned"]["agent"] == "q" and doc["tuned"]["seeds"] == [1001]
     record = tmp_path / "r.json"
     code, _, err = cli(["run", "paper-6", "--agent", "q", "--steps", "300", "--quiet",
