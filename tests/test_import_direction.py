@@ -249,6 +249,7 @@ KNOWN_CYCLES: list[list[str]] = [
         "cogarch.cli.compare_cmd",
         "cogarch.cli.graph_cmd",
         "cogarch.cli.main",
+        "cogarch.cli.report_cmd",
         "cogarch.cli.reproduce_cmd",
         "cogarch.cli.run_cmd",
         "cogarch.cli.scenario_cmd",
