@@ -52,6 +52,10 @@ COMMANDS: dict[str, tuple[str, str]] = {
         ".dot, .mmd; draw .svg, .png, .html).",
     ),
     "trace": ("cogarch.cli.trace_cmd", "Read saved reasoning traces (cogarch run --trace-file)."),
+    "tune": (
+        "cogarch.cli.tune_cmd",
+        "Tune an agent's parameters on one scenario; rerun the same command to continue it.",
+    ),
     "report": (
         "cogarch.cli.report_cmd",
         "Write a self-contained HTML page of a traced run or of a compare or sweep folder.",

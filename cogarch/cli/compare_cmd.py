@@ -34,6 +34,7 @@ from cogarch.cli.options import (
     steps_option,
     workers_option,
 )
+from cogarch.cli.params_option import params_option, with_params
 from cogarch.text import escape_controls
 
 #: This module's commands, mounted lazily on the root (see cogarch.cli.app).
@@ -113,6 +114,7 @@ def compare(
     scheduler: str | None = scheduler_option(),
     connect_timeout: float = connect_timeout_option(),
     set_values: list[str] | None = set_option(),
+    params: list[Path] | None = params_option(),
     quiet: bool = quiet_option(help="No progress bar, no tables."),
 ) -> None:
     """Compare agents on one scenario over seeds: curves with spread, ratio curve, a table."""
@@ -129,7 +131,7 @@ def compare(
     chosen_seeds = seeds_from_flags(seeds, seed_list)
     if steps is not None:
         check_steps(steps)
-    overrides = parse_sets(set_values, plain)
+    overrides = with_params(params, parse_sets(set_values, plain), plain)
     if plot is not None:
         check_writable(plot, "plot")
         from cogarch.experiments.plots import new_figure

@@ -31,6 +31,7 @@ from cogarch.cli.options import (
     workers_option,
 )
 from cogarch.cli.app import command_app
+from cogarch.cli.params_option import params_option, with_params
 
 #: This module's commands, mounted lazily on the root (see cogarch.cli.app).
 app = command_app()
@@ -107,6 +108,7 @@ def sweep(
     ),
     connect_timeout: float = connect_timeout_option(),
     set_values: list[str] | None = set_option(),
+    params: list[Path] | None = params_option(),
     quiet: bool = quiet_option(),
 ) -> None:
     """Run a sweep in parallel; rerunning the same sweep skips the runs already finished."""
@@ -128,7 +130,8 @@ def sweep(
     be = backend_from_flags(backend, workers, scheduler, connect_timeout)
     from cogarch.agents import AgentSpec
 
-    overrides = parse_sets(set_values, [AgentSpec.parse(a).name for a in spec.agents])
+    plain = [AgentSpec.parse(a).name for a in spec.agents]
+    overrides = with_params(params, parse_sets(set_values, plain), plain)
     tasks = plan(
         spec,
         base_dir=spec_file.parent if spec_file is not None else None,
