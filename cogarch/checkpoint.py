@@ -12,14 +12,15 @@ graphs, numpy generators, dicts of arrays) and one generic path keeps every agen
 agents of one's own, checkpointable without a per-agent serializer that could drift from the
 agent. Unpickling runs code, so a pickle is never read blindly: the file is signed with
 HMAC-SHA256 under a per-user secret key (:func:`checkpoint_key`, a 0600 file created on first
-use), and only a file whose signature verifies is unpickled. Anyone who can write the key file
-can already run code as that user, so a checkpoint from anyone else (a shared folder, a
-download) is refused, as is a damaged or truncated one. The signature covers a JSON header that
-binds the file to its run (scenario hash, agent and parameters, mode, seed, steps, cogarch's
-version and a digest of its source files); the header is read (strict JSON, no pickle) and
-compared first, so a checkpoint of another run gets a message naming what differs. Checkpoints
-are for continuing a run on the same installation, not for exchanging results (result files
-and graphs are for that). Writes are atomic (temporary + rename).
+use; a key others can read or write is refused, as ssh refuses such keys), and only a file
+whose signature verifies is unpickled. Anyone who can write the key file can already run code
+as that user, so a checkpoint from anyone else (a shared folder, a download) is refused, as is
+a damaged or truncated one. The signature covers a JSON header that binds the file to its run
+(scenario hash, agent and parameters, mode, seed, steps, cogarch's version and a digest of its
+source files); the header is read (strict JSON, no pickle) and compared first, so a checkpoint
+of another run gets a message naming what differs. Checkpoints are for continuing a run on the
+same installation, not for exchanging results (result files and graphs are for that). Writes
+are atomic (temporary + rename).
 
 The deep agents (dqn, ppo) set ``checkpoints = False``: their networks draw from torch's global
 generators, which are not part of the agent, so a continued run would not be identical; they
@@ -33,6 +34,8 @@ import hmac
 import json
 import os
 import secrets
+import shlex
+import stat
 import struct
 from dataclasses import dataclass
 from functools import cache
@@ -41,7 +44,14 @@ from typing import Any
 
 from cogarch import __version__
 from cogarch.errors import CogarchError
-from cogarch.files import atomic_path, loads_json, output_error
+from cogarch.files import (
+    atomic_path,
+    loads_json,
+    open_regular,
+    output_error,
+    read_capped,
+    read_regular_bytes,
+)
 
 MAGIC = b"COGARCH-CHECKPOINT\n"
 FORMAT_VERSION = 1
@@ -51,6 +61,9 @@ _LEN = struct.Struct(">Q")
 _TAG = hashlib.sha256().digest_size
 #: Largest checkpoint header (the JSON part); the state itself is bounded by the run.
 MAX_HEADER_BYTES = 1 * 2**20
+#: Largest checkpoint file read: far above any run's state (a 1,000-level falcon run's is
+#: tens of MB), and a cap, so a link to ``/dev/zero`` cannot fill the memory.
+MAX_CHECKPOINT_BYTES = 2048 * 2**20
 
 
 class CheckpointError(CogarchError):
@@ -79,21 +92,21 @@ def key_path() -> Path:
 
 
 def checkpoint_key() -> bytes:
-    """The per-user secret that signs checkpoints; created (mode 0600) on first use."""
+    """The per-user secret that signs checkpoints; created (mode 0600) on first use.
+
+    An existing key is used only when it is private, as ssh treats its keys: a regular file,
+    owned by this user, neither readable nor writable by group or others. Whoever can read the
+    key can sign a checkpoint that runs code on ``--resume``, so a shared key is refused.
+    """
     path = key_path()
-    try:
-        key = path.read_bytes()
-    except FileNotFoundError:
-        key = b""
-    except OSError as exc:
-        raise CheckpointError(f"checkpoint key {path}: cannot read: {exc.strerror}") from None
+    key = _read_key(path)
     if len(key) >= 32:
         return key
     try:
         path.parent.mkdir(parents=True, exist_ok=True, mode=0o700)
         fd = os.open(path, os.O_WRONLY | os.O_CREAT | os.O_EXCL, 0o600)
     except FileExistsError:  # another process made it meanwhile, or it is too short
-        key = path.read_bytes()
+        key = _read_key(path)
         if len(key) >= 32:
             return key
         raise CheckpointError(
@@ -106,6 +119,49 @@ def checkpoint_key() -> bytes:
     with os.fdopen(fd, "wb") as fh:
         fh.write(key)
     return key
+
+
+#: Largest key file read (a key is 32 bytes; more is not a key of ours).
+_MAX_KEY_BYTES = 4096
+
+
+def _read_key(path: Path) -> bytes:
+    """The bytes of the key file (empty when there is none), refused unless it is private."""
+    try:
+        with open_regular(path) as fh:
+            st = os.fstat(fh.fileno())
+            problem = _key_problem(st.st_mode, st.st_uid)
+            if problem is not None:
+                raise CheckpointError(
+                    f"checkpoint key {path}: {problem}; whoever can read or change it can make "
+                    f"a checkpoint that runs code here, so it is not used; fix it with: "
+                    f"chmod 600 {shlex.quote(str(path))}"
+                    + ("" if st.st_uid == _uid() else " (and chown it to yourself)")
+                    + ", or remove it to make a new key"
+                )
+            data = read_capped(fh, _MAX_KEY_BYTES)
+    except FileNotFoundError:
+        return b""
+    except OSError as exc:
+        raise CheckpointError(f"checkpoint key {path}: cannot read: {exc.strerror}") from None
+    if data is None:
+        raise CheckpointError(f"checkpoint key {path}: larger than {_MAX_KEY_BYTES} bytes")
+    return data
+
+
+def _uid() -> int:
+    return os.getuid() if hasattr(os, "getuid") else -1
+
+
+def _key_problem(mode: int, uid: int) -> str | None:
+    """Why a key file with ``mode`` owned by ``uid`` is not private, or None."""
+    if not hasattr(os, "getuid"):
+        return None  # no POSIX modes to check (Windows)
+    if uid != _uid():
+        return f"owned by user {uid}, not by you"
+    if mode & 0o077:
+        return f"mode {stat.S_IMODE(mode):04o} lets group or others read or write it"
+    return None
 
 
 def _sign(key: bytes, header: bytes, state: bytes) -> bytes:
@@ -143,13 +199,15 @@ def write_checkpoint(path: Path, *, header: dict[str, Any], state: bytes) -> Non
 def read_checkpoint(path: Path, *, binding: dict[str, Any]) -> Checkpoint:
     """Read ``path``, refuse it unless it belongs to ``binding``'s run and its signature holds."""
     try:
-        raw = Path(path).read_bytes()
+        raw = read_regular_bytes(path, MAX_CHECKPOINT_BYTES)
     except FileNotFoundError:
         raise CheckpointError(f"{path}: no such checkpoint") from None
     except IsADirectoryError:
         raise CheckpointError(f"{path}: is a folder, not a checkpoint") from None
     except OSError as exc:
         raise CheckpointError(f"{path}: cannot read: {exc.strerror}") from None
+    except ValueError as exc:
+        raise CheckpointError(f"{path}: {exc}, not a checkpoint of this cogarch") from None
     if not raw.startswith(MAGIC):
         raise CheckpointError(f"{path}: not a cogarch checkpoint")
     at = len(MAGIC)

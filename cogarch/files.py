@@ -9,17 +9,19 @@ every magnitude so none can arise), and :func:`dumps_strict` refuses one rather 
 
 from __future__ import annotations
 
+import errno
 import json
 import math
 import os
 import re
 import signal
+import stat
 import tempfile
 import threading
 from collections.abc import Iterator
 from contextlib import contextmanager
 from pathlib import Path
-from typing import Any
+from typing import Any, BinaryIO
 
 from pydantic_core import from_json
 
@@ -35,6 +37,7 @@ class PendingFile:
     def __init__(self, path: Path, *, suffix: str = "") -> None:
         self.path = Path(path)
         folder = self.path.parent if str(self.path.parent) else Path(".")
+        _refuse_special(self.path)
         remove_stale_temporaries(folder)
         # The file and its entry in _PENDING appear together: a signal in between would leave
         # a temporary nothing knows of.
@@ -49,6 +52,10 @@ class PendingFile:
             _PENDING.add(name)
 
     def commit(self) -> None:
+        why = output_problem(self.path)  # it may have become a device or FIFO meanwhile
+        if why is not None:
+            self.discard()
+            raise OutputError(f"cannot write {self.path}: {why}")
         try:
             os.chmod(self.tmp, committed_mode())
             os.replace(self.tmp, self.path)
@@ -63,6 +70,12 @@ class PendingFile:
         except OSError:
             pass  # the folder itself is gone or unreadable: nothing left to remove
         _PENDING.discard(str(self.tmp))
+
+
+def _refuse_special(path: Path) -> None:
+    why = output_problem(path)
+    if why is not None:
+        raise OutputError(f"cannot write {path}: {why}")
 
 
 #: Temporaries this process made and has neither committed nor discarded yet.
@@ -166,18 +179,92 @@ def _umask() -> int:
     return mask
 
 
-def read_utf8(path: Path, error: type[Exception], *, max_bytes: int | None = None) -> str:
-    """The text of ``path``; every way reading it can fail raises ``error`` naming the file."""
+class NotRegularFileError(OSError):
+    """An input or output path that is a device, FIFO, socket or folder, not a regular file."""
+
+
+def file_kind(mode: int) -> str | None:
+    """What a ``st_mode`` is when it is not a regular file ("a folder", "a FIFO", ...), or None."""
+    if stat.S_ISREG(mode):
+        return None
+    if stat.S_ISDIR(mode):
+        return "a folder"
+    if stat.S_ISFIFO(mode):
+        return "a FIFO (named pipe)"
+    if stat.S_ISSOCK(mode):
+        return "a socket"
+    if stat.S_ISCHR(mode) or stat.S_ISBLK(mode):
+        return "a device"
+    return "not a regular file"
+
+
+def open_regular(path: Path | str) -> BinaryIO:
+    """Open ``path`` for reading only if it is a regular file (checked on the open file).
+
+    Opened with ``O_NONBLOCK`` so a FIFO with no writer cannot block the open; the type is taken
+    from ``fstat`` of the open descriptor (a symlink to ``/dev/zero`` counts as the device), so
+    nothing can swap the file between the check and the read. Raises ``FileNotFoundError``,
+    ``IsADirectoryError``, :class:`NotRegularFileError` or another ``OSError``.
+    """
+    flags = os.O_RDONLY | getattr(os, "O_NONBLOCK", 0) | getattr(os, "O_NOCTTY", 0)
+    fd = os.open(path, flags | getattr(os, "O_CLOEXEC", 0))
     try:
-        if max_bytes is not None and path.stat().st_size > max_bytes:
-            raise error(f"{path}: larger than {max_bytes // 2**20} MB")
-        raw = path.read_bytes()
+        kind = file_kind(os.fstat(fd).st_mode)
+        if kind == "a folder":
+            raise IsADirectoryError(errno.EISDIR, "is a folder", str(path))
+        if kind is not None:
+            raise NotRegularFileError(errno.EINVAL, f"is {kind}, not a regular file", str(path))
+        if hasattr(os, "set_blocking"):
+            os.set_blocking(fd, True)
+        return os.fdopen(fd, "rb")
+    except BaseException:
+        os.close(fd)
+        raise
+
+
+def read_capped(fh: BinaryIO, max_bytes: int) -> bytes | None:
+    """At most ``max_bytes`` of ``fh``, or None when it holds more (bytes read are counted:
+    ``st_size`` can lie, it is 0 for special files and grows while a file is written)."""
+    data = fh.read(max_bytes + 1)
+    return None if len(data) > max_bytes else data
+
+
+def read_regular_bytes(path: Path | str, max_bytes: int) -> bytes:
+    """The bytes of the regular file ``path``; ``ValueError`` when it holds more than
+    ``max_bytes``; the ``OSError`` s of :func:`open_regular` otherwise."""
+    with open_regular(path) as fh:
+        data = read_capped(fh, max_bytes)
+    if data is None:
+        raise ValueError(f"larger than {_size(max_bytes)}")
+    return data
+
+
+def _size(n: int) -> str:
+    return f"{n // 2**20} MB" if n >= 2**20 else f"{n:,} bytes"
+
+
+#: Cap of :func:`read_utf8` when its caller names none (no input of cogarch comes near it).
+MAX_READ_BYTES = 1024 * 2**20
+
+
+def read_utf8(path: Path, error: type[Exception], *, max_bytes: int | None = None) -> str:
+    """The text of ``path``; every way reading it can fail raises ``error`` naming the file.
+
+    Only a regular file is read (a FIFO or device is refused at once), at most ``max_bytes``.
+    """
+    cap = MAX_READ_BYTES if max_bytes is None else max_bytes
+    try:
+        raw = read_regular_bytes(path, cap)
     except FileNotFoundError:
         raise error(f"{path}: no such file") from None
     except IsADirectoryError:
         raise error(f"{path}: is a folder") from None
+    except NotRegularFileError as exc:
+        raise error(f"{path}: cannot read: {exc.strerror}") from None
     except OSError as exc:
         raise error(f"{path}: cannot read: {exc.strerror}") from None
+    except ValueError as exc:
+        raise error(f"{path}: {exc}") from None
     try:
         return raw.decode("utf-8")
     except UnicodeDecodeError as exc:
@@ -274,6 +361,19 @@ def _unsafe_value(data: Any) -> str | None:
     return None
 
 
+def output_problem(path: Path) -> str | None:
+    """Why ``path`` must not be replaced by an output, or None: only a new path or a regular
+    file (also through a symlink) is ever replaced; a device, FIFO, socket or folder is not."""
+    try:
+        mode = os.stat(path).st_mode
+    except FileNotFoundError:
+        return None  # a new path (or a dangling symlink, which the rename replaces)
+    except OSError as exc:
+        return f"cannot check it ({exc.strerror or exc})"
+    kind = file_kind(mode)
+    return None if kind is None else f"is {kind}, not a regular file; it is not replaced"
+
+
 def check_writable(path: Path, field: str = "out") -> None:
     """Fail before the run, not after it, when ``path`` cannot be written: a
     :class:`~cogarch.errors.FieldError` naming ``field`` (the CLI shows its flag)."""
@@ -282,5 +382,8 @@ def check_writable(path: Path, field: str = "out") -> None:
         raise FieldError(field, f"folder {parent} does not exist", value=str(path))
     if path.is_dir():
         raise FieldError(field, "is a folder", value=str(path))
+    why = output_problem(path)
+    if why is not None:
+        raise FieldError(field, why, value=str(path))
     if not os.access(parent, os.W_OK):
         raise FieldError(field, f"folder {parent} is not writable", value=str(path))

@@ -30,12 +30,13 @@ def remove_sweep_files(folder: Path) -> None:
 
     Only a folder whose manifest says it is a cogarch sweep is touched.
     """
-    import json
-
+    from cogarch.experiments.records import MAX_RUN_FILE_BYTES
     from cogarch.experiments.sweep import MANIFEST, RUNS, SUMMARY
+    from cogarch.files import loads_json, read_regular_bytes
 
     try:
-        kind = json.loads((folder / MANIFEST).read_text(encoding="utf-8")).get("kind")
+        raw = read_regular_bytes(folder / MANIFEST, MAX_RUN_FILE_BYTES)
+        kind = loads_json(raw, source=MANIFEST, error=ValueError).get("kind")
     except (OSError, ValueError, AttributeError):
         kind = None
     if kind != "cogarch-sweep":

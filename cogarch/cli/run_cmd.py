@@ -241,8 +241,10 @@ def _checkpoints(
     warm = None
     if load_graph is not None:
         try:
-            warm = hashlib.sha256(load_graph.read_bytes()).hexdigest()
-        except OSError:
+            from cogarch.files import MAX_READ_BYTES, read_regular_bytes
+
+            warm = hashlib.sha256(read_regular_bytes(load_graph, MAX_READ_BYTES)).hexdigest()
+        except (OSError, ValueError):
             warm = None  # the graph loader reports it
     extra = {"trace_file": trace_file, "load_graph": warm}
     return Checkpoints.at(path, spec, every=every, resume=resume, extra=extra)

@@ -29,7 +29,14 @@ from cogarch import __version__
 from cogarch.errors import FieldError, UsageError
 from cogarch.experiments.backends import Backend
 from cogarch.experiments.records import MAX_RUN_FILE_BYTES, check_record, seal
-from cogarch.files import TEMP_PREFIX, loads_json, write_json_atomic, write_text_atomic
+from cogarch.files import (
+    TEMP_PREFIX,
+    loads_json,
+    output_problem,
+    read_regular_bytes,
+    write_json_atomic,
+    write_text_atomic,
+)
 from cogarch.runner import OUTCOME_KEYS, Record
 from cogarch.runspec import RunSpec
 
@@ -157,6 +164,8 @@ def _prepare(out_dir: Path, tasks: Sequence[RunSpec], *, replan: bool = False) -
             )
     for folder in (out_dir / RUNS, out_dir):
         for stray in folder.glob(TEMP_PREFIX + "*"):
+            if stray.is_dir() and not stray.is_symlink():
+                continue  # no temporary of ours is a folder: someone else's, left alone
             stray.unlink(missing_ok=True)
 
 
@@ -164,16 +173,14 @@ def _planned_runs(path: Path) -> list[Any]:
     """The run ids an existing manifest lists; a file that is no sweep manifest is an error."""
     why = None
     try:
-        if path.stat().st_size > MAX_RUN_FILE_BYTES:
-            why = f"larger than {MAX_RUN_FILE_BYTES // 2**20} MB"
+        raw = read_regular_bytes(path, MAX_RUN_FILE_BYTES)
+        data = loads_json(raw, source=str(path), error=ValueError)
+        if not (isinstance(data, dict) and data.get("kind") == "cogarch-sweep"):
+            why = "not a cogarch sweep manifest"
+        elif not isinstance(data.get("runs"), list):
+            why = "its 'runs' is not a list"
         else:
-            data = loads_json(path.read_bytes(), source=str(path), error=ValueError)
-            if not (isinstance(data, dict) and data.get("kind") == "cogarch-sweep"):
-                why = "not a cogarch sweep manifest"
-            elif not isinstance(data.get("runs"), list):
-                why = "its 'runs' is not a list"
-            else:
-                return list(data["runs"])
+            return list(data["runs"])
     except IsADirectoryError:
         why = "is a folder"
     except OSError as exc:
@@ -197,10 +204,12 @@ def _finished(out_dir: Path, tasks: Sequence[RunSpec], note: OnNote) -> dict[str
             continue
         if path.is_dir():
             raise UsageError(f"{path}: is a folder where the run's result file goes; remove it")
+        special = output_problem(path)
+        if special is not None:
+            raise UsageError(f"{path}: {special}; the run's result file goes here, remove it")
         try:
-            if path.stat().st_size > MAX_RUN_FILE_BYTES:
-                raise ValueError(f"larger than {MAX_RUN_FILE_BYTES // 2**20} MB")
-            record = loads_json(path.read_bytes(), source=path.name, error=ValueError)
+            raw = read_regular_bytes(path, MAX_RUN_FILE_BYTES)
+            record = loads_json(raw, source=path.name, error=ValueError)
             why = check_record(record, task)
         except (OSError, ValueError) as exc:
             why = f"cannot be read ({getattr(exc, 'strerror', None) or exc})"

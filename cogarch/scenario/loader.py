@@ -44,6 +44,7 @@ from yaml.resolver import Resolver
 from yaml.nodes import MappingNode, Node, ScalarNode, SequenceNode
 
 from cogarch.errors import Problem, ScenarioError
+from cogarch.files import open_regular
 from cogarch.scenario.checks import (
     KEY,
     AgentModels,
@@ -475,7 +476,7 @@ def read_yaml_file(
     """:func:`read_yaml` of a file, reading at most :data:`MAX_BYTES` (+1, to notice more)."""
     source = os.fsdecode(os.fspath(path))
     try:
-        with open(path, "rb") as fh:
+        with open_regular(path) as fh:  # a FIFO or device is refused, never waited on
             data = fh.read(MAX_BYTES + 1)
     except IsADirectoryError:
         raise error([Problem(source, None, None, "", "cannot read file: is a folder")]) from None

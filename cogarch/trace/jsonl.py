@@ -18,7 +18,7 @@ from typing import IO, Any, Literal
 from pydantic import BaseModel, ConfigDict, Field, TypeAdapter, ValidationError
 from pydantic_core import from_json
 
-from cogarch.errors import CogarchError
+from cogarch.errors import CogarchError, OutputError
 from cogarch.events import ENVELOPE, StepEvent
 from cogarch.scenario.model import MAX_STEPS, SEED_BOUND
 from cogarch.files import (
@@ -27,7 +27,9 @@ from cogarch.files import (
     committed_mode,
     dumps_strict,
     loads_json,
+    open_regular,
     output_error,
+    output_problem,
     read_utf8,
     scalars,
 )
@@ -89,6 +91,9 @@ class TraceWriter:
     def _open_partial(self, partial: Path) -> None:
         """Start ``partial`` afresh, or cut it back to the resumed checkpoint's mark."""
         head = dumps_strict(self.header, where=self.path)
+        special = output_problem(partial)
+        if special is not None:  # opening a FIFO would block, a device would be written to
+            raise OutputError(f"cannot write {partial}: {special}")
         if self._resume is None:
             try:
                 self._fh = partial.open("w", encoding="utf-8")
@@ -298,9 +303,7 @@ def _lines(path: Path) -> Iterator[tuple[int, str]]:
     would give, read one line at a time (bounded memory); the size cap and UTF-8 checks are
     :func:`~cogarch.files.read_utf8`'s, with the same messages."""
     try:
-        if path.stat().st_size > MAX_TRACE_BYTES:
-            raise TraceFileError(f"{path}: larger than {MAX_TRACE_BYTES // 2**20} MB")
-        fh = path.open("rb")
+        fh = open_regular(path)
     except FileNotFoundError:
         raise TraceFileError(f"{path}: no such file") from None
     except IsADirectoryError:
@@ -315,13 +318,15 @@ def _split(path: Path, fh: IO[bytes]) -> Iterator[tuple[int, str]]:
     with fh:
         while True:
             try:
-                raw = fh.readline()
+                raw = fh.readline(MAX_TRACE_BYTES + 1 - offset)
             except IsADirectoryError:
                 raise TraceFileError(f"{path}: is a folder") from None
             except OSError as exc:
                 raise TraceFileError(f"{path}: cannot read: {exc.strerror}") from None
             if not raw:
                 return
+            if offset + len(raw) > MAX_TRACE_BYTES:  # bytes read: st_size can lie
+                raise TraceFileError(f"{path}: larger than {MAX_TRACE_BYTES // 2**20} MB")
             try:
                 text = raw.decode("utf-8")
             except UnicodeDecodeError as exc:
