@@ -198,7 +198,7 @@ def file_kind(mode: int) -> str | None:
     return "not a regular file"
 
 
-def open_regular(path: Path | str) -> BinaryIO:
+def open_regular(path: str | os.PathLike[str]) -> BinaryIO:
     """Open ``path`` for reading only if it is a regular file (checked on the open file).
 
     Opened with ``O_NONBLOCK`` so a FIFO with no writer cannot block the open; the type is taken
@@ -229,7 +229,7 @@ def read_capped(fh: BinaryIO, max_bytes: int) -> bytes | None:
     return None if len(data) > max_bytes else data
 
 
-def read_regular_bytes(path: Path | str, max_bytes: int) -> bytes:
+def read_regular_bytes(path: str | os.PathLike[str], max_bytes: int) -> bytes:
     """The bytes of the regular file ``path``; ``ValueError`` when it holds more than
     ``max_bytes``; the ``OSError`` s of :func:`open_regular` otherwise."""
     with open_regular(path) as fh:
