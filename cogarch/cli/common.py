@@ -30,9 +30,14 @@ class CliConsole(Console):
     (tests capture stdout after the module was imported). ``COLUMNS`` is ignored off a terminal:
     a file of results should not depend on the shell it was made in (rich reads ``COLUMNS``
     into the width when the console is made; only a width given here is kept off a terminal).
+
+    Markup is off: every string, table cell and title is printed as text, so a ``[/]`` in a
+    path, a scenario name or a file's header is shown as written instead of raising rich's
+    MarkupError (styles are given as :class:`rich.text.Text` styles, never as markup).
     """
 
     def __init__(self, *args: Any, **kwargs: Any) -> None:
+        kwargs.setdefault("markup", False)
         super().__init__(*args, **kwargs)
         self._given_width = kwargs.get("width")
 
