@@ -49,6 +49,10 @@ class OutputError(CogarchError):
     """An output file that could not be written (disk full, folder gone, no permission, ...)."""
 
 
+class AgentError(CogarchError):
+    """An agent of one's own that broke the protocol: a bad action, or an exception it raised."""
+
+
 class UsageError(CogarchError):
     """A bad command-line argument (unknown agent, bad range, unwritable path, ...)."""
 

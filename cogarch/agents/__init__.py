@@ -154,8 +154,11 @@ def make_agent(name: str, *, params: AgentParams | None = None, rules: RuleTable
     entry = agent_entry(name)
     cls, params_cls = entry.classes()
     p = params if params is not None else params_cls()
-    if custom.is_path(name) and not custom.load(name)[2]:
-        return cls()  # a class of one's own without Params
+    if custom.is_path(name):  # a class of one's own: held to the protocol
+        takes_params = custom.load(name)[2]
+        return custom.GuardedAgent.build(
+            (lambda: cls(p)) if takes_params else cls, name
+        )
     return cls(p, rules=rules) if entry.privileged else cls(p)
 
 

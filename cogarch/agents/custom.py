@@ -4,6 +4,13 @@ The module is imported (the current folder is searched too, as ``python -m`` doe
 checked for the agent protocol (``reset``, ``act``, ``learn``, a ``name``), and its parameters
 taken from its ``Params`` attribute (a :class:`~cogarch.agents.base.AgentParams` subclass) when
 it has one. docs/agents.md describes the protocol.
+
+Such an agent is run through :class:`GuardedAgent`, which holds it to the protocol: an action
+that is not an ``int`` action id, or an exception raised in ``reset``/``act``/``learn`` (or
+while importing or building it), is an :class:`~cogarch.errors.AgentError` naming the agent
+and the step (the CLI prints ``error: agent X ...`` and exits 2); an action id that is not
+visible at the step is allowed (the step does nothing) and counted in
+:attr:`GuardedAgent.invisible_actions`, which ``cogarch run`` reports when the run ends.
 """
 
 from __future__ import annotations
@@ -13,9 +20,13 @@ import importlib
 import os
 import re
 import sys
+from typing import Any
+
+import numpy as np
 
 from cogarch.agents.base import AgentParams, NoParams
-from cogarch.errors import FieldError
+from cogarch.errors import AgentError, FieldError
+from cogarch.text import shown
 
 _PATH = re.compile(r"[A-Za-z_][\w]*(\.[A-Za-z_][\w]*)*:[A-Za-z_]\w*")
 #: What an agent class must have (docs/agents.md).
@@ -64,7 +75,97 @@ def _import(path: str, module_name: str) -> object:
             raise FieldError("agent", f"{path!r}: cannot import {module_name}: {exc}") from None
         sys.path.insert(0, here)  # like python -m: the current folder's packages
         return _import(path, module_name)
-    except Exception as exc:  # noqa: BLE001 - the user's module failed while importing
+    except (Exception, SystemExit, KeyboardInterrupt) as exc:  # noqa: BLE001 - the user's
+        # module failed while importing; even sys.exit() or raise KeyboardInterrupt in it is
+        # its failure, reported as one (not a silent exit 7 or 130)
         raise FieldError(
-            "agent", f"{path!r}: importing {module_name} failed: {type(exc).__name__}: {exc}"
+            "agent", f"{path!r}: importing {module_name} failed: {_failure(exc)}"
         ) from None
+
+
+def _failure(exc: BaseException) -> str:
+    """``TypeName: message`` of an exception an agent raised (``SystemExit: 3`` too)."""
+    text = str(exc)
+    return f"{type(exc).__name__}: {shown(text, 200)[1:-1]}" if text else type(exc).__name__
+
+
+class GuardedAgent:
+    """An agent of one's own, held to the protocol (see the module's docstring).
+
+    Everything else (``name``, ``concept_graph``, ``graph_revision``, ``checkpoints``, ...) is
+    the wrapped agent's; the checks change no action, so a run is the same with or without it.
+    """
+
+    def __init__(self, inner: Any, label: str) -> None:
+        self._inner, self._label = inner, label
+        self._n_actions = 0
+        #: How many actions were valid ids but not visible at their step (each did nothing),
+        #: and the first step that had one.
+        self.invisible_actions = 0
+        self.first_invisible_at: int | None = None
+
+    @classmethod
+    def build(cls, make: Any, label: str) -> GuardedAgent:
+        """``make()`` (the class, with its parameters) wrapped; its exceptions are AgentErrors."""
+        try:
+            inner = make()
+        except (Exception, SystemExit) as exc:  # noqa: BLE001 - the user's constructor failed
+            raise AgentError(f"agent {label!r}: creating it failed: {_failure(exc)}") from None
+        return cls(inner, label)
+
+    def __getattr__(self, name: str) -> Any:
+        if name.startswith("__") or name in ("_inner", "_label", "_n_actions"):
+            raise AttributeError(name)  # never delegate these (pickling, half-built copies)
+        return getattr(self._inner, name)
+
+    def _raised(self, method: str, step: int | None, exc: BaseException) -> AgentError:
+        at = "" if step is None else f" (at step {step})"
+        return AgentError(f"agent {self._label!r}: {method} raised {_failure(exc)}{at}")
+
+    def reset(self, *, knowledge: Any, rng: np.random.Generator, emit: Any = None) -> None:
+        self._n_actions = int(knowledge.n_actions)
+        try:
+            self._inner.reset(knowledge=knowledge, rng=rng, emit=emit)
+        except (Exception, SystemExit) as exc:  # noqa: BLE001 - the user's code failed
+            raise self._raised("reset", None, exc) from None
+
+    def act(self, observation: Any) -> int:
+        step = observation.step
+        try:
+            action = self._inner.act(observation)
+        except (Exception, SystemExit) as exc:  # noqa: BLE001 - the user's code failed
+            raise self._raised("act", step, exc) from None
+        n = self._n_actions
+        if isinstance(action, bool | np.bool_) or not isinstance(action, int | np.integer):
+            raise AgentError(
+                f"agent {self._label!r} returned {shown(action)} ({type(action).__name__}) "
+                f"from act at step {step}: expected an action id, an int in 0..{n - 1}"
+            )
+        action = int(action)
+        if not 0 <= action < n:
+            raise AgentError(
+                f"agent {self._label!r} returned {shown(action)} from act at step {step}: "
+                f"not an action id (0..{n - 1})"
+            )
+        if not observation.visible.mask[action]:
+            self.invisible_actions += 1
+            if self.first_invisible_at is None:
+                self.first_invisible_at = step
+        return action
+
+    def learn(self, before: Any, action: int, after: Any) -> None:
+        try:
+            self._inner.learn(before, action, after)
+        except (Exception, SystemExit) as exc:  # noqa: BLE001 - the user's code failed
+            raise self._raised("learn", before.step, exc) from None
+
+    def invisible_note(self) -> str | None:
+        """A sentence for the end of the run when some actions were not visible, else None."""
+        n = self.invisible_actions
+        if n == 0:
+            return None
+        return (
+            f"agent {self._label!r} chose an action that was not visible {n:,} "
+            f"time{'s' if n > 1 else ''} (first at step {self.first_invisible_at}); "
+            "such a step does nothing (observation.visible.actions lists the visible ones)"
+        )

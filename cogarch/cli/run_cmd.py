@@ -16,6 +16,7 @@ from cogarch.cli.common import (
     check_writable,
     console,
     err_console,
+    print_note,
     warn_scenario,
 )
 from cogarch.cli.options import mode_option, parse_sets, set_option
@@ -224,6 +225,10 @@ def run(
         remove_checkpoint(ck_path)  # the run finished: nothing left to continue
     if not quiet:
         console.print(build_run_summary(result.record))
+    from cogarch.agents.custom import GuardedAgent
+
+    if isinstance(result.agent, GuardedAgent) and (note := result.agent.invisible_note()):
+        print_note(note)
 
 
 def _checkpoints(

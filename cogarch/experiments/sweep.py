@@ -26,7 +26,7 @@ from pathlib import Path
 from typing import Any
 
 from cogarch import __version__
-from cogarch.errors import FieldError, UsageError
+from cogarch.errors import AgentError, FieldError, UsageError
 from cogarch.experiments.backends import Backend
 from cogarch.experiments.records import MAX_RUN_FILE_BYTES, check_record, seal
 from cogarch.files import (
@@ -117,6 +117,10 @@ def run_sweep(
                 task, record = next(results)
             except StopIteration:
                 break
+            except AgentError as exc:  # an agent of one's own broke the protocol: bad input
+                raise AgentError(
+                    f"{exc} ({len(done)} finished runs are kept, rerun to resume)"
+                ) from None
             except Exception as exc:
                 raise SweepError(
                     f"a run failed ({type(exc).__name__}: {exc}); "

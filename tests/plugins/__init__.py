@@ -1,0 +1,1 @@
+"""Agents of one's own that break the protocol, for tests/test_attack_fixes.py (F17)."""

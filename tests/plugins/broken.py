@@ -1,0 +1,84 @@
+"""Plug-in agents that each break the protocol one way: a bad action, or an exception."""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+
+
+class _Agent:
+    """Returns ``value`` from every ``act``; raises ``raises`` in the method ``where``."""
+
+    name = "broken"
+    value: Any = 0
+    where = ""
+    raises: BaseException | None = None
+
+    def _maybe(self, method: str) -> None:
+        if self.where == method and self.raises is not None:
+            raise self.raises
+
+    def reset(self, *, knowledge: Any, rng: np.random.Generator, emit: Any = None) -> None:
+        self._maybe("reset")
+
+    def act(self, observation: Any) -> Any:
+        self._maybe("act")
+        return self.value
+
+    def learn(self, before: Any, action: int, after: Any) -> None:
+        self._maybe("learn")
+
+
+class MinusOne(_Agent):
+    value = -1
+
+
+class Huge(_Agent):
+    value = 10**30
+
+
+class Text(_Agent):
+    value = "0"
+
+
+class Nothing(_Agent):
+    value = None
+
+
+class Float(_Agent):
+    value = 0.0
+
+
+class Bool(_Agent):
+    value = True
+
+
+class RaisesInAct(_Agent):
+    where, raises = "act", ValueError("boom")
+
+
+class RaisesInLearn(_Agent):
+    where, raises = "learn", KeyError("missing")
+
+
+class RaisesInReset(_Agent):
+    where, raises = "reset", RuntimeError("no reset")
+
+
+class ExitsInAct(_Agent):
+    where, raises = "act", SystemExit(3)
+
+
+class Invisible(_Agent):
+    """Always the last action id, which paper-6 does not show at the start."""
+
+    def reset(self, *, knowledge: Any, rng: np.random.Generator, emit: Any = None) -> None:
+        self.value = knowledge.n_actions - 1
+
+
+class NumpyVisible(_Agent):
+    """A numpy integer of a visible action: allowed (an int for every purpose)."""
+
+    def act(self, observation: Any) -> Any:
+        return np.int64(observation.visible.actions[0])

@@ -1,0 +1,5 @@
+"""Exits while being imported (F17)."""
+
+import sys
+
+sys.exit(7)
