@@ -13,6 +13,7 @@ from typing import Annotated, Any, Protocol, runtime_checkable
 import networkx as nx
 import numpy as np
 from pydantic import BaseModel, BeforeValidator, ConfigDict, Field, field_validator
+from pydantic_core import PydanticCustomError
 
 from cogarch.events import EventSink
 from cogarch.world import Knowledge, Observation
@@ -21,28 +22,40 @@ from cogarch.world import Knowledge, Observation
 #: Largest magnitude of any integer parameter: far above every meaningful value, and small
 #: enough that arithmetic, allocation checks and error messages stay cheap.
 MAX_INT = 2**53
+#: Largest magnitude of any float parameter. Every parameter means something far below it (a
+#: rate, a weight, a Q value of at most 1 / (1 - discount) for rewards in [0, 1]), and it keeps
+#: every quantity a parameter reaches finite: sums of a few parameters times values in [0, 1]
+#: (falcon's choice function, a TD error of q or dyna) stay below 1e7, where 1e308 overflowed
+#: to infinity and NaN (issue 25, F2). The same bound as a scenario's pain rates.
+MAX_FLOAT = 1e6
 
 
 class AgentParams(BaseModel):
     """Base of every agent's parameters: strict, finite, bounded; unknown keys are errors.
 
     Strict: a quoted ``"3"`` is not a number and ``"no"`` is not a boolean (an integer is fine
-    where a float is expected). Floats must be finite (no NaN or infinity) and integers within
-    +-:data:`MAX_INT`. Subclasses inherit all of this, so every field added later is checked
-    the same way, by ``run``, ``sweep`` and ``compare`` alike (they all call
-    :func:`cogarch.agents.agent_params`).
+    where a float is expected). Floats must be finite (no NaN or infinity) and within
+    +-:data:`MAX_FLOAT`, integers within +-:data:`MAX_INT`. Subclasses inherit all of this, so
+    every field added later is checked the same way, by ``run``, ``sweep`` and ``compare``
+    alike (they all call :func:`cogarch.agents.agent_params`).
     """
 
     model_config = ConfigDict(extra="forbid", frozen=True, strict=True, allow_inf_nan=False)
 
     @field_validator("*", mode="after")
     @classmethod
-    def _bounded_ints(cls, value: Any) -> Any:
-        """Every integer (also inside tuples) within +-MAX_INT."""
+    def _bounded_numbers(cls, value: Any) -> Any:
+        """Every integer (also inside tuples) within +-MAX_INT, every float within +-MAX_FLOAT."""
         items = value if isinstance(value, tuple) else (value,)
         for v in items:
             if isinstance(v, int) and not isinstance(v, bool) and abs(v) > MAX_INT:
                 raise ValueError(f"integer too large (at most {MAX_INT} in magnitude)")
+            if isinstance(v, float) and abs(v) > MAX_FLOAT:
+                raise PydanticCustomError(
+                    "too_large",
+                    f"must be at most {MAX_FLOAT:,.0f} in magnitude (larger values overflow to "
+                    "infinity in the agent's arithmetic)",
+                )
         return value
 
 
