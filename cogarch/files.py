@@ -26,6 +26,7 @@ from typing import Any, BinaryIO
 from pydantic_core import from_json
 
 from cogarch.errors import FieldError, OutputError
+from cogarch.text import shown
 
 
 class PendingFile:
@@ -320,10 +321,51 @@ def loads_json(text: str | bytes, *, source: str, error: type[Exception]) -> Any
         why = _JSON_REASONS.get(m["msg"], m["msg"])
         line, col = int(m["line"]), max(1, int(m["col"]))
         raise error(f"{source}:{line}:{col}: not valid JSON: {why}") from None
-    problem = _unsafe_value(data)
+    problem = _unsafe_value(data) or duplicate_key(text)
     if problem is not None:
         raise error(f"{source}: {problem}")
     return data
+
+
+class _Duplicate(Exception):
+    def __init__(self, key: str) -> None:
+        super().__init__(key)
+        self.key = key
+
+
+def _unique_pairs(pairs: list[tuple[str, Any]]) -> dict[str, Any]:
+    """``object_pairs_hook`` that refuses an object naming one key twice."""
+    out: dict[str, Any] = {}
+    for key, value in pairs:
+        if key in out:
+            raise _Duplicate(key)
+        out[key] = value
+    return out
+
+
+def loads_unique(text: str | bytes) -> Any:
+    """``json.loads`` that raises ``ValueError`` for an object with a key given twice (RFC 8259
+    leaves the meaning open: one reader keeps the first value, another the last). Call it on
+    text a bounded parser accepted (:func:`loads_json`): ``json.loads`` recurses."""
+    try:
+        return json.loads(text, object_pairs_hook=_unique_pairs)
+    except _Duplicate as dup:
+        raise ValueError(
+            f"the key {shown(dup.key)} appears twice in one object (refused: readers "
+            "disagree on which value counts)"
+        ) from None
+
+
+def duplicate_key(text: str | bytes) -> str | None:
+    """Why ``text`` (JSON already accepted by a strict parser) is refused for a duplicate key,
+    or None."""
+    try:
+        loads_unique(text)
+    except RecursionError:
+        return "nested too deeply"
+    except ValueError as exc:
+        return str(exc) if "appears twice" in str(exc) else None
+    return None
 
 
 def scalars(data: Any) -> Iterator[Any]:

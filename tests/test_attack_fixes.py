@@ -11,6 +11,7 @@ from __future__ import annotations
 import contextlib
 import json
 import os
+import re
 import resource
 import signal
 import stat
@@ -470,3 +471,119 @@ def test_f2_every_float_parameter_at_its_bound_keeps_the_run_finite(agent):
         json_module.dumps(result.record, allow_nan=False)  # no NaN or infinity anywhere
         for e in events:
             json_module.dumps(e.to_dict(), allow_nan=False)
+
+
+# --- F5, F11: trace steps in order, each once; no duplicate JSON keys; header types ------------
+
+
+@pytest.fixture
+def five_steps(tmp_path, capsys) -> list[str]:
+    """The lines of a 5-step trace: the header, then steps 0..4."""
+    trace = tmp_path / "five.jsonl"
+    assert cli(["run", "paper-6", "--steps", "5", "--quiet", "--trace-file", str(trace)],
+               capsys)[0] == 0
+    return trace.read_text().splitlines()
+
+
+@pytest.mark.parametrize(
+    ("order", "args", "said"),
+    [
+        ([0, 2, 1, 3, 4], [], "step 2 where step 1 belongs"),
+        ([0, 1, 1, 2, 3, 4], [], "step 1 where step 2 belongs"),
+        ([0, 4, 1, 2, 3], ["--steps", "0:4"], "step 4 where step 1 belongs"),
+        ([1, 2, 3, 4], [], "step 1 where step 0 belongs"),
+    ],
+    ids=["swapped", "repeated", "window", "no-step-0"],
+)
+def test_f5_a_trace_with_steps_out_of_order_or_repeated_is_refused(
+    tmp_path, capsys, five_steps, order, args, said
+):
+    path = tmp_path / "bad.jsonl"
+    path.write_text("\n".join([five_steps[0], *(five_steps[1 + i] for i in order)]) + "\n")
+    code, _, err = cli(["trace", "show", str(path), *args], capsys)
+    assert code == 2, err
+    assert said in err and "bad.jsonl:" in err
+
+
+def test_f5_duplicate_keys_are_refused_in_trace_lines_graphs_and_json(tmp_path, capsys,
+                                                                       five_steps):
+    from cogarch.files import loads_json
+
+    with pytest.raises(ValueError, match="'a' appears twice"):
+        loads_json('{"b": {"a": 1, "a": 2}}', source="x.json", error=ValueError)
+    header = five_steps[0].replace('"seed":', '"seed": 9, "seed":')
+    event = five_steps[1].replace('"step":0', '"step":3,"step":0')
+    assert header != five_steps[0] and event != five_steps[1]
+    for lines in ([header, *five_steps[1:]], [five_steps[0], event, *five_steps[2:]]):
+        path = tmp_path / "dup.jsonl"
+        path.write_text("\n".join(lines) + "\n")
+        code, _, err = cli(["trace", "show", str(path)], capsys)
+        assert code == 2 and "appears twice" in err, err
+    graph = tmp_path / "dup.json"
+    graph.write_text(KNOWLEDGE.read_text().replace('"seed": 1,', '"seed": 1, "seed": 2,', 1))
+    code, _, err = cli(["graph", "show", str(graph)], capsys)
+    assert code == 2 and "'seed' appears twice" in err
+
+
+@pytest.mark.parametrize("seed", ['"x"', "-1", "1.5", "true"])
+def test_f11_a_trace_header_with_a_wrong_typed_field_is_an_error(tmp_path, capsys, five_steps,
+                                                                 seed):
+    header = json.loads(five_steps[0])
+    path = tmp_path / "h.jsonl"
+    text = json.dumps(header).replace(f'"seed": {header["seed"]}', f'"seed": {seed}')
+    path.write_text("\n".join([text, *five_steps[1:]]) + "\n")
+    code, _, err = cli(["trace", "show", str(path)], capsys)
+    assert code == 2, err
+    assert "h.jsonl:1: bad trace header: seed" in err and "Traceback" not in err
+
+
+# --- F8, F10: bounded nesting and integers in graph files; writers write what readers read -----
+
+
+def test_f8_deeply_nested_json_in_a_gexf_description_is_an_error(tmp_path, capsys):
+    gexf = tmp_path / "k.gexf"
+    assert cli(["graph", "export", str(KNOWLEDGE), str(gexf)], capsys)[0] == 0
+    text = gexf.read_text()
+    start = text.index("<description>") + len("<description>")
+    end = text.index("</description>")
+    deep = '{"a": ' + "[" * 5000 + "]" * 5000 + "}"
+    gexf.write_text(text[:start] + deep + text[end:])
+    for args in (["graph", "show", str(gexf)], ["graph", "check", str(gexf), "paper-6"],
+                 ["graph", "export", str(gexf), str(tmp_path / "o.json")],
+                 ["run", "paper-6", "--steps", "10", "--quiet", "--load-graph", str(gexf)]):
+        code, _, err = cli(args, capsys)
+        assert code == 2 and "nested too deeply" in err, (args, err)
+    assert not (tmp_path / "o.json").exists()
+
+
+def test_f8_a_400_digit_integer_in_graphml_is_an_error(tmp_path, capsys):
+    graphml = tmp_path / "k.graphml"
+    assert cli(["graph", "export", str(KNOWLEDGE), str(graphml)], capsys)[0] == 0
+    text = graphml.read_text()
+    key = re.search(r'<key id="(d\d+)" for="edge" attr.name="tries"', text)
+    assert key is not None
+    text, n = re.subn(f'<data key="{key[1]}">[0-9]+</data>',
+                      f'<data key="{key[1]}">{"9" * 400}</data>', text, count=1)
+    assert n == 1
+    graphml.write_text(text)
+    code, _, err = cli(["run", "paper-6", "--steps", "10", "--quiet", "--load-graph",
+                        str(graphml)], capsys)
+    assert code == 2 and "field 'tries'" in err and "Traceback" not in err, err
+
+
+def test_f10_a_float_in_an_integer_graph_field_is_refused_and_never_written(tmp_path, capsys):
+    from cogarch.errors import OutputError
+    from cogarch.graphio import read_graph, write_graph
+
+    bad = tmp_path / "bad.json"
+    bad.write_text(KNOWLEDGE.read_text().replace('"tries": 2676', '"tries": 1e300', 1))
+    code, _, err = cli(["graph", "export", str(bad), str(tmp_path / "out.graphml")], capsys)
+    assert code == 2 and "field 'tries' must be an integer" in err, err
+    assert not (tmp_path / "out.graphml").exists()
+    graph = read_graph(KNOWLEDGE)
+    u, v = next(iter(graph.edges))
+    graph.edges[u, v]["tries"] = 10**300  # built in memory: the writer refuses it too
+    for suffix in (".json", ".graphml", ".gexf"):
+        with pytest.raises(OutputError, match="out of range"):
+            write_graph(graph, tmp_path / f"w{suffix}")
+    assert not list(tmp_path.glob("w.*"))

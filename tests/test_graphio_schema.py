@@ -6,7 +6,7 @@ import networkx as nx
 import pytest
 from graph_samples import learned_sample, paper6_truth
 
-from cogarch.errors import GraphFileError
+from cogarch.errors import GraphFileError, OutputError
 from cogarch.graphio import FORMATS, graph_format, read_graph, write_graph
 from cogarch.graphio.schema import MAX_PROBLEMS, flat_copy, validate
 
@@ -133,6 +133,6 @@ def test_a_graph_that_cannot_be_written_leaves_no_file(tmp_path):
     path = tmp_path / "g.json"
     g = learned_sample()
     g.graph["bad"] = float("nan")  # JSON has no NaN: the write must fail before the rename
-    with pytest.raises(ValueError):
+    with pytest.raises(OutputError, match="out of range"):
         write_graph(g, path)
     assert list(tmp_path.iterdir()) == []

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+from dataclasses import replace
 
 import pytest
 from trace_samples import falcon_event, ml_events
@@ -14,7 +15,7 @@ HEADER = {"scenario": "paper-6", "agent": "ml", "mode": "graded", "seed": 1, "st
 
 def test_round_trip_gives_equal_events(tmp_path):
     path = tmp_path / "run.jsonl"
-    events = [*ml_events(), falcon_event()]
+    events = [*ml_events(), replace(falcon_event(), step=len(ml_events()))]  # steps 0..6
     with TraceWriter(path, HEADER) as write:
         for e in events:
             write(e)

@@ -91,8 +91,8 @@ def test_the_count_is_read_traces(tmp_path, trace_file, body):
     try:
         expected = len(read_trace(path).events)
     except TraceFileError:
-        with pytest.raises(TraceFileError):
-            open_trace(path)
+        with pytest.raises(TraceFileError):  # at the header, or when the events reach it
+            list(open_trace(path)[1])
         return
     assert count_events(path) == expected
     assert len(list(open_trace(path)[1])) == expected

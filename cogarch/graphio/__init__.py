@@ -15,7 +15,7 @@ from pathlib import Path
 
 import networkx as nx
 
-from cogarch.errors import GraphFileError
+from cogarch.errors import GraphFileError, OutputError
 from cogarch.files import read_utf8, write_text_atomic
 from cogarch.graphio.schema import validate
 
@@ -89,7 +89,12 @@ def read_graph(path: Path | str) -> nx.DiGraph:
 def write_graph(graph: nx.DiGraph, path: Path | str) -> None:
     """Write ``graph`` to ``path`` in the format of its suffix, atomically (all or nothing)."""
     path = Path(path)
-    text = _module(graph_format(path)).dumps(graph)
+    fmt = graph_format(path)
+    try:  # what a writer writes, the readers read back: a graph they would refuse is not written
+        validate(graph, source="the graph to write")
+    except GraphFileError as exc:
+        raise OutputError(f"cannot write {path}: {exc}") from None
+    text = _module(fmt).dumps(graph)
     write_text_atomic(path, text)
 
 

@@ -15,6 +15,7 @@ import networkx as nx
 from networkx.readwrite.gexf import GEXFWriter
 
 from cogarch.errors import GraphFileError
+from cogarch.files import loads_json
 from cogarch.graphio.schema import flat_copy
 
 _NS = "{http://www.gexf.net/1.2draft}"
@@ -58,10 +59,10 @@ def loads(text: str, *, source: str) -> nx.DiGraph:
     if description is None:
         description = root.find("meta/description")
     if description is not None and description.text:
-        try:
-            attrs = json.loads(description.text)
-        except json.JSONDecodeError:
-            attrs = None
+        # strict and bounded (nesting, numbers, duplicate keys): json.loads would recurse
+        attrs = loads_json(
+            description.text, source=f"{source}: <meta><description>", error=GraphFileError
+        )
         if not isinstance(attrs, dict):
             raise GraphFileError(
                 f"{source}: <meta><description> must hold the graph attributes as a JSON object"

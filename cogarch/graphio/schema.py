@@ -10,12 +10,14 @@ from __future__ import annotations
 
 import json
 import math
+import re
 from typing import Any
 
 import networkx as nx
 
 from cogarch.concepts import EDGE_KINDS, FORMAT_NAME, FORMAT_VERSION
 from cogarch.errors import GraphFileError
+from cogarch.files import MAX_JSON_INT
 from cogarch.text import escape_controls, shown
 
 #: Fields with a fixed type; a file may store them as text (GraphML, GEXF) or ints (JSON).
@@ -24,6 +26,8 @@ INT_FIELDS = ("created_at", "tries", "successes")
 BOOL_FIELDS = ("primitive",)
 #: Edge attributes readers add that are not part of the graph (GEXF edge ids).
 EDGE_NOISE = ("id",)
+#: An integer field's text in GraphML/GEXF: an optional sign and at most 19 digits.
+_INT_TEXT = re.compile(r"[+-]?[0-9]{1,19}")
 #: At most this many problems are listed in one error message.
 MAX_PROBLEMS = 12
 
@@ -107,9 +111,13 @@ def _coerce(problems: _Problems, where: str, key: str, value: Any) -> Any:
                 raise ValueError
             return out
         if key in INT_FIELDS:
-            if isinstance(value, bool) or (isinstance(value, float) and not value.is_integer()):
+            # Exactly an integer: a float (1e300 is "integral" and 301 digits long) or a text
+            # of hundreds of digits is refused, and so is one beyond MAX_JSON_INT.
+            if isinstance(value, str) and _INT_TEXT.fullmatch(value):
+                value = int(value)
+            if type(value) is not int or abs(value) > MAX_JSON_INT:
                 raise ValueError
-            return int(value)
+            return value
         if key in BOOL_FIELDS:
             if isinstance(value, bool):
                 return value
@@ -120,7 +128,7 @@ def _coerce(problems: _Problems, where: str, key: str, value: Any) -> Any:
         kind = (
             "a number"
             if key in FLOAT_FIELDS
-            else "an integer"
+            else f"an integer of at most {MAX_JSON_INT} in magnitude"
             if key in INT_FIELDS
             else ("true or false")
         )
@@ -162,6 +170,7 @@ def validate(graph: nx.DiGraph, *, source: str) -> nx.DiGraph:
         problems.raise_if_any()
     _check_header(graph, problems)
     _check_text(graph, problems)
+    _check_numbers(graph, problems)
     clean = nx.DiGraph()
     clean.graph.update(graph.graph)
     clean.graph["version"] = FORMAT_VERSION
@@ -176,6 +185,32 @@ def validate(graph: nx.DiGraph, *, source: str) -> nx.DiGraph:
             clean.add_edge(u, v, **attrs)
     problems.raise_if_any()
     return clean
+
+
+def _check_numbers(graph: nx.DiGraph, problems: _Problems) -> None:
+    """No attribute anywhere is an integer beyond MAX_JSON_INT or a non-finite float (GraphML
+    and GEXF readers turn a typed attribute's text into one; arithmetic on it would overflow)."""
+
+    def bad(value: Any) -> bool:
+        if isinstance(value, bool):
+            return False
+        if isinstance(value, int):
+            return abs(value) > MAX_JSON_INT
+        return isinstance(value, float) and not math.isfinite(value)
+
+    for key, value in graph.graph.items():
+        if bad(value):
+            problems.add("graph", f"field {shown(key)} is {shown(value)}: out of range")
+    for node, data in graph.nodes(data=True):
+        for key, value in data.items():
+            if bad(value):
+                problems.add(f"node {shown(node)}", f"field {shown(key)} is out of range")
+    for u, v, data in graph.edges(data=True):
+        for key, value in data.items():
+            if bad(value):
+                where = f"edge {shown(u)} -> {shown(v)}"
+                problems.add(where, f"field {shown(key)} is out of range")
+    problems.raise_if_any()
 
 
 def _check_text(graph: nx.DiGraph, problems: _Problems) -> None:

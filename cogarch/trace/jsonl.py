@@ -13,10 +13,9 @@ from collections.abc import Iterator, Mapping
 from dataclasses import dataclass
 from pathlib import Path
 from types import TracebackType
-from typing import IO, Any, Literal
+from typing import IO, Annotated, Any, Literal
 
 from pydantic import BaseModel, ConfigDict, Field, TypeAdapter, ValidationError
-from pydantic_core import from_json
 
 from cogarch.errors import CogarchError, OutputError
 from cogarch.events import ENVELOPE, StepEvent
@@ -27,6 +26,7 @@ from cogarch.files import (
     committed_mode,
     dumps_strict,
     loads_json,
+    loads_unique,
     open_regular,
     output_error,
     output_problem,
@@ -222,7 +222,7 @@ class _Header(BaseModel):
     scenario: str = Field(default="?", max_length=200)
     agent: str = Field(default="?", max_length=200)
     mode: str = Field(default="?", max_length=20)
-    seed: int | str = Field(default="?", ge=0, lt=SEED_BOUND)
+    seed: Annotated[int, Field(ge=0, lt=SEED_BOUND)] | Literal["?"] = "?"
     steps: int | None = Field(default=None, ge=0, le=MAX_STEPS)
 
 
@@ -281,6 +281,11 @@ def count_events(path: Path | str) -> int:
 
 
 def _events(path: Path, lines: Iterator[tuple[int, str]]) -> Iterator[StepEvent]:
+    """The checked events, each one step after the one before (a run writes every step once, in
+    order, from step 0; a resumed run continues at its checkpoint's step): a missing, reordered
+    or repeated step is an error, so a view that stops at the first step past its window
+    (``--steps A:B``) never misses one further on."""
+    last = -1
     for n, line in lines:
         if not line.strip():
             continue
@@ -295,6 +300,12 @@ def _events(path: Path, lines: Iterator[tuple[int, str]]) -> Iterator[StepEvent]
         why = _event_problem(event) or _missing_envelope(line)
         if why is not None:
             raise TraceFileError(f"{path}:{n}: not a step event: {why}")
+        if event.step != last + 1:
+            raise TraceFileError(
+                f"{path}:{n}: step {event.step} where step {last + 1} belongs: a trace holds "
+                "every step once, in order, from step 0"
+            )
+        last = event.step
         yield event
 
 
@@ -343,8 +354,14 @@ def _split(path: Path, fh: IO[bytes]) -> Iterator[tuple[int, str]]:
 
 
 def _missing_envelope(line: str) -> str | None:
-    """A stored event must carry its whole envelope; the defaults are for agents, not files."""
-    data = from_json(line)
+    """A stored event must carry its whole envelope (the defaults are for agents, not files),
+    and name no key twice."""
+    try:
+        data = loads_unique(line)
+    except RecursionError:
+        return "nested too deeply"
+    except ValueError as exc:
+        return str(exc)
     missing = [k for k in ENVELOPE if k not in data]
     return f"missing field(s) {', '.join(missing)}" if missing else None
 
