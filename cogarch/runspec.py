@@ -23,6 +23,7 @@ from pydantic import ValidationError
 
 from cogarch.agents import AgentParams, AgentSpec, agent_entry
 from cogarch.errors import FieldError
+from cogarch.text import shown
 from cogarch.scenario.model import Mode, Scenario, check_mode, check_seed, check_steps
 
 #: One parameter override, e.g. ``("eta", 0.3)``; a run keeps them sorted by key.
@@ -33,29 +34,51 @@ def parse_overrides(items: Iterable[str], agents: Sequence[str]) -> dict[str, di
     """``KEY=VALUE`` items as parameter overrides per agent name (``--set`` of the commands).
 
     ``KEY`` applies to every agent of ``agents``; ``AGENT.KEY`` to that agent only. VALUE is read
-    as a YAML scalar or list (``0.3``, ``true``, ``[0.3, 0.2, 0.5]``, ``sarsa``); the values are
-    validated when a run is built.
+    as a YAML scalar or list exactly as a scenario file's value is (YAML 1.2 numbers, so
+    ``1e-3`` is a number; the same limits on nesting and number length): ``0.3``, ``true``,
+    ``[0.3, 0.2, 0.5]``, ``sarsa``. The values are validated when a run is built.
     """
-    import yaml
-
     out: dict[str, dict[str, Any]] = {a: {} for a in agents}
     for item in items:
         key, eq, text = item.partition("=")
         key = key.strip()
         if not eq or not key:
-            raise FieldError("set", "expected KEY=VALUE (or AGENT.KEY=VALUE)", value=repr(item))
-        try:
-            value = yaml.safe_load(text) if text.strip() else ""
-        except yaml.YAMLError:
-            raise FieldError(
-                "set", "VALUE is not a YAML scalar or list", value=repr(item)
-            ) from None
+            raise FieldError("set", "expected KEY=VALUE (or AGENT.KEY=VALUE)", value=shown(item))
+        value = _set_value(item, text) if text.strip() else ""
         target, dot, param = key.rpartition(".")
         if dot and target not in out:
-            raise FieldError("set", f"agent {target!r} is not in this run", value=repr(item))
+            raise FieldError("set", f"agent {target!r} is not in this run", value=shown(item))
         for agent in [target] if dot else agents:
             out[agent][param] = value
     return out
+
+
+#: Longest ``--set`` VALUE (far above any parameter's; a bound, like a scenario file's size).
+MAX_SET_CHARS = 10_000
+
+
+def _set_value(item: str, text: str) -> Any:
+    """VALUE of ``--set KEY=VALUE``, read by the scenario files' YAML reader."""
+    from cogarch.errors import ScenarioError
+    from cogarch.scenario.loader import read_yaml
+
+    what = "VALUE is not a YAML scalar or list"
+    if len(text) > MAX_SET_CHARS:
+        raise FieldError("set", f"VALUE is longer than {MAX_SET_CHARS:,} characters",
+                         value=shown(item))
+    if "\n" in text or "\r" in text:
+        raise FieldError("set", f"{what} (it spans lines)", value=shown(item))
+    try:
+        doc = read_yaml(f"v: {text}", source="--set")
+    except ScenarioError as exc:
+        reason = exc.problems[0].reason if exc.problems else ""
+        raise FieldError("set", f"{what}: {reason}" if reason else what,
+                         value=shown(item)) from None
+    if doc.problems:
+        raise FieldError("set", f"VALUE: {doc.problems[0].reason}", value=shown(item))
+    if not isinstance(doc.data, dict) or list(doc.data) != ["v"]:
+        raise FieldError("set", what, value=shown(item))
+    return doc.data["v"]
 
 
 def scenario_hash(scenario: Scenario) -> str:
@@ -67,7 +90,14 @@ def scenario_hash(scenario: Scenario) -> str:
 def resolve_params(
     scenario: Scenario, agent: AgentSpec, overrides: Mapping[str, Any] | None = None
 ) -> AgentParams:
-    """Agent ``agent``'s parameters: the scenario's block, then its preset, then ``overrides``."""
+    """Agent ``agent``'s parameters: the scenario's block, then its preset, then ``overrides``.
+
+    A bad value is a :class:`FieldError` of ``set`` naming the parameter (an unknown one with
+    the agent's parameters and a close match), or of ``agent`` when the preset of
+    ``NAME@PRESET`` is what is wrong (no ``--set`` was involved).
+    """
+    from cogarch.scenario.checks import describe_error, did_you_mean, known_list
+
     _, params_cls = agent_entry(agent.name).classes()
     values = {**scenario.agents.get(agent.name, {}), **agent.overrides(), **(overrides or {})}
     try:
@@ -75,9 +105,21 @@ def resolve_params(
     except ValidationError as exc:
         err = exc.errors(include_url=False)[0]
         key = ".".join(str(x) for x in err["loc"]) or "parameters"
-        raise FieldError(
-            "set", f"agent {agent.name!r} parameter {key}: {err['msg']}"
-        ) from None
+        known = list(params_cls.model_fields)
+        if err["type"] == "extra_forbidden":
+            name = str(err["loc"][0]) if err["loc"] else key
+            raise FieldError(
+                "set",
+                f"agent {agent.name!r} has no parameter {name!r} "
+                f"({did_you_mean(name, known)}its parameters: {known_list(known, None)})",
+            ) from None
+        reason = describe_error(err)
+        if key == "preset" and agent.preset is not None and "preset" not in (overrides or {}):
+            raise FieldError(
+                "agent", f"{agent.label!r}: unknown preset {agent.preset!r} of agent "
+                f"{agent.name!r} ({reason})",
+            ) from None
+        raise FieldError("set", f"agent {agent.name!r} parameter {key}: {reason}") from None
 
 
 @dataclass(frozen=True)
@@ -125,6 +167,11 @@ class RunSpec:
         """Resolve defaults from ``scenario`` and check every value (``agent``: NAME[@PRESET])."""
         spec = AgentSpec.parse(agent)
         extra = {**spec.overrides(), **(overrides or {})}
+        needs = agent_entry(spec.name).needs
+        if needs:  # a missing extra: exit 2 now (run, sweep, compare alike), not in a worker
+            from cogarch.agents.deep.torchutil import require_rl
+
+            require_rl(spec.name, needs)
         resolve_params(scenario, spec, overrides)  # fail now, not in a worker
         return cls(
             scenario_name=scenario.name,

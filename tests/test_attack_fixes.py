@@ -587,3 +587,80 @@ def test_f10_a_float_in_an_integer_graph_field_is_refused_and_never_written(tmp_
         with pytest.raises(OutputError, match="out of range"):
             write_graph(graph, tmp_path / f"w{suffix}")
     assert not list(tmp_path.glob("w.*"))
+
+
+# --- F9, F18 and issue 22 item 5: --set read like a scenario file, clear messages -------------
+
+
+def test_f18_set_values_are_yaml_1_2_like_scenario_files(capsys, tmp_path):
+    from cogarch.runspec import parse_overrides
+
+    got = parse_overrides(["eta=1e-3", "x=1E6", "y=[1e-3, 2]", "z=sarsa", "w=true"], ["ml"])
+    assert got == {"ml": {"eta": 0.001, "x": 1e6, "y": [0.001, 2], "z": "sarsa", "w": True}}
+    out = tmp_path / "r.json"
+    code, _, err = cli(["run", "paper-6", "--steps", "20", "--quiet", "--set", "eta=1e-3",
+                        "--out", str(out)], capsys)
+    assert code == 0, err
+    assert json.loads(out.read_text())["overrides"] == {"eta": 0.001}
+
+
+@pytest.mark.parametrize(
+    ("value", "said"),
+    [("[" * 10_000, "nesting depth"), ("9" * 5000, "number too long"),
+     ("[" * 40 + "]" * 40, "nested more than 32 levels deep"), ("1\nq: 2", "spans lines")],
+    ids=["brackets", "digits", "deep-list", "newline"],
+)
+def test_f9_set_values_with_deep_brackets_or_long_numbers_are_errors(capsys, value, said):
+    code, _, err = cli(["run", "paper-6", "--steps", "20", "--quiet", "--set", f"eta={value}"],
+                       capsys)
+    assert code == 2, err
+    assert err.startswith("error: --set ") and said in err and "Traceback" not in err
+    assert len(err) < 1000
+
+
+def test_issue22_set_of_an_unknown_key_lists_the_keys_with_did_you_mean(capsys):
+    code, _, err = cli(["run", "paper-6", "--steps", "20", "--quiet", "--set", "et=0.3"], capsys)
+    assert code == 2
+    assert "agent 'ml' has no parameter 'et' (did you mean 'eta'? its parameters: " in err
+    assert "eta_failure" in err and "Extra inputs" not in err
+
+
+def test_issue22_a_bad_preset_names_agent_not_set(capsys):
+    code, _, err = cli(["run", "paper-6", "--agent", "falcon@nope", "--steps", "20", "--quiet"],
+                       capsys)
+    assert code == 2
+    assert err.startswith("error: --agent: 'falcon@nope': unknown preset 'nope'")
+    assert "--set" not in err
+
+
+def test_f18_too_many_resources_says_how_many(tmp_path, capsys):
+    lines = ["format: 1", "name: big", "steps: 50", "sensors: [Food]", "motors: [Eat]",
+             "pains: {hunger: {rate: 0.1}}", "resources:"]
+    lines += [f"  r{i}: {{tau: 2}}" for i in range(1001)]
+    lines += ["rules:", "  - {sensor: Food, motor: Eat, relieves: hunger}"]
+    path = tmp_path / "big.yaml"
+    path.write_text("\n".join(lines) + "\n")
+    code, out, err = cli(["validate", str(path)], capsys)
+    assert code == 2
+    assert "resources: at most 1000 items allowed, got 1001" in out + err
+
+
+@pytest.mark.parametrize("command", ["sweep", "compare"])
+def test_f18_sweep_and_compare_without_the_rl_extra_exit_2_up_front(
+    command, monkeypatch, capsys, tmp_path
+):
+    import importlib.util
+
+    from cogarch.agents.deep import torchutil
+
+    real = importlib.util.find_spec
+    monkeypatch.setattr(torchutil.importlib.util, "find_spec",
+                        lambda m: None if m == "stable_baselines3" else real(m))
+    out = tmp_path / "o"
+    args = (["sweep", "--levels", "2", "--modes", "normal"] if command == "sweep"
+            else ["compare", "paper-6"])
+    code, _, err = cli([*args, "--agents", "oracle,dqn", "--seeds", "1", "--steps", "20",
+                        "--quiet", "--out", str(out)], capsys)
+    assert code == 2, err
+    assert "dqn needs stable-baselines3: pip install 'cogarch[rl]'" in err
+    assert not out.exists()

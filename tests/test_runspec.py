@@ -97,7 +97,7 @@ def test_parse_overrides_applies_keys_to_all_or_one_agent():
 
 
 def test_bad_override_values_name_the_parameter():
-    with pytest.raises(FieldError, match="agent 'ml' parameter nonsense"):
+    with pytest.raises(FieldError, match="agent 'ml' has no parameter 'nonsense'"):
         RunSpec.build(chain_scenario(3), agent="ml", overrides={"nonsense": 1})
 
 
@@ -114,7 +114,7 @@ def test_cli_set_and_preset(tmp_path, capsys):
     assert code == 0, err
     assert json.loads(out.read_text())["agent"] == "ml@extended"
     code, _, err = cli(["run", "paper-6", "--steps", "5", "--set", "zz=1"], capsys)
-    assert code == 2 and "--set: agent 'ml' parameter zz" in err
+    assert code == 2 and "--set: agent 'ml' has no parameter 'zz'" in err
     code, _, err = cli(["compare", "paper-6", "--agents", "random,q", "--steps", "50",
                         "--seeds", "1", "--workers", "1", "--set", "q.bins=3", "-q"], capsys)
     assert code == 0, err

@@ -27,6 +27,8 @@ class AgentEntry:
     cls: str
     params: str
     privileged: bool = False  # reads the rule table (the oracle only)
+    #: Modules of an extra the agent needs (checked up front: sweeps fail before any worker).
+    needs: tuple[str, ...] = ()
 
     def classes(self) -> tuple[type, type[AgentParams]]:
         if custom.is_path(self.name):  # an agent of one's own: package.module:Class
@@ -52,9 +54,11 @@ AGENTS: dict[str, AgentEntry] = {
         AgentEntry("ml", "motivated learning: pains, abstract goals, backward planning",
                    "cogarch.agents.ml", "MLAgent", "MLParams"),
         AgentEntry("dqn", "DQN (Stable-Baselines3), masked to visible pairs; extra rl",
-                   "cogarch.agents.deep.dqn", "DQNAgent", "DQNParams"),
+                   "cogarch.agents.deep.dqn", "DQNAgent", "DQNParams",
+                   needs=("torch", "stable_baselines3")),
         AgentEntry("ppo", "maskable PPO (sb3-contrib); extra rl",
-                   "cogarch.agents.deep.ppo", "PPOAgent", "PPOParams"),
+                   "cogarch.agents.deep.ppo", "PPOAgent", "PPOParams",
+                   needs=("torch", "stable_baselines3", "sb3_contrib")),
     ]
 }
 

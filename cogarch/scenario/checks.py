@@ -18,7 +18,7 @@ from __future__ import annotations
 
 import difflib
 import types
-from collections.abc import Callable, Iterable, Mapping, Sequence
+from collections.abc import Callable, Iterable, Mapping, Sequence, Sized
 from typing import Annotated, Any, Union, get_args, get_origin
 
 from pydantic import BaseModel, ValidationError
@@ -120,7 +120,10 @@ def describe_error(err: Mapping[str, Any]) -> str:
         least = ctx.get("min_length", 1)
         return "must not be empty" if least == 1 else f"needs at least {least} items"
     if kind == "too_long":
-        return f"at most {ctx.get('max_length')} items allowed, got {ctx.get('actual_length')}"
+        got = ctx.get("actual_length")
+        if got is None:  # pydantic leaves it out for mappings
+            got = len(value) if isinstance(value, Sized) else "more"
+        return f"at most {ctx.get('max_length')} items allowed, got {got}"
     if kind == "string_too_long":
         length = len(value) if isinstance(value, str) else "more"
         return f"at most {ctx.get('max_length')} characters allowed, got {length}"
