@@ -664,3 +664,45 @@ def test_f18_sweep_and_compare_without_the_rl_extra_exit_2_up_front(
     assert code == 2, err
     assert "dqn needs stable-baselines3: pip install 'cogarch[rl]'" in err
     assert not out.exists()
+
+
+# --- F3: a checkpoint binds the partial trace by a digest of its content ----------------------
+
+
+def test_f3_a_partial_trace_edited_before_the_mark_is_refused_on_resume(tmp_path):
+    from cogarch.runner import Checkpoints, run_spec
+    from cogarch.runspec import RunSpec
+    from cogarch.scenario.builtin import chain_scenario
+    from cogarch.trace.jsonl import TraceFileError, TraceWriter
+
+    class Stop(Exception):
+        pass
+
+    sc = chain_scenario(6)
+    spec = RunSpec.build(sc, agent="q", steps=400, seed=3)
+    header = {"scenario": spec.scenario_name, "agent": spec.label, "mode": spec.mode,
+              "seed": spec.seed, "steps": spec.steps}
+    ck, partial, final = tmp_path / "ck", tmp_path / "t.jsonl.partial", tmp_path / "t.jsonl"
+
+    def segment(resume: bool, stop: int | None):
+        cps = Checkpoints.at(ck, spec, every=100, resume=ck if resume else None)
+        mark = None if cps.resume is None else cps.resume.header["trace"]
+
+        def check(t, obs, action):
+            if t == stop:
+                raise Stop
+
+        with TraceWriter(final, header, partial=partial, resume=mark) as writer:
+            cps.trace = writer
+            return run_spec(spec, scenario=sc, emit=writer, check=check, checkpoints=cps)
+
+    with pytest.raises(Stop):
+        segment(False, 250)  # checkpoints at steps 0, 100, 200
+    lines = partial.read_text().splitlines()
+    edited = lines[51].replace('"value":0.', '"value":1.', 1)  # a pain 0.02 becomes 1.02
+    assert edited != lines[51] and len(edited) == len(lines[51])  # only a digest can tell
+    lines[51] = edited
+    partial.write_text("\n".join(lines) + "\n")
+    with pytest.raises(TraceFileError, match="changed or damaged"):
+        segment(True, None)
+    assert not final.exists()

@@ -8,6 +8,7 @@ file in the same folder, renamed into place by :meth:`TraceWriter.commit`.
 
 from __future__ import annotations
 
+import hashlib
 import os
 from collections.abc import Iterator, Mapping
 from dataclasses import dataclass
@@ -74,6 +75,9 @@ class TraceWriter:
         self._resume = resume
         self._marked = resume is not None  # a checkpoint refers to the partial file
         self.count = 0
+        #: SHA-256 of the partial file's bytes so far (a checkpointed run only): each checkpoint
+        #: records it, so a resumed run refuses a partial trace edited or damaged meanwhile.
+        self._hash: Any = hashlib.sha256() if partial is not None else None
 
     def __enter__(self) -> TraceWriter:
         if self._partial is not None:
@@ -102,6 +106,7 @@ class TraceWriter:
             self._write(head)
             return
         size, count = int(self._resume["bytes"]), int(self._resume["events"])
+        want = self._resume.get("digest")
         try:
             # killed after the finished trace was moved into place: continue that one
             src = self.path if not partial.exists() and self.path.is_file() else partial
@@ -116,9 +121,17 @@ class TraceWriter:
                     f"the checkpoint expects at least {size:,} of this run's trace); "
                     "rerun without --resume"
                 )
+            digest = _prefix_digest(src, size)
+            if not isinstance(want, int) or _short(digest) != want:
+                raise TraceFileError(
+                    f"{src}: the trace written before the checkpoint was changed or damaged "
+                    "since (its content differs from the checkpoint's digest of it); rerun "
+                    "without --resume"
+                )
             if src != partial:
                 os.replace(src, partial)
             os.truncate(partial, size)
+            self._hash = digest
             self._fh = partial.open("a", encoding="utf-8")
         except FileNotFoundError:
             raise TraceFileError(
@@ -138,7 +151,10 @@ class TraceWriter:
         except OSError as exc:
             raise output_error(self._partial or self.path, exc) from None
         self._marked = True
-        return {"bytes": size, "events": self.count}
+        mark = {"bytes": size, "events": self.count}
+        if self._hash is not None:
+            mark["digest"] = _short(self._hash)
+        return mark
 
     def __call__(self, event: StepEvent) -> None:
         assert self._fh is not None, "TraceWriter used outside its with-block"
@@ -147,6 +163,8 @@ class TraceWriter:
 
     def _write(self, line: str) -> None:
         assert self._fh is not None
+        if self._hash is not None:
+            self._hash.update((line + "\n").encode("utf-8"))
         try:
             self._fh.write(line + "\n")
         except OSError as exc:
@@ -207,6 +225,25 @@ class TraceWriter:
         except OSError as exc:
             if keep:
                 raise output_error(self.path, exc) from None
+
+
+def _short(digest: Any) -> int:
+    """The first 63 bits of a SHA-256 as an int (a checkpoint's trace mark holds ints)."""
+    return int.from_bytes(digest.digest()[:8], "big") >> 1
+
+
+def _prefix_digest(path: Path, size: int) -> Any:
+    """SHA-256 (a running hash object) of the first ``size`` bytes of ``path``."""
+    h = hashlib.sha256()
+    with open_regular(path) as fh:
+        left = size
+        while left > 0:
+            chunk = fh.read(min(left, 2**20))
+            if not chunk:
+                break
+            h.update(chunk)
+            left -= len(chunk)
+    return h
 
 
 #: Largest trace file read (about 1.5 million paper-6 ML steps); see docs/trace-and-graphs.md.
