@@ -706,3 +706,31 @@ def test_f3_a_partial_trace_edited_before_the_mark_is_refused_on_resume(tmp_path
     with pytest.raises(TraceFileError, match="changed or damaged"):
         segment(True, None)
     assert not final.exists()
+
+
+# --- F4: what a sweep record's checksum guards against, said and checked ------------------------
+
+
+def test_f4_a_record_with_an_emptied_curve_is_redone_even_when_resealed(tmp_path, capsys):
+    from cogarch.experiments.records import seal
+
+    spec = tmp_path / "s.yaml"
+    spec.write_text(SMALL_SWEEP)
+    out = tmp_path / "out"
+    assert cli(["sweep", str(spec), "--out", str(out), "--quiet"], capsys)[0] == 0
+    run_file = next((out / "runs").glob("*.json"))
+    record = json.loads(run_file.read_text())
+    record["pain_moving_average"] = []
+    run_file.write_text(json.dumps(seal(record)))  # a recomputed checksum
+    code, _, err = cli(["sweep", str(spec), "--out", str(out), "--quiet"], capsys)
+    assert code == 0
+    assert "redoing this run: pain_moving_average does not end" in err
+    assert json.loads(run_file.read_text())["pain_moving_average"]
+
+
+def test_f4_the_records_docstring_says_the_checksum_is_no_signature():
+    from cogarch.experiments import records
+
+    doc = " ".join((records.__doc__ or "").split())
+    assert "hand-made ``tail_pain``) or a damaged copy is noticed" not in doc
+    assert "It is not a signature" in doc and "whoever can write the sweep folder" in doc

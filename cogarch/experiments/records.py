@@ -6,9 +6,17 @@ A run file is trusted (its run is not redone) only when all of these hold:
   numbers, counts within the run's length);
 - it names the task that made it: ``run_id``, ``scenario_hash``, scenario, agent, mode, seed,
   seed index and steps all equal the planned task's, and ``version`` is this cogarch's;
-- its ``checksum`` is the SHA-256 of the rest of the record but the timing fields, so an
-  edited value (a hand-made ``tail_pain``) or a damaged copy is noticed, and the same run
-  gives the same checksum on any machine.
+- its curve is whole: ``pain_moving_average`` has points at increasing steps, the last at
+  the run's last step;
+- its ``checksum`` is the SHA-256 of the rest of the record but the timing fields.
+
+What the checksum guards against, exactly: damage (a truncated or partly overwritten file, a
+flipped byte, a copy cut short) and an edit that leaves the checksum as it was (a value changed
+by hand in an editor). It is not a signature: it uses no key, so whoever can write the sweep
+folder can change a value and recompute it, and that record is trusted. Trust a sweep folder as
+far as you trust everyone who can write to it (rerun with ``--out`` elsewhere, or delete its
+``runs/``, to recompute everything). Unkeyed on purpose: the same run gives the same record on
+any machine and for any user, so a sweep folder can be moved, shared and resumed elsewhere.
 
 Anything else is redone, with a note saying why (:func:`check_record` returns the reason).
 """
@@ -109,6 +117,11 @@ def check_record(data: Any, task: RunSpec) -> str | None:
         value = getattr(rec, key)
         if value is not None and value > rec.steps:
             return f"{key} {value} is beyond the run's {rec.steps} steps"
+    curve = rec.pain_moving_average
+    if not curve or curve[-1][0] != rec.steps:
+        return f"pain_moving_average does not end at the run's last step ({rec.steps})"
+    if any(b[0] <= a[0] for a, b in zip(curve, curve[1:], strict=False)):
+        return "pain_moving_average's steps are not increasing"
     if rec.checksum != _digest(data):
         return "checksum does not match its content (edited or damaged)"
     return None
