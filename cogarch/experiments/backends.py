@@ -60,10 +60,14 @@ def end_with_parent(parent: int) -> None:
     """In a pool worker: die when ``parent`` does (even by kill -9), instead of lingering.
 
     Linux asks the kernel (``PR_SET_PDEATHSIG``); elsewhere a daemon thread polls the parent.
+    Ctrl-C (SIGINT to the whole process group) is left to the parent, which stops the workers
+    itself: a worker interrupted mid-run would only print a traceback.
     """
     import signal
     import sys
     import threading
+
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
 
     if sys.platform.startswith("linux"):
         import ctypes
@@ -87,6 +91,24 @@ def end_with_parent(parent: int) -> None:
     threading.Thread(target=watch, daemon=True).start()
 
 
+def _start_resource_tracker() -> None:
+    """Start multiprocessing's resource tracker with SIGHUP ignored (the disposition survives
+    its exec), before any worker: a hangup of the process group would otherwise kill it, and
+    the tracker started in its place prints ``KeyError: '/mp-...'`` tracebacks for the
+    semaphores it never saw. It still ends when this process does (its pipe closes)."""
+    import signal
+
+    if not hasattr(signal, "SIGHUP"):
+        return
+    from multiprocessing import resource_tracker
+
+    old = signal.signal(signal.SIGHUP, signal.SIG_IGN)
+    try:
+        resource_tracker.ensure_running()
+    finally:
+        signal.signal(signal.SIGHUP, old)
+
+
 class LocalBackend:
     """A pool of ``workers`` processes on this machine.
 
@@ -102,8 +124,10 @@ class LocalBackend:
             raise FieldError("workers", "expected at least 1", value=str(workers))
         self.workers = workers
         self._pool: ProcessPoolExecutor | None = None
+        self._stopped: list[tuple[RunSpec, Record]] = []
 
     def __enter__(self) -> LocalBackend:
+        _start_resource_tracker()
         ctx = multiprocessing.get_context("spawn")
         self._pool = ProcessPoolExecutor(
             max_workers=self.workers,
@@ -115,8 +139,19 @@ class LocalBackend:
 
     def __exit__(self, *exc: object) -> None:
         if self._pool is not None:
+            if exc and exc[0] is not None:
+                # Stopped (a signal, Ctrl-C, a failed run): end the runs in flight now rather
+                # than wait for them (minutes, and their results would be thrown away).
+                for process in list(getattr(self._pool, "_processes", {}).values()):
+                    if process.is_alive():
+                        process.terminate()
             self._pool.shutdown(wait=True, cancel_futures=True)
             self._pool = None
+        self._stopped = []
+
+    def finished_on_stop(self) -> list[tuple[RunSpec, Record]]:
+        """Runs that had finished, but were not yet handed over, when the mapping was stopped."""
+        return list(self._stopped)
 
     def map_unordered(
         self, tasks: Iterable[RunSpec], fn: Execute = execute
@@ -132,13 +167,22 @@ class LocalBackend:
                 if len(pending) >= limit:
                     break
 
-        top_up()
-        while pending:
-            done, _ = wait(pending, return_when=FIRST_COMPLETED)
-            for fut in done:
-                task = pending.pop(fut)
-                yield task, fut.result()
+        self._stopped = []
+        try:
             top_up()
+            while pending:
+                done, _ = wait(pending, return_when=FIRST_COMPLETED)
+                for fut in done:
+                    task = pending.pop(fut)
+                    yield task, fut.result()
+                top_up()
+        except BaseException:  # stopped: keep what finished, for the caller to save
+            self._stopped = [
+                (task, fut.result())
+                for fut, task in pending.items()
+                if fut.done() and not fut.cancelled() and fut.exception() is None
+            ]
+            raise
 
 
 class DaskBackend:

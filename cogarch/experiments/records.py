@@ -7,7 +7,7 @@ A run file is trusted (its run is not redone) only when all of these hold:
 - it names the task that made it: ``run_id``, ``scenario_hash``, scenario, agent, mode, seed,
   seed index and steps all equal the planned task's, and ``version`` is this cogarch's;
 - its curve is whole: ``pain_moving_average`` has points at increasing steps, the last at
-  the run's last step;
+  the run's last step (a run stopped early, with ``steps_run``, keeps none);
 - its ``checksum`` is the SHA-256 of the rest of the record but the timing fields.
 
 What the checksum guards against, exactly: damage (a truncated or partly overwritten file, a
@@ -118,7 +118,8 @@ def check_record(data: Any, task: RunSpec) -> str | None:
         if value is not None and value > rec.steps:
             return f"{key} {value} is beyond the run's {rec.steps} steps"
     curve = rec.pain_moving_average
-    if not curve or curve[-1][0] != rec.steps:
+    stopped_early = "steps_run" in data  # the surface's runs stop once learned, keep no curve
+    if not stopped_early and (not curve or curve[-1][0] != rec.steps):
         return f"pain_moving_average does not end at the run's last step ({rec.steps})"
     if any(b[0] <= a[0] for a, b in zip(curve, curve[1:], strict=False)):
         return "pain_moving_average's steps are not increasing"

@@ -19,7 +19,7 @@ from __future__ import annotations
 import csv
 import io
 import platform
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Iterator, Sequence
 from dataclasses import dataclass
 from importlib import metadata
 from pathlib import Path
@@ -112,27 +112,17 @@ def run_sweep(
         todo = sorted((t for t in tasks if t.run_id not in done), key=lambda t: -t.steps)
         ran = 0
         results = backend.map_unordered(todo)
-        while True:
-            try:
-                task, record = next(results)
-            except StopIteration:
-                break
-            except AgentError as exc:  # an agent of one's own broke the protocol: bad input
-                raise AgentError(
-                    f"{exc} ({len(done)} finished runs are kept, rerun to resume)"
-                ) from None
-            except Exception as exc:
-                raise SweepError(
-                    f"a run failed ({type(exc).__name__}: {exc}); "
-                    f"{len(done)} finished runs are kept, rerun to resume"
-                ) from exc
-            record = seal(record)
+        try:
+            ran = _collect(results, out_dir, done, on_result)
+        except BaseException:
+            # Stopped (a signal, Ctrl-C) or a run failed: keep every run that had finished.
+            close = getattr(results, "close", None)
+            if close is not None:
+                close()  # a generator: it sets aside what finished meanwhile
             if out_dir is not None:
-                write_json_atomic(run_path(out_dir, task), record)
-            done[task.run_id] = record
-            ran += 1
-            if on_result is not None:
-                on_result(task, record, False)
+                for task, record in getattr(backend, "finished_on_stop", list)():
+                    write_json_atomic(run_path(out_dir, task), seal(record))
+            raise
     records = [done[t.run_id] for t in tasks]
     if out_dir is not None:
         write_text_atomic(out_dir / SUMMARY, summary_csv(records))
@@ -140,6 +130,37 @@ def run_sweep(
             out_dir / MANIFEST, manifest(tasks, specs=specs, backend=backend, status="complete")
         )
     return SweepOutcome(list(tasks), records, ran, len(tasks) - ran, out_dir)
+
+
+def _collect(
+    results: Iterator[tuple[RunSpec, Record]],
+    out_dir: Path | None,
+    done: dict[str, Record],
+    on_result: OnResult | None,
+) -> int:
+    """Seal, write and record each run as it finishes; how many ran."""
+    ran = 0
+    while True:
+        try:
+            task, record = next(results)
+        except StopIteration:
+            return ran
+        except AgentError as exc:  # an agent of one's own broke the protocol: bad input
+            raise AgentError(
+                f"{exc} ({len(done)} finished runs are kept, rerun to resume)"
+            ) from None
+        except Exception as exc:
+            raise SweepError(
+                f"a run failed ({type(exc).__name__}: {exc}); "
+                f"{len(done)} finished runs are kept, rerun to resume"
+            ) from exc
+        record = seal(record)
+        if out_dir is not None:
+            write_json_atomic(run_path(out_dir, task), record)
+        done[task.run_id] = record
+        ran += 1
+        if on_result is not None:
+            on_result(task, record, False)
 
 
 def run_path(out_dir: Path, task: RunSpec) -> Path:
