@@ -792,3 +792,66 @@ def test_f16_a_signal_stops_a_sweep_within_2_s_keeping_finished_runs(tmp_path, s
     assert "Traceback" not in err and "KeyError" not in err, err
     assert sorted(p.name for p in (out / "runs").glob("*.json")) == kept
     assert not list(out.rglob(".cogarch-*"))
+
+
+# --- F6: trace views stream in bounded memory; the writer stops at the readers' cap -----------
+
+
+def test_f6_the_trace_writer_stops_at_the_readers_cap(tmp_path, capsys, monkeypatch):
+    import cogarch.trace.jsonl as jsonl
+
+    small = tmp_path / "small.jsonl"
+    assert cli(["run", "paper-6", "--steps", "30", "--quiet", "--trace-file", str(small)],
+               capsys)[0] == 0
+    size = small.stat().st_size
+    monkeypatch.setattr(jsonl, "MAX_TRACE_BYTES", size)  # exactly this file: still written
+    again = tmp_path / "again.jsonl"
+    assert cli(["run", "paper-6", "--steps", "30", "--quiet", "--trace-file", str(again)],
+               capsys)[0] == 0
+    assert again.read_bytes() == small.read_bytes()
+    assert cli(["trace", "show", str(again)], capsys)[0] == 0  # and read
+    big = tmp_path / "big.jsonl"
+    code, _, err = cli(["run", "paper-6", "--steps", "31", "--quiet", "--trace-file", str(big)],
+                       capsys)
+    assert code == 2 and "the trace would be larger than" in err, err
+    assert not big.exists() and not list(tmp_path.glob(".cogarch-*"))
+
+
+def test_f6_a_whole_trace_view_checks_every_line_before_printing(tmp_path, capsys, five_steps):
+    path = tmp_path / "t.jsonl"
+    path.write_text("\n".join([*five_steps, '{"step": "x"}']) + "\n")
+    code, out, err = cli(["trace", "show", str(path)], capsys)
+    assert code == 2 and "t.jsonl:7: not a step event" in err
+    assert out == ""  # nothing printed before the error
+
+
+def _peak_of_trace_show(trace: Path, *flags: str) -> int:
+    """Peak resident memory (bytes) of ``cogarch trace show TRACE FLAGS`` in a fresh process."""
+    probe = (
+        "import resource, runpy, sys\n"
+        "sys.argv = ['cogarch', 'trace', 'show', *sys.argv[1:]]\n"
+        "try:\n    runpy.run_module('cogarch', run_name='__main__')\n"
+        "except SystemExit as e:\n    assert not e.code, e.code\n"
+        "sys.stderr.write(str(resource.getrusage(resource.RUSAGE_SELF).ru_maxrss * 1024))\n"
+    )
+    done = subprocess.run(
+        [sys.executable, "-c", probe, str(trace), *flags],
+        env={**os.environ, "PYTHONPATH": str(ROOT)}, timeout=600,
+        stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True,
+    )
+    return int(done.stderr.strip().splitlines()[-1])
+
+
+@pytest.mark.slow
+def test_f6_a_trace_view_holds_far_less_than_the_file_in_memory(tmp_path, capsys):
+    small, trace = tmp_path / "small.jsonl", tmp_path / "long.jsonl"
+    for path, steps in ((small, "10"), (trace, "25000")):
+        assert cli(["run", "paper-6", "--steps", steps, "--quiet", "--trace-file", str(path)],
+                   capsys)[0] == 0
+    size = trace.stat().st_size
+    assert size > 10 * 2**20
+    baseline = _peak_of_trace_show(small, "--events")
+    peak = _peak_of_trace_show(trace, "--events")  # reads every line, prints a few
+    # before: about 3.8 times the file on top of the interpreter
+    assert peak - baseline < size // 2, f"{(peak - baseline) / 2**20:.0f} MB more for " \
+        f"a {size / 2**20:.0f} MB file"

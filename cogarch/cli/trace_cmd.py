@@ -30,17 +30,19 @@ def show(
 ) -> None:
     """Print the steps of a saved trace.
 
-    With ``--steps A:B`` the file is read as a stream up to step B (bounded memory): the
+    The file is read as a stream, in bounded memory whatever its size. Without ``--steps``
+    every line is checked first (a damaged file prints nothing but the error), then the steps
+    are printed in a second pass; with ``--steps A:B`` it is read only up to step B: the
     steps shown and the count in the first line are the same as from reading it whole.
     """
-    from cogarch.trace import TracePrinter, parse_window, read_trace
+    from cogarch.trace import TracePrinter, parse_window
     from cogarch.trace.jsonl import count_events, open_trace
 
     window = parse_window(steps, field="steps") if steps is not None else None
     stop = None if window is None else window.stop
     if stop is None:
-        trace = read_trace(path)
-        h, stream, count = trace.header, iter(trace.events), len(trace.events)
+        count = sum(1 for _ in open_trace(path)[1])  # check it all, keep nothing
+        h, stream = open_trace(path)
     else:
         h, stream = open_trace(path)
         count = count_events(path)

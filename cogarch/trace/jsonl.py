@@ -75,6 +75,8 @@ class TraceWriter:
         self._resume = resume
         self._marked = resume is not None  # a checkpoint refers to the partial file
         self.count = 0
+        #: Bytes in the file so far: the writer stops at the readers' cap (MAX_TRACE_BYTES).
+        self._bytes = 0
         #: SHA-256 of the partial file's bytes so far (a checkpointed run only): each checkpoint
         #: records it, so a resumed run refuses a partial trace edited or damaged meanwhile.
         self._hash: Any = hashlib.sha256() if partial is not None else None
@@ -132,6 +134,7 @@ class TraceWriter:
                 os.replace(src, partial)
             os.truncate(partial, size)
             self._hash = digest
+            self._bytes = size
             self._fh = partial.open("a", encoding="utf-8")
         except FileNotFoundError:
             raise TraceFileError(
@@ -163,6 +166,15 @@ class TraceWriter:
 
     def _write(self, line: str) -> None:
         assert self._fh is not None
+        self._bytes += (len(line) if line.isascii() else len(line.encode("utf-8"))) + 1
+        if self._bytes > MAX_TRACE_BYTES:
+            where = self._partial or self.path
+            self.discard()
+            raise OutputError(
+                f"cannot write {where}: the trace would be larger than "
+                f"{MAX_TRACE_BYTES // 2**20} MB, the most a trace reader reads; trace a "
+                "shorter run"
+            )
         if self._hash is not None:
             self._hash.update((line + "\n").encode("utf-8"))
         try:
