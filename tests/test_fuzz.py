@@ -20,7 +20,7 @@ from cogarch.errors import ScenarioError
 from cogarch.agents import parameter_models
 from cogarch.scenario.loader import parse_scenario
 from tests.cli_helpers import cli
-from tests.fuzz_corpus import check, mutate, seeds
+from tests.fuzz_corpus import check, mutate, mutate_for, path_readers, seeds, special_files
 
 PER_READER = 40
 
@@ -40,11 +40,59 @@ def test_seeded_mutations_give_only_domain_errors(corpus, reader):
     read, files = table[reader]
     rng = random.Random(f"cogarch-fuzz-{reader}")
     for i in range(PER_READER):
-        data = mutate(rng.choice(files), rng)
+        data = mutate_for(reader, rng.choice(files), rng)
         try:
             check(read, data, tmp)
         except Exception as exc:  # pragma: no cover - the failure message is the point
             raise AssertionError(f"{reader} mutation {i}: {type(exc).__name__}: {exc}") from exc
+
+
+def test_special_files_are_refused_at_once_by_every_path_reader(tmp_path):
+    import signal
+    import time
+
+    from cogarch.errors import CogarchError
+
+    readers = path_readers()
+
+    def hung(_signum: int, _frame: object) -> None:
+        raise AssertionError("a reader blocked on a special file")
+
+    old = signal.signal(signal.SIGALRM, hung)
+    try:
+        for path in special_files(tmp_path):
+            start = time.monotonic()
+            signal.alarm(10)
+            with pytest.raises(CogarchError):
+                readers[path.suffix](path)
+            signal.alarm(0)
+            assert time.monotonic() - start < 1.0, path
+    finally:
+        signal.alarm(0)
+        signal.signal(signal.SIGALRM, old)
+
+
+def test_graphs_with_markup_in_every_string_print_through_the_cli(corpus, capsys, tmp_path):
+    import json as json_module
+
+    from cogarch.graphio import read_graph, write_graph
+
+    _, table = corpus
+    _, files = table["graph-json"]
+    data = json_module.loads(files[0])
+    rng = random.Random("cogarch-fuzz-markup")
+    for node in data["nodes"]:
+        if "label" in node:
+            node["label"] = rng.choice(["[/]", "[bold]x", "a[/bold]", "[link=x]y[/link]"])
+    data["graph"]["scenario"] = "[/]"
+    path = tmp_path / "markup.json"
+    path.write_text(json_module.dumps(data))
+    write_graph(read_graph(path), tmp_path / "markup.gexf")
+    for args in (["graph", "show", str(path)], ["graph", "check", str(path), "paper-6"],
+                 ["graph", "show", str(tmp_path / "markup.gexf")]):
+        code, out, err = cli(args, capsys)
+        assert code in (0, 1), err
+        assert "Traceback" not in err and "MarkupError" not in err
 
 
 def test_mutated_scenarios_through_the_cli_exit_0_or_2(corpus, capsys):
