@@ -118,12 +118,13 @@ def test_f1_a_sweep_run_file_that_is_a_fifo_is_refused(tmp_path, capsys):
     spec = tmp_path / "s.yaml"
     spec.write_text(SMALL_SWEEP)
     out = tmp_path / "out"
-    assert cli(["sweep", str(spec), "--out", str(out), "--quiet"], capsys)[0] == 0
+    assert cli(["sweep", str(spec), "--out", str(out), "--quiet", "--workers", "1"], capsys)[0] == 0
     run_file = next((out / "runs").glob("*.json"))
     run_file.unlink()
     os.mkfifo(run_file)
     with deadline(20):
-        code, _, err = cli(["sweep", str(spec), "--out", str(out), "--quiet"], capsys)
+        code, _, err = cli(["sweep", str(spec), "--out", str(out), "--quiet", "--workers", "1"],
+                           capsys)
     assert code == 2 and "not a regular file" in err
     assert stat.S_ISFIFO(os.lstat(run_file).st_mode)
 
@@ -170,7 +171,8 @@ def test_f15_a_fifo_as_a_sweep_manifest_exits_2_at_once(tmp_path, capsys):
     (out / "runs").mkdir(parents=True)
     os.mkfifo(out / "manifest.json")
     with deadline(10):
-        code, _, err = cli(["sweep", str(spec), "--out", str(out), "--quiet"], capsys)
+        code, _, err = cli(["sweep", str(spec), "--out", str(out), "--quiet", "--workers", "1"],
+                           capsys)
     assert code == 2 and "not a regular file" in err
 
 
@@ -231,10 +233,10 @@ def test_f12_a_folder_named_like_a_temporary_does_not_break_a_rerun(tmp_path, ca
     spec = tmp_path / "s.yaml"
     spec.write_text(SMALL_SWEEP)
     out = tmp_path / "out"
-    assert cli(["sweep", str(spec), "--out", str(out), "--quiet"], capsys)[0] == 0
+    assert cli(["sweep", str(spec), "--out", str(out), "--quiet", "--workers", "1"], capsys)[0] == 0
     stray = out / "runs" / ".cogarch-999999-dir"
     stray.mkdir()
-    code, _, err = cli(["sweep", str(spec), "--out", str(out), "--quiet"], capsys)
+    code, _, err = cli(["sweep", str(spec), "--out", str(out), "--quiet", "--workers", "1"], capsys)
     assert code == 0, err
     assert stray.is_dir()  # not ours to remove
 
@@ -717,12 +719,12 @@ def test_f4_a_record_with_an_emptied_curve_is_redone_even_when_resealed(tmp_path
     spec = tmp_path / "s.yaml"
     spec.write_text(SMALL_SWEEP)
     out = tmp_path / "out"
-    assert cli(["sweep", str(spec), "--out", str(out), "--quiet"], capsys)[0] == 0
+    assert cli(["sweep", str(spec), "--out", str(out), "--quiet", "--workers", "1"], capsys)[0] == 0
     run_file = next((out / "runs").glob("*.json"))
     record = json.loads(run_file.read_text())
     record["pain_moving_average"] = []
     run_file.write_text(json.dumps(seal(record)))  # a recomputed checksum
-    code, _, err = cli(["sweep", str(spec), "--out", str(out), "--quiet"], capsys)
+    code, _, err = cli(["sweep", str(spec), "--out", str(out), "--quiet", "--workers", "1"], capsys)
     assert code == 0
     assert "redoing this run: pain_moving_average does not end" in err
     assert json.loads(run_file.read_text())["pain_moving_average"]
