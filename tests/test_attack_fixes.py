@@ -362,6 +362,20 @@ def test_f17_a_plugin_that_breaks_the_protocol_is_an_agent_error(capsys, cls, sa
 
 
 @pytest.mark.parametrize(
+    ("cls", "said"),
+    [("EmitsTwice", "emitted more than one event at step 0 (at most one per step)"),
+     ("EmitsText", "emitted 'explore' (str) at step 0: expected a cogarch.events.StepEvent")],
+)
+def test_f17_a_plugin_that_emits_bad_events_is_an_agent_error(tmp_path, capsys, cls, said):
+    name = f"tests.plugins.broken:{cls}"
+    code, _, err = cli(["run", "paper-6", "--agent", name, "--steps", "20", "--quiet",
+                        "--trace-file", str(tmp_path / "t.jsonl")], capsys)
+    assert code == 2, err
+    assert err.startswith(f"error: agent {name!r} {said}"), err
+    assert not (tmp_path / "t.jsonl").exists()
+
+
+@pytest.mark.parametrize(
     ("module", "said"),
     [("exits_on_import", "SystemExit: 7"), ("interrupts_on_import", "KeyboardInterrupt")],
 )

@@ -114,7 +114,8 @@ class GuardedAgent:
         return cls(inner, label)
 
     def __getattr__(self, name: str) -> Any:
-        if name.startswith("__") or name in ("_inner", "_label", "_n_actions"):
+        if name.startswith("__") or name in ("_inner", "_label", "_n_actions", "_step",
+                                             "_emitted"):
             raise AttributeError(name)  # never delegate these (pickling, half-built copies)
         return getattr(self._inner, name)
 
@@ -124,15 +125,39 @@ class GuardedAgent:
 
     def reset(self, *, knowledge: Any, rng: np.random.Generator, emit: Any = None) -> None:
         self._n_actions = int(knowledge.n_actions)
+        self._step: int | None = None
+        self._emitted = 0
+        sink = None if emit is None else _GuardedSink(self, emit)
         try:
-            self._inner.reset(knowledge=knowledge, rng=rng, emit=emit)
+            self._inner.reset(knowledge=knowledge, rng=rng, emit=sink)
+        except AgentError:
+            raise
         except (Exception, SystemExit) as exc:  # noqa: BLE001 - the user's code failed
             raise self._raised("reset", None, exc) from None
 
+    def emitted(self, event: Any) -> None:
+        """Check one event the agent emits: a StepEvent, at most one per step."""
+        from cogarch.events import StepEvent
+
+        at = "" if self._step is None else f" at step {self._step}"
+        if not isinstance(event, StepEvent):
+            raise AgentError(
+                f"agent {self._label!r} emitted {shown(event)} ({type(event).__name__}){at}: "
+                "expected a cogarch.events.StepEvent"
+            )
+        self._emitted += 1
+        if self._emitted > 1:
+            raise AgentError(
+                f"agent {self._label!r} emitted more than one event{at} (at most one per step)"
+            )
+
     def act(self, observation: Any) -> int:
         step = observation.step
+        self._step, self._emitted = step, 0
         try:
             action = self._inner.act(observation)
+        except AgentError:
+            raise
         except (Exception, SystemExit) as exc:  # noqa: BLE001 - the user's code failed
             raise self._raised("act", step, exc) from None
         n = self._n_actions
@@ -156,6 +181,8 @@ class GuardedAgent:
     def learn(self, before: Any, action: int, after: Any) -> None:
         try:
             self._inner.learn(before, action, after)
+        except AgentError:
+            raise
         except (Exception, SystemExit) as exc:  # noqa: BLE001 - the user's code failed
             raise self._raised("learn", before.step, exc) from None
 
@@ -169,3 +196,15 @@ class GuardedAgent:
             f"time{'s' if n > 1 else ''} (first at step {self.first_invisible_at}); "
             "such a step does nothing (observation.visible.actions lists the visible ones)"
         )
+
+
+class _GuardedSink:
+    """The event sink a guarded agent gets: each event checked, then passed on (picklable, so
+    an agent that keeps its sink can still be checkpointed)."""
+
+    def __init__(self, guard: GuardedAgent, emit: Any) -> None:
+        self._guard, self._emit = guard, emit
+
+    def __call__(self, event: Any) -> None:
+        self._guard.emitted(event)
+        self._emit(event)

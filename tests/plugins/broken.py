@@ -82,3 +82,28 @@ class NumpyVisible(_Agent):
 
     def act(self, observation: Any) -> Any:
         return np.int64(observation.visible.actions[0])
+
+
+class EmitsTwice(_Agent):
+    """Emits two events every step (the runner takes at most one)."""
+
+    def reset(self, *, knowledge: Any, rng: np.random.Generator, emit: Any = None) -> None:
+        self._emit = emit
+
+    def learn(self, before: Any, action: int, after: Any) -> None:
+        from cogarch.events import StepEvent
+
+        if self._emit is not None:
+            self._emit(StepEvent())
+            self._emit(StepEvent())
+
+
+class EmitsText(_Agent):
+    """Emits a string instead of a StepEvent."""
+
+    def reset(self, *, knowledge: Any, rng: np.random.Generator, emit: Any = None) -> None:
+        self._emit = emit
+
+    def learn(self, before: Any, action: int, after: Any) -> None:
+        if self._emit is not None:
+            self._emit("explore")
