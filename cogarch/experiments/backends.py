@@ -97,9 +97,10 @@ def _start_resource_tracker() -> None:
     the tracker started in its place prints ``KeyError: '/mp-...'`` tracebacks for the
     semaphores it never saw. It still ends when this process does (its pipe closes)."""
     import signal
+    import threading
 
-    if not hasattr(signal, "SIGHUP"):
-        return
+    if not hasattr(signal, "SIGHUP") or threading.current_thread() is not threading.main_thread():
+        return  # no SIGHUP (Windows), or signal handlers cannot be set from this thread
     from multiprocessing import resource_tracker
 
     old = signal.signal(signal.SIGHUP, signal.SIG_IGN)
