@@ -34,6 +34,8 @@ class AgentEntry:
     module: str
     cls: str
     params: str
+    #: Modules of an extra the agent needs (checked up front: sweeps fail before any worker).
+    needs: tuple[str, ...] = ()
 
     def classes(self) -> tuple[type, type[AgentParams]]:
         if custom.is_path(self.name):  # an agent of one's own: package.module:Class
@@ -59,9 +61,11 @@ AGENTS: dict[str, AgentEntry] = {
         AgentEntry("ml", "motivated learning: pains, abstract goals, backward planning",
                    "cogarch.agents.ml", "MLAgent", "MLParams"),
         AgentEntry("dqn", "DQN (Stable-Baselines3), masked to visible pairs; extra rl",
-                   "cogarch.agents.deep.dqn", "DQNAgent", "DQNParams"),
+                   "cogarch.agents.deep.dqn", "DQNAgent", "DQNParams",
+                   needs=("torch", "stable_baselines3")),
         AgentEntry("ppo", "maskable PPO (sb3-contrib); extra rl",
-                   "cogarch.agents.deep.ppo", "PPOAgent", "PPOParams"),
+                   "cogarch.agents.deep.ppo", "PPOAgent", "PPOParams",
+                   needs=("torch", "stable_baselines3", "sb3_contrib")),
     ]
 }
 
@@ -160,8 +164,11 @@ def make_agent(name: str, *, params: AgentParams | None = None, rules: RuleTable
     """Build agent ``name``. ``rules`` is passed on only to privileged agents (the oracle)."""
     cls, params_cls = agent_entry(name).classes()
     p = params if params is not None else params_cls()
-    if custom.is_path(name) and not custom.load(name)[2]:
-        return cls()  # a class of one's own without Params
+    if custom.is_path(name):  # a class of one's own: held to the protocol
+        takes_params = custom.load(name)[2]
+        return custom.GuardedAgent.build(
+            (lambda: cls(p)) if takes_params else cls, name
+        )
     return cls(p, rules=rules) if capabilities(cls).privileged else cls(p)
 
 

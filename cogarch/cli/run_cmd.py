@@ -17,6 +17,7 @@ from cogarch.cli.common import (
     check_writable,
     console,
     err_console,
+    print_note,
     warn_scenario,
 )
 from cogarch.cli.options import (
@@ -240,6 +241,10 @@ def run(
         remove_checkpoint(ck_path)  # the run finished: nothing left to continue
     if not quiet:
         console.print(build_run_summary(result.record))
+    from cogarch.agents.custom import GuardedAgent
+
+    if isinstance(result.agent, GuardedAgent) and (note := result.agent.invisible_note()):
+        print_note(note)
 
 
 @contextmanager
@@ -317,8 +322,10 @@ def _checkpoints(
     warm = None
     if load_graph is not None:
         try:
-            warm = hashlib.sha256(load_graph.read_bytes()).hexdigest()
-        except OSError:
+            from cogarch.files import MAX_READ_BYTES, read_regular_bytes
+
+            warm = hashlib.sha256(read_regular_bytes(load_graph, MAX_READ_BYTES)).hexdigest()
+        except (OSError, ValueError):
             warm = None  # the graph loader reports it
     extra = {"trace_file": trace_file, "load_graph": warm}
     return Checkpoints.at(path, spec, every=every, resume=resume, extra=extra)

@@ -19,17 +19,24 @@ from __future__ import annotations
 import csv
 import io
 import platform
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Iterator, Sequence
 from dataclasses import dataclass
 from importlib import metadata
 from pathlib import Path
 from typing import Any
 
 from cogarch import __version__
-from cogarch.errors import CogarchError, FieldError, UsageError
+from cogarch.errors import AgentError, CogarchError, FieldError, UsageError
 from cogarch.experiments.backends import Backend
 from cogarch.experiments.records import MAX_RUN_FILE_BYTES, check_record, seal
-from cogarch.files import TEMP_PREFIX, loads_json, write_json_atomic, write_text_atomic
+from cogarch.files import (
+    TEMP_PREFIX,
+    loads_json,
+    output_problem,
+    read_regular_bytes,
+    write_json_atomic,
+    write_text_atomic,
+)
 from cogarch.runner import OUTCOME_KEYS, Record
 from cogarch.runspec import RunSpec
 
@@ -110,23 +117,17 @@ def run_sweep(
         todo = sorted((t for t in tasks if t.run_id not in done), key=lambda t: -t.steps)
         ran = 0
         results = backend.map_unordered(todo)
-        while True:
-            try:
-                task, record = next(results)
-            except StopIteration:
-                break
-            except Exception as exc:
-                raise SweepError(
-                    f"a run failed ({type(exc).__name__}: {exc}); "
-                    f"{len(done)} finished runs are kept, rerun to resume"
-                ) from exc
-            record = seal(record)
+        try:
+            ran = _collect(results, out_dir, done, on_result)
+        except BaseException:
+            # Stopped (a signal, Ctrl-C) or a run failed: keep every run that had finished.
+            close = getattr(results, "close", None)
+            if close is not None:
+                close()  # a generator: it sets aside what finished meanwhile
             if out_dir is not None:
-                write_json_atomic(run_path(out_dir, task), record)
-            done[task.run_id] = record
-            ran += 1
-            if on_result is not None:
-                on_result(task, record, False)
+                for task, record in getattr(backend, "finished_on_stop", list)():
+                    write_json_atomic(run_path(out_dir, task), seal(record))
+            raise
     records = [done[t.run_id] for t in tasks]
     if out_dir is not None:
         write_text_atomic(out_dir / SUMMARY, summary_csv(records))
@@ -134,6 +135,37 @@ def run_sweep(
             out_dir / MANIFEST, manifest(tasks, specs=specs, backend=backend, status="complete")
         )
     return SweepOutcome(list(tasks), records, ran, len(tasks) - ran, out_dir)
+
+
+def _collect(
+    results: Iterator[tuple[RunSpec, Record]],
+    out_dir: Path | None,
+    done: dict[str, Record],
+    on_result: OnResult | None,
+) -> int:
+    """Seal, write and record each run as it finishes; how many ran."""
+    ran = 0
+    while True:
+        try:
+            task, record = next(results)
+        except StopIteration:
+            return ran
+        except AgentError as exc:  # an agent of one's own broke the protocol: bad input
+            raise AgentError(
+                f"{exc} ({len(done)} finished runs are kept, rerun to resume)"
+            ) from None
+        except Exception as exc:
+            raise SweepError(
+                f"a run failed ({type(exc).__name__}: {exc}); "
+                f"{len(done)} finished runs are kept, rerun to resume"
+            ) from exc
+        record = seal(record)
+        if out_dir is not None:
+            write_json_atomic(run_path(out_dir, task), record)
+        done[task.run_id] = record
+        ran += 1
+        if on_result is not None:
+            on_result(task, record, False)
 
 
 def run_path(out_dir: Path, task: RunSpec) -> Path:
@@ -162,6 +194,8 @@ def _prepare(out_dir: Path, tasks: Sequence[RunSpec], *, replan: bool = False) -
             )
     for folder in (out_dir / RUNS, out_dir):
         for stray in folder.glob(TEMP_PREFIX + "*"):
+            if stray.is_dir() and not stray.is_symlink():
+                continue  # no temporary of ours is a folder: someone else's, left alone
             stray.unlink(missing_ok=True)
 
 
@@ -169,16 +203,14 @@ def _planned_runs(path: Path) -> list[Any]:
     """The run ids an existing manifest lists; a file that is no sweep manifest is an error."""
     why = None
     try:
-        if path.stat().st_size > MAX_RUN_FILE_BYTES:
-            why = f"larger than {MAX_RUN_FILE_BYTES // 2**20} MB"
+        raw = read_regular_bytes(path, MAX_RUN_FILE_BYTES)
+        data = loads_json(raw, source=str(path), error=ValueError)
+        if not (isinstance(data, dict) and data.get("kind") == "cogarch-sweep"):
+            why = "not a cogarch sweep manifest"
+        elif not isinstance(data.get("runs"), list):
+            why = "its 'runs' is not a list"
         else:
-            data = loads_json(path.read_bytes(), source=str(path), error=ValueError)
-            if not (isinstance(data, dict) and data.get("kind") == "cogarch-sweep"):
-                why = "not a cogarch sweep manifest"
-            elif not isinstance(data.get("runs"), list):
-                why = "its 'runs' is not a list"
-            else:
-                return list(data["runs"])
+            return list(data["runs"])
     except IsADirectoryError:
         why = "is a folder"
     except OSError as exc:
@@ -202,10 +234,12 @@ def _finished(out_dir: Path, tasks: Sequence[RunSpec], note: OnNote) -> dict[str
             continue
         if path.is_dir():
             raise UsageError(f"{path}: is a folder where the run's result file goes; remove it")
+        special = output_problem(path)
+        if special is not None:
+            raise UsageError(f"{path}: {special}; the run's result file goes here, remove it")
         try:
-            if path.stat().st_size > MAX_RUN_FILE_BYTES:
-                raise ValueError(f"larger than {MAX_RUN_FILE_BYTES // 2**20} MB")
-            record = loads_json(path.read_bytes(), source=path.name, error=ValueError)
+            raw = read_regular_bytes(path, MAX_RUN_FILE_BYTES)
+            record = loads_json(raw, source=path.name, error=ValueError)
             why = check_record(record, task)
         except (OSError, ValueError) as exc:
             why = f"cannot be read ({getattr(exc, 'strerror', None) or exc})"

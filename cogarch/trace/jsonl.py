@@ -8,17 +8,17 @@ file in the same folder, renamed into place by :meth:`TraceWriter.commit`.
 
 from __future__ import annotations
 
+import hashlib
 import os
 from collections.abc import Iterator, Mapping
 from dataclasses import dataclass
 from pathlib import Path
 from types import TracebackType
-from typing import IO, Any, Literal
+from typing import IO, Annotated, Any, Literal
 
 from pydantic import BaseModel, ConfigDict, Field, TypeAdapter, ValidationError
-from pydantic_core import from_json
 
-from cogarch.errors import CogarchError
+from cogarch.errors import CogarchError, OutputError
 from cogarch.events import ENVELOPE, StepEvent
 from cogarch.scenario.model import MAX_STEPS, SEED_BOUND
 from cogarch.files import (
@@ -27,7 +27,10 @@ from cogarch.files import (
     committed_mode,
     dumps_strict,
     loads_json,
+    loads_unique,
+    open_regular,
     output_error,
+    output_problem,
     read_utf8,
     scalars,
 )
@@ -72,6 +75,11 @@ class TraceWriter:
         self._resume = resume
         self._marked = resume is not None  # a checkpoint refers to the partial file
         self.count = 0
+        #: Bytes in the file so far: the writer stops at the readers' cap (MAX_TRACE_BYTES).
+        self._bytes = 0
+        #: SHA-256 of the partial file's bytes so far (a checkpointed run only): each checkpoint
+        #: records it, so a resumed run refuses a partial trace edited or damaged meanwhile.
+        self._hash: Any = hashlib.sha256() if partial is not None else None
 
     def __enter__(self) -> TraceWriter:
         if self._partial is not None:
@@ -89,6 +97,9 @@ class TraceWriter:
     def _open_partial(self, partial: Path) -> None:
         """Start ``partial`` afresh, or cut it back to the resumed checkpoint's mark."""
         head = dumps_strict(self.header, where=self.path)
+        special = output_problem(partial)
+        if special is not None:  # opening a FIFO would block, a device would be written to
+            raise OutputError(f"cannot write {partial}: {special}")
         if self._resume is None:
             try:
                 self._fh = partial.open("w", encoding="utf-8")
@@ -97,6 +108,7 @@ class TraceWriter:
             self._write(head)
             return
         size, count = int(self._resume["bytes"]), int(self._resume["events"])
+        want = self._resume.get("digest")
         try:
             # killed after the finished trace was moved into place: continue that one
             src = self.path if not partial.exists() and self.path.is_file() else partial
@@ -111,9 +123,18 @@ class TraceWriter:
                     f"the checkpoint expects at least {size:,} of this run's trace); "
                     "rerun without --resume"
                 )
+            digest = _prefix_digest(src, size)
+            if not isinstance(want, int) or _short(digest) != want:
+                raise TraceFileError(
+                    f"{src}: the trace written before the checkpoint was changed or damaged "
+                    "since (its content differs from the checkpoint's digest of it); rerun "
+                    "without --resume"
+                )
             if src != partial:
                 os.replace(src, partial)
             os.truncate(partial, size)
+            self._hash = digest
+            self._bytes = size
             self._fh = partial.open("a", encoding="utf-8")
         except FileNotFoundError:
             raise TraceFileError(
@@ -133,7 +154,10 @@ class TraceWriter:
         except OSError as exc:
             raise output_error(self._partial or self.path, exc) from None
         self._marked = True
-        return {"bytes": size, "events": self.count}
+        mark = {"bytes": size, "events": self.count}
+        if self._hash is not None:
+            mark["digest"] = _short(self._hash)
+        return mark
 
     def __call__(self, event: StepEvent) -> None:
         assert self._fh is not None, "TraceWriter used outside its with-block"
@@ -142,6 +166,17 @@ class TraceWriter:
 
     def _write(self, line: str) -> None:
         assert self._fh is not None
+        self._bytes += (len(line) if line.isascii() else len(line.encode("utf-8"))) + 1
+        if self._bytes > MAX_TRACE_BYTES:
+            where = self._partial or self.path
+            self.discard()
+            raise OutputError(
+                f"cannot write {where}: the trace would be larger than "
+                f"{MAX_TRACE_BYTES // 2**20} MB, the most a trace reader reads; trace a "
+                "shorter run"
+            )
+        if self._hash is not None:
+            self._hash.update((line + "\n").encode("utf-8"))
         try:
             self._fh.write(line + "\n")
         except OSError as exc:
@@ -204,6 +239,25 @@ class TraceWriter:
                 raise output_error(self.path, exc) from None
 
 
+def _short(digest: Any) -> int:
+    """The first 63 bits of a SHA-256 as an int (a checkpoint's trace mark holds ints)."""
+    return int.from_bytes(digest.digest()[:8], "big") >> 1
+
+
+def _prefix_digest(path: Path, size: int) -> Any:
+    """SHA-256 (a running hash object) of the first ``size`` bytes of ``path``."""
+    h = hashlib.sha256()
+    with open_regular(path) as fh:
+        left = size
+        while left > 0:
+            chunk = fh.read(min(left, 2**20))
+            if not chunk:
+                break
+            h.update(chunk)
+            left -= len(chunk)
+    return h
+
+
 #: Largest trace file read (about 1.5 million paper-6 ML steps); see docs/trace-and-graphs.md.
 MAX_TRACE_BYTES = 1024 * 2**20
 _EVENTS = TypeAdapter(StepEvent)
@@ -217,7 +271,7 @@ class _Header(BaseModel):
     scenario: str = Field(default="?", max_length=200)
     agent: str = Field(default="?", max_length=200)
     mode: str = Field(default="?", max_length=20)
-    seed: int | str = Field(default="?", ge=0, lt=SEED_BOUND)
+    seed: Annotated[int, Field(ge=0, lt=SEED_BOUND)] | Literal["?"] = "?"
     steps: int | None = Field(default=None, ge=0, le=MAX_STEPS)
 
 
@@ -276,6 +330,11 @@ def count_events(path: Path | str) -> int:
 
 
 def _events(path: Path, lines: Iterator[tuple[int, str]]) -> Iterator[StepEvent]:
+    """The checked events, each one step after the one before (a run writes every step once, in
+    order, from step 0; a resumed run continues at its checkpoint's step): a missing, reordered
+    or repeated step is an error, so a view that stops at the first step past its window
+    (``--steps A:B``) never misses one further on."""
+    last = -1
     for n, line in lines:
         if not line.strip():
             continue
@@ -290,6 +349,12 @@ def _events(path: Path, lines: Iterator[tuple[int, str]]) -> Iterator[StepEvent]
         why = _event_problem(event) or _missing_envelope(line)
         if why is not None:
             raise TraceFileError(f"{path}:{n}: not a step event: {why}")
+        if event.step != last + 1:
+            raise TraceFileError(
+                f"{path}:{n}: step {event.step} where step {last + 1} belongs: a trace holds "
+                "every step once, in order, from step 0"
+            )
+        last = event.step
         yield event
 
 
@@ -298,9 +363,7 @@ def _lines(path: Path) -> Iterator[tuple[int, str]]:
     would give, read one line at a time (bounded memory); the size cap and UTF-8 checks are
     :func:`~cogarch.files.read_utf8`'s, with the same messages."""
     try:
-        if path.stat().st_size > MAX_TRACE_BYTES:
-            raise TraceFileError(f"{path}: larger than {MAX_TRACE_BYTES // 2**20} MB")
-        fh = path.open("rb")
+        fh = open_regular(path)
     except FileNotFoundError:
         raise TraceFileError(f"{path}: no such file") from None
     except IsADirectoryError:
@@ -315,13 +378,15 @@ def _split(path: Path, fh: IO[bytes]) -> Iterator[tuple[int, str]]:
     with fh:
         while True:
             try:
-                raw = fh.readline()
+                raw = fh.readline(MAX_TRACE_BYTES + 1 - offset)
             except IsADirectoryError:
                 raise TraceFileError(f"{path}: is a folder") from None
             except OSError as exc:
                 raise TraceFileError(f"{path}: cannot read: {exc.strerror}") from None
             if not raw:
                 return
+            if offset + len(raw) > MAX_TRACE_BYTES:  # bytes read: st_size can lie
+                raise TraceFileError(f"{path}: larger than {MAX_TRACE_BYTES // 2**20} MB")
             try:
                 text = raw.decode("utf-8")
             except UnicodeDecodeError as exc:
@@ -338,8 +403,14 @@ def _split(path: Path, fh: IO[bytes]) -> Iterator[tuple[int, str]]:
 
 
 def _missing_envelope(line: str) -> str | None:
-    """A stored event must carry its whole envelope; the defaults are for agents, not files."""
-    data = from_json(line)
+    """A stored event must carry its whole envelope (the defaults are for agents, not files),
+    and name no key twice."""
+    try:
+        data = loads_unique(line)
+    except RecursionError:
+        return "nested too deeply"
+    except ValueError as exc:
+        return str(exc)
     missing = [k for k in ENVELOPE if k not in data]
     return f"missing field(s) {', '.join(missing)}" if missing else None
 
