@@ -689,6 +689,7 @@ def test_f3_a_partial_trace_edited_before_the_mark_is_refused_on_resume(tmp_path
     from cogarch.runner import Checkpoints, run_spec
     from cogarch.runspec import RunSpec
     from cogarch.scenario.builtin import chain_scenario
+    from cogarch.callbacks import CheckAction
     from cogarch.trace.jsonl import TraceFileError, TraceWriter
 
     class Stop(Exception):
@@ -710,7 +711,7 @@ def test_f3_a_partial_trace_edited_before_the_mark_is_refused_on_resume(tmp_path
 
         with TraceWriter(final, header, partial=partial, resume=mark) as writer:
             cps.trace = writer
-            return run_spec(spec, scenario=sc, emit=writer, check=check, checkpoints=cps)
+            return run_spec(spec, scenario=sc, emit=writer, callbacks=[CheckAction(check), cps])
 
     with pytest.raises(Stop):
         segment(False, 250)  # checkpoints at steps 0, 100, 200

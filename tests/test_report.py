@@ -191,7 +191,9 @@ def test_trace_with_a_gap_exits_2(ml_trace, tmp_path, capsys):
     gap = tmp_path / "gap.jsonl"
     gap.write_text("".join(lines[:10] + lines[20:]))
     code, _, err = cli(["report", str(gap), "--out", str(tmp_path / "o.html")], capsys)
-    assert code == 2 and "follows step" in err
+    # The trace reader names the line and the step that breaks the order.
+    assert code == 2 and "gap.jsonl:11: step 19 where step 9 belongs" in err
+    assert not (tmp_path / "o.html").exists()
 
 
 def test_folder_that_is_not_a_compare_exits_2(tmp_path, capsys):

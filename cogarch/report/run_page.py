@@ -115,14 +115,9 @@ def collect(path: Path, window: Window | None = None) -> RunData:
         raise UsageError(_too_many(path, stop - window.start))
     selector = StepSelector(level="events", window=window)
     s = data.strings
-    prev: int | None = None
+    # The trace reader refuses a step out of order, repeated or missing, naming its line: the
+    # page can rely on steps 0, 1, 2, ... in order.
     for event in events:
-        if prev is not None and event.step != prev + 1:
-            raise TraceFileError(
-                f"{path}: step {event.step} follows step {prev}: a report needs every step in "
-                "order (as cogarch run --trace-file writes them)"
-            )
-        prev = event.step
         if window.stop is not None and event.step >= window.stop:
             break
         shown = selector(event)
