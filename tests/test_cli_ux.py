@@ -150,6 +150,7 @@ def test_graph_less_agents_read_n_a_in_compare_and_sweep_tables(tmp_path, capsys
     assert out.splitlines()[0].strip() == "sweep: 4 runs (4 run now, 0 already done)"
 
 
+@pytest.mark.slow
 def test_a_table_on_an_80_column_terminal_cuts_no_value():
     import io
 

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import networkx as nx
+import pytest
 from rich.console import Console
 
 from cogarch.cli.graph_cmd import MAX_TREE_DEPTH, graph_tree
@@ -49,6 +50,7 @@ def test_a_cycle_is_a_reference_not_a_loop():
     assert any("(shown above)" in ln for ln in render(g))
 
 
+@pytest.mark.slow
 def test_a_1000_level_chain_has_no_recursion_limit_and_bounded_indentation():
     graph = truth_graph(World(chain_scenario(1000)).rules)
     lines = render(graph)

@@ -66,6 +66,7 @@ def test_fig2_fig3_fig4_write_pngs(records, tmp_path):
     assert (tmp_path / "f2.png").stat().st_mode & 0o777 == 0o666 & ~mask
 
 
+@pytest.mark.slow
 def test_plots_never_import_pyplot(tmp_path):
     code = (
         "import sys\n"

@@ -117,11 +117,16 @@ def test_the_readme_has_commands_to_run():
     assert len(readme_commands()) >= 10
 
 
+def _takes_seconds(command: str) -> bool:
+    """The multi-run commands (outside the fast loop; no later command reads what they write)."""
+    return command.split()[1:2] in (["compare"], ["sweep"])
+
+
 @pytest.mark.parametrize(
     "command",
     [
         # the multi-run commands take seconds each: outside the fast loop
-        pytest.param(c, marks=pytest.mark.slow) if c.split()[1:2] in (["compare"], ["sweep"]) else c
+        pytest.param(c, marks=pytest.mark.slow) if _takes_seconds(c) else c
         for c in readme_commands()
     ],
 )
