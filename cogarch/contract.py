@@ -126,7 +126,7 @@ def check_agent(
     seed: int = 0,
 ) -> None:
     """Run every contract check; raise :class:`ContractError` on the first broken rule."""
-    spec = RunSpec.built(scenario, make().name, mode=mode, seed=seed, steps=steps)
+    spec = RunSpec.of_built_agent(scenario, make().name, mode=mode, seed=seed, steps=steps)
     events: list[StepEvent] = []
     first, result = episode(make, spec, scenario, events=events)
     second, _ = episode(make, spec, scenario, events=None)

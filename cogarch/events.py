@@ -97,19 +97,6 @@ class StepEvent:
                 del data[key]
         return data
 
-    @classmethod
-    def from_dict(cls, data: dict[str, Any]) -> StepEvent:
-        """The event of :meth:`to_dict`; the envelope (step, agent, action, reason) is required."""
-        missing = [k for k in ENVELOPE if k not in data]
-        if missing:
-            raise TypeError(f"missing field(s) {', '.join(missing)}")
-        d = dict(data)
-        d["pains"] = tuple(PainReading(**p) for p in d.get("pains", ()))
-        d["learned"] = tuple(Learned(**x) for x in d.get("learned", ()))
-        d["plan"] = tuple(d.get("plan", ()))
-        d["q_values"] = tuple((str(a), float(q)) for a, q in d.get("q_values", ()))
-        return cls(**d)
-
 
 EventSink = Callable[[StepEvent], None]
 #: Fields every stored event has (the runner fills them; agents need not).

@@ -36,7 +36,7 @@ from cogarch.record import score
 from cogarch.runspec import RunSpec
 from cogarch.scenario.model import Mode, Scenario
 from cogarch.world import Knowledge, Observation, World, sealed_rules
-from cogarch.world.seeding import agent_rng_pair as agent_rng_pair  # re-exported
+from cogarch.world.seeding import world_and_agent_rngs as world_and_agent_rngs  # re-exported
 
 
 @dataclass
@@ -77,7 +77,7 @@ def run(
     else:
         if overrides:
             raise ValueError("overrides apply to agents built by name, not to a built agent")
-        spec = RunSpec.built(scenario, agent.name, mode=mode, seed=seed, steps=steps)
+        spec = RunSpec.of_built_agent(scenario, agent.name, mode=mode, seed=seed, steps=steps)
     return run_spec(
         spec,
         scenario=scenario,
@@ -229,7 +229,7 @@ def run_spec(
             f"agent {spec.label!r} cannot be checkpointed: {caps.checkpoint_refusal}"
         )
     resume = next((cb for cb in saves if cb.resume is not None), None)
-    world_rng, agent_rng = agent_rng_pair(seed)
+    world_rng, agent_rng = world_and_agent_rngs(seed)
     obs = world.reset(rng=world_rng)
     # The agent is told the run's length (a learner's schedule may span the run).
     knowledge = replace(world.knowledge(scenario.agents.get(agent.name)), steps=steps)

@@ -194,7 +194,7 @@ class RunSpec:
         )
 
     @classmethod
-    def built(
+    def of_built_agent(
         cls,
         scenario: Scenario,
         agent: str,

@@ -301,7 +301,7 @@ class _TorchLike:
 
 def test_an_agent_that_opts_out_refuses_checkpoints(tmp_path):
     sc = chain_scenario(3)
-    spec = RunSpec.built(sc, "torchlike", steps=10)
+    spec = RunSpec.of_built_agent(sc, "torchlike", steps=10)
     with pytest.raises(CheckpointError, match="cannot be checkpointed: its state"):
         run_spec(spec, scenario=sc, agent=_TorchLike(),
                  callbacks=[Checkpoints.at(tmp_path / "c", spec, every=5)])

@@ -15,7 +15,7 @@ from gymnasium.utils.env_checker import check_env  # noqa: E402
 import cogarch.gym as cgym  # noqa: E402
 from cogarch.gym import ENV_IDS, CogarchEnv, env_id  # noqa: E402
 from cogarch.rl import reward as shared_reward  # noqa: E402
-from cogarch.runner import agent_rng_pair, run  # noqa: E402
+from cogarch.runner import world_and_agent_rngs, run  # noqa: E402
 from cogarch.scenario.builtin import BUILTIN, builtin_scenario, chain_scenario  # noqa: E402
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -110,7 +110,7 @@ def test_the_info_keys_are_the_documented_ones():
 
 def random_loop(env: CogarchEnv, seed: int, steps: int) -> np.ndarray:
     """A gymnasium random-agent loop drawing as cogarch's random agent draws."""
-    _, agent_rng = agent_rng_pair(seed)
+    _, agent_rng = world_and_agent_rngs(seed)
     env.reset(seed=seed)
     pains = []
     for _ in range(steps):

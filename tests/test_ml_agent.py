@@ -14,7 +14,7 @@ from pydantic import ValidationError
 from cogarch.agents import agent_params, make_agent
 from cogarch.agents.ml import MLAgent, WarmStart
 from cogarch.concepts import add_edge, add_node, new_graph
-from cogarch.runner import TIMING_KEYS, agent_rng_pair, run
+from cogarch.runner import TIMING_KEYS, world_and_agent_rngs, run
 from cogarch.scenario.builtin import chain_scenario
 from cogarch.world import Observation, RuleTable, World
 from ml_helpers import Driver, chain, scenario
@@ -214,7 +214,7 @@ def test_a_run_works_with_the_rules_behind_a_guard():
     world = World(sc)
     rules = world.rules
     world.rules = _GuardedRules(rules)  # type: ignore[assignment]
-    world_rng, agent_rng = agent_rng_pair(1)
+    world_rng, agent_rng = world_and_agent_rngs(1)
     obs = world.reset(rng=world_rng)
     agent = MLAgent()
     agent.reset(knowledge=world.knowledge(), rng=agent_rng, emit=lambda ev: None)

@@ -20,7 +20,7 @@ from cogarch.runner import run
 from cogarch.scenario import load_scenario
 from cogarch.scenario.builtin import chain_scenario
 from cogarch.world import Observation, World
-from cogarch.world.seeding import agent_rng_pair
+from cogarch.world.seeding import world_and_agent_rngs
 
 ROOT = Path(__file__).resolve().parent.parent
 TWO_PAINS = ROOT / "scenarios" / "two-pains.yaml"
@@ -50,7 +50,7 @@ Transition = tuple[Observation, int, Observation]
 def random_transitions(world: World, steps: int, seed: int) -> list[Transition]:
     """(before, action, after) of a uniformly random run over the visible pairs, the world seeded
     as ``cogarch run --seed SEED`` and the Gymnasium env's ``reset(seed=SEED)`` seed it."""
-    world_rng, rng = agent_rng_pair(seed)  # as ``cogarch run --seed`` and the env's reset seed
+    world_rng, rng = world_and_agent_rngs(seed)  # as `cogarch run --seed` and the env seed it
     obs = world.reset(rng=world_rng)
     out = []
     for _ in range(steps):

@@ -21,7 +21,7 @@ from typing import Any
 
 import numpy as np
 
-from cogarch.runner import agent_rng_pair, run
+from cogarch.runner import world_and_agent_rngs, run
 from cogarch.scenario.builtin import chain_scenario
 from cogarch.world import World
 
@@ -29,7 +29,7 @@ from cogarch.world import World
 def world_loop(levels: int, mode: str, steps: int, seed: int) -> float:
     """Steps/s of a random policy on the bare world."""
     world = World(chain_scenario(levels), mode=mode)  # type: ignore[arg-type]
-    world_rng, rng = agent_rng_pair(seed)
+    world_rng, rng = world_and_agent_rngs(seed)
     obs = world.reset(rng=world_rng)
     start = time.perf_counter()
     for _ in range(steps):
@@ -46,7 +46,7 @@ def env_loop(levels: int, mode: str, steps: int, seed: int, *, make: bool) -> fl
 
     env: Any = (gym.make(env_id(f"paper-{levels}", mode)) if make
                 else CogarchEnv(chain_scenario(levels), mode=mode))  # type: ignore[arg-type]
-    _, rng = agent_rng_pair(seed)
+    _, rng = world_and_agent_rngs(seed)
     env.reset(seed=seed)
     masks = env.unwrapped.action_masks
     start = time.perf_counter()

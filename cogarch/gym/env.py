@@ -36,7 +36,7 @@ from cogarch.scenario.builtin import MAX_CHAIN_LEVELS, builtin_levels, resolve_s
 from cogarch.scenario.checks import AgentModels
 from cogarch.scenario.model import Mode, Scenario
 from cogarch.world import Observation, World
-from cogarch.world.seeding import agent_rng_pair
+from cogarch.world.seeding import world_and_agent_rngs
 
 
 class CogarchEnv(gym.Env[np.ndarray, np.int64]):
@@ -86,7 +86,7 @@ class CogarchEnv(gym.Env[np.ndarray, np.int64]):
         """A new life when seeded (or on the first reset); otherwise the same life goes on."""
         super().reset(seed=seed)
         if seed is not None or self._obs is None:
-            world_rng, _ = agent_rng_pair(self.scenario.seed if seed is None else seed)
+            world_rng, _ = world_and_agent_rngs(self.scenario.seed if seed is None else seed)
             self._obs = self.world.reset(rng=world_rng)
         self._since_reset = 0
         return self.layout.encode(self._obs), self._info(self._obs)

@@ -9,7 +9,7 @@ from __future__ import annotations
 import numpy as np
 
 
-def agent_rng_pair(seed: int) -> tuple[np.random.Generator, np.random.Generator]:
+def world_and_agent_rngs(seed: int) -> tuple[np.random.Generator, np.random.Generator]:
     """The world's and the agent's generators for ``seed``."""
     world_ss, agent_ss = np.random.SeedSequence(seed).spawn(2)
     return np.random.default_rng(world_ss), np.random.default_rng(agent_ss)
