@@ -35,10 +35,21 @@ class Visibility:
 
     @classmethod
     def of(cls, index: int, stage: Stage, n_actions: int) -> Visibility:
-        actions = stage.actions
-        mask = np.zeros(n_actions, dtype=bool)
-        mask[np.fromiter(actions, dtype=np.int64, count=len(actions))] = True
+        """Build a stage's visibility with numpy: the sensor x motor block of the action grid.
+
+        ``actions`` equals :attr:`Stage.actions` (ids ascending, i.e. by sensor then motor);
+        taking it from the mask costs milliseconds where a Python loop over a million pairs
+        took a tenth of a second, once per stage a run reaches.
+        """
+        nm = stage.n_motors
+        grid = np.zeros((n_actions // nm if nm else 0, nm), dtype=bool)
+        if stage.sensors and stage.motors:
+            rows = np.fromiter(stage.sensors, dtype=np.int64, count=len(stage.sensors))
+            cols = np.fromiter(stage.motors, dtype=np.int64, count=len(stage.motors))
+            grid[np.ix_(rows, cols)] = True
+        mask = grid.reshape(n_actions)
         mask.setflags(write=False)
+        actions = tuple(np.flatnonzero(mask).tolist())
         return cls(index, stage.sensors, stage.motors, stage.resources, actions, mask)
 
 
@@ -142,12 +153,14 @@ class World:
         self._k: list[float] = list(self._k0)
         self._f = [math.exp(-k / tau) for k, tau in zip(self._k, self._tau)]
         self._pains = list(self._p0)
+        self._pains_t = tuple(self._pains)
+        self._growing = self._growing_pains()
         self._stage = 0
         self._vis = self._visibility(0)
-        self._introduced = [i in self._vis.resources for i in range(len(self._k))]
+        self._set_introduced()
         self._mask = self._vis.mask
         self._next_at = self._next_stage_at()
-        return Observation(0, tuple(self._pains), self._availability(), self._vis)
+        return Observation(0, self._pains_t, self._avail_t, self._vis)
 
     def step(self, action: int) -> Observation:
         """Do one (sensor, motor) pair; return the observation after it."""
@@ -157,6 +170,8 @@ class World:
             raise ValueError(f"action {action} is not in 0..{self._n_actions - 1}")
         relieved: tuple[tuple[int, float], ...] = ()
         changed: list[tuple[int, float]] = []
+        pains = self._pains
+        pains_moved = False
         rule = self._by_action.get(action) if self._mask[action] else None
         if rule is not None:
             ok = True
@@ -171,22 +186,38 @@ class World:
                     # A visible restorer always makes its resource introduced (see rules.py).
                     changed.append((r, self._use(r, -amount)))
                 if p is not None:
-                    before = self._pains[p]
+                    before = pains[p]
                     after = 0.0 if rule_amount is None else max(0.0, before - rule_amount)
-                    self._pains[p] = after
+                    pains[p] = after
                     if before > after:
                         relieved = ((p, before - after),)
-        pains = self._pains
-        for i, rate in enumerate(self._rate):
-            grown = pains[i] + rate
-            pains[i] = min(self._max[i], grown)
+                        pains_moved = True
+                        if self._rate[p] > 0.0 and p not in self._growing:
+                            self._growing.append(p)
+        # Only pains below their cap grow (a capped pain stays at max: max + rate >= max).
+        growing = self._growing
+        if growing:
+            pains_moved = True
+            rates, tops = self._rate, self._max
+            capped = False
+            for i in growing:
+                grown = pains[i] + rates[i]
+                pains[i] = top = min(tops[i], grown)
+                if top >= tops[i]:
+                    capped = True
+            if capped:
+                self._growing = [i for i in growing if pains[i] < tops[i]]
+        if pains_moved:
+            self._pains_t = tuple(pains)
+        if changed:
+            self._avail_t = tuple(self._avail)
         self._t += 1
         if self._t == self._next_at:
             self._advance_stage()
         return Observation(
             self._t,
-            tuple(pains),
-            self._availability(),
+            self._pains_t,
+            self._avail_t,
             self._vis,
             action,
             relieved,
@@ -200,11 +231,28 @@ class World:
         old = self._f[c]
         self._k[c] = max(0.0, self._k[c] + units)
         self._f[c] = math.exp(-self._k[c] / self._tau[c])
+        if self._introduced[c]:
+            self._avail[c] = self._f[c]
         return self._f[c] - old
 
-    def _availability(self) -> tuple[float, ...]:
+    def _set_introduced(self) -> None:
+        """The stage's introduced resources and the availability list (0.0 where hidden).
+
+        The list is kept up to date by :meth:`_use`, and its tuple, ``_avail_t``, rebuilt only
+        on a step that changed a resource: the observations of other steps share it.
+        """
+        resources = self._vis.resources
+        self._introduced = [i in resources for i in range(len(self._k))]
         f, intro = self._f, self._introduced
-        return tuple(f[i] if intro[i] else 0.0 for i in range(len(f)))
+        self._avail = [f[i] if intro[i] else 0.0 for i in range(len(f))]
+        self._avail_t = tuple(self._avail)
+
+    def _growing_pains(self) -> list[int]:
+        """The pains a step grows: positive rate, below the cap."""
+        return [
+            i for i, (p, rate, top) in enumerate(zip(self._pains, self._rate, self._max))
+            if rate > 0.0 and p < top
+        ]
 
     def _visibility(self, index: int) -> Visibility:
         """Stage ``index``'s visibility; the same object for every step of that stage."""
@@ -222,4 +270,4 @@ class World:
             self._next_at = self._next_stage_at()
         self._vis = self._visibility(self._stage)
         self._mask = self._vis.mask
-        self._introduced = [i in self._vis.resources for i in range(len(self._k))]
+        self._set_introduced()

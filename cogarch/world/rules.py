@@ -167,20 +167,31 @@ def rule_depths(rules: tuple[Rule, ...]) -> dict[int, int]:
     Rules that relieve a pain are depth 0; a rule restoring a resource consumed by a rule of
     depth d is depth d + 1 (the smallest such). Rules reached from no pain are left out.
     """
+    # Plain tuples read once, and rules indexed by what they restore: a breadth-first walk in
+    # O(rules), where a scan of every rule per depth was O(depth x rules) through the seal's
+    # attribute hook (seconds at 1,000 levels). Each frontier keeps the table's order.
+    plain = [(r.action, r.sensor, r.relieves, r.restores, r.consumes) for r in rules]
+    restoring: dict[int, list[int]] = {}
+    for i, (_, _, _, restores, _) in enumerate(plain):
+        if restores is not None:
+            restoring.setdefault(restores, []).append(i)
     depth: dict[int, int] = {}
-    frontier = [r for r in rules if r.relieves is not None]
+    frontier = [i for i, row in enumerate(plain) if row[2] is not None]
     d = 0
     seen: set[int] = set()
     while frontier:
         consumed: set[int] = set()
-        for r in frontier:
-            if r.action in seen:
+        for i in frontier:
+            action, sensor, _, _, consumes = plain[i]
+            if action in seen:
                 continue
-            seen.add(r.action)
-            depth.setdefault(r.sensor, d)
-            if r.consumes is not None:
-                consumed.add(r.consumes)
-        frontier = [r for r in rules if r.restores in consumed and r.action not in seen]
+            seen.add(action)
+            depth.setdefault(sensor, d)
+            if consumes is not None:
+                consumed.add(consumes)
+        frontier = sorted(
+            i for c in consumed for i in restoring.get(c, ()) if plain[i][0] not in seen
+        )
         d += 1
     return depth
 
@@ -231,22 +242,31 @@ def _stages(
     s_ix = {n: i for i, n in enumerate(sensors)}
     m_ix = {n: i for i, n in enumerate(motors)}
     restorable = {r.restores for r in rules if r.restores is not None}
+    # Visibility only grows, so each rule is added once, when its sensor first shows: O(rules +
+    # stages x names) where a scan of every rule per stage was O(stages x rules).
+    by_sensor: dict[int, list[tuple[int, int | None, int | None]]] = {}
+    for r in rules:
+        by_sensor.setdefault(r.sensor, []).append((r.motor, r.restores, r.consumes))
     vis_s: set[int] = set()
     vis_m: set[int] = set()
+    rule_motors: set[int] = set()
+    introduced: set[int] = set()
     out: list[Stage] = []
     for n, (at, s_names, m_names) in enumerate(groups):
+        shown = set(vis_s)
         vis_s |= {s_ix[x] for x in s_names}
         vis_m |= {m_ix[x] for x in m_names}
         if n == len(groups) - 1:
             vis_s = set(range(len(sensors)))
             vis_m = set(range(len(motors)))
-        vis_m |= {r.motor for r in rules if r.sensor in vis_s}
-        visible_rules = [r for r in rules if r.sensor in vis_s]
-        introduced = {r.restores for r in visible_rules if r.restores is not None} | {
-            r.consumes
-            for r in visible_rules
-            if r.consumes is not None and r.consumes not in restorable
-        }
+        for s in vis_s - shown:
+            for motor, restores, consumes in by_sensor.get(s, ()):
+                rule_motors.add(motor)
+                if restores is not None:
+                    introduced.add(restores)
+                if consumes is not None and consumes not in restorable:
+                    introduced.add(consumes)
+        vis_m |= rule_motors
         out.append(
             Stage(
                 at=at,
