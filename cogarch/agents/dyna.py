@@ -39,14 +39,11 @@ from cogarch.agents.reinforcement import (
     ExploreFraction,
     RewardMode,
     SparseRow,
-    VisibleActions,
-    epsilon_greedy,
-    q_row,
     reward,
     rl_event,
-    state_key,
     top_candidates,
 )
+from cogarch.agents.tabular import StageActions, StateKeys, choose, tabular_row, visible_max
 from cogarch.events import EventSink, Reason
 from cogarch.world import Knowledge, Observation
 
@@ -94,6 +91,7 @@ class SweepingModel:
         self.q: list[np.ndarray | SparseRow] = []
         self.v: list[float] = []  # per state: max Q over its visible actions
         self.visible: list[np.ndarray] = []  # per state: the visible action ids last seen there
+        self.masks: list[np.ndarray | None] = []  # their bool masks by action id, if known
         self.visits: dict[int, int] = {}  # pair -> n(s, a)
         self.reward_sum: dict[int, float] = {}  # pair -> summed reward
         self.successors: dict[int, dict[int, int]] = {}  # pair -> {s': n(s, a, s')}
@@ -104,18 +102,19 @@ class SweepingModel:
 
     # -- states ----------------------------------------------------------------------------------
 
-    def add_state(self, visible: np.ndarray) -> int:
-        """A new state with the given visible actions; returns its index."""
-        self.q.append(q_row(self.n_actions, self.initial_q))
+    def add_state(self, visible: np.ndarray, mask: np.ndarray | None = None) -> int:
+        """A new state with the given visible actions (``mask``: theirs); returns its index."""
+        self.q.append(tabular_row(self.n_actions, self.initial_q))
         self.visible.append(visible)
+        self.masks.append(mask)
         self.v.append(self.initial_q)
         self.predecessors.append({})
         return len(self.q) - 1
 
-    def see(self, s: int, visible: np.ndarray) -> None:
+    def see(self, s: int, visible: np.ndarray, mask: np.ndarray | None = None) -> None:
         """Record the actions visible at ``s`` now; if they changed, so may V(s)."""
         if self.visible[s] is not visible:
-            self.visible[s] = visible
+            self.visible[s], self.masks[s] = visible, mask
             self._revalue(s)
 
     # -- model and backups -----------------------------------------------------------------------
@@ -167,7 +166,7 @@ class SweepingModel:
 
     def _revalue(self, s: int) -> None:
         """Recompute V(s) from the visible actions' Q values."""
-        self._changed(s, self.v[s], float(self.q[s][self.visible[s]].max()))
+        self._changed(s, self.v[s], visible_max(self.q[s], self.visible[s], self.masks[s]))
 
     def _changed(self, s: int, old: float, new: float) -> None:
         """Set V(s); queue its predecessors by how much their backups can change."""
@@ -209,7 +208,8 @@ class DynaAgent:
         self.index: dict[bytes, int] = {}  # state key -> state number
         self.steps = 0
         self.schedule = EpsilonSchedule.of(p, horizon=knowledge.steps)
-        self._valid = VisibleActions()
+        self._valid = StageActions()
+        self._keys = StateKeys(p.bins)
         self._last: tuple[Observation, int] | None = None  # the observation last indexed
         self._reason: Reason = "explore"
         self._shown: tuple[tuple[str, float], ...] = ()
@@ -222,23 +222,23 @@ class DynaAgent:
         """The state number of ``obs`` (its binned readings), noting its visible actions."""
         if self._last is not None and self._last[0] is obs:
             return self._last[1]
-        key = state_key(obs, bins=self.params.bins)
-        visible = self._valid(obs.visible)
+        key = self._keys(obs)
+        visible, mask = self._valid(obs.visible)
         s = self.index.get(key)
         if s is None:
-            s = self.index[key] = self.model.add_state(visible)
+            s = self.index[key] = self.model.add_state(visible, mask)
         else:
-            self.model.see(s, visible)
+            self.model.see(s, visible, mask)
         self._last = (obs, s)
         return s
 
     def act(self, observation: Observation) -> int:
         s = self.state(observation)
-        actions = self._valid(observation.visible)
-        q = self.model.q[s][actions]
+        actions, mask = self._valid(observation.visible)
+        row = self.model.q[s]
         if self._emit is not None:
-            self._shown = top_candidates(self._k, actions, q, self.params.top_q)
-        a, self._reason = epsilon_greedy(q, actions, epsilon=self.epsilon, rng=self._rng)
+            self._shown = top_candidates(self._k, actions, row[actions], self.params.top_q)
+        a, self._reason = choose(row, actions, mask, epsilon=self.epsilon, rng=self._rng)
         self.steps += 1
         return a
 

@@ -26,15 +26,12 @@ from cogarch.agents.reinforcement import (
     ExploreFraction,
     RewardMode,
     SparseRow,
-    VisibleActions,
     apply_preset,
-    epsilon_greedy,
-    q_row,
     reward,
     rl_event,
-    state_key,
     top_candidates,
 )
+from cogarch.agents.tabular import StageActions, StateKeys, choose, tabular_row, visible_max
 from cogarch.events import EventSink, Reason
 from cogarch.world import Knowledge, Observation
 
@@ -89,7 +86,8 @@ class QLearningAgent:
         self._q0 = 1.0 / (1.0 - p.discount) if p.initial_q is None else p.initial_q
         self.steps = 0
         self.schedule = EpsilonSchedule.of(p, horizon=knowledge.steps)
-        self._valid = VisibleActions()
+        self._valid = StageActions()
+        self._keys = StateKeys(p.bins)
         self._pending: int | None = None
         self._reason: Reason = "explore"
         self._shown: tuple[tuple[str, float], ...] = ()
@@ -100,20 +98,20 @@ class QLearningAgent:
 
     def key(self, obs: Observation) -> bytes:
         """The discretised state: one bin index per availability and pain."""
-        return state_key(obs, bins=self.params.bins)
+        return self._keys(obs)
 
     def _row(self, key: bytes) -> np.ndarray | SparseRow:
         row = self.table.get(key)
         if row is None:
-            row = self.table[key] = q_row(self._k.n_actions, self._q0)
+            row = self.table[key] = tabular_row(self._k.n_actions, self._q0)
         return row
 
     def _choose(self, obs: Observation) -> tuple[int, Reason]:
-        actions = self._valid(obs.visible)
-        q = self._row(self.key(obs))[actions]
+        actions, mask = self._valid(obs.visible)
+        row = self._row(self.key(obs))
         if self._emit is not None:
-            self._shown = top_candidates(self._k, actions, q, self.params.top_q)
-        return epsilon_greedy(q, actions, epsilon=self.epsilon, rng=self._rng)
+            self._shown = top_candidates(self._k, actions, row[actions], self.params.top_q)
+        return choose(row, actions, mask, epsilon=self.epsilon, rng=self._rng)
 
     def act(self, observation: Observation) -> int:
         if self._pending is not None:
@@ -132,7 +130,7 @@ class QLearningAgent:
             a_next, reason = self._choose(after)
             q_next = float(row_next[a_next])
         else:
-            q_next = float(row_next[self._valid(after.visible)].max())
+            q_next = visible_max(row_next, *self._valid(after.visible))
         row = self._row(self.key(before))
         td = r + p.discount * q_next - row[action]
         row[action] += p.alpha * td
