@@ -32,9 +32,12 @@ def test_rows_are_full_up_to_the_bound_and_sparse_above():
     assert isinstance(row, SparseRow) and row[999_999] == 1.0
 
 
-def _runs(agent: str, mode: str) -> tuple[dict, list[dict]]:
+def _runs(agent: str, mode: str, **overrides: object) -> tuple[dict, list[dict]]:
     events: list = []
-    res = run(chain_scenario(6, mode=mode), agent, seed=2, steps=800, emit=events.append)
+    res = run(
+        chain_scenario(6, mode=mode), agent, seed=2, steps=800, emit=events.append,
+        overrides=overrides or None,
+    )
     record = {k: v for k, v in res.record.items() if k not in TIMING_KEYS}
     return record, [e.to_dict() for e in events]
 
@@ -70,3 +73,16 @@ def test_falcon_templates_learn_as_full_rows_would():
     _, wa, _ = net.template(0)
     assert list(wa) == [0.0, 0.5, 0.0] and not net.one_hot
     assert np.array_equal(net.action_weights(np.array([0, 1, 2])), [[0.0, 0.5, 0.0]])
+
+
+@pytest.mark.parametrize("mode", ["graded", "normal"])
+@pytest.mark.parametrize(
+    ("agent", "overrides"),
+    [("falcon", {}), ("falcon@cogarch-0.1", {}), ("falcon", {"rule": "sarsa"})],
+)
+def test_falcons_sparse_readout_gives_the_full_readouts_run(agent, overrides, mode, monkeypatch):
+    import cogarch.agents.falcon.fusion_art as fa
+
+    full = _runs(agent, mode, **overrides)
+    monkeypatch.setattr(fa, "SPARSE_READOUT_MIN", 0)  # every readout sparse, at the paper's size
+    assert _runs(agent, mode, **overrides) == full

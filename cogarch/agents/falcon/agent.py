@@ -11,16 +11,16 @@ from __future__ import annotations
 import numpy as np
 
 from cogarch.agents.falcon.encoding import reward_vector, state_vector
-from cogarch.agents.falcon.fusion_art import FusionART, Readout, StateTerms
+from cogarch.agents.falcon.fusion_art import FusionART, Readout, SparseReadout, StateTerms
 from cogarch.agents.falcon.params import FalconParams
 from cogarch.agents.reinforcement import (
     EpsilonSchedule,
-    VisibleActions,
     epsilon_greedy,
     reward,
     rl_event,
     top_candidates,
 )
+from cogarch.agents.tabular import StageActions, choose, visible_max
 from cogarch.events import EventSink, Learned, Reason
 from cogarch.world import Knowledge, Observation
 
@@ -78,10 +78,10 @@ class TDFalconAgent:
         )
         self.steps = 0  # actions taken (epsilon follows them)
         self.schedule = EpsilonSchedule.of(p, horizon=knowledge.steps)
-        self._valid = VisibleActions()
+        self._valid = StageActions()
         self._obs: Observation | None = None  # the observation _terms/_readout describe
         self._terms: StateTerms | None = None
-        self._readout: Readout | None = None
+        self._readout: Readout | SparseReadout | None = None
         self._pending: int | None = None  # SARSA: the next action, chosen while learning
         self._q_sa = p.initial_q
         self._reason: Reason = "explore"
@@ -94,11 +94,11 @@ class TDFalconAgent:
 
     def act(self, observation: Observation) -> int:
         st = self._state(observation)
-        actions = self._valid(observation.visible)
+        actions, mask = self._valid(observation.visible)
         if self._pending is not None:
             a, self._pending = self._pending, None
         else:
-            a, self._reason = self._choose(st, actions)
+            a, self._reason = self._choose(st, actions, mask)
         self._q_sa = self._q_of(st, actions, a)
         self.steps += 1
         return a
@@ -109,10 +109,10 @@ class TDFalconAgent:
         r = reward(before, after, p.reward)
         st = self._state(before)
         st_next = net.state_terms(self.encode(after))
-        actions_next = self._valid(after.visible)
+        actions_next, mask_next = self._valid(after.visible)
         if p.rule == "sarsa":
             self._obs, self._terms, self._readout = after, st_next, None
-            a_next, self._reason = self._choose(st_next, actions_next)
+            a_next, self._reason = self._choose(st_next, actions_next, mask_next)
             self._pending = a_next
             q_next = self._q_of(st_next, actions_next, a_next)
         elif p.direct_access:
@@ -121,7 +121,10 @@ class TDFalconAgent:
             readout_next = net.readout(
                 st_next, actions_next, default=p.initial_q, vigilance=p.performance_vigilance
             )
-            q_next = float(readout_next.q.max())
+            if isinstance(readout_next, SparseReadout):
+                q_next = visible_max(readout_next.row, actions_next, mask_next)
+            else:
+                q_next = float(readout_next.q.max())
         q = self._q_sa
         td = td_target(r, q_next, discount=p.discount, target=p.target) - q
         q_new = q_update(q, td, alpha=p.td_alpha, bounded=p.bounded)
@@ -164,7 +167,7 @@ class TDFalconAgent:
             )
         return self._terms
 
-    def _all_q(self, st: StateTerms, actions: np.ndarray) -> Readout:
+    def _all_q(self, st: StateTerms, actions: np.ndarray) -> Readout | SparseReadout:
         if self._readout is None or self._readout.actions is not actions:
             p = self.params
             self._readout = self.net.readout(
@@ -172,7 +175,9 @@ class TDFalconAgent:
             )
         return self._readout
 
-    def _choose(self, st: StateTerms, actions: np.ndarray) -> tuple[int, Reason]:
+    def _choose(
+        self, st: StateTerms, actions: np.ndarray, mask: np.ndarray
+    ) -> tuple[int, Reason]:
         """Epsilon-greedy over the visible actions, ties broken at random."""
         rng, p = self._rng, self.params
         if p.direct_access:
@@ -186,6 +191,8 @@ class TDFalconAgent:
         ro = self._all_q(st, actions)
         if self._emit is not None:
             self._shown = top_candidates(self._k, actions, ro.q, p.top_q)
+        if isinstance(ro, SparseReadout):  # many actions: the same choice in O(nodes)
+            return choose(ro.row, actions, mask, epsilon=self.epsilon, rng=rng)
         return epsilon_greedy(ro.q, actions, epsilon=self.epsilon, rng=rng)
 
     def _q_of(self, st: StateTerms, actions: np.ndarray, a: int) -> float:
@@ -199,4 +206,6 @@ class TDFalconAgent:
                 ]
             )
         ro = self._all_q(st, actions)
+        if isinstance(ro, SparseReadout):
+            return float(ro.row[a])
         return float(ro.q[int(np.searchsorted(actions, a))])

@@ -23,6 +23,8 @@ from typing import Literal
 
 import numpy as np
 
+from cogarch.agents.reinforcement import SparseRow
+
 #: What learning did to the network: a new node, a node refined, a node overwritten by the
 #: reference's exact-state rule, or a node replaced at capacity (least recently learned).
 LearnKind = Literal["created", "updated", "overwritten", "replaced"]
@@ -109,6 +111,29 @@ class Readout:
     actions: np.ndarray
     q: np.ndarray
     winners: np.ndarray
+
+
+#: Above this many candidate actions the one-hot readout is sparse (:class:`SparseReadout`).
+SPARSE_READOUT_MIN = 4096
+
+
+class SparseReadout:
+    """The one-hot readout over many actions, in O(nodes): an action with no node of its own
+    gets the value of "another action" (the best node overall, or the uncommitted one), the
+    same for all of them; ``row`` holds that value as its initial one and the others' values.
+    ``q`` is the dense array the full readout gives (built on demand, for traces)."""
+
+    __slots__ = ("actions", "row", "_q")
+
+    def __init__(self, actions: np.ndarray, row: SparseRow) -> None:
+        self.actions, self.row = actions, row
+        self._q: np.ndarray | None = None
+
+    @property
+    def q(self) -> np.ndarray:
+        if self._q is None:
+            self._q = self.row.over(self.actions)
+        return self._q
 
 
 class FusionART:
@@ -274,18 +299,26 @@ class FusionART:
         default: float = 0.5,
         vigilance: Sequence[float] = (0.0, 0.0, 0.0),
         general: bool = False,
-    ) -> Readout:
+        sparse_min: int | None = None,
+    ) -> Readout | SparseReadout:
         """Q(s, a) = w_R[0] of the winner for each action (S and A channels), ``default`` when
         the uncommitted node wins. ``vigilance`` is the performance vigilance (nodes that fail
-        it cannot win). ``general=True`` forces the nodes x actions path (for tests)."""
+        it cannot win). ``general=True`` forces the nodes x actions path (for tests). Over more
+        than ``sparse_min`` actions (default :data:`SPARSE_READOUT_MIN`) a one-hot network
+        answers with a :class:`SparseReadout`, the same values in O(nodes)."""
         actions = np.asarray(actions, dtype=np.int64)
         n = self.n
         t_unc = st.uncommitted + self.uncommitted_action_term()
+        sparse = len(actions) > (SPARSE_READOUT_MIN if sparse_min is None else sparse_min)
         if n == 0:
+            if sparse and not general:
+                return SparseReadout(actions, SparseRow(default))
             return Readout(
                 actions, np.full(len(actions), default), np.zeros(len(actions), np.int64)
             )
         allowed = self._performance_mask(st, vigilance)
+        if sparse and not general and self.one_hot:
+            return self._readout_sparse(st, actions, t_unc, allowed, vigilance[A] > 0.0, default)
         if general or not self.one_hot:
             winners = self._winners_general(st, actions, t_unc, allowed, vigilance[A])
         else:
@@ -348,6 +381,48 @@ class FusionART:
             use_in = (v > v1) | ((v == v1) & (j < j1))
             v, j = np.where(use_in, v, v1), np.where(use_in, j, j1)
         return np.where(v >= t_unc, j, n)  # committed nodes win ties with the uncommitted one
+
+    def _readout_sparse(
+        self,
+        st: StateTerms,
+        actions: np.ndarray,
+        t_unc: float,
+        allowed: np.ndarray | None,
+        in_group_only: bool,
+        default: float,
+    ) -> SparseReadout:
+        """:meth:`_winners_grouped` and the Q lookup over the nodes' action groups only.
+
+        The groups are the distinct actions of the nodes; the last entry of ``v``/``j`` is an
+        action with no node (best -inf, winner ``n``), which every other visible action shares.
+        Each step is the dense path's operation on a subset of its entries, so the values are
+        the same floats.
+        """
+        n = self.n
+        acts = self.acts[:n]
+        t_out = st.choice if allowed is None else np.where(allowed, st.choice, -np.inf)
+        t_in = t_out + self._c
+        groups, inv = np.unique(acts, return_inverse=True)
+        best = np.full(len(groups), -np.inf)
+        np.maximum.at(best, inv, t_in)
+        top = np.flatnonzero(t_in == best[inv])
+        win = np.full(len(groups), n, dtype=np.int64)
+        np.minimum.at(win, inv[top], top)
+        pos = np.minimum(np.searchsorted(actions, groups), len(actions) - 1)
+        seen = actions[pos] == groups
+        v = np.append(best[seen], -np.inf)
+        j = np.append(win[seen], n)
+        if not in_group_only:
+            j1 = int(t_out.argmax())
+            v1 = t_out[j1]
+            use_in = (v > v1) | ((v == v1) & (j < j1))
+            v, j = np.where(use_in, v, v1), np.where(use_in, j, j1)
+        winners = np.where(v >= t_unc, j, n)
+        q = np.where(winners < n, self.wr_t[0, np.minimum(winners, n - 1)], default)
+        values = q.tolist()
+        row = SparseRow(values.pop())
+        row.values = dict(zip(groups[seen].tolist(), values))
+        return SparseReadout(actions, row)
 
     # -- learning -------------------------------------------------------------------------------
 
