@@ -23,7 +23,8 @@ import numpy as np
 from pydantic import Field
 
 from cogarch.agents.base import AgentParams
-from cogarch.agents.deep.torchutil import NetArch, OfflineAgent, require_rl, seeded
+from cogarch.agents.deep.torchutil import NetArch, SB3Agent, require_rl, seeded
+from cogarch.agents.tabular import StageActions
 from cogarch.gym.observation import RewardMode, step_reward
 from cogarch.events import EventSink, Reason, StepEvent
 from cogarch.world import Knowledge, Observation
@@ -60,7 +61,7 @@ class DQNParams(AgentParams):
     top_q: int = Field(default=5, ge=1, le=50, description="Candidates listed in trace events.")
 
 
-class DQNAgent(OfflineAgent):
+class DQNAgent(SB3Agent):
     name = "dqn"
 
     def __init__(self, params: DQNParams | None = None) -> None:
@@ -95,6 +96,7 @@ class DQNAgent(OfflineAgent):
         model.exploration_rate = p.exploration_initial_eps
         self.model = model
         self._x: np.ndarray | None = None
+        self._valid = StageActions()  # the visible ids as an array, once per stage
         self._reason: Reason = "explore"
         self._shown: tuple[tuple[str, float], ...] = ()
 
@@ -110,7 +112,7 @@ class DQNAgent(OfflineAgent):
 
     def act(self, observation: Observation) -> int:
         x = self._x = self.layout.encode(observation)
-        actions = np.asarray(observation.visible.actions)
+        actions = self._valid(observation.visible)[0]
         q = None
         if self._emit is not None:
             q = self._q(x)[actions]

@@ -22,7 +22,7 @@ import numpy as np
 from pydantic import Field
 
 from cogarch.agents.base import AgentParams
-from cogarch.agents.deep.torchutil import NetArch, OfflineAgent, require_rl, seeded
+from cogarch.agents.deep.torchutil import NetArch, SB3Agent, require_rl, seeded
 from cogarch.gym.observation import RewardMode, step_reward
 from cogarch.events import EventSink, Reason, StepEvent
 from cogarch.world import Knowledge, Observation
@@ -50,7 +50,7 @@ class PPOParams(AgentParams):
     top_q: int = Field(default=5, ge=1, le=50, description="Candidates listed in trace events.")
 
 
-class PPOAgent(OfflineAgent):
+class PPOAgent(SB3Agent):
     name = "ppo"
 
     def __init__(self, params: PPOParams | None = None) -> None:

@@ -76,7 +76,7 @@ def configure_torch() -> None:
     torch.distributions.Distribution.set_default_validate_args(False)
 
 
-def offline_model(
+def envless_model(
     model_cls: Any,
     *,
     layout: ObservationLayout,
@@ -115,9 +115,13 @@ def offline_model(
     return model
 
 
-class OfflineAgent:
+class SB3Agent:
     """What both deep agents set up at reset: torch, the observation layout, the run's length,
-    and their SB3 model (:func:`offline_model`) seeded from the agent's generator."""
+    and their SB3 model (:func:`envless_model`) seeded from the agent's generator.
+
+    The agents learn online, one world step at a time, feeding SB3's buffers and calling its
+    ``train`` themselves; only the model is built without an environment.
+    """
 
     #: Refuse ``--checkpoint``: the network draws from torch's global generators, which are not
     #: part of the agent's state, so a continued run would not be identical.
@@ -145,7 +149,7 @@ class OfflineAgent:
         self.total_steps = max(1, knowledge.steps)
 
     def _model(self, model_cls: Any, *, net_arch: tuple[int, ...], **kwargs: Any) -> Any:
-        return offline_model(
+        return envless_model(
             model_cls,
             layout=self.layout,
             n_actions=self._k.n_actions,
