@@ -21,17 +21,20 @@ class GoalIndex:
         self.serves: list[list[tuple[int, dict]]] = [
             [] for _ in range(n_pains + len(resource_ranks))
         ]
-        self.consumes: list[list[int]] = [[] for _ in goal_ranks]
-        # Ties go to the smaller node id, as in plan_backward: ranks are sorted-id positions.
-        self._rank = list(goal_ranks)
+        # Per goal, only for goals that consume something (10^6 goals at 1,000 levels).
+        self.consumes: dict[int, list[int]] = _Consumes()
+        # Ties go to the smaller node id, as in plan_backward: ranks are sorted-id positions
+        # (any sequence with that order; the ML agent's is computed, not stored).
+        self._rank = goal_ranks
         self._res_rank = list(resource_ranks)
 
     def add_serves(self, goal: int, target: int, data: dict) -> None:
         self.serves[target].append((goal, data))
 
     def add_consumes(self, goal: int, resource: int) -> None:
-        if resource not in self.consumes[goal]:
-            self.consumes[goal].append(resource)
+        uses = self.consumes.setdefault(goal, [])
+        if resource not in uses:
+            uses.append(resource)
 
     def plan(
         self,
@@ -77,3 +80,10 @@ class GoalIndex:
                 return goals
             target = n_pains + worst
             seen_targets.add(target)
+
+
+class _Consumes(dict[int, list[int]]):
+    """goal -> the resources it consumes; a goal without any reads as an empty tuple."""
+
+    def __missing__(self, goal: int) -> list[int]:
+        return ()  # type: ignore[return-value]

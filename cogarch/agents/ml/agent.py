@@ -177,10 +177,10 @@ class MLAgent:
 
     def _on_stage(self, vis: Visibility) -> None:
         self._vis = vis
-        self._can_do = [bool(x) for x in vis.mask]
+        self._can_do = vis.mask.tolist()  # Python bools: indexed in the planner's loop
         self._res_visible = [i in vis.resources for i in range(len(self._k.resources))]
         self._all_visible = all(self._res_visible)
-        self._explorer.on_stage(vis.actions)
+        self._explorer.on_stage(np.flatnonzero(vis.mask))  # = vis.actions, as an array
 
     def _view(self, availability: tuple[float, ...]) -> tuple[float, ...] | list[float]:
         """f_c as the agent plans with it: a resource not visible yet counts as plentiful."""

@@ -17,35 +17,87 @@ from collections.abc import Callable, Sequence
 import numpy as np
 
 
+class Pass:
+    """A stack of pairs to try, popped from the end; ``extend`` puts pairs on top (popped first).
+
+    Held as int64 array segments with a fill count, as a list is used here (``pop``, ``extend``,
+    truth value) but without a Python int per pair: at 10^6 pairs a pass is 8 MB, and building
+    it is a numpy gather, not a loop touching a million int objects in random order.
+    """
+
+    __slots__ = ("_segments", "_top")
+
+    def __init__(self) -> None:
+        self._segments: list[np.ndarray] = []
+        self._top = 0  # pairs left in the last segment
+
+    def __bool__(self) -> bool:
+        return self._top > 0 or len(self._segments) > 1
+
+    def __len__(self) -> int:
+        return sum(len(x) for x in self._segments[:-1]) + self._top
+
+    def extend(self, pairs: np.ndarray) -> None:
+        if len(pairs) == 0:
+            return
+        if self._segments:
+            self._segments[-1] = self._segments[-1][: self._top]
+            if len(self._segments[-1]) == 0:
+                self._segments.pop()
+        self._segments.append(pairs)
+        self._top = len(pairs)
+
+    def pop(self) -> int:
+        while self._top == 0:
+            self._segments.pop()  # IndexError when empty, as list.pop
+            self._top = len(self._segments[-1]) if self._segments else 0
+            if not self._segments:
+                raise IndexError("pop from an empty pass")
+        self._top -= 1
+        return int(self._segments[-1][self._top])
+
+
+def _ids(actions: Sequence[int] | np.ndarray) -> np.ndarray:
+    return np.asarray(actions, dtype=np.int64)
+
+
 class Explorer:
     """Per-target exploration passes and the per-stage curiosity budget."""
 
     def __init__(self, *, rng: np.random.Generator, boredom_passes: float) -> None:
         self._rng = rng
         self._boredom = boredom_passes
-        self._visible: list[int] = []
-        self._newest: list[int] = []  # pairs that appeared with the latest stage
-        self._queues: dict[int, list[int]] = {}
-        self._curious: list[int] = []
+        self._visible = np.empty(0, dtype=np.int64)
+        self._newest = np.empty(0, dtype=np.int64)  # pairs that appeared with the latest stage
+        self._queues: dict[int, Pass] = {}
+        self._curious = Pass()
         # Passes in a row that taught nothing; bored at _boredom (math.inf: never bored).
         self._barren: float = boredom_passes
         self._facts_at_pass = -1
 
-    def _shuffled(self, actions: Sequence[int]) -> list[int]:
-        if not actions:
-            return []
-        return [actions[i] for i in self._rng.permutation(len(actions))]
+    def _shuffled(self, actions: np.ndarray) -> np.ndarray:
+        if len(actions) == 0:
+            return actions
+        return actions[self._rng.permutation(len(actions))]
 
-    def on_stage(self, actions: Sequence[int]) -> None:
+    def _pass(self, *parts: np.ndarray) -> Pass:
+        queue = Pass()
+        for part in parts:
+            queue.extend(part)
+        return queue
+
+    def on_stage(self, actions: Sequence[int] | np.ndarray) -> None:
         """The visible pairs are now ``actions`` (a superset of before)."""
-        old = set(self._visible)
-        new = [a for a in actions if a not in old]
-        self._visible = list(actions)
+        acts, old = _ids(actions), self._visible
+        in_old = np.isin(acts, old) if len(old) else np.zeros(len(acts), dtype=bool)
+        new = acts[~in_old]
+        self._visible = acts
         self._newest = new
         for queue in self._queues.values():
             queue.extend(self._shuffled(new))  # popped from the end: new pairs first
         if self._boredom > 0:
-            self._curious = self._shuffled([a for a in actions if a in old]) + self._shuffled(new)
+            kept = self._shuffled(acts[in_old])
+            self._curious = self._pass(np.concatenate([kept, self._shuffled(new)]))
             self._barren = 0
             self._facts_at_pass = -1
 
@@ -53,17 +105,21 @@ class Explorer:
         """A pair to try for ``target``; ``serves(a)`` says a pair is already known to serve it."""
         queue = self._queues.get(target)
         if queue is None:
-            newest = set(self._newest)
-            queue = self._queues[target] = self._shuffled(
-                [a for a in self._visible if a not in newest]) + self._shuffled(self._newest)
+            older = self._visible[~np.isin(self._visible, self._newest)]
+            first = self._shuffled(older)
+            queue = self._queues[target] = self._pass(
+                np.concatenate([first, self._shuffled(self._newest)])
+            )
         while True:
             while queue:
                 action = queue.pop()
                 if not serves(action):
                     return action
-            fresh = self._shuffled([a for a in self._visible if not serves(a)])
-            if not fresh:  # every visible pair already serves it: nothing new to find
-                return self._visible[int(self._rng.integers(len(self._visible)))]
+            fresh = self._shuffled(
+                _ids([a for a in self._visible.tolist() if not serves(a)])
+            )
+            if len(fresh) == 0:  # every visible pair already serves it: nothing new to find
+                return int(self._visible[int(self._rng.integers(len(self._visible)))])
             queue.extend(fresh)
 
     def curious(self, facts: int) -> int | None:
@@ -80,7 +136,7 @@ class Explorer:
             if self._barren >= self._boredom:
                 return None
             self._facts_at_pass = facts
-            self._curious = self._shuffled(self._visible)
+            self._curious = self._pass(self._shuffled(self._visible))
         elif self._facts_at_pass < 0:
             self._facts_at_pass = facts
         return self._curious.pop()

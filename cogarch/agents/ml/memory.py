@@ -13,8 +13,9 @@ pain ``i`` is ``i``, resource ``c`` is ``n_pains + c``. Deliberation is reached 
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Iterator, Sequence
 from dataclasses import dataclass
+from typing import TypeVar
 
 import networkx as nx
 
@@ -30,6 +31,8 @@ from cogarch.concepts import (
 from cogarch.concepts.graph import EdgeKind
 from cogarch.deliberation import GoalIndex
 from cogarch.world import Knowledge
+
+T = TypeVar("T")
 
 
 @dataclass(slots=True)
@@ -48,7 +51,9 @@ class ConceptMemory:
         k = knowledge
         self.n_pains = len(k.pains)
         self.n_motors = len(k.motors)
-        self.goal_ids = [goal_id(m, s) for s in k.sensors for m in k.motors]
+        # Per-pair structures are built on demand: a 1,000-level chain has 10^6 pairs, and a
+        # list of names, a list and a dict per pair took over 300 MB before the first step.
+        self.goal_ids = GoalIds(k.sensors, k.motors)
         self.target_ids = [pain_id(p) for p in k.pains] + [resource_id(r) for r in k.resources]
         self.abstract_ids = [abstract_id(r) for r in k.resources]
         self.graph: nx.DiGraph = new_graph(scenario=k.scenario)
@@ -56,12 +61,12 @@ class ConceptMemory:
         self.facts = 0  # edges and abstract pains learned: curiosity's measure of progress
         self.index = GoalIndex(
             n_pains=self.n_pains,
-            goal_ranks=_ranks(self.goal_ids),
+            goal_ranks=self.goal_ids.ranks(),
             resource_ranks=_ranks(self.target_ids[self.n_pains:]),
         )
         #: Per action id: the edges learned for that goal (empty: no known effect), and by target.
-        self.edges: list[list[KnownEdge]] = [[] for _ in self.goal_ids]
-        self.edge_to: list[dict[int, KnownEdge]] = [{} for _ in self.goal_ids]
+        self.edges: PerAction[list[KnownEdge]] = PerAction(())
+        self.edge_to: PerAction[dict[int, KnownEdge]] = PerAction(_EMPTY)
         #: Per resource index: the abstract pain's node-attribute dict (None until created); its
         #: ``bias``, ``importance`` and ``difficulty`` are where those facts live.
         self.abstract_nodes: list[dict | None] = [None] * len(k.resources)
@@ -70,7 +75,6 @@ class ConceptMemory:
         #: Failed attempts to get a resource counted before its abstract pain exists; they move
         #: onto the node (its ``difficulty``) when it is created.
         self.early_difficulty: list[int] = [0] * len(k.resources)
-        self._goal_of = {g: a for a, g in enumerate(self.goal_ids)}
         self._target_of = {t: i for i, t in enumerate(self.target_ids)}
         for p in self.target_ids[: self.n_pains]:
             add_node(self.graph, p, created_at=0)
@@ -92,8 +96,8 @@ class ConceptMemory:
         data = self.graph.adj[g][t]
         data["tries"], data["successes"] = tries, successes
         known = KnownEdge(target, kind, data)
-        self.edges[action].append(known)
-        self.edge_to[action][target] = known
+        self.edges.setdefault(action, []).append(known)
+        self.edge_to.setdefault(action, {})[target] = known
         if kind == "consumes":
             self.index.add_consumes(action, target - self.n_pains)
         else:
@@ -185,7 +189,7 @@ class ConceptMemory:
     # -- names ------------------------------------------------------------------------------------
 
     def goal_action(self, node: str) -> int | None:
-        return self._goal_of.get(node)
+        return self.goal_ids.action(node)
 
     def target(self, node: str) -> int | None:
         return self._target_of.get(node)
@@ -195,9 +199,91 @@ class ConceptMemory:
         return None if t is None or t < self.n_pains else t - self.n_pains
 
 
-def _ranks(ids: list[str]) -> list[int]:
+def _ranks(ids: Sequence[str]) -> list[int]:
     order = sorted(range(len(ids)), key=ids.__getitem__)
     ranks = [0] * len(ids)
     for position, i in enumerate(order):
         ranks[i] = position
     return ranks
+
+
+_EMPTY: dict = {}
+
+
+class PerAction(dict[int, T]):
+    """action id -> value, for the few actions that have one; any other reads as ``empty``.
+
+    ``empty`` is shared and must not be changed: writers use :meth:`setdefault`.
+    """
+
+    __slots__ = ("empty",)
+
+    def __init__(self, empty: object) -> None:
+        super().__init__()
+        self.empty = empty
+
+    def __missing__(self, action: int) -> T:
+        return self.empty  # type: ignore[return-value]
+
+
+class GoalIds(Sequence[str]):
+    """The goal node id of every action id, computed when asked (``goal:Motor@Sensor``)."""
+
+    def __init__(self, sensors: Sequence[str], motors: Sequence[str]) -> None:
+        self.sensors, self.motors = tuple(sensors), tuple(motors)
+        self._n = len(self.sensors) * len(self.motors)
+        self._sensor = {s: i for i, s in enumerate(self.sensors)}
+        self._motor = {m: i for i, m in enumerate(self.motors)}
+
+    def __len__(self) -> int:
+        return self._n
+
+    def __getitem__(self, action: int) -> str:  # type: ignore[override]
+        if action < 0:
+            action += self._n
+        if not 0 <= action < self._n:
+            raise IndexError(action)
+        s, m = divmod(action, len(self.motors))
+        return goal_id(self.motors[m], self.sensors[s])
+
+    def __iter__(self) -> Iterator[str]:
+        return (goal_id(m, s) for s in self.sensors for m in self.motors)
+
+    def action(self, node: str) -> int | None:
+        """The action id of goal node ``node``; None if it names no goal of this world."""
+        if not node.startswith("goal:"):
+            return None
+        motor, at, sensor = node[5:].partition("@")
+        m, s = self._motor.get(motor), self._sensor.get(sensor)
+        if not at or m is None or s is None or goal_id(motor, sensor) != node:
+            return None
+        return s * len(self.motors) + m
+
+    def ranks(self) -> GoalRanks:
+        """Each action's position among the goal ids sorted as strings (see :class:`GoalRanks`)."""
+        return GoalRanks(self.sensors, self.motors)
+
+
+class GoalRanks(Sequence[int]):
+    """Sorted-id position order of the goal ids, in O(sensors + motors) memory.
+
+    ``goal:M@S`` strings compare by motor first: names are letters, digits, ``_`` and ``-``, never
+    ``@``, so two motor names that differ decide at a character inside both or where the shorter
+    one's ``@`` meets a character of the other; equal motors compare by sensor. So ranking the
+    motors by ``M@`` and the sensors by name, rank = motor rank x sensors + sensor rank orders
+    actions exactly as sorting their id strings does (the planner only compares ranks).
+    """
+
+    def __init__(self, sensors: Sequence[str], motors: Sequence[str]) -> None:
+        self._ns, self._nm = len(sensors), len(motors)
+        self._srank = _ranks(list(sensors))
+        self._mrank = _ranks([f"{m}@" for m in motors])
+
+    def __len__(self) -> int:
+        return self._ns * self._nm
+
+    def __getitem__(self, action: int) -> int:  # type: ignore[override]
+        if action < 0:
+            action += len(self)
+        s, m = divmod(action, self._nm)
+        return self._mrank[m] * self._ns + self._srank[s]
