@@ -147,3 +147,29 @@ def test_deep_rows_time_the_env_beside_the_world_and_each_deep_agent(tmp_path: P
     for name in ("dqn", "ppo"):
         assert row[name]["steps"] == 200 and row[name]["steps_per_second"] > 0
     assert "| 6 |" in proc.stdout and "--deep" in data["plan"]["command"]
+
+
+@pytest.mark.slow
+def test_scale_part_writes_rows_with_ratios_and_a_plot(tmp_path: Path) -> None:
+    out, png = tmp_path / "scale.json", tmp_path / "growth.png"
+    proc = subprocess.run(
+        [sys.executable, str(BENCH), "--scale", "--levels", "6", "--agents", "world,ml,q",
+         "--steps", "300", "--learn-levels", "6", "--learn-budget", "5",
+         "--json", str(out), "--plot", str(png)],
+        capture_output=True, text=True, cwd=ROOT, timeout=180,
+    )
+    assert proc.returncode == 0, proc.stderr
+    data = json.loads(out.read_text())
+    rows = data["speed"]["rows"]["6"]
+    assert rows["world"]["steps_per_second_ratio"] == 1.0
+    assert rows["ml"]["peak_rss_mb"] > 0 and rows["q"]["steps_per_second"] > 0
+    learned = data["learn"]["rows"]
+    assert learned["normal"]["6"]["learned_all_at"] == 96  # paper-6, seed 1, as `cogarch run`
+    assert learned["graded"]["6"]["learned_all_at"] is not None
+    assert png.stat().st_size > 0 and "| world |" in proc.stdout
+
+
+def test_scale_bad_arguments_exit_2(bench: ModuleType) -> None:
+    with pytest.raises(SystemExit) as exc:
+        bench.main(["--scale", "--levels", "6,x"])
+    assert exc.value.code == 2

@@ -69,11 +69,12 @@ def learn_row(levels: int, mode: str, budget_s: float, seed: int) -> dict[str, A
     from cogarch.evaluation import LearnedAllTracker
     from cogarch.runner import agent_rng_pair
     from cogarch.scenario.builtin import chain_scenario
+    from cogarch.scenario.model import check_mode
     from cogarch.world import World, sealed_rules
 
     t0 = time.perf_counter()
     scenario = chain_scenario(levels, mode=mode)
-    world = World(scenario, mode=mode)
+    world = World(scenario, mode=check_mode(mode))
     agent = make_agent("ml", rules=world.rules)
     world_rng, agent_rng = agent_rng_pair(seed)
     obs = world.reset(rng=world_rng)
