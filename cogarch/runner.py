@@ -219,7 +219,7 @@ def run_spec(
     world_rng, agent_rng = agent_rng_pair(seed)
     obs = world.reset(rng=world_rng)
     # The agent is told the run's length (a learner's schedule may span the run).
-    knowledge = replace(world.knowledge(scenario.agents.get(agent.name)), steps=steps)
+    knowledge = replace(world.knowledge(), steps=steps)
     envelope = None if emit is None else Envelope(knowledge, agent.name, emit)
     shared = {"scenario": scenario, "rules": world.rules, "knowledge": knowledge,
               "envelope": envelope}

@@ -128,7 +128,7 @@ def run_until_learned(task: RunSpec) -> Record:
         raise ValueError(f"{task.label}: the surface needs an agent with a concept graph")
     world_rng, agent_rng = agent_rng_pair(task.seed)
     obs = world.reset(rng=world_rng)
-    knowledge = world.knowledge(scenario.agents.get(task.agent))
+    knowledge = world.knowledge()
     tracker = LearnedAllTracker(world.rules)
     levels = len(world.rules.rules)
     steps = 0

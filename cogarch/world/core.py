@@ -11,10 +11,7 @@ indexed by action.
 from __future__ import annotations
 
 import math
-from collections.abc import Mapping
 from dataclasses import dataclass, field
-from types import MappingProxyType
-from typing import Any
 
 import numpy as np
 
@@ -87,7 +84,6 @@ class Knowledge:
     resources: tuple[str, ...]
     pain_thresholds: tuple[float, ...]
     steps: int
-    params: Mapping[str, Any] = field(default_factory=lambda: MappingProxyType({}))
 
     @property
     def n_actions(self) -> int:
@@ -131,7 +127,7 @@ class World:
         }
         self._rng: np.random.Generator | None = None
 
-    def knowledge(self, params: Mapping[str, Any] | None = None) -> Knowledge:
+    def knowledge(self) -> Knowledge:
         """What an agent may be told about this world (no rules)."""
         return Knowledge(
             scenario=self.scenario.name,
@@ -141,7 +137,6 @@ class World:
             resources=self.rules.resources,
             pain_thresholds=tuple(self.scenario.pains[p].threshold for p in self.rules.pains),
             steps=self.scenario.steps,
-            params=MappingProxyType(dict(params or {})),
         )
 
     # -- the loop ---------------------------------------------------------------------------
