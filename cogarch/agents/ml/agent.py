@@ -12,7 +12,9 @@ only lets pain grow. :mod:`.learning` then reads what the step changed. The agen
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 from dataclasses import dataclass
+from typing import cast
 
 import networkx as nx
 import numpy as np
@@ -63,7 +65,7 @@ class MLAgent:
         self._learner = Learner(mem, self._motivation, p)
         self._explorer = Explorer(rng=rng, boredom_passes=p.boredom)
         self._vis: Visibility | None = None
-        self._can_do: list[bool] = []
+        self._can_do: Sequence[bool] = []
         self._res_visible: list[bool] = [False] * len(knowledge.resources)
         self._avail: tuple[float, ...] | list[float] = [1.0] * len(knowledge.resources)
         self._all_visible = False
@@ -177,7 +179,9 @@ class MLAgent:
 
     def _on_stage(self, vis: Visibility) -> None:
         self._vis = vis
-        self._can_do = vis.mask.tolist()  # Python bools: indexed in the planner's loop
+        # The stage's read-only mask itself: the planner reads a few entries a step, and a list
+        # of 10^6 bools built per stage cost more than all of them in a 10,000-step run.
+        self._can_do = cast(Sequence[bool], vis.mask)  # indexed by action id, as a list is
         self._res_visible = [i in vis.resources for i in range(len(self._k.resources))]
         self._all_visible = all(self._res_visible)
         self._explorer.on_stage(np.flatnonzero(vis.mask))  # = vis.actions, as an array

@@ -97,7 +97,7 @@ class Explorer:
             queue.extend(self._shuffled(new))  # popped from the end: new pairs first
         if self._boredom > 0:
             kept = self._shuffled(acts[in_old])
-            self._curious = self._pass(np.concatenate([kept, self._shuffled(new)]))
+            self._curious = self._pass(kept, self._shuffled(new))
             self._barren = 0
             self._facts_at_pass = -1
 
@@ -105,11 +105,12 @@ class Explorer:
         """A pair to try for ``target``; ``serves(a)`` says a pair is already known to serve it."""
         queue = self._queues.get(target)
         if queue is None:
-            older = self._visible[~np.isin(self._visible, self._newest)]
+            if len(self._newest) == len(self._visible):  # one stage so far: all are newest
+                older = self._visible[:0]
+            else:
+                older = self._visible[~np.isin(self._visible, self._newest)]
             first = self._shuffled(older)
-            queue = self._queues[target] = self._pass(
-                np.concatenate([first, self._shuffled(self._newest)])
-            )
+            queue = self._queues[target] = self._pass(first, self._shuffled(self._newest))
         while True:
             while queue:
                 action = queue.pop()
