@@ -328,6 +328,11 @@ def main(argv: list[str] | None = None) -> int:
     for path in (args.json, args.plot):
         if path is not None and not path.resolve().parent.is_dir():
             parser().error(f"{path}: its folder does not exist")
+    if args.plot is not None:
+        try:
+            import matplotlib  # noqa: F401
+        except ImportError:
+            parser().error("--plot needs matplotlib (pip install matplotlib)")
     started = time.time()
     result: dict[str, Any] = {
         "command": "python tools/bench_scale.py " + " ".join(argv),
@@ -342,12 +347,12 @@ def main(argv: list[str] | None = None) -> int:
     if args.part in ("learn", "both"):
         result["learn"] = learn_part(args)
         print(learn_table(result["learn"]), end="\n\n")
-        if args.plot is not None:
-            plot(result["learn"], args.plot)
     result["load_at_end"] = _load()
     result["seconds"] = round(time.time() - started, 1)
     if args.json is not None:
         args.json.write_text(json.dumps(result, indent=1) + "\n")
+    if args.plot is not None and "learn" in result:
+        plot(result["learn"], args.plot)
     failed = [r for part in ("speed", "learn")
               for by in result.get(part, {}).get("rows", {}).values()
               for r in by.values() if "error" in r]
