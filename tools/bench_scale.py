@@ -168,7 +168,7 @@ def speed_part(args: argparse.Namespace) -> dict[str, Any]:
 
 def learn_part(args: argparse.Namespace) -> dict[str, Any]:
     rows: dict[str, dict[str, Any]] = {}
-    for mode in ("normal", "graded"):
+    for mode in args.learn_modes:
         for levels in args.learn_levels:
             log(f"learn ml {mode} at {levels} levels (budget {args.learn_budget:g} s)")
             row = child(["learn", str(levels), mode, str(args.learn_budget), str(args.seed)],
@@ -277,6 +277,13 @@ def _ints(text: str) -> tuple[int, ...]:
     return values
 
 
+def _modes(text: str) -> tuple[str, ...]:
+    modes = tuple(x.strip() for x in text.split(",") if x.strip())
+    if not modes or any(m not in ("normal", "graded") for m in modes):
+        raise argparse.ArgumentTypeError(f"modes are normal and/or graded: {text!r}")
+    return modes
+
+
 def _agents(text: str) -> tuple[str, ...]:
     names = tuple(x.strip() for x in text.split(",") if x.strip())
     bad = [x for x in names if x not in AGENTS]
@@ -309,6 +316,7 @@ def parser() -> argparse.ArgumentParser:
                    help="steps of dqn and ppo above --deep-full-max levels")
     p.add_argument("--deep-full-max", type=int, default=100)
     p.add_argument("--learn-levels", type=_ints, default=(6, 18, 50, 100, 200))
+    p.add_argument("--learn-modes", type=_modes, default=("normal", "graded"))
     p.add_argument("--learn-budget", type=float, default=300.0,
                    help="seconds of the ML agent's loop per learning row")
     p.add_argument("--timeout", type=float, default=900.0, help="seconds per speed row (0: none)")
