@@ -5,7 +5,6 @@ learner shares live in :mod:`cogarch.rl`, below both the agents and the Gymnasiu
 
 - **Q rows** (:func:`q_row`, :class:`SparseRow`): a state's row of Q values, dense up to
   :data:`DENSE_ROW_MAX` actions, else only the values set.
-- **Visible actions** (:class:`VisibleActions`): the sorted visible ids, built once per stage.
 """
 
 from __future__ import annotations
@@ -14,22 +13,6 @@ from typing import Any
 
 import numpy as np
 
-from cogarch.world import Visibility
-
-
-class VisibleActions:
-    """Sorted visible action ids per graded stage, built once per stage."""
-
-    __slots__ = ("_by_stage",)
-
-    def __init__(self) -> None:
-        self._by_stage: dict[int, np.ndarray] = {}
-
-    def __call__(self, vis: Visibility) -> np.ndarray:
-        arr = self._by_stage.get(vis.stage)
-        if arr is None:
-            arr = self._by_stage[vis.stage] = np.sort(np.asarray(vis.actions, dtype=np.int64))
-        return arr
 
 
 #: Largest action count for which a tabular learner keeps a full row per state (8 bytes an
@@ -84,6 +67,5 @@ def q_row(n_actions: int, initial: float) -> np.ndarray | SparseRow:
 __all__ = [
     "DENSE_ROW_MAX",
     "SparseRow",
-    "VisibleActions",
     "q_row",
 ]

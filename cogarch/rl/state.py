@@ -97,6 +97,11 @@ class StateEncoding:
             bins=bins, readings=readings, pain_max=knowledge.pain_max, pain_bins=pain_bins
         )
 
+    @property
+    def scale(self) -> np.ndarray | None:
+        """The divisors of the pain readings (their caps), or None where every cap is 1."""
+        return self._scale
+
     def key(self, obs: Observation) -> bytes:
         """The discretised state of ``obs`` as bytes (the int16 bin index of each reading)."""
         n_r = len(obs.availability)

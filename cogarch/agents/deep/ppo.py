@@ -22,7 +22,7 @@ import numpy as np
 from pydantic import Field
 
 from cogarch.agents.base import AgentParams
-from cogarch.agents.deep.torchutil import NetArch, OfflineAgent, require_rl, seeded
+from cogarch.agents.deep.torchutil import NetArch, SB3Agent, require_rl, seeded
 from cogarch.events import EventSink, Reason, StepEvent
 from cogarch.rl import REWARD_HELP, RewardMode, reward
 from cogarch.world import Knowledge, Observation
@@ -48,7 +48,7 @@ class PPOParams(AgentParams):
     top_q: int = Field(default=5, ge=1, le=50, description="Candidates listed in trace events.")
 
 
-class PPOAgent(OfflineAgent):
+class PPOAgent(SB3Agent):
     name = "ppo"
 
     def __init__(self, params: PPOParams | None = None) -> None:
