@@ -252,7 +252,7 @@ def heatmap(cell_list: Sequence[Cell], path: Path) -> None:
     finite = grid[np.isfinite(grid) & (grid > 0)]
     lo = float(finite.min()) if finite.size else 0.1
     hi = float(finite.max()) if finite.size else 10.0
-    fig = new_figure(width=2.2 + 1.3 * len(levels), height=1.6 + 0.5 * len(cals))
+    fig = new_figure(width=4.6 + 1.1 * len(levels), height=1.8 + 0.5 * len(cals))
     ax = fig.add_subplot(1, 1, 1)
     norm = LogNorm(vmin=min(lo, 1.0), vmax=max(hi, 1000.0))
     image = ax.imshow(np.where(grid > 0, grid, np.nan), cmap="viridis", norm=norm,
@@ -266,7 +266,7 @@ def heatmap(cell_list: Sequence[Cell], path: Path) -> None:
     ax.set_xticks(range(len(levels)), [str(n) for n in levels])
     ax.set_yticks(range(len(cals)), [c.label for c in cals], fontsize="small")
     ax.set_xlabel("levels (graded)")
-    ax.set_title("best RL / ML paper, tail pain", fontsize="medium")
+    ax.set_title("best RL / ML paper\n(tail pain)", fontsize="medium")
     bar = fig.colorbar(image, ax=ax)
     bar.set_label("ratio (log scale); paper: 10-250 at 6, 100-1000 at 10-18")
     save(fig, path)
