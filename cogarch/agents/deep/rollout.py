@@ -54,7 +54,7 @@ class MaskTableRolloutBuffer(MaskableRolloutBuffer):
             self.action_masks[self.pos, env] = len(self.mask_table) - 1
         RolloutBuffer.add(self, *args, **kwargs)
 
-    def _get_samples(  # type: ignore[override]
+    def _get_samples(  # type: ignore[override,unused-ignore]  # override only with sb3-contrib
         self, batch_inds: np.ndarray, env: Any = None
     ) -> MaskableRolloutBufferSamples:
         masks = np.stack([self.mask_table[i] for i in self.action_masks[batch_inds].ravel()])
