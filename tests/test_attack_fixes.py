@@ -678,7 +678,8 @@ def test_f18_sweep_and_compare_without_the_rl_extra_exit_2_up_front(
     code, _, err = cli([*args, "--agents", "oracle,dqn", "--seeds", "1", "--steps", "20",
                         "--quiet", "--out", str(out)], capsys)
     assert code == 2, err
-    assert "dqn needs stable-baselines3: pip install 'cogarch[rl]'" in err
+    # torch is named too where it is missing as well (the README's set-up has no rl extra)
+    assert re.search(r"dqn needs (torch, )?stable-baselines3: pip install 'cogarch\[rl\]'", err)
     assert not out.exists()
 
 

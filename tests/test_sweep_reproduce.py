@@ -93,6 +93,8 @@ def test_reproduce_with_more_seeds_reuses_its_work_folder(tmp_path, capsys):
 
 
 def test_setup_plans_the_union_of_both_figures():
+    # The default RL agents include dqn and ppo, whose runs are only planned with the rl extra.
+    pytest.importorskip("stable_baselines3", reason="the default RL agents need the rl extra")
     setup = rp.Setup(seeds=3, levels=(2, 3), steps=100)
     tasks = rp.plan_reproduction(setup.specs())
     kinds = {(t.label, t.mode) for t in tasks}
