@@ -207,6 +207,17 @@ def test_folder_that_is_not_a_compare_exits_2(tmp_path, capsys):
     assert code == 2 and "not a cogarch sweep manifest" in err
 
 
+def test_a_fifo_in_a_folder_is_refused_at_once_not_read(tmp_path, capsys):
+    """The folder page reads its files as every cogarch reader does: regular files only."""
+    import os
+
+    (tmp_path / "some" / "runs").mkdir(parents=True)
+    os.mkfifo(tmp_path / "some" / "manifest.json")  # a plain read would block forever
+    out = tmp_path / "o.html"
+    code, _, err = cli(["report", str(tmp_path / "some"), "--out", str(out)], capsys)
+    assert code == 2 and "manifest.json: cannot read: is a FIFO" in err and not out.exists()
+
+
 @pytest.fixture(scope="module")
 def compare_dir(tmp_path_factory: pytest.TempPathFactory) -> Path:
     from cogarch.experiments.compare import compare

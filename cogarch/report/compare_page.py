@@ -26,7 +26,7 @@ from cogarch.experiments import aggregate
 from cogarch.experiments.compare import Comparison
 from cogarch.experiments.records import MAX_RUN_FILE_BYTES, RunRecord, seal
 from cogarch.experiments.sweep import MANIFEST, RUNS
-from cogarch.files import loads_json, write_text_atomic
+from cogarch.files import loads_json, read_utf8, write_text_atomic
 from cogarch.report.html import data_script, esc, page, plotly_js, script, table
 
 PALETTE = ["#d62728", "#1f77b4", "#2ca02c", "#ff7f0e", "#9467bd", "#8c564b", "#e377c2",
@@ -49,17 +49,10 @@ class Folder:
 
 
 def _json_file(path: Path) -> Any:
-    try:
-        if path.stat().st_size > MAX_RUN_FILE_BYTES:
-            raise FolderError(f"{path}: larger than {MAX_RUN_FILE_BYTES // 2**20} MB")
-        raw = path.read_bytes()
-    except FileNotFoundError:
-        raise FolderError(f"{path}: no such file") from None
-    except IsADirectoryError:
-        raise FolderError(f"{path}: is a folder, expected a JSON file") from None
-    except OSError as exc:
-        raise FolderError(f"{path}: cannot read: {exc.strerror or exc}") from None
-    return loads_json(raw, source=str(path), error=FolderError)
+    """A manifest or run file of the folder: read as every cogarch reader reads (a regular file
+    only, capped by the bytes read), then strict JSON; any problem is a FolderError."""
+    text = read_utf8(path, FolderError, max_bytes=MAX_RUN_FILE_BYTES)
+    return loads_json(text, source=str(path), error=FolderError)
 
 
 def read_folder(path: Path) -> Folder:
