@@ -189,10 +189,6 @@ def progress_bar(total: int, what: str, *, quiet: bool) -> Iterator[Callable[...
         yield on_result
 
 
-#: learned_all_at of an agent that keeps no concept graph: it does not apply (not "never").
-NO_GRAPH = "n/a (no graph)"
-
-
 def has_graph(records: Any) -> bool:
     """Whether the agent of these result records keeps a concept graph."""
     return any(r.get("graph") for r in records)
@@ -201,11 +197,9 @@ def has_graph(records: Any) -> bool:
 def fmt_stat(stat: Any, *, applies: bool = True) -> str:
     """``median [min-max] k/K`` of a step count over seeds, ``never 0/K``, or, for a measure
     that does not apply to the agent (``applies=False``), ``n/a (no graph)``."""
-    if not applies:
-        return NO_GRAPH
-    if stat.count == 0:
-        return f"never 0/{stat.runs}"
-    return f"{stat.spread_text()} {stat.count}/{stat.runs}"
+    from cogarch.experiments.aggregate import NO_GRAPH  # numpy: not at the CLI's start-up
+
+    return stat.count_text() if applies else NO_GRAPH
 
 
 def parse_sets(values: list[str] | None, agents: list[str]) -> dict[str, dict[str, Any]]:

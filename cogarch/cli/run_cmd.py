@@ -51,6 +51,7 @@ CHECKPOINT_EVERY = 1_000
 
 def build_run_summary(record: dict) -> Table:
     """The rich table printed after a run."""
+    from cogarch.experiments.aggregate import NO_GRAPH
     from cogarch.runner import OUTCOME_KEYS
 
     table = tables.table(
@@ -59,7 +60,7 @@ def build_run_summary(record: dict) -> Table:
 
     def fmt(key: str, v: object) -> str:
         if v is None:
-            return "n/a (no graph)" if key == "learned_all_at" and not record["graph"] else "never"
+            return NO_GRAPH if key == "learned_all_at" and not record["graph"] else "never"
         if key == "steps_per_second":
             return f"{v:,.0f}"
         return f"{v:,}" if isinstance(v, int) else f"{v:.4g}" if isinstance(v, float) else str(v)

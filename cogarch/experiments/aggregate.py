@@ -104,6 +104,10 @@ def ratio_after(
     return out
 
 
+#: What a table shows for ``learned_all_at`` of an agent that keeps no concept graph.
+NO_GRAPH = "n/a (no graph)"
+
+
 @dataclass(frozen=True)
 class Stat:
     """A step count over seeds: how many runs have one, and its median/min/max among those."""
@@ -125,6 +129,12 @@ class Stat:
         """``median [min-max]`` of the runs that have a count (no spread for one run)."""
         spread = f" [{self.lo:,}-{self.hi:,}]" if self.count > 1 else ""
         return f"{self.median:,.0f}{spread}"
+
+    def count_text(self) -> str:
+        """``median [min-max] k/K`` (k of K runs have a count), or ``never 0/K``."""
+        if self.count == 0:
+            return f"never 0/{self.runs}"
+        return f"{self.spread_text()} {self.count}/{self.runs}"
 
 
 @dataclass(frozen=True)

@@ -162,12 +162,6 @@ def _rgba(hex_color: str, alpha: float) -> str:
     return f"rgba({r},{g},{b},{alpha})"
 
 
-def _stat(stat: aggregate.Stat) -> str:
-    if stat.count == 0:
-        return f"never 0/{stat.runs}"
-    return f"{stat.spread_text()} {stat.count}/{stat.runs}"
-
-
 def _summary_table(cmp: Comparison) -> str:
     ratios = cmp.tail_ratios()
     rows = []
@@ -177,8 +171,8 @@ def _summary_table(cmp: Comparison) -> str:
             aggregate.ratio_text(ratios[s.agent]) if ratios.get(s.agent) else "n/a")
         rows.append([
             esc(s.agent), str(s.runs),
-            esc(_stat(s.learned_all_at) if has_graph else "n/a (no graph)"),
-            esc(_stat(s.converged_at)),
+            esc(s.learned_all_at.count_text() if has_graph else aggregate.NO_GRAPH),
+            esc(s.converged_at.count_text()),
             f"{s.tail_pain_mean:.4f} &plusmn; {s.tail_pain_sd:.4f}",
             f"{s.mean_pain:.4f}", esc(ratio),
         ])
