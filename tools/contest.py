@@ -22,6 +22,7 @@ from typing import Any
 import yaml
 
 from cogarch.paper import calibrations as cal
+from cogarch.paper.claims import table
 from cogarch.experiments.backends import make_backend
 from cogarch.experiments.sweep import run_sweep
 from cogarch.experiments.tasks import derive_seeds
@@ -48,12 +49,6 @@ def read_params(items: list[str]) -> dict[str, dict[str, Any]]:
             sys.exit(f"error: --params {item!r}: no parameter mapping for {agent} in {file}")
         out[agent] = data
     return out
-
-
-def table(header: tuple[str, ...], rows: list[list[str]]) -> str:
-    lines = ["| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
-    lines += ["| " + " | ".join(r) + " |" for r in rows]
-    return "\n".join(lines)
 
 
 def main() -> None:
