@@ -289,8 +289,13 @@ def test_a_killed_study_resumes(tmp_path: Path) -> None:
     assert "RUNNING" not in states.values()
     for n in stale:  # the trial the kill interrupted failed and was tried again
         assert states[n] == "FAIL"
+        drawn = study.trials[n].params  # the kill may land between two draws: a prefix
         retried = [t for t in study.trials if t.user_attrs.get("retry_of") == n]
-        assert len(retried) == 1 and retried[0].params == study.trials[n].params
+        if not drawn:  # killed before its first draw: nothing to try again
+            assert retried == []
+            continue
+        assert len(retried) == 1
+        assert {k: retried[0].params[k] for k in drawn} == drawn
     for n, (params, value) in kept.items():
         assert (study.trials[n].params, study.trials[n].value) == (params, value)
     assert yaml.safe_load((out / "best.yaml").read_text())["tuned"]["trials"] == 6

@@ -349,7 +349,11 @@ def open_study(setup: TuneSetup, db: Path) -> optuna.Study:
 
 
 def _retry_stale(study: optuna.Study) -> None:
-    """Mark the trials left RUNNING as FAIL; queue their parameters to be tried first."""
+    """Mark the trials left RUNNING as FAIL; queue what they had drawn to be tried first.
+
+    A kill can land between two draws, so a stale trial may hold only some parameters;
+    its retry keeps those and draws the rest afresh.
+    """
     from optuna.trial import TrialState
 
     storage = study._storage  # the public API has no way to fail another process's trial
