@@ -116,6 +116,41 @@ def test_the_oracles_grid_is_searched_point_by_point(tmp_path: Path) -> None:
     assert scarce == [0.3, 0.4, 0.5, 0.6, 0.7, 0.8, 0.9]
 
 
+def test_a_finished_grid_study_run_again_adds_no_trial(tmp_path: Path) -> None:
+    """Asking a grid study for more trials than points must not re-run a point."""
+    setup = TuneSetup("oracle", resolve_scenario("paper-2"), "normal", 60, (1001,))
+    first = run_study(setup, tmp_path / "o", trials=12)
+    again = run_study(setup, tmp_path / "o", trials=12)
+    assert len(first.trials) == len(again.trials) == 7
+
+
+def test_the_first_trial_of_a_sampled_study_is_the_defaults(tmp_path: Path) -> None:
+    setup = _setup(steps=200)
+    study = run_study(setup, tmp_path / "d", trials=2)
+    first = study.trials[0]
+    assert first.user_attrs.get("defaults") is True
+    base = setup.base_values()
+    for dim in setup.space():
+        index = getattr(dim, "index", None)
+        want = base[dim.field] if index is None else base[dim.field][index]
+        assert first.params[dimension_name(dim)] == want
+    assert "defaults" not in study.trials[1].user_attrs
+    best = best_of(study)
+    assert best is not None and best.value <= first.value
+
+
+def test_defaults_outside_the_space_are_not_a_trial() -> None:
+    from cogarch.tuning.study import default_point
+
+    dims = (FloatRange("alpha", 0.1, 0.9, why="w"), Choice("bins", (2, 3), why="w"),
+            FloatRange("scarce", 0.3, 0.9, step=0.1, why="w"))
+    assert default_point(dims, {"alpha": 0.5, "bins": 3, "scarce": 0.5}) == {
+        "alpha": 0.5, "bins": 3, "scarce": 0.5}
+    assert default_point(dims, {"alpha": 0.95, "bins": 3, "scarce": 0.5}) is None
+    assert default_point(dims, {"alpha": 0.5, "bins": 5, "scarce": 0.5}) is None
+    assert default_point(dims, {"alpha": 0.5, "bins": 3, "scarce": 0.55}) is None
+
+
 @pytest.mark.slow
 def test_bad_trials_are_pruned(tmp_path: Path) -> None:
     """8 trials of q at 2,000 steps x 2 seeds: 3 were pruned when measured (seed 0)."""

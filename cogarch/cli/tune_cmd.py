@@ -76,7 +76,7 @@ def tune(
     from cogarch.scenario.model import check_mode, check_seed, check_steps
     from cogarch.text import escape_controls
 
-    from cogarch.tuning.study import TuneSetup, tuning_seeds
+    from cogarch.tuning.study import TuneSetup, tuning_seeds, write_best
 
     try:
         import optuna  # noqa: F401
@@ -116,7 +116,7 @@ def tune(
             markup=False, highlight=False,
         )
         raise typer.Exit(1)
-    _write_best(setup, folder, best)
+    write_best(setup, folder, best)
     if not quiet:
         console.print(best_table(setup, best))
         console.print(f"wrote {folder / 'best.yaml'} and {folder / 'study.db'}", highlight=False)
@@ -168,30 +168,6 @@ def _progress(total: int, what: str, *, quiet: bool) -> Iterator[tuple[Callable[
             bar.update(job, completed=finished(study), last=f"trial {trial.number} {state}, {best}")
 
         yield on_open, on_trial
-
-
-def _write_best(setup: TuneSetup, folder: Path, best: Best) -> None:
-    from cogarch.agents import AgentSpec
-    from cogarch.tuning.paramsfile import write_params
-
-    write_params(
-        folder / "best.yaml",
-        AgentSpec.parse(setup.agent).name,
-        best.overrides,
-        tuned={
-            "agent": setup.agent,
-            "scenario": setup.scenario.name,
-            "mode": setup.mode,
-            "steps": setup.steps,
-            "seeds": list(setup.seeds),
-            "sampler_seed": setup.seed,
-            "trial": best.number,
-            "value": round(best.value, 6),
-            "objective": "mean tail pain over the tuning seeds",
-            "trials": best.finished,
-            "pruned": best.pruned,
-        },
-    )
 
 
 def _inline(values: dict[str, Any]) -> str:

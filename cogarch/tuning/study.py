@@ -16,6 +16,9 @@
   run.
   The mean so far counts exploration, which the tail does not: the pruner can stop a trial
   that explores long and would have ended well. That is the price of stopping early.
+- **Defaults first**: a sampled study's first trial is the agent's own resolved parameters
+  (:func:`default_point`), so its best trial is never worse than the defaults on the tuning
+  seeds; a grid study tries every point, and asking it for more trials than points runs none.
 - **Reproducible**: a :class:`optuna.samplers.TPESampler` seeded with the study's seed (a
   :class:`optuna.samplers.GridSampler` for a small finite space such as the oracle's) and
   trials run one after another, so the same seed gives the same trials, parameters and values.
@@ -30,6 +33,7 @@
 
 from __future__ import annotations
 
+import math
 import os
 from collections.abc import Callable, Iterator, Mapping
 from contextlib import contextmanager
@@ -47,8 +51,9 @@ if TYPE_CHECKING:
 
 #: The name of the one study in a ``study.db``.
 STUDY_NAME = "cogarch-tune"
-#: Version of the study's user attributes (bumped when their meaning changes).
-FORMAT = 1
+#: Version of the study's user attributes (bumped when their meaning changes). 2: the first
+#: trial of a sampled study is the agent's defaults.
+FORMAT = 2
 #: First tuning seed; trial runs use ``TUNING_SEED_BASE + i`` for seed ``i``.
 TUNING_SEED_BASE = 1001
 #: Most tuning seeds a study may use.
@@ -297,9 +302,11 @@ def sampler(dims: tuple[Dimension, ...], *, seed: int) -> optuna.samplers.BaseSa
 
 
 def _study(
-    setup: TuneSetup, storage: optuna.storages.RDBStorage, *, sampler_seed: int
+    setup: TuneSetup, storage: optuna.storages.RDBStorage, *, sampler_seed: int,
+    prune: bool = True,
 ) -> optuna.Study:
-    """The study in ``storage`` (created if absent) with the sampler and pruner of ``setup``."""
+    """The study in ``storage`` (created if absent) with the sampler and pruner of ``setup``
+    (no pruner when ``prune`` is False: every trial runs to its end)."""
     import optuna
 
     return optuna.create_study(
@@ -308,12 +315,40 @@ def _study(
         direction="minimize",
         load_if_exists=True,
         sampler=sampler(setup.space(), seed=sampler_seed),
-        pruner=pruner(startup=PRUNER_STARTUP, warmup=max(1, setup.steps // 2)),
+        pruner=(pruner(startup=PRUNER_STARTUP, warmup=max(1, setup.steps // 2)) if prune
+                else optuna.pruners.NopPruner()),
     )
 
 
-def open_study(setup: TuneSetup, db: Path) -> optuna.Study:
+def default_point(dims: tuple[Dimension, ...], base: Mapping[str, Any]) -> dict[str, Any] | None:
+    """The agent's resolved parameters as a point of ``dims`` (by dimension name), or None when
+    one of them lies outside its dimension (then the defaults cannot be a trial)."""
+    point: dict[str, Any] = {}
+    for dim in dims:
+        value = base[dim.field]
+        if isinstance(dim, FloatRange) and dim.index is not None:
+            value = value[dim.index]
+        if isinstance(dim, Choice):
+            if value not in dim.values:
+                return None
+        elif isinstance(dim, (IntRange, FloatRange)):
+            if isinstance(value, bool) or not isinstance(value, (int, float)):
+                return None
+            if not dim.low <= value <= dim.high:
+                return None
+            if isinstance(dim, FloatRange) and dim.step is not None:
+                k = (value - dim.low) / dim.step
+                if abs(k - round(k)) > 1e-9:
+                    return None
+        point[dimension_name(dim)] = value
+    return point
+
+
+def open_study(setup: TuneSetup, db: Path, *, prune: bool = True) -> optuna.Study:
     """The study in ``db``: created if absent, else checked to be ``setup``'s own.
+
+    A new study's first trial is the agent's defaults (when they lie in the space), so the
+    best trial is never worse than the defaults on the tuning seeds.
 
     Trials a killed process left RUNNING are marked FAIL and their parameters queued to be
     tried again.
@@ -329,13 +364,17 @@ def open_study(setup: TuneSetup, db: Path) -> optuna.Study:
             f"{db}: holds no cogarch tune study (studies: {', '.join(names) or 'none'}); "
             "give another --out"
         )
-    study = _study(setup, storage, sampler_seed=setup.seed)
+    study = _study(setup, storage, sampler_seed=setup.seed, prune=prune)
     found = study.user_attrs
     if not found:
         if study.trials:
             raise TuneError(f"{db}: a study without cogarch's attributes; give another --out")
         for key, value in identity.items():
             study.set_user_attr(key, value)
+        dims = setup.space()
+        point = default_point(dims, setup.base_values())
+        if point is not None and grid_of(dims) is None:  # a grid tries every point anyway
+            study.enqueue_trial(point, user_attrs={"defaults": True})
     else:
         differ = [k for k in identity if found.get(k) != identity[k]]
         if differ:
@@ -370,6 +409,33 @@ def finished(study: optuna.Study) -> int:
     return len(study.get_trials(deepcopy=False, states=(TrialState.COMPLETE, TrialState.PRUNED)))
 
 
+def write_best(setup: TuneSetup, folder: Path, best: Best) -> Path:
+    """Write ``folder/best.yaml``: the best parameters, and the study they came from."""
+    from cogarch.agents import AgentSpec
+    from cogarch.tuning.paramsfile import write_params
+
+    path = folder / "best.yaml"
+    write_params(
+        path,
+        AgentSpec.parse(setup.agent).name,
+        best.overrides,
+        tuned={
+            "agent": setup.agent,
+            "scenario": setup.scenario.name,
+            "mode": setup.mode,
+            "steps": setup.steps,
+            "seeds": list(setup.seeds),
+            "sampler_seed": setup.seed,
+            "trial": best.number,
+            "value": round(best.value, 6),
+            "objective": "mean tail pain over the tuning seeds",
+            "trials": best.finished,
+            "pruned": best.pruned,
+        },
+    )
+    return path
+
+
 @dataclass(frozen=True)
 class Best:
     """The study's best trial: its number, value and parameter overrides."""
@@ -401,6 +467,7 @@ def run_study(
     trials: int,
     timeout: float | None = None,
     workers: int = 1,
+    prune: bool = True,
     on_trial: Callable[[optuna.Study, optuna.trial.FrozenTrial], None] | None = None,
     on_open: Callable[[optuna.Study], None] | None = None,
 ) -> optuna.Study:
@@ -411,18 +478,22 @@ def run_study(
     ``workers`` > 1 runs that many trials at once, in processes of their own sharing the
     database (Optuna's way of running a study in parallel). The trials then start in an order
     that depends on timing, each worker's sampler is seeded ``seed + worker``, and the study is
-    no longer reproducible from its seed; with one worker it is.
+    no longer reproducible from its seed; with one worker it is. ``prune=False`` runs every
+    trial to its end (the floors' grid search: every point's value is wanted).
     """
     import optuna
 
     dims = setup.space()
     if workers < 1:
         raise TuneError(f"--workers {workers}: expected at least 1")
+    grid = grid_of(dims)
+    if grid is not None:  # every point once: asking for more would re-run points
+        trials = min(trials, math.prod(len(v) for v in grid.values()))
     folder.mkdir(parents=True, exist_ok=True)
     optuna.logging.set_verbosity(optuna.logging.WARNING)
     db = folder / "study.db"
     with _locked(folder):
-        study = open_study(setup, db)
+        study = open_study(setup, db, prune=prune)
         if on_open is not None:
             on_open(study)
         left = trials - finished(study)
@@ -438,7 +509,7 @@ def run_study(
             )
         elif left > 0:
             _run_workers(setup, db, study, trials=trials, timeout=timeout,
-                         workers=min(workers, left), on_trial=on_trial)
+                         workers=min(workers, left), prune=prune, on_trial=on_trial)
     return study
 
 
@@ -450,6 +521,7 @@ def _run_workers(
     trials: int,
     timeout: float | None,
     workers: int,
+    prune: bool,
     on_trial: Callable[[optuna.Study, optuna.trial.FrozenTrial], None] | None,
 ) -> None:
     """Run the study's remaining trials in ``workers`` processes; report each finished trial."""
@@ -461,7 +533,7 @@ def _run_workers(
     ctx = multiprocessing.get_context("spawn")
     lock = ctx.Lock()
     deadline = None if timeout is None else time.time() + timeout
-    procs = [ctx.Process(target=_worker, args=(setup, str(db), trials, deadline, i, lock),
+    procs = [ctx.Process(target=_worker, args=(setup, str(db), trials, deadline, i, lock, prune),
                          daemon=True) for i in range(workers)]
     seen = {t.number for t in study.get_trials(deepcopy=False)
             if t.state in (TrialState.COMPLETE, TrialState.PRUNED)}
@@ -503,7 +575,7 @@ def _die_with_parent() -> None:
 
 
 def _worker(setup: TuneSetup, db: str, trials: int, deadline: float | None, index: int,
-            lock: Any) -> None:
+            lock: Any, prune: bool = True) -> None:
     """One worker process: ask for a trial while fewer than ``trials`` are finished or
     running, run it, tell its result."""
     import time
@@ -514,7 +586,7 @@ def _worker(setup: TuneSetup, db: str, trials: int, deadline: float | None, inde
     _die_with_parent()
     parent = os.getppid()
     optuna.logging.set_verbosity(optuna.logging.WARNING)
-    study = _study(setup, _storage(Path(db)), sampler_seed=setup.seed + index)
+    study = _study(setup, _storage(Path(db)), sampler_seed=setup.seed + index, prune=prune)
     objective = Objective(setup, setup.space(), setup.base_values())
     while os.getppid() == parent:
         with lock:
@@ -545,6 +617,7 @@ __all__ = [
     "TuneError",
     "TuneSetup",
     "best_of",
+    "default_point",
     "finished",
     "grid_of",
     "open_study",
@@ -554,4 +627,5 @@ __all__ = [
     "sampler",
     "suggest",
     "tuning_seeds",
+    "write_best",
 ]
