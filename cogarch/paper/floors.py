@@ -5,12 +5,13 @@ oracle elsewhere, and the hard bound ``rate`` everywhere.
   policy of the true model, bracketed by two bounded models (their gap is shown).
 - *searched oracle* (every chain): the oracle (backward planning on the true rules) with its
   one parameter ``scarce`` chosen by search on simulated runs of the true world, on seeds the
-  evaluation never uses. It is a policy that exists, so it is an upper bound on the floor, not
-  the floor.
+  evaluation never uses: a ``cogarch tune oracle`` study per chain, every point of the oracle's
+  declared grid run to its end (no pruning). It is a policy that exists, so it is an upper
+  bound on the floor, not the floor.
 - *rate*: pain after a step is at least the sum of the pains' rates, whatever the policy.
 
-Runs go through :func:`cogarch.experiments.sweep.run_sweep` (resumable) in two folders,
-``search/`` and ``eval/``, under the work folder.
+The search studies live in ``search/levels-N/study.db`` (resumable, like any study); the
+evaluation runs go through :func:`cogarch.experiments.sweep.run_sweep` (resumable) in ``eval/``.
 """
 
 from __future__ import annotations
@@ -28,13 +29,15 @@ from cogarch.experiments.tasks import derive_seeds
 from cogarch.runner import Record
 from cogarch.runspec import RunSpec
 from cogarch.scenario.builtin import chain_scenario
+from cogarch.tuning.study import TuneSetup, grid_of, run_study, tuning_seeds
 
 #: Chains small enough for the exact floor in seconds (5 levels takes minutes: 122,451 states).
 EXACT_LEVELS = (2, 3, 4)
-#: Values of the oracle's ``scarce`` tried by the search.
-SCARCE_GRID = (0.3, 0.4, 0.5, 0.6, 0.7, 0.8, 0.9)
-#: Seeds of the search runs: never used by an evaluation (those come from SeedSequence).
-SEARCH_SEEDS = (1001, 1002, 1003)
+#: Seeds of the search runs: the tuning seeds, never used by an evaluation (those come from
+#: SeedSequence).
+SEARCH_SEEDS = tuple(tuning_seeds(3))
+#: Where a chain's search study lives under the floors' ``search/`` folder.
+SEARCH_FOLDER = "levels-{levels}"
 SEARCH_STEPS = 10_000
 SEARCHED_LABEL = "oracle (searched)"
 #: ML presets compared with the exact floor on the small chains.
@@ -50,9 +53,21 @@ class FloorSetup:
     seeds: int = 10
     base_seed: int = 0
     steps: int | None = None
-    grid: tuple[float, ...] = SCARCE_GRID
     search_seeds: tuple[int, ...] = SEARCH_SEEDS
     search_steps: int = SEARCH_STEPS
+
+    def search_setup(self, levels: int) -> TuneSetup:
+        """The study that picks ``scarce`` for one chain: normal worlds, the search seeds."""
+        return TuneSetup("oracle", chain_scenario(levels), mode="normal",
+                         steps=self.search_steps, seeds=self.search_seeds)
+
+    @property
+    def grid(self) -> tuple[float, ...]:
+        """The values of ``scarce`` searched: the oracle's declared grid."""
+        points = grid_of(self.search_setup(2).space())
+        if points is None or list(points) != ["scarce"]:
+            raise ValueError("the oracle's search space is no longer a grid over scarce")
+        return tuple(float(x) for x in points["scarce"])
 
 
 @dataclass(frozen=True)
@@ -85,27 +100,32 @@ class FloorResult:
         return float(tails.mean()), float(tails.std(ddof=1)) if len(tails) > 1 else 0.0, len(tails)
 
 
-def search_tasks(setup: FloorSetup) -> list[RunSpec]:
-    """The oracle at every ``scarce`` of the grid, normal worlds, on the search seeds."""
-    out = []
-    for n in dict.fromkeys((*setup.exact_levels, *setup.levels)):
-        sc = chain_scenario(n)
-        for x in setup.grid:
-            for i, seed in enumerate(setup.search_seeds):
-                out.append(RunSpec.build(sc, agent="oracle", mode="normal", seed_index=i,
-                                         seed=seed, steps=setup.search_steps,
-                                         overrides={"scarce": x}))
-    return out
+def search_runs(setup: FloorSetup) -> int:
+    """Runs the searches make in all: every grid point on every search seed, every chain."""
+    chains = dict.fromkeys((*setup.exact_levels, *setup.levels))
+    return len(chains) * len(setup.grid) * len(setup.search_seeds)
 
 
-def choose(records: Sequence[Record], tasks: Sequence[RunSpec]) -> dict[int, dict[float, float]]:
-    """Mean tail pain per (levels, scarce) of the search runs."""
-    table: dict[int, dict[float, list[float]]] = {}
-    for t, r in zip(tasks, records, strict=True):
-        n = len(t.world_scenario().rules)
-        x = float(dict(t.overrides)["scarce"])
-        table.setdefault(n, {}).setdefault(x, []).append(float(r["tail_pain"]))
-    return {n: {x: float(np.mean(v)) for x, v in row.items()} for n, row in table.items()}
+def search(setup: FloorSetup, levels: int, folder: Path) -> tuple[dict[float, float], int]:
+    """Mean tail pain per ``scarce`` on the search seeds for one chain (its study in
+    ``folder``, continued if there), and the runs made now."""
+    from optuna.trial import TrialState
+
+    grid = setup.grid
+    before: list[int] = []
+    study = run_study(
+        setup.search_setup(levels), folder, trials=len(grid), prune=False,
+        on_open=lambda st: before.append(
+            len(st.get_trials(deepcopy=False, states=(TrialState.COMPLETE,)))
+        ),
+    )
+    done = study.get_trials(deepcopy=False, states=(TrialState.COMPLETE,))
+    values = {float(t.user_attrs["overrides"]["scarce"]): float(t.value)  # type: ignore[arg-type]
+              for t in done}
+    missing = [x for x in grid if x not in values]
+    if missing:
+        raise RuntimeError(f"{folder}: the search left scarce {missing} without a value")
+    return {x: values[x] for x in grid}, (len(done) - before[0]) * len(setup.search_seeds)
 
 
 def eval_tasks(setup: FloorSetup, chosen: dict[int, float]) -> list[tuple[Label, RunSpec]]:
@@ -133,13 +153,33 @@ def eval_tasks(setup: FloorSetup, chosen: dict[int, float]) -> list[tuple[Label,
 def run_floors(
     setup: FloorSetup, *, work_dir: Path, backend: Backend, on_result: OnResult | None = None
 ) -> FloorResult:
-    """Search, then evaluate, then solve the small chains exactly (each sweep resumable; a
-    folder of an earlier setup, e.g. fewer seeds, is reused)."""
-    s_tasks = search_tasks(setup)
-    s_out = run_sweep(s_tasks, backend=backend, out_dir=work_dir / "search", on_result=on_result,
-                      replan=True)
-    search = choose(s_out.records, s_tasks)
-    chosen = {n: min(row, key=lambda x: (row[x], x)) for n, row in search.items()}
+    """Search, then evaluate, then solve the small chains exactly (each study and sweep
+    resumable; a folder of an earlier setup, e.g. fewer seeds, is reused).
+
+    The searches run on this machine, one chain per process, in ``backend``'s number of
+    local processes whatever the backend (a few hundred short oracle runs); the evaluation
+    runs on ``backend``.
+    """
+    import concurrent.futures
+    import multiprocessing
+
+    chains = list(dict.fromkeys((*setup.exact_levels, *setup.levels)))
+    workers = max(1, min(int(getattr(backend, "workers", 1) or 1), len(chains)))
+    found: dict[int, dict[float, float]] = {}
+    searched_now = 0
+    # One study per chain, one process per study (a grid study runs its points one by one).
+    with concurrent.futures.ProcessPoolExecutor(
+        workers, mp_context=multiprocessing.get_context("spawn")
+    ) as pool:
+        futures = {
+            n: pool.submit(search, setup, n, work_dir / "search" / SEARCH_FOLDER.format(levels=n))
+            for n in chains
+        }
+        for n, fut in futures.items():
+            found[n], made = fut.result()
+            searched_now += made
+    # Ties go to the smaller scarce, whatever order the grid sampler ran the points in.
+    chosen = {n: min(row, key=lambda x: (row[x], x)) for n, row in found.items()}
     labelled = eval_tasks(setup, chosen)
     e_out = run_sweep(
         [t for _, t in labelled], backend=backend, out_dir=work_dir / "eval", on_result=on_result,
@@ -150,8 +190,9 @@ def run_floors(
         runs.setdefault(label, []).append(record)
     exact = {n: exact_floor(chain_scenario(n), max_used=6, tol=1e-9) for n in setup.exact_levels}
     rate = {n: rate_bound(chain_scenario(n)) for n in (*setup.exact_levels, *setup.levels)}
-    return FloorResult(setup, exact, chosen, search, runs, rate, ran=s_out.ran + e_out.ran,
-                       skipped=s_out.skipped + e_out.skipped)
+    searched = search_runs(setup)
+    return FloorResult(setup, exact, chosen, found, runs, rate, ran=searched_now + e_out.ran,
+                       skipped=searched - searched_now + e_out.skipped)
 
 
 # ---------------------------------------------------------------------------------------------
