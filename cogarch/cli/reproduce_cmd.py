@@ -7,7 +7,7 @@ from typing import TYPE_CHECKING
 
 import typer
 
-from cogarch.cli.common import console
+from cogarch.cli.common import console, err_console
 from cogarch.cli.app import command_app
 from cogarch.cli.options import (
     backend_from_flags,
@@ -26,6 +26,7 @@ from cogarch.cli.options import (
 from cogarch.errors import UsageError
 
 if TYPE_CHECKING:
+    from cogarch.paper.tuned import Study, TuneBudget
     from cogarch.world.rules import RuleTable
 
 #: This module's commands, mounted lazily on the root (see cogarch.cli.app).
@@ -54,6 +55,34 @@ def remove_sweep_files(folder: Path) -> None:
         path.unlink()
     for name in (SUMMARY, MANIFEST):
         (folder / name).unlink(missing_ok=True)
+
+
+def remove_study_files(folder: Path) -> None:
+    """Delete a study's database and lock in ``folder`` (what ``run_study`` writes)."""
+    for name in ("study.db", "study.lock", "best.yaml"):
+        (folder / name).unlink(missing_ok=True)
+
+
+def _budget(
+    levels: str | None, trials: int, seeds: int, chosen: tuple[int, ...]
+) -> TuneBudget:
+    """The contest's budget from the flags (its sizes must be reproduced sizes)."""
+    from cogarch.paper.tuned import TUNE_LEVELS, TuneBudget
+    from cogarch.scenario.model import MAX_LEVELS
+    from cogarch.tuning.study import MAX_TUNING_SEEDS
+    from cogarch.cli.tune_cmd import MAX_TRIALS
+
+    sizes = _sizes(levels, "--tune-levels", TUNE_LEVELS, top=MAX_LEVELS)
+    if levels is not None and (outside := [n for n in sizes if n not in chosen]):
+        raise UsageError(
+            f"--tune-levels {levels}: {', '.join(map(str, outside))} not among the sizes "
+            f"reproduced (--levels {','.join(map(str, chosen))})"
+        )
+    if not 1 <= trials <= MAX_TRIALS:
+        raise UsageError(f"--tune-trials {trials}: expected 1 to {MAX_TRIALS:,}")
+    if not 1 <= seeds <= MAX_TUNING_SEEDS:
+        raise UsageError(f"--tune-seeds {seeds}: expected 1 to {MAX_TUNING_SEEDS}")
+    return TuneBudget(levels=sizes, trials=trials, seeds=seeds)
 
 
 def _sizes(
@@ -135,13 +164,26 @@ def reproduce(
         "--distractor-levels",
         help="Surface levels also run with distractors (default 6,10,14; 'none' to skip them).",
     ),
+    tune_levels: str | None = typer.Option(
+        None,
+        "--tune-levels",
+        help="Sizes at which every learner (both ML presets, TD-FALCON, Q, Dyna-Q, the oracle) "
+        "is tuned with one budget, then run on the evaluation seeds (default 6,10,14; 'none' "
+        "to skip the contest; each must be one of --levels).",
+    ),
+    tune_trials: int = typer.Option(12, "--tune-trials", metavar="N",
+                                    help="Trials of every study (the same for every learner)."),
+    tune_seeds: int = typer.Option(3, "--tune-seeds", metavar="K",
+                                   help="Tuning seeds per trial (1001, 1002, ...)."),
     work: Path = typer.Option(Path("runs/reproduce"), "--work", help="Sweep folder (resumable)."),
     docs: Path = typer.Option(Path("docs"), "--docs", help="Where results.md and figures/ go."),
     workers: int = workers_option(2, help="Parallel runs."),
     backend: str = backend_option(),
     scheduler: str | None = scheduler_option(),
     connect_timeout: float = connect_timeout_option(),
-    fresh: bool = typer.Option(False, "--fresh", help="Delete earlier run files in --work first."),
+    fresh: bool = typer.Option(
+        False, "--fresh", help="Delete earlier run files and studies in --work first."
+    ),
     quiet: bool = quiet_option(help="No progress bar."),
 ) -> None:
     """Run the reproduction, write docs/results.md's tables and docs/figures/*.png."""
@@ -194,9 +236,17 @@ def reproduce(
         distractor_levels=_sizes(
             distractor_levels, "--distractor-levels", rp.DISTRACTOR_LEVELS, top=MAX_LEVELS
         ),
+        tune=_budget(tune_levels, tune_trials, tune_seeds, chosen),
     )
     _check_installed(list(dict.fromkeys(names)), rules)
     new_figure(width=1, height=1)  # matplotlib is needed: fail before the runs, not after
+    try:
+        import optuna  # noqa: F401  (the floors' search and the contest are studies)
+    except ImportError:
+        raise UsageError(
+            "cogarch reproduce needs Optuna (the floors' search and the contest are tuning "
+            "studies): pip install 'cogarch[tune]'"
+        ) from None
     be = backend_from_flags(backend, workers, scheduler, connect_timeout)
     try:
         (docs / "figures").mkdir(parents=True, exist_ok=True)
@@ -208,9 +258,21 @@ def reproduce(
         for folder in (work, *rp.sub_folders(work)):
             if (folder / "manifest.json").exists():
                 remove_sweep_files(folder)
+        for folder in rp.study_folders(work):
+            remove_study_files(folder)
     total = setup.total_runs()
+
+    def on_study(study: Study) -> None:
+        if not quiet:
+            err_console.print(
+                f"tuned {study.agent} on paper-{study.levels}: {study.trials} trials "
+                f"({study.pruned} pruned), best tail pain {study.value:.4f} on the tuning seeds",
+                highlight=False,
+            )
+
     with progress_bar(total, "reproduce", quiet=quiet) as on_result:
-        rep = rp.run_reproduction(setup, work_dir=work, backend=be, on_result=on_result)
+        rep = rp.run_reproduction(setup, work_dir=work, backend=be, on_result=on_result,
+                                  on_study=on_study)
     paths = report.write_figures(rep, docs / "figures")
     report.update_results(docs / "results.md", report.generated_section(rep, docs=docs))
     console.print(

@@ -336,6 +336,7 @@ def sections(
     paper_fig2: Mapping[int, Mapping[str, str]],
     paper_ratio: Callable[[int], str],
     surface_figure: str | None,
+    more_conclusions: Sequence[str] = (),
 ) -> list[str]:
     """The generated sections for the claims: conclusions first, then one table per claim."""
     from cogarch.paper.conclusions import conclusions
@@ -348,7 +349,7 @@ def sections(
     )
     out = [
         "### Conclusions (written by the generator from the tables below)\n\n"
-        + "\n".join(f"- {s}" for s in conclusions(num)),
+        + "\n".join(f"- {s}" for s in (*conclusions(num), *more_conclusions)),
         "### The floor: the best possible average pain, and the hard bound\n\n"
         "Tail pain (mean P_p over the last 25 % of steps), mean ± sd over seeds, graded worlds. "
         "*Floor*: on 2-4 levels the exact optimum of the true model (average-pain value "

@@ -253,7 +253,8 @@ def best_rl_sentence(num: Numbers, ml: str = "ML paper") -> str:
                 + "), so a ratio near it means an RL agent near the cap"
             )
     return (
-        f"The best RL agent of the {len(num.rl_agents)} we ran, by mean tail pain at each size: "
+        f"The best RL agent at its defaults of the {len(num.rl_agents)} we ran, by mean tail "
+        "pain at each size: "
         + "; ".join(at(n) for n in sizes)
         + f"; {verdict}."
     )

@@ -87,6 +87,46 @@ def last_stage_at(levels: int) -> int:
     return World(chain_scenario(levels), mode="graded").rules.stages[-1].at
 
 
+def contest_section(rep: Reproduction) -> tuple[str, list[str]]:
+    """The contest's section (its tables) and its sentences for the conclusions; empty when
+    the reproduction tuned nothing."""
+    from cogarch.paper.tuned import CONTEST_HEADER, VERDICT_HEADER, contest_rows
+    from cogarch.paper.tuned import contest_sentences, verdict_rows, verdicts
+
+    c = rep.contest
+    if c is None or not c.studies:
+        return "", []
+    def contest_label(agent: str) -> str:  # the tuned oracle's scarce is in its row
+        return "oracle" if agent == "oracle" else label(agent)
+
+    vs = verdicts(c, rep.records, ml_agents=ML_AGENTS, rl_agents=rep.setup.rl_agents,
+                  label=label)
+    said = contest_sentences(vs, c.budget)
+    steps = ", ".join(f"{n} levels {s:,}" for n, s in sorted(c.steps.items()))
+    cpu = sum(st.cpu_seconds for st in c.studies.values()) / 60
+    text = (
+        "### The contest: every learner tuned with one budget\n\n"
+        f"Each learner below got one `cogarch tune` study per size with the same budget: "
+        f"{c.budget.trials} trials (completed or pruned), each trial run on tuning seeds "
+        f"{', '.join(str(1001 + i) for i in range(c.budget.seeds))} (never an evaluation "
+        f"seed) for the chain's own steps ({steps}) in graded worlds, TPE sampling seeded 0 "
+        "(a grid for the oracle), trials pruned against the median of the completed ones "
+        "(docs/tuning.md). The best trial's parameters then ran on the evaluation seeds of the "
+        "tables above, graded worlds, so *tuned / defaults* pairs the two seed by seed "
+        "(geometric mean); what the contest concludes is in the conclusions above. The deep "
+        "agents (DQN, PPO) are not tuned (a trial costs them "
+        "minutes) and count at their defaults below; where a size is not tuned, every agent "
+        f"runs at its defaults. The studies cost {cpu:.0f} CPU minutes in all "
+        "(their trials' run time, whichever invocation ran them); each lives in "
+        "`tune/AGENT-paper-N/study.db` under the work folder.\n\n"
+        + table(CONTEST_HEADER, contest_rows(c, rep.records, contest_label))
+        + "\n\nThe best RL agent by mean tail pain at each tuned size, at defaults and tuned "
+        "(ratios: geometric mean over paired seeds of the tail pains):\n\n"
+        + table(VERDICT_HEADER, verdict_rows(vs, ratio_text))
+    )
+    return text, said
+
+
 def generated_section(rep: Reproduction, *, docs: Path | None = None) -> str:
     """The generated part of docs/results.md: setup, conclusions, then one table per claim."""
     setup = rep.setup
@@ -116,7 +156,12 @@ def generated_section(rep: Reproduction, *, docs: Path | None = None) -> str:
                 f"{total} ({rep.ran} run by this command, {rep.resumed} resumed from disk): "
                 f"{len(rep.records)} of the paper's experiments, "
                 f"{0 if rep.floors is None else rep.floors.ran + rep.floors.skipped} for the "
-                f"floors, {sum(len(o.records) for _, o in rep.surfaces)} for the Fig. 2 surface",
+                f"floors, {sum(len(o.records) for _, o in rep.surfaces)} for the Fig. 2 surface"
+                + ("" if rep.contest is None else (
+                    f", {rep.contest.ran + rep.contest.skipped} of tuned parameters; besides "
+                    f"these, {rep.setup.search_runs()} runs of the floors' search studies and "
+                    f"{sum(st.trials for st in rep.contest.studies.values())} trials of the "
+                    "contest's studies")),
             ],
             [
                 "seeds",
@@ -142,6 +187,7 @@ def generated_section(rep: Reproduction, *, docs: Path | None = None) -> str:
         ],
     )
     parts = [BEGIN, "### Setup of this run\n\n" + setup_table]
+    contest_part, contest_said = contest_section(rep)
     if rep.floors is not None and rep.surfaces:
         surf = surface_cells(rep)
         parts += sections(
@@ -156,7 +202,10 @@ def generated_section(rep: Reproduction, *, docs: Path | None = None) -> str:
             paper_fig2=FIG2_LEARNED_ALL,
             paper_ratio=ratio_text,
             surface_figure=SURFACE_FIGURE,
+            more_conclusions=contest_said,
         )
+    if contest_part:
+        parts.append(contest_part)
     parts += ["### Figures\n\n" + "\n\n".join(f"![{n}](figures/{n})" for n in figs), END]
     return "\n\n".join(parts)
 

@@ -19,7 +19,7 @@ from __future__ import annotations
 
 import shlex
 import time
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -29,7 +29,9 @@ from cogarch.experiments.backends import Backend
 from cogarch.paper.claims import ML_AGENTS
 from cogarch.paper.claims import RL_AGENTS as RL_AGENTS
 from cogarch.paper.floors import EXACT_LEVELS, SEARCH_STEPS, FloorResult, FloorSetup
-from cogarch.paper.floors import eval_tasks, run_floors, search_tasks
+from cogarch.paper.floors import eval_tasks, run_floors, search_runs
+from cogarch.paper.tuned import Contest, Study, TuneBudget, evaluation_runs, run_contest
+from cogarch.paper.tuned import STUDIES_DIR, TUNED_DIR, tuned_agents
 from cogarch.paper.surface import INTERVALS, SEEDS, SurfaceSpec, plan_surface, run_surface
 from cogarch.experiments.sweep import OnResult, SweepOutcome, run_sweep
 from cogarch.experiments import provenance
@@ -88,6 +90,15 @@ class Setup:
     surface_intervals: tuple[int, ...] = SURFACE_INTERVALS
     surface_seeds: tuple[int, ...] = SURFACE_SEEDS
     distractor_levels: tuple[int, ...] = DISTRACTOR_LEVELS
+    #: The contest: who is tuned where, with one budget (:mod:`.tuned`).
+    tune: TuneBudget = TuneBudget()
+
+    @property
+    def tuned(self) -> tuple[str, ...]:
+        """The learners the contest tunes (none when no size is tuned)."""
+        if not any(n in self.levels for n in self.tune.levels):
+            return ()
+        return tuned_agents(ML_AGENTS, self.rl_agents)
 
     @property
     def baseline(self) -> str:
@@ -125,6 +136,13 @@ class Setup:
         ):
             if value != default:
                 flags.append(f"{flag} " + (",".join(map(str, value)) or "none"))
+        default_budget = TuneBudget()
+        if self.tune.levels != default_budget.levels:
+            flags.append("--tune-levels " + (",".join(map(str, self.tune.levels)) or "none"))
+        if self.tune.trials != default_budget.trials:
+            flags.append(f"--tune-trials {self.tune.trials}")
+        if self.tune.seeds != default_budget.seeds:
+            flags.append(f"--tune-seeds {self.tune.seeds}")
         return f"{COMMAND} " + " ".join(flags)
 
     def specs(self) -> list[SweepSpec]:
@@ -166,15 +184,20 @@ class Setup:
         return out
 
     def total_runs(self) -> int:
-        """Every run of the reproduction: the sweeps, the floors and the surfaces."""
+        """The runs the progress bar counts: the sweeps, the floors' evaluation, the tuned
+        parameters' evaluation and the surfaces (the studies' trials report as studies)."""
         fs = self.floor_setup()
         chosen = {n: 0.5 for n in (*fs.exact_levels, *fs.levels)}
         return (
             len(plan_reproduction(self.specs()))
-            + len(search_tasks(fs))
             + len(eval_tasks(fs, chosen))
+            + evaluation_runs(self.tune, self.tuned, levels=self.levels, seeds=self.seeds)
             + sum(len(plan_surface(sp)) for sp in self.surfaces())
         )
+
+    def search_runs(self) -> int:
+        """Runs of the floors' search studies (reported apart from the progress bar)."""
+        return search_runs(self.floor_setup())
 
 
 def plan_reproduction(specs: Sequence[SweepSpec]) -> list[RunSpec]:
@@ -203,6 +226,8 @@ class Reproduction:
     floors: FloorResult | None = None
     #: One outcome per :meth:`Setup.surfaces` entry, in that order.
     surfaces: tuple[tuple[SurfaceSpec, SweepOutcome], ...] = ()
+    #: Every learner tuned with one budget, and its tuned runs (None: no size tuned).
+    contest: Contest | None = None
 
     @property
     def records(self) -> list[Record]:
@@ -212,11 +237,13 @@ class Reproduction:
     def ran(self) -> int:
         """Runs made by this command, in every sweep."""
         n = self.outcome.ran + sum(o.ran for _, o in self.surfaces)
+        n += 0 if self.contest is None else self.contest.ran
         return n + (0 if self.floors is None else self.floors.ran)
 
     @property
     def resumed(self) -> int:
         n = self.outcome.skipped + sum(o.skipped for _, o in self.surfaces)
+        n += 0 if self.contest is None else self.contest.skipped
         return n + (0 if self.floors is None else self.floors.skipped)
 
 
@@ -228,13 +255,21 @@ SURFACE_DIRS = ("surface", "surface-distractors")
 def sub_folders(work_dir: Path) -> list[Path]:
     """The sweeps a reproduction keeps under its work folder besides its own."""
     floors = work_dir / FLOORS_DIR
-    return [floors / "search", floors / "eval", *(work_dir / d for d in SURFACE_DIRS)]
+    return [floors / "eval", work_dir / TUNED_DIR, *(work_dir / d for d in SURFACE_DIRS)]
+
+
+def study_folders(work_dir: Path) -> list[Path]:
+    """The folders that hold a study of the reproduction (the floors' searches, the contest)."""
+    roots = (work_dir / FLOORS_DIR / "search", work_dir / STUDIES_DIR)
+    return sorted(p.parent for root in roots if root.is_dir() for p in root.glob("*/study.db"))
 
 
 def run_reproduction(
-    setup: Setup, *, work_dir: Path, backend: Backend, on_result: OnResult | None = None
+    setup: Setup, *, work_dir: Path, backend: Backend, on_result: OnResult | None = None,
+    on_study: Callable[[Study], None] | None = None,
 ) -> Reproduction:
-    """The paper's sweeps, then the floors, then the Fig. 2 surfaces (each resumable)."""
+    """The paper's sweeps, then the floors, then the contest (every learner tuned with one
+    budget), then the Fig. 2 surfaces (each resumable)."""
     specs = setup.specs()
     start, cpu = time.perf_counter(), provenance.cpu_seconds()
     outcome = run_sweep(
@@ -248,6 +283,13 @@ def run_reproduction(
     floors = run_floors(
         setup.floor_setup(), work_dir=work_dir / FLOORS_DIR, backend=backend, on_result=on_result
     )
+    contest = None
+    if setup.tuned:
+        contest = run_contest(
+            setup.tune, setup.tuned, levels=setup.levels, seeds=setup.seeds,
+            base_seed=setup.base_seed, steps=setup.steps, work_dir=work_dir, backend=backend,
+            on_result=on_result, on_study=on_study,
+        )
     surfaces = tuple(
         (sp, run_surface(sp, work_dir=work_dir / folder, backend=backend, on_result=on_result))
         for sp, folder in zip(setup.surfaces(), SURFACE_DIRS, strict=False)
@@ -263,4 +305,5 @@ def run_reproduction(
         work_dir=work_dir,
         floors=floors,
         surfaces=surfaces,
+        contest=contest,
     )

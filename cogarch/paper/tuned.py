@@ -1,0 +1,350 @@
+"""The reproduction as a fair contest: every learner tuned with one budget, then evaluated.
+
+At each size of :attr:`TuneBudget.levels`, every learner (both ML presets, the tabular and
+TD-FALCON RL agents, the oracle) gets one ``cogarch tune`` study with the same budget: the same
+number of trials, each run on the same tuning seeds (``1001, 1002, ...``, never an evaluation
+seed) for the chain's own number of steps in graded worlds, pruned by the same rule. The best
+parameters of each study then run on the reproduction's evaluation seeds, graded worlds, so a
+tuned row and a default row are paired seed by seed.
+
+The deep agents (DQN, PPO) are not tuned here: a trial costs them minutes, and the budget is
+the same for every learner or it is not a contest. They stay at their defaults, and the tables
+say so. Each study lives in ``tune/AGENT-paper-N/study.db`` under the work folder (resumable;
+``optuna-dashboard`` opens it) beside its ``best.yaml`` (``cogarch run --params`` takes it);
+the evaluation runs are one resumable sweep in ``tuned/``.
+"""
+
+from __future__ import annotations
+
+import concurrent.futures
+import multiprocessing
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from cogarch.experiments import aggregate
+from cogarch.experiments.backends import Backend
+from cogarch.experiments.sweep import OnResult, run_sweep
+from cogarch.experiments.tasks import derive_seeds
+from cogarch.runner import Record
+from cogarch.runspec import RunSpec
+from cogarch.scenario.builtin import chain_scenario
+
+#: Sizes tuned by default: a study per learner costs minutes to tens of minutes there; at 18
+#: levels the six studies together cost about two hours of CPU (measured at 14: see results.md).
+TUNE_LEVELS = (6, 10, 14)
+#: The budget of every learner at every size: trials, each on this many tuning seeds.
+TUNE_TRIALS = 12
+TUNE_SEEDS = 3
+#: Sub-folders of the reproduction's work folder: the studies, and the tuned runs' sweep.
+STUDIES_DIR = "tune"
+TUNED_DIR = "tuned"
+#: Learners that are never tuned by the reproduction (their trials cost minutes each).
+UNTUNED = ("dqn", "ppo")
+
+
+def tuned_agents(ml_agents: Sequence[str], rl_agents: Sequence[str]) -> tuple[str, ...]:
+    """Who is tuned: both ML presets, each RL agent at its default preset (a preset is a
+    starting point, and tuning searches the same space from any), and the oracle."""
+    rl = [a for a in rl_agents if "@" not in a and a not in UNTUNED]
+    return tuple(dict.fromkeys((*ml_agents, *rl, "oracle")))
+
+
+@dataclass(frozen=True)
+class TuneBudget:
+    """What the contest tunes and with how much."""
+
+    levels: tuple[int, ...] = TUNE_LEVELS
+    trials: int = TUNE_TRIALS
+    seeds: int = TUNE_SEEDS
+
+
+@dataclass(frozen=True)
+class Study:
+    """One finished study: who, where, its best parameters and what it cost."""
+
+    agent: str
+    levels: int
+    folder: Path
+    overrides: dict[str, Any]
+    value: float  # the best trial's mean tail pain on the tuning seeds
+    trials: int  # completed and pruned
+    pruned: int
+    cpu_seconds: float  # the trials' run time summed (one process each)
+
+
+@dataclass(frozen=True)
+class Contest:
+    """The studies and the evaluation runs of their best parameters."""
+
+    budget: TuneBudget
+    steps: dict[int, int]  # levels -> steps per run of the studies
+    studies: dict[tuple[str, int], Study]
+    runs: dict[tuple[str, int], list[Record]] = field(default_factory=dict)
+    ran: int = 0
+    skipped: int = 0
+
+    def records(self, agent: str, levels: int) -> list[Record]:
+        return self.runs.get((agent, levels), [])
+
+
+def study_folder(work_dir: Path, agent: str, levels: int) -> Path:
+    return work_dir / STUDIES_DIR / f"{agent.replace('@', '_')}-paper-{levels}"
+
+
+def _one_study(agent: str, levels: int, steps: int | None, seeds: int, trials: int,
+               folder: str) -> Study:
+    """Run (or continue) one study to ``trials`` and summarise it (in a worker process)."""
+    from optuna.trial import TrialState
+
+    from cogarch.tuning.study import TuneSetup, best_of, run_study, tuning_seeds, write_best
+
+    scenario = chain_scenario(levels)
+    setup = TuneSetup(agent, scenario, mode="graded",
+                      steps=steps if steps is not None else scenario.steps,
+                      seeds=tuple(tuning_seeds(seeds)))
+    study = run_study(setup, Path(folder), trials=trials)
+    best = best_of(study)
+    if best is None:
+        raise RuntimeError(f"{folder}: no trial of the study completed")
+    write_best(setup, Path(folder), best)  # what `cogarch run --params` takes
+    ended = study.get_trials(deepcopy=False, states=(TrialState.COMPLETE, TrialState.PRUNED))
+    cpu = sum((t.datetime_complete - t.datetime_start).total_seconds() for t in ended
+              if t.datetime_complete is not None and t.datetime_start is not None)
+    return Study(agent, levels, Path(folder), best.overrides, best.value, best.finished,
+                 best.pruned, cpu)
+
+
+def run_contest(
+    budget: TuneBudget,
+    agents: Sequence[str],
+    *,
+    levels: Sequence[int],
+    seeds: int,
+    base_seed: int,
+    steps: int | None,
+    work_dir: Path,
+    backend: Backend,
+    on_result: OnResult | None = None,
+    on_study: Callable[[Study], None] | None = None,
+) -> Contest:
+    """Every study of ``budget`` at the sizes both it and ``levels`` hold (two at a time on
+    ``backend``'s local process count, each reproducible from its seed), then the best
+    parameters on the evaluation seeds in graded worlds (one resumable sweep)."""
+    sizes = [n for n in budget.levels if n in levels]
+    jobs = [(a, n) for n in sizes for a in agents]
+    workers = max(1, min(int(getattr(backend, "workers", 1) or 1), len(jobs) or 1))
+    studies: dict[tuple[str, int], Study] = {}
+    ctx = multiprocessing.get_context("spawn")
+    with concurrent.futures.ProcessPoolExecutor(workers, mp_context=ctx) as pool:
+        futures = {
+            pool.submit(_one_study, a, n, steps, budget.seeds, budget.trials,
+                        str(study_folder(work_dir, a, n))): (a, n)
+            for a, n in jobs
+        }
+        for fut in concurrent.futures.as_completed(futures):
+            study = fut.result()
+            studies[futures[fut]] = study
+            if on_study is not None:
+                on_study(study)
+    eval_seeds = derive_seeds(base_seed, seeds)
+    labelled: list[tuple[tuple[str, int], RunSpec]] = []
+    for a, n in jobs:
+        sc = chain_scenario(n)
+        for i, seed in enumerate(eval_seeds):
+            labelled.append(((a, n), RunSpec.build(sc, agent=a, mode="graded", seed_index=i,
+                                                   seed=seed, steps=steps,
+                                                   overrides=studies[(a, n)].overrides)))
+    out = run_sweep([t for _, t in labelled], backend=backend, out_dir=work_dir / TUNED_DIR,
+                    on_result=on_result, replan=True)
+    runs: dict[tuple[str, int], list[Record]] = {}
+    for (key, _), record in zip(labelled, out.records, strict=True):
+        runs.setdefault(key, []).append(record)
+    study_steps = {n: steps if steps is not None else chain_scenario(n).steps for n in sizes}
+    return Contest(budget, study_steps, studies, runs, ran=out.ran, skipped=out.skipped)
+
+
+# ---------------------------------------------------------------------------------------------
+# Tables and sentences
+# ---------------------------------------------------------------------------------------------
+
+
+def _tail(records: Sequence[Record]) -> str:
+    if not records:
+        return "-"
+    tails = np.array([r["tail_pain"] for r in records], dtype=float)
+    sd = float(tails.std(ddof=1)) if len(tails) > 1 else 0.0
+    return f"{tails.mean():.4f} ± {sd:.4f}"
+
+
+def _mean_tail(records: Sequence[Record]) -> float:
+    return float(np.mean([r["tail_pain"] for r in records])) if records else float("nan")
+
+
+def _params_text(overrides: dict[str, Any]) -> str:
+    def show(v: Any) -> str:
+        if isinstance(v, float):
+            return f"{v:.3g}"
+        if isinstance(v, (list, tuple)):
+            return "[" + ", ".join(show(x) for x in v) + "]"
+        return str(v)
+
+    return ", ".join(f"`{k}={show(v)}`" for k, v in sorted(overrides.items())) or "-"
+
+
+def _ratio(a: Sequence[Record], b: Sequence[Record]) -> float:
+    """Geometric mean over paired seeds of a's tail pain over b's."""
+    return aggregate.geometric_mean(aggregate.tail_ratios(a, b)) if a and b else float("nan")
+
+
+def _default(records: Sequence[Record], agent: str, levels: int) -> list[Record]:
+    return aggregate.select(records, scenario=f"paper-{levels}", agent=agent, mode="graded")
+
+
+CONTEST_HEADER = (
+    "levels", "learner", "defaults: tail pain", "tuned: tail pain", "tuned / defaults",
+    "tuned parameters", "trials (pruned)", "study CPU min",
+)
+
+
+def contest_rows(contest: Contest, records: Sequence[Record],
+                 label: Callable[[str], str]) -> list[list[str]]:
+    """One row per (size, tuned learner): its default and tuned tail pain on the evaluation
+    seeds, their paired ratio, the parameters the study chose and what the study cost."""
+    rows = []
+    for (agent, n), study in sorted(contest.studies.items(), key=lambda kv: kv[0][1]):
+        tuned = contest.records(agent, n)
+        default = _default(records, agent, n)
+        r = _ratio(tuned, default)
+        rows.append([
+            str(n), label(agent), _tail(default), _tail(tuned),
+            "-" if not np.isfinite(r) else f"{r:.3g}", _params_text(study.overrides),
+            f"{study.trials} ({study.pruned})", f"{study.cpu_seconds / 60:.1f}",
+        ])
+    return rows
+
+
+@dataclass(frozen=True)
+class Verdict:
+    """At one size: the best RL agent at defaults and after tuning, and their ratios to ML."""
+
+    levels: int
+    default_rl: str
+    default_ratios: tuple[float, float]  # best default RL over default ML paper, ML extended
+    tuned_rl: str
+    tuned_tail: float
+    tuned_ratios: tuple[float, float]  # best tuned RL over tuned ML paper, ML extended
+
+
+def verdicts(contest: Contest, records: Sequence[Record], *, ml_agents: Sequence[str],
+             rl_agents: Sequence[str], label: Callable[[str], str]) -> list[Verdict]:
+    """The best RL agent by mean tail pain at each tuned size, before and after tuning.
+
+    After tuning, the candidates are the tuned RL agents and the untuned ones at their
+    defaults (the deep agents), labelled so."""
+    out = []
+    for n in sorted({n for _, n in contest.studies}):
+        ml_default = [_default(records, a, n) for a in ml_agents]
+        ml_tuned = [contest.records(a, n) for a in ml_agents]
+        defaults = [(a, _default(records, a, n)) for a in rl_agents]
+        defaults = [(a, rs) for a, rs in defaults if rs]
+        tuned = [(f"{label(a)} (tuned)", contest.records(a, n)) for a in rl_agents
+                 if (a, n) in contest.studies]
+        tuned += [(f"{label(a)} (defaults)", rs) for a, rs in defaults
+                  if (a, n) not in contest.studies and a.split("@")[0] in UNTUNED]
+        if not defaults or not tuned or not all(ml_default) or not all(ml_tuned):
+            continue
+        d_name, d_rs = min(defaults, key=lambda x: (_mean_tail(x[1]), x[0]))
+        t_name, t_rs = min(tuned, key=lambda x: (_mean_tail(x[1]), x[0]))
+        out.append(Verdict(
+            n, label(d_name), (_ratio(d_rs, ml_default[0]), _ratio(d_rs, ml_default[1])),
+            t_name, _mean_tail(t_rs), (_ratio(t_rs, ml_tuned[0]), _ratio(t_rs, ml_tuned[1])),
+        ))
+    return out
+
+
+VERDICT_HEADER = (
+    "levels", "best RL, defaults", "its / ML paper", "its / ML extended",
+    "best RL, tuned", "its / tuned ML paper", "its / tuned ML extended", "paper's ratio",
+)
+
+
+def verdict_rows(vs: Sequence[Verdict], paper_ratio: Callable[[int], str]) -> list[list[str]]:
+    def r(x: float) -> str:
+        return "-" if not np.isfinite(x) else f"{x:.3g}"
+
+    return [[str(v.levels), v.default_rl, r(v.default_ratios[0]), r(v.default_ratios[1]),
+             v.tuned_rl, r(v.tuned_ratios[0]), r(v.tuned_ratios[1]), paper_ratio(v.levels)]
+            for v in vs]
+
+
+def contest_sentences(vs: Sequence[Verdict], budget: TuneBudget) -> list[str]:
+    """What the contest shows, from its numbers: per size the best tuned RL agent against both
+    tuned ML presets, whether ML stays ahead, and whether the gap grows with the size."""
+    if not vs:
+        return []
+    sizes = ", ".join(str(v.levels) for v in vs)
+    per = "; ".join(
+        f"at {v.levels} levels {v.tuned_rl}, {v.tuned_ratios[0]:.3g} x tuned ML paper and "
+        f"{v.tuned_ratios[1]:.3g} x tuned ML extended (at defaults the best RL agent, "
+        f"{v.default_rl}, was {v.default_ratios[0]:.3g} x ML paper)"
+        for v in vs
+    )
+    out = [
+        f"With every learner tuned by the same budget ({budget.trials} trials x "
+        f"{budget.seeds} tuning seed{'s' if budget.seeds != 1 else ''} x the chain's steps, "
+        "graded worlds; the deep agents at "
+        f"their defaults) at {sizes} levels, the best RL agent by mean tail pain is: {per}."
+    ]
+    behind = [v.levels for v in vs if not v.tuned_ratios[0] > 1.0]
+    if behind:
+        out.append(
+            "Against tuned ML paper the paper's claim does not survive tuning at "
+            f"{', '.join(map(str, behind))} levels: the best tuned RL agent's tail pain is at "
+            "or below ML's there."
+        )
+    else:
+        out.append(
+            "Tuned ML paper's tail pain stays below the best tuned RL agent's at every tuned "
+            "size, so the first half of the paper's claim survives the tuning."
+        )
+    if len(vs) > 1:
+        lo, hi = vs[0], vs[-1]
+        for i, name in ((0, "ML paper"), (1, "ML extended")):
+            grows = hi.tuned_ratios[i] > lo.tuned_ratios[i]
+            out.append(
+                f"The best tuned RL / tuned {name} ratio "
+                f"{'grows' if grows else 'does not grow'} from {lo.levels} to {hi.levels} "
+                f"levels ({lo.tuned_ratios[i]:.3g} to {hi.tuned_ratios[i]:.3g})."
+            )
+    return out
+
+
+def evaluation_runs(budget: TuneBudget, agents: Sequence[str], *, levels: Sequence[int],
+                    seeds: int) -> int:
+    """Runs of the tuned parameters on the evaluation seeds (what the progress bar counts)."""
+    return sum(n in levels for n in budget.levels) * len(agents) * seeds
+
+
+__all__ = [
+    "CONTEST_HEADER",
+    "VERDICT_HEADER",
+    "Contest",
+    "Verdict",
+    "contest_rows",
+    "contest_sentences",
+    "verdict_rows",
+    "verdicts",
+    "Study",
+    "TUNE_LEVELS",
+    "TUNE_SEEDS",
+    "TUNE_TRIALS",
+    "TuneBudget",
+    "evaluation_runs",
+    "run_contest",
+    "study_folder",
+    "tuned_agents",
+]

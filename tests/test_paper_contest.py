@@ -1,0 +1,89 @@
+"""The reproduction's searches as tuning studies: the floors' oracle search on ``cogarch tune``
+gives what running every grid point by hand gives, and the contest tunes every learner with one
+budget, evaluates the best parameters on the evaluation seeds and resumes without rerunning."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+import yaml
+
+from cli_helpers import cli
+
+pytest.importorskip("optuna", reason="the reproduction's searches are Optuna studies")
+
+from cogarch.experiments.backends import SerialBackend  # noqa: E402
+from cogarch.paper import reproduce as rp  # noqa: E402
+from cogarch.paper.floors import FloorSetup, run_floors  # noqa: E402
+from cogarch.runner import run_spec  # noqa: E402
+from cogarch.runspec import RunSpec  # noqa: E402
+from cogarch.scenario.builtin import chain_scenario  # noqa: E402
+
+
+@pytest.mark.slow
+def test_the_floors_search_is_every_grid_point_on_the_search_seeds(tmp_path: Path) -> None:
+    setup = FloorSetup(exact_levels=(2,), levels=(), seeds=1, search_steps=150)
+    result = run_floors(setup, work_dir=tmp_path, backend=SerialBackend())
+    by_hand = {}
+    for x in setup.grid:
+        tails = [
+            run_spec(RunSpec.build(chain_scenario(2), agent="oracle", mode="normal",
+                                   seed_index=i, seed=seed, steps=150,
+                                   overrides={"scarce": x})).record["tail_pain"]
+            for i, seed in enumerate(setup.search_seeds)
+        ]
+        by_hand[x] = float(np.mean(tails))
+    assert result.search[2] == by_hand
+    assert result.chosen[2] == min(by_hand, key=lambda x: (by_hand[x], x))
+    assert (tmp_path / "search" / "levels-2" / "study.db").exists()
+    again = run_floors(setup, work_dir=tmp_path, backend=SerialBackend())
+    assert again.ran == 0 and again.search == result.search
+
+
+TINY = ["--levels", "3", "--steps", "400", "--seeds", "2", "--rl-agents", "q",
+        "--exact-levels", "none", "--surface-levels", "3", "--surface-intervals", "50",
+        "--surface-seeds", "1", "--distractor-levels", "none", "--tune-levels", "3",
+        "--tune-trials", "2", "--tune-seeds", "1", "--workers", "1", "--quiet"]
+
+
+@pytest.mark.slow
+def test_the_contest_tunes_every_learner_and_evaluates_the_best(tmp_path: Path, capsys) -> None:
+    work, docs = tmp_path / "w", tmp_path / "d"
+    code, _, err = cli(["reproduce", *TINY, "--work", str(work), "--docs", str(docs)], capsys)
+    assert code == 0, err
+    text = (docs / "results.md").read_text()
+    assert "### The contest: every learner tuned with one budget" in text
+    assert "--tune-levels 3 --tune-trials 2 --tune-seeds 1" in text
+    for learner in ("ML paper", "ML extended", "Q-learning", "oracle"):
+        assert f"| 3 | {learner} |" in text, learner
+    assert "With every learner tuned by the same budget (2 trials x 1 tuning seed" in text
+    for agent in ("ml_paper", "ml_extended", "q", "oracle"):
+        best = yaml.safe_load((work / "tune" / f"{agent}-paper-3" / "best.yaml").read_text())
+        assert best["tuned"]["trials"] == 2 and best["tuned"]["scenario"] == "paper-3"
+    # The tuned runs ran with the study's best parameters, on the evaluation seeds.
+    q_best = yaml.safe_load((work / "tune" / "q-paper-3" / "best.yaml").read_text())["agents"]["q"]
+    import json
+
+    records = [json.loads(f.read_text()) for f in (work / "tuned" / "runs").glob("*.json")]
+    tuned = [r for r in records if r["agent"] == "q"]
+    assert len(tuned) == 2 and all(
+        {k: r["params"][k] for k in q_best} == q_best for r in tuned
+    )
+    code, _, err = cli(["reproduce", *TINY, "--work", str(work), "--docs", str(docs)], capsys)
+    assert code == 0, err
+    assert "0 run by this command" in (docs / "results.md").read_text()
+
+
+def test_tune_levels_must_be_reproduced_sizes(tmp_path: Path, capsys) -> None:
+    code, _, err = cli(["reproduce", "--levels", "6", "--tune-levels", "10",
+                        "--work", str(tmp_path / "w"), "--docs", str(tmp_path / "d")], capsys)
+    assert code == 2 and "--tune-levels 10: 10 not among the sizes reproduced" in err
+    assert not (tmp_path / "w").exists()
+
+
+def test_the_default_setup_tunes_both_ml_presets_the_rl_agents_and_the_oracle() -> None:
+    setup = rp.Setup(rl_agents=("falcon", "falcon@cogarch-0.1", "q", "dyna"))
+    assert setup.tuned == ("ml@paper", "ml@extended", "falcon", "q", "dyna", "oracle")
+    assert rp.Setup(levels=(2, 3)).tuned == ()
