@@ -67,8 +67,8 @@ def assert_one_affine_function(
 ) -> None:
     """``rewards`` is one decreasing affine function of ``pains``, exactly: a and b are fitted
     from two steps in exact arithmetic, then every step's reward must be the float a + b P."""
-    # two steps whose 1 - P is exact in floats (Sterbenz: P in [0.5, 2]), distinct P
-    fit = [i for i, p in enumerate(pains) if 0.5 <= p <= 2.0]
+    # two steps whose 1 - |b| P is exact in floats (Sterbenz: |b| P in [0.5, 2]), distinct P
+    fit = [i for i, p in enumerate(pains) if 0.5 <= abs(float(slope)) * p <= 2.0]
     i = fit[0]
     j = next(k for k in fit if pains[k] != pains[i])
     b = (Fraction(rewards[j]) - Fraction(rewards[i])) / (Fraction(pains[j]) - Fraction(pains[i]))

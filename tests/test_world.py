@@ -193,3 +193,37 @@ def test_restoring_a_full_resource_changes_nothing():
         assert after.availability == obs.availability == (1.0,)
         eaten = world.step(EAT)  # k is still 0: the next meal uses the first unit
         assert eaten.changed == ((0, pytest.approx(math.exp(-1 / 2.0) - 1.0)),)
+
+
+@pytest.mark.parametrize("rate, steps", [(0.01, 20), (0.1, 2), (0.02, 10), (0.05, 4)])
+def test_a_pain_reaches_its_threshold_after_exactly_threshold_over_rate_steps(rate, steps):
+    """Summed as floats, 20 x 0.01 is 0.19999999999999998 < 0.2 (and 3 x 0.1 > 0.3): the world
+    keeps pains on a decimal grid, so the crossing happens at the step the numbers say."""
+    sc = make_scenario(pains={"hunger": {"rate": rate, "threshold": 0.2}})
+    world = World(sc)
+    obs = world.reset(rng=np.random.default_rng(0))
+    idle = next(a for a in range(world.rules.n_actions) if a not in world.rules.by_action)
+    values = []
+    for _ in range(steps):
+        obs = world.step(idle)
+        values.append(obs.pains[0])
+    assert values[-1] == 0.2 and values[-1] >= sc.pains["hunger"].threshold
+    assert all(v < 0.2 for v in values[:-1])
+
+
+def test_relief_by_an_amount_lands_on_the_grid():
+    sc = make_scenario(pains={"hunger": {"rate": 0.1, "threshold": 0.2, "initial": 0.7}},
+                       rules=[{"sensor": "Food", "motor": "Eat", "relieves": "hunger",
+                               "amount": 0.3}])
+    world = World(sc)
+    world.reset(rng=np.random.default_rng(0))
+    eat = next(iter(world.rules.by_action))
+    obs = world.step(eat)  # 0.7 - 0.3 = 0.39999999999999997 as floats, then + 0.1
+    assert obs.pains[0] == 0.5
+
+
+def test_a_rate_below_the_grid_is_refused():
+    from pydantic import ValidationError
+
+    with pytest.raises(ValidationError, match="expected 0 or at least 1e-09"):
+        make_scenario(pains={"hunger": {"rate": 1e-12}})

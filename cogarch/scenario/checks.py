@@ -131,6 +131,10 @@ def describe_error(err: Mapping[str, Any]) -> str:
         return f"{show(value)} is not a valid name ({_NAME_PATTERN_HINT})"
     if kind == "literal_error":
         return f"expected {ctx.get('expected')}, got {show(value)}"
+    if kind == "value_error":  # our validators' own sentences, without pydantic's prefix
+        said = str(err.get("msg", kind)).removeprefix("Value error, ")
+        scalar = isinstance(value, (int, float, str)) and not isinstance(value, bool)
+        return f"{said}, got {show(value)}" if scalar else said
     return str(err.get("msg", kind))
 
 

@@ -9,7 +9,7 @@ from __future__ import annotations
 
 from typing import Annotated, Any, Literal, get_args
 
-from pydantic import BaseModel, ConfigDict, Field, StringConstraints
+from pydantic import BaseModel, ConfigDict, Field, StringConstraints, field_validator
 
 from cogarch.errors import FieldError
 
@@ -22,6 +22,9 @@ MAX_NAME_LENGTH = 64
 MAX_ITEMS = 1_000
 #: Largest pain value or rate: sums over MAX_ITEMS pains stay finite, so every result is.
 MAX_PAIN = 1e6
+#: Smallest positive rate: the world keeps pains to 12 decimal places (cogarch.world.core), so a
+#: smaller rate would be rounded away; 1e-9 still moves a pain by 0.1 in MAX_STEPS steps.
+MIN_RATE = 1e-9
 #: Largest resource count (units used at the start, units restored by a rule).
 MAX_UNITS = 10**9
 #: Largest chain: a built-in ``paper-N`` and a sweep's or reproduction's ``levels``.
@@ -57,6 +60,15 @@ class PainSpec(_Strict):
     )
     max: float = Field(default=1.0, gt=0.0, le=MAX_PAIN, description="Cap of the pain value.")
     initial: float = Field(default=0.0, ge=0.0, le=MAX_PAIN, description="Value at step 0.")
+
+    @field_validator("rate")
+    @classmethod
+    def _rate_on_the_grid(cls, rate: float) -> float:
+        if 0.0 < rate < MIN_RATE:
+            raise ValueError(
+                f"expected 0 or at least {MIN_RATE:g} (pains are kept to 12 decimal places)"
+            )
+        return rate
 
 
 class ResourceSpec(_Strict):

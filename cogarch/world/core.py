@@ -6,6 +6,12 @@ resource not yet introduced (graded worlds), always succeeds and leaves k unchan
 the rule restores (k_c' = max(0, k_c' - amount)) and/or relieves a pain. Then every primitive pain
 grows by its rate, capped at its max. Step cost is independent of the number of rules: rules are
 indexed by action.
+
+Pains are kept on a decimal grid: every change of a pain is rounded to :data:`PAIN_DIGITS`
+decimal places, so a pain that grows by 0.01 from 0 is exactly the threshold 0.2 after 20 steps
+(summed as floats it is 0.19999999999999998 and stays below it for a step). The world, every
+agent and the trace then compare the same numbers, and a threshold crossing does not depend on
+how many float additions led there.
 """
 
 from __future__ import annotations
@@ -17,6 +23,10 @@ import numpy as np
 
 from cogarch.scenario.model import Mode, Scenario
 from cogarch.world.rules import RuleTable, Stage, compile_rules
+
+#: Decimal places a pain is rounded to after each change (far below any rate a scenario can
+#: give, far above the float error of a sum of a few million steps).
+PAIN_DIGITS = 12
 
 
 @dataclass(frozen=True, slots=True)
@@ -190,7 +200,9 @@ class World:
                     changed.append((r, self._use(r, -amount)))
                 if p is not None:
                     before = pains[p]
-                    after = 0.0 if rule_amount is None else max(0.0, before - rule_amount)
+                    after = 0.0 if rule_amount is None else max(
+                        0.0, round(before - rule_amount, PAIN_DIGITS)
+                    )
                     pains[p] = after
                     if before > after:
                         relieved = ((p, before - after),)
@@ -204,7 +216,7 @@ class World:
             rates, tops = self._rate, self._max
             capped = False
             for i in growing:
-                grown = pains[i] + rates[i]
+                grown = round(pains[i] + rates[i], PAIN_DIGITS)
                 pains[i] = top = min(tops[i], grown)
                 if top >= tops[i]:
                     capped = True
