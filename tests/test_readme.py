@@ -172,3 +172,11 @@ def test_the_tours_sweep_shows_ml_learning_everything(tmp_path, clone):
     with open(tmp_path / "try" / "summary.csv", newline="") as fh:
         rows = [r for r in csv.DictReader(fh) if r["agent"] == "ml"]
     assert rows and all(r["learned_all_at"] not in ("", "None") for r in rows), rows
+
+
+def test_the_layout_table_names_every_package():
+    """Each folder of cogarch/ with an __init__.py has its row in the README's layout table."""
+    packages = sorted(p.parent.name for p in (ROOT / "cogarch").glob("*/__init__.py"))
+    rows = [ln for ln in README.splitlines() if ln.startswith("| `cogarch/")]
+    missing = [name for name in packages if not any(f"`cogarch/{name}`" in r for r in rows)]
+    assert missing == []
