@@ -117,6 +117,30 @@ def test_the_readme_has_commands_to_run():
     assert len(readme_commands()) >= 10
 
 
+WRITES = re.compile(r"--(?:out|save-graph|trace-file) (\S+)")
+
+
+def prerequisites(command: str, commands: list[str] | None = None) -> list[str]:
+    """The earlier commands (the README's by default) that write a file ``command`` reads, and
+    theirs, in order: a test may run alone or on another worker than the command it follows."""
+    commands = readme_commands() if commands is None else commands
+    earlier = commands[: commands.index(command)]
+    words = set(command.split())
+    needed = {c for c in earlier if words & set(WRITES.findall(c))}
+    for c in list(needed):
+        needed |= set(prerequisites(c, commands))
+    return [c for c in earlier if c in needed]
+
+
+def test_a_command_that_reads_a_file_runs_after_the_ones_that_write_it():
+    commands = ["cogarch run paper-6 --save-graph a.json", "cogarch run paper-6 --out b.json",
+                "cogarch run paper-10 --load-graph a.json --trace-file c.jsonl",
+                "cogarch report c.jsonl --out c.html", "cogarch run paper-6"]
+    assert prerequisites(commands[3], commands) == [commands[0], commands[2]]
+    assert prerequisites(commands[2], commands) == [commands[0]]
+    assert prerequisites(commands[4], commands) == []
+
+
 def _takes_seconds(command: str) -> bool:
     """The multi-run commands (outside the fast loop; no later command reads what they write)."""
     return command.split()[1:2] in (["compare"], ["sweep"])
@@ -137,6 +161,11 @@ def test_every_readme_command_runs_as_written(command, clone):
 
     env = {**os.environ, "PATH": f"{Path(sys.executable).parent}{os.pathsep}{os.environ['PATH']}",
            "COLUMNS": "80"}
+    for before in prerequisites(command):  # once per clone: a worker has its own
+        if not all((clone / name).exists() for name in WRITES.findall(before)):
+            made = subprocess.run(["bash", "-c", before], cwd=clone, env=env,
+                                  capture_output=True, text=True, timeout=300)
+            assert made.returncode == 0, f"{before}\n{made.stdout}\n{made.stderr}"
     done = subprocess.run(["bash", "-c", command], cwd=clone, env=env, capture_output=True,
                           text=True, timeout=300)
     assert done.returncode == 0, f"{command}\n{done.stdout}\n{done.stderr}"
