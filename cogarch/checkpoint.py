@@ -269,7 +269,7 @@ def run_binding(spec: Any, extra: dict[str, Any] | None = None) -> dict[str, Any
         "scenario": spec.scenario_name,
         "scenario_hash": spec.scenario_hash,
         "agent": spec.label,
-        "params": dict(spec.overrides),
+        "params": spec.set_params(),
         "mode": spec.mode,
         "seed": spec.seed,
         "steps": spec.steps,

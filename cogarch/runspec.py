@@ -125,30 +125,54 @@ def resolve_params(
 @dataclass(frozen=True)
 class RunSpec:
     """Everything one run needs; ``run_id`` is unique per scenario, agent, parameters, mode,
-    seed and steps."""
+    seed and steps.
+
+    The agent is held once, parsed (:attr:`agent_spec`: its name and the preset this run sets,
+    by ``NAME@PRESET`` or ``--set preset=...``); :attr:`overrides` are the other parameter
+    values the run sets beyond the scenario's block.
+    """
 
     scenario_name: str
     scenario_hash: str
-    agent: str  # the agent's registry name
+    agent_spec: AgentSpec
     mode: Mode
     seed_index: int
     seed: int
     steps: int
     scenario: dict[str, Any] = field(repr=False, compare=False, hash=False)
-    #: Parameter values set for this run beyond the scenario's block (preset, --set), by key.
+    #: Parameter values set for this run beyond the scenario's block and the preset, by key.
     overrides: tuple[Override, ...] = ()
-    preset: str | None = None
+
+    @property
+    def agent(self) -> str:
+        """The agent's registry name."""
+        return self.agent_spec.name
+
+    @property
+    def preset(self) -> str | None:
+        """The preset that names the run: the one it sets, else the scenario block's."""
+        if self.agent_spec.preset is not None:
+            return self.agent_spec.preset
+        if any(key == "preset" for key, _ in self.overrides):  # a preset that is not a name
+            return None
+        block = self.scenario.get("agents", {}).get(self.agent, {}).get("preset")
+        return block if isinstance(block, str) else None
 
     @property
     def label(self) -> str:
         """The agent as records and tables name it: ``ml``, or ``ml@extended`` for a preset."""
         return self.agent if self.preset is None else f"{self.agent}@{self.preset}"
 
+    def set_params(self) -> dict[str, Any]:
+        """Every parameter value the run sets beyond the scenario's block: its preset and the
+        overrides, by key (what records and checkpoints call ``overrides`` / ``params``)."""
+        return dict(sorted({**self.agent_spec.overrides(), **dict(self.overrides)}.items()))
+
     @property
     def run_id(self) -> str:
         key = f"{self.scenario_hash}|{self.agent}|{self.mode}|{self.seed}|{self.steps}"
-        if self.overrides:  # runs without overrides keep the ids they always had
-            key += "|" + json.dumps(dict(self.overrides), sort_keys=True, separators=(",", ":"))
+        if values := self.set_params():  # runs without overrides keep the ids they always had
+            key += "|" + json.dumps(values, sort_keys=True, separators=(",", ":"))
         digest = hashlib.sha256(key.encode("utf-8")).hexdigest()[:10]
         return f"{self.scenario_name}.{self.mode}.{self.label}.s{self.seed_index:03d}.{digest}"
 
@@ -157,40 +181,47 @@ class RunSpec:
         cls,
         scenario: Scenario,
         *,
-        agent: str,
+        agent: str | AgentSpec,
         mode: str | None = None,
         seed_index: int = 0,
         seed: int | None = None,
         steps: int | None = None,
         overrides: Mapping[str, Any] | None = None,
     ) -> RunSpec:
-        """Resolve defaults from ``scenario`` and check every value (``agent``: NAME[@PRESET])."""
-        spec = AgentSpec.parse(agent)
-        extra = {**spec.overrides(), **(overrides or {})}
+        """Resolve defaults from ``scenario`` and check every value (``agent``: NAME[@PRESET],
+        or a spec parsed already).
+
+        A ``preset`` among ``overrides`` is the run's preset, as ``NAME@PRESET`` is; giving
+        both with different names is an error (the run would be named after one and run the
+        other).
+        """
+        spec = AgentSpec.parse(agent) if isinstance(agent, str) else agent
         needs = agent_entry(spec.name).needs
         if needs:  # a missing extra: exit 2 now (run, sweep, compare alike), not in a worker
             from cogarch.agents.deep.torchutil import require_rl
 
             require_rl(spec.name, needs)
-        params = resolve_params(scenario, spec, overrides)  # fail now, not in a worker
-        # A preset set anywhere (the scenario's agents block, --set preset=...) names the run
-        # as NAME@PRESET does, so a record says which preset ran.
-        chosen = getattr(params, "preset", None)
-        given = {**scenario.agents.get(spec.name, {}), **extra}
-        preset = spec.preset if spec.preset is not None else (
-            chosen if "preset" in given and isinstance(chosen, str) else None
-        )
+        resolve_params(scenario, spec, overrides)  # fail now, not in a worker
+        rest = dict(overrides or {})
+        given = rest.get("preset")
+        if "preset" in rest and isinstance(given, str):
+            if spec.preset is not None and given != spec.preset:
+                raise FieldError(
+                    "set", f"preset={given} contradicts the agent {spec.label!r}: give the "
+                    "preset once",
+                )
+            # A preset set by --set names the run as NAME@PRESET does (validated: a name).
+            spec = AgentSpec(spec.name, rest.pop("preset"))
         return cls(
             scenario_name=scenario.name,
             scenario_hash=scenario_hash(scenario),
-            agent=spec.name,
+            agent_spec=spec,
             mode=scenario.environment.mode if mode is None else check_mode(mode),
             seed_index=seed_index,
             seed=scenario.seed if seed is None else check_seed(seed),
             steps=scenario.steps if steps is None else check_steps(steps),
             scenario=scenario.model_dump(mode="json"),
-            overrides=tuple(sorted(extra.items())),
-            preset=preset,
+            overrides=tuple(sorted(rest.items())),
         )
 
     @classmethod
@@ -207,7 +238,7 @@ class RunSpec:
         return cls(
             scenario_name=scenario.name,
             scenario_hash=scenario_hash(scenario),
-            agent=agent,
+            agent_spec=AgentSpec(agent),
             mode=scenario.environment.mode if mode is None else check_mode(mode),
             seed_index=0,
             seed=scenario.seed if seed is None else check_seed(seed),
@@ -222,4 +253,4 @@ class RunSpec:
     def params(self, scenario: Scenario | None = None) -> AgentParams:
         """The agent's resolved parameters."""
         sc = self.world_scenario() if scenario is None else scenario
-        return resolve_params(sc, AgentSpec(self.agent), dict(self.overrides))
+        return resolve_params(sc, self.agent_spec, dict(self.overrides))

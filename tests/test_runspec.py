@@ -134,3 +134,68 @@ def test_cli_set_and_preset(tmp_path, capsys):
     code, _, err = cli(["compare", "paper-6", "--agents", "random,q", "--steps", "50",
                         "--seeds", "1", "--workers", "1", "--set", "q.bins=3", "-q"], capsys)
     assert code == 0, err
+
+
+#: Run ids computed before RunSpec held one parsed agent spec: sweep folders and the
+#: reproduction's work folder are keyed by them, so they must never change.
+KNOWN_IDS = [
+    ("p6", {"agent": "ml"}, "paper-6.graded.ml.s000.ca2675350d"),
+    ("p6", {"agent": "ml@extended", "seed_index": 4, "seed": 11, "steps": 3000, "mode": "normal"},
+     "paper-6.normal.ml@extended.s004.d126ca556f"),
+    ("p6", {"agent": "ml", "overrides": {"preset": "extended"}},
+     "paper-6.graded.ml@extended.s000.2b612da5f1"),
+    ("p6", {"agent": "ml@extended", "overrides": {"preset": "extended"}},
+     "paper-6.graded.ml@extended.s000.2b612da5f1"),
+    ("p6", {"agent": "ml@extended", "overrides": {"eta": 0.5}},
+     "paper-6.graded.ml@extended.s000.ac24fa365b"),
+    ("p6", {"agent": "q", "overrides": {"bins": 3, "alpha": 0.2}},
+     "paper-6.graded.q.s000.1c92820d21"),
+    ("p6", {"agent": "falcon@cogarch-0.1", "seed": 2},
+     "paper-6.graded.falcon@cogarch-0.1.s000.f6749f8a3e"),
+    ("p6", {"agent": "dyna", "mode": "graded", "steps": 800},
+     "paper-6.graded.dyna.s000.a09a029f67"),
+    ("block", {"agent": "ml", "seed": 1, "steps": 200},
+     "paper-3.graded.ml@extended.s000.338d91e89d"),
+    ("block", {"agent": "ml@paper", "seed": 1, "steps": 200},
+     "paper-3.graded.ml@paper.s000.5c927c77e3"),
+]
+
+
+def _block_scenario():
+    """paper-3 whose ``agents.ml`` block sets the preset extended and eta."""
+    from cogarch.scenario.model import Scenario
+
+    data = chain_scenario(3).model_dump(mode="json")
+    data["agents"] = {"ml": {"preset": "extended", "eta": 0.3}}
+    return Scenario.model_validate(data)
+
+
+@pytest.mark.parametrize(("scenario", "kwargs", "run_id"), KNOWN_IDS)
+def test_run_ids_are_the_ones_they_always_were(scenario, kwargs, run_id):
+    from cogarch.scenario.builtin import builtin_scenario
+
+    sc = builtin_scenario("paper-6") if scenario == "p6" else _block_scenario()
+    spec = RunSpec.build(sc, **kwargs)
+    assert spec.run_id == run_id
+    assert run_id.startswith(f"{sc.name}.{spec.mode}.{spec.label}.s")
+
+
+def test_the_preset_is_held_once_whether_named_or_set():
+    sc = chain_scenario(3)
+    named = RunSpec.build(sc, agent="ml@extended", overrides={"eta": 0.5})
+    set_ = RunSpec.build(sc, agent="ml", overrides={"preset": "extended", "eta": 0.5})
+    for spec in (named, set_):
+        assert spec.agent_spec == AgentSpec("ml", "extended") and spec.agent == "ml"
+        assert spec.overrides == (("eta", 0.5),)
+        assert spec.set_params() == {"eta": 0.5, "preset": "extended"}
+        assert spec.params().preset == "extended" and spec.label == "ml@extended"
+    assert named == set_ and named.run_id == set_.run_id
+    parsed = RunSpec.build(sc, agent=AgentSpec.parse("ml@extended"), overrides={"eta": 0.5})
+    assert parsed == named
+
+
+def test_a_set_preset_contradicting_the_named_one_is_refused():
+    # It ran the set preset under the named one's label.
+    with pytest.raises(FieldError, match=r"^set: preset=paper contradicts the agent "
+                                         r"'ml@extended': give the preset once$"):
+        RunSpec.build(chain_scenario(3), agent="ml@extended", overrides={"preset": "paper"})
