@@ -64,6 +64,8 @@ MAX_HEADER_BYTES = 1 * 2**20
 #: Largest checkpoint file read: far above any run's state (a 1,000-level falcon run's is
 #: tens of MB), and a cap, so a link to ``/dev/zero`` cannot fill the memory.
 MAX_CHECKPOINT_BYTES = 2048 * 2**20
+#: Default steps between checkpoints: a paper run's checkpoint costs a few milliseconds.
+CHECKPOINT_EVERY = 1_000
 
 
 class CheckpointError(CogarchError):

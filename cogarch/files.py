@@ -25,7 +25,7 @@ from typing import Any, BinaryIO
 
 from pydantic_core import from_json
 
-from cogarch.errors import FieldError, OutputError
+from cogarch.errors import FieldError, OutputError, UsageError
 from cogarch.text import shown
 
 
@@ -429,3 +429,22 @@ def check_writable(path: Path, field: str = "out") -> None:
         raise FieldError(field, why, value=str(path))
     if not os.access(parent, os.W_OK):
         raise FieldError(field, f"folder {parent} is not writable", value=str(path))
+
+
+def check_distinct(**paths: Path | None) -> None:
+    """Refuse two options naming the same file: one output would silently replace the other.
+
+    Keyword names are the options' names with ``_`` for ``-`` (``save_graph`` is --save-graph).
+    """
+    seen: dict[str, str] = {}
+    for option, path in paths.items():
+        if path is None:
+            continue
+        flag = "--" + option.replace("_", "-")
+        key = os.path.realpath(path)
+        if key in seen:
+            raise UsageError(f"{seen[key]} and {flag} both name {path}: give each its own file")
+        for key_seen, other in seen.items():
+            if os.path.exists(key) and os.path.exists(key_seen) and os.path.samefile(key, key_seen):
+                raise UsageError(f"{other} and {flag} both name {path} (the same file)")
+        seen[key] = flag

@@ -38,6 +38,7 @@ LAYERS: list[tuple[str, ...]] = [
     ("runner",),
     ("contract", "trace"),
     ("experiments", "tuning"),
+    ("runplan",),
     ("paper", "report"),
     ("cli",),
     ("__main__",),

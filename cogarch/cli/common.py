@@ -5,13 +5,13 @@ from __future__ import annotations
 import os
 from collections.abc import Iterator
 from contextlib import contextmanager
-from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 from rich.console import Console, ConsoleDimensions
 
 from cogarch.errors import CogarchError, FieldError, UsageError
-from cogarch.files import check_writable as check_writable  # re-exported for the commands
+from cogarch.files import check_distinct as check_distinct  # re-exported for the commands
+from cogarch.files import check_writable as check_writable
 
 if TYPE_CHECKING:
     from collections.abc import Mapping
@@ -65,25 +65,6 @@ def print_note(text: str) -> None:
     err_console.print(
         f"note: {escape_controls(text)}", markup=False, highlight=False, soft_wrap=True
     )
-
-
-def check_distinct(**paths: Path | None) -> None:
-    """Refuse two options naming the same file: one output would silently replace the other.
-
-    Keyword names are the options' names with ``_`` for ``-`` (``save_graph`` is --save-graph).
-    """
-    seen: dict[str, str] = {}
-    for option, path in paths.items():
-        if path is None:
-            continue
-        flag = "--" + option.replace("_", "-")
-        key = os.path.realpath(path)
-        if key in seen:
-            raise UsageError(f"{seen[key]} and {flag} both name {path}: give each its own file")
-        for key_seen, other in seen.items():
-            if os.path.exists(key) and os.path.exists(key_seen) and os.path.samefile(key, key_seen):
-                raise UsageError(f"{other} and {flag} both name {path} (the same file)")
-        seen[key] = flag
 
 
 def warn_scenario(scenario: Any, source: str, *, unused: bool = False) -> None:

@@ -1,6 +1,6 @@
-"""``--load-graph`` / ``--save-graph`` of ``cogarch run``: checked before the run, applied at
-its edges (warm start right after reset, :mod:`cogarch.warmstart`; the graph written only after
-the run succeeds)."""
+"""``--load-graph`` / ``--save-graph`` of ``cogarch run``: checked before the run
+(:class:`cogarch.runplan.RunPlan`), applied at its edges (warm start right after reset,
+:mod:`cogarch.warmstart`; the graph written only after the run succeeds)."""
 
 from __future__ import annotations
 
@@ -10,26 +10,14 @@ from pathlib import Path
 
 import networkx as nx
 
-from cogarch.cli.common import check_writable
 from cogarch.errors import UsageError
 from cogarch.warmstart import WarmStart
 
 
 @dataclass(frozen=True)
 class GraphOptions:
-    warm: WarmStart | None = None  # the graph read from --load-graph
+    warm: WarmStart | None = None  # the graph read from --load-graph (RunPlan.warm)
     save: Path | None = None
-
-    @classmethod
-    def from_flags(cls, *, load: Path | None, save: Path | None, agent: str) -> GraphOptions:
-        """Check both paths and read the warm-start graph (bad files fail here, before the run)."""
-        from cogarch.graphio import graph_format
-
-        if save is not None:
-            graph_format(save)
-            check_writable(save, "save_graph")
-        warm = None if load is None else WarmStart.read(load, agent=agent)
-        return cls(warm=warm, save=save)
 
     def prepare(
         self, note: Callable[[str], None], *, attach: Callable[[object], None] | None = None

@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import hashlib
 from collections.abc import Iterator
 from contextlib import ExitStack, contextmanager
 from pathlib import Path
@@ -13,8 +12,6 @@ from rich.table import Table
 
 from cogarch.cli import tables
 from cogarch.cli.common import (
-    check_distinct,
-    check_writable,
     console,
     err_console,
     print_note,
@@ -24,29 +21,24 @@ from cogarch.cli.options import (
     SCENARIO_HELP,
     agent_help,
     mode_option,
-    parse_sets,
     quiet_option,
     set_option,
     steps_option,
 )
-from cogarch.cli.params_option import params_option, with_params
+from cogarch.cli.params_option import params_option
+from cogarch.checkpoint import CHECKPOINT_EVERY
 from cogarch.files import write_json_atomic
 from cogarch.cli.app import command_app
-from cogarch.errors import UsageError
-from cogarch.scenario.model import MAX_STEPS
 from cogarch.text import escape_controls
 
 if TYPE_CHECKING:
     from cogarch.runner import Checkpoints
-    from cogarch.runspec import RunSpec
 
 #: This module's commands, mounted lazily on the root (see cogarch.cli.app).
 app = command_app()
 
 #: Runs shorter than this finish too fast for a progress bar to help.
 PROGRESS_MIN_STEPS = 20_000
-#: Default steps between checkpoints: a paper run's checkpoint costs a few milliseconds.
-CHECKPOINT_EVERY = 1_000
 
 
 def build_run_summary(record: dict) -> Table:
@@ -131,55 +123,28 @@ def run(
     ),
 ) -> None:
     """Run one agent on one scenario and print a summary; --out writes the result file."""
-    from cogarch.agents import AgentSpec
     from cogarch.cli.graph_options import GraphOptions
     from cogarch.cli.trace_options import TraceOptions
     from cogarch.callbacks import Callback, ProgressCallback
     from cogarch.runner import run_spec
-    from cogarch.runspec import RunSpec
+    from cogarch.runplan import RunRequest
     from cogarch.cli.common import agent_models
     from cogarch.scenario.builtin import resolve_scenario
-    from cogarch.scenario.model import check_mode, check_seed, check_steps
 
-    if mode is not None:
-        check_mode(mode)
-    if steps is not None:
-        check_steps(steps)
-    if seed is not None:
-        check_seed(seed)
-    name = AgentSpec.parse(agent).name
-    overrides = with_params(params, parse_sets(set_values, [name]), [name])
-    ck_path = checkpoint if checkpoint is not None else resume
-    traced_file = None if trace_file is None else trace_file.with_name(trace_file.name + ".partial")
-    check_distinct(out=out, save_graph=save_graph, trace_file=trace_file, checkpoint=ck_path,
-                   trace_partial=traced_file if ck_path is not None else None)
-    if out is not None:
-        check_writable(out)
-    if checkpoint_every is not None:
-        if ck_path is None:
-            raise UsageError("--checkpoint-every needs --checkpoint (or --resume)")
-        if not 1 <= checkpoint_every <= MAX_STEPS:
-            raise UsageError(f"--checkpoint-every {checkpoint_every}: must be 1 to {MAX_STEPS:,}")
-    if ck_path is not None:
-        check_writable(ck_path, "checkpoint" if checkpoint is not None else "resume")
-        if live or trace or trace_level is not None or trace_steps is not None:
-            raise UsageError(
-                "--checkpoint/--resume continue the result, the saved graph and the trace file; "
-                "the printed trace and the live dashboard cannot be continued (use --trace-file)"
-            )
-    if live and quiet:
-        raise UsageError(
-            "--live and --quiet: --live draws a dashboard, --quiet prints nothing; give one of them"
-        )
-    traced = TraceOptions.from_flags(
-        trace=trace, level=trace_level, steps=trace_steps, live=live, file=trace_file
-    )
-    graphs = GraphOptions.from_flags(load=load_graph, save=save_graph, agent=name)
+    plan = RunRequest(
+        agent=agent, mode=mode, steps=steps, seed=seed, sets=tuple(set_values or ()),
+        params_files=tuple(params or ()), out=out, quiet=quiet, trace=trace,
+        trace_level=trace_level, trace_steps=trace_steps, live=live, trace_file=trace_file,
+        save_graph=save_graph, load_graph=load_graph, checkpoint=checkpoint,
+        checkpoint_every=checkpoint_every, resume=resume,
+    ).check()
+    traced = TraceOptions(level=plan.trace_level, window=plan.trace_window, live=live,
+                          file=trace_file)
+    graphs = GraphOptions(warm=plan.warm, save=save_graph)
+    ck_path = plan.request.checkpoint_path
     sc = resolve_scenario(scenario, agent_models=agent_models)
     warn_scenario(sc, escape_controls(scenario or "paper-6"))
-    spec = RunSpec.build(
-        sc, agent=agent, mode=mode, seed=seed, steps=steps, overrides=overrides.get(name)
-    )
+    spec = plan.spec(sc)
     total = spec.steps
     # The live dashboard and the printed trace replace the progress bar.
     show_progress = (
@@ -196,21 +161,13 @@ def run(
         "seed": spec.seed,
         "steps": total,
     }
-    checkpoints = None
-    if ck_path is not None:
-        checkpoints = _checkpoints(
-            spec, path=ck_path, every=checkpoint_every or CHECKPOINT_EVERY, resume=resume,
-            trace_file=trace_file is not None, load_graph=load_graph,
-        )
-    resume_mark = None
+    checkpoints = plan.checkpoints(spec)
     if checkpoints is not None and checkpoints.resume is not None:
-        resume_mark = checkpoints.resume.header.get("trace")
         err_console.print(
             f"note: continuing from step {checkpoints.resume.step:,} of {total:,} (checkpoint "
             f"{escape_controls(str(resume))})", highlight=False, markup=False, soft_wrap=True,
         )
-        if trace_file is not None and not isinstance(resume_mark, dict):
-            raise UsageError(f"--resume {resume}: the checkpoint holds no trace file's mark")
+    resume_mark = plan.trace_mark(checkpoints)
     with _say_how_to_resume(checkpoints, ck_path, resume, total), traced.open(
         console, header=header, steps=total, checkpointed=checkpoints is not None,
         resume=resume_mark,
@@ -307,26 +264,3 @@ def _without_resume(args: list[str]) -> list[str]:
             kept.append(arg)
     return kept
 
-
-def _checkpoints(
-    spec: RunSpec,
-    *,
-    path: Path,
-    every: int,
-    resume: Path | None,
-    trace_file: bool,
-    load_graph: Path | None,
-) -> Checkpoints:
-    """The run's checkpoint settings; with ``resume``, the verified checkpoint to continue."""
-    from cogarch.runner import Checkpoints
-
-    warm = None
-    if load_graph is not None:
-        try:
-            from cogarch.files import MAX_READ_BYTES, read_regular_bytes
-
-            warm = hashlib.sha256(read_regular_bytes(load_graph, MAX_READ_BYTES)).hexdigest()
-        except (OSError, ValueError):
-            warm = None  # the graph loader reports it
-    extra = {"trace_file": trace_file, "load_graph": warm}
-    return Checkpoints.at(path, spec, every=every, resume=resume, extra=extra)

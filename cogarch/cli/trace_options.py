@@ -1,9 +1,9 @@
 """The trace outputs of one ``cogarch run``: printed steps, live dashboard, trace file.
 
-:class:`TraceOptions` checks the flags before the run (bad values and unwritable paths fail
-first); :meth:`TraceOptions.open` gives the event sink for the runner (None when nothing is
-traced, so agents skip building events) and, on leaving, closes the dashboard and moves the
-trace file into place, only if the run finished.
+:class:`TraceOptions` holds what :class:`cogarch.runplan.RunPlan` checked before the run (bad
+values and unwritable paths fail first); :meth:`TraceOptions.open` gives the event sink for the
+runner (None when nothing is traced, so agents skip building events) and, on leaving, closes
+the dashboard and moves the trace file into place, only if the run finished.
 """
 
 from __future__ import annotations
@@ -16,13 +16,11 @@ from typing import Any
 
 from rich.console import Console
 
-from cogarch.cli.common import check_writable
-from cogarch.errors import UsageError
 from cogarch.events import EventSink, StepEvent
 from cogarch.trace.jsonl import TraceWriter
 from cogarch.trace.live import LiveDashboard
 from cogarch.trace.printer import TracePrinter
-from cogarch.trace.select import Level, Window, parse_level, parse_window
+from cogarch.trace.select import Level, Window
 
 
 @dataclass(frozen=True)
@@ -33,32 +31,6 @@ class TraceOptions:
     window: Window | None = None
     live: bool = False
     file: Path | None = None
-
-    @classmethod
-    def from_flags(
-        cls,
-        *,
-        trace: bool,
-        level: str | None,
-        steps: str | None,
-        live: bool,
-        file: Path | None,
-    ) -> TraceOptions:
-        """Check the run flags. ``--trace-level`` or ``--trace-steps`` alone turn the trace on;
-        ``--live`` draws a dashboard instead of printing steps, so the two exclude each other."""
-
-        lvl = parse_level(level) if level is not None else None
-        window = parse_window(steps, field="trace_steps") if steps is not None else None
-        printed = trace or lvl is not None or window is not None
-        if printed and live:
-            raise UsageError("--live draws a dashboard; it cannot be combined with --trace, "
-                             "--trace-level or --trace-steps (use --trace-file to keep the steps)")
-        if file is not None:
-            if file.suffix.lower() not in (".jsonl", ".ndjson"):
-                raise UsageError(f"--trace-file {file}: expected a .jsonl file")
-            check_writable(file, "trace_file")
-        return cls(level=(lvl or "all") if printed else None, window=window, live=live,
-                   file=file)
 
     @property
     def any(self) -> bool:

@@ -1,0 +1,204 @@
+"""One run as a caller asks for it (:class:`RunRequest`) and as checked (:class:`RunPlan`).
+
+The rules between a run's outputs live here, not in a command: which files must differ,
+that ``checkpoint_every`` needs a checkpoint, that a checkpointed run cannot continue a printed
+trace or a live dashboard, that a dashboard prints nothing under ``quiet``, the trace's level
+and window, the graph files, and that resuming a run with a trace file needs the checkpoint's
+trace mark. :meth:`RunRequest.check` applies them in one order (bad values and unwritable
+paths fail before the scenario is read or anything is run) and parses the agent, its seed,
+steps and mode once; errors are the project's :class:`~cogarch.errors.UsageError` (a
+:class:`~cogarch.errors.FieldError` where one field is wrong), named as ``cogarch run``'s
+options, so the CLI only maps them to exit status 2.
+"""
+
+from __future__ import annotations
+
+import hashlib
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import TYPE_CHECKING, Any
+
+from cogarch.agents import AgentSpec
+from cogarch.checkpoint import CHECKPOINT_EVERY
+from cogarch.errors import UsageError
+from cogarch.files import check_distinct, check_writable
+from cogarch.scenario.model import MAX_STEPS, check_mode, check_seed, check_steps
+from cogarch.trace.select import Level, Window, parse_level, parse_window
+from cogarch.warmstart import WarmStart
+
+if TYPE_CHECKING:
+    from cogarch.runner import Checkpoints
+    from cogarch.runspec import RunSpec
+    from cogarch.scenario.model import Scenario
+
+@dataclass(frozen=True)
+class RunRequest:
+    """What is asked of one run, unchecked: the options of ``cogarch run`` by field name.
+
+    ``agent`` is ``NAME[@PRESET]`` as given; ``sets`` are ``KEY=VALUE`` items (``--set``);
+    ``params_files`` parameter files (``--params``, later ones win, ``sets`` over them).
+    """
+
+    agent: str = "ml"
+    mode: str | None = None
+    steps: int | None = None
+    seed: int | None = None
+    sets: Sequence[str] = ()
+    params_files: Sequence[Path] = ()
+    out: Path | None = None
+    quiet: bool = False
+    trace: bool = False
+    trace_level: str | None = None
+    trace_steps: str | None = None
+    live: bool = False
+    trace_file: Path | None = None
+    save_graph: Path | None = None
+    load_graph: Path | None = None
+    checkpoint: Path | None = None
+    checkpoint_every: int | None = None
+    resume: Path | None = None
+
+    @property
+    def checkpoint_path(self) -> Path | None:
+        """Where checkpoints go: ``checkpoint``, else the file resumed from."""
+        return self.checkpoint if self.checkpoint is not None else self.resume
+
+    @property
+    def printed(self) -> bool:
+        """Whether the steps are printed (``trace``, or a level or window given)."""
+        return self.trace or self.trace_level is not None or self.trace_steps is not None
+
+    def check(self) -> RunPlan:
+        """Every rule of the request, in order; the checked plan (raises UsageError)."""
+        from cogarch.runspec import parse_overrides
+        from cogarch.tuning.paramsfile import apply_params, load_params_files
+
+        if self.mode is not None:
+            check_mode(self.mode)
+        if self.steps is not None:
+            check_steps(self.steps)
+        if self.seed is not None:
+            check_seed(self.seed)
+        agent = AgentSpec.parse(self.agent)
+        names = [agent.name]
+        sets = parse_overrides(self.sets, names)
+        overrides = apply_params(load_params_files(self.params_files or None, agents=names),
+                                 sets, names).get(agent.name, {})
+        ck_path = self.checkpoint_path
+        partial = None if self.trace_file is None else self.trace_file.with_name(
+            self.trace_file.name + ".partial"
+        )
+        check_distinct(out=self.out, save_graph=self.save_graph, trace_file=self.trace_file,
+                       checkpoint=ck_path, trace_partial=partial if ck_path is not None else None)
+        if self.out is not None:
+            check_writable(self.out)
+        if self.checkpoint_every is not None:
+            if ck_path is None:
+                raise UsageError("--checkpoint-every needs --checkpoint (or --resume)")
+            if not 1 <= self.checkpoint_every <= MAX_STEPS:
+                raise UsageError(
+                    f"--checkpoint-every {self.checkpoint_every}: must be 1 to {MAX_STEPS:,}"
+                )
+        if ck_path is not None:
+            check_writable(ck_path, "checkpoint" if self.checkpoint is not None else "resume")
+            if self.live or self.printed:
+                raise UsageError(
+                    "--checkpoint/--resume continue the result, the saved graph and the trace "
+                    "file; the printed trace and the live dashboard cannot be continued (use "
+                    "--trace-file)"
+                )
+        if self.live and self.quiet:
+            raise UsageError(
+                "--live and --quiet: --live draws a dashboard, --quiet prints nothing; give one "
+                "of them"
+            )
+        level, window = self._trace_selection()
+        return RunPlan(
+            request=self,
+            agent=agent,
+            overrides=overrides,
+            trace_level=level,
+            trace_window=window,
+            warm=self._graphs(agent.name),
+        )
+
+    def _trace_selection(self) -> tuple[Level | None, Window | None]:
+        """The printed trace's level (None: no printed trace) and window; the trace file."""
+        lvl = parse_level(self.trace_level) if self.trace_level is not None else None
+        window = (
+            parse_window(self.trace_steps, field="trace_steps")
+            if self.trace_steps is not None else None
+        )
+        printed = self.trace or lvl is not None or window is not None
+        if printed and self.live:
+            raise UsageError("--live draws a dashboard; it cannot be combined with --trace, "
+                             "--trace-level or --trace-steps (use --trace-file to keep the steps)")
+        if self.trace_file is not None:
+            if self.trace_file.suffix.lower() not in (".jsonl", ".ndjson"):
+                raise UsageError(f"--trace-file {self.trace_file}: expected a .jsonl file")
+            check_writable(self.trace_file, "trace_file")
+        return ((lvl or "all") if printed else None), window
+
+    def _graphs(self, agent: str) -> WarmStart | None:
+        """Check the graph to save and read the warm-start graph (bad files fail here)."""
+        from cogarch.graphio import graph_format
+
+        if self.save_graph is not None:
+            graph_format(self.save_graph)
+            check_writable(self.save_graph, "save_graph")
+        return None if self.load_graph is None else WarmStart.read(self.load_graph, agent=agent)
+
+
+@dataclass(frozen=True)
+class RunPlan:
+    """A checked :class:`RunRequest`: the parsed agent, its overrides, what to trace, the
+    warm-start graph; :meth:`spec` and :meth:`checkpoints` finish it once the scenario is
+    known."""
+
+    request: RunRequest
+    agent: AgentSpec
+    overrides: Mapping[str, Any] = field(default_factory=dict)
+    trace_level: Level | None = None  # None: no printed trace
+    trace_window: Window | None = None
+    warm: WarmStart | None = None
+
+    def spec(self, scenario: Scenario) -> RunSpec:
+        """The run of this plan on ``scenario`` (its defaults for mode, seed and steps)."""
+        from cogarch.runspec import RunSpec
+
+        r = self.request
+        return RunSpec.build(scenario, agent=self.agent, mode=r.mode, seed=r.seed,
+                             steps=r.steps, overrides=self.overrides)
+
+    def checkpoints(self, spec: RunSpec) -> Checkpoints | None:
+        """The run's checkpoint settings (None without one); when resuming, the verified
+        checkpoint to continue (another run's or a damaged file is a CheckpointError)."""
+        from cogarch.runner import Checkpoints
+
+        r = self.request
+        path = r.checkpoint_path
+        if path is None:
+            return None
+        warm = None
+        if r.load_graph is not None:
+            try:
+                from cogarch.files import MAX_READ_BYTES, read_regular_bytes
+
+                warm = hashlib.sha256(read_regular_bytes(r.load_graph, MAX_READ_BYTES)).hexdigest()
+            except (OSError, ValueError):
+                warm = None  # the graph loader reports it
+        extra = {"trace_file": r.trace_file is not None, "load_graph": warm}
+        return Checkpoints.at(path, spec, every=r.checkpoint_every or CHECKPOINT_EVERY,
+                              resume=r.resume, extra=extra)
+
+    def trace_mark(self, checkpoints: Checkpoints | None) -> dict[str, int] | None:
+        """Where the trace file of a resumed run goes on (None when not resuming); a trace file
+        needs the checkpoint's mark of it."""
+        if checkpoints is None or checkpoints.resume is None:
+            return None
+        mark = checkpoints.resume.header.get("trace")
+        if self.request.trace_file is not None and not isinstance(mark, dict):
+            raise UsageError(f"--resume {self.request.resume}: the checkpoint holds no trace "
+                             "file's mark")
+        return mark if isinstance(mark, dict) else None

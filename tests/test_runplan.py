@@ -1,0 +1,63 @@
+"""The rules between one run's options hold in the library (RunRequest.check), not only in the
+``cogarch run`` command; the CLI maps their errors to exit 2 with the same messages."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import pytest
+
+from cogarch.agents import AgentSpec
+from cogarch.errors import FieldError, UsageError
+from cogarch.runplan import RunRequest
+from cogarch.runspec import RunSpec
+from cogarch.scenario.builtin import chain_scenario
+
+
+@pytest.mark.parametrize(("request_", "message"), [
+    (RunRequest(checkpoint_every=10), "--checkpoint-every needs --checkpoint (or --resume)"),
+    (RunRequest(checkpoint=Path("ck"), checkpoint_every=0),
+     "--checkpoint-every 0: must be 1 to 100,000,000"),
+    (RunRequest(checkpoint=Path("ck"), trace=True),
+     "--checkpoint/--resume continue the result, the saved graph and the trace file; the "
+     "printed trace and the live dashboard cannot be continued (use --trace-file)"),
+    (RunRequest(resume=Path("ck"), live=True), "--checkpoint/--resume continue the result"),
+    (RunRequest(live=True, quiet=True),
+     "--live and --quiet: --live draws a dashboard, --quiet prints nothing; give one of them"),
+    (RunRequest(live=True, trace_steps="1:5"),
+     "--live draws a dashboard; it cannot be combined with --trace, --trace-level or "
+     "--trace-steps (use --trace-file to keep the steps)"),
+    (RunRequest(trace_file=Path("t.txt")), "--trace-file t.txt: expected a .jsonl file"),
+    (RunRequest(out=Path("a.json"), trace_file=Path("a.json")),
+     "--out and --trace-file both name a.json: give each its own file"),
+    (RunRequest(trace_file=Path("t.jsonl"), checkpoint=Path("t.jsonl.partial")),
+     "--checkpoint and --trace-partial both name t.jsonl.partial: give each its own file"),
+])
+def test_the_flag_rules_are_the_librarys(request_, message, tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    with pytest.raises(UsageError) as err:
+        request_.check()
+    assert str(err.value).startswith(message)
+
+
+def test_seed_steps_and_mode_are_checked_first_naming_the_field(tmp_path):
+    with pytest.raises(FieldError) as err:
+        RunRequest(steps=0, checkpoint_every=5).check()
+    assert err.value.field == "steps"
+    with pytest.raises(FieldError, match="^mode 'fast'"):
+        RunRequest(mode="fast", seed=-1).check()
+    with pytest.raises(FieldError, match="^seed -1"):
+        RunRequest(seed=-1).check()
+
+
+def test_a_checked_plan_parses_the_agent_once_and_builds_the_run(tmp_path):
+    plan = RunRequest(agent="ml@extended", sets=("eta=0.5",), steps=40, seed=3,
+                      resume=tmp_path / "ck").check()
+    assert plan.agent == AgentSpec("ml", "extended") and dict(plan.overrides) == {"eta": 0.5}
+    assert plan.request.checkpoint_path == tmp_path / "ck"
+    sc = chain_scenario(3)
+    assert plan.spec(sc) == RunSpec.build(sc, agent="ml@extended", steps=40, seed=3,
+                                          overrides={"eta": 0.5})
+    with pytest.raises(FieldError, match="agent 'ml' is not in this run|'x' is not in this run"):
+        RunRequest(sets=("x.eta=1",)).check()
+    assert RunRequest().check().checkpoints(plan.spec(sc)) is None
