@@ -17,7 +17,13 @@ import typer
 from cogarch.cli import tables
 from cogarch.cli.common import console, err_console, flags
 from cogarch.cli.app import command_app
-from cogarch.cli.options import mode_option
+from cogarch.cli.options import (
+    mode_option,
+    quiet_option,
+    seeds_option,
+    steps_option,
+    workers_option,
+)
 from cogarch.errors import UsageError
 
 if TYPE_CHECKING:
@@ -48,12 +54,12 @@ def tune(
         help="Trials in the study in all (completed or pruned, counting those of an earlier, "
         "interrupted command).",
     ),
-    steps: int | None = typer.Option(None, "--steps", help="Steps per run (default: the file's)."),
+    steps: int | None = steps_option(help="Steps per run (default: the file's)."),
     timeout: float | None = typer.Option(
         None, "--timeout", metavar="SECONDS", help="Start no trial after this many seconds."
     ),
-    seeds: int = typer.Option(
-        DEFAULT_SEEDS, "--seeds", help="Tuning seeds per trial (seeds 1001, 1002, ...: never an "
+    seeds: int = seeds_option(
+        DEFAULT_SEEDS, help="Tuning seeds per trial (seeds 1001, 1002, ...: never an "
         "evaluation seed)."
     ),
     seed: int = typer.Option(0, "--seed", help="Seed of the sampler (same seed, same study)."),
@@ -61,12 +67,11 @@ def tune(
         None, "--out", "-o", metavar="DIR", help="Study folder: study.db and best.yaml (default: "
         "runs/tune-AGENT-SCENARIO)."
     ),
-    workers: int = typer.Option(
-        1, "--workers", "-w", metavar="N",
-        help="Trials at once, each in a process of its own (more than 1: the study is no "
+    workers: int = workers_option(
+        1, help="Trials at once, each in a process of its own (more than 1: the study is no "
         "longer reproducible from --seed).",
     ),
-    quiet: bool = typer.Option(False, "--quiet", "-q", help="No progress bar, no table."),
+    quiet: bool = quiet_option(),
 ) -> None:
     """Tune an agent's parameters on one scenario; rerun the same command to continue it."""
     from cogarch.agents import AgentSpec
