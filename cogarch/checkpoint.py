@@ -64,6 +64,8 @@ MAX_HEADER_BYTES = 1 * 2**20
 #: Largest checkpoint file read: far above any run's state (a 1,000-level falcon run's is
 #: tens of MB), and a cap, so a link to ``/dev/zero`` cannot fill the memory.
 MAX_CHECKPOINT_BYTES = 2048 * 2**20
+#: Default steps between checkpoints: a paper run's checkpoint costs a few milliseconds.
+CHECKPOINT_EVERY = 1_000
 
 
 class CheckpointError(CogarchError):
@@ -269,7 +271,7 @@ def run_binding(spec: Any, extra: dict[str, Any] | None = None) -> dict[str, Any
         "scenario": spec.scenario_name,
         "scenario_hash": spec.scenario_hash,
         "agent": spec.label,
-        "params": dict(spec.overrides),
+        "params": spec.set_params(),
         "mode": spec.mode,
         "seed": spec.seed,
         "steps": spec.steps,
