@@ -93,7 +93,7 @@ def test_the_readme_gives_the_test_commands_as_the_project_runs_them():
     blocks = re.findall(r"```bash\n(.*?)```", README, re.S)
     lines = {ln.strip() for b in blocks for ln in b.splitlines()}
     assert 'pip install -e ".[dev]" && pytest' in lines
-    assert 'pytest -m "not slow"' in lines
+    assert 'pytest -m "not slow" -n 2' in lines
 
 
 def test_every_relative_link_of_the_readme_and_docs_exists():
