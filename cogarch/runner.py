@@ -267,6 +267,10 @@ def run_spec(
         for cb in callbacks:
             cb.on_start(state)
         act, learn, step = agent.act, agent.learn, world.step
+        # The tracker re-checks the graph only when its revision moved and not at all once it
+        # has found learned_all_at; reading the revision here first saves a call per step.
+        tracking = tracker is not None and tracker.learned_all_at is None
+        tracked: int | None = None  # the revision last handed to the tracker in this loop
         state.started = time.perf_counter()
         t = first - 1
         for t in range(first, steps):
@@ -280,8 +284,12 @@ def run_spec(
             if envelope is not None:
                 envelope.send(obs, action, after)
             pain[t] = sum(after.pains)
-            if tracker is not None:
-                tracker.update(graph_agent.concept_graph, graph_agent.graph_revision, t)  # type: ignore[union-attr]
+            if tracking:
+                revision = graph_agent.graph_revision  # type: ignore[union-attr]
+                if revision != tracked:
+                    tracker.update(graph_agent.concept_graph, revision, t)  # type: ignore[union-attr]
+                    tracked = revision
+                    tracking = tracker.learned_all_at is None
             if on_stage and after.visible.stage != obs.visible.stage:
                 state.obs, state.action, state.t = after, action, t + 1
                 for cb in on_stage:

@@ -19,7 +19,7 @@ from typing import cast
 import networkx as nx
 import numpy as np
 
-from cogarch.agents.ml.explore import Explorer
+from cogarch.agents.ml.explore import NOTHING, Explorer
 from cogarch.agents.ml.learning import Learner
 from cogarch.agents.ml.memory import ConceptMemory
 from cogarch.agents.ml.motivation import NO_WINNER, Motivation
@@ -31,6 +31,8 @@ from cogarch.world import Knowledge, Observation, Visibility
 
 _REASONS = ("planned", "exploring", "curious")
 PLANNED, EXPLORING, CURIOUS = range(3)
+NOT_PLANNED = -2  # no target (NO_WINNER is -1) has a plan kept for the current inputs
+_NONE: tuple[tuple[int, float], ...] = ()
 
 
 @dataclass(frozen=True)
@@ -73,7 +75,15 @@ class MLAgent:
         self._goals: list[int] = []
         self._winner, self._reason = NO_WINNER, CURIOUS
         #: What the plan weighed for the winner (goal, score), kept only when tracing.
-        self._weighed: list[tuple[int, float]] = []
+        self._weighed: Sequence[tuple[int, float]] = _NONE
+        # The inputs of the last decision (see act) and what it decided: the winner, and the
+        # plan for the target planned last (NOT_PLANNED: none since the inputs changed).
+        self._seen_pains: tuple[float, ...] | None = None
+        self._seen_raw: tuple[float, ...] | None = None
+        self._seen_rev = -1
+        self._seen_winner = NO_WINNER
+        self._planned_for = NOT_PLANNED
+        self._goals_planned: list[int] = []
 
     @property
     def concept_graph(self) -> nx.DiGraph:
@@ -86,29 +96,53 @@ class MLAgent:
         return 0 if self._memory is None else self._memory.revision
 
     def act(self, observation: Observation) -> int:
-        if observation.visible is not self._vis:
-            self._on_stage(observation.visible)
-        avail = self._avail = self._view(observation.availability)
+        vis = observation.visible
+        if vis is not self._vis:
+            self._on_stage(vis)
         self._decided_for = observation
         mot, mem = self._motivation, self._require()
-        winner = mot.winner(observation.pains, avail)
+        pains, raw = observation.pains, observation.availability
+        # The winner and the plan read only the pains, f_c, the stage and the graph. The world
+        # shares its tuples between the steps that did not change them and the memory bumps its
+        # revision on every write, so when all four are the very same the last decision holds:
+        # most steps of a large world (capped pains, nothing learned) decide nothing new.
+        if pains is self._seen_pains and raw is self._seen_raw and mem.revision == self._seen_rev:
+            avail, winner = self._avail, self._seen_winner
+        else:
+            avail = self._avail = self._view(raw)
+            winner = self._seen_winner = mot.winner(pains, avail)
+            self._planned_for = NOT_PLANNED
+            if type(pains) is tuple and type(raw) is tuple:  # immutable: identity is content
+                self._seen_pains, self._seen_raw, self._seen_rev = pains, raw, mem.revision
+            else:
+                self._seen_pains = None
         if winner == NO_WINNER:
             action = self._explorer.curious(mem.facts)
             if action is not None:
                 self._winner, self._goals, self._reason = NO_WINNER, [], CURIOUS
                 return action
-            winner = mot.strongest_primitive(observation.pains)
+            winner = mot.strongest_primitive(pains)
         self._winner = winner
-        goals = mem.plan(winner, availability=avail, can_do=self._can_do, scarce=self.params.scarce)
+        if winner == self._planned_for:
+            goals = self._goals_planned
+        else:
+            goals = mem.plan(
+                winner, availability=avail, can_do=self._can_do, scarce=self.params.scarce
+            )
+            self._planned_for, self._goals_planned = winner, goals
         self._goals = goals
-        self._weighed = []
         if goals:
             self._reason = PLANNED
+            self._weighed = _NONE
             if self._emit is not None:  # only a trace needs the alternatives: plan() is hot
                 self._weighed = mem.candidates(winner, availability=avail, can_do=self._can_do)
             return goals[-1]
         self._reason = EXPLORING
-        return self._explorer.explore(winner, lambda a: mem.serves(winner, a))
+        self._weighed = _NONE
+        serving = mem.index.serves[winner]
+        return self._explorer.explore(
+            winner, {g for g, _ in serving} if serving else NOTHING
+        )
 
     def learn(self, before: Observation, action: int, after: Observation) -> None:
         if self._decided_for is not before:  # learning from a step it did not decide
@@ -116,12 +150,17 @@ class MLAgent:
             if before.visible is not self._vis:
                 self._on_stage(before.visible)
             self._avail = self._view(before.availability)
+            self._seen_pains = None  # _avail is not the view of the last decision's f_c
             self._winner, self._goals, self._reason = NO_WINNER, [], CURIOUS
-            self._weighed = []
-        log: list[Learned] | None = [] if self._emit is not None else None
+            self._weighed = _NONE
+        if self._emit is None:
+            # A step that changed nothing, by a goal with no known effect, teaches nothing.
+            if after.relieved or after.changed or action in self._learner.memory.edges:
+                self._learner.update(before, action, after, visible=self._res_visible, log=None)
+            return
+        log: list[Learned] = []
         self._learner.update(before, action, after, visible=self._res_visible, log=log)
-        if self._emit is not None:
-            self._emit(self._event(before, log or []))
+        self._emit(self._event(before, log))
 
     # -- warm start ---------------------------------------------------------------------------
 
@@ -185,6 +224,7 @@ class MLAgent:
 
     def _on_stage(self, vis: Visibility) -> None:
         self._vis = vis
+        self._seen_pains = None  # the view of f_c and what can be done change with the stage
         # The stage's read-only mask itself: the planner reads a few entries a step, and a list
         # of 10^6 bools built per stage cost more than all of them in a 10,000-step run.
         self._can_do = cast(Sequence[bool], vis.mask)  # indexed by action id, as a list is

@@ -12,9 +12,12 @@ differently now that more of the world is visible.
 
 from __future__ import annotations
 
-from collections.abc import Callable, Sequence
+from collections.abc import Container, Sequence
 
 import numpy as np
+
+#: No pair serves the target yet: the usual case while exploring, checked without a set.
+NOTHING: frozenset[int] = frozenset()
 
 
 class Pass:
@@ -56,6 +59,29 @@ class Pass:
         self._top -= 1
         return int(self._segments[-1][self._top])
 
+    def pop_skipping(self, skip: Container[int]) -> int:
+        """Pop pairs until one not in ``skip`` and return it; -1 when the pass runs out.
+
+        The same pops as ``while self: a = self.pop(); if a not in skip: return a``, in one call
+        (the explorer's per-step path): an exhausted pass keeps its last, empty segment, as that
+        loop leaves it.
+        """
+        segs = self._segments
+        top = self._top
+        while True:
+            if top == 0:
+                if len(segs) <= 1:
+                    self._top = 0
+                    return -1
+                segs.pop()
+                top = len(segs[-1])
+                continue
+            top -= 1
+            action = int(segs[-1][top])
+            if action not in skip:
+                self._top = top
+                return action
+
 
 def _ids(actions: Sequence[int] | np.ndarray) -> np.ndarray:
     return np.asarray(actions, dtype=np.int64)
@@ -76,9 +102,12 @@ class Explorer:
         self._facts_at_pass = -1
 
     def _shuffled(self, actions: np.ndarray) -> np.ndarray:
+        # ``permutation(x)`` shuffles a copy of x with the swaps ``permutation(len(x))`` makes
+        # (the draws depend on the length only), so it equals ``x[permutation(len(x))]`` bit for
+        # bit, with the same draws, without a second pass over 8 MB at 10^6 pairs.
         if len(actions) == 0:
             return actions
-        return actions[self._rng.permutation(len(actions))]
+        return self._rng.permutation(actions)
 
     def _pass(self, *parts: np.ndarray) -> Pass:
         queue = Pass()
@@ -89,20 +118,23 @@ class Explorer:
     def on_stage(self, actions: Sequence[int] | np.ndarray) -> None:
         """The visible pairs are now ``actions`` (a superset of before)."""
         acts, old = _ids(actions), self._visible
-        in_old = np.isin(acts, old) if len(old) else np.zeros(len(acts), dtype=bool)
-        new = acts[~in_old]
+        if len(old):
+            in_old = np.isin(acts, old)
+            new, kept = acts[~in_old], acts[in_old]
+        else:  # the first stage: every pair is new (no masks over 10^6 pairs)
+            new, kept = acts, acts[:0]
         self._visible = acts
         self._newest = new
         for queue in self._queues.values():
             queue.extend(self._shuffled(new))  # popped from the end: new pairs first
         if self._boredom > 0:
-            kept = self._shuffled(acts[in_old])
+            kept = self._shuffled(kept)
             self._curious = self._pass(kept, self._shuffled(new))
             self._barren = 0
             self._facts_at_pass = -1
 
-    def explore(self, target: int, serves: Callable[[int], bool]) -> int:
-        """A pair to try for ``target``; ``serves(a)`` says a pair is already known to serve it."""
+    def explore(self, target: int, serves: Container[int] = NOTHING) -> int:
+        """A pair to try for ``target``; ``serves`` holds the pairs already known to serve it."""
         queue = self._queues.get(target)
         if queue is None:
             if len(self._newest) == len(self._visible):  # one stage so far: all are newest
@@ -112,12 +144,11 @@ class Explorer:
             first = self._shuffled(older)
             queue = self._queues[target] = self._pass(first, self._shuffled(self._newest))
         while True:
-            while queue:
-                action = queue.pop()
-                if not serves(action):
-                    return action
+            action = queue.pop_skipping(serves)
+            if action >= 0:
+                return action
             fresh = self._shuffled(
-                _ids([a for a in self._visible.tolist() if not serves(a)])
+                _ids([a for a in self._visible.tolist() if a not in serves])
             )
             if len(fresh) == 0:  # every visible pair already serves it: nothing new to find
                 return int(self._visible[int(self._rng.integers(len(self._visible)))])
