@@ -111,3 +111,70 @@ def test_missing_extra_is_a_usage_error(monkeypatch):
     )
     with pytest.raises(UsageError, match=r"--agent dqn needs torch: pip install 'cogarch\[rl\]'"):
         DQNAgent()
+
+
+def _dqn_run(monkeypatch, rows_from: int, *, levels: int, mode: str, steps: int, **params):
+    """A dqn run with the touched-rows training from ``rows_from`` actions (huge: SB3's)."""
+    from cogarch.agents.deep import rowtrain
+
+    monkeypatch.setattr(rowtrain, "ROWS_FROM", rows_from)
+    actions: list[int] = []
+
+    class Recording(DQNAgent):
+        def act(self, observation):
+            actions.append(super().act(observation))
+            return actions[-1]
+
+    result = run(chain_scenario(levels), Recording(DQNParams(**params)), mode=mode, steps=steps,
+                 seed=3)
+    return result, actions
+
+
+def _bits(t: torch.Tensor) -> torch.Tensor:
+    return t.detach().view(torch.int32)  # -0.0 and 0.0, NaNs: compared as bits
+
+
+@pytest.mark.parametrize(
+    ("levels", "mode", "params"),
+    [(10, "normal", {}), (12, "graded", {}), (10, "normal", {"max_grad_norm": 1e-3})],
+)
+def test_touched_rows_training_is_sb3s_bit_for_bit(monkeypatch, levels, mode, params):
+    """RowTrain (cogarch/agents/deep/rowtrain.py) gives SB3's weights, Adam moments and run,
+    bit for bit; max_grad_norm=1e-3 clips every step, so its dense fallback is checked too."""
+    fast, fast_actions = _dqn_run(monkeypatch, 0, levels=levels, mode=mode, steps=360, **params)
+    ref, ref_actions = _dqn_run(monkeypatch, 10**9, levels=levels, mode=mode, steps=360, **params)
+    last = fast.agent.model.q_net.q_net[-1]
+    # The row path ran (SB3's train leaves the dense gradient of the last layer behind).
+    assert last.weight.grad is None
+    assert ref.agent.model.q_net.q_net[-1].weight.grad is not None
+    assert fast.agent.model._n_updates == ref.agent.model._n_updates > 50
+    assert fast_actions == ref_actions
+    np.testing.assert_array_equal(fast.pain, ref.pain)
+    fm, rm = fast.agent.model, ref.agent.model
+    for a, b in zip(
+        [*fm.q_net.parameters(), *fm.q_net_target.parameters()],
+        [*rm.q_net.parameters(), *rm.q_net_target.parameters()],
+        strict=True,
+    ):
+        assert torch.equal(_bits(a), _bits(b))
+    for a, b in zip(fm.q_net.parameters(), rm.q_net.parameters(), strict=True):
+        sa, sb = fm.policy.optimizer.state[a], rm.policy.optimizer.state[b]
+        assert float(sa["step"]) == float(sb["step"])
+        assert torch.equal(_bits(sa["exp_avg"]), _bits(sb["exp_avg"]))
+        assert torch.equal(_bits(sa["exp_avg_sq"]), _bits(sb["exp_avg_sq"]))
+
+
+def test_wide_worlds_train_on_touched_rows_small_ones_with_sb3():
+    from cogarch.agents.deep import rowtrain
+
+    for levels, wide in ((18, False), (65, True)):  # 324 and 4,225 actions
+        agent = DQNAgent()
+        sc = chain_scenario(levels)
+        from dataclasses import replace
+
+        from cogarch.world import World
+
+        world = World(sc, mode="normal")
+        agent.reset(knowledge=replace(world.knowledge(), steps=10),
+                    rng=np.random.default_rng(0))
+        assert isinstance(getattr(agent._train, "__self__", None), rowtrain.RowTrain) is wide

@@ -23,6 +23,7 @@ import numpy as np
 from pydantic import Field
 
 from cogarch.agents.base import AgentParams
+from cogarch.agents.deep import rowtrain
 from cogarch.agents.deep.torchutil import NetArch, SB3Agent, require_rl, seeded
 from cogarch.agents.tabular import StageActions
 from cogarch.events import EventSink, Reason, StepEvent
@@ -93,6 +94,10 @@ class DQNAgent(SB3Agent):
         )
         model.exploration_rate = p.exploration_initial_eps
         self.model = model
+        # SB3's train, computed on the output rows it touches (the same numbers, bit for bit)
+        # where the output layer is wide; SB3's own below that.
+        wide = self._k.n_actions >= rowtrain.ROWS_FROM and rowtrain.applies(model)
+        self._train = rowtrain.RowTrain(model).train if wide else model.train
         self._x: np.ndarray | None = None
         self._valid = StageActions()  # the visible ids as an array, once per stage
         self._reason: Reason = "explore"
@@ -108,12 +113,17 @@ class DQNAgent(SB3Agent):
         with self._torch.no_grad():
             return self.model.q_net(self._torch.as_tensor(x[None]))[0].numpy()
 
+    def _visible_q(self, x: np.ndarray, actions: np.ndarray) -> np.ndarray:
+        """Q of the visible actions (sorted ids); every action when the stage shows them all."""
+        q = self._q(x)
+        return q if len(actions) == len(q) else q[actions]
+
     def act(self, observation: Observation) -> int:
         x = self._x = self.layout.encode(observation)
         actions = self._valid(observation.visible)[0]
         q = None
         if self._emit is not None:
-            q = self._q(x)[actions]
+            q = self._visible_q(x, actions)
             top = np.argsort(-q, kind="stable")[: self.params.top_q]
             self._shown = tuple((self._k.label(int(actions[i])), float(q[i])) for i in top)
         # One draw decides explore/exploit, as the shared masked epsilon-greedy does.
@@ -121,7 +131,7 @@ class DQNAgent(SB3Agent):
             self._reason = "explore"
             return int(actions[int(self._rng.integers(len(actions)))])
         if q is None:
-            q = self._q(x)[actions]
+            q = self._visible_q(x, actions)
         self._reason = "exploit"
         ties = np.flatnonzero(q == q.max())
         i = ties[0] if len(ties) == 1 else ties[int(self._rng.integers(len(ties)))]
@@ -142,7 +152,7 @@ class DQNAgent(SB3Agent):
         m._on_step()
         if m.num_timesteps > p.learning_starts and m.num_timesteps % p.train_freq == 0:
             with seeded(self._rng):
-                m.train(gradient_steps=p.gradient_steps, batch_size=p.batch_size)
+                self._train(gradient_steps=p.gradient_steps, batch_size=p.batch_size)
         self._x = None
         if self._emit is not None:
             extra: dict[str, Any] = {"epsilon": epsilon, "reward": r, "updates": m._n_updates}
