@@ -84,6 +84,12 @@ class MLAgent:
         self._seen_winner = NO_WINNER
         self._planned_for = NOT_PLANNED
         self._goals_planned: list[int] = []
+        #: The availability tuple _avail is the view of (None: recompute it).
+        self._view_of: tuple[float, ...] | None = None
+        #: The strongest abstract pain of _strongest_for at graph revision _strongest_rev.
+        self._strongest: tuple[float, int] = (-1.0, -1)
+        self._strongest_for: object = None
+        self._strongest_rev = -1
 
     @property
     def concept_graph(self) -> nx.DiGraph:
@@ -109,8 +115,15 @@ class MLAgent:
         if pains is self._seen_pains and raw is self._seen_raw and mem.revision == self._seen_rev:
             avail, winner = self._avail, self._seen_winner
         else:
-            avail = self._avail = self._view(raw)
-            winner = self._seen_winner = mot.winner(pains, avail)
+            if raw is not self._view_of:  # f_c changed (or the stage did): a new view
+                self._avail = self._view(raw)
+                self._view_of = raw if type(raw) is tuple else None
+            avail = self._avail
+            # The strongest abstract pain reads only f_c and the graph: kept while neither moves.
+            if avail is not self._strongest_for or mem.revision != self._strongest_rev:
+                self._strongest = mot.strongest_abstract(avail)
+                self._strongest_for, self._strongest_rev = avail, mem.revision
+            winner = self._seen_winner = mot.winner(pains, avail, self._strongest)
             self._planned_for = NOT_PLANNED
             if type(pains) is tuple and type(raw) is tuple:  # immutable: identity is content
                 self._seen_pains, self._seen_raw, self._seen_rev = pains, raw, mem.revision
@@ -150,7 +163,7 @@ class MLAgent:
             if before.visible is not self._vis:
                 self._on_stage(before.visible)
             self._avail = self._view(before.availability)
-            self._seen_pains = None  # _avail is not the view of the last decision's f_c
+            self._seen_pains = self._view_of = None  # _avail is not the last decision's view
             self._winner, self._goals, self._reason = NO_WINNER, [], CURIOUS
             self._weighed = _NONE
         if self._emit is None:
@@ -224,13 +237,15 @@ class MLAgent:
 
     def _on_stage(self, vis: Visibility) -> None:
         self._vis = vis
-        self._seen_pains = None  # the view of f_c and what can be done change with the stage
+        # The view of f_c and what can be done change with the stage.
+        self._seen_pains = self._view_of = None
         # The stage's read-only mask itself: the planner reads a few entries a step, and a list
         # of 10^6 bools built per stage cost more than all of them in a 10,000-step run.
         self._can_do = cast(Sequence[bool], vis.mask)  # indexed by action id, as a list is
         self._res_visible = [i in vis.resources for i in range(len(self._k.resources))]
         self._all_visible = all(self._res_visible)
-        self._explorer.on_stage(np.flatnonzero(vis.mask))  # = vis.actions, as an array
+        n = len(vis.mask)  # = vis.actions, as an array (every pair: no pass over the mask)
+        self._explorer.on_stage(np.arange(n) if len(vis.actions) == n else np.flatnonzero(vis.mask))
 
     def _view(self, availability: tuple[float, ...]) -> tuple[float, ...] | list[float]:
         """f_c as the agent plans with it: a resource not visible yet counts as plentiful."""

@@ -56,20 +56,36 @@ class Motivation:
         """P_c from the agent's view of f_c (1.0 where not visible)."""
         return self.bias(resource) * (1.0 - availability[resource])
 
-    def winner(self, pains: Sequence[float], availability: Sequence[float]) -> int:
-        """The strongest pain at or above its threshold, or NO_WINNER (ties: the earlier)."""
+    def strongest_abstract(self, availability: Sequence[float]) -> tuple[float, int]:
+        """(P_c, c) of the strongest abstract pain, ties to the earlier-created; (-1.0, -1) with
+        none. It reads only f_c and the biases, so a caller may keep it while neither changes."""
+        abstract = self._memory.abstract_order
+        if not abstract:
+            return -1.0, -1
+        nodes: list[Any] = self._memory.abstract_nodes  # each one in ``abstract`` exists
+        values = [nodes[c]["bias"] * (1.0 - availability[c]) for c in abstract]
+        value = max(values)
+        return value, abstract[values.index(value)]
+
+    def winner(
+        self,
+        pains: Sequence[float],
+        availability: Sequence[float],
+        strongest: tuple[float, int] | None = None,
+    ) -> int:
+        """The strongest pain at or above its threshold, or NO_WINNER (ties: the earlier).
+
+        ``strongest`` is :meth:`strongest_abstract` of ``availability`` if the caller has it.
+        """
         best, best_value = NO_WINNER, -1.0
         for i, value in enumerate(pains):
             if value >= self.thresholds[i] and value > best_value:
                 best, best_value = i, value
-        abstract = self._memory.abstract_order
-        if abstract:
-            # Only the strongest abstract pain can win; ties go to the earlier-created one.
-            nodes: list[Any] = self._memory.abstract_nodes  # each one in ``abstract`` exists
-            values = [nodes[c]["bias"] * (1.0 - availability[c]) for c in abstract]
-            value = max(values)
-            if value > best_value and value > 0.0 and value >= self.params.abstract_threshold:
-                best = self.n_pains + abstract[values.index(value)]
+        # Only the strongest abstract pain can win; ties go to the earlier-created one.
+        value, c = self.strongest_abstract(availability) if strongest is None else strongest
+        threshold = self.params.abstract_threshold
+        if c >= 0 and value > best_value and value > 0.0 and value >= threshold:
+            best = self.n_pains + c
         return best
 
     def strongest_primitive(self, pains: Sequence[float]) -> int:
