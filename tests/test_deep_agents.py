@@ -178,3 +178,49 @@ def test_wide_worlds_train_on_touched_rows_small_ones_with_sb3():
         agent.reset(knowledge=replace(world.knowledge(), steps=10),
                     rng=np.random.default_rng(0))
         assert isinstance(getattr(agent._train, "__self__", None), rowtrain.RowTrain) is wide
+
+
+def test_factored_head_is_off_by_default_and_named():
+    assert DQNParams().head == "pairs"
+    with pytest.raises(ValueError):
+        DQNParams(head="other")
+
+
+def test_factored_head_has_sensors_plus_motors_outputs_and_spreads_them_to_pairs():
+    """head=factored: Q(s, sensor@motor) = u_sensor + v_motor, at action id s * motors + m."""
+    result = run(chain_scenario(10), DQNAgent(DQNParams(head="factored")), steps=300, seed=1)
+    qnet = result.agent.model.q_net
+    last, spread = qnet.q_net[-2], qnet.q_net[-1]
+    assert last.out_features == 10 + 10  # 10 sensors, 10 motors: 20 outputs for 100 pairs
+    assert result.agent.model._n_updates > 0
+    x = torch.rand(2, 20)
+    q = spread(x)
+    assert q.shape == (2, 100)
+    assert torch.equal(q[1, 3 * 10 + 7], x[1, 3] + x[1, 10 + 7])
+    again = run(chain_scenario(10), DQNAgent(DQNParams(head="factored")), steps=300, seed=1)
+    np.testing.assert_array_equal(again.pain, result.pain)
+    pairs = run(chain_scenario(10), DQNAgent(DQNParams()), steps=300, seed=1)
+    assert pairs.agent.model.q_net.q_net[-1].out_features == 100
+
+
+def test_factored_training_is_sb3s_train_on_that_network_bit_for_bit(monkeypatch):
+    """FactoredTrain never spreads the batch to every pair; SB3's train on the same network does:
+    the same weights, moments and actions, bit for bit."""
+    from cogarch.agents.deep import factored
+
+    runs = []
+    for own in (True, False):
+        if not own:  # SB3's own train on the factored network
+            monkeypatch.setattr(factored, "FactoredTrain",
+                                lambda model: type("T", (), {"train": model.train})())
+        runs.append(_dqn_run(monkeypatch, 10**9, levels=12, mode="normal", steps=360,
+                             head="factored"))
+    (fast, fast_actions), (ref, ref_actions) = runs
+    assert fast.agent._train.__self__.__class__.__name__ == "FactoredTrain"
+    assert fast.agent.model._n_updates == ref.agent.model._n_updates > 50
+    assert fast_actions == ref_actions
+    fm, rm = fast.agent.model, ref.agent.model
+    for a, b in zip(fm.q_net.parameters(), rm.q_net.parameters(), strict=True):
+        assert torch.equal(_bits(a), _bits(b))
+        sa, sb = fm.policy.optimizer.state[a], rm.policy.optimizer.state[b]
+        assert torch.equal(_bits(sa["exp_avg_sq"]), _bits(sb["exp_avg_sq"]))

@@ -17,13 +17,13 @@ it (max over every action). Randomness comes only from the agent's generator (se
 
 from __future__ import annotations
 
-from typing import Any
+from typing import Any, Literal
 
 import numpy as np
 from pydantic import Field
 
 from cogarch.agents.base import AgentParams
-from cogarch.agents.deep import rowtrain
+from cogarch.agents.deep import factored, rowtrain
 from cogarch.agents.deep.torchutil import NetArch, SB3Agent, require_rl, seeded
 from cogarch.agents.tabular import StageActions
 from cogarch.events import EventSink, Reason, StepEvent
@@ -56,6 +56,14 @@ class DQNParams(AgentParams):
     exploration_final_eps: float = Field(default=0.05, ge=0.0, le=1.0, description="Last epsilon.")
     max_grad_norm: float = Field(default=10.0, gt=0.0, description="Gradient clipping norm.")
     net_arch: NetArch = Field(default=(64, 64), description="Hidden layer sizes of the Q network.")
+    head: Literal["pairs", "factored"] = Field(
+        default="pairs",
+        description=(
+            "Output layer: 'pairs', one Q value per (sensor, motor) pair (SB3's network); "
+            "'factored', Q(s, sensor@motor) = u_sensor(s) + v_motor(s), sensors + motors "
+            "outputs instead of sensors x motors (a different learner, for very wide worlds)."
+        ),
+    )
     reward: RewardMode = Field(default="level", description=REWARD_HELP)
     top_q: int = Field(default=5, ge=1, le=50, description="Candidates listed in trace events.")
 
@@ -74,9 +82,14 @@ class DQNAgent(SB3Agent):
 
         self._setup(knowledge, rng, emit)
         p = self.params
+        head: dict[str, Any] = {}
+        if p.head == "factored":
+            head = {"policy": factored.factored_policy(),
+                    "policy_kwargs": {"n_motors": len(knowledge.motors)}}
         model = self._model(
             DQN,
             net_arch=p.net_arch,
+            **head,
             learning_rate=p.learning_rate,
             # A buffer longer than the run never wraps, so this changes nothing but memory.
             buffer_size=min(p.buffer_size, self.total_steps),
@@ -97,7 +110,10 @@ class DQNAgent(SB3Agent):
         # SB3's train, computed on the output rows it touches (the same numbers, bit for bit)
         # where the output layer is wide; SB3's own below that.
         wide = self._k.n_actions >= rowtrain.ROWS_FROM and rowtrain.applies(model)
-        self._train = rowtrain.RowTrain(model).train if wide else model.train
+        if p.head == "factored":
+            self._train = factored.FactoredTrain(model).train
+        else:
+            self._train = rowtrain.RowTrain(model).train if wide else model.train
         self._x: np.ndarray | None = None
         self._valid = StageActions()  # the visible ids as an array, once per stage
         self._reason: Reason = "explore"

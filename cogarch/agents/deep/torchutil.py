@@ -84,6 +84,8 @@ def envless_model(
     total_steps: int,
     rng: np.random.Generator,
     net_arch: tuple[int, ...],
+    policy: Any = "MlpPolicy",
+    policy_kwargs: dict[str, Any] | None = None,
     **kwargs: Any,
 ) -> Any:
     """An SB3 model with no environment: spaces from ``layout``, seeded networks, no logging.
@@ -99,10 +101,10 @@ def envless_model(
     low, high = layout.bounds()
     with seeded(rng):
         model = model_cls(
-            "MlpPolicy",
+            policy,
             env=None,  # spaces set below, as SB3's load does
             **kwargs,
-            policy_kwargs={"net_arch": list(net_arch)},
+            policy_kwargs={"net_arch": list(net_arch), **(policy_kwargs or {})},
             device="cpu",
             _init_setup_model=False,
         )
