@@ -17,12 +17,13 @@ it (max over every action). Randomness comes only from the agent's generator (se
 
 from __future__ import annotations
 
-from typing import Any
+from typing import Any, Literal
 
 import numpy as np
 from pydantic import Field
 
 from cogarch.agents.base import AgentParams
+from cogarch.agents.deep import factored, rowtrain
 from cogarch.agents.deep.torchutil import NetArch, SB3Agent, require_rl, seeded
 from cogarch.agents.tabular import StageActions
 from cogarch.events import EventSink, Reason, StepEvent
@@ -55,6 +56,14 @@ class DQNParams(AgentParams):
     exploration_final_eps: float = Field(default=0.05, ge=0.0, le=1.0, description="Last epsilon.")
     max_grad_norm: float = Field(default=10.0, gt=0.0, description="Gradient clipping norm.")
     net_arch: NetArch = Field(default=(64, 64), description="Hidden layer sizes of the Q network.")
+    head: Literal["pairs", "factored"] = Field(
+        default="pairs",
+        description=(
+            "Output layer: 'pairs', one Q value per (sensor, motor) pair (SB3's network); "
+            "'factored', Q(s, sensor@motor) = u_sensor(s) + v_motor(s), sensors + motors "
+            "outputs instead of sensors x motors (a different learner, for very wide worlds)."
+        ),
+    )
     reward: RewardMode = Field(default="level", description=REWARD_HELP)
     top_q: int = Field(default=5, ge=1, le=50, description="Candidates listed in trace events.")
 
@@ -73,9 +82,14 @@ class DQNAgent(SB3Agent):
 
         self._setup(knowledge, rng, emit)
         p = self.params
+        head: dict[str, Any] = {}
+        if p.head == "factored":
+            head = {"policy": factored.factored_policy(),
+                    "policy_kwargs": {"n_motors": len(knowledge.motors)}}
         model = self._model(
             DQN,
             net_arch=p.net_arch,
+            **head,
             learning_rate=p.learning_rate,
             # A buffer longer than the run never wraps, so this changes nothing but memory.
             buffer_size=min(p.buffer_size, self.total_steps),
@@ -93,6 +107,13 @@ class DQNAgent(SB3Agent):
         )
         model.exploration_rate = p.exploration_initial_eps
         self.model = model
+        # SB3's train, computed on the output rows it touches (the same numbers, bit for bit)
+        # where the output layer is wide; SB3's own below that.
+        wide = self._k.n_actions >= rowtrain.ROWS_FROM and rowtrain.applies(model)
+        if p.head == "factored":
+            self._train = factored.FactoredTrain(model).train
+        else:
+            self._train = rowtrain.RowTrain(model).train if wide else model.train
         self._x: np.ndarray | None = None
         self._valid = StageActions()  # the visible ids as an array, once per stage
         self._reason: Reason = "explore"
@@ -108,12 +129,17 @@ class DQNAgent(SB3Agent):
         with self._torch.no_grad():
             return self.model.q_net(self._torch.as_tensor(x[None]))[0].numpy()
 
+    def _visible_q(self, x: np.ndarray, actions: np.ndarray) -> np.ndarray:
+        """Q of the visible actions (sorted ids); every action when the stage shows them all."""
+        q = self._q(x)
+        return q if len(actions) == len(q) else q[actions]
+
     def act(self, observation: Observation) -> int:
         x = self._x = self.layout.encode(observation)
         actions = self._valid(observation.visible)[0]
         q = None
         if self._emit is not None:
-            q = self._q(x)[actions]
+            q = self._visible_q(x, actions)
             top = np.argsort(-q, kind="stable")[: self.params.top_q]
             self._shown = tuple((self._k.label(int(actions[i])), float(q[i])) for i in top)
         # One draw decides explore/exploit, as the shared masked epsilon-greedy does.
@@ -121,7 +147,7 @@ class DQNAgent(SB3Agent):
             self._reason = "explore"
             return int(actions[int(self._rng.integers(len(actions)))])
         if q is None:
-            q = self._q(x)[actions]
+            q = self._visible_q(x, actions)
         self._reason = "exploit"
         ties = np.flatnonzero(q == q.max())
         i = ties[0] if len(ties) == 1 else ties[int(self._rng.integers(len(ties)))]
@@ -142,7 +168,7 @@ class DQNAgent(SB3Agent):
         m._on_step()
         if m.num_timesteps > p.learning_starts and m.num_timesteps % p.train_freq == 0:
             with seeded(self._rng):
-                m.train(gradient_steps=p.gradient_steps, batch_size=p.batch_size)
+                self._train(gradient_steps=p.gradient_steps, batch_size=p.batch_size)
         self._x = None
         if self._emit is not None:
             extra: dict[str, Any] = {"epsilon": epsilon, "reward": r, "updates": m._n_updates}
