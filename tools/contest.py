@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import argparse
 import os
+import shlex
 import sys
 import time
 from pathlib import Path
@@ -94,7 +95,7 @@ def main() -> None:
             next(argv, None)
         elif not a.startswith(("--work=", "--docs=")):
             shown.append(a)
-    command = " ".join(["python tools/contest.py", *shown])
+    command = " ".join(["python tools/contest.py", *map(shlex.quote, shown)])
     tuned = ", ".join(
         f"{a} ({Path(f).parent.name}/{Path(f).name})"
         for a, f in (p.split("=", 1) for p in args.params)
