@@ -237,6 +237,8 @@ class Verdict:
     tuned_rl: str
     tuned_tail: float
     tuned_ratios: tuple[float, float]  # best tuned RL over tuned ML paper, ML extended
+    #: Per seed: the best tuned RL agent's tail pain over tuned ML paper's.
+    paired: tuple[float, ...] = ()
 
 
 def verdicts(contest: Contest, records: Sequence[Record], *, ml_agents: Sequence[str],
@@ -262,6 +264,7 @@ def verdicts(contest: Contest, records: Sequence[Record], *, ml_agents: Sequence
         out.append(Verdict(
             n, label(d_name), (_ratio(d_rs, ml_default[0]), _ratio(d_rs, ml_default[1])),
             t_name, _mean_tail(t_rs), (_ratio(t_rs, ml_tuned[0]), _ratio(t_rs, ml_tuned[1])),
+            tuple(aggregate.tail_ratios(t_rs, ml_tuned[0])),
         ))
     return out
 
@@ -300,16 +303,29 @@ def contest_sentences(vs: Sequence[Verdict], budget: TuneBudget) -> list[str]:
         f"their defaults) at {sizes} levels, the best RL agent by mean tail pain is: {per}."
     ]
     behind = [v.levels for v in vs if not v.tuned_ratios[0] > 1.0]
+    split = [v for v in vs if v.tuned_ratios[0] > 1.0 and any(r <= 1.0 for r in v.paired)]
     if behind:
         out.append(
             "Against tuned ML paper the paper's claim does not survive tuning at "
             f"{', '.join(map(str, behind))} levels: the best tuned RL agent's tail pain is at "
-            "or below ML's there."
+            "or below ML's there (geometric mean over the paired seeds)."
+        )
+    elif split:
+        out.append(
+            "Tuned ML paper's tail pain is below the best tuned RL agent's at every tuned size "
+            "by the geometric mean over seeds, but not on every seed: "
+            + "; ".join(
+                f"at {v.levels} levels the best tuned RL agent is at or below it on "
+                f"{sum(r <= 1.0 for r in v.paired)} of {len(v.paired)} seeds (paired ratios "
+                f"{min(v.paired):.3g}-{max(v.paired):.3g})"
+                for v in split
+            )
+            + ", so there the seeds do not settle the first half of the paper's claim."
         )
     else:
         out.append(
             "Tuned ML paper's tail pain stays below the best tuned RL agent's at every tuned "
-            "size, so the first half of the paper's claim survives the tuning."
+            "size and on every seed, so the first half of the paper's claim survives the tuning."
         )
     if len(vs) > 1:
         lo, hi = vs[0], vs[-1]
