@@ -150,6 +150,7 @@ def run_contest(
             studies[futures[fut]] = study
             if on_study is not None:
                 on_study(study)
+    studies = {key: studies[key] for key in jobs}  # plan order, not the order they ended in
     eval_seeds = derive_seeds(base_seed, seeds)
     labelled: list[tuple[tuple[str, int], RunSpec]] = []
     for a, n in jobs:
