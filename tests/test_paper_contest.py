@@ -84,9 +84,34 @@ def test_tune_levels_must_be_reproduced_sizes(tmp_path: Path, capsys) -> None:
 
 
 def test_the_default_setup_tunes_both_ml_presets_the_rl_agents_and_the_oracle() -> None:
-    setup = rp.Setup(rl_agents=("falcon", "falcon@cogarch-0.1", "q", "dyna"))
-    assert setup.tuned == ("ml@paper", "ml@extended", "falcon", "q", "dyna", "oracle")
+    setup = rp.Setup(rl_agents=("falcon", "falcon@cogarch-0.1", "q", "dyna", "dqn", "ppo"))
+    assert setup.tuned == ("ml@paper", "ml@extended", "falcon", "q", "dyna", "dqn", "ppo",
+                           "oracle")
     assert rp.Setup(levels=(2, 3)).tuned == ()
+
+
+def test_the_deep_learners_get_their_own_stated_budget() -> None:
+    from cogarch.paper.tuned import TuneBudget, deep_budget
+
+    budget = TuneBudget()
+    agents = ("ml@paper", "q", "dqn", "ppo")
+    jobs = budget.jobs(agents, (6, 10, 14, 18))
+    assert [(a, n) for a, n in jobs if a in ("dqn", "ppo")] == [
+        ("dqn", 6), ("ppo", 6), ("dqn", 10), ("ppo", 10)]
+    assert [n for a, n in jobs if a == "q"] == [6, 10, 14, 18]
+    assert budget.of("dqn") == ((6, 10), 4, 1) and budget.of("q") == ((6, 10, 14, 18), 12, 3)
+    assert deep_budget(budget) == (
+        "4 trials x 1 tuning seed at 6, 10 levels and their defaults elsewhere")
+    assert budget.jobs(("dqn",), (14, 18)) == []
+    assert rp.Setup(tune=TuneBudget(deep_levels=(6,), deep_trials=2)).command(2).endswith(
+        "--deep-tune-levels 6 --deep-tune-trials 2")
+
+
+def test_deep_tune_levels_must_be_reproduced_sizes(tmp_path: Path, capsys) -> None:
+    code, _, err = cli(["reproduce", "--levels", "6", "--tune-levels", "6",
+                        "--deep-tune-levels", "10", "--work", str(tmp_path / "w"),
+                        "--docs", str(tmp_path / "d")], capsys)
+    assert code == 2 and "--deep-tune-levels 10: 10 not among the sizes reproduced" in err
 
 
 def test_the_contest_sentences_say_when_the_seeds_do_not_settle_it() -> None:

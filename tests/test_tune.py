@@ -39,7 +39,7 @@ from cogarch.tuning.study import (  # noqa: E402  (after the skip: it needs optu
 )
 
 ROOT = Path(__file__).resolve().parent.parent
-TUNED = ("q", "dyna", "falcon", "ml", "oracle")
+TUNED = ("q", "dyna", "falcon", "ml", "oracle", "dqn", "ppo")
 
 
 @pytest.mark.parametrize("name", TUNED)

@@ -113,6 +113,16 @@ EXPLORE = FloatRange(
     "0.05 is greedy almost from the start; at 0.9 epsilon is still falling through most of "
     "the scored tail (the last 25 %), so longer is no use.",
 )
+DEEP_LEARNING_RATE = FloatRange(
+    "learning_rate", 1e-5, 1e-2, log=True,
+    why="Adam's step for the deep learners: SB3's defaults (1e-4 DQN, 3e-4 PPO) with about two "
+    "orders of magnitude either side; above 1e-2 a 64-wide network diverges on these rewards.",
+)
+GAMMA = FloatRange(
+    "gamma", 0.9, 0.999,
+    why="The deep learners' discount (SB3's name): a chain's pain returns within tens of steps, "
+    "so below 0.9 the deeper goals hardly count; 0.99 is SB3's default.",
+)
 INITIAL_Q = Choice(
     "initial_q", (None, 0.0),
     why="None: optimistic (1 / (1 - discount), the largest return), so every visible pair is "

@@ -64,25 +64,37 @@ def remove_study_files(folder: Path) -> None:
 
 
 def _budget(
-    levels: str | None, trials: int, seeds: int, chosen: tuple[int, ...]
+    levels: str | None, trials: int, seeds: int, chosen: tuple[int, ...], *,
+    deep: tuple[str | None, int, int],
 ) -> TuneBudget:
     """The contest's budget from the flags (its sizes must be reproduced sizes)."""
-    from cogarch.paper.tuned import TUNE_LEVELS, TuneBudget
+    from cogarch.paper.tuned import DEEP_LEVELS, TUNE_LEVELS, TuneBudget
     from cogarch.scenario.model import MAX_LEVELS
     from cogarch.tuning.study import MAX_TUNING_SEEDS
     from cogarch.cli.tune_cmd import MAX_TRIALS
 
-    sizes = _sizes(levels, "--tune-levels", TUNE_LEVELS, top=MAX_LEVELS)
-    if levels is not None and (outside := [n for n in sizes if n not in chosen]):
-        raise UsageError(
-            f"--tune-levels {levels}: {', '.join(map(str, outside))} not among the sizes "
-            f"reproduced (--levels {','.join(map(str, chosen))})"
-        )
-    if not 1 <= trials <= MAX_TRIALS:
-        raise UsageError(f"--tune-trials {trials}: expected 1 to {MAX_TRIALS:,}")
-    if not 1 <= seeds <= MAX_TUNING_SEEDS:
-        raise UsageError(f"--tune-seeds {seeds}: expected 1 to {MAX_TUNING_SEEDS}")
-    return TuneBudget(levels=sizes, trials=trials, seeds=seeds)
+    def sizes_of(value: str | None, flag: str, default: tuple[int, ...]) -> tuple[int, ...]:
+        got = _sizes(value, flag, default, top=MAX_LEVELS)
+        if value is not None and (outside := [n for n in got if n not in chosen]):
+            raise UsageError(
+                f"{flag} {value}: {', '.join(map(str, outside))} not among the sizes "
+                f"reproduced (--levels {','.join(map(str, chosen))})"
+            )
+        return got
+
+    def counts(flag: str, trials: int, flag2: str, seeds: int) -> None:
+        if not 1 <= trials <= MAX_TRIALS:
+            raise UsageError(f"{flag} {trials}: expected 1 to {MAX_TRIALS:,}")
+        if not 1 <= seeds <= MAX_TUNING_SEEDS:
+            raise UsageError(f"{flag2} {seeds}: expected 1 to {MAX_TUNING_SEEDS}")
+
+    sizes = sizes_of(levels, "--tune-levels", TUNE_LEVELS)
+    counts("--tune-trials", trials, "--tune-seeds", seeds)
+    deep_levels, deep_trials, deep_seeds = deep
+    deep_sizes = sizes_of(deep_levels, "--deep-tune-levels", DEEP_LEVELS)
+    counts("--deep-tune-trials", deep_trials, "--deep-tune-seeds", deep_seeds)
+    return TuneBudget(levels=sizes, trials=trials, seeds=seeds, deep_levels=deep_sizes,
+                      deep_trials=deep_trials, deep_seeds=deep_seeds)
 
 
 def _sizes(
@@ -168,13 +180,21 @@ def reproduce(
         None,
         "--tune-levels",
         help="Sizes at which every learner (both ML presets, TD-FALCON, Q, Dyna-Q, the oracle) "
-        "is tuned with one budget, then run on the evaluation seeds (default 6,10,14; 'none' "
+        "is tuned with one budget, then run on the evaluation seeds (default 6,10,14,18; 'none' "
         "to skip the contest; each must be one of --levels).",
     ),
     tune_trials: int = typer.Option(12, "--tune-trials", metavar="N",
                                     help="Trials of every study (the same for every learner)."),
     tune_seeds: int = typer.Option(3, "--tune-seeds", metavar="K",
                                    help="Tuning seeds per trial (1001, 1002, ...)."),
+    deep_tune_levels: str | None = typer.Option(
+        None, "--deep-tune-levels",
+        help="Sizes at which DQN and PPO get their smaller budget (default 6,10; 'none': "
+        "their defaults everywhere)."),
+    deep_tune_trials: int = typer.Option(4, "--deep-tune-trials", metavar="N",
+                                         help="Trials of a DQN or PPO study."),
+    deep_tune_seeds: int = typer.Option(1, "--deep-tune-seeds", metavar="K",
+                                        help="Tuning seeds per DQN or PPO trial."),
     work: Path = typer.Option(Path("runs/reproduce"), "--work", help="Sweep folder (resumable)."),
     docs: Path = typer.Option(Path("docs"), "--docs", help="Where results.md and figures/ go."),
     workers: int = workers_option(2, help="Parallel runs."),
@@ -236,7 +256,8 @@ def reproduce(
         distractor_levels=_sizes(
             distractor_levels, "--distractor-levels", rp.DISTRACTOR_LEVELS, top=MAX_LEVELS
         ),
-        tune=_budget(tune_levels, tune_trials, tune_seeds, chosen),
+        tune=_budget(tune_levels, tune_trials, tune_seeds, chosen,
+                     deep=(deep_tune_levels, deep_tune_trials, deep_tune_seeds)),
     )
     _check_installed(list(dict.fromkeys(names)), rules)
     new_figure(width=1, height=1)  # matplotlib is needed: fail before the runs, not after

@@ -91,7 +91,7 @@ def contest_section(rep: Reproduction) -> tuple[str, list[str]]:
     """The contest's section (its tables) and its sentences for the conclusions; empty when
     the reproduction tuned nothing."""
     from cogarch.paper.tuned import CONTEST_HEADER, VERDICT_HEADER, contest_rows
-    from cogarch.paper.tuned import contest_sentences, verdict_rows, verdicts
+    from cogarch.paper.tuned import contest_sentences, deep_budget, verdict_rows, verdicts
 
     c = rep.contest
     if c is None or not c.studies:
@@ -114,9 +114,10 @@ def contest_section(rep: Reproduction) -> tuple[str, list[str]]:
         "(docs/tuning.md). The best trial's parameters then ran on the evaluation seeds of the "
         "tables above, graded worlds, so *tuned / defaults* pairs the two seed by seed "
         "(geometric mean); what the contest concludes is in the conclusions above. The deep "
-        "agents (DQN, PPO) are not tuned (a trial costs them "
-        "minutes) and count at their defaults below; where a size is not tuned, every agent "
-        f"runs at its defaults. The studies cost {cpu:.0f} CPU minutes in all "
+        f"agents (DQN, PPO), whose trials cost minutes, get a smaller budget: "
+        f"{deep_budget(c.budget)} (the *trials x seeds* column says each row's budget); "
+        "where a size is not tuned, every agent runs at its defaults. The studies cost "
+        f"{cpu:.0f} CPU minutes in all "
         "(their trials' run time, whichever invocation ran them); each lives in "
         "`tune/AGENT-paper-N/study.db` under the work folder.\n\n"
         + table(CONTEST_HEADER, contest_rows(c, rep.records, contest_label))

@@ -96,9 +96,8 @@ class Setup:
     @property
     def tuned(self) -> tuple[str, ...]:
         """The learners the contest tunes (none when no size is tuned)."""
-        if not any(n in self.levels for n in self.tune.levels):
-            return ()
-        return tuned_agents(ML_AGENTS, self.rl_agents)
+        agents = tuned_agents(ML_AGENTS, self.rl_agents)
+        return agents if self.tune.jobs(agents, self.levels) else ()
 
     @property
     def baseline(self) -> str:
@@ -143,6 +142,13 @@ class Setup:
             flags.append(f"--tune-trials {self.tune.trials}")
         if self.tune.seeds != default_budget.seeds:
             flags.append(f"--tune-seeds {self.tune.seeds}")
+        if self.tune.deep_levels != default_budget.deep_levels:
+            flags.append("--deep-tune-levels "
+                         + (",".join(map(str, self.tune.deep_levels)) or "none"))
+        if self.tune.deep_trials != default_budget.deep_trials:
+            flags.append(f"--deep-tune-trials {self.tune.deep_trials}")
+        if self.tune.deep_seeds != default_budget.deep_seeds:
+            flags.append(f"--deep-tune-seeds {self.tune.deep_seeds}")
         return f"{COMMAND} " + " ".join(flags)
 
     def specs(self) -> list[SweepSpec]:

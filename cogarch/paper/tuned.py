@@ -7,11 +7,12 @@ seed) for the chain's own number of steps in graded worlds, pruned by the same r
 parameters of each study then run on the reproduction's evaluation seeds, graded worlds, so a
 tuned row and a default row are paired seed by seed.
 
-The deep agents (DQN, PPO) are not tuned here: a trial costs them minutes, and the budget is
-the same for every learner or it is not a contest. They stay at their defaults, and the tables
-say so. Each study lives in ``tune/AGENT-paper-N/study.db`` under the work folder (resumable;
-``optuna-dashboard`` opens it) beside its ``best.yaml`` (``cogarch run --params`` takes it);
-the evaluation runs are one resumable sweep in ``tuned/``.
+The deep agents (DQN, PPO) get a smaller budget, stated beside the other (a trial costs them
+half a minute to minutes, so the full budget at every size would cost hours): by default 4
+trials on 1 tuning seed at 6 and 10 levels, and their defaults elsewhere. Every row of the
+tables says which budget it had. Each study lives in ``tune/AGENT-paper-N/study.db`` under
+the work folder (resumable; ``optuna-dashboard`` opens it) beside its ``best.yaml`` (``cogarch
+run --params`` takes it); the evaluation runs are one resumable sweep in ``tuned/``.
 """
 
 from __future__ import annotations
@@ -33,33 +34,53 @@ from cogarch.runner import Record
 from cogarch.runspec import RunSpec
 from cogarch.scenario.builtin import chain_scenario
 
-#: Sizes tuned by default: a study per learner costs minutes to tens of minutes there; at 18
-#: levels the six studies together cost about two hours of CPU (measured at 14: see results.md).
-TUNE_LEVELS = (6, 10, 14)
+#: Sizes tuned by default: every chain of the reproduction (the six studies of a size cost a
+#: few CPU minutes, most of it TD-FALCON's; results.md's contest table gives each).
+TUNE_LEVELS = (6, 10, 14, 18)
 #: The budget of every learner at every size: trials, each on this many tuning seeds.
 TUNE_TRIALS = 12
 TUNE_SEEDS = 3
+#: The deep learners' smaller budget, and where they get it.
+DEEP_LEVELS = (6, 10)
+DEEP_TRIALS = 4
+DEEP_SEEDS = 1
 #: Sub-folders of the reproduction's work folder: the studies, and the tuned runs' sweep.
 STUDIES_DIR = "tune"
 TUNED_DIR = "tuned"
-#: Learners that are never tuned by the reproduction (their trials cost minutes each).
-UNTUNED = ("dqn", "ppo")
+#: The deep learners: tuned with the deep budget only (their trials cost minutes each).
+DEEP = ("dqn", "ppo")
 
 
 def tuned_agents(ml_agents: Sequence[str], rl_agents: Sequence[str]) -> tuple[str, ...]:
     """Who is tuned: both ML presets, each RL agent at its default preset (a preset is a
     starting point, and tuning searches the same space from any), and the oracle."""
-    rl = [a for a in rl_agents if "@" not in a and a not in UNTUNED]
+    rl = [a for a in rl_agents if "@" not in a]
     return tuple(dict.fromkeys((*ml_agents, *rl, "oracle")))
 
 
 @dataclass(frozen=True)
 class TuneBudget:
-    """What the contest tunes and with how much."""
+    """What the contest tunes and with how much: one budget for every learner, and a smaller
+    one, stated apart, for the deep learners."""
 
     levels: tuple[int, ...] = TUNE_LEVELS
     trials: int = TUNE_TRIALS
     seeds: int = TUNE_SEEDS
+    deep_levels: tuple[int, ...] = DEEP_LEVELS
+    deep_trials: int = DEEP_TRIALS
+    deep_seeds: int = DEEP_SEEDS
+
+    def of(self, agent: str) -> tuple[tuple[int, ...], int, int]:
+        """(sizes, trials, seeds) of ``agent``'s budget."""
+        if agent.split("@")[0] in DEEP:
+            return (self.deep_levels if self.deep_trials else ()), self.deep_trials, self.deep_seeds
+        return self.levels, self.trials, self.seeds
+
+    def jobs(self, agents: Sequence[str], levels: Sequence[int]) -> list[tuple[str, int]]:
+        """Every (agent, size) to tune, sizes ascending, agents in the given order."""
+        want = {a: self.of(a)[0] for a in agents}
+        sizes = sorted({n for a in agents for n in want[a] if n in levels})
+        return [(a, n) for n in sizes for a in agents if n in want[a]]
 
 
 @dataclass(frozen=True)
@@ -69,6 +90,7 @@ class Study:
     agent: str
     levels: int
     folder: Path
+    seeds: int  # tuning seeds per trial
     overrides: dict[str, Any]
     value: float  # the best trial's mean tail pain on the tuning seeds
     trials: int  # completed and pruned
@@ -114,7 +136,7 @@ def _one_study(agent: str, levels: int, steps: int | None, seeds: int, trials: i
     ended = study.get_trials(deepcopy=False, states=(TrialState.COMPLETE, TrialState.PRUNED))
     cpu = sum((t.datetime_complete - t.datetime_start).total_seconds() for t in ended
               if t.datetime_complete is not None and t.datetime_start is not None)
-    return Study(agent, levels, Path(folder), best.overrides, best.value, best.finished,
+    return Study(agent, levels, Path(folder), seeds, best.overrides, best.value, best.finished,
                  best.pruned, cpu)
 
 
@@ -134,14 +156,14 @@ def run_contest(
     """Every study of ``budget`` at the sizes both it and ``levels`` hold (two at a time on
     ``backend``'s local process count, each reproducible from its seed), then the best
     parameters on the evaluation seeds in graded worlds (one resumable sweep)."""
-    sizes = [n for n in budget.levels if n in levels]
-    jobs = [(a, n) for n in sizes for a in agents]
+    jobs = budget.jobs(agents, levels)
+    sizes = sorted({n for _, n in jobs})
     workers = max(1, min(int(getattr(backend, "workers", 1) or 1), len(jobs) or 1))
     studies: dict[tuple[str, int], Study] = {}
     ctx = multiprocessing.get_context("spawn")
     with concurrent.futures.ProcessPoolExecutor(workers, mp_context=ctx) as pool:
         futures = {
-            pool.submit(_one_study, a, n, steps, budget.seeds, budget.trials,
+            pool.submit(_one_study, a, n, steps, budget.of(a)[2], budget.of(a)[1],
                         str(study_folder(work_dir, a, n))): (a, n)
             for a, n in jobs
         }
@@ -207,7 +229,7 @@ def _default(records: Sequence[Record], agent: str, levels: int) -> list[Record]
 
 CONTEST_HEADER = (
     "levels", "learner", "defaults: tail pain", "tuned: tail pain", "tuned / defaults",
-    "tuned parameters", "trials (pruned)", "study CPU min",
+    "tuned parameters", "trials x seeds (pruned)", "study CPU min",
 )
 
 
@@ -223,7 +245,7 @@ def contest_rows(contest: Contest, records: Sequence[Record],
         rows.append([
             str(n), label(agent), _tail(default), _tail(tuned),
             "-" if not np.isfinite(r) else f"{r:.3g}", _params_text(study.overrides),
-            f"{study.trials} ({study.pruned})", f"{study.cpu_seconds / 60:.1f}",
+            f"{study.trials} x {study.seeds} ({study.pruned})", f"{study.cpu_seconds / 60:.1f}",
         ])
     return rows
 
@@ -257,7 +279,7 @@ def verdicts(contest: Contest, records: Sequence[Record], *, ml_agents: Sequence
         tuned = [(f"{label(a)} (tuned)", contest.records(a, n)) for a in rl_agents
                  if (a, n) in contest.studies]
         tuned += [(f"{label(a)} (defaults)", rs) for a, rs in defaults
-                  if (a, n) not in contest.studies and a.split("@")[0] in UNTUNED]
+                  if (a, n) not in contest.studies and a.split("@")[0] in DEEP]
         if not defaults or not tuned or not all(ml_default) or not all(ml_tuned):
             continue
         d_name, d_rs = min(defaults, key=lambda x: (_mean_tail(x[1]), x[0]))
@@ -300,8 +322,8 @@ def contest_sentences(vs: Sequence[Verdict], budget: TuneBudget) -> list[str]:
     out = [
         f"With every learner tuned by the same budget ({budget.trials} trials x "
         f"{budget.seeds} tuning seed{'s' if budget.seeds != 1 else ''} x the chain's steps, "
-        "graded worlds; the deep agents at "
-        f"their defaults) at {sizes} levels, the best RL agent by mean tail pain is: {per}."
+        f"graded worlds; the deep agents with {deep_budget(budget)}) at {sizes} levels, the "
+        f"best RL agent by mean tail pain is: {per}."
     ]
     behind = [v.levels for v in vs if not v.tuned_ratios[0] > 1.0]
     split = [v for v in vs if v.tuned_ratios[0] > 1.0 and any(r <= 1.0 for r in v.paired)]
@@ -340,10 +362,19 @@ def contest_sentences(vs: Sequence[Verdict], budget: TuneBudget) -> list[str]:
     return out
 
 
+def deep_budget(budget: TuneBudget) -> str:
+    """The deep learners' budget in words."""
+    if not budget.deep_levels or budget.deep_trials == 0:
+        return "their defaults at every size"
+    return (f"{budget.deep_trials} trials x {budget.deep_seeds} tuning seed"
+            f"{'s' if budget.deep_seeds != 1 else ''} at "
+            f"{', '.join(map(str, budget.deep_levels))} levels and their defaults elsewhere")
+
+
 def evaluation_runs(budget: TuneBudget, agents: Sequence[str], *, levels: Sequence[int],
                     seeds: int) -> int:
     """Runs of the tuned parameters on the evaluation seeds (what the progress bar counts)."""
-    return sum(n in levels for n in budget.levels) * len(agents) * seeds
+    return len(budget.jobs(agents, levels)) * seeds
 
 
 __all__ = [
@@ -356,7 +387,9 @@ __all__ = [
     "verdict_rows",
     "verdicts",
     "Study",
+    "DEEP",
     "TUNE_LEVELS",
+    "deep_budget",
     "TUNE_SEEDS",
     "TUNE_TRIALS",
     "TuneBudget",

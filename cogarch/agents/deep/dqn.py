@@ -17,11 +17,12 @@ it (max over every action). Randomness comes only from the agent's generator (se
 
 from __future__ import annotations
 
-from typing import Any, Literal
+from typing import Any, ClassVar, Literal
 
 import numpy as np
 from pydantic import Field
 
+from cogarch.agents import search
 from cogarch.agents.base import AgentParams
 from cogarch.agents.deep import factored, rowtrain
 from cogarch.agents.deep.torchutil import NetArch, SB3Agent, require_rl, seeded
@@ -66,6 +67,23 @@ class DQNParams(AgentParams):
     )
     reward: RewardMode = Field(default="level", description=REWARD_HELP)
     top_q: int = Field(default=5, ge=1, le=50, description="Candidates listed in trace events.")
+
+    #: What ``cogarch tune dqn`` searches (:mod:`cogarch.agents.search`).
+    SEARCH_SPACE: ClassVar[search.SearchSpace] = (
+        search.DEEP_LEARNING_RATE,
+        search.GAMMA,
+        search.FloatRange(
+            "exploration_fraction", 0.05, 0.8,
+            why="SB3's default 0.1 ends exploring at step 2,000 of a 20,000-step run, when a "
+            "graded 6-level world has just shown its last level (at 18 levels: step 5,000 of "
+            "50,000, before 8,000); past 0.8 epsilon is still high in the scored tail.",
+        ),
+        search.IntRange(
+            "target_update_interval", 500, 20_000, log=True,
+            why="SB3's Atari default 10,000 refreshes the target 2-5 times in a run of these "
+            "chains; 500 refreshes it every 125 training calls, 20,000 once or twice a run.",
+        ),
+    )
 
 
 class DQNAgent(SB3Agent):

@@ -16,11 +16,12 @@ else ``explore``.
 
 from __future__ import annotations
 
-from typing import Any
+from typing import Any, ClassVar
 
 import numpy as np
 from pydantic import Field
 
+from cogarch.agents import search
 from cogarch.agents.base import AgentParams
 from cogarch.agents.deep.torchutil import NetArch, SB3Agent, require_rl, seeded
 from cogarch.events import EventSink, Reason, StepEvent
@@ -46,6 +47,28 @@ class PPOParams(AgentParams):
     net_arch: NetArch = Field(default=(64, 64), description="Hidden sizes, policy and value nets.")
     reward: RewardMode = Field(default="level", description=REWARD_HELP)
     top_q: int = Field(default=5, ge=1, le=50, description="Candidates listed in trace events.")
+
+    #: What ``cogarch tune ppo`` searches (:mod:`cogarch.agents.search`).
+    SEARCH_SPACE: ClassVar[search.SearchSpace] = (
+        search.DEEP_LEARNING_RATE,
+        search.GAMMA,
+        search.Choice(
+            "n_steps", (256, 512, 1024, 2048),
+            why="Steps per rollout: SB3's default 2,048 gives 10-25 updates in a run of these "
+            "chains; 256 gives eight times as many on shorter evidence. Each is a multiple of "
+            "the minibatch (64).",
+        ),
+        search.FloatRange(
+            "ent_coef", 0.0, 0.05,
+            why="An entropy bonus keeps the policy trying pairs as a graded world shows new "
+            "levels; SB3's default is 0, and above 0.05 the bonus outweighs rewards of a few "
+            "hundredths per step.",
+        ),
+        search.FloatRange(
+            "clip_range", 0.1, 0.3,
+            why="The policy-ratio clip around SB3's default 0.2, the range PPO's authors tried.",
+        ),
+    )
 
 
 class PPOAgent(SB3Agent):
