@@ -45,7 +45,8 @@ def test_the_floors_search_is_every_grid_point_on_the_search_seeds(tmp_path: Pat
 TINY = ["--levels", "3", "--steps", "400", "--seeds", "2", "--rl-agents", "q",
         "--exact-levels", "none", "--surface-levels", "3", "--surface-intervals", "50",
         "--surface-seeds", "1", "--distractor-levels", "none", "--tune-levels", "3",
-        "--tune-trials", "2", "--tune-seeds", "1", "--workers", "1", "--quiet"]
+        "--tune-trials", "2", "--tune-seeds", "1", "--calibration-levels", "3",
+        "--workers", "1", "--quiet"]
 
 
 @pytest.mark.slow
@@ -71,6 +72,14 @@ def test_the_contest_tunes_every_learner_and_evaluates_the_best(tmp_path: Path, 
     assert len(tuned) == 2 and all(
         {k: r["params"][k] for k in q_best} == q_best for r in tuned
     )
+    # The calibration grid ran with the size's tuned parameters, and has its section.
+    assert "### The claim across world calibrations" in text
+    assert (docs / "figures" / "fig5_calibrations.png").read_bytes()[:4] == b"\x89PNG"
+    grid = [json.loads(f.read_text()) for f in (work / "calibrations" / "runs").glob("*.json")]
+    q_grid = [r for r in grid if r["agent"] == "q"]
+    assert len(q_grid) == 8 * 2 and all(
+        {k: r["params"][k] for k in q_best} == q_best for r in q_grid)
+    assert "Across the 8 cells of the calibration grid (3 levels" in text
     code, _, err = cli(["reproduce", *TINY, "--work", str(work), "--docs", str(docs)], capsys)
     assert code == 0, err
     assert "0 run by this command" in (docs / "results.md").read_text()

@@ -176,6 +176,12 @@ def reproduce(
         "--distractor-levels",
         help="Surface levels also run with distractors (default 6,10,14; 'none' to skip them).",
     ),
+    calibration_levels: str | None = typer.Option(
+        None,
+        "--calibration-levels",
+        help="Sizes of the calibration grid (cap, threshold, rate), each with its size's "
+        "tuned parameters (default 6,10; 'none' to skip it).",
+    ),
     tune_levels: str | None = typer.Option(
         None,
         "--tune-levels",
@@ -256,9 +262,18 @@ def reproduce(
         distractor_levels=_sizes(
             distractor_levels, "--distractor-levels", rp.DISTRACTOR_LEVELS, top=MAX_LEVELS
         ),
+        calibration_levels=_sizes(calibration_levels, "--calibration-levels",
+                                  rp.CALIBRATION_LEVELS, top=MAX_LEVELS),
         tune=_budget(tune_levels, tune_trials, tune_seeds, chosen,
                      deep=(deep_tune_levels, deep_tune_trials, deep_tune_seeds)),
     )
+    if calibration_levels is not None and (
+        outside := [n for n in setup.calibration_levels if n not in chosen]
+    ):
+        raise UsageError(
+            f"--calibration-levels {calibration_levels}: {', '.join(map(str, outside))} not "
+            f"among the sizes reproduced (--levels {','.join(map(str, chosen))})"
+        )
     _check_installed(list(dict.fromkeys(names)), rules)
     new_figure(width=1, height=1)  # matplotlib is needed: fail before the runs, not after
     try:

@@ -236,6 +236,28 @@ def conclusions(cell_list: Sequence[Cell]) -> list[str]:
     return out
 
 
+def summary(cell_list: Sequence[Cell]) -> str:
+    """One sentence over the whole grid: the range of the best RL / ML paper tail ratio and how
+    many cells reach the paper's range (empty when there are no cells)."""
+    ratios = [(c.tail_ratio.get(ML_PAPER, math.nan), c) for c in cell_list]
+    ratios = [(r, c) for r, c in ratios if math.isfinite(r)]
+    if not ratios:
+        return ""
+    lo, hi = min(ratios, key=lambda x: x[0]), max(ratios, key=lambda x: x[0])
+    hits = [c for r, c in ratios if c.reaches(r)]
+    sizes = ", ".join(str(n) for n in sorted({c.levels for _, c in ratios}))
+    verdict = (f"it reaches the low end of the paper's range in {len(hits)} of them ("
+               + "; ".join(f"{c.calibration.label} at {c.levels} levels" for c in hits) + ")"
+               if hits else "none of them reaches the low end of the paper's range")
+    return (
+        f"Across the {len(ratios)} cells of the calibration grid ({sizes} levels; cap 1 or "
+        "uncapped, threshold 0.05 or 0.2, rate 0.002 or 0.02; the tuned parameters of each "
+        f"size), the best RL agent's tail pain over ML paper's runs from {lo[0]:.3g} "
+        f"({lo[1].calibration.label}, {lo[1].levels} levels) to {hi[0]:.3g} "
+        f"({hi[1].calibration.label}, {hi[1].levels} levels); {verdict}."
+    )
+
+
 def heatmap(cell_list: Sequence[Cell], path: Path) -> None:
     """Best RL / ML paper tail ratio per (calibration, size), colour and label on one log10
     scale (the colour bar is labelled in ratio units)."""
@@ -272,8 +294,35 @@ def heatmap(cell_list: Sequence[Cell], path: Path) -> None:
     save(fig, path)
 
 
+#: The RL agents of the grid: the tabular learners and TD-FALCON (a deep learner's 48 runs per
+#: size would cost as much as the rest of the reproduction).
+GRID_RL = ("falcon", "q", "dyna")
+#: Seeds per cell: the first three of the reproduction's evaluation seeds.
+GRID_SEEDS = 3
+
+
+def plan_with(
+    params_at: Mapping[int, Mapping[str, Mapping[str, Any]]],
+    *,
+    levels: Sequence[int],
+    seeds: Sequence[int],
+    rl_agents: Sequence[str] = GRID_RL,
+    steps: int | None = None,
+) -> list[RunSpec]:
+    """:func:`plan` size by size, each size with its own parameters (a contest's tuned ones;
+    an agent without them at a size runs at its defaults there)."""
+    out: list[RunSpec] = []
+    for n in levels:
+        out += plan(levels=[n], calibrations=GRID, rl_agents=rl_agents, seeds=seeds,
+                    params=params_at.get(n, {}), steps=steps)
+    return out
+
+
 __all__ = [
     "DEFAULT",
+    "GRID_RL",
+    "GRID_SEEDS",
+    "plan_with",
     "GRID",
     "HEADER",
     "Calibration",
@@ -284,5 +333,6 @@ __all__ = [
     "paper_range",
     "plan",
     "rows",
+    "summary",
     "world",
 ]

@@ -72,6 +72,11 @@ def write_figures(rep: Reproduction, folder: Path) -> dict[str, Path]:
     if panels:
         paths["surface"] = folder / SURFACE_FIGURE
         figures.surface_heatmap(panels, paths["surface"])
+    if rep.calibrations:
+        from cogarch.paper import calibrations as cal
+
+        paths["calibrations"] = folder / CALIBRATION_FIGURE
+        cal.heatmap(list(rep.calibrations), paths["calibrations"])
     return paths
 
 
@@ -85,6 +90,44 @@ def last_stage_at(levels: int) -> int:
     from cogarch.world import World
 
     return World(chain_scenario(levels), mode="graded").rules.stages[-1].at
+
+
+#: The calibration grid's heatmap (best RL / ML paper per calibration and size).
+CALIBRATION_FIGURE = "fig5_calibrations.png"
+
+
+def calibration_section(rep: Reproduction) -> tuple[str, list[str]]:
+    """The calibration grid's section (its sentences, table and heatmap) and its one sentence
+    for the conclusions; empty without a grid."""
+    from cogarch.paper import calibrations as cal
+
+    cells = list(rep.calibrations)
+    if not cells:
+        return "", []
+    sizes = ", ".join(str(n) for n in sorted({c.levels for c in cells}))
+    tuned = rep.contest is not None and any(n in {m for _, m in rep.contest.studies}
+                                            for n in {c.levels for c in cells})
+    text = (
+        "### The claim across world calibrations\n\n"
+        "The paper states no pain cap, threshold or growth rate, and the largest ratio a world "
+        "allows depends on them (`cogarch/paper/calibrations.py`). Each cell runs both ML "
+        "presets and TD-FALCON, Q and Dyna-Q on the graded chain recalibrated "
+        f"({sizes} levels, the chain's own steps, the first {cal.GRID_SEEDS} evaluation "
+        "seeds), every learner with "
+        + ("the parameters the contest above tuned for that size (at the shipped calibration: "
+           "a learner tuned per calibration might do better)" if tuned else
+           "its defaults (the contest tuned nothing at these sizes)")
+        + ". Ratios: the best RL agent's (lowest mean tail in the cell) tail pain over ML's "
+        "on the same seed, geometric mean [min-max]; after ML learned all: the ratio of the "
+        "moving averages from ML paper's `learned_all_at` on, pooled over seeds. The deep "
+        "learners are left out (their 48 runs per size would cost as much as the rest of the "
+        "reproduction).\n\n"
+        + "\n".join(f"- {x}" for x in cal.conclusions(cells))
+        + "\n\n" + table(cal.HEADER, cal.rows(cells))
+        + f"\n\n![calibrations](figures/{CALIBRATION_FIGURE})"
+    )
+    said = cal.summary(cells)
+    return text, [said] if said else []
 
 
 def contest_section(rep: Reproduction) -> tuple[str, list[str]]:
@@ -146,7 +189,8 @@ def generated_section(rep: Reproduction, *, docs: Path | None = None) -> str:
     cost: dict[str, float] = {}
     for r in rep.records:
         cost[r["agent"]] = cost.get(r["agent"], 0.0) + float(r.get("elapsed_seconds") or 0.0)
-    figs = [*FIGURES.values(), *([SURFACE_FIGURE] if rep.surfaces else [])]
+    figs = [*FIGURES.values(), *([SURFACE_FIGURE] if rep.surfaces else []),
+            *([CALIBRATION_FIGURE] if rep.calibrations else [])]
     total = len(rep.records) + rep.ran + rep.resumed - rep.outcome.ran - rep.outcome.skipped
     setup_table = table(
         ["what", "value"],
@@ -189,6 +233,7 @@ def generated_section(rep: Reproduction, *, docs: Path | None = None) -> str:
     )
     parts = [BEGIN, "### Setup of this run\n\n" + setup_table]
     contest_part, contest_said = contest_section(rep)
+    calibration_part, calibration_said = calibration_section(rep)
     if rep.floors is not None and rep.surfaces:
         surf = surface_cells(rep)
         parts += sections(
@@ -203,10 +248,12 @@ def generated_section(rep: Reproduction, *, docs: Path | None = None) -> str:
             paper_fig2=FIG2_LEARNED_ALL,
             paper_ratio=ratio_text,
             surface_figure=SURFACE_FIGURE,
-            more_conclusions=contest_said,
+            more_conclusions=[*contest_said, *calibration_said],
         )
     if contest_part:
         parts.append(contest_part)
+    if calibration_part:
+        parts.append(calibration_part)
     parts += ["### Figures\n\n" + "\n\n".join(f"![{n}](figures/{n})" for n in figs), END]
     return "\n\n".join(parts)
 

@@ -22,6 +22,7 @@ import time
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Any
 
 
 from cogarch.runner import Record
@@ -36,6 +37,8 @@ from cogarch.paper.surface import INTERVALS, SEEDS, SurfaceSpec, plan_surface, r
 from cogarch.experiments.sweep import OnResult, SweepOutcome, run_sweep
 from cogarch.experiments import provenance
 from cogarch.experiments.sweepfile import SweepSpec, plan
+from cogarch.experiments.tasks import derive_seeds
+from cogarch.paper import calibrations as cal
 from cogarch.runspec import RunSpec
 from cogarch.scenario.model import MODES
 
@@ -70,6 +73,10 @@ DISTRACTOR_LEVELS = (6, 10, 14)
 DISTRACTOR_RATIO = 1.0
 SURFACE_INTERVALS = INTERVALS
 SURFACE_SEEDS = SEEDS
+#: The claim across world calibrations (cogarch.paper.calibrations): its sizes. At 14 and 18
+#: levels TD-FALCON's 24 runs per size would double the grid's cost, so they are left out.
+CALIBRATION_LEVELS = (6, 10)
+CALIBRATIONS_DIR = "calibrations"
 #: Small chains whose floor is solved exactly.
 EXACT = EXACT_LEVELS
 
@@ -92,6 +99,8 @@ class Setup:
     distractor_levels: tuple[int, ...] = DISTRACTOR_LEVELS
     #: The contest: who is tuned where, with one budget (:mod:`.tuned`).
     tune: TuneBudget = TuneBudget()
+    #: Sizes of the calibration grid, run with each size's tuned parameters.
+    calibration_levels: tuple[int, ...] = CALIBRATION_LEVELS
 
     @property
     def tuned(self) -> tuple[str, ...]:
@@ -135,6 +144,9 @@ class Setup:
         ):
             if value != default:
                 flags.append(f"{flag} " + (",".join(map(str, value)) or "none"))
+        if self.calibration_levels != CALIBRATION_LEVELS:
+            flags.append("--calibration-levels "
+                         + (",".join(map(str, self.calibration_levels)) or "none"))
         default_budget = TuneBudget()
         if self.tune.levels != default_budget.levels:
             flags.append("--tune-levels " + (",".join(map(str, self.tune.levels)) or "none"))
@@ -198,8 +210,16 @@ class Setup:
             len(plan_reproduction(self.specs()))
             + len(eval_tasks(fs, chosen))
             + evaluation_runs(self.tune, self.tuned, levels=self.levels, seeds=self.seeds)
+            + self.calibration_runs()
             + sum(len(plan_surface(sp)) for sp in self.surfaces())
         )
+
+    def calibration_sizes(self) -> tuple[int, ...]:
+        return tuple(n for n in self.calibration_levels if n in self.levels)
+
+    def calibration_runs(self) -> int:
+        per_size = len(cal.GRID) * (2 + len(cal.GRID_RL)) * min(cal.GRID_SEEDS, self.seeds)
+        return len(self.calibration_sizes()) * per_size
 
     def search_runs(self) -> int:
         """Runs of the floors' search studies (reported apart from the progress bar)."""
@@ -234,6 +254,10 @@ class Reproduction:
     surfaces: tuple[tuple[SurfaceSpec, SweepOutcome], ...] = ()
     #: Every learner tuned with one budget, and its tuned runs (None: no size tuned).
     contest: Contest | None = None
+    #: The claim across world calibrations, with each size's tuned parameters.
+    calibrations: tuple[cal.Cell, ...] = ()
+    calibration_ran: int = 0
+    calibration_skipped: int = 0
 
     @property
     def records(self) -> list[Record]:
@@ -244,12 +268,14 @@ class Reproduction:
         """Runs made by this command, in every sweep."""
         n = self.outcome.ran + sum(o.ran for _, o in self.surfaces)
         n += 0 if self.contest is None else self.contest.ran
+        n += self.calibration_ran
         return n + (0 if self.floors is None else self.floors.ran)
 
     @property
     def resumed(self) -> int:
         n = self.outcome.skipped + sum(o.skipped for _, o in self.surfaces)
         n += 0 if self.contest is None else self.contest.skipped
+        n += self.calibration_skipped
         return n + (0 if self.floors is None else self.floors.skipped)
 
 
@@ -261,7 +287,8 @@ SURFACE_DIRS = ("surface", "surface-distractors")
 def sub_folders(work_dir: Path) -> list[Path]:
     """The sweeps a reproduction keeps under its work folder besides its own."""
     floors = work_dir / FLOORS_DIR
-    return [floors / "eval", work_dir / TUNED_DIR, *(work_dir / d for d in SURFACE_DIRS)]
+    return [floors / "eval", work_dir / TUNED_DIR, work_dir / CALIBRATIONS_DIR,
+            *(work_dir / d for d in SURFACE_DIRS)]
 
 
 def study_folders(work_dir: Path) -> list[Path]:
@@ -296,6 +323,8 @@ def run_reproduction(
             base_seed=setup.base_seed, steps=setup.steps, work_dir=work_dir, backend=backend,
             on_result=on_result, on_study=on_study,
         )
+    cells, cal_ran, cal_skipped = run_calibrations(setup, contest, work_dir=work_dir,
+                                                   backend=backend, on_result=on_result)
     surfaces = tuple(
         (sp, run_surface(sp, work_dir=work_dir / folder, backend=backend, on_result=on_result))
         for sp, folder in zip(setup.surfaces(), SURFACE_DIRS, strict=False)
@@ -312,4 +341,28 @@ def run_reproduction(
         floors=floors,
         surfaces=surfaces,
         contest=contest,
+        calibrations=tuple(cells),
+        calibration_ran=cal_ran,
+        calibration_skipped=cal_skipped,
     )
+
+
+def run_calibrations(
+    setup: Setup, contest: Contest | None, *, work_dir: Path, backend: Backend,
+    on_result: OnResult | None = None,
+) -> tuple[list[cal.Cell], int, int]:
+    """The calibration grid at :attr:`Setup.calibration_sizes`, each size with the contest's
+    tuned parameters for it (defaults where it tuned nothing); one resumable sweep."""
+    sizes = setup.calibration_sizes()
+    if not sizes:
+        return [], 0, 0
+    params: dict[int, dict[str, dict[str, Any]]] = {}
+    if contest is not None:
+        for (agent, n), study in contest.studies.items():
+            params.setdefault(n, {})[agent] = dict(study.overrides)
+    seeds = derive_seeds(setup.base_seed, min(cal.GRID_SEEDS, setup.seeds))
+    tasks = cal.plan_with(params, levels=sizes, seeds=seeds, steps=setup.steps)
+    out = run_sweep(tasks, backend=backend, out_dir=work_dir / CALIBRATIONS_DIR,
+                    on_result=on_result, replan=True)
+    cells = cal.cells(out.records, levels=sizes, calibrations=cal.GRID, rl_agents=cal.GRID_RL)
+    return cells, out.ran, out.skipped
