@@ -137,3 +137,18 @@ def test_cli_compare_bad_input_exits_2(capsys, argv, message):
 def test_cli_compare_unknown_scenario_exits_2(capsys):
     code, _, err = cli(["compare", "paper-7.yaml", "--agents", "oracle"], capsys)
     assert code == 2 and "paper-7.yaml" in err
+
+
+def test_a_preset_set_with_set_is_found_and_named(capsys):
+    """--set ml.preset=extended runs ml@extended: the table finds those runs under that name
+    (it used to look them up as 'ml' and crash with an IndexError)."""
+    code, out, err = cli(["compare", "paper-6", "--agents", "ml,oracle", "--seed-list", "1",
+                          "--steps", "300", "--set", "ml.preset=extended"], capsys)
+    assert code == 0, err
+    assert "ml@extended" in out and "Traceback" not in err
+
+
+def test_two_agents_that_run_the_same_are_refused(capsys):
+    code, _, err = cli(["compare", "paper-6", "--agents", "ml@extended,ml", "--seed-list", "1",
+                        "--steps", "100", "--set", "ml.preset=extended"], capsys)
+    assert code == 2 and "plans the same run twice" in err

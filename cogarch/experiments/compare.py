@@ -125,5 +125,12 @@ def compare(
         on_result=on_result,
         on_note=on_note,
     )
-    records = {a: aggregate.select(outcome.records, agent=a) for a in agents}
-    return Comparison(scenario.name, tasks[0].mode, tuple(agents), records)
+    # Group by the plan, not by the records' agent field: a preset set with --set names the
+    # runs NAME@PRESET, and the table must still find them (and say which preset ran).
+    n = len(seed_list)
+    labels = [tasks[k * n].label for k in range(len(agents))]  # distinct: run_sweep refuses
+    records = {
+        label: sorted(outcome.records[k * n:(k + 1) * n], key=lambda r: r["seed_index"])
+        for k, label in enumerate(labels)
+    }
+    return Comparison(scenario.name, tasks[0].mode, tuple(labels), records)
