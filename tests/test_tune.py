@@ -153,7 +153,7 @@ def test_defaults_outside_the_space_are_not_a_trial() -> None:
 
 @pytest.mark.slow
 def test_bad_trials_are_pruned(tmp_path: Path) -> None:
-    """8 trials of q at 2,000 steps x 2 seeds: 3 were pruned when measured (seed 0)."""
+    """8 trials of q at 2,000 steps x 2 seeds: 1 was pruned when measured (seed 0)."""
     study = run_study(_setup(steps=2000, seeds=2), tmp_path / "p", trials=8)
     pruned = [t for t in study.trials if t.state.name == "PRUNED"]
     assert pruned, "no trial was pruned"
