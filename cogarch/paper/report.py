@@ -202,6 +202,8 @@ def generated_section(rep: Reproduction, *, docs: Path | None = None) -> str:
                 f"{len(rep.records)} of the paper's experiments, "
                 f"{0 if rep.floors is None else rep.floors.ran + rep.floors.skipped} for the "
                 f"floors, {sum(len(o.records) for _, o in rep.surfaces)} for the Fig. 2 surface"
+                + (f", {rep.calibration_ran + rep.calibration_skipped} for the calibration grid"
+                   if rep.calibrations else "")
                 + ("" if rep.contest is None else (
                     f", {rep.contest.ran + rep.contest.skipped} of tuned parameters; besides "
                     f"these, {rep.setup.search_runs()} runs of the floors' search studies and "
