@@ -592,7 +592,9 @@ def test_f10_a_float_in_an_integer_graph_field_is_refused_and_never_written(tmp_
     from cogarch.graphio import read_graph, write_graph
 
     bad = tmp_path / "bad.json"
-    bad.write_text(KNOWLEDGE.read_text().replace('"tries": 2676', '"tries": 1e300', 1))
+    text, n = re.subn(r'"tries": [0-9]+', '"tries": 1e300', KNOWLEDGE.read_text(), count=1)
+    assert n == 1  # the reference graph has a tries count to corrupt
+    bad.write_text(text)
     code, _, err = cli(["graph", "export", str(bad), str(tmp_path / "out.graphml")], capsys)
     assert code == 2 and "field 'tries' must be an integer" in err, err
     assert not (tmp_path / "out.graphml").exists()
