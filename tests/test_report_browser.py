@@ -106,6 +106,15 @@ def run_page(tmp_path_factory: pytest.TempPathFactory) -> Path:
     return folder / "run.html"
 
 
+def traced(run_page: Path) -> dict[int, dict[str, Any]]:
+    """The run's trace lines by step (the page's source), so the tests follow the run."""
+    import json
+
+    lines = (run_page.parent / "run.jsonl").read_text().splitlines()
+    rows = [json.loads(x) for x in lines if x.strip()]
+    return {r["step"]: r for r in rows if "step" in r and "action" in r}
+
+
 def state(driver: Any) -> dict[str, Any]:
     """What the page shows now: the step, the why line, the visible graph nodes and edges."""
     return driver.execute_script(
@@ -139,20 +148,24 @@ def test_scrubber_changes_the_graph_and_the_why_line(browser, run_page):
     start = state(browser)
     assert start["step"] == 0 and start["shown"] == "0" and start["nodes"] == 1  # hunger only
     assert start["why"].startswith("curious")
+    # the first step after 300 at which ML serves hunger through a plan (507 when written)
+    steps = traced(run_page)
+    step = min(n for n, r in steps.items()
+               if n >= 300 and r["reason"] == "planned" and r["winner"] == "pain:hunger")
     # drag: the slider's value changes and it fires input, as a mouse drag does
     browser.execute_script(
-        "var s = document.getElementById('scrubber'); s.value = 508;"
+        f"var s = document.getElementById('scrubber'); s.value = {step};"
         "s.dispatchEvent(new Event('input'));")
     at = state(browser)
-    assert at["step"] == 508 and at["shown"] == "508"
+    assert at["step"] == step and at["shown"] == str(step)
     assert at["nodes"] > start["nodes"] and at["edges"] > 0
     assert at["why"].startswith("planned: hunger") and at["why"] != start["why"]
     # the keys: right arrow one step, shift+right a hundred
     slider = browser.find_element(By.ID, "scrubber")
     slider.send_keys(Keys.ARROW_RIGHT)
-    assert state(browser)["step"] == 509
+    assert state(browser)["step"] == step + 1
     browser.find_element(By.TAG_NAME, "body").send_keys(Keys.SHIFT, Keys.ARROW_RIGHT)
-    assert state(browser)["step"] in (609, 610)  # the slider may take the plain key too
+    assert state(browser)["step"] in (step + 101, step + 102)  # the slider may take the key too
     browser.execute_script(
         "var s = document.getElementById('scrubber'); s.value = s.max;"
         "s.dispatchEvent(new Event('input'));")
@@ -165,11 +178,13 @@ def test_clicking_an_event_moves_the_scrubber(browser, run_page):
     from selenium.webdriver.common.by import By
 
     open_page(browser, run_page)
-    link = browser.find_element(By.CSS_SELECTOR, '#events a[data-step="511"]')
+    links = browser.find_elements(By.CSS_SELECTOR, "#events a[data-step]")
+    link = next(x for x in links if int(x.get_attribute("data-step")) >= 500)
+    step = int(link.get_attribute("data-step"))
     browser.execute_script("arguments[0].scrollIntoView()", link)
     link.click()
     now = state(browser)
-    assert now["step"] == 511 and now["action"] == "Withdraw@Bank"
+    assert now["step"] == step and now["action"] == traced(run_page)[step]["action"]
     assert "cur" in link.get_attribute("class")
     assert browser.execute_script("return location.hash") == ""  # the link did not navigate
     assert errors(browser) == []
