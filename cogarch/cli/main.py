@@ -12,7 +12,7 @@ from cogarch.errors import CogarchError
 
 
 class Terminated(BaseException):
-    """SIGTERM or SIGHUP, raised in the main thread so cleanup runs as for Ctrl-C."""
+    """SIGINT, SIGTERM or SIGHUP, raised in the main thread so every cleanup runs."""
 
     def __init__(self, signum: int) -> None:
         super().__init__(signum)
@@ -73,10 +73,13 @@ def _stop_reraising() -> None:
 def main() -> None:
     """Run the CLI; bad input of any kind exits 2 with one readable message, no traceback.
 
-    SIGTERM and SIGHUP behave like Ctrl-C: the run stops, temporaries are removed (every
+    Ctrl-C (SIGINT), SIGTERM and SIGHUP stop the run alike: temporaries are removed (every
     writer discards its temporary on any exception), and the exit status is 128 + the signal.
     """
-    for sig in (signal.SIGTERM, getattr(signal, "SIGHUP", None)):
+    # Ctrl-C too: Python's own KeyboardInterrupt can be lost in the same C paths as any
+    # handler's exception (seen once in 6 CI-like runs: a sweep went on after SIGINT), and
+    # _terminate raises it again until it lands. The exit status stays 130 (128 + SIGINT).
+    for sig in (signal.SIGINT, signal.SIGTERM, getattr(signal, "SIGHUP", None)):
         if sig is not None:
             signal.signal(sig, _terminate)
     sys.unraisablehook = _quiet_unraisable
