@@ -180,7 +180,7 @@ def reproduce(
         None,
         "--calibration-levels",
         help="Sizes of the calibration grid (cap, threshold, rate), each with its size's "
-        "tuned parameters (default 6,10; 'none' to skip it).",
+        "tuned parameters (default 6,10,14,18; 'none' to skip it).",
     ),
     tune_levels: str | None = typer.Option(
         None,

@@ -73,9 +73,8 @@ DISTRACTOR_LEVELS = (6, 10, 14)
 DISTRACTOR_RATIO = 1.0
 SURFACE_INTERVALS = INTERVALS
 SURFACE_SEEDS = SEEDS
-#: The claim across world calibrations (cogarch.paper.calibrations): its sizes. At 14 and 18
-#: levels TD-FALCON's 24 runs per size would double the grid's cost, so they are left out.
-CALIBRATION_LEVELS = (6, 10)
+#: The claim across world calibrations (cogarch.paper.calibrations): its sizes, every chain.
+CALIBRATION_LEVELS = (6, 10, 14, 18)
 CALIBRATIONS_DIR = "calibrations"
 #: Small chains whose floor is solved exactly.
 EXACT = EXACT_LEVELS
