@@ -116,11 +116,12 @@ def test_the_deep_learners_get_their_own_stated_budget() -> None:
         "--deep-tune-levels 6 --deep-tune-trials 2")
 
 
-def test_deep_tune_levels_must_be_reproduced_sizes(tmp_path: Path, capsys) -> None:
-    code, _, err = cli(["reproduce", "--levels", "6", "--tune-levels", "6",
-                        "--deep-tune-levels", "10", "--work", str(tmp_path / "w"),
-                        "--docs", str(tmp_path / "d")], capsys)
-    assert code == 2 and "--deep-tune-levels 10: 10 not among the sizes reproduced" in err
+@pytest.mark.parametrize("flag", ["--deep-tune-levels", "--calibration-levels"])
+def test_stage_levels_must_be_reproduced_sizes(tmp_path: Path, capsys, flag: str) -> None:
+    code, _, err = cli(["reproduce", "--levels", "6", "--tune-levels", "6", flag, "10",
+                        "--work", str(tmp_path / "w"), "--docs", str(tmp_path / "d")], capsys)
+    assert code == 2 and f"{flag} 10: 10 not among the sizes reproduced" in err
+    assert not (tmp_path / "w").exists()
 
 
 def test_the_contest_sentences_say_when_the_seeds_do_not_settle_it() -> None:

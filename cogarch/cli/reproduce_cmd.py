@@ -69,18 +69,8 @@ def _budget(
 ) -> TuneBudget:
     """The contest's budget from the flags (its sizes must be reproduced sizes)."""
     from cogarch.paper.tuned import DEEP_LEVELS, TUNE_LEVELS, TuneBudget
-    from cogarch.scenario.model import MAX_LEVELS
     from cogarch.tuning.study import MAX_TUNING_SEEDS
     from cogarch.cli.tune_cmd import MAX_TRIALS
-
-    def sizes_of(value: str | None, flag: str, default: tuple[int, ...]) -> tuple[int, ...]:
-        got = _sizes(value, flag, default, top=MAX_LEVELS)
-        if value is not None and (outside := [n for n in got if n not in chosen]):
-            raise UsageError(
-                f"{flag} {value}: {', '.join(map(str, outside))} not among the sizes "
-                f"reproduced (--levels {','.join(map(str, chosen))})"
-            )
-        return got
 
     def counts(flag: str, trials: int, flag2: str, seeds: int) -> None:
         if not 1 <= trials <= MAX_TRIALS:
@@ -88,13 +78,28 @@ def _budget(
         if not 1 <= seeds <= MAX_TUNING_SEEDS:
             raise UsageError(f"{flag2} {seeds}: expected 1 to {MAX_TUNING_SEEDS}")
 
-    sizes = sizes_of(levels, "--tune-levels", TUNE_LEVELS)
+    sizes = _reproduced(levels, "--tune-levels", TUNE_LEVELS, chosen)
     counts("--tune-trials", trials, "--tune-seeds", seeds)
     deep_levels, deep_trials, deep_seeds = deep
-    deep_sizes = sizes_of(deep_levels, "--deep-tune-levels", DEEP_LEVELS)
+    deep_sizes = _reproduced(deep_levels, "--deep-tune-levels", DEEP_LEVELS, chosen)
     counts("--deep-tune-trials", deep_trials, "--deep-tune-seeds", deep_seeds)
     return TuneBudget(levels=sizes, trials=trials, seeds=seeds, deep_levels=deep_sizes,
                       deep_trials=deep_trials, deep_seeds=deep_seeds)
+
+
+def _reproduced(
+    value: str | None, flag: str, default: tuple[int, ...], chosen: tuple[int, ...]
+) -> tuple[int, ...]:
+    """Chain sizes of one stage: ``default`` unless given, and given ones must be reproduced."""
+    from cogarch.scenario.model import MAX_LEVELS
+
+    got = _sizes(value, flag, default, top=MAX_LEVELS)
+    if value is not None and (outside := [n for n in got if n not in chosen]):
+        raise UsageError(
+            f"{flag} {value}: {', '.join(map(str, outside))} not among the sizes "
+            f"reproduced (--levels {','.join(map(str, chosen))})"
+        )
+    return got
 
 
 def _sizes(
@@ -262,18 +267,11 @@ def reproduce(
         distractor_levels=_sizes(
             distractor_levels, "--distractor-levels", rp.DISTRACTOR_LEVELS, top=MAX_LEVELS
         ),
-        calibration_levels=_sizes(calibration_levels, "--calibration-levels",
-                                  rp.CALIBRATION_LEVELS, top=MAX_LEVELS),
+        calibration_levels=_reproduced(calibration_levels, "--calibration-levels",
+                                       rp.CALIBRATION_LEVELS, chosen),
         tune=_budget(tune_levels, tune_trials, tune_seeds, chosen,
                      deep=(deep_tune_levels, deep_tune_trials, deep_tune_seeds)),
     )
-    if calibration_levels is not None and (
-        outside := [n for n in setup.calibration_levels if n not in chosen]
-    ):
-        raise UsageError(
-            f"--calibration-levels {calibration_levels}: {', '.join(map(str, outside))} not "
-            f"among the sizes reproduced (--levels {','.join(map(str, chosen))})"
-        )
     _check_installed(list(dict.fromkeys(names)), rules)
     new_figure(width=1, height=1)  # matplotlib is needed: fail before the runs, not after
     try:
