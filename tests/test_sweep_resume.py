@@ -110,8 +110,8 @@ def test_sweep_interrupted_on_a_pool_resumes_to_the_same_summary(tmp_path):
     with pytest.raises(Stop):
         run_sweep(tasks, backend=LocalBackend(2), out_dir=tmp_path / "a", on_result=stop_after_five)
     kept = sorted(p.stem for p in (tmp_path / "a" / "runs").glob("*.json"))
-    # the other worker may finish (and keep) one more run before the pool stops
-    assert 5 <= len(kept) <= 6 < len(tasks)
+    # runs in flight (at most 2 x workers) may finish, and are kept, before the pool stops
+    assert 5 <= len(kept) <= 5 + 3 < len(tasks)
     resumed = run_sweep(tasks, backend=LocalBackend(2), out_dir=tmp_path / "a")
     assert resumed.skipped == len(kept) and resumed.ran == len(tasks) - len(kept)
     whole = run_sweep(tasks, backend=SerialBackend(), out_dir=tmp_path / "b")
