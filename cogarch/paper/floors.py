@@ -29,7 +29,8 @@ from cogarch.experiments.tasks import derive_seeds
 from cogarch.runner import Record
 from cogarch.runspec import RunSpec
 from cogarch.scenario.builtin import chain_scenario
-from cogarch.tuning.study import TuneSetup, grid_of, run_study, tuning_seeds
+from cogarch.tuning.study import TuneSetup, grid_of, run_study, studies_in_processes
+from cogarch.tuning.study import tuning_seeds
 
 #: Chains small enough for the exact floor in seconds (5 levels takes minutes: 122,451 states).
 EXACT_LEVELS = (2, 3, 4)
@@ -150,6 +151,12 @@ def eval_tasks(setup: FloorSetup, chosen: dict[int, float]) -> list[tuple[Label,
     return out
 
 
+def backend_workers(backend: Backend) -> int:
+    """How many local processes a study stage may use: the backend's worker count (a Dask
+    backend's too; its studies run on this machine), at least 1."""
+    return max(1, int(getattr(backend, "workers", 1) or 1))
+
+
 def run_floors(
     setup: FloorSetup, *, work_dir: Path, backend: Backend, on_result: OnResult | None = None
 ) -> FloorResult:
@@ -160,24 +167,15 @@ def run_floors(
     local processes whatever the backend (a few hundred short oracle runs); the evaluation
     runs on ``backend``.
     """
-    import concurrent.futures
-    import multiprocessing
-
-    chains = list(dict.fromkeys((*setup.exact_levels, *setup.levels)))
-    workers = max(1, min(int(getattr(backend, "workers", 1) or 1), len(chains)))
+    chains = dict.fromkeys((*setup.exact_levels, *setup.levels))
+    calls = {n: (search, (setup, n, work_dir / "search" / SEARCH_FOLDER.format(levels=n)))
+             for n in chains}
     found: dict[int, dict[float, float]] = {}
     searched_now = 0
-    # One study per chain, one process per study (a grid study runs its points one by one).
-    with concurrent.futures.ProcessPoolExecutor(
-        workers, mp_context=multiprocessing.get_context("spawn")
-    ) as pool:
-        futures = {
-            n: pool.submit(search, setup, n, work_dir / "search" / SEARCH_FOLDER.format(levels=n))
-            for n in chains
-        }
-        for n, fut in futures.items():
-            found[n], made = fut.result()
-            searched_now += made
+    for n, (values, made) in studies_in_processes(calls, workers=backend_workers(backend)):
+        found[n] = values
+        searched_now += made
+    found = {n: found[n] for n in chains}  # chain order, not the order the studies ended in
     # Ties go to the smaller scarce, whatever order the grid sampler ran the points in.
     chosen = {n: min(row, key=lambda x: (row[x], x)) for n, row in found.items()}
     labelled = eval_tasks(setup, chosen)

@@ -105,8 +105,8 @@ def calibration_section(rep: Reproduction) -> tuple[str, list[str]]:
     if not cells:
         return "", []
     sizes = ", ".join(str(n) for n in sorted({c.levels for c in cells}))
-    tuned = rep.contest is not None and any(n in {m for _, m in rep.contest.studies}
-                                            for n in {c.levels for c in cells})
+    tuned_sizes = set() if rep.contest is None else {n for _, n in rep.contest.studies}
+    tuned = bool(tuned_sizes & {c.levels for c in cells})
     text = (
         "### The claim across world calibrations\n\n"
         "The paper states no pain cap, threshold or growth rate, and the largest ratio a world "

@@ -216,9 +216,14 @@ class Setup:
     def calibration_sizes(self) -> tuple[int, ...]:
         return tuple(n for n in self.calibration_levels if n in self.levels)
 
+    def calibration_seeds(self) -> list[int]:
+        """The grid's seeds: the first :data:`cal.GRID_SEEDS` evaluation seeds."""
+        return derive_seeds(self.base_seed, min(cal.GRID_SEEDS, self.seeds))
+
     def calibration_runs(self) -> int:
-        per_size = len(cal.GRID) * (2 + len(cal.GRID_RL)) * min(cal.GRID_SEEDS, self.seeds)
-        return len(self.calibration_sizes()) * per_size
+        """The grid's runs (as planned: the parameters change run ids, not their number)."""
+        return len(cal.plan_with({}, levels=self.calibration_sizes(),
+                                 seeds=self.calibration_seeds(), steps=self.steps))
 
     def search_runs(self) -> int:
         """Runs of the floors' search studies (reported apart from the progress bar)."""
@@ -359,8 +364,8 @@ def run_calibrations(
     if contest is not None:
         for (agent, n), study in contest.studies.items():
             params.setdefault(n, {})[agent] = dict(study.overrides)
-    seeds = derive_seeds(setup.base_seed, min(cal.GRID_SEEDS, setup.seeds))
-    tasks = cal.plan_with(params, levels=sizes, seeds=seeds, steps=setup.steps)
+    tasks = cal.plan_with(params, levels=sizes, seeds=setup.calibration_seeds(),
+                          steps=setup.steps)
     out = run_sweep(tasks, backend=backend, out_dir=work_dir / CALIBRATIONS_DIR,
                     on_result=on_result, replan=True)
     cells = cal.cells(out.records, levels=sizes, calibrations=cal.GRID, rl_agents=cal.GRID_RL)

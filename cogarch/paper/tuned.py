@@ -17,8 +17,6 @@ run --params`` takes it); the evaluation runs are one resumable sweep in ``tuned
 
 from __future__ import annotations
 
-import concurrent.futures
-import multiprocessing
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -30,6 +28,8 @@ from cogarch.experiments import aggregate
 from cogarch.experiments.backends import Backend
 from cogarch.experiments.sweep import OnResult, run_sweep
 from cogarch.experiments.tasks import derive_seeds
+from cogarch.paper.floors import backend_workers, mean_sd
+from cogarch.tuning.study import studies_in_processes
 from cogarch.runner import Record
 from cogarch.runspec import RunSpec
 from cogarch.scenario.builtin import chain_scenario
@@ -158,20 +158,14 @@ def run_contest(
     parameters on the evaluation seeds in graded worlds (one resumable sweep)."""
     jobs = budget.jobs(agents, levels)
     sizes = sorted({n for _, n in jobs})
-    workers = max(1, min(int(getattr(backend, "workers", 1) or 1), len(jobs) or 1))
+    calls = {(a, n): (_one_study, (a, n, steps, budget.of(a)[2], budget.of(a)[1],
+                                   str(study_folder(work_dir, a, n))))
+             for a, n in jobs}
     studies: dict[tuple[str, int], Study] = {}
-    ctx = multiprocessing.get_context("spawn")
-    with concurrent.futures.ProcessPoolExecutor(workers, mp_context=ctx) as pool:
-        futures = {
-            pool.submit(_one_study, a, n, steps, budget.of(a)[2], budget.of(a)[1],
-                        str(study_folder(work_dir, a, n))): (a, n)
-            for a, n in jobs
-        }
-        for fut in concurrent.futures.as_completed(futures):
-            study = fut.result()
-            studies[futures[fut]] = study
-            if on_study is not None:
-                on_study(study)
+    for key, study in studies_in_processes(calls, workers=backend_workers(backend)):
+        studies[key] = study
+        if on_study is not None:
+            on_study(study)
     studies = {key: studies[key] for key in jobs}  # plan order, not the order they ended in
     eval_seeds = derive_seeds(base_seed, seeds)
     labelled: list[tuple[tuple[str, int], RunSpec]] = []
@@ -196,11 +190,7 @@ def run_contest(
 
 
 def _tail(records: Sequence[Record]) -> str:
-    if not records:
-        return "-"
-    tails = np.array([r["tail_pain"] for r in records], dtype=float)
-    sd = float(tails.std(ddof=1)) if len(tails) > 1 else 0.0
-    return f"{tails.mean():.4f} ± {sd:.4f}"
+    return mean_sd([r["tail_pain"] for r in records])
 
 
 def _mean_tail(records: Sequence[Record]) -> float:

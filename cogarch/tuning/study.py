@@ -39,7 +39,7 @@ from collections.abc import Callable, Iterator, Mapping
 from contextlib import contextmanager
 from dataclasses import dataclass
 from pathlib import Path
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING, Any, TypeVar
 
 from cogarch.agents.search import Choice, Dimension, FloatRange, IntRange, dimension_name
 from cogarch.errors import CogarchError
@@ -560,6 +560,32 @@ def _run_workers(
         raise RuntimeError(f"{len(failed)} of {workers} tuning workers failed (exit {failed})")
 
 
+K = TypeVar("K")
+R = TypeVar("R")
+
+
+def studies_in_processes(
+    calls: Mapping[K, tuple[Callable[..., R], tuple[Any, ...]]], *, workers: int
+) -> Iterator[tuple[K, R]]:
+    """Run each ``(function, args)`` of ``calls`` in a spawned process of its own, at most
+    ``workers`` at once; yield ``(key, result)`` as each ends.
+
+    For whole studies, one per process: a study's trials run one after another in its
+    process, so each stays reproducible from its seed (and a grid sampler, which cannot be
+    shared between processes, runs its points in order).
+    """
+    import concurrent.futures
+    import multiprocessing
+
+    ctx = multiprocessing.get_context("spawn")
+    with concurrent.futures.ProcessPoolExecutor(
+        max(1, min(workers, len(calls))), mp_context=ctx
+    ) as pool:
+        futures = {pool.submit(fn, *args): key for key, (fn, args) in calls.items()}
+        for fut in concurrent.futures.as_completed(futures):
+            yield futures[fut], fut.result()
+
+
 def _die_with_parent() -> None:
     """On Linux, have the kernel kill this worker when the command dies (even by kill -9), so
     no orphan keeps writing to a study that a rerun continues."""
@@ -625,6 +651,7 @@ __all__ = [
     "pruner",
     "run_study",
     "sampler",
+    "studies_in_processes",
     "suggest",
     "tuning_seeds",
     "write_best",
