@@ -169,7 +169,7 @@ def _trace(data: bytes, tmp: Path) -> None:
 
 def _run_file(data: bytes, tmp: Path) -> None:
     from cogarch.experiments.records import check_record
-    from cogarch.files import loads_json
+    from cogarch.files.strictjson import loads_json
 
     task = _sample_task()
     record = loads_json(data, source="fuzz.json", error=_Bad)
@@ -199,7 +199,7 @@ def seeds(tmp: Path) -> dict[str, tuple[Callable[[bytes, Path], None], list[byte
     from cogarch.experiments.backends import SerialBackend
     from cogarch.experiments.sweep import run_sweep
     from cogarch.graphio import dumps_graph, read_graph
-    from cogarch.runner import run
+    from cogarch.run.loop import run
     from cogarch.scenario.builtin import chain_scenario
     from cogarch.trace import TraceWriter
 
@@ -256,7 +256,7 @@ def special_files(tmp: Path) -> list[Path]:
 def path_readers() -> dict[str, Callable[[Path], object]]:
     """Suffix -> a reader taking a path (what --scenario, --load-graph, trace show, --resume and
     sweep files go through)."""
-    from cogarch.checkpoint import read_checkpoint
+    from cogarch.run.checkpoint import read_checkpoint
     from cogarch.experiments.sweepfile import load_sweep
     from cogarch.graphio import read_graph
     from cogarch.scenario.loader import load_scenario

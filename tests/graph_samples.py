@@ -5,7 +5,7 @@ from __future__ import annotations
 import networkx as nx
 
 from cogarch.concepts import add_edge, add_node
-from cogarch.evaluation import truth_graph
+from cogarch.concepts.evaluation import truth_graph
 from cogarch.scenario.builtin import chain_scenario
 from cogarch.world import World
 

@@ -8,7 +8,7 @@ import numpy as np
 
 from cogarch.agents.ml import MLAgent, MLParams
 from cogarch.events import StepEvent
-from cogarch.runner import Envelope
+from cogarch.run.envelope import Envelope
 from cogarch.scenario.model import Scenario
 from cogarch.world import Observation, World
 

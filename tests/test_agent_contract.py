@@ -1,14 +1,14 @@
-"""Every registered agent meets the agent contract (cogarch.contract) on shipped worlds."""
+"""Every registered agent meets the agent contract (cogarch.run.contract) on shipped worlds."""
 
 from __future__ import annotations
 
 import pytest
 
 from cogarch.agents import AGENTS, agent_params, make_agent
-from cogarch.contract import ContractError, check_agent, check_graph
+from cogarch.run.contract import ContractError, check_agent, check_graph
 from cogarch.events import StepEvent
-from cogarch.runner import run
-from cogarch.evaluation import truth_graph
+from cogarch.run.loop import run
+from cogarch.concepts.evaluation import truth_graph
 from cogarch.scenario.builtin import chain_scenario
 from cogarch.world import World
 

@@ -23,7 +23,8 @@ from pathlib import Path
 import pytest
 
 from cogarch.errors import OutputError
-from cogarch.files import read_utf8, write_text_atomic
+from cogarch.files.regular import read_utf8
+from cogarch.files.atomic import write_text_atomic
 from tests.cli_helpers import cli
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -467,8 +468,8 @@ def test_f2_every_float_parameter_at_its_bound_keeps_the_run_finite(agent):
     import numpy as np
 
     from cogarch.agents import AGENTS
-    from cogarch.runner import run_spec
-    from cogarch.runspec import RunSpec
+    from cogarch.run.loop import run_spec
+    from cogarch.run.spec import RunSpec
     from cogarch.scenario.builtin import resolve_scenario
 
     sc = resolve_scenario("paper-6")
@@ -523,7 +524,7 @@ def test_f5_a_trace_with_steps_out_of_order_or_repeated_is_refused(
 
 def test_f5_duplicate_keys_are_refused_in_trace_lines_graphs_and_json(tmp_path, capsys,
                                                                        five_steps):
-    from cogarch.files import loads_json
+    from cogarch.files.strictjson import loads_json
 
     with pytest.raises(ValueError, match="'a' appears twice"):
         loads_json('{"b": {"a": 1, "a": 2}}', source="x.json", error=ValueError)
@@ -611,7 +612,7 @@ def test_f10_a_float_in_an_integer_graph_field_is_refused_and_never_written(tmp_
 
 
 def test_f18_set_values_are_yaml_1_2_like_scenario_files(capsys, tmp_path):
-    from cogarch.runspec import parse_overrides
+    from cogarch.run.spec import parse_overrides
 
     got = parse_overrides(["eta=1e-3", "x=1E6", "y=[1e-3, 2]", "z=sarsa", "w=true"], ["ml"])
     assert got == {"ml": {"eta": 0.001, "x": 1e6, "y": [0.001, 2], "z": "sarsa", "w": True}}
@@ -689,10 +690,11 @@ def test_f18_sweep_and_compare_without_the_rl_extra_exit_2_up_front(
 
 
 def test_f3_a_partial_trace_edited_before_the_mark_is_refused_on_resume(tmp_path):
-    from cogarch.runner import Checkpoints, run_spec
-    from cogarch.runspec import RunSpec
+    from cogarch.run.checkpointing import Checkpoints
+    from cogarch.run.loop import run_spec
+    from cogarch.run.spec import RunSpec
     from cogarch.scenario.builtin import chain_scenario
-    from cogarch.callbacks import CheckAction
+    from cogarch.run.callbacks import CheckAction
     from cogarch.trace.jsonl import TraceFileError, TraceWriter
 
     class Stop(Exception):

@@ -166,8 +166,8 @@ def test_scale_part_writes_rows_with_ratios_and_a_plot(tmp_path: Path) -> None:
     assert rows["world"]["steps_per_second_ratio"] == 1.0
     assert rows["ml"]["peak_rss_mb"] > 0 and rows["q"]["steps_per_second"] > 0
     learned = data["learn"]["rows"]
-    from cogarch.runner import run_spec
-    from cogarch.runspec import RunSpec
+    from cogarch.run.loop import run_spec
+    from cogarch.run.spec import RunSpec
     from cogarch.scenario.builtin import chain_scenario
 
     alone = run_spec(RunSpec.build(chain_scenario(6), agent="ml", mode="normal", seed=1))

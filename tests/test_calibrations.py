@@ -7,7 +7,7 @@ import math
 import pytest
 
 from cogarch.paper import calibrations as cal
-from cogarch.runner import run_spec
+from cogarch.run.loop import run_spec
 from cogarch.world import World
 
 

@@ -6,15 +6,9 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from cogarch.callbacks import (
-    Callback,
-    ProgressCallback,
-    ReportEvery,
-    RunState,
-    StopWhenLearned,
-)
-from cogarch.runner import run, run_spec
-from cogarch.runspec import RunSpec
+from cogarch.run.callbacks import Callback, ProgressCallback, ReportEvery, RunState, StopWhenLearned
+from cogarch.run.loop import run, run_spec
+from cogarch.run.spec import RunSpec
 from cogarch.scenario.builtin import chain_scenario
 
 

@@ -19,13 +19,15 @@ import numpy as np
 import pytest
 
 from cli_helpers import cli
-from cogarch import checkpoint as ck_module
-from cogarch.checkpoint import CheckpointError, read_checkpoint, run_binding
-from cogarch.contract import ContractError, check_agent
+from cogarch.run import checkpoint as ck_module
+from cogarch.run.checkpoint import CheckpointError, read_checkpoint, run_binding
+from cogarch.run.contract import ContractError, check_agent
 from cogarch.graphio import json_io
-from cogarch.callbacks import CheckAction
-from cogarch.runner import TIMING_KEYS, Checkpoints, run_spec
-from cogarch.runspec import RunSpec
+from cogarch.run.callbacks import CheckAction
+from cogarch.run.record import TIMING_KEYS
+from cogarch.run.checkpointing import Checkpoints
+from cogarch.run.loop import run_spec
+from cogarch.run.spec import RunSpec
 from cogarch.scenario.builtin import chain_scenario, resolve_scenario
 from cogarch.trace.jsonl import TraceWriter, read_trace
 

@@ -9,7 +9,7 @@ from pathlib import Path
 
 import pytest
 
-from cogarch.runner import TIMING_KEYS
+from cogarch.run.record import TIMING_KEYS
 from tests.cli_helpers import cli
 
 ROOT = Path(__file__).resolve().parent.parent

@@ -203,14 +203,14 @@ def test_a_bad_agent_path_is_a_clear_error(agent, message, capsys, monkeypatch):
 def test_the_example_agent_passes_the_contract():
     from examples.reliever import Reliever
 
-    from cogarch.contract import check_agent
+    from cogarch.run.contract import check_agent
     from cogarch.scenario.builtin import chain_scenario
 
     check_agent(Reliever, chain_scenario(6, steps=300))
 
 
 def test_an_agent_that_emits_nothing_passes_the_contract_and_is_traced(capsys, monkeypatch):
-    from cogarch.contract import check_agent
+    from cogarch.run.contract import check_agent
     from cogarch.scenario.builtin import chain_scenario
 
     class Silent:

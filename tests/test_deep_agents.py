@@ -17,7 +17,8 @@ from cogarch.agents.deep.dqn import DQNAgent, DQNParams  # noqa: E402
 from cogarch.agents.deep.ppo import PPOAgent, PPOParams  # noqa: E402
 from cogarch.errors import UsageError  # noqa: E402
 from cogarch.events import StepEvent  # noqa: E402
-from cogarch.runner import TIMING_KEYS, run  # noqa: E402
+from cogarch.run.record import TIMING_KEYS  # noqa: E402
+from cogarch.run.loop import run
 from cogarch.scenario.builtin import chain_scenario  # noqa: E402
 
 # Small enough for CI, long enough that both learners update several times.

@@ -8,7 +8,7 @@ from pydantic import ValidationError
 
 from cogarch.agents import agent_params
 from cogarch.agents.dyna import DynaAgent, DynaParams, SweepingModel
-from cogarch.runner import run
+from cogarch.run.loop import run
 from cogarch.scenario.builtin import chain_scenario
 from tests.test_falcon_agent import eat_when_hungry
 

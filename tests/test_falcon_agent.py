@@ -13,7 +13,7 @@ from cogarch.agents.falcon import FalconParams, TDFalconAgent
 from cogarch.agents.falcon.agent import q_update, td_target
 from cogarch.agents.falcon.encoding import state_vector
 from cogarch.rl import reward
-from cogarch.runner import run
+from cogarch.run.loop import run
 from cogarch.scenario.builtin import chain_scenario
 from cogarch.scenario.model import Scenario
 from cogarch.world import World

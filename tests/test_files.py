@@ -6,7 +6,7 @@ import os
 
 import pytest
 
-from cogarch.files import atomic_path, write_json_atomic
+from cogarch.files.atomic import atomic_path, write_json_atomic
 
 
 def test_written_file_has_the_usual_mode_and_no_temporaries(tmp_path):

@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from cogarch.paper.optimum import FloorError, FloorPolicyAgent, build_model, exact_floor, rate_bound
-from cogarch.runner import run
+from cogarch.run.loop import run
 from cogarch.scenario.builtin import chain_scenario
 from tests.conftest import make_scenario
 

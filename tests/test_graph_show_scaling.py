@@ -8,7 +8,7 @@ from rich.console import Console
 
 from cogarch.cli.graph_cmd import MAX_TREE_DEPTH, graph_tree
 from cogarch.concepts import add_edge, add_node
-from cogarch.evaluation import truth_graph
+from cogarch.concepts.evaluation import truth_graph
 from cogarch.scenario.builtin import chain_scenario
 from cogarch.world import World
 

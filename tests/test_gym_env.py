@@ -15,7 +15,8 @@ from gymnasium.utils.env_checker import check_env  # noqa: E402
 import cogarch.gym as cgym  # noqa: E402
 from cogarch.gym import ENV_IDS, CogarchEnv, env_id  # noqa: E402
 from cogarch.rl import reward as shared_reward  # noqa: E402
-from cogarch.runner import world_and_agent_rngs, run  # noqa: E402
+from cogarch.world.seeding import world_and_agent_rngs  # noqa: E402
+from cogarch.run.loop import run  # noqa: E402
 from cogarch.scenario.builtin import BUILTIN, builtin_scenario, chain_scenario  # noqa: E402
 
 ROOT = Path(__file__).resolve().parent.parent

@@ -14,7 +14,7 @@ from cogarch.experiments.backends import SerialBackend
 from cogarch.experiments.records import check_record, seal
 from cogarch.experiments.sweep import run_sweep, summary_csv
 from cogarch.experiments.sweepfile import parse_sweep, plan
-from cogarch.files import write_json_atomic
+from cogarch.files.atomic import write_json_atomic
 from tests.cli_helpers import cli
 
 SMALL = "levels: [2]\nmodes: [normal]\nagents: [oracle, random]\nseeds: 2\nsteps: 200\n"
@@ -94,7 +94,7 @@ def test_disk_full_on_a_result_file_is_exit_2_with_path_and_reason(
     tmp_path, capsys, monkeypatch, flag
 ):
     target = tmp_path / "x.json"
-    monkeypatch.setattr("cogarch.files.os.replace", disk_full)
+    monkeypatch.setattr("cogarch.files.atomic.os.replace", disk_full)
     code, _, err = cli(["run", "paper-6", "--steps", "20", "--quiet", flag, str(target)], capsys)
     assert code == 2
     assert f"cannot write {target}: No space left on device" in err
@@ -120,9 +120,9 @@ def test_output_folder_removed_mid_run_is_exit_2(tmp_path, capsys, monkeypatch):
     folder = tmp_path / "gone"
     folder.mkdir()
     target = folder / "r.json"
-    import cogarch.runner
+    import cogarch.run.loop
 
-    real = cogarch.runner.score
+    real = cogarch.run.loop.score
 
     def vanish(**kwargs):
         for f in folder.iterdir():
@@ -130,13 +130,13 @@ def test_output_folder_removed_mid_run_is_exit_2(tmp_path, capsys, monkeypatch):
         folder.rmdir()
         return real(**kwargs)
 
-    monkeypatch.setattr(cogarch.runner, "score", vanish)
+    monkeypatch.setattr(cogarch.run.loop, "score", vanish)
     code, _, err = cli(["run", "paper-6", "--steps", "20", "--quiet", "--out", str(target)], capsys)
     assert code == 2 and f"cannot write {target}" in err
 
 
 def test_disk_full_in_a_sweep_is_exit_2(tmp_path, capsys, monkeypatch):
-    monkeypatch.setattr("cogarch.files.os.replace", disk_full)
+    monkeypatch.setattr("cogarch.files.atomic.os.replace", disk_full)
     code, _, err = cli(
         ["sweep", "--levels", "2", "--agents", "random", "--seeds", "1", "--steps", "20",
          "--out", str(tmp_path / "s"), "--quiet"],

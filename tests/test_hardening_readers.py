@@ -13,7 +13,7 @@ from trace_samples import ml_events
 
 from cogarch.errors import GraphFileError, ScenarioError
 from cogarch.experiments.sweepfile import load_sweep
-from cogarch.files import loads_json
+from cogarch.files.strictjson import loads_json
 from cogarch.graphio import read_graph
 from cogarch.trace import TraceFileError, TraceWriter, read_trace
 from tests.cli_helpers import cli

@@ -11,7 +11,7 @@ from pathlib import Path
 import pytest
 
 from cogarch.agents import parameter_models
-from cogarch.evaluation import coverage
+from cogarch.concepts.evaluation import coverage
 from cogarch.graphio import read_graph
 from cogarch.paper import shipped
 from cogarch.scenario import load_scenario

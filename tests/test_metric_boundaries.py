@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from cogarch.metrics import DEFAULT_WINDOW, converged_at, moving_average, tail_pain
-from cogarch.runner import score
+from cogarch.run.loop import score
 from cogarch.scenario.builtin import chain_scenario
 
 

@@ -14,7 +14,9 @@ from pydantic import ValidationError
 from cogarch.agents import agent_params, make_agent
 from cogarch.agents.ml import MLAgent, WarmStart
 from cogarch.concepts import add_edge, add_node, new_graph
-from cogarch.runner import TIMING_KEYS, world_and_agent_rngs, run
+from cogarch.run.record import TIMING_KEYS
+from cogarch.world.seeding import world_and_agent_rngs
+from cogarch.run.loop import run
 from cogarch.scenario.builtin import chain_scenario
 from cogarch.world import Observation, RuleTable, World
 from ml_helpers import Driver, chain, scenario
@@ -153,7 +155,7 @@ def test_a_warm_started_agent_plans_at_once_and_learns_the_bigger_world_sooner()
 
 # -- the agent never reads the rule table -------------------------------------------------------
 
-_FORBIDDEN_MODULES = ("cogarch.world.rules", "cogarch.evaluation", "cogarch.agents.oracle")
+_FORBIDDEN_MODULES = ("cogarch.world.rules", "cogarch.concepts.evaluation", "cogarch.agents.oracle")
 _FORBIDDEN_NAMES = ("RuleTable", "Rule", "compile_rules", "truth_graph", "World")
 
 

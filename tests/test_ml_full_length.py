@@ -7,7 +7,7 @@ from pathlib import Path
 import pytest
 
 from cogarch.paper.optimum import rate_bound
-from cogarch.runner import run
+from cogarch.run.loop import run
 from cogarch.scenario import load_scenario
 from cogarch.world import World
 

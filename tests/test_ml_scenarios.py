@@ -6,8 +6,8 @@ from pathlib import Path
 
 import pytest
 
-from cogarch.evaluation import coverage
-from cogarch.runner import run
+from cogarch.concepts.evaluation import coverage
+from cogarch.run.loop import run
 from cogarch.scenario import load_scenario
 from cogarch.world import World
 

@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from cogarch.agents.random import RandomAgent
-from cogarch.runner import run
+from cogarch.run.loop import run
 from cogarch.scenario.builtin import chain_scenario
 from cogarch.world import RuleTable, RulesSealedError, World, sealed_rules
 

@@ -17,8 +17,8 @@ pytest.importorskip("optuna", reason="the reproduction's searches are Optuna stu
 from cogarch.experiments.backends import SerialBackend  # noqa: E402
 from cogarch.paper import reproduce as rp  # noqa: E402
 from cogarch.paper.floors import FloorSetup, run_floors  # noqa: E402
-from cogarch.runner import run_spec  # noqa: E402
-from cogarch.runspec import RunSpec  # noqa: E402
+from cogarch.run.loop import run_spec  # noqa: E402
+from cogarch.run.spec import RunSpec  # noqa: E402
 from cogarch.scenario.builtin import chain_scenario  # noqa: E402
 
 

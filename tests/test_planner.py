@@ -6,9 +6,9 @@ import numpy as np
 import pytest
 
 from cogarch.concepts import add_edge, new_graph
-from cogarch.evaluation import truth_graph
+from cogarch.concepts.evaluation import truth_graph
 from cogarch.deliberation import GoalIndex, plan_backward
-from cogarch.runner import run
+from cogarch.run.loop import run
 from cogarch.scenario.builtin import chain_scenario
 from cogarch.world import World
 

@@ -7,7 +7,7 @@ import pytest
 
 from cogarch.agents import agent_params
 from cogarch.agents.qlearning import QLearningAgent, QParams
-from cogarch.runner import run
+from cogarch.run.loop import run
 from cogarch.scenario.builtin import chain_scenario
 from cogarch.world import World
 from tests.test_falcon_agent import eat_when_hungry

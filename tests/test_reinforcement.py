@@ -14,7 +14,7 @@ from cogarch.rl import (
     reward,
     state_key,
 )
-from cogarch.runner import run
+from cogarch.run.loop import run
 from cogarch.scenario.builtin import chain_scenario
 from cogarch.world import World
 

@@ -16,7 +16,7 @@ from cogarch.agents.falcon.params import FalconParams
 from cogarch.agents.qlearning import QLearningAgent, QParams
 from cogarch.events import StepEvent
 from cogarch.rl import StateEncoding, bounded_reward, readings, reward, state_key
-from cogarch.runner import run
+from cogarch.run.loop import run
 from cogarch.scenario import load_scenario
 from cogarch.scenario.builtin import chain_scenario
 from cogarch.world import Observation, World

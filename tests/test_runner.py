@@ -6,9 +6,10 @@ import networkx as nx
 import numpy as np
 import pytest
 
-from cogarch.evaluation import truth_graph
+from cogarch.concepts.evaluation import truth_graph
 from cogarch.metrics import converged_at, moving_average, sample_curve, tail_pain
-from cogarch.runner import TIMING_KEYS, run
+from cogarch.run.record import TIMING_KEYS
+from cogarch.run.loop import run
 from cogarch.scenario.builtin import chain_scenario
 
 RECORD_KEYS = {

@@ -9,8 +9,8 @@ import pytest
 
 from cogarch.agents import AgentSpec
 from cogarch.errors import FieldError, UsageError
-from cogarch.runplan import RunRequest
-from cogarch.runspec import RunSpec
+from cogarch.cli.runplan import RunRequest
+from cogarch.run.spec import RunSpec
 from cogarch.scenario.builtin import chain_scenario
 
 

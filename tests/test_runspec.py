@@ -11,8 +11,8 @@ from cli_helpers import cli
 from cogarch.agents import AGENTS, AgentEntry, AgentParams, AgentSpec
 from cogarch.agents.random import RandomAgent
 from cogarch.errors import FieldError
-from cogarch.runner import run
-from cogarch.runspec import RunSpec, parse_overrides, scenario_hash
+from cogarch.run.loop import run
+from cogarch.run.spec import RunSpec, parse_overrides, scenario_hash
 from cogarch.scenario.builtin import chain_scenario
 from cogarch.scenario.model import MAX_STEPS, check_mode, check_seed, check_steps
 

@@ -11,7 +11,7 @@ from pathlib import Path
 
 import pytest
 
-from cogarch.files import TEMP_PREFIX, write_text_atomic
+from cogarch.files.atomic import TEMP_PREFIX, write_text_atomic
 
 ROOT = Path(__file__).resolve().parent.parent
 ENV = {**os.environ, "PYTHONPATH": str(ROOT) + os.pathsep + os.environ.get("PYTHONPATH", "")}
@@ -129,7 +129,7 @@ def test_a_stop_request_python_drops_is_raised_again():
 
 
 def test_a_temporary_cut_short_while_being_set_up_is_removed(tmp_path):
-    from cogarch.files import PendingFile, remove_pending_temporaries
+    from cogarch.files.atomic import PendingFile, remove_pending_temporaries
 
     pending = PendingFile(tmp_path / "out.json")  # a stop request before its writer's with-block
     assert pending.tmp.exists()

@@ -9,7 +9,8 @@ import pytest
 import cogarch.agents.reinforcement as rl
 from cogarch.agents.falcon.fusion_art import FusionART, complement
 from cogarch.agents.reinforcement import SparseRow, q_row
-from cogarch.runner import TIMING_KEYS, run
+from cogarch.run.record import TIMING_KEYS
+from cogarch.run.loop import run
 from cogarch.scenario.builtin import chain_scenario
 
 

@@ -13,8 +13,8 @@ from cogarch.paper.surface import (
     run_until_learned,
     wins_from_step_0,
 )
-from cogarch.runner import run
-from cogarch.runspec import RunSpec
+from cogarch.run.loop import run
+from cogarch.run.spec import RunSpec
 from cogarch.world import World
 
 

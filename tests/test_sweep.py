@@ -13,8 +13,8 @@ from cogarch.experiments.sweep import SUMMARY_COLUMNS, run_sweep, summary_csv
 from cogarch.experiments.sweepfile import SweepFileError, override, parse_sweep, plan
 from cogarch.experiments.tasks import derive_seeds
 from cogarch.experiments.tasks import execute
-from cogarch.runspec import RunSpec, scenario_hash
-from cogarch.runner import TIMING_KEYS
+from cogarch.run.spec import RunSpec, scenario_hash
+from cogarch.run.record import TIMING_KEYS
 from cogarch.scenario.builtin import chain_scenario
 from tests.cli_helpers import cli
 
@@ -68,7 +68,7 @@ def test_run_id_changes_with_anything_the_result_depends_on():
 
 
 def test_execute_matches_a_plain_run():
-    from cogarch.runner import run
+    from cogarch.run.loop import run
 
     sc = chain_scenario(3)
     task = RunSpec.build(sc, agent="random", mode="normal", seed_index=0, seed=11, steps=400)

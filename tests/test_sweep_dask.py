@@ -11,7 +11,7 @@ from cogarch.errors import UsageError
 from cogarch.experiments.backends import DaskBackend, SerialBackend
 from cogarch.experiments.sweep import run_sweep, summary_csv
 from cogarch.experiments.sweepfile import override, plan
-from cogarch.runner import TIMING_KEYS
+from cogarch.run.record import TIMING_KEYS
 
 distributed = pytest.importorskip("distributed")
 

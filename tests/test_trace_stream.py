@@ -11,8 +11,8 @@ from cogarch.trace.jsonl import count_events, open_trace
 @pytest.fixture(scope="module")
 def trace_file(tmp_path_factory):
     path = tmp_path_factory.mktemp("trace") / "run.jsonl"
-    from cogarch.runner import run_spec
-    from cogarch.runspec import RunSpec
+    from cogarch.run.loop import run_spec
+    from cogarch.run.spec import RunSpec
     from cogarch.scenario.builtin import resolve_scenario
     from cogarch.trace.jsonl import TraceWriter
 

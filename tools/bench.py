@@ -13,7 +13,7 @@ command line; bench_gym.py (``--deep``) and bench_scale.py (``--scale``) are the
 
 What is measured (docs/performance.md explains each choice):
 
-- steps/s of the agent loop of ``cogarch.runner.run`` (act, world step, learn, pain record, and
+- steps/s of the agent loop of ``cogarch.run.loop.run`` (act, world step, learn, pain record, and
   for graph agents the learned-all check), timed with the runner's progress callback every 1,000
   steps; the first ``warmup`` steps of each run are excluded, and the figure is the median over
   ``repeats`` runs of the same seed (the same work each time), taken round-robin over all agents
@@ -46,7 +46,8 @@ from typing import Any
 
 from cogarch.agents import AGENTS
 from cogarch.errors import FieldError
-from cogarch.files import check_writable, write_json_atomic
+from cogarch.files.paths import check_writable
+from cogarch.files.atomic import write_json_atomic
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 import bench_gym  # noqa: E402  (the env and deep-agent rows, ``--deep``)
@@ -177,7 +178,7 @@ def main(argv: list[str] | None = None) -> int:
                  **{k: v for k, v in plan.__dict__.items() if k != "artlib"},
                  "artlib": [c.__dict__ for c in plan.artlib]},
         "method": {
-            "steps_per_second": "cogarch.runner.run loop, timed every 1,000 steps by its "
+            "steps_per_second": "cogarch.run.loop.run loop, timed every 1,000 steps by its "
                                 "progress callback; steps after `warmup`; median of repeats",
             "memory": "tracemalloc peak of traced allocations during one untimed run "
                       "(Python objects and numpy buffers; excludes the interpreter baseline)",

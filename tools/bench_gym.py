@@ -21,7 +21,8 @@ from typing import Any
 
 import numpy as np
 
-from cogarch.runner import world_and_agent_rngs, run
+from cogarch.world.seeding import world_and_agent_rngs
+from cogarch.run.loop import run
 from cogarch.scenario.builtin import chain_scenario
 from cogarch.world import World
 

@@ -41,7 +41,7 @@ import time
 from rich.console import Console
 from cogarch.cli.graph_cmd import graph_tree
 import networkx as nx
-from cogarch.evaluation import truth_graph
+from cogarch.concepts.evaluation import truth_graph
 from cogarch.concepts import add_edge, add_node
 from cogarch.scenario.builtin import chain_scenario
 from cogarch.world import World

@@ -1,6 +1,6 @@
 """The measuring half of tools/bench.py: the plan, the timed run and what an agent holds.
 
-``timed_run`` drives ``cogarch.runner.run`` with a progress callback (:class:`Clock`) that
+``timed_run`` drives ``cogarch.run.loop.run`` with a progress callback (:class:`Clock`) that
 notes wall time every 1,000 steps and stops a run at its budget; ``summarize`` turns repeats
 into one table cell. The sections (tools/bench_sections.py) and the report
 (tools/bench_tables.py) build on these.
@@ -20,9 +20,9 @@ from typing import Any
 import numpy as np
 
 from cogarch.agents import AGENTS, Agent, make_agent
-from cogarch.callbacks import ProgressCallback
-from cogarch.runner import run
-from cogarch.runspec import RunSpec
+from cogarch.run.callbacks import ProgressCallback
+from cogarch.run.loop import run
+from cogarch.run.spec import RunSpec
 from cogarch.scenario.model import Scenario, check_mode
 from cogarch.world import World
 
@@ -198,7 +198,7 @@ def timed_run(
     checkpoints: tuple[int, ...] = (),
     stop_at_categories: int | None = None,
 ) -> dict[str, Any]:
-    """One run through ``cogarch.runner.run``; steps/s after ``warmup`` and what the agent holds."""
+    """One run through ``cogarch.run.loop.run``; steps/s after ``warmup``, what the agent holds."""
     clock = Clock(agent, budget_s, frozenset(checkpoints), stop_at_categories)
     if trace_memory:
         tracemalloc.start()

@@ -7,7 +7,7 @@ docs/trace-and-graphs.md states (a benchmark, not a timed test; run it on a quie
 Measures ``graph draw`` (.svg, .png, .html) of the learned paper-18 graph
 (knowledge/paper-18.json) and of the true graph of a 1,000-level chain (the rules of
 ``chain_scenario(1000)``, the scenario ``python tools/make_scenarios.py --levels 1000`` writes,
-through :func:`cogarch.evaluation.truth_graph`); then the run page of a 20,000-step
+through :func:`cogarch.concepts.evaluation.truth_graph`); then the run page of a 20,000-step
 paper-6 ML trace: the trace's size, the time to build the page, its size and, when Chromium and
 chromedriver are installed, the time the page takes to open (until its script has run).
 """
@@ -28,7 +28,7 @@ ROOT = Path(__file__).resolve().parent.parent
 
 
 def _graphs() -> list[tuple[str, Any]]:
-    from cogarch.evaluation import truth_graph
+    from cogarch.concepts.evaluation import truth_graph
     from cogarch.graphio import read_graph
     from cogarch.scenario.builtin import chain_scenario
     from cogarch.world.rules import compile_rules
@@ -58,7 +58,7 @@ def bench_draw(folder: Path) -> list[dict[str, Any]]:
 
 
 def _trace(folder: Path, steps: int) -> Path:
-    from cogarch.runner import run
+    from cogarch.run.loop import run
     from cogarch.scenario.builtin import builtin_scenario
     from cogarch.trace import TraceWriter
 

@@ -47,7 +47,7 @@ DEEP = ("dqn", "ppo")
 
 def speed_row(agent: str, levels: int, mode: str, steps: int, seed: int) -> dict[str, Any]:
     """``agent`` on the ``levels``-level chain: speed from the record, this process's peak RSS."""
-    from cogarch.runner import run
+    from cogarch.run.loop import run
     from cogarch.scenario.builtin import chain_scenario
 
     scenario = chain_scenario(levels, mode=mode)
@@ -66,8 +66,8 @@ def learn_row(levels: int, mode: str, budget_s: float, seed: int) -> dict[str, A
     from dataclasses import replace
 
     from cogarch.agents import make_agent
-    from cogarch.evaluation import LearnedAllTracker
-    from cogarch.runner import world_and_agent_rngs
+    from cogarch.concepts.evaluation import LearnedAllTracker
+    from cogarch.world.seeding import world_and_agent_rngs
     from cogarch.scenario.builtin import chain_scenario
     from cogarch.scenario.model import check_mode
     from cogarch.world import World, sealed_rules

@@ -12,7 +12,7 @@ from __future__ import annotations
 import argparse
 import statistics
 
-from cogarch.runner import run
+from cogarch.run.loop import run
 from cogarch.scenario.model import MODES
 from cogarch.scenario.builtin import CHAIN_DEFAULTS, PAPER_LEVELS, chain_scenario
 

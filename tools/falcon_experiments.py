@@ -6,7 +6,7 @@ moving average of P_p sampled every ``--every`` steps. An agent is ``NAME`` or `
 (the agent with parameter ``preset=PRESET``). ``--set key=value`` overrides one TD-FALCON
 parameter (repeatable) and ``--encoding`` its state encoding, for the settings compared in the
 doc; every falcon run also reports what its network looks like at the end (``--diagnose``).
-Each run is a :class:`~cogarch.runspec.RunSpec` executed on the library's backend (``--jobs 1``:
+Each run is a :class:`~cogarch.run.spec.RunSpec` executed on the library's backend (``--jobs 1``:
 in this process; more: a spawned process pool, as ``cogarch sweep`` runs).
 
     python tools/falcon_experiments.py --levels 6 10 --seeds 5 --jobs 2
@@ -31,8 +31,9 @@ from cogarch.agents.falcon.fusion_art import complement
 from cogarch.rl import readings
 from cogarch.experiments.backends import make_backend
 from cogarch.metrics import moving_average
-from cogarch.runner import Record, run, run_spec
-from cogarch.runspec import RunSpec, parse_overrides
+from cogarch.run.record import Record
+from cogarch.run.loop import run, run_spec
+from cogarch.run.spec import RunSpec, parse_overrides
 from cogarch.scenario.builtin import chain_scenario
 from cogarch.scenario.model import Scenario
 from cogarch.world import Knowledge, Observation

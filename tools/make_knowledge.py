@@ -33,7 +33,7 @@ def main() -> int:
             if not path.exists() or path.read_text(encoding="utf-8") != text:
                 stale.append(str(path.relative_to(ROOT)))
             continue
-        from cogarch.files import write_text_atomic
+        from cogarch.files.atomic import write_text_atomic
 
         write_text_atomic(path, text)
         print(f"wrote {path.relative_to(ROOT)}")

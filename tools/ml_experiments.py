@@ -7,7 +7,7 @@
     python tools/ml_experiments.py fig2 --set boredom_passes=0     # any MLParams override
 
 ``fig2`` runs the ML agent, the oracle and the random agent on ``chain_scenario(n, mode=m)`` at
-6, 10, 14 and 18 levels in graded and normal mode, each run a :class:`~cogarch.runspec.RunSpec`
+6, 10, 14 and 18 levels in graded and normal mode, each run a :class:`~cogarch.run.spec.RunSpec`
 executed on the library's backend (``--jobs 1``: in this process; more: a spawned process pool,
 as ``cogarch sweep`` runs). ``speed`` times the agent
 loop (act, world step, learn, the runner's bookkeeping) on paper-18 after learning: the steps
@@ -27,10 +27,11 @@ from typing import Any
 from cogarch.agents import parameter_models
 from cogarch.agents.ml import MLParams
 from cogarch.experiments.backends import make_backend
-from cogarch.callbacks import ProgressCallback
+from cogarch.run.callbacks import ProgressCallback
 from cogarch.paper.published import FIG2_LEARNED_ALL
-from cogarch.runner import Record, run
-from cogarch.runspec import RunSpec, parse_overrides
+from cogarch.run.record import Record
+from cogarch.run.loop import run
+from cogarch.run.spec import RunSpec, parse_overrides
 from cogarch.scenario import load_scenario
 from cogarch.scenario.builtin import PAPER_LEVELS, chain_scenario, level_names
 from cogarch.scenario.model import MODES, check_seed

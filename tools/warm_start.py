@@ -16,7 +16,7 @@ import statistics
 from pathlib import Path
 
 from cogarch.graphio import read_graph
-from cogarch.runner import run
+from cogarch.run.loop import run
 from cogarch.agents import parameter_models
 from cogarch.scenario.builtin import resolve_scenario
 

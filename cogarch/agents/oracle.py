@@ -1,10 +1,11 @@
 """The oracle: perfect knowledge of the rules, the same backward planner as the ML agent.
 
-It plans on the true dependency graph (:func:`cogarch.evaluation.truth_graph`) for the largest
-primitive pain, restoring any consumed resource whose availability is below ``scarce``. It is a
-strong hand-written policy, not a proven optimum and so not a floor: the exact optimum of small
-worlds is :func:`cogarch.paper.optimum.exact_floor`, and the reproduction's floor on larger ones
-is this oracle with ``scarce`` chosen by search (:mod:`cogarch.paper.floors`).
+It plans on the true dependency graph (:func:`cogarch.concepts.evaluation.truth_graph`) for
+the largest primitive pain, restoring any consumed resource whose availability is below
+``scarce``. It is a strong hand-written policy, not a proven optimum and so not a floor: the
+exact optimum of small worlds is :func:`cogarch.paper.optimum.exact_floor`, and the
+reproduction's floor on larger ones is this oracle with ``scarce`` chosen by search
+(:mod:`cogarch.paper.floors`).
 """
 
 from __future__ import annotations
@@ -18,7 +19,7 @@ from cogarch.agents import search
 from cogarch.agents.base import AgentParams
 from cogarch.concepts import goal_id, pain_id, resource_id
 from cogarch.deliberation import plan_backward
-from cogarch.evaluation import truth_graph
+from cogarch.concepts.evaluation import truth_graph
 from cogarch.events import EventSink, StepEvent
 from cogarch.world import Knowledge, Observation, RuleTable
 

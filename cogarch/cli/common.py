@@ -10,8 +10,6 @@ from typing import TYPE_CHECKING, Any
 from rich.console import Console, ConsoleDimensions
 
 from cogarch.errors import CogarchError, FieldError, UsageError
-from cogarch.files import check_distinct as check_distinct  # re-exported for the commands
-from cogarch.files import check_writable as check_writable
 
 if TYPE_CHECKING:
     from collections.abc import Mapping

@@ -11,7 +11,8 @@ from rich.markup import escape
 from rich.table import Table
 
 from cogarch.cli import tables
-from cogarch.cli.common import check_writable, console, flags, print_note, warn_scenario
+from cogarch.cli.common import console, flags, print_note, warn_scenario
+from cogarch.files.paths import check_writable
 from cogarch.cli.app import command_app
 from cogarch.cli.options import (
     SCENARIO_HELP,

@@ -11,7 +11,8 @@ from rich.text import Text
 from rich.tree import Tree
 
 from cogarch.cli import tables
-from cogarch.cli.common import check_writable, console, err_console, flags
+from cogarch.cli.common import console, err_console, flags
+from cogarch.files.paths import check_writable
 from cogarch.cli.app import command_app
 
 #: This module's commands, mounted lazily on the root (see cogarch.cli.app).
@@ -167,7 +168,7 @@ def check(
 ) -> None:
     """Compare a graph with a scenario's rules: each rule learned, missing or wrong, and the
     extra edges. Exit 0 when every rule is learned, 1 when not, 2 on bad input."""
-    from cogarch.evaluation import coverage
+    from cogarch.concepts.evaluation import coverage
     from cogarch.graphio import read_graph
     from cogarch.cli.common import agent_models
     from cogarch.scenario.builtin import resolve_scenario

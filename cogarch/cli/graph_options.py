@@ -1,6 +1,6 @@
 """``--load-graph`` / ``--save-graph`` of ``cogarch run``: checked before the run
-(:class:`cogarch.runplan.RunPlan`), applied at its edges (warm start right after reset,
-:mod:`cogarch.warmstart`; the graph written only after the run succeeds)."""
+(:class:`cogarch.cli.runplan.RunPlan`), applied at its edges (warm start right after reset,
+:mod:`cogarch.run.warmstart`; the graph written only after the run succeeds)."""
 
 from __future__ import annotations
 
@@ -11,7 +11,7 @@ from pathlib import Path
 import networkx as nx
 
 from cogarch.errors import UsageError
-from cogarch.warmstart import WarmStart
+from cogarch.run.warmstart import WarmStart
 
 
 @dataclass(frozen=True)

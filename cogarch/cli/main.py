@@ -107,10 +107,11 @@ def main() -> None:
 
 
 def _remove_pending_temporaries() -> None:
-    """Remove half-written files; none can be pending unless :mod:`cogarch.files` was loaded.
+    """Remove half-written files; none can be pending unless :mod:`cogarch.files.atomic` was
+    loaded.
 
     Looked up, not imported: ``--version`` and ``--help`` load no file code (nor pydantic_core).
     """
-    files = sys.modules.get("cogarch.files")
-    if files is not None:
-        files.remove_pending_temporaries()
+    atomic = sys.modules.get("cogarch.files.atomic")
+    if atomic is not None:
+        atomic.remove_pending_temporaries()

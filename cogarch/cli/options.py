@@ -204,6 +204,6 @@ def fmt_stat(stat: Any, *, applies: bool = True) -> str:
 
 def parse_sets(values: list[str] | None, agents: list[str]) -> dict[str, dict[str, Any]]:
     """``--set KEY=VALUE`` (repeatable) as parameter overrides per agent name."""
-    from cogarch.runspec import parse_overrides
+    from cogarch.run.spec import parse_overrides
 
     return parse_overrides(values or (), agents)

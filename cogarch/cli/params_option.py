@@ -1,5 +1,5 @@
 """``--params FILE`` of ``run``, ``compare`` and ``sweep``: a parameter file's values as the
-agents' overrides (:mod:`cogarch.tuning.paramsfile`; ``cogarch tune`` writes one as
+agents' overrides (:mod:`cogarch.run.params`; ``cogarch tune`` writes one as
 ``best.yaml``)."""
 
 from __future__ import annotations
@@ -29,8 +29,8 @@ def with_params(
     """Per agent of ``agents`` (plain names): the files' values, then ``--set``'s over them.
 
     A bad file (not YAML, unknown keys, a block for an agent not in the run) raises
-    :class:`~cogarch.tuning.paramsfile.ParamsFileError` (exit 2, ``FILE:LINE:COL``).
+    :class:`~cogarch.run.params.ParamsFileError` (exit 2, ``FILE:LINE:COL``).
     """
-    from cogarch.tuning.paramsfile import apply_params, load_params_files
+    from cogarch.run.params import apply_params, load_params_files
 
     return apply_params(load_params_files(files, agents=agents), sets, agents)

@@ -7,7 +7,8 @@ from pathlib import Path
 
 import typer
 
-from cogarch.cli.common import check_writable, console
+from cogarch.cli.common import console
+from cogarch.files.paths import check_writable
 from cogarch.cli.app import command_app
 
 #: This module's command, mounted lazily on the root (see cogarch.cli.app).
@@ -82,7 +83,8 @@ def report(
 def _record(path: Path) -> dict:
     """A run's result file, checked enough to show (a JSON object of a run)."""
     from cogarch.errors import UsageError
-    from cogarch.files import loads_json, read_utf8
+    from cogarch.files.strictjson import loads_json
+    from cogarch.files.regular import read_utf8
 
     data = loads_json(read_utf8(path, UsageError, max_bytes=64 * 2**20), source=str(path),
                       error=UsageError)

@@ -40,7 +40,8 @@ def remove_sweep_files(folder: Path) -> None:
     """
     from cogarch.experiments.records import MAX_RUN_FILE_BYTES
     from cogarch.experiments.sweep import MANIFEST, RUNS, SUMMARY
-    from cogarch.files import loads_json, read_regular_bytes
+    from cogarch.files.strictjson import loads_json
+    from cogarch.files.regular import read_regular_bytes
 
     try:
         raw = read_regular_bytes(folder / MANIFEST, MAX_RUN_FILE_BYTES)

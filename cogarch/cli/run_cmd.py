@@ -26,13 +26,13 @@ from cogarch.cli.options import (
     steps_option,
 )
 from cogarch.cli.params_option import params_option
-from cogarch.checkpoint import CHECKPOINT_EVERY
-from cogarch.files import write_json_atomic
+from cogarch.run.checkpoint import CHECKPOINT_EVERY
+from cogarch.files.atomic import write_json_atomic
 from cogarch.cli.app import command_app
 from cogarch.text import escape_controls
 
 if TYPE_CHECKING:
-    from cogarch.runner import Checkpoints
+    from cogarch.run.checkpointing import Checkpoints
 
 #: This module's commands, mounted lazily on the root (see cogarch.cli.app).
 app = command_app()
@@ -44,7 +44,7 @@ PROGRESS_MIN_STEPS = 20_000
 def build_run_summary(record: dict) -> Table:
     """The rich table printed after a run."""
     from cogarch.experiments.aggregate import NO_GRAPH
-    from cogarch.runner import OUTCOME_KEYS
+    from cogarch.run.record import OUTCOME_KEYS
 
     table = tables.table(
         "metric", "value", title=f"{record['agent']} on {record['scenario']} ({record['mode']})"
@@ -125,9 +125,9 @@ def run(
     """Run one agent on one scenario and print a summary; --out writes the result file."""
     from cogarch.cli.graph_options import GraphOptions
     from cogarch.cli.trace_options import TraceOptions
-    from cogarch.callbacks import Callback, ProgressCallback
-    from cogarch.runner import run_spec
-    from cogarch.runplan import RunRequest
+    from cogarch.run.callbacks import Callback, ProgressCallback
+    from cogarch.run.loop import run_spec
+    from cogarch.cli.runplan import RunRequest
     from cogarch.cli.common import agent_models
     from cogarch.scenario.builtin import resolve_scenario
 
@@ -194,7 +194,7 @@ def run(
     if out is not None:
         write_json_atomic(out, result.record)
     if ck_path is not None:
-        from cogarch.checkpoint import remove_checkpoint
+        from cogarch.run.checkpoint import remove_checkpoint
 
         remove_checkpoint(ck_path)  # the run finished: nothing left to continue
     if not quiet:
@@ -230,7 +230,7 @@ def _kept(checkpoints: Checkpoints, path: Path, resumed: Path | None, steps: int
     import shlex
     import sys
 
-    from cogarch.checkpoint import read_checkpoint
+    from cogarch.run.checkpoint import read_checkpoint
     from cogarch.errors import CogarchError
 
     for where in dict.fromkeys(p for p in (path, resumed) if p is not None):

@@ -83,9 +83,9 @@ SNIFF_BYTES = 64 * 1024
 
 def looks_like(path: Path) -> str | None:
     """What another cogarch file given as a trace is (``a concept graph``, ...), or None."""
-    from cogarch.checkpoint import MAGIC
+    from cogarch.run.checkpoint import MAGIC
 
-    from cogarch.files import open_regular
+    from cogarch.files.regular import open_regular
 
     try:  # only a regular file: a FIFO or a device must not block or flood the sniff
         with open_regular(path) as fh:

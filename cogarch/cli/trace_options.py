@@ -1,6 +1,6 @@
 """The trace outputs of one ``cogarch run``: printed steps, live dashboard, trace file.
 
-:class:`TraceOptions` holds what :class:`cogarch.runplan.RunPlan` checked before the run (bad
+:class:`TraceOptions` holds what :class:`cogarch.cli.runplan.RunPlan` checked before the run (bad
 values and unwritable paths fail first); :meth:`TraceOptions.open` gives the event sink for the
 runner (None when nothing is traced, so agents skip building events) and, on leaving, closes
 the dashboard and moves the trace file into place, only if the run finished.

@@ -76,7 +76,7 @@ def tune(
     """Tune an agent's parameters on one scenario; rerun the same command to continue it."""
     from cogarch.agents import AgentSpec
     from cogarch.cli.common import agent_models, warn_scenario
-    from cogarch.files import check_writable
+    from cogarch.files.paths import check_writable
     from cogarch.scenario.builtin import resolve_scenario
     from cogarch.scenario.model import check_mode, check_seed, check_steps
     from cogarch.text import escape_controls

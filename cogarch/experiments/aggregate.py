@@ -16,7 +16,7 @@ from typing import Any
 
 import numpy as np
 
-from cogarch.runner import Record
+from cogarch.run.record import Record
 
 
 

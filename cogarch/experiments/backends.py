@@ -13,10 +13,10 @@ from collections.abc import Callable, Iterable, Iterator
 from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor, wait
 from typing import Any, Protocol
 
-from cogarch.runner import Record
+from cogarch.run.record import Record
 from cogarch.errors import FieldError
 from cogarch.experiments.tasks import execute
-from cogarch.runspec import RunSpec
+from cogarch.run.spec import RunSpec
 from cogarch.scenario.model import check_workers
 
 Execute = Callable[[RunSpec], Record]

@@ -12,14 +12,14 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-from cogarch.runner import Record
+from cogarch.run.record import Record
 from cogarch.errors import FieldError
 from cogarch.experiments import aggregate
 from cogarch.experiments.aggregate import AgentSummary, Band
 from cogarch.experiments.backends import Backend, SerialBackend
 from cogarch.experiments.sweep import OnNote, OnResult, run_sweep
 from cogarch.experiments.tasks import derive_seeds
-from cogarch.runspec import RunSpec
+from cogarch.run.spec import RunSpec
 from cogarch.scenario.model import Mode, Scenario
 
 

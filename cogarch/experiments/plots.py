@@ -12,7 +12,7 @@ from collections.abc import Mapping
 from pathlib import Path
 from typing import TYPE_CHECKING
 
-from cogarch.files import atomic_path
+from cogarch.files.atomic import atomic_path
 from cogarch.errors import UsageError
 from cogarch.experiments.aggregate import Band
 

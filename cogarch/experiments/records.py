@@ -30,9 +30,9 @@ from typing import Annotated, Any
 from pydantic import BaseModel, ConfigDict, Field, ValidationError
 
 from cogarch import __version__
-from cogarch.runspec import RunSpec
+from cogarch.run.spec import RunSpec
 from cogarch.scenario.model import Mode
-from cogarch.runner import TIMING_KEYS
+from cogarch.run.record import TIMING_KEYS
 from cogarch.text import shown
 
 #: Largest run file read back (a 100,000,000-step run's curve is about 25 MB).

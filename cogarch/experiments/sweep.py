@@ -29,16 +29,12 @@ from cogarch import __version__
 from cogarch.errors import AgentError, CogarchError, FieldError, UsageError
 from cogarch.experiments.backends import Backend
 from cogarch.experiments.records import MAX_RUN_FILE_BYTES, check_record, seal
-from cogarch.files import (
-    TEMP_PREFIX,
-    loads_json,
-    output_problem,
-    read_regular_bytes,
-    write_json_atomic,
-    write_text_atomic,
-)
-from cogarch.runner import OUTCOME_KEYS, Record
-from cogarch.runspec import RunSpec
+from cogarch.files.atomic import TEMP_PREFIX, write_json_atomic, write_text_atomic
+from cogarch.files.strictjson import loads_json
+from cogarch.files.paths import output_problem
+from cogarch.files.regular import read_regular_bytes
+from cogarch.run.record import OUTCOME_KEYS, Record
+from cogarch.run.spec import RunSpec
 
 MANIFEST = "manifest.json"
 SUMMARY = "summary.csv"

@@ -37,7 +37,7 @@ from pydantic import (
 
 from cogarch.errors import FieldError, ScenarioError, UsageError
 from cogarch.experiments.tasks import derive_seeds
-from cogarch.runspec import RunSpec
+from cogarch.run.spec import RunSpec
 from cogarch.scenario.model import (
     MAX_LEVELS,
     MAX_SEEDS,

@@ -1,4 +1,4 @@
-"""Runs of an experiment as data (:class:`~cogarch.runspec.RunSpec`), their seeds, and the
+"""Runs of an experiment as data (:class:`~cogarch.run.spec.RunSpec`), their seeds, and the
 function that executes one.
 
 A spec carries the whole scenario as JSON-able data, so it can be shipped to another process or
@@ -9,8 +9,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from cogarch.runner import Record
-from cogarch.runspec import RunSpec, scenario_hash
+from cogarch.run.record import Record
+from cogarch.run.spec import RunSpec, scenario_hash
 from cogarch.scenario.model import SEED_BITS
 
 
@@ -30,7 +30,7 @@ def execute(task: RunSpec) -> Record:
     Runs wherever it is called (a pool process, a Dask worker); writing files is the caller's job,
     so workers need no shared disk.
     """
-    from cogarch.runner import run_spec
+    from cogarch.run.loop import run_spec
 
     return tagged(task, run_spec(task).record)
 

@@ -16,7 +16,8 @@ from pathlib import Path
 import networkx as nx
 
 from cogarch.errors import GraphFileError, OutputError
-from cogarch.files import read_utf8, write_text_atomic
+from cogarch.files.regular import read_utf8
+from cogarch.files.atomic import write_text_atomic
 from cogarch.graphio.schema import validate
 
 #: Largest graph file read (a learned graph of 1,000 rules is well under 1 MB).

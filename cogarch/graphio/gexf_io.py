@@ -15,7 +15,7 @@ import networkx as nx
 from networkx.readwrite.gexf import GEXFWriter
 
 from cogarch.errors import GraphFileError
-from cogarch.files import loads_json
+from cogarch.files.strictjson import loads_json
 from cogarch.graphio.schema import flat_copy
 
 _NS = "{http://www.gexf.net/1.2draft}"

@@ -12,7 +12,7 @@ import json
 import networkx as nx
 
 from cogarch.errors import GraphFileError
-from cogarch.files import loads_json
+from cogarch.files.strictjson import loads_json
 from cogarch.text import shown
 
 

@@ -17,7 +17,7 @@ import networkx as nx
 
 from cogarch.concepts import EDGE_KINDS, FORMAT_NAME, FORMAT_VERSION
 from cogarch.errors import GraphFileError
-from cogarch.files import MAX_JSON_INT
+from cogarch.files.strictjson import MAX_JSON_INT
 from cogarch.text import escape_controls, shown
 
 #: Fields with a fixed type; a file may store them as text (GraphML, GEXF) or ints (JSON).

@@ -26,8 +26,8 @@ import numpy as np
 
 from cogarch.experiments import aggregate
 from cogarch.paper.published import RATIO_RANGE
-from cogarch.record import Record
-from cogarch.runspec import RunSpec
+from cogarch.run.record import Record
+from cogarch.run.spec import RunSpec
 from cogarch.scenario.builtin import chain_scenario
 from cogarch.scenario.model import Scenario
 

@@ -13,7 +13,7 @@ from collections.abc import Callable, Mapping, Sequence
 import numpy as np
 
 from cogarch.experiments import aggregate
-from cogarch.runner import Record
+from cogarch.run.record import Record
 from cogarch.paper.conclusions import Numbers
 from cogarch.paper.floors import FloorResult, floor_of, largest_ratio_text
 from cogarch.paper.surface import ALPHA, Cell, SurfaceSpec

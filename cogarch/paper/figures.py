@@ -19,7 +19,7 @@ import numpy as np
 from cogarch.experiments import aggregate
 from cogarch.experiments.plots import color, label, new_figure, pain_axes, ratio_axes, save
 from cogarch.paper.published import RATIO_RANGE
-from cogarch.runner import Record
+from cogarch.run.record import Record
 
 if TYPE_CHECKING:
     from matplotlib.axes import Axes

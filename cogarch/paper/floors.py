@@ -26,8 +26,8 @@ from cogarch.paper.optimum import Floor, exact_floor, rate_bound
 from cogarch.experiments.backends import Backend
 from cogarch.experiments.sweep import OnResult, run_sweep
 from cogarch.experiments.tasks import derive_seeds
-from cogarch.runner import Record
-from cogarch.runspec import RunSpec
+from cogarch.run.record import Record
+from cogarch.run.spec import RunSpec
 from cogarch.scenario.builtin import chain_scenario
 from cogarch.tuning.study import TuneSetup, grid_of, run_study, studies_in_processes
 from cogarch.tuning.study import tuning_seeds

@@ -25,7 +25,7 @@ from cogarch.paper.reproduce import (
     Reproduction,
 )
 from cogarch.paper.surface import Cell, SurfaceSpec, cells, decided_grid, ratio_grid
-from cogarch.files import write_text_atomic
+from cogarch.files.atomic import write_text_atomic
 from cogarch.scenario.builtin import CHAIN_DEFAULTS
 
 

@@ -25,7 +25,7 @@ from pathlib import Path
 from typing import Any
 
 
-from cogarch.runner import Record
+from cogarch.run.record import Record
 from cogarch.experiments.backends import Backend
 from cogarch.paper.claims import ML_AGENTS
 from cogarch.paper.claims import RL_AGENTS as RL_AGENTS
@@ -39,7 +39,7 @@ from cogarch.experiments import provenance
 from cogarch.experiments.sweepfile import SweepSpec, plan
 from cogarch.experiments.tasks import derive_seeds
 from cogarch.paper import calibrations as cal
-from cogarch.runspec import RunSpec
+from cogarch.run.spec import RunSpec
 from cogarch.scenario.model import MODES
 
 LEVELS = (6, 10, 14, 18)

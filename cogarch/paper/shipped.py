@@ -11,10 +11,10 @@ from pathlib import Path
 
 import networkx as nx
 
-from cogarch import runspec
+from cogarch.run import spec as runspec
 from cogarch.agents import parameter_models
 from cogarch.graphio import dumps_graph
-from cogarch.runner import run
+from cogarch.run.loop import run
 from cogarch.scenario import Scenario, load_scenario
 from cogarch.scenario.builtin import PAPER_LEVELS, chain_scenario
 from cogarch.scenario.render import render_scenario
@@ -44,7 +44,7 @@ def scenario_files() -> dict[Path, str]:
 
 
 def short_hash(sc: Scenario) -> str:
-    """The scenario's content hash (:func:`cogarch.runspec.scenario_hash`), first 16 digits."""
+    """The scenario's content hash (:func:`cogarch.run.spec.scenario_hash`), first 16 digits."""
     return runspec.scenario_hash(sc)[:16]
 
 

@@ -24,8 +24,8 @@ import numpy as np
 from cogarch.experiments.backends import Backend, Execute
 from cogarch.experiments.sweep import OnResult, SweepOutcome, run_sweep
 from cogarch.experiments.tasks import tagged
-from cogarch.runner import Record
-from cogarch.runspec import RunSpec
+from cogarch.run.record import Record
+from cogarch.run.spec import RunSpec
 from cogarch.scenario.builtin import chain_scenario
 from cogarch.scenario.model import Mode, Scenario
 
@@ -115,14 +115,14 @@ def plan_surface(spec: SurfaceSpec) -> list[RunSpec]:
 def run_until_learned(task: RunSpec) -> Record:
     """Run ``task`` (an ML run) until it has learned everything or ``task.steps`` steps.
 
-    The runner's loop with a :class:`~cogarch.callbacks.StopWhenLearned` callback, so
+    The runner's loop with a :class:`~cogarch.run.callbacks.StopWhenLearned` callback, so
     ``learned_all_at`` equals a full-length run's; the record is the runner's (``steps_run``
     says where a stopped run stopped), tagged like every sweep record and with the cell it
     belongs to.
     """
     from cogarch.agents import agent_entry, capabilities
-    from cogarch.callbacks import StopWhenLearned
-    from cogarch.runner import run_spec
+    from cogarch.run.callbacks import StopWhenLearned
+    from cogarch.run.loop import run_spec
 
     if not capabilities(agent_entry(task.agent).classes()[0]).concept_graph:
         raise ValueError(f"{task.label}: the surface needs an agent with a concept graph")

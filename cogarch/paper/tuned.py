@@ -30,8 +30,8 @@ from cogarch.experiments.sweep import OnResult, run_sweep
 from cogarch.experiments.tasks import derive_seeds
 from cogarch.paper.floors import backend_workers, mean_sd
 from cogarch.tuning.study import studies_in_processes
-from cogarch.runner import Record
-from cogarch.runspec import RunSpec
+from cogarch.run.record import Record
+from cogarch.run.spec import RunSpec
 from cogarch.scenario.builtin import chain_scenario
 
 #: Sizes tuned by default: every chain of the reproduction (the six studies of a size cost a

@@ -26,7 +26,9 @@ from cogarch.experiments import aggregate
 from cogarch.experiments.compare import Comparison
 from cogarch.experiments.records import MAX_RUN_FILE_BYTES, RunRecord, seal
 from cogarch.experiments.sweep import MANIFEST, RUNS
-from cogarch.files import loads_json, read_utf8, write_text_atomic
+from cogarch.files.strictjson import loads_json
+from cogarch.files.regular import read_utf8
+from cogarch.files.atomic import write_text_atomic
 from cogarch.report.html import data_script, esc, page, plotly_js, script, table
 
 PALETTE = ["#d62728", "#1f77b4", "#2ca02c", "#ff7f0e", "#9467bd", "#8c564b", "#e377c2",

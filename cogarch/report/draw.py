@@ -13,7 +13,7 @@ from pathlib import Path
 import networkx as nx
 
 from cogarch.errors import UsageError
-from cogarch.files import atomic_path, write_text_atomic
+from cogarch.files.atomic import atomic_path, write_text_atomic
 from cogarch.report.hierarchy import MAX_NODES, Layout, kind_of, label_of, layout
 from cogarch.report.html import esc, page
 from cogarch.report.svg import EDGE_COLOR, LEGEND, NODE_COLOR, edge_width, graph_svg, legend_html

@@ -28,7 +28,7 @@ import networkx as nx
 from cogarch.concepts.graph import add_edge, add_node, new_graph
 from cogarch.errors import UsageError
 from cogarch.events import StepEvent
-from cogarch.files import write_text_atomic
+from cogarch.files.atomic import write_text_atomic
 from cogarch.report.hierarchy import MAX_NODES, layout
 from cogarch.report.html import data_script, esc, page, plotly_js, script
 from cogarch.report.svg import graph_svg, legend_html
@@ -250,7 +250,7 @@ def _resolve(name: str | None) -> Any:
 
 def replay_learned_all(data: RunData, scenario: Any, mode: str | None) -> int | None:
     """``learned_all_at`` of the run, from the graph the trace builds (the runner's tracker)."""
-    from cogarch.evaluation import LearnedAllTracker
+    from cogarch.concepts.evaluation import LearnedAllTracker
     from cogarch.world.rules import compile_rules
 
     rules = compile_rules(scenario, mode=mode)  # type: ignore[arg-type]
@@ -345,7 +345,7 @@ def _summary_rows(data: RunData, record: dict[str, Any] | None, scenario: Any,
 
 
 def _params(scenario: Any, header: dict[str, Any], record: dict[str, Any] | None) -> str:
-    from cogarch.runspec import RunSpec
+    from cogarch.run.spec import RunSpec
 
     spec = RunSpec.build(
         scenario, agent=str(header.get("agent")), mode=header.get("mode"),

@@ -44,7 +44,7 @@ from yaml.resolver import Resolver
 from yaml.nodes import MappingNode, Node, ScalarNode, SequenceNode
 
 from cogarch.errors import Problem, ScenarioError
-from cogarch.files import open_regular
+from cogarch.files.regular import open_regular
 from cogarch.scenario.checks import (
     KEY,
     AgentModels,

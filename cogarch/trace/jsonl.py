@@ -21,19 +21,10 @@ from pydantic import BaseModel, ConfigDict, Field, TypeAdapter, ValidationError
 from cogarch.errors import CogarchError, OutputError
 from cogarch.events import ENVELOPE, StepEvent
 from cogarch.scenario.model import MAX_STEPS, SEED_BOUND
-from cogarch.files import (
-    MAX_JSON_INT,
-    PendingFile,
-    committed_mode,
-    dumps_strict,
-    loads_json,
-    loads_unique,
-    open_regular,
-    output_error,
-    output_problem,
-    read_utf8,
-    scalars,
-)
+from cogarch.files.strictjson import MAX_JSON_INT, dumps_strict, loads_json, loads_unique, scalars
+from cogarch.files.atomic import PendingFile, committed_mode, output_error
+from cogarch.files.regular import open_regular, read_utf8
+from cogarch.files.paths import output_problem
 from cogarch.text import escape_controls, shown
 
 TRACE_FORMAT = "cogarch-trace"
@@ -361,7 +352,7 @@ def _events(path: Path, lines: Iterator[tuple[int, str]]) -> Iterator[StepEvent]
 def _lines(path: Path) -> Iterator[tuple[int, str]]:
     """(number, text) of each line of ``path``, the lines ``str.splitlines`` of the whole text
     would give, read one line at a time (bounded memory); the size cap and UTF-8 checks are
-    :func:`~cogarch.files.read_utf8`'s, with the same messages."""
+    :func:`~cogarch.files.regular.read_utf8`'s, with the same messages."""
     try:
         fh = open_regular(path)
     except FileNotFoundError:

@@ -1,5 +1,5 @@
 """Tuning agents' parameters: Optuna studies (:mod:`cogarch.tuning.study`) and the parameter
-files they write (:mod:`cogarch.tuning.paramsfile`), which ``run``, ``compare`` and ``sweep``
+files they write (:mod:`cogarch.run.params`), which ``run``, ``compare`` and ``sweep``
 read with ``--params``.
 
 This package imports nothing heavy: Optuna is imported by :mod:`cogarch.tuning.study` only.

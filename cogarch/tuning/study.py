@@ -7,8 +7,8 @@
   :func:`cogarch.experiments.tasks.derive_seeds`), and the built-in scenarios' own seeds are
   below 1001; the tests check that none of them is a tuning seed.
 - **Objective**: the mean tail pain (mean pain over the last 25 % of the steps) over the tuning
-  seeds; each trial's runs go through :func:`cogarch.runner.run_spec`, seed after seed.
-- **Pruning**: a :class:`~cogarch.callbacks.ReportEvery` callback reports, every tenth of a run,
+  seeds; each trial's runs go through :func:`cogarch.run.loop.run_spec`, seed after seed.
+- **Pruning**: a :class:`~cogarch.run.callbacks.ReportEvery` callback reports, every tenth of a run,
   the mean pain over every step the trial has run so far (all its seeds, in the same order in
   every trial, so a step number means the same budget in every trial); the pruner
   (:func:`pruner`) stops a trial whose latest value is worse than the median of the completed
@@ -92,7 +92,7 @@ class TuneSetup:
 
     def identity(self) -> dict[str, Any]:
         """What a study's database must agree on to be continued by this setup."""
-        from cogarch.runspec import scenario_hash
+        from cogarch.run.spec import scenario_hash
 
         return {
             "format": FORMAT,
@@ -123,7 +123,7 @@ class TuneSetup:
     def base_values(self) -> dict[str, Any]:
         """The agent's resolved parameters (scenario block, preset) as plain values."""
         from cogarch.agents import AgentSpec
-        from cogarch.runspec import resolve_params
+        from cogarch.run.spec import resolve_params
 
         return resolve_params(self.scenario, AgentSpec.parse(self.agent)).model_dump()
 
@@ -176,9 +176,9 @@ class Objective:
     def __call__(self, trial: optuna.Trial) -> float:
         import optuna
 
-        from cogarch.callbacks import ReportEvery
-        from cogarch.runner import run_spec
-        from cogarch.runspec import RunSpec
+        from cogarch.run.callbacks import ReportEvery
+        from cogarch.run.loop import run_spec
+        from cogarch.run.spec import RunSpec
 
         s = self.setup
         overrides = overrides_of(suggest(trial, self.dims), self.dims, self.base)
@@ -412,7 +412,7 @@ def finished(study: optuna.Study) -> int:
 def write_best(setup: TuneSetup, folder: Path, best: Best) -> Path:
     """Write ``folder/best.yaml``: the best parameters, and the study they came from."""
     from cogarch.agents import AgentSpec
-    from cogarch.tuning.paramsfile import write_params
+    from cogarch.run.params import write_params
 
     path = folder / "best.yaml"
     write_params(

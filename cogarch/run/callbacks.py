@@ -1,13 +1,13 @@
 """Callbacks of the run loop: what observes a run, and what may stop it.
 
-:func:`cogarch.runner.run_spec` is the one loop every command, sweep, tuner and the surface
+:func:`cogarch.run.loop.run_spec` is the one loop every command, sweep, tuner and the surface
 share. Whatever else happens during a run (a progress bar, the contract checker, checkpoint
 saves, stopping once everything is learned, a tuner's intermediate values) is a
 :class:`Callback`: it sees the run through a :class:`RunState` and stops it by returning
 ``False`` from :meth:`Callback.on_step` (as in Stable-Baselines3), or aborts it by raising.
 
 A run stopped by a callback is still scored, over the steps it ran; its record says
-``steps_run`` and ``stopped_by`` (:func:`cogarch.record.score`).
+``steps_run`` and ``stopped_by`` (:func:`cogarch.run.record.score`).
 """
 
 from __future__ import annotations
@@ -21,8 +21,8 @@ import numpy as np
 
 if TYPE_CHECKING:  # types only: callbacks sit below the agents and the runner
     from cogarch.agents.base import Agent
-    from cogarch.evaluation import LearnedAllTracker
-    from cogarch.runspec import RunSpec
+    from cogarch.concepts.evaluation import LearnedAllTracker
+    from cogarch.run.spec import RunSpec
     from cogarch.scenario.model import Scenario
     from cogarch.world import Observation, World
 

@@ -6,37 +6,28 @@ the agent's, so the same scenario, seed and agent give the same run bit for bit.
 
 from __future__ import annotations
 
-import io
-import pickle
 import time
 from collections.abc import Callable, Mapping, Sequence
-from dataclasses import dataclass, field, replace
-from pathlib import Path
-from typing import Any, Protocol
+from dataclasses import dataclass, replace
+from typing import Any
 
 import networkx as nx
 import numpy as np
 
 from cogarch.agents import Agent, GraphAgent, capabilities, make_agent
-from cogarch.callbacks import Callback, RunState, implements
-from cogarch.checkpoint import (
-    Checkpoint,
+from cogarch.concepts.evaluation import LearnedAllTracker
+from cogarch.events import EventSink
+from cogarch.run.callbacks import Callback, RunState, implements
+from cogarch.run.checkpoint import (
     CheckpointError,
-    read_checkpoint,
-    run_binding,
-    write_checkpoint,
 )
-from cogarch.concepts.graph import pain_id
-from cogarch.evaluation import LearnedAllTracker
-from cogarch.events import EventSink, PainReading, StepEvent, describe_outcome
-from cogarch.record import OUTCOME_KEYS as OUTCOME_KEYS  # re-exported
-from cogarch.record import TIMING_KEYS as TIMING_KEYS  # re-exported
-from cogarch.record import Record as Record  # re-exported
-from cogarch.record import score
-from cogarch.runspec import RunSpec
+from cogarch.run.checkpointing import Checkpoints
+from cogarch.run.envelope import Envelope
+from cogarch.run.record import Record, score
+from cogarch.run.spec import RunSpec
 from cogarch.scenario.model import Mode, Scenario
-from cogarch.world import Knowledge, Observation, World, sealed_rules
-from cogarch.world.seeding import world_and_agent_rngs as world_and_agent_rngs  # re-exported
+from cogarch.world import World, sealed_rules
+from cogarch.world.seeding import world_and_agent_rngs
 
 
 @dataclass
@@ -68,7 +59,7 @@ def run(
     """Run ``agent`` (a spec ``NAME[@PRESET]`` or a built agent) and return the scored result.
 
     ``prepare`` is called once after ``reset`` (e.g. to warm-start the agent's graph);
-    ``callbacks`` observe the run and may stop it (:mod:`cogarch.callbacks`).
+    ``callbacks`` observe the run and may stop it (:mod:`cogarch.run.callbacks`).
     """
     if isinstance(agent, str):
         spec = RunSpec.build(
@@ -88,117 +79,6 @@ def run(
     )
 
 
-class TraceMark(Protocol):
-    """A trace sink that can say how far it got (for a checkpoint to continue it from there)."""
-
-    def mark(self) -> dict[str, int]: ...
-
-
-@dataclass
-class Checkpoints(Callback):
-    """Saves the run's whole state to ``path`` at step 0 and every ``every`` steps; with
-    ``resume``, the run continues from that checkpoint instead of starting.
-
-    ``binding`` (:func:`cogarch.checkpoint.run_binding`) ties each file to this run; ``trace``,
-    when the run writes a trace file, records its length in each checkpoint; ``resume`` is the
-    checkpoint to continue from (read and verified by :func:`cogarch.checkpoint.read_checkpoint`).
-    """
-
-    path: Path
-    every: int
-    binding: dict[str, Any]
-    resume: Checkpoint | None = None
-    trace: TraceMark | None = None
-    written: int = field(default=0, init=False)  # checkpoints written by this process
-    name = "checkpoint"
-
-    @classmethod
-    def at(
-        cls,
-        path: Path,
-        spec: RunSpec,
-        *,
-        every: int,
-        resume: Path | None = None,
-        extra: Mapping[str, Any] | None = None,
-    ) -> Checkpoints:
-        """Checkpoints of ``spec``'s run to ``path``; continuing from ``resume`` if given
-        (verified against the run: another run's or a damaged file is a CheckpointError)."""
-        binding = run_binding(spec, dict(extra or {}))
-        found = None if resume is None else read_checkpoint(resume, binding=binding)
-        return cls(path=Path(path), every=every, binding=binding, resume=found)
-
-    def restore(self, shared: Mapping[str, object]) -> tuple[Any, ...]:
-        """The state saved in ``resume``: (world, agent, tracker, observation, pain, step)."""
-        assert self.resume is not None
-        try:
-            state = _Unpickler(io.BytesIO(self.resume.state), shared).load()
-        except Exception as exc:  # signed by us, yet unreadable: say so, never a traceback
-            raise CheckpointError(f"{self.path}: cannot restore the run's state: {exc}") from None
-        if not isinstance(state, tuple) or len(state) != 6:
-            raise CheckpointError(
-                f"{self.path}: cannot restore the run's state: unexpected contents"
-            )
-        return state
-
-    def on_start(self, run: RunState) -> None:
-        if self.resume is None:
-            self._save(run, elapsed=0.0)
-
-    def on_step(self, run: RunState) -> None:
-        if run.t % self.every == 0 and run.t < run.steps:
-            self._save(run, elapsed=run.elapsed())
-
-    def _save(self, run: RunState, *, elapsed: float) -> None:
-        t = run.t
-        state = (run.world, run.agent, run.tracker, run.obs, run.pain[:t].copy(), t)
-        try:
-            data = _dump_state(state, run.shared)
-        except (pickle.PicklingError, TypeError, AttributeError) as exc:
-            raise CheckpointError(
-                f"agent {run.spec.label!r} cannot be checkpointed: its state cannot be saved "
-                f"({exc})"
-            ) from None
-        header = {
-            "step": t,
-            "run": self.binding,
-            "elapsed": elapsed,
-            "trace": None if self.trace is None else self.trace.mark(),
-        }
-        write_checkpoint(self.path, header=header, state=data)
-        self.written += 1
-
-
-class _Pickler(pickle.Pickler):
-    """Pickles the run's state; objects rebuilt from the spec are saved by name only."""
-
-    def __init__(self, fh: io.BytesIO, shared: Mapping[str, object]) -> None:
-        super().__init__(fh, protocol=pickle.HIGHEST_PROTOCOL)
-        self._ids = {id(o): name for name, o in shared.items() if o is not None}
-
-    def persistent_id(self, obj: object) -> str | None:
-        return self._ids.get(id(obj))
-
-
-class _Unpickler(pickle.Unpickler):
-    def __init__(self, fh: io.BytesIO, shared: Mapping[str, object]) -> None:
-        super().__init__(fh)
-        self._shared = shared
-
-    def persistent_load(self, pid: object) -> object:
-        if not isinstance(pid, str) or self._shared.get(pid) is None:
-            raise pickle.UnpicklingError(f"unknown shared object {pid!r}")
-        return self._shared[pid]
-
-
-def _dump_state(state: tuple[Any, ...], shared: Mapping[str, object]) -> bytes:
-    """The run's state as bytes; the seal is lifted (the runner pickles, not the agent)."""
-    fh = io.BytesIO()
-    with sealed_rules(False):
-        _Pickler(fh, shared).dump(state)
-    return fh.getvalue()
-
-
 def run_spec(
     spec: RunSpec,
     *,
@@ -210,7 +90,7 @@ def run_spec(
 ) -> RunResult:
     """Run ``spec`` (``scenario`` saves rebuilding it; ``agent`` replaces the registry's).
 
-    ``callbacks`` observe the run and may stop it (:mod:`cogarch.callbacks`); checkpoint saves
+    ``callbacks`` observe the run and may stop it (:mod:`cogarch.run.callbacks`); checkpoint saves
     are one (:class:`Checkpoints`), and a run whose :class:`Checkpoints` has a ``resume``
     continues from that state exactly; ``prepare`` is then not called again (the warm start is
     part of the saved state).
@@ -325,43 +205,3 @@ def run_spec(
     # agent the caller built, whose parameters are its own.
     record["params"] = None if params is None else params.model_dump(mode="json")
     return RunResult(record=record, pain=pain[:ran], agent=agent, world=world)
-
-
-class Envelope:
-    """Fills each step's event envelope (step, agent, action, outcome) for the agent.
-
-    An agent emits at most one :class:`StepEvent` per step with what only it knows (reason,
-    pains, plan, learned, ...); one that emits nothing still gets a plain event. An event
-    without pains gets the primitive pains the agent acted on, with their thresholds.
-    """
-
-    def __init__(self, knowledge: Knowledge, agent: str, sink: EventSink) -> None:
-        self._k, self._agent, self._sink = knowledge, agent, sink
-        self._pending: list[StepEvent] = []
-
-    def collect(self, event: StepEvent) -> None:
-        self._pending.append(event)
-
-    def send(self, before: Observation, action: int, after: Observation) -> None:
-        k, pending = self._k, self._pending
-        if len(pending) > 1:
-            raise ValueError(
-                f"agent {self._agent!r} emitted {len(pending)} events at step {before.step}, "
-                "expected at most one"
-            )
-        base = pending[0] if pending else StepEvent()
-        if not base.pains:  # the primitive pains it acted on, for every agent's trace
-            base = replace(base, pains=tuple(
-                PainReading(pain_id(n), float(v), True, t)
-                for n, v, t in zip(k.pains, before.pains, k.pain_thresholds, strict=True)
-            ))
-        pending.clear()
-        self._sink(
-            replace(
-                base,
-                step=before.step,
-                agent=self._agent,
-                action=k.label(action),
-                outcome=describe_outcome(k, after),
-            )
-        )

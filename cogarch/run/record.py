@@ -2,7 +2,7 @@
 builds it.
 
 Every run is scored here, whether it ran its whole length or a callback stopped it early
-(:mod:`cogarch.callbacks`), so a record means the same thing wherever it was made.
+(:mod:`cogarch.run.callbacks`), so a record means the same thing wherever it was made.
 """
 
 from __future__ import annotations

@@ -20,16 +20,16 @@ from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 from cogarch.agents import AgentSpec
-from cogarch.checkpoint import CHECKPOINT_EVERY
+from cogarch.run.checkpoint import CHECKPOINT_EVERY
 from cogarch.errors import UsageError
-from cogarch.files import check_distinct, check_writable
+from cogarch.files.paths import check_distinct, check_writable
 from cogarch.scenario.model import MAX_STEPS, check_mode, check_seed, check_steps
 from cogarch.trace.select import Level, Window, parse_level, parse_window
-from cogarch.warmstart import WarmStart
+from cogarch.run.warmstart import WarmStart
 
 if TYPE_CHECKING:
-    from cogarch.runner import Checkpoints
-    from cogarch.runspec import RunSpec
+    from cogarch.run.checkpointing import Checkpoints
+    from cogarch.run.spec import RunSpec
     from cogarch.scenario.model import Scenario
 
 @dataclass(frozen=True)
@@ -71,8 +71,8 @@ class RunRequest:
 
     def check(self) -> RunPlan:
         """Every rule of the request, in order; the checked plan (raises UsageError)."""
-        from cogarch.runspec import parse_overrides
-        from cogarch.tuning.paramsfile import apply_params, load_params_files
+        from cogarch.run.spec import parse_overrides
+        from cogarch.run.params import apply_params, load_params_files
 
         if self.mode is not None:
             check_mode(self.mode)
@@ -165,7 +165,7 @@ class RunPlan:
 
     def spec(self, scenario: Scenario) -> RunSpec:
         """The run of this plan on ``scenario`` (its defaults for mode, seed and steps)."""
-        from cogarch.runspec import RunSpec
+        from cogarch.run.spec import RunSpec
 
         r = self.request
         return RunSpec.build(scenario, agent=self.agent, mode=r.mode, seed=r.seed,
@@ -174,7 +174,7 @@ class RunPlan:
     def checkpoints(self, spec: RunSpec) -> Checkpoints | None:
         """The run's checkpoint settings (None without one); when resuming, the verified
         checkpoint to continue (another run's or a damaged file is a CheckpointError)."""
-        from cogarch.runner import Checkpoints
+        from cogarch.run.checkpointing import Checkpoints
 
         r = self.request
         path = r.checkpoint_path
@@ -183,7 +183,7 @@ class RunPlan:
         warm = None
         if r.load_graph is not None:
             try:
-                from cogarch.files import MAX_READ_BYTES, read_regular_bytes
+                from cogarch.files.regular import MAX_READ_BYTES, read_regular_bytes
 
                 warm = hashlib.sha256(read_regular_bytes(r.load_graph, MAX_READ_BYTES)).hexdigest()
             except (OSError, ValueError):

@@ -150,7 +150,7 @@ def _plain(value: Any) -> Any:
 
 def write_params(path: Path, agent: str, values: Mapping[str, Any], **kw: Any) -> None:
     """Write :func:`dump_params` to ``path`` atomically (the whole file or nothing)."""
-    from cogarch.files import write_text_atomic
+    from cogarch.files.atomic import write_text_atomic
 
     write_text_atomic(path, dump_params(agent, values, **kw))
 

@@ -2,7 +2,7 @@
 
 A checkpoint holds everything the rest of a run depends on: the world (its generator, pains,
 availabilities, graded stage), the agent (tables, graphs, its generator, its schedule), the
-pain trace so far and the evaluation's state. :func:`cogarch.runner.run_spec` writes one every
+pain trace so far and the evaluation's state. :func:`cogarch.run.loop.run_spec` writes one every
 ``every`` steps and continues from one, through the same path for every agent; the result
 record, saved graph and trace file of the continued run are byte-identical to an uninterrupted
 run's (``tests/test_checkpoint.py`` kills runs at random steps to show it).
@@ -44,14 +44,9 @@ from typing import Any
 
 from cogarch import __version__
 from cogarch.errors import CogarchError
-from cogarch.files import (
-    atomic_path,
-    loads_json,
-    open_regular,
-    output_error,
-    read_capped,
-    read_regular_bytes,
-)
+from cogarch.files.atomic import atomic_path, output_error
+from cogarch.files.strictjson import loads_json
+from cogarch.files.regular import open_regular, read_capped, read_regular_bytes
 
 MAGIC = b"COGARCH-CHECKPOINT\n"
 FORMAT_VERSION = 1
@@ -264,7 +259,7 @@ _WHAT = {
 
 
 def run_binding(spec: Any, extra: dict[str, Any] | None = None) -> dict[str, Any]:
-    """What a checkpoint of ``spec`` (a :class:`~cogarch.runspec.RunSpec`) is bound to."""
+    """What a checkpoint of ``spec`` (a :class:`~cogarch.run.spec.RunSpec`) is bound to."""
     return {
         "cogarch": __version__,
         "code": code_digest(),

@@ -1,7 +1,7 @@
 """The agent contract as checks CI runs, like Gymnasium's ``env_checker``.
 
 :func:`check_agent` runs each named check on fresh agents built by ``make()``, driving them with
-the runner's own loop (:func:`cogarch.runner.run_spec`), so what is checked is what every
+the runner's own loop (:func:`cogarch.run.loop.run_spec`), so what is checked is what every
 command runs:
 
 - :func:`check_action` - ``act`` returns an int action id that is visible (every step);
@@ -26,14 +26,16 @@ from pathlib import Path
 import networkx as nx
 
 from cogarch.agents.base import Agent, capabilities
-from cogarch.callbacks import CheckAction
-from cogarch.checkpoint import CheckpointError
+from cogarch.run.callbacks import CheckAction
+from cogarch.run.checkpoint import CheckpointError
 from cogarch.errors import GraphFileError
 from cogarch.events import StepEvent
 from cogarch.graphio.schema import validate
 from cogarch.graphio import json_io
-from cogarch.runner import TIMING_KEYS, Checkpoints, RunResult, run_spec
-from cogarch.runspec import RunSpec
+from cogarch.run.record import TIMING_KEYS
+from cogarch.run.checkpointing import Checkpoints
+from cogarch.run.loop import RunResult, run_spec
+from cogarch.run.spec import RunSpec
 from cogarch.scenario.model import Mode, Scenario
 from cogarch.world import Knowledge, Observation
 
