@@ -40,6 +40,15 @@ class Problem:
         return f"{where}: {field}: {reason}" if field else f"{where}: {reason}"
 
 
+class StopRequest(BaseException):
+    """A request to stop the program (a signal), raised through user code untouched.
+
+    A BaseException, like KeyboardInterrupt, so that no ``except Exception`` swallows it; the
+    guard around agents of one's own lets it pass while it reports every other exception the
+    agent raised (:class:`~cogarch.agents.custom.GuardedAgent`).
+    """
+
+
 class ScenarioError(CogarchError):
     """A scenario file that cannot be used; ``problems`` lists every problem found."""
 

@@ -25,7 +25,7 @@ from typing import Any
 import numpy as np
 
 from cogarch.agents.base import AgentParams, NoParams
-from cogarch.errors import AgentError, FieldError
+from cogarch.errors import AgentError, FieldError, StopRequest
 from cogarch.text import shown
 
 _PATH = re.compile(r"[A-Za-z_][\w]*(\.[A-Za-z_][\w]*)*:[A-Za-z_]\w*")
@@ -75,12 +75,19 @@ def _import(path: str, module_name: str) -> object:
             raise FieldError("agent", f"{path!r}: cannot import {module_name}: {exc}") from None
         sys.path.insert(0, here)  # like python -m: the current folder's packages
         return _import(path, module_name)
-    except (Exception, SystemExit, KeyboardInterrupt) as exc:  # noqa: BLE001 - the user's
-        # module failed while importing; even sys.exit() or raise KeyboardInterrupt in it is
-        # its failure, reported as one (not a silent exit 7 or 130)
+    except StopRequest:
+        raise
+    except BaseException as exc:  # the user's module failed while importing; even sys.exit()
+        # or raise KeyboardInterrupt in it is its failure, reported as one (not a silent exit
+        # 7 or 130)
         raise FieldError(
             "agent", f"{path!r}: importing {module_name} failed: {_failure(exc)}"
         ) from None
+
+
+#: What the guard lets pass: the user's Ctrl-C and a signal's stop request. Everything else an
+#: agent raises, SystemExit and GeneratorExit included, is its failure (issue 32, A7).
+_PASSES = (KeyboardInterrupt, StopRequest, AgentError)
 
 
 def _failure(exc: BaseException) -> str:
@@ -109,7 +116,9 @@ class GuardedAgent:
         """``make()`` (the class, with its parameters) wrapped; its exceptions are AgentErrors."""
         try:
             inner = make()
-        except (Exception, SystemExit) as exc:  # noqa: BLE001 - the user's constructor failed
+        except _PASSES:
+            raise
+        except BaseException as exc:  # the user's constructor failed
             raise AgentError(f"agent {label!r}: creating it failed: {_failure(exc)}") from None
         return cls(inner, label)
 
@@ -134,9 +143,9 @@ class GuardedAgent:
         sink = None if emit is None else _GuardedSink(self, emit)
         try:
             self._inner.reset(knowledge=knowledge, rng=rng, emit=sink)
-        except AgentError:
+        except _PASSES:
             raise
-        except (Exception, SystemExit) as exc:  # noqa: BLE001 - the user's code failed
+        except BaseException as exc:  # the user's code failed (see _PASSES)
             raise self._raised("reset", None, exc) from None
 
     def emitted(self, event: Any) -> None:
@@ -160,9 +169,9 @@ class GuardedAgent:
         self._step, self._emitted = step, 0
         try:
             action = self._inner.act(observation)
-        except AgentError:
+        except _PASSES:
             raise
-        except (Exception, SystemExit) as exc:  # noqa: BLE001 - the user's code failed
+        except BaseException as exc:  # the user's code failed (see _PASSES)
             raise self._raised("act", step, exc) from None
         n = self._n_actions
         if isinstance(action, bool | np.bool_) or not isinstance(action, int | np.integer):
@@ -185,9 +194,9 @@ class GuardedAgent:
     def learn(self, before: Any, action: int, after: Any) -> None:
         try:
             self._inner.learn(before, action, after)
-        except AgentError:
+        except _PASSES:
             raise
-        except (Exception, SystemExit) as exc:  # noqa: BLE001 - the user's code failed
+        except BaseException as exc:  # the user's code failed (see _PASSES)
             raise self._raised("learn", before.step, exc) from None
 
     def invisible_note(self) -> str | None:

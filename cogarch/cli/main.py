@@ -8,10 +8,10 @@ import sys
 import typer
 
 from cogarch.cli.app import app
-from cogarch.errors import CogarchError
+from cogarch.errors import CogarchError, StopRequest
 
 
-class Terminated(BaseException):
+class Terminated(StopRequest):
     """SIGINT, SIGTERM or SIGHUP, raised in the main thread so every cleanup runs."""
 
     def __init__(self, signum: int) -> None:

@@ -107,3 +107,18 @@ class EmitsText(_Agent):
     def learn(self, before: Any, action: int, after: Any) -> None:
         if self._emit is not None:
             self._emit("explore")
+
+
+class ClosesInAct(_Agent):
+    """Raises GeneratorExit (a BaseException, not an Exception) from ``act``."""
+
+    where, raises = "act", GeneratorExit("closed")
+
+
+class OwnBaseExceptionInLearn(_Agent):
+    """Raises a BaseException subclass of its own from ``learn``."""
+
+    class Escape(BaseException):
+        pass
+
+    where, raises = "learn", Escape("out")
