@@ -204,3 +204,21 @@ def test_builtin_scenario_object_and_name_make_the_same_env():
     b = gym.make(env_id("paper-10", "normal")).unwrapped
     np.testing.assert_array_equal(a.reset(seed=1)[0], b.reset(seed=1)[0])
     assert cgym.MODES == ("normal", "graded")
+
+
+@pytest.mark.parametrize("action", [1.5, "0", True, np.bool_(False), -1, 36, None])
+def test_a_value_that_is_not_an_action_id_is_refused(action):
+    """Issue 32 A10: the env refuses what the plug-in guard refuses, instead of int()-ing it."""
+    env = CogarchEnv("paper-6")
+    env.reset(seed=0)
+    with pytest.raises(ValueError, match=r"^action .*(expected an action id|not an action id)"):
+        env.step(action)
+    assert env.observation.step == 0  # nothing was stepped
+
+
+@pytest.mark.parametrize("action", [3, np.int64(3), np.array(3)])
+def test_ints_numpy_ints_and_0d_int_arrays_are_action_ids(action):
+    env = CogarchEnv("paper-6")
+    env.reset(seed=0)
+    env.step(action)
+    assert env.observation.step == 1

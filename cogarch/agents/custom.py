@@ -27,6 +27,7 @@ import numpy as np
 from cogarch.agents.base import AgentParams, NoParams
 from cogarch.errors import AgentError, FieldError, StopRequest
 from cogarch.text import shown
+from cogarch.world.actions import action_problem
 
 _PATH = re.compile(r"[A-Za-z_][\w]*(\.[A-Za-z_][\w]*)*:[A-Za-z_]\w*")
 #: What an agent class must have (docs/agents.md).
@@ -173,18 +174,13 @@ class GuardedAgent:
             raise
         except BaseException as exc:  # the user's code failed (see _PASSES)
             raise self._raised("act", step, exc) from None
-        n = self._n_actions
-        if isinstance(action, bool | np.bool_) or not isinstance(action, int | np.integer):
+        problem = action_problem(action, self._n_actions)
+        if problem is not None:
+            value, why = problem
             raise AgentError(
-                f"agent {self._label!r} returned {shown(action)} ({type(action).__name__}) "
-                f"from act at step {step}: expected an action id, an int in 0..{n - 1}"
+                f"agent {self._label!r} returned {value} from act at step {step}: {why}"
             )
         action = int(action)
-        if not 0 <= action < n:
-            raise AgentError(
-                f"agent {self._label!r} returned {shown(action)} from act at step {step}: "
-                f"not an action id (0..{n - 1})"
-            )
         if not observation.visible.mask[action]:
             self.invisible_actions += 1
             if self.first_invisible_at is None:

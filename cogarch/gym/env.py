@@ -2,7 +2,9 @@
 
 - Actions: ``Discrete(|S| x |M|)``, the world's action ids (``sensor * |M| + motor``);
   :meth:`CogarchEnv.action_masks` gives the visible pairs (the sb3-contrib convention). An
-  invisible pair may be stepped: as in the world, it does nothing.
+  invisible pair may be stepped: as in the world, it does nothing. A value that is not an action
+  id (a bool, a float, a string, a number out of range) is a ValueError: the check the plug-in
+  guard makes (:func:`cogarch.world.actions.action_problem`).
 - Observation: the flat float32 vector of :class:`cogarch.rl.ObservationLayout` (availabilities,
   primitive pains, visible sensors, visible motors), the one the ``dqn`` and ``ppo`` agents see.
 - Reward: :func:`cogarch.rl.reward`, the signal Q, Dyna-Q, DQN and PPO learn from (``level``:
@@ -36,6 +38,7 @@ from cogarch.scenario.builtin import MAX_CHAIN_LEVELS, builtin_levels, resolve_s
 from cogarch.scenario.checks import AgentModels
 from cogarch.scenario.model import Mode, Scenario
 from cogarch.world import Observation, World
+from cogarch.world.actions import action_problem
 from cogarch.world.seeding import world_and_agent_rngs
 
 
@@ -94,6 +97,12 @@ class CogarchEnv(gym.Env[np.ndarray, np.int64]):
     def step(self, action: Any) -> tuple[np.ndarray, float, bool, bool, dict[str, Any]]:
         """One (sensor, motor) pair; truncated every ``episode_steps`` steps, never terminated."""
         before = self.observation
+        if isinstance(action, np.ndarray) and action.shape == () and action.dtype.kind in "iu":
+            action = action[()]  # a 0-d integer array, as Discrete.sample() callers may pass
+        problem = action_problem(action, self.knowledge.n_actions)
+        if problem is not None:
+            value, why = problem
+            raise ValueError(f"action {value}: {why}")
         after = self.world.step(int(action))
         self._obs = after
         self._since_reset += 1
