@@ -1,24 +1,35 @@
 """Safe rendering of user-supplied text: no terminal control sequences, no megabyte messages.
 
 Any string that came from an input file (a YAML key, a graph label, a trace action) may hold
-escape sequences that would move the cursor, recolour or retitle the user's terminal, or be
-a megabyte long. Messages show such strings through :func:`shown` (quoted, clipped, escaped);
-whole messages are passed through :func:`escape_controls` before they are printed.
+escape sequences that would move the cursor, recolour or retitle the user's terminal,
+bidirectional controls that would show it in another order than it is, or be a megabyte long.
+Messages show such strings through :func:`shown` (quoted, clipped, escaped); whole messages
+are passed through :func:`escape_controls` before they are printed.
 """
 
 from __future__ import annotations
 
 import re
 
-#: C0 and C1 control characters and DEL, except newline and tab (they lay text out).
-_CONTROL = re.compile(r"[\x00-\x08\x0b-\x1f\x7f-\x9f]")
+#: C0 and C1 control characters and DEL, except newline and tab (they lay text out), and the
+#: bidirectional controls (U+061C, U+200E, U+200F, U+202A to U+202E, U+2066 to U+2069): a
+#: right-to-left override makes a terminal show text in another order than it is (issue 32).
+_CONTROL = re.compile(
+    "[\x00-\x08\x0b-\x1f\x7f-\x9f\u061c\u200e\u200f\u202a-\u202e\u2066-\u2069]"
+)
 #: Longest user string quoted whole in a message.
 CLIP = 60
 
 
 def escape_controls(text: str) -> str:
-    """``text`` with every control character (but newline and tab) as a visible escape."""
-    return _CONTROL.sub(lambda m: f"\\x{ord(m.group()):02x}", text)
+    """``text`` with every control character (but newline and tab) as a visible escape:
+    ``\\x1b`` for those below U+0100, ``\\u202e`` for the bidirectional ones."""
+    return _CONTROL.sub(_escape, text)
+
+
+def _escape(match: re.Match[str]) -> str:
+    code = ord(match.group())
+    return f"\\x{code:02x}" if code < 0x100 else f"\\u{code:04x}"
 
 
 def clip(text: str, limit: int = CLIP) -> str:
