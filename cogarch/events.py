@@ -14,6 +14,8 @@ from typing import TYPE_CHECKING, Any, Literal
 
 from pydantic import ConfigDict
 
+from cogarch.text import escape_controls
+
 if TYPE_CHECKING:
     from cogarch.world import Knowledge, Observation
 
@@ -99,6 +101,18 @@ class StepEvent:
 
 
 EventSink = Callable[[StepEvent], None]
+#: Longest ``why`` an event stores and the trace's why line shows (docs/agents.md).
+MAX_WHY = 300
+
+
+def stored_why(text: str) -> str:
+    """An agent's own sentence as a trace stores it: one line (runs of white space as one
+    space), control characters as visible escapes, at most :data:`MAX_WHY` characters (a
+    longer one cut, ending in ``…``), so a plug-in's 100,000-character ``why`` is not written
+    at every step (issue 32, A9) and no reader refuses what was written."""
+    line = escape_controls(" ".join(text.split()))
+    return line if len(line) <= MAX_WHY else line[: MAX_WHY - 1] + "…"
+
 #: Fields every stored event has (the runner fills them; agents need not).
 ENVELOPE = ("step", "agent", "action", "reason")
 #: Fields a stored event holds only when the agent set them.

@@ -28,7 +28,7 @@ from cogarch.checkpoint import (
 )
 from cogarch.concepts.graph import pain_id
 from cogarch.evaluation import LearnedAllTracker
-from cogarch.events import EventSink, PainReading, StepEvent, describe_outcome
+from cogarch.events import EventSink, PainReading, StepEvent, describe_outcome, stored_why
 from cogarch.record import OUTCOME_KEYS as OUTCOME_KEYS  # re-exported
 from cogarch.record import TIMING_KEYS as TIMING_KEYS  # re-exported
 from cogarch.record import Record as Record  # re-exported
@@ -332,7 +332,8 @@ class Envelope:
 
     An agent emits at most one :class:`StepEvent` per step with what only it knows (reason,
     pains, plan, learned, ...); one that emits nothing still gets a plain event. An event
-    without pains gets the primitive pains the agent acted on, with their thresholds.
+    without pains gets the primitive pains the agent acted on, with their thresholds; its own
+    ``why`` is stored as :func:`~cogarch.events.stored_why` has it (one line, clipped).
     """
 
     def __init__(self, knowledge: Knowledge, agent: str, sink: EventSink) -> None:
@@ -350,6 +351,8 @@ class Envelope:
                 "expected at most one"
             )
         base = pending[0] if pending else StepEvent()
+        if isinstance(base.why, str) and base.why and (why := stored_why(base.why)) != base.why:
+            base = replace(base, why=why)
         if not base.pains:  # the primitive pains it acted on, for every agent's trace
             base = replace(base, pains=tuple(
                 PainReading(pain_id(n), float(v), True, t)

@@ -94,3 +94,21 @@ def test_learned_all_at_is_the_trace_step_that_completed_the_graph():
     at = r.record["learned_all_at"]
     assert at is not None and events[at].step == at
     assert any(is_new(x) for x in events[at].learned)  # that step learned the last item
+
+
+def test_a_plugins_why_is_stored_as_one_line_of_at_most_300_characters(tmp_path, capsys):
+    """Issue 32 A9: a 100,000-character why is cut to 300 in the trace, controls escaped."""
+    from cli_helpers import cli
+
+    from cogarch.trace import read_trace
+
+    out = tmp_path / "t.jsonl"
+    code, _, err = cli(["run", "paper-6", "--agent", "tests.plugins.broken:LongWhy",
+                        "--steps", "5", "--quiet", "--trace-file", str(out)], capsys)
+    assert code == 0, err
+    events = read_trace(out).events
+    assert len(events) == 5
+    for e in events:
+        assert len(e.why) == 300 and e.why.endswith("…")
+        assert e.why.startswith("\\x1b[31mbecause because") and "\n" not in e.why
+    assert out.stat().st_size < 5 * 2_000

@@ -8,9 +8,11 @@ from dataclasses import replace
 import pytest
 from trace_samples import falcon_event, ml_events
 
+from cogarch.events import StepEvent
 from cogarch.trace import TraceFileError, TraceWriter, read_trace
+from cogarch.trace.jsonl import open_trace
 
-HEADER = {"scenario": "paper-6", "agent": "ml", "mode": "graded", "seed": 1, "steps": 5}
+HEADER = {"scenario": "paper-6", "agent": "ml", "mode": "graded", "seed": 1, "steps": 10}
 
 
 def test_round_trip_gives_equal_events(tmp_path):
@@ -75,3 +77,65 @@ def test_not_utf8(tmp_path):
     path.write_bytes(b'{"format": "cogarch-trace\xff"}\n')
     with pytest.raises(TraceFileError, match="not UTF-8"):
         read_trace(path)
+
+
+@pytest.mark.parametrize(
+    ("cls", "said"),
+    [("EmitsUnknownReason", "reason: Input should be 'planned'"),
+     ("EmitsControlPlan", "holds control characters")],
+)
+def test_run_refuses_an_event_a_trace_reader_would_refuse(tmp_path, capsys, cls, said):
+    """Issue 32 A8: the writer checks each line as the reader does; nothing is written."""
+    from tests.cli_helpers import cli
+
+    name = f"tests.plugins.broken:{cls}"
+    out = tmp_path / "t.jsonl"
+    code, _, err = cli(["run", "paper-6", "--agent", name, "--steps", "20", "--quiet",
+                        "--trace-file", str(out)], capsys)
+    assert code == 2, err
+    assert err.startswith("error: agent 'broken' emitted an event at step 0 that a trace "
+                          "cannot hold") and said in err, err
+    assert "Traceback" not in err and len(err.splitlines()) == 1
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_a_line_the_writer_writes_is_one_the_reader_reads(tmp_path):
+    """The shared check: what passes at write time reads back (bidi and non-ASCII escaped)."""
+    from cogarch.trace.jsonl import TraceLineError, event_of_line
+
+    good = StepEvent(step=0, agent="ml", action="Eat@Food", reason="planned", outcome="café")
+    assert event_of_line(json.dumps(good.to_dict())) == good
+    for bad in ("\u202eevil", "\x1b[31m", "\x85"):
+        with pytest.raises(TraceLineError, match="control characters"):
+            event_of_line(json.dumps(replace(good, outcome=bad).to_dict()))
+    with pytest.raises(TraceLineError, match="too large"):
+        event_of_line(json.dumps(replace(good, extra={"n": 2**70}).to_dict()))
+
+
+@pytest.mark.parametrize(
+    ("header", "said"),
+    [({"colour": "red"}, "colour: Extra inputs are not permitted"),
+     ({"mode": "weird"}, "mode: Input should be 'normal', 'graded' or '\\?'"),
+     ],
+)
+def test_a_header_with_unknown_keys_or_a_bad_mode_is_refused(tmp_path, header, said):
+    """Issue 32 A11: the header is checked as strictly as the lines."""
+    path = tmp_path / "t.jsonl"
+    path.write_text(json.dumps({"format": "cogarch-trace", "version": 1, **HEADER, **header})
+                    + "\n")
+    with pytest.raises(TraceFileError, match=f":1: bad trace header: {said}"):
+        read_trace(path)
+
+
+def test_a_trace_with_more_steps_than_its_header_says_is_refused(tmp_path):
+    """Issue 32 A11: ``steps: 2`` in a 3-step trace is not "3 traced of 2"."""
+    path = tmp_path / "t.jsonl"
+    events = [StepEvent(step=i, agent="ml", action="Eat@Food") for i in range(3)]
+    path.write_text("\n".join(
+        [json.dumps({"format": "cogarch-trace", "version": 1, **HEADER, "steps": 2})]
+        + [json.dumps(e.to_dict()) for e in events]) + "\n")
+    with pytest.raises(TraceFileError, match=r":4: step 2, but the header says the run had 2 "
+                       r"steps \(0 to 1\)"):
+        read_trace(path)
+    header, it = open_trace(path)
+    assert [e.step for _, e in zip(range(2), it, strict=False)] == [0, 1]  # no error before step 2

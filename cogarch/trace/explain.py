@@ -26,13 +26,11 @@ plug-in) is explained in its own sentence.
 
 from __future__ import annotations
 
-from cogarch.events import PainReading, StepEvent
+from cogarch.events import MAX_WHY, PainReading, StepEvent
 from cogarch.text import clip, escape_controls
 
 #: Alternatives a why line names (the chosen one included); the rest are counted.
 TOP_ALTERNATIVES = 3
-#: Longest own sentence of an agent the why line shows.
-MAX_WHY = 300
 
 #: What each kind of choice means, as the trace and the docs say it.
 MEANING = {

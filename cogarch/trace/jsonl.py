@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import hashlib
 import os
+import re
 from collections.abc import Iterator, Mapping
 from dataclasses import dataclass
 from pathlib import Path
@@ -18,9 +19,9 @@ from typing import IO, Annotated, Any, Literal
 
 from pydantic import BaseModel, ConfigDict, Field, TypeAdapter, ValidationError
 
-from cogarch.errors import CogarchError, OutputError
+from cogarch.errors import AgentError, CogarchError, OutputError
 from cogarch.events import ENVELOPE, StepEvent
-from cogarch.scenario.model import MAX_STEPS, SEED_BOUND
+from cogarch.scenario.model import MAX_STEPS, SEED_BOUND, Mode
 from cogarch.files import (
     MAX_JSON_INT,
     PendingFile,
@@ -161,7 +162,17 @@ class TraceWriter:
 
     def __call__(self, event: StepEvent) -> None:
         assert self._fh is not None, "TraceWriter used outside its with-block"
-        self._write(dumps_strict(event.to_dict(), where=self.path, separators=(",", ":")))
+        line = dumps_strict(event.to_dict(), where=self.path, separators=(",", ":"))
+        try:
+            event_of_line(line)  # what every reader checks, so no reader refuses the file
+        except TraceLineError as exc:
+            where = self._partial or self.path
+            self.discard()
+            raise AgentError(
+                f"agent {shown(event.agent)} emitted an event at step {event.step} that a "
+                f"trace cannot hold, so {where} is not written: {exc}"
+            ) from None
+        self._write(line)
         self.count += 1
 
     def _write(self, line: str) -> None:
@@ -264,13 +275,17 @@ _EVENTS = TypeAdapter(StepEvent)
 
 
 class _Header(BaseModel):
-    model_config = ConfigDict(strict=True, allow_inf_nan=False, extra="allow")
+    """The header line, checked as strictly as the events (issue 32, A11): the keys a run
+    writes and no other, a mode a run can have; ``?`` (or no ``steps``) where a hand-made or
+    older file does not say."""
+
+    model_config = ConfigDict(strict=True, allow_inf_nan=False, extra="forbid")
 
     format: Literal["cogarch-trace"]
     version: int
     scenario: str = Field(default="?", max_length=200)
     agent: str = Field(default="?", max_length=200)
-    mode: str = Field(default="?", max_length=20)
+    mode: Literal[Mode, "?"] = "?"
     seed: Annotated[int, Field(ge=0, lt=SEED_BOUND)] | Literal["?"] = "?"
     steps: int | None = Field(default=None, ge=0, le=MAX_STEPS)
 
@@ -320,7 +335,7 @@ def _checked(
     bad = _control_text(header)
     if bad is not None:
         raise TraceFileError(f"{path}:1: bad trace header: {bad}")
-    return header, _events(path, lines)
+    return header, _events(path, lines, steps=header.get("steps"))
 
 
 def count_events(path: Path | str) -> int:
@@ -329,24 +344,23 @@ def count_events(path: Path | str) -> int:
     return sum(1 for n, line in _lines(Path(path)) if n > 1 and line.strip())
 
 
-def _events(path: Path, lines: Iterator[tuple[int, str]]) -> Iterator[StepEvent]:
+def _events(
+    path: Path, lines: Iterator[tuple[int, str]], *, steps: int | None
+) -> Iterator[StepEvent]:
     """The checked events, each one step after the one before (a run writes every step once, in
     order, from step 0; a resumed run continues at its checkpoint's step): a missing, reordered
     or repeated step is an error, so a view that stops at the first step past its window
-    (``--steps A:B``) never misses one further on."""
+    (``--steps A:B``) never misses one further on. A step at or past the header's ``steps``
+    is an error too (the run had no such step)."""
     last = -1
     for n, line in lines:
         if not line.strip():
             continue
         try:
-            event = _EVENTS.validate_json(line)
-        except ValidationError as exc:
-            if exc.errors()[0]["type"] == "dataclass_type":
-                raise TraceFileError(
-                    f"{path}:{n}: expected a JSON object (one step event)"
-                ) from None
-            raise TraceFileError(f"{path}:{n}: not a step event: {_first(exc)}") from None
-        why = _event_problem(event) or _missing_envelope(line)
+            event = event_of_line(line)
+            why = _missing_envelope(line)
+        except TraceLineError as exc:
+            raise TraceFileError(f"{path}:{n}: {exc}") from None
         if why is not None:
             raise TraceFileError(f"{path}:{n}: not a step event: {why}")
         if event.step != last + 1:
@@ -354,8 +368,39 @@ def _events(path: Path, lines: Iterator[tuple[int, str]]) -> Iterator[StepEvent]
                 f"{path}:{n}: step {event.step} where step {last + 1} belongs: a trace holds "
                 "every step once, in order, from step 0"
             )
+        if steps is not None and event.step >= steps:
+            raise TraceFileError(
+                f"{path}:{n}: step {event.step}, but the header says the run had {steps:,} "
+                f"step{'' if steps == 1 else 's'} (0 to {steps - 1:,})"
+                if steps else f"{path}:{n}: step {event.step}, but the header says the run "
+                "had no steps"
+            )
         last = event.step
         yield event
+
+
+class TraceLineError(ValueError):
+    """One trace line that is not a step event a reader accepts (the message says why)."""
+
+
+def event_of_line(line: str) -> StepEvent:
+    """The step event one trace line holds, checked as every trace reader checks it.
+
+    Exact types (a ``reason`` of the known kinds, ...), finite numbers, no unknown fields,
+    counts within range, no control characters in any text; :class:`TraceLineError` says
+    what is wrong. The reader checks each line with it and :class:`TraceWriter` each line it
+    writes, so a run never writes a trace its readers refuse (issue 32, A8).
+    """
+    try:
+        event = _EVENTS.validate_json(line)
+    except ValidationError as exc:
+        if exc.errors()[0]["type"] == "dataclass_type":
+            raise TraceLineError("expected a JSON object (one step event)") from None
+        raise TraceLineError(f"not a step event: {_first(exc)}") from None
+    why = _event_problem(event, line)
+    if why is not None:
+        raise TraceLineError(f"not a step event: {why}")
+    return event
 
 
 def _lines(path: Path) -> Iterator[tuple[int, str]]:
@@ -424,12 +469,21 @@ def _first(exc: ValidationError) -> str:
     return f"{where}: {msg}{more}" if where else f"{msg}{more}"
 
 
-def _event_problem(event: StepEvent) -> str | None:
+#: What a line must hold before any of its text can hold a control character or an integer
+#: be too large: an escape that may stand for one (``\u``, ``\b``, ``\f``, ``\r``), a
+#: character outside printable ASCII, or 19 digits in a row. Lines without any (nearly all) skip the
+#: walk over every string, which costs more than parsing the line.
+_MAYBE_UNSAFE = re.compile(r"\\[ubfr]|[^\x20-\x7e]|[0-9]{19}")
+
+
+def _event_problem(event: StepEvent, line: str) -> str | None:
     """What the types cannot say: counts within range, text free of control characters."""
     if not 0 <= event.step <= MAX_STEPS:
         return f"step: must be 0 to {MAX_STEPS:,}"
     if event.categories is not None and not 0 <= event.categories <= MAX_STEPS:
         return f"categories: must be 0 to {MAX_STEPS:,}"
+    if _MAYBE_UNSAFE.search(line) is None:
+        return None
     return _control_text(event.to_dict())
 
 

@@ -122,3 +122,44 @@ class OwnBaseExceptionInLearn(_Agent):
         pass
 
     where, raises = "learn", Escape("out")
+
+
+class _Emits(_Agent):
+    """Emits ``event()`` at every step."""
+
+    def reset(self, *, knowledge: Any, rng: np.random.Generator, emit: Any = None) -> None:
+        self._emit = emit
+
+    def event(self) -> Any:
+        raise NotImplementedError
+
+    def learn(self, before: Any, action: int, after: Any) -> None:
+        if self._emit is not None:
+            self._emit(self.event())
+
+
+class EmitsUnknownReason(_Emits):
+    """A StepEvent whose reason is none of the kinds a trace holds."""
+
+    def event(self) -> Any:
+        from cogarch.events import StepEvent
+
+        return StepEvent(reason="because")  # type: ignore[arg-type]
+
+
+class EmitsControlPlan(_Emits):
+    """A plan holding a terminal escape sequence."""
+
+    def event(self) -> Any:
+        from cogarch.events import StepEvent
+
+        return StepEvent(reason="planned", plan=("\x1b[2Jpain:hunger",))
+
+
+class LongWhy(_Emits):
+    """A 100,000-character why with line breaks and an escape, at every step."""
+
+    def event(self) -> Any:
+        from cogarch.events import StepEvent
+
+        return StepEvent(reason="exploit", why="\x1b[31m" + "because\n" * 12_500)
