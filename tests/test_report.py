@@ -446,3 +446,39 @@ def test_sweep_page_has_one_section_per_scenario(tmp_path, capsys):
     assert [c["id"] for c in charts] == ["pain0", "ratio0", "pain1", "ratio1"]
     text = " ".join(page.text)
     assert "cogarch sweep" in text and "paper-2 (graded)" in text and "paper-3 (graded)" in text
+
+
+def _own_pain_names(trace: Path, out: Path) -> None:
+    """``trace`` with its primitive pains named as a plug-in may name them: not node ids."""
+    lines = trace.read_text(encoding="utf-8").splitlines()
+    events = []
+    for line in lines[1:]:
+        event = json.loads(line)
+        for p in event["pains"]:
+            if p["primitive"]:
+                p["name"] = p["name"].removeprefix("pain:")
+        events.append(json.dumps(event))
+    out.write_text("\n".join([lines[0], *events]) + "\n", encoding="utf-8")
+
+
+def test_a_trace_whose_pains_are_not_node_ids_gets_a_page(ml_trace, tmp_path, capsys):
+    """Issue 32 A2: pain names outside the concept schema are charted, not a traceback."""
+    trace = tmp_path / "own.jsonl"
+    _own_pain_names(ml_trace, trace)
+    page = tmp_path / "p.html"
+    code, _, err = cli(["report", str(trace), "--out", str(page)], capsys)
+    assert code == 0, err
+    data = run_data(page)
+    assert "hunger" in [t["name"] for t in data["traces"]]  # the plug-in's name, charted
+
+
+def test_report_warns_when_a_custom_scenario_is_not_given(ml_trace, tmp_path, capsys):
+    """Issue 32: the command line says what the page says when --scenario is missing."""
+    header, *rest = ml_trace.read_text(encoding="utf-8").splitlines()
+    own = tmp_path / "own.jsonl"
+    own.write_text("\n".join([header.replace('"paper-6"', '"my-world"'), *rest]) + "\n")
+    code, _, err = cli(["report", str(own), "--out", str(tmp_path / "p.html")], capsys)
+    assert code == 0, err
+    assert "note: scenario 'my-world' is not built in" in err and "--scenario FILE" in err
+    code, _, err = cli(["report", str(ml_trace), "--out", str(tmp_path / "q.html")], capsys)
+    assert code == 0 and "not built in" not in err

@@ -192,7 +192,8 @@ def _pains(data: RunData, event: StepEvent) -> None:
             c.threshold = p.threshold
         if p.primitive:
             total += p.value
-        if p.primitive and p.name not in data.graph:
+        if p.primitive and p.name not in data.graph and p.name.startswith("pain:"):
+            # a name outside the concept schema (a plug-in's own pains): charted, not drawn
             add_node(data.graph, p.name, created_at=event.step)
     data.pain_sum.append(total)
 
