@@ -388,3 +388,31 @@ def test_control_character_is_reported_at_its_position() -> None:
     p = only_problem(replace_line(SMALL, "name: small", "name: sm\x01ll"))
     assert (p.line, p.column, p.field) == (2, 9, "")
     assert p.reason == "character U+0001 is not allowed in YAML"
+
+
+@pytest.mark.parametrize(
+    ("text", "value"),
+    [("010", 10), ("-010", -10), ("0o10", 8), ("0x1F", 31), ("+5", 5), ("1e3", 1000.0),
+     (".5", 0.5), ("1.", 1.0), ("0b11", "0b11"), ("1_0", "1_0"), ("1_0.5", "1_0.5"),
+     ("1:30", "1:30"), ("0O10", "0O10")],
+)
+def test_numbers_follow_the_yaml_1_2_core_schema(text, value):
+    """Issue 32 A5: PyYAML's 1.1 numbers (010 is 8, 0b11 is 3, 1_0 is 10) are not read."""
+    from cogarch.scenario.loader import read_yaml
+
+    doc = read_yaml(f"v: {text}", source="x.yaml")
+    assert not doc.problems and doc.data == {"v": value}
+    assert type(doc.data["v"]) is type(value)
+
+
+def test_set_reads_numbers_as_yaml_1_2(capsys):
+    """``--set`` goes through the same reader: ``bins=010`` is 10; ``1_0`` is refused."""
+    from cogarch.runspec import _set_value
+
+    assert _set_value("bins=010", "010") == 10
+    assert _set_value("bins=0o10", "0o10") == 8
+    from tests.cli_helpers import cli
+
+    code, _, err = cli(["run", "paper-6", "--agent", "q", "--set", "bins=1_0", "--steps", "10",
+                        "--quiet"], capsys)
+    assert code == 2 and "bins" in err and "Traceback" not in err, err

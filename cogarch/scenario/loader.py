@@ -15,11 +15,12 @@ What is accepted, and why:
 - Anchors are harmless and allowed, but **aliases are rejected** (``*name``): they would let a
   tiny file expand into a huge one, and they are never needed in a scenario. Merge keys
   (``<<``) are therefore plain keys (and then unknown keys).
-- Implicit types follow YAML 1.2 rather than 1.1 where 1.1 surprises people: only
-  ``true/false`` are booleans (``yes``, ``No``, ``on`` stay strings, so a sensor may be named
-  ``No``), ``1e-3`` is a float, and dates stay strings.
+- Implicit types follow the YAML 1.2 core schema, not PyYAML's 1.1: only ``true/false`` are
+  booleans (``yes``, ``No``, ``on`` stay strings, so a sensor may be named ``No``); integers
+  are decimal (``010`` is 10), ``0o10`` (8) or ``0x1F`` (31); ``1e-3`` is a float; ``0b11``,
+  ``1_000``, sexagesimal ``1:30`` and dates stay strings (so a number field refuses them).
 - Numbers are at most :data:`MAX_NUMBER_CHARS` characters (a 5,000-digit integer is refused
-  before it is built) and sexagesimal integers (YAML 1.1's ``1:30``) are plain strings.
+  before it is built).
 - Duplicate keys are errors (reported at the second one). Keys must be strings.
 - Shapes are then validated by the pydantic models in strict mode (a quoted ``"4"`` is not a
   number; an integer is fine where a float is expected), and cross-field rules by
@@ -30,6 +31,7 @@ Every problem is reported (sorted by position), as ``FILE:LINE:COL: field.path: 
 
 from __future__ import annotations
 
+import math
 import os
 import re
 from collections.abc import Callable
@@ -74,22 +76,17 @@ _SEQ, _MAP = _TAG + "seq", _TAG + "map"
 # The YAML loader: SafeLoader with YAML-1.2-like implicit types and no aliases
 # ---------------------------------------------------------------------------------------------
 
+# The YAML 1.2 core schema (yaml.org/spec/1.2.2, 10.3.2), whose numbers PyYAML (a YAML 1.1
+# parser) reads otherwise: ``010`` is ten (not eight), ``0o10`` is eight, ``0x1F`` is 31, and
+# ``0b11``, ``1_000`` and ``1:30`` are strings (so refused where a number belongs).
 _BOOL_RE = re.compile(r"^(?:true|True|TRUE|false|False|FALSE)$")
 _FLOAT_RE = re.compile(
-    r"""^(?:[-+]?[0-9][0-9_]*\.[0-9_]*(?:[eE][-+]?[0-9]+)?
-        |[-+]?\.[0-9][0-9_]*(?:[eE][-+]?[0-9]+)?
-        |[-+]?[0-9][0-9_]*[eE][-+]?[0-9]+
+    r"""^(?:[-+]?(?:\.[0-9]+|[0-9]+(?:\.[0-9]*)?)(?:[eE][-+]?[0-9]+)?
         |[-+]?\.(?:inf|Inf|INF)
         |\.(?:nan|NaN|NAN))$""",
     re.VERBOSE,
 )
-_INT_RE = re.compile(
-    r"""^(?:[-+]?0b[0-1_]+
-        |[-+]?0[0-7_]+
-        |[-+]?(?:0|[1-9][0-9_]*)
-        |[-+]?0x[0-9a-fA-F_]+)$""",
-    re.VERBOSE,
-)
+_INT_RE = re.compile(r"^(?:[-+]?[0-9]+|0o[0-7]+|0x[0-9a-fA-F]+)$")
 _DROPPED_RESOLVERS = {
     _BOOL, _FLOAT, _INT, _TAG + "timestamp", _TAG + "merge", _TAG + "value"
 }
@@ -190,10 +187,35 @@ else:
 
 _Pos = tuple[int, int]
 
+def _core_int(_: SafeConstructor, node: ScalarNode) -> int:
+    """An integer of the YAML 1.2 core schema: decimal (leading zeros and all), ``0o`` octal,
+    ``0x`` hexadecimal (the value matched :data:`_INT_RE`, or an explicit ``!!int`` did)."""
+    text = node.value
+    if text.startswith(("0o", "0x")):
+        return int(text[2:], 8 if text[1] == "o" else 16)
+    if not re.fullmatch(r"[-+]?[0-9]+", text):
+        raise ValueError(text)  # an explicit !!int of something else: not an integer
+    return int(text, 10)
+
+
+def _core_float(_: SafeConstructor, node: ScalarNode) -> float:
+    """A float of the YAML 1.2 core schema (``1e-3``, ``.5``, ``.inf``, ``.nan``; no ``_``)."""
+    text = node.value
+    if not _FLOAT_RE.match(text) and not _INT_RE.match(text):
+        raise ValueError(text)  # an explicit !!float of something else
+    special = {".inf": math.inf, "+.inf": math.inf, "-.inf": -math.inf, ".nan": math.nan}
+    lowered = text.lower()
+    if lowered in special:
+        return special[lowered]
+    if text.startswith(("0o", "0x")):
+        return float(_core_int(_, node))
+    return float(text)
+
+
 _SCALARS: dict[str, Callable[[SafeConstructor, ScalarNode], Any]] = {
     _STR: SafeConstructor.construct_yaml_str,
-    _INT: SafeConstructor.construct_yaml_int,
-    _FLOAT: SafeConstructor.construct_yaml_float,
+    _INT: _core_int,
+    _FLOAT: _core_float,
     _BOOL: SafeConstructor.construct_yaml_bool,
     _NULL: SafeConstructor.construct_yaml_null,
 }
