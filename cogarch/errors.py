@@ -52,6 +52,9 @@ class StopRequest(BaseException):
 class ScenarioError(CogarchError):
     """A scenario file that cannot be used; ``problems`` lists every problem found."""
 
+    #: What such a file is, for messages about the file as a whole ("empty params file").
+    document = "scenario"
+
     def __init__(self, problems: list[Problem]) -> None:
         self.problems = problems
         super().__init__("\n".join(str(p) for p in problems))

@@ -185,3 +185,14 @@ def test_a_crash_in_one_file_does_not_stop_validate(tmp_path, capsys, monkeypatc
     assert code == 2
     assert f"{good}: ok" in out
     assert "bad.yaml: could not be checked (internal error RecursionError" in err
+
+
+@pytest.mark.parametrize("text", ["", "# only a comment\n"])
+def test_an_empty_params_file_says_empty_params_file(tmp_path, capsys, text):
+    """Issue 32: the message named the file a scenario."""
+    params = tmp_path / "p.yaml"
+    params.write_text(text)
+    code, _, err = cli(["run", "paper-6", "--agent", "q", "--params", str(params),
+                        "--steps", "10", "--quiet"], capsys)
+    assert code == 2, err
+    assert "empty params file" in err and "scenario" not in err, err

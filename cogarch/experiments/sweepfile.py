@@ -60,6 +60,8 @@ DEFAULT_LEVELS = (6, 10, 14, 18)
 class SweepFileError(ScenarioError):
     """A sweep file that cannot be used; same ``FILE:LINE:COL: field: reason`` form as scenarios."""
 
+    document = "sweep file"
+
 
 def _check_seeds(value: Any) -> int | list[int]:
     """A seed count (1 to MAX_SEEDS) or a non-empty list of distinct seeds; one clear message."""

@@ -422,8 +422,9 @@ def _yaml_problem(exc: yaml.YAMLError, text: str, source: str) -> Problem:
     return Problem(source, line, col, "", reason)
 
 
-def _compose(text: str, source: str) -> Node:
-    """The single document's root node; errors for syntax, several documents, empty input."""
+def _compose(text: str, source: str, what: str = "scenario") -> Node:
+    """The single document's root node; errors for syntax, several documents, empty input
+    (``empty WHAT``: an empty scenario, params file, sweep file)."""
     try:
         root = yaml.compose(text, Loader=_Loader)
     except yaml.YAMLError as exc:
@@ -431,7 +432,7 @@ def _compose(text: str, source: str) -> Node:
     except RecursionError:
         raise ScenarioError([Problem(source, None, None, "", "nested too deeply")]) from None
     if root is None:
-        raise ScenarioError([Problem(source, 1, 1, "", "empty scenario")])
+        raise ScenarioError([Problem(source, 1, 1, "", f"empty {what}")])
     if not (isinstance(root, MappingNode) and root.tag == _MAP):
         line, col = _pos(root)
         kind = {ScalarNode: "a single value", SequenceNode: "a list"}.get(type(root), "that")
@@ -481,7 +482,7 @@ def read_yaml(
         text = _decode(data, source) if isinstance(data, bytes | bytearray) else data
         if len(text) > MAX_BYTES:
             raise ScenarioError([_too_large(source, len(text))])
-        root = _compose(text, source)
+        root = _compose(text, source, error.document)
     except ScenarioError as exc:
         raise error(exc.problems) from None
     conv = _Converter()

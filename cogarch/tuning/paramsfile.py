@@ -34,6 +34,8 @@ TOP_KEYS = ("agents", "tuned")
 class ParamsFileError(ScenarioError):
     """A parameter file that cannot be used; ``FILE:LINE:COL: field: reason`` per problem."""
 
+    document = "params file"
+
 
 def load_params(
     path: str | os.PathLike[str], *, agents: Sequence[str] | None = None
