@@ -152,3 +152,11 @@ def test_two_agents_that_run_the_same_are_refused(capsys):
     code, _, err = cli(["compare", "paper-6", "--agents", "ml@extended,ml", "--seed-list", "1",
                         "--steps", "100", "--set", "ml.preset=extended"], capsys)
     assert code == 2 and "plans the same run twice" in err
+
+
+def test_the_summary_footnote_has_no_stray_escape(capsys):
+    """Issue 32: ``median \\[min-max]`` in a terminal and through a pipe (markup is off)."""
+    code, out, err = cli(["compare", "paper-6", "--agents", "oracle,random", "--seeds", "1",
+                          "--steps", "100", "--workers", "1"], capsys)
+    assert code == 0, err
+    assert "median [min-max]" in out and "\\[" not in out

@@ -7,7 +7,6 @@ from typing import Any
 
 import numpy as np
 import typer
-from rich.markup import escape
 from rich.table import Table
 
 from cogarch.cli import tables
@@ -69,7 +68,7 @@ def comparison_table(cmp: Any) -> Table:
             f"{s.mean_pain:.4f}",
             ratio,
         )
-    table.caption = escape(
+    table.caption = (  # plain text: the console prints no markup (no escape needed)
         "step counts: median [min-max] over the runs that reached it, then runs/seeds; "
         "tail = mean pain over the last 25 %; ratio = geometric mean [min-max] over "
         "paired seeds"
