@@ -209,3 +209,34 @@ def test_the_layout_table_names_every_package():
     rows = [ln for ln in README.splitlines() if ln.startswith("| `cogarch/")]
     missing = [name for name in packages if not any(f"`cogarch/{name}`" in r for r in rows)]
     assert missing == []
+
+
+def test_the_files_the_tour_writes_are_git_ignored():
+    """Issue 32: running the tour in a clone leaves ``git status`` clean."""
+    import shutil
+    import subprocess
+
+    if shutil.which("git") is None or not (ROOT / ".git").exists():
+        pytest.skip("not a git checkout")
+    written = sorted({w for c in readme_commands() for w in WRITES.findall(c)})
+    assert {"run.jsonl", "run.html", "six.json"} <= set(written)
+    ignored = subprocess.run(["git", "check-ignore", "--no-index", *written], cwd=ROOT,
+                             capture_output=True, text=True, check=False).stdout.split()
+    assert sorted(ignored) == written
+
+
+@pytest.mark.slow
+def test_the_readme_says_how_many_tests_are_slow():
+    """Issue 32: the README's count is what ``pytest --co -m slow -q`` collects (it said 46
+    when 48 were)."""
+    import subprocess
+    import sys
+
+    done = subprocess.run(
+        [sys.executable, "-m", "pytest", "--co", "-q", "-m", "slow", "-p", "no:cacheprovider"],
+        cwd=ROOT, capture_output=True, text=True, timeout=600, check=False,
+    )
+    counts = re.findall(r"^tests/\S+\.py: (\d+)$", done.stdout, re.M)
+    assert counts, done.stdout[-2000:] + done.stderr[-2000:]
+    said = re.search(r"leaves out the (\d+) tests marked `slow`", README)
+    assert said is not None and int(said[1]) == sum(map(int, counts))
