@@ -204,3 +204,22 @@ def test_a_new_page_names_the_command_that_ran_and_claims_no_hand_written_part(t
     assert "`cogarch reproduce` wrote this page" in text
     assert "written by hand" not in text and "tools/" not in text
     assert text.count(rp.BEGIN) == 1 and "numbers" in text
+
+
+def test_reproduce_names_its_work_folder_work_not_out(tmp_path, capsys, monkeypatch):
+    """Issue 32: a sweep folder problem under --work was reported as ``--out``."""
+    from cogarch.errors import FieldError
+
+    work = tmp_path / "w"
+    work.write_text("a file")
+    code, _, err = cli(["reproduce", *TINY, "--work", str(work), "--docs", str(tmp_path / "d")],
+                       capsys)
+    assert code == 2 and err.startswith(f"error: --work {work}: is not a folder"), err
+
+    def refuse(*args, **kwargs):
+        raise FieldError("out", "holds a different sweep", value=str(tmp_path / "w2" / "x"))
+
+    monkeypatch.setattr(rp, "run_reproduction", refuse)
+    code, _, err = cli(["reproduce", *TINY, "--work", str(tmp_path / "w2"), "--docs",
+                        str(tmp_path / "d")], capsys)
+    assert code == 2 and err.startswith("error: --work ") and "--out" not in err, err

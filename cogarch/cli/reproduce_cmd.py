@@ -7,7 +7,7 @@ from typing import TYPE_CHECKING
 
 import typer
 
-from cogarch.cli.common import console, err_console
+from cogarch.cli.common import console, err_console, flags
 from cogarch.cli.app import command_app
 from cogarch.cli.options import (
     backend_from_flags,
@@ -143,6 +143,7 @@ def _check_installed(names: list[str], rules: RuleTable) -> None:
 
 
 @app.command()
+@flags(out="--work")  # its sweeps' folders are under --work: it has no --out
 def reproduce(
     seeds: int = seeds_option(
         5, help="Seeds per (level, mode, agent); more seeds reuse the runs made."
@@ -282,6 +283,8 @@ def reproduce(
             "studies): pip install 'cogarch[tune]'"
         ) from None
     be = backend_from_flags(backend, workers, scheduler, connect_timeout)
+    if (work.exists() or work.is_symlink()) and not work.is_dir():
+        raise UsageError(f"--work {work}: is not a folder (the sweep folder reproduce resumes)")
     try:
         (docs / "figures").mkdir(parents=True, exist_ok=True)
     except OSError as exc:
