@@ -403,6 +403,19 @@ def _unsafe_value(data: Any) -> str | None:
     return None
 
 
+def input_problem(path: Path) -> str | None:
+    """Why ``path`` cannot be read as an input file, or None: it exists and is a regular file
+    (also through a symlink). A missing file is the reader's to report."""
+    try:
+        mode = os.stat(path).st_mode
+    except FileNotFoundError:
+        return None
+    except OSError as exc:
+        return f"cannot check it ({exc.strerror or exc})"
+    kind = file_kind(mode)
+    return None if kind is None else f"is {kind}, not a regular file"
+
+
 def output_problem(path: Path) -> str | None:
     """Why ``path`` must not be replaced by an output, or None: only a new path or a regular
     file (also through a symlink) is ever replaced; a device, FIFO, socket or folder is not."""

@@ -22,7 +22,7 @@ from typing import TYPE_CHECKING, Any
 from cogarch.agents import AgentSpec
 from cogarch.checkpoint import CHECKPOINT_EVERY
 from cogarch.errors import UsageError
-from cogarch.files import check_distinct, check_writable
+from cogarch.files import check_distinct, check_writable, input_problem
 from cogarch.scenario.model import MAX_STEPS, check_mode, check_seed, check_steps
 from cogarch.trace.select import Level, Window, parse_level, parse_window
 from cogarch.warmstart import WarmStart
@@ -100,6 +100,9 @@ class RunRequest:
                 raise UsageError(
                     f"--checkpoint-every {self.checkpoint_every}: must be 1 to {MAX_STEPS:,}"
                 )
+        if self.resume is not None and (why := input_problem(self.resume)) is not None:
+            # an input first (the checkpoint to continue), so not "it is not replaced"
+            raise UsageError(f"--resume {self.resume}: {why} (expected a checkpoint file)")
         if ck_path is not None:
             check_writable(ck_path, "checkpoint" if self.checkpoint is not None else "resume")
             if self.live or self.printed:

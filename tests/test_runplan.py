@@ -61,3 +61,19 @@ def test_a_checked_plan_parses_the_agent_once_and_builds_the_run(tmp_path):
     with pytest.raises(FieldError, match="agent 'ml' is not in this run|'x' is not in this run"):
         RunRequest(sets=("x.eta=1",)).check()
     assert RunRequest().check().checkpoints(plan.spec(sc)) is None
+
+
+@pytest.mark.parametrize("kind", ["device", "fifo", "folder"])
+def test_a_resume_file_that_is_not_a_regular_file_is_refused_as_an_input(tmp_path, kind):
+    """Issue 32: ``--resume`` names a file to read first; a device there is "not a regular
+    file", not "not replaced" (as if it were only an output)."""
+    import os
+
+    path = {"device": Path("/dev/null"), "fifo": tmp_path / "ck", "folder": tmp_path}[kind]
+    if kind == "fifo":
+        os.mkfifo(path)
+    with pytest.raises(UsageError) as err:
+        RunRequest(resume=path).check()
+    said = str(err.value)
+    assert said.startswith(f"--resume {path}: is a ") and "not a regular file" in said
+    assert "not replaced" not in said and said.endswith("(expected a checkpoint file)")
