@@ -108,6 +108,11 @@ def checkpoint_key() -> bytes:
         path.parent.mkdir(parents=True, exist_ok=True, mode=0o700)
         fd = os.open(path, os.O_WRONLY | os.O_CREAT | os.O_EXCL, 0o600)
     except FileExistsError:  # another process made it meanwhile, or it is too short
+        if path.is_symlink() and not path.exists():  # never created through a link
+            raise CheckpointError(
+                f"checkpoint key {path}: a symlink to {os.readlink(path)}, which does not "
+                "exist; point it at your key or remove it to make a new one"
+            ) from None
         key = _read_key(path)
         if len(key) >= 32:
             return key

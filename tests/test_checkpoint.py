@@ -264,6 +264,20 @@ def test_the_key_file_is_private(tmp_path, monkeypatch):
     assert ck_module.checkpoint_key() == first
 
 
+def test_a_dangling_key_symlink_is_named_and_never_followed(tmp_path, monkeypatch):
+    """Issue 32: a link to nowhere said "shorter than 32 bytes"; its target is not created."""
+    key, target = tmp_path / "k", tmp_path / "elsewhere" / "key"
+    key.symlink_to(target)
+    monkeypatch.setenv("COGARCH_CHECKPOINT_KEY", str(key))
+    with pytest.raises(ck_module.CheckpointError) as err:
+        ck_module.checkpoint_key()
+    assert str(err.value) == (
+        f"checkpoint key {key}: a symlink to {target}, which does not exist; point it at your "
+        "key or remove it to make a new one"
+    )
+    assert not target.exists() and not target.parent.exists()
+
+
 @pytest.mark.parametrize(
     "flags",
     [
