@@ -139,3 +139,18 @@ def test_a_trace_with_more_steps_than_its_header_says_is_refused(tmp_path):
         read_trace(path)
     header, it = open_trace(path)
     assert [e.step for _, e in zip(range(2), it, strict=False)] == [0, 1]  # no error before step 2
+
+
+def test_a_partial_trace_that_is_a_symlink_is_refused_not_written_through(tmp_path):
+    """Issue 32: a checkpointed run's ``.partial`` trace is never followed out of place."""
+    from cogarch.errors import OutputError
+
+    target = tmp_path / "elsewhere.txt"
+    target.write_text("precious\n")
+    partial = tmp_path / "t.jsonl.partial"
+    partial.symlink_to(target)
+    with pytest.raises(OutputError, match="is a symlink"):
+        with TraceWriter(tmp_path / "t.jsonl", HEADER, partial=partial):
+            pass
+    assert target.read_text() == "precious\n" and partial.is_symlink()
+    assert not (tmp_path / "t.jsonl").exists()

@@ -98,6 +98,11 @@ class TraceWriter:
     def _open_partial(self, partial: Path) -> None:
         """Start ``partial`` afresh, or cut it back to the resumed checkpoint's mark."""
         head = dumps_strict(self.header, where=self.path)
+        if partial.is_symlink():  # written in place, appended to: never through a link
+            raise OutputError(
+                f"cannot write {partial}: is a symlink; a checkpointed run's partial trace is "
+                "written in place, never through a link (remove it)"
+            )
         special = output_problem(partial)
         if special is not None:  # opening a FIFO would block, a device would be written to
             raise OutputError(f"cannot write {partial}: {special}")
