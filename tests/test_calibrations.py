@@ -42,10 +42,21 @@ def test_cells_name_the_best_rl_agent_and_its_ratios_from_the_runs():
                      seeds=[1, 2], steps=1500)
     assert len(tasks) == 1 * 1 * 4 * 2
     records = [{**run_spec(t).record, "seed_index": t.seed_index} for t in tasks]
-    (cell,) = cal.cells(records, levels=[2], calibrations=grid, rl_agents=["random", "q"])
     tails = {a: sum(r["tail_pain"] for r in records if r["agent"] == a) / 2
              for a in ("random", "q", "ml@paper")}
-    assert cell.best_rl == min(("random", "q"), key=lambda a: tails[a])
+    # The best RL agent is the one of lowest tuning-seed value, whatever the evaluation seeds
+    # say: rank the evaluation seeds' loser first.
+    worse, better = sorted(("random", "q"), key=lambda a: (-tails[a], a))
+    assert tails[worse] > tails[better]
+    ranking = {(worse, 2): 0.1, (better, 2): 0.2}
+    (cell,) = cal.cells(records, levels=[2], calibrations=grid, rl_agents=["random", "q"],
+                        ranking=ranking)
+    assert cell.best_rl == worse
+    (cell,) = cal.cells(records, levels=[2], calibrations=grid, rl_agents=["random", "q"],
+                        ranking={(worse, 2): 0.3, (better, 2): 0.2})
+    assert cell.best_rl == better
+    assert cal.cells(records, levels=[2], calibrations=grid, rl_agents=["random", "q"],
+                     ranking={}) == []  # nothing ranked on tuning seeds: no winner
     ratios = [b["tail_pain"] / a["tail_pain"] for a, b in zip(
         [r for r in records if r["agent"] == "ml@paper"],
         [r for r in records if r["agent"] == cell.best_rl])]
@@ -54,3 +65,13 @@ def test_cells_name_the_best_rl_agent_and_its_ratios_from_the_runs():
     assert row[0] == "2" and row[-1] == "10-250"
     (sentence,) = cal.conclusions([cell])
     assert sentence.startswith(cal.DEFAULT.label)
+
+
+def test_an_agent_the_contest_did_not_tune_is_ranked_by_its_defaults_on_tuning_seeds():
+    tasks = cal.ranking_plan([("q", 2)], seeds=2, steps=300)
+    assert [t.seed for t in tasks] == [1001, 1002]
+    assert all(t.agent == "q" and t.mode == "graded" for t in tasks)
+    records = [{**run_spec(t).record, "seed_index": t.seed_index} for t in tasks]
+    ranking = cal.ranking_of({("dyna", 2): 0.5}, records, [("q", 2), ("falcon", 2)])
+    assert ranking[("dyna", 2)] == 0.5 and ("falcon", 2) not in ranking
+    assert ranking[("q", 2)] == pytest.approx(sum(r["tail_pain"] for r in records) / 2)

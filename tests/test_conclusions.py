@@ -75,12 +75,13 @@ def test_the_direction_follows_the_numbers():
     assert np.isfinite(_floors().exact[2].gain)
 
 
-def _with_rl(tails: dict, ratios: dict) -> Numbers:
+def _with_rl(tails: dict, ratios: dict, tuning: dict | None = None) -> Numbers:
     from dataclasses import replace
 
     base = _numbers(8_695.0)
     return replace(base, rl_agents=("A", "B"), tails={**base.tails, **tails},
-                   ratios={**base.ratios, **ratios})
+                   ratios={**base.ratios, **ratios},
+                   tuning=tails if tuning is None else tuning)
 
 
 def test_the_best_rl_agent_is_the_lowest_tail_at_each_size_and_the_verdict_follows():
@@ -107,6 +108,22 @@ def test_the_best_rl_agent_is_the_lowest_tail_at_each_size_and_the_verdict_follo
     assert "A at 6 levels (tail pain 0.1000, random 0.5500; 0.83 x ML paper)" in beaten
     assert "does not grow" in beaten
     assert best_rl_sentence(_numbers(8_695.0)) == ""  # no RL tails: no sentence
+
+
+def test_the_best_rl_agent_is_chosen_on_the_tuning_seeds_not_the_evaluation_seeds():
+    from cogarch.paper.conclusions import best_rl_sentence
+
+    tails = {("A", 6): 0.3, ("B", 6): 0.5, ("A", 18): 0.9, ("B", 18): 0.6}
+    ratios = {("A", "ML paper", 6): 2.5, ("B", "ML paper", 6): 4.2,
+              ("A", "ML paper", 18): 7.2, ("B", "ML paper", 18): 4.8}
+    # B is best on the tuning seeds at 6 levels though A's evaluation tail is lower; A at 18.
+    text = best_rl_sentence(_with_rl(tails, ratios, {("A", 6): 0.4, ("B", 6): 0.2,
+                                                     ("A", 18): 0.1, ("B", 18): 0.7}))
+    assert "B at 6 levels (tail pain 0.5000; 4.2 x ML paper)" in text
+    assert "A at 18 levels (tail pain 0.9000; 7.2 x ML paper)" in text
+    assert "by mean tail pain on the tuning seeds" in text
+    # Without any tuning-seed value nobody can be chosen.
+    assert best_rl_sentence(_with_rl(tails, ratios, {})) == ""
 
 
 def test_one_level_says_each_thing_once():

@@ -140,3 +140,73 @@ def test_the_contest_sentences_say_when_the_seeds_do_not_settle_it() -> None:
     behind = Verdict(6, "Q", (3.0, 6.0), "Q (tuned)", 0.1, (0.9, 2.0), (0.8, 1.0, 0.9))
     assert "does not survive tuning at 6 levels" in " ".join(
         contest_sentences([behind], TuneBudget()))
+
+
+def _records(agent: str, levels: int, tails: list[float]) -> list[dict]:
+    return [{"agent": agent, "scenario": f"paper-{levels}", "mode": "graded", "seed_index": i,
+             "tail_pain": t} for i, t in enumerate(tails)]
+
+
+def test_the_verdict_picks_the_best_rl_agent_by_its_tuning_seeds_not_the_evaluation_seeds(
+) -> None:
+    """Q is best on the tuning seeds (0.10 tuned, 0.20 at defaults) but worst-but-one on the
+    evaluation seeds; Dyna-Q is best on the evaluation seeds; TD-FALCON is the worst on both.
+    The verdict must name Q, both tuned and at defaults."""
+    from cogarch.paper.tuned import Contest, Study, TuneBudget, verdicts
+
+    def study(agent: str, value: float, default: float) -> Study:
+        return Study(agent, 6, Path("."), 5, {}, value, 10, 0, 1.0, default)
+
+    values = {"q": (0.10, 0.20), "dyna": (0.30, 0.40), "falcon": (0.90, 0.95)}
+    evaluation = {"q": 0.5, "dyna": 0.2, "falcon": 0.9, "ml@paper": 0.25, "ml@extended": 0.1}
+    studies = {(a, 6): study(a, *v) for a, v in values.items()}
+    studies |= {(a, 6): study(a, 0.1, 0.1) for a in ("ml@paper", "ml@extended")}
+    runs = {(a, 6): _records(a, 6, [t, t]) for a, t in evaluation.items()}
+    defaults = [r for a, t in evaluation.items() for r in _records(a, 6, [t + 0.05, t + 0.05])]
+    contest = Contest(TuneBudget(), {6: 100}, studies, runs)
+    (v,) = verdicts(contest, defaults, ml_agents=("ml@paper", "ml@extended"),
+                    rl_agents=("falcon", "q", "dyna"), label=str)
+    assert v.tuned_rl == "q (tuned)" and v.default_rl == "q"
+    assert v.tuned_tail == pytest.approx(0.5)  # the evaluation seeds report its tail
+    assert v.tuned_ratios[0] == pytest.approx(0.5 / 0.25)
+    assert v.default_ratios[0] == pytest.approx(0.55 / 0.30)
+    # The seeds that report cannot choose: a better evaluation tail changes nothing ...
+    runs[("falcon", 6)] = _records("falcon", 6, [0.01, 0.01])
+    (v,) = verdicts(Contest(TuneBudget(), {6: 100}, studies, runs), defaults,
+                    ml_agents=("ml@paper", "ml@extended"), rl_agents=("falcon", "q", "dyna"),
+                    label=str)
+    assert v.tuned_rl == "q (tuned)"
+    # ... a better tuning-seed value does.
+    studies[("dyna", 6)] = study("dyna", 0.05, 0.15)
+    (v,) = verdicts(Contest(TuneBudget(), {6: 100}, studies, runs), defaults,
+                    ml_agents=("ml@paper", "ml@extended"), rl_agents=("falcon", "q", "dyna"),
+                    label=str)
+    assert v.tuned_rl == "dyna (tuned)" and v.default_rl == "dyna"
+
+
+def test_each_stage_of_the_contest_uses_its_own_seeds_and_the_sets_are_disjoint(
+        tmp_path: Path) -> None:
+    """The studies run on the tuning seeds only, the tuned parameters on the evaluation seeds
+    only (the reproduction's derived seeds), the calibration grid's ranking runs on tuning
+    seeds and its cells on evaluation seeds; no seed is in two of those sets."""
+    import optuna
+
+    from cogarch.experiments.tasks import derive_seeds
+    from cogarch.paper import calibrations as cal
+    from cogarch.paper.tuned import TuneBudget, run_contest
+    from cogarch.tuning.study import STUDY_NAME, tuning_seeds
+
+    budget = TuneBudget(levels=(2,), trials=1, seeds=2, deep_trials=0)
+    contest = run_contest(budget, ("q",), levels=(2,), seeds=3, base_seed=7, steps=60,
+                          work_dir=tmp_path, backend=SerialBackend())
+    study = optuna.load_study(study_name=STUDY_NAME,
+                              storage=f"sqlite:///{tmp_path / 'tune' / 'q-paper-2' / 'study.db'}")
+    assert study.user_attrs["seeds"] == [1001, 1002] == tuning_seeds(2)
+    (trial,) = study.trials
+    assert len(trial.user_attrs["tail_pains"]) == 2  # one per tuning seed, and no other run
+    evaluated = [r["seed"] for r in contest.records("q", 2)]
+    assert evaluated == derive_seeds(7, 3)
+    assert not set(evaluated) & set(tuning_seeds(100))
+    setup = rp.Setup(levels=(2,), seeds=3, base_seed=7, tune=budget, calibration_levels=(2,))
+    assert setup.calibration_seeds() == derive_seeds(7, 3)
+    assert [t.seed for t in cal.ranking_plan([("dyna", 2)])] == tuning_seeds(3)

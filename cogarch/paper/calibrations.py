@@ -142,8 +142,15 @@ def cells(
     levels: Sequence[int],
     calibrations: Sequence[Calibration],
     rl_agents: Sequence[str],
+    ranking: Mapping[tuple[str, int], float],
 ) -> list[Cell]:
-    """The grid's cells from its records (the runs :func:`plan` made)."""
+    """The grid's cells from its records (the runs :func:`plan` made).
+
+    Each cell's best RL agent is the one of lowest ``ranking[(agent, levels)]``, its mean tail
+    pain on the tuning seeds (:func:`ranking_of`), never its tail on the cell's evaluation
+    seeds, which only report; an agent without a ranking at a size cannot be chosen, and a
+    cell where none has one is left out.
+    """
     out = []
     for n in levels:
         for cal in calibrations:
@@ -152,10 +159,10 @@ def cells(
                     for a in (ML_PAPER, ML_EXTENDED, *rl_agents)}
             tails = {a: float(np.mean([r["tail_pain"] for r in rs]))
                      for a, rs in runs.items() if rs}
-            present = [a for a in rl_agents if a in tails]
+            present = [a for a in rl_agents if a in tails and (a, n) in ranking]
             if not present or ML_PAPER not in tails:
                 continue
-            best = min(present, key=lambda a: (tails[a], a))
+            best = min(present, key=lambda a: (ranking[(a, n)], a))
             ratio, text = {}, {}
             for ml in (ML_PAPER, ML_EXTENDED):
                 if runs[ml]:
@@ -301,6 +308,39 @@ GRID_RL = ("falcon", "q", "dyna")
 GRID_SEEDS = 3
 
 
+def ranking_plan(
+    missing: Sequence[tuple[str, int]], *, seeds: int = GRID_SEEDS, steps: int | None = None,
+) -> list[RunSpec]:
+    """Runs that rank the agents a contest did not tune at a size: each ``(agent, levels)`` of
+    ``missing`` at its defaults on the first ``seeds`` tuning seeds (1001, ...), the shipped
+    graded chain (the calibration the contest's studies rank in)."""
+    from cogarch.tuning.study import tuning_seeds
+
+    out = []
+    for agent, n in missing:
+        sc = chain_scenario(n, mode="graded")
+        for i, seed in enumerate(tuning_seeds(seeds)):
+            out.append(RunSpec.build(sc, agent=agent, mode="graded", seed_index=i, seed=seed,
+                                     steps=steps))
+    return out
+
+
+def ranking_of(
+    studied: Mapping[tuple[str, int], float], records: Sequence[Record],
+    missing: Sequence[tuple[str, int]],
+) -> dict[tuple[str, int], float]:
+    """Each grid agent's tuning-seed value per size: a study's best value where the contest
+    tuned it (``studied``), else the mean tail of its :func:`ranking_plan` runs in
+    ``records``."""
+    out = dict(studied)
+    for agent, n in missing:
+        rs = aggregate.select(records, scenario=chain_scenario(n).name, agent=agent,
+                              mode="graded")
+        if rs:
+            out[(agent, n)] = float(np.mean([r["tail_pain"] for r in rs]))
+    return out
+
+
 def plan_with(
     params_at: Mapping[int, Mapping[str, Mapping[str, Any]]],
     *,
@@ -323,6 +363,8 @@ __all__ = [
     "GRID_RL",
     "GRID_SEEDS",
     "plan_with",
+    "ranking_of",
+    "ranking_plan",
     "GRID",
     "HEADER",
     "Calibration",

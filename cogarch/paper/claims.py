@@ -288,8 +288,11 @@ def numbers(
     surface: tuple[Sequence[Cell], SurfaceSpec],
     distracted: tuple[Sequence[Cell], SurfaceSpec] | None,
     paper_ratio: Callable[[int], str],
+    tuning: Mapping[tuple[str, int], float] | None = None,
 ) -> Numbers:
-    """What the conclusions quote, taken from the same records as the tables."""
+    """What the conclusions quote, taken from the same records as the tables; ``tuning``
+    gives (agent, levels) -> the agent's defaults on the tuning seeds (:attr:`Numbers.tuning`,
+    relabelled here)."""
     fig2: dict[tuple[str, int], tuple[float | None, float | None]] = {}
     tails: dict[tuple[str, int], float] = {}
     ratios: dict[tuple[str, str, int], float] = {}
@@ -320,6 +323,7 @@ def numbers(
         floors=floors,
         surface=surface,
         distracted=distracted,
+        tuning={(label(a), n): v for (a, n), v in (tuning or {}).items()},
     )
 
 
@@ -337,8 +341,10 @@ def sections(
     paper_ratio: Callable[[int], str],
     surface_figure: str | None,
     more_conclusions: Sequence[str] = (),
+    tuning: Mapping[tuple[str, int], float] | None = None,
 ) -> list[str]:
-    """The generated sections for the claims: conclusions first, then one table per claim."""
+    """The generated sections for the claims: conclusions first, then one table per claim
+    (``tuning``: see :func:`numbers`)."""
     from cogarch.paper.conclusions import conclusions
     from cogarch.paper.floors import FLOOR_HEADER, floor_rows
     from cogarch.paper.surface import surface_header, surface_rows
@@ -346,6 +352,7 @@ def sections(
     num = numbers(
         records, scenarios, rl_agents=rl_agents, last_stage=last_stage, every=every,
         floors=floors, surface=surface, distracted=distracted, paper_ratio=paper_ratio,
+        tuning=tuning,
     )
     out = [
         "### Conclusions (written by the generator from the tables below)\n\n"

@@ -8,7 +8,7 @@ changes the sentence that quotes it, and a sentence can only say what its number
 from __future__ import annotations
 
 from collections.abc import Mapping, Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 from cogarch.paper.floors import SEARCHED, FloorResult, floor_of
 from cogarch.paper.surface import Cell, SurfaceSpec, where_graded_wins
@@ -33,6 +33,9 @@ class Numbers:
     surface: tuple[Sequence[Cell], SurfaceSpec]
     distracted: tuple[Sequence[Cell], SurfaceSpec] | None = None
     cap: float = 1.0
+    #: (RL label, levels) -> the agent's mean tail pain at its defaults on the tuning seeds
+    #: (a contest study's defaults trial): what the best RL agent is chosen by.
+    tuning: Mapping[tuple[str, int], float] = field(default_factory=dict)
 
 
 def _n(x: float | None) -> str:
@@ -204,16 +207,20 @@ def bound_sentence(num: Numbers) -> str:
 
 
 def best_rl_sentence(num: Numbers, ml: str = "ML paper") -> str:
-    """The paper's claim against the best RL agent we ran at each size (lowest mean tail pain):
-    does ML's tail pain stay below it, does the gap grow with the number of levels, and how
-    close is that agent to random and to the largest ratio the pain cap allows?"""
+    """The paper's claim against the best RL agent we ran at each size: does ML's tail pain
+    stay below it, does the gap grow with the number of levels, and how close is that agent to
+    random and to the largest ratio the pain cap allows?
+
+    The best agent is the one of lowest mean tail pain on the **tuning seeds**
+    (:attr:`Numbers.tuning`); its evaluation-seed tail and ratio only report. A size where no
+    agent was run on the tuning seeds has no best agent (no sentence without any)."""
     best: dict[int, tuple[str, float, float]] = {}
     for n in num.levels:
-        got = [(num.tails[(rl, n)], rl) for rl in num.rl_agents
-               if (rl, n) in num.tails and (rl, ml, n) in num.ratios]
+        got = [(num.tuning[(rl, n)], rl) for rl in num.rl_agents
+               if (rl, n) in num.tuning and (rl, n) in num.tails and (rl, ml, n) in num.ratios]
         if got:
-            tail, rl = min(got)
-            best[n] = (rl, tail, num.ratios[(rl, ml, n)])
+            _, rl = min(got)
+            best[n] = (rl, num.tails[(rl, n)], num.ratios[(rl, ml, n)])
     if not best:
         return ""
 
@@ -254,7 +261,7 @@ def best_rl_sentence(num: Numbers, ml: str = "ML paper") -> str:
             )
     return (
         f"The best RL agent at its defaults of the {len(num.rl_agents)} we ran, by mean tail "
-        "pain at each size: "
+        "pain on the tuning seeds at each size (evaluation seeds below): "
         + "; ".join(at(n) for n in sizes)
         + f"; {verdict}."
     )

@@ -117,7 +117,10 @@ def calibration_section(rep: Reproduction) -> tuple[str, list[str]]:
         + ("the parameters the contest above tuned for that size (at the shipped calibration: "
            "a learner tuned per calibration might do better)" if tuned else
            "its defaults (the contest tuned nothing at these sizes)")
-        + ". Ratios: the best RL agent's (lowest mean tail in the cell) tail pain over ML's "
+        + ". The best RL agent of a cell is the one of lowest mean tail pain on the tuning "
+        "seeds at that size (its study's best value; for an agent the contest did not tune "
+        f"there, its defaults on tuning seeds 1001-{1000 + cal.GRID_SEEDS}, shipped "
+        "calibration): the evaluation seeds only report. Ratios: its tail pain over ML's "
         "on the same seed, geometric mean [min-max]; after ML learned all: the ratio of the "
         "moving averages from ML paper's `learned_all_at` on, pooled over seeds. The deep "
         "learners are left out (their 48 runs per size would cost as much as the rest of the "
@@ -164,8 +167,10 @@ def contest_section(rep: Reproduction) -> tuple[str, list[str]]:
         "(their trials' run time, whichever invocation ran them); each lives in "
         "`tune/AGENT-paper-N/study.db` under the work folder.\n\n"
         + table(CONTEST_HEADER, contest_rows(c, rep.records, contest_label))
-        + "\n\nThe best RL agent by mean tail pain at each tuned size, at defaults and tuned "
-        "(ratios: geometric mean over paired seeds of the tail pains):\n\n"
+        + "\n\nThe best RL agent at each tuned size, at defaults and tuned, chosen by its "
+        "mean tail pain on the tuning seeds (its study's defaults trial and best trial; an agent "
+        "not tuned at a size cannot be chosen there); the ratios, on the evaluation seeds, only "
+        "report (geometric mean over paired seeds of the tail pains):\n\n"
         + table(VERDICT_HEADER, verdict_rows(vs, ratio_text))
     )
     return text, said
@@ -251,6 +256,9 @@ def generated_section(rep: Reproduction, *, docs: Path | None = None) -> str:
             paper_ratio=ratio_text,
             surface_figure=SURFACE_FIGURE,
             more_conclusions=[*contest_said, *calibration_said],
+            tuning={} if rep.contest is None else {
+                key: st.default_value for key, st in rep.contest.studies.items()
+                if st.default_value is not None},
         )
     if contest_part:
         parts.append(contest_part)

@@ -220,10 +220,19 @@ class Setup:
         """The grid's seeds: the first :data:`cal.GRID_SEEDS` evaluation seeds."""
         return derive_seeds(self.base_seed, min(cal.GRID_SEEDS, self.seeds))
 
+    def calibration_unranked(self) -> list[tuple[str, int]]:
+        """The grid's (agent, size) pairs the contest does not tune: ranked by runs of their
+        defaults on the tuning seeds (:func:`cal.ranking_plan`)."""
+        tuned = set(self.tune.jobs(self.tuned, self.levels)) if self.tuned else set()
+        return [(a, n) for n in self.calibration_sizes() for a in cal.GRID_RL
+                if (a, n) not in tuned]
+
     def calibration_runs(self) -> int:
-        """The grid's runs (as planned: the parameters change run ids, not their number)."""
+        """The grid's runs (as planned: the parameters change run ids, not their number),
+        with the runs that rank the untuned agents."""
         return len(cal.plan_with({}, levels=self.calibration_sizes(),
-                                 seeds=self.calibration_seeds(), steps=self.steps))
+                                 seeds=self.calibration_seeds(), steps=self.steps)) + len(
+            cal.ranking_plan(self.calibration_unranked(), steps=self.steps))
 
     def search_runs(self) -> int:
         """Runs of the floors' search studies (reported apart from the progress bar)."""
@@ -361,12 +370,18 @@ def run_calibrations(
     if not sizes:
         return [], 0, 0
     params: dict[int, dict[str, dict[str, Any]]] = {}
+    studied: dict[tuple[str, int], float] = {}
     if contest is not None:
         for (agent, n), study in contest.studies.items():
             params.setdefault(n, {})[agent] = dict(study.overrides)
+            studied[(agent, n)] = study.value
+    missing = [(a, n) for n in sizes for a in cal.GRID_RL if (a, n) not in studied]
     tasks = cal.plan_with(params, levels=sizes, seeds=setup.calibration_seeds(),
                           steps=setup.steps)
+    tasks += cal.ranking_plan(missing, steps=setup.steps)
     out = run_sweep(tasks, backend=backend, out_dir=work_dir / CALIBRATIONS_DIR,
                     on_result=on_result, replan=True)
-    cells = cal.cells(out.records, levels=sizes, calibrations=cal.GRID, rl_agents=cal.GRID_RL)
+    ranking = cal.ranking_of(studied, out.records, missing)
+    cells = cal.cells(out.records, levels=sizes, calibrations=cal.GRID, rl_agents=cal.GRID_RL,
+                      ranking=ranking)
     return cells, out.ran, out.skipped

@@ -96,6 +96,9 @@ class Study:
     trials: int  # completed and pruned
     pruned: int
     cpu_seconds: float  # the trials' run time summed (one process each)
+    #: The defaults' trial's mean tail pain on the tuning seeds (None: the defaults were not a
+    #: trial, or it did not complete); what "best RL at defaults" is chosen by.
+    default_value: float | None = None
 
 
 @dataclass(frozen=True)
@@ -136,8 +139,10 @@ def _one_study(agent: str, levels: int, steps: int | None, seeds: int, trials: i
     ended = study.get_trials(deepcopy=False, states=(TrialState.COMPLETE, TrialState.PRUNED))
     cpu = sum((t.datetime_complete - t.datetime_start).total_seconds() for t in ended
               if t.datetime_complete is not None and t.datetime_start is not None)
+    defaults = [float(t.value) for t in ended  # type: ignore[arg-type]
+                if t.state == TrialState.COMPLETE and t.user_attrs.get("defaults")]
     return Study(agent, levels, Path(folder), seeds, best.overrides, best.value, best.finished,
-                 best.pruned, cpu)
+                 best.pruned, cpu, defaults[0] if defaults else None)
 
 
 def run_contest(
@@ -256,27 +261,39 @@ class Verdict:
 
 def verdicts(contest: Contest, records: Sequence[Record], *, ml_agents: Sequence[str],
              rl_agents: Sequence[str], label: Callable[[str], str]) -> list[Verdict]:
-    """The best RL agent by mean tail pain at each tuned size, before and after tuning.
+    """The best RL agent at each tuned size, at its defaults and after tuning, each chosen by
+    its mean tail pain on the **tuning seeds**; the evaluation seeds only report.
 
-    After tuning, the candidates are the tuned RL agents and the untuned ones at their
-    defaults (the deep agents), labelled so."""
+    After tuning, the candidates are the RL agents with a study at that size, ranked by their
+    best trial's value; at defaults, the same agents ranked by their defaults' trial (a study's
+    first trial). A learner never run on the tuning seeds at a size (a deep agent left at its
+    defaults there) cannot be chosen: choosing it by the evaluation seeds would let the seeds
+    that report the result pick the winner. A size where no candidate has such a value gives
+    no verdict (and no default verdict: ``-``, NaN ratios, when no defaults' trial completed).
+    """
     out = []
     for n in sorted({n for _, n in contest.studies}):
         ml_default = [_default(records, a, n) for a in ml_agents]
         ml_tuned = [contest.records(a, n) for a in ml_agents]
-        defaults = [(a, _default(records, a, n)) for a in rl_agents]
-        defaults = [(a, rs) for a, rs in defaults if rs]
-        tuned = [(f"{label(a)} (tuned)", contest.records(a, n)) for a in rl_agents
-                 if (a, n) in contest.studies]
-        tuned += [(f"{label(a)} (defaults)", rs) for a, rs in defaults
-                  if (a, n) not in contest.studies and a.split("@")[0] in DEEP]
-        if not defaults or not tuned or not all(ml_default) or not all(ml_tuned):
+        studied = [(a, contest.studies[(a, n)]) for a in rl_agents if (a, n) in contest.studies]
+        tuned = [(a, st.value) for a, st in studied if contest.records(a, n)]
+        at_defaults = [(a, v) for a, st in studied
+                       if (v := st.default_value) is not None and _default(records, a, n)]
+        if not tuned or not all(ml_default) or not all(ml_tuned):
             continue
-        d_name, d_rs = min(defaults, key=lambda x: (_mean_tail(x[1]), x[0]))
-        t_name, t_rs = min(tuned, key=lambda x: (_mean_tail(x[1]), x[0]))
+        t_agent = min(tuned, key=lambda x: (x[1], x[0]))[0]
+        t_rs = contest.records(t_agent, n)
+        if at_defaults:
+            d_agent = min(at_defaults, key=lambda x: (x[1], x[0]))[0]
+            d_rs = _default(records, d_agent, n)
+            d_name = label(d_agent)
+            d_ratios = (_ratio(d_rs, ml_default[0]), _ratio(d_rs, ml_default[1]))
+        else:
+            d_name, d_ratios = "-", (float("nan"), float("nan"))
         out.append(Verdict(
-            n, label(d_name), (_ratio(d_rs, ml_default[0]), _ratio(d_rs, ml_default[1])),
-            t_name, _mean_tail(t_rs), (_ratio(t_rs, ml_tuned[0]), _ratio(t_rs, ml_tuned[1])),
+            n, d_name, d_ratios,
+            f"{label(t_agent)} (tuned)", _mean_tail(t_rs),
+            (_ratio(t_rs, ml_tuned[0]), _ratio(t_rs, ml_tuned[1])),
             tuple(aggregate.tail_ratios(t_rs, ml_tuned[0])),
         ))
     return out
