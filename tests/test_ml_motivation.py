@@ -101,3 +101,21 @@ def test_two_primitive_pains_each_win_and_both_are_served(preset, bound):
             assert readings[e.winner] == max(readings.values())
     mean = sum(sum(p.value for p in e.pains if p.primitive) for e in tail) / len(tail)
     assert mean < bound
+
+
+@pytest.mark.parametrize("preset", ["paper", "extended"])
+@pytest.mark.parametrize("initial, serves", [(0.6, True), (0.5, True), (0.4999, False)])
+def test_a_pain_drives_the_agent_from_its_threshold_on_and_not_below(preset, initial, serves):
+    # The rule (docs/ml-agent.md): the winner is the largest pain at or above its threshold.
+    # A pain that does not grow (rate 0) sits at its initial value: at 0.5 with threshold 0.5
+    # the agent acts on it from the first step; a hair below, it is curious instead.
+    from cogarch.concepts import pain_id
+
+    d = Driver(scenario(chain(2), pains={"hunger": {"rate": 0.0, "threshold": 0.5,
+                                                    "initial": initial}}),
+               MLParams(preset=preset))
+    first = d.step()
+    if serves:
+        assert first.reason != "curious" and first.winner == pain_id("hunger")
+    else:
+        assert first.reason == "curious" and first.winner is None
