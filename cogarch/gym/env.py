@@ -35,7 +35,7 @@ from cogarch.rl import ObservationLayout, RewardMode, reward
 from cogarch.scenario.builtin import MAX_CHAIN_LEVELS, builtin_levels, resolve_scenario
 from cogarch.scenario.checks import AgentModels
 from cogarch.scenario.model import Mode, Scenario
-from cogarch.world import Observation, World
+from cogarch.world import Observation, open_world
 from cogarch.world.seeding import world_and_agent_rngs
 
 
@@ -58,7 +58,7 @@ class CogarchEnv(gym.Env[np.ndarray, np.int64]):
             if isinstance(scenario, str)
             else scenario
         )
-        self.world = World(self.scenario, mode=mode)
+        self.world = open_world(self.scenario, mode=mode)
         self.mode: Mode = self.world.mode
         self.knowledge = self.world.knowledge()
         self.layout = ObservationLayout(self.knowledge)

@@ -24,7 +24,7 @@ if TYPE_CHECKING:  # types only: callbacks sit below the agents and the runner
     from cogarch.concepts.evaluation import LearnedAllTracker
     from cogarch.run.spec import RunSpec
     from cogarch.scenario.model import Scenario
-    from cogarch.world import Observation, World
+    from cogarch.world import Observation, WorldProtocol
 
 
 @dataclass
@@ -38,7 +38,7 @@ class RunState:
 
     spec: RunSpec
     scenario: Scenario
-    world: World
+    world: WorldProtocol
     agent: Agent
     tracker: LearnedAllTracker | None
     pain: np.ndarray

@@ -26,7 +26,7 @@ from cogarch.run.envelope import Envelope
 from cogarch.run.record import Record, score
 from cogarch.run.spec import RunSpec
 from cogarch.scenario.model import Mode, Scenario
-from cogarch.world import World, sealed_rules
+from cogarch.world import WorldProtocol, open_world, sealed_rules
 from cogarch.world.seeding import world_and_agent_rngs
 
 
@@ -37,7 +37,7 @@ class RunResult:
     record: Record
     pain: np.ndarray
     agent: Agent
-    world: World
+    world: WorldProtocol
 
     @property
     def graph(self) -> nx.DiGraph | None:
@@ -96,7 +96,7 @@ def run_spec(
     part of the saved state).
     """
     scenario = spec.world_scenario() if scenario is None else scenario
-    world = World(scenario, mode=spec.mode)
+    world = open_world(scenario, mode=spec.mode)
     steps, seed = spec.steps, spec.seed
     params = None
     if agent is None:
@@ -199,6 +199,8 @@ def run_spec(
         planned_steps=None if stopped_by is None else steps,
         stopped_by=None if stopped_by is None else stopped_by.name,
     )
+    if (world_metrics := world.summary()) is not None:
+        record["world"] = world_metrics
     if set_params := spec.set_params():
         record["overrides"] = set_params
     # What ran: every parameter as resolved (scenario block, preset, overrides); None for an

@@ -157,6 +157,10 @@ class World:
             steps=self.scenario.steps,
         )
 
+    def summary(self) -> None:
+        """The resource world has no metrics of its own beyond cogarch's pain metrics."""
+        return None
+
     # -- the loop ---------------------------------------------------------------------------
 
     def reset(self, *, rng: np.random.Generator) -> Observation:
