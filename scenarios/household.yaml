@@ -1,7 +1,7 @@
 # A branching household economy (not a chain): food comes from the grocery (costs money) or
 # the garden (costs water); water from the well also costs money, so money is consumed by two
 # rules; Rock, Cloud and Kick do nothing (distractors). Written for the ML agent's docs:
-# docs/ml-agent.md shows it learns this world (python tools/ml_experiments.py scenarios).
+# docs/ml-agent.md shows it learns this world (python tools/experiments/ml_experiments.py scenarios).
 format: 1
 name: household
 description: "Branching dependencies: two ways to restore food, money consumed by two rules, distractor objects and a distractor motor."

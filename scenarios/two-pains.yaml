@@ -1,6 +1,6 @@
 # Two primitive pains competing for attention (hunger and thirst), each with its own supply
 # chain, plus distractors (Stone, Tree and the motor Throw do nothing). Written for the ML
-# agent's docs: docs/ml-agent.md shows it learns this world (python tools/ml_experiments.py
+# agent's docs: docs/ml-agent.md shows it learns this world (python tools/experiments/ml_experiments.py
 # scenarios).
 format: 1
 name: two-pains

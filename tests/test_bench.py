@@ -1,4 +1,4 @@
-"""tools/bench.py runs on a tiny setting and writes the documented keys; no speed is asserted.
+"""tools/bench/bench.py runs on a tiny setting and writes the documented keys; no speed is asserted.
 
 The artlib peer is checked where artlib is installed; the missing-artlib path is checked
 everywhere, by shadowing artlib with a package that fails to import.
@@ -22,7 +22,7 @@ import pytest
 from cogarch.agents import AGENTS
 
 ROOT = Path(__file__).resolve().parent.parent
-BENCH = ROOT / "tools" / "bench.py"
+BENCH = ROOT / "tools" / "bench" / "bench.py"
 TINY = ["--quick", "--steps", "500", "--levels", "6", "--repeats", "1", "--artlib-steps", "4"]
 AGENT_KEYS = {"world": "random", "oracle": "oracle", "ml": "ml", "falcon": "falcon", "q": "q",
               "dyna": "dyna"}
@@ -137,6 +137,7 @@ def test_overrides_shrink_the_plan(bench: ModuleType) -> None:
 
 
 @pytest.mark.slow
+@pytest.mark.rl
 def test_deep_rows_time_the_env_beside_the_world_and_each_deep_agent(tmp_path: Path) -> None:
     pytest.importorskip("sb3_contrib")
     proc, data = run_bench(tmp_path, "--deep", "--levels", "6", "--steps", "200",

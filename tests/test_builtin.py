@@ -18,7 +18,7 @@ ROOT = Path(__file__).resolve().parent.parent
 def test_shipped_files_are_current():
     for rel, text in shipped.scenario_files().items():
         assert (ROOT / rel).read_text(encoding="utf-8") == text, (
-            f"{rel} is stale: run python tools/make_scenarios.py"
+            f"{rel} is stale: run python tools/regen/make_scenarios.py"
         )
 
 

@@ -2,7 +2,7 @@
 
 In-process, runs of every agent are stopped at seeded random steps (with a half-written trace
 line, as a kill leaves one) and continued, several times each; through the CLI,
-``tools/crash_test.py`` kills ``run --checkpoint`` and ``sweep`` with SIGKILL at seeded random
+``tools/bench/crash_test.py`` kills ``run --checkpoint`` and ``sweep`` with SIGKILL at seeded random
 moments (a few kills here; the tool runs many). A checkpoint of another run, a damaged, truncated
 or unsigned one is refused with exit 2.
 """
@@ -113,7 +113,7 @@ def test_a_run_stopped_before_its_first_checkpoint_continues_from_step_0(tmp_pat
 
 
 def _tools_module(name: str):
-    spec = importlib.util.spec_from_file_location(name, ROOT / "tools" / f"{name}.py")
+    spec = importlib.util.spec_from_file_location(name, ROOT / "tools" / "bench" / f"{name}.py")
     assert spec is not None and spec.loader is not None
     module = importlib.util.module_from_spec(spec)
     sys.modules[name] = module  # dataclasses look their module up there

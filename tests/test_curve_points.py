@@ -1,4 +1,5 @@
-"""tools/curve_points.py: the tables read the planned runs only, and quote their records."""
+"""tools/experiments/curve_points.py: the tables read the planned runs only, and quote their
+records."""
 
 from __future__ import annotations
 
@@ -7,7 +8,7 @@ import json
 from cogarch.experiments.backends import SerialBackend
 from cogarch.experiments.sweep import run_sweep
 from cogarch.experiments.sweepfile import parse_sweep, plan
-from tools.curve_points import planned_records, table
+from tools.experiments.curve_points import planned_records, table
 
 SMALL = "levels: [2]\nmodes: [graded]\nagents: [oracle, random]\nseeds: {n}\nsteps: 400\n"
 

@@ -121,7 +121,7 @@ def test_library_imports_point_down_the_layers():
 def test_tools_never_import_the_cli():
     bad = [
         f"{path.relative_to(ROOT)}:{line}: imports {mod}"
-        for path in sorted((ROOT / "tools").glob("*.py"))
+        for path in sorted((ROOT / "tools").rglob("*.py"))
         for line, mod in imports_of(path)
         if mod == "cogarch.cli" or mod.startswith("cogarch.cli.")
     ]
@@ -138,7 +138,7 @@ def tools_importing_tests(texts: dict[str, str] | None = None) -> list[str]:
     if texts is None:
         texts = {
             str(path.relative_to(ROOT)): path.read_text(encoding="utf-8")
-            for path in sorted((ROOT / "tools").glob("*.py"))
+            for path in sorted((ROOT / "tools").rglob("*.py"))
         }
     return [
         f"{name}:{text.count(chr(10), 0, m.start()) + 1}: imports the test suite"

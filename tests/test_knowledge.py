@@ -26,7 +26,7 @@ ROOT = Path(__file__).resolve().parent.parent
 def test_reference_graph_is_current(name):
     path = ROOT / "knowledge" / f"{name}.json"
     assert path.read_text(encoding="utf-8") == shipped.knowledge_text(ROOT, name), (
-        f"{path.relative_to(ROOT)} is stale: run python tools/make_knowledge.py"
+        f"{path.relative_to(ROOT)} is stale: run python tools/regen/make_knowledge.py"
     )
 
 

@@ -71,7 +71,8 @@ def test_live_dashboard_off_a_terminal_prints_its_last_frame(capsys):
 
 
 def test_save_graph_in_each_format_matches_the_reference_run(tmp_path, capsys):
-    # knowledge/paper-6.json is this same run (file defaults), saved by tools/make_knowledge.py.
+    # knowledge/paper-6.json is this same run (file defaults), saved by
+    # tools/regen/make_knowledge.py.
     reference = read_graph(ROOT / "knowledge" / "paper-6.json")
     for suffix in (".json", ".graphml", ".gexf"):
         path = tmp_path / f"g{suffix}"

@@ -9,8 +9,8 @@ outputs must be byte-identical to the uninterrupted run's (result records minus 
 keys), and nothing may be left behind: no temporaries, no checkpoint or partial trace, no
 process of the killed command's session.
 
-    python tools/crash_test.py --kills 40 --seed 1          # the larger run
-    python tools/crash_test.py --agents ml,q --kills 5      # a quick one
+    python tools/bench/crash_test.py --kills 40 --seed 1          # the larger run
+    python tools/bench/crash_test.py --agents ml,q --kills 5      # a quick one
 
 The test suite runs a few kills per case (tests/test_checkpoint.py); this tool runs many.
 """
@@ -28,7 +28,7 @@ import time
 from dataclasses import dataclass, field
 from pathlib import Path
 
-ROOT = Path(__file__).resolve().parent.parent
+ROOT = Path(__file__).resolve().parents[2]
 TIMING_KEYS = ("steps_per_second", "elapsed_seconds")
 TEMP_PREFIX = ".cogarch-"
 

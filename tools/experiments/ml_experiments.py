@@ -1,10 +1,10 @@
 """The ML agent's numbers for docs/ml-agent.md, printed as markdown tables.
 
-    python tools/ml_experiments.py fig2 [--seeds 1-5] [--jobs 2]   # acceptance criteria + Fig. 2
-    python tools/ml_experiments.py fig2 --set preset=extended      # the same, extended preset
-    python tools/ml_experiments.py scenarios [--seeds 1-5]         # the non-chain scenarios
-    python tools/ml_experiments.py speed [--repeats 3]             # steps/s on paper-18
-    python tools/ml_experiments.py fig2 --set boredom_passes=0     # any MLParams override
+    python tools/experiments/ml_experiments.py fig2 [--seeds 1-5] [--jobs 2]  # criteria + Fig. 2
+    python tools/experiments/ml_experiments.py fig2 --set preset=extended     # extended preset
+    python tools/experiments/ml_experiments.py scenarios [--seeds 1-5]        # non-chain worlds
+    python tools/experiments/ml_experiments.py speed [--repeats 3]            # steps/s, paper-18
+    python tools/experiments/ml_experiments.py fig2 --set boredom_passes=0    # any MLParams key
 
 ``fig2`` runs the ML agent, the oracle and the random agent on ``chain_scenario(n, mode=m)`` at
 6, 10, 14 and 18 levels in graded and normal mode, each run a :class:`~cogarch.run.spec.RunSpec`
@@ -36,7 +36,7 @@ from cogarch.scenario import load_scenario
 from cogarch.scenario.builtin import PAPER_LEVELS, chain_scenario, level_names
 from cogarch.scenario.model import MODES, check_seed
 
-ROOT = Path(__file__).resolve().parents[1]
+ROOT = Path(__file__).resolve().parents[2]
 #: Fig. 2 of the paper gives numbers in the text only for six levels.
 OWN_SCENARIOS = ("household", "two-pains")
 

@@ -1,4 +1,4 @@
-"""Speed of the Gymnasium env and of the deep RL agents: ``python tools/bench.py --deep``.
+"""Speed of the Gymnasium env and of the deep RL agents: ``python tools/bench/bench.py --deep``.
 
 - ``world``: a random policy stepping :class:`cogarch.world.World` directly (draw a visible pair,
   step), the bare simulator;

@@ -1,10 +1,10 @@
 """How cogarch scales with the world: every agent's speed and memory by size, and how long the
 ML agent takes to learn a world as it grows. Each row runs in its own process.
 
-    python tools/bench_scale.py --json scale.json --plot growth.png     # both parts
-    python tools/bench_scale.py --part speed --levels 6,18,100,1000 --steps 10000
-    python tools/bench_scale.py --part learn --learn-levels 6,18,50,100,200 --learn-budget 300
-    python tools/bench.py --scale ...                                   # the same, via bench.py
+    python tools/bench/bench_scale.py --json scale.json --plot growth.png     # both parts
+    python tools/bench/bench_scale.py --part speed --levels 6,18,100,1000 --steps 10000
+    python tools/bench/bench_scale.py --part learn --learn-levels 6,18,50,100,200 --learn-budget 300
+    python tools/bench/bench.py --scale ...                    # the same, via bench.py
 
 **speed**: for each size (chain worlds of ``--levels`` levels, normal mode unless ``--mode``)
 and agent, one child process runs the agent ``--steps`` steps (the deep agents
@@ -35,7 +35,7 @@ import time
 from pathlib import Path
 from typing import Any
 
-ROOT = Path(__file__).resolve().parent.parent
+ROOT = Path(__file__).resolve().parents[2]
 #: Table order; ``world`` is the random agent, the cost of the simulator and the loop alone.
 AGENTS = ("world", "oracle", "ml", "falcon", "q", "dyna", "dqn", "ppo")
 REGISTRY = {"world": "random"}
@@ -343,7 +343,7 @@ def main(argv: list[str] | None = None) -> int:
             parser().error("--plot needs matplotlib (pip install matplotlib)")
     started = time.time()
     result: dict[str, Any] = {
-        "command": "python tools/bench_scale.py " + " ".join(argv),
+        "command": "python tools/bench/bench_scale.py " + " ".join(argv),
         "started": time.strftime("%Y-%m-%d %H:%M UTC", time.gmtime(started)),
         "load_at_start": _load(),
         "python": platform.python_version(),

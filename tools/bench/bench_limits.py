@@ -1,9 +1,9 @@
 """Benchmark cogarch at the README's limits: time and peak memory, each case in its own process.
 
-    python tools/bench_limits.py                       # all cases, 1,000 levels, 10,000 steps
-    python tools/bench_limits.py --cases load,world,show --levels 1000
-    python tools/bench_limits.py --cases run --agents ml,oracle --steps 10000 --timeout 600
-    python tools/bench_limits.py --cases run --agents dqn --modes graded --timeout 0
+    python tools/bench/bench_limits.py                       # all cases, 1,000 levels, 10,000 steps
+    python tools/bench/bench_limits.py --cases load,world,show --levels 1000
+    python tools/bench/bench_limits.py --cases run --agents ml,oracle --steps 10000 --timeout 600
+    python tools/bench/bench_limits.py --cases run --agents dqn --modes graded --timeout 0
 
 Cases: ``load`` (parse the N-level chain), ``world`` (World() in both modes), ``run`` (each agent
 for ``--steps`` steps in each of ``--modes``), ``show`` (graph show on diamond graphs and on
@@ -23,7 +23,7 @@ import tempfile
 import time
 from pathlib import Path
 
-ROOT = Path(__file__).resolve().parent.parent
+ROOT = Path(__file__).resolve().parents[2]
 
 LOAD = """
 from cogarch.scenario import load_scenario
@@ -102,7 +102,7 @@ def main() -> None:
     with tempfile.TemporaryDirectory() as tmp:
         path = str(Path(tmp) / f"chain-{args.levels}.yaml")
         subprocess.run(
-            [py, str(ROOT / "tools" / "make_scenarios.py"), "--levels", str(args.levels),
+            [py, str(ROOT / "tools" / "regen" / "make_scenarios.py"), "--levels", str(args.levels),
              "--out", path],
             check=True, stdout=subprocess.DEVNULL,
         )

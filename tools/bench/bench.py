@@ -1,11 +1,13 @@
 """Speed and memory of every agent, and artlib's TD_FALCON on the same world, in one run.
 
-    python tools/bench.py --quick --json bench.json     # < 10 minutes on 2 cores
-    python tools/bench.py --json docs/bench.json        # the default plan, < 30 minutes
-    python tools/bench.py --quick --steps 2000 --levels 6 --repeats 1 --artlib-steps 3
-    python tools/bench.py --deep --json bench-deep.json  # only the Gymnasium env and dqn/ppo
-    python tools/bench.py --scale --json scale.json      # every agent by world size (its flags
-                                                         # follow: tools/bench_scale.py --help)
+    python tools/bench/bench.py --quick --json bench.json   # < 10 minutes on 2 cores
+    python tools/bench/bench.py --json docs/measurements/bench-DATE.json  # the default plan
+    python tools/bench/bench.py --quick --steps 2000 --levels 6 --repeats 1 --artlib-steps 3
+    python tools/bench/bench.py --deep --json bench-deep.json  # the Gymnasium env and dqn/ppo
+    python tools/bench/bench.py --scale --json scale.json      # every agent by world size
+
+The default plan takes under 30 minutes on 2 cores; ``--scale`` takes the flags of
+``tools/bench/bench_scale.py --help``.
 
 The code is in four sibling modules: bench_measure.py (plan, timed run, agent size),
 bench_sections.py (the measured sections), bench_tables.py (machine, targets, tables) and this
@@ -21,11 +23,11 @@ What is measured (docs/performance.md explains each choice):
   does a short untimed run and the memory run: peak of the ``tracemalloc``-traced allocations
   (Python objects and numpy buffers, not the interpreter baseline) during one whole run.
 - ``world`` is the ``random`` agent: the cost of the simulator and the loop alone.
-- artlib: ``tools/artlib_peer.py`` drives artlib 0.1.12's ``TD_FALCON`` through the same runner on
-  the same scenario and seed, over a few hundred steps from a fresh network; our ``falcon`` runs
-  the same number of steps from a fresh network (one repeat before the peer, the rest after),
-  and the ratio is steps/s over steps/s. Absent artlib, its keys are null and ``artlib_error``
-  says why.
+- artlib: ``tools/bench/artlib_peer.py`` drives artlib 0.1.12's ``TD_FALCON`` through the same
+  runner on the same scenario and seed, over a few hundred steps from a fresh network; our
+  ``falcon`` runs the same number of steps from a fresh network (one repeat before the peer, the
+  rest after), and the ratio is steps/s over steps/s. Absent artlib, its keys are null and
+  ``artlib_error`` says why.
 - scaling: every agent at 6, 10, 14 and 18 levels, and one long paper-18 run per agent with the
   rate at 10^3, 10^4 and 10^5 steps.
 - stress: our falcon with parameters that grow F2 by about a node per step (``STRESS_PARAMS``),
@@ -88,7 +90,7 @@ def parse_args(argv: list[str] | None) -> tuple[Plan, argparse.Namespace]:
     ap.add_argument("--agents", type=_agents, default=tuple(AGENT_KEYS),
                     help="which agents, e.g. world,falcon (default: " + ",".join(AGENT_KEYS) + ")")
     ap.add_argument("--deep", action="store_true", help="only the Gymnasium env and the dqn/ppo "
-                    "rows (tools/bench_gym.py); --levels, --steps and --repeats apply")
+                    "rows (tools/bench/bench_gym.py); --levels, --steps and --repeats apply")
     args = ap.parse_args(argv)
     plan = QUICK if args.quick else FULL
     if args.steps is not None:
@@ -173,7 +175,7 @@ def main(argv: list[str] | None = None) -> int:
         "artlib_settings": art["artlib"],
         "machine": info,
         "plan": {"name": "quick" if args.quick else "default",
-                 "command": "python tools/bench.py " + " ".join(sys.argv[1:] if argv is None
+                 "command": "python tools/bench/bench.py " + " ".join(sys.argv[1:] if argv is None
                                                                  else argv),
                  **{k: v for k, v in plan.__dict__.items() if k != "artlib"},
                  "artlib": [c.__dict__ for c in plan.artlib]},
@@ -209,7 +211,7 @@ def deep_main(args: argparse.Namespace, info: dict[str, Any], started: float,
                              deep_steps=args.steps or 10_000, repeats=args.repeats or 3)
     info["load_average_end"] = _loadavg()
     result = {"deep": deep, "machine": info,
-              "plan": {"name": "deep", "command": "python tools/bench.py "
+              "plan": {"name": "deep", "command": "python tools/bench/bench.py "
                        + " ".join(sys.argv[1:] if argv is None else argv)},
               "wall_seconds": round(time.perf_counter() - started, 1)}
     if args.json is not None:

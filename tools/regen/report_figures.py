@@ -1,7 +1,7 @@
 """Remake the report screenshots in docs/figures/ from real runs (needs Chromium, chromedriver,
 selenium and the report extra).
 
-    python tools/report_figures.py
+    python tools/regen/report_figures.py
 
 Runs, in a temporary folder (so the pages name relative files only)::
 
@@ -27,7 +27,7 @@ from pathlib import Path
 
 import numpy as np
 
-ROOT = Path(__file__).resolve().parent.parent
+ROOT = Path(__file__).resolve().parents[2]
 FIGURES = ROOT / "docs" / "figures"
 
 

@@ -1,7 +1,7 @@
 """Regenerate the reference concept graphs in knowledge/: the ML agent on each shipped scenario.
 
-    python tools/make_knowledge.py           # write knowledge/paper-6.json ... paper-18.json
-    python tools/make_knowledge.py --check   # exit 1 if a committed graph is stale
+    python tools/regen/make_knowledge.py           # write knowledge/paper-6.json ... paper-18.json
+    python tools/regen/make_knowledge.py --check   # exit 1 if a committed graph is stale
 
 Each graph is what ``cogarch run scenarios/NAME.yaml --agent ml --save-graph knowledge/NAME.json``
 learns with the file's own steps, seed and mode, plus graph attributes that say how it was made
@@ -18,7 +18,7 @@ from pathlib import Path
 
 from cogarch.paper.shipped import KNOWLEDGE_SCENARIOS, knowledge_text
 
-ROOT = Path(__file__).resolve().parent.parent
+ROOT = Path(__file__).resolve().parents[2]
 
 
 def main() -> int:
@@ -38,7 +38,8 @@ def main() -> int:
         write_text_atomic(path, text)
         print(f"wrote {path.relative_to(ROOT)}")
     if stale:
-        print("stale (run python tools/make_knowledge.py): " + ", ".join(stale), file=sys.stderr)
+        print("stale (run python tools/regen/make_knowledge.py): " + ", ".join(stale),
+              file=sys.stderr)
         return 1
     return 0
 

@@ -1,4 +1,4 @@
-"""The tables of tools/bench.py: the machine it ran on, the targets, the Markdown tables."""
+"""The tables of tools/bench/bench.py: the machine it ran on, the targets, the Markdown tables."""
 
 from __future__ import annotations
 

@@ -1,6 +1,6 @@
 """Calibration table of the built-in chains: oracle vs random tail pain, both modes.
 
-    python tools/calibrate.py [--seeds 5]
+    python tools/experiments/calibrate.py [--seeds 5]
 
 The one criterion the shared world parameters (cogarch.scenario.builtin.CHAIN_DEFAULTS) had to
 meet: with the oracle, tail pain at or below the pain threshold at every size in both modes,

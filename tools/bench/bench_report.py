@@ -1,12 +1,13 @@
 """Time and size of ``cogarch graph draw`` and ``cogarch report``: the bounds that
 docs/trace-and-graphs.md states (a benchmark, not a timed test; run it on a quiet machine).
 
-    python tools/bench_report.py                 # the table
-    python tools/bench_report.py --json out.json # and the numbers as JSON
+    python tools/bench/bench_report.py                 # the table
+    python tools/bench/bench_report.py --json out.json # and the numbers as JSON
 
 Measures ``graph draw`` (.svg, .png, .html) of the learned paper-18 graph
 (knowledge/paper-18.json) and of the true graph of a 1,000-level chain (the rules of
-``chain_scenario(1000)``, the scenario ``python tools/make_scenarios.py --levels 1000`` writes,
+``chain_scenario(1000)``, the scenario ``python tools/regen/make_scenarios.py --levels 1000``
+writes,
 through :func:`cogarch.concepts.evaluation.truth_graph`); then the run page of a 20,000-step
 paper-6 ML trace: the trace's size, the time to build the page, its size and, when Chromium and
 chromedriver are installed, the time the page takes to open (until its script has run).
@@ -24,7 +25,7 @@ import time
 from pathlib import Path
 from typing import Any
 
-ROOT = Path(__file__).resolve().parent.parent
+ROOT = Path(__file__).resolve().parents[2]
 
 
 def _graphs() -> list[tuple[str, Any]]:

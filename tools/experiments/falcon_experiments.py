@@ -9,10 +9,11 @@ doc; every falcon run also reports what its network looks like at the end (``--d
 Each run is a :class:`~cogarch.run.spec.RunSpec` executed on the library's backend (``--jobs 1``:
 in this process; more: a spawned process pool, as ``cogarch sweep`` runs).
 
-    python tools/falcon_experiments.py --levels 6 10 --seeds 5 --jobs 2
-    python tools/falcon_experiments.py --levels 6 --set discount=0.5 --agents falcon
-    python tools/falcon_experiments.py --levels 6 10 --agents falcon falcon@cogarch-0.1 q dyna
-    python tools/falcon_experiments.py --eat --seeds 10    # the one-level world of the tests
+    python tools/experiments/falcon_experiments.py --levels 6 10 --seeds 5 --jobs 2
+    python tools/experiments/falcon_experiments.py --levels 6 --set discount=0.5 --agents falcon
+    python tools/experiments/falcon_experiments.py --levels 6 10 \
+        --agents falcon falcon@cogarch-0.1 q dyna
+    python tools/experiments/falcon_experiments.py --eat --seeds 10  # the tests' one-level world
 """
 
 from __future__ import annotations

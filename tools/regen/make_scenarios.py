@@ -1,7 +1,7 @@
 """Write the shipped chain scenarios (scenarios/paper-N.yaml) from the built-in generator.
 
-    python tools/make_scenarios.py            # paper-6, -10, -14, -18
-    python tools/make_scenarios.py --levels 8 --out scenarios/chain-8.yaml
+    python tools/regen/make_scenarios.py            # paper-6, -10, -14, -18
+    python tools/regen/make_scenarios.py --levels 8 --out scenarios/chain-8.yaml
 
 The files are generated (cogarch.paper.shipped) so they cannot drift from the built-ins;
 tests/test_builtin.py checks that the committed files are current.
@@ -16,7 +16,7 @@ from cogarch.scenario.model import MODES
 from cogarch.scenario.builtin import chain_scenario
 from cogarch.paper.shipped import scenario_files, scenario_text
 
-ROOT = Path(__file__).resolve().parent.parent
+ROOT = Path(__file__).resolve().parents[2]
 
 
 def main() -> None:

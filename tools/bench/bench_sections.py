@@ -1,4 +1,4 @@
-"""The sections of tools/bench.py: the main table, scaling by levels and by run length, our
+"""The sections of tools/bench/bench.py: the main table, scaling by levels and by run length, our
 TD-FALCON against artlib's, and the falcon stress run. Each returns its part of the JSON and
 notes errors instead of raising, so one broken agent does not lose the other measurements.
 """

@@ -1,9 +1,9 @@
-"""The measuring half of tools/bench.py: the plan, the timed run and what an agent holds.
+"""The measuring half of tools/bench/bench.py: the plan, the timed run and what an agent holds.
 
 ``timed_run`` drives ``cogarch.run.loop.run`` with a progress callback (:class:`Clock`) that
 notes wall time every 1,000 steps and stops a run at its budget; ``summarize`` turns repeats
-into one table cell. The sections (tools/bench_sections.py) and the report
-(tools/bench_tables.py) build on these.
+into one table cell. The sections (tools/bench/bench_sections.py) and the report
+(tools/bench/bench_tables.py) build on these.
 """
 
 from __future__ import annotations

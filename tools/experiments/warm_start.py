@@ -1,8 +1,8 @@
 """The warm-start experiment: does a graph learned on a smaller world make a larger one learn
 sooner? The ML agent on TARGET, cold and warm-started from GRAPH, over seeds and both modes.
 
-    python tools/warm_start.py                      # knowledge/paper-6.json -> paper-10, seeds 1-5
-    python tools/warm_start.py --graph G --target paper-14 --seeds 1-10
+    python tools/experiments/warm_start.py   # knowledge/paper-6.json -> paper-10, seeds 1-5
+    python tools/experiments/warm_start.py --graph G --target paper-14 --seeds 1-10
 
 Each run is the same as
 ``cogarch run TARGET --agent ml --mode M --seed S [--load-graph GRAPH] --out r.json``;
@@ -20,7 +20,7 @@ from cogarch.run.loop import run
 from cogarch.agents import parameter_models
 from cogarch.scenario.builtin import resolve_scenario
 
-ROOT = Path(__file__).resolve().parent.parent
+ROOT = Path(__file__).resolve().parents[2]
 
 
 def seeds_of(text: str) -> list[int]:

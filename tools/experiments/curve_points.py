@@ -1,7 +1,8 @@
 """Tail pain and points of the learning curves, per agent, from a sweep folder's run files.
 
-    python tools/curve_points.py                 # graded runs of runs/reproduce
-    python tools/curve_points.py --work runs/x --mode normal --agents ml,q --at 1000,5000
+    python tools/experiments/curve_points.py                 # graded runs of runs/reproduce
+    python tools/experiments/curve_points.py --work runs/x --mode normal --agents ml,q \
+        --at 1000,5000
 
 Reads only the runs the folder's manifest plans (a reproduction's folder may keep runs of an
 earlier plan) and prints one Markdown table per scenario: mean tail pain with its min-max over
