@@ -13,8 +13,18 @@ from cogarch.scenario.builtin import chain_scenario
 from cogarch.world import World
 
 
+def _agent_cases() -> list:
+    """Every registered agent; the deep ones are marked ``rl`` (they need the rl extra)."""
+    return [
+        pytest.param(name, marks=pytest.mark.rl)
+        if AGENTS[name].module.startswith("cogarch.agents.deep.")
+        else name
+        for name in sorted(AGENTS)
+    ]
+
+
 @pytest.mark.parametrize("mode", ["normal", "graded"])
-@pytest.mark.parametrize("name", sorted(AGENTS))
+@pytest.mark.parametrize("name", _agent_cases())
 def test_registered_agent_meets_the_contract(name, mode):
     if AGENTS[name].module.startswith("cogarch.agents.deep."):
         pytest.importorskip("sb3_contrib")  # the rl extra

@@ -21,6 +21,8 @@ from cogarch.run.record import TIMING_KEYS  # noqa: E402
 from cogarch.run.loop import run
 from cogarch.scenario.builtin import chain_scenario  # noqa: E402
 
+pytestmark = pytest.mark.rl  # every test here needs the rl extra
+
 # Small enough for CI, long enough that both learners update several times.
 SMOKE = {"dqn": DQNParams(), "ppo": PPOParams(n_steps=64, batch_size=32, n_epochs=2)}
 STEPS = 400

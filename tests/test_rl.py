@@ -81,6 +81,7 @@ def assert_one_affine_function(
     assert bad == []
 
 
+@pytest.mark.rl
 def test_on_two_pains_every_rl_reward_is_one_affine_function_of_the_summed_pain():
     gym = pytest.importorskip("gymnasium")
     from cogarch.gym import CogarchEnv

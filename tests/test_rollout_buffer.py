@@ -5,6 +5,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+pytestmark = pytest.mark.rl  # every test here needs the rl extra
+
 pytest.importorskip("torch")
 pytest.importorskip("sb3_contrib")
 

@@ -221,20 +221,11 @@ def test_cli_sweep_from_file_then_resume(tmp_path, capsys):
         (["--levels", ",", "--agents", "oracle"], "--levels: empty list"),
         (["--levels", "3", "--agents", "oracle", "--modes", "sideways"], "--modes"),
         (["--levels", "3", "--agents", "oracle", "--workers", "0"], "--workers 0"),
-        (
-            [
-                "--levels",
-                "3",
-                "--agents",
-                "oracle",
-                "--backend",
-                "dask",
-                "--scheduler",
-                "tcp://127.0.0.1:9",
-                "--connect-timeout",
-                "1",
-            ],
+        pytest.param(
+            ["--levels", "3", "--agents", "oracle", "--backend", "dask",
+             "--scheduler", "tcp://127.0.0.1:9", "--connect-timeout", "1"],
             "cannot reach a Dask scheduler",
+            marks=pytest.mark.dask,
         ),
     ],
 )

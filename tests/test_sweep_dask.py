@@ -15,6 +15,8 @@ from cogarch.run.record import TIMING_KEYS
 
 distributed = pytest.importorskip("distributed")
 
+pytestmark = pytest.mark.dask  # every test here starts a Dask cluster
+
 
 @pytest.fixture(scope="module")
 def cluster():

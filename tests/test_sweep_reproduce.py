@@ -92,6 +92,7 @@ def test_reproduce_with_more_seeds_reuses_its_work_folder(tmp_path, capsys):
     assert "resumed from disk" in text and "different sweep" not in err
 
 
+@pytest.mark.rl
 def test_setup_plans_the_union_of_both_figures():
     # The default RL agents include dqn and ppo, whose runs are only planned with the rl extra.
     pytest.importorskip("stable_baselines3", reason="the default RL agents need the rl extra")
