@@ -127,9 +127,9 @@ def test_stage_levels_must_be_reproduced_sizes(tmp_path: Path, capsys, flag: str
 def test_the_contest_sentences_say_when_the_seeds_do_not_settle_it() -> None:
     from cogarch.paper.tuned import TuneBudget, Verdict, contest_sentences
 
-    split = Verdict(6, "Dyna-Q", (3.9, 7.8), "Dyna-Q (tuned)", 0.13, (1.08, 2.87),
+    split = Verdict(6, "Dyna-Q", (3.9, 7.8), "Dyna-Q (tuned)", (1.08, 2.87),
                     (0.58, 0.84, 1.26, 1.99, 1.21))
-    ahead = Verdict(10, "PPO", (6.3, 12.3), "Dyna-Q (tuned)", 0.61, (5.5, 14.1),
+    ahead = Verdict(10, "PPO", (6.3, 12.3), "Dyna-Q (tuned)", (5.5, 14.1),
                     (5.5, 5.48, 5.58, 5.4, 5.57))
     said = " ".join(contest_sentences([split, ahead], TuneBudget()))
     assert ("not on every seed: at 6 levels the best tuned RL agent is at or below it on 2 of 5"
@@ -137,6 +137,6 @@ def test_the_contest_sentences_say_when_the_seeds_do_not_settle_it() -> None:
     assert "0.58-1.99" in said and "at 10 levels the best tuned RL agent is at or below" not in said
     said = " ".join(contest_sentences([ahead], TuneBudget()))
     assert "on every seed, so the first half of the paper's claim survives" in said
-    behind = Verdict(6, "Q", (3.0, 6.0), "Q (tuned)", 0.1, (0.9, 2.0), (0.8, 1.0, 0.9))
+    behind = Verdict(6, "Q", (3.0, 6.0), "Q (tuned)", (0.9, 2.0), (0.8, 1.0, 0.9))
     assert "does not survive tuning at 6 levels" in " ".join(
         contest_sentences([behind], TuneBudget()))

@@ -93,7 +93,6 @@ class Floor:
     lower: float  # optimal average pain of the lower model: no policy does better
     max_used: int
     states: int
-    iterations: int
     policy: np.ndarray  # model action per state of the upper model
     model: FloorModel
 
@@ -296,16 +295,15 @@ def exact_floor(scenario: Scenario, *, max_used: int | None = None, tol: float =
         taus = [r.tau for r in scenario.resources.values()] or [1.0]
         max_used = max(2, math.ceil(4 * max(taus)))
     upper = build_model(scenario, max_used=max_used, variant="upper")
-    g_lo_u, g_hi_u, policy, it_u = solve(upper, tol=tol)
+    _, g_hi_u, policy, _ = solve(upper, tol=tol)
     lower = build_model(scenario, max_used=max_used, variant="lower")
-    g_lo_l, _, _, it_l = solve(lower, tol=tol)
+    g_lo_l, _, _, _ = solve(lower, tol=tol)
     return Floor(
         scenario=scenario.name,
         gain=g_hi_u,
         lower=g_lo_l,
         max_used=max_used,
         states=upper.n_states,
-        iterations=it_u + it_l,
         policy=policy,
         model=upper,
     )

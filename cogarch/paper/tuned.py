@@ -248,7 +248,6 @@ class Verdict:
     default_rl: str
     default_ratios: tuple[float, float]  # best default RL over default ML paper, ML extended
     tuned_rl: str
-    tuned_tail: float
     tuned_ratios: tuple[float, float]  # best tuned RL over tuned ML paper, ML extended
     #: Per seed: the best tuned RL agent's tail pain over tuned ML paper's.
     paired: tuple[float, ...] = ()
@@ -276,7 +275,7 @@ def verdicts(contest: Contest, records: Sequence[Record], *, ml_agents: Sequence
         t_name, t_rs = min(tuned, key=lambda x: (_mean_tail(x[1]), x[0]))
         out.append(Verdict(
             n, label(d_name), (_ratio(d_rs, ml_default[0]), _ratio(d_rs, ml_default[1])),
-            t_name, _mean_tail(t_rs), (_ratio(t_rs, ml_tuned[0]), _ratio(t_rs, ml_tuned[1])),
+            t_name, (_ratio(t_rs, ml_tuned[0]), _ratio(t_rs, ml_tuned[1])),
             tuple(aggregate.tail_ratios(t_rs, ml_tuned[0])),
         ))
     return out

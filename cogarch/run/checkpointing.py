@@ -10,7 +10,7 @@ from __future__ import annotations
 import io
 import pickle
 from collections.abc import Mapping
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, Protocol
 
@@ -48,7 +48,6 @@ class Checkpoints(Callback):
     binding: dict[str, Any]
     resume: Checkpoint | None = None
     trace: TraceMark | None = None
-    written: int = field(default=0, init=False)  # checkpoints written by this process
     name = "checkpoint"
 
     @classmethod
@@ -105,7 +104,6 @@ class Checkpoints(Callback):
             "trace": None if self.trace is None else self.trace.mark(),
         }
         write_checkpoint(self.path, header=header, state=data)
-        self.written += 1
 
 
 class _Pickler(pickle.Pickler):

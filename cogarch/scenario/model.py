@@ -156,13 +156,6 @@ def check_seed_count(seeds: int, *, field: str = "seeds") -> int:
     return seeds
 
 
-def check_levels(levels: int, *, field: str = "levels") -> int:
-    """``levels`` if it is 1 to :data:`MAX_LEVELS`, else a :class:`FieldError` naming ``field``."""
-    if not 1 <= levels <= MAX_LEVELS:
-        raise FieldError(field, f"expected 1 to {MAX_LEVELS}", value=str(levels))
-    return levels
-
-
 def check_workers(workers: int, *, field: str = "workers") -> int:
     """``workers`` if it is 1 to :data:`MAX_WORKERS`, else a :class:`FieldError`."""
     if not 1 <= workers <= MAX_WORKERS:
