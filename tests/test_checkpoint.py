@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import importlib.util
 import json
+import os
 import random
 import sys
 from pathlib import Path
@@ -333,3 +334,72 @@ class _HiddenState:
 def test_the_contract_checker_catches_state_a_checkpoint_misses():
     with pytest.raises(ContractError, match="checkpoint"):
         check_agent(_HiddenState, chain_scenario(6), steps=60)
+
+
+@pytest.mark.parametrize("mode", [0o644, 0o666, 0o620])
+def test_a_shared_checkpoint_key_is_refused_with_the_chmod_to_fix_it(
+    tmp_path, capsys, monkeypatch, mode
+):
+    """Issue 25's attack, finding F13: a checkpoint key others can read or write is refused."""
+    key = tmp_path / "shared.key"
+    key.write_bytes(os.urandom(32))
+    key.chmod(mode)
+    monkeypatch.setenv("COGARCH_CHECKPOINT_KEY", str(key))
+    code, _, err = cli(
+        ["run", "paper-6", "-a", "q", "--steps", "20", "--quiet",
+         "--checkpoint", str(tmp_path / "c"), "--checkpoint-every", "10"],
+        capsys,
+    )
+    assert code == 2, err
+    assert f"mode {mode:04o}" in err and f"chmod 600 {key}" in err
+    assert not (tmp_path / "c").exists()
+    key.chmod(0o600)
+    code, _, err = cli(
+        ["run", "paper-6", "-a", "q", "--steps", "20", "--quiet",
+         "--checkpoint", str(tmp_path / "c"), "--checkpoint-every", "10"],
+        capsys,
+    )
+    assert code == 0, err
+
+
+def test_a_partial_trace_edited_before_the_mark_is_refused_on_resume(tmp_path):
+    """Issue 25's attack, finding F3:
+    a checkpoint binds the partial trace by a digest of its content."""
+    from cogarch.run.checkpointing import Checkpoints
+    from cogarch.run.loop import run_spec
+    from cogarch.run.spec import RunSpec
+    from cogarch.scenario.builtin import chain_scenario
+    from cogarch.run.callbacks import CheckAction
+    from cogarch.trace.jsonl import TraceFileError, TraceWriter
+
+    class Stop(Exception):
+        pass
+
+    sc = chain_scenario(6)
+    spec = RunSpec.build(sc, agent="q", steps=400, seed=3)
+    header = {"scenario": spec.scenario_name, "agent": spec.label, "mode": spec.mode,
+              "seed": spec.seed, "steps": spec.steps}
+    ck, partial, final = tmp_path / "ck", tmp_path / "t.jsonl.partial", tmp_path / "t.jsonl"
+
+    def segment(resume: bool, stop: int | None):
+        cps = Checkpoints.at(ck, spec, every=100, resume=ck if resume else None)
+        mark = None if cps.resume is None else cps.resume.header["trace"]
+
+        def check(t, obs, action):
+            if t == stop:
+                raise Stop
+
+        with TraceWriter(final, header, partial=partial, resume=mark) as writer:
+            cps.trace = writer
+            return run_spec(spec, scenario=sc, emit=writer, callbacks=[CheckAction(check), cps])
+
+    with pytest.raises(Stop):
+        segment(False, 250)  # checkpoints at steps 0, 100, 200
+    lines = partial.read_text().splitlines()
+    edited = lines[51].replace('"value":0.', '"value":1.', 1)  # a pain 0.02 becomes 1.02
+    assert edited != lines[51] and len(edited) == len(lines[51])  # only a digest can tell
+    lines[51] = edited
+    partial.write_text("\n".join(lines) + "\n")
+    with pytest.raises(TraceFileError, match="changed or damaged"):
+        segment(True, None)
+    assert not final.exists()

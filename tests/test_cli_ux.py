@@ -6,6 +6,7 @@ with COLUMNS=80 in the environment: nothing a user reads or pastes may be cut or
 
 from __future__ import annotations
 
+import json
 import re
 from pathlib import Path
 
@@ -226,3 +227,74 @@ def test_an_agent_that_emits_nothing_passes_the_contract_and_is_traced(capsys, m
             pass
 
     check_agent(Silent, chain_scenario(3, steps=50))
+
+
+KNOWLEDGE = ROOT / "knowledge" / "paper-6.json"
+SMALL_SWEEP = "levels: [2]\nmodes: [normal]\nagents: [oracle]\nseeds: 1\nsteps: 20\n"
+MARKUP = "[/]"
+
+
+def test_graph_export_to_a_name_with_markup(tmp_path, capsys):
+    """Issue 25's attack, finding F7: every user string is printed as text, never as rich markup."""
+    (tmp_path / "x[").mkdir()  # "x[/].json" is the file "].json" in the folder "x["
+    out = tmp_path / f"x{MARKUP}.json"
+    code, stdout, err = cli(["graph", "export", str(KNOWLEDGE), str(out)], capsys)
+    assert code == 0, err
+    assert f"wrote {out}" in stdout and out.is_file()
+
+
+def test_graph_check_and_show_of_a_graph_whose_scenario_is_markup(tmp_path, capsys):
+    """Issue 25's attack, finding F7: every user string is printed as text, never as rich markup."""
+    data = json.loads(KNOWLEDGE.read_text())
+    data["graph"]["scenario"] = MARKUP
+    (tmp_path / "g[").mkdir()
+    path = tmp_path / f"g{MARKUP}.json"
+    path.write_text(json.dumps(data))
+    code, stdout, err = cli(["graph", "check", str(path), "paper-6"], capsys)
+    assert code == 0, err
+    assert f"learned on '{MARKUP}'" in err and "Traceback" not in err
+    code, stdout, err = cli(["graph", "show", str(path)], capsys)
+    assert code == 0 and MARKUP in stdout, err
+
+
+def test_trace_show_of_a_trace_whose_header_names_markup(tmp_path, capsys):
+    """Issue 25's attack, finding F7: every user string is printed as text, never as rich markup."""
+    trace = tmp_path / "t.jsonl"
+    assert cli(["run", "paper-6", "--steps", "5", "--quiet", "--trace-file", str(trace)],
+               capsys)[0] == 0
+    lines = trace.read_text().splitlines()
+    header = json.loads(lines[0])
+    header["scenario"] = MARKUP
+    trace.write_text("\n".join([json.dumps(header), *lines[1:]]) + "\n")
+    code, stdout, err = cli(["trace", "show", str(trace)], capsys)
+    assert code == 0, err
+    assert MARKUP in stdout
+
+
+def test_run_of_a_scenario_file_in_a_markup_folder_and_compare_plot(tmp_path, capsys):
+    """Issue 25's attack, finding F7: every user string is printed as text, never as rich markup."""
+    (tmp_path / "s[").mkdir()
+    scenario = tmp_path / f"s{MARKUP}paper.yaml"
+    scenario.write_text((ROOT / "scenarios" / "two-pains.yaml").read_text())
+    code, stdout, err = cli(["run", str(scenario), "--steps", "20", "--trace"], capsys)
+    assert code == 0, err
+    (tmp_path / "p[").mkdir()
+    plot = tmp_path / f"p{MARKUP}x.png"
+    code, stdout, err = cli(
+        ["compare", "paper-6", "--agents", "oracle,random", "--seeds", "1", "--steps", "20",
+         "--workers", "1", "--plot", str(plot)],
+        capsys,
+    )
+    assert code == 0, err
+    assert plot.is_file() and f"wrote {plot}" in stdout
+
+
+def test_sweep_out_folder_with_markup(tmp_path, capsys):
+    """Issue 25's attack, finding F7: every user string is printed as text, never as rich markup."""
+    spec = tmp_path / "s.yaml"
+    spec.write_text(SMALL_SWEEP)
+    (tmp_path / "m[").mkdir()
+    out = tmp_path / f"m{MARKUP}x"
+    code, stdout, err = cli(["sweep", str(spec), "--out", str(out), "--workers", "1"], capsys)
+    assert code == 0, err
+    assert f"wrote {out}/summary.csv" in stdout

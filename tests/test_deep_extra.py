@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import importlib.util
+import re
 import subprocess
 import sys
 
@@ -36,3 +37,27 @@ def test_parameters_and_the_observation_need_no_gymnasium():
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
                          timeout=120, check=True).stdout
     assert "cogarch.gym needs gymnasium: pip install 'cogarch[gym]'" in out
+
+
+@pytest.mark.parametrize("command", ["sweep", "compare"])
+def test_sweep_and_compare_without_the_rl_extra_exit_2_up_front(
+    command, monkeypatch, capsys, tmp_path
+):
+    """Issue 25's attack, finding F18 and issue 22 item 5:
+    --set read like a scenario file, clear messages."""
+    import importlib.util
+
+    from cogarch.agents.deep import torchutil
+
+    real = importlib.util.find_spec
+    monkeypatch.setattr(torchutil.importlib.util, "find_spec",
+                        lambda m: None if m == "stable_baselines3" else real(m))
+    out = tmp_path / "o"
+    args = (["sweep", "--levels", "2", "--modes", "normal"] if command == "sweep"
+            else ["compare", "paper-6"])
+    code, _, err = cli([*args, "--agents", "oracle,dqn", "--seeds", "1", "--steps", "20",
+                        "--quiet", "--out", str(out)], capsys)
+    assert code == 2, err
+    # torch is named too where it is missing as well (the README's set-up has no rl extra)
+    assert re.search(r"dqn needs (torch, )?stable-baselines3: pip install 'cogarch\[rl\]'", err)
+    assert not out.exists()

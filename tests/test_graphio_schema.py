@@ -2,6 +2,9 @@
 
 from __future__ import annotations
 
+import re
+from pathlib import Path
+
 import networkx as nx
 import pytest
 from graph_samples import learned_sample, paper6_truth
@@ -9,6 +12,7 @@ from graph_samples import learned_sample, paper6_truth
 from cogarch.errors import GraphFileError, OutputError
 from cogarch.graphio import FORMATS, graph_format, read_graph, write_graph
 from cogarch.graphio.schema import MAX_PROBLEMS, flat_copy, validate
+from tests.cli_helpers import cli
 
 
 def _check(g: nx.DiGraph) -> str:
@@ -136,3 +140,60 @@ def test_a_graph_that_cannot_be_written_leaves_no_file(tmp_path):
     with pytest.raises(OutputError, match="out of range"):
         write_graph(g, path)
     assert list(tmp_path.iterdir()) == []
+
+
+KNOWLEDGE = Path(__file__).resolve().parent.parent / "knowledge" / "paper-6.json"
+
+
+def test_deeply_nested_json_in_a_gexf_description_is_an_error(tmp_path, capsys):
+    """Issue 25's attack, finding F8: bounded nesting and integers in graph files."""
+    gexf = tmp_path / "k.gexf"
+    assert cli(["graph", "export", str(KNOWLEDGE), str(gexf)], capsys)[0] == 0
+    text = gexf.read_text()
+    start = text.index("<description>") + len("<description>")
+    end = text.index("</description>")
+    deep = '{"a": ' + "[" * 5000 + "]" * 5000 + "}"
+    gexf.write_text(text[:start] + deep + text[end:])
+    for args in (["graph", "show", str(gexf)], ["graph", "check", str(gexf), "paper-6"],
+                 ["graph", "export", str(gexf), str(tmp_path / "o.json")],
+                 ["run", "paper-6", "--steps", "10", "--quiet", "--load-graph", str(gexf)]):
+        code, _, err = cli(args, capsys)
+        assert code == 2 and "nested too deeply" in err, (args, err)
+    assert not (tmp_path / "o.json").exists()
+
+
+def test_a_400_digit_integer_in_graphml_is_an_error(tmp_path, capsys):
+    """Issue 25's attack, finding F8: bounded nesting and integers in graph files."""
+    graphml = tmp_path / "k.graphml"
+    assert cli(["graph", "export", str(KNOWLEDGE), str(graphml)], capsys)[0] == 0
+    text = graphml.read_text()
+    key = re.search(r'<key id="(d\d+)" for="edge" attr.name="tries"', text)
+    assert key is not None
+    text, n = re.subn(f'<data key="{key[1]}">[0-9]+</data>',
+                      f'<data key="{key[1]}">{"9" * 400}</data>', text, count=1)
+    assert n == 1
+    graphml.write_text(text)
+    code, _, err = cli(["run", "paper-6", "--steps", "10", "--quiet", "--load-graph",
+                        str(graphml)], capsys)
+    assert code == 2 and "field 'tries'" in err and "Traceback" not in err, err
+
+
+def test_a_float_in_an_integer_graph_field_is_refused_and_never_written(tmp_path, capsys):
+    """Issue 25's attack, finding F10: writers write only what readers read."""
+    from cogarch.errors import OutputError
+    from cogarch.graphio import read_graph, write_graph
+
+    bad = tmp_path / "bad.json"
+    text, n = re.subn(r'"tries": [0-9]+', '"tries": 1e300', KNOWLEDGE.read_text(), count=1)
+    assert n == 1  # the reference graph has a tries count to corrupt
+    bad.write_text(text)
+    code, _, err = cli(["graph", "export", str(bad), str(tmp_path / "out.graphml")], capsys)
+    assert code == 2 and "field 'tries' must be an integer" in err, err
+    assert not (tmp_path / "out.graphml").exists()
+    graph = read_graph(KNOWLEDGE)
+    u, v = next(iter(graph.edges))
+    graph.edges[u, v]["tries"] = 10**300  # built in memory: the writer refuses it too
+    for suffix in (".json", ".graphml", ".gexf"):
+        with pytest.raises(OutputError, match="out of range"):
+            write_graph(graph, tmp_path / f"w{suffix}")
+    assert not list(tmp_path.glob("w.*"))

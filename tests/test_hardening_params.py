@@ -185,3 +185,80 @@ def test_a_crash_in_one_file_does_not_stop_validate(tmp_path, capsys, monkeypatc
     assert code == 2
     assert f"{good}: ok" in out
     assert "bad.yaml: could not be checked (internal error RecursionError" in err
+
+
+ROOT = Path(__file__).resolve().parent.parent
+
+
+def _float_extremes(cls: type) -> list[tuple[str, object]]:
+    """(field, value) at each open end of each float parameter: the bound, or the tiniest
+    positive float where the field must only be > 0."""
+    from annotated_types import Ge, Gt, Le, Lt
+
+    from cogarch.agents.base import MAX_FLOAT
+
+    out: list[tuple[str, object]] = []
+    for name, f in cls.model_fields.items():  # type: ignore[attr-defined]
+        if f.annotation not in (float, float | None):
+            continue
+        lower = [m for m in f.metadata if isinstance(m, Gt | Ge)]
+        if not any(isinstance(m, Lt | Le) for m in f.metadata):
+            out.append((name, MAX_FLOAT))
+        if not lower:
+            out.append((name, -MAX_FLOAT))
+        elif any(isinstance(m, Gt) and m.gt == 0 for m in lower):
+            out.append((name, 5e-324))
+    return out
+
+
+def test_a_huge_float_parameter_is_refused_naming_it(tmp_path, capsys):
+    """Issue 25's attack, finding F2:
+    every float parameter bounded so that what it reaches stays finite."""
+    text = (ROOT / "scenarios" / "two-pains.yaml").read_text()
+    path = tmp_path / "s.yaml"
+    path.write_text(
+        text + "agents: {dyna: {initial_q: 1.0e308}, falcon: {contribution: [1.0e308, 1, 1]}}\n"
+    )
+    code, out, err = cli(["validate", str(path)], capsys)
+    assert code == 2
+    assert "agents.dyna.initial_q: must be at most 1,000,000 in magnitude" in out + err
+    assert "agents.falcon.contribution: must be at most 1,000,000" in out + err
+    code, _, err = cli(
+        ["run", "paper-6", "-a", "dyna", "--set", "initial_q=1.0e+308", "--steps", "20",
+         "--quiet"],
+        capsys,
+    )
+    assert code == 2 and "initial_q: must be at most 1,000,000" in err
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("agent", ["q", "dyna", "falcon", "ml", "oracle"])
+def test_every_float_parameter_at_its_bound_keeps_the_run_finite(agent):
+    """Issue 25's attack, finding F2:
+    every float parameter bounded so that what it reaches stays finite."""
+    import json as json_module
+    import warnings
+
+    import numpy as np
+
+    from cogarch.agents import AGENTS
+    from cogarch.run.loop import run_spec
+    from cogarch.run.spec import RunSpec
+    from cogarch.scenario.builtin import resolve_scenario
+
+    sc = resolve_scenario("paper-6")
+    cases = _float_extremes(AGENTS[agent].classes()[1])
+    if agent == "falcon":
+        cases += [("contribution", [1e6] * 3), ("choice_alpha", [1e6] * 3),
+                  ("choice_alpha", [5e-324] * 3)]
+    assert cases
+    for name, value in cases:
+        events: list = []
+        spec = RunSpec.build(sc, agent=agent, steps=300, overrides={name: value})
+        with warnings.catch_warnings(), np.errstate(over="raise", invalid="raise",
+                                                    divide="raise"):
+            warnings.simplefilter("error")
+            result = run_spec(spec, scenario=sc, emit=events.append)
+        json_module.dumps(result.record, allow_nan=False)  # no NaN or infinity anywhere
+        for e in events:
+            json_module.dumps(e.to_dict(), allow_nan=False)

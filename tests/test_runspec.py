@@ -199,3 +199,51 @@ def test_a_set_preset_contradicting_the_named_one_is_refused():
     with pytest.raises(FieldError, match=r"^set: preset=paper contradicts the agent "
                                          r"'ml@extended': give the preset once$"):
         RunSpec.build(chain_scenario(3), agent="ml@extended", overrides={"preset": "paper"})
+
+
+def test_set_values_are_yaml_1_2_like_scenario_files(capsys, tmp_path):
+    """Issue 25's attack, finding F18 and issue 22 item 5:
+    --set read like a scenario file, clear messages."""
+    from cogarch.run.spec import parse_overrides
+
+    got = parse_overrides(["eta=1e-3", "x=1E6", "y=[1e-3, 2]", "z=sarsa", "w=true"], ["ml"])
+    assert got == {"ml": {"eta": 0.001, "x": 1e6, "y": [0.001, 2], "z": "sarsa", "w": True}}
+    out = tmp_path / "r.json"
+    code, _, err = cli(["run", "paper-6", "--steps", "20", "--quiet", "--set", "eta=1e-3",
+                        "--out", str(out)], capsys)
+    assert code == 0, err
+    assert json.loads(out.read_text())["overrides"] == {"eta": 0.001}
+
+
+@pytest.mark.parametrize(
+    ("value", "said"),
+    [("[" * 10_000, "nesting depth"), ("9" * 5000, "number too long"),
+     ("[" * 40 + "]" * 40, "nested more than 32 levels deep"), ("1\nq: 2", "spans lines")],
+    ids=["brackets", "digits", "deep-list", "newline"],
+)
+def test_set_values_with_deep_brackets_or_long_numbers_are_errors(capsys, value, said):
+    """Issue 25's attack, finding F9: --set values bounded like a scenario file's."""
+    code, _, err = cli(["run", "paper-6", "--steps", "20", "--quiet", "--set", f"eta={value}"],
+                       capsys)
+    assert code == 2, err
+    assert err.startswith("error: --set ") and said in err and "Traceback" not in err
+    assert len(err) < 1000
+
+
+def test_set_of_an_unknown_key_lists_the_keys_with_did_you_mean(capsys):
+    """Issue 25's attack, finding issue 22 item 5:
+    --set and --agent errors name the option and the choices."""
+    code, _, err = cli(["run", "paper-6", "--steps", "20", "--quiet", "--set", "et=0.3"], capsys)
+    assert code == 2
+    assert "agent 'ml' has no parameter 'et' (did you mean 'eta'? its parameters: " in err
+    assert "eta_failure" in err and "Extra inputs" not in err
+
+
+def test_a_bad_preset_names_agent_not_set(capsys):
+    """Issue 25's attack, finding issue 22 item 5:
+    --set and --agent errors name the option and the choices."""
+    code, _, err = cli(["run", "paper-6", "--agent", "falcon@nope", "--steps", "20", "--quiet"],
+                       capsys)
+    assert code == 2
+    assert err.startswith("error: --agent: 'falcon@nope': unknown preset 'nope'")
+    assert "--set" not in err

@@ -10,6 +10,7 @@ from hypothesis import strategies as st
 
 from cogarch.errors import Problem, ScenarioError
 from cogarch.scenario import Scenario, load_scenario, parse_scenario
+from tests.cli_helpers import cli
 
 #: The 6-level example of the reference (section 3), with registered agents.
 PAPER_6 = """\
@@ -388,3 +389,17 @@ def test_control_character_is_reported_at_its_position() -> None:
     p = only_problem(replace_line(SMALL, "name: small", "name: sm\x01ll"))
     assert (p.line, p.column, p.field) == (2, 9, "")
     assert p.reason == "character U+0001 is not allowed in YAML"
+
+
+def test_too_many_resources_says_how_many(tmp_path, capsys):
+    """Issue 25's attack, finding F18 and issue 22 item 5:
+    --set read like a scenario file, clear messages."""
+    lines = ["format: 1", "name: big", "steps: 50", "sensors: [Food]", "motors: [Eat]",
+             "pains: {hunger: {rate: 0.1}}", "resources:"]
+    lines += [f"  r{i}: {{tau: 2}}" for i in range(1001)]
+    lines += ["rules:", "  - {sensor: Food, motor: Eat, relieves: hunger}"]
+    path = tmp_path / "big.yaml"
+    path.write_text("\n".join(lines) + "\n")
+    code, out, err = cli(["validate", str(path)], capsys)
+    assert code == 2
+    assert "resources: at most 1000 items allowed, got 1001" in out + err

@@ -2,7 +2,9 @@
 
 from __future__ import annotations
 
+import contextlib
 import os
+import re
 import signal
 import subprocess
 import sys
@@ -135,3 +137,60 @@ def test_a_temporary_cut_short_while_being_set_up_is_removed(tmp_path):
     assert pending.tmp.exists()
     remove_pending_temporaries()  # what main() does on SIGTERM, SIGHUP and Ctrl-C
     assert list(tmp_path.iterdir()) == []
+
+
+def _sweep_in_flight(tmp_path: Path) -> tuple[subprocess.Popen[str], Path]:
+    """A sweep of one long run (minutes) and one short one on 2 workers, once the short one is
+    on disk; the long run is then in flight."""
+    import time
+
+    text = (ROOT / "scenarios" / "paper-6.yaml").read_text()
+    for name, steps in (("long", 20_000_000), ("short", 300)):
+        body = re.sub(r"(?m)^steps: .*$", f"steps: {steps}", text)
+        (tmp_path / f"{name}.yaml").write_text(re.sub(r"(?m)^name: .*$", f"name: {name}", body))
+    out = tmp_path / "out"
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "cogarch", "sweep", "--scenarios",
+         f"{tmp_path / 'long.yaml'},{tmp_path / 'short.yaml'}", "--agents", "ml",
+         "--seeds", "1", "--workers", "2", "--quiet", "--out", str(out)],
+        env={**os.environ, "PYTHONPATH": str(ROOT)}, stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE, text=True, start_new_session=True,
+    )
+    deadline_at = time.monotonic() + 120
+    while not list((out / "runs").glob("*.json")):
+        assert proc.poll() is None, proc.communicate()
+        assert time.monotonic() < deadline_at, "the short run did not finish"
+        time.sleep(0.2)
+    time.sleep(1.0)  # the long runs are well under way
+    return proc, out
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize(
+    ("sig", "group"),
+    [(signal.SIGTERM, False), (signal.SIGINT, False), (signal.SIGHUP, True)],
+    ids=["term-pid", "int-pid", "hup-group"],
+)
+def test_a_signal_stops_a_sweep_within_2_s_keeping_finished_runs(tmp_path, sig, group):
+    """Issue 25's attack, finding F16:
+    a signal to a sweep's own PID stops its workers at once, finished runs kept."""
+    import time
+
+    proc, out = _sweep_in_flight(tmp_path)
+    kept = sorted(p.name for p in (out / "runs").glob("*.json"))
+    start = time.monotonic()
+    if group:
+        os.killpg(proc.pid, sig)
+    else:
+        os.kill(proc.pid, sig)
+    try:
+        _, err = proc.communicate(timeout=30)
+    finally:
+        with contextlib.suppress(ProcessLookupError):
+            os.killpg(proc.pid, signal.SIGKILL)
+    took = time.monotonic() - start
+    assert proc.returncode == 128 + sig, err
+    assert took < 2.5, f"took {took:.1f} s"
+    assert "Traceback" not in err and "KeyError" not in err, err
+    assert sorted(p.name for p in (out / "runs").glob("*.json")) == kept
+    assert not list(out.rglob(".cogarch-*"))

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import json
 import os
 import signal
 import subprocess
@@ -14,6 +15,7 @@ import pytest
 from cogarch.experiments.backends import LocalBackend, SerialBackend
 from cogarch.experiments.sweep import run_sweep, summary_csv
 from cogarch.experiments.sweepfile import override, plan
+from tests.cli_helpers import cli
 
 ROOT = Path(__file__).resolve().parent.parent
 #: Random runs of this length take about a quarter of a second each: long enough to kill mid-sweep.
@@ -116,3 +118,35 @@ def test_sweep_interrupted_on_a_pool_resumes_to_the_same_summary(tmp_path):
     assert resumed.skipped == len(kept) and resumed.ran == len(tasks) - len(kept)
     whole = run_sweep(tasks, backend=SerialBackend(), out_dir=tmp_path / "b")
     assert summary_csv(resumed.records) == summary_csv(whole.records)
+
+
+SMALL_SWEEP = "levels: [2]\nmodes: [normal]\nagents: [oracle]\nseeds: 1\nsteps: 20\n"
+
+
+def test_a_record_with_an_emptied_curve_is_redone_even_when_resealed(tmp_path, capsys):
+    """Issue 25's attack, finding F4:
+    what a sweep record's checksum guards against, said and checked."""
+    from cogarch.experiments.records import seal
+
+    spec = tmp_path / "s.yaml"
+    spec.write_text(SMALL_SWEEP)
+    out = tmp_path / "out"
+    assert cli(["sweep", str(spec), "--out", str(out), "--quiet", "--workers", "1"], capsys)[0] == 0
+    run_file = next((out / "runs").glob("*.json"))
+    record = json.loads(run_file.read_text())
+    record["pain_moving_average"] = []
+    run_file.write_text(json.dumps(seal(record)))  # a recomputed checksum
+    code, _, err = cli(["sweep", str(spec), "--out", str(out), "--quiet", "--workers", "1"], capsys)
+    assert code == 0
+    assert "redoing this run: pain_moving_average does not end" in err
+    assert json.loads(run_file.read_text())["pain_moving_average"]
+
+
+def test_the_records_docstring_says_the_checksum_is_no_signature():
+    """Issue 25's attack, finding F4:
+    what a sweep record's checksum guards against, said and checked."""
+    from cogarch.experiments import records
+
+    doc = " ".join((records.__doc__ or "").split())
+    assert "hand-made ``tail_pain``) or a damaged copy is noticed" not in doc
+    assert "It is not a signature" in doc and "whoever can write the sweep folder" in doc

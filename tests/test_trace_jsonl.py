@@ -3,12 +3,17 @@
 from __future__ import annotations
 
 import json
+import os
+import subprocess
+import sys
 from dataclasses import replace
+from pathlib import Path
 
 import pytest
 from trace_samples import falcon_event, ml_events
 
 from cogarch.trace import TraceFileError, TraceWriter, read_trace
+from tests.cli_helpers import cli
 
 HEADER = {"scenario": "paper-6", "agent": "ml", "mode": "graded", "seed": 1, "steps": 5}
 
@@ -75,3 +80,137 @@ def test_not_utf8(tmp_path):
     path.write_bytes(b'{"format": "cogarch-trace\xff"}\n')
     with pytest.raises(TraceFileError, match="not UTF-8"):
         read_trace(path)
+
+
+ROOT = Path(__file__).resolve().parent.parent
+KNOWLEDGE = ROOT / "knowledge" / "paper-6.json"
+
+
+@pytest.fixture
+def five_steps(tmp_path, capsys) -> list[str]:
+    """The lines of a 5-step trace: the header, then steps 0..4."""
+    trace = tmp_path / "five.jsonl"
+    assert cli(["run", "paper-6", "--steps", "5", "--quiet", "--trace-file", str(trace)],
+               capsys)[0] == 0
+    return trace.read_text().splitlines()
+
+
+def _peak_of_trace_show(trace: Path, *flags: str) -> int:
+    """Peak resident memory (bytes) of ``cogarch trace show TRACE FLAGS`` in a fresh process."""
+    probe = (
+        "import resource, runpy, sys\n"
+        "sys.argv = ['cogarch', 'trace', 'show', *sys.argv[1:]]\n"
+        "try:\n    runpy.run_module('cogarch', run_name='__main__')\n"
+        "except SystemExit as e:\n    assert not e.code, e.code\n"
+        "sys.stderr.write(str(resource.getrusage(resource.RUSAGE_SELF).ru_maxrss * 1024))\n"
+    )
+    done = subprocess.run(
+        [sys.executable, "-c", probe, str(trace), *flags],
+        env={**os.environ, "PYTHONPATH": str(ROOT)}, timeout=600,
+        stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True,
+    )
+    return int(done.stderr.strip().splitlines()[-1])
+
+
+@pytest.mark.parametrize(
+    ("order", "args", "said"),
+    [
+        ([0, 2, 1, 3, 4], [], "step 2 where step 1 belongs"),
+        ([0, 1, 1, 2, 3, 4], [], "step 1 where step 2 belongs"),
+        ([0, 4, 1, 2, 3], ["--steps", "0:4"], "step 4 where step 1 belongs"),
+        ([1, 2, 3, 4], [], "step 1 where step 0 belongs"),
+    ],
+    ids=["swapped", "repeated", "window", "no-step-0"],
+)
+def test_a_trace_with_steps_out_of_order_or_repeated_is_refused(
+    tmp_path, capsys, five_steps, order, args, said
+):
+    """Issue 25's attack, finding F5: trace steps in order, each once; no duplicate JSON keys."""
+    path = tmp_path / "bad.jsonl"
+    path.write_text("\n".join([five_steps[0], *(five_steps[1 + i] for i in order)]) + "\n")
+    code, _, err = cli(["trace", "show", str(path), *args], capsys)
+    assert code == 2, err
+    assert said in err and "bad.jsonl:" in err
+
+
+def test_duplicate_keys_are_refused_in_trace_lines_graphs_and_json(tmp_path, capsys,
+                                                                       five_steps):
+    """Issue 25's attack, finding F5: trace steps in order, each once; no duplicate JSON keys."""
+    from cogarch.files.strictjson import loads_json
+
+    with pytest.raises(ValueError, match="'a' appears twice"):
+        loads_json('{"b": {"a": 1, "a": 2}}', source="x.json", error=ValueError)
+    header = five_steps[0].replace('"seed":', '"seed": 9, "seed":')
+    event = five_steps[1].replace('"step":0', '"step":3,"step":0')
+    assert header != five_steps[0] and event != five_steps[1]
+    for lines in ([header, *five_steps[1:]], [five_steps[0], event, *five_steps[2:]]):
+        path = tmp_path / "dup.jsonl"
+        path.write_text("\n".join(lines) + "\n")
+        code, _, err = cli(["trace", "show", str(path)], capsys)
+        assert code == 2 and "appears twice" in err, err
+    graph = tmp_path / "dup.json"
+    graph.write_text(KNOWLEDGE.read_text().replace('"seed": 1,', '"seed": 1, "seed": 2,', 1))
+    code, _, err = cli(["graph", "show", str(graph)], capsys)
+    assert code == 2 and "'seed' appears twice" in err
+
+
+@pytest.mark.parametrize("seed", ['"x"', "-1", "1.5", "true"])
+def test_a_trace_header_with_a_wrong_typed_field_is_an_error(tmp_path, capsys, five_steps,
+                                                                 seed):
+    """Issue 25's attack, finding F11: a trace header's fields have their types."""
+    header = json.loads(five_steps[0])
+    path = tmp_path / "h.jsonl"
+    text = json.dumps(header).replace(f'"seed": {header["seed"]}', f'"seed": {seed}')
+    path.write_text("\n".join([text, *five_steps[1:]]) + "\n")
+    code, _, err = cli(["trace", "show", str(path)], capsys)
+    assert code == 2, err
+    assert "h.jsonl:1: bad trace header: seed" in err and "Traceback" not in err
+
+
+def test_the_trace_writer_stops_at_the_readers_cap(tmp_path, capsys, monkeypatch):
+    """Issue 25's attack, finding F6:
+    trace views stream in bounded memory; the writer stops at the readers' cap."""
+    import cogarch.trace.jsonl as jsonl
+
+    small = tmp_path / "small.jsonl"
+    assert cli(["run", "paper-6", "--steps", "30", "--quiet", "--trace-file", str(small)],
+               capsys)[0] == 0
+    size = small.stat().st_size
+    monkeypatch.setattr(jsonl, "MAX_TRACE_BYTES", size)  # exactly this file: still written
+    again = tmp_path / "again.jsonl"
+    assert cli(["run", "paper-6", "--steps", "30", "--quiet", "--trace-file", str(again)],
+               capsys)[0] == 0
+    assert again.read_bytes() == small.read_bytes()
+    assert cli(["trace", "show", str(again)], capsys)[0] == 0  # and read
+    big = tmp_path / "big.jsonl"
+    code, _, err = cli(["run", "paper-6", "--steps", "31", "--quiet", "--trace-file", str(big)],
+                       capsys)
+    assert code == 2 and "the trace would be larger than" in err, err
+    assert not big.exists() and not list(tmp_path.glob(".cogarch-*"))
+
+
+def test_a_whole_trace_view_checks_every_line_before_printing(tmp_path, capsys, five_steps):
+    """Issue 25's attack, finding F6:
+    trace views stream in bounded memory; the writer stops at the readers' cap."""
+    path = tmp_path / "t.jsonl"
+    path.write_text("\n".join([*five_steps, '{"step": "x"}']) + "\n")
+    code, out, err = cli(["trace", "show", str(path)], capsys)
+    assert code == 2 and "t.jsonl:7: not a step event" in err
+    assert out == ""  # nothing printed before the error
+
+
+@pytest.mark.slow
+def test_a_trace_view_holds_far_less_than_the_file_in_memory(tmp_path, capsys):
+    """Issue 25's attack, finding F6:
+    trace views stream in bounded memory; the writer stops at the readers' cap."""
+    small, trace = tmp_path / "small.jsonl", tmp_path / "long.jsonl"
+    for path, steps in ((small, "10"), (trace, "25000")):
+        assert cli(["run", "paper-6", "--steps", steps, "--quiet", "--trace-file", str(path)],
+                   capsys)[0] == 0
+    size = trace.stat().st_size
+    assert size > 10 * 2**20
+    baseline = _peak_of_trace_show(small, "--events")
+    peak = _peak_of_trace_show(trace, "--events")  # reads every line, prints a few
+    # before: about 3.8 times the file on top of the interpreter
+    assert peak - baseline < size // 2, f"{(peak - baseline) / 2**20:.0f} MB more for " \
+        f"a {size / 2**20:.0f} MB file"
