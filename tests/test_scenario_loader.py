@@ -10,6 +10,7 @@ from hypothesis import strategies as st
 
 from cogarch.errors import Problem, ScenarioError
 from cogarch.scenario import Scenario, load_scenario, parse_scenario
+from tests.cli_helpers import cli
 
 #: The 6-level example of the reference (section 3), with registered agents.
 PAPER_6 = """\
@@ -416,3 +417,17 @@ def test_set_reads_numbers_as_yaml_1_2(capsys):
     code, _, err = cli(["run", "paper-6", "--agent", "q", "--set", "bins=1_0", "--steps", "10",
                         "--quiet"], capsys)
     assert code == 2 and "bins" in err and "Traceback" not in err, err
+
+
+def test_too_many_resources_says_how_many(tmp_path, capsys):
+    """Issue 25's attack, finding F18 and issue 22 item 5:
+    --set read like a scenario file, clear messages."""
+    lines = ["format: 1", "name: big", "steps: 50", "sensors: [Food]", "motors: [Eat]",
+             "pains: {hunger: {rate: 0.1}}", "resources:"]
+    lines += [f"  r{i}: {{tau: 2}}" for i in range(1001)]
+    lines += ["rules:", "  - {sensor: Food, motor: Eat, relieves: hunger}"]
+    path = tmp_path / "big.yaml"
+    path.write_text("\n".join(lines) + "\n")
+    code, out, err = cli(["validate", str(path)], capsys)
+    assert code == 2
+    assert "resources: at most 1000 items allowed, got 1001" in out + err

@@ -253,7 +253,7 @@ class Verdict:
     default_rl: str
     default_ratios: tuple[float, float]  # best default RL over default ML paper, ML extended
     tuned_rl: str
-    tuned_tail: float
+    tuned_tail: float  # its mean tail pain on the evaluation seeds (reported, not ranked)
     tuned_ratios: tuple[float, float]  # best tuned RL over tuned ML paper, ML extended
     #: Per seed: the best tuned RL agent's tail pain over tuned ML paper's.
     paired: tuple[float, ...] = ()
