@@ -15,7 +15,8 @@ from cogarch.agents.falcon.agent import TDFalconAgent
 from cogarch.agents.falcon.params import FalconParams
 from cogarch.agents.qlearning import QLearningAgent, QParams
 from cogarch.events import StepEvent
-from cogarch.rl import StateEncoding, bounded_reward, readings, reward, state_key
+from cogarch.paper import calibrations as cal
+from cogarch.rl import StateEncoding, bounded_reward, pain_divisors, readings, reward, state_key
 from cogarch.run.loop import run
 from cogarch.scenario import load_scenario
 from cogarch.scenario.builtin import chain_scenario
@@ -157,13 +158,14 @@ def test_on_the_paper_chains_the_rewards_equal_the_old_clipped_ones_to_the_bit(m
         assert bounded_reward(before, after, mode, bound=bound) == old(before, after, mode)
 
 
-def test_readings_divide_each_pain_by_its_cap_and_are_not_clipped(tmp_path):
+def test_with_pain_scale_cap_readings_divide_each_pain_by_its_cap(tmp_path):
     path = tmp_path / "high-caps.yaml"
     path.write_text(HIGH_CAPS, encoding="utf-8")
     sc = load_scenario(path)
     world = World(sc)
     k = world.knowledge()
     assert k.pain_max == (3.0, 2.0) and k.pain_bound == 5.0
+    assert pain_divisors(k, "cap") == (3.0, 2.0)
     trans = random_transitions(world, 400, 2)
     top = max((a for _, _, a in trans), key=lambda o: o.pains[0])
     assert top.pains[0] > 1.5  # hunger went well above 1
@@ -171,15 +173,50 @@ def test_readings_divide_each_pain_by_its_cap_and_are_not_clipped(tmp_path):
     assert x[1] == top.pains[0] / 3.0 and x[2] == top.pains[1] / 2.0
     assert (x >= 0).all() and (x <= 1).all()
     # the bins see a difference above 1 that clipping at 1 hid
-    enc = StateEncoding.of(k, bins=5)
+    enc = StateEncoding.of(k, bins=5, pain_scale="cap")
     keys = {enc.key(a) for _, _, a in trans if a.pains[0] > 1.0}
     hunger_bins = {int(np.frombuffer(key, dtype=np.int16)[1]) for key in keys}
     assert len(hunger_bins) >= 2
     # TD-FALCON's state field: complement-coded readings, in [0, 1]
-    falcon = TDFalconAgent(FalconParams())
+    falcon = TDFalconAgent(FalconParams(pain_scale="cap"))
     falcon.reset(knowledge=k, rng=np.random.default_rng(0))
     s = falcon.encode(top)
     assert s.tolist() == x.tolist() + (1.0 - x).tolist()
+
+
+def test_by_default_a_pain_reads_over_what_a_run_reaches_five_thresholds_or_its_cap(tmp_path):
+    path = tmp_path / "high-caps.yaml"
+    path.write_text(HIGH_CAPS, encoding="utf-8")
+    k = World(load_scenario(path)).knowledge()
+    assert pain_divisors(k) == (1.0, 1.0) == pain_divisors(k, "reach")  # 5 x 0.2 below the caps
+    # The calibration grid's uncapped cells: the cap (1001 + ...) is out of reach, the reading
+    # is over 5 thresholds; a capped cell keeps the cap where it is lower.
+    uncapped = World(cal.world(6, cal.Calibration(None, 0.05, 0.02))).knowledge()
+    assert uncapped.pain_max[0] > 400 and pain_divisors(uncapped) == (0.25,)
+    assert pain_divisors(World(chain_scenario(6)).knowledge()) == (1.0,)  # shipped: the cap
+    world = World(cal.world(6, cal.Calibration(None, 0.2, 0.02)), mode="graded")
+    trans = random_transitions(world, 2_000, 3)
+    k = world.knowledge()
+    pains = [a.pains[0] for _, _, a in trans]
+    assert max(pains) > 1.0  # the random agent goes past the reach: the reading is clipped
+    for scale, seen in (("reach", 4), ("cap", 1)):
+        enc = StateEncoding.of(k, bins=4, pain_scale=scale)
+        got = {int(np.frombuffer(enc.key(a), dtype=np.int16)[-1]) for _, _, a in trans}
+        assert len(got) == seen, scale  # cap: every pain below 1001 / 4 is bin 0
+    falcon = TDFalconAgent(FalconParams())
+    falcon.reset(knowledge=k, rng=np.random.default_rng(0))
+    x = falcon.encode(max((a for _, _, a in trans), key=lambda o: o.pains[0]))
+    assert x[len(k.resources)] == 1.0 and (x >= 0).all() and (x <= 1).all()
+    # TD-FALCON's reward spreads over [0, 1] under reach, and sits near 1 under cap.
+    for scale, low in (("reach", 0.0), ("cap", 0.99)):
+        falcon = TDFalconAgent(FalconParams(pain_scale=scale))
+        events: list[StepEvent] = []
+        falcon.reset(knowledge=k, rng=np.random.default_rng(0), emit=events.append)
+        for before, action, after in trans:
+            falcon.act(before)
+            falcon.learn(before, action, after)
+        rewards = [e.extra["reward"] for e in events]
+        assert min(rewards) == pytest.approx(low, abs=0.01) and max(rewards) <= 1.0, scale
 
 
 def old_state_key(obs: Observation, bins: int) -> bytes:

@@ -44,6 +44,7 @@ from cogarch.rl import (
     EpsilonSchedule,
     ExploreFraction,
     PainBins,
+    PainScaleField,
     Readings,
     RewardMode,
     StateEncoding,
@@ -62,6 +63,7 @@ class DynaParams(AgentParams):
     bins: Bins = 5
     readings: Readings = "all"
     pain_bins: PainBins = None
+    pain_scale: PainScaleField = "reach"
     discount: float = Field(default=0.9, ge=0.0, lt=1.0, description="Discount gamma.")
     initial_q: float | None = Field(
         default=None,
@@ -237,7 +239,8 @@ class DynaAgent:
         self.schedule = EpsilonSchedule.of(p, horizon=knowledge.steps)
         self._valid = StageActions()
         self._keys = StateKeys(
-            StateEncoding.of(knowledge, bins=p.bins, readings=p.readings, pain_bins=p.pain_bins)
+            StateEncoding.of(knowledge, bins=p.bins, readings=p.readings, pain_bins=p.pain_bins,
+                             pain_scale=p.pain_scale)
         )
         self._last: tuple[Observation, int] | None = None  # the observation last indexed
         self._reason: Reason = "explore"

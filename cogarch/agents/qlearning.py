@@ -32,6 +32,7 @@ from cogarch.rl import (
     EpsilonSchedule,
     ExploreFraction,
     PainBins,
+    PainScaleField,
     Readings,
     RewardMode,
     StateEncoding,
@@ -64,6 +65,7 @@ class QParams(AgentParams):
     bins: Bins = 5
     readings: Readings = "all"
     pain_bins: PainBins = None
+    pain_scale: PainScaleField = "reach"
     alpha: float = Field(default=0.5, gt=0.0, le=1.0, description="Learning rate.")
     discount: float = Field(default=0.9, ge=0.0, lt=1.0, description="Discount gamma.")
     initial_q: float | None = Field(
@@ -114,7 +116,8 @@ class QLearningAgent:
         self.schedule = EpsilonSchedule.of(p, horizon=knowledge.steps)
         self._valid = StageActions()
         self._keys = StateKeys(
-            StateEncoding.of(knowledge, bins=p.bins, readings=p.readings, pain_bins=p.pain_bins)
+            StateEncoding.of(knowledge, bins=p.bins, readings=p.readings, pain_bins=p.pain_bins,
+                             pain_scale=p.pain_scale)
         )
         self._pending: int | None = None
         self._reason: Reason = "explore"

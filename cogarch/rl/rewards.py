@@ -17,9 +17,15 @@ that score in every world:
   minus the last pain, so it does not rank policies by mean pain (kept as an option).
 
 A learner whose reward field is bounded (TD-FALCON's fusion-ART reward channel holds values in
-[0, 1]) uses :func:`bounded_reward`: the same reward scaled by the world's own bound, the sum of
-the pains' ``max`` (:attr:`~cogarch.world.Knowledge.pain_bound`), so it too is an affine function
-of P_p, in [0, 1], and equal to :func:`reward` in the paper's chains (bound 1).
+[0, 1]) uses :func:`bounded_reward`: the same reward scaled by a bound B on P_p and clipped to
+[0, 1]. B is the sum of the pains' divisors (:func:`cogarch.rl.pain_divisors`): with
+``pain_scale: reach`` (default) each pain's ``max`` or 5 x its threshold, whichever is lower, a
+pain a run reaches, so the reward spreads over [0, 1] in every world; with ``pain_scale: cap``
+the sum of the caps (:attr:`~cogarch.world.Knowledge.pain_bound`), the scaling before issue 28,
+under which the calibration grid's uncapped cells (``max`` 1001) gave rewards within 0.994-1.
+Up to B the reward is an affine function of P_p; above it it is 0 (with the caps as the
+bound, P_p never exceeds it and the clip changes nothing). In the shipped worlds (threshold 0.2,
+cap 1) both bounds are 1 and it equals :func:`reward` to the bit.
 """
 
 from __future__ import annotations
@@ -49,18 +55,18 @@ def reward(before: Observation, after: Observation, mode: RewardMode = "level") 
 def bounded_reward(
     before: Observation, after: Observation, mode: RewardMode, *, bound: float
 ) -> float:
-    """The reward in [0, 1] for a learner that needs one: P_p scaled by the world's ``bound``.
+    """The reward in [0, 1] for a learner that needs one: P_p scaled by ``bound``, clipped.
 
     ``level``: 1 - P_p / bound; ``change``: 0.5 + (P_before - P_after) / (2 bound); ``clipped``
-    is already in [0, 1] and is returned unscaled (cogarch 0.1's signal). Each pain is capped at
-    its ``max`` and ``bound`` is the sum of the caps, so P_p <= bound and the value stays in
-    [0, 1]; with ``bound`` 1 (the paper's chains) it is :func:`reward` to the bit.
+    is already in [0, 1] and is returned unscaled (cogarch 0.1's signal). Each value is then
+    clipped to [0, 1]: with the caps' sum as ``bound`` P_p never exceeds it, so the clip
+    changes nothing there; with ``bound`` 1 (the shipped worlds) it is :func:`reward` to the bit.
     """
     if mode == "level":
-        return 1.0 - after.pain / bound
+        return max(0.0, 1.0 - after.pain / bound)
     if mode == "clipped":
         return min(1.0, max(0.0, 1.0 - after.pain))
-    return 0.5 + 0.5 * ((before.pain - after.pain) / bound)
+    return min(1.0, max(0.0, 0.5 + 0.5 * ((before.pain - after.pain) / bound)))
 
 
 __all__ = ["REWARD_HELP", "RewardMode", "bounded_reward", "reward"]

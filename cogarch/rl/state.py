@@ -1,9 +1,20 @@
 """What a reinforcement learner reads of an observation, and the tabular learners' state.
 
 - **Readings** (:func:`readings`): the availabilities in the scenario's resource order (0.0 where
-  a resource is not visible yet, each in [0, 1]) then each primitive pain divided by its ``max``
-  (so in [0, 1] in every world, never clipped below the world's cap). TD-FALCON's state field
-  complement-codes them.
+  a resource is not visible yet, each in [0, 1]) then each primitive pain divided by its
+  *divisor* (:func:`pain_divisors`) and clipped to 1. TD-FALCON's state field complement-codes
+  them.
+- **Pain scale** (:data:`PainScale`, each learner's ``pain_scale``): what a pain is divided by.
+
+  - ``reach`` (default): ``min(max, REACH x threshold)``, :data:`REACH` = 5, the pain at five
+    times its threshold, which a run reaches (a pain left unrelieved for ``4 x threshold /
+    rate`` steps after crossing its threshold). In the shipped worlds (threshold 0.2, cap 1) it
+    *is* the cap, so readings, keys and rewards there are those of ``cap`` bit for bit; in a
+    world whose cap cannot be reached (the calibration grid's uncapped cells, ``max`` 1001) the
+    pain still spreads over the bins the way it does in the shipped worlds, relative to its
+    threshold, instead of sitting in bin 0 below 1001 / bins. A pain above it reads 1.
+  - ``cap``: the pain's ``max``, the scaling before issue 28: a pain in [0, max] reads [0, 1]
+    whether or not the run can get near ``max``.
 - **State encodings** (:class:`StateEncoding`): how ``q`` and ``dyna`` turn the readings into a
   table key, a named choice their parameters declare (so a tuner can search it):
 
@@ -32,6 +43,10 @@ from pydantic import Field
 from cogarch.world import Knowledge, Observation
 
 StateReadings = Literal["all", "pains", "availability"]
+PainScale = Literal["reach", "cap"]
+#: ``reach``'s divisor is this many times a pain's threshold (or its cap, if lower): the cap over
+#: the threshold of the shipped worlds (1 / 0.2), so those worlds read their pains as before.
+REACH = 5.0
 
 #: The parameter fields of a tabular state encoding, defined once (see :mod:`cogarch.rl.explore`
 #: for why these are annotated types, not a base class).
@@ -51,6 +66,25 @@ Readings = Annotated[
 ]
 
 
+PainScaleField = Annotated[
+    PainScale,
+    Field(
+        description="What a pain reading is divided by: reach (its max or 5 x its threshold, "
+        "whichever is lower: a pain a run reaches) or cap (its max, cogarch before issue 28)."
+    ),
+]
+
+
+def pain_divisors(knowledge: Knowledge, scale: PainScale = "reach") -> tuple[float, ...]:
+    """What each pain reading is divided by under ``scale`` (see the module docstring).
+
+    A pain of threshold 0 has no threshold to scale by: its divisor is its cap."""
+    if scale == "cap":
+        return tuple(knowledge.pain_max)
+    return tuple(min(m, REACH * t) if t > 0 else m
+                 for m, t in zip(knowledge.pain_max, knowledge.pain_thresholds, strict=True))
+
+
 def _scale(pain_max: Sequence[float] | None) -> np.ndarray | None:
     """The divisors of the pain readings, or None where every cap is 1 (nothing to divide)."""
     if pain_max is None or all(m == 1.0 for m in pain_max):
@@ -59,14 +93,16 @@ def _scale(pain_max: Sequence[float] | None) -> np.ndarray | None:
 
 
 def readings(obs: Observation, pain_max: Sequence[float] | None = None) -> np.ndarray:
-    """Availabilities then primitive pains of ``obs``, each pain over its cap (float64, [0, 1]).
+    """Availabilities then primitive pains of ``obs``, each pain over its divisor and clipped
+    to 1 (float64, [0, 1]).
 
-    ``pain_max`` is the pains' caps (:attr:`~cogarch.world.Knowledge.pain_max`); None means 1 each.
+    ``pain_max`` is the pains' divisors (:func:`pain_divisors`); None means 1 each. With the
+    caps as divisors no pain exceeds its divisor, so the clip changes nothing there.
     """
     x = np.array(obs.availability + obs.pains, dtype=float)
+    n_r = len(obs.availability)
     scale = _scale(pain_max)
-    if scale is not None:
-        x[len(obs.availability) :] /= scale
+    x[n_r:] = np.minimum(x[n_r:] if scale is None else x[n_r:] / scale, 1.0)
     return x
 
 
@@ -76,7 +112,7 @@ class StateEncoding:
 
     bins: int = 5
     readings: StateReadings = "all"
-    pain_max: tuple[float, ...] | None = None
+    pain_max: tuple[float, ...] | None = None  # the pains' divisors (their caps by default)
     pain_bins: int | None = None
     _scale: np.ndarray | None = field(init=False, repr=False, compare=False)
 
@@ -91,15 +127,18 @@ class StateEncoding:
         bins: int,
         readings: StateReadings = "all",
         pain_bins: int | None = None,
+        pain_scale: PainScale = "reach",
     ) -> StateEncoding:
-        """The encoding of a world with ``knowledge``'s pain caps."""
+        """The encoding of a world with ``knowledge``'s pains, each read over its divisor under
+        ``pain_scale`` (:func:`pain_divisors`)."""
         return cls(
-            bins=bins, readings=readings, pain_max=knowledge.pain_max, pain_bins=pain_bins
+            bins=bins, readings=readings, pain_max=pain_divisors(knowledge, pain_scale),
+            pain_bins=pain_bins,
         )
 
     @property
     def scale(self) -> np.ndarray | None:
-        """The divisors of the pain readings (their caps), or None where every cap is 1."""
+        """The divisors of the pain readings, or None where every one is 1."""
         return self._scale
 
     def key(self, obs: Observation) -> bytes:
@@ -143,6 +182,10 @@ def state_key(
 __all__ = [
     "Bins",
     "PainBins",
+    "PainScale",
+    "PainScaleField",
+    "REACH",
+    "pain_divisors",
     "Readings",
     "StateEncoding",
     "StateReadings",

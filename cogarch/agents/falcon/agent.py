@@ -5,10 +5,12 @@ then read Q(s', .) once (it gives the TD target and, patched with what learning 
 next choice), compute Q_new with the bounded rule and let the network learn (s, a, Q_new).
 Options: SARSA, the unbounded rule with clipping, direct code access (one search per step).
 
-The reward is the shared one scaled by the world's bound on P_p (the sum of the pains' ``max``,
-``Knowledge.pain_bound``): r = 1 - P_p / B in [0, 1], the range fusion ART's reward field holds,
-still an exact decreasing affine function of the score (:func:`cogarch.rl.bounded_reward`; in
-the paper's chains B = 1 and r = 1 - P_p).
+The reward is the shared one scaled by a bound B on P_p and clipped to [0, 1], the range fusion
+ART's reward field holds: r = max(0, 1 - P_p / B) (:func:`cogarch.rl.bounded_reward`). B is the
+sum of the pains' divisors (``pain_scale``, :func:`cogarch.rl.pain_divisors`), which also scale
+the pain readings of the state: by default each pain's ``max`` or 5 x its threshold, whichever
+is lower (a pain the run reaches); ``pain_scale: cap`` divides by the caps as before issue 28.
+In the paper's chains (threshold 0.2, cap 1) both give B = 1 and r = 1 - P_p.
 """
 
 from __future__ import annotations
@@ -22,6 +24,7 @@ from cogarch.rl import (
     EpsilonSchedule,
     bounded_reward,
     epsilon_greedy,
+    pain_divisors,
     rl_event,
     top_candidates,
 )
@@ -84,8 +87,10 @@ class TDFalconAgent:
         self.steps = 0  # actions taken (epsilon follows them)
         self.schedule = EpsilonSchedule.of(p, horizon=knowledge.steps)
         self._valid = StageActions()
-        # the reward field holds [0, 1]: the shared reward scaled by the world's bound on P_p
-        self._bound = knowledge.pain_bound
+        # the reward field holds [0, 1]: the shared reward scaled by a bound on P_p, the sum of
+        # the divisors the state's pain readings use
+        self._divisors = pain_divisors(knowledge, p.pain_scale)
+        self._bound = sum(self._divisors)
         self._obs: Observation | None = None  # the observation _terms/_readout describe
         self._terms: StateTerms | None = None
         self._readout: Readout | SparseReadout | None = None
@@ -160,7 +165,7 @@ class TDFalconAgent:
 
     def encode(self, obs: Observation) -> np.ndarray:
         """The state channel's input for ``obs`` (:func:`~.encoding.state_vector`)."""
-        return state_vector(obs, self._k.pain_max)
+        return state_vector(obs, self._divisors)
 
     # -- internals ------------------------------------------------------------------------------
 

@@ -25,6 +25,7 @@ from cogarch.rl import (
     EpsilonDecay,
     EpsilonMin,
     ExploreFraction,
+    PainScaleField,
     RewardMode,
 )
 
@@ -128,10 +129,11 @@ class FalconParams(AgentParams):
     epsilon_min: EpsilonMin = EPSILON_FLOOR
     reward: RewardMode = Field(
         default="level",
-        description="level: r = 1 - P_p / B after the step, B the sum of the pains' max (the "
-        "shared reward scaled into [0, 1]); change: r = 0.5 + (P_before - P_after) / (2 B); "
-        "clipped: 1 - P_p clipped to [0, 1] (cogarch 0.1).",
+        description="level: r = 1 - P_p / B after the step, B the sum of the pains' divisors "
+        "(pain_scale; the shared reward scaled into [0, 1], 0 above B); change: r = 0.5 + "
+        "(P_before - P_after) / (2 B); clipped: 1 - P_p clipped to [0, 1] (cogarch 0.1).",
     )
+    pain_scale: PainScaleField = "reach"
     capacity: int = Field(
         default=9999, ge=1, le=MAX_CAPACITY, description="Most category nodes (reference: 9999)."
     )
