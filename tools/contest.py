@@ -71,6 +71,10 @@ def main() -> None:
     seeds = derive_seeds(0, args.seeds)
     tasks = cal.plan(levels=levels, calibrations=cal.GRID, rl_agents=rl, seeds=seeds,
                      params=params, steps=args.steps)
+    # Each cell's best RL agent is chosen by runs on tuning seeds (shipped calibration), never
+    # by the evaluation seeds that report it.
+    ranked = [(a, n) for n in levels for a in rl]
+    tasks += cal.ranking_plan(ranked, seeds=args.seeds, steps=args.steps, params=params)
     start = time.time()
     done = [0]
 
@@ -82,7 +86,9 @@ def main() -> None:
     outcome = run_sweep(tasks, backend=make_backend("local", workers=args.workers),
                         out_dir=args.work, on_result=progress, replan=True)
     wall = time.time() - start
-    cells = cal.cells(outcome.records, levels=levels, calibrations=cal.GRID, rl_agents=rl)
+    ranking = cal.ranking_of({}, outcome.records, ranked)
+    cells = cal.cells(outcome.records, levels=levels, calibrations=cal.GRID, rl_agents=rl,
+                      ranking=ranking)
     figures = args.docs / "figures"
     figures.mkdir(parents=True, exist_ok=True)
     figure = f"{args.page}_calibrations.png"
@@ -126,7 +132,8 @@ def main() -> None:
         "## The grid",
         "",
         "Tail: mean pain over the last 25 % of steps. Ratios: the best RL agent's (lowest mean "
-        "tail in that cell) over ML's on the same seed, geometric mean [min-max]. After ML "
+        "tail on the tuning seeds 1001, ... at that size, shipped calibration; the evaluation "
+        "seeds only report) over ML's on the same seed, geometric mean [min-max]. After ML "
         "learned all: the ratio of the moving averages (window 200) at every sampled step from "
         "ML paper's `learned_all_at` on, pooled over seeds (seeds where ML learned all / "
         "seeds).",

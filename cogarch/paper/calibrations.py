@@ -310,18 +310,20 @@ GRID_SEEDS = 3
 
 def ranking_plan(
     missing: Sequence[tuple[str, int]], *, seeds: int = GRID_SEEDS, steps: int | None = None,
+    params: Mapping[str, Mapping[str, Any]] | None = None,
 ) -> list[RunSpec]:
     """Runs that rank the agents a contest did not tune at a size: each ``(agent, levels)`` of
-    ``missing`` at its defaults on the first ``seeds`` tuning seeds (1001, ...), the shipped
-    graded chain (the calibration the contest's studies rank in)."""
+    ``missing`` on the first ``seeds`` tuning seeds (1001, ...), the shipped graded chain (the
+    calibration the contest's studies rank in), at its defaults or with ``params[agent]``."""
     from cogarch.tuning.study import tuning_seeds
 
     out = []
     for agent, n in missing:
         sc = chain_scenario(n, mode="graded")
+        over = dict((params or {}).get(agent, {}))
         for i, seed in enumerate(tuning_seeds(seeds)):
             out.append(RunSpec.build(sc, agent=agent, mode="graded", seed_index=i, seed=seed,
-                                     steps=steps))
+                                     steps=steps, overrides=over or None))
     return out
 
 
