@@ -1,0 +1,315 @@
+"""Budget curves and experience curves: how far a learner's result moves with more search, and
+with more experience.
+
+- **Budget curve** (:func:`curve`): a study's best-so-far after ``k`` *completed* trials, for
+  each ``k`` of :data:`BUDGETS` the study reached. Trials are taken in the order of their
+  numbers; a pruned or failed trial is not counted (it used part of a run, not a run's budget
+  of information: counting completed trials makes a budget the number of parameter sets whose
+  tuning-seed value is known). Each point's parameters then run on the evaluation seeds
+  (:func:`curve_plan`), so the curve reports what the search bought, on seeds it never saw.
+  (:mod:`cogarch.tuning.study` may grow a best-after-k of its own; this one reads any Optuna
+  study's trials and needs nothing of it.)
+- **Saturation** (:func:`saturation`): a curve has flattened when its last doubling of the
+  budget improves the tuning-seed objective by under :data:`SATURATED` (5 %); a verdict from a
+  learner still improving is provisional.
+- **Experience curve** (:func:`experience_plan`): the same parameters run for ``m`` times the
+  chain's steps (graded worlds, the stages at the steps they always appear at: a longer run
+  only adds steps after the last stage), tail pain per multiple, and the first multiple at which
+  an RL learner's tail reaches ML's at 1x (:func:`steps_to_reach`).
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass
+from pathlib import Path
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+
+from cogarch.run.record import Record
+from cogarch.run.spec import RunSpec
+from cogarch.scenario.builtin import chain_scenario
+
+if TYPE_CHECKING:
+    import optuna
+
+#: Completed trials at which a study's best-so-far is read (128: the tabular learners at 6 and
+#: 10 levels).
+BUDGETS = (8, 16, 32, 64, 128)
+#: A last doubling that improves the tuning-seed objective by less than this share: flattened.
+SATURATED = 0.05
+#: Multiples of a chain's steps the experience curves run (64 only at :data:`LONG_LEVELS`).
+MULTIPLES = (1, 4, 16)
+LONG_MULTIPLE = 64
+LONG_LEVELS = (6, 10)
+
+
+@dataclass(frozen=True)
+class Point:
+    """A study's best-so-far after ``completed`` completed trials."""
+
+    completed: int
+    trial: int  # the best trial's number
+    value: float  # its mean tail pain on the tuning seeds
+    overrides: dict[str, Any]
+
+
+def completed_trials(study: optuna.Study) -> list[optuna.trial.FrozenTrial]:
+    """The study's completed trials in the order of their numbers."""
+    from optuna.trial import TrialState
+
+    done = study.get_trials(deepcopy=False, states=(TrialState.COMPLETE,))
+    return sorted(done, key=lambda t: t.number)
+
+
+def best_after(trials: Sequence[optuna.trial.FrozenTrial], k: int) -> Point | None:
+    """The best of the first ``k`` completed trials (lowest value, ties: the earlier), or None
+    when fewer than ``k`` completed."""
+    if k < 1 or len(trials) < k:
+        return None
+    best = min(trials[:k], key=lambda t: (float(t.value), t.number))  # type: ignore[arg-type]
+    return Point(k, best.number, float(best.value),  # type: ignore[arg-type]
+                 dict(best.user_attrs.get("overrides", {})))
+
+
+def curve(study: optuna.Study, budgets: Sequence[int] = BUDGETS) -> list[Point]:
+    """Best-so-far at each budget the study reached, budgets ascending."""
+    trials = completed_trials(study)
+    return [p for k in sorted(budgets) if (p := best_after(trials, k)) is not None]
+
+
+def load_curve(folder: Path, budgets: Sequence[int] = BUDGETS) -> list[Point]:
+    """:func:`curve` of the study in ``folder/study.db`` (a ``cogarch tune`` folder)."""
+    import optuna
+
+    from cogarch.tuning.study import STUDY_NAME
+
+    optuna.logging.set_verbosity(optuna.logging.WARNING)
+    study = optuna.load_study(study_name=STUDY_NAME,
+                              storage=f"sqlite:///{(folder / 'study.db').resolve()}")
+    return curve(study, budgets)
+
+
+@dataclass(frozen=True)
+class Saturation:
+    """A curve's last doubling: from ``before`` to ``after`` completed trials."""
+
+    before: int
+    after: int
+    gain: float  # relative improvement of the tuning-seed objective, (v_before - v_after) / v
+
+    @property
+    def flat(self) -> bool:
+        return self.gain < SATURATED
+
+
+def saturation(points: Sequence[Point]) -> Saturation | None:
+    """The last doubling of ``points`` (the largest budget and the one half of it), or None
+    when the curve has no such pair."""
+    by_k = {p.completed: p for p in points}
+    for p in sorted(points, key=lambda p: -p.completed):
+        half = by_k.get(p.completed // 2) if p.completed % 2 == 0 else None
+        if half is not None:
+            gain = (half.value - p.value) / half.value if half.value > 0 else 0.0
+            return Saturation(half.completed, p.completed, gain)
+    return None
+
+
+def curve_plan(
+    curves: Mapping[tuple[str, int], Sequence[Point]], *, seeds: Sequence[int],
+    steps: int | None = None,
+) -> list[RunSpec]:
+    """Every distinct best-so-far parameter set of ``curves`` on ``seeds``, graded chains (a
+    trial best at several budgets runs once)."""
+    out: dict[str, RunSpec] = {}
+    for (agent, n), points in curves.items():
+        sc = chain_scenario(n, mode="graded")
+        for p in points:
+            for i, seed in enumerate(seeds):
+                spec = RunSpec.build(sc, agent=agent, mode="graded", seed_index=i, seed=seed,
+                                     steps=steps, overrides=p.overrides or None)
+                out.setdefault(spec.run_id, spec)
+    return list(out.values())
+
+
+def _params_key(overrides: Mapping[str, Any]) -> str:
+    import json
+
+    return json.dumps(dict(overrides), sort_keys=True, separators=(",", ":"))
+
+
+def evaluated(
+    records: Sequence[Record], agent: str, levels: int, overrides: Mapping[str, Any],
+    *, steps: int | None = None,
+) -> list[Record]:
+    """The records of ``agent`` on the graded ``levels`` chain run with exactly ``overrides``
+    (by the record's ``overrides``), by seed index; ``steps`` picks a run length."""
+    from cogarch.agents import AgentSpec
+
+    # what the run's record lists: the preset's values and the overrides (RunSpec.set_params)
+    want = _params_key({**AgentSpec.parse(agent).overrides(), **dict(overrides)})
+    out = [r for r in records
+           if r["agent"] == agent and r["scenario"] == f"paper-{levels}"
+           and r["mode"] == "graded" and _params_key(r.get("overrides") or {}) == want
+           and (steps is None or r["steps"] == steps)]
+    return sorted(out, key=lambda r: r["seed_index"])
+
+
+def _mean(records: Sequence[Record]) -> float:
+    return float(np.mean([r["tail_pain"] for r in records])) if records else math.nan
+
+
+BUDGET_HEADER = ("levels", "learner", "completed trials", "best trial",
+                 "tuning seeds: tail pain", "evaluation seeds: tail pain (mean ± sd)")
+
+
+def budget_rows(
+    curves: Mapping[tuple[str, int], Sequence[Point]], records: Sequence[Record],
+    label: Any = str,
+) -> list[list[str]]:
+    """One row per (size, learner, budget): the best-so-far trial, its tuning-seed value and
+    its tail pain on the evaluation seeds."""
+    from cogarch.paper.floors import mean_sd
+
+    rows = []
+    for (agent, n), points in sorted(curves.items(), key=lambda kv: (kv[0][1], kv[0][0])):
+        for p in points:
+            rs = evaluated(records, agent, n, p.overrides)
+            rows.append([str(n), label(agent), str(p.completed), str(p.trial),
+                         f"{p.value:.4f}",
+                         mean_sd([r["tail_pain"] for r in rs]) if rs else "-"])
+    return rows
+
+
+def budget_sentences(
+    curves: Mapping[tuple[str, int], Sequence[Point]], records: Sequence[Record],
+    label: Any = str,
+) -> list[str]:
+    """Per size: each learner's saturation, and the verdict at the largest budget (the best
+    learner there by its tuning-seed value), provisional while a learner still improves."""
+    out = []
+    for n in sorted({n for _, n in curves}):
+        parts, still = [], []
+        ends: list[tuple[float, str, Point]] = []
+        for (agent, m), points in sorted(curves.items()):
+            if m != n or not points:
+                continue
+            sat = saturation(points)
+            end = points[-1]
+            ends.append((end.value, agent, end))
+            if sat is None:
+                parts.append(f"{label(agent)} has one budget only ({end.completed} completed)")
+                still.append(label(agent))
+            else:
+                parts.append(
+                    f"{label(agent)} {'has flattened' if sat.flat else 'is still improving'} "
+                    f"({sat.before} -> {sat.after} completed trials: {sat.gain:.1%} on the "
+                    "tuning seeds)".replace("%", " %"))
+                if not sat.flat:
+                    still.append(label(agent))
+        if not ends:
+            continue
+        value, agent, end = min(ends, key=lambda x: (x[0], x[1]))
+        tail = _mean(evaluated(records, agent, n, end.overrides))
+        verdict = (f"at the largest budgets the best by the tuning seeds is {label(agent)} "
+                   f"({end.completed} completed trials, {value:.4f} on the tuning seeds, "
+                   f"{tail:.4f} on the evaluation seeds)")
+        if still:
+            verdict += f"; provisional, since {', '.join(still)} still improve"
+        out.append(f"At {n} levels: " + "; ".join(parts) + f"; {verdict}.")
+    return out
+
+
+def budget_figure(
+    curves: Mapping[tuple[str, int], Sequence[Point]], records: Sequence[Record], path: Path,
+    label: Any = str,
+) -> None:
+    """One panel per size: evaluation-seed tail pain against completed trials (log 2 axis),
+    one line per learner."""
+    from cogarch.experiments.plots import new_figure, save
+
+    sizes = sorted({n for _, n in curves})
+    fig = new_figure(width=4.2 * max(1, len(sizes)), height=3.4)
+    for j, n in enumerate(sizes):
+        ax = fig.add_subplot(1, len(sizes), j + 1)
+        for (agent, m), points in sorted(curves.items()):
+            if m != n or not points:
+                continue
+            xs = [p.completed for p in points]
+            ys = [_mean(evaluated(records, agent, n, p.overrides)) for p in points]
+            ax.plot(xs, ys, marker="o", label=label(agent))
+        ax.set_xscale("log", base=2)
+        ax.set_xlabel("completed trials")
+        ax.set_ylabel("tail pain, evaluation seeds")
+        ax.set_title(f"{n} levels (graded)", fontsize="medium")
+        ax.legend(fontsize="small")
+    save(fig, path)
+
+
+def multiples_at(levels: int) -> tuple[int, ...]:
+    """The experience multiples run at ``levels``: 1, 4, 16, and 64 at 6 and 10 levels."""
+    return (*MULTIPLES, *((LONG_MULTIPLE,) if levels in LONG_LEVELS else ()))
+
+
+def experience_plan(
+    params: Mapping[tuple[str, int], Mapping[str, Any]], *, seeds: Sequence[int],
+    multiples: Mapping[int, Sequence[int]] | None = None, steps: int | None = None,
+) -> list[RunSpec]:
+    """Each ``(agent, levels)`` of ``params`` (with those overrides) for each multiple of the
+    chain's steps (``steps`` instead of the chain's own when given), graded, on ``seeds``."""
+    out = []
+    for (agent, n), over in params.items():
+        sc = chain_scenario(n, mode="graded")
+        base = sc.steps if steps is None else steps
+        for m in (multiples or {}).get(n, multiples_at(n)):
+            for i, seed in enumerate(seeds):
+                out.append(RunSpec.build(sc, agent=agent, mode="graded", seed_index=i,
+                                         seed=seed, steps=m * base,
+                                         overrides=dict(over) or None))
+    return out
+
+
+def experience_tails(
+    records: Sequence[Record], agent: str, levels: int, overrides: Mapping[str, Any],
+    *, base: int, multiples: Sequence[int],
+) -> dict[int, float]:
+    """Mean evaluation tail pain per multiple (NaN where not run)."""
+    return {m: _mean(evaluated(records, agent, levels, overrides, steps=m * base))
+            for m in multiples}
+
+
+def steps_to_reach(tails: Mapping[int, float], target: float, *, base: int) -> int | None:
+    """The steps of the first multiple whose tail pain is at or below ``target`` (None: not
+    within the multiples run)."""
+    for m in sorted(tails):
+        if math.isfinite(tails[m]) and tails[m] <= target:
+            return m * base
+    return None
+
+
+__all__ = [
+    "BUDGETS",
+    "BUDGET_HEADER",
+    "LONG_LEVELS",
+    "LONG_MULTIPLE",
+    "MULTIPLES",
+    "Point",
+    "SATURATED",
+    "Saturation",
+    "best_after",
+    "budget_figure",
+    "budget_rows",
+    "budget_sentences",
+    "completed_trials",
+    "curve",
+    "curve_plan",
+    "evaluated",
+    "experience_plan",
+    "experience_tails",
+    "load_curve",
+    "multiples_at",
+    "saturation",
+    "steps_to_reach",
+]

@@ -1,0 +1,69 @@
+"""Budget curves count completed trials only and read the best-so-far; saturation is the last
+doubling's gain; experience curves run the same parameters for multiples of a chain's steps."""
+
+from __future__ import annotations
+
+import math
+
+import pytest
+
+optuna = pytest.importorskip("optuna", reason="budget curves read Optuna studies")
+
+from cogarch.paper import budget as bc  # noqa: E402
+from cogarch.run.loop import run_spec  # noqa: E402
+
+
+def _scripted(values: list[float | None]) -> optuna.Study:
+    """Trials in this order: a float completed with that value, None pruned."""
+    from optuna.distributions import FloatDistribution
+    from optuna.trial import TrialState, create_trial
+
+    optuna.logging.set_verbosity(optuna.logging.WARNING)
+    study = optuna.create_study(direction="minimize")
+    for i, v in enumerate(values):
+        study.add_trial(create_trial(
+            params={"x": float(i)}, distributions={"x": FloatDistribution(0, 100)},
+            value=v, state=TrialState.COMPLETE if v is not None else TrialState.PRUNED,
+            user_attrs={"overrides": {"alpha": (i + 1) / 100}}))
+    return study
+
+
+def test_the_budget_counts_completed_trials_and_the_best_so_far_never_looks_ahead():
+    # trials 0..7: pruned ones (None) use no budget, so 2 completed are trials 0 and 3.
+    study = _scripted([0.5, None, None, 0.4, 0.45, None, 0.2, 0.3])
+    points = bc.curve(study, (1, 2, 4, 8))
+    assert [(p.completed, p.trial, p.value) for p in points] == [
+        (1, 0, 0.5), (2, 3, 0.4), (4, 6, 0.2)]  # 5 completed: no point at 8
+    assert points[1].overrides == {"alpha": 0.04}
+    assert bc.best_after(bc.completed_trials(study), 3).trial == 3  # trial 6 is the 4th
+
+
+def test_a_curve_has_flattened_when_its_last_doubling_gains_under_five_percent():
+    flat = bc.curve(_scripted([0.5, 0.4, 0.41, 0.39]), (2, 4))
+    sat = bc.saturation(flat)
+    assert (sat.before, sat.after) == (2, 4) and sat.gain == pytest.approx(0.025) and sat.flat
+    rising = bc.saturation(bc.curve(_scripted([0.5, 0.4, 0.41, 0.30]), (2, 4)))
+    assert rising.gain == pytest.approx(0.25) and not rising.flat
+    assert bc.saturation(bc.curve(_scripted([0.5]), (1, 2))) is None
+
+
+def test_the_curve_and_experience_runs_report_on_the_evaluation_seeds():
+    curves = {("q", 2): bc.curve(_scripted([0.5, 0.4, 0.41, 0.30]), (1, 2, 4))}
+    tasks = bc.curve_plan(curves, seeds=[11, 12], steps=80)
+    assert len(tasks) == 3 * 2 and {t.seed for t in tasks} == {11, 12}
+    records = [{**run_spec(t).record, "seed_index": t.seed_index} for t in tasks]
+    rows = bc.budget_rows(curves, records)
+    assert [r[2] for r in rows] == ["1", "2", "4"] and all(r[-1] != "-" for r in rows)
+    (said,) = bc.budget_sentences(curves, records)
+    assert "is still improving (2 -> 4 completed trials: 25.0 % on the tuning seeds)" in said
+    assert "provisional" in said
+    # Experience: the same parameters for 1x and 3x the steps.
+    plan = bc.experience_plan({("q", 2): {"alpha": 0.3}}, seeds=[11], multiples={2: (1, 3)},
+                              steps=80)
+    assert [t.steps for t in plan] == [80, 240]
+    records = [{**run_spec(t).record, "seed_index": t.seed_index} for t in plan]
+    tails = bc.experience_tails(records, "q", 2, {"alpha": 0.3}, base=80, multiples=(1, 3))
+    assert set(tails) == {1, 3} and all(math.isfinite(v) for v in tails.values())
+    assert bc.steps_to_reach(tails, max(tails.values()), base=80) in (80, 240)
+    assert bc.steps_to_reach(tails, -1.0, base=80) is None
+    assert bc.multiples_at(6) == (1, 4, 16, 64) and bc.multiples_at(14) == (1, 4, 16)
