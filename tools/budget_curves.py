@@ -1,0 +1,116 @@
+"""Budget curves of ``cogarch tune`` studies: each study's best-so-far after 8, 16, 32, 64, 128
+completed trials, run on evaluation seeds, as a markdown table with the saturation sentences.
+
+    python tools/budget_curves.py runs/tune-dyna-6 runs/tune-q-6 --seeds 5 --workers 2
+    python tools/budget_curves.py runs/tune-dyna-6 --base-seed 28 --write-params knowledge/tuned
+
+Each folder is a study of a graded ``paper-N`` chain (its agent, scenario, mode and steps are
+read from the study). ``--base-seed 0`` gives the reproduction's evaluation seeds; any other
+gives seeds the reproduction never uses (checked: none is a tuning seed or one of the first 100
+evaluation seeds of base seed 0). ``--write-params DIR`` writes each study's best-so-far at its
+largest budget as ``DIR/AGENT-paper-N.yaml`` (the ``--params`` format).
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import sys
+import time
+from pathlib import Path
+
+from cogarch.experiments.backends import make_backend
+from cogarch.experiments.sweep import run_sweep
+from cogarch.experiments.tasks import derive_seeds
+from cogarch.paper import budget as bc
+from cogarch.paper.claims import label, table
+
+
+def _study_of(folder: Path) -> tuple[str, int, int, dict[str, object]]:
+    """(agent, levels, steps, user attributes) of the study in ``folder``."""
+    import optuna
+
+    from cogarch.tuning.study import STUDY_NAME
+
+    study = optuna.load_study(study_name=STUDY_NAME,
+                              storage=f"sqlite:///{(folder / 'study.db').resolve()}")
+    attrs = dict(study.user_attrs)
+    scenario = str(attrs["scenario"])
+    if not scenario.startswith("paper-") or attrs.get("mode") != "graded":
+        sys.exit(f"error: {folder}: a study of {scenario} ({attrs.get('mode')}); expected a "
+                 "graded paper-N chain")
+    return str(attrs["agent"]), int(scenario.removeprefix("paper-")), int(attrs["steps"]), attrs
+
+
+def main() -> None:
+    import optuna
+
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap.add_argument("studies", nargs="+", type=Path)
+    ap.add_argument("--budgets", default=",".join(map(str, bc.BUDGETS)))
+    ap.add_argument("--seeds", type=int, default=5)
+    ap.add_argument("--base-seed", type=int, default=0)
+    ap.add_argument("--workers", type=int, default=2)
+    ap.add_argument("--work", type=Path, default=Path("runs/budget-curves"))
+    ap.add_argument("--write-params", type=Path, default=None, metavar="DIR")
+    args = ap.parse_args()
+    optuna.logging.set_verbosity(optuna.logging.WARNING)
+    budgets = [int(x) for x in args.budgets.split(",") if x.strip()]
+    seeds = derive_seeds(args.base_seed, args.seeds)
+    if args.base_seed != 0:
+        from cogarch.tuning.study import tuning_seeds
+
+        used = set(derive_seeds(0, 100)) | set(tuning_seeds(100))
+        if used & set(seeds):
+            sys.exit(f"error: --base-seed {args.base_seed}: a seed the reproduction uses")
+    curves: dict[tuple[str, int], list[bc.Point]] = {}
+    steps: dict[tuple[str, int], int] = {}
+    studied: dict[tuple[str, int], dict[str, object]] = {}
+    for folder in args.studies:
+        agent, n, run_steps, attrs = _study_of(folder)
+        curves[(agent, n)] = bc.load_curve(folder, budgets)
+        steps[(agent, n)] = run_steps
+        studied[(agent, n)] = attrs
+    tasks = []
+    for key, points in curves.items():
+        scenario_steps = bc.chain_scenario(key[1]).steps
+        tasks += bc.curve_plan({key: points}, seeds=seeds,
+                               steps=None if steps[key] == scenario_steps else steps[key])
+    start = time.time()
+    out = run_sweep(tasks, backend=make_backend("local", workers=args.workers),
+                    out_dir=args.work, replan=True)
+    cpu = sum(r["elapsed_seconds"] for r in out.records) / 60
+    print(f"<!-- python tools/budget_curves.py {' '.join(str(f) for f in args.studies)} "
+          f"--budgets {args.budgets} --seeds {args.seeds} --base-seed {args.base_seed}: "
+          f"{len(tasks)} runs "
+          f"({out.ran} now), {(time.time() - start) / 60:.1f} min wall, {cpu:.1f} min in the "
+          f"records, load {os.getloadavg()[0]:.1f} -->\n")
+    print(table(bc.BUDGET_HEADER, bc.budget_rows(curves, out.records, label)))
+    print()
+    for s in bc.budget_sentences(curves, out.records, label):
+        print(f"- {s}")
+    if args.write_params is not None:
+        from cogarch.agents import AgentSpec
+        from cogarch.run.params import write_params
+
+        args.write_params.mkdir(parents=True, exist_ok=True)
+        for (agent, n), points in curves.items():
+            if not points:
+                continue
+            end, attrs = points[-1], studied[(agent, n)]
+            path = args.write_params / f"{agent.replace('@', '_')}-paper-{n}.yaml"
+            write_params(path, AgentSpec.parse(agent).name, end.overrides, tuned={
+                "agent": agent, "scenario": f"paper-{n}", "mode": "graded",
+                "steps": steps[(agent, n)], "seeds": attrs["seeds"],
+                "sampler_seed": attrs["sampler_seed"], "trial": end.trial,
+                "value": round(end.value, 6),
+                "objective": "mean tail pain over the tuning seeds",
+                "completed": end.completed,
+                "chosen": "best of the first COMPLETED completed trials (trial-number order)"
+                .replace("COMPLETED", str(end.completed)),
+            })
+            print(f"wrote {path}", file=sys.stderr)
+
+
+if __name__ == "__main__":
+    main()
