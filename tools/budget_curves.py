@@ -24,6 +24,7 @@ from cogarch.experiments.sweep import run_sweep
 from cogarch.experiments.tasks import derive_seeds
 from cogarch.paper import budget as bc
 from cogarch.paper.claims import label, table
+from cogarch.scenario.builtin import chain_scenario
 
 
 def _study_of(folder: Path) -> tuple[str, int, int, dict[str, object]]:
@@ -73,7 +74,7 @@ def main() -> None:
         studied[(agent, n)] = attrs
     tasks = []
     for key, points in curves.items():
-        scenario_steps = bc.chain_scenario(key[1]).steps
+        scenario_steps = chain_scenario(key[1]).steps
         tasks += bc.curve_plan({key: points}, seeds=seeds,
                                steps=None if steps[key] == scenario_steps else steps[key])
     start = time.time()
