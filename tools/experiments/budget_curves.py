@@ -1,8 +1,8 @@
 """Budget curves of ``cogarch tune`` studies: each study's best-so-far after 8, 16, 32, 64, 128
 completed trials, run on evaluation seeds, as a markdown table with the saturation sentences.
 
-    python tools/budget_curves.py runs/tune-dyna-6 runs/tune-q-6 --seeds 5 --workers 2
-    python tools/budget_curves.py runs/tune-dyna-6 --base-seed 28 --write-params knowledge/tuned
+    python tools/experiments/budget_curves.py runs/tune-dyna-6 runs/tune-q-6 --seeds 5 --workers 2
+    python tools/experiments/budget_curves.py runs/tune-dyna-6 --base-seed 28 --write-params knowledge/tuned
 
 Each folder is a study of a graded ``paper-N`` chain (its agent, scenario, mode and steps are
 read from the study). ``--base-seed 0`` gives the reproduction's evaluation seeds; any other
@@ -81,7 +81,7 @@ def main() -> None:
     out = run_sweep(tasks, backend=make_backend("local", workers=args.workers),
                     out_dir=args.work, replan=True)
     cpu = sum(r["elapsed_seconds"] for r in out.records) / 60
-    print(f"<!-- python tools/budget_curves.py {' '.join(str(f) for f in args.studies)} "
+    print(f"<!-- python tools/experiments/budget_curves.py {' '.join(str(f) for f in args.studies)} "
           f"--budgets {args.budgets} --seeds {args.seeds} --base-seed {args.base_seed}: "
           f"{len(tasks)} runs "
           f"({out.ran} now), {(time.time() - start) / 60:.1f} min wall, {cpu:.1f} min in the "
