@@ -279,7 +279,7 @@ def test_draw_paper18_in_every_format(tmp_path, capsys):
         code, stdout, err = cli(["graph", "draw", str(graph), str(out)], capsys)
         assert code == 0, err
         assert out.read_bytes().startswith(magic)
-        assert "53 of 53 nodes in 36 levels" in stdout
+        assert "53 of 53 nodes, 18 goal levels in 36 rows" in stdout
     svg = (tmp_path / "g.svg").read_text()
     assert "Build@Workshop" in svg or "Build@Workshop" in (tmp_path / "g.html").read_text()
 

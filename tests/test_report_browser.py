@@ -20,6 +20,7 @@ from typing import Any
 
 import pytest
 from cli_helpers import cli
+from picture_checks import problems
 from report_samples import HOSTILE, hostile_trace
 
 pytest.importorskip("plotly", reason="the report extra (plotly) is not installed")
@@ -229,3 +230,61 @@ def test_graph_draw_html_renders(browser, tmp_path, capsys):
     assert browser.execute_script("return document.querySelectorAll('svg g.n').length") == 53
     assert errors(browser) == []
     assert requests(browser) == [out.resolve().as_uri()]
+
+
+DRAWN = """
+var svg = document.querySelector('svg');
+function pts(list){ var out = []; for (var i = 0; i < list.numberOfItems; i++) {
+  var p = list.getItem(i); out.push([p.x, p.y]); } return out; }
+function box(b){ return [b.x, b.y, b.width, b.height]; }
+var boxes = {}, labels = {};
+svg.querySelectorAll('g.n').forEach(function(g){
+  boxes[g.id] = box(g.querySelector('rect').getBBox());
+  labels[g.id] = box(g.querySelector('text').getBBox()); });
+var edges = [];
+svg.querySelectorAll('g.e').forEach(function(g){
+  var arrow = g.querySelector('polygon.a');
+  edges.push({u: g.dataset.u, v: g.dataset.v, line: pts(g.querySelector('polyline').points),
+    arrow: pts(arrow.points), arrowSize: box(arrow.getBBox()),
+    arrowShown: getComputedStyle(arrow).display !== 'none' && arrow.getAttribute('fill') !== 'none',
+    weight: g.querySelector('text.w') ? g.querySelector('text.w').textContent : null}); });
+var legend = svg.querySelector('g.legend'), r = legend.getBoundingClientRect();
+return {boxes: boxes, labels: labels, edges: edges,
+  legend: Array.from(legend.querySelectorAll('text')).map(function(t){ return t.textContent; }),
+  legendSize: [r.width, r.height]};
+"""
+
+
+@pytest.mark.parametrize("suffix", [".svg", ".html"])
+def test_household_graph_draw_reads_right_in_the_browser(browser, tmp_path, capsys, suffix):
+    """The household world drawn: no edge passes through a node box (from the coordinates the
+    browser renders), each edge has its arrowhead, every label fits its box, a legend shows."""
+    from cogarch.evaluation import truth_graph
+    from cogarch.graphio import write_graph
+    from cogarch.scenario.loader import load_scenario
+    from cogarch.world.rules import compile_rules
+
+    src = tmp_path / "household.json"
+    graph = truth_graph(compile_rules(load_scenario(ROOT / "scenarios" / "household.yaml")))
+    write_graph(graph, src)
+    out = tmp_path / f"g{suffix}"
+    assert cli(["graph", "draw", str(src), str(out)], capsys)[0] == 0
+    open_page(browser, out, ready=False)
+    drawn = browser.execute_script(DRAWN)
+    boxes = {k: tuple(v) for k, v in drawn["boxes"].items()}
+    assert len(boxes) == graph.number_of_nodes()
+    assert len(drawn["edges"]) == graph.number_of_edges()
+    edges = [(e["u"], e["v"], [tuple(p) for p in e["line"]], [tuple(p) for p in e["arrow"]])
+             for e in drawn["edges"]]
+    assert problems(boxes, edges) == []
+    for e in drawn["edges"]:
+        assert e["arrowShown"] and e["arrowSize"][2] > 4 and e["arrowSize"][3] > 4
+    assert sum(1 for e in drawn["edges"] if e["weight"]) == sum(
+        1 for _, _, d in graph.edges(data=True) if d["kind"] != "about")
+    for n, (x, y, w, h) in drawn["labels"].items():
+        bx, by, bw, bh = boxes[n]
+        assert bx <= x and x + w <= bx + bw and by <= y and y + h <= by + bh + 1, n
+    legend = " ".join(drawn["legend"])
+    assert "primitive pain" in legend and "abstract pain" in legend and "weight" in legend
+    assert drawn["legendSize"][0] > 200 and drawn["legendSize"][1] > 20
+    assert errors(browser) == []

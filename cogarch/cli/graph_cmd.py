@@ -254,7 +254,8 @@ def draw(
     lay = draw_graph(graph, out, source=str(path), max_nodes=max_nodes)
     drawn = sum(1 for n in lay.pos if n in graph)
     console.print(
-        f"wrote {out} ({drawn:,} of {graph.number_of_nodes():,} nodes in {lay.levels:,} levels"
+        f"wrote {out} ({drawn:,} of {graph.number_of_nodes():,} nodes, {lay.goal_levels:,} "
+        f"goal level{'s' if lay.goal_levels != 1 else ''} in {lay.rows:,} rows"
         + (f"; {lay.note}" if lay.note else "") + ")",
         highlight=False, markup=False,
     )

@@ -1,28 +1,46 @@
 """``cogarch graph draw``: a picture of a concept graph laid out as its hierarchy.
 
-``.svg`` and ``.png`` are drawn with matplotlib (the ``plot`` extra, also in ``report``): one
-line collection for the edges and one scatter per node kind, so a capped 400-node picture draws
-in about a second; ``.html`` is a page with the same layout as inline SVG (no plotly needed).
-The layout and its caps are :mod:`cogarch.report.hierarchy`'s.
+The layout is :mod:`cogarch.report.hierarchy`'s, the pixels :mod:`cogarch.report.geometry`'s
+(boxes, polylines with arrowheads and weights, a legend). ``.svg`` is that geometry written as
+SVG (:mod:`cogarch.report.svg`), ``.html`` a page holding the same SVG, ``.png`` the same
+geometry painted with matplotlib (the ``plot`` extra, also in ``report``): one collection each
+for the boxes, the lines and the arrowheads, so a capped 400-node picture paints in seconds.
+The same graph gives the same bytes.
 """
 
 from __future__ import annotations
 
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import networkx as nx
 
 from cogarch.errors import UsageError
 from cogarch.files import atomic_path, write_text_atomic
-from cogarch.report.hierarchy import MAX_NODES, Layout, kind_of, label_of, layout
+from cogarch.report.geometry import (
+    EDGE_COLOR,
+    FONT,
+    LEGEND_FONT,
+    NODE_COLOR,
+    NODE_FILL,
+    TITLE_FONT,
+    WEIGHT_FONT,
+    Picture,
+    edge_width,
+    picture,
+)
+from cogarch.report.hierarchy import MAX_NODES, Layout, layout
 from cogarch.report.html import esc, page
-from cogarch.report.svg import EDGE_COLOR, LEGEND, NODE_COLOR, edge_width, graph_svg, legend_html
+from cogarch.report.svg import graph_svg, picture_svg
+
+if TYPE_CHECKING:
+    from matplotlib.patches import Polygon
 
 #: Output formats of ``graph draw``, by suffix.
 DRAW_SUFFIXES = (".svg", ".png", ".html")
-#: Inches per layout unit, and the largest figure side (inches) however large the layout.
-X_INCH, Y_INCH, MAX_INCHES = 1.6, 0.55, 60.0
-PNG_DPI = 80
+#: Pixels per inch of the PNG (one picture pixel is one PNG pixel) and the largest side in
+#: inches however large the layout (a larger picture is scaled down).
+PNG_DPI, MAX_INCHES = 96, 60.0
 
 _MATPLOTLIB_HINT = "graph draw .svg/.png needs matplotlib: pip install 'cogarch[report]'"
 
@@ -50,65 +68,86 @@ def draw_graph(
     if suffix == ".html":
         svg, _, _ = graph_svg(graph, lay)
         note = f'<p class="note">{esc(lay.note)}</p>' if lay.note else ""
-        body = (
-            f"<h1>{esc(title)}</h1>{legend_html()}{note}"
-            f'<div style="overflow:auto">{svg}</div>'
-        )
+        body = f'<h1>{esc(title)}</h1>{note}<div style="overflow:auto">{svg}</div>'
         write_text_atomic(out, page(title, body, scripts=[]))
         return lay
-    _draw_matplotlib(graph, lay, out, title=title, suffix=suffix)
+    heading = title if not lay.note else f"{title}; {lay.note}"
+    pic = picture(graph, lay, title=heading)
+    if suffix == ".svg":
+        write_text_atomic(
+            out, '<?xml version="1.0" encoding="UTF-8"?>\n' + picture_svg(graph, pic) + "\n")
+        return lay
+    _draw_png(pic, out)
     return lay
 
 
-def _draw_matplotlib(graph: nx.DiGraph, lay: Layout, out: Path, *, title: str,
-                     suffix: str) -> None:
+def _draw_png(pic: Picture, out: Path) -> None:
+    """Paint ``pic`` with matplotlib: data units are the picture's pixels (y down)."""
     try:
+        from matplotlib import patheffects
         from matplotlib.backends.backend_agg import FigureCanvasAgg
-        from matplotlib.collections import LineCollection
+        from matplotlib.collections import LineCollection, PatchCollection, PolyCollection
         from matplotlib.figure import Figure
-        from matplotlib.lines import Line2D
+        from matplotlib.patches import FancyBboxPatch
     except ImportError:
         raise UsageError(_MATPLOTLIB_HINT) from None
-    width = min(MAX_INCHES, max(6.0, lay.width * X_INCH))
-    height = min(MAX_INCHES, max(3.0, lay.height * Y_INCH + 1.2))
-    fig = Figure(figsize=(width, height))
+    scale = min(1.0, MAX_INCHES * PNG_DPI / max(pic.width, pic.height))
+    fig = Figure(figsize=(pic.width / PNG_DPI * scale, pic.height / PNG_DPI * scale))
     FigureCanvasAgg(fig)
-    ax = fig.add_axes((0.01, 0.01, 0.98, 0.98 - 0.6 / height))
+    ax = fig.add_axes((0.0, 0.0, 1.0, 1.0))
     ax.set_axis_off()
-    ax.set_xlim(0, max(lay.width, 1.0))
-    ax.set_ylim(lay.height, 0)  # level 0 at the top
-    segments, colors, widths = [], [], []
-    for u, v in lay.edges:
-        data = graph.edges[u, v]
-        segments.append([lay.pos[u], lay.pos[v]])
-        colors.append(EDGE_COLOR.get(str(data.get("kind")), "#555555"))
-        widths.append(edge_width(float(data.get("weight", 0.0))) * 0.8)
-    ax.add_collection(LineCollection(segments, colors=colors, linewidths=widths, zorder=1))
-    font = 7 if len(lay.pos) > 60 else 9
-    for kind, color in NODE_COLOR.items():
-        pts = [lay.pos[n] for n in lay.pos if kind_of(graph, n) == kind]
-        if pts:
-            ax.scatter([p[0] for p in pts], [p[1] for p in pts], s=40, c=color, zorder=2,
-                       linewidths=0)
-    for n, (x, y) in lay.pos.items():
-        ax.text(x, y - 0.18, label_of(graph, n, lay), fontsize=font, ha="center", va="bottom",
-                zorder=3)
-    handles = [Line2D([], [], marker="o", linestyle="", color=NODE_COLOR[k], label=text)
-               for k, text in LEGEND]
-    handles += [Line2D([], [], color=c, label=k) for k, c in EDGE_COLOR.items()]
-    fig.legend(handles=handles, loc="lower right", fontsize=7, ncols=2, frameon=False)
-    heading = title if not lay.note else f"{title}\n{lay.note}"
-    fig.text(0.01, 0.995, heading, fontsize=9, va="top", ha="left")
-    fmt = suffix.lstrip(".")
+    ax.set_xlim(0, pic.width)
+    ax.set_ylim(pic.height, 0)
+    pt = 72.0 / PNG_DPI * scale  # points per picture pixel
+
+    def text(x: float, y: float, s: str, size: float, **kw: object) -> None:
+        ax.text(x, y, s, fontsize=size * pt, va="center", zorder=4, **kw)  # type: ignore[arg-type]
+
+    ax.add_collection(LineCollection(
+        [line.points for line in pic.lines],
+        colors=[EDGE_COLOR.get(line.kind, "#555555") for line in pic.lines],
+        linewidths=[edge_width(line.weight) * pt for line in pic.lines],
+        linestyles=[(0, (5, 3)) if line.kind == "about" else "solid" for line in pic.lines],
+        zorder=1))
+    ax.add_collection(PolyCollection(
+        [line.arrow for line in pic.lines], closed=True, linewidths=0,
+        facecolors=[EDGE_COLOR.get(line.kind, "#555555") for line in pic.lines], zorder=2))
+    for line in pic.lines:
+        if line.weight_at is not None:
+            text(line.weight_at[0], line.weight_at[1] - WEIGHT_FONT * 0.35, f"{line.weight:.2f}",
+                 WEIGHT_FONT, color="#444444", ha="left",
+                 path_effects=[patheffects.withStroke(linewidth=3 * pt, foreground="white")])
+    ax.add_collection(PatchCollection(
+        [FancyBboxPatch((b.x, b.y), b.w, b.h, boxstyle="round,pad=0,rounding_size=5")
+         for b in pic.boxes],
+        facecolors=[NODE_FILL.get(b.kind, "#eeeeee") for b in pic.boxes],
+        edgecolors=[NODE_COLOR.get(b.kind, "#555555") for b in pic.boxes],
+        linewidths=1.5 * pt, zorder=3))
+    for b in pic.boxes:
+        text(b.x + b.w / 2, b.y + b.h / 2, b.label, FONT, ha="center", color="#222222")
+    for item in pic.legend:
+        if item.kind == "node":
+            ax.add_patch(FancyBboxPatch((item.x, item.y - 6), 16, 12,
+                                        boxstyle="round,pad=0,rounding_size=3",
+                                        facecolor=NODE_FILL[item.key],
+                                        edgecolor=NODE_COLOR[item.key], linewidth=pt))
+        elif item.kind == "edge":
+            color = EDGE_COLOR[item.key]
+            ax.plot([item.x, item.x + 19], [item.y, item.y], color=color, linewidth=2 * pt,
+                    linestyle=(0, (5, 3)) if item.key == "about" else "solid")
+            ax.add_patch(_triangle(item.x + 26, item.y, color))
+        text(item.text_x, item.y, item.text, LEGEND_FONT, ha="left", color="#444444")
+    if pic.title:
+        text(14, pic.title_y - TITLE_FONT * 0.35, pic.title, TITLE_FONT, ha="left",
+             fontweight="bold")
     import matplotlib
 
-    # a fixed salt: the SVG's element ids, like the rest of the file, depend only on the graph
-    with matplotlib.rc_context({"svg.hashsalt": "cogarch"}), atomic_path(out, suffix=suffix) as tmp:
-        fig.savefig(tmp, format=fmt, dpi=PNG_DPI, metadata=_metadata(fmt))
+    with matplotlib.rc_context({"svg.hashsalt": "cogarch"}), atomic_path(out, suffix=".png") as tmp:
+        fig.savefig(tmp, format="png", dpi=PNG_DPI, metadata={"Software": None})
 
 
-def _metadata(fmt: str) -> dict[str, str | None]:
-    """No dates or versions in the file: the same graph gives the same picture."""
-    if fmt == "svg":
-        return {"Date": None, "Creator": None}
-    return {"Software": None}
+def _triangle(x: float, y: float, color: str) -> Polygon:
+    from matplotlib.patches import Polygon
+
+    return Polygon([(x, y), (x - 8, y - 4), (x - 8, y + 4)], closed=True, facecolor=color,
+                   linewidth=0)

@@ -31,7 +31,7 @@ from cogarch.events import StepEvent
 from cogarch.files import write_text_atomic
 from cogarch.report.hierarchy import MAX_NODES, layout
 from cogarch.report.html import data_script, esc, page, plotly_js, script
-from cogarch.report.svg import graph_svg, legend_html
+from cogarch.report.svg import graph_svg
 from cogarch.trace.explain import motive, why
 from cogarch.trace.jsonl import TraceFileError, open_trace
 from cogarch.trace.explain import short
@@ -423,8 +423,7 @@ def build_page(
         )
     else:
         graph_html = (
-            legend_html()
-            + (f'<p class="note">{esc(lay.note)}</p>' if lay.note else "")
+            (f'<p class="note">{esc(lay.note)}</p>' if lay.note else "")
             + f'<div class="graphbox">{svg}</div>'
         )
     stage_note = ""
@@ -536,7 +535,7 @@ function setStep(s){
   for (var i = 0; i < nodeEls.length; i++) {
     var on = G.at[i] <= s;
     nodeEls[i].classList.toggle("hidden", !on);
-    var label = nodeEls[i].querySelector("text").textContent;
+    var label = nodeEls[i].getAttribute("data-label");
     nodeEls[i].classList.toggle("plan", on && chain.indexOf(label) >= 0);
   }
   for (var j = 0; j < edgeEls.length; j++) {
@@ -544,7 +543,7 @@ function setStep(s){
     edgeEls[j].classList.toggle("hidden", !shown);
     if (shown) {
       var w = weightAt(G.weights[j], s);
-      var line = edgeEls[j].querySelector("line");
+      var line = edgeEls[j].querySelector("polyline");
       line.setAttribute("stroke-width", (0.6 + 3 * Math.max(0, Math.min(1, w))).toFixed(2));
       var t = edgeEls[j].querySelector("text.w"); if (t) t.textContent = w.toFixed(2);
     }
