@@ -37,3 +37,40 @@ def hostile_trace(path: Path, steps: int = 6) -> Path:
                 outcome="hunger -0.10" if planned else "nothing", learned=learned,
             ))
     return path
+
+
+#: Names plotly would read as its own markup (a link, bold text) if they were not escaped.
+LINK = '<a href="https://evil.example/x">CLICK</a>'
+BOLD = "<b>x</b>"
+
+
+def markup_trace(path: Path, steps: int = 8) -> Path:
+    """A short trace whose agent and pains (a primitive and an abstract one) hold plotly
+    markup, for the charts' legends and hover labels."""
+    header = {"scenario": "paper-6", "agent": BOLD, "mode": "graded", "seed": 1, "steps": steps}
+    with TraceWriter(path, header) as write:
+        for t in range(steps):
+            pains = (PainReading(f"pain:{LINK}", 0.05 * t, True, 0.2),
+                     PainReading(f"abstract:{BOLD}", 0.02 * t, False, 0.4))
+            write(StepEvent(step=t, agent=BOLD, action="Eat@Food", reason="curious",
+                            pains=pains, outcome="nothing"))
+    return path
+
+
+def markup_folder(folder: Path) -> Path:
+    """A compare folder (paper-6, ml and random, 2 seeds, 300 steps) whose agents are renamed
+    to names holding plotly markup, each record sealed again (so the folder reads as valid)."""
+    import json
+
+    from cogarch.experiments.compare import compare
+    from cogarch.experiments.records import seal
+    from cogarch.scenario.builtin import builtin_scenario
+
+    compare(builtin_scenario("paper-6"), agents=["ml", "random"], seeds=2, steps=300,
+            out_dir=folder)
+    names = {"ml": LINK, "random": BOLD}
+    for run in sorted((folder / "runs").glob("*.json")):
+        data = json.loads(run.read_text(encoding="utf-8"))
+        data["agent"] = names[data["agent"]]
+        run.write_text(json.dumps(seal(data)), encoding="utf-8")
+    return folder

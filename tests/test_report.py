@@ -446,3 +446,69 @@ def test_sweep_page_has_one_section_per_scenario(tmp_path, capsys):
     assert [c["id"] for c in charts] == ["pain0", "ratio0", "pain1", "ratio1"]
     text = " ".join(page.text)
     assert "cogarch sweep" in text and "paper-2 (graded)" in text and "paper-3 (graded)" in text
+
+
+# -- charts -------------------------------------------------------------------------------------
+
+
+def test_ratio_axis_labels_ticks_on_both_sides_of_one():
+    from cogarch.report.charts import ratio_axis
+
+    axis = ratio_axis([0.43, 0.8, 1.3, None, float("inf")])
+    assert axis["type"] == "log"
+    ticks = dict(zip(axis["tickvals"], axis["ticktext"], strict=True))
+    assert ticks[1.0] == "1" and ticks[0.5] == "0.5" and ticks[2.0] == "2"
+    assert ratio_axis([0.15, 9.0])["ticktext"] == ["0.1", "0.2", "0.5", "1", "2", "5", "10"]
+    lo, hi = axis["range"]
+    assert 10 ** lo < 0.43 and 10 ** hi > 1.0  # the values and 1 are in view
+    wide = ratio_axis([0.001, 1000.0])
+    assert "0.001" in wide["ticktext"] and "1000" in wide["ticktext"] and "1" in wide["ticktext"]
+
+
+def test_palette_does_not_repeat_for_twelve_series():
+    from cogarch.report.charts import color, dash
+
+    assert len({color(i) for i in range(12)}) == 12
+    assert len({(color(i), dash(i)) for i in range(40)}) == 40
+
+
+def test_moving_average_is_trailing():
+    from cogarch.report.charts import moving_average
+
+    assert moving_average([1.0, 3.0, 5.0, 7.0], 2) == [1.0, 2.0, 4.0, 6.0]
+
+
+def test_run_chart_has_a_moving_average_over_the_faint_curve(ml_trace, tmp_path, capsys):
+    out = tmp_path / "run.html"
+    assert cli(["report", str(ml_trace), "--out", str(out)], capsys)[0] == 0
+    traces = run_data(out)["traces"]
+    hunger = [t for t in traces if t["name"] == "hunger"]
+    raw, smooth = hunger
+    assert raw["opacity"] < 0.5 and raw["showlegend"] is False and raw["x"] == smooth["x"]
+    assert smooth.get("showlegend", True) and smooth["line"]["width"] > raw["line"]["width"]
+    jumps = lambda ys: sum(abs(a - b) for a, b in zip(ys, ys[1:]))  # noqa: E731
+    assert jumps(smooth["y"]) < jumps(raw["y"]) / 3
+    colours = [t["line"]["color"] for t in traces if t.get("showlegend", True)]
+    assert len(colours) == len(set(colours))
+    assert "moving average over 40 steps" in " ".join("".join(parse(out).text).split())
+
+
+def test_chart_names_are_plotly_text(tmp_path, capsys):
+    from report_samples import BOLD, LINK, markup_folder, markup_trace
+
+    run = tmp_path / "run.html"
+    assert cli(["report", str(markup_trace(tmp_path / "t.jsonl")), "--out", str(run)],
+               capsys)[0] == 0
+    names = [t["name"] for t in run_data(run)["traces"]]
+    assert "&lt;a href=\"https://evil.example/x\"&gt;CLICK&lt;/a&gt;" in names
+    assert "lack of &lt;b&gt;x&lt;/b&gt; (abstract)" in names
+    cmp = tmp_path / "cmp.html"
+    assert cli(["report", str(markup_folder(tmp_path / "cmp")), "--out", str(cmp)],
+               capsys)[0] == 0
+    charts = json.loads(next(t for a, t in parse(cmp).scripts if a.get("id") == "compare-data"))
+    texts = [t.get("name", "") for c in charts for t in c["traces"]] + [c["y"] for c in charts]
+    assert all("<" not in t and ">" not in t for t in texts)
+    assert any(LINK.replace("<", "&lt;").replace(">", "&gt;") in t for t in texts)
+    assert BOLD not in " ".join(texts)
+    ratio = next(c for c in charts if c["id"].startswith("ratio"))
+    assert ratio["one"] and min(ratio["axis"]["tickvals"]) < 1 < max(ratio["axis"]["tickvals"])

@@ -21,7 +21,7 @@ from typing import Any
 import pytest
 from cli_helpers import cli
 from picture_checks import problems
-from report_samples import HOSTILE, hostile_trace
+from report_samples import BOLD, HOSTILE, LINK, hostile_trace, markup_folder, markup_trace
 
 pytest.importorskip("plotly", reason="the report extra (plotly) is not installed")
 webdriver = pytest.importorskip("selenium.webdriver", reason="selenium is not installed")
@@ -288,3 +288,39 @@ def test_household_graph_draw_reads_right_in_the_browser(browser, tmp_path, caps
     assert "primitive pain" in legend and "abstract pain" in legend and "weight" in legend
     assert drawn["legendSize"][0] > 200 and drawn["legendSize"][1] > 20
     assert errors(browser) == []
+
+
+CHART_TEXT = """
+var charts = Array.from(document.querySelectorAll('.js-plotly-plot'));
+return charts.map(function(c){ return {
+  links: c.querySelectorAll('a').length,
+  bold: Array.from(c.querySelectorAll('tspan')).filter(function(t){
+    return (t.getAttribute('style') || '').indexOf('bold') >= 0; }).length,
+  legend: Array.from(c.querySelectorAll('.legendtext')).map(function(t){
+    return t.textContent; }),
+  titles: Array.from(c.querySelectorAll('.ytitle')).map(function(t){
+    return t.textContent; })}; });
+"""
+
+
+def test_names_with_plotly_markup_show_as_text_in_every_chart(browser, tmp_path, capsys):
+    """A pain or agent name holding a link or bold markup is literal text in the legends and
+    axis titles of the run page and the compare page: no <a> element, no bold span."""
+    run = tmp_path / "run.html"
+    assert cli(["report", str(markup_trace(tmp_path / "t.jsonl")), "--out", str(run)],
+               capsys)[0] == 0
+    cmp = tmp_path / "cmp.html"
+    assert cli(["report", str(markup_folder(tmp_path / "cmp")), "--out", str(cmp)],
+               capsys)[0] == 0
+    for page, expected in ((run, (LINK, BOLD)), (cmp, (LINK, BOLD))):
+        open_page(browser, page)
+        charts = browser.execute_script(CHART_TEXT)
+        assert charts
+        shown = " ".join(" ".join(c["legend"] + c["titles"]) for c in charts)
+        for c in charts:
+            assert c["links"] == 0 and c["bold"] == 0, (page.name, c)
+        for name in expected:
+            assert name in shown, (page.name, shown)
+        assert browser.execute_script("return document.querySelectorAll('a[href*=evil]').length"
+                                      ) == 0
+        assert errors(browser) == []

@@ -27,10 +27,8 @@ from cogarch.experiments.compare import Comparison
 from cogarch.experiments.records import MAX_RUN_FILE_BYTES, RunRecord, seal
 from cogarch.experiments.sweep import MANIFEST, RUNS
 from cogarch.files import loads_json, read_utf8, write_text_atomic
+from cogarch.report.charts import color, dash, plotly_text, ratio_axis
 from cogarch.report.html import data_script, esc, page, plotly_js, script, table
-
-PALETTE = ["#d62728", "#1f77b4", "#2ca02c", "#ff7f0e", "#9467bd", "#8c564b", "#e377c2",
-           "#7f7f7f", "#bcbd22", "#17becf"]
 
 
 class FolderError(UsageError):
@@ -120,35 +118,35 @@ def groups(records: Sequence[dict[str, Any]]) -> list[Comparison]:
 def _band_traces(cmp: Comparison) -> list[dict[str, Any]]:
     traces: list[dict[str, Any]] = []
     for i, (agent, band) in enumerate(cmp.bands().items()):
-        color = PALETTE[i % len(PALETTE)]
+        c = color(i)
         x = [float(s) for s in band.steps]
         traces.append({"type": "scatter", "mode": "lines", "x": x, "y": band.hi.tolist(),
-                       "line": {"width": 0, "color": color}, "showlegend": False,
+                       "line": {"width": 0, "color": c}, "showlegend": False,
                        "hoverinfo": "skip", "legendgroup": agent})
         traces.append({"type": "scatter", "mode": "lines", "x": x, "y": band.lo.tolist(),
-                       "line": {"width": 0, "color": color}, "fill": "tonexty",
-                       "fillcolor": _rgba(color, 0.18), "showlegend": False,
+                       "line": {"width": 0, "color": c}, "fill": "tonexty",
+                       "fillcolor": _rgba(c, 0.18), "showlegend": False,
                        "hoverinfo": "skip", "legendgroup": agent})
         traces.append({"type": "scatter", "mode": "lines", "x": x, "y": band.center.tolist(),
-                       "line": {"color": color, "width": 2}, "legendgroup": agent,
-                       "name": f"{agent} (mean of {band.n}, band min-max)"})
+                       "line": {"color": c, "width": 2, "dash": dash(i)}, "legendgroup": agent,
+                       "name": plotly_text(f"{agent} (mean of {band.n}, band min-max)")})
     return traces
 
 
 def _ratio_traces(cmp: Comparison) -> list[dict[str, Any]]:
     traces: list[dict[str, Any]] = []
     for i, (agent, band) in enumerate(cmp.ratio_bands().items(), start=1):
-        color = PALETTE[i % len(PALETTE)]
+        c = color(i)
         x = [float(s) for s in band.steps]
         traces.append({"type": "scatter", "mode": "lines", "x": x, "y": _finite(band.hi),
-                       "line": {"width": 0, "color": color}, "showlegend": False,
+                       "line": {"width": 0, "color": c}, "showlegend": False,
                        "hoverinfo": "skip"})
         traces.append({"type": "scatter", "mode": "lines", "x": x, "y": _finite(band.lo),
-                       "line": {"width": 0, "color": color}, "fill": "tonexty",
-                       "fillcolor": _rgba(color, 0.18), "showlegend": False, "hoverinfo": "skip"})
+                       "line": {"width": 0, "color": c}, "fill": "tonexty",
+                       "fillcolor": _rgba(c, 0.18), "showlegend": False, "hoverinfo": "skip"})
         traces.append({"type": "scatter", "mode": "lines", "x": x, "y": _finite(band.center),
-                       "line": {"color": color, "width": 2},
-                       "name": f"{agent} / {cmp.reference}"})
+                       "line": {"color": c, "width": 2, "dash": dash(i)},
+                       "name": plotly_text(f"{agent} / {cmp.reference}")})
     return traces
 
 
@@ -208,11 +206,14 @@ def build_page(folder_path: Path, out: Path) -> str:
             ratio = _ratio_traces(cmp)
         except ValueError as exc:
             raise FolderError(f"{folder_path}: {cmp.scenario} ({cmp.mode}): {exc}") from None
-        charts.append({"id": f"pain{k}", "traces": pain, "y": "pain (moving average, window 200)"})
+        charts.append({"id": f"pain{k}", "traces": pain, "y": "pain (moving average, window 200)",
+                       "axis": {}})
         ratio_html = ""
         if ratio:
+            values = [v for t in ratio for v in t["y"]]
             charts.append({"id": f"ratio{k}", "traces": ratio,
-                           "y": f"pain / {cmp.reference}'s (paired by seed)", "log": True})
+                           "y": plotly_text(f"pain / {cmp.reference}'s (paired by seed)"),
+                           "axis": ratio_axis(values), "one": True})
             ratio_html = f'<div id="ratio{k}" class="chart"></div>'
         seeds = max(len(v) for v in cmp.records.values())
         sections.append(
@@ -258,9 +259,14 @@ COMPARE_JS = r"""
 "use strict";
 var charts = JSON.parse(document.getElementById("compare-data").textContent);
 charts.forEach(function(c){
+  var yaxis = Object.assign({title:{text:c.y}}, c.axis);
+  // a ratio chart: a line at 1 (as good as the reference)
+  var shapes = c.one ? [{type:"line", xref:"paper", x0:0, x1:1, yref:"y", y0:1, y1:1,
+    line:{color:"#444", width:1, dash:"dash"}}] : [];
   Plotly.newPlot(document.getElementById(c.id), c.traces, {margin:{l:60,r:10,t:10,b:40},
-    xaxis:{title:{text:"step"}}, yaxis:{title:{text:c.y}, type:c.log ? "log" : "linear"},
-    legend:{orientation:"h"}}, {displayModeBar:false, responsive:true});
+    xaxis:{title:{text:"step"}}, yaxis:yaxis, shapes:shapes,
+    legend:{orientation:"h", x:0, y:1.02, xanchor:"left", yanchor:"bottom"}},
+    {displayModeBar:false, responsive:true});
 });
 document.body.dataset.ready = String(Math.round(performance.now()));
 })();

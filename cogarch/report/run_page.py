@@ -29,6 +29,7 @@ from cogarch.concepts.graph import add_edge, add_node, new_graph
 from cogarch.errors import UsageError
 from cogarch.events import StepEvent
 from cogarch.files import write_text_atomic
+from cogarch.report.charts import color, dash, moving_average, plotly_text
 from cogarch.report.hierarchy import MAX_NODES, layout
 from cogarch.report.html import data_script, esc, page, plotly_js, script
 from cogarch.report.svg import graph_svg
@@ -45,6 +46,8 @@ MAX_POINTS = 2_000
 WEIGHT_STEP = 0.01
 #: Steps on one page at most (about 10 MB of page); a longer run is shown a window at a time.
 MAX_PAGE_STEPS = 100_000
+#: Steps in the pain chart's moving average (a short run: fewer, see :func:`smoothing`).
+AVERAGE_STEPS = 200
 #: Stage-change lines drawn at most (a 1,000-level graded world has 1,000 stages).
 MAX_STAGE_LINES = 200
 _EDGE = re.compile(r"^(.+?) -(relieves|restores|consumes|about)-> (.+)$")
@@ -355,31 +358,42 @@ def _params(scenario: Any, header: dict[str, Any], record: dict[str, Any] | None
     return ", ".join(f"{k}={v}" for k, v in params.items())
 
 
+def smoothing(data: RunData) -> int:
+    """Steps in the pain chart's moving average: 200 (as the compare page's), fewer for a short
+    run (a twentieth of it), never less than one point."""
+    return max(data.bucket, min(AVERAGE_STEPS, data.steps // 20 // data.bucket * data.bucket))
+
+
 def _curve_traces(data: RunData) -> list[dict[str, Any]]:
-    """One line per pain (bucket means) and a dashed line at each threshold."""
+    """Per pain: its bucket means, faint, with their moving average over it (the legend's
+    entry), and a dashed line at its threshold. Names are plotly text (no markup)."""
     traces: list[dict[str, Any]] = []
     b = data.bucket
-    palette = ["#d62728", "#9467bd", "#1f77b4", "#2ca02c", "#ff7f0e", "#8c564b", "#e377c2",
-               "#7f7f7f", "#bcbd22", "#17becf"]
+    window = max(1, smoothing(data) // b)
     last = data.first_step + data.steps - 1
     for i, (name, c) in enumerate(data.curves.items()):
         keys = sorted(c.sums)
         xs = [min(data.first_step + k * b + (b - 1) / 2, last) for k in keys]
         ys = [round(c.sums[k] / c.counts[k], 4) for k in keys]
-        color = palette[i % len(palette)]
-        label = short(name) + ("" if c.primitive else " (abstract)")
+        colour = color(i)
+        label = plotly_text(short(name) + ("" if c.primitive else " (abstract)"))
+        axis = "y" if c.primitive else "y2"
         traces.append({
             "type": "scatter", "mode": "lines", "x": xs, "y": ys, "name": label,
-            "line": {"color": color, "width": 1.5 if c.primitive else 1.0,
-                     "dash": "solid" if c.primitive else "dot"},
-            "legendgroup": name, "yaxis": "y" if c.primitive else "y2",
+            "line": {"color": colour, "width": 1, "dash": dash(i)}, "opacity": 0.3,
+            "legendgroup": name, "showlegend": False, "yaxis": axis, "hoverinfo": "skip",
+        })
+        traces.append({
+            "type": "scatter", "mode": "lines", "x": xs, "y": moving_average(ys, window),
+            "name": label, "line": {"color": colour, "width": 2, "dash": dash(i)},
+            "legendgroup": name, "yaxis": axis,
         })
         if c.threshold is not None and xs:
             traces.append({
                 "type": "scatter", "mode": "lines", "x": [xs[0], xs[-1]],
                 "y": [c.threshold, c.threshold], "name": f"{label} threshold",
-                "line": {"color": color, "width": 1, "dash": "dash"}, "legendgroup": name,
-                "showlegend": False, "hoverinfo": "name+y", "yaxis": "y" if c.primitive else "y2",
+                "line": {"color": colour, "width": 1, "dash": "dash"}, "legendgroup": name,
+                "showlegend": False, "hoverinfo": "name+y", "yaxis": axis,
             })
     return traces
 
@@ -396,6 +410,8 @@ def build_page(
     title = f"{data.header.get('agent')} on {data.header.get('scenario')}"
     lay = layout(data.graph, max_nodes=max_nodes)
     svg, nodes, edges = graph_svg(data.graph, lay)
+    if not data.learned_graph:  # no graph panel: the script has no node or edge to show
+        nodes, edges = [], []
     node_at = [data.graph.nodes[n].get("created_at", 0) for n in nodes]
     edge_at = [data.graph.edges[u, v].get("created_at", 0) for u, v in edges]
     edge_w = [data.weights.get((u, v), [[data.graph.edges[u, v].get("created_at", 0),
@@ -404,6 +420,7 @@ def build_page(
     last = data.first_step + data.steps - 1
     stages = [s for s in stages if data.first_step <= s <= last]
     shown_stages = stages[:MAX_STAGE_LINES]
+    abstract = any(not c.primitive for c in data.curves.values())
     payload = {
         "first": data.first_step,
         "n": data.steps,
@@ -412,7 +429,7 @@ def build_page(
         "events": data.events,
         "traces": _curve_traces(data),
         "stages": shown_stages,
-        "abstract": any(not c.primitive for c in data.curves.values()),
+        "abstract": abstract,
         "graph": {"ids": nodes, "at": node_at, "edgeAt": edge_at, "weights": edge_w},
     }
     if not data.learned_graph:
@@ -436,11 +453,12 @@ def build_page(
 {f'<p class="note">{esc(note)}</p>' if note else ''}
 <h2>Pains over time</h2>
 <p class="note">primitive pains on top, the agent's abstract pains (if any) below, each as the
-agent felt it at the start of each step (mean over {data.bucket:,}
-step{'s' if data.bucket > 1 else ''} per point), its threshold dashed, the grey
+agent felt it at the start of each step (faint: the mean over {data.bucket:,}
+step{'s' if data.bucket > 1 else ''} per point; bold: its moving average over
+{smoothing(data):,} steps), its threshold dashed, the grey
 lines the stage changes{esc(stage_note)}, the black line the scrubber's step; click the chart to
 move there</p>
-<div id="pains" style="height:420px"></div>
+<div id="pains" style="height:{560 if abstract else 420}px"></div>
 <h2>Step <span id="stepno"></span></h2>
 <div class="scrub"><input type="range" id="scrubber" min="{data.first_step}"
 max="{data.first_step + max(data.steps - 1, 0)}" value="{data.first_step}" step="1"
@@ -495,11 +513,12 @@ shapes.push({type:"line", xref:"x", yref:"paper", x0:first, x1:first, y0:0, y1:1
   line:{color:"#000", width:1.5}});
 var cursor = shapes.length - 1;
 var chart = document.getElementById("pains");
-Plotly.newPlot(chart, D.traces, {margin:{l:50,r:10,t:40,b:40}, shapes:shapes,
+Plotly.newPlot(chart, D.traces, {margin:{l:50,r:10,t:10,b:40}, shapes:shapes,
   xaxis:{title:{text:"step"}, anchor:"y2"},
   yaxis:{title:{text:"primitive"}, rangemode:"tozero", domain:D.abstract ? [0.56, 1] : [0, 1]},
   yaxis2:{title:{text:"abstract"}, rangemode:"tozero", domain:[0, 0.44], visible:D.abstract},
-  legend:{orientation:"h", y:1.12}}, {displayModeBar:false, responsive:true});
+  legend:{orientation:"h", x:0, y:1.02, xanchor:"left", yanchor:"bottom"}},
+  {displayModeBar:false, responsive:true});
 chart.on("plotly_click", function(ev){
   if (ev.points && ev.points.length) setStep(Math.round(ev.points[0].x));
 });
