@@ -57,7 +57,9 @@ def shoot(page: Path, out: Path, *, step: int | None = None, height: int | None 
                 "var s = document.getElementById('scrubber'); s.value = arguments[0];"
                 "s.dispatchEvent(new Event('input'));", step)
         full = driver.execute_script("return document.documentElement.scrollHeight")
-        driver.set_window_size(1280, min(full, height or full))
+        # the window's own bars take part of its height: add them, so the page fits whole
+        bars = driver.execute_script("return window.outerHeight - window.innerHeight")
+        driver.set_window_size(1280, min(full, height or full) + bars)
         time.sleep(0.5)  # plotly redraws on resize
         raw = out.with_suffix(".raw.png")
         driver.save_screenshot(str(raw))

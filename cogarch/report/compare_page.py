@@ -265,7 +265,8 @@ charts.forEach(function(c){
     line:{color:"#444", width:1, dash:"dash"}}] : [];
   Plotly.newPlot(document.getElementById(c.id), c.traces, {margin:{l:60,r:10,t:10,b:40},
     xaxis:{title:{text:"step"}}, yaxis:yaxis, shapes:shapes,
-    legend:{orientation:"h", x:0, y:1.02, xanchor:"left", yanchor:"bottom"}},
+    legend:{orientation:"h", x:0, y:1.02, xanchor:"left", yanchor:"bottom",
+      traceorder:"normal"}},
     {displayModeBar:false, responsive:true});
 });
 document.body.dataset.ready = String(Math.round(performance.now()));
