@@ -380,7 +380,8 @@ def _curve_traces(data: RunData) -> list[dict[str, Any]]:
         axis = "y" if c.primitive else "y2"
         traces.append({
             "type": "scatter", "mode": "lines", "x": xs, "y": ys, "name": label,
-            "line": {"color": colour, "width": 1, "dash": dash(i)}, "opacity": 0.3 if c.primitive else 0.2,
+            "line": {"color": colour, "width": 1, "dash": dash(i)},
+            "opacity": 0.3 if c.primitive else 0.2,
             "legendgroup": name, "showlegend": False, "yaxis": axis, "hoverinfo": "skip",
         })
         traces.append({
