@@ -233,7 +233,7 @@ def test_graph_draw_html_renders(browser, tmp_path, capsys):
 
 
 DRAWN = """
-var svg = document.querySelector('svg');
+var svg = document.querySelector(arguments[0] || 'svg');
 function pts(list){ var out = []; for (var i = 0; i < list.numberOfItems; i++) {
   var p = list.getItem(i); out.push([p.x, p.y]); } return out; }
 function box(b){ return [b.x, b.y, b.width, b.height]; }
@@ -270,7 +270,7 @@ def test_household_graph_draw_reads_right_in_the_browser(browser, tmp_path, caps
     out = tmp_path / f"g{suffix}"
     assert cli(["graph", "draw", str(src), str(out)], capsys)[0] == 0
     open_page(browser, out, ready=False)
-    drawn = browser.execute_script(DRAWN)
+    drawn = browser.execute_script(DRAWN, "svg")
     boxes = {k: tuple(v) for k, v in drawn["boxes"].items()}
     assert len(boxes) == graph.number_of_nodes()
     assert len(drawn["edges"]) == graph.number_of_edges()
@@ -288,6 +288,21 @@ def test_household_graph_draw_reads_right_in_the_browser(browser, tmp_path, caps
     assert "primitive pain" in legend and "abstract pain" in legend and "weight" in legend
     assert drawn["legendSize"][0] > 200 and drawn["legendSize"][1] > 20
     assert errors(browser) == []
+
+
+def test_run_page_graph_panel_has_no_edge_through_a_box(browser, run_page):
+    open_page(browser, run_page)
+    browser.execute_script(
+        "var s = document.getElementById('scrubber'); s.value = s.max;"
+        "s.dispatchEvent(new Event('input'));")
+    drawn = browser.execute_script(DRAWN, "#graph")
+    boxes = {k: tuple(v) for k, v in drawn["boxes"].items()}
+    edges = [(e["u"], e["v"], [tuple(p) for p in e["line"]], [tuple(p) for p in e["arrow"]])
+             for e in drawn["edges"]]
+    assert len(boxes) > 5 and edges
+    assert problems(boxes, edges) == []
+    assert all(e["arrowShown"] for e in drawn["edges"])
+    assert "abstract pain" in " ".join(drawn["legend"])
 
 
 CHART_TEXT = """
