@@ -47,7 +47,8 @@ COLUMN_GAP = 0.6
 MAX_WAYPOINTS = 2_000
 #: Id of a row's "+N more" stand-in (never a concept node id: those have a ``kind:`` prefix).
 MORE = "more"
-#: Prefix of a waypoint's id (a slot an edge passes through; never a concept node id).
+#: Prefix of a waypoint's id (a slot an edge passes through; kept apart from the nodes by
+#: identity, not by name).
 WAYPOINT = "via"
 
 
@@ -173,6 +174,7 @@ def layout(graph: nx.DiGraph, *, max_nodes: int = MAX_NODES, max_row: int = MAX_
     # waypoints: a slot in each row an edge spans
     chains: dict[tuple[str, str], list[str]] = {}
     budget, skipped = MAX_WAYPOINTS, 0
+    vias: set[str] = set()
     for u, v in edges:
         top, bottom = (u, v) if row_of[u] <= row_of[v] else (v, u)
         span = max(0, row_of[bottom] - row_of[top] - 1)
@@ -183,6 +185,7 @@ def layout(graph: nx.DiGraph, *, max_nodes: int = MAX_NODES, max_row: int = MAX_
         chain = [top]
         for r in range(row_of[top] + 1, row_of[bottom]):
             via = f"{WAYPOINT}:{len(chains)}:{r}"
+            vias.add(via)
             rows[r].append(via)
             row_of[via] = r
             chain.append(via)
@@ -219,7 +222,7 @@ def layout(graph: nx.DiGraph, *, max_nodes: int = MAX_NODES, max_row: int = MAX_
             pos[n] = (col_x[c] + x_of[n] - spans[c][0] + 0.5, y)
     routes = {e: [(pos[n][0], row_of[n]) for n in chain] for e, chain in chains.items()}
     edges = [e for e in edges if e in chains]
-    nodes = {n: p for n, p in pos.items() if not n.startswith(WAYPOINT + ":")}
+    nodes = {n: p for n, p in pos.items() if n not in vias}
     left = graph.number_of_nodes() - sum(1 for n in nodes if n in graph)
     notes = []
     if cut_rows:
