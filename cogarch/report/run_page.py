@@ -371,6 +371,7 @@ def _curve_traces(data: RunData) -> list[dict[str, Any]]:
     b = data.bucket
     window = max(1, smoothing(data) // b)
     last = data.first_step + data.steps - 1
+    n_abstract = sum(1 for c in data.curves.values() if not c.primitive)
     for i, (name, c) in enumerate(data.curves.items()):
         keys = sorted(c.sums)
         xs = [min(data.first_step + k * b + (b - 1) / 2, last) for k in keys]
@@ -381,7 +382,7 @@ def _curve_traces(data: RunData) -> list[dict[str, Any]]:
         traces.append({
             "type": "scatter", "mode": "lines", "x": xs, "y": ys, "name": label,
             "line": {"color": colour, "width": 1, "dash": dash(i)},
-            "opacity": 0.3 if c.primitive else 0.2,
+            "opacity": 0.3 if c.primitive else 0.2 if n_abstract <= 5 else 0.1,
             "legendgroup": name, "showlegend": False, "yaxis": axis, "hoverinfo": "skip",
         })
         traces.append({
@@ -421,7 +422,10 @@ def build_page(
     last = data.first_step + data.steps - 1
     stages = [s for s in stages if data.first_step <= s <= last]
     shown_stages = stages[:MAX_STAGE_LINES]
-    abstract = any(not c.primitive for c in data.curves.values())
+    n_abstract = sum(1 for c in data.curves.values() if not c.primitive)
+    abstract = n_abstract > 0
+    # taller with many abstract pains: their panel stays readable, the legend has its lines
+    chart_px = 420 if not abstract else min(800, 560 + 12 * max(0, n_abstract - 5))
     payload = {
         "first": data.first_step,
         "n": data.steps,
@@ -459,7 +463,7 @@ step{'s' if data.bucket > 1 else ''} per point; bold: its moving average over
 {smoothing(data):,} steps), its threshold dashed, the grey
 lines the stage changes{esc(stage_note)}, the black line the scrubber's step; click the chart to
 move there</p>
-<div id="pains" style="height:{560 if abstract else 420}px"></div>
+<div id="pains" style="height:{chart_px}px"></div>
 <h2>Step <span id="stepno"></span></h2>
 <div class="scrub"><input type="range" id="scrubber" min="{data.first_step}"
 max="{data.first_step + max(data.steps - 1, 0)}" value="{data.first_step}" step="1"
