@@ -227,3 +227,22 @@ def test_the_checksum_ignores_timing_and_covers_everything_else(finished):
     }
     assert seal({**record, "mean_pain": 0.5})["checksum"] != record["checksum"]
     assert summary_csv(first.records).count("\n") == len(tasks) + 1
+
+
+@pytest.mark.parametrize("key", ["tail_pain", "mean_pain", "curve"])
+def test_a_resealed_record_with_pain_above_the_cap_is_redone(finished, key):
+    """Issue 32: ``tail_pain`` 123 with a fresh checksum passed, though the cap (1.0 in paper-2:
+    one pain of max 1) makes it impossible."""
+    tasks, out, summary, _ = finished
+    path = out / "runs" / f"{tasks[1].run_id}.json"
+    record = json.loads(path.read_text())
+    if key == "curve":
+        record["pain_moving_average"][0][1] = 123.0
+    else:
+        record[key] = 123.0
+    assert check_record(record, tasks[1]).startswith("checksum")  # caught by the seal alone
+    path.write_text(json.dumps(seal(record)))
+    assert "above the pain cap of the run's scenario (1, " in check_record(seal(record), tasks[1])
+    outcome, notes = resume(tasks, out)
+    assert outcome.ran == 1 and len(notes) == 1 and "above the pain cap" in notes[0]
+    assert (out / "summary.csv").read_text() == summary

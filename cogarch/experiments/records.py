@@ -6,6 +6,8 @@ A run file is trusted (its run is not redone) only when all of these hold:
   numbers, counts within the run's length);
 - it names the task that made it: ``run_id``, ``scenario_hash``, scenario, agent, mode, seed,
   seed index and steps all equal the planned task's, and ``version`` is this cogarch's;
+- its pains are possible: ``tail_pain``, ``mean_pain`` and every curve point are at most the
+  scenario's pain cap (the sum of its primitive pains' ``max``);
 - its curve is whole: ``pain_moving_average`` has points at increasing steps, the last at
   the run's last step (a run stopped early, with ``steps_run``, keeps none);
 - its ``checksum`` is the SHA-256 of the rest of the record but the timing fields.
@@ -87,6 +89,21 @@ def seal(record: dict[str, Any]) -> dict[str, Any]:
     return {**body, "checksum": _digest(body)}
 
 
+#: Slack above the pain cap for the records' rounding (6 decimals) and float sums.
+_ROUNDING = 1e-6
+
+
+def _pain_cap(task: RunSpec) -> float | None:
+    """The most primitive pain P_p can be in ``task``'s world (the sum of its pains' caps)."""
+    pains = task.scenario.get("pains") if isinstance(task.scenario, dict) else None
+    if not isinstance(pains, dict) or not pains:
+        return None
+    try:
+        return float(sum(float(p["max"]) for p in pains.values()))
+    except (KeyError, TypeError, ValueError):
+        return None
+
+
 def check_record(data: Any, task: RunSpec) -> str | None:
     """None when ``data`` is a trustworthy result of ``task``; else why it is not."""
     if not isinstance(data, dict):
@@ -125,6 +142,17 @@ def check_record(data: Any, task: RunSpec) -> str | None:
         return "pain_moving_average's steps are not increasing"
     if rec.checksum != _digest(data):
         return "checksum does not match its content (edited or damaged)"
+    cap = _pain_cap(task)
+    if cap is not None:
+        over = next(
+            (f"{key} {v}" for key, v in (("tail_pain", rec.tail_pain), ("mean_pain", rec.mean_pain))
+             if v > cap + _ROUNDING),
+            None,
+        ) or next((f"pain_moving_average at step {s:g} is {v}"
+                   for s, v in rec.pain_moving_average if v > cap + _ROUNDING), None)
+        if over is not None:
+            return (f"{over} is above the pain cap of the run's scenario ({cap:g}, the sum of "
+                    "its primitive pains' max): no run can have it")
     return None
 
 
