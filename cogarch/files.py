@@ -461,3 +461,78 @@ def check_distinct(**paths: Path | None) -> None:
             if os.path.exists(key) and os.path.exists(key_seen) and os.path.samefile(key, key_seen):
                 raise UsageError(f"{other} and {flag} both name {path} (the same file)")
         seen[key] = flag
+
+
+@contextmanager
+def folder_lock(folder: Path, *, name: str, field: str, busy: str) -> Iterator[None]:
+    """Hold the advisory lock ``folder/name`` while the block runs, so that two processes do
+    not both write ``folder``: the second one gets a :class:`~cogarch.errors.FieldError` of
+    ``field`` saying ``busy`` (the folder is its value).
+
+    The lock file is a regular file in ``folder``: opened without following a symlink (a link
+    there is refused, so nothing is created or locked outside the folder), never waited on (a
+    FIFO or device there is refused), made when missing and removed when the block ends. Where
+    the platform has no advisory locks (no ``fcntl``) the block runs unguarded.
+    """
+    try:
+        import fcntl
+    except ImportError:  # pragma: no cover - not on the platforms cogarch is tested on
+        yield
+        return
+    path = folder / name
+    for _ in range(100):
+        fd = _open_lock(path, folder, field)
+        try:
+            fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except BlockingIOError:
+            os.close(fd)
+            raise FieldError(field, busy, value=str(folder)) from None
+        except OSError as exc:
+            os.close(fd)
+            raise output_error(path, exc) from None
+        if _still_at(fd, path):
+            break
+        os.close(fd)  # the holder that just ended removed it: lock the file made since
+    else:  # pragma: no cover - someone replaces the file a hundred times in a row
+        raise FieldError(field, f"{name} keeps being replaced; is another program using it?",
+                         value=str(folder))
+    try:
+        yield
+    finally:
+        try:
+            os.unlink(path)  # still held: a process waiting on this file sees it is gone
+        except OSError:
+            pass
+        os.close(fd)
+
+
+def _open_lock(path: Path, folder: Path, field: str) -> int:
+    """The lock file's descriptor: a regular file, never a symlink's target or a FIFO."""
+    flags = os.O_RDWR | os.O_CREAT | getattr(os, "O_NOFOLLOW", 0) | getattr(os, "O_NONBLOCK", 0)
+    try:
+        fd = os.open(path, flags | getattr(os, "O_CLOEXEC", 0), 0o644)
+    except IsADirectoryError:
+        raise FieldError(field, f"{path.name} is a folder, not a lock file; remove it",
+                         value=str(folder)) from None
+    except OSError as exc:
+        if exc.errno == errno.ELOOP:
+            raise FieldError(
+                field, f"{path.name} is a symlink; a lock file is never followed out of its "
+                "folder: remove it", value=str(folder)) from None
+        raise output_error(path, exc) from None
+    kind = file_kind(os.fstat(fd).st_mode)
+    if kind is not None:
+        os.close(fd)
+        raise FieldError(field, f"{path.name} is {kind}, not a lock file; remove it",
+                         value=str(folder))
+    return fd
+
+
+def _still_at(fd: int, path: Path) -> bool:
+    """Whether ``path`` still names the file open as ``fd`` (not removed or replaced)."""
+    try:
+        now = os.stat(path, follow_symlinks=False)
+    except OSError:
+        return False
+    held = os.fstat(fd)
+    return (now.st_dev, now.st_ino) == (held.st_dev, held.st_ino)

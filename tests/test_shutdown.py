@@ -135,3 +135,27 @@ def test_a_temporary_cut_short_while_being_set_up_is_removed(tmp_path):
     assert pending.tmp.exists()
     remove_pending_temporaries()  # what main() does on SIGTERM, SIGHUP and Ctrl-C
     assert list(tmp_path.iterdir()) == []
+
+
+def test_a_signal_that_stops_a_sweep_says_what_was_kept(tmp_path):
+    """Issue 32: a stopped sweep printed nothing; it now says how many runs are kept and how to
+    go on, and leaves no lock behind."""
+    out = tmp_path / "sweep"
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "cogarch", "sweep", "--levels", "3", "--agents", "random",
+         "--seeds", "200", "--steps", "20000", "--workers", "1", "--quiet", "--out", str(out)],
+        env=ENV, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE,
+    )
+    try:
+        assert wait_for(lambda: any((out / "runs").glob("*.json"))), "no run finished"
+        proc.send_signal(signal.SIGTERM)
+        assert proc.wait(timeout=60) == 128 + signal.SIGTERM
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+            proc.wait()
+    err = proc.stderr.read().decode()  # type: ignore[union-attr]
+    kept = len(list((out / "runs").glob("*.json")))
+    assert f"stopped: {kept:,} of 200 runs are finished and kept in {out}; run the same " \
+           "command again to resume" in err, err
+    assert "Traceback" not in err and not (out / "sweep.lock").exists()

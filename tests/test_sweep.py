@@ -268,3 +268,25 @@ def test_sweep_file_scenarios_resolve_relative_to_the_file(tmp_path):
     assert [(t.scenario_name, t.steps) for t in tasks] == [("mine", 300), ("paper-6", 20_000)]
     with pytest.raises(UsageError, match="both named 'paper-6'"):
         plan(parse_sweep("levels: [6]\nscenarios: [paper-6]\nagents: [oracle]\n"))
+
+
+def test_a_second_sweep_in_the_same_folder_is_refused(tmp_path, capsys):
+    """Issue 32: two sweeps on one folder both did all the work; the second now exits 2 while
+    the first holds the folder's lock, and the lock is gone when a sweep ends."""
+    from cogarch.experiments.sweep import LOCK
+    from cogarch.files import folder_lock
+
+    spec = tmp_path / "s.yaml"
+    spec.write_text(SMALL)
+    out = tmp_path / "out"
+    out.mkdir()
+    with folder_lock(out, name=LOCK, field="out", busy="another cogarch sweep is running"):
+        code, _, err = cli(["sweep", str(spec), "--out", str(out), "--workers", "1",
+                            "--quiet"], capsys)
+    assert code == 2, err
+    assert err.startswith(f"error: --out {out}: another cogarch sweep is running"), err
+    assert not (out / "runs").exists() or not any((out / "runs").iterdir())
+    code, _, err = cli(["sweep", str(spec), "--out", str(out), "--workers", "1", "--quiet"],
+                       capsys)
+    assert code == 0, err
+    assert not (out / LOCK).exists() and (out / "summary.csv").is_file()

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from collections.abc import Iterator, Sequence
+from contextlib import contextmanager
 from pathlib import Path
 from typing import Any
 
@@ -9,7 +11,7 @@ import typer
 from rich.table import Table
 
 from cogarch.cli import tables
-from cogarch.cli.common import console, print_note
+from cogarch.cli.common import console, err_console, print_note
 from cogarch.cli.options import (
     backend_from_flags,
     backend_option,
@@ -32,6 +34,8 @@ from cogarch.cli.options import (
 )
 from cogarch.cli.app import command_app
 from cogarch.cli.params_option import params_option, with_params
+from cogarch.errors import StopRequest
+from cogarch.text import escape_controls
 
 #: This module's commands, mounted lazily on the root (see cogarch.cli.app).
 app = command_app()
@@ -68,6 +72,24 @@ def summary_table(records: list[dict[str, Any]], title: str) -> Table:
             f"{s.mean_pain:.4f}",
         )
     return table
+
+
+@contextmanager
+def say_what_a_stop_kept(tasks: Sequence[Any], out_dir: Path) -> Iterator[None]:
+    """When Ctrl-C, SIGTERM or SIGHUP stops a sweep: one line on stderr saying how many runs
+    are kept in the folder and that the same command resumes (issue 32)."""
+    try:
+        yield
+    except (KeyboardInterrupt, StopRequest):
+        from cogarch.experiments.sweep import run_path
+
+        kept = sum(1 for t in tasks if run_path(out_dir, t).is_file())
+        err_console.print(
+            f"stopped: {kept:,} of {len(tasks):,} runs are finished and kept in "
+            f"{escape_controls(str(out_dir))}; run the same command again to resume",
+            highlight=False, markup=False, soft_wrap=True,
+        )
+        raise
 
 
 @app.command()
@@ -139,7 +161,9 @@ def sweep(
     )
     out_dir = out if out is not None else Path("runs") / spec.name
     title = "sweep" if spec.name == "sweep" else f"sweep {spec.name}"
-    with progress_bar(len(tasks), title, quiet=quiet) as on_result:
+    with say_what_a_stop_kept(tasks, out_dir), progress_bar(
+        len(tasks), title, quiet=quiet
+    ) as on_result:
         outcome = run_sweep(
             tasks,
             backend=be,

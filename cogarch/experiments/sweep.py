@@ -5,6 +5,7 @@ Layout of a sweep folder::
     manifest.json        what was asked (specs), scenario hashes, agent parameters, versions
     runs/RUN_ID.json     one result record per run (written atomically when the run ends)
     summary.csv          one row per run in plan order, without timing columns
+    sweep.lock           only while a sweep runs here: a second one in the folder is refused
 
 Resume: a run whose file exists and passes :func:`~cogarch.experiments.records.check_record`
 (full schema, the planned task's identity, this version, its checksum) is finished and is not
@@ -20,6 +21,7 @@ import csv
 import io
 import platform
 from collections.abc import Callable, Iterator, Sequence
+from contextlib import ExitStack
 from dataclasses import dataclass
 from importlib import metadata
 from pathlib import Path
@@ -31,6 +33,7 @@ from cogarch.experiments.backends import Backend
 from cogarch.experiments.records import MAX_RUN_FILE_BYTES, check_record, seal
 from cogarch.files import (
     TEMP_PREFIX,
+    folder_lock,
     loads_json,
     output_problem,
     read_regular_bytes,
@@ -43,6 +46,8 @@ from cogarch.runspec import RunSpec
 MANIFEST = "manifest.json"
 SUMMARY = "summary.csv"
 RUNS = "runs"
+#: Held while a sweep writes its folder (removed at the end): a second sweep there is refused.
+LOCK = "sweep.lock"
 #: Columns of summary.csv: deterministic fields only (timing lives in the run files).
 SUMMARY_COLUMNS = (
     "run_id",
@@ -101,40 +106,66 @@ def run_sweep(
     ids = [t.run_id for t in tasks]
     if len(set(ids)) != len(ids):
         raise UsageError("the sweep plans the same run twice")
-    with backend:  # connect first: an unreachable scheduler must fail before any file is made
-        done: dict[str, Record] = {}
+    with ExitStack() as held:
+        with backend:  # connect first: an unreachable scheduler must fail before any file
+            done, ran = _run(tasks, backend=backend, out_dir=out_dir, specs=specs,
+                             on_result=on_result, on_note=on_note, replan=replan, held=held)
+        records = [done[t.run_id] for t in tasks]
         if out_dir is not None:
-            _prepare(out_dir, tasks, replan=replan)
-            done = _finished(out_dir, tasks, on_note or (lambda _text: None))
+            write_text_atomic(out_dir / SUMMARY, summary_csv(records))
             write_json_atomic(
-                out_dir / MANIFEST, manifest(tasks, specs=specs, backend=backend, status="running")
+                out_dir / MANIFEST,
+                manifest(tasks, specs=specs, backend=backend, status="complete"),
             )
-        for task in tasks:
-            if task.run_id in done and on_result is not None:
-                on_result(task, done[task.run_id], True)
-        # Longest runs first, so the pool does not end waiting on one long run; the order of
-        # execution changes no result (each run depends only on its task).
-        todo = sorted((t for t in tasks if t.run_id not in done), key=lambda t: -t.steps)
-        ran = 0
-        results = backend.map_unordered(todo)
-        try:
-            ran = _collect(results, out_dir, done, on_result)
-        except BaseException:
-            # Stopped (a signal, Ctrl-C) or a run failed: keep every run that had finished.
-            close = getattr(results, "close", None)
-            if close is not None:
-                close()  # a generator: it sets aside what finished meanwhile
-            if out_dir is not None:
-                for task, record in getattr(backend, "finished_on_stop", list)():
-                    write_json_atomic(run_path(out_dir, task), seal(record))
-            raise
-    records = [done[t.run_id] for t in tasks]
-    if out_dir is not None:
-        write_text_atomic(out_dir / SUMMARY, summary_csv(records))
-        write_json_atomic(
-            out_dir / MANIFEST, manifest(tasks, specs=specs, backend=backend, status="complete")
-        )
     return SweepOutcome(list(tasks), records, ran, len(tasks) - ran, out_dir)
+
+
+def _run(
+    tasks: Sequence[RunSpec],
+    *,
+    backend: Backend,
+    out_dir: Path | None,
+    specs: Sequence[dict[str, Any]],
+    on_result: OnResult | None,
+    on_note: OnNote | None,
+    replan: bool,
+    held: ExitStack,
+) -> tuple[dict[str, Record], int]:
+    """The runs of :func:`run_sweep` (the folder locked in ``held`` first): every record by
+    run id, and how many ran now."""
+    done: dict[str, Record] = {}
+    if out_dir is not None:
+        _make_folder(out_dir)
+        held.enter_context(folder_lock(
+            out_dir, name=LOCK, field="out",
+            busy="another cogarch sweep is running in this folder; wait for it to end or "
+            "choose another folder",
+        ))
+        _prepare(out_dir, tasks, replan=replan)
+        done = _finished(out_dir, tasks, on_note or (lambda _text: None))
+        write_json_atomic(
+            out_dir / MANIFEST, manifest(tasks, specs=specs, backend=backend, status="running")
+        )
+    for task in tasks:
+        if task.run_id in done and on_result is not None:
+            on_result(task, done[task.run_id], True)
+    # Longest runs first, so the pool does not end waiting on one long run; the order of
+    # execution changes no result (each run depends only on its task).
+    todo = sorted((t for t in tasks if t.run_id not in done), key=lambda t: -t.steps)
+    ran = 0
+    results = backend.map_unordered(todo)
+    try:
+        ran = _collect(results, out_dir, done, on_result)
+    except BaseException:
+        # Stopped (a signal, Ctrl-C) or a run failed: keep every run that had finished.
+        close = getattr(results, "close", None)
+        if close is not None:
+            close()  # a generator: it sets aside what finished meanwhile
+        if out_dir is not None:
+            for task, record in getattr(backend, "finished_on_stop", list)():
+                write_json_atomic(run_path(out_dir, task), seal(record))
+        raise
+    return done, ran
 
 
 def _collect(
@@ -172,8 +203,8 @@ def run_path(out_dir: Path, task: RunSpec) -> Path:
     return out_dir / RUNS / f"{task.run_id}.json"
 
 
-def _prepare(out_dir: Path, tasks: Sequence[RunSpec], *, replan: bool = False) -> None:
-    """Create the folders; refuse a folder that holds a different sweep; drop stray temporaries."""
+def _make_folder(out_dir: Path) -> None:
+    """Create the sweep folder and its ``runs/``; refuse a path that is not a folder."""
     if out_dir.exists() and not out_dir.is_dir():
         raise FieldError("out", "is a file, expected a folder", value=str(out_dir))
     try:
@@ -182,6 +213,11 @@ def _prepare(out_dir: Path, tasks: Sequence[RunSpec], *, replan: bool = False) -
         raise FieldError(
             "out", f"cannot create it ({exc.strerror or exc})", value=str(out_dir)
         ) from None
+
+
+def _prepare(out_dir: Path, tasks: Sequence[RunSpec], *, replan: bool = False) -> None:
+    """Refuse a folder that holds a different sweep; drop stray temporaries (the folder is
+    made and locked: no other sweep writes it)."""
     old = out_dir / MANIFEST
     if old.exists() or old.is_symlink():
         planned = _planned_runs(old)  # read even when replanning: a damaged file is an error
