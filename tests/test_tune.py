@@ -335,3 +335,18 @@ def test_a_killed_study_resumes(tmp_path: Path) -> None:
         assert (study.trials[n].params, study.trials[n].value) == (params, value)
     assert yaml.safe_load((out / "best.yaml").read_text())["tuned"]["trials"] == 6
 
+
+
+def test_studies_in_processes_end_at_once_when_stopped():
+    """Issue 32: a stop (a signal, Ctrl-C, the caller gone) waited for every study in flight
+    to finish (reproduce took seconds to exit); the processes are now ended at once."""
+    import time
+
+    from cogarch.tuning.study import studies_in_processes
+
+    calls = {i: (time.sleep, (0.0 if i == 0 else 120.0,)) for i in range(4)}
+    start = time.monotonic()
+    studies = studies_in_processes(calls, workers=2)
+    assert next(studies) == (0, None)
+    studies.close()  # as when KeyboardInterrupt or a signal's stop request leaves the loop
+    assert time.monotonic() - start < 60  # not the 120 s a study in flight would take

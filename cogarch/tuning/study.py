@@ -578,12 +578,35 @@ def studies_in_processes(
     import multiprocessing
 
     ctx = multiprocessing.get_context("spawn")
-    with concurrent.futures.ProcessPoolExecutor(
-        max(1, min(workers, len(calls))), mp_context=ctx
-    ) as pool:
+    pool = concurrent.futures.ProcessPoolExecutor(
+        max(1, min(workers, len(calls))), mp_context=ctx, initializer=_study_process_start
+    )
+    try:
         futures = {pool.submit(fn, *args): key for key, (fn, args) in calls.items()}
         for fut in concurrent.futures.as_completed(futures):
             yield futures[fut], fut.result()
+    except BaseException:
+        # Stopped (a signal, Ctrl-C, a failed study, the caller gone): end the studies in
+        # flight now instead of waiting for them to finish (seconds to hours); a rerun
+        # continues each from its database, as after any stop (issue 32: reproduce took 3 s
+        # to exit on a signal). The pool keeps its processes in a private mapping, which the
+        # sweep's LocalBackend ends the same way.
+        for process in list(getattr(pool, "_processes", {}).values()):
+            if process.is_alive():
+                process.terminate()
+        raise
+    finally:
+        pool.shutdown(wait=True, cancel_futures=True)
+
+
+def _study_process_start() -> None:
+    """In a study's process: Ctrl-C (SIGINT to the whole process group) is the parent's to
+    handle, which ends the process itself (no traceback of an interrupted study); and the
+    process dies with the parent."""
+    import signal
+
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+    _die_with_parent()
 
 
 def _die_with_parent() -> None:
