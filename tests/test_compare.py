@@ -160,3 +160,21 @@ def test_the_summary_footnote_has_no_stray_escape(capsys):
                           "--steps", "100", "--workers", "1"], capsys)
     assert code == 0, err
     assert "median [min-max]" in out and "\\[" not in out
+
+
+def test_converged_at_of_runs_that_never_rose_above_the_threshold_is_never_above():
+    """Issue 32: converged_at 0 (the average never reached the threshold, as ML's and the
+    oracle's in graded worlds) is shown as such, not as "converged at step 0"."""
+    assert aggregate.converged_text([0, 0]) == "never above 2/2"
+    assert aggregate.converged_text([1200, 1400]) == "1,300 [1,200-1,400] 2/2"
+    assert aggregate.converged_text([1200, None, 0]) == "1,200 1/2; never above 1/3"
+    assert aggregate.converged_text([None, None]) == "never 0/2"
+
+
+def test_the_compare_table_says_never_above_for_graded_ml_and_oracle(capsys):
+    code, out, err = cli(["compare", "paper-6", "--agents", "oracle,random", "--seeds", "1",
+                          "--steps", "400", "--mode", "graded", "--workers", "1"], capsys)
+    assert code == 0, err
+    row = next(line for line in out.splitlines() if line.startswith("│ oracle "))
+    assert "never above 1/1" in row and "│ 0 1/1" not in row
+    assert "never above: it never reached it" in " ".join(out.split())

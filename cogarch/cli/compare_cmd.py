@@ -45,7 +45,7 @@ CHECKPOINTS = 8
 
 def comparison_table(cmp: Any) -> Table:
     """Per agent: learned_all_at, converged_at, tail pain, and the tail ratio to the first agent."""
-    from cogarch.experiments.aggregate import ratio_text
+    from cogarch.experiments.aggregate import CONVERGED_NOTE, ratio_text
 
     ratios = cmp.tail_ratios()
     table = tables.table(
@@ -63,7 +63,7 @@ def comparison_table(cmp: Any) -> Table:
         table.add_row(
             s.agent,
             fmt_stat(s.learned_all_at, applies=has_graph(cmp.records[s.agent])),
-            fmt_stat(s.converged_at),
+            s.converged_text,
             f"{s.tail_pain_mean:.4f} ± {s.tail_pain_sd:.4f}",
             f"{s.mean_pain:.4f}",
             ratio,
@@ -71,7 +71,7 @@ def comparison_table(cmp: Any) -> Table:
     table.caption = (  # plain text: the console prints no markup (no escape needed)
         "step counts: median [min-max] over the runs that reached it, then runs/seeds; "
         "tail = mean pain over the last 25 %; ratio = geometric mean [min-max] over "
-        "paired seeds"
+        f"paired seeds; {CONVERGED_NOTE}"
     )
     return table
 

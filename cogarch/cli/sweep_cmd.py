@@ -44,6 +44,7 @@ app = command_app()
 def summary_table(records: list[dict[str, Any]], title: str) -> Table:
     """One row per (scenario, mode, agent): runs, learned_all_at, converged_at, tail pain."""
     from cogarch.experiments import aggregate
+    from cogarch.experiments.aggregate import CONVERGED_NOTE
 
     table = tables.table(
         "scenario",
@@ -67,10 +68,11 @@ def summary_table(records: list[dict[str, Any]], title: str) -> Table:
             agent,
             str(s.runs),
             fmt_stat(s.learned_all_at, applies=has_graph(rs)),
-            fmt_stat(s.converged_at),
+            s.converged_text,
             f"{s.tail_pain_mean:.4f} ± {s.tail_pain_sd:.4f}",
             f"{s.mean_pain:.4f}",
         )
+    table.caption = CONVERGED_NOTE
     return table
 
 

@@ -106,6 +106,32 @@ def ratio_after(
 
 #: What a table shows for ``learned_all_at`` of an agent that keeps no concept graph.
 NO_GRAPH = "n/a (no graph)"
+#: What a table shows for runs whose moving average never reached the threshold.
+NEVER_ABOVE = "never above"
+
+
+def converged_text(values: Sequence[int | None]) -> str:
+    """``converged_at`` over runs as the tables show it.
+
+    A run whose moving average never reached the threshold has ``converged_at`` 0 in its
+    record (reference section 6), which is no step it converged at: ML and the oracle in every
+    graded world, next to a ``learned_all_at`` of thousands (issue 32). So the runs that rose
+    to the threshold are counted as ``median [min-max] k/K`` (k of those K came back below it
+    to the end), and the others as ``never above N/RUNS``. The records are unchanged.
+    """
+    rose = [v for v in values if v != 0]
+    never = len(values) - len(rose)
+    if not rose:
+        return f"{NEVER_ABOVE} {never}/{len(values)}"
+    text = Stat.of(rose).count_text()
+    return f"{text}; {NEVER_ABOVE} {never}/{len(values)}" if never else text
+
+
+#: The tables' footnote on ``converged_at``.
+CONVERGED_NOTE = (
+    "converged_at: of the runs whose moving average rose to the threshold (k/K came back below "
+    "it); never above: it never reached it (converged_at 0 in the record)"
+)
 
 
 @dataclass(frozen=True)
@@ -145,6 +171,8 @@ class AgentSummary:
     runs: int
     learned_all_at: Stat
     converged_at: Stat
+    #: :func:`converged_text` of the runs: what the tables show for ``converged_at``.
+    converged_text: str
     tail_pain_mean: float
     tail_pain_sd: float
     mean_pain: float
@@ -157,6 +185,7 @@ def summarize(agent: str, records: Sequence[Record]) -> AgentSummary:
         runs=len(records),
         learned_all_at=Stat.of([r["learned_all_at"] for r in records]),
         converged_at=Stat.of([r["converged_at"] for r in records]),
+        converged_text=converged_text([r["converged_at"] for r in records]),
         tail_pain_mean=float(tails.mean()),
         tail_pain_sd=float(tails.std(ddof=1)) if len(tails) > 1 else 0.0,
         mean_pain=float(np.mean([r["mean_pain"] for r in records])),

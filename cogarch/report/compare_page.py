@@ -172,7 +172,7 @@ def _summary_table(cmp: Comparison) -> str:
         rows.append([
             esc(s.agent), str(s.runs),
             esc(s.learned_all_at.count_text() if has_graph else aggregate.NO_GRAPH),
-            esc(s.converged_at.count_text()),
+            esc(s.converged_text),
             f"{s.tail_pain_mean:.4f} &plusmn; {s.tail_pain_sd:.4f}",
             f"{s.mean_pain:.4f}", esc(ratio),
         ])
@@ -222,7 +222,7 @@ def build_page(folder_path: Path, out: Path) -> str:
             + _summary_table(cmp)
             + '<p class="note">step counts: median [min-max] over the runs that reached it, then '
             "runs/seeds; tail = mean pain over the last 25 %; ratio = geometric mean [min-max] "
-            "over paired seeds</p>"
+            f"over paired seeds; {esc(aggregate.CONVERGED_NOTE)}</p>"
             + f'<div id="pain{k}" class="chart"></div>{ratio_html}'
             + "<details><summary>run records</summary>"
             + _links(cmp, folder.path, out) + "</details></section>"
