@@ -99,6 +99,20 @@ def test_run_refuses_an_event_a_trace_reader_would_refuse(tmp_path, capsys, cls,
     assert list(tmp_path.iterdir()) == []
 
 
+@pytest.mark.parametrize("shown", [["--trace"], ["--trace-level", "events"], ["--live"]])
+@pytest.mark.parametrize("cls", ["EmitsUnknownReason", "EmitsControlPlan"])
+def test_a_printed_trace_refuses_what_a_trace_file_refuses(capsys, shown, cls):
+    """The printed trace and the dashboard show a plug-in's event only as a trace file could
+    hold it: a bad one is the same one line, exit 2 (a why of 5 was a traceback)."""
+    from tests.cli_helpers import cli
+
+    name = f"tests.plugins.broken:{cls}"
+    code, _, err = cli(["run", "paper-6", "--agent", name, "--steps", "20", *shown], capsys)
+    assert code == 2, err
+    assert "error: agent 'broken' emitted an event at step 0 that a trace cannot hold" in err
+    assert "Traceback" not in err
+
+
 def test_a_line_the_writer_writes_is_one_the_reader_reads(tmp_path):
     """The shared check: what passes at write time reads back (bidi and non-ASCII escaped)."""
     from cogarch.trace.jsonl import TraceLineError, event_of_line

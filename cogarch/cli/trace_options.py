@@ -17,7 +17,8 @@ from typing import Any
 from rich.console import Console
 
 from cogarch.events import EventSink, StepEvent
-from cogarch.trace.jsonl import TraceWriter
+from cogarch.agents.custom import is_path
+from cogarch.trace.jsonl import TraceWriter, checked_sink
 from cogarch.trace.live import LiveDashboard
 from cogarch.trace.printer import TracePrinter
 from cogarch.trace.select import Level, Window
@@ -72,6 +73,12 @@ class TraceOptions:
                 title = f"{header.get('agent')} on {header.get('scenario')} ({header.get('mode')})"
                 dashboard = stack.enter_context(LiveDashboard(console, title=title, steps=steps))
                 sinks.append(dashboard)
+            shown_sinks = sinks[1:] if writer is not None else sinks
+            if shown_sinks and is_path(str(header.get("agent", ""))):
+                # an agent of one's own: its events are printed only as a trace file could
+                # hold them (the writer checks its own lines), never as a traceback
+                sinks = [*sinks[: len(sinks) - len(shown_sinks)],
+                         *(checked_sink(s) for s in shown_sinks)]
             yield _fan_out(sinks), dashboard, writer
 
 

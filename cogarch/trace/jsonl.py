@@ -20,7 +20,7 @@ from typing import IO, Annotated, Any, Literal
 from pydantic import BaseModel, ConfigDict, Field, TypeAdapter, ValidationError
 
 from cogarch.errors import AgentError, CogarchError, OutputError
-from cogarch.events import ENVELOPE, StepEvent
+from cogarch.events import ENVELOPE, EventSink, StepEvent
 from cogarch.scenario.model import MAX_STEPS, SEED_BOUND, Mode
 from cogarch.files import (
     MAX_JSON_INT,
@@ -167,16 +167,12 @@ class TraceWriter:
 
     def __call__(self, event: StepEvent) -> None:
         assert self._fh is not None, "TraceWriter used outside its with-block"
-        line = dumps_strict(event.to_dict(), where=self.path, separators=(",", ":"))
         try:
-            event_of_line(line)  # what every reader checks, so no reader refuses the file
-        except TraceLineError as exc:
+            line = stored_line(event)  # what every reader checks, so none refuses the file
+        except AgentError as exc:
             where = self._partial or self.path
             self.discard()
-            raise AgentError(
-                f"agent {shown(event.agent)} emitted an event at step {event.step} that a "
-                f"trace cannot hold, so {where} is not written: {exc}"
-            ) from None
+            raise AgentError(f"{exc}; {where} is not written") from None
         self._write(line)
         self.count += 1
 
@@ -382,6 +378,34 @@ def _events(
             )
         last = event.step
         yield event
+
+
+def stored_line(event: StepEvent) -> str:
+    """The trace line of ``event``, checked by :func:`event_of_line` as every trace reader
+    checks it; an :class:`~cogarch.errors.AgentError` naming the agent, the step and the field
+    when a reader would refuse it (only an agent's own fields can be wrong)."""
+    try:
+        line = dumps_strict(event.to_dict(), where=f"the event of step {event.step}",
+                            separators=(",", ":"))
+        event_of_line(line)
+    except (TraceLineError, OutputError, TypeError, ValueError) as exc:
+        raise AgentError(
+            f"agent {shown(event.agent)} emitted an event at step {shown(event.step)} that a "
+            f"trace cannot hold: {exc}"
+        ) from None
+    return line
+
+
+def checked_sink(sink: EventSink) -> EventSink:
+    """``sink`` behind the trace readers' check (:func:`stored_line`): what a plug-in emits
+    reaches a printed trace or dashboard only as a trace file could hold it, so ``--trace``
+    refuses what ``--trace-file`` refuses, with the same message, never a traceback."""
+
+    def emit(event: StepEvent) -> None:
+        stored_line(event)
+        sink(event)
+
+    return emit
 
 
 class TraceLineError(ValueError):
