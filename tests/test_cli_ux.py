@@ -141,7 +141,8 @@ def test_graph_less_agents_read_n_a_in_compare_and_sweep_tables(tmp_path, capsys
                         "--steps", "300", "--workers", "1"], capsys)
     assert code == 0
     oracle = next(ln for ln in out.splitlines() if ln.startswith("│ oracle"))
-    assert "n/a (no graph)" in oracle and "never" not in oracle
+    learned = oracle.split("│")[2].strip()  # the learned_all_at cell (converged_at may say
+    assert learned == "n/a (no graph)"      # "never above": its average never rose that high)
     code, out, _ = cli(["sweep", "--levels", "2", "--agents", "ml,random", "--seeds", "2",
                         "--steps", "300", "--workers", "1", "--out", str(tmp_path / "s")], capsys)
     assert code == 0
