@@ -159,3 +159,29 @@ def test_a_signal_that_stops_a_sweep_says_what_was_kept(tmp_path):
     assert f"stopped: {kept:,} of 200 runs are finished and kept in {out}; run the same " \
            "command again to resume" in err, err
     assert "Traceback" not in err and not (out / "sweep.lock").exists()
+
+
+def test_a_stopped_command_skips_the_last_garbage_collection(tmp_path):
+    """Issue 32: ``reproduce`` took 3 s to exit on a signal, walking its heap in the
+    interpreter's last collection; a stopped command freezes the heap first (exit handlers
+    still run: this one reports it)."""
+    code = (
+        "import atexit, gc, sys\n"
+        "atexit.register(lambda: print('frozen', gc.get_freeze_count() > 0, flush=True))\n"
+        f"sys.argv = ['cogarch', 'run', 'paper-6', '--steps', '5000000', '--quiet',"
+        f" '--trace-file', {str(tmp_path / 't.jsonl')!r}]\n"
+        "from cogarch.cli.main import main\n"
+        "main()\n"
+    )
+    proc = subprocess.Popen([sys.executable, "-c", code], env=ENV, stdout=subprocess.PIPE,
+                            stderr=subprocess.PIPE)
+    try:
+        assert wait_for(lambda: any(tmp_path.glob(TEMP_PREFIX + "*"))), "the run did not start"
+        proc.send_signal(signal.SIGTERM)
+        assert proc.wait(timeout=60) == 128 + signal.SIGTERM
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+            proc.wait()
+    assert proc.stdout.read().decode().strip() == "frozen True"  # type: ignore[union-attr]
+    assert list(tmp_path.iterdir()) == []

@@ -99,11 +99,25 @@ def main() -> None:
         sys.exit(exc.exit_status)
     except KeyboardInterrupt:
         _remove_pending_temporaries()
+        _exit_soon()
         sys.exit(130)
     except Terminated as exc:
         _stop_reraising()
         _remove_pending_temporaries()
+        _exit_soon()
         sys.exit(128 + exc.signum)
+
+
+def _exit_soon() -> None:
+    """Spare a stopped command the interpreter's last garbage collection: after a long
+    ``reproduce`` it walks millions of objects (run records, curves) for seconds, so a signal
+    took 3 s to end the process (issue 32). Everything that must happen on the way out was
+    done (temporaries removed, workers ended); exit handlers and the flushing of open files
+    still run, only the collection of the live heap is skipped (it frees nothing that would
+    outlive the process)."""
+    import gc
+
+    gc.freeze()
 
 
 def _remove_pending_temporaries() -> None:
