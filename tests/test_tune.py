@@ -35,6 +35,7 @@ from cogarch.tuning.study import (  # noqa: E402  (after the skip: it needs optu
     TuneSetup,
     best_of,
     run_study,
+    tally,
     tuning_seeds,
 )
 
@@ -102,7 +103,7 @@ def test_a_study_is_reproducible_from_its_seed(tmp_path: Path) -> None:
     a = run_study(_setup(steps=500), tmp_path / "a", trials=4)
     b = run_study(_setup(steps=500), tmp_path / "b", trials=4)
     c = run_study(_setup(steps=500, seed=1), tmp_path / "c", trials=2)
-    assert len(a.trials) == 4 and _trials(a) == _trials(b)
+    assert tally(a).completed == 4 and _trials(a) == _trials(b)
     assert best_of(a) == best_of(b)
     assert [t.params for t in c.trials] != [t.params for t in a.trials[:2]]
 
@@ -160,7 +161,9 @@ def test_bad_trials_are_pruned(tmp_path: Path) -> None:
     for t in pruned:  # stopped before its last run ended
         assert max(t.intermediate_values) < 2 * 2000
     best = best_of(study)
-    assert best is not None and best.pruned == len(pruned) and best.finished == 8
+    # pruned trials use none of the budget: 8 completed, the pruned ones besides
+    assert best is not None and best.pruned == len(pruned) and best.completed == 8
+    assert best.finished == 8 + len(pruned) == len(study.trials)
 
 
 @pytest.mark.slow
@@ -272,8 +275,8 @@ def test_a_bad_params_file_exits_2_with_its_place(
 @pytest.mark.slow
 def test_trials_in_worker_processes_stop_at_the_total(tmp_path: Path) -> None:
     study = run_study(_setup(steps=300), tmp_path / "w", trials=5, workers=2)
-    states = [t.state.name for t in study.trials]
-    assert len(states) == 5 and set(states) <= {"COMPLETE", "PRUNED"}
+    states = [t.state.name for t in study.trials if not t.user_attrs.get("surplus")]
+    assert states.count("COMPLETE") == 5 and set(states) <= {"COMPLETE", "PRUNED"}
     assert best_of(study) is not None
 
 
@@ -320,17 +323,19 @@ def test_a_killed_study_resumes(tmp_path: Path) -> None:
     assert done.returncode == 0, done.stderr
     study = optuna.load_study(study_name=STUDY_NAME, storage=f"sqlite:///{db}")
     states = {t.number: t.state.name for t in study.trials}
-    assert sum(s in ("COMPLETE", "PRUNED") for s in states.values()) == 6
+    assert list(states.values()).count("COMPLETE") == 6
     assert "RUNNING" not in states.values()
-    for n in stale:  # the trial the kill interrupted failed and was tried again
+    for n in stale:  # the trial the kill interrupted failed; its place went to the next one
         assert states[n] == "FAIL"
-        drawn = study.trials[n].params  # the kill may land between two draws: a prefix
-        retried = [t for t in study.trials if t.user_attrs.get("retry_of") == n]
-        if not drawn:  # killed before its first draw: nothing to try again
-            assert retried == []
+        old = study.trials[n]
+        drawn = old.params  # the kill may land between two draws: a prefix
+        place = old.user_attrs.get("position")
+        if place is None:  # killed before it took a place: nothing to try again
             continue
-        assert len(retried) == 1
-        assert {k: retried[0].params[k] for k in drawn} == drawn
+        again = [t for t in study.trials if t.user_attrs.get("position") == place
+                 and t.state.name in ("COMPLETE", "PRUNED")]
+        assert len(again) == 1
+        assert {k: again[0].params[k] for k in drawn} == drawn
     for n, (params, value) in kept.items():
         assert (study.trials[n].params, study.trials[n].value) == (params, value)
     assert yaml.safe_load((out / "best.yaml").read_text())["tuned"]["trials"] == 6

@@ -212,6 +212,11 @@ def reproduce(
     backend: str = backend_option(),
     scheduler: str | None = scheduler_option(),
     connect_timeout: float = connect_timeout_option(),
+    storage: str | None = typer.Option(
+        None, "--storage", metavar="URL", help="An Optuna RDB storage for the studies (e.g. "
+        "postgresql://USER:PASSWORD@HOST/DB), each named reproduce-FOLDER (default: a study.db "
+        "in each study's folder under --work).",
+    ),
     fresh: bool = typer.Option(
         False, "--fresh", help="Delete earlier run files and studies in --work first."
     ),
@@ -281,6 +286,15 @@ def reproduce(
             "cogarch reproduce needs Optuna (the floors' search and the contest are tuning "
             "studies): pip install 'cogarch[tune]'"
         ) from None
+    if backend == "dask" and scheduler is not None and storage is None:
+        raise UsageError(
+            "--backend dask --scheduler: the cluster's workers cannot reach the studies' "
+            "study.db files under --work; give --storage URL (a database they all reach)"
+        )
+    if storage is not None:
+        from cogarch.tuning.storage import parse_url
+
+        parse_url(storage)  # an unknown dialect or a missing driver: before any run
     be = backend_from_flags(backend, workers, scheduler, connect_timeout)
     try:
         (docs / "figures").mkdir(parents=True, exist_ok=True)
@@ -306,7 +320,7 @@ def reproduce(
 
     with progress_bar(total, "reproduce", quiet=quiet) as on_result:
         rep = rp.run_reproduction(setup, work_dir=work, backend=be, on_result=on_result,
-                                  on_study=on_study)
+                                  on_study=on_study, storage=storage)
     paths = report.write_figures(rep, docs / "figures")
     report.update_results(docs / "results.md", report.generated_section(rep, docs=docs))
     console.print(

@@ -3,10 +3,14 @@
 Writes ``DIR/study.db`` (the study; rerunning the command continues it, and
 ``optuna-dashboard sqlite:///DIR/study.db`` shows it) and ``DIR/best.yaml`` (the best
 parameters, for ``--params``); see :mod:`cogarch.tuning.study` for seeds, objective and pruning.
+With ``--storage URL`` the study lives in a shared Optuna RDB storage (PostgreSQL, MySQL,
+SQLite) that several commands, on one machine or many, work at once; ``--backend dask`` runs
+its trials on a Dask cluster.
 """
 
 from __future__ import annotations
 
+import os
 from collections.abc import Callable, Iterator
 from contextlib import contextmanager
 from pathlib import Path
@@ -18,7 +22,11 @@ from cogarch.cli import tables
 from cogarch.cli.common import console, err_console, flags
 from cogarch.cli.app import command_app
 from cogarch.cli.options import (
+    backend_from_flags,
+    backend_option,
+    connect_timeout_option,
     mode_option,
+    scheduler_option,
     quiet_option,
     seeds_option,
     steps_option,
@@ -51,8 +59,8 @@ def tune(
     mode: str | None = mode_option(),
     trials: int = typer.Option(
         DEFAULT_TRIALS, "--trials", metavar="N",
-        help="Trials in the study in all (completed or pruned, counting those of an earlier, "
-        "interrupted command).",
+        help="Completed trials in the study in all (counting those of an earlier, interrupted "
+        "command and of other workers; pruned trials are not counted).",
     ),
     steps: int | None = steps_option(help="Steps per run (default: the file's)."),
     timeout: float | None = typer.Option(
@@ -68,8 +76,25 @@ def tune(
         "runs/tune-AGENT-SCENARIO)."
     ),
     workers: int = workers_option(
-        1, help="Trials at once, each in a process of its own (more than 1: the study is no "
-        "longer reproducible from --seed).",
+        1, help="Trials at once, each in a process of its own or a Dask task (more than 1: "
+        "the study is no longer reproducible from --seed).",
+    ),
+    storage: str | None = typer.Option(
+        None, "--storage", metavar="URL", help="An Optuna RDB storage holding the study, which "
+        "several commands may work at once: postgresql://USER:PASSWORD@HOST/DB (the postgres "
+        "extra), mysql+DRIVER://..., sqlite:///FILE (default: DIR/study.db).",
+    ),
+    study: str | None = typer.Option(
+        None, "--study", metavar="NAME", help="The study's name in --storage (default: the "
+        "folder's name)."
+    ),
+    backend: str = backend_option(),
+    scheduler: str | None = scheduler_option(
+        help="Dask scheduler address (default: a local Dask cluster); needs --storage."
+    ),
+    connect_timeout: float = connect_timeout_option(),
+    best_only: bool = typer.Option(
+        False, "--best-only", help="Run no trial: write DIR/best.yaml from the study as it is."
     ),
     quiet: bool = quiet_option(),
 ) -> None:
@@ -111,34 +136,92 @@ def tune(
     )
     setup.space()  # an empty space is an error before anything is written
     folder = out if out is not None else Path("runs") / f"tune-{spec.label}-{sc.name}"
-    if folder.exists() and not folder.is_dir():
+    if os.path.lexists(folder) and not folder.is_dir():
         raise UsageError(f"--out {folder}: not a folder")
+    if study is not None and storage is None:
+        raise UsageError("--study names a study in --storage: give --storage URL too")
+    if study is not None and not study.strip():
+        raise UsageError("--study: empty name")
+    if backend == "dask" and scheduler is not None and storage is None:
+        raise UsageError(
+            "--backend dask --scheduler: the cluster's workers cannot reach this folder's "
+            "study.db; give --storage URL (a database they all reach)"
+        )
+    be = backend_from_flags(backend, workers, scheduler, connect_timeout)
+    if storage is not None:
+        from cogarch.tuning.storage import parse_url
+
+        parse_url(storage)  # an unknown dialect or a missing driver: before anything is made
     check_writable(folder / "best.yaml" if folder.exists() else folder)
-    best = _run(setup, folder, trials=trials, timeout=timeout, workers=workers, quiet=quiet)
+    place = _place(folder, storage, study)
+    best = _run(setup, folder, trials=trials, timeout=timeout, workers=workers, quiet=quiet,
+                storage=storage, study_name=study, backend=be, run=not best_only)
     if best is None:
         err_console.print(
-            f"error: no trial of {folder / 'study.db'} completed (all pruned or failed)",
+            f"error: no trial of {place} completed (all pruned or failed)",
             markup=False, highlight=False,
         )
         raise typer.Exit(1)
     write_best(setup, folder, best)
     if not quiet:
         console.print(best_table(setup, best))
-        console.print(f"wrote {folder / 'best.yaml'} and {folder / 'study.db'}", highlight=False)
+        console.print(f"wrote {folder / 'best.yaml'} (the study: {place})", highlight=False)
     else:
         console.print(f"best {best.value:.6f}: {_inline(best.overrides)}", highlight=False)
 
 
+def _place(folder: Path, storage: str | None, study: str | None) -> str:
+    """The study's database as messages name it (a URL's password masked)."""
+    from cogarch.tuning.storage import StudyPlace
+
+    if storage is None:
+        return StudyPlace(folder).shown()
+    return StudyPlace(folder, storage, study or folder.name).shown()
+
+
 def _run(setup: TuneSetup, folder: Path, *, trials: int, timeout: float | None, workers: int,
-         quiet: bool) -> Best | None:
+         quiet: bool, storage: str | None, study_name: str | None, backend: Any,
+         run: bool) -> Best | None:
     from cogarch.tuning.study import best_of, run_study
 
-    with _progress(trials, f"tune {setup.agent} on {setup.scenario.name}", quiet=quiet) as (
-        on_open, on_trial
-    ):
-        study = run_study(setup, folder, trials=trials, timeout=timeout, workers=workers,
-                          on_open=on_open, on_trial=on_trial)
+    try:
+        with _progress(trials, f"tune {setup.agent} on {setup.scenario.name}", quiet=quiet) as (
+            on_open, on_trial
+        ):
+            if getattr(backend, "name", None) == "dask":
+                with backend:
+                    study = run_study(setup, folder, trials=trials, timeout=timeout,
+                                      workers=workers, storage=storage, study_name=study_name,
+                                      dask_client=backend.client, run=run, on_open=on_open,
+                                      on_trial=on_trial)
+            else:
+                study = run_study(setup, folder, trials=trials, timeout=timeout,
+                                  workers=workers, storage=storage, study_name=study_name,
+                                  run=run, on_open=on_open, on_trial=on_trial)
+    except BaseException as exc:
+        _say_stopped(exc, folder, storage, study_name)
+        raise
     return best_of(study)
+
+
+def _say_stopped(exc: BaseException, folder: Path, storage: str | None,
+                 study_name: str | None) -> None:
+    """One line on stderr when a signal stops the study: what is kept, and how to go on."""
+    import signal
+
+    from cogarch.cli.main import Terminated
+
+    if isinstance(exc, Terminated):
+        name = signal.Signals(exc.signum).name
+    elif isinstance(exc, KeyboardInterrupt):
+        name = "SIGINT"
+    else:
+        return
+    err_console.print(
+        f"stopped by {name}: the trials that finished are kept in "
+        f"{_place(folder, storage, study_name)}; rerun the same command to continue the study",
+        markup=False, highlight=False, soft_wrap=True,
+    )
 
 
 @contextmanager
@@ -194,8 +277,8 @@ def best_table(setup: TuneSetup, best: Best) -> Any:
     table = tables.table(
         "parameter", "value",
         title=f"{setup.agent} on {setup.scenario.name} ({setup.mode}, {setup.steps:,} steps, "
-        f"{seeds}): best of {best.finished} trials ({best.pruned} pruned) is trial "
-        f"{best.number}",
+        f"{seeds}): best of {best.completed} completed trials is trial {best.number} "
+        f"({best.pruned} pruned besides, not counted)",
     )
     for key, value in best.overrides.items():
         table.add_row(key, _fmt(value))

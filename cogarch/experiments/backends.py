@@ -233,6 +233,13 @@ class DaskBackend:
             ) from None
         return self
 
+    @property
+    def client(self) -> Any:
+        """The ``distributed`` client while the backend is entered (for tasks other than
+        runs: a tuning study's workers)."""
+        assert self._client is not None, "use DaskBackend as a context manager"
+        return self._client
+
     def __exit__(self, *exc: object) -> None:
         if self._client is not None:
             self._client.close()

@@ -107,15 +107,18 @@ def search_runs(setup: FloorSetup) -> int:
     return len(chains) * len(setup.grid) * len(setup.search_seeds)
 
 
-def search(setup: FloorSetup, levels: int, folder: Path) -> tuple[dict[float, float], int]:
+def search(setup: FloorSetup, levels: int, folder: Path,
+           storage: str | None = None) -> tuple[dict[float, float], int]:
     """Mean tail pain per ``scarce`` on the search seeds for one chain (its study in
-    ``folder``, continued if there), and the runs made now."""
+    ``folder``, or in ``storage`` named after the folder; continued if there), and the runs
+    made now."""
     from optuna.trial import TrialState
 
     grid = setup.grid
     before: list[int] = []
     study = run_study(
-        setup.search_setup(levels), folder, trials=len(grid), prune=False,
+        setup.search_setup(levels), folder, trials=len(grid), prune=False, storage=storage,
+        study_name=f"reproduce-search-{folder.name}",
         on_open=lambda st: before.append(
             len(st.get_trials(deepcopy=False, states=(TrialState.COMPLETE,)))
         ),
@@ -152,27 +155,30 @@ def eval_tasks(setup: FloorSetup, chosen: dict[int, float]) -> list[tuple[Label,
 
 
 def backend_workers(backend: Backend) -> int:
-    """How many local processes a study stage may use: the backend's worker count (a Dask
-    backend's too; its studies run on this machine), at least 1."""
+    """How many local processes a study stage may use: the backend's worker count, at least 1
+    (on a Dask backend the studies run as its tasks instead)."""
     return max(1, int(getattr(backend, "workers", 1) or 1))
 
 
 def run_floors(
-    setup: FloorSetup, *, work_dir: Path, backend: Backend, on_result: OnResult | None = None
+    setup: FloorSetup, *, work_dir: Path, backend: Backend, on_result: OnResult | None = None,
+    storage: str | None = None,
 ) -> FloorResult:
     """Search, then evaluate, then solve the small chains exactly (each study and sweep
     resumable; a folder of an earlier setup, e.g. fewer seeds, is reused).
 
-    The searches run on this machine, one chain per process, in ``backend``'s number of
-    local processes whatever the backend (a few hundred short oracle runs); the evaluation
+    The searches run one chain per process, in ``backend``'s number of local processes, or one
+    chain per task on a Dask backend, their studies in ``storage`` when given; the evaluation
     runs on ``backend``.
     """
     chains = dict.fromkeys((*setup.exact_levels, *setup.levels))
-    calls = {n: (search, (setup, n, work_dir / "search" / SEARCH_FOLDER.format(levels=n)))
+    calls = {n: (search, (setup, n, work_dir / "search" / SEARCH_FOLDER.format(levels=n),
+                          storage))
              for n in chains}
     found: dict[int, dict[float, float]] = {}
     searched_now = 0
-    for n, (values, made) in studies_in_processes(calls, workers=backend_workers(backend)):
+    for n, (values, made) in studies_in_processes(calls, workers=backend_workers(backend),
+                                                  backend=backend):
         found[n] = values
         searched_now += made
     found = {n: found[n] for n in chains}  # chain order, not the order the studies ended in

@@ -303,10 +303,11 @@ def study_folders(work_dir: Path) -> list[Path]:
 
 def run_reproduction(
     setup: Setup, *, work_dir: Path, backend: Backend, on_result: OnResult | None = None,
-    on_study: Callable[[Study], None] | None = None,
+    on_study: Callable[[Study], None] | None = None, storage: str | None = None,
 ) -> Reproduction:
     """The paper's sweeps, then the floors, then the contest (every learner tuned with one
-    budget), then the Fig. 2 surfaces (each resumable)."""
+    budget), then the Fig. 2 surfaces (each resumable); the studies in ``storage`` (an Optuna
+    RDB storage URL) when given, else in their folders."""
     specs = setup.specs()
     start, cpu = time.perf_counter(), provenance.cpu_seconds()
     outcome = run_sweep(
@@ -318,14 +319,15 @@ def run_reproduction(
         replan=True,  # growing --seeds or --rl-agents reuses every run already made
     )
     floors = run_floors(
-        setup.floor_setup(), work_dir=work_dir / FLOORS_DIR, backend=backend, on_result=on_result
+        setup.floor_setup(), work_dir=work_dir / FLOORS_DIR, backend=backend, on_result=on_result,
+        storage=storage,
     )
     contest = None
     if setup.tuned:
         contest = run_contest(
             setup.tune, setup.tuned, levels=setup.levels, seeds=setup.seeds,
             base_seed=setup.base_seed, steps=setup.steps, work_dir=work_dir, backend=backend,
-            on_result=on_result, on_study=on_study,
+            on_result=on_result, on_study=on_study, storage=storage,
         )
     cells, cal_ran, cal_skipped = run_calibrations(setup, contest, work_dir=work_dir,
                                                    backend=backend, on_result=on_result)

@@ -118,7 +118,7 @@ def study_folder(work_dir: Path, agent: str, levels: int) -> Path:
 
 
 def _one_study(agent: str, levels: int, steps: int | None, seeds: int, trials: int,
-               folder: str) -> Study:
+               folder: str, storage: str | None = None) -> Study:
     """Run (or continue) one study to ``trials`` and summarise it (in a worker process)."""
     from optuna.trial import TrialState
 
@@ -128,7 +128,8 @@ def _one_study(agent: str, levels: int, steps: int | None, seeds: int, trials: i
     setup = TuneSetup(agent, scenario, mode="graded",
                       steps=steps if steps is not None else scenario.steps,
                       seeds=tuple(tuning_seeds(seeds)))
-    study = run_study(setup, Path(folder), trials=trials)
+    study = run_study(setup, Path(folder), trials=trials, storage=storage,
+                      study_name=f"reproduce-{Path(folder).name}")
     best = best_of(study)
     if best is None:
         raise RuntimeError(f"{folder}: no trial of the study completed")
@@ -152,6 +153,7 @@ def run_contest(
     backend: Backend,
     on_result: OnResult | None = None,
     on_study: Callable[[Study], None] | None = None,
+    storage: str | None = None,
 ) -> Contest:
     """Every study of ``budget`` at the sizes both it and ``levels`` hold (two at a time on
     ``backend``'s local process count, each reproducible from its seed), then the best
@@ -159,10 +161,11 @@ def run_contest(
     jobs = budget.jobs(agents, levels)
     sizes = sorted({n for _, n in jobs})
     calls = {(a, n): (_one_study, (a, n, steps, budget.of(a)[2], budget.of(a)[1],
-                                   str(study_folder(work_dir, a, n))))
+                                   str(study_folder(work_dir, a, n)), storage))
              for a, n in jobs}
     studies: dict[tuple[str, int], Study] = {}
-    for key, study in studies_in_processes(calls, workers=backend_workers(backend)):
+    for key, study in studies_in_processes(calls, workers=backend_workers(backend),
+                                           backend=backend):
         studies[key] = study
         if on_study is not None:
             on_study(study)

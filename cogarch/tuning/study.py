@@ -16,60 +16,80 @@
   run.
   The mean so far counts exploration, which the tail does not: the pruner can stop a trial
   that explores long and would have ended well. That is the price of stopping early.
+- **Budget**: a study of ``trials`` ends when that many trials have *completed*; a pruned
+  trial uses none of it (it costs the part of a run it ran, and the summary counts it apart).
+  A grid study ends sooner when every point has been tried.
 - **Defaults first**: a sampled study's first trial is the agent's own resolved parameters
   (:func:`default_point`), so its best trial is never worse than the defaults on the tuning
-  seeds; a grid study tries every point, and asking it for more trials than points runs none.
-- **Reproducible**: a :class:`optuna.samplers.TPESampler` seeded with the study's seed (a
-  :class:`optuna.samplers.GridSampler` for a small finite space such as the oracle's) and
-  trials run one after another, so the same seed gives the same trials, parameters and values.
+  seeds; a grid study tries every point.
+- **Reproducible**: each trial draws with a sampler of its own, seeded from the study's seed
+  and the trial's place in the study's sequence (:mod:`cogarch.tuning.sampling`), so a study
+  run one trial at a time gives the same sequence of parameters and values from the same seed
+  whatever interrupts it (a kill, a reboot, a resume). With several workers, see
+  :func:`run_study`.
 - **Resumable**: the study lives in ``DIR/study.db`` (SQLite, Optuna's RDB storage, which
-  ``optuna-dashboard`` opens). Opening it again continues it up to the total number of trials
-  asked; a trial left RUNNING by a killed process is marked FAIL and its parameters are tried
-  again first. A resumed study's sampler restarts from its seed, so the trials after the
-  resume are not the ones an uninterrupted study would have run.
-- **Identity**: the agent, scenario (name and hash), mode, steps, tuning seeds, sampler seed
-  and search space are the study's user attributes; a database of another study is refused.
+  ``optuna-dashboard`` opens) or in a shared storage (:mod:`cogarch.tuning.storage`). Opening
+  it again continues it up to the budget; a trial a killed process left running fails, and its
+  place in the sequence is taken by the next trial, which draws the same parameters.
+- **Identity**: the agent, scenario (name and hash), mode, steps, tuning seeds, sampler seed,
+  search space and study format are the study's user attributes; a study of another setup is
+  refused.
 """
 
 from __future__ import annotations
 
 import math
 import os
-from collections.abc import Callable, Iterator, Mapping
-from contextlib import contextmanager
+import time
+from collections.abc import Callable, Iterator, Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import TYPE_CHECKING, Any, TypeVar
 
 from cogarch.agents.search import Choice, Dimension, FloatRange, IntRange, dimension_name
-from cogarch.errors import CogarchError
+from cogarch.tuning.sampling import (
+    MAX_GRID,
+    SAMPLER_STARTUP,
+    grid_of,
+    position_of,
+    sequence_sampler,
+)
+from cogarch.tuning.storage import (
+    STUDY_NAME,
+    StudyPlace,
+    TuneError,
+    database_error,
+    folder_lock,
+    open_storage,
+)
 
 if TYPE_CHECKING:
     import optuna
 
     from cogarch.scenario.model import Scenario
 
-#: The name of the one study in a ``study.db``.
-STUDY_NAME = "cogarch-tune"
 #: Version of the study's user attributes (bumped when their meaning changes). 2: the first
-#: trial of a sampled study is the agent's defaults.
-FORMAT = 2
+#: trial of a sampled study is the agent's defaults. 3: each trial draws with a sampler seeded
+#: from the study's seed and its place in the sequence, and the budget counts completed trials.
+FORMAT = 3
+#: What each format changed, for the message that refuses an older one.
+FORMAT_CHANGES = {
+    2: "the defaults became the first trial",
+    3: "each trial's sampler is seeded from --seed and its place in the sequence, and "
+       "--trials counts completed trials",
+}
 #: First tuning seed; trial runs use ``TUNING_SEED_BASE + i`` for seed ``i``.
 TUNING_SEED_BASE = 1001
 #: Most tuning seeds a study may use.
 MAX_TUNING_SEEDS = 100
 #: Trials that always run to the end before the pruner may stop one.
 PRUNER_STARTUP = 3
-#: Trials the TPE sampler draws at random before it models the results.
-SAMPLER_STARTUP = 5
-#: Most points of a finite space searched point by point (:func:`sampler`).
-MAX_GRID = 100
 #: Intermediate values per run (every tenth of it).
 REPORTS_PER_RUN = 10
-
-
-class TuneError(CogarchError):
-    """Bad input to a study: unknown agent, empty space, a database of another study."""
+#: Seconds between two looks at a shared study by a worker waiting for others' trials.
+POLL_SECONDS = 1.0
+#: Seconds a worker waits for the process that created a shared study to describe it.
+INIT_WAIT_SECONDS = 30.0
 
 
 def tuning_seeds(count: int) -> list[int]:
@@ -172,6 +192,8 @@ class Objective:
     setup: TuneSetup
     dims: tuple[Dimension, ...]
     base: dict[str, Any]
+    budget: int | None = None  # completed trials the study ends at (None: no check)
+    points: int | None = None  # a grid's size
 
     def __call__(self, trial: optuna.Trial) -> float:
         import optuna
@@ -180,6 +202,7 @@ class Objective:
         from cogarch.runner import run_spec
         from cogarch.runspec import RunSpec
 
+        self._check_turn(trial)
         s = self.setup
         overrides = overrides_of(suggest(trial, self.dims), self.dims, self.base)
         trial.set_user_attr("overrides", overrides)
@@ -206,6 +229,29 @@ class Objective:
                     raise optuna.TrialPruned()
         trial.set_user_attr("tail_pains", tails)
         return sum(tails) / len(tails)
+
+    def _check_turn(self, trial: optuna.Trial) -> None:
+        """Refuse to run a trial the study no longer needs: another worker asked for one at the
+        same moment, and the trials before this one complete the budget (or the grid)."""
+        from optuna.trial import TrialState
+
+        if self.budget is None:
+            return
+        storage = trial.study._storage
+        ahead = sum(t.number < trial.number and t.state in (TrialState.COMPLETE,
+                                                             TrialState.RUNNING)
+                    for t in storage.get_all_trials(trial.study._study_id, deepcopy=False))
+        me = storage.get_trial(trial._trial_id)
+        position = position_of(me)
+        if ahead >= self.budget or (self.points is not None and position is not None
+                                    and position >= self.points):
+            trial.set_user_attr("surplus", True)
+            raise Surplus()
+
+
+class Surplus(Exception):
+    """A trial asked for when the trials before it already complete the study (it fails
+    without running; the summary does not count it)."""
 
 
 def pruner(*, startup: int, warmup: int) -> optuna.pruners.BasePruner:
@@ -237,84 +283,23 @@ def pruner(*, startup: int, warmup: int) -> optuna.pruners.BasePruner:
     return LatestMedianPruner()
 
 
-@contextmanager
-def _locked(folder: Path) -> Iterator[None]:
-    """Hold ``folder/study.lock`` while the study runs: two processes may not both run it."""
-    try:
-        import fcntl
-    except ImportError:  # no advisory locks on this platform: run unguarded
-        yield
-        return
-    path = folder / "study.lock"
-    fd = os.open(path, os.O_RDWR | os.O_CREAT, 0o644)
-    try:
-        try:
-            fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
-        except BlockingIOError:
-            raise TuneError(f"{folder}: another cogarch tune is running this study") from None
-        yield
-    finally:
-        os.close(fd)
-
-
-def _storage(db: Path) -> optuna.storages.RDBStorage:
-    import optuna
-    import sqlalchemy.exc
-
-    try:
-        # a reader (optuna-dashboard) may hold the file for a moment: wait, do not fail
-        return optuna.storages.RDBStorage(
-            f"sqlite:///{db.resolve()}", engine_kwargs={"connect_args": {"timeout": 60}}
-        )
-    except (sqlalchemy.exc.SQLAlchemyError, RuntimeError, ValueError) as exc:
-        raise TuneError(f"{db}: not a study database Optuna can open ({exc})") from None
-
-
-def grid_of(dims: tuple[Dimension, ...]) -> dict[str, list[Any]] | None:
-    """Every point of ``dims`` by dimension name when each is finite (integers, a stepped
-    float, a choice) and there are at most :data:`MAX_GRID` points; else None."""
-    grid: dict[str, list[Any]] = {}
-    size = 1
-    for dim in dims:
-        if isinstance(dim, IntRange) and not dim.log:
-            values: list[Any] = list(range(dim.low, dim.high + 1))
-        elif isinstance(dim, FloatRange) and dim.step is not None and not dim.log:
-            n = int(round((dim.high - dim.low) / dim.step))
-            values = [round(dim.low + k * dim.step, 10) for k in range(n + 1)]
-        elif isinstance(dim, Choice):
-            values = list(dim.values)
-        else:
-            return None
-        grid[dimension_name(dim)] = values
-        size *= len(values)
-    return grid if size <= MAX_GRID else None
-
-
 def sampler(dims: tuple[Dimension, ...], *, seed: int) -> optuna.samplers.BaseSampler:
-    """A grid sampler (every point once, in an order drawn from ``seed``) for a small finite
-    space, such as the oracle's ``scarce`` on the floors' grid; else TPE seeded with ``seed``."""
-    import optuna
-
-    grid = grid_of(dims)
-    if grid is not None:
-        return optuna.samplers.GridSampler(grid, seed=seed)
-    return optuna.samplers.TPESampler(seed=seed, n_startup_trials=SAMPLER_STARTUP)
+    """The study's sampler: each trial drawn from its place in the sequence and ``seed``
+    (TPE, or a small finite space's grid point by point; :mod:`cogarch.tuning.sampling`)."""
+    return sequence_sampler(dims, seed=seed)
 
 
-def _study(
-    setup: TuneSetup, storage: optuna.storages.RDBStorage, *, sampler_seed: int,
-    prune: bool = True,
+def _load(
+    setup: TuneSetup, storage: optuna.storages.RDBStorage, name: str, *, prune: bool
 ) -> optuna.Study:
-    """The study in ``storage`` (created if absent) with the sampler and pruner of ``setup``
-    (no pruner when ``prune`` is False: every trial runs to its end)."""
+    """The study ``name`` in ``storage`` with the sampler and pruner of ``setup`` (no pruner
+    when ``prune`` is False: every trial runs to its end)."""
     import optuna
 
-    return optuna.create_study(
+    return optuna.load_study(
         storage=storage,
-        study_name=STUDY_NAME,
-        direction="minimize",
-        load_if_exists=True,
-        sampler=sampler(setup.space(), seed=sampler_seed),
+        study_name=name,
+        sampler=sampler(setup.space(), seed=setup.seed),
         pruner=(pruner(startup=PRUNER_STARTUP, warmup=max(1, setup.steps // 2)) if prune
                 else optuna.pruners.NopPruner()),
     )
@@ -344,69 +329,166 @@ def default_point(dims: tuple[Dimension, ...], base: Mapping[str, Any]) -> dict[
     return point
 
 
-def open_study(setup: TuneSetup, db: Path, *, prune: bool = True) -> optuna.Study:
-    """The study in ``db``: created if absent, else checked to be ``setup``'s own.
+
+
+def _create(storage: optuna.storages.RDBStorage, name: str) -> bool:
+    """Create the study ``name``; False when it exists (another process may just have made it)."""
+    import optuna
+    from optuna.study import StudyDirection
+
+    try:
+        storage.create_new_study([StudyDirection.MINIMIZE], name)
+    except optuna.exceptions.DuplicatedStudyError:
+        return False
+    return True
+
+
+def open_study(setup: TuneSetup, place: StudyPlace | Path, *, prune: bool = True) -> optuna.Study:
+    """The study at ``place``: created if absent, else checked to be ``setup``'s own.
 
     A new study's first trial is the agent's defaults (when they lie in the space), so the
-    best trial is never worse than the defaults on the tuning seeds.
+    best trial is never worse than the defaults on the tuning seeds; only the process that
+    created the study queues it, and its attributes are written last, so a worker that finds
+    them also finds that trial.
 
-    Trials a killed process left RUNNING are marked FAIL and their parameters queued to be
-    tried again.
+    In the folder's own database (held under its lock), every trial left running is a killed
+    command's: it fails, and a queued one (the defaults, a retry) is queued again; a sampled
+    one's place is taken by the next trial, which draws the same parameters. In a shared
+    storage a running trial may be another worker's: only those whose heartbeat stopped fail.
     """
-    import optuna
-
+    if isinstance(place, Path):  # a database file: the folder's own
+        place = StudyPlace(place.parent)
     identity = setup.identity()
-    existed = db.exists() and db.stat().st_size > 0
-    storage = _storage(db)
-    names = [s.study_name for s in optuna.get_all_study_summaries(storage)] if existed else []
-    if existed and STUDY_NAME not in names:
+    storage = open_storage(place, on_stale=retry_stale)
+    names = [s.study_name for s in storage.get_all_studies()]
+    if not place.shared and names and place.name not in names:
         raise TuneError(
-            f"{db}: holds no cogarch tune study (studies: {', '.join(names) or 'none'}); "
+            f"{place.shown()}: holds no cogarch tune study (studies: {', '.join(names)}); "
             "give another --out"
         )
-    study = _study(setup, storage, sampler_seed=setup.seed, prune=prune)
-    found = study.user_attrs
-    if not found:
-        if study.trials:
-            raise TuneError(f"{db}: a study without cogarch's attributes; give another --out")
-        for key, value in identity.items():
-            study.set_user_attr(key, value)
+    created = place.name not in names and _create(storage, place.name)
+    study = _load(setup, storage, place.name, prune=prune)
+    if created:
         dims = setup.space()
         point = default_point(dims, setup.base_values())
         if point is not None and grid_of(dims) is None:  # a grid tries every point anyway
             study.enqueue_trial(point, user_attrs={"defaults": True})
+        for key, value in identity.items():  # "format" first in the dict: write it last
+            if key != "format":
+                study.set_user_attr(key, value)
+        study.set_user_attr("format", FORMAT)
     else:
-        differ = [k for k in identity if found.get(k) != identity[k]]
-        if differ:
-            said = ", ".join(f"{k} {found.get(k)!r} (asked: {identity[k]!r})" for k in differ)
-            raise TuneError(
-                f"{db}: a study of another setup: {said}; give another --out, or the same "
-                "agent, scenario, --mode, --steps, --seeds and --seed"
-            )
-    _retry_stale(study)
+        _check_identity(study, identity, place)
+    if place.shared:
+        fail_stale(study)
+    else:
+        _retry_running(study)
     return study
 
 
-def _retry_stale(study: optuna.Study) -> None:
-    """Mark the trials left RUNNING as FAIL; queue what they had drawn to be tried first.
+def _check_identity(study: optuna.Study, identity: dict[str, Any], place: StudyPlace) -> None:
+    """Refuse a study of another setup, an older format, or one cogarch did not make."""
+    again = "--study" if place.shared else "--out"
+    found = study.user_attrs
+    waited = 0.0
+    while "format" not in found and place.shared and waited < INIT_WAIT_SECONDS:
+        time.sleep(0.2)  # its creator is still describing it
+        waited += 0.2
+        found = study.user_attrs
+    if "format" not in found:
+        raise TuneError(
+            f"{place.shown()}: a study without cogarch's attributes; give another {again}"
+        )
+    if found["format"] != FORMAT:
+        changes = "; ".join(f"{n}: {FORMAT_CHANGES[n]}" for n in sorted(FORMAT_CHANGES)
+                            if isinstance(found["format"], int) and n > found["format"])
+        raise TuneError(
+            f"{place.shown()}: a study of format {found['format']!r}, and this cogarch "
+            f"continues only format {FORMAT} ({changes or 'another meaning'}); give another "
+            f"{again}, or remove the old study to start it again"
+        )
+    differ = [k for k in identity if found.get(k) != identity[k]]
+    if differ:
+        said = ", ".join(f"{k} {found.get(k)!r} (asked: {identity[k]!r})" for k in differ)
+        raise TuneError(
+            f"{place.shown()}: a study of another setup: {said}; give another {again}, or the "
+            "same agent, scenario, --mode, --steps, --seeds and --seed"
+        )
 
-    A kill can land between two draws, so a stale trial may hold only some parameters;
-    its retry keeps those and draws the rest afresh.
-    """
+
+def retry_stale(study: optuna.Study, trial: optuna.trial.FrozenTrial) -> None:
+    """A trial that failed because its process died: queue it again when it was a queued one
+    (the defaults, or a retry), whole. A sampled trial needs nothing: its place in the
+    sequence is free again, and the next trial takes it and draws the same parameters."""
+    fixed = trial.system_attrs.get("fixed_params")
+    if fixed:
+        attrs = {"retry_of": trial.number}
+        if trial.user_attrs.get("defaults"):
+            attrs["defaults"] = True
+        study.enqueue_trial(dict(fixed), user_attrs=attrs)
+
+
+def _retry_running(study: optuna.Study) -> None:
+    """Fail every trial left running (the folder's study: its lock says no process runs it)."""
+    import optuna
     from optuna.trial import TrialState
 
     storage = study._storage  # the public API has no way to fail another process's trial
     for t in study.get_trials(deepcopy=False, states=(TrialState.RUNNING,)):
-        storage.set_trial_state_values(t._trial_id, TrialState.FAIL)
-        if t.params:
-            study.enqueue_trial(t.params, user_attrs={"retry_of": t.number})
+        try:
+            storage.set_trial_state_values(t._trial_id, TrialState.FAIL)
+        except optuna.exceptions.UpdateFinishedTrialError:
+            continue
+        retry_stale(study, storage.get_trial(t._trial_id))
+
+
+def fail_stale(study: optuna.Study) -> None:
+    """Fail the running trials of a shared study whose heartbeat stopped (their retries are
+    queued by :func:`retry_stale`)."""
+    import warnings
+
+    import optuna
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", optuna.exceptions.ExperimentalWarning)
+        optuna.storages.fail_stale_trials(study)
+
+
+@dataclass(frozen=True)
+class Tally:
+    """A study's trials by state (surplus trials, which never ran, are not counted)."""
+
+    completed: int
+    pruned: int
+    running: int
+
+    @property
+    def finished(self) -> int:
+        return self.completed + self.pruned
+
+
+def tally(study: optuna.Study) -> Tally:
+    """Count the study's completed, pruned and running trials."""
+    from optuna.trial import TrialState
+
+    states = [t.state for t in study.get_trials(deepcopy=False)]
+    return Tally(states.count(TrialState.COMPLETE), states.count(TrialState.PRUNED),
+                 states.count(TrialState.RUNNING))
 
 
 def finished(study: optuna.Study) -> int:
-    """Trials that count towards the total: completed and pruned ones."""
+    """Trials that count towards the budget: completed ones (pruned trials use none of it)."""
+    return tally(study).completed
+
+
+def sequence(study: optuna.Study) -> list[optuna.trial.FrozenTrial]:
+    """The study's completed and pruned trials in the order of their places in its sequence
+    (the order one worker runs them in; the trial number breaks a tie of older studies)."""
     from optuna.trial import TrialState
 
-    return len(study.get_trials(deepcopy=False, states=(TrialState.COMPLETE, TrialState.PRUNED)))
+    done = study.get_trials(deepcopy=False, states=(TrialState.COMPLETE, TrialState.PRUNED))
+    return sorted(done, key=lambda t: (position_of(t) if position_of(t) is not None
+                                       else t.number, t.number))
 
 
 def write_best(setup: TuneSetup, folder: Path, best: Best) -> Path:
@@ -429,8 +511,9 @@ def write_best(setup: TuneSetup, folder: Path, best: Best) -> Path:
             "trial": best.number,
             "value": round(best.value, 6),
             "objective": "mean tail pain over the tuning seeds",
-            "trials": best.finished,
+            "trials": best.completed,
             "pruned": best.pruned,
+            "budget": "completed trials; pruned trials are not counted",
         },
     )
     return path
@@ -438,26 +521,72 @@ def write_best(setup: TuneSetup, folder: Path, best: Best) -> Path:
 
 @dataclass(frozen=True)
 class Best:
-    """The study's best trial: its number, value and parameter overrides."""
+    """The study's best trial: its number, value and parameter overrides; the trials it was
+    chosen from (``finished``: completed and pruned; ``completed``; ``pruned``)."""
 
     number: int
     value: float
     overrides: dict[str, Any]
     finished: int
     pruned: int
+    completed: int
 
 
 def best_of(study: optuna.Study) -> Best | None:
-    """The best completed trial (None when no trial completed)."""
-    from optuna.trial import TrialState
-
-    done = study.get_trials(deepcopy=False, states=(TrialState.COMPLETE,))
+    """The best completed trial (None when no trial completed); a tie goes to the earlier
+    trial in the sequence."""
+    trials = sequence(study)
+    done = [t for t in trials if t.value is not None and t.state.name == "COMPLETE"]
     if not done:
         return None
-    best = min(done, key=lambda t: (t.value, t.number))
-    pruned = len(study.get_trials(deepcopy=False, states=(TrialState.PRUNED,)))
+    best = min(done, key=lambda t: float(t.value))  # type: ignore[arg-type]
+    pruned = len(trials) - len(done)
     return Best(best.number, float(best.value),  # type: ignore[arg-type]
-                dict(best.user_attrs["overrides"]), len(done) + pruned, pruned)
+                dict(best.user_attrs["overrides"]), len(trials), pruned, len(done))
+
+
+def best_after(study: optuna.Study, budgets: Sequence[int]) -> dict[int, Best]:
+    """The best-so-far for each budget ``k`` of ``budgets``: the best of the first ``k``
+    completed trials in the study's sequence (its parameters and tuning-seed objective), with
+    the pruned trials run up to the ``k``-th completed one. A budget above the completed
+    trials is left out; a tie goes to the earlier trial.
+
+    What a budget curve is drawn from: the same study read at 8, 16, 32, ... completed trials
+    is what studies of those budgets would have found (from the same seed, one worker).
+    """
+    for k in budgets:
+        if isinstance(k, bool) or not isinstance(k, int) or k < 1:
+            raise TuneError(f"budget {k!r}: expected a positive number of completed trials")
+    trials = sequence(study)
+    out: dict[int, Best] = {}
+    completed = 0
+    best: optuna.trial.FrozenTrial | None = None
+    wanted = set(budgets)
+    for i, t in enumerate(trials):
+        if t.state.name != "COMPLETE" or t.value is None:
+            continue
+        completed += 1
+        if best is None or float(t.value) < float(best.value):  # type: ignore[arg-type]
+            best = t
+        if completed in wanted:
+            ran = i + 1
+            out[completed] = Best(best.number, float(best.value),  # type: ignore[arg-type]
+                                  dict(best.user_attrs["overrides"]), ran, ran - completed,
+                                  completed)
+    return {k: out[k] for k in budgets if k in out}
+
+
+def _folder(folder: Path) -> None:
+    """Make the study's folder, or refuse a path that is not one (one line, exit 2)."""
+    if os.path.lexists(folder) and not folder.is_dir():
+        raise TuneError(f"{folder}: not a folder (a study's folder holds study.db and best.yaml)")
+    try:
+        folder.mkdir(parents=True, exist_ok=True)
+    except FileExistsError:
+        raise TuneError(f"{folder}: not a folder (a study's folder holds study.db and "
+                        "best.yaml)") from None
+    except NotADirectoryError:
+        raise TuneError(f"{folder}: a parent of it is not a folder") from None
 
 
 def run_study(
@@ -468,88 +597,148 @@ def run_study(
     timeout: float | None = None,
     workers: int = 1,
     prune: bool = True,
+    storage: str | None = None,
+    study_name: str | None = None,
+    dask_client: Any = None,
+    run: bool = True,
     on_trial: Callable[[optuna.Study, optuna.trial.FrozenTrial], None] | None = None,
     on_open: Callable[[optuna.Study], None] | None = None,
 ) -> optuna.Study:
-    """Run ``setup``'s study in ``folder/study.db`` until ``trials`` trials have finished
-    (completed or pruned, counting those of earlier processes) or ``timeout`` seconds pass
-    (checked between trials).
+    """Run ``setup``'s study until ``trials`` trials have completed (counting those of earlier
+    processes and of other workers; pruned trials use none of the budget), every point of a
+    grid has been tried, or ``timeout`` seconds pass (checked between trials).
 
-    ``workers`` > 1 runs that many trials at once, in processes of their own sharing the
-    database (Optuna's way of running a study in parallel). The trials then start in an order
-    that depends on timing, each worker's sampler is seeded ``seed + worker``, and the study is
-    no longer reproducible from its seed; with one worker it is. ``prune=False`` runs every
-    trial to its end (the floors' grid search: every point's value is wanted).
+    The study lives in ``folder/study.db`` under the folder's lock, or, with ``storage`` (an
+    Optuna RDB storage URL), in that database as ``study_name`` (default: the folder's name),
+    where any number of processes may work it at once. ``workers`` > 1 runs that many trials
+    at once, in processes of this machine, or with ``dask_client`` (a ``distributed`` client)
+    as tasks on its cluster, each asking the storage for its next trial. ``run=False`` opens
+    the study and runs nothing (to write ``best.yaml`` from it).
+
+    With one worker the study is reproducible from its seed, interruptions included. With
+    several, each trial still draws with the seed of its place in the sequence, and the first
+    :data:`SAMPLER_STARTUP` draws (at random) and the defaults are those of one worker; the
+    later ones depend on which trials had finished when they started, and whether the pruner
+    stops a trial depends on which had completed, both matters of timing.
     """
     import optuna
+    import sqlalchemy.exc
 
     dims = setup.space()
     if workers < 1:
         raise TuneError(f"--workers {workers}: expected at least 1")
     grid = grid_of(dims)
-    if grid is not None:  # every point once: asking for more would re-run points
-        trials = min(trials, math.prod(len(v) for v in grid.values()))
-    folder.mkdir(parents=True, exist_ok=True)
-    optuna.logging.set_verbosity(optuna.logging.WARNING)
-    db = folder / "study.db"
-    with _locked(folder):
-        study = open_study(setup, db, prune=prune)
-        if on_open is not None:
-            on_open(study)
-        left = trials - finished(study)
-        if left > 0 and workers == 1:
-            objective = Objective(setup, dims, setup.base_values())
-            study.optimize(
-                objective,
-                n_trials=left,
-                timeout=timeout,
-                callbacks=[] if on_trial is None else [on_trial],
-                catch=(),
-                gc_after_trial=False,
-            )
-        elif left > 0:
-            _run_workers(setup, db, study, trials=trials, timeout=timeout,
-                         workers=min(workers, left), prune=prune, on_trial=on_trial)
+    points = None if grid is None else math.prod(len(v) for v in grid.values())
+    place = StudyPlace(folder, storage, study_name or folder.name) if storage is not None \
+        else StudyPlace(folder)
+    optuna.logging.set_verbosity(optuna.logging.ERROR)  # a surplus trial's FAIL is no news
+    _folder(folder)
+    lock = folder_lock(folder) if not place.shared else _no_lock()
+    try:
+        with lock:
+            study = open_study(setup, place, prune=prune)
+            if on_open is not None:
+                on_open(study)
+            deadline = None if timeout is None else time.time() + timeout
+            if not run or _done(tally(study), trials, points):
+                return study
+            if dask_client is not None:
+                _run_on_dask(dask_client, setup, place, trials=trials, deadline=deadline,
+                             workers=workers, prune=prune, study=study, on_trial=on_trial)
+            elif workers > 1:
+                _run_workers(setup, place, study, trials=trials, deadline=deadline,
+                             workers=workers, prune=prune, on_trial=on_trial)
+            else:
+                work(study, Objective(setup, dims, setup.base_values(), trials, points),
+                     trials=trials, points=points, deadline=deadline, shared=place.shared,
+                     on_trial=on_trial)
+    except sqlalchemy.exc.SQLAlchemyError as exc:  # the server went away mid-study
+        raise database_error(exc, place.shown(), _password(place)) from None
     return study
+
+
+def _password(place: StudyPlace) -> str | None:
+    if place.url is None:
+        return None
+    try:
+        from sqlalchemy.engine import make_url
+
+        return make_url(place.url).password
+    except Exception:
+        return None
+
+
+class _no_lock:
+    """What a shared study holds instead of the folder's lock: nothing."""
+
+    def __enter__(self) -> None:
+        return None
+
+    def __exit__(self, *exc: object) -> None:
+        return None
+
+
+def _done(t: Tally, trials: int, points: int | None) -> bool:
+    return t.completed >= trials or (points is not None and t.finished >= points)
+
+
+def work(
+    study: optuna.Study,
+    objective: Objective,
+    *,
+    trials: int,
+    points: int | None,
+    deadline: float | None,
+    shared: bool,
+    on_trial: Callable[[optuna.Study, optuna.trial.FrozenTrial], None] | None = None,
+    stop: Callable[[], bool] | None = None,
+) -> None:
+    """One worker: run trials while the study needs them; wait while the trials running
+    elsewhere may complete it (one of them may be pruned, or its worker die); end when the
+    budget or the grid is complete, at ``deadline``, or when ``stop`` says so."""
+    from optuna.trial import TrialState
+
+    def told(st: optuna.Study, trial: optuna.trial.FrozenTrial) -> None:
+        if on_trial is not None and trial.state in (TrialState.COMPLETE, TrialState.PRUNED):
+            on_trial(st, trial)
+
+    while True:
+        if (deadline is not None and time.time() >= deadline) or (stop is not None and stop()):
+            return
+        t = tally(study)
+        if _done(t, trials, points):
+            return
+        if t.completed + t.running >= trials or (points is not None
+                                                 and t.finished + t.running >= points):
+            time.sleep(POLL_SECONDS)
+            if shared:
+                fail_stale(study)
+            continue
+        study.optimize(objective, n_trials=1, catch=(Surplus,), callbacks=[told],
+                       gc_after_trial=False)
 
 
 def _run_workers(
     setup: TuneSetup,
-    db: Path,
+    place: StudyPlace,
     study: optuna.Study,
     *,
     trials: int,
-    timeout: float | None,
+    deadline: float | None,
     workers: int,
     prune: bool,
     on_trial: Callable[[optuna.Study, optuna.trial.FrozenTrial], None] | None,
 ) -> None:
     """Run the study's remaining trials in ``workers`` processes; report each finished trial."""
     import multiprocessing
-    import time
-
-    from optuna.trial import TrialState
 
     ctx = multiprocessing.get_context("spawn")
-    lock = ctx.Lock()
-    deadline = None if timeout is None else time.time() + timeout
-    procs = [ctx.Process(target=_worker, args=(setup, str(db), trials, deadline, i, lock, prune),
-                         daemon=True) for i in range(workers)]
-    seen = {t.number for t in study.get_trials(deepcopy=False)
-            if t.state in (TrialState.COMPLETE, TrialState.PRUNED)}
+    procs = [ctx.Process(target=_worker, args=(setup, place, trials, deadline, prune),
+                         daemon=True) for _ in range(workers)]
     try:
         for p in procs:
             p.start()
-        while True:
-            alive = any(p.is_alive() for p in procs)
-            for t in study.get_trials(deepcopy=False):
-                if t.number not in seen and t.state in (TrialState.COMPLETE, TrialState.PRUNED):
-                    seen.add(t.number)
-                    if on_trial is not None:
-                        on_trial(study, t)
-            if not alive:
-                break
-            time.sleep(0.2)
+        _follow(study, on_trial, lambda: any(p.is_alive() for p in procs))
     finally:
         for p in procs:  # a stop request (Ctrl-C) stops the workers with the command
             if p.is_alive():
@@ -560,23 +749,123 @@ def _run_workers(
         raise RuntimeError(f"{len(failed)} of {workers} tuning workers failed (exit {failed})")
 
 
+def _follow(
+    study: optuna.Study,
+    on_trial: Callable[[optuna.Study, optuna.trial.FrozenTrial], None] | None,
+    busy: Callable[[], bool],
+) -> None:
+    """Report each trial that finishes (in the storage) while ``busy()`` holds."""
+    from optuna.trial import TrialState
+
+    ended = (TrialState.COMPLETE, TrialState.PRUNED)
+    seen = {t.number for t in study.get_trials(deepcopy=False) if t.state in ended}
+    while True:
+        alive = busy()
+        for t in study.get_trials(deepcopy=False):
+            if t.number not in seen and t.state in ended:
+                seen.add(t.number)
+                if on_trial is not None:
+                    on_trial(study, t)
+        if not alive:
+            return
+        time.sleep(0.2)
+
+
+def _run_on_dask(
+    client: Any,
+    setup: TuneSetup,
+    place: StudyPlace,
+    *,
+    trials: int,
+    deadline: float | None,
+    workers: int,
+    prune: bool,
+    study: optuna.Study,
+    on_trial: Callable[[optuna.Study, optuna.trial.FrozenTrial], None] | None,
+) -> None:
+    """Run ``workers`` workers as tasks on a Dask cluster, each working the study in
+    ``place`` (which the cluster's workers must reach); report each finished trial.
+
+    A stop (Ctrl-C, an error) sets a Dask event the workers check between trials, and cancels
+    their tasks; a trial running then ends as failed, or, where the task cannot be
+    interrupted, runs to its end and is counted.
+    """
+    import uuid
+
+    from distributed import Event
+
+    token = uuid.uuid4().hex
+    stop = Event(f"cogarch-tune-stop-{token}", client=client)
+    futures = [client.submit(_dask_worker, setup, place, trials, deadline, prune,
+                             f"cogarch-tune-stop-{token}", pure=False,
+                             key=f"cogarch-tune-{token}-{i}") for i in range(workers)]
+    try:
+        _follow(study, on_trial, lambda: not all(f.done() for f in futures))
+        for f in futures:
+            f.result()  # a worker's error (a TuneError: one line) is this command's
+    finally:
+        stop.set()
+        client.cancel([f for f in futures if not f.done()])
+
+
+def _dask_worker(setup: TuneSetup, place: StudyPlace, trials: int, deadline: float | None,
+                 prune: bool, stop_name: str) -> int:
+    """One worker on a Dask cluster: work the study until it is complete, the deadline, or
+    the command's stop event; return the trials this worker completed."""
+    import optuna
+    from distributed import Event
+
+    optuna.logging.set_verbosity(optuna.logging.ERROR)
+    stop = Event(stop_name)
+    study = _load(setup, open_storage(place, on_stale=retry_stale), place.name, prune=prune)
+    before = tally(study).completed
+    work(study, _objective(setup, trials), trials=trials, points=_points(setup),
+         deadline=deadline, shared=place.shared, stop=stop.is_set)
+    return tally(study).completed - before
+
+
+def _points(setup: TuneSetup) -> int | None:
+    grid = grid_of(setup.space())
+    return None if grid is None else math.prod(len(v) for v in grid.values())
+
+
+def _objective(setup: TuneSetup, trials: int) -> Objective:
+    return Objective(setup, setup.space(), setup.base_values(), trials, _points(setup))
+
+
 K = TypeVar("K")
 R = TypeVar("R")
 
 
 def studies_in_processes(
-    calls: Mapping[K, tuple[Callable[..., R], tuple[Any, ...]]], *, workers: int
+    calls: Mapping[K, tuple[Callable[..., R], tuple[Any, ...]]], *, workers: int,
+    backend: Any = None,
 ) -> Iterator[tuple[K, R]]:
     """Run each ``(function, args)`` of ``calls`` in a spawned process of its own, at most
-    ``workers`` at once; yield ``(key, result)`` as each ends.
+    ``workers`` at once, or, when ``backend`` is a Dask backend (``name == "dask"``), as a task
+    each on its cluster; yield ``(key, result)`` as each ends.
 
-    For whole studies, one per process: a study's trials run one after another in its
-    process, so each stays reproducible from its seed (and a grid sampler, which cannot be
-    shared between processes, runs its points in order).
+    For whole studies, one per process or task: a study's trials run one after another there,
+    so each stays reproducible from its seed, whichever machine ran it. On a cluster whose
+    workers do not share this machine's disk, the studies need a shared storage, and the files
+    they write in their folders (``best.yaml``) are written where they ran.
     """
     import concurrent.futures
     import multiprocessing
 
+    if getattr(backend, "name", None) == "dask":
+        from distributed import as_completed
+
+        with backend:
+            client = backend.client
+            futures = {client.submit(fn, *args, pure=False): key
+                       for key, (fn, args) in calls.items()}
+            try:
+                for fut, result in as_completed(list(futures), with_results=True):
+                    yield futures[fut], result
+            finally:
+                client.cancel([f for f in futures if not f.done()])
+        return
     ctx = multiprocessing.get_context("spawn")
     with concurrent.futures.ProcessPoolExecutor(
         max(1, min(workers, len(calls))), mp_context=ctx
@@ -600,48 +889,34 @@ def _die_with_parent() -> None:
             pass
 
 
-def _worker(setup: TuneSetup, db: str, trials: int, deadline: float | None, index: int,
-            lock: Any, prune: bool = True) -> None:
-    """One worker process: ask for a trial while fewer than ``trials`` are finished or
-    running, run it, tell its result."""
-    import time
-
+def _worker(setup: TuneSetup, place: StudyPlace, trials: int, deadline: float | None,
+            prune: bool = True) -> None:
+    """One worker process of this machine: work the study until it is complete or the
+    deadline, or until the command that started it ends."""
     import optuna
-    from optuna.trial import TrialState
 
     _die_with_parent()
     parent = os.getppid()
-    optuna.logging.set_verbosity(optuna.logging.WARNING)
-    study = _study(setup, _storage(Path(db)), sampler_seed=setup.seed + index, prune=prune)
-    objective = Objective(setup, setup.space(), setup.base_values())
-    while os.getppid() == parent:
-        with lock:
-            if deadline is not None and time.time() >= deadline:
-                return
-            states = [t.state for t in study.get_trials(deepcopy=False)]
-            busy = sum(s in (TrialState.COMPLETE, TrialState.PRUNED, TrialState.RUNNING)
-                       for s in states)
-            if busy >= trials:
-                return
-            trial = study.ask()
-        try:
-            value = objective(trial)
-        except optuna.TrialPruned:
-            study.tell(trial, state=TrialState.PRUNED)
-        except BaseException:
-            study.tell(trial, state=TrialState.FAIL)
-            raise
-        else:
-            study.tell(trial, value)
+    optuna.logging.set_verbosity(optuna.logging.ERROR)
+    study = _load(setup, open_storage(place, on_stale=retry_stale), place.name, prune=prune)
+    work(study, _objective(setup, trials), trials=trials, points=_points(setup),
+         deadline=deadline, shared=place.shared, stop=lambda: os.getppid() != parent)
 
 
 __all__ = [
     "Best",
+    "FORMAT",
+    "MAX_GRID",
     "Objective",
+    "SAMPLER_STARTUP",
     "STUDY_NAME",
+    "StudyPlace",
+    "Surplus",
     "TUNING_SEED_BASE",
+    "Tally",
     "TuneError",
     "TuneSetup",
+    "best_after",
     "best_of",
     "default_point",
     "finished",
@@ -649,10 +924,14 @@ __all__ = [
     "open_study",
     "overrides_of",
     "pruner",
+    "retry_stale",
     "run_study",
     "sampler",
+    "sequence",
     "studies_in_processes",
     "suggest",
+    "tally",
     "tuning_seeds",
+    "work",
     "write_best",
 ]
