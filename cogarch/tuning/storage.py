@@ -19,6 +19,7 @@ from __future__ import annotations
 import os
 import re
 import stat
+import time
 import warnings
 from collections.abc import Callable, Iterator
 from contextlib import contextmanager
@@ -43,6 +44,8 @@ SQLITE_COMPANIONS = ("-journal", "-wal", "-shm")
 HEARTBEAT_SECONDS = 5
 #: ... and a running trial whose heartbeat is older than this is a dead worker's (seconds).
 GRACE_SECONDS = 30
+#: Times a worker tries to open a new database whose tables another worker is making.
+CREATE_ATTEMPTS = 5
 #: Seconds to wait for a database server to answer.
 CONNECT_TIMEOUT = 10
 #: The storages a study may live in, and the driver each takes when the URL names none.
@@ -291,11 +294,20 @@ def open_storage(
         if place.shared:
             heartbeat = {"heartbeat_interval": HEARTBEAT_SECONDS, "grace_period": GRACE_SECONDS,
                          "heartbeat_stale_trial_callback": on_stale}
-        with warnings.catch_warnings():
-            warnings.simplefilter("ignore", optuna.exceptions.ExperimentalWarning)
-            return optuna.storages.RDBStorage(
-                url.render_as_string(hide_password=False), engine_kwargs=options, **heartbeat
-            )
+        for attempt in range(CREATE_ATTEMPTS):
+            try:
+                with warnings.catch_warnings():
+                    warnings.simplefilter("ignore", optuna.exceptions.ExperimentalWarning)
+                    return optuna.storages.RDBStorage(
+                        url.render_as_string(hide_password=False), engine_kwargs=options,
+                        **heartbeat,
+                    )
+            except (sqlalchemy.exc.IntegrityError, sqlalchemy.exc.ProgrammingError):
+                # two workers creating Optuna's tables at one moment: the loser finds them made
+                if attempt + 1 == CREATE_ATTEMPTS:
+                    raise
+                time.sleep(0.2 * (attempt + 1))
+        raise AssertionError("unreachable")
     except TuneError:
         raise
     except (sqlalchemy.exc.SQLAlchemyError, ImportError, RuntimeError, ValueError) as exc:

@@ -632,11 +632,14 @@ def run_study(
     place = StudyPlace(folder, storage, study_name or folder.name) if storage is not None \
         else StudyPlace(folder)
     optuna.logging.set_verbosity(optuna.logging.ERROR)  # a surplus trial's FAIL is no news
-    _folder(folder)
+    if not place.shared:
+        _folder(folder)
     lock = folder_lock(folder) if not place.shared else _no_lock()
     try:
         with lock:
             study = open_study(setup, place, prune=prune)
+            if place.shared:  # made once the storage answered: a bad URL leaves nothing
+                _folder(folder)
             if on_open is not None:
                 on_open(study)
             deadline = None if timeout is None else time.time() + timeout
