@@ -1,8 +1,9 @@
 """How a study draws its trials: each from its place in the study's sequence and the seed.
 
-Each trial takes a **position**: the smallest place in the sequence that no trial before it
-(by number) holds, failed trials holding none. A killed or stopped trial fails and its place
-is taken by the next trial, so the sequence has no holes and no place twice.
+Each trial takes a **position**: the smallest place in the sequence that no other trial holds,
+failed trials holding none. A killed or stopped trial fails and its place is taken by the next
+trial, so the sequence has no holes and no place twice (two workers that pick at one moment
+settle it: the later-numbered trial picks again, :func:`take_position`).
 
 The trial at position ``k`` draws with a sampler built for it alone and seeded from the
 study's seed and ``k`` (:func:`position_seed`): a TPE sampler (its first
@@ -33,6 +34,10 @@ SAMPLER_STARTUP = 5
 MAX_GRID = 100
 #: The user attribute holding a trial's place in the sequence.
 POSITION = "position"
+#: Seconds a trial waits, when other trials run, for their picks of a position to be recorded.
+SETTLE_SECONDS = 0.3
+#: Picks a trial makes before giving up (each one lost to an earlier trial's pick).
+MAX_PICKS = 50
 
 
 def grid_of(dims: tuple[Dimension, ...]) -> dict[str, list[Any]] | None:
@@ -79,16 +84,42 @@ def position_of(trial: FrozenTrial) -> int | None:
     return value if isinstance(value, int) and not isinstance(value, bool) else None
 
 
-def take_position(study: optuna.Study, trial: FrozenTrial) -> int:
-    """The smallest position no trial numbered before ``trial`` holds (failed ones hold none)."""
+def _holders(study: optuna.Study, trial: FrozenTrial) -> dict[int, list[int]]:
+    """Positions held by the study's other trials that have not failed: position -> numbers."""
     from optuna.trial import TrialState
 
-    taken = set()
+    held: dict[int, list[int]] = {}
     for t in study._storage.get_all_trials(study._study_id, deepcopy=False):
         k = position_of(t)
-        if t.number < trial.number and t.state != TrialState.FAIL and k is not None:
-            taken.add(k)
-    return next(k for k in itertools.count() if k not in taken)
+        if t.number != trial.number and t.state != TrialState.FAIL and k is not None:
+            held.setdefault(k, []).append(t.number)
+    return held
+
+
+def take_position(study: optuna.Study, trial: FrozenTrial) -> int:
+    """Give ``trial`` the smallest position no other trial holds (failed ones hold none), and
+    record it.
+
+    Two workers asking at one moment may pick the same one: once the trial has recorded its
+    pick, and the others running have had :data:`SETTLE_SECONDS` to record theirs, a trial
+    that shares its position with an earlier-numbered one picks again.
+    """
+    import time
+
+    from optuna.trial import TrialState
+
+    for _ in range(MAX_PICKS):
+        held = _holders(study, trial)
+        k = next(k for k in itertools.count() if k not in held)
+        study._storage.set_trial_user_attr(trial._trial_id, POSITION, k)
+        others = [t for t in study._storage.get_all_trials(study._study_id, deepcopy=False)
+                  if t.number != trial.number and t.state == TrialState.RUNNING]
+        if not others:  # one worker: nobody to share a pick with
+            return k
+        time.sleep(SETTLE_SECONDS)
+        if not any(n < trial.number for n in _holders(study, trial).get(k, [])):
+            return k
+    raise TuneError(f"trial {trial.number}: no free place in the sequence after {MAX_PICKS} picks")
 
 
 class _GridPoint:
@@ -121,7 +152,6 @@ def sequence_sampler(dims: tuple[Dimension, ...], *, seed: int) -> optuna.sample
 
         def before_trial(self, study: optuna.Study, trial: FrozenTrial) -> None:
             k = take_position(study, trial)
-            study._storage.set_trial_user_attr(trial._trial_id, POSITION, k)
             if points is not None:
                 self._point = _GridPoint(points[k] if k < len(points) else None)
                 self._inner = None
