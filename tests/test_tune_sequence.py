@@ -11,6 +11,7 @@ import time
 from pathlib import Path
 
 import pytest
+import yaml
 
 optuna = pytest.importorskip("optuna", reason="cogarch tune needs Optuna (the tune extra)")
 
@@ -81,7 +82,11 @@ def test_a_killed_and_resumed_study_runs_the_trials_of_an_uninterrupted_one(
     assert _path(resumed) == _path(uninterrupted)
     assert tally(resumed).completed == tally(uninterrupted).completed == 7
     assert best_of(resumed) is not None
-    assert (out / "best.yaml").read_text() == (tmp_path / "whole" / "best.yaml").read_text()
+    cut_best = yaml.safe_load((out / "best.yaml").read_text())
+    whole_best = yaml.safe_load((tmp_path / "whole" / "best.yaml").read_text())
+    for doc in (cut_best, whole_best):  # the failed trial took a trial number: only that moves
+        doc["tuned"].pop("trial")
+    assert cut_best == whole_best
 
 
 def test_a_stopped_trial_is_drawn_again_from_its_place(

@@ -249,6 +249,12 @@ class Objective:
             raise Surplus()
 
 
+class WorkerError(TuneError):
+    """A worker process or task failed for a reason other than bad input (exit 1)."""
+
+    exit_status = 1
+
+
 class Surplus(Exception):
     """A trial asked for when the trials before it already complete the study (it fails
     without running; the summary does not count it)."""
@@ -699,6 +705,7 @@ def work(
     """One worker: run trials while the study needs them; wait while the trials running
     elsewhere may complete it (one of them may be pruned, or its worker die); end when the
     budget or the grid is complete, at ``deadline``, or when ``stop`` says so."""
+    import optuna
     from optuna.trial import TrialState
 
     def told(st: optuna.Study, trial: optuna.trial.FrozenTrial) -> None:
@@ -717,8 +724,13 @@ def work(
             if shared:
                 fail_stale(study)
             continue
-        study.optimize(objective, n_trials=1, catch=(Surplus,), callbacks=[told],
-                       gc_after_trial=False)
+        try:
+            study.optimize(objective, n_trials=1, catch=(Surplus,), callbacks=[told],
+                           gc_after_trial=False)
+        except optuna.exceptions.UpdateFinishedTrialError:
+            # A queued trial (the defaults, a retry) that two workers popped at one moment
+            # (SQLite cannot lock its row): the other one told its result, counted once.
+            continue
 
 
 def _run_workers(
@@ -749,7 +761,8 @@ def _run_workers(
             p.join()
     failed = [p.exitcode for p in procs if p.exitcode != 0]
     if failed:
-        raise RuntimeError(f"{len(failed)} of {workers} tuning workers failed (exit {failed})")
+        raise WorkerError(f"{len(failed)} of {workers} tuning workers failed (exit {failed}); "
+                          "the trials they finished are kept: rerun the command to continue")
 
 
 def _follow(
@@ -805,7 +818,16 @@ def _run_on_dask(
     try:
         _follow(study, on_trial, lambda: not all(f.done() for f in futures))
         for f in futures:
-            f.result()  # a worker's error (a TuneError: one line) is this command's
+            try:
+                f.result()
+            except TuneError:  # bad input seen by a worker: one line, exit 2
+                raise
+            except Exception as exc:
+                raise WorkerError(
+                    f"a tuning worker on the Dask cluster failed ({type(exc).__name__}: "
+                    f"{str(exc)[:200]}); the trials it finished are kept: rerun the command "
+                    "to continue"
+                ) from None
     finally:
         stop.set()
         client.cancel([f for f in futures if not f.done()])
