@@ -255,3 +255,39 @@ def test_a_folder_study_on_a_local_dask_cluster(tmp_path: Path) -> None:
                               storage=f"sqlite:///{tmp_path / 'f' / 'study.db'}")
     _one_study_of(study, 5)
     assert not (tmp_path / "f" / "study.lock").exists()
+
+
+def test_best_only_on_a_study_that_does_not_exist_makes_nothing(tmp_path: Path) -> None:
+    db = tmp_path / "shared.db"
+    _exit_2_one_line(_run("--storage", f"sqlite:///{db}", "--best-only", "--out",
+                          str(tmp_path / "b")), "no such study yet")
+    _exit_2_one_line(_run("--best-only", "--out", str(tmp_path / "c")), "no such study yet")
+    assert not (tmp_path / "c").exists() and not (tmp_path / "b").exists()
+    assert optuna.get_all_study_summaries(f"sqlite:///{db}") == []
+
+
+def test_the_floors_search_keeps_its_study_in_a_given_storage(tmp_path: Path) -> None:
+    """What ``reproduce --storage`` passes to its studies: the study is in the storage, named
+    after its folder, and the search's values are those of the folder's own database."""
+    from cogarch.paper.floors import FloorSetup, search
+
+    setup = FloorSetup(exact_levels=(2,), levels=(), seeds=1, search_steps=60)
+    url = f"sqlite:///{tmp_path / 'shared.db'}"
+    shared, made = search(setup, 2, tmp_path / "w" / "levels-2", url)
+    local, _ = search(setup, 2, tmp_path / "local" / "levels-2")
+    assert shared == local and made == len(setup.grid) * len(setup.search_seeds)
+    names = [s.study_name for s in optuna.get_all_study_summaries(url)]
+    assert names == ["reproduce-search-levels-2"]
+    assert not (tmp_path / "w" / "levels-2" / "study.db").exists()
+
+
+@pytest.mark.slow
+def test_studies_run_as_tasks_on_a_dask_backend() -> None:
+    """``reproduce --backend dask`` runs each whole study as a task on the cluster."""
+    pytest.importorskip("distributed", reason="--backend dask needs the dask extra")
+    from cogarch.experiments.backends import DaskBackend
+    from cogarch.tuning.study import studies_in_processes
+
+    calls = {n: (tuning_seeds, (n,)) for n in (1, 2, 3)}
+    got = dict(studies_in_processes(calls, workers=1, backend=DaskBackend(None, workers=2)))
+    assert got == {n: tuning_seeds(n) for n in (1, 2, 3)}

@@ -349,8 +349,11 @@ def _create(storage: optuna.storages.RDBStorage, name: str) -> bool:
     return True
 
 
-def open_study(setup: TuneSetup, place: StudyPlace | Path, *, prune: bool = True) -> optuna.Study:
+def open_study(setup: TuneSetup, place: StudyPlace | Path, *, prune: bool = True,
+               create: bool = True) -> optuna.Study:
     """The study at ``place``: created if absent, else checked to be ``setup``'s own.
+
+    ``create=False`` refuses to make a study that does not exist (a :class:`TuneError`).
 
     A new study's first trial is the agent's defaults (when they lie in the space), so the
     best trial is never worse than the defaults on the tuning seeds; only the process that
@@ -372,6 +375,8 @@ def open_study(setup: TuneSetup, place: StudyPlace | Path, *, prune: bool = True
             f"{place.shown()}: holds no cogarch tune study (studies: {', '.join(names)}); "
             "give another --out"
         )
+    if not create and place.name not in names:
+        raise TuneError(f"{place.shown()}: no such study yet, so no best trial to write")
     created = place.name not in names and _create(storage, place.name)
     study = _load(setup, storage, place.name, prune=prune)
     if created:
@@ -638,12 +643,14 @@ def run_study(
     place = StudyPlace(folder, storage, study_name or folder.name) if storage is not None \
         else StudyPlace(folder)
     optuna.logging.set_verbosity(optuna.logging.ERROR)  # a surplus trial's FAIL is no news
+    if not run and not place.shared and not (folder / "study.db").exists():
+        raise TuneError(f"{place.shown()}: no such study yet, so no best trial to write")
     if not place.shared:
         _folder(folder)
     lock = folder_lock(folder) if not place.shared else _no_lock()
     try:
         with lock:
-            study = open_study(setup, place, prune=prune)
+            study = open_study(setup, place, prune=prune, create=run)
             if place.shared:  # made once the storage answered: a bad URL leaves nothing
                 _folder(folder)
             if on_open is not None:
