@@ -95,7 +95,7 @@ def check_study_file(path: Path) -> None:
     """Refuse ``path`` unless it is a regular file or does not exist: a symbolic link (even a
     dangling one, whose target opening it would create outside the folder), a folder, a FIFO,
     a device or a socket is a :class:`TuneError`."""
-    from cogarch.files import file_kind
+    from cogarch.files.regular import file_kind
 
     try:
         st = os.lstat(path)
