@@ -168,3 +168,16 @@ def test_a_partial_trace_that_is_a_symlink_is_refused_not_written_through(tmp_pa
             pass
     assert target.read_text() == "precious\n" and partial.is_symlink()
     assert not (tmp_path / "t.jsonl").exists()
+
+
+def test_the_trace_writer_checks_every_event_by_default(tmp_path):
+    """A library caller's writer refuses what a reader would refuse, and writes nothing."""
+    from cogarch.errors import AgentError
+
+    path = tmp_path / "t.jsonl"
+    bad = StepEvent(step=0, agent="mine", action="Eat@Food", reason="because")  # type: ignore[arg-type]
+    with pytest.raises(AgentError, match="agent 'mine' emitted an event at step 0 that a trace "
+                       "cannot hold: not a step event: reason"):
+        with TraceWriter(path, HEADER) as write:
+            write(bad)
+    assert list(tmp_path.iterdir()) == []

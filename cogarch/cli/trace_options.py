@@ -60,11 +60,14 @@ class TraceOptions:
         sinks: list[EventSink] = []
         dashboard = None
         writer = None
+        # an agent of one's own: its events are checked as a trace reader checks them before
+        # they are written or shown (a built-in agent's are cogarch's own, and pay nothing)
+        own_agent = is_path(str(header.get("agent", "")))
         with ExitStack() as stack:
             if self.file is not None:
                 writer = stack.enter_context(TraceWriter(
                     self.file, header, partial=self.partial if checkpointed else None,
-                    resume=resume,
+                    resume=resume, checked=own_agent,
                 ))
                 sinks.append(writer)
             if self.level is not None:
@@ -74,9 +77,7 @@ class TraceOptions:
                 dashboard = stack.enter_context(LiveDashboard(console, title=title, steps=steps))
                 sinks.append(dashboard)
             shown_sinks = sinks[1:] if writer is not None else sinks
-            if shown_sinks and is_path(str(header.get("agent", ""))):
-                # an agent of one's own: its events are printed only as a trace file could
-                # hold them (the writer checks its own lines), never as a traceback
+            if shown_sinks and own_agent:  # printed only as a trace file could hold them
                 sinks = [*sinks[: len(sinks) - len(shown_sinks)],
                          *(checked_sink(s) for s in shown_sinks)]
             yield _fan_out(sinks), dashboard, writer

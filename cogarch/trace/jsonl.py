@@ -57,7 +57,9 @@ class TraceWriter:
     Leaving the block normally renames the file into place; an exception removes it. With
     ``partial`` (a checkpointed run) the lines go to that named file instead, which an
     exception keeps, so that a run continued from a checkpoint (``resume``, the checkpoint's
-    :meth:`mark`) cuts it back to the checkpoint's step and appends from there.
+    :meth:`mark`) cuts it back to the checkpoint's step and appends from there. Each event is
+    checked as the trace readers check it before it is written (``checked``), so a run never
+    writes a trace they refuse: a bad event is an :class:`~cogarch.errors.AgentError`.
     """
 
     def __init__(
@@ -67,8 +69,13 @@ class TraceWriter:
         *,
         partial: Path | None = None,
         resume: Mapping[str, int] | None = None,
+        checked: bool = True,
     ) -> None:
         self.path = Path(path)
+        #: Whether each line is checked as the readers check it (:func:`stored_line`) before
+        #: it is written; the CLI turns it off only for the built-in agents, whose events
+        #: are cogarch's own (the check costs about a third of the writing).
+        self._checked = checked
         self.header = {"format": TRACE_FORMAT, "version": TRACE_VERSION, **header}
         self._fh: IO[str] | None = None
         self._pending: PendingFile | None = None
@@ -168,7 +175,8 @@ class TraceWriter:
     def __call__(self, event: StepEvent) -> None:
         assert self._fh is not None, "TraceWriter used outside its with-block"
         try:
-            line = stored_line(event)  # what every reader checks, so none refuses the file
+            line = stored_line(event) if self._checked else dumps_strict(
+                event.to_dict(), where=self.path, separators=(",", ":"))
         except AgentError as exc:
             where = self._partial or self.path
             self.discard()
