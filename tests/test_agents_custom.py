@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import pytest
 
-from tests.cli_helpers import cli
+from cli_helpers import cli
 
 
 @pytest.mark.parametrize(

@@ -411,7 +411,7 @@ def test_set_reads_numbers_as_yaml_1_2(capsys):
 
     assert _set_value("bins=010", "010") == 10
     assert _set_value("bins=0o10", "0o10") == 8
-    from tests.cli_helpers import cli
+    from cli_helpers import cli
 
     code, _, err = cli(["run", "paper-6", "--agent", "q", "--set", "bins=1_0", "--steps", "10",
                         "--quiet"], capsys)

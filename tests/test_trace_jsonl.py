@@ -86,7 +86,7 @@ def test_not_utf8(tmp_path):
 )
 def test_run_refuses_an_event_a_trace_reader_would_refuse(tmp_path, capsys, cls, said):
     """Issue 32 A8: the writer checks each line as the reader does; nothing is written."""
-    from tests.cli_helpers import cli
+    from cli_helpers import cli
 
     name = f"tests.plugins.broken:{cls}"
     out = tmp_path / "t.jsonl"
@@ -104,7 +104,7 @@ def test_run_refuses_an_event_a_trace_reader_would_refuse(tmp_path, capsys, cls,
 def test_a_printed_trace_refuses_what_a_trace_file_refuses(capsys, shown, cls):
     """The printed trace and the dashboard show a plug-in's event only as a trace file could
     hold it: a bad one is the same one line, exit 2 (a why of 5 was a traceback)."""
-    from tests.cli_helpers import cli
+    from cli_helpers import cli
 
     name = f"tests.plugins.broken:{cls}"
     code, _, err = cli(["run", "paper-6", "--agent", name, "--steps", "20", *shown], capsys)
