@@ -91,7 +91,7 @@ def test_not_utf8(tmp_path):
 )
 def test_run_refuses_an_event_a_trace_reader_would_refuse(tmp_path, capsys, cls, said):
     """Issue 32 A8: the writer checks each line as the reader does; nothing is written."""
-    from tests.cli_helpers import cli
+    from cli_helpers import cli
 
     name = f"tests.plugins.broken:{cls}"
     out = tmp_path / "t.jsonl"
@@ -109,7 +109,7 @@ def test_run_refuses_an_event_a_trace_reader_would_refuse(tmp_path, capsys, cls,
 def test_a_printed_trace_refuses_what_a_trace_file_refuses(capsys, shown, cls):
     """The printed trace and the dashboard show a plug-in's event only as a trace file could
     hold it: a bad one is the same one line, exit 2 (a why of 5 was a traceback)."""
-    from tests.cli_helpers import cli
+    from cli_helpers import cli
 
     name = f"tests.plugins.broken:{cls}"
     code, _, err = cli(["run", "paper-6", "--agent", name, "--steps", "20", *shown], capsys)
@@ -307,3 +307,16 @@ def test_a_trace_view_holds_far_less_than_the_file_in_memory(tmp_path, capsys):
     # before: about 3.8 times the file on top of the interpreter
     assert peak - baseline < size // 2, f"{(peak - baseline) / 2**20:.0f} MB more for " \
         f"a {size / 2**20:.0f} MB file"
+
+
+def test_the_trace_writer_checks_every_event_by_default(tmp_path):
+    """A library caller's writer refuses what a reader would refuse, and writes nothing."""
+    from cogarch.errors import AgentError
+
+    path = tmp_path / "t.jsonl"
+    bad = StepEvent(step=0, agent="mine", action="Eat@Food", reason="because")  # type: ignore[arg-type]
+    with pytest.raises(AgentError, match="agent 'mine' emitted an event at step 0 that a trace "
+                       "cannot hold: not a step event: reason"):
+        with TraceWriter(path, HEADER) as write:
+            write(bad)
+    assert list(tmp_path.iterdir()) == []
