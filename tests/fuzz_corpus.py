@@ -107,7 +107,7 @@ def _big_int_text(data: bytes, rng: random.Random) -> bytes:
 
 def _forged_record(data: bytes, rng: random.Random) -> bytes:
     """A run record with one value changed and its checksum recomputed (forged, well-formed)."""
-    from cogarch.experiments.records import seal
+    from cogarch.run.record import seal
 
     record = json.loads(data)
     key = rng.choice(["tail_pain", "mean_pain", "graph", "pain_moving_average", "converged_at",

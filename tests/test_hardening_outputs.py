@@ -11,7 +11,8 @@ import pytest
 
 from cogarch.errors import OutputError, UsageError
 from cogarch.experiments.backends import SerialBackend
-from cogarch.experiments.records import check_record, seal
+from cogarch.experiments.records import check_record
+from cogarch.run.record import seal
 from cogarch.experiments.sweep import run_sweep, summary_csv
 from cogarch.experiments.sweepfile import parse_sweep, plan
 from cogarch.files.atomic import write_json_atomic

@@ -104,8 +104,26 @@ def test_run_page_holds_every_step_every_event_and_the_graph(ml_trace, tmp_path,
     assert at["goal:Withdraw@Bank"] == 511
     # the stage changes of graded paper-6, from its rule table
     assert data["stages"] == [500]  # the stage changes within the run's 800 steps
-    text = "".join(parse(out).text)
-    assert "learned_all_at" in text and "tail pain (from the trace)" in text
+    # a trace that ends with its record: the page reads the run's results, recomputes none
+    text = " ".join(parse(out).text)
+    assert trace.record is not None
+    assert "the trace's record" in text and str(trace.record["tail_pain"]) in text
+    assert "tail pain (from the trace)" not in text and "recomputed" not in text
+
+
+def test_an_older_trace_without_its_record_is_summarised_from_its_steps(ml_trace, tmp_path,
+                                                                        capsys):
+    lines = ml_trace.read_text().splitlines(keepends=True)
+    assert lines[-1].startswith('{"record":')
+    old = tmp_path / "old.jsonl"
+    old.write_text("".join(lines[:-1]))  # as cogarch wrote traces before they held records
+    out = tmp_path / "run.html"
+    code, _, err = cli(["report", str(old), "--out", str(out)], capsys)
+    assert code == 0, err
+    text = " ".join(parse(out).text)
+    assert "learned_all_at (from the trace)" in text and "tail pain (from the trace)" in text
+    assert "does not end with its run's record" in text and "recomputed" in text
+    assert "the trace's record" not in text
 
 
 def test_run_page_why_line_is_explains(ml_trace, tmp_path, capsys):

@@ -126,7 +126,7 @@ SMALL_SWEEP = "levels: [2]\nmodes: [normal]\nagents: [oracle]\nseeds: 1\nsteps: 
 def test_a_record_with_an_emptied_curve_is_redone_even_when_resealed(tmp_path, capsys):
     """Issue 25's attack, finding F4:
     what a sweep record's checksum guards against, said and checked."""
-    from cogarch.experiments.records import seal
+    from cogarch.run.record import seal
 
     spec = tmp_path / "s.yaml"
     spec.write_text(SMALL_SWEEP)

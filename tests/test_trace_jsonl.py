@@ -88,7 +88,14 @@ KNOWLEDGE = ROOT / "knowledge" / "paper-6.json"
 
 @pytest.fixture
 def five_steps(tmp_path, capsys) -> list[str]:
-    """The lines of a 5-step trace: the header, then steps 0..4."""
+    """The lines of a 5-step trace: the header, then steps 0..4 (its record line left off)."""
+    lines = _five_step_trace(tmp_path, capsys)
+    assert lines[-1].startswith('{"record":')
+    return lines[:-1]
+
+
+def _five_step_trace(tmp_path: Path, capsys) -> list[str]:
+    """The lines of a 5-step trace as the run writes it: header, steps 0..4, record."""
     trace = tmp_path / "five.jsonl"
     assert cli(["run", "paper-6", "--steps", "5", "--quiet", "--trace-file", str(trace)],
                capsys)[0] == 0
@@ -214,3 +221,69 @@ def test_a_trace_view_holds_far_less_than_the_file_in_memory(tmp_path, capsys):
     # before: about 3.8 times the file on top of the interpreter
     assert peak - baseline < size // 2, f"{(peak - baseline) / 2**20:.0f} MB more for " \
         f"a {size / 2**20:.0f} MB file"
+
+
+def test_a_run_s_trace_ends_with_its_record_without_timing(tmp_path, capsys):
+    from cogarch.trace.jsonl import count_events, read_trace
+
+    lines = _five_step_trace(tmp_path, capsys)
+    out = tmp_path / "r.json"
+    trace = tmp_path / "t.jsonl"
+    assert cli(["run", "paper-6", "--steps", "5", "--quiet", "--trace-file", str(trace),
+                "--out", str(out)], capsys)[0] == 0
+    assert trace.read_text().splitlines() == lines  # the same run, the same bytes
+    record = json.loads(out.read_text())
+    read = read_trace(trace)
+    assert len(read.events) == 5 and count_events(trace) == 5
+    assert read.record == {k: v for k, v in record.items()
+                           if k not in ("steps_per_second", "elapsed_seconds")}
+    code, shown, err = cli(["trace", "show", str(trace)], capsys)
+    assert code == 0 and "step 4" in shown and '"record"' not in shown, err
+
+
+def _record_cases() -> list:
+    def drop(key):
+        return lambda r: {k: v for k, v in r.items() if k != key}
+
+    return [
+        pytest.param(lambda r: {**r, "tail_pain": -1.0}, "bad run record: tail_pain",
+                     id="negative-tail"),
+        pytest.param(lambda r: {**r, "mode": "sideways"}, "bad run record: mode", id="mode"),
+        pytest.param(drop("agent"), "bad run record: agent: Field required", id="no-agent"),
+        pytest.param(lambda r: {**r, "elapsed_seconds": 0.1}, "bad run record: "
+                     "elapsed_seconds: a trace's record holds no timing", id="timed"),
+        pytest.param(lambda r: {**r, "steps": 6},
+                     "bad run record: a run of 6 steps, but the trace holds 5",
+                     id="wrong-length"),
+        pytest.param(lambda r: [r], "bad run record: expected a JSON object", id="a-list"),
+    ]
+
+
+@pytest.mark.parametrize(("change", "said"), _record_cases())
+def test_a_malformed_record_line_is_refused_naming_it(tmp_path, capsys, change, said):
+    lines = _five_step_trace(tmp_path, capsys)
+    record = json.loads(lines[-1])["record"]
+    path = tmp_path / "bad.jsonl"
+    path.write_text("\n".join([*lines[:-1], json.dumps({"record": change(record)})]) + "\n")
+    code, out, err = cli(["trace", "show", str(path)], capsys)
+    assert code == 2 and f"bad.jsonl:7: {said}" in err, err
+    assert out == "" and "Traceback" not in err
+
+
+@pytest.mark.parametrize(
+    ("arrange", "said"),
+    [
+        (lambda ls: [*ls, ls[1]], "bad.jsonl:8: a line after the run's record"),
+        (lambda ls: [*ls[:-1], ls[-1], ls[-1]], "bad.jsonl:8: a line after the run's record"),
+        (lambda ls: [*ls[:3], ls[-1], *ls[3:-1]], "bad.jsonl:4: bad run record: a run of 5 "
+         "steps, but the trace holds 2"),
+        (lambda ls: [*ls[:-1], ls[-1][:-1] + ', "more": 1}'], "bad.jsonl:7: not a record line"),
+    ],
+    ids=["event-after", "two-records", "record-in-the-middle", "another-key"],
+)
+def test_the_record_must_be_the_trace_s_one_last_line(tmp_path, capsys, arrange, said):
+    lines = _five_step_trace(tmp_path, capsys)
+    path = tmp_path / "bad.jsonl"
+    path.write_text("\n".join(arrange(lines)) + "\n")
+    code, _, err = cli(["trace", "show", str(path)], capsys)
+    assert code == 2 and said in err, err

@@ -190,6 +190,8 @@ def run(
             attach=None if dashboard is None else dashboard.attach,
         )
         result = run_spec(spec, scenario=sc, emit=emit, prepare=prepare, callbacks=callbacks)
+        if writer is not None:
+            writer.write_record(result.record)  # the trace ends with the run's results
     graphs.save_result(result.graph)
     if out is not None:
         write_json_atomic(out, result.record)

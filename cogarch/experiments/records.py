@@ -1,9 +1,10 @@
-"""Per-run result files of a sweep: their schema, their seal, and the check resume trusts.
+"""Per-run result files of a sweep: the check resume trusts (their schema and seal are the
+record's own, :mod:`cogarch.run.record`).
 
 A run file is trusted (its run is not redone) only when all of these hold:
 
-- it is one JSON object that validates against :class:`RunRecord` (strict types, finite
-  numbers, counts within the run's length);
+- it is one JSON object that validates against :class:`~cogarch.run.record.RunRecord` (strict
+  types, finite numbers, counts within the run's length) with a ``checksum``;
 - it names the task that made it: ``run_id``, ``scenario_hash``, scenario, agent, mode, seed,
   seed index and steps all equal the planned task's, and ``version`` is this cogarch's;
 - its curve is whole: ``pain_moving_average`` has points at increasing steps, the last at
@@ -23,74 +24,29 @@ Anything else is redone, with a note saying why (:func:`check_record` returns th
 
 from __future__ import annotations
 
-import hashlib
-import json
-from typing import Annotated, Any
+from typing import Any
 
-from pydantic import BaseModel, ConfigDict, Field, ValidationError
+from pydantic import ValidationError
 
 from cogarch import __version__
+from cogarch.run.record import RunRecord, digest
 from cogarch.run.spec import RunSpec
-from cogarch.scenario.model import Mode
-from cogarch.run.record import TIMING_KEYS
 from cogarch.text import shown
 
 #: Largest run file read back (a 100,000,000-step run's curve is about 25 MB).
 MAX_RUN_FILE_BYTES = 64 * 2**20
-
-_Count = Annotated[int, Field(ge=0)]
-_Amount = Annotated[float, Field(ge=0.0)]
-
-
-class GraphSize(BaseModel):
-    model_config = ConfigDict(extra="forbid", strict=True)
-
-    nodes: _Count
-    edges: _Count
-
-
-class RunRecord(BaseModel):
-    """The result record of one run as the sweep writes it (other keys are kept, and sealed)."""
-
-    model_config = ConfigDict(extra="allow", strict=True, allow_inf_nan=False)
-
-    run_id: str
-    scenario_hash: Annotated[str, Field(pattern=r"^[0-9a-f]{64}$")]
-    seed_index: _Count
-    scenario: str
-    agent: str
-    mode: Mode
-    seed: _Count
-    steps: Annotated[int, Field(gt=0)]
-    learned_all_at: _Count | None
-    converged_at: _Count | None
-    tail_pain: _Amount
-    mean_pain: _Amount
-    threshold: _Amount
-    steps_per_second: _Amount | None
-    elapsed_seconds: _Amount
-    pain_moving_average: list[Annotated[list[_Amount], Field(min_length=2, max_length=2)]]
-    graph: GraphSize | None
-    version: str
-    checksum: Annotated[str, Field(pattern=r"^[0-9a-f]{64}$")]
-
-
-def _digest(record: dict[str, Any]) -> str:
-    body = {k: v for k, v in record.items() if k != "checksum" and k not in TIMING_KEYS}
-    text = json.dumps(body, sort_keys=True, separators=(",", ":"), allow_nan=False)
-    return hashlib.sha256(text.encode("utf-8")).hexdigest()
-
-
-def seal(record: dict[str, Any]) -> dict[str, Any]:
-    """``record`` with its ``checksum`` (SHA-256 of all but the timing) as the last key."""
-    body = {k: v for k, v in record.items() if k != "checksum"}
-    return {**body, "checksum": _digest(body)}
+#: The keys of :class:`~cogarch.run.record.RunRecord` every sweep record holds.
+SWEEP_KEYS = ("run_id", "scenario_hash", "seed_index", "checksum")
 
 
 def check_record(data: Any, task: RunSpec) -> str | None:
     """None when ``data`` is a trustworthy result of ``task``; else why it is not."""
     if not isinstance(data, dict):
         return f"not a JSON object (a {type(data).__name__})"
+    # a sweep's record has the keys a single run's leaves out: its identity and its seal
+    missing = [k for k in SWEEP_KEYS if data.get(k) is None]
+    if missing:
+        return f"{missing[0]}: Field required"
     try:
         rec = RunRecord.model_validate(data)
     except ValidationError as exc:
@@ -123,9 +79,9 @@ def check_record(data: Any, task: RunSpec) -> str | None:
         return f"pain_moving_average does not end at the run's last step ({rec.steps})"
     if any(b[0] <= a[0] for a, b in zip(curve, curve[1:], strict=False)):
         return "pain_moving_average's steps are not increasing"
-    if rec.checksum != _digest(data):
+    if rec.checksum != digest(data):
         return "checksum does not match its content (edited or damaged)"
     return None
 
 
-__all__ = ["MAX_RUN_FILE_BYTES", "RunRecord", "check_record", "seal"]
+__all__ = ["MAX_RUN_FILE_BYTES", "check_record"]

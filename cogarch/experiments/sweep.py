@@ -28,12 +28,12 @@ from typing import Any
 from cogarch import __version__
 from cogarch.errors import AgentError, CogarchError, FieldError, UsageError
 from cogarch.experiments.backends import Backend
-from cogarch.experiments.records import MAX_RUN_FILE_BYTES, check_record, seal
+from cogarch.experiments.records import MAX_RUN_FILE_BYTES, check_record
 from cogarch.files.atomic import TEMP_PREFIX, write_json_atomic, write_text_atomic
 from cogarch.files.strictjson import loads_json
 from cogarch.files.paths import output_problem
 from cogarch.files.regular import read_regular_bytes
-from cogarch.run.record import OUTCOME_KEYS, Record
+from cogarch.run.record import OUTCOME_KEYS, Record, seal
 from cogarch.run.spec import RunSpec
 
 MANIFEST = "manifest.json"

@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from cogarch.run.record import Record
+from cogarch.run.record import Record, tagged
 from cogarch.run.spec import RunSpec, scenario_hash
 from cogarch.scenario.model import SEED_BITS
 
@@ -32,17 +32,14 @@ def execute(task: RunSpec) -> Record:
     """
     from cogarch.run.loop import run_spec
 
-    return tagged(task, run_spec(task).record)
+    return identified(task, run_spec(task).record)
 
 
-def tagged(task: RunSpec, record: Record) -> Record:
-    """``record`` with the identity of the sweep run it belongs to in front."""
-    return {
-        "run_id": task.run_id,
-        "scenario_hash": task.scenario_hash,
-        "seed_index": task.seed_index,
-        **record,
-    }
+def identified(task: RunSpec, record: Record) -> Record:
+    """``record`` with the identity of the sweep run ``task`` in front
+    (:func:`cogarch.run.record.tagged`)."""
+    return tagged(record, run_id=task.run_id, scenario_hash=task.scenario_hash,
+                  seed_index=task.seed_index)
 
 
-__all__ = ["RunSpec", "derive_seeds", "execute", "scenario_hash", "tagged"]
+__all__ = ["RunSpec", "derive_seeds", "execute", "identified", "scenario_hash"]

@@ -23,7 +23,7 @@ import numpy as np
 
 from cogarch.experiments.backends import Backend, Execute
 from cogarch.experiments.sweep import OnResult, SweepOutcome, run_sweep
-from cogarch.experiments.tasks import tagged
+from cogarch.experiments.tasks import identified
 from cogarch.run.record import Record
 from cogarch.run.spec import RunSpec
 from cogarch.scenario.builtin import chain_scenario
@@ -130,7 +130,7 @@ def run_until_learned(task: RunSpec) -> Record:
     result = run_spec(task, scenario=scenario, callbacks=[StopWhenLearned()])
     levels = len(result.world.rules.rules)
     return {
-        **tagged(task, result.record),
+        **identified(task, result.record),
         "steps_run": len(result.pain),
         "levels": levels,
         "every": scenario.environment.every,

@@ -24,12 +24,13 @@ from pydantic import ValidationError
 from cogarch.errors import UsageError
 from cogarch.experiments import aggregate
 from cogarch.experiments.compare import Comparison
-from cogarch.experiments.records import MAX_RUN_FILE_BYTES, RunRecord, seal
+from cogarch.experiments.records import MAX_RUN_FILE_BYTES, SWEEP_KEYS
 from cogarch.experiments.sweep import MANIFEST, RUNS
 from cogarch.files.strictjson import loads_json
 from cogarch.files.regular import read_utf8
 from cogarch.files.atomic import write_text_atomic
 from cogarch.report.html import data_script, esc, page, plotly_js, script, table
+from cogarch.run.record import RunRecord, seal
 
 PALETTE = ["#d62728", "#1f77b4", "#2ca02c", "#ff7f0e", "#9467bd", "#8c564b", "#e377c2",
            "#7f7f7f", "#bcbd22", "#17becf"]
@@ -87,6 +88,8 @@ def read_folder(path: Path) -> Folder:
             missing.append(run_id)
             continue
         data = _json_file(file)
+        if isinstance(data, dict) and (gone := [k for k in SWEEP_KEYS if data.get(k) is None]):
+            raise FolderError(f"{file}: not a run record: {gone[0]}: Field required")
         try:
             RunRecord.model_validate(data)
         except ValidationError as exc:

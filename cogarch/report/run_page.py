@@ -92,6 +92,9 @@ class RunData:
     categories: int | None = None
     bucket: int = 1
     learned_graph: bool = False  # the trace learned a concept node or edge
+    #: The run's record from the trace's last line (None: an older trace, or a window that
+    #: stopped reading before the end).
+    record: dict[str, Any] | None = None
 
 
 def _bucket_size(steps: int | None) -> int:
@@ -148,6 +151,8 @@ def collect(path: Path, window: Window | None = None) -> RunData:
         ])
         if event.categories is not None:
             data.categories = event.categories
+    else:
+        data.record = events.record  # read to the end: the run's own results, if it has them
     if not data.steps:
         if window == Window():
             raise TraceFileError(f"{path}: the trace holds no steps")
@@ -289,6 +294,11 @@ def stage_steps(scenario: Any, mode: str | None) -> list[int]:
 
 def _summary_rows(data: RunData, record: dict[str, Any] | None, scenario: Any,
                   source: str) -> tuple[list[tuple[str, str]], list[int], str]:
+    """The summary's rows: from ``record`` (the ``--record`` file's) when given, else from the
+    trace's own record, else (a trace written before traces ended with their record)
+    recomputed from the steps; a row says which."""
+    given = record is not None
+    record = record if given else data.record
     h = data.header
     rows: list[tuple[str, str]] = [
         ("trace", source),
@@ -304,6 +314,7 @@ def _summary_rows(data: RunData, record: dict[str, Any] | None, scenario: Any,
     stages: list[int] = []
     note = ""
     if record is not None:
+        rows.append(("results from", "--record file" if given else "the trace's record"))
         for key in ("learned_all_at", "converged_at", "tail_pain", "mean_pain", "threshold"):
             if key in record:
                 rows.append((key, "never" if record[key] is None else str(record[key])))
@@ -339,8 +350,10 @@ def _summary_rows(data: RunData, record: dict[str, Any] | None, scenario: Any,
         rows.append(("categories at the end", f"{data.categories:,}"))
     if record is None:
         note = (note + "; " if note else "") + (
-            "give --record RESULT.json (cogarch run --out) for the run's exact summary and the "
-            "parameters it set")
+            "this trace does not end with its run's record (written by an older cogarch, or "
+            "read through a window), so tail pain and learned_all_at are recomputed from its "
+            "steps: give --record RESULT.json (cogarch run --out) for the run's exact summary "
+            "and the parameters it set")
     return rows, stages, note
 
 

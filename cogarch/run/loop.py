@@ -198,10 +198,9 @@ def run_spec(
         elapsed=elapsed,
         planned_steps=None if stopped_by is None else steps,
         stopped_by=None if stopped_by is None else stopped_by.name,
+        # What ran: every parameter as resolved (scenario block, preset, overrides); None for
+        # an agent the caller built, whose parameters are its own.
+        overrides=spec.set_params(),
+        params=None if params is None else params.model_dump(mode="json"),
     )
-    if set_params := spec.set_params():
-        record["overrides"] = set_params
-    # What ran: every parameter as resolved (scenario block, preset, overrides); None for an
-    # agent the caller built, whose parameters are its own.
-    record["params"] = None if params is None else params.model_dump(mode="json")
     return RunResult(record=record, pain=pain[:ran], agent=agent, world=world)

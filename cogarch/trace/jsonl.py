@@ -2,8 +2,12 @@
 
 Line 1 is a header ``{"format": "cogarch-trace", "version": 1, "scenario", "agent", "mode",
 "seed", "steps"}``; every further line is one :class:`~cogarch.events.StepEvent` as
-``StepEvent.to_dict()``. The file appears only when the run finished: events go to a temporary
-file in the same folder, renamed into place by :meth:`TraceWriter.commit`.
+``StepEvent.to_dict()``, one per step from step 0; a run's trace then ends with its result record
+as ``{"record": {...}}`` (:func:`cogarch.run.record.untimed`: the record without its timing, so
+the same run writes the same bytes), so a reader has the run's results without recomputing them.
+A trace written before records were kept in traces ends with its last event, and is read as
+before (:attr:`Trace.record` is then None). The file appears only when the run finished: events
+go to a temporary file in the same folder, renamed into place by :meth:`TraceWriter.commit`.
 """
 
 from __future__ import annotations
@@ -20,6 +24,7 @@ from pydantic import BaseModel, ConfigDict, Field, TypeAdapter, ValidationError
 
 from cogarch.errors import CogarchError, OutputError
 from cogarch.events import ENVELOPE, StepEvent
+from cogarch.run.record import Record, check_untimed, untimed
 from cogarch.scenario.model import MAX_STEPS, SEED_BOUND
 from cogarch.files.strictjson import MAX_JSON_INT, dumps_strict, loads_json, loads_unique, scalars
 from cogarch.files.atomic import PendingFile, committed_mode, output_error
@@ -35,10 +40,17 @@ class TraceFileError(CogarchError):
     """A trace file that cannot be read (not JSON lines, wrong header, bad event)."""
 
 
+#: The one key of a trace's last line, the run's record (:func:`TraceWriter.write_record`).
+RECORD_KEY = "record"
+
+
 @dataclass(frozen=True)
 class Trace:
     header: dict[str, Any]
     events: tuple[StepEvent, ...]
+    #: The run's result record (without timing) from the trace's last line; None in a trace
+    #: written before traces carried it.
+    record: Record | None = None
 
 
 class TraceWriter:
@@ -154,6 +166,13 @@ class TraceWriter:
         assert self._fh is not None, "TraceWriter used outside its with-block"
         self._write(dumps_strict(event.to_dict(), where=self.path, separators=(",", ":")))
         self.count += 1
+
+    def write_record(self, record: Record) -> None:
+        """End the trace with the run's ``record`` (its timing left out), after the last
+        event."""
+        assert self._fh is not None, "TraceWriter used outside its with-block"
+        line = {RECORD_KEY: untimed(record)}
+        self._write(dumps_strict(line, where=self.path, separators=(",", ":")))
 
     def _write(self, line: str) -> None:
         assert self._fh is not None
@@ -275,15 +294,16 @@ def read_trace(path: Path | str) -> Trace:
     path = Path(path)
     text = read_utf8(path, TraceFileError, max_bytes=MAX_TRACE_BYTES)
     header, events = _checked(path, enumerate(text.splitlines(), start=1))
-    return Trace(header, tuple(events))
+    return Trace(header, tuple(events), events.record)
 
 
-def open_trace(path: Path | str) -> tuple[dict[str, Any], Iterator[StepEvent]]:
+def open_trace(path: Path | str) -> tuple[dict[str, Any], TraceEvents]:
     """The checked header of a trace file and an iterator over its events, read as needed.
 
     The same checks and messages as :func:`read_trace`, line by line: memory stays bounded,
     and a reader that stops early (``trace show --steps A:B``) reads no further than it
-    needs; a problem in a line is raised when the iterator reaches it.
+    needs; a problem in a line is raised when the iterator reaches it. Once the iterator is
+    exhausted, its :attr:`TraceEvents.record` is the trace's record (None in an older trace).
     """
     path = Path(path)
     return _checked(path, _lines(path))
@@ -291,7 +311,7 @@ def open_trace(path: Path | str) -> tuple[dict[str, Any], Iterator[StepEvent]]:
 
 def _checked(
     path: Path, lines: Iterator[tuple[int, str]]
-) -> tuple[dict[str, Any], Iterator[StepEvent]]:
+) -> tuple[dict[str, Any], TraceEvents]:
     """The checked header from the first of ``lines``; the events of the rest, lazily."""
     first = next(lines, None)
     if first is None:
@@ -311,42 +331,91 @@ def _checked(
     bad = _control_text(header)
     if bad is not None:
         raise TraceFileError(f"{path}:1: bad trace header: {bad}")
-    return header, _events(path, lines)
+    return header, TraceEvents(path, lines)
 
 
 def count_events(path: Path | str) -> int:
     """How many events :func:`read_trace` returns from a sound file, counted without parsing
-    them (one pass over the bytes, bounded memory)."""
-    return sum(1 for n, line in _lines(Path(path)) if n > 1 and line.strip())
+    them (one pass over the bytes, bounded memory; the record line is no event)."""
+    prefix = '{"' + RECORD_KEY + '":'
+    return sum(1 for n, line in _lines(Path(path))
+               if n > 1 and line.strip() and not line.startswith(prefix))
 
 
-def _events(path: Path, lines: Iterator[tuple[int, str]]) -> Iterator[StepEvent]:
-    """The checked events, each one step after the one before (a run writes every step once, in
-    order, from step 0; a resumed run continues at its checkpoint's step): a missing, reordered
-    or repeated step is an error, so a view that stops at the first step past its window
-    (``--steps A:B``) never misses one further on."""
-    last = -1
-    for n, line in lines:
-        if not line.strip():
-            continue
-        try:
-            event = _EVENTS.validate_json(line)
-        except ValidationError as exc:
-            if exc.errors()[0]["type"] == "dataclass_type":
-                raise TraceFileError(
-                    f"{path}:{n}: expected a JSON object (one step event)"
-                ) from None
-            raise TraceFileError(f"{path}:{n}: not a step event: {_first(exc)}") from None
-        why = _event_problem(event) or _missing_envelope(line)
-        if why is not None:
-            raise TraceFileError(f"{path}:{n}: not a step event: {why}")
-        if event.step != last + 1:
-            raise TraceFileError(
-                f"{path}:{n}: step {event.step} where step {last + 1} belongs: a trace holds "
-                "every step once, in order, from step 0"
-            )
-        last = event.step
-        yield event
+class TraceEvents:
+    """The checked events of a trace, read as they are needed; after the last one,
+    :attr:`record` holds the run's record if the trace ends with one."""
+
+    def __init__(self, path: Path, lines: Iterator[tuple[int, str]]) -> None:
+        self.record: Record | None = None
+        self._it = self._events(path, lines)
+
+    def __iter__(self) -> TraceEvents:
+        return self
+
+    def __next__(self) -> StepEvent:
+        return next(self._it)
+
+    def _events(self, path: Path, lines: Iterator[tuple[int, str]]) -> Iterator[StepEvent]:
+        """The checked events, each one step after the one before (a run writes every step
+        once, in order, from step 0; a resumed run continues at its checkpoint's step): a
+        missing, reordered or repeated step is an error, so a view that stops at the first
+        step past its window (``--steps A:B``) never misses one further on. A record line ends
+        the trace: nothing may follow it."""
+        last = -1
+        for n, line in lines:
+            if not line.strip():
+                continue
+            if self.record is not None:
+                raise TraceFileError(f"{path}:{n}: a line after the run's record (the last line)")
+            if line.startswith('{"' + RECORD_KEY + '"'):
+                self.record = _record_line(path, n, line, events=last + 1)
+                continue
+            yield _event_line(path, n, line, last)
+            last += 1
+
+
+def _record_line(path: Path, n: int, line: str, *, events: int) -> Record:
+    """The record of a trace's last line, checked: a :class:`~cogarch.run.record.RunRecord`
+    without its timing, of a run as long as the trace."""
+    data = _json_line(path, n, line)
+    if not isinstance(data, dict) or list(data) != [RECORD_KEY]:
+        raise TraceFileError(f"{path}:{n}: not a record line (expected {{{RECORD_KEY!r}: ...}})")
+    record = data[RECORD_KEY]
+    try:
+        checked = check_untimed(record)
+    except ValidationError as exc:
+        raise TraceFileError(f"{path}:{n}: bad run record: {_first(exc)}") from None
+    except ValueError as exc:
+        raise TraceFileError(f"{path}:{n}: bad run record: {exc}") from None
+    bad = _control_text(record)
+    if bad is not None:
+        raise TraceFileError(f"{path}:{n}: bad run record: {bad}")
+    ran = checked.steps if checked.steps_run is None else checked.steps_run
+    if ran != events:
+        raise TraceFileError(
+            f"{path}:{n}: bad run record: a run of {ran:,} steps, but the trace holds {events:,}"
+        )
+    return record
+
+
+def _event_line(path: Path, n: int, line: str, last: int) -> StepEvent:
+    """The checked event of line ``n``, the step after ``last``."""
+    try:
+        event = _EVENTS.validate_json(line)
+    except ValidationError as exc:
+        if exc.errors()[0]["type"] == "dataclass_type":
+            raise TraceFileError(f"{path}:{n}: expected a JSON object (one step event)") from None
+        raise TraceFileError(f"{path}:{n}: not a step event: {_first(exc)}") from None
+    why = _event_problem(event) or _missing_envelope(line)
+    if why is not None:
+        raise TraceFileError(f"{path}:{n}: not a step event: {why}")
+    if event.step != last + 1:
+        raise TraceFileError(
+            f"{path}:{n}: step {event.step} where step {last + 1} belongs: a trace holds "
+            "every step once, in order, from step 0"
+        )
+    return event
 
 
 def _lines(path: Path) -> Iterator[tuple[int, str]]:
