@@ -23,7 +23,6 @@ from cogarch.cli.options import (
     fmt_stat,
     has_graph,
     mode_option,
-    parse_sets,
     progress_bar,
     quiet_option,
     scheduler_option,
@@ -35,7 +34,7 @@ from cogarch.cli.options import (
     steps_option,
     workers_option,
 )
-from cogarch.cli.params_option import params_option, with_params
+from cogarch.cli.params_option import params_option
 from cogarch.text import escape_controls
 
 #: This module's commands, mounted lazily on the root (see cogarch.cli.app).
@@ -132,7 +131,9 @@ def compare(
     chosen_seeds = seeds_from_flags(seeds, seed_list)
     if steps is not None:
         check_steps(steps)
-    overrides = with_params(params, parse_sets(set_values, plain), plain)
+    from cogarch.run.params import agent_overrides
+
+    overrides = agent_overrides(sets=set_values or (), files=params, agents=plain)
     if plot is not None:
         check_writable(plot, "plot")
         from cogarch.experiments.plots import new_figure

@@ -200,10 +200,3 @@ def fmt_stat(stat: Any, *, applies: bool = True) -> str:
     from cogarch.experiments.aggregate import NO_GRAPH  # numpy: not at the CLI's start-up
 
     return stat.count_text() if applies else NO_GRAPH
-
-
-def parse_sets(values: list[str] | None, agents: list[str]) -> dict[str, dict[str, Any]]:
-    """``--set KEY=VALUE`` (repeatable) as parameter overrides per agent name."""
-    from cogarch.run.spec import parse_overrides
-
-    return parse_overrides(values or (), agents)

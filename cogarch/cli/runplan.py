@@ -71,8 +71,7 @@ class RunRequest:
 
     def check(self) -> RunPlan:
         """Every rule of the request, in order; the checked plan (raises UsageError)."""
-        from cogarch.run.spec import parse_overrides
-        from cogarch.run.params import apply_params, load_params_files
+        from cogarch.run.params import agent_overrides
 
         if self.mode is not None:
             check_mode(self.mode)
@@ -81,10 +80,8 @@ class RunRequest:
         if self.seed is not None:
             check_seed(self.seed)
         agent = AgentSpec.parse(self.agent)
-        names = [agent.name]
-        sets = parse_overrides(self.sets, names)
-        overrides = apply_params(load_params_files(self.params_files or None, agents=names),
-                                 sets, names).get(agent.name, {})
+        overrides = agent_overrides(sets=self.sets, files=self.params_files or None,
+                                    agents=[agent.name])[agent.name]
         ck_path = self.checkpoint_path
         partial = None if self.trace_file is None else self.trace_file.with_name(
             self.trace_file.name + ".partial"

@@ -17,7 +17,6 @@ from cogarch.cli.options import (
     connect_timeout_option,
     fmt_stat,
     has_graph,
-    parse_sets,
     progress_bar,
     quiet_option,
     scheduler_option,
@@ -31,7 +30,7 @@ from cogarch.cli.options import (
     workers_option,
 )
 from cogarch.cli.app import command_app
-from cogarch.cli.params_option import params_option, with_params
+from cogarch.cli.params_option import params_option
 
 #: This module's commands, mounted lazily on the root (see cogarch.cli.app).
 app = command_app()
@@ -131,7 +130,9 @@ def sweep(
     from cogarch.agents import AgentSpec
 
     plain = [AgentSpec.parse(a).name for a in spec.agents]
-    overrides = with_params(params, parse_sets(set_values, plain), plain)
+    from cogarch.run.params import agent_overrides
+
+    overrides = agent_overrides(sets=set_values or (), files=params, agents=plain)
     tasks = plan(
         spec,
         base_dir=spec_file.parent if spec_file is not None else None,

@@ -12,6 +12,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
+from cogarch.agents import AgentSpec
 from cogarch.run.record import Record
 from cogarch.errors import FieldError
 from cogarch.experiments import aggregate
@@ -76,7 +77,7 @@ def plan_comparison(
             seed_index=i,
             seed=s,
             steps=steps,
-            overrides=(overrides or {}).get(a.partition("@")[0]),
+            overrides=(overrides or {}).get(AgentSpec.parse(a).name),
         )
         for a in agents
         for i, s in enumerate(seeds)

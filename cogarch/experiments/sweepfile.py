@@ -35,6 +35,7 @@ from pydantic import (
     model_validator,
 )
 
+from cogarch.agents import AgentSpec
 from cogarch.errors import FieldError, ScenarioError, UsageError
 from cogarch.experiments.tasks import derive_seeds
 from cogarch.run.spec import RunSpec
@@ -99,8 +100,6 @@ class SweepSpec(BaseModel):
     @field_validator("agents")
     @classmethod
     def _known_agents(cls, agents: list[str]) -> list[str]:
-        from cogarch.agents import AgentSpec
-
         for name in agents:
             try:
                 AgentSpec.parse(name)
@@ -254,7 +253,7 @@ def plan(
                             seed_index=i,
                             seed=seed,
                             steps=spec.steps,
-                            overrides=(overrides or {}).get(agent.partition("@")[0]),
+                            overrides=(overrides or {}).get(AgentSpec.parse(agent).name),
                         )
                     )
     return tasks

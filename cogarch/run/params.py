@@ -123,6 +123,25 @@ def apply_params(
     return {a: {**from_files.get(a, {}), **sets.get(a, {})} for a in agents}
 
 
+def agent_overrides(
+    *,
+    sets: Sequence[str],
+    files: Sequence[str | os.PathLike[str]] | None,
+    agents: Sequence[str],
+) -> dict[str, dict[str, Any]]:
+    """Per agent of ``agents`` (plain names): the ``--params`` files' values, then the
+    ``--set`` values over them; the one merge every command's options go through.
+
+    ``--set`` is parsed first (:func:`cogarch.run.spec.parse_overrides`, a ``FieldError``
+    naming ``--set``), then the files are read (a :class:`ParamsFileError` with
+    ``FILE:LINE:COL``: not YAML, unknown keys, a block for an agent not in the run).
+    """
+    from cogarch.run.spec import parse_overrides
+
+    parsed = parse_overrides(sets, agents)
+    return apply_params(load_params_files(files, agents=agents), parsed, agents)
+
+
 def dump_params(
     agent: str, values: Mapping[str, Any], *, tuned: Mapping[str, Any] | None = None
 ) -> str:
@@ -157,6 +176,7 @@ def write_params(path: Path, agent: str, values: Mapping[str, Any], **kw: Any) -
 
 __all__ = [
     "ParamsFileError",
+    "agent_overrides",
     "apply_params",
     "dump_params",
     "load_params",
