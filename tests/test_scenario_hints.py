@@ -175,3 +175,25 @@ def test_an_unknown_scenario_name_lists_the_built_in_ones(command, capsys):
 def test_a_missing_yaml_file_still_says_it_cannot_be_read(capsys):
     code, _, err = cli(["run", "nosuch.yaml"], capsys)
     assert code == 2 and "nosuch.yaml: cannot read file" in err
+
+
+def test_a_warned_run_reads_its_scenario_file_once(tmp_path, capsys, monkeypatch):
+    """The warnings' positions come from the one read of the file (the loader places them)."""
+    import cogarch.scenario.loader as loader
+
+    path = tmp_path / "t.yaml"
+    path.write_text(FIXED)
+    reads: list[str] = []
+    real = loader.open_regular
+
+    def counted(p, *args, **kwargs):
+        reads.append(str(p))
+        return real(p, *args, **kwargs)
+
+    monkeypatch.setattr(loader, "open_regular", counted)
+    code, _, err = cli(["run", str(path), "--agent", "random", "--steps", "20", "--quiet"],
+                       capsys)
+    assert code == 0, err
+    assert err == (f"warning: {path}:8:3: pains.thirst: pain 'thirst' is relieved by no rule: it "
+                   "grows to its max (1) and stays there, whatever the agent does\n")
+    assert reads == [str(path)]

@@ -2,9 +2,9 @@
 
 from __future__ import annotations
 
-import os
 from collections.abc import Iterator
 from contextlib import contextmanager
+from dataclasses import replace
 from typing import TYPE_CHECKING, Any
 
 from rich.console import Console, ConsoleDimensions
@@ -15,6 +15,8 @@ if TYPE_CHECKING:
     from collections.abc import Mapping
 
     from pydantic import BaseModel
+
+    from cogarch.scenario.loader import LoadedScenario
 
 #: Width used when the output is not a terminal (piped, redirected, captured): wide enough
 #: that rich never wraps or cuts a line or a table cell (rich's own default there is 80 columns).
@@ -65,33 +67,17 @@ def print_note(text: str) -> None:
     )
 
 
-def warn_scenario(scenario: Any, source: str, *, unused: bool = False) -> None:
+def warn_scenario(loaded: LoadedScenario, source: str, *, unused: bool = False) -> None:
     """Print ``warning: FILE:LINE:COL: field: reason`` for each of the scenario's warnings.
 
-    ``source`` is what the user named: a file is read again for the positions (a built-in
-    name has none); ``unused`` adds what does nothing (see ``scenario_warnings``).
+    ``source`` is what the user named; the positions are those the loader found when it read
+    the file (:class:`~cogarch.scenario.loader.LoadedScenario`), a built-in name has none;
+    ``unused`` adds what does nothing (see ``scenario_warnings``).
     """
-    from cogarch.errors import Problem
-    from cogarch.scenario.checks import KEY, scenario_warnings
-    from cogarch.scenario.loader import format_path, read_yaml_file
-
-    issues = scenario_warnings(scenario, unused=unused)
-    if not issues:
-        return
-    problems: list[Problem] | None = None
-    if os.path.isfile(source):
-        try:
-            problems = read_yaml_file(source).problems_for(issues)
-        except CogarchError:  # changed since it was loaded: the warnings without positions
-            problems = None
-    if problems is None or len(problems) != len(issues):
-        problems = [
-            Problem(source, None, None, format_path(tuple(p for p in path if p != KEY)), why)
-            for path, why in issues
-        ]
-    for problem in sorted(problems, key=lambda p: (p.line or 0, p.column or 0)):
+    for problem in loaded.warnings_for(unused=unused):
         err_console.print(
-            f"warning: {problem}", markup=False, highlight=False, soft_wrap=True
+            f"warning: {replace(problem, file=source)}", markup=False, highlight=False,
+            soft_wrap=True,
         )
 
 

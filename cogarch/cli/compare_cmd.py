@@ -121,7 +121,7 @@ def compare(
     from cogarch.agents import AgentSpec
     from cogarch.experiments.compare import compare as run_compare
     from cogarch.cli.common import agent_models
-    from cogarch.scenario.builtin import resolve_scenario
+    from cogarch.scenario.builtin import resolve_loaded
     from cogarch.scenario.model import check_mode, check_steps
 
     names = split_names(agents, "--agents") or []
@@ -140,8 +140,9 @@ def compare(
 
         new_figure(width=1, height=1)  # fail now, not after the runs, if matplotlib is missing
     be = backend_from_flags(backend, workers, scheduler, connect_timeout)
-    sc = resolve_scenario(scenario, agent_models=agent_models)
-    warn_scenario(sc, escape_controls(scenario))
+    loaded = resolve_loaded(scenario, agent_models=agent_models)
+    sc = loaded.scenario
+    warn_scenario(loaded, escape_controls(scenario))
     seed_arg: int | list[int] = 5 if chosen_seeds is None else chosen_seeds
     total = len(names) * (len(seed_arg) if isinstance(seed_arg, list) else seed_arg)
     with progress_bar(total, f"compare on {sc.name}", quiet=quiet) as on_result:

@@ -129,7 +129,7 @@ def run(
     from cogarch.run.loop import run_spec
     from cogarch.cli.runplan import RunRequest
     from cogarch.cli.common import agent_models
-    from cogarch.scenario.builtin import resolve_scenario
+    from cogarch.scenario.builtin import resolve_loaded
 
     plan = RunRequest(
         agent=agent, mode=mode, steps=steps, seed=seed, sets=tuple(set_values or ()),
@@ -142,8 +142,9 @@ def run(
                           file=trace_file)
     graphs = GraphOptions(warm=plan.warm, save=save_graph)
     ck_path = plan.request.checkpoint_path
-    sc = resolve_scenario(scenario, agent_models=agent_models)
-    warn_scenario(sc, escape_controls(scenario or "paper-6"))
+    loaded = resolve_loaded(scenario, agent_models=agent_models)
+    sc = loaded.scenario
+    warn_scenario(loaded, escape_controls(scenario or "paper-6"))
     spec = plan.spec(sc)
     total = spec.steps
     # The live dashboard and the printed trace replace the progress bar.

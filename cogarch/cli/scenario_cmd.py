@@ -32,12 +32,12 @@ def validate(
     run and compare print the first kind too.
     """
     from cogarch.cli.common import agent_models
-    from cogarch.scenario.builtin import resolve_scenario
+    from cogarch.scenario.builtin import resolve_loaded
 
     problems: list[str] = []
     for name in scenarios:
         try:
-            sc = resolve_scenario(name, agent_models=agent_models)
+            loaded = resolve_loaded(name, agent_models=agent_models)
         except ScenarioError as exc:
             problems.extend(str(p) for p in exc.problems)
             continue
@@ -47,12 +47,13 @@ def validate(
                 f"{type(exc).__name__}: {escape_controls(clip(str(exc), 200))}); please report it"
             )
             continue
+        sc = loaded.scenario
         rules = f"{len(sc.rules)} rule{'s' if len(sc.rules) != 1 else ''}"
         console.print(
             f"{escape_controls(name)}: ok ({sc.name}, {rules})",
             highlight=False, markup=False, soft_wrap=True,
         )
-        warn_scenario(sc, escape_controls(name), unused=True)
+        warn_scenario(loaded, escape_controls(name), unused=True)
     if problems:
         for line in problems:
             err_console.print(line, markup=False, highlight=False, soft_wrap=True)

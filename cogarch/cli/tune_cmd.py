@@ -77,7 +77,7 @@ def tune(
     from cogarch.agents import AgentSpec
     from cogarch.cli.common import agent_models, warn_scenario
     from cogarch.files.paths import check_writable
-    from cogarch.scenario.builtin import resolve_scenario
+    from cogarch.scenario.builtin import resolve_loaded
     from cogarch.scenario.model import check_mode, check_seed, check_steps
     from cogarch.text import escape_controls
 
@@ -99,8 +99,9 @@ def tune(
     check_seed(seed)
     if steps is not None:
         check_steps(steps)
-    sc = resolve_scenario(scenario, agent_models=agent_models)
-    warn_scenario(sc, escape_controls(scenario))
+    loaded = resolve_loaded(scenario, agent_models=agent_models)
+    sc = loaded.scenario
+    warn_scenario(loaded, escape_controls(scenario))
     setup = TuneSetup(
         agent=spec.label,
         scenario=sc,

@@ -15,10 +15,13 @@ from __future__ import annotations
 import os
 import re
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from cogarch.scenario.checks import AgentModels
 from cogarch.scenario.model import MAX_LEVELS, Scenario
+
+if TYPE_CHECKING:  # the loader (PyYAML) is imported only to read a file
+    from cogarch.scenario.loader import LoadedScenario
 
 #: (sensor, motor, resource this level consumes); level i restores what level i-1 consumes.
 CHAIN_LEVELS: tuple[tuple[str, str, str], ...] = (
@@ -154,16 +157,41 @@ def resolve_scenario(
     means the chain even where a folder ``paper-6`` exists); raises ScenarioError for a bad
     file, and for a name that is neither a file nor built in (listing the built-in names).
     """
-    from cogarch.errors import Problem, ScenarioError
-    from cogarch.scenario.checks import did_you_mean
     from cogarch import scenario as package  # its load_scenario, the one public entry
 
     if arg is None:
         return builtin_scenario("paper-6")
     text = os.fsdecode(arg)
-    path = Path(text)
-    if not path.is_file() and builtin_levels(text) is not None:
+    if _is_builtin(text):
         return builtin_scenario(text)
+    _check_exists(text)
+    return package.load_scenario(text, agent_models=agent_models)
+
+
+def resolve_loaded(
+    arg: str | os.PathLike[str] | None, *, agent_models: AgentModels | None = None
+) -> LoadedScenario:
+    """:func:`resolve_scenario` with the scenario's warnings, placed in its file (read once)."""
+    from cogarch.scenario.loader import LoadedScenario, load_located
+
+    text = "paper-6" if arg is None else os.fsdecode(arg)
+    if _is_builtin(text):
+        return LoadedScenario.placed(builtin_scenario(text), text)
+    _check_exists(text)
+    return load_located(text, agent_models=agent_models)
+
+
+def _is_builtin(text: str) -> bool:
+    return not Path(text).is_file() and builtin_levels(text) is not None
+
+
+def _check_exists(text: str) -> None:
+    """A ScenarioError for a name that is neither a file nor built in and does not look like a
+    file name (listing the built-in names); a missing ``.yaml`` is the loader's to say."""
+    from cogarch.errors import Problem, ScenarioError
+    from cogarch.scenario.checks import did_you_mean
+
+    path = Path(text)
     if not path.exists():
         if path.suffix.lower() not in (".yaml", ".yml") and os.sep not in text:
             raise ScenarioError([Problem(
@@ -171,4 +199,3 @@ def resolve_scenario(
                 f"no such file, and not a built-in scenario ({did_you_mean(text, BUILTIN)}"
                 f"built-in: {BUILTIN_NAMES})",
             )])
-    return package.load_scenario(text, agent_models=agent_models)

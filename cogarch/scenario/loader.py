@@ -51,6 +51,7 @@ from cogarch.scenario.checks import (
     Issue,
     FieldPath,
     check_scenario,
+    scenario_warnings,
     validation_issues,
 )
 from cogarch.scenario.model import Scenario
@@ -495,6 +496,42 @@ def _strip_key(path: FieldPath) -> FieldPath:
     return path[:-1] if path and path[-1] == KEY else path
 
 
+@dataclass(frozen=True)
+class LoadedScenario:
+    """A scenario with its warnings (:func:`~cogarch.scenario.checks.scenario_warnings`), each
+    at the ``FILE:LINE:COL`` of the file it was read from: the file is read once, and a command
+    that warns does not read it again. A built-in scenario's warnings have no position."""
+
+    scenario: Scenario
+    #: The warnings of every command (a resource nothing restores, a pain nothing relieves).
+    warnings: tuple[Problem, ...]
+    #: Those and, as ``cogarch validate`` adds them, what does nothing (``unused=True``).
+    all_warnings: tuple[Problem, ...]
+
+    def warnings_for(self, *, unused: bool = False) -> tuple[Problem, ...]:
+        """The warnings, with what does nothing too when ``unused``; in file order."""
+        return self.all_warnings if unused else self.warnings
+
+    @classmethod
+    def placed(cls, scenario: Scenario, source: str, doc: LocatedYAML | None = None
+               ) -> LoadedScenario:
+        """``scenario``'s warnings placed in ``doc`` (a file read), or without a position."""
+
+        def place(issues: list[Issue]) -> tuple[Problem, ...]:
+            found = None if doc is None else doc.problems_for(issues)
+            if found is None or len(found) != len(issues):
+                found = [Problem(source, None, None, format_path(_without_key(path)), why)
+                         for path, why in issues]
+            return tuple(sorted(found, key=lambda p: (p.line or 0, p.column or 0)))
+
+        return cls(scenario, place(scenario_warnings(scenario)),
+                   place(scenario_warnings(scenario, unused=True)))
+
+
+def _without_key(path: FieldPath) -> FieldPath:
+    return tuple(p for p in path if p != KEY)
+
+
 def _scenario(doc: LocatedYAML, agent_models: AgentModels | None) -> Scenario:
     """Shape validation (strict pydantic), then semantic checks when all else passed."""
     problems = list(doc.problems)
@@ -533,11 +570,21 @@ def load_scenario(
     return _scenario(read_yaml_file(path), agent_models)
 
 
+def load_located(
+    path: str | os.PathLike[str], *, agent_models: AgentModels | None = None
+) -> LoadedScenario:
+    """:func:`load_scenario`, with the scenario's warnings placed in the file read."""
+    doc = read_yaml_file(path)
+    return LoadedScenario.placed(_scenario(doc, agent_models), doc.source, doc)
+
+
 __all__ = [
     "MAX_BYTES",
     "MAX_DEPTH",
+    "LoadedScenario",
     "LocatedYAML",
     "format_path",
+    "load_located",
     "load_scenario",
     "parse_scenario",
     "read_yaml",
