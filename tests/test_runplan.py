@@ -61,3 +61,27 @@ def test_a_checked_plan_parses_the_agent_once_and_builds_the_run(tmp_path):
     with pytest.raises(FieldError, match="agent 'ml' is not in this run|'x' is not in this run"):
         RunRequest(sets=("x.eta=1",)).check()
     assert RunRequest().check().checkpoints(plan.spec(sc)) is None
+
+
+def test_a_checkpointed_warm_start_reads_its_graph_once(tmp_path, monkeypatch):
+    """The checkpoint binds the run to the graph's digest, taken from the one read of it."""
+    import hashlib
+
+    import cogarch.files.regular as regular
+    from cogarch.scenario.builtin import resolve_scenario
+
+    graph = Path(__file__).resolve().parent.parent / "knowledge" / "paper-6.json"
+    reads: list[str] = []
+    real = regular.open_regular
+
+    def counted(p, *args, **kwargs):
+        reads.append(str(p))
+        return real(p, *args, **kwargs)
+
+    monkeypatch.setattr(regular, "open_regular", counted)
+    plan = RunRequest(agent="ml", steps=50, load_graph=graph,
+                      checkpoint=tmp_path / "ck").check()
+    checkpoints = plan.checkpoints(plan.spec(resolve_scenario("paper-6")))
+    assert checkpoints is not None
+    assert checkpoints.binding["extra"]["load_graph"] == hashlib.sha256(graph.read_bytes()).hexdigest()
+    assert reads.count(str(graph)) == 1

@@ -13,7 +13,6 @@ options, so the CLI only maps them to exit status 2.
 
 from __future__ import annotations
 
-import hashlib
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -177,15 +176,9 @@ class RunPlan:
         path = r.checkpoint_path
         if path is None:
             return None
-        warm = None
-        if r.load_graph is not None:
-            try:
-                from cogarch.files.regular import MAX_READ_BYTES, read_regular_bytes
-
-                warm = hashlib.sha256(read_regular_bytes(r.load_graph, MAX_READ_BYTES)).hexdigest()
-            except (OSError, ValueError):
-                warm = None  # the graph loader reports it
-        extra = {"trace_file": r.trace_file is not None, "load_graph": warm}
+        # the warm-start graph's digest, from the one read of it (check)
+        extra = {"trace_file": r.trace_file is not None,
+                 "load_graph": None if self.warm is None else self.warm.digest}
         return Checkpoints.at(path, spec, every=r.checkpoint_every or CHECKPOINT_EVERY,
                               resume=r.resume, extra=extra)
 

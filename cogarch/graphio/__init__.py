@@ -8,6 +8,7 @@ against the schema (:mod:`cogarch.graphio.schema`); a bad file raises
 
 from __future__ import annotations
 
+import hashlib
 import importlib
 from types import ModuleType
 from dataclasses import dataclass
@@ -81,10 +82,17 @@ def loads_graph(text: str, suffix: str, *, source: str) -> nx.DiGraph:
 
 def read_graph(path: Path | str) -> nx.DiGraph:
     """Read, parse and validate the concept graph at ``path`` (format from the suffix)."""
+    return read_graph_digest(path)[0]
+
+
+def read_graph_digest(path: Path | str) -> tuple[nx.DiGraph, str]:
+    """:func:`read_graph`, and the SHA-256 (hex) of the file's bytes from the same read: a
+    checkpoint binds a warm-started run to the graph file it started from."""
     path = Path(path)
     graph_format(path, read=True)
     text = read_utf8(path, GraphFileError, max_bytes=MAX_BYTES)
-    return loads_graph(text, path.suffix.lower(), source=str(path))
+    digest = hashlib.sha256(text.encode("utf-8")).hexdigest()  # strict UTF-8: the same bytes
+    return loads_graph(text, path.suffix.lower(), source=str(path)), digest
 
 
 def write_graph(graph: nx.DiGraph, path: Path | str) -> None:
@@ -105,6 +113,7 @@ __all__ = [
     "dumps_graph",
     "graph_format",
     "loads_graph",
+    "read_graph_digest",
     "read_graph",
     "validate",
     "write_graph",

@@ -28,11 +28,13 @@ class WarmStart:
 
     graph: nx.DiGraph
     path: Path | None = None
+    #: SHA-256 of the file read (None for a graph given in memory): a checkpoint binds to it.
+    digest: str | None = None
 
     @classmethod
     def read(cls, path: Path, *, agent: str) -> WarmStart:
         """Read ``path`` for agent ``agent`` (refused if that agent cannot warm-start)."""
-        from cogarch.graphio import read_graph
+        from cogarch.graphio import read_graph_digest
 
         cls_, _ = agent_entry(agent).classes()
         if not capabilities(cls_).warm_start:
@@ -41,7 +43,8 @@ class WarmStart:
                 f"agent {agent!r} cannot start from a concept graph (agents that can: those "
                 "with a warm_start method, e.g. ml)",
             )
-        return cls(graph=read_graph(path), path=path)
+        graph, digest = read_graph_digest(path)
+        return cls(graph=graph, path=path, digest=digest)
 
     def apply(self, agent: object, note: Callable[[str], None]) -> None:
         """Copy the graph into ``agent`` (after its reset) and ``note`` what was copied.
