@@ -83,5 +83,6 @@ def test_a_checkpointed_warm_start_reads_its_graph_once(tmp_path, monkeypatch):
                       checkpoint=tmp_path / "ck").check()
     checkpoints = plan.checkpoints(plan.spec(resolve_scenario("paper-6")))
     assert checkpoints is not None
-    assert checkpoints.binding["extra"]["load_graph"] == hashlib.sha256(graph.read_bytes()).hexdigest()
+    digest = hashlib.sha256(graph.read_bytes()).hexdigest()
+    assert checkpoints.binding["extra"]["load_graph"] == digest
     assert reads.count(str(graph)) == 1

@@ -114,10 +114,12 @@ def test_setup_plans_the_union_of_both_figures():
         ("random", "graded"),
     }
     assert len(tasks) == len({t.run_id for t in tasks}) == 2 * 3 * 12
-    assert rp.Setup().command(2) == "cogarch reproduce --seeds 5 --workers 2"
-    assert rp.Setup().command(2, work=Path("runs/reproduce"), docs=Path("docs")) == (
-        "cogarch reproduce --seeds 5 --workers 2")
-    assert rp.Setup().command(2, work=Path("my runs"), docs=Path("out")) == (
+    from cogarch.cli.reproduce_line import command_line
+
+    assert command_line(rp.Setup(), workers=2) == "cogarch reproduce --seeds 5 --workers 2"
+    assert command_line(rp.Setup(), workers=2, work=Path("runs/reproduce"),
+                        docs=Path("docs")) == "cogarch reproduce --seeds 5 --workers 2"
+    assert command_line(rp.Setup(), workers=2, work=Path("my runs"), docs=Path("out")) == (
         "cogarch reproduce --seeds 5 --workers 2 --work 'my runs' --docs out")
 
 

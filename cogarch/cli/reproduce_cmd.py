@@ -309,7 +309,11 @@ def reproduce(
         rep = rp.run_reproduction(setup, work_dir=work, backend=be, on_result=on_result,
                                   on_study=on_study)
     paths = report.write_figures(rep, docs / "figures")
-    report.update_results(docs / "results.md", report.generated_section(rep, docs=docs))
+    from cogarch.cli.reproduce_line import command_line
+
+    command = command_line(setup, workers=rep.workers, work=rep.work_dir, docs=docs)
+    report.update_results(docs / "results.md",
+                          report.generated_section(rep, docs=docs, command=command))
     console.print(
         f"{rep.ran + rep.resumed} runs ({rep.ran} now) in {rep.seconds / 60:.1f} min; wrote "
         f"{docs / 'results.md'} and {', '.join(str(p) for p in paths.values())}",

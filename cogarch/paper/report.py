@@ -171,7 +171,7 @@ def contest_section(rep: Reproduction) -> tuple[str, list[str]]:
     return text, said
 
 
-def generated_section(rep: Reproduction, *, docs: Path | None = None) -> str:
+def generated_section(rep: Reproduction, *, command: str, docs: Path | None = None) -> str:
     """The generated part of docs/results.md: setup, conclusions, then one table per claim."""
     setup = rep.setup
     seeds = setup.specs()[0].seed_list()
@@ -195,7 +195,7 @@ def generated_section(rep: Reproduction, *, docs: Path | None = None) -> str:
     setup_table = table(
         ["what", "value"],
         [
-            ["command", f"`{setup.command(rep.workers, work=rep.work_dir, docs=docs)}`"],
+            ["command", f"`{command}`"],
             [
                 "runs",
                 f"{total} ({rep.ran} run by this command, {rep.resumed} resumed from disk): "

@@ -17,7 +17,6 @@ the numbers the paper reports.
 
 from __future__ import annotations
 
-import shlex
 import time
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
@@ -115,52 +114,6 @@ class Setup:
     @property
     def scenarios(self) -> dict[int, str]:
         return {n: f"paper-{n}" for n in self.levels}
-
-    def command(
-        self, workers: int, *, work: Path | None = None, docs: Path | None = None
-    ) -> str:
-        """The command line that reproduces this setup, with the folders it used when they are
-        not the defaults (``--work runs/reproduce``, ``--docs docs``)."""
-        flags = [f"--seeds {self.seeds}", f"--workers {workers}"]
-        if work is not None and Path(work) != DEFAULT_WORK:
-            flags.append(f"--work {shlex.quote(str(work))}")
-        if docs is not None and Path(docs) != DEFAULT_DOCS:
-            flags.append(f"--docs {shlex.quote(str(docs))}")
-        if self.base_seed:
-            flags.append(f"--base-seed {self.base_seed}")
-        if self.levels != LEVELS:
-            flags.append("--levels " + ",".join(map(str, self.levels)))
-        if self.steps is not None:
-            flags.append(f"--steps {self.steps}")
-        if self.rl_agents != RL_AGENTS:
-            flags.append("--rl-agents " + ",".join(self.rl_agents))
-        for flag, value, default in (
-            ("--exact-levels", self.exact_levels, EXACT_LEVELS),
-            ("--surface-levels", self.surface_levels, SURFACE_LEVELS),
-            ("--surface-intervals", self.surface_intervals, INTERVALS),
-            ("--surface-seeds", self.surface_seeds, SEEDS),
-            ("--distractor-levels", self.distractor_levels, DISTRACTOR_LEVELS),
-        ):
-            if value != default:
-                flags.append(f"{flag} " + (",".join(map(str, value)) or "none"))
-        if self.calibration_levels != CALIBRATION_LEVELS:
-            flags.append("--calibration-levels "
-                         + (",".join(map(str, self.calibration_levels)) or "none"))
-        default_budget = TuneBudget()
-        if self.tune.levels != default_budget.levels:
-            flags.append("--tune-levels " + (",".join(map(str, self.tune.levels)) or "none"))
-        if self.tune.trials != default_budget.trials:
-            flags.append(f"--tune-trials {self.tune.trials}")
-        if self.tune.seeds != default_budget.seeds:
-            flags.append(f"--tune-seeds {self.tune.seeds}")
-        if self.tune.deep_levels != default_budget.deep_levels:
-            flags.append("--deep-tune-levels "
-                         + (",".join(map(str, self.tune.deep_levels)) or "none"))
-        if self.tune.deep_trials != default_budget.deep_trials:
-            flags.append(f"--deep-tune-trials {self.tune.deep_trials}")
-        if self.tune.deep_seeds != default_budget.deep_seeds:
-            flags.append(f"--deep-tune-seeds {self.tune.deep_seeds}")
-        return f"{COMMAND} " + " ".join(flags)
 
     def specs(self) -> list[SweepSpec]:
         """The two grids of the paper's experiments (their union is what runs)."""
