@@ -11,12 +11,10 @@ from rich.markup import escape
 from rich.table import Table
 
 from cogarch.cli import tables
-from cogarch.cli.common import console, flags, print_note, warn_scenario
-from cogarch.files.paths import check_writable
+from cogarch.cli.common import console, print_note, warn_scenario
 from cogarch.cli.app import command_app
 from cogarch.cli.options import (
     SCENARIO_HELP,
-    backend_from_flags,
     backend_option,
     base_seed_option,
     connect_timeout_option,
@@ -27,10 +25,8 @@ from cogarch.cli.options import (
     quiet_option,
     scheduler_option,
     seed_list_option,
-    seeds_from_flags,
     seeds_option,
     set_option,
-    split_names,
     steps_option,
     workers_option,
 )
@@ -118,46 +114,24 @@ def compare(
     quiet: bool = quiet_option(help="No progress bar, no tables."),
 ) -> None:
     """Compare agents on one scenario over seeds: curves with spread, ratio curve, a table."""
-    from cogarch.agents import AgentSpec
-    from cogarch.experiments.compare import compare as run_compare
     from cogarch.cli.common import agent_models
+    from cogarch.cli.compare_request import CompareRequest
+    from cogarch.experiments.compare import compare as run_compare
     from cogarch.scenario.builtin import resolve_loaded
-    from cogarch.scenario.model import check_mode, check_steps
 
-    names = split_names(agents, "--agents") or []
-    with flags(agent="--agents"):
-        plain = [AgentSpec.parse(name).name for name in names]
-    chosen_mode = None if mode is None else check_mode(mode)
-    chosen_seeds = seeds_from_flags(seeds, seed_list)
-    if steps is not None:
-        check_steps(steps)
-    from cogarch.run.params import agent_overrides
-
-    overrides = agent_overrides(sets=set_values or (), files=params, agents=plain)
-    if plot is not None:
-        check_writable(plot, "plot")
-        from cogarch.experiments.plots import new_figure
-
-        new_figure(width=1, height=1)  # fail now, not after the runs, if matplotlib is missing
-    be = backend_from_flags(backend, workers, scheduler, connect_timeout)
+    checked = CompareRequest(
+        agents=agents, seeds=seeds, seed_list=seed_list, mode=mode, steps=steps, plot=plot,
+        workers=workers, backend=backend, scheduler=scheduler, connect_timeout=connect_timeout,
+        sets=tuple(set_values or ()), params_files=params,
+    ).check()
     loaded = resolve_loaded(scenario, agent_models=agent_models)
     sc = loaded.scenario
     warn_scenario(loaded, escape_controls(scenario))
-    seed_arg: int | list[int] = 5 if chosen_seeds is None else chosen_seeds
-    total = len(names) * (len(seed_arg) if isinstance(seed_arg, list) else seed_arg)
-    with progress_bar(total, f"compare on {sc.name}", quiet=quiet) as on_result:
+    with progress_bar(checked.runs, f"compare on {sc.name}", quiet=quiet) as on_result:
         cmp = run_compare(
-            sc,
-            agents=names,
-            seeds=seed_arg,
-            base_seed=base_seed,
-            mode=chosen_mode,
-            steps=steps,
-            backend=be,
-            out_dir=out,
-            on_result=on_result,
-            on_note=print_note,
-            overrides=overrides,
+            sc, agents=checked.agents, seeds=checked.seeds, base_seed=base_seed,
+            mode=checked.mode, steps=steps, backend=checked.backend, out_dir=out,
+            on_result=on_result, on_note=print_note, overrides=checked.overrides,
         )
     if plot is not None:
         from cogarch.experiments.plots import comparison
