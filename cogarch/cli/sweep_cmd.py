@@ -11,7 +11,6 @@ from rich.table import Table
 from cogarch.cli import tables
 from cogarch.cli.common import console, print_note
 from cogarch.cli.options import (
-    backend_from_flags,
     backend_option,
     base_seed_option,
     connect_timeout_option,
@@ -21,11 +20,8 @@ from cogarch.cli.options import (
     quiet_option,
     scheduler_option,
     seed_list_option,
-    seeds_from_flags,
     seeds_option,
     set_option,
-    split_ints,
-    split_names,
     steps_option,
     workers_option,
 )
@@ -111,44 +107,20 @@ def sweep(
     quiet: bool = quiet_option(),
 ) -> None:
     """Run a sweep in parallel; rerunning the same sweep skips the runs already finished."""
+    from cogarch.cli.sweep_request import SweepRequest
     from cogarch.experiments.sweep import run_sweep
-    from cogarch.experiments.sweepfile import load_sweep, override, plan
 
-    base = load_sweep(spec_file) if spec_file is not None else None
-    spec = override(
-        base,
-        name=name,
-        levels=split_ints(levels, "--levels"),
-        scenarios=split_names(scenarios, "--scenarios"),
-        modes=split_names(modes, "--modes"),
-        agents=split_names(agents, "--agents"),
-        seeds=seeds_from_flags(seeds, seed_list),
-        base_seed=base_seed,
-        steps=steps,
-    )
-    be = backend_from_flags(backend, workers, scheduler, connect_timeout)
-    from cogarch.agents import AgentSpec
-
-    plain = [AgentSpec.parse(a).name for a in spec.agents]
-    from cogarch.run.params import agent_overrides
-
-    overrides = agent_overrides(sets=set_values or (), files=params, agents=plain)
-    tasks = plan(
-        spec,
-        base_dir=spec_file.parent if spec_file is not None else None,
-        overrides=overrides,
-    )
-    out_dir = out if out is not None else Path("runs") / spec.name
-    title = "sweep" if spec.name == "sweep" else f"sweep {spec.name}"
+    checked = SweepRequest(
+        spec_file=spec_file, levels=levels, scenarios=scenarios, modes=modes, agents=agents,
+        seeds=seeds, seed_list=seed_list, base_seed=base_seed, steps=steps, name=name, out=out,
+        workers=workers, backend=backend, scheduler=scheduler, connect_timeout=connect_timeout,
+        sets=tuple(set_values or ()), params_files=params,
+    ).check()
+    tasks, title, out_dir = checked.tasks, checked.title, checked.out_dir
     with progress_bar(len(tasks), title, quiet=quiet) as on_result:
-        outcome = run_sweep(
-            tasks,
-            backend=be,
-            out_dir=out_dir,
-            specs=[spec.model_dump(mode="json")],
-            on_result=on_result,
-            on_note=print_note,
-        )
+        outcome = run_sweep(tasks, backend=checked.backend, out_dir=out_dir,
+                            specs=checked.manifest_specs, on_result=on_result,
+                            on_note=print_note)
     if not quiet:
         console.print(
             summary_table(
