@@ -77,3 +77,28 @@ def test_a_resume_file_that_is_not_a_regular_file_is_refused_as_an_input(tmp_pat
     said = str(err.value)
     assert said.startswith(f"--resume {path}: is a ") and "not a regular file" in said
     assert "not replaced" not in said and said.endswith("(expected a checkpoint file)")
+
+
+def test_a_checkpointed_warm_start_reads_its_graph_once(tmp_path, monkeypatch):
+    """The checkpoint binds the run to the graph's digest, taken from the one read of it."""
+    import hashlib
+
+    import cogarch.files.regular as regular
+    from cogarch.scenario.builtin import resolve_scenario
+
+    graph = Path(__file__).resolve().parent.parent / "knowledge" / "paper-6.json"
+    reads: list[str] = []
+    real = regular.open_regular
+
+    def counted(p, *args, **kwargs):
+        reads.append(str(p))
+        return real(p, *args, **kwargs)
+
+    monkeypatch.setattr(regular, "open_regular", counted)
+    plan = RunRequest(agent="ml", steps=50, load_graph=graph,
+                      checkpoint=tmp_path / "ck").check()
+    checkpoints = plan.checkpoints(plan.spec(resolve_scenario("paper-6")))
+    assert checkpoints is not None
+    digest = hashlib.sha256(graph.read_bytes()).hexdigest()
+    assert checkpoints.binding["extra"]["load_graph"] == digest
+    assert reads.count(str(graph)) == 1

@@ -13,7 +13,6 @@ options, so the CLI only maps them to exit status 2.
 
 from __future__ import annotations
 
-import hashlib
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -71,8 +70,7 @@ class RunRequest:
 
     def check(self) -> RunPlan:
         """Every rule of the request, in order; the checked plan (raises UsageError)."""
-        from cogarch.run.spec import parse_overrides
-        from cogarch.run.params import apply_params, load_params_files
+        from cogarch.run.params import agent_overrides
 
         if self.mode is not None:
             check_mode(self.mode)
@@ -81,10 +79,8 @@ class RunRequest:
         if self.seed is not None:
             check_seed(self.seed)
         agent = AgentSpec.parse(self.agent)
-        names = [agent.name]
-        sets = parse_overrides(self.sets, names)
-        overrides = apply_params(load_params_files(self.params_files or None, agents=names),
-                                 sets, names).get(agent.name, {})
+        overrides = agent_overrides(sets=self.sets, files=self.params_files or None,
+                                    agents=[agent.name])[agent.name]
         ck_path = self.checkpoint_path
         partial = None if self.trace_file is None else self.trace_file.with_name(
             self.trace_file.name + ".partial"
@@ -183,15 +179,9 @@ class RunPlan:
         path = r.checkpoint_path
         if path is None:
             return None
-        warm = None
-        if r.load_graph is not None:
-            try:
-                from cogarch.files.regular import MAX_READ_BYTES, read_regular_bytes
-
-                warm = hashlib.sha256(read_regular_bytes(r.load_graph, MAX_READ_BYTES)).hexdigest()
-            except (OSError, ValueError):
-                warm = None  # the graph loader reports it
-        extra = {"trace_file": r.trace_file is not None, "load_graph": warm}
+        # the warm-start graph's digest, from the one read of it (check)
+        extra = {"trace_file": r.trace_file is not None,
+                 "load_graph": None if self.warm is None else self.warm.digest}
         return Checkpoints.at(path, spec, every=r.checkpoint_every or CHECKPOINT_EVERY,
                               resume=r.resume, extra=extra)
 

@@ -198,12 +198,10 @@ def run_spec(
         elapsed=elapsed,
         planned_steps=None if stopped_by is None else steps,
         stopped_by=None if stopped_by is None else stopped_by.name,
+        # What ran: every parameter as resolved (scenario block, preset, overrides); None for
+        # an agent the caller built, whose parameters are its own.
+        overrides=spec.set_params(),
+        params=None if params is None else params.model_dump(mode="json"),
+        world=world.summary(),
     )
-    if (world_metrics := world.summary()) is not None:
-        record["world"] = world_metrics
-    if set_params := spec.set_params():
-        record["overrides"] = set_params
-    # What ran: every parameter as resolved (scenario block, preset, overrides); None for an
-    # agent the caller built, whose parameters are its own.
-    record["params"] = None if params is None else params.model_dump(mode="json")
     return RunResult(record=record, pain=pain[:ran], agent=agent, world=world)
