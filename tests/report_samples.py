@@ -63,7 +63,7 @@ def markup_folder(folder: Path) -> Path:
     import json
 
     from cogarch.experiments.compare import compare
-    from cogarch.experiments.records import seal
+    from cogarch.run.record import seal
     from cogarch.scenario.builtin import builtin_scenario
 
     compare(builtin_scenario("paper-6"), agents=["ml", "random"], seeds=2, steps=300,
