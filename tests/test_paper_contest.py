@@ -4,6 +4,7 @@ budget, evaluates the best parameters on the evaluation seeds and resumes withou
 
 from __future__ import annotations
 
+import json
 from pathlib import Path
 
 import numpy as np
@@ -46,15 +47,31 @@ TINY = ["--levels", "3", "--steps", "400", "--seeds", "2", "--rl-agents", "q",
         "--exact-levels", "none", "--surface-levels", "3", "--surface-intervals", "50",
         "--surface-seeds", "1", "--distractor-levels", "none", "--tune-levels", "3",
         "--tune-trials", "2", "--tune-seeds", "1", "--calibration-levels", "3",
-        "--workers", "1", "--quiet"]
+        "--budgets", "1,2", "--experience", "1,2", "--workers", "1", "--quiet"]
 
 
 @pytest.mark.slow
 def test_the_contest_tunes_every_learner_and_evaluates_the_best(tmp_path: Path, capsys) -> None:
-    work, docs = tmp_path / "w", tmp_path / "d"
-    code, _, err = cli(["reproduce", *TINY, "--work", str(work), "--docs", str(docs)], capsys)
+    work, docs, shipped = tmp_path / "w", tmp_path / "d", tmp_path / "k"
+    ship = ["--tuned-params", str(shipped)]
+    code, _, err = cli(["reproduce", *TINY, *ship, "--work", str(work), "--docs", str(docs)],
+                       capsys)
     assert code == 0, err
     text = (docs / "results.md").read_text()
+    # Every tuned learner's parameters, in the --params format, as the study chose them.
+    for agent in ("ml_paper", "ml_extended", "q", "oracle"):
+        assert (shipped / f"{agent}-paper-3.yaml").read_text() == (
+            work / "tune" / f"{agent}-paper-3" / "best.yaml").read_text()
+    # Budget curves (completed trials 1 and 2 of each study) and experience curves (1x, 2x).
+    assert "### Budget curves: what more search buys" in text
+    assert "| 3 | Q-learning | 1 |" in text
+    assert (docs / "figures" / "fig6_budget_paper-3.png").read_bytes()[:4] == b"\x89PNG"
+    assert "### Experience curves: RL given more steps" in text
+    assert "| 3 | Q-learning |" in text and "1x: tail pain | 2x: tail pain" in text
+    assert (docs / "figures" / "fig7_experience.png").read_bytes()[:4] == b"\x89PNG"
+    steps = sorted({json.loads(f.read_text())["steps"]
+                    for f in (work / "experience" / "runs").glob("*.json")})
+    assert steps == [400, 800]
     assert "### The contest: every learner tuned with one budget" in text
     assert "--tune-levels 3 --tune-trials 2 --tune-seeds 1" in text
     for learner in ("ML paper", "ML extended", "Q-learning", "oracle"):
@@ -65,7 +82,6 @@ def test_the_contest_tunes_every_learner_and_evaluates_the_best(tmp_path: Path, 
         assert best["tuned"]["trials"] == 2 and best["tuned"]["scenario"] == "paper-3"
     # The tuned runs ran with the study's best parameters, on the evaluation seeds.
     q_best = yaml.safe_load((work / "tune" / "q-paper-3" / "best.yaml").read_text())["agents"]["q"]
-    import json
 
     records = [json.loads(f.read_text()) for f in (work / "tuned" / "runs").glob("*.json")]
     tuned = [r for r in records if r["agent"] == "q"]
@@ -80,7 +96,8 @@ def test_the_contest_tunes_every_learner_and_evaluates_the_best(tmp_path: Path, 
     assert len(q_grid) == 8 * 2 and all(
         {k: r["params"][k] for k in q_best} == q_best for r in q_grid)
     assert "Across the 8 cells of the calibration grid (3 levels" in text
-    code, _, err = cli(["reproduce", *TINY, "--work", str(work), "--docs", str(docs)], capsys)
+    code, _, err = cli(["reproduce", *TINY, *ship, "--work", str(work), "--docs", str(docs)],
+                       capsys)
     assert code == 0, err
     assert "0 run by this command" in (docs / "results.md").read_text()
 
@@ -116,7 +133,8 @@ def test_the_deep_learners_get_their_own_stated_budget() -> None:
         "--deep-tune-levels 6 --deep-tune-trials 2")
 
 
-@pytest.mark.parametrize("flag", ["--deep-tune-levels", "--calibration-levels"])
+@pytest.mark.parametrize("flag", ["--deep-tune-levels", "--calibration-levels",
+                                  "--experience-long-levels"])
 def test_stage_levels_must_be_reproduced_sizes(tmp_path: Path, capsys, flag: str) -> None:
     code, _, err = cli(["reproduce", "--levels", "6", "--tune-levels", "6", flag, "10",
                         "--work", str(tmp_path / "w"), "--docs", str(tmp_path / "d")], capsys)

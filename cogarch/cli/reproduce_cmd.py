@@ -26,6 +26,7 @@ from cogarch.cli.options import (
 from cogarch.errors import UsageError
 
 if TYPE_CHECKING:
+    from cogarch.paper.reproduce import Reproduction
     from cogarch.paper.tuned import Study, TuneBudget
     from cogarch.world.rules import RuleTable
 
@@ -207,6 +208,22 @@ def reproduce(
                                          help="Trials of a DQN or PPO study."),
     deep_tune_seeds: int = typer.Option(1, "--deep-tune-seeds", metavar="K",
                                         help="Tuning seeds per DQN or PPO trial."),
+    budgets: str | None = typer.Option(
+        None, "--budgets",
+        help="Completed trials at which each study's best-so-far runs on the evaluation seeds "
+        "(the budget curves; default 8,16,32,64,128, a budget not reached is left out; 'none' "
+        "to skip them)."),
+    experience: str | None = typer.Option(
+        None, "--experience",
+        help="Multiples of a tuned chain's steps for the experience curves of the best tuned "
+        "RL agent and both ML presets (default 1,4,16; 'none' to skip them)."),
+    experience_long_levels: str | None = typer.Option(
+        None, "--experience-long-levels",
+        help="Sizes whose experience curves also run 64x the steps (default 6,10; 'none')."),
+    tuned_params: Path = typer.Option(
+        Path("knowledge/tuned"), "--tuned-params", metavar="DIR",
+        help="Where each study's best parameters go, as AGENT-paper-N.yaml (the --params "
+        "format)."),
     work: Path = typer.Option(Path("runs/reproduce"), "--work", help="Sweep folder (resumable)."),
     docs: Path = typer.Option(Path("docs"), "--docs", help="Where results.md and figures/ go."),
     workers: int = workers_option(2, help="Parallel runs."),
@@ -224,6 +241,8 @@ def reproduce(
     from cogarch.paper import report
     from cogarch.paper import reproduce as rp
     from cogarch.experiments.plots import new_figure
+    from cogarch.paper import budget as bc
+    from cogarch.cli.tune_cmd import MAX_TRIALS
 
     check_seed_count(seeds)
     if steps is not None:
@@ -272,6 +291,10 @@ def reproduce(
                                        rp.CALIBRATION_LEVELS, chosen),
         tune=_budget(tune_levels, tune_trials, tune_seeds, chosen,
                      deep=(deep_tune_levels, deep_tune_trials, deep_tune_seeds)),
+        budgets=_sizes(budgets, "--budgets", bc.BUDGETS, top=MAX_TRIALS),
+        experience=_sizes(experience, "--experience", bc.MULTIPLES, top=1_000),
+        experience_long_levels=_reproduced(experience_long_levels, "--experience-long-levels",
+                                           bc.LONG_LEVELS, chosen),
     )
     _check_installed(list(dict.fromkeys(names)), rules)
     new_figure(width=1, height=1)  # matplotlib is needed: fail before the runs, not after
@@ -289,6 +312,13 @@ def reproduce(
         raise UsageError(
             f"--docs {docs}: cannot create {docs / 'figures'} ({exc.strerror or exc})"
         ) from None
+    if setup.tuned:
+        try:
+            tuned_params.mkdir(parents=True, exist_ok=True)
+        except OSError as exc:
+            raise UsageError(
+                f"--tuned-params {tuned_params}: cannot create it ({exc.strerror or exc})"
+            ) from None
     if fresh:
         for folder in (work, *rp.sub_folders(work)):
             if (folder / "manifest.json").exists():
@@ -310,8 +340,26 @@ def reproduce(
                                   on_study=on_study)
     paths = report.write_figures(rep, docs / "figures")
     report.update_results(docs / "results.md", report.generated_section(rep, docs=docs))
+    shipped = write_tuned_params(rep, tuned_params)
     console.print(
         f"{rep.ran + rep.resumed} runs ({rep.ran} now) in {rep.seconds / 60:.1f} min; wrote "
-        f"{docs / 'results.md'} and {', '.join(str(p) for p in paths.values())}",
+        f"{docs / 'results.md'} and {', '.join(str(p) for p in paths.values())}"
+        + (f"; {len(shipped)} parameter files in {tuned_params}" if shipped else ""),
         highlight=False,
     )
+
+
+def write_tuned_params(rep: Reproduction, folder: Path) -> list[Path]:
+    """Copy each contest study's ``best.yaml`` to ``folder/AGENT-paper-N.yaml`` (what the
+    repository ships in knowledge/tuned/, and ``--params`` takes); ``folder`` exists (it is
+    created before the runs)."""
+    from cogarch.files.atomic import write_text_atomic
+
+    if rep.contest is None:
+        return []
+    out = []
+    for (agent, n), study in rep.contest.studies.items():
+        path = folder / f"{agent.replace('@', '_')}-paper-{n}.yaml"
+        write_text_atomic(path, (study.folder / "best.yaml").read_text(encoding="utf-8"))
+        out.append(path)
+    return out

@@ -77,7 +77,142 @@ def write_figures(rep: Reproduction, folder: Path) -> dict[str, Path]:
 
         paths["calibrations"] = folder / CALIBRATION_FIGURE
         cal.heatmap(list(rep.calibrations), paths["calibrations"])
+    if rep.budget_curves and rep.budget is not None:
+        from cogarch.paper import budget as bc
+
+        for n in sorted({n for _, n in rep.budget_curves}):
+            paths[f"budget-{n}"] = folder / budget_figure(n)
+            bc.budget_figure({k: v for k, v in rep.budget_curves.items() if k[1] == n},
+                             rep.budget.records, paths[f"budget-{n}"], label=label)
+    if rep.experience_params and rep.experience is not None:
+        paths["experience"] = folder / EXPERIENCE_FIGURE
+        experience_figure(rep, paths["experience"])
     return paths
+
+
+#: The experience curves' figure; the budget curves' figure of one size.
+EXPERIENCE_FIGURE = "fig7_experience.png"
+
+
+def budget_figure(levels: int) -> str:
+    return f"fig6_budget_paper-{levels}.png"
+
+
+def _experience_table(rep: Reproduction) -> tuple[list[int], dict[tuple[str, int],
+                                                                   dict[int, float]]]:
+    """The multiples run at any size, and per (agent, size) the mean tail per multiple."""
+    from cogarch.paper import budget as bc
+    from cogarch.scenario.builtin import chain_scenario
+
+    assert rep.experience_params is not None and rep.experience is not None
+    per_size = rep.setup.experience_multiples()
+    multiples = sorted({m for ms in per_size.values() for m in ms})
+    tails = {}
+    for (agent, n), over in rep.experience_params.items():
+        base = chain_scenario(n).steps if rep.setup.steps is None else rep.setup.steps
+        tails[(agent, n)] = bc.experience_tails(rep.experience.records, agent, n, over,
+                                                base=base, multiples=per_size.get(n, ()))
+    return multiples, tails
+
+
+def experience_figure(rep: Reproduction, path: Path) -> None:
+    """Tail pain against the multiple of the chain's steps, one panel per size, one line per
+    learner (the best tuned RL agent and both ML presets)."""
+    from cogarch.experiments.plots import new_figure, save
+
+    _, tails = _experience_table(rep)
+    sizes = sorted({n for _, n in tails})
+    fig = new_figure(width=4.2 * max(1, len(sizes)), height=3.4)
+    for j, n in enumerate(sizes):
+        ax = fig.add_subplot(1, len(sizes), j + 1)
+        for (agent, m), row in sorted(tails.items()):
+            if m == n:
+                xs = sorted(row)
+                ax.plot(xs, [row[x] for x in xs], marker="o", label=label(agent))
+        ax.set_xscale("log", base=2)
+        ax.set_xlabel("x the chain's steps")
+        ax.set_ylabel("tail pain, evaluation seeds")
+        ax.set_title(f"{n} levels (graded)", fontsize="medium")
+        ax.legend(fontsize="small")
+    save(fig, path)
+
+
+def budget_section(rep: Reproduction) -> tuple[str, list[str]]:
+    """The budget curves' section (table, sentences, one figure per size) and its sentences
+    for the conclusions; empty without curves."""
+    from cogarch.paper import budget as bc
+
+    if not rep.budget_curves or rep.budget is None:
+        return "", []
+    said = bc.budget_sentences(rep.budget_curves, rep.budget.records, label)
+    sizes = sorted({n for _, n in rep.budget_curves})
+    text = (
+        "### Budget curves: what more search buys\n\n"
+        "Each contest study's best trial among its first k *completed* trials (trial-number "
+        "order; a pruned trial uses no budget), for k in "
+        f"{', '.join(map(str, rep.setup.budgets))} where the study reached k, run on the "
+        "evaluation seeds, graded worlds (`cogarch/paper/budget.py`). A learner has flattened "
+        f"when its last doubling improves the tuning-seed objective by under "
+        f"{bc.SATURATED:.0%}; the verdict is given at the largest budget, chosen on the tuning "
+        "seeds.\n\n".replace("%", " %")
+        + "\n".join(f"- {x}" for x in said)
+        + "\n\n" + table(bc.BUDGET_HEADER, bc.budget_rows(rep.budget_curves,
+                                                          rep.budget.records, label))
+        + "\n\n" + "\n\n".join(f"![budget curves, {n} levels](figures/{budget_figure(n)})"
+                               for n in sizes)
+    )
+    return text, said
+
+
+def experience_section(rep: Reproduction) -> tuple[str, list[str]]:
+    """The experience curves' section and its sentences: per tuned size the best tuned RL
+    agent and both ML presets after each multiple of the chain's steps, and the steps the RL
+    agent needs to reach each ML preset's tail at 1x (if it does within the multiples run)."""
+    from cogarch.paper import budget as bc
+    from cogarch.scenario.builtin import chain_scenario
+
+    if not rep.experience_params or rep.experience is None:
+        return "", []
+    multiples, tails = _experience_table(rep)
+    header = ("levels", "learner", *(f"{m}x: tail pain" for m in multiples),
+              "steps to reach ML paper (1x)", "steps to reach ML extended (1x)")
+    rows, said = [], []
+    for n in sorted({n for _, n in tails}):
+        base = chain_scenario(n).steps if rep.setup.steps is None else rep.setup.steps
+        ml = {a: tails.get((a, n), {}).get(1, float("nan")) for a in ML_AGENTS}
+        for (agent, m), row in sorted(tails.items()):
+            if m != n:
+                continue
+            rl = agent not in ML_AGENTS
+            reach = [bc.steps_to_reach(row, ml[a], base=base) if rl else None for a in ML_AGENTS]
+            rows.append([str(n), label(agent),
+                         *(f"{row[x]:.4f}" if x in row else "-" for x in multiples),
+                         *(("-" if not rl else "not within the runs" if r is None else f"{r:,}")
+                           for r in reach)])
+            if rl:
+                top = max(row)
+                said.append(
+                    f"At {n} levels the best tuned RL agent ({label(agent)}) at equal "
+                    f"experience ({base:,} steps) has tail pain {row.get(1, float('nan')):.4f} "
+                    f"against tuned ML paper's {ml[ML_AGENTS[0]]:.4f} and ML extended's "
+                    f"{ml[ML_AGENTS[1]]:.4f}; after {top}x the steps, {row[top]:.4f}; it "
+                    + " and ".join(
+                        f"{'never reaches' if r is None else f'reaches {label(a)} at {r:,} steps'}"
+                        + ("" if r is not None else f" {label(a)}'s within {top}x")
+                        for a, r in zip(ML_AGENTS, reach, strict=True))
+                    + ".")
+    text = (
+        "### Experience curves: RL given more steps\n\n"
+        "Per tuned size the best tuned RL agent (by its study's tuning-seed value) and both "
+        "tuned ML presets, each run for multiples of the chain's steps in graded worlds (the "
+        "stages appear at the same steps; a longer run only adds steps after the last), on the "
+        "evaluation seeds. The paper's claim both ways: at equal experience (1x), and as the "
+        "experience the RL agent needs to reach ML's tail pain at 1x.\n\n"
+        + "\n".join(f"- {x}" for x in said)
+        + "\n\n" + table(header, rows)
+        + f"\n\n![experience curves](figures/{EXPERIENCE_FIGURE})"
+    )
+    return text, said
 
 
 def surface_cells(rep: Reproduction) -> list[tuple[SurfaceSpec, list[Cell]]]:
@@ -195,7 +330,10 @@ def generated_section(rep: Reproduction, *, docs: Path | None = None) -> str:
     for r in rep.records:
         cost[r["agent"]] = cost.get(r["agent"], 0.0) + float(r.get("elapsed_seconds") or 0.0)
     figs = [*FIGURES.values(), *([SURFACE_FIGURE] if rep.surfaces else []),
-            *([CALIBRATION_FIGURE] if rep.calibrations else [])]
+            *([CALIBRATION_FIGURE] if rep.calibrations else []),
+            *(budget_figure(n) for n in sorted({n for _, n in rep.budget_curves or {}})
+              if rep.budget is not None),
+            *([EXPERIENCE_FIGURE] if rep.experience_params and rep.experience else [])]
     total = len(rep.records) + rep.ran + rep.resumed - rep.outcome.ran - rep.outcome.skipped
     setup_table = table(
         ["what", "value"],
@@ -241,6 +379,8 @@ def generated_section(rep: Reproduction, *, docs: Path | None = None) -> str:
     parts = [BEGIN, "### Setup of this run\n\n" + setup_table]
     contest_part, contest_said = contest_section(rep)
     calibration_part, calibration_said = calibration_section(rep)
+    budget_part, budget_said = budget_section(rep)
+    experience_part, experience_said = experience_section(rep)
     if rep.floors is not None and rep.surfaces:
         surf = surface_cells(rep)
         parts += sections(
@@ -255,15 +395,17 @@ def generated_section(rep: Reproduction, *, docs: Path | None = None) -> str:
             paper_fig2=FIG2_LEARNED_ALL,
             paper_ratio=ratio_text,
             surface_figure=SURFACE_FIGURE,
-            more_conclusions=[*contest_said, *calibration_said],
+            more_conclusions=[*contest_said, *budget_said, *experience_said,
+                              *calibration_said],
             tuning={} if rep.contest is None else {
                 key: st.default_value for key, st in rep.contest.studies.items()
                 if st.default_value is not None},
         )
     if contest_part:
         parts.append(contest_part)
-    if calibration_part:
-        parts.append(calibration_part)
+    for part in (budget_part, experience_part, calibration_part):
+        if part:
+            parts.append(part)
     parts += ["### Figures\n\n" + "\n\n".join(f"![{n}](figures/{n})" for n in figs), END]
     return "\n\n".join(parts)
 

@@ -38,6 +38,7 @@ from cogarch.experiments.sweep import OnResult, SweepOutcome, run_sweep
 from cogarch.experiments import provenance
 from cogarch.experiments.sweepfile import SweepSpec, plan
 from cogarch.experiments.tasks import derive_seeds
+from cogarch.paper import budget as bc
 from cogarch.paper import calibrations as cal
 from cogarch.run.spec import RunSpec
 from cogarch.scenario.model import MODES
@@ -76,6 +77,9 @@ SURFACE_SEEDS = SEEDS
 #: The claim across world calibrations (cogarch.paper.calibrations): its sizes, every chain.
 CALIBRATION_LEVELS = (6, 10, 14, 18)
 CALIBRATIONS_DIR = "calibrations"
+#: Sub-folders of the budget curves' runs and of the experience curves' runs.
+BUDGET_DIR = "budget"
+EXPERIENCE_DIR = "experience"
 #: Small chains whose floor is solved exactly.
 EXACT = EXACT_LEVELS
 
@@ -100,6 +104,13 @@ class Setup:
     tune: TuneBudget = TuneBudget()
     #: Sizes of the calibration grid, run with each size's tuned parameters.
     calibration_levels: tuple[int, ...] = CALIBRATION_LEVELS
+    #: Completed trials at which each contest study's best-so-far runs on the evaluation seeds
+    #: (a budget a study did not reach is left out).
+    budgets: tuple[int, ...] = bc.BUDGETS
+    #: Multiples of each tuned chain's steps the experience curves run, and the sizes that also
+    #: run :data:`bc.LONG_MULTIPLE` (empty multiples: no experience curves).
+    experience: tuple[int, ...] = bc.MULTIPLES
+    experience_long_levels: tuple[int, ...] = bc.LONG_LEVELS
 
     @property
     def tuned(self) -> tuple[str, ...]:
@@ -160,7 +171,28 @@ class Setup:
             flags.append(f"--deep-tune-trials {self.tune.deep_trials}")
         if self.tune.deep_seeds != default_budget.deep_seeds:
             flags.append(f"--deep-tune-seeds {self.tune.deep_seeds}")
+        for flag, value, default in (
+            ("--budgets", self.budgets, bc.BUDGETS),
+            ("--experience", self.experience, bc.MULTIPLES),
+            ("--experience-long-levels", self.experience_long_levels, bc.LONG_LEVELS),
+        ):
+            if value != default:
+                flags.append(f"{flag} " + (",".join(map(str, value)) or "none"))
         return f"{COMMAND} " + " ".join(flags)
+
+    def experience_multiples(self) -> dict[int, tuple[int, ...]]:
+        """Per tuned size, the multiples of its steps the experience curves run."""
+        if not self.experience or not self.tuned:
+            return {}
+        sizes = sorted({n for _, n in self.tune.jobs(self.tuned, self.levels)})
+        return {n: tuple(dict.fromkeys((*self.experience, *(
+            (bc.LONG_MULTIPLE,) if n in self.experience_long_levels else ()))))
+            for n in sizes}
+
+    def experience_runs(self) -> int:
+        """The experience curves' runs: per tuned size, the best tuned RL agent and both ML
+        presets, each multiple, each evaluation seed."""
+        return sum(3 * len(ms) * self.seeds for ms in self.experience_multiples().values())
 
     def specs(self) -> list[SweepSpec]:
         """The two grids of the paper's experiments (their union is what runs)."""
@@ -210,6 +242,7 @@ class Setup:
             + len(eval_tasks(fs, chosen))
             + evaluation_runs(self.tune, self.tuned, levels=self.levels, seeds=self.seeds)
             + self.calibration_runs()
+            + self.experience_runs()
             + sum(len(plan_surface(sp)) for sp in self.surfaces())
         )
 
@@ -271,6 +304,12 @@ class Reproduction:
     calibrations: tuple[cal.Cell, ...] = ()
     calibration_ran: int = 0
     calibration_skipped: int = 0
+    #: The budget curves: each contest study's best-so-far points, and their evaluation runs.
+    budget_curves: dict[tuple[str, int], list[bc.Point]] | None = None
+    budget: SweepOutcome | None = None
+    #: The experience curves: per tuned size the agents and parameters run, and their runs.
+    experience_params: dict[tuple[str, int], dict[str, Any]] | None = None
+    experience: SweepOutcome | None = None
 
     @property
     def records(self) -> list[Record]:
@@ -282,6 +321,7 @@ class Reproduction:
         n = self.outcome.ran + sum(o.ran for _, o in self.surfaces)
         n += 0 if self.contest is None else self.contest.ran
         n += self.calibration_ran
+        n += sum(o.ran for o in (self.budget, self.experience) if o is not None)
         return n + (0 if self.floors is None else self.floors.ran)
 
     @property
@@ -289,6 +329,7 @@ class Reproduction:
         n = self.outcome.skipped + sum(o.skipped for _, o in self.surfaces)
         n += 0 if self.contest is None else self.contest.skipped
         n += self.calibration_skipped
+        n += sum(o.skipped for o in (self.budget, self.experience) if o is not None)
         return n + (0 if self.floors is None else self.floors.skipped)
 
 
@@ -301,6 +342,7 @@ def sub_folders(work_dir: Path) -> list[Path]:
     """The sweeps a reproduction keeps under its work folder besides its own."""
     floors = work_dir / FLOORS_DIR
     return [floors / "eval", work_dir / TUNED_DIR, work_dir / CALIBRATIONS_DIR,
+            work_dir / BUDGET_DIR, work_dir / EXPERIENCE_DIR,
             *(work_dir / d for d in SURFACE_DIRS)]
 
 
@@ -338,6 +380,9 @@ def run_reproduction(
         )
     cells, cal_ran, cal_skipped = run_calibrations(setup, contest, work_dir=work_dir,
                                                    backend=backend, on_result=on_result)
+    curves, budget_out = run_budget_curves(setup, contest, work_dir=work_dir, backend=backend)
+    exp_params, exp_out = run_experience(setup, contest, work_dir=work_dir, backend=backend,
+                                         on_result=on_result)
     surfaces = tuple(
         (sp, run_surface(sp, work_dir=work_dir / folder, backend=backend, on_result=on_result))
         for sp, folder in zip(setup.surfaces(), SURFACE_DIRS, strict=False)
@@ -357,7 +402,61 @@ def run_reproduction(
         calibrations=tuple(cells),
         calibration_ran=cal_ran,
         calibration_skipped=cal_skipped,
+        budget_curves=curves,
+        budget=budget_out,
+        experience_params=exp_params,
+        experience=exp_out,
     )
+
+
+def run_budget_curves(
+    setup: Setup, contest: Contest | None, *, work_dir: Path, backend: Backend,
+) -> tuple[dict[tuple[str, int], list[bc.Point]] | None, SweepOutcome | None]:
+    """Each contest study's best-so-far at :attr:`Setup.budgets` completed trials, run on the
+    evaluation seeds (one resumable sweep; not on the progress bar, whose total is known
+    before the studies run)."""
+    if contest is None or not setup.budgets:
+        return None, None
+    curves = {key: bc.load_curve(st.folder, setup.budgets) for key, st in contest.studies.items()}
+    tasks = bc.curve_plan(curves, seeds=derive_seeds(setup.base_seed, setup.seeds),
+                          steps=setup.steps)
+    out = run_sweep(tasks, backend=backend, out_dir=work_dir / BUDGET_DIR, replan=True)
+    return curves, out
+
+
+def experience_agents(contest: Contest, rl_agents: Sequence[str]) -> dict[tuple[str, int],
+                                                                          dict[str, Any]]:
+    """Per tuned size: the best tuned RL agent by its study's tuning-seed value, and both ML
+    presets, each with its study's parameters (defaults where a preset was not tuned)."""
+    from cogarch.paper.claims import ML_AGENTS
+
+    out: dict[tuple[str, int], dict[str, Any]] = {}
+    for n in sorted({n for _, n in contest.studies}):
+        rl = [(contest.studies[(a, n)].value, a) for a in rl_agents if (a, n) in contest.studies]
+        if not rl:
+            continue
+        best = min(rl)[1]
+        for agent in (*ML_AGENTS, best):
+            st = contest.studies.get((agent, n))
+            out[(agent, n)] = {} if st is None else dict(st.overrides)
+    return out
+
+
+def run_experience(
+    setup: Setup, contest: Contest | None, *, work_dir: Path, backend: Backend,
+    on_result: OnResult | None = None,
+) -> tuple[dict[tuple[str, int], dict[str, Any]] | None, SweepOutcome | None]:
+    """The experience curves: :func:`experience_agents` for each multiple of the chain's steps
+    (:meth:`Setup.experience_multiples`), graded, on the evaluation seeds."""
+    multiples = setup.experience_multiples()
+    if contest is None or not multiples:
+        return None, None
+    params = experience_agents(contest, setup.rl_agents)
+    tasks = bc.experience_plan(params, seeds=derive_seeds(setup.base_seed, setup.seeds),
+                               multiples=multiples, steps=setup.steps)
+    out = run_sweep(tasks, backend=backend, out_dir=work_dir / EXPERIENCE_DIR,
+                    on_result=on_result, replan=True)
+    return params, out
 
 
 def run_calibrations(
