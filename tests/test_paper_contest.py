@@ -228,3 +228,6 @@ def test_each_stage_of_the_contest_uses_its_own_seeds_and_the_sets_are_disjoint(
     setup = rp.Setup(levels=(2,), seeds=3, base_seed=7, tune=budget, calibration_levels=(2,))
     assert setup.calibration_seeds() == derive_seeds(7, 3)
     assert [t.seed for t in cal.ranking_plan([("dyna", 2)])] == tuning_seeds(3)
+    # The floors' search (the oracle's grid) runs on tuning seeds too, never evaluation ones.
+    assert set(FloorSetup().search_seeds) <= set(tuning_seeds(100))
+    assert not set(FloorSetup().search_seeds) & set(derive_seeds(0, 100))
