@@ -64,6 +64,13 @@ def command_line(
                              ("--deep-tune-seeds", tune.deep_seeds, budget.deep_seeds)):
         if count != was:
             flags.append(f"{flag} {count}")
+    curves: list[tuple[str, tuple[int, ...], tuple[int, ...]]] = [
+        ("--budgets", setup.budgets, default.budgets),
+        ("--experience", setup.experience, default.experience),
+        ("--experience-long-levels", setup.experience_long_levels,
+         default.experience_long_levels),
+    ]
+    flags += [f"{flag} {_sizes(value)}" for flag, value, was in curves if value != was]
     return f"{rp.COMMAND} " + " ".join(flags)
 
 
