@@ -64,7 +64,7 @@ def test_missing_optional_fields_get_schema_defaults():
         (lambda g: g.edges["goal:Eat@Food", "pain:hunger"].pop("kind"), "missing field 'kind'"),
         (
             lambda g: g.edges["goal:Eat@Food", "pain:hunger"].update(kind="helps"),
-            "kind 'helps' is not one of relieves, restores, consumes, about",
+            "kind 'helps' is not one of relieves, restores, consumes, requires, about",
         ),
         (
             lambda g: g.edges["goal:Eat@Food", "pain:hunger"].update(kind="restores"),

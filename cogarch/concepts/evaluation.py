@@ -51,10 +51,11 @@ def required_edges(rules: RuleTable, rule: Rule) -> list[tuple[str, str, EdgeKin
         out.append((goal, pain_id(rules.pains[rule.relieves]), "relieves"))
     if rule.restores is not None:
         out.append((goal, resource_id(rules.resources[rule.restores]), "restores"))
-    if rule.consumes is not None:
-        res = rules.resources[rule.consumes]
-        out.append((goal, resource_id(res), "consumes"))
-        out.append((abstract_id(res), resource_id(res), "about"))
+    for kind, inputs in (("consumes", rule.consumes), ("requires", rule.requires)):
+        for c in inputs:
+            res = rules.resources[c]
+            out.append((goal, resource_id(res), kind))  # type: ignore[arg-type]
+            out.append((abstract_id(res), resource_id(res), "about"))
     return out
 
 

@@ -13,7 +13,7 @@ Every node also has ``label`` (display text) and ``created_at`` (step, or -1 whe
 Edges (u -> v: kind), each with ``weight`` in [0, 1], ``tries`` and ``successes`` counts and
 ``created_at``
 - goal -> pain:      "relieves"
-- goal -> resource:  "restores" | "consumes"
+- goal -> resource:  "restores" | "consumes" | "requires" (needed but kept: a tool, a place)
 - abstract -> resource: "about"
 
 The graph attribute ``format`` is "cogarch-concepts" and ``version`` is 1.
@@ -30,8 +30,8 @@ import networkx as nx
 FORMAT_NAME = "cogarch-concepts"
 FORMAT_VERSION = 1
 NODE_KINDS = ("pain", "resource", "goal")
-EDGE_KINDS = ("relieves", "restores", "consumes", "about")
-EdgeKind = Literal["relieves", "restores", "consumes", "about"]
+EDGE_KINDS = ("relieves", "restores", "consumes", "requires", "about")
+EdgeKind = Literal["relieves", "restores", "consumes", "requires", "about"]
 
 
 def pain_id(name: str) -> str:

@@ -2,9 +2,9 @@
 
 From the target (a pain, or the resource an abstract pain is about) take the goals that relieve
 or restore it, keep those that can be done now, and pick the best by ``weight x availability of
-what the goal consumes``. If that goal consumes a resource that is scarce and some known goal
-restores it, plan for that resource in turn. The chain ends at a goal whose inputs are not scarce
-(or cannot be restored by anything known); that goal is the action.
+what the goal consumes or requires``. If that goal needs a resource that is scarce and some
+known goal restores it, plan for that resource in turn. The chain ends at a goal whose inputs
+are not scarce (or cannot be restored by anything known); that goal is the action.
 """
 
 from __future__ import annotations
@@ -71,8 +71,13 @@ def plan_backward(
     return Plan(pain, tuple(goals)) if goals else None
 
 
+#: A goal's inputs: what it uses up and what it needs but keeps; a plan provides both.
+_INPUTS = ("consumes", "requires")
+
+
 def _consumed(graph: nx.DiGraph, goal: str) -> list[str]:
-    return [v for v, d in graph.succ[goal].items() if d.get("kind") == "consumes"]
+    """The resources ``goal`` needs: consumed or required (kept), in edge order."""
+    return [v for v, d in graph.succ[goal].items() if d.get("kind") in _INPUTS]
 
 
 def _best_goal(

@@ -19,6 +19,7 @@ EDGE_STYLE = {
     "relieves": 'color="#c0392b", penwidth=2',
     "restores": 'color="#2471a3"',
     "consumes": 'color="#7f8c8d", style=dashed',
+    "requires": 'color="#7f8c8d", style=dotted',
     "about": 'color="#d35400", style=dotted, arrowhead=odot',
 }
 

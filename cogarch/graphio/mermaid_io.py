@@ -16,7 +16,9 @@ SHAPES = {
     "resource": ('[("', '")]'),
     "goal": ('["', '"]'),
 }
-ARROWS = {"relieves": "==>", "restores": "-->", "consumes": "-.->", "about": "--o"}
+ARROWS = {
+    "relieves": "==>", "restores": "-->", "consumes": "-.->", "requires": "-.-o", "about": "--o",
+}
 CLASSES = {
     "pain": "fill:#fadbd8,stroke:#c0392b",
     "abstract": "fill:#fdebd0,stroke:#d35400,stroke-dasharray:4",

@@ -36,6 +36,7 @@ EDGE_ENDS: dict[str, tuple[tuple[str, ...], tuple[str, ...]]] = {
     "relieves": (("goal",), ("pain", "abstract")),
     "restores": (("goal",), ("resource",)),
     "consumes": (("goal",), ("resource",)),
+    "requires": (("goal",), ("resource",)),
     "about": (("abstract",), ("resource",)),
 }
 _PREFIX_KIND = {"pain": "pain", "abstract": "pain", "resource": "resource", "goal": "goal"}

@@ -139,9 +139,13 @@ def build_model(scenario: Scenario, *, max_used: int, variant: str = "upper") ->
         _units(min(p.initial, p.max), p.rate, f"pains.{n}.initial") for n, p in zip(rt.pains, specs)
     )
     rules = [r for r in rt.rules if r.action in set(stage.actions)]
-    tracked = sorted(
-        {r.consumes for r in rules if r.consumes is not None and r.consumes in stage.resources}
-    )
+    if any(len(r.consumes) > 1 or r.requires or r.units != (1,) * len(r.consumes)
+           for r in rules):
+        raise FloorError(
+            f"{scenario.name}: a rule uses several resources or units, or requires one; the "
+            "exact floor is for one-resource rules"
+        )
+    tracked = sorted({c for r in rules for c in r.consumes if c in stage.resources})
     col = {c: i for i, c in enumerate(tracked)}
     taus = tuple(scenario.resources[rt.resources[c]].tau for c in tracked)
     k0 = tuple(scenario.resources[rt.resources[c]].initial_used for c in tracked)
@@ -183,9 +187,9 @@ def build_model(scenario: Scenario, *, max_used: int, variant: str = "upper") ->
         d = list(base)
         p = np.ones(n_states)
         ok = np.ones(n_states, dtype=bool)
-        if r.consumes is not None and r.consumes in col:
-            j = n_p + col[r.consumes]
-            p = np.exp(-d[j] / taus[col[r.consumes]])
+        if r.consumes and r.consumes[0] in col:
+            j = n_p + col[r.consumes[0]]
+            p = np.exp(-d[j] / taus[col[r.consumes[0]]])
             at_cap = d[j] >= max_used
             if variant == "upper":
                 ok = ~at_cap

@@ -62,7 +62,7 @@ def levels(graph: nx.DiGraph) -> dict[str, int]:
         kind = data.get("kind")
         if kind in ("relieves", "restores"):
             served[v].append(u)
-        elif kind == "consumes":
+        elif kind in ("consumes", "requires"):
             served[u].append(v)
         elif kind == "about":
             beside[v].append(u)
@@ -102,7 +102,7 @@ def layout(graph: nx.DiGraph, *, max_nodes: int = MAX_NODES, max_row: int = MAX_
         kind = data.get("kind")
         if kind in ("relieves", "restores", "about"):
             parents[u].append(v)
-        elif kind == "consumes":
+        elif kind in ("consumes", "requires"):
             parents[v].append(u)
     drawn_rows: list[list[str]] = []
     more: dict[str, int] = {}

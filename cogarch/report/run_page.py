@@ -47,7 +47,7 @@ WEIGHT_STEP = 0.01
 MAX_PAGE_STEPS = 100_000
 #: Stage-change lines drawn at most (a 1,000-level graded world has 1,000 stages).
 MAX_STAGE_LINES = 200
-_EDGE = re.compile(r"^(.+?) -(relieves|restores|consumes|about)-> (.+)$")
+_EDGE = re.compile(r"^(.+?) -(relieves|restores|consumes|requires|about)-> (.+)$")
 
 
 class _Strings:

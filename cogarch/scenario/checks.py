@@ -23,7 +23,7 @@ from typing import Annotated, Any, Union, get_args, get_origin
 
 from pydantic import BaseModel, ValidationError
 
-from cogarch.scenario.model import Scenario
+from cogarch.scenario.model import RuleSpec, Scenario
 
 #: One element of a path into the document: a mapping key or a list index.
 PathElem = str | int
@@ -114,6 +114,11 @@ def describe_error(err: Mapping[str, Any]) -> str:
     if kind in _COMPARISONS:
         key, op = _COMPARISONS[kind]
         return f"must be {op} {_number(ctx.get(key))}, got {show(value)}"
+    if kind == "union_tag_not_found":  # consumes / requires: none of their forms
+        return (
+            "expected a name or a list of names (consumes also takes a mapping name: units), "
+            f"got {show(value)}"
+        )
     if kind == "finite_number":
         return f"must be a finite number, got {show(value)}"
     if kind in ("too_short", "string_too_short"):
@@ -173,6 +178,22 @@ def _fields_at(model: type[BaseModel], loc: Sequence[PathElem]) -> list[str] | N
     return None
 
 
+#: Fields with several forms, told apart by shape (:data:`cogarch.scenario.model.Consumed`).
+_FORM_FIELDS = ("consumes", "requires")
+_FORM_TAGS = ("name", "list", "map")
+
+
+def _without_form_tags(loc: FieldPath) -> FieldPath:
+    """``loc`` without pydantic's form tag after ``consumes``/``requires`` (``consumes.map.w``
+    is the document's ``consumes.w``)."""
+    out: list[PathElem] = []
+    for i, elem in enumerate(loc):
+        if i and loc[i - 1] in _FORM_FIELDS and elem in _FORM_TAGS:
+            continue
+        out.append(elem)
+    return tuple(out)
+
+
 def validation_issues(
     error: ValidationError, model: type[BaseModel], prefix: FieldPath = ()
 ) -> list[Issue]:
@@ -184,7 +205,7 @@ def validation_issues(
     """
     issues: list[Issue] = []
     for err in error.errors(include_url=False):
-        loc: FieldPath = tuple(err["loc"])
+        loc: FieldPath = _without_form_tags(tuple(err["loc"]))
         path = prefix + loc
         kind = err["type"]
         if kind == "missing" and loc:
@@ -239,6 +260,18 @@ def _check_name_lists(s: Scenario) -> list[Issue]:
     return issues
 
 
+def _resource_refs(rule: RuleSpec, field: str) -> list[tuple[FieldPath, str]]:
+    """``(path inside the rule, name)`` of each resource ``consumes`` or ``requires`` names."""
+    value = getattr(rule, field)
+    if value is None:
+        return []
+    if isinstance(value, str):
+        return [((field,), value)]
+    if isinstance(value, list):
+        return [((field, j), name) for j, name in enumerate(value)]
+    return [((field, name, KEY), name) for name in value]
+
+
 def _check_rule_names(s: Scenario) -> list[Issue]:
     """Every name a rule uses must be declared in the matching section."""
     issues: list[Issue] = []
@@ -250,11 +283,18 @@ def _check_rule_names(s: Scenario) -> list[Issue]:
             ("motor", rule.motor, "motor", motors),
             ("relieves", rule.relieves, "pain", pains),
             ("restores", rule.restores, "resource", resources),
-            ("consumes", rule.consumes, "resource", resources),
         ]
         for field, name, kind, known in refs:
             if name is not None and name not in known:
                 issues.append((("rules", i, field), _unknown(kind, name, known)))
+        for field in _FORM_FIELDS:
+            seen: set[str] = set()
+            for tail, name in _resource_refs(rule, field):
+                if name not in resources:
+                    issues.append((("rules", i, *tail), _unknown("resource", name, resources)))
+                elif name in seen:
+                    issues.append((("rules", i, *tail), f"{field} names {name!r} twice"))
+                seen.add(name)
     return issues
 
 
@@ -277,11 +317,20 @@ def _check_rule_shapes(s: Scenario) -> list[Issue]:
             )
         if rule.amount is not None and rule.relieves is None and rule.restores is None:
             issues.append((("rules", i, "amount"), "amount needs relieves or restores"))
-        if rule.restores is not None and rule.restores == rule.consumes:
+        consumed = {name: tail for tail, name in _resource_refs(rule, "consumes")}
+        for tail, name in _resource_refs(rule, "requires"):
+            if name == rule.restores:
+                issues.append((("rules", i, *tail),
+                               f"rule restores and requires the same resource {name!r}"))
+            elif name in consumed:
+                issues.append((("rules", i, *tail),
+                               f"rule consumes and requires the same resource {name!r} "
+                               "(a resource is either used up or kept)"))
+        if rule.restores is not None and rule.restores in consumed:
             issues.append(
                 (
-                    ("rules", i, "consumes"),
-                    f"rule restores and consumes the same resource {rule.consumes!r}",
+                    ("rules", i, *consumed[rule.restores]),
+                    f"rule restores and consumes the same resource {rule.restores!r}",
                 )
             )
     return issues
@@ -321,7 +370,7 @@ def _find_cycles(edges: dict[str, list[str]]) -> list[list[str]]:
 
 
 def _check_restoration_cycles(s: Scenario) -> list[Issue]:
-    """Restoring c' by consuming c makes c' depend on c; the dependencies must not loop.
+    """Restoring c' by consuming or requiring c makes c' depend on c; that must not loop.
 
     A rule restoring and consuming the same resource is reported by :func:`_check_rule_shapes`,
     so self-loops are left out here.
@@ -329,12 +378,13 @@ def _check_restoration_cycles(s: Scenario) -> list[Issue]:
     edges: dict[str, list[str]] = {r: [] for r in s.resources}
     rule_of_edge: dict[tuple[str, str], int] = {}
     for i, rule in enumerate(s.rules):
-        a, b = rule.restores, rule.consumes
-        if a is None or b is None or a == b or a not in edges or b not in edges:
-            continue
-        if (a, b) not in rule_of_edge:
-            rule_of_edge[(a, b)] = i
-            edges[a].append(b)
+        a = rule.restores
+        for b in [*rule.uses(), *rule.needs()]:
+            if a is None or a == b or a not in edges or b not in edges:
+                continue
+            if (a, b) not in rule_of_edge:
+                rule_of_edge[(a, b)] = i
+                edges[a].append(b)
     issues: list[Issue] = []
     for cycle in _find_cycles(edges):
         closing_rule = rule_of_edge[(cycle[-2], cycle[-1])]
@@ -430,11 +480,13 @@ def scenario_warnings(s: Scenario, *, unused: bool = False) -> list[Issue]:
     """
     issues: list[Issue] = []
     consumers: dict[str, list[int]] = {}
+    needed: set[str] = set()  # required (kept) by some rule: used, though never used up
     restorers: dict[str, list[int]] = {}
     relieved: set[str] = set()
     for i, rule in enumerate(s.rules):
-        if rule.consumes is not None:
-            consumers.setdefault(rule.consumes, []).append(i)
+        for name in rule.uses():
+            consumers.setdefault(name, []).append(i)
+        needed.update(rule.needs())
         if rule.restores is not None:
             restorers.setdefault(rule.restores, []).append(i)
         if rule.relieves is not None:
@@ -456,7 +508,7 @@ def scenario_warnings(s: Scenario, *, unused: bool = False) -> list[Issue]:
     if not unused:
         return issues
     for resource in s.resources:
-        if resource not in consumers:
+        if resource not in consumers and resource not in needed:
             restored = restorers.get(resource)
             also = f" (restored {_by_rules(s, restored)}, to no effect)" if restored else ""
             issues.append((

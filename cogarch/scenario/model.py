@@ -9,7 +9,18 @@ from __future__ import annotations
 
 from typing import Annotated, Any, Literal, get_args
 
-from pydantic import BaseModel, ConfigDict, Field, StringConstraints, field_validator
+from pydantic import (
+    BaseModel,
+    ConfigDict,
+    Discriminator,
+    Field,
+    SerializationInfo,
+    SerializerFunctionWrapHandler,
+    StringConstraints,
+    Tag,
+    field_validator,
+    model_serializer,
+)
 
 from cogarch.errors import FieldError
 
@@ -34,12 +45,41 @@ MAX_SEEDS = 10_000
 #: Most parallel runs: each is a process (or a Dask task); more only exhausts memory.
 MAX_WORKERS = 1_024
 
+#: Units a rule consumes of one resource (``consumes: {stone: 4}``).
+Units = Annotated[int, Field(ge=1, le=MAX_UNITS)]
+
 #: Names are identifiers: they appear in labels such as ``Eat@Food`` and ``pain:hunger``.
 Name = Annotated[
     str,
     StringConstraints(
         min_length=1, max_length=MAX_NAME_LENGTH, pattern=r"^[A-Za-z][A-Za-z0-9_\-]*$"
     ),
+]
+
+
+def _shape(value: Any) -> str | None:
+    """Which form of a name-or-names field ``value`` has (None: none; pydantic says so)."""
+    if isinstance(value, str):
+        return "name"
+    if isinstance(value, list):
+        return "list"
+    if isinstance(value, dict):
+        return "map"
+    return None
+
+
+#: ``consumes``: a name (one unit), a list of names (one unit each) or a mapping name: units.
+#: Tagged by shape, so a bad value is reported by the one form it has, not by all three.
+Consumed = Annotated[
+    Annotated[Name, Tag("name")]
+    | Annotated[list[Name], Tag("list")]
+    | Annotated[dict[Name, Units], Tag("map")],
+    Discriminator(_shape),
+]
+#: ``requires``: a name or a list of names.
+Required = Annotated[
+    Annotated[Name, Tag("name")] | Annotated[list[Name], Tag("list")],
+    Discriminator(_shape),
 ]
 Mode = Literal["normal", "graded"]
 MODES: tuple[Mode, ...] = get_args(Mode)
@@ -85,7 +125,20 @@ class RuleSpec(_Strict):
     motor: Name
     relieves: Name | None = Field(default=None, description="Primitive pain it lowers.")
     restores: Name | None = Field(default=None, description="Resource it restores.")
-    consumes: Name | None = Field(default=None, description="Resource it uses (one unit).")
+    consumes: Consumed | None = Field(
+        default=None,
+        description=(
+            "Resource(s) it uses: a name (one unit), a list of names (one unit each) or a "
+            "mapping name: units; the rule succeeds only if every one is found."
+        ),
+    )
+    requires: Required | None = Field(
+        default=None,
+        description=(
+            "Resource(s) it needs but keeps (a tool, a place): the rule succeeds only if each "
+            "is found, and using it leaves it as it was."
+        ),
+    )
     amount: float | None = Field(
         default=None,
         gt=0.0,
@@ -95,6 +148,35 @@ class RuleSpec(_Strict):
             "default: all of it (pain to 0, k to 0)."
         ),
     )
+
+
+    def uses(self) -> dict[str, int]:
+        """Every consumed resource with the units one success uses, in the file's order."""
+        c = self.consumes
+        if c is None:
+            return {}
+        if isinstance(c, str):
+            return {c: 1}
+        if isinstance(c, list):
+            return dict.fromkeys(c, 1)
+        return dict(c)
+
+    def needs(self) -> list[str]:
+        """Every required (kept) resource, in the file's order."""
+        r = self.requires
+        return [] if r is None else [r] if isinstance(r, str) else list(r)
+
+    @model_serializer(mode="wrap")
+    def _without_unset_requires(
+        self, handler: SerializerFunctionWrapHandler, info: SerializationInfo
+    ) -> dict[str, Any]:
+        # A rule that requires nothing dumps as it did before ``requires`` existed, so the
+        # scenario hash (and every run id, checkpoint and result file named by it) of a
+        # scenario written for the one-resource format is unchanged.
+        data: dict[str, Any] = handler(self)
+        if self.requires is None:
+            data.pop("requires", None)
+        return data
 
 
 class StageSpec(_Strict):

@@ -2,7 +2,10 @@
 
 Semantics (reference section 2): a rule that consumes resource c succeeds with probability
 f_c = exp(-k_c / tau_c) and then uses one unit (k_c += 1); a rule consuming nothing, or a
-resource not yet introduced (graded worlds), always succeeds and leaves k unchanged. On success
+resource not yet introduced (graded worlds), always succeeds and leaves k unchanged. A rule
+with several inputs (``consumes`` a list or a mapping of units, ``requires`` for what it needs
+but keeps) succeeds when every introduced input is found, each with its own f_c, drawn in the
+file's order; on success each consumed c uses its units, a required one stays as it was. On success
 the rule restores (k_c' = max(0, k_c' - amount)) and/or relieves a pain. Then every primitive pain
 grows by its rate, capped at its max. Step cost is independent of the number of rules: rules are
 indexed by action.
@@ -23,6 +26,12 @@ import numpy as np
 
 from cogarch.scenario.model import Mode, Scenario
 from cogarch.world.rules import RuleTable, Stage, compile_rules
+
+#: A rule as a step reads it: (consumed resource, units) pairs, required resources,
+#: restored resource, relieved pain, amount.
+_PlainRule = tuple[
+    tuple[tuple[int, int], ...], tuple[int, ...], int | None, int | None, float | None
+]
 
 #: Decimal places a pain is rounded to after each change (far below any rate a scenario can
 #: give, far above the float error of a sum of a few million steps).
@@ -139,8 +148,10 @@ class World:
         self._n_actions = self.rules.n_actions
         self._stages = self.rules.stages
         self._stage_at = [st.at for st in self._stages]
-        self._by_action: dict[int, tuple[int | None, int | None, int | None, float | None]] = {
-            r.action: (r.consumes, r.restores, r.relieves, r.amount) for r in self.rules.rules
+        self._by_action: dict[int, _PlainRule] = {
+            r.action: (tuple(zip(r.consumes, r.units)), r.requires, r.restores, r.relieves,
+                       r.amount)
+            for r in self.rules.rules
         }
         self._rng: np.random.Generator | None = None
 
@@ -192,12 +203,23 @@ class World:
         rule = self._by_action.get(action) if self._mask[action] else None
         if rule is not None:
             ok = True
-            c, r, p, rule_amount = rule
-            if c is not None and self._introduced[c]:
-                ok = self._rng.random() < self._f[c]
-                if ok:
-                    changed.append((c, self._use(c, +1)))
+            uses, needs, r, p, rule_amount = rule
+            introduced, f, rng = self._introduced, self._f, self._rng
+            # Each input is found with its availability, drawn in the file's order (consumed,
+            # then required) until one is missing; a resource not yet introduced is plentiful.
+            for c, _ in uses:
+                if introduced[c] and not rng.random() < f[c]:
+                    ok = False
+                    break
             if ok:
+                for c in needs:
+                    if introduced[c] and not rng.random() < f[c]:
+                        ok = False
+                        break
+            if ok:
+                for c, units in uses:
+                    if introduced[c]:
+                        changed.append((c, self._use(c, +units)))
                 if r is not None and self._k[r] > 0:
                     amount = self._k[r] if rule_amount is None else min(self._k[r], rule_amount)
                     # A visible restorer always makes its resource introduced (see rules.py).

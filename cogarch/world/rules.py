@@ -61,8 +61,12 @@ class Rule(_Sealable):
     action: int
     relieves: int | None
     restores: int | None
-    consumes: int | None
+    #: Resources one success uses, in the file's order, and the units of each (parallel).
+    consumes: tuple[int, ...]
     amount: float | None  # None: all of it (pain to 0, use counter to 0)
+    units: tuple[int, ...] = ()
+    #: Resources it needs but keeps (a tool, a place): found or not, never used up.
+    requires: tuple[int, ...] = ()
 
 
 @dataclass(frozen=True, slots=True)
@@ -135,7 +139,9 @@ def compile_rules(scenario: Scenario, *, mode: Mode | None = None) -> RuleTable:
             action=s_ix[r.sensor] * len(motors) + m_ix[r.motor],
             relieves=opt(p_ix, r.relieves),
             restores=opt(r_ix, r.restores),
-            consumes=opt(r_ix, r.consumes),
+            consumes=tuple(r_ix[c] for c in r.uses()),
+            units=tuple(r.uses().values()),
+            requires=tuple(r_ix[c] for c in r.needs()),
             amount=r.amount,
         )
         for r in scenario.rules
@@ -164,13 +170,15 @@ def compile_rules(scenario: Scenario, *, mode: Mode | None = None) -> RuleTable:
 def rule_depths(rules: tuple[Rule, ...]) -> dict[int, int]:
     """Depth of each rule's sensor in the dependency structure.
 
-    Rules that relieve a pain are depth 0; a rule restoring a resource consumed by a rule of
-    depth d is depth d + 1 (the smallest such). Rules reached from no pain are left out.
+    Rules that relieve a pain are depth 0; a rule restoring a resource consumed or required by
+    a rule of depth d is depth d + 1 (the smallest such). Rules reached from no pain are left
+    out.
     """
     # Plain tuples read once, and rules indexed by what they restore: a breadth-first walk in
     # O(rules), where a scan of every rule per depth was O(depth x rules) through the seal's
     # attribute hook (seconds at 1,000 levels). Each frontier keeps the table's order.
-    plain = [(r.action, r.sensor, r.relieves, r.restores, r.consumes) for r in rules]
+    plain = [(r.action, r.sensor, r.relieves, r.restores, (*r.consumes, *r.requires))
+             for r in rules]
     restoring: dict[int, list[int]] = {}
     for i, (_, _, _, restores, _) in enumerate(plain):
         if restores is not None:
@@ -187,8 +195,7 @@ def rule_depths(rules: tuple[Rule, ...]) -> dict[int, int]:
                 continue
             seen.add(action)
             depth.setdefault(sensor, d)
-            if consumes is not None:
-                consumed.add(consumes)
+            consumed.update(consumes)
         frontier = sorted(
             i for c in consumed for i in restoring.get(c, ()) if plain[i][0] not in seen
         )
@@ -237,16 +244,17 @@ def _stages(
     Motors become visible with the first visible sensor that has a rule using them, or when a
     stage names them; sensors and motors reached no other way appear with the last stage. A
     resource is introduced when a visible rule restores it, or, if no rule restores it, when a
-    visible rule consumes it.
+    visible rule consumes or requires it.
     """
     s_ix = {n: i for i, n in enumerate(sensors)}
     m_ix = {n: i for i, n in enumerate(motors)}
     restorable = {r.restores for r in rules if r.restores is not None}
     # Visibility only grows, so each rule is added once, when its sensor first shows: O(rules +
     # stages x names) where a scan of every rule per stage was O(stages x rules).
-    by_sensor: dict[int, list[tuple[int, int | None, int | None]]] = {}
+    by_sensor: dict[int, list[tuple[int, int | None, tuple[int, ...]]]] = {}
     for r in rules:
-        by_sensor.setdefault(r.sensor, []).append((r.motor, r.restores, r.consumes))
+        by_sensor.setdefault(r.sensor, []).append((r.motor, r.restores,
+                                                   (*r.consumes, *r.requires)))
     vis_s: set[int] = set()
     vis_m: set[int] = set()
     rule_motors: set[int] = set()
@@ -264,8 +272,7 @@ def _stages(
                 rule_motors.add(motor)
                 if restores is not None:
                     introduced.add(restores)
-                if consumes is not None and consumes not in restorable:
-                    introduced.add(consumes)
+                introduced.update(c for c in consumes if c not in restorable)
         vis_m |= rule_motors
         out.append(
             Stage(

@@ -168,8 +168,11 @@ class MLAgent:
             self._weighed = _NONE
         if self._emit is None:
             # A step that changed nothing, by a goal with no known effect, teaches nothing.
-            if after.relieved or after.changed or action in self._learner.memory.edges:
+            memory = self._learner.memory
+            if after.relieved or after.changed or action in memory.edges:
                 self._learner.update(before, action, after, visible=self._res_visible, log=None)
+            elif 0.0 in before.availability:  # it may have lacked a kept input (learning.py)
+                memory.last_failure[action] = before
             return
         log: list[Learned] = []
         self._learner.update(before, action, after, visible=self._res_visible, log=log)

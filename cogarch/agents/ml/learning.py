@@ -10,6 +10,15 @@ resource was visible (consumes). A try that changed nothing is a failed attempt 
 visible resource the goal is known to consume (difficulty). When a goal reduced a pain -- relieved
 a primitive pain, or restored a resource that has an abstract pain -- each resource it consumed
 gains importance, and gets its abstract pain if it has none yet (once per resource).
+
+What a goal needs but keeps (a tool, a place: ``requires``) never changes when the goal works,
+so it is learned from the difference between a try that worked and one that did not: a visible
+resource absent (availability exactly 0) at a try that changed nothing and present at the
+goal's next try that worked, or present at a working try and absent at a later one that changed
+nothing, creates (or strengthens) ``goal -requires-> resource``; a try that works while it is
+absent weakens it (it was not needed after all). A required resource gains importance, and its
+abstract pain, as a consumed one does. Availability 0 of a visible resource never occurs in
+the paper's worlds (f_c = exp(-k_c / tau_c) > 0), so there nothing of this happens.
 """
 
 from __future__ import annotations
@@ -48,12 +57,22 @@ class Learner:
         if not relieved and not changed:
             if known:
                 self._nothing_happened(action, known, before, visible, log)
+            if 0.0 in before.availability:
+                mem.last_failure[action] = before
+                if action in mem.last_success:
+                    self._missing_inputs(action, before, visible, log)
             return
+        mem.last_success[action] = before.availability
+        failed = mem.last_failure.pop(action, None) if mem.last_failure else None
         n = mem.n_pains
         observed: dict[int, str] = {p: "relieves" for p, _ in relieved}
         for c, delta in changed:
             observed[n + c] = "restores" if delta > 0 else "consumes"
         for edge in known:
+            if edge.kind == "requires":
+                if before.availability[edge.target - mem.n_pains] == 0.0:
+                    self._weaken(action, edge, log)  # it worked without it
+                continue
             kind = observed.get(edge.target)
             if kind == edge.kind:
                 self._strengthen(action, edge, log)
@@ -64,10 +83,15 @@ class Learner:
         for target, kind in observed.items():
             if target not in edge_to:
                 self._new_edge(action, target, kind, step, log)
+        if failed is not None:
+            self._found_inputs(action, failed, before, log)
         if relieved or any(delta > 0 and mem.has_abstract(c) for c, delta in changed):
             for c, delta in changed:
                 if delta < 0:
                     self._useful_use(c, step, log)
+            for edge in known:
+                if edge.kind == "requires" and before.availability[edge.target - n] > 0.0:
+                    self._useful_use(edge.target - n, step, log)
 
     # -- edges --------------------------------------------------------------------------------
 
@@ -76,6 +100,8 @@ class Learner:
         if edge.kind == "relieves":
             return before.pains[edge.target] > 0.0
         c = edge.target - n
+        if edge.kind == "requires":  # a kept input: judged by _missing_inputs, not here
+            return False
         if edge.kind == "restores":
             return visible[c] and before.availability[c] < 1.0
         return visible[c]
@@ -126,6 +152,40 @@ class Learner:
                 self._weaken(action, edge, log)
                 if edge.kind == "consumes":
                     self._failed_to_get(edge.target - n, log)
+
+    def _missing_inputs(
+        self, action: int, before: Observation, visible: Sequence[bool],
+        log: list[Learned] | None,
+    ) -> None:
+        """A try that changed nothing: each visible resource absent now and present before the
+        goal's last working try is something it needs (a new ``requires`` edge, or a stronger
+        one); a resource it consumes is already known as an input and left alone."""
+        mem = self.memory
+        n = mem.n_pains
+        then = mem.last_success[action]
+        now = before.availability
+        edge_to = mem.edge_to[action]
+        for c, f in enumerate(now):
+            if f != 0.0 or then[c] <= 0.0 or not visible[c]:
+                continue
+            edge = edge_to.get(n + c)
+            if edge is None:
+                self._new_edge(action, n + c, "requires", before.step, log)
+            elif edge.kind == "requires":
+                self._strengthen(action, edge, log)
+
+    def _found_inputs(
+        self, action: int, failed: Observation, before: Observation, log: list[Learned] | None
+    ) -> None:
+        """A try that worked after one that did not: each resource visible and absent then,
+        present now, that the goal has no edge to yet, is something it needs (``requires``)."""
+        mem = self.memory
+        n = mem.n_pains
+        edge_to = mem.edge_to[action]
+        then, now = failed.availability, before.availability
+        for c in sorted(failed.visible.resources):
+            if then[c] == 0.0 and now[c] > 0.0 and n + c not in edge_to:
+                self._new_edge(action, n + c, "requires", before.step, log)
 
     # -- abstract pains -------------------------------------------------------------------------
 

@@ -30,7 +30,7 @@ from cogarch.concepts import (
 )
 from cogarch.concepts.graph import EdgeKind
 from cogarch.deliberation import GoalIndex
-from cogarch.world import Knowledge
+from cogarch.world import Knowledge, Observation
 
 T = TypeVar("T")
 
@@ -40,7 +40,7 @@ class KnownEdge:
     """One learned goal edge as the learner sees it: what it expects from the goal."""
 
     target: int  # pain index, or n_pains + resource index
-    kind: EdgeKind  # relieves | restores | consumes
+    kind: EdgeKind  # relieves | restores | consumes | requires
     data: dict  # networkx's own edge-data dict (weight, tries, successes, created_at)
 
 
@@ -75,6 +75,12 @@ class ConceptMemory:
         #: Failed attempts to get a resource counted before its abstract pain exists; they move
         #: onto the node (its ``difficulty``) when it is created.
         self.early_difficulty: list[int] = [0] * len(k.resources)
+        #: Per action id: the availabilities before its last try that did something (the
+        #: observation's own tuple, shared, not copied); what it needs but keeps is read there.
+        self.last_success: dict[int, tuple[float, ...]] = {}
+        #: Per action id: the observation before its last try that changed nothing, kept only
+        #: while some resource was at availability 0 (it may have lacked a kept input).
+        self.last_failure: dict[int, Observation] = {}
         self._target_of = {t: i for i, t in enumerate(self.target_ids)}
         for p in self.target_ids[: self.n_pains]:
             add_node(self.graph, p, created_at=0)
@@ -98,7 +104,7 @@ class ConceptMemory:
         known = KnownEdge(target, kind, data)
         self.edges.setdefault(action, []).append(known)
         self.edge_to.setdefault(action, {})[target] = known
-        if kind == "consumes":
+        if kind in ("consumes", "requires"):  # both are inputs a plan must provide
             self.index.add_consumes(action, target - self.n_pains)
         else:
             self.index.add_serves(action, target, data)
