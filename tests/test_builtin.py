@@ -32,9 +32,9 @@ def test_chain_structure_and_generic_names():
     rules = World(chain_scenario(20)).rules
     assert rules.sensors[:6] == ("Food", "Grocery", "Bank", "Office", "School", "Sandbox")
     assert rules.sensors[-1] == "Object20" and len(rules.resources) == 19
-    assert rules.rules[-1].consumes is None and rules.rules[0].relieves == 0
+    assert rules.rules[-1].consumes == () and rules.rules[0].relieves == 0
     for lower, upper in zip(rules.rules, rules.rules[1:]):
-        assert upper.restores == lower.consumes
+        assert (upper.restores,) == lower.consumes
 
 
 def test_render_round_trips_with_stages_and_agents():

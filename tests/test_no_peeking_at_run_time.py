@@ -36,7 +36,7 @@ def test_rules_read_inside_the_seal_fail_and_outside_work():
         with pytest.raises(RulesSealedError):
             rule.consumes  # noqa: B018
         assert isinstance(table, RuleTable)  # the type itself is no secret
-    assert table.rules[0] is rule and rule.consumes == 0
+    assert table.rules[0] is rule and rule.consumes == (0,)
 
 
 def test_learners_run_inside_the_seal_and_privileged_agents_outside():

@@ -76,7 +76,7 @@ def _old_stages(groups, rules: tuple[Rule, ...], sensors, motors) -> tuple[Stage
         vis_m |= {r.motor for r in rules if r.sensor in vis_s}
         visible = [r for r in rules if r.sensor in vis_s]
         introduced = {r.restores for r in visible if r.restores is not None} | {
-            r.consumes for r in visible if r.consumes is not None and r.consumes not in restorable
+            c for r in visible for c in r.consumes if c not in restorable
         }
         out.append(Stage(at, frozenset(vis_s), frozenset(vis_m),
                          frozenset(x for x in introduced if x is not None), len(motors)))
@@ -94,8 +94,7 @@ def _old_depths(rules: tuple[Rule, ...]) -> dict[int, int]:
                 continue
             seen.add(r.action)
             depth.setdefault(r.sensor, d)
-            if r.consumes is not None:
-                consumed.add(r.consumes)
+            consumed.update(r.consumes)
         frontier = [r for r in rules if r.restores in consumed and r.action not in seen]
         d += 1
     return depth
