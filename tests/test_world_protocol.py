@@ -11,8 +11,18 @@ from cogarch.world import World, WorldProtocol, open_world
 
 
 def _worlds() -> list:
-    """(id, scenario) of one world of each kind; a kind whose extra is missing is skipped."""
-    return [pytest.param(chain_scenario(4, mode="graded"), id="yaml-chain")]
+    """One scenario of each world kind; a kind whose extra is missing is skipped."""
+    worlds = [pytest.param(chain_scenario(4, mode="graded"), id="yaml-chain")]
+    try:
+        import crafter  # noqa: F401
+    except ImportError:
+        worlds.append(pytest.param(None, id="crafter",
+                                   marks=pytest.mark.skip(reason="needs the crafter extra")))
+    else:
+        from cogarch.scenario.builtin import resolve_scenario
+
+        worlds.append(pytest.param(resolve_scenario("crafter:area=16,length=80"), id="crafter"))
+    return worlds
 
 
 def test_the_yaml_world_meets_the_protocol():
@@ -30,6 +40,7 @@ def test_every_agent_runs_on_every_world(name, scenario):
     result = run(scenario, name, steps=120, seed=5)
     again = run(scenario, name, steps=120, seed=5)
     assert isinstance(result.world, WorldProtocol)
-    assert result.record["steps"] == 120
+    assert result.record["steps"] == 120  # primitive steps, whatever an action takes
     assert len(result.pain) == 120
     assert result.pain.tolist() == again.pain.tolist()  # same seed, same run
+    assert result.record.get("world") == again.record.get("world")

@@ -106,10 +106,13 @@ class ProgressCallback(Callback):
 
     def __init__(self, report: Callable[[int, int], None], *, every: int = 1_000) -> None:
         self._report, self._every = report, every
+        self._last = 0
 
     def on_step(self, run: RunState) -> None:
-        if run.t % self._every == 0:
+        # At the first step on or past each multiple of ``every`` (a macro may pass over it).
+        if run.t // self._every > self._last // self._every:
             self._report(run.t, run.steps)
+        self._last = run.t
 
     def on_end(self, run: RunState) -> None:
         self._report(run.steps, run.steps)
@@ -150,9 +153,16 @@ class ReportEvery(Callback):
         if every < 1:
             raise ValueError(f"every must be at least 1, got {every}")
         self._report, self._every = report, every
+        self._last = 0
+
+    def on_start(self, run: RunState) -> None:
+        self._last = run.t
 
     def on_step(self, run: RunState) -> bool:
-        if run.t % self._every or run.t == run.steps:
+        # At the first step on or past each multiple of ``every`` (a macro may pass over it).
+        passed = run.t // self._every > self._last // self._every
+        self._last = run.t
+        if not passed or run.t == run.steps:
             return True
         return self._report(run.t, float(run.pain[: run.t].mean()))
 

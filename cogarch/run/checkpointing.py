@@ -49,6 +49,7 @@ class Checkpoints(Callback):
     resume: Checkpoint | None = None
     trace: TraceMark | None = None
     written: int = field(default=0, init=False)  # checkpoints written by this process
+    _last: int = field(default=0, init=False, repr=False)  # the step of the last on_step
     name = "checkpoint"
 
     @classmethod
@@ -81,12 +82,16 @@ class Checkpoints(Callback):
         return state
 
     def on_start(self, run: RunState) -> None:
+        self._last = run.t
         if self.resume is None:
             self._save(run, elapsed=0.0)
 
     def on_step(self, run: RunState) -> None:
-        if run.t % self.every == 0 and run.t < run.steps:
+        # Once per ``every`` steps: at the first step on or past each multiple (a world whose
+        # actions take several steps may pass over the multiple itself).
+        if run.t // self.every > self._last // self.every and run.t < run.steps:
             self._save(run, elapsed=run.elapsed())
+        self._last = run.t
 
     def _save(self, run: RunState, *, elapsed: float) -> None:
         t = run.t

@@ -110,7 +110,7 @@ def run_spec(
         )
     resume = next((cb for cb in saves if cb.resume is not None), None)
     world_rng, agent_rng = world_and_agent_rngs(seed)
-    obs = world.reset(rng=world_rng)
+    obs = world.reset(rng=world_rng, steps=steps)
     # The agent is told the run's length (a learner's schedule may span the run).
     knowledge = replace(world.knowledge(), steps=steps)
     envelope = None if emit is None else Envelope(knowledge, agent.name, emit)
@@ -152,8 +152,10 @@ def run_spec(
         tracking = tracker is not None and tracker.learned_all_at is None
         tracked: int | None = None  # the revision last handed to the tracker in this loop
         state.started = time.perf_counter()
-        t = first - 1
-        for t in range(first, steps):
+        # t counts primitive steps: one per action in a resource world, the steps of each
+        # macro in a world whose actions take several (it lists their P_p in ``path``).
+        t = first
+        while t < steps:
             action = act(obs)
             if on_act:
                 state.obs, state.t = obs, t
@@ -163,26 +165,37 @@ def run_spec(
             learn(obs, action, after)
             if envelope is not None:
                 envelope.send(obs, action, after)
-            pain[t] = sum(after.pains)
+            path = after.path
+            if path:
+                end = t + len(path)
+                if end > steps:
+                    raise RuntimeError(
+                        f"the world took {len(path)} steps at step {t}, past the run's {steps}"
+                    )
+                pain[t:end] = path
+            else:
+                end = t + 1
+                pain[t] = sum(after.pains)
             if tracking:
                 revision = graph_agent.graph_revision  # type: ignore[union-attr]
                 if revision != tracked:
-                    tracker.update(graph_agent.concept_graph, revision, t)  # type: ignore[union-attr]
+                    tracker.update(graph_agent.concept_graph, revision, end - 1)  # type: ignore[union-attr]
                     tracked = revision
                     tracking = tracker.learned_all_at is None
             if on_stage and after.visible.stage != obs.visible.stage:
-                state.obs, state.action, state.t = after, action, t + 1
+                state.obs, state.action, state.t = after, action, end
                 for cb in on_stage:
                     cb.on_stage(state)
             obs = after
+            t = end
             if on_step:
-                state.obs, state.action, state.t = after, action, t + 1
+                state.obs, state.action, state.t = after, action, t
                 for cb in on_step:
                     if cb.on_step(state) is False:
                         stopped_by = cb
                 if stopped_by is not None:
                     break
-        state.obs, state.t = obs, t + 1
+        state.obs, state.t = obs, t
     elapsed = state.elapsed()
     for cb in callbacks:
         cb.on_end(state)

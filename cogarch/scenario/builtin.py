@@ -124,7 +124,8 @@ _CHAIN_NAME = re.compile(r"paper-([1-9][0-9]{0,2})")
 #: How the built-in names read in messages and help.
 BUILTIN_NAMES = (
     f"paper-N, the N-level chain, N from 1 to {MAX_CHAIN_LEVELS}; the paper's sizes are "
-    f"{', '.join(BUILTIN)}"
+    f"{', '.join(BUILTIN)}; crafter (the crafter extra), with options as "
+    "crafter:length=N,area=N"
 )
 
 
@@ -164,6 +165,16 @@ def resolve_scenario(
     path = Path(text)
     if not path.is_file() and builtin_levels(text) is not None:
         return builtin_scenario(text)
+    if not path.is_file() and text.partition(":")[0] == "crafter":
+        from cogarch.errors import FieldError
+        from cogarch.scenario.crafter import crafter_name, crafter_scenario
+
+        try:
+            options = crafter_name(text)
+            if options is not None:
+                return crafter_scenario(options=options)
+        except FieldError as exc:
+            raise ScenarioError([Problem(text, None, None, "", exc.reason)]) from None
     if not path.exists():
         if path.suffix.lower() not in (".yaml", ".yml") and os.sep not in text:
             raise ScenarioError([Problem(

@@ -198,6 +198,16 @@ class EnvironmentSpec(_Strict):
     )
 
 
+class WorldSpec(_Strict):
+    """A world simulated by another program: ``kind: crafter`` (the built-in ``crafter``)."""
+
+    kind: Literal["crafter"]
+    area: int = Field(default=64, ge=16, le=256, description="Side of Crafter's square map.")
+    length: int = Field(
+        default=10_000, ge=1, le=MAX_STEPS, description="Steps after which an episode ends."
+    )
+
+
 class Scenario(_Strict):
     """A whole scenario file (format 1)."""
 
@@ -215,6 +225,20 @@ class Scenario(_Strict):
     agents: dict[Name, dict[str, Any]] = Field(
         default_factory=dict, description="Per-agent parameter overrides, validated per agent."
     )
+    world: WorldSpec | None = Field(
+        default=None,
+        description="Who simulates the world: absent for cogarch's own resource world.",
+    )
+
+    @model_serializer(mode="wrap")
+    def _without_unset_world(
+        self, handler: SerializerFunctionWrapHandler, info: SerializationInfo
+    ) -> dict[str, Any]:
+        # A resource world dumps as it did before ``world`` existed: same hash, same run ids.
+        data: dict[str, Any] = handler(self)
+        if self.world is None:
+            data.pop("world", None)
+        return data
 
 
 def check_steps(steps: int, *, field: str = "steps") -> int:

@@ -85,6 +85,9 @@ class Observation:
     last_action: int | None = None
     relieved: tuple[tuple[int, float], ...] = ()
     changed: tuple[tuple[int, float], ...] = ()
+    #: P_p after each primitive step the last action took, for a world whose actions take
+    #: several (Crafter's macros); empty when it took one, whose P_p is :attr:`pain`.
+    path: tuple[float, ...] = ()
 
     @property
     def pain(self) -> float:
@@ -174,8 +177,9 @@ class World:
 
     # -- the loop ---------------------------------------------------------------------------
 
-    def reset(self, *, rng: np.random.Generator) -> Observation:
-        """Start a run: every counter and pain at its initial value, stage 0."""
+    def reset(self, *, rng: np.random.Generator, steps: int | None = None) -> Observation:
+        """Start a run: every counter and pain at its initial value, stage 0 (every action is
+        one step, so the run's length ``steps`` changes nothing here)."""
         self._rng = rng
         self._t = 0
         self._k: list[float] = list(self._k0)

@@ -9,5 +9,10 @@ from cogarch.world.protocol import WorldProtocol
 
 
 def open_world(scenario: Scenario, *, mode: Mode | None = None) -> WorldProtocol:
-    """The world of ``scenario`` in ``mode`` (None: the scenario's own mode)."""
+    """The world of ``scenario`` in ``mode`` (None: the scenario's own mode): Crafter's for a
+    scenario with ``world: {kind: crafter}``, cogarch's resource world otherwise."""
+    if scenario.world is not None and scenario.world.kind == "crafter":
+        from cogarch.world.crafter import CrafterWorld
+
+        return CrafterWorld(scenario, mode=mode)
     return World(scenario, mode=mode)

@@ -44,13 +44,15 @@ class WorldProtocol(Protocol):
         """What an agent may be told before it acts: names, sizes, thresholds, never rules."""
         ...
 
-    def reset(self, *, rng: np.random.Generator) -> Observation:
-        """Start a run from ``rng``; the observation at step 0."""
+    def reset(self, *, rng: np.random.Generator, steps: int | None = None) -> Observation:
+        """Start a run from ``rng``; the observation at step 0. ``steps`` is the run's budget
+        of primitive steps (None: unbounded): an action that takes several never passes it."""
         ...
 
     def step(self, action: int) -> Observation:
-        """Do one action id; the observation after it (its ``step`` counts the world's own
-        steps, which the run's budget and every metric count)."""
+        """Do one action id; the observation after it. Its ``step`` counts the world's
+        primitive steps, which the run's budget and every metric count; an action that took
+        several lists P_p after each in ``path``."""
         ...
 
     def summary(self) -> dict[str, Any] | None:

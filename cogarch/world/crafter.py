@@ -1,0 +1,419 @@
+"""Crafter (Hafner 2021) as a cogarch world: the local view as sensors, macro-actions as motors.
+
+The adapter meets :class:`~cogarch.world.protocol.WorldProtocol`, so every agent runs on it as
+on a YAML world. It needs the ``crafter`` extra (``pip install "cogarch[crafter]"``); Crafter
+simulates every primitive step with its own rules and dynamics, nothing here is tuned.
+
+- **Sensors**: the kinds of things inside the player's own local view, the 9 x 7 cells Crafter
+  draws around the player (4 columns left and right, 3 rows up and down), never the map outside
+  it: its materials (water, grass, stone, path, sand, tree, lava, coal, iron, diamond, table,
+  furnace), its creatures (cow, zombie, skeleton, arrow, plant) and the ``player`` itself.
+  The visible pairs are the visible sensors x every motor; each distinct set of visible sensors
+  is one :class:`~cogarch.world.core.Visibility` with its own ``stage`` id (ids in order of first
+  appearance), so agents that cache per stage see every change.
+- **Motors**: macro-actions. ``Motor@Sensor`` first goes to the nearest visible cell holding the
+  sensor's kind and faces it: a breadth-first search over (cell, facing) states of the view,
+  where a move into a free cell (grass, sand or path, no creature; never lava) moves there and
+  faces that way, and a move into a blocked cell only turns; the search ends in a state whose
+  faced cell holds the kind, ties broken by the move order left, right, up, down. The path is
+  searched again before every primitive step (creatures move). Then the motor acts: ``Do`` does
+  ``do`` until the inventory or the achievements change or the faced cell no longer holds the
+  kind, at most :data:`MAX_HITS` times (a cow takes 3 hits, a zombie 5); ``Place*`` and
+  ``Make*`` do their one primitive action; ``Sleep`` sleeps until the player wakes (Crafter
+  keeps a sleeping player asleep until its energy is full); ``Noop`` does one ``noop``;
+  ``Explore`` walks up to :data:`EXPLORE_STEPS` cells in a direction drawn from the world's
+  generator, stopping when blocked. ``@player`` needs no approach. A macro that cannot start
+  (its kind is not in view, or no path reaches it) spends one ``noop``.
+- A macro spends the primitive steps it takes, at most :data:`MAX_MACRO_STEPS`, and stops early
+  when the player's health drops (a creature attacks, lava, starvation), when the episode ends
+  or when the run's budget of primitive steps is spent.
+- **Pains**: Crafter's four needs, from its own 0-9 values: ``hunger`` = (9 - food) / 9,
+  ``thirst`` = (9 - drink) / 9, ``fatigue`` = (9 - energy) / 9, ``injury`` = (9 - health) / 9,
+  each in [0, 1], moved only by Crafter's dynamics (the scenario's rates are descriptive).
+- **Resources**: the inventory items other than the needs, availability = count / 9 (Crafter
+  caps every item at 9), exactly 0 without any; and two places, ``table`` and ``furnace``,
+  availability 1 while one is in the view, else 0.
+- **Episodes**: Crafter ends one when the player dies or after ``length`` steps; the next step
+  starts a new world (Crafter seeds episode e of seed s with ``hash((s, e))``) and the agents
+  keep what they learned. Observation ``step`` counts primitive steps over the whole run, as the
+  scoreboard counts them; ``path`` holds P_p after each primitive step of a macro.
+
+The rule table (:func:`crafter_scenario`'s rules, read from Crafter's ``data.yaml``) is the truth
+the oracle plans with and ``graph check`` compares against; learners never see it.
+"""
+
+from __future__ import annotations
+
+import math
+from collections import deque
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+from cogarch.scenario.crafter import (
+    ACHIEVEMENTS,
+    ITEM_MAX,
+    ITEMS,
+    MOTORS,
+    NEEDS,
+    PLACES,
+    RESOURCES,
+    SENSORS,
+)
+from cogarch.scenario.model import Mode, Scenario
+from cogarch.world.core import Knowledge, Observation, Visibility
+from cogarch.world.rules import RuleTable, Stage, compile_rules
+
+#: Half the local view: Crafter's 9 x 9 view less its 2 inventory rows is 9 x 7 cells.
+VIEW_HALF = (4, 3)
+#: At most this many ``do`` per ``Do`` macro (a zombie has 5 health, a sword-less hit does 1).
+MAX_HITS = 5
+#: Cells an ``Explore`` macro walks in one direction.
+EXPLORE_STEPS = 4
+#: Primitive steps one macro may take (a path across the view is at most 14 moves; sleeping
+#: from energy 0 to 9 takes about 100 steps).
+MAX_MACRO_STEPS = 200
+#: Move directions in Crafter's action order: left, right, up, down.
+_MOVES = ((-1, 0), (1, 0), (0, -1), (0, 1))
+_WALKABLE = frozenset(("grass", "sand", "path"))
+
+
+@dataclass
+class _Episode:
+    """What one episode has done so far: Crafter's own stats file keeps the same."""
+
+    length: int = 0
+    reward: float = 0.0
+    achievements: dict[str, int] = field(default_factory=dict)
+
+
+class CrafterWorld:
+    """One Crafter run as a cogarch world (see the module docstring for the contract)."""
+
+    def __init__(self, scenario: Scenario, *, mode: Mode | None = None) -> None:
+        try:
+            import crafter  # noqa: F401  (the extra)
+        except ImportError:  # the CLI checks this first and exits 2; a caller gets a clear error
+            raise RuntimeError(
+                "the crafter world needs the crafter extra: pip install 'cogarch[crafter]'"
+            ) from None
+        spec = scenario.world
+        if spec is None or spec.kind != "crafter":
+            raise ValueError(f"scenario {scenario.name!r} is not a crafter world")
+        self.scenario = scenario
+        self.rules: RuleTable = compile_rules(scenario, mode="normal")
+        self.mode: Mode = "normal"  # Crafter reveals what it reveals: there are no stages
+        self.area = spec.area
+        self.length = spec.length
+        self._s_ix = {name: i for i, name in enumerate(SENSORS)}
+        self._n_motors = len(MOTORS)
+        self._n_actions = len(SENSORS) * len(MOTORS)
+        self._visibility: dict[frozenset[int], Visibility] = {}
+        self._resources = frozenset(range(len(RESOURCES)))
+        self._env: Any = None
+        self._rng: np.random.Generator | None = None
+
+    def knowledge(self) -> Knowledge:
+        """Names and sizes; the thresholds and caps of the four needs' pains."""
+        sc = self.scenario
+        return Knowledge(
+            scenario=sc.name,
+            sensors=SENSORS,
+            motors=MOTORS,
+            pains=tuple(NEEDS),
+            resources=RESOURCES,
+            pain_thresholds=tuple(sc.pains[p].threshold for p in NEEDS),
+            pain_max=tuple(sc.pains[p].max for p in NEEDS),
+            steps=sc.steps,
+        )
+
+    # -- the loop -------------------------------------------------------------------------------
+
+    def reset(self, *, rng: np.random.Generator, steps: int | None = None) -> Observation:
+        """A new run: Crafter seeded from ``rng``, its first episode's world generated."""
+        import crafter
+
+        self._rng = rng
+        self._budget = steps
+        seed = int(rng.integers(2**31 - 1))
+        self._env = _SymbolicEnv(area=(self.area, self.area), length=self.length, seed=seed)
+        self._t = 0
+        self._episodes: list[_Episode] = []
+        self._unlocked_at: dict[str, int] = {}
+        self._actions = {name: i for i, name in enumerate(crafter.constants.actions)}
+        self._start_episode()
+        return self._observe(last_action=None, before=None, path=())
+
+    def step(self, action: int) -> Observation:
+        """Do one macro; the observation after its last primitive step."""
+        if self._env is None:
+            raise RuntimeError("CrafterWorld.step called before CrafterWorld.reset")
+        if not 0 <= action < self._n_actions:
+            raise ValueError(f"action {action} is not in 0..{self._n_actions - 1}")
+        if self._done:
+            self._start_episode()
+        before = self._snapshot()
+        sensor, motor = divmod(action, self._n_motors)
+        path = self._macro(SENSORS[sensor], MOTORS[motor])
+        return self._observe(last_action=action, before=before, path=tuple(path))
+
+    def summary(self) -> dict[str, Any]:
+        """Crafter's metrics of the run, as its analysis computes them (:func:`crafter_metrics`)."""
+        return crafter_metrics(
+            [e.achievements for e in self._episodes if e is not self._current or self._done],
+            lengths=[e.length for e in self._episodes if e is not self._current or self._done],
+            rewards=[e.reward for e in self._episodes if e is not self._current or self._done],
+            unlocked_at=self._unlocked_at,
+        )
+
+    # -- macros ---------------------------------------------------------------------------------
+
+    def _macro(self, kind: str, motor: str) -> list[float]:
+        """Run ``motor`` at the nearest ``kind``; P_p after each primitive step taken."""
+        path: list[float] = []
+        health = self._player.health
+        facing_needed = kind != "player"
+        if facing_needed:
+            while len(path) < MAX_MACRO_STEPS and not self._faces(kind):
+                move = self._next_move(kind)
+                if move is None:
+                    break
+                if not self._primitive(move, path, health):
+                    return path
+            if not self._faces(kind):
+                if not path:
+                    self._primitive("noop", path, health)
+                return path
+        if motor == "Do":
+            hits = 0
+            while hits < MAX_HITS and (not facing_needed or self._faces(kind)):
+                stats = self._progress()
+                hits += 1
+                if not self._primitive("do", path, health) or self._progress() != stats:
+                    break
+        elif motor == "Sleep":
+            if self._primitive("sleep", path, health):
+                while self._player.sleeping and len(path) < MAX_MACRO_STEPS:
+                    if not self._primitive("noop", path, health):
+                        break
+        elif motor == "Noop":
+            self._primitive("noop", path, health)
+        elif motor == "Explore":
+            assert self._rng is not None
+            dx, dy = _MOVES[int(self._rng.integers(4))]
+            move = ("move_left", "move_right", "move_up", "move_down")[_MOVES.index((dx, dy))]
+            for _ in range(EXPLORE_STEPS):
+                at = tuple(self._player.pos)
+                if not self._primitive(move, path, health) or tuple(self._player.pos) == at:
+                    break
+        else:
+            self._primitive(_PRIMITIVE[motor], path, health)
+        if not path:
+            self._primitive("noop", path, health)
+        return path
+
+    def _primitive(self, name: str, path: list[float], health: int) -> bool:
+        """One Crafter step; False when the macro must stop (health fell, episode or budget
+        over)."""
+        _, reward, done, info = self._env.step(self._actions[name])
+        self._t += 1
+        ep = self._current
+        ep.length += 1
+        ep.reward += float(reward)
+        for name_, count in info["achievements"].items():
+            if count > 0 and name_ not in self._unlocked_at:
+                self._unlocked_at[name_] = self._t
+        ep.achievements = info["achievements"]
+        path.append(self._pain_sum())
+        if done:
+            self._done = True
+            return False
+        if self._budget is not None and self._t >= self._budget:
+            return False
+        return self._player.health >= health
+
+    def _faces(self, kind: str) -> bool:
+        p = self._player
+        x, y = int(p.pos[0] + p.facing[0]), int(p.pos[1] + p.facing[1])
+        return _in_view(p.pos, x, y) and kind in self._kinds_at(x, y)
+
+    def _next_move(self, kind: str) -> str | None:
+        """The first move of a shortest (cell, facing) path to a state facing ``kind``."""
+        p = self._player
+        px, py = int(p.pos[0]), int(p.pos[1])
+        start = (px, py, int(p.facing[0]), int(p.facing[1]))
+        first: dict[tuple[int, int, int, int], int | None] = {start: None}
+        queue = deque([start])
+        while queue:
+            x, y, fx, fy = state = queue.popleft()
+            tx, ty = x + fx, y + fy
+            if state != start and _in_view(p.pos, tx, ty) and kind in self._kinds_at(tx, ty):
+                move = first[state]
+                return None if move is None else _MOVE_NAMES[move]
+            for m, (dx, dy) in enumerate(_MOVES):
+                nx, ny = x + dx, y + dy
+                if _in_view(p.pos, nx, ny) and self._free(nx, ny):
+                    nxt = (nx, ny, dx, dy)
+                else:
+                    nxt = (x, y, dx, dy)
+                if nxt not in first:
+                    first[nxt] = m if first[state] is None else first[state]
+                    queue.append(nxt)
+        return None
+
+    # -- reading Crafter's state ------------------------------------------------------------------
+
+    def _free(self, x: int, y: int) -> bool:
+        w = self._env._world
+        if not (0 <= x < w.area[0] and 0 <= y < w.area[1]):
+            return False
+        i = int(w._obj_map[x, y])  # the player's own cell is free: it walks away from it
+        free = i == 0 or w._objects[i] is self._player
+        return free and w._mat_names[int(w._mat_map[x, y])] in _WALKABLE
+
+    def _kinds_at(self, x: int, y: int) -> tuple[str, ...]:
+        w = self._env._world
+        if not (0 <= x < w.area[0] and 0 <= y < w.area[1]):
+            return ()
+        material = w._mat_names[int(w._mat_map[x, y])]
+        obj = w._objects[w._obj_map[x, y]] if w._obj_map[x, y] else None
+        kinds = (material,) if material else ()
+        return kinds + ((type(obj).__name__.lower(),) if obj is not None else ())
+
+    def _visible_kinds(self) -> frozenset[int]:
+        """The sensor ids of every kind inside the 9 x 7 view (the player always)."""
+        w = self._env._world
+        px, py = (int(v) for v in self._player.pos)
+        (hx, hy), (ax, ay) = VIEW_HALF, w.area
+        x0, x1 = max(0, px - hx), min(ax, px + hx + 1)
+        y0, y1 = max(0, py - hy), min(ay, py + hy + 1)
+        s_ix = self._s_ix
+        out = {s_ix[w._mat_names[int(m)]] for m in np.unique(w._mat_map[x0:x1, y0:y1]) if m}
+        for i in np.unique(w._obj_map[x0:x1, y0:y1]):
+            if i:
+                out.add(s_ix[type(w._objects[int(i)]).__name__.lower()])
+        return frozenset(out)
+
+    def _progress(self) -> tuple[tuple[int, ...], tuple[int, ...]]:
+        p = self._player
+        return tuple(p.inventory.values()), tuple(p.achievements.values())
+
+    def _pain_values(self) -> tuple[float, ...]:
+        inv = self._player.inventory
+        return tuple((ITEM_MAX - inv[need]) / ITEM_MAX for need in NEEDS.values())
+
+    def _pain_sum(self) -> float:
+        return sum(self._pain_values())
+
+    def _availability(self, sensors: frozenset[int]) -> tuple[float, ...]:
+        inv = self._player.inventory
+        items = tuple(inv[name] / ITEM_MAX for name in ITEMS)
+        return items + tuple(1.0 if self._s_ix[name] in sensors else 0.0 for name in PLACES)
+
+    def _snapshot(self) -> tuple[tuple[float, ...], tuple[float, ...]]:
+        return self._pain_values(), self._availability(self._visible_kinds())
+
+    def _observe(
+        self,
+        *,
+        last_action: int | None,
+        before: tuple[tuple[float, ...], tuple[float, ...]] | None,
+        path: tuple[float, ...],
+    ) -> Observation:
+        sensors = self._visible_kinds()
+        pains, availability = self._pain_values(), self._availability(sensors)
+        relieved: tuple[tuple[int, float], ...] = ()
+        changed: tuple[tuple[int, float], ...] = ()
+        if before is not None:
+            relieved = tuple((i, b - a) for i, (b, a) in enumerate(zip(before[0], pains)) if a < b)
+            changed = tuple(
+                (c, a - b) for c, (b, a) in enumerate(zip(before[1], availability)) if a != b
+            )
+        return Observation(self._t, pains, availability, self._visible(sensors), last_action,
+                           relieved, changed, path)
+
+    def _visible(self, sensors: frozenset[int]) -> Visibility:
+        vis = self._visibility.get(sensors)
+        if vis is None:
+            stage = Stage(at=self._t, sensors=sensors, motors=frozenset(range(self._n_motors)),
+                          resources=self._resources, n_motors=self._n_motors)
+            vis = Visibility.of(len(self._visibility), stage, self._n_actions)
+            self._visibility[sensors] = vis
+        return vis
+
+    def _start_episode(self) -> None:
+        self._env.reset()
+        self._player = self._env._player
+        self._current = _Episode(achievements=dict.fromkeys(ACHIEVEMENTS, 0))
+        self._episodes.append(self._current)
+        self._done = False
+
+
+def _in_view(pos: Any, x: int, y: int) -> bool:
+    return abs(x - int(pos[0])) <= VIEW_HALF[0] and abs(y - int(pos[1])) <= VIEW_HALF[1]
+
+
+_MOVE_NAMES = ("move_left", "move_right", "move_up", "move_down")
+#: Place and make motors: their one primitive action.
+_PRIMITIVE = {
+    "PlaceStone": "place_stone", "PlaceTable": "place_table", "PlaceFurnace": "place_furnace",
+    "PlacePlant": "place_plant", "MakeWoodPickaxe": "make_wood_pickaxe",
+    "MakeStonePickaxe": "make_stone_pickaxe", "MakeIronPickaxe": "make_iron_pickaxe",
+    "MakeWoodSword": "make_wood_sword", "MakeStoneSword": "make_stone_sword",
+    "MakeIronSword": "make_iron_sword",
+}
+
+
+def _symbolic_env_class() -> type:
+    import crafter
+
+    class SymbolicEnv(crafter.Env):
+        """Crafter's own Env, every rule and dynamic as it is, without drawing the image:
+        symbolic agents read the world, and the picture was most of a step's cost."""
+
+        def render(self, size: Any = None) -> None:
+            return None
+
+    return SymbolicEnv
+
+
+def _SymbolicEnv(**kwargs: Any) -> Any:
+    return _symbolic_env_class()(**kwargs)
+
+
+def crafter_metrics(
+    achievements: list[dict[str, int]],
+    *,
+    lengths: list[int],
+    rewards: list[float],
+    unlocked_at: dict[str, int] | None = None,
+) -> dict[str, Any]:
+    """Crafter's metrics over finished episodes, as its ``analysis/common.py`` computes them.
+
+    The success rate of an achievement is the percentage of episodes in which it was unlocked
+    at least once (``compute_success_rates``); the score is their geometric mean with an offset
+    of 1 %, exp(mean(ln(1 + rate))) - 1 (``compute_scores``). With no finished episode every
+    rate and the score are None.
+    """
+    n = len(achievements)
+    rates: dict[str, float | None] = {}
+    for name in ACHIEVEMENTS:
+        rates[name] = None if n == 0 else 100.0 * sum(
+            1 for ep in achievements if ep.get(name, 0) >= 1) / n
+    return {
+        "kind": "crafter",
+        "episodes": n,
+        "success_rates": rates,
+        "score": crafter_score([r for r in rates.values() if r is not None]) if n else None,
+        "episode_reward": None if n == 0 else float(np.mean(rewards)),
+        "episode_length": None if n == 0 else float(np.mean(lengths)),
+        "unlocked_at": dict(sorted((unlocked_at or {}).items())),
+    }
+
+
+def crafter_score(percents: list[float]) -> float:
+    """The Crafter score of success rates in percent: exp(mean(ln(1 + p))) - 1."""
+    if not percents:
+        raise ValueError("the Crafter score needs at least one success rate")
+    return math.exp(sum(math.log1p(p) for p in percents) / len(percents)) - 1.0

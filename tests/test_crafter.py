@@ -1,0 +1,224 @@
+"""The Crafter adapter: its view and macros on hand-made maps, its metrics against Crafter's own
+analysis, determinism and bad options. Skipped without the crafter extra."""
+
+from __future__ import annotations
+
+import math
+import subprocess
+import sys
+import warnings
+
+import numpy as np
+import pytest
+
+pytest.importorskip("crafter")
+
+from cogarch.run.loop import run  # noqa: E402
+from cogarch.scenario.builtin import resolve_scenario  # noqa: E402
+from cogarch.scenario.crafter import ACHIEVEMENTS, SENSORS, read_rules  # noqa: E402
+from cogarch.world import WorldProtocol, open_world  # noqa: E402
+from cogarch.world.crafter import CrafterWorld, crafter_metrics, crafter_score  # noqa: E402
+
+
+def _world(options: str = "area=16,length=10000") -> CrafterWorld:
+    world = open_world(resolve_scenario(f"crafter:{options}"))
+    assert isinstance(world, CrafterWorld)
+    world.reset(rng=np.random.default_rng(0))
+    return world
+
+
+def _flat(world: CrafterWorld) -> tuple[int, int]:
+    """Make the map all grass with only the player on it; its position."""
+    w = world._env._world
+    w._mat_map[:, :] = w._mat_ids["grass"]
+    for obj in list(w.objects):
+        if obj is not world._player:
+            w.remove(obj)
+    world._player.facing = (0, 1)
+    return int(world._player.pos[0]), int(world._player.pos[1])
+
+
+def _put(world: CrafterWorld, x: int, y: int, material: str) -> None:
+    w = world._env._world
+    w._mat_map[x, y] = w._mat_ids[material]
+
+
+def _sensors(world: CrafterWorld) -> set[str]:
+    return {SENSORS[i] for i in world._visible_kinds()}
+
+
+def test_the_adapter_meets_the_world_protocol():
+    world = _world()
+    assert isinstance(world, WorldProtocol)
+    k = world.knowledge()
+    assert k.pains == ("hunger", "thirst", "fatigue", "injury")
+    assert len(k.sensors) * len(k.motors) == k.n_actions
+
+
+def test_sensors_are_the_kinds_in_the_9_by_7_view_only():
+    world = _world()
+    x, y = _flat(world)
+    _put(world, x + 4, y + 3, "tree")  # the view's corner: seen
+    _put(world, x - 4, y - 3, "water")  # the opposite corner: seen
+    _put(world, x + 5, y, "stone")  # one column past the view: not seen
+    _put(world, x, y + 4, "coal")  # one row past the view (9 x 7, not 9 x 9): not seen
+    assert _sensors(world) == {"grass", "tree", "water", "player"}
+
+
+def test_do_at_a_tree_walks_a_shortest_path_faces_it_and_collects_wood():
+    world = _world()
+    x, y = _flat(world)
+    _put(world, x + 3, y, "tree")
+    do_tree = SENSORS.index("tree") * len(world.knowledge().motors)  # Do is motor 0
+    wood = world.knowledge().resources.index("wood")
+    after = world.step(do_tree)
+    assert len(after.path) == 3  # right, right (now facing the tree), do
+    assert after.step == 3
+    assert tuple(world._player.pos) == (x + 2, y)
+    assert world._player.inventory["wood"] == 1
+    assert dict(after.changed)[wood] == pytest.approx(1 / 9)
+
+
+def test_facing_a_walkable_kind_turns_without_stepping_onto_it():
+    world = _world()
+    x, y = _flat(world)
+    for cx in range(x - 4, x + 5):
+        for cy in range(y - 3, y + 4):
+            _put(world, cx, cy, "sand")
+    _put(world, x - 1, y, "grass")  # the only grass in view, left of the player
+    place = (SENSORS.index("grass") * len(world.knowledge().motors)
+             + world.knowledge().motors.index("PlaceStone"))
+    world._player.inventory["stone"] = 1
+    after = world.step(place)
+    # a move left onto grass would step onto it: the search goes round to face it instead
+    assert world._env._world[(x - 1, y)][0] == "stone"
+    assert len(after.path) >= 2
+    assert world._player.inventory["stone"] == 0
+
+
+def test_a_kind_out_of_view_costs_one_noop():
+    world = _world()
+    x, y = _flat(world)
+    after = world.step(SENSORS.index("diamond") * len(world.knowledge().motors))
+    assert len(after.path) == 1 and tuple(world._player.pos) == (x, y)
+
+
+def test_a_macro_stops_when_the_episode_ends_and_the_next_starts_a_new_world():
+    world = _world("area=16,length=2")
+    x, y = _flat(world)
+    _put(world, x + 3, y, "tree")
+    after = world.step(SENSORS.index("tree") * len(world.knowledge().motors))
+    assert len(after.path) == 2  # Crafter ended the episode after 2 steps: no do
+    assert world._player.inventory["wood"] == 0
+    world.step(SENSORS.index("player") * len(world.knowledge().motors)
+               + world.knowledge().motors.index("Noop"))
+    assert len(world._episodes) == 2
+    assert world.summary()["episodes"] == 1
+
+
+def test_the_run_never_passes_its_budget():
+    sc = resolve_scenario("crafter:area=16")
+    result = run(sc, "random", steps=150, seed=3)
+    assert result.record["steps"] == 150 and len(result.pain) == 150
+
+
+def test_same_seed_same_run_bit_for_bit_and_another_seed_another_run():
+    sc = resolve_scenario("crafter:area=16,length=100")
+    a = run(sc, "random", steps=300, seed=7)
+    b = run(sc, "random", steps=300, seed=7)
+    c = run(sc, "random", steps=300, seed=8)
+    assert a.pain.tobytes() == b.pain.tobytes()
+    assert a.record["world"] == b.record["world"]
+    assert a.pain.tobytes() != c.pain.tobytes()
+
+
+# -- Crafter's own analysis (analysis/common.py), verbatim in logic, for the comparison --------
+
+
+def _their_success_rates(runs, budget=1e6):
+    methods = sorted(set(run["method"] for run in runs))
+    seeds = sorted(set(run["seed"] for run in runs))
+    tasks = sorted(key for key in runs[0] if key.startswith("achievement_"))
+    percents = np.empty((len(methods), len(seeds), len(tasks)))
+    percents[:] = np.nan
+    for r in runs:
+        episodes = (np.array(r["xs"]) <= budget).sum()
+        i = methods.index(r["method"])
+        j = seeds.index(r["seed"])
+        for key, values in r.items():
+            if key in tasks:
+                k = tasks.index(key)
+                percents[i, j, k] = 100 * (np.array(values[:episodes]) >= 1).mean()
+    return percents, tasks
+
+
+def _their_scores(percents):
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", category=RuntimeWarning)
+        return np.exp(np.nanmean(np.log(1 + percents), -1)) - 1
+
+
+def test_success_rates_and_score_match_crafters_own_analysis():
+    rng = np.random.default_rng(11)
+    episodes = [
+        {name: int(rng.integers(0, 3)) if rng.random() < 0.4 else 0 for name in ACHIEVEMENTS}
+        for _ in range(37)
+    ]
+    ours = crafter_metrics(episodes, lengths=[100] * 37, rewards=[1.0] * 37)
+    stats = {"method": "m", "seed": 0, "xs": list(range(100, 3800, 100))}
+    stats |= {f"achievement_{n}": [ep[n] for ep in episodes] for n in ACHIEVEMENTS}
+    percents, tasks = _their_success_rates([stats])
+    for k, task in enumerate(tasks):
+        assert ours["success_rates"][task.removeprefix("achievement_")] == pytest.approx(
+            percents[0, 0, k])
+    assert ours["score"] == pytest.approx(float(_their_scores(percents)[0, 0]))
+
+
+def test_the_score_formula_on_known_values():
+    assert crafter_score([0.0] * 22) == 0.0
+    assert crafter_score([100.0] * 22) == pytest.approx(100.0)
+    assert crafter_score([3.0, 0.0]) == pytest.approx(math.sqrt(4.0) - 1.0)
+
+
+def test_a_record_holds_the_22_achievements_and_the_score():
+    sc = resolve_scenario("crafter:area=16,length=60")
+    world = run(sc, "random", steps=200, seed=1).record["world"]
+    assert set(world["success_rates"]) == set(ACHIEVEMENTS) == set(read_rules()["achievements"])
+    assert world["episodes"] >= 1 and world["score"] is not None
+
+
+@pytest.mark.parametrize(
+    ("name", "says"),
+    [
+        ("crafter:length=0", "crafter option length: expected 1 to"),
+        ("crafter:area=8", "crafter option area: expected 16 to 256, got 8"),
+        ("crafter:area=big", "crafter option area: expected an integer, got 'big'"),
+        ("crafter:speed=2", "crafter option 'speed=2': expected one of area=N, length=N"),
+        ("crafter:area=32,area=16", "crafter option area given twice"),
+    ],
+)
+def test_bad_world_options_exit_2_with_one_line(name, says):
+    done = subprocess.run(
+        [sys.executable, "-m", "cogarch", "run", name, "--steps", "10", "-q"],
+        capture_output=True, text=True,
+    )
+    assert done.returncode == 2, done.stderr
+    assert says in done.stderr and "Traceback" not in done.stderr
+    assert len(done.stderr.strip().splitlines()) == 1
+
+
+def test_the_gymnasium_env_exposes_crafter_and_sb3_trains_on_it():
+    pytest.importorskip("gymnasium")
+    from cogarch.gym.env import CogarchEnv
+
+    env = CogarchEnv("crafter:area=16,length=100", episode_steps=40)
+    obs, info = env.reset(seed=3)
+    assert env.observation_space.contains(obs) and info["step"] == 0
+    mask = env.action_masks()
+    action = int(np.flatnonzero(mask)[0])
+    obs, reward, terminated, truncated, info = env.step(action)
+    assert info["step"] >= 1 and not terminated  # one macro, its primitive steps counted
+    sb3 = pytest.importorskip("stable_baselines3")
+    model = sb3.PPO("MlpPolicy", env, n_steps=16, batch_size=8, n_epochs=1, seed=0,
+                    device="cpu")
+    model.learn(32)
