@@ -222,3 +222,34 @@ def test_the_gymnasium_env_exposes_crafter_and_sb3_trains_on_it():
     model = sb3.PPO("MlpPolicy", env, n_steps=16, batch_size=8, n_epochs=1, seed=0,
                     device="cpu")
     model.learn(32)
+
+
+class _Stop(Exception):
+    pass
+
+
+def test_a_run_stopped_mid_way_resumes_from_its_checkpoint_bit_for_bit(tmp_path):
+    from cogarch.run.callbacks import CheckAction
+    from cogarch.run.checkpointing import Checkpoints
+    from cogarch.run.loop import run_spec
+    from cogarch.run.record import TIMING_KEYS
+    from cogarch.run.spec import RunSpec
+
+    sc = resolve_scenario("crafter:area=16,length=120")
+    spec = RunSpec.build(sc, agent="ml", steps=400, seed=5)
+    whole = run_spec(spec, scenario=sc)
+    ck = tmp_path / "ck"
+
+    def stop_at_250(t, obs, action):
+        if t >= 250:  # a macro may pass over step 250 itself
+            raise _Stop
+
+    first = Checkpoints.at(ck, spec, every=100)
+    with pytest.raises(_Stop):
+        run_spec(spec, scenario=sc, callbacks=[CheckAction(stop_at_250), first])
+    assert first.written >= 2
+    resumed = run_spec(spec, scenario=sc, callbacks=[Checkpoints.at(ck, spec, every=100,
+                                                                    resume=ck)])
+    assert resumed.pain.tobytes() == whole.pain.tobytes()
+    strip = lambda r: {k: v for k, v in r.items() if k not in TIMING_KEYS}  # noqa: E731
+    assert strip(resumed.record) == strip(whole.record)

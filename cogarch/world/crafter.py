@@ -49,6 +49,7 @@ from collections import deque
 from dataclasses import dataclass, field
 from typing import Any
 
+import crafter  # the extra: this module is imported only for a crafter world
 import numpy as np
 
 from cogarch.scenario.crafter import (
@@ -92,12 +93,6 @@ class CrafterWorld:
     """One Crafter run as a cogarch world (see the module docstring for the contract)."""
 
     def __init__(self, scenario: Scenario, *, mode: Mode | None = None) -> None:
-        try:
-            import crafter  # noqa: F401  (the extra)
-        except ImportError:  # the CLI checks this first and exits 2; a caller gets a clear error
-            raise RuntimeError(
-                "the crafter world needs the crafter extra: pip install 'cogarch[crafter]'"
-            ) from None
         spec = scenario.world
         if spec is None or spec.kind != "crafter":
             raise ValueError(f"scenario {scenario.name!r} is not a crafter world")
@@ -132,12 +127,10 @@ class CrafterWorld:
 
     def reset(self, *, rng: np.random.Generator, steps: int | None = None) -> Observation:
         """A new run: Crafter seeded from ``rng``, its first episode's world generated."""
-        import crafter
-
         self._rng = rng
         self._budget = steps
         seed = int(rng.integers(2**31 - 1))
-        self._env = _SymbolicEnv(area=(self.area, self.area), length=self.length, seed=seed)
+        self._env = SymbolicEnv(area=(self.area, self.area), length=self.length, seed=seed)
         self._t = 0
         self._episodes: list[_Episode] = []
         self._unlocked_at: dict[str, int] = {}
@@ -365,21 +358,13 @@ _PRIMITIVE = {
 }
 
 
-def _symbolic_env_class() -> type:
-    import crafter
+class SymbolicEnv(crafter.Env):
+    """Crafter's own Env, every rule and dynamic as it is, without drawing the image: symbolic
+    agents read the world, and the picture was most of a step's cost. A module-level class, so
+    a run's state pickles into a checkpoint."""
 
-    class SymbolicEnv(crafter.Env):
-        """Crafter's own Env, every rule and dynamic as it is, without drawing the image:
-        symbolic agents read the world, and the picture was most of a step's cost."""
-
-        def render(self, size: Any = None) -> None:
-            return None
-
-    return SymbolicEnv
-
-
-def _SymbolicEnv(**kwargs: Any) -> Any:
-    return _symbolic_env_class()(**kwargs)
+    def render(self, size: Any = None) -> None:
+        return None
 
 
 def crafter_metrics(
