@@ -253,3 +253,29 @@ def test_a_run_stopped_mid_way_resumes_from_its_checkpoint_bit_for_bit(tmp_path)
     assert resumed.pain.tobytes() == whole.pain.tobytes()
     strip = lambda r: {k: v for k, v in r.items() if k not in TIMING_KEYS}  # noqa: E731
     assert strip(resumed.record) == strip(whole.record)
+
+
+def test_compare_shows_crafters_score_and_success_rates():
+    done = subprocess.run(
+        [sys.executable, "-m", "cogarch", "compare", "crafter:area=16,length=100",
+         "--agents", "random,ml", "--seeds", "1", "--steps", "250"],
+        capture_output=True, text=True,
+    )
+    assert done.returncode == 0, done.stderr
+    assert "Crafter's metrics" in done.stdout and "score %" in done.stdout
+    assert "collect_wood %" in done.stdout
+
+
+def test_seeds_are_averaged_as_crafters_scoreboard_does():
+    from cogarch.experiments.crafter import summarize_crafter
+
+    def record(rate: float) -> dict:
+        rates = dict.fromkeys(ACHIEVEMENTS, 0.0) | {"collect_wood": rate}
+        return {"world": crafter_metrics([], lengths=[], rewards=[]) | {
+            "episodes": 2, "success_rates": rates, "score": crafter_score(list(rates.values())),
+            "episode_reward": 1.0, "episode_length": 10.0}}
+
+    s = summarize_crafter("x", [record(50.0), record(100.0)])
+    assert s.success_rates["collect_wood"] == 75.0 and s.episodes == 4
+    assert s.score_mean == pytest.approx((crafter_score([50.0] + [0.0] * 21)
+                                          + crafter_score([100.0] + [0.0] * 21)) / 2)

@@ -78,6 +78,37 @@ def comparison_table(cmp: Any) -> Table:
     return table
 
 
+def crafter_table(cmp: Any) -> Table | None:
+    """Crafter's own metrics per agent (its score, episodes, reward, length, and the success
+    rate of every achievement), mean over seeds; None when the runs are not crafter runs."""
+    from cogarch.experiments.crafter import is_crafter, summarize_crafter
+
+    if not all(is_crafter(cmp.records[a]) for a in cmp.agents):
+        return None
+    summaries = [summarize_crafter(a, cmp.records[a]) for a in cmp.agents]
+    table = tables.table(
+        "metric", *cmp.agents,
+        title="Crafter's metrics over finished episodes, mean over seeds",
+    )
+
+    def num(value: float | None, digits: int = 2) -> str:
+        return "-" if value is None else f"{value:.{digits}f}"
+
+    table.add_row("score %", *(
+        num(s.score_mean) + ("" if s.score_sd is None else f" ± {s.score_sd:.2f}")
+        for s in summaries))
+    table.add_row("episodes", *(f"{s.episodes:,}" for s in summaries))
+    table.add_row("episode reward", *(num(s.reward) for s in summaries))
+    table.add_row("episode length", *(num(s.length, 0) for s in summaries))
+    for name in summaries[0].success_rates:
+        table.add_row(f"{name} %", *(num(s.success_rates.get(name), 1) for s in summaries))
+    table.caption = escape(
+        "score = exp(mean(ln(1 + success rate %))) - 1 over the 22 achievements, per seed "
+        "(Crafter's compute_scores); a rate is the % of finished episodes that unlocked it"
+    )
+    return table
+
+
 def curve_table(cmp: Any) -> Table:
     """The moving-average curves (mean over seeds) and ratio curves at a few checkpoints."""
     bands = cmp.bands()
@@ -163,6 +194,8 @@ def compare(
         comparison(cmp, plot, threshold=sum(p.threshold for p in sc.pains.values()))
     if not quiet:
         console.print(comparison_table(cmp))
+        if (crafter := crafter_table(cmp)) is not None:
+            console.print(crafter)
         console.print(curve_table(cmp))
         if plot is not None:
             console.print(f"wrote {plot}", highlight=False)
