@@ -279,3 +279,15 @@ def test_seeds_are_averaged_as_crafters_scoreboard_does():
     assert s.success_rates["collect_wood"] == 75.0 and s.episodes == 4
     assert s.score_mean == pytest.approx((crafter_score([50.0] + [0.0] * 21)
                                           + crafter_score([100.0] + [0.0] * 21)) / 2)
+
+
+def test_primitive_actions_take_one_step_each_and_keep_the_truth_in_their_names():
+    sc = resolve_scenario("crafter:area=16,actions=primitive")
+    assert sc.name == "crafter-primitive-area16" and len(sc.motors) == 17
+    assert {(r.sensor, r.motor) for r in sc.rules} >= {("tree", "do"),
+                                                        ("table", "make_wood_pickaxe")}
+    result = run(sc, "random", steps=120, seed=2)
+    assert result.record["steps"] == 120
+    world = open_world(sc)
+    world.reset(rng=np.random.default_rng(0))
+    assert len(world.step(0).path) == 1  # noop@water: one primitive step

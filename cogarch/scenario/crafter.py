@@ -12,8 +12,9 @@ requiring a furnace when it needs one nearby besides the table). Three rules are
 code, not its data (objects.py): eating a cow or a ripe plant relieves hunger, sleeping
 relieves fatigue.
 
-Options are given after the name, ``crafter:length=1000,area=32`` (validated; see
-:data:`OPTIONS`), so every command that takes a scenario takes them.
+Options are given after the name, ``crafter:length=1000,area=32,actions=primitive``
+(validated; see :data:`OPTIONS` and :data:`CHOICES`), so every command that takes a scenario
+takes them.
 """
 
 from __future__ import annotations
@@ -58,6 +59,15 @@ OPTIONS: dict[str, tuple[int, int, int]] = {
     "area": (64, 16, 256),
     "length": (10_000, 1, 100_000_000),
 }
+#: Option -> its choices, the first the default: ``actions=primitive`` makes the motors
+#: Crafter's own 17 actions (one primitive step each, the sensor ignored), the interface of
+#: the published scoreboard's agents, for checking the adapter against its random agent.
+CHOICES: dict[str, tuple[str, ...]] = {"actions": ("macro", "primitive")}
+#: Crafter's 17 actions (data.yaml ``actions``), the motors of ``actions=primitive``.
+PRIMITIVE_MOTORS = ("noop", "move_left", "move_right", "move_up", "move_down", "do", "sleep",
+                    "place_stone", "place_table", "place_furnace", "place_plant",
+                    "make_wood_pickaxe", "make_stone_pickaxe", "make_iron_pickaxe",
+                    "make_wood_sword", "make_stone_sword", "make_iron_sword")
 NAME = "crafter"
 #: Nominal growth of each need's pain per step, descriptive only (Crafter moves the needs):
 #: food falls by 1 of 9 about every 25 steps, drink every 20, energy every 30; health
@@ -120,14 +130,28 @@ def true_rules(tables: dict[str, Any]) -> list[dict[str, Any]]:
     return rules
 
 
-def parse_options(text: str) -> dict[str, int]:
+def primitive_of(motor: str) -> str:
+    """The Crafter action a macro motor ends with: ``MakeWoodPickaxe`` -> ``make_wood_pickaxe``."""
+    return "".join("_" + c.lower() if c.isupper() else c for c in motor).lstrip("_")
+
+
+def parse_options(text: str) -> dict[str, int | str]:
     """``length=1000,area=32`` as validated options (a FieldError of ``scenario`` otherwise)."""
-    out: dict[str, int] = {}
+    out: dict[str, int | str] = {}
     for item in text.split(","):
         key, eq, value = item.partition("=")
         key = key.strip()
+        if eq and key in CHOICES:
+            if value.strip() not in CHOICES[key]:
+                raise FieldError("scenario", f"crafter option {key}: expected "
+                                 f"{' or '.join(CHOICES[key])}, got {value.strip()!r}")
+            if key in out:
+                raise FieldError("scenario", f"crafter option {key} given twice")
+            out[key] = value.strip()
+            continue
         if not eq or key not in OPTIONS:
-            known = ", ".join(f"{k}=N" for k in OPTIONS)
+            known = ", ".join([*(f"{k}=N" for k in OPTIONS),
+                               *(f"{k}={'|'.join(v)}" for k, v in CHOICES.items())])
             raise FieldError("scenario", f"crafter option {item!r}: expected one of {known}")
         default, least, most = OPTIONS[key]
         try:
@@ -144,7 +168,7 @@ def parse_options(text: str) -> dict[str, int]:
     return out
 
 
-def crafter_name(name: str) -> dict[str, int] | None:
+def crafter_name(name: str) -> dict[str, int | str] | None:
     """The options of a built-in name ``crafter`` or ``crafter:K=V,...``; None for another."""
     if name == NAME:
         return {}
@@ -154,12 +178,21 @@ def crafter_name(name: str) -> dict[str, int] | None:
     return parse_options(rest)
 
 
-def crafter_scenario(*, options: dict[str, int] | None = None, seed: int = 1) -> Scenario:
+def crafter_scenario(
+    *, options: dict[str, int | str] | None = None, seed: int = 1
+) -> Scenario:
     """The built-in crafter world with ``options`` (defaults: Crafter's own)."""
-    opts = {key: default for key, (default, _, _) in OPTIONS.items()} | (options or {})
+    opts: dict[str, int | str] = {key: default for key, (default, _, _) in OPTIONS.items()}
+    opts |= {key: choices[0] for key, choices in CHOICES.items()} | (options or {})
     tables = read_rules()
     given = {k: v for k, v in sorted((options or {}).items())}
-    name = NAME if not given else NAME + "-" + "-".join(f"{k}{v}" for k, v in given.items())
+    name = NAME if not given else NAME + "-" + "-".join(
+        str(v) if k in CHOICES else f"{k}{v}" for k, v in given.items())
+    primitive = opts["actions"] == "primitive"
+    motors = PRIMITIVE_MOTORS if primitive else MOTORS
+    rules = true_rules(tables)
+    if primitive:  # the same truth, each macro motor named by the primitive it ends with
+        rules = [{**r, "motor": primitive_of(r["motor"])} for r in rules]
     data = {
         "format": 1,
         "name": name,
@@ -171,10 +204,10 @@ def crafter_scenario(*, options: dict[str, int] | None = None, seed: int = 1) ->
         "seed": seed,
         "steps": STEPS,
         "sensors": list(SENSORS),
-        "motors": list(MOTORS),
+        "motors": list(motors),
         "pains": {p: {"rate": _NOMINAL_RATES[p], "threshold": 0.2} for p in NEEDS},
         "resources": {r: {"tau": 1.0} for r in RESOURCES},
-        "rules": true_rules(tables),
+        "rules": rules,
         "world": {"kind": NAME, **opts},
     }
     return Scenario.model_validate(data)

@@ -206,6 +206,10 @@ class WorldSpec(_Strict):
     length: int = Field(
         default=10_000, ge=1, le=MAX_STEPS, description="Steps after which an episode ends."
     )
+    actions: Literal["macro", "primitive"] = Field(
+        default="macro",
+        description="Motors: cogarch's macro-actions, or Crafter's 17 primitive actions.",
+    )
 
 
 class Scenario(_Strict):

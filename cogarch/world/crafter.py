@@ -58,6 +58,7 @@ from cogarch.scenario.crafter import (
     ITEMS,
     MOTORS,
     NEEDS,
+    PRIMITIVE_MOTORS,
     PLACES,
     RESOURCES,
     SENSORS,
@@ -101,9 +102,11 @@ class CrafterWorld:
         self.mode: Mode = "normal"  # Crafter reveals what it reveals: there are no stages
         self.area = spec.area
         self.length = spec.length
+        self.primitive = spec.actions == "primitive"
+        self._motors = PRIMITIVE_MOTORS if self.primitive else MOTORS
         self._s_ix = {name: i for i, name in enumerate(SENSORS)}
-        self._n_motors = len(MOTORS)
-        self._n_actions = len(SENSORS) * len(MOTORS)
+        self._n_motors = len(self._motors)
+        self._n_actions = len(SENSORS) * self._n_motors
         self._visibility: dict[frozenset[int], Visibility] = {}
         self._resources = frozenset(range(len(RESOURCES)))
         self._env: Any = None
@@ -115,7 +118,7 @@ class CrafterWorld:
         return Knowledge(
             scenario=sc.name,
             sensors=SENSORS,
-            motors=MOTORS,
+            motors=self._motors,
             pains=tuple(NEEDS),
             resources=RESOURCES,
             pain_thresholds=tuple(sc.pains[p].threshold for p in NEEDS),
@@ -148,7 +151,11 @@ class CrafterWorld:
             self._start_episode()
         before = self._snapshot()
         sensor, motor = divmod(action, self._n_motors)
-        path = self._macro(SENSORS[sensor], MOTORS[motor])
+        if self.primitive:  # Crafter's own action, whatever the sensor
+            path: list[float] = []
+            self._primitive(PRIMITIVE_MOTORS[motor], path, self._player.health)
+        else:
+            path = self._macro(SENSORS[sensor], MOTORS[motor])
         return self._observe(last_action=action, before=before, path=tuple(path))
 
     def summary(self) -> dict[str, Any]:
