@@ -291,3 +291,18 @@ def test_primitive_actions_take_one_step_each_and_keep_the_truth_in_their_names(
     world = open_world(sc)
     world.reset(rng=np.random.default_rng(0))
     assert len(world.step(0).path) == 1  # noop@water: one primitive step
+
+
+def test_explore_never_walks_into_lava():
+    world = _world()
+    x, y = _flat(world)
+    for cx in range(x - 4, x + 5):
+        for cy in range(y - 3, y + 4):
+            if (cx, cy) != (x, y):
+                _put(world, cx, cy, "lava")
+    explore = (SENSORS.index("player") * len(world.knowledge().motors)
+               + world.knowledge().motors.index("Explore"))
+    for _ in range(5):
+        after = world.step(explore)
+        assert len(after.path) == 1  # blocked at once: the one noop of a macro that cannot go
+    assert world._player.health > 0 and tuple(world._player.pos) == (x, y)

@@ -22,7 +22,8 @@ simulates every primitive step with its own rules and dynamics, nothing here is 
   ``Make*`` do their one primitive action; ``Sleep`` sleeps until the player wakes (Crafter
   keeps a sleeping player asleep until its energy is full); ``Noop`` does one ``noop``;
   ``Explore`` walks up to :data:`EXPLORE_STEPS` cells in a direction drawn from the world's
-  generator, stopping when blocked. ``@player`` needs no approach. A macro that cannot start
+  generator, stopping before a cell it cannot enter or lava (Crafter lets the player walk
+  into lava, which kills it). ``@player`` needs no approach. A macro that cannot start
   (its kind is not in view, or no path reaches it) spends one ``noop``.
 - A macro spends the primitive steps it takes, at most :data:`MAX_MACRO_STEPS`, and stops early
   when the player's health drops (a creature attacks, lava, starvation), when the episode ends
@@ -204,8 +205,10 @@ class CrafterWorld:
             dx, dy = _MOVES[int(self._rng.integers(4))]
             move = ("move_left", "move_right", "move_up", "move_down")[_MOVES.index((dx, dy))]
             for _ in range(EXPLORE_STEPS):
-                at = tuple(self._player.pos)
-                if not self._primitive(move, path, health) or tuple(self._player.pos) == at:
+                x, y = (int(v) for v in self._player.pos)
+                if not self._free(x + dx, y + dy):  # blocked, or lava: never walk into it
+                    break
+                if not self._primitive(move, path, health):
                     break
         else:
             self._primitive(_PRIMITIVE[motor], path, health)
