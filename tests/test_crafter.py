@@ -77,6 +77,7 @@ def test_do_at_a_tree_walks_a_shortest_path_faces_it_and_collects_wood():
     assert tuple(world._player.pos) == (x + 2, y)
     assert world._player.inventory["wood"] == 1
     assert dict(after.changed)[wood] == pytest.approx(1 / 9)
+    assert after.reward == 1.0  # Crafter's own: collect_wood unlocked, health unchanged
 
 
 def test_facing_a_walkable_kind_turns_without_stepping_onto_it():
@@ -306,3 +307,12 @@ def test_explore_never_walks_into_lava():
         after = world.step(explore)
         assert len(after.path) == 1  # blocked at once: the one noop of a macro that cannot go
     assert world._player.health > 0 and tuple(world._player.pos) == (x, y)
+
+
+@pytest.mark.parametrize("agent", ["q", "dyna"])
+def test_rl_learners_take_crafters_own_reward_as_a_named_option(agent):
+    sc = resolve_scenario("crafter:area=16,length=100")
+    a = run(sc, agent, steps=200, seed=4, overrides={"reward": "world"})
+    b = run(sc, agent, steps=200, seed=4)
+    assert a.record["params"]["reward"] == "world" and b.record["params"]["reward"] == "level"
+    assert a.record["overrides"] == {"reward": "world"}

@@ -15,6 +15,10 @@ that score in every world:
   ``level`` to the bit.
 - ``change``: r = 0.5 + (P_before - P_after) / 2, the drop of pain. Its sum telescopes to the first
   minus the last pain, so it does not rank policies by mean pain (kept as an option).
+- ``world``: the world's own reward of the step, not derived from the pains: Crafter's (+1 for
+  each achievement first unlocked in the episode, +-0.1 per health point gained or lost, summed
+  over a macro's primitive steps); the resource worlds have none and give 0. Bounded (for
+  TD-FALCON): 0.5 + r / 2 clipped to [0, 1].
 
 A learner whose reward field is bounded (TD-FALCON's fusion-ART reward channel holds values in
 [0, 1]) uses :func:`bounded_reward`: the same reward scaled by the world's own bound, the sum of
@@ -28,12 +32,13 @@ from typing import Literal
 
 from cogarch.world import Observation
 
-RewardMode = Literal["level", "clipped", "change"]
+RewardMode = Literal["level", "clipped", "change", "world"]
 
 #: What each mode is, for parameter descriptions and ``--help``.
 REWARD_HELP = (
     "level: 1 - P_p after the step (unclipped, an affine function of the score in every world); "
-    "clipped: 1 - P_p clipped to [0, 1] (cogarch 0.1); change: 0.5 + half the drop of P_p."
+    "clipped: 1 - P_p clipped to [0, 1] (cogarch 0.1); change: 0.5 + half the drop of P_p; "
+    "world: the world's own reward (Crafter's; 0 in the resource worlds, which have none)."
 )
 
 
@@ -43,6 +48,8 @@ def reward(before: Observation, after: Observation, mode: RewardMode = "level") 
         return 1.0 - after.pain
     if mode == "clipped":
         return min(1.0, max(0.0, 1.0 - after.pain))
+    if mode == "world":
+        return after.reward
     return 0.5 + 0.5 * (before.pain - after.pain)
 
 
@@ -60,6 +67,8 @@ def bounded_reward(
         return 1.0 - after.pain / bound
     if mode == "clipped":
         return min(1.0, max(0.0, 1.0 - after.pain))
+    if mode == "world":
+        return min(1.0, max(0.0, 0.5 + 0.5 * after.reward))
     return 0.5 + 0.5 * ((before.pain - after.pain) / bound)
 
 

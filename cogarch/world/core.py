@@ -88,6 +88,9 @@ class Observation:
     #: P_p after each primitive step the last action took, for a world whose actions take
     #: several (Crafter's macros); empty when it took one, whose P_p is :attr:`pain`.
     path: tuple[float, ...] = ()
+    #: The world's own reward of the last action, for learners that ask for it (the RL
+    #: ``reward: world`` option): Crafter's; 0.0 in the resource world, which has none.
+    reward: float = 0.0
 
     @property
     def pain(self) -> float:

@@ -112,6 +112,8 @@ class CrafterWorld:
         self._resources = frozenset(range(len(RESOURCES)))
         self._env: Any = None
         self._rng: np.random.Generator | None = None
+        self._done = False
+        self._reward = 0.0
 
     def knowledge(self) -> Knowledge:
         """Names and sizes; the thresholds and caps of the four needs' pains."""
@@ -151,6 +153,7 @@ class CrafterWorld:
         if self._done:
             self._start_episode()
         before = self._snapshot()
+        self._reward = 0.0
         sensor, motor = divmod(action, self._n_motors)
         if self.primitive:  # Crafter's own action, whatever the sensor
             path: list[float] = []
@@ -221,6 +224,7 @@ class CrafterWorld:
         over)."""
         _, reward, done, info = self._env.step(self._actions[name])
         self._t += 1
+        self._reward += float(reward)
         ep = self._current
         ep.length += 1
         ep.reward += float(reward)
@@ -334,7 +338,7 @@ class CrafterWorld:
                 (c, a - b) for c, (b, a) in enumerate(zip(before[1], availability)) if a != b
             )
         return Observation(self._t, pains, availability, self._visible(sensors), last_action,
-                           relieved, changed, path)
+                           relieved, changed, path, self._reward if before is not None else 0.0)
 
     def _visible(self, sensors: frozenset[int]) -> Visibility:
         vis = self._visibility.get(sensors)
