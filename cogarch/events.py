@@ -87,6 +87,9 @@ class StepEvent:
     #: The agent's own sentence for the trace's ``why`` line (a plug-in's way to explain its
     #: choice); empty: the trace explains ``reason`` itself.
     why: str = ""
+    #: Primitive steps the action took beyond its first (a Crafter macro's); 0 for one step,
+    #: and then left out of the trace file, so one-step worlds' traces read as before.
+    extra_steps: int = 0
 
     def to_dict(self) -> dict[str, Any]:
         """The event as plain data; ``alternatives`` and ``why`` only when set, so the trace
@@ -102,7 +105,7 @@ EventSink = Callable[[StepEvent], None]
 #: Fields every stored event has (the runner fills them; agents need not).
 ENVELOPE = ("step", "agent", "action", "reason")
 #: Fields a stored event holds only when the agent set them.
-OPTIONAL = ("alternatives", "why")
+OPTIONAL = ("alternatives", "why", "extra_steps")
 
 
 def describe_outcome(knowledge: Knowledge, after: Observation) -> str:

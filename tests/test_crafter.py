@@ -4,6 +4,7 @@ analysis, determinism and bad options. Skipped without the crafter extra."""
 from __future__ import annotations
 
 import math
+from pathlib import Path
 import subprocess
 import sys
 import warnings
@@ -316,3 +317,28 @@ def test_rl_learners_take_crafters_own_reward_as_a_named_option(agent):
     b = run(sc, agent, steps=200, seed=4)
     assert a.record["params"]["reward"] == "world" and b.record["params"]["reward"] == "level"
     assert a.record["overrides"] == {"reward": "world"}
+
+
+def test_a_crafter_trace_holds_each_macro_once_and_reads_back(tmp_path):
+    from cogarch.trace.jsonl import read_trace
+
+    trace = tmp_path / "t.jsonl"
+    done = subprocess.run(
+        [sys.executable, "-m", "cogarch", "run", "crafter:area=16,length=100", "--agent", "ml",
+         "--steps", "200", "--seed", "1", "-q", "--trace-file", str(trace)],
+        capture_output=True, text=True,
+    )
+    assert done.returncode == 0, done.stderr
+    events = list(read_trace(trace).events)
+    assert any(e.extra_steps > 0 for e in events)  # macros of several primitive steps
+    last = events[-1]
+    assert last.step + last.extra_steps == 199  # the run's last primitive step
+
+
+def test_a_file_claiming_a_crafter_world_must_use_the_adapters_names(tmp_path):
+    from cogarch.errors import ScenarioError
+    from cogarch.scenario import parse_scenario
+
+    text = (Path(__file__).resolve().parent.parent / "scenarios" / "tech-tree.yaml").read_text()
+    with pytest.raises(ScenarioError, match="a crafter world's sensors are the adapter's"):
+        parse_scenario(text + "world: {kind: crafter}\n", source="s.yaml")

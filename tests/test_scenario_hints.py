@@ -164,11 +164,13 @@ def test_an_unknown_scenario_name_lists_the_built_in_ones(command, capsys):
     assert code == 2 and out == ""
     assert err == ("error: paper6: no such file, and not a built-in scenario (did you mean "
                    "'paper-6'? built-in: paper-N, the N-level chain, N from 1 to 200; the paper's "
-                   "sizes are paper-6, paper-10, paper-14, paper-18)\n"
+                   "sizes are paper-6, paper-10, paper-14, paper-18; crafter (the crafter "
+                   "extra; options as crafter:length=N,area=N,actions=macro|primitive))\n"
                    if command != ["validate"] else
                    "paper6: no such file, and not a built-in scenario (did you mean 'paper-6'? "
                    "built-in: paper-N, the N-level chain, N from 1 to 200; the paper's sizes are "
-                   "paper-6, paper-10, paper-14, paper-18)\n")
+                   "paper-6, paper-10, paper-14, paper-18; crafter (the crafter extra; options "
+                   "as crafter:length=N,area=N,actions=macro|primitive))\n")
     assert "Traceback" not in err
 
 

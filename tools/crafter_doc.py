@@ -204,7 +204,22 @@ def page() -> str:
         ]
     else:
         lines.append("Not measured yet: `python tools/crafter_speed.py > docs/crafter/speed.json`.")
+    lines += ["", LEFT]
     return "\n".join(lines) + "\n"
+
+
+LEFT = """\
+## Not yet run
+
+The runs above are what one session's CPU share allowed (2 cores shared by several sessions,
+load average near 30). Still to run, all resumable with `--checkpoint FILE --checkpoint-every
+10000` (then `--resume FILE`; ppo cannot checkpoint its torch generators and runs in one go):
+ml, ml@extended and the best RL learner at 1M steps on 3 seeds; dyna, ppo and both random
+agents at 100k on 3 seeds where a row above has fewer; q, falcon, dqn and the oracle; the RL
+learners with `--set reward=world` (Crafter's own reward) beside the default needs reward
+(1 - P_p); tuning by the contest's rule. A 100k-step ml run costs about 70 s of CPU, most of
+it Crafter's world generation at every episode's start (an agent that dies every ~170 steps
+starts ~600 worlds)."""
 
 
 def main() -> None:

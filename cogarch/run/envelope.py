@@ -43,6 +43,7 @@ class Envelope:
             replace(
                 base,
                 step=before.step,
+                extra_steps=max(0, after.step - before.step - 1),
                 agent=self._agent,
                 action=k.label(action),
                 outcome=describe_outcome(k, after),

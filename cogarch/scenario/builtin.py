@@ -124,8 +124,8 @@ _CHAIN_NAME = re.compile(r"paper-([1-9][0-9]{0,2})")
 #: How the built-in names read in messages and help.
 BUILTIN_NAMES = (
     f"paper-N, the N-level chain, N from 1 to {MAX_CHAIN_LEVELS}; the paper's sizes are "
-    f"{', '.join(BUILTIN)}; crafter (the crafter extra), with options as "
-    "crafter:length=N,area=N"
+    f"{', '.join(BUILTIN)}; crafter (the crafter extra; options as "
+    "crafter:length=N,area=N,actions=macro|primitive)"
 )
 
 

@@ -463,7 +463,25 @@ def check_scenario(s: Scenario, *, agent_models: AgentModels | None = None) -> l
         *_check_restoration_cycles(s),
         *_check_stages(s),
         *_check_agents(s, agent_models),
+        *_check_world(s),
     ]
+
+
+def _check_world(s: Scenario) -> list[Issue]:
+    """A crafter world shows the adapter's names, and nothing else: its sensors, motors, pains
+    and resources are what :mod:`cogarch.world.crafter` observes and does."""
+    if s.world is None:
+        return []
+    from cogarch.scenario import crafter
+
+    motors = crafter.PRIMITIVE_MOTORS if s.world.actions == "primitive" else crafter.MOTORS
+    expected = {"sensors": crafter.SENSORS, "motors": motors, "pains": tuple(crafter.NEEDS),
+                "resources": crafter.RESOURCES}
+    for field, names in expected.items():
+        if tuple(getattr(s, field)) != names:
+            return [((field,), f"a crafter world's {field} are the adapter's "
+                     f"({', '.join(names)}): use the built-in crafter")]
+    return []
 
 
 def scenario_warnings(s: Scenario, *, unused: bool = False) -> list[Issue]:

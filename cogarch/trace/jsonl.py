@@ -345,7 +345,7 @@ def _events(path: Path, lines: Iterator[tuple[int, str]]) -> Iterator[StepEvent]
                 f"{path}:{n}: step {event.step} where step {last + 1} belongs: a trace holds "
                 "every step once, in order, from step 0"
             )
-        last = event.step
+        last = event.step + max(0, event.extra_steps)  # a macro's last primitive step
         yield event
 
 

@@ -1,0 +1,15 @@
+"""docs/crafter.md is what tools/crafter_doc.py writes from the run files beside it."""
+
+from __future__ import annotations
+
+import subprocess
+import sys
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parent.parent
+
+
+def test_the_crafter_page_is_generated_from_its_run_files():
+    done = subprocess.run([sys.executable, str(ROOT / "tools" / "crafter_doc.py"), "--check"],
+                          capture_output=True, text=True)
+    assert done.returncode == 0, "docs/crafter.md is stale: run python tools/crafter_doc.py"
