@@ -103,7 +103,7 @@ def reached(graph: nx.DiGraph) -> dict[str, int]:
         kind = data.get("kind")
         if kind in ("relieves", "restores"):
             served[v].append(u)
-        elif kind == "consumes":
+        elif kind in ("consumes", "requires"):
             served[u].append(v)
         elif kind == "about":
             beside[v].append(u)

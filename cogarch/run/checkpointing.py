@@ -10,7 +10,7 @@ from __future__ import annotations
 import io
 import pickle
 from collections.abc import Mapping
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Protocol
 
@@ -48,6 +48,7 @@ class Checkpoints(Callback):
     binding: dict[str, Any]
     resume: Checkpoint | None = None
     trace: TraceMark | None = None
+    _last: int = field(default=0, init=False, repr=False)  # the step of the last on_step
     name = "checkpoint"
 
     @classmethod
@@ -80,12 +81,16 @@ class Checkpoints(Callback):
         return state
 
     def on_start(self, run: RunState) -> None:
+        self._last = run.t
         if self.resume is None:
             self._save(run, elapsed=0.0)
 
     def on_step(self, run: RunState) -> None:
-        if run.t % self.every == 0 and run.t < run.steps:
+        # Once per ``every`` steps: at the first step on or past each multiple (a world whose
+        # actions take several steps may pass over the multiple itself).
+        if run.t // self.every > self._last // self.every and run.t < run.steps:
             self._save(run, elapsed=run.elapsed())
+        self._last = run.t
 
     def _save(self, run: RunState, *, elapsed: float) -> None:
         t = run.t

@@ -127,7 +127,8 @@ _CHAIN_NAME = re.compile(r"paper-([1-9][0-9]{0,2})")
 #: How the built-in names read in messages and help.
 BUILTIN_NAMES = (
     f"paper-N, the N-level chain, N from 1 to {MAX_CHAIN_LEVELS}; the paper's sizes are "
-    f"{', '.join(BUILTIN)}"
+    f"{', '.join(BUILTIN)}; crafter (the crafter extra; options as "
+    "crafter:length=N,area=N,actions=macro|primitive)"
 )
 
 
@@ -164,6 +165,8 @@ def resolve_scenario(
     text = os.fsdecode(arg)
     if _is_builtin(text):
         return builtin_scenario(text)
+    if (crafter := _crafter(text)) is not None:
+        return crafter
     _check_exists(text)
     return package.load_scenario(text, agent_models=agent_models)
 
@@ -177,8 +180,25 @@ def resolve_loaded(
     text = "paper-6" if arg is None else os.fsdecode(arg)
     if _is_builtin(text):
         return LoadedScenario.placed(builtin_scenario(text), text)
+    if (crafter := _crafter(text)) is not None:
+        return LoadedScenario.placed(crafter, text)
     _check_exists(text)
     return load_located(text, agent_models=agent_models)
+
+
+def _crafter(text: str) -> Scenario | None:
+    """The Crafter world a name ``crafter[:OPTIONS]`` names (not a file), or None; a
+    ScenarioError for bad options."""
+    if Path(text).is_file() or text.partition(":")[0] != "crafter":
+        return None
+    from cogarch.errors import FieldError, Problem, ScenarioError
+    from cogarch.scenario.crafter import crafter_name, crafter_scenario
+
+    try:
+        options = crafter_name(text)
+    except FieldError as exc:
+        raise ScenarioError([Problem(text, None, None, "", exc.reason)]) from None
+    return None if options is None else crafter_scenario(options=options)
 
 
 def _is_builtin(text: str) -> bool:

@@ -400,8 +400,9 @@ class TraceEvents:
             if line.startswith('{"' + RECORD_KEY + '"'):
                 self.record = _record_line(path, n, line, events=last + 1)
                 continue
-            yield _event_line(path, n, line, last, steps)
-            last += 1
+            event = _event_line(path, n, line, last, steps)
+            last = event.step + max(0, event.extra_steps)  # a macro's last primitive step
+            yield event
 
 
 def _record_line(path: Path, n: int, line: str, *, events: int) -> Record:
