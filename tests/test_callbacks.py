@@ -58,8 +58,8 @@ def test_hooks_are_called_in_order_and_stages_are_announced():
 
 def test_a_stopped_run_is_scored_over_the_steps_it_ran():
     sc = chain_scenario(3, steps=500)
-    full = run(sc, "random", seed=5)
-    stopped = run(sc, "random", seed=5, callbacks=[StopAt(123)])
+    full = run(sc, "random", seed=5, keep_pain=True)
+    stopped = run(sc, "random", seed=5, callbacks=[StopAt(123)], keep_pain=True)
     assert len(stopped.pain) == 123
     np.testing.assert_array_equal(stopped.pain, full.pain[:123])
     r = stopped.record
@@ -82,7 +82,7 @@ def test_stop_when_learned_stops_after_the_learning_step():
 
 def test_report_every_hands_the_mean_pain_so_far_and_can_stop():
     sc = chain_scenario(3, steps=1000)
-    full = run(sc, "random", seed=3)
+    full = run(sc, "random", seed=3, keep_pain=True)
     seen: list[tuple[int, float]] = []
 
     def report(t: int, mean: float) -> bool:

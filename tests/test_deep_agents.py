@@ -29,7 +29,7 @@ STEPS = 400
 def smoke_run(name: str, *, seed: int = 1, mode: str = "graded", emit=None):
     sc = chain_scenario(6)
     agent = DQNAgent(SMOKE["dqn"]) if name == "dqn" else PPOAgent(SMOKE["ppo"])
-    return run(sc, agent, mode=mode, steps=STEPS, seed=seed, emit=emit)
+    return run(sc, agent, mode=mode, steps=STEPS, seed=seed, emit=emit, keep_pain=True)
 
 
 def stable(record: dict) -> dict:
@@ -127,7 +127,7 @@ def _dqn_run(monkeypatch, rows_from: int, *, levels: int, mode: str, steps: int,
             return actions[-1]
 
     result = run(chain_scenario(levels), Recording(DQNParams(**params)), mode=mode, steps=steps,
-                 seed=3)
+                 seed=3, keep_pain=True)
     return result, actions
 
 
@@ -189,7 +189,8 @@ def test_factored_head_is_off_by_default_and_named():
 
 def test_factored_head_has_sensors_plus_motors_outputs_and_spreads_them_to_pairs():
     """head=factored: Q(s, sensor@motor) = u_sensor + v_motor, at action id s * motors + m."""
-    result = run(chain_scenario(10), DQNAgent(DQNParams(head="factored")), steps=300, seed=1)
+    result = run(chain_scenario(10), DQNAgent(DQNParams(head="factored")), steps=300, seed=1,
+                 keep_pain=True)
     qnet = result.agent.model.q_net
     last, spread = qnet.q_net[-2], qnet.q_net[-1]
     assert last.out_features == 10 + 10  # 10 sensors, 10 motors: 20 outputs for 100 pairs
@@ -198,7 +199,8 @@ def test_factored_head_has_sensors_plus_motors_outputs_and_spreads_them_to_pairs
     q = spread(x)
     assert q.shape == (2, 100)
     assert torch.equal(q[1, 3 * 10 + 7], x[1, 3] + x[1, 10 + 7])
-    again = run(chain_scenario(10), DQNAgent(DQNParams(head="factored")), steps=300, seed=1)
+    again = run(chain_scenario(10), DQNAgent(DQNParams(head="factored")), steps=300, seed=1,
+                keep_pain=True)
     np.testing.assert_array_equal(again.pain, result.pain)
     pairs = run(chain_scenario(10), DQNAgent(DQNParams()), steps=300, seed=1)
     assert pairs.agent.model.q_net.q_net[-1].out_features == 100

@@ -105,8 +105,8 @@ def test_learns_eat_when_hungry_near_the_oracle():
 def test_same_seed_same_run_and_traced_planning():
     sc = chain_scenario(6, steps=800)
     a, b = [], []
-    r1 = run(sc, "dyna", seed=2, emit=a.append)
-    r2 = run(sc, "dyna", seed=2, emit=b.append)
+    r1 = run(sc, "dyna", seed=2, emit=a.append, keep_pain=True)
+    r2 = run(sc, "dyna", seed=2, emit=b.append, keep_pain=True)
     assert np.array_equal(r1.pain, r2.pain)
     assert [e.to_dict() for e in a] == [e.to_dict() for e in b]
     assert {e.reason for e in a} == {"explore", "exploit"}

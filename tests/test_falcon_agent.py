@@ -90,8 +90,8 @@ def test_unbounded_option_learns_eat_when_hungry_on_every_seed():
 def test_same_seed_same_run():
     sc = chain_scenario(6, steps=800)
     a, b = [], []
-    r1 = run(sc, "falcon", seed=3, emit=a.append)
-    r2 = run(sc, "falcon", seed=3, emit=b.append)
+    r1 = run(sc, "falcon", seed=3, emit=a.append, keep_pain=True)
+    r2 = run(sc, "falcon", seed=3, emit=b.append, keep_pain=True)
     assert np.array_equal(r1.pain, r2.pain)
     assert [e.to_dict() for e in a] == [e.to_dict() for e in b]
 

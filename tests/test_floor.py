@@ -35,7 +35,8 @@ def test_more_levels_never_lower_the_floor():
 def test_the_optimal_policy_achieves_its_gain_in_the_real_world():
     floor = exact_floor(chain_scenario(2), max_used=8)
     sc = chain_scenario(2, mode="normal", steps=60_000)
-    tails = [run(sc, FloorPolicyAgent(floor), seed=s).pain[5_000:].mean() for s in (1, 2)]
+    runs = [run(sc, FloorPolicyAgent(floor), seed=s, keep_pain=True) for s in (1, 2)]
+    tails = [r.pain[5_000:].mean() for r in runs if r.pain is not None]
     assert np.mean(tails) == pytest.approx(floor.gain, rel=0.01)
 
 

@@ -64,7 +64,8 @@ def test_any_chain_size_by_keyword_is_the_cogarch_run_of_that_chain(mode):
     env = gym.make(cgym.PAPER_ID, levels=7, mode=mode)
     assert env.unwrapped.scenario.name == "paper-7" and env.unwrapped.mode == mode
     seed, steps = 3, 1_500
-    expected = run(chain_scenario(7), "random", mode=mode, steps=steps, seed=seed).pain
+    expected = run(chain_scenario(7), "random", mode=mode, steps=steps, seed=seed,
+                   keep_pain=True).pain
     np.testing.assert_array_equal(random_loop(env.unwrapped, seed, steps), expected)
     default = gym.make(cgym.PAPER_ID)
     assert default.unwrapped.scenario.name == "paper-6"
@@ -128,7 +129,7 @@ def random_loop(env: CogarchEnv, seed: int, steps: int) -> np.ndarray:
 def test_seeded_env_reproduces_a_cogarch_run(levels, mode):
     sc = chain_scenario(levels)
     seed, steps = 7, 3_000
-    expected = run(sc, "random", mode=mode, steps=steps, seed=seed).pain
+    expected = run(sc, "random", mode=mode, steps=steps, seed=seed, keep_pain=True).pain
     got = random_loop(CogarchEnv(sc, mode=mode), seed, steps)
     np.testing.assert_array_equal(got, expected)
     other = random_loop(CogarchEnv(sc, mode=mode), seed + 1, steps)

@@ -97,8 +97,8 @@ def test_one_event_per_step_with_the_whole_decision():
 
 def test_same_seed_same_run_with_or_without_events():
     sc = chain_scenario(6, mode="normal", steps=3000)
-    a = run(sc, "ml", seed=7)
-    b = run(sc, "ml", seed=7, emit=lambda ev: None)
+    a = run(sc, "ml", seed=7, keep_pain=True)
+    b = run(sc, "ml", seed=7, emit=lambda ev: None, keep_pain=True)
     strip = lambda r: {k: v for k, v in r.record.items() if k not in TIMING_KEYS}  # noqa: E731
     assert strip(a) == strip(b)
     assert np.array_equal(a.pain, b.pain)

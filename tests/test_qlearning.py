@@ -55,8 +55,8 @@ def test_learns_eat_when_hungry():
 def test_same_seed_same_run_and_events():
     sc = chain_scenario(6, steps=500)
     a, b = [], []
-    r1 = run(sc, "q", seed=2, emit=a.append)
-    r2 = run(sc, "q", seed=2, emit=b.append)
+    r1 = run(sc, "q", seed=2, emit=a.append, keep_pain=True)
+    r2 = run(sc, "q", seed=2, emit=b.append, keep_pain=True)
     assert np.array_equal(r1.pain, r2.pain)
     assert [e.to_dict() for e in a] == [e.to_dict() for e in b]
     assert all(e.agent == "q" and e.td_error is not None and e.q_values for e in a)
@@ -66,7 +66,7 @@ def test_same_seed_same_run_and_events():
 def test_sarsa_option_and_parameters():
     sc = chain_scenario(6, steps=300)
     res = run(sc, QLearningAgent(QParams(rule="sarsa")), seed=1)
-    assert len(res.pain) == 300
+    assert res.record["steps"] == 300 and res.record["mean_pain"] > 0
     assert agent_params("q", {"bins": 3}).bins == 3
     with pytest.raises(ValueError):
         agent_params("q", {"bins": 0})

@@ -25,10 +25,10 @@ def _untimed(record):
 @pytest.mark.parametrize("agent", ["random", "oracle"])
 def test_same_seed_same_record(agent):
     sc = chain_scenario(6, steps=3000)
-    a, b = run(sc, agent, seed=5), run(sc, agent, seed=5)
+    a, b = run(sc, agent, seed=5, keep_pain=True), run(sc, agent, seed=5, keep_pain=True)
     assert _untimed(a.record) == _untimed(b.record)
     assert np.array_equal(a.pain, b.pain)
-    assert not np.array_equal(a.pain, run(sc, agent, seed=6).pain)
+    assert not np.array_equal(a.pain, run(sc, agent, seed=6, keep_pain=True).pain)
 
 
 def test_record_has_every_contract_key():

@@ -130,7 +130,8 @@ def one(spec: RunSpec, *, every: int, encoding: str) -> Record:
         params = spec.params()
         assert isinstance(params, FalconParams)
         agent = EncodedFalcon(params, encoding)
-    res = run_spec(spec, agent=agent)
+    res = run_spec(spec, agent=agent, keep_pain=True)
+    assert res.pain is not None
     avg = moving_average(res.pain)
     n_res = len(res.world.rules.resources)
     extra = network_stats(res.agent, n_res) if isinstance(res.agent, TDFalconAgent) else {}

@@ -33,6 +33,7 @@ from cogarch.text import escape_controls
 
 if TYPE_CHECKING:
     from cogarch.run.checkpointing import Checkpoints
+    from cogarch.run.pain import CurveSink
 
 #: This module's commands, mounted lazily on the root (see cogarch.cli.app).
 app = command_app()
@@ -59,6 +60,9 @@ def build_run_summary(record: dict) -> Table:
 
     for key in (*OUTCOME_KEYS, "steps_per_second"):
         table.add_row(key, fmt(key, record[key]))
+    if "stopped_by" in record:  # a callback ended the run early (--stop-when-learned)
+        table.add_row("steps_run", fmt("steps_run", record["steps_run"]))
+        table.add_row("stopped_by", str(record["stopped_by"]))
     if record.get("graph"):
         table.add_row(
             "graph", f"{record['graph']['nodes']} nodes, {record['graph']['edges']} edges"
@@ -121,11 +125,23 @@ def run(
         help="Continue the run saved in this checkpoint (give the command that wrote it); "
         "checkpoints keep going to it unless --checkpoint names another file.",
     ),
+    stop_when_learned: bool = typer.Option(
+        False,
+        "--stop-when-learned",
+        help="End the run at learned_all_at, once the agent's concept graph holds every rule "
+        "(the record says steps_run and stopped_by: learned-all); for agents with a graph.",
+    ),
+    curve: Path | None = typer.Option(
+        None,
+        "--curve",
+        help="Write every step's pain and its 200-step moving average here (CSV: "
+        "step,pain,moving_average); the result file keeps a curve of at most 2,001 points.",
+    ),
 ) -> None:
     """Run one agent on one scenario and print a summary; --out writes the result file."""
     from cogarch.cli.graph_options import GraphOptions
     from cogarch.cli.trace_options import TraceOptions
-    from cogarch.run.callbacks import Callback, ProgressCallback
+    from cogarch.run.callbacks import Callback, ProgressCallback, StopWhenLearned
     from cogarch.run.loop import run_spec
     from cogarch.cli.runplan import RunRequest
     from cogarch.cli.common import agent_models
@@ -136,7 +152,8 @@ def run(
         params_files=tuple(params or ()), out=out, quiet=quiet, trace=trace,
         trace_level=trace_level, trace_steps=trace_steps, live=live, trace_file=trace_file,
         save_graph=save_graph, load_graph=load_graph, checkpoint=checkpoint,
-        checkpoint_every=checkpoint_every, resume=resume,
+        checkpoint_every=checkpoint_every, resume=resume, stop_when_learned=stop_when_learned,
+        curve=curve,
     ).check()
     traced = TraceOptions(level=plan.trace_level, window=plan.trace_window, live=live,
                           file=trace_file)
@@ -145,6 +162,8 @@ def run(
     sc = resolve_scenario(scenario, agent_models=agent_models)
     warn_scenario(sc, escape_controls(scenario or "paper-6"))
     spec = plan.spec(sc)
+    if stop_when_learned:
+        plan.check_learner(spec)
     total = spec.steps
     # The live dashboard and the printed trace replace the progress bar.
     show_progress = (
@@ -175,6 +194,9 @@ def run(
         if checkpoints is not None:
             checkpoints.trace = writer
         callbacks: list[Callback] = [] if checkpoints is None else [checkpoints]
+        if stop_when_learned:
+            callbacks.append(StopWhenLearned())
+        sink = None if curve is None else bars.enter_context(open_curve(curve))
         if show_progress:
             from rich.progress import Progress
 
@@ -189,7 +211,8 @@ def run(
             ),
             attach=None if dashboard is None else dashboard.attach,
         )
-        result = run_spec(spec, scenario=sc, emit=emit, prepare=prepare, callbacks=callbacks)
+        result = run_spec(spec, scenario=sc, emit=emit, prepare=prepare, callbacks=callbacks,
+                          curve=sink)
     graphs.save_result(result.graph)
     if out is not None:
         write_json_atomic(out, result.record)
@@ -203,6 +226,17 @@ def run(
 
     if isinstance(result.agent, GuardedAgent) and (note := result.agent.invisible_note()):
         print_note(note)
+
+
+@contextmanager
+def open_curve(path: Path) -> Iterator[CurveSink]:
+    """A sink writing the run's pain to ``path`` as CSV; the file appears whole when the run
+    finishes, or not at all."""
+    from cogarch.files.atomic import atomic_path
+    from cogarch.run.pain import csv_sink
+
+    with atomic_path(path, suffix=".csv") as tmp, open(tmp, "w", encoding="utf-8") as fh:
+        yield csv_sink(fh)
 
 
 @contextmanager

@@ -58,6 +58,8 @@ class RunRequest:
     checkpoint: Path | None = None
     checkpoint_every: int | None = None
     resume: Path | None = None
+    stop_when_learned: bool = False
+    curve: Path | None = None
 
     @property
     def checkpoint_path(self) -> Path | None:
@@ -90,9 +92,17 @@ class RunRequest:
             self.trace_file.name + ".partial"
         )
         check_distinct(out=self.out, save_graph=self.save_graph, trace_file=self.trace_file,
-                       checkpoint=ck_path, trace_partial=partial if ck_path is not None else None)
+                       checkpoint=ck_path, trace_partial=partial if ck_path is not None else None,
+                       curve=self.curve)
         if self.out is not None:
             check_writable(self.out)
+        if self.curve is not None:
+            check_writable(self.curve, "curve")
+            if ck_path is not None:
+                raise UsageError(
+                    "--curve writes the run's pain in one go; a checkpointed run cannot "
+                    "continue it (give --curve or --checkpoint/--resume)"
+                )
         if self.checkpoint_every is not None:
             if ck_path is None:
                 raise UsageError("--checkpoint-every needs --checkpoint (or --resume)")
@@ -171,6 +181,16 @@ class RunPlan:
         return RunSpec.build(scenario, agent=self.agent, mode=r.mode, seed=r.seed,
                              steps=r.steps, overrides=self.overrides)
 
+    def check_learner(self, spec: RunSpec) -> None:
+        """``--stop-when-learned`` needs an agent with a concept graph (learned_all_at)."""
+        from cogarch.agents import agent_entry, capabilities
+
+        if not capabilities(agent_entry(spec.agent).classes()[0]).concept_graph:
+            raise UsageError(
+                f"--stop-when-learned: agent {spec.label!r} has no concept graph, so it never "
+                "has a learned_all_at to stop at (use an agent with a graph, e.g. ml)"
+            )
+
     def checkpoints(self, spec: RunSpec) -> Checkpoints | None:
         """The run's checkpoint settings (None without one); when resuming, the verified
         checkpoint to continue (another run's or a damaged file is a CheckpointError)."""
@@ -188,7 +208,9 @@ class RunPlan:
                 warm = hashlib.sha256(read_regular_bytes(r.load_graph, MAX_READ_BYTES)).hexdigest()
             except (OSError, ValueError):
                 warm = None  # the graph loader reports it
-        extra = {"trace_file": r.trace_file is not None, "load_graph": warm}
+        extra: dict[str, Any] = {"trace_file": r.trace_file is not None, "load_graph": warm}
+        if r.stop_when_learned:  # a run that may stop keeps another pain summary
+            extra["stop_when_learned"] = True
         return Checkpoints.at(path, spec, every=r.checkpoint_every or CHECKPOINT_EVERY,
                               resume=r.resume, extra=extra)
 

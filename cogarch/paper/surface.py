@@ -131,7 +131,7 @@ def run_until_learned(task: RunSpec) -> Record:
     levels = len(result.world.rules.rules)
     return {
         **tagged(task, result.record),
-        "steps_run": len(result.pain),
+        "steps_run": result.record.get("steps_run", result.record["steps"]),
         "levels": levels,
         "every": scenario.environment.every,
         "preset": task.preset,

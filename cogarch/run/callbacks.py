@@ -15,13 +15,12 @@ from __future__ import annotations
 import time
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
-from typing import TYPE_CHECKING
-
-import numpy as np
+from typing import TYPE_CHECKING, ClassVar
 
 if TYPE_CHECKING:  # types only: callbacks sit below the agents and the runner
     from cogarch.agents.base import Agent
     from cogarch.concepts.evaluation import LearnedAllTracker
+    from cogarch.run.pain import PainSummary
     from cogarch.run.spec import RunSpec
     from cogarch.scenario.model import Scenario
     from cogarch.world import Observation, World
@@ -31,9 +30,9 @@ if TYPE_CHECKING:  # types only: callbacks sit below the agents and the runner
 class RunState:
     """A run as its callbacks see it; the loop updates it in place after every step.
 
-    ``t`` is the number of steps done, so ``pain[:t]`` is the pain so far, ``obs`` the current
-    observation (after step ``t - 1``) and ``action`` the last action taken (None before the
-    first step).
+    ``t`` is the number of steps done, ``pain`` the run's pain summary so far
+    (:mod:`cogarch.run.pain`; :meth:`mean_pain` its mean), ``obs`` the current observation
+    (after step ``t - 1``) and ``action`` the last action taken (None before the first step).
     """
 
     spec: RunSpec
@@ -41,7 +40,7 @@ class RunState:
     world: World
     agent: Agent
     tracker: LearnedAllTracker | None
-    pain: np.ndarray
+    pain: PainSummary
     obs: Observation
     t: int = 0
     action: int | None = None
@@ -58,6 +57,10 @@ class RunState:
     @property
     def learned_all_at(self) -> int | None:
         return None if self.tracker is None else self.tracker.learned_all_at
+
+    def mean_pain(self) -> float:
+        """Mean pain of the ``t`` steps done (as ``mean_pain`` of a run stopped now)."""
+        return self.pain.mean_through(self.t)
 
     def elapsed(self) -> float:
         """Seconds of agent loop so far, including those before a resume."""
@@ -76,6 +79,10 @@ class Callback:
 
     #: Says why the run stopped when this callback stopped it (the record's ``stopped_by``).
     name = "callback"
+    #: Whether :meth:`on_step` may stop the run. A run that may stop early keeps the part of
+    #: its pain its tail window may need (:mod:`cogarch.run.pain`); one whose callbacks all
+    #: say False keeps none. A callback that says False and stops the run is an error.
+    stops: ClassVar[bool] = True
 
     def on_start(self, run: RunState) -> None:
         """The run is about to take step ``run.t`` (0, or the step it resumes from)."""
@@ -103,6 +110,7 @@ class ProgressCallback(Callback):
     """Calls ``report(steps_done, steps_total)`` every ``every`` steps and at the end."""
 
     name = "progress"
+    stops = False
 
     def __init__(self, report: Callable[[int, int], None], *, every: int = 1_000) -> None:
         self._report, self._every = report, every
@@ -154,7 +162,7 @@ class ReportEvery(Callback):
     def on_step(self, run: RunState) -> bool:
         if run.t % self._every or run.t == run.steps:
             return True
-        return self._report(run.t, float(run.pain[: run.t].mean()))
+        return self._report(run.t, run.mean_pain())
 
 
 __all__ = [

@@ -22,6 +22,7 @@ from cogarch.run.checkpoint import (
     run_binding,
     write_checkpoint,
 )
+from cogarch.run.pain import PainSummary
 from cogarch.run.spec import RunSpec
 from cogarch.world import sealed_rules
 
@@ -50,6 +51,7 @@ class Checkpoints(Callback):
     trace: TraceMark | None = None
     written: int = field(default=0, init=False)  # checkpoints written by this process
     name = "checkpoint"
+    stops = False
 
     @classmethod
     def at(
@@ -68,7 +70,8 @@ class Checkpoints(Callback):
         return cls(path=Path(path), every=every, binding=binding, resume=found)
 
     def restore(self, shared: Mapping[str, object]) -> tuple[Any, ...]:
-        """The state saved in ``resume``: (world, agent, tracker, observation, pain, step)."""
+        """The state saved in ``resume``: (world, agent, tracker, observation, pain summary,
+        step)."""
         assert self.resume is not None
         try:
             state = _Unpickler(io.BytesIO(self.resume.state), shared).load()
@@ -77,6 +80,11 @@ class Checkpoints(Callback):
         if not isinstance(state, tuple) or len(state) != 6:
             raise CheckpointError(
                 f"{self.path}: cannot restore the run's state: unexpected contents"
+            )
+        if not isinstance(state[4], PainSummary):  # a pain series: an older cogarch's file
+            raise CheckpointError(
+                f"{self.path}: cannot restore the run's state: written by an older cogarch "
+                "(it keeps the pain series, not its summary); start the run again"
             )
         return state
 
@@ -90,7 +98,7 @@ class Checkpoints(Callback):
 
     def _save(self, run: RunState, *, elapsed: float) -> None:
         t = run.t
-        state = (run.world, run.agent, run.tracker, run.obs, run.pain[:t].copy(), t)
+        state = (run.world, run.agent, run.tracker, run.obs, run.pain.state_at(t), t)
         try:
             data = _dump_state(state, run.shared)
         except (pickle.PicklingError, TypeError, AttributeError) as exc:

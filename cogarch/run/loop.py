@@ -14,30 +14,35 @@ from typing import Any
 import networkx as nx
 import numpy as np
 
-from cogarch.agents import Agent, GraphAgent, capabilities, make_agent
+from cogarch.agents import Agent, AgentParams, GraphAgent, capabilities, make_agent
+from cogarch.agents.base import Capabilities
 from cogarch.concepts.evaluation import LearnedAllTracker
 from cogarch.events import EventSink
 from cogarch.run.callbacks import Callback, RunState, implements
-from cogarch.run.checkpoint import (
-    CheckpointError,
-)
+from cogarch.run.checkpoint import CheckpointError
 from cogarch.run.checkpointing import Checkpoints
 from cogarch.run.envelope import Envelope
+from cogarch.run.pain import CurveSink, PainSummary
 from cogarch.run.record import Record, score
 from cogarch.run.spec import RunSpec
 from cogarch.scenario.model import Mode, Scenario
-from cogarch.world import World, sealed_rules
+from cogarch.world import Knowledge, World, sealed_rules
 from cogarch.world.seeding import world_and_agent_rngs
 
 
 @dataclass
 class RunResult:
-    """A finished run: the pain trace, the agent (with its graph), and the result record."""
+    """A finished run: the agent (with its graph), the world, the result record, the sum of
+    its pain, and the pain series when the run kept it (``keep_pain=True``; else None: runs
+    keep a bounded summary, :mod:`cogarch.run.pain`)."""
 
     record: Record
-    pain: np.ndarray
+    pain: np.ndarray | None
     agent: Agent
     world: World
+    #: The pain summed over the steps run (the bits of ``pain.sum()`` up to
+    #: :data:`~cogarch.run.pain.CHUNK` steps).
+    pain_total: float = 0.0
 
     @property
     def graph(self) -> nx.DiGraph | None:
@@ -55,11 +60,13 @@ def run(
     emit: EventSink | None = None,
     prepare: Callable[[Agent], None] | None = None,
     callbacks: Sequence[Callback] = (),
+    keep_pain: bool = False,
 ) -> RunResult:
     """Run ``agent`` (a spec ``NAME[@PRESET]`` or a built agent) and return the scored result.
 
     ``prepare`` is called once after ``reset`` (e.g. to warm-start the agent's graph);
-    ``callbacks`` observe the run and may stop it (:mod:`cogarch.run.callbacks`).
+    ``callbacks`` observe the run and may stop it (:mod:`cogarch.run.callbacks`);
+    ``keep_pain`` keeps the pain series in :attr:`RunResult.pain` (8 bytes a step).
     """
     if isinstance(agent, str):
         spec = RunSpec.build(
@@ -76,6 +83,7 @@ def run(
         emit=emit,
         prepare=prepare,
         callbacks=callbacks,
+        keep_pain=keep_pain,
     )
 
 
@@ -87,17 +95,60 @@ def run_spec(
     emit: EventSink | None = None,
     prepare: Callable[[Agent], None] | None = None,
     callbacks: Sequence[Callback] = (),
+    keep_pain: bool = False,
+    curve: CurveSink | None = None,
 ) -> RunResult:
     """Run ``spec`` (``scenario`` saves rebuilding it; ``agent`` replaces the registry's).
 
     ``callbacks`` observe the run and may stop it (:mod:`cogarch.run.callbacks`); checkpoint saves
     are one (:class:`Checkpoints`), and a run whose :class:`Checkpoints` has a ``resume``
     continues from that state exactly; ``prepare`` is then not called again (the warm start is
-    part of the saved state).
+    part of the saved state). The run keeps a bounded summary of its pain
+    (:mod:`cogarch.run.pain`); ``keep_pain`` keeps the series too, and ``curve`` receives it
+    as it goes (``cogarch run --curve``).
+
+    Three parts, as Stable-Baselines3 splits ``_setup_learn`` from ``learn``: :func:`_start`
+    builds the run, :func:`_loop` steps it, :func:`_score` scores it.
     """
+    started = _start(spec, scenario=scenario, agent=agent, emit=emit, callbacks=callbacks,
+                     keep_pain=keep_pain, curve=curve)
+    # A learner may not read the rules: the table is sealed from its reset to the last step.
+    with sealed_rules(not started.caps.privileged):
+        _begin(started, prepare)
+        stopped_by = _loop(started)
+    return _score(started, stopped_by)
+
+
+@dataclass
+class _Run:
+    """A run between :func:`_start` and :func:`_score`: what the loop needs, built once."""
+
+    spec: RunSpec
+    params: AgentParams | None
+    caps: Capabilities
+    knowledge: Knowledge
+    envelope: Envelope | None
+    state: RunState
+    callbacks: Sequence[Callback]
+    agent_rng: np.random.Generator
+    resumed: bool
+    #: The revision last handed to the tracker (saves a call per step while it stays).
+    tracked: int | None = None
+
+
+def _start(
+    spec: RunSpec,
+    *,
+    scenario: Scenario | None,
+    agent: Agent | None,
+    emit: EventSink | None,
+    callbacks: Sequence[Callback],
+    keep_pain: bool,
+    curve: CurveSink | None,
+) -> _Run:
+    """The run's world, agent, pain summary and callback state, fresh or from a checkpoint."""
     scenario = spec.world_scenario() if scenario is None else scenario
     world = World(scenario, mode=spec.mode)
-    steps, seed = spec.steps, spec.seed
     params = None
     if agent is None:
         params = spec.params(scenario)
@@ -109,99 +160,132 @@ def run_spec(
             f"agent {spec.label!r} cannot be checkpointed: {caps.checkpoint_refusal}"
         )
     resume = next((cb for cb in saves if cb.resume is not None), None)
-    world_rng, agent_rng = world_and_agent_rngs(seed)
+    world_rng, agent_rng = world_and_agent_rngs(spec.seed)
     obs = world.reset(rng=world_rng)
     # The agent is told the run's length (a learner's schedule may span the run).
-    knowledge = replace(world.knowledge(), steps=steps)
+    knowledge = replace(world.knowledge(), steps=spec.steps)
     envelope = None if emit is None else Envelope(knowledge, agent.name, emit)
     shared = {"scenario": scenario, "rules": world.rules, "knowledge": knowledge,
               "envelope": envelope}
-    pain = np.empty(steps, dtype=float)
     first, elapsed_before = 0, 0.0
     if resume is not None:
-        world, agent, tracker, obs, done, first = resume.restore(shared)
-        pain[:first] = done
+        world, agent, tracker, obs, summary, first = resume.restore(shared)
+        summary.resume(sink=curve)
         elapsed_before = float(resume.resume.header.get("elapsed", 0.0))  # type: ignore[union-attr]
     else:
         tracker = LearnedAllTracker(world.rules) if isinstance(agent, GraphAgent) else None
-    graph_agent = agent if isinstance(agent, GraphAgent) else None
+        open_ended = any(cb.stops for cb in callbacks if implements(cb, "on_step"))
+        summary = PainSummary(planned=spec.steps, open_ended=open_ended, keep=keep_pain,
+                              sink=curve,
+                              threshold=sum(p.threshold for p in scenario.pains.values()))
     state = RunState(spec=spec, scenario=scenario, world=world, agent=agent, tracker=tracker,
-                     pain=pain, obs=obs, t=first, shared=shared, elapsed_before=elapsed_before)
-    on_act = [cb for cb in callbacks if implements(cb, "on_act")]
-    on_stage = [cb for cb in callbacks if implements(cb, "on_stage")]
-    on_step = [cb for cb in callbacks if implements(cb, "on_step")]
-    stopped_by: Callback | None = None
-    # A learner may not read the rules: the table is sealed from its reset to the last step.
-    with sealed_rules(not caps.privileged):
-        if resume is None:
-            agent.reset(
-                knowledge=knowledge,
-                rng=agent_rng,
-                emit=None if envelope is None else envelope.collect,
-            )
-            if prepare is not None:
-                prepare(agent)
-            if graph_agent is not None and tracker is not None:
-                # a warm start may hand it a complete graph: learned at step 0
-                tracker.update(graph_agent.concept_graph, graph_agent.graph_revision, 0)
-        for cb in callbacks:
-            cb.on_start(state)
-        act, learn, step = agent.act, agent.learn, world.step
-        # The tracker re-checks the graph only when its revision moved and not at all once it
-        # has found learned_all_at; reading the revision here first saves a call per step.
-        tracking = tracker is not None and tracker.learned_all_at is None
-        tracked: int | None = None  # the revision last handed to the tracker in this loop
-        state.started = time.perf_counter()
-        t = first - 1
-        for t in range(first, steps):
-            action = act(obs)
-            if on_act:
-                state.obs, state.t = obs, t
-                for cb in on_act:
-                    cb.on_act(state, action)
-            after = step(action)
-            learn(obs, action, after)
-            if envelope is not None:
-                envelope.send(obs, action, after)
-            pain[t] = sum(after.pains)
-            if tracking:
-                revision = graph_agent.graph_revision  # type: ignore[union-attr]
-                if revision != tracked:
-                    tracker.update(graph_agent.concept_graph, revision, t)  # type: ignore[union-attr]
-                    tracked = revision
-                    tracking = tracker.learned_all_at is None
-            if on_stage and after.visible.stage != obs.visible.stage:
-                state.obs, state.action, state.t = after, action, t + 1
-                for cb in on_stage:
-                    cb.on_stage(state)
-            obs = after
-            if on_step:
-                state.obs, state.action, state.t = after, action, t + 1
-                for cb in on_step:
-                    if cb.on_step(state) is False:
-                        stopped_by = cb
-                if stopped_by is not None:
-                    break
-        state.obs, state.t = obs, t + 1
+                     pain=summary, obs=obs, t=first, shared=shared,
+                     elapsed_before=elapsed_before)
+    return _Run(spec=spec, params=params, caps=caps, knowledge=knowledge, envelope=envelope,
+                state=state, callbacks=callbacks, agent_rng=agent_rng,
+                resumed=resume is not None)
+
+
+def _begin(run: _Run, prepare: Callable[[Agent], None] | None) -> None:
+    """Reset (and warm-start) the agent of a fresh run; tell every callback the run starts."""
+    state, agent = run.state, run.state.agent
+    if not run.resumed:
+        envelope = run.envelope
+        agent.reset(knowledge=run.knowledge, rng=run.agent_rng,
+                    emit=None if envelope is None else envelope.collect)
+        if prepare is not None:
+            prepare(agent)
+        if isinstance(agent, GraphAgent) and state.tracker is not None:
+            # a warm start may hand it a complete graph: learned at step 0
+            state.tracker.update(agent.concept_graph, agent.graph_revision, 0)
+    for cb in run.callbacks:
+        cb.on_start(state)
+
+
+def _loop(run: _Run) -> Callback | None:
+    """Step the run to its length, a buffer of pain at a time; the callback that stopped it."""
+    state, summary, steps = run.state, run.state.pain, run.spec.steps
+    state.started = time.perf_counter()
+    stopped_by = None
+    while state.t < steps and stopped_by is None:
+        stopped_by = _steps(run, min(steps, summary.start + len(summary.buf)))
+        summary.fold(state.t - summary.start)
+    if stopped_by is not None and not stopped_by.stops:
+        raise ValueError(f"callback {stopped_by.name!r} stopped the run, yet its stops is False")
+    return stopped_by
+
+
+def _steps(run: _Run, end: int) -> Callback | None:
+    """Steps ``run.state.t`` to ``end - 1`` (within one pain buffer): the hot loop."""
+    state, envelope = run.state, run.envelope
+    agent, tracker, buf, start = state.agent, state.tracker, state.pain.buf, state.pain.start
+    graph_agent = agent if isinstance(agent, GraphAgent) else None
+    on_act, on_stage, on_step = (
+        [cb for cb in run.callbacks if implements(cb, hook)]
+        for hook in ("on_act", "on_stage", "on_step")
+    )
+    act, learn, step = agent.act, agent.learn, state.world.step
+    # The tracker re-checks the graph only when its revision moved and not at all once it has
+    # found learned_all_at; reading the revision here first saves a call per step.
+    tracking = tracker is not None and tracker.learned_all_at is None
+    tracked, obs, stopped_by, j = run.tracked, state.obs, None, state.t - start - 1
+    for j in range(state.t - start, end - start):
+        action = act(obs)
+        if on_act:
+            state.obs, state.t = obs, start + j
+            for cb in on_act:
+                cb.on_act(state, action)
+        after = step(action)
+        learn(obs, action, after)
+        if envelope is not None:
+            envelope.send(obs, action, after)
+        buf[j] = sum(after.pains)
+        if tracking:
+            revision = graph_agent.graph_revision  # type: ignore[union-attr]
+            if revision != tracked:
+                tracker.update(graph_agent.concept_graph, revision, start + j)  # type: ignore[union-attr]
+                tracked = revision
+                tracking = tracker.learned_all_at is None  # type: ignore[union-attr]
+        if on_stage and after.visible.stage != obs.visible.stage:
+            state.obs, state.action, state.t = after, action, start + j + 1
+            for cb in on_stage:
+                cb.on_stage(state)
+        obs = after
+        if on_step:
+            state.obs, state.action, state.t = after, action, start + j + 1
+            for cb in on_step:
+                if cb.on_step(state) is False:
+                    stopped_by = cb
+            if stopped_by is not None:
+                break
+    state.obs, state.t, run.tracked = obs, start + j + 1, tracked
+    return stopped_by
+
+
+def _score(run: _Run, stopped_by: Callback | None) -> RunResult:
+    """The record of the steps that ran (every callback told the run ended)."""
+    state, spec = run.state, run.spec
     elapsed = state.elapsed()
-    for cb in callbacks:
+    for cb in run.callbacks:
         cb.on_end(state)
-    ran = state.t
+    summary = state.pain
     record = score(
-        scenario=scenario,
+        scenario=state.scenario,
         agent=spec.label,
-        mode=world.mode,
-        seed=seed,
-        pain=pain if ran == steps else pain[:ran],
+        mode=state.world.mode,
+        seed=spec.seed,
+        pain=summary,
         learned_all_at=state.learned_all_at,
-        graph=caps.graph_of(agent),
+        graph=run.caps.graph_of(state.agent),
         elapsed=elapsed,
-        planned_steps=None if stopped_by is None else steps,
+        planned_steps=None if stopped_by is None else spec.steps,
         stopped_by=None if stopped_by is None else stopped_by.name,
     )
     if set_params := spec.set_params():
         record["overrides"] = set_params
     # What ran: every parameter as resolved (scenario block, preset, overrides); None for an
     # agent the caller built, whose parameters are its own.
-    record["params"] = None if params is None else params.model_dump(mode="json")
-    return RunResult(record=record, pain=pain[:ran], agent=agent, world=world)
+    record["params"] = None if run.params is None else run.params.model_dump(mode="json")
+    pain = summary.series() if summary.keep else None
+    return RunResult(record=record, pain=pain, agent=state.agent, world=state.world,
+                     pain_total=summary.total())

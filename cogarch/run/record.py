@@ -13,7 +13,7 @@ import networkx as nx
 import numpy as np
 
 from cogarch import __version__
-from cogarch.metrics import converged_at, moving_average, sample_curve, tail_pain
+from cogarch.run.pain import PainSummary
 from cogarch.scenario.model import Mode, Scenario
 
 #: A result record: plain JSON-able data.
@@ -32,28 +32,42 @@ OUTCOME_KEYS = (
 )
 
 
+def summarise(pain: np.ndarray, *, threshold: float) -> PainSummary:
+    """The summary of a whole pain series, folded as a run folds it (the same bits)."""
+    values = np.asarray(pain, dtype=float)
+    summary = PainSummary(planned=len(values), threshold=threshold)
+    size = len(summary.buf)
+    for lo in range(0, len(values), size):
+        part = values[lo:lo + size]
+        summary.buf[:len(part)] = part
+        summary.fold(len(part))
+    return summary
+
+
 def score(
     *,
     scenario: Scenario,
     agent: str,
     mode: Mode,
     seed: int,
-    pain: np.ndarray,
+    pain: np.ndarray | PainSummary,
     learned_all_at: int | None,
     graph: nx.DiGraph | None,
     elapsed: float,
     planned_steps: int | None = None,
     stopped_by: str | None = None,
 ) -> Record:
-    """The record of a run whose pain per step was ``pain``.
+    """The record of a run whose pain per step was ``pain`` (the series, or the run's online
+    summary: :mod:`cogarch.run.pain`).
 
     A run a callback stopped early passes its ``planned_steps`` and the callback's name: the
     record keeps the planned length as ``steps`` (what was asked for), adds ``steps_run`` and
     ``stopped_by``, and scores the steps that ran.
     """
     threshold = sum(p.threshold for p in scenario.pains.values())
-    avg = moving_average(pain)
-    ran = len(pain)
+    summary = summarise(pain, threshold=threshold) if isinstance(pain, np.ndarray) else pain
+    outcome = summary.outcome()
+    ran = summary.start
     record: Record = {
         "scenario": scenario.name,
         "agent": agent,
@@ -61,13 +75,13 @@ def score(
         "seed": seed,
         "steps": ran if planned_steps is None else planned_steps,
         "learned_all_at": learned_all_at,
-        "converged_at": converged_at(avg, threshold),
-        "tail_pain": round(tail_pain(pain), 6),
-        "mean_pain": round(float(pain.mean()), 6),
+        "converged_at": outcome["converged_at"],
+        "tail_pain": outcome["tail_pain"],
+        "mean_pain": outcome["mean_pain"],
         "threshold": threshold,
         "steps_per_second": round(ran / elapsed, 1) if elapsed > 0 else None,
         "elapsed_seconds": round(elapsed, 3),
-        "pain_moving_average": sample_curve(avg),
+        "pain_moving_average": outcome["pain_moving_average"],
         "graph": None
         if graph is None
         else {"nodes": graph.number_of_nodes(), "edges": graph.number_of_edges()},
@@ -79,4 +93,4 @@ def score(
     return record
 
 
-__all__ = ["OUTCOME_KEYS", "TIMING_KEYS", "Record", "score"]
+__all__ = ["OUTCOME_KEYS", "TIMING_KEYS", "Record", "score", "summarise"]

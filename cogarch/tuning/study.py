@@ -198,7 +198,7 @@ class Objective:
                               callbacks=[ReportEvery(report, every=every)])
             if result.record.get("stopped_by") == ReportEvery.name:
                 raise optuna.TrialPruned()
-            done_sum += float(result.pain.sum())
+            done_sum += result.pain_total
             tails.append(float(result.record["tail_pain"]))
             if i + 1 < len(s.seeds):  # the boundary between two runs is a report step too
                 trial.report(done_sum / (before + s.steps), before + s.steps)
