@@ -205,14 +205,42 @@ def _begin(run: _Run, prepare: Callable[[Agent], None] | None) -> None:
 def _loop(run: _Run) -> Callback | None:
     """Step the run to its length, a buffer of pain at a time; the callback that stopped it."""
     state, summary, steps = run.state, run.state.pain, run.spec.steps
+    hooks = ("on_act", "on_stage", "on_step")
+    plain = run.envelope is None and not any(implements(cb, h) for cb in run.callbacks
+                                             for h in hooks)
     state.started = time.perf_counter()
     stopped_by = None
     while state.t < steps and stopped_by is None:
-        stopped_by = _steps(run, min(steps, summary.start + len(summary.buf)))
+        end = min(steps, summary.start + len(summary.buf))
+        if plain:
+            _plain_steps(run, end)
+        else:
+            stopped_by = _steps(run, end)
         summary.fold(state.t - summary.start)
     if stopped_by is not None and not stopped_by.stops:
         raise ValueError(f"callback {stopped_by.name!r} stopped the run, yet its stops is False")
     return stopped_by
+
+
+def _plain_steps(run: _Run, end: int) -> None:
+    """:func:`_steps` for a run without per-step callbacks or trace: the same steps, fewer
+    checks (the world step plus this loop is the benchmark's baseline)."""
+    state = run.state
+    agent, tracker, buf, start = state.agent, state.tracker, state.pain.buf, state.pain.start
+    graph_agent = agent if isinstance(agent, GraphAgent) else None
+    act, learn, step = agent.act, agent.learn, state.world.step
+    tracking = tracker is not None and tracker.learned_all_at is None
+    tracked, obs, j = run.tracked, state.obs, state.t - start - 1
+    for j in range(state.t - start, end - start):
+        after = step(action := act(obs))
+        learn(obs, action, after)
+        buf[j] = sum(after.pains)
+        if tracking and graph_agent.graph_revision != tracked:  # type: ignore[union-attr]
+            tracked = graph_agent.graph_revision  # type: ignore[union-attr]
+            tracker.update(graph_agent.concept_graph, tracked, start + j)  # type: ignore[union-attr]
+            tracking = tracker.learned_all_at is None  # type: ignore[union-attr]
+        obs = after
+    state.obs, state.t, run.tracked = obs, start + j + 1, tracked
 
 
 def _steps(run: _Run, end: int) -> Callback | None:

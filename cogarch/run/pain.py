@@ -1,7 +1,8 @@
 """A run's pain, summarised as it goes: memory that does not grow with the run's length.
 
-The loop writes each step's pain P_p into a fixed buffer of :data:`CHUNK` steps; every full
-buffer is folded into the summary with numpy (a few nanoseconds a step) and reused. The summary
+The loop writes each step's pain P_p into a fixed buffer of :data:`CHUNK` steps (an
+``array('d')``: storing a float in it costs a few nanoseconds, in a numpy array tens); every
+full buffer is folded into the summary with numpy (a few nanoseconds a step) and reused. The summary
 keeps what the record needs (reference section 6), not the series:
 
 - the **moving average** (window :data:`~cogarch.metrics.DEFAULT_WINDOW`) from a running
@@ -25,6 +26,7 @@ callers that want the whole series (:attr:`cogarch.run.loop.RunResult.pain`).
 from __future__ import annotations
 
 import math
+from array import array
 from collections.abc import Callable
 from typing import Any, TextIO
 
@@ -70,6 +72,11 @@ def tail_count(steps: int, fraction: float = 0.25) -> int:
     """Steps in the tail window of a run of ``steps`` steps (as :func:`~cogarch.metrics.tail_pain`
     counts them)."""
     return max(1, round(steps * fraction))
+
+
+def _buffer(planned: int) -> array[float]:
+    """A zeroed buffer of :data:`CHUNK` steps, or of ``planned`` for a shorter run."""
+    return array("d", bytes(8 * min(CHUNK, max(planned, 1))))
 
 
 class _Sum:
@@ -121,7 +128,7 @@ class PainSummary:
         self.planned, self.threshold, self.window = planned, threshold, window
         self.open_ended, self.keep, self.sink = open_ended, keep, sink
         self.every = CURVE_EVERY  # doubled whenever the curve outgrows MAX_CURVE_POINTS
-        self.buf = np.empty(min(CHUNK, max(planned, 1)), dtype=float)
+        self.buf = _buffer(planned)
         self.start = 0  # steps folded so far: buf[0] is step `start`'s pain
         self._cums = np.zeros(1)  # the cumulative sums c[start - window .. start] (c[0] = 0)
         self._total = _Sum()
@@ -138,7 +145,7 @@ class PainSummary:
         """Take the first ``n`` values of the buffer as the next ``n`` steps' pain."""
         if n <= 0:
             return
-        values = self.buf[:n]
+        values = self.values(n)
         start, w = self.start, self.window
         cums = np.concatenate((self._cums[:-1], np.cumsum(np.concatenate((self._cums[-1:],
                                                                           values)))))
@@ -169,6 +176,10 @@ class PainSummary:
         self._cums = cums[-(w + 1):]
         self.start = start + n
 
+    def values(self, n: int) -> np.ndarray:
+        """The buffer's first ``n`` values as a numpy array (a view: no copy)."""
+        return np.frombuffer(self.buf, dtype=float, count=n)
+
     def _drop_held(self, done: int) -> None:
         if self.keep:
             return
@@ -186,7 +197,7 @@ class PainSummary:
         """Mean pain of the first ``t`` steps (``t`` at least the steps folded)."""
         acc = _Sum()
         acc.add(self._total.value())
-        acc.add(float(np.sum(self.buf[: t - self.start])))
+        acc.add(float(np.sum(self.values(t - self.start))))
         return acc.value() / t
 
     def series(self) -> np.ndarray:
@@ -228,7 +239,7 @@ class PainSummary:
         """A picklable copy of the summary at ``t`` steps done (values not yet folded kept)."""
         copy = PainSummary.__new__(PainSummary)
         copy.__dict__.update(self.__dict__)
-        copy.buf = self.buf[: t - self.start].copy()
+        copy.buf = self.buf[: t - self.start]  # a copy: array slices are
         copy._held = list(self._held)
         copy.curve = list(self.curve)
         copy.sink = None  # a file of this process; the resumed run gives its own
@@ -238,6 +249,6 @@ class PainSummary:
         """Continue this summary, restored from a checkpoint: its buffer back to full size with
         the values not yet folded in front, and the resumed run's ``sink``."""
         filled = len(self.buf)
-        buf = np.empty(min(CHUNK, max(self.planned, 1)), dtype=float)
+        buf = _buffer(self.planned)
         buf[:filled] = self.buf
         self.buf, self.sink = buf, sink

@@ -39,7 +39,7 @@ def summarise(pain: np.ndarray, *, threshold: float) -> PainSummary:
     size = len(summary.buf)
     for lo in range(0, len(values), size):
         part = values[lo:lo + size]
-        summary.buf[:len(part)] = part
+        summary.values(len(part))[:] = part
         summary.fold(len(part))
     return summary
 

@@ -27,6 +27,9 @@ from cogarch.world.rules import RuleTable, Stage, compile_rules
 #: Decimal places a pain is rounded to after each change (far below any rate a scenario can
 #: give, far above the float error of a sum of a few million steps).
 PAIN_DIGITS = 12
+#: Values a pain's growth memo holds before it starts again (a pain growing by 0.01 from 0 to
+#: 1 visits about 100; relief amounts add a few grids more).
+GROWTH_MEMO = 4096
 
 
 @dataclass(frozen=True, slots=True)
@@ -60,22 +63,70 @@ class Visibility:
         return cls(index, stage.sensors, stage.motors, stage.resources, actions, mask)
 
 
-@dataclass(frozen=True, slots=True)
 class Observation:
     """What every agent sees after a step (or at reset).
 
     ``availability`` has one entry per resource, 0.0 where the resource is not visible (not yet
     introduced); ``relieved`` and ``changed`` say what the last action did: (pain index, amount
     lowered) and (resource index, change of f_c). Pains are the values after the step.
+
+    Immutable by convention: a plain class with ``__slots__``, not a frozen dataclass, because
+    the world builds one per step and a frozen dataclass's constructor costs about four times
+    as much (it sets each field through ``object.__setattr__``). Nothing assigns to an
+    observation's fields; the parts that outlive a step (``pains``, ``availability``,
+    ``visible``) are tuples and a frozen :class:`Visibility`, shared between observations
+    while they do not change. Equality, hashing, ``repr`` and pickling are a dataclass's.
     """
+
+    __slots__ = ("step", "pains", "availability", "visible", "last_action", "relieved",
+                 "changed")
 
     step: int
     pains: tuple[float, ...]
     availability: tuple[float, ...]
     visible: Visibility
-    last_action: int | None = None
-    relieved: tuple[tuple[int, float], ...] = ()
-    changed: tuple[tuple[int, float], ...] = ()
+    last_action: int | None
+    relieved: tuple[tuple[int, float], ...]
+    changed: tuple[tuple[int, float], ...]
+
+    def __init__(
+        self,
+        step: int,
+        pains: tuple[float, ...],
+        availability: tuple[float, ...],
+        visible: Visibility,
+        last_action: int | None = None,
+        relieved: tuple[tuple[int, float], ...] = (),
+        changed: tuple[tuple[int, float], ...] = (),
+    ) -> None:
+        self.step = step
+        self.pains = pains
+        self.availability = availability
+        self.visible = visible
+        self.last_action = last_action
+        self.relieved = relieved
+        self.changed = changed
+
+    def _fields(self) -> tuple[object, ...]:
+        return (self.step, self.pains, self.availability, self.visible, self.last_action,
+                self.relieved, self.changed)
+
+    def __eq__(self, other: object) -> bool:
+        if other.__class__ is not self.__class__:
+            return NotImplemented
+        return self._fields() == other._fields()
+
+    def __hash__(self) -> int:
+        return hash(self._fields())
+
+    def __repr__(self) -> str:
+        names = self.__slots__
+        return "Observation(" + ", ".join(
+            f"{n}={v!r}" for n, v in zip(names, self._fields(), strict=True)
+        ) + ")"
+
+    def __reduce__(self) -> tuple[type[Observation], tuple[object, ...]]:
+        return (Observation, self._fields())
 
     @property
     def pain(self) -> float:
@@ -142,6 +193,7 @@ class World:
         self._by_action: dict[int, tuple[int | None, int | None, int | None, float | None]] = {
             r.action: (r.consumes, r.restores, r.relieves, r.amount) for r in self.rules.rules
         }
+        self._rule_ids = np.fromiter(self._by_action, dtype=np.int64, count=len(self._by_action))
         self._rng: np.random.Generator | None = None
 
     def knowledge(self) -> Knowledge:
@@ -168,10 +220,11 @@ class World:
         self._pains = list(self._p0)
         self._pains_t = tuple(self._pains)
         self._growing = self._growing_pains()
+        self._grow: list[dict[float, float]] = [{} for _ in self._pains]
         self._stage = 0
         self._vis = self._visibility(0)
         self._set_introduced()
-        self._mask = self._vis.mask
+        self._live = self._live_rules()
         self._next_at = self._next_stage_at()
         return Observation(0, self._pains_t, self._avail_t, self._vis)
 
@@ -182,47 +235,28 @@ class World:
         if not 0 <= action < self._n_actions:
             raise ValueError(f"action {action} is not in 0..{self._n_actions - 1}")
         relieved: tuple[tuple[int, float], ...] = ()
-        changed: list[tuple[int, float]] = []
+        changed: tuple[tuple[int, float], ...] = ()
         pains = self._pains
-        pains_moved = False
-        rule = self._by_action.get(action) if self._mask[action] else None
+        rule = self._live.get(action)  # the stage's visible rules: no rule, no effect
         if rule is not None:
-            ok = True
-            c, r, p, rule_amount = rule
-            if c is not None and self._introduced[c]:
-                ok = self._rng.random() < self._f[c]
-                if ok:
-                    changed.append((c, self._use(c, +1)))
-            if ok:
-                if r is not None and self._k[r] > 0:
-                    amount = self._k[r] if rule_amount is None else min(self._k[r], rule_amount)
-                    # A visible restorer always makes its resource introduced (see rules.py).
-                    changed.append((r, self._use(r, -amount)))
-                if p is not None:
-                    before = pains[p]
-                    after = 0.0 if rule_amount is None else max(
-                        0.0, round(before - rule_amount, PAIN_DIGITS)
-                    )
-                    pains[p] = after
-                    if before > after:
-                        relieved = ((p, before - after),)
-                        pains_moved = True
-                        if self._rate[p] > 0.0 and p not in self._growing:
-                            self._growing.append(p)
+            relieved, changed = self._apply(rule, pains)
         # Only pains below their cap grow (a capped pain stays at max: max + rate >= max).
         growing = self._growing
         if growing:
-            pains_moved = True
-            rates, tops = self._rate, self._max
+            tops, grow = self._max, self._grow
             capped = False
             for i in growing:
-                grown = round(pains[i] + rates[i], PAIN_DIGITS)
-                pains[i] = top = min(tops[i], grown)
+                memo = grow[i]
+                top = memo.get(pains[i])
+                if top is None:
+                    top = self._grown(i)
+                pains[i] = top
                 if top >= tops[i]:
                     capped = True
             if capped:
                 self._growing = [i for i in growing if pains[i] < tops[i]]
-        if pains_moved:
+            self._pains_t = tuple(pains)
+        elif relieved:
             self._pains_t = tuple(pains)
         if changed:
             self._avail_t = tuple(self._avail)
@@ -230,14 +264,45 @@ class World:
         if self._t == self._next_at:
             self._advance_stage()
         return Observation(
-            self._t,
-            self._pains_t,
-            self._avail_t,
-            self._vis,
-            action,
-            relieved,
-            tuple(changed),
+            self._t, self._pains_t, self._avail_t, self._vis, action, relieved, changed
         )
+
+    def _apply(
+        self, rule: tuple[int | None, int | None, int | None, float | None], pains: list[float]
+    ) -> tuple[tuple[tuple[int, float], ...], tuple[tuple[int, float], ...]]:
+        """Fire a visible rule (its consumption may fail); what it relieved and changed."""
+        relieved: tuple[tuple[int, float], ...] = ()
+        changed: list[tuple[int, float]] = []
+        c, r, p, rule_amount = rule
+        if c is not None and self._introduced[c]:
+            if not self._rng.random() < self._f[c]:  # type: ignore[union-attr]
+                return relieved, ()
+            changed.append((c, self._use(c, +1)))
+        if r is not None and self._k[r] > 0:
+            amount = self._k[r] if rule_amount is None else min(self._k[r], rule_amount)
+            # A visible restorer always makes its resource introduced (see rules.py).
+            changed.append((r, self._use(r, -amount)))
+        if p is not None:
+            before = pains[p]
+            after = 0.0 if rule_amount is None else max(
+                0.0, round(before - rule_amount, PAIN_DIGITS)
+            )
+            pains[p] = after
+            if before > after:
+                relieved = ((p, before - after),)
+                if self._rate[p] > 0.0 and p not in self._growing:
+                    self._growing.append(p)
+        return relieved, tuple(changed)
+
+    def _grown(self, i: int) -> float:
+        """Pain ``i`` after one step's growth from its value now, remembered for the next time
+        it has this value (``round`` costs more than the rest of a step; the memo holds at
+        most :data:`GROWTH_MEMO` values a pain)."""
+        memo, now = self._grow[i], self._pains[i]
+        if len(memo) >= GROWTH_MEMO:
+            memo.clear()
+        memo[now] = grown = min(self._max[i], round(now + self._rate[i], PAIN_DIGITS))
+        return grown
 
     # -- internals --------------------------------------------------------------------------
 
@@ -275,6 +340,12 @@ class World:
             self._visible = Visibility.of(index, self._stages[index], self._n_actions)
         return self._visible
 
+    def _live_rules(self) -> dict[int, tuple[int | None, int | None, int | None, float | None]]:
+        """The current stage's visible rules by action (a rule of a hidden pair does nothing)."""
+        mask, by_action = self._vis.mask, self._by_action
+        ids = self._rule_ids[mask[self._rule_ids]] if len(self._rule_ids) else self._rule_ids
+        return {a: by_action[a] for a in ids.tolist()}
+
     def _next_stage_at(self) -> int:
         nxt = self._stage + 1
         return self._stage_at[nxt] if nxt < len(self._stage_at) else -1
@@ -284,5 +355,5 @@ class World:
             self._stage += 1
             self._next_at = self._next_stage_at()
         self._vis = self._visibility(self._stage)
-        self._mask = self._vis.mask
+        self._live = self._live_rules()
         self._set_introduced()
