@@ -155,7 +155,8 @@ def test_deep_rows_time_the_env_beside_the_world_and_each_deep_agent(tmp_path: P
 def test_scale_part_writes_rows_with_ratios_and_a_plot(tmp_path: Path) -> None:
     out, png = tmp_path / "scale.json", tmp_path / "growth.png"
     proc = subprocess.run(
-        [sys.executable, str(BENCH), "--scale", "--levels", "6", "--agents", "world,ml,q",
+        [sys.executable, str(BENCH), "--scale", "--levels", "6", "--agents",
+         "world,loop,random,ml,q",
          "--steps", "300", "--learn-levels", "6", "--learn-budget", "5",
          "--json", str(out), "--plot", str(png)],
         capture_output=True, text=True, cwd=ROOT, timeout=180,
@@ -163,8 +164,11 @@ def test_scale_part_writes_rows_with_ratios_and_a_plot(tmp_path: Path) -> None:
     assert proc.returncode == 0, proc.stderr
     data = json.loads(out.read_text())
     rows = data["speed"]["rows"]["6"]
-    assert rows["world"]["steps_per_second_ratio"] == 1.0
+    assert rows["world"]["steps_per_cpu_second_ratio"] == 1.0
     assert rows["ml"]["peak_rss_mb"] > 0 and rows["q"]["steps_per_second"] > 0
+    # every row divided by the world step alone; a learner is far slower than it
+    assert all(rows[n]["steps_per_cpu_second_ratio"] > 0 for n in ("loop", "random", "ml", "q"))
+    assert rows["ml"]["steps_per_cpu_second_ratio"] < 1.0
     learned = data["learn"]["rows"]
     from cogarch.run.loop import run_spec
     from cogarch.run.spec import RunSpec
@@ -173,7 +177,7 @@ def test_scale_part_writes_rows_with_ratios_and_a_plot(tmp_path: Path) -> None:
     alone = run_spec(RunSpec.build(chain_scenario(6), agent="ml", mode="normal", seed=1))
     assert learned["normal"]["6"]["learned_all_at"] == alone.record["learned_all_at"]  # as run
     assert learned["graded"]["6"]["learned_all_at"] is not None
-    assert png.stat().st_size > 0 and "| world |" in proc.stdout
+    assert png.stat().st_size > 0 and "| world (baseline) |" in proc.stdout
 
 
 def test_scale_bad_arguments_exit_2(bench: ModuleType) -> None:

@@ -7,12 +7,22 @@ ML agent takes to learn a world as it grows. Each row runs in its own process.
     python tools/bench.py --scale ...                                   # the same, via bench.py
 
 **speed**: for each size (chain worlds of ``--levels`` levels, normal mode unless ``--mode``)
-and agent, one child process runs the agent ``--steps`` steps (the deep agents
-``--deep-steps`` at sizes above ``--deep-full-max`` levels: at 1,000 levels their output layer
-has 10^6 units and a full run takes hours) and reports the run record's ``steps_per_second``
-(the agent loop only) and its own peak RSS (``ru_maxrss``: interpreter, scenario, world and
-agent; a child importing torch carries torch's own). Each row is also given as a ratio to the
-bare world (the random agent) at the same size, and with the load average at its start.
+and row, one child process runs ``--steps`` steps (the deep agents ``--deep-steps`` at sizes
+above ``--deep-full-max`` levels: at 1,000 levels their output layer has 10^6 units and a full
+run takes hours). Two rows are baselines, not agents:
+
+- ``world``: the world step alone, ``World.step`` over actions drawn before the timer
+  (uniformly among the visible actions, as the random agent draws them);
+- ``loop``: the same actions through the run loop (:func:`cogarch.run.loop.run` with an agent
+  that replays them and learns nothing): the world step plus the loop.
+
+Every other row is an agent, ``random`` included. Each row reports steps per CPU second of the
+timed part (``time.process_time``: the loop only, setup excluded; under a shared machine's load
+CPU time moves far less than wall time), steps per wall second (the run record's
+``steps_per_second``) and its own peak RSS (``ru_maxrss``: interpreter, scenario, world and
+agent; a child importing torch carries torch's own). Each row's CPU speed is also given as a
+ratio to the world step alone at the same size, and each row with the load average at its
+start.
 
 **learn**: the ML agent on chain worlds of ``--learn-levels`` levels in normal and graded mode
 until it has learned every rule (``learned_all_at``, counted from step 0 as the run record
@@ -36,26 +46,97 @@ from pathlib import Path
 from typing import Any
 
 ROOT = Path(__file__).resolve().parent.parent
-#: Table order; ``world`` is the random agent, the cost of the simulator and the loop alone.
-AGENTS = ("world", "oracle", "ml", "falcon", "q", "dyna", "dqn", "ppo")
-REGISTRY = {"world": "random"}
+#: Table order: the two baselines (the world step alone; it plus the run loop), then the agents.
+AGENTS = ("world", "loop", "random", "oracle", "ml", "falcon", "q", "dyna", "dqn", "ppo")
+BASELINES = ("world", "loop")
 DEEP = ("dqn", "ppo")
 
 
 # -- one row, in the child ------------------------------------------------------------------------
 
 
+def drawn_actions(world: Any, steps: int, seed: int) -> list[int]:
+    """``steps`` actions drawn before any timer: uniform among the actions visible at each step
+    (the stages follow the step count alone, so no world step is needed to know them)."""
+    import numpy as np
+
+    from cogarch.world.core import Visibility
+
+    rng = np.random.default_rng(seed)
+    stages = world.rules.stages
+    out: list[int] = []
+    for i, stage in enumerate(stages):
+        end = stages[i + 1].at if i + 1 < len(stages) else steps
+        n = min(end, steps) - max(stage.at, len(out))
+        if n > 0:
+            actions = np.asarray(Visibility.of(i, stage, world.rules.n_actions).actions)
+            out.extend(actions[rng.integers(len(actions), size=n)].tolist())
+    return out
+
+
 def speed_row(agent: str, levels: int, mode: str, steps: int, seed: int) -> dict[str, Any]:
-    """``agent`` on the ``levels``-level chain: speed from the record, this process's peak RSS."""
+    """One row on the ``levels``-level chain: CPU and wall speed, this process's peak RSS."""
+    from cogarch.agents.base import Agent
+    from cogarch.run.callbacks import Callback
     from cogarch.run.loop import run
     from cogarch.scenario.builtin import chain_scenario
+    from cogarch.world import World
+    from cogarch.world.seeding import world_and_agent_rngs
 
     scenario = chain_scenario(levels, mode=mode)
     t0 = time.perf_counter()
-    result = run(scenario, REGISTRY.get(agent, agent), steps=steps, seed=seed)
+    if agent == "world":
+        world = World(scenario, mode=scenario.environment.mode)
+        world.reset(rng=world_and_agent_rngs(seed)[0])
+        actions, step = drawn_actions(world, steps, seed), world.step
+        cpu, wall = time.process_time(), time.perf_counter()
+        for a in actions:
+            step(a)
+        cpu, wall = time.process_time() - cpu, time.perf_counter() - wall
+        return _speed(steps, cpu, steps / wall, t0)
+
+    class Timer(Callback):
+        """CPU seconds of the run loop (setup excluded), as the record's elapsed is wall."""
+
+        def on_start(self, run: Any) -> None:
+            self.cpu = time.process_time()
+
+        def on_end(self, run: Any) -> None:
+            self.cpu = time.process_time() - self.cpu
+
+    built: str | Agent = agent
+    if agent == "loop":
+        world = World(scenario, mode=scenario.environment.mode)
+        built = Replay(drawn_actions(world, steps, seed))
+    timer = Timer()
+    result = run(scenario, built, steps=steps, seed=seed, callbacks=[timer])
+    return _speed(steps, timer.cpu, result.record.get("steps_per_second"), t0)
+
+
+class Replay:
+    """The ``loop`` row's agent: replays actions drawn in advance and learns nothing."""
+
+    name = "loop"
+
+    def __init__(self, actions: list[int]) -> None:
+        self._actions = actions
+
+    def reset(self, *, knowledge: Any, rng: Any, emit: Any = None) -> None:
+        self._next = iter(self._actions).__next__
+
+    def act(self, observation: Any) -> int:
+        return self._next()
+
+    def learn(self, before: Any, action: int, after: Any) -> None:
+        pass
+
+
+def _speed(steps: int, cpu: float, wall_speed: float | None, t0: float) -> dict[str, Any]:
     return {
         "steps": steps,
-        "steps_per_second": result.record.get("steps_per_second"),
+        "cpu_seconds": cpu,
+        "steps_per_cpu_second": steps / cpu if cpu > 0 else None,
+        "steps_per_second": wall_speed,
         "wall_seconds": time.perf_counter() - t0,
         "peak_rss_mb": _peak_rss_mb(),
     }
@@ -159,7 +240,7 @@ def speed_part(args: argparse.Namespace) -> dict[str, Any]:
     for by_agent in rows.values():
         world = by_agent.get("world", {})
         for row in by_agent.values():
-            for key in ("steps_per_second", "peak_rss_mb"):
+            for key in ("steps_per_cpu_second", "peak_rss_mb"):
                 base, value = world.get(key), row.get(key)
                 row[f"{key}_ratio"] = value / base if base and value is not None else None
     return {"mode": args.mode, "steps": args.steps, "deep_steps": args.deep_steps,
@@ -193,8 +274,9 @@ def _load_text(load: list[float] | None) -> str:
 def speed_table(part: dict[str, Any]) -> str:
     rows = part["rows"]
     sizes = list(rows)
-    head = "| agent | " + " | ".join(f"{s} levels: steps/s (x world), MB (x world), load"
-                                      for s in sizes) + " |"
+    head = "| row | " + " | ".join(
+        f"{s} levels: steps/CPU s (x world step), steps/s wall, MB, load" for s in sizes
+    ) + " |"
     lines = [head, "|---|" + "---:|" * len(sizes)]
     agents = [a for a in AGENTS if any(a in rows[s] for s in sizes)]
     for agent in agents:
@@ -208,11 +290,13 @@ def speed_table(part: dict[str, Any]) -> str:
             else:
                 steps = "" if row["steps"] == part["steps"] else f" [{row['steps']:,} steps]"
                 cells.append(
-                    f"{_n(row['steps_per_second'])} ({_n(row['steps_per_second_ratio'], 2)})"
-                    f", {_n(row['peak_rss_mb'])} ({_n(row['peak_rss_mb_ratio'], 2)})"
+                    f"{_n(row['steps_per_cpu_second'])} "
+                    f"({_n(row['steps_per_cpu_second_ratio'], 2)})"
+                    f", {_n(row['steps_per_second'])}, {_n(row['peak_rss_mb'])}"
                     f", {_load_text(row['load'])}{steps}"
                 )
-        lines.append(f"| {agent} | " + " | ".join(cells) + " |")
+        name = f"{agent} (baseline)" if agent in BASELINES else agent
+        lines.append(f"| {name} | " + " | ".join(cells) + " |")
     return "\n".join(lines)
 
 
