@@ -94,3 +94,43 @@ def test_state_keys_are_the_encodings_bytes_with_the_availability_part_reused():
     assert StateEncoding(bins=4).key(obs) == state_key(obs, bins=4)
 
 
+
+
+def _numpy_key(enc: StateEncoding, obs: Observation) -> bytes:
+    """The encoding's key as cogarch 0.2 computed it, all in numpy (the reference bytes)."""
+    n_r, bins = len(obs.availability), enc.bins
+    scale = None if enc.scale is None else np.asarray(enc.scale)
+    pb = bins if enc.pain_bins is None else enc.pain_bins
+
+    def part(x: np.ndarray, b: int) -> bytes:
+        return np.minimum(np.maximum(x * b, 0.0), b - 1).astype(np.int16).tobytes()
+
+    pains = np.array(obs.pains, dtype=float)
+    if scale is not None:
+        pains = pains / scale
+    avail = np.array(obs.availability, dtype=float)
+    if enc.readings == "pains":
+        return part(pains, pb)
+    if enc.readings == "availability":
+        return part(avail, bins)
+    if pb == bins:
+        return part(np.concatenate((avail, pains)), bins)
+    x = np.concatenate((avail * bins, pains * pb))
+    x[:n_r] = np.minimum(np.maximum(x[:n_r], 0.0), bins - 1)
+    x[n_r:] = np.minimum(np.maximum(x[n_r:], 0.0), pb - 1)
+    return x.astype(np.int16).tobytes()
+
+
+def test_the_one_binning_gives_the_numpy_bytes():
+    rng = np.random.default_rng(1)
+    values = [0.0, 1.0, 0.2, 0.19999999999999998, 0.9999999, 2.0, 1.5, 3.0, *rng.random(50)]
+    for enc in [StateEncoding(bins=b) for b in (1, 2, 5, 7, 1000)] + [
+        StateEncoding(bins=5, readings=r, pain_max=caps, pain_bins=pb)
+        for r in ("all", "pains", "availability")
+        for caps in (None, (1.0, 1.0), (3.0, 2.0))
+        for pb in (None, 5, 3)
+    ]:
+        for size in (3, 16, 17, 40):  # both sides of the plain-Python bound
+            obs = Observation(0, tuple(rng.choice(values, size=2)),
+                              tuple(rng.choice(values, size=size)), None)  # type: ignore[arg-type]
+            assert enc.key(obs) == _numpy_key(enc, obs), (enc, size)

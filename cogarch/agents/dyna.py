@@ -267,7 +267,8 @@ class DynaAgent:
         row = self.model.q[s]
         if self._emit is not None:
             self._shown = top_candidates(self._k, actions, row[actions], self.params.top_q)
-        a, self._reason = choose(row, actions, mask, epsilon=self.epsilon, rng=self._rng)
+        a, self._reason = choose(row, actions, mask, epsilon=self.schedule(self.steps),
+                                 rng=self._rng)
         self.steps += 1
         return a
 

@@ -110,12 +110,17 @@ class QLearningAgent:
         self.table: dict[bytes, np.ndarray | SparseRow] = {}
         p = self.params
         self._q0 = 1.0 / (1.0 - p.discount) if p.initial_q is None else p.initial_q
+        self._sarsa = p.rule == "sarsa"
         self.steps = 0
         self.schedule = EpsilonSchedule.of(p, horizon=knowledge.steps)
         self._valid = StageActions()
         self._keys = StateKeys(
             StateEncoding.of(knowledge, bins=p.bins, readings=p.readings, pain_bins=p.pain_bins)
         )
+        # The rows of the last two observations asked for (a step asks for before's and
+        # after's, and the next step's before is this one's after): a row never leaves the
+        # table, so a remembered row is the one a lookup would find.
+        self._rows: list[tuple[Observation, np.ndarray | SparseRow]] = []
         self._pending: int | None = None
         self._reason: Reason = "explore"
         self._shown: tuple[tuple[str, float], ...] = ()
@@ -128,18 +133,25 @@ class QLearningAgent:
         """The discretised state: one bin index per reading (:class:`~cogarch.rl.StateEncoding`)."""
         return self._keys(obs)
 
-    def _row(self, key: bytes) -> np.ndarray | SparseRow:
-        row = self.table.get(key)
-        if row is None:
-            row = self.table[key] = tabular_row(self._k.n_actions, self._q0)
-        return row
+    def _row(self, obs: Observation) -> np.ndarray | SparseRow:
+        """The row of ``obs``'s state (created at the initial value the first time)."""
+        rows = self._rows
+        for seen, row in rows:
+            if seen is obs:
+                return row
+        key = self._keys(obs)
+        found = self.table.get(key)
+        if found is None:
+            found = self.table[key] = tabular_row(self._k.n_actions, self._q0)
+        self._rows = [rows[-1], (obs, found)] if rows else [(obs, found)]
+        return found
 
     def _choose(self, obs: Observation) -> tuple[int, Reason]:
         actions, mask = self._valid(obs.visible)
-        row = self._row(self.key(obs))
+        row = self._row(obs)
         if self._emit is not None:
             self._shown = top_candidates(self._k, actions, row[actions], self.params.top_q)
-        return choose(row, actions, mask, epsilon=self.epsilon, rng=self._rng)
+        return choose(row, actions, mask, epsilon=self.schedule(self.steps), rng=self._rng)
 
     def act(self, observation: Observation) -> int:
         if self._pending is not None:
@@ -153,16 +165,17 @@ class QLearningAgent:
         p = self.params
         reason_now, shown = self._reason, self._shown  # of this step's decision
         r = reward(before, after, p.reward)
-        row_next = self._row(self.key(after))
-        if p.rule == "sarsa":
+        row_next = self._row(after)
+        if self._sarsa:
             a_next, reason = self._choose(after)
             q_next = float(row_next[a_next])
         else:
             q_next = visible_max(row_next, *self._valid(after.visible))
-        row = self._row(self.key(before))
-        td = r + p.discount * q_next - row[action]
-        row[action] += p.alpha * td
-        if p.rule == "sarsa":
+        row = self._row(before)
+        old = row[action]
+        td = r + p.discount * q_next - old
+        row[action] = old + p.alpha * td
+        if self._sarsa:
             self._pending, self._reason = a_next, reason
         if self._emit is not None:
             self._emit(

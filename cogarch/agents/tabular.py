@@ -28,7 +28,6 @@ rows take the original array path unchanged.
 
 from __future__ import annotations
 
-from array import array
 from bisect import bisect_left
 from collections.abc import Sequence
 
@@ -38,6 +37,7 @@ from cogarch.agents import reinforcement
 from cogarch.agents.reinforcement import SparseRow
 from cogarch.events import Reason
 from cogarch.rl import StateEncoding, epsilon_greedy
+from cogarch.rl.state import bin_readings
 from cogarch.world import Observation, Visibility
 
 
@@ -68,34 +68,23 @@ class StateKeys:
     while the world's availability tuple is the same object.
 
     The key's bytes are the availability part's then the pains' (each reading is binned on its
-    own: int16 bin indices), so a key built from cached parts is the same bytes. The last two
-    observations' keys are kept too (a step asks for before's and after's key). Short parts (the
-    pains) are binned in plain Python with numpy's operations: float division by the cap, float
-    product, clip to [0, bins - 1], truncation to int16, native byte order.
+    own by :func:`cogarch.rl.state.bin_readings`), so a key built from cached parts is the same
+    bytes. The last two observations' keys are kept too (a step asks for before's and after's
+    key).
     """
 
-    __slots__ = ("_avail_bins", "_pain_bins", "_caps", "_use_avail", "_use_pains", "_avail",
-                 "_avail_key", "_last")
+    __slots__ = ("_encoding", "_avail_bins", "_pain_bins", "_use_avail", "_use_pains",
+                 "_avail", "_avail_key", "_last")
 
     def __init__(self, encoding: StateEncoding) -> None:
+        self._encoding = encoding
         self._avail_bins = encoding.bins
-        self._pain_bins = encoding.bins if encoding.pain_bins is None else encoding.pain_bins
-        scale = encoding.scale
-        self._caps = None if scale is None else tuple(float(c) for c in scale)
+        self._pain_bins = encoding.pain_bins_used
         self._use_avail = encoding.readings in ("all", "availability")
         self._use_pains = encoding.readings in ("all", "pains")
         self._avail: tuple[float, ...] | None = None
         self._avail_key = b""
         self._last: list[tuple[Observation, bytes]] = []
-
-    @staticmethod
-    def _part(values: Sequence[float], bins: int) -> bytes:
-        if len(values) <= 16:
-            top = bins - 1
-            return array("h", [int(min(max(v * bins, 0.0), top)) for v in values]).tobytes()
-        x = np.array(values, dtype=float)
-        x *= bins
-        return np.minimum(np.maximum(x, 0.0), bins - 1).astype(np.int16).tobytes()
 
     def __call__(self, obs: Observation) -> bytes:
         for seen, key in self._last:
@@ -104,14 +93,11 @@ class StateKeys:
         key = b""
         if self._use_avail:
             if obs.availability is not self._avail:
-                self._avail_key = self._part(obs.availability, self._avail_bins)
+                self._avail_key = bin_readings(obs.availability, self._avail_bins)
                 self._avail = obs.availability
             key = self._avail_key
         if self._use_pains and obs.pains:
-            pains: Sequence[float] = obs.pains
-            if self._caps is not None:
-                pains = [v / c for v, c in zip(pains, self._caps, strict=True)]
-            key += self._part(pains, self._pain_bins)
+            key += bin_readings(self._encoding.pain_readings(obs.pains), self._pain_bins)
         self._last = [self._last[-1], (obs, key)] if self._last else [(obs, key)]
         return key
 

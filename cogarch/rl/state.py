@@ -22,6 +22,7 @@
 
 from __future__ import annotations
 
+from array import array
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 from typing import Annotated, Literal
@@ -102,30 +103,39 @@ class StateEncoding:
         """The divisors of the pain readings (their caps), or None where every cap is 1."""
         return self._scale
 
+    @property
+    def pain_bins_used(self) -> int:
+        """The pains' number of bins: ``pain_bins``, else ``bins``."""
+        return self.bins if self.pain_bins is None else self.pain_bins
+
+    def pain_readings(self, pains: Sequence[float]) -> Sequence[float]:
+        """The pains over their caps (the pains themselves where every cap is 1)."""
+        if self._scale is None:
+            return pains
+        return [v / c for v, c in zip(pains, self._scale.tolist(), strict=True)]
+
     def key(self, obs: Observation) -> bytes:
-        """The discretised state of ``obs`` as bytes (the int16 bin index of each reading)."""
-        n_r = len(obs.availability)
-        bins = self.bins
-        if self.readings == "all":
-            x = np.array(obs.availability + obs.pains, dtype=float)
-            if self._scale is not None:
-                x[n_r:] /= self._scale
-            pb = self.pain_bins
-            if pb is not None and pb != bins:  # the pains in their own number of bins
-                x[:n_r] *= bins
-                x[n_r:] *= pb
-                x[:n_r] = np.minimum(np.maximum(x[:n_r], 0.0), bins - 1)
-                x[n_r:] = np.minimum(np.maximum(x[n_r:], 0.0), pb - 1)
-                return x.astype(np.int16).tobytes()
-        elif self.readings == "pains":
-            x = np.array(obs.pains, dtype=float)
-            if self._scale is not None:
-                x /= self._scale
-            bins = self.bins if self.pain_bins is None else self.pain_bins
-        else:
-            x = np.array(obs.availability, dtype=float)
-        x *= bins
-        return np.minimum(np.maximum(x, 0.0), bins - 1).astype(np.int16).tobytes()
+        """The discretised state of ``obs`` as bytes (the int16 bin index of each reading):
+        the availabilities' part, then the pains' (each reading is binned on its own)."""
+        key = b""
+        if self.readings != "pains":
+            key = bin_readings(obs.availability, self.bins)
+        if self.readings != "availability" and obs.pains:
+            key += bin_readings(self.pain_readings(obs.pains), self.pain_bins_used)
+        return key
+
+
+def bin_readings(values: Sequence[float], bins: int) -> bytes:
+    """``values`` (readings in [0, 1]) as int16 bin indices' bytes, native byte order: bin i
+    holds [i / bins, (i + 1) / bins), 1 falls in the last bin. The one binning of the tabular
+    learners; up to 16 values in plain Python with numpy's operations (float product, clip to
+    [0, bins - 1], truncation to int16), more with numpy: the same bytes either way."""
+    if len(values) <= 16:
+        top = bins - 1
+        return array("h", [int(min(max(v * bins, 0.0), top)) for v in values]).tobytes()
+    x = np.array(values, dtype=float)
+    x *= bins
+    return np.minimum(np.maximum(x, 0.0), bins - 1).astype(np.int16).tobytes()
 
 
 def state_key(
@@ -142,6 +152,7 @@ def state_key(
 
 __all__ = [
     "Bins",
+    "bin_readings",
     "PainBins",
     "Readings",
     "StateEncoding",

@@ -43,8 +43,7 @@ def load_params(
     ``agents``, when given, are the plain names of the agents of the run: a block for another
     agent is an error (the file was meant for another run).
     """
-    from cogarch.agents import agent_entry
-    from cogarch.scenario.checks import KEY, validation_issues
+    from cogarch.scenario.checks import KEY
     from cogarch.scenario.loader import read_yaml_file, sorted_problems
 
     doc = read_yaml_file(path, error=ParamsFileError)
@@ -68,38 +67,51 @@ def load_params(
             issues.append((("agents",), "expected a mapping of agent names to parameters"))
         else:
             for name, values in blocks.items():
-                where: tuple[Any, ...] = ("agents", name)
-                try:
-                    entry = agent_entry(str(name))
-                except FieldError as exc:
-                    issues.append(((*where, KEY), exc.reason))
-                    continue
-                if agents is not None and name not in agents:
-                    issues.append(
-                        ((*where, KEY), f"agent {name!r} is not in this run "
-                         f"(agents: {', '.join(agents)})")
-                    )
-                    continue
-                if not isinstance(values, dict):
-                    issues.append((where, "expected a mapping of parameter names to values"))
-                    continue
-                if "preset" in values:
-                    issues.append(
-                        ((*where, "preset", KEY), "a preset is the run's choice (NAME@PRESET), "
-                         "not a parameter file's")
-                    )
-                    continue
-                _, params_cls = entry.classes()
-                try:
-                    params_cls.model_validate(values)
-                except ValidationError as exc:
-                    issues.extend(validation_issues(exc, params_cls, where))
-                    continue
-                out[str(name)] = dict(values)
+                block = _check_block(name, values, agents, issues)
+                if block is not None:
+                    out[str(name)] = block
         problems.extend(doc.problems_for(issues))
     if problems:
         raise ParamsFileError(sorted_problems(problems))
     return out
+
+
+def _check_block(
+    name: Any, values: Any, agents: Sequence[str] | None,
+    issues: list[tuple[tuple[Any, ...], str]],
+) -> dict[str, Any] | None:
+    """Agent ``name``'s block of a parameter file, validated; None (and its issue added to
+    ``issues``) when it is not a block for this run."""
+    from cogarch.agents import agent_entry
+    from cogarch.scenario.checks import KEY, validation_issues
+
+    where: tuple[Any, ...] = ("agents", name)
+    try:
+        entry = agent_entry(str(name))
+    except FieldError as exc:
+        issues.append(((*where, KEY), exc.reason))
+        return None
+    if agents is not None and name not in agents:
+        issues.append(
+            ((*where, KEY), f"agent {name!r} is not in this run (agents: {', '.join(agents)})")
+        )
+        return None
+    if not isinstance(values, dict):
+        issues.append((where, "expected a mapping of parameter names to values"))
+        return None
+    if "preset" in values:
+        issues.append(
+            ((*where, "preset", KEY), "a preset is the run's choice (NAME@PRESET), "
+             "not a parameter file's")
+        )
+        return None
+    _, params_cls = entry.classes()
+    try:
+        params_cls.model_validate(values)
+    except ValidationError as exc:
+        issues.extend(validation_issues(exc, params_cls, where))
+        return None
+    return dict(values)
 
 
 def load_params_files(
