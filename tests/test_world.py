@@ -227,3 +227,20 @@ def test_a_rate_below_the_grid_is_refused():
 
     with pytest.raises(ValidationError, match="expected 0 or at least 1e-09"):
         make_scenario(pains={"hunger": {"rate": 1e-12}})
+
+
+def test_an_observation_compares_hashes_prints_and_pickles_as_a_dataclass_did():
+    import pickle
+
+    from cogarch.world import Observation
+
+    w = World(chain_scenario(3))
+    obs = w.reset(rng=np.random.default_rng(0))
+    after = w.step(0)
+    same = Observation(after.step, after.pains, after.availability, after.visible,
+                       after.last_action, after.relieved, after.changed)
+    assert same == after and hash(same) == hash(after) and same != obs
+    assert pickle.loads(pickle.dumps(after)) == after
+    assert repr(obs).startswith("Observation(step=0, pains=(") and "changed=()" in repr(obs)
+    assert not hasattr(after, "__dict__")  # slots: no per-instance dict
+    assert (obs.last_action, obs.relieved, obs.changed) == (None, (), ())

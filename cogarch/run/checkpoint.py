@@ -2,10 +2,11 @@
 
 A checkpoint holds everything the rest of a run depends on: the world (its generator, pains,
 availabilities, graded stage), the agent (tables, graphs, its generator, its schedule), the
-pain trace so far and the evaluation's state. :func:`cogarch.run.loop.run_spec` writes one every
-``every`` steps and continues from one, through the same path for every agent; the result
-record, saved graph and trace file of the continued run are byte-identical to an uninterrupted
-run's (``tests/test_checkpoint.py`` kills runs at random steps to show it).
+pain summary so far (:mod:`cogarch.run.pain`) and the evaluation's state.
+:func:`cogarch.run.loop.run_spec` writes one every ``every`` steps and continues from one,
+through the same path for every agent; the result record, saved graph and trace file of the
+continued run are byte-identical to an uninterrupted run's (``tests/test_checkpoint.py`` kills
+runs at random steps to show it).
 
 Format and why: the state is a pickle, because the agents' state is arbitrary Python (networkx
 graphs, numpy generators, dicts of arrays) and one generic path keeps every agent, including
