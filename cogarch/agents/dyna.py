@@ -36,8 +36,8 @@ from cogarch.rl import (
     EPSILON_FLOOR,
     EPSILON_START,
     EXPLORE_FRACTION,
-    REWARD_HELP,
     Bins,
+    Discount,
     Epsilon,
     EpsilonDecay,
     EpsilonMin,
@@ -45,8 +45,9 @@ from cogarch.rl import (
     ExploreFraction,
     PainBins,
     Readings,
-    RewardMode,
+    Reward,
     StateEncoding,
+    TopQ,
     reward,
     rl_event,
     top_candidates,
@@ -62,7 +63,7 @@ class DynaParams(AgentParams):
     bins: Bins = 5
     readings: Readings = "all"
     pain_bins: PainBins = None
-    discount: float = Field(default=0.9, ge=0.0, lt=1.0, description="Discount gamma.")
+    discount: Discount = 0.9
     initial_q: float | None = Field(
         default=None,
         description="Q of a pair never visited; default 1 / (1 - discount), the largest return.",
@@ -77,8 +78,8 @@ class DynaParams(AgentParams):
     explore_fraction: ExploreFraction = EXPLORE_FRACTION
     epsilon_decay: EpsilonDecay = None
     epsilon_min: EpsilonMin = EPSILON_FLOOR
-    reward: RewardMode = Field(default="level", description=REWARD_HELP)
-    top_q: int = Field(default=5, ge=1, le=50, description="Candidates listed in trace events.")
+    reward: Reward = "level"
+    top_q: TopQ = 5
 
     #: What ``cogarch tune dyna`` searches (:mod:`cogarch.agents.search`); Dyna-Q has no
     #: learning rate (its backups are full expectations over the sample-average model).

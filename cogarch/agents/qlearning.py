@@ -24,8 +24,8 @@ from cogarch.rl import (
     EPSILON_FLOOR,
     EPSILON_START,
     EXPLORE_FRACTION,
-    REWARD_HELP,
     Bins,
+    Discount,
     Epsilon,
     EpsilonDecay,
     EpsilonMin,
@@ -33,8 +33,9 @@ from cogarch.rl import (
     ExploreFraction,
     PainBins,
     Readings,
-    RewardMode,
+    Reward,
     StateEncoding,
+    TopQ,
     reward,
     rl_event,
     top_candidates,
@@ -65,7 +66,7 @@ class QParams(AgentParams):
     readings: Readings = "all"
     pain_bins: PainBins = None
     alpha: float = Field(default=0.5, gt=0.0, le=1.0, description="Learning rate.")
-    discount: float = Field(default=0.9, ge=0.0, lt=1.0, description="Discount gamma.")
+    discount: Discount = 0.9
     initial_q: float | None = Field(
         default=None,
         description="Q of a pair never updated; default 1 / (1 - discount), the largest return "
@@ -76,8 +77,8 @@ class QParams(AgentParams):
     explore_fraction: ExploreFraction = EXPLORE_FRACTION
     epsilon_decay: EpsilonDecay = None
     epsilon_min: EpsilonMin = EPSILON_FLOOR
-    reward: RewardMode = Field(default="level", description=REWARD_HELP)
-    top_q: int = Field(default=5, ge=1, le=50, description="Candidates listed in trace events.")
+    reward: Reward = "level"
+    top_q: TopQ = 5
 
     #: What ``cogarch tune q`` searches (:mod:`cogarch.agents.search`).
     SEARCH_SPACE: ClassVar[search.SearchSpace] = (

@@ -36,6 +36,8 @@ from cogarch.rl.explore import (
 from cogarch.rl.observation import ObservationLayout
 from cogarch.rl.state import (
     Bins,
+    Discount,
+    TopQ,
     PainBins,
     Readings,
     StateEncoding,
@@ -43,7 +45,7 @@ from cogarch.rl.state import (
     readings,
     state_key,
 )
-from cogarch.rl.rewards import REWARD_HELP, RewardMode, bounded_reward, reward
+from cogarch.rl.rewards import REWARD_HELP, Reward, RewardMode, bounded_reward, reward
 
 __all__ = [
     "EPSILON_FLOOR",
@@ -51,6 +53,7 @@ __all__ = [
     "EXPLORE_FRACTION",
     "REWARD_HELP",
     "Bins",
+    "Discount",
     "Epsilon",
     "EpsilonDecay",
     "EpsilonMin",
@@ -60,6 +63,8 @@ __all__ = [
     "ObservationLayout",
     "PainBins",
     "Readings",
+    "Reward",
+    "TopQ",
     "RewardMode",
     "StateEncoding",
     "StateReadings",

@@ -24,7 +24,9 @@ of P_p, in [0, 1], and equal to :func:`reward` in the paper's chains (bound 1).
 
 from __future__ import annotations
 
-from typing import Literal
+from typing import Annotated, Literal
+
+from pydantic import Field
 
 from cogarch.world import Observation
 
@@ -35,6 +37,10 @@ REWARD_HELP = (
     "level: 1 - P_p after the step (unclipped, an affine function of the score in every world); "
     "clipped: 1 - P_p clipped to [0, 1] (cogarch 0.1); change: 0.5 + half the drop of P_p."
 )
+
+
+#: The reward field of a learner's parameters: ``reward: Reward = "level"``.
+Reward = Annotated[RewardMode, Field(description=REWARD_HELP)]
 
 
 def reward(before: Observation, after: Observation, mode: RewardMode = "level") -> float:

@@ -50,6 +50,11 @@ Readings = Annotated[
         "availability."
     ),
 ]
+#: The other fields q and dyna share, defined once here for both (annotated types, as above,
+#: so each keeps its fields in its own order: ``discount: Discount = 0.9``,
+#: ``top_q: TopQ = 5``).
+Discount = Annotated[float, Field(ge=0.0, lt=1.0, description="Discount gamma.")]
+TopQ = Annotated[int, Field(ge=1, le=50, description="Candidates listed in trace events.")]
 
 
 def _scale(pain_max: Sequence[float] | None) -> np.ndarray | None:
@@ -152,6 +157,8 @@ def state_key(
 
 __all__ = [
     "Bins",
+    "Discount",
+    "TopQ",
     "bin_readings",
     "PainBins",
     "Readings",
