@@ -154,3 +154,39 @@ def test_a_checkpointed_run_resumes_its_summary_bit_for_bit(tmp_path, monkeypatc
         resume = ck
     cps = Checkpoints.at(ck, spec, every=50, resume=ck)
     assert untimed(run_spec(spec, scenario=sc, callbacks=[cps, *extra])) == whole
+
+
+def test_the_cli_stops_when_learned_and_streams_the_curve(tmp_path, capsys):
+    import json
+
+    from tests.cli_helpers import cli
+
+    out, curve = tmp_path / "r.json", tmp_path / "pain.csv"
+    code, text, _ = cli(["run", "paper-6", "--steps", "50000", "--stop-when-learned",
+                         "--curve", str(curve), "--out", str(out)], capsys)
+    assert code == 0 and "stopped_by" in text and "learned-all" in text
+    record = json.loads(out.read_text())
+    assert record["stopped_by"] == "learned-all" and record["steps"] == 50_000
+    assert record["steps_run"] == record["learned_all_at"] + 1
+    lines = curve.read_text().splitlines()
+    assert lines[0] == "step,pain,moving_average" and len(lines) == record["steps_run"] + 1
+    step, pain, average = lines[-1].split(",")
+    assert int(step) == record["steps_run"]
+    assert round(float(average), 6) == record["pain_moving_average"][-1][1]
+    rows = [float(line.split(",")[1]) for line in lines[1:]]
+    assert round(sum(rows) / len(rows), 6) == pytest.approx(record["mean_pain"], abs=1e-6)
+
+
+@pytest.mark.parametrize("argv, says", [
+    (["-a", "q", "--stop-when-learned"], "has no concept graph"),
+    (["--curve", "CURVE", "--checkpoint", "CK"], "--curve writes the run's pain in one go"),
+    (["--curve", "no/such/dir/c.csv"], "does not exist"),
+])
+def test_bad_stop_and_curve_flags_are_exit_2(tmp_path, capsys, argv, says):
+    from tests.cli_helpers import cli
+
+    argv = [a.replace("CURVE", str(tmp_path / "c.csv")).replace("CK", str(tmp_path / "ck"))
+            for a in argv]
+    code, _, err = cli(["run", "paper-6", "--steps", "100", *argv], capsys)
+    assert code == 2 and says in err and "Traceback" not in err
+    assert not (tmp_path / "c.csv").exists()
