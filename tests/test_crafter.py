@@ -120,15 +120,15 @@ def test_a_macro_stops_when_the_episode_ends_and_the_next_starts_a_new_world():
 
 def test_the_run_never_passes_its_budget():
     sc = resolve_scenario("crafter:area=16")
-    result = run(sc, "random", steps=150, seed=3)
+    result = run(sc, "random", steps=150, seed=3, keep_pain=True)
     assert result.record["steps"] == 150 and len(result.pain) == 150
 
 
 def test_same_seed_same_run_bit_for_bit_and_another_seed_another_run():
     sc = resolve_scenario("crafter:area=16,length=100")
-    a = run(sc, "random", steps=300, seed=7)
-    b = run(sc, "random", steps=300, seed=7)
-    c = run(sc, "random", steps=300, seed=8)
+    a = run(sc, "random", steps=300, seed=7, keep_pain=True)
+    b = run(sc, "random", steps=300, seed=7, keep_pain=True)
+    c = run(sc, "random", steps=300, seed=8, keep_pain=True)
     assert a.pain.tobytes() == b.pain.tobytes()
     assert a.record["world"] == b.record["world"]
     assert a.pain.tobytes() != c.pain.tobytes()
@@ -239,7 +239,7 @@ def test_a_run_stopped_mid_way_resumes_from_its_checkpoint_bit_for_bit(tmp_path)
 
     sc = resolve_scenario("crafter:area=16,length=120")
     spec = RunSpec.build(sc, agent="ml", steps=400, seed=5)
-    whole = run_spec(spec, scenario=sc)
+    whole = run_spec(spec, scenario=sc, keep_pain=True)
     ck = tmp_path / "ck"
 
     def stop_at_250(t, obs, action):
@@ -248,12 +248,13 @@ def test_a_run_stopped_mid_way_resumes_from_its_checkpoint_bit_for_bit(tmp_path)
 
     first = Checkpoints.at(ck, spec, every=100)
     with pytest.raises(_Stop):
-        run_spec(spec, scenario=sc, callbacks=[CheckAction(stop_at_250), first])
+        run_spec(spec, scenario=sc, callbacks=[CheckAction(stop_at_250), first],
+                 keep_pain=True)  # the checkpoint keeps the series for the resumed run
     from cogarch.run.checkpoint import read_checkpoint
 
     assert read_checkpoint(ck, binding=first.binding).step >= 200  # saved past two multiples
-    resumed = run_spec(spec, scenario=sc, callbacks=[Checkpoints.at(ck, spec, every=100,
-                                                                    resume=ck)])
+    resumed = run_spec(spec, scenario=sc, keep_pain=True,
+                       callbacks=[Checkpoints.at(ck, spec, every=100, resume=ck)])
     assert resumed.pain.tobytes() == whole.pain.tobytes()
     strip = lambda r: {k: v for k, v in r.items() if k not in TIMING_KEYS}  # noqa: E731
     assert strip(resumed.record) == strip(whole.record)

@@ -36,6 +36,8 @@ from cogarch.rl.explore import (
 from cogarch.rl.observation import ObservationLayout
 from cogarch.rl.state import (
     Bins,
+    Discount,
+    TopQ,
     PainBins,
     REACH,
     PainScale,
@@ -47,7 +49,7 @@ from cogarch.rl.state import (
     readings,
     state_key,
 )
-from cogarch.rl.rewards import REWARD_HELP, RewardMode, bounded_reward, reward
+from cogarch.rl.rewards import REWARD_HELP, Reward, RewardMode, bounded_reward, reward
 
 __all__ = [
     "EPSILON_FLOOR",
@@ -55,6 +57,7 @@ __all__ = [
     "EXPLORE_FRACTION",
     "REWARD_HELP",
     "Bins",
+    "Discount",
     "Epsilon",
     "EpsilonDecay",
     "EpsilonMin",
@@ -67,6 +70,8 @@ __all__ = [
     "PainScaleField",
     "REACH",
     "Readings",
+    "Reward",
+    "TopQ",
     "RewardMode",
     "StateEncoding",
     "StateReadings",

@@ -34,7 +34,9 @@ cap 1) both bounds are 1 and it equals :func:`reward` to the bit.
 
 from __future__ import annotations
 
-from typing import Literal
+from typing import Annotated, Literal
+
+from pydantic import Field
 
 from cogarch.world import Observation
 
@@ -46,6 +48,10 @@ REWARD_HELP = (
     "clipped: 1 - P_p clipped to [0, 1] (cogarch 0.1); change: 0.5 + half the drop of P_p; "
     "world: the world's own reward (Crafter's; 0 in the resource worlds, which have none)."
 )
+
+
+#: The reward field of a learner's parameters: ``reward: Reward = "level"``.
+Reward = Annotated[RewardMode, Field(description=REWARD_HELP)]
 
 
 def reward(before: Observation, after: Observation, mode: RewardMode = "level") -> float:
