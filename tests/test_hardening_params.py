@@ -173,14 +173,14 @@ def test_a_crash_in_one_file_does_not_stop_validate(tmp_path, capsys, monkeypatc
 
     good, bad = write(tmp_path, ""), tmp_path / "bad.yaml"
     bad.write_text(BASE, encoding="utf-8")
-    real = scenario_pkg.load_scenario
+    real = scenario_pkg.load_located  # what validate reads a file with
 
     def flaky(path, **kwargs):
         if Path(path).name == "bad.yaml":
             raise RecursionError("simulated")
         return real(path, **kwargs)
 
-    monkeypatch.setattr(scenario_pkg, "load_scenario", flaky)
+    monkeypatch.setattr(scenario_pkg, "load_located", flaky)
     code, out, err = cli(["validate", str(bad), str(good)], capsys)
     assert code == 2
     assert f"{good}: ok" in out

@@ -172,13 +172,14 @@ def resolve_loaded(
     arg: str | os.PathLike[str] | None, *, agent_models: AgentModels | None = None
 ) -> LoadedScenario:
     """:func:`resolve_scenario` with the scenario's warnings, placed in its file (read once)."""
-    from cogarch.scenario.loader import LoadedScenario, load_located
+    from cogarch import scenario as package  # its load_located, the one public entry
+    from cogarch.scenario.loader import LoadedScenario
 
     text = "paper-6" if arg is None else os.fsdecode(arg)
     if _is_builtin(text):
         return LoadedScenario.placed(builtin_scenario(text), text)
     _check_exists(text)
-    return load_located(text, agent_models=agent_models)
+    return package.load_located(text, agent_models=agent_models)
 
 
 def _is_builtin(text: str) -> bool:
