@@ -142,6 +142,9 @@ class RunSpec:
     scenario: dict[str, Any] = field(repr=False, compare=False, hash=False)
     #: Parameter values set for this run beyond the scenario's block and the preset, by key.
     overrides: tuple[Override, ...] = ()
+    #: The agent's parameters as :meth:`build` resolved and checked them (a frozen model),
+    #: kept so that a run does not validate them again; None for a built agent's spec.
+    resolved: AgentParams | None = field(default=None, repr=False, compare=False, hash=False)
 
     @property
     def agent(self) -> str:
@@ -201,7 +204,7 @@ class RunSpec:
             from cogarch.agents.deep.torchutil import require_rl
 
             require_rl(spec.name, needs)
-        resolve_params(scenario, spec, overrides)  # fail now, not in a worker
+        resolved = resolve_params(scenario, spec, overrides)  # fail now, not in a worker
         rest = dict(overrides or {})
         given = rest.get("preset")
         if "preset" in rest and isinstance(given, str):
@@ -222,6 +225,7 @@ class RunSpec:
             steps=scenario.steps if steps is None else check_steps(steps),
             scenario=scenario.model_dump(mode="json"),
             overrides=tuple(sorted(rest.items())),
+            resolved=resolved,
         )
 
     @classmethod
@@ -251,6 +255,9 @@ class RunSpec:
         return Scenario.model_validate(self.scenario)
 
     def params(self, scenario: Scenario | None = None) -> AgentParams:
-        """The agent's resolved parameters."""
+        """The agent's resolved parameters: those :meth:`build` kept, else resolved from
+        ``scenario`` (the spec's own world, given to save rebuilding it)."""
+        if self.resolved is not None:
+            return self.resolved
         sc = self.world_scenario() if scenario is None else scenario
         return resolve_params(sc, self.agent_spec, dict(self.overrides))
