@@ -292,6 +292,15 @@ def stage_steps(scenario: Any, mode: str | None) -> list[int]:
     return [st.at for st in rules.stages if st.at > 0]
 
 
+#: The page's note for a trace that does not end with its run's record.
+NO_RECORD = (
+    "this trace does not end with its run's record (written by an older cogarch, or read "
+    "through a window), so tail pain and learned_all_at are recomputed from its steps: give "
+    "--record RESULT.json (cogarch run --out) for the run's exact summary and the parameters "
+    "it set"
+)
+
+
 def _summary_rows(data: RunData, record: dict[str, Any] | None, scenario: Any,
                   source: str) -> tuple[list[tuple[str, str]], list[int], str]:
     """The summary's rows: from ``record`` (the ``--record`` file's) when given, else from the
@@ -349,11 +358,7 @@ def _summary_rows(data: RunData, record: dict[str, Any] | None, scenario: Any,
     if data.categories is not None:
         rows.append(("categories at the end", f"{data.categories:,}"))
     if record is None:
-        note = (note + "; " if note else "") + (
-            "this trace does not end with its run's record (written by an older cogarch, or "
-            "read through a window), so tail pain and learned_all_at are recomputed from its "
-            "steps: give --record RESULT.json (cogarch run --out) for the run's exact summary "
-            "and the parameters it set")
+        note = (note + "; " if note else "") + NO_RECORD
     return rows, stages, note
 
 
