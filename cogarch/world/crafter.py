@@ -164,10 +164,11 @@ class CrafterWorld:
 
     def summary(self) -> dict[str, Any]:
         """Crafter's metrics of the run, as its analysis computes them (:func:`crafter_metrics`)."""
+        finished = self._episodes if self._done else self._episodes[:-1]
         return crafter_metrics(
-            [e.achievements for e in self._episodes if e is not self._current or self._done],
-            lengths=[e.length for e in self._episodes if e is not self._current or self._done],
-            rewards=[e.reward for e in self._episodes if e is not self._current or self._done],
+            [e.achievements for e in finished],
+            lengths=[e.length for e in finished],
+            rewards=[e.reward for e in finished],
             unlocked_at=self._unlocked_at,
         )
 
@@ -228,9 +229,9 @@ class CrafterWorld:
         ep = self._current
         ep.length += 1
         ep.reward += float(reward)
-        for name_, count in info["achievements"].items():
-            if count > 0 and name_ not in self._unlocked_at:
-                self._unlocked_at[name_] = self._t
+        for achievement, count in info["achievements"].items():
+            if count > 0 and achievement not in self._unlocked_at:
+                self._unlocked_at[achievement] = self._t
         ep.achievements = info["achievements"]
         path.append(self._pain_sum())
         if done:
