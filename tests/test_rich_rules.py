@@ -57,11 +57,19 @@ def test_the_shipped_tech_tree_validates_and_holds_every_form():
     sc = load_scenario(ROOT / "scenarios" / "tech-tree.yaml")
     rt = World(sc).rules
     by_label = {rt.label(r.action): r for r in rt.rules}
-    sword = by_label["MakeStoneSword@Ground"]
+    sword = by_label["MakeSword@Ground"]
     assert [rt.resources[c] for c in sword.consumes] == ["wood", "stone"]
     assert [rt.resources[c] for c in sword.requires] == ["table"]
     table = by_label["PlaceTable@Ground"]
     assert table.units == (2,)
+
+
+def test_ml_learns_every_rule_of_the_shipped_tech_tree():
+    sc = load_scenario(ROOT / "scenarios" / "tech-tree.yaml")
+    result = run(sc, "ml", steps=1000, seed=1)
+    assert result.record["learned_all_at"] is not None  # 178 with seed 1
+    cov = coverage(result.graph, World(sc).rules)
+    assert all(c.status == "learned" for c in cov.rules)
 
 
 @pytest.mark.parametrize(
