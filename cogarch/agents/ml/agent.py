@@ -19,6 +19,7 @@ from typing import cast
 import networkx as nx
 import numpy as np
 
+from cogarch.agents.ml.context import ContextProbes
 from cogarch.agents.ml.explore import NOTHING, Explorer
 from cogarch.agents.ml.learning import Learner
 from cogarch.agents.ml.memory import ConceptMemory
@@ -65,7 +66,9 @@ class MLAgent:
             thresholds=knowledge.pain_thresholds, memory=mem, params=p
         )
         self._learner = Learner(mem, self._motivation, p)
-        self._explorer = Explorer(rng=rng, boredom_passes=p.boredom)
+        context = p.explore == "context"
+        self._explorer = Explorer(rng=rng, boredom_passes=p.boredom, keep_pass=context)
+        self._probes = ContextProbes(mem) if context else None
         self._vis: Visibility | None = None
         self._can_do: Sequence[bool] = []
         self._res_visible: list[bool] = [False] * len(knowledge.resources)
@@ -130,7 +133,11 @@ class MLAgent:
             else:
                 self._seen_pains = None
         if winner == NO_WINNER:
-            action = self._explorer.curious(mem.facts)
+            action = None
+            if self._probes is not None:
+                action = self._probes.next(pains=pains, availability=avail, can_do=self._can_do)
+            if action is None:
+                action = self._explorer.curious(mem.facts)
             if action is not None:
                 self._winner, self._goals, self._reason = NO_WINNER, [], CURIOUS
                 return action
@@ -144,6 +151,12 @@ class MLAgent:
             )
             self._planned_for, self._goals_planned = winner, goals
         self._goals = goals
+        if goals and self._probes is not None:
+            missing = self._unrestorable_input(goals[-1], avail)
+            if missing >= 0:  # explore: context, the plan ends at a scarce input (see below)
+                self._reason = EXPLORING
+                self._weighed = _NONE
+                return self._explorer.explore(missing)
         if goals:
             self._reason = PLANNED
             self._weighed = _NONE
@@ -236,7 +249,7 @@ class MLAgent:
         return self._memory
 
     def _on_stage(self, vis: Visibility) -> None:
-        self._vis = vis
+        old, self._vis = self._vis, vis
         # The view of f_c and what can be done change with the stage.
         self._seen_pains = self._view_of = None
         # The stage's read-only mask itself: the planner reads a few entries a step, and a list
@@ -245,7 +258,39 @@ class MLAgent:
         self._res_visible = [i in vis.resources for i in range(len(self._k.resources))]
         self._all_visible = all(self._res_visible)
         n = len(vis.mask)  # = vis.actions, as an array (every pair: no pass over the mask)
-        self._explorer.on_stage(np.arange(n) if len(vis.actions) == n else np.flatnonzero(vis.mask))
+        actions = np.arange(n) if len(vis.actions) == n else np.flatnonzero(vis.mask)
+        if self._probes is None:
+            self._explorer.on_stage(actions)
+            return
+        # explore: context. The pairs of a sensor and a motor that appeared together go first
+        # (a motor becomes visible with a sensor that has a rule using it); the probes learn
+        # which resources this stage introduced.
+        first: list[int] = []
+        introduced = sorted(vis.resources)
+        if old is not None:
+            n_motors = len(self._k.motors)
+            motors = sorted(vis.motors - old.motors)
+            first = [s * n_motors + m for s in sorted(vis.sensors - old.sensors) for m in motors]
+            introduced = sorted(vis.resources - old.resources)
+        self._explorer.on_stage(actions, first=first)
+        self._probes.on_stage(stage=vis, visible=sorted(vis.resources), introduced=introduced)
+
+    def _unrestorable_input(self, goal: int, avail: Sequence[float]) -> int:
+        """``explore: context``: the target of a scarce input of ``goal`` no known goal
+        restores (its availability below ``scarce``, visible), or -1.
+
+        The planner then has nothing better than ``goal``, which fails with probability
+        ``1 - f_c``, and a capped pain that always wins keeps the agent trying it: without this
+        rule a 50-level normal chain spends millions of steps there. The input being below
+        full is the one context in which its restorer's effect can show, so the agent looks for
+        that restorer now, in the input's own exploration pass.
+        """
+        mem = self._require()
+        n, serves = mem.n_pains, mem.index.serves
+        for c in mem.index.consumes[goal]:
+            if avail[c] < self.params.scarce and self._res_visible[c] and not serves[n + c]:
+                return n + c
+        return -1
 
     def _view(self, availability: tuple[float, ...]) -> tuple[float, ...] | list[float]:
         """f_c as the agent plans with it: a resource not visible yet counts as plentiful."""

@@ -90,11 +90,17 @@ def _ids(actions: Sequence[int] | np.ndarray) -> np.ndarray:
 class Explorer:
     """Per-target exploration passes and the per-stage curiosity budget."""
 
-    def __init__(self, *, rng: np.random.Generator, boredom_passes: float) -> None:
+    def __init__(
+        self, *, rng: np.random.Generator, boredom_passes: float, keep_pass: bool = False
+    ) -> None:
         self._rng = rng
         self._boredom = boredom_passes
+        # explore: context -- a new stage puts its pairs on top of the unfinished pass instead
+        # of starting a new one (see on_stage).
+        self._keep_pass = keep_pass
         self._visible = np.empty(0, dtype=np.int64)
         self._newest = np.empty(0, dtype=np.int64)  # pairs that appeared with the latest stage
+        self._first = np.empty(0, dtype=np.int64)  # of those, the ones to try first (context)
         self._queues: dict[int, Pass] = {}
         self._curious = Pass()
         # Passes in a row that taught nothing; bored at _boredom (math.inf: never bored).
@@ -115,8 +121,14 @@ class Explorer:
             queue.extend(part)
         return queue
 
-    def on_stage(self, actions: Sequence[int] | np.ndarray) -> None:
-        """The visible pairs are now ``actions`` (a superset of before)."""
+    def on_stage(
+        self, actions: Sequence[int] | np.ndarray, *, first: Sequence[int] = ()
+    ) -> None:
+        """The visible pairs are now ``actions`` (a superset of before).
+
+        ``first`` (``explore: context`` only) are new pairs to try before the other new ones:
+        the agent passes the pairs whose sensor and motor both appeared in this stage.
+        """
         acts, old = _ids(actions), self._visible
         if len(old):
             in_old = np.isin(acts, old)
@@ -125,11 +137,32 @@ class Explorer:
             new, kept = acts, acts[:0]
         self._visible = acts
         self._newest = new
+        if self._keep_pass:
+            self._stage_context(new, _ids(first))
+            return
         for queue in self._queues.values():
             queue.extend(self._shuffled(new))  # popped from the end: new pairs first
         if self._boredom > 0:
             kept = self._shuffled(kept)
             self._curious = self._pass(kept, self._shuffled(new))
+            self._barren = 0
+            self._facts_at_pass = -1
+
+    def _stage_context(self, new: np.ndarray, first: np.ndarray) -> None:
+        """``explore: context``: the stage's new pairs go on top of every pass, ``first`` on top
+        of them; the pairs a pass had not reached yet stay where they were, above the pairs it
+        had tried. A new pass over everything starts only when this one runs out (rebuilding it
+        would bury the untried pairs of the previous stage among all the old ones)."""
+        self._first = first
+        parts: list[np.ndarray] = [self._shuffled(new)]
+        if len(first):
+            parts = [self._shuffled(new[~np.isin(new, first)]), self._shuffled(first)]
+        for queue in self._queues.values():
+            for part in parts:
+                queue.extend(part)
+        if self._boredom > 0:
+            for part in parts:
+                self._curious.extend(part)
             self._barren = 0
             self._facts_at_pass = -1
 
@@ -142,7 +175,13 @@ class Explorer:
             else:
                 older = self._visible[~np.isin(self._visible, self._newest)]
             first = self._shuffled(older)
-            queue = self._queues[target] = self._pass(first, self._shuffled(self._newest))
+            if len(self._first):  # explore: context
+                newest = self._newest[~np.isin(self._newest, self._first)]
+                queue = self._queues[target] = self._pass(
+                    first, self._shuffled(newest), self._shuffled(self._first)
+                )
+            else:
+                queue = self._queues[target] = self._pass(first, self._shuffled(self._newest))
         while True:
             action = queue.pop_skipping(serves)
             if action >= 0:

@@ -96,6 +96,19 @@ class MLParams(AgentParams):
         ),
     )
 
+    explore: Literal["passes", "context"] = Field(
+        default="passes",
+        description=(
+            "What curiosity tries. passes: the paper's rule, passes over the visible pairs in "
+            "random order, newest first (both presets); context: before the passes, the tries "
+            "that put a pair where its unknown effect can show (a consumer where its use "
+            "reduces a pain, a known consumer of a full resource whose restorer is unknown, "
+            "the known goals when a stage introduces a resource), and a new stage's pairs of a "
+            "sensor and motor that appeared together first (docs/ml-agent.md, 'Exploration "
+            "that scales')."
+        ),
+    )
+
     #: What ``cogarch tune ml`` (and ``ml@extended``) searches (:mod:`cogarch.agents.search`):
     #: the numeric constants of the formulas; ``boredom_passes`` is left to the preset, which
     #: is what tells the presets apart.
