@@ -2,13 +2,14 @@
 
     python tools/learning_growth.py run --out growth.jsonl [--levels 6,18,50,100,200,500,1000]
         [--modes graded,normal] [--agents ml,ml@extended,ml@extended+explore=context]
-        [--seed 1] [--wall 600] [--steps 100000000]
+        [--seed 1] [--cap 600] [--steps 100000000]
     python tools/learning_growth.py report growth.jsonl [--figure docs/figures/learning-growth.png]
 
 ``run`` runs every (agent, mode, levels) once, each in its own process at ``nice -n 5``, on
 ``chain_scenario(levels, mode=mode, steps=STEPS)``, and stops it at ``learned_all_at`` (the
-library's :class:`~cogarch.run.callbacks.StopWhenLearned`) or once it has run ``--wall``
-seconds of agent loop (:class:`WallCap`), whichever comes first. Each line of the output is one
+library's :class:`~cogarch.run.callbacks.StopWhenLearned`) or once its process has used
+``--cap`` CPU seconds (``CpuCap``; CPU, so that the load of a shared machine does not move
+the cap), whichever comes first. Each line of the output is one
 run: ``learned_all_at`` (null when not learned within the cap), ``steps_run``, the wall and CPU
 seconds of the whole process (the world's and agent's build included), its peak resident
 memory, how many of the rule edges the graph held at the end, the load average before and after.
@@ -55,29 +56,30 @@ def _agent(label: str) -> tuple[str, dict[str, Any]]:
 
 
 def one(
-    *, levels: int, mode: str, agent: str, seed: int, wall: float, steps: int
+    *, levels: int, mode: str, agent: str, seed: int, cap: float, steps: int
 ) -> dict[str, Any]:
-    """One run in this process, stopped when learned or after ``wall`` seconds of loop."""
+    """One run in this process, stopped when learned or after ``cap`` CPU seconds."""
     from cogarch.concepts.evaluation import coverage
     from cogarch.run.callbacks import Callback, RunState, StopWhenLearned
     from cogarch.run.loop import run
     from cogarch.scenario.builtin import chain_scenario
     from cogarch.world import World
 
-    class WallCap(Callback):
-        """Stops the run once its loop has run ``wall`` seconds (checked every 1,000 steps)."""
+    class CpuCap(Callback):
+        """Stops the run once this process has used ``cap`` CPU seconds (checked every 1,000
+        steps): CPU, not wall, so that a shared machine's load does not move the cap."""
 
-        name = "wall-cap"
+        name = "cpu-cap"
 
         def on_step(self, run: RunState) -> bool:
-            return run.t % 1000 != 0 or run.elapsed() < wall
+            return run.t % 1000 != 0 or time.process_time() < cap
 
     started = time.perf_counter()
     name, sets = _agent(agent)
     scenario = chain_scenario(levels, mode=mode, steps=steps)
     result = run(
         scenario, name, seed=seed, overrides=sets or None,
-        callbacks=[StopWhenLearned(), WallCap()],
+        callbacks=[StopWhenLearned(), CpuCap()],
     )
     record = result.record
     graph = result.graph
@@ -95,7 +97,7 @@ def one(
         "peak_rss_mb": round(usage.ru_maxrss / 1024, 1),  # Linux: kilobytes
         "rules_learned": None if cov is None else sum(r.status == "learned" for r in cov.rules),
         "rules": len(rules.rules),
-        "wall_cap": wall,
+        "cpu_cap": cap,
     }
 
 
@@ -128,9 +130,9 @@ def run_all(args: argparse.Namespace) -> None:
                 load = os.getloadavg()[0]
                 cmd = ["nice", "-n", "5", sys.executable, __file__, "one", "--levels", str(levels),
                        "--mode", mode, "--agent", agent, "--seed", str(args.seed),
-                       "--wall", str(args.wall), "--steps", str(args.steps)]
+                       "--cap", str(args.cap), "--steps", str(args.steps)]
                 proc = subprocess.run(cmd, capture_output=True, text=True, check=False,
-                                      timeout=args.wall * 3 + 600)
+                                      timeout=args.cap * 20 + 600)
                 if proc.returncode != 0:
                     raise SystemExit(f"learning_growth: {' '.join(cmd)} failed:\n{proc.stderr}")
                 row = json.loads(proc.stdout.strip().splitlines()[-1])
@@ -170,7 +172,7 @@ def report(args: argparse.Namespace) -> None:
     print("|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|")
     for r in sorted(rows, key=lambda r: (r["agent"], r["mode"], r["levels"])):
         learned = f"{r['learned_all_at']:,}" if r["learned_all_at"] is not None else (
-            f"not within {r['wall_cap']:.0f} s")
+            f"not within {r['cpu_cap']:.0f} CPU s")
         print(f"| `{r['agent']}` | {r['mode']} | {r['levels']:,} | {learned} | "
               f"{r['steps_run']:,} | {r['loop_seconds']:.1f} | {r['wall_seconds']:.1f} | "
               f"{r['cpu_seconds']:.1f} | {r['peak_rss_mb']:.0f} | {r['rules_learned']} of "
@@ -212,7 +214,7 @@ def _figure(rows: Sequence[dict[str, Any]], path: Path) -> None:
     axes[0].set_ylabel("learned_all_at (steps)")
     axes[0].legend(fontsize=8)
     fig.suptitle("ML agent: steps until every rule is learned (open triangles: steps run "
-                 "when the wall cap stopped an unlearned run)", fontsize=9)
+                 "when the CPU cap stopped an unlearned run)", fontsize=9)
     fig.tight_layout()
     path.parent.mkdir(parents=True, exist_ok=True)
     fig.savefig(path, dpi=110)
@@ -228,14 +230,14 @@ def main(argv: Sequence[str] | None = None) -> None:
     p.add_argument("--modes", default=",".join(MODES))
     p.add_argument("--agents", default=",".join(AGENTS))
     p.add_argument("--seed", type=int, default=1)
-    p.add_argument("--wall", type=float, default=600.0, help="seconds of loop per run")
+    p.add_argument("--cap", type=float, default=600.0, help="CPU seconds per run")
     p.add_argument("--steps", type=int, default=100_000_000, help="step budget per run")
     o = sub.add_parser("one", help="one run in this process (what run starts)")
     o.add_argument("--levels", type=int, required=True)
     o.add_argument("--mode", required=True)
     o.add_argument("--agent", required=True)
     o.add_argument("--seed", type=int, default=1)
-    o.add_argument("--wall", type=float, default=600.0)
+    o.add_argument("--cap", type=float, default=600.0)
     o.add_argument("--steps", type=int, default=100_000_000)
     r = sub.add_parser("report", help="tables, slopes and the figure from a run's file")
     r.add_argument("file")
@@ -245,7 +247,7 @@ def main(argv: Sequence[str] | None = None) -> None:
         run_all(args)
     elif args.command == "one":
         print(json.dumps(one(levels=args.levels, mode=args.mode, agent=args.agent,
-                             seed=args.seed, wall=args.wall, steps=args.steps)))
+                             seed=args.seed, cap=args.cap, steps=args.steps)))
     else:
         report(args)
 
