@@ -57,8 +57,10 @@ def test_the_world_steps_inside_the_seal():
 
 def test_ml_explores_and_is_curious_inside_the_seal():
     # Without curiosity every pain is served by exploring for it: the explorer's whole code runs
-    # inside the seal; with either preset, curiosity's does.
+    # inside the seal; with either preset, curiosity's does, and with explore: context, the
+    # context probes'.
     sc = chain_scenario(4, steps=3_000)
-    for block in ({"boredom_passes": 0}, {"preset": "paper"}, {"preset": "extended"}):
+    for block in ({"boredom_passes": 0}, {"preset": "paper"}, {"preset": "extended"},
+                  {"preset": "extended", "explore": "context"}):
         result = run(sc.model_copy(update={"agents": {"ml": block}}), "ml", seed=2)
         assert result.record["learned_all_at"] is not None
