@@ -193,19 +193,28 @@ def _figure(rows: Sequence[dict[str, Any]], path: Path) -> None:
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
+    from cogarch.scenario.builtin import CHAIN_DEFAULTS
+
     fig, axes = plt.subplots(1, 2, figsize=(10, 4), sharey=True)
     agents = sorted({r["agent"] for r in rows})
+    colour = {a: f"C{i}" for i, a in enumerate(agents)}  # one colour per agent in both panels
+    sizes = sorted({r["levels"] for r in rows})
     for ax, mode in zip(axes, MODES, strict=True):
+        if mode == "graded":  # no rule of a level can be seen before its stage appears
+            floor = [(n, CHAIN_DEFAULTS["every"] * (n - 2)) for n in sizes if n > 2]
+            ax.plot([p[0] for p in floor], [p[1] for p in floor], ls="--", color="grey",
+                    label="last stage appears")
         for agent in agents:
             pts = sorted((r["levels"], r["learned_all_at"]) for r in rows
                          if r["agent"] == agent and r["mode"] == mode and r["learned_all_at"])
             if pts:
-                ax.plot([p[0] for p in pts], [p[1] for p in pts], marker="o", label=agent)
+                ax.plot([p[0] for p in pts], [p[1] for p in pts], marker="o", label=agent,
+                        color=colour[agent])
             capped = [(r["levels"], r["steps_run"]) for r in rows if r["agent"] == agent
                       and r["mode"] == mode and r["learned_all_at"] is None]
             if capped:
                 ax.scatter([p[0] for p in capped], [p[1] for p in capped], marker="^",
-                           facecolors="none", edgecolors="grey")
+                           facecolors="none", edgecolors=colour[agent])
         ax.set_xscale("log")
         ax.set_yscale("log")
         ax.set_title(f"{mode} chains")
