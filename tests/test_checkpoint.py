@@ -100,6 +100,23 @@ def test_runs_stopped_at_random_steps_continue_to_identical_outputs(tmp_path, ag
     read_trace(folder / "t.jsonl")  # and it reads back
 
 
+def test_ml_with_explore_context_continues_to_identical_outputs(tmp_path):
+    # The context probes' state (gaps, consumer searches, the stage) is part of the checkpoint.
+    sc = chain_scenario(10, mode="graded")
+    spec = RunSpec.build(sc, agent="ml@extended", steps=4_200, seed=2,
+                         overrides={"explore": "context"})
+    whole = _whole(spec, sc, tmp_path / "whole")
+    folder = tmp_path / "crash"
+    folder.mkdir()
+    resume = False
+    for stop in (1_501, 3_998):
+        with pytest.raises(Stop):
+            _segment(spec, sc, folder, stop=stop, resume=resume)
+        resume = (folder / "ck").exists()
+    result = _segment(spec, sc, folder, stop=None, resume=resume)
+    assert _outputs(folder, result) == whole
+
+
 def test_a_run_stopped_before_its_first_checkpoint_continues_from_step_0(tmp_path):
     sc = chain_scenario(3)
     spec = RunSpec.build(sc, agent="q", steps=300)
