@@ -1,4 +1,4 @@
-"""docs/crafter.md is what tools/crafter_doc.py writes from the run files beside it."""
+"""docs/crafter.md is what tools/regen/crafter_doc.py writes from the run files beside it."""
 
 from __future__ import annotations
 
@@ -10,6 +10,7 @@ ROOT = Path(__file__).resolve().parent.parent
 
 
 def test_the_crafter_page_is_generated_from_its_run_files():
-    done = subprocess.run([sys.executable, str(ROOT / "tools" / "crafter_doc.py"), "--check"],
+    tool = ROOT / "tools" / "regen" / "crafter_doc.py"
+    done = subprocess.run([sys.executable, str(tool), "--check"],
                           capture_output=True, text=True)
-    assert done.returncode == 0, "docs/crafter.md is stale: run python tools/crafter_doc.py"
+    assert done.returncode == 0, "docs/crafter.md is stale: run python tools/regen/crafter_doc.py"

@@ -1,9 +1,10 @@
 """How the ML agent's learning time grows with chain size (docs/performance.md, Learning growth).
 
-    python tools/learning_growth.py run --out growth.jsonl [--levels 6,18,50,100,200,500,1000]
-        [--modes graded,normal] [--agents ml,ml@extended,ml@extended+explore=context]
-        [--seed 1] [--cap 600] [--steps 100000000]
-    python tools/learning_growth.py report growth.jsonl [--figure docs/figures/learning-growth.png]
+    python tools/experiments/learning_growth.py run --out growth.jsonl \
+        [--levels 6,18,50,100,200,500,1000] [--modes graded,normal]
+        [--agents ml,ml@extended,ml@extended+explore=context] [--seed 1] [--cap 600] [--steps 100000000]
+    python tools/experiments/learning_growth.py report growth.jsonl \
+        [--figure docs/figures/learning-growth.png]
 
 ``run`` runs every (agent, mode, levels) once, each in its own process at ``nice -n 5``, on
 ``chain_scenario(levels, mode=mode, steps=STEPS)``, and stops it at ``learned_all_at`` (the
@@ -37,7 +38,7 @@ from typing import Any
 
 import yaml
 
-ROOT = Path(__file__).resolve().parents[1]
+ROOT = Path(__file__).resolve().parents[2]
 LEVELS = (6, 18, 50, 100, 200, 500, 1000)
 MODES = ("graded", "normal")
 AGENTS = ("ml", "ml@extended", "ml@extended+explore=context")

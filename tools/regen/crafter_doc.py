@@ -4,8 +4,8 @@ Each run file is the ``--out`` record of one ``cogarch run crafter...`` (named
 ``LEARNER.STEPS.sSEED.json``, the command in the table below it); beside it, ``.time`` holds
 GNU time's ``%e wall %U user %S sys`` of that command. The page is regenerated, never edited:
 
-    python tools/crafter_doc.py            # writes docs/crafter.md
-    python tools/crafter_doc.py --check    # exit 1 when docs/crafter.md is stale
+    python tools/regen/crafter_doc.py            # writes docs/crafter.md
+    python tools/regen/crafter_doc.py --check    # exit 1 when docs/crafter.md is stale
 """
 
 from __future__ import annotations
@@ -19,7 +19,7 @@ from typing import Any
 
 import numpy as np
 
-ROOT = Path(__file__).resolve().parent.parent
+ROOT = Path(__file__).resolve().parents[2]
 RUNS = ROOT / "docs" / "crafter" / "runs"
 SPEED = ROOT / "docs" / "crafter" / "speed.json"
 PAGE = ROOT / "docs" / "crafter.md"
@@ -186,7 +186,7 @@ def page() -> str:
         run = s["run"]
         load = ", ".join(f"{x:.1f}" for x in s["load"])
         lines += [
-            f"Measured in one run, `python tools/crafter_speed.py --steps {run['steps']} "
+            f"Measured in one run, `python tools/bench/crafter_speed.py --steps {run['steps']} "
             f"--seed {run['seed']} --agent {run['agent']}` (load average {load}; noisy):",
             "",
             f"- Crafter's own step with its image (what pixel agents pay): "
@@ -203,7 +203,8 @@ def page() -> str:
             f"{run['cpu_seconds']:.0f} s CPU.",
         ]
     else:
-        lines.append("Not measured yet: `python tools/crafter_speed.py > docs/crafter/speed.json`.")
+        lines.append("Not measured yet: "
+                     "`python tools/bench/crafter_speed.py > docs/crafter/speed.json`.")
     lines += ["", LEFT]
     return "\n".join(lines) + "\n"
 

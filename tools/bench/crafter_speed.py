@@ -6,7 +6,7 @@ outside both (choosing, macros, path search, view, observations, learning) over 
 ``Env.step``. Crafter's own step cost with its image (what the scoreboard's pixel agents pay) is
 measured beside it on random primitive actions, resets excluded. Prints one JSON object.
 
-    python tools/crafter_speed.py --steps 20000 --seed 1 [--agent random] [--options area=64]
+    python tools/bench/crafter_speed.py --steps 20000 --seed 1 [--agent random] [--options area=64]
 """
 
 from __future__ import annotations
