@@ -2,7 +2,8 @@
 
     python tools/experiments/learning_growth.py run --out growth.jsonl \
         [--levels 6,18,50,100,200,500,1000] [--modes graded,normal]
-        [--agents ml,ml@extended,ml@extended+explore=context] [--seed 1] [--cap 600] [--steps 100000000]
+        [--agents ml,ml@extended,ml@extended+explore=context] [--seed 1] [--cap 600]
+        [--steps 100000000]
     python tools/experiments/learning_growth.py report growth.jsonl \
         [--figure docs/figures/learning-growth.png]
 
