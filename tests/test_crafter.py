@@ -342,3 +342,24 @@ def test_a_file_claiming_a_crafter_world_must_use_the_adapters_names(tmp_path):
     text = (Path(__file__).resolve().parent.parent / "scenarios" / "tech-tree.yaml").read_text()
     with pytest.raises(ScenarioError, match="a crafter world's sensors are the adapter's"):
         parse_scenario(text + "world: {kind: crafter}\n", source="s.yaml")
+
+
+def test_two_processes_given_one_seed_play_the_same_game(tmp_path):
+    # Crafter keeps creatures in sets ordered by memory address; the adapter's world keeps
+    # them in insertion order, so a run does not depend on the process that plays it.
+    from cogarch.run.record import TIMING_KEYS
+
+    records = []
+    for name in ("a", "b"):
+        out = tmp_path / f"{name}.json"
+        done = subprocess.run(
+            [sys.executable, "-m", "cogarch", "run", "crafter:area=16,length=100", "--agent",
+             "random", "--steps", "400", "--seed", "3", "-q", "--out", str(out)],
+            capture_output=True, text=True,
+        )
+        assert done.returncode == 0, done.stderr
+        import json
+
+        record = json.loads(out.read_text())
+        records.append({k: v for k, v in record.items() if k not in TIMING_KEYS})
+    assert records[0] == records[1]

@@ -21,6 +21,9 @@ import numpy as np
 
 ROOT = Path(__file__).resolve().parent.parent
 RUNS = ROOT / "docs" / "crafter" / "runs"
+#: Runs made before the adapter iterated Crafter's creatures in a deterministic order: valid
+#: samples of the same game, but a rerun of their command does not repeat them bit for bit.
+PRE_FIX = ROOT / "docs" / "crafter" / "runs-pre-fix"
 SPEED = ROOT / "docs" / "crafter" / "speed.json"
 PAGE = ROOT / "docs" / "crafter.md"
 
@@ -108,10 +111,10 @@ def _time(path: Path) -> tuple[float, float] | None:
         return None
 
 
-def _runs() -> dict[tuple[str, str, int], list[tuple[dict[str, Any], Path]]]:
+def _runs(folder: Path) -> dict[tuple[str, str, int], list[tuple[dict[str, Any], Path]]]:
     """Records by (scenario, agent, steps), each with its file."""
     out: dict[tuple[str, str, int], list[tuple[dict[str, Any], Path]]] = defaultdict(list)
-    for path in sorted(RUNS.glob("*.json")):
+    for path in sorted(folder.glob("*.json")):
         record = json.loads(path.read_text(encoding="utf-8"))
         out[(record["scenario"], record["agent"], int(record["steps"]))].append((record, path))
     return dict(out)
@@ -128,8 +131,26 @@ def _command(record: dict[str, Any], path: Path) -> str:
 
 
 def page() -> str:
-    runs = _runs()
     lines = [INTRO, "## Results", ""]
+    lines += _results(_runs(RUNS), "docs/crafter/runs/")
+    if (pre := _runs(PRE_FIX)):
+        lines += [
+            "", "## Earlier runs, not repeatable bit for bit", "",
+            "These were made before the adapter ordered Crafter's creatures deterministically",
+            "(Crafter keeps each chunk's creatures in a set ordered by memory address and picks",
+            "one to despawn by its index there, so two processes given one seed played different",
+            "games). They are fair samples of the same game with the same interface; rerunning",
+            "their commands now gives other, reproducible runs of it.", "",
+        ]
+        lines += _results(pre, "docs/crafter/runs-pre-fix/")
+    return _tail(lines)
+
+
+def _results(
+    runs: dict[tuple[str, str, int], list[tuple[dict[str, Any], Path]]], where: str
+) -> list[str]:
+    """The tables of one folder of run files."""
+    lines: list[str] = []
     if not runs:
         lines.append("No run files yet.")
     else:
@@ -137,7 +158,7 @@ def page() -> str:
             "Per learner: the Crafter score (per seed, then mean +- sd over seeds), finished",
             "episodes, mean episode length and reward, and the wall and CPU time of one run",
             "(mean over seeds; niced, on a 2-core machine shared with other work). Run files:",
-            "`docs/crafter/runs/`; each row's commands are listed below the tables.",
+            f"`{where}`; each row's commands are listed below the tables.",
             "",
             "| world | learner | steps | seeds | score % | episodes | length | reward |"
             " wall s / run | CPU s / run |",
@@ -176,6 +197,11 @@ def page() -> str:
         for key in keys:
             for record, path in runs[key]:
                 lines.append(f"- {_command(record, path)}")
+    return lines
+
+
+def _tail(lines: list[str]) -> str:
+    """The scoreboard, the speed and what is left, after the results."""
     lines += ["", "## The published scoreboard (1M steps)", "",
               "Crafter's README, as quoted in issue 29; not run here.", "",
               "| agent | score % | interface |", "|---|---:|---|"]

@@ -45,6 +45,7 @@ the oracle plans with and ``graph check`` compares against; learners never see i
 
 from __future__ import annotations
 
+import collections
 import math
 from collections import deque
 from dataclasses import dataclass, field
@@ -247,26 +248,37 @@ class CrafterWorld:
         return _in_view(p.pos, x, y) and kind in self._kinds_at(x, y)
 
     def _next_move(self, kind: str) -> str | None:
-        """The first move of a shortest (cell, facing) path to a state facing ``kind``."""
+        """The first move of a shortest (cell, facing) path to a state facing ``kind``.
+
+        The view's cells are read once into two grids (free to enter; holding ``kind``), in
+        view coordinates; the search then reads only the grids.
+        """
         p = self._player
         px, py = int(p.pos[0]), int(p.pos[1])
-        start = (px, py, int(p.facing[0]), int(p.facing[1]))
+        hx, hy = VIEW_HALF
+        width, height = 2 * hx + 1, 2 * hy + 1
+        free = [[self._free(px - hx + i, py - hy + j) for j in range(height)]
+                for i in range(width)]
+        holds = [[kind in self._kinds_at(px - hx + i, py - hy + j) for j in range(height)]
+                 for i in range(width)]
+        start = (hx, hy, int(p.facing[0]), int(p.facing[1]))
         first: dict[tuple[int, int, int, int], int | None] = {start: None}
         queue = deque([start])
         while queue:
             x, y, fx, fy = state = queue.popleft()
             tx, ty = x + fx, y + fy
-            if state != start and _in_view(p.pos, tx, ty) and kind in self._kinds_at(tx, ty):
+            if state != start and 0 <= tx < width and 0 <= ty < height and holds[tx][ty]:
                 move = first[state]
                 return None if move is None else _MOVE_NAMES[move]
+            came = first[state]
             for m, (dx, dy) in enumerate(_MOVES):
                 nx, ny = x + dx, y + dy
-                if _in_view(p.pos, nx, ny) and self._free(nx, ny):
+                if 0 <= nx < width and 0 <= ny < height and free[nx][ny]:
                     nxt = (nx, ny, dx, dy)
                 else:
                     nxt = (x, y, dx, dy)
                 if nxt not in first:
-                    first[nxt] = m if first[state] is None else first[state]
+                    first[nxt] = m if came is None else came
                     queue.append(nxt)
         return None
 
@@ -373,10 +385,42 @@ _PRIMITIVE = {
 }
 
 
+class _InsertionOrdered(dict[object, None]):
+    """A set of objects that iterates in the order they were added (a dict's keys)."""
+
+    def add(self, item: object) -> None:
+        self[item] = None
+
+    def remove(self, item: object) -> None:
+        del self[item]
+
+
+class DeterministicWorld(crafter.engine.World):
+    """Crafter's world with its chunks' creature sets iterated in insertion order.
+
+    Crafter keeps each chunk's objects in a ``set``, whose order follows the objects' hashes,
+    that is their memory addresses, and picks a creature to despawn by its index in that
+    order: two processes given one seed then play different games. With insertion order the
+    same seed gives the same run bit for bit in any process; every rule is Crafter's own.
+    """
+
+    def reset(self, seed: Any = None) -> None:
+        super().reset(seed)
+        self._chunks: collections.defaultdict[Any, _InsertionOrdered] = (
+            collections.defaultdict(_InsertionOrdered)
+        )
+
+
 class SymbolicEnv(crafter.Env):
-    """Crafter's own Env, every rule and dynamic as it is, without drawing the image: symbolic
-    agents read the world, and the picture was most of a step's cost. A module-level class, so
-    a run's state pickles into a checkpoint."""
+    """Crafter's own Env, every rule and dynamic as it is, without drawing the image (symbolic
+    agents read the world, and the picture was most of a step's cost) and with its world's
+    creature order deterministic (:class:`DeterministicWorld`). Module-level classes, so a
+    run's state pickles into a checkpoint."""
+
+    def __init__(self, **kwargs: Any) -> None:
+        super().__init__(**kwargs)
+        self._world.__class__ = DeterministicWorld  # the views keep their reference to it
+        self._world.reset()
 
     def render(self, size: Any = None) -> None:
         return None
