@@ -81,8 +81,8 @@ def test_a_graded_chain_is_learned_right_after_its_last_stage():
 
 def test_context_runs_are_deterministic():
     sc = chain_scenario(10, mode="graded", steps=6_000)
-    a = run(sc, "ml@extended", seed=4, overrides={"explore": "context"})
-    b = run(sc, "ml@extended", seed=4, overrides={"explore": "context"})
+    a = run(sc, "ml@extended", seed=4, overrides={"explore": "context"}, keep_pain=True)
+    b = run(sc, "ml@extended", seed=4, overrides={"explore": "context"}, keep_pain=True)
     assert np.array_equal(a.pain, b.pain)
     assert a.record == {**b.record, "elapsed_seconds": a.record["elapsed_seconds"],
                         "steps_per_second": a.record["steps_per_second"]}
@@ -93,8 +93,9 @@ def test_context_runs_are_deterministic():
 def test_the_presets_keep_the_papers_passes(preset):
     assert MLParams(preset=preset).explore == "passes"
     sc = chain_scenario(6, mode="graded", steps=4_000)
-    default = run(sc, f"ml@{preset}", seed=2)
-    explicit = run(sc, f"ml@{preset}", seed=2, overrides={"explore": "passes"})
+    default = run(sc, f"ml@{preset}", seed=2, keep_pain=True)
+    explicit = run(sc, f"ml@{preset}", seed=2, overrides={"explore": "passes"},
+                   keep_pain=True)
     assert np.array_equal(default.pain, explicit.pain)
     assert default.record["learned_all_at"] == explicit.record["learned_all_at"]
 

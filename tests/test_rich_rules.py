@@ -149,12 +149,12 @@ def test_the_truth_holds_requires_edges_and_their_abstract_pains():
 
 def test_ml_learns_a_kept_tool_from_experience():
     sc = parse_scenario(TOOLS)
-    result = run(sc, "ml", steps=3000, seed=2)
+    result = run(sc, "ml", steps=3000, seed=2, keep_pain=True)
     graph = result.graph
     assert graph.edges["goal:Do@Cow", "resource:axe"]["kind"] == "requires"
     cov = coverage(graph, World(sc).rules)
     assert {c.rule: c.status for c in cov.rules}["Do@Cow"] in ("learned", "missing")
-    again = run(sc, "ml", steps=3000, seed=2)
+    again = run(sc, "ml", steps=3000, seed=2, keep_pain=True)
     assert again.pain.tolist() == result.pain.tolist()
 
 

@@ -34,7 +34,7 @@ class StopOnce:
 def test_ctrl_c_says_what_was_kept_and_resume_says_where_it_continues(tmp_path, capsys):
     StopOnce.armed = True
     ck, out = tmp_path / "run.ck", tmp_path / "result.json"
-    args = ["run", "paper-6", "--agent", "test_run_messages:StopOnce", "--steps", "3000",
+    args = ["run", "paper-6", "--agent", "tests.test_run_messages:StopOnce", "--steps", "3000",
             "--quiet", "--checkpoint", str(ck), "--checkpoint-every", "1000", "--out", str(out)]
     code, _, err = cli(args, capsys)
     assert code == 130 and ck.exists() and not out.exists()
@@ -50,7 +50,7 @@ def test_ctrl_c_says_what_was_kept_and_resume_says_where_it_continues(tmp_path, 
 def test_ctrl_c_before_the_second_checkpoint_continues_from_the_start(tmp_path, capsys):
     StopOnce.armed = True
     ck = tmp_path / "run.ck"
-    code, _, err = cli(["run", "paper-6", "--agent", "test_run_messages:StopOnce", "--steps",
+    code, _, err = cli(["run", "paper-6", "--agent", "tests.test_run_messages:StopOnce", "--steps",
                         "3000", "--quiet", "--checkpoint", str(ck), "--checkpoint-every", "2000"],
                        capsys)
     assert code == 130
@@ -59,6 +59,6 @@ def test_ctrl_c_before_the_second_checkpoint_continues_from_the_start(tmp_path, 
 
 def test_ctrl_c_without_a_checkpoint_prints_nothing(capsys):
     StopOnce.armed = True
-    code, _, err = cli(["run", "paper-6", "--agent", "test_run_messages:StopOnce", "--steps",
+    code, _, err = cli(["run", "paper-6", "--agent", "tests.test_run_messages:StopOnce", "--steps",
                         "3000", "--quiet"], capsys)
     assert code == 130 and err == ""

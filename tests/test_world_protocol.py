@@ -37,8 +37,8 @@ def test_the_yaml_world_meets_the_protocol():
 def test_every_agent_runs_on_every_world(name, scenario):
     if AGENTS[name].module.startswith("cogarch.agents.deep."):
         pytest.importorskip("sb3_contrib")  # the rl extra
-    result = run(scenario, name, steps=120, seed=5)
-    again = run(scenario, name, steps=120, seed=5)
+    result = run(scenario, name, steps=120, seed=5, keep_pain=True)
+    again = run(scenario, name, steps=120, seed=5, keep_pain=True)
     assert isinstance(result.world, WorldProtocol)
     assert result.record["steps"] == 120  # primitive steps, whatever an action takes
     assert len(result.pain) == 120
