@@ -56,7 +56,9 @@ def test_the_curve_and_experience_runs_report_on_the_evaluation_seeds():
     assert [r[2] for r in rows] == ["1", "2", "4"] and all(r[-1] != "-" for r in rows)
     (said,) = bc.budget_sentences(curves, records)
     assert "is still improving (2 -> 4 completed trials: 25.0 % on the tuning seeds)" in said
-    assert "provisional" in said
+    assert "provisional, since q still improves" in said
+    (one,) = bc.budget_sentences({("q", 2): curves[("q", 2)][:1]}, records)
+    assert "q has one budget only (1 completed)" in one and "has no doubling to judge" in one
     # Experience: the same parameters for 1x and 3x the steps.
     plan = bc.experience_plan({("q", 2): {"alpha": 0.3}}, seeds=[11], multiples={2: (1, 3)},
                               steps=80)

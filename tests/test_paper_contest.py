@@ -220,6 +220,11 @@ def test_each_stage_of_the_contest_uses_its_own_seeds_and_the_sets_are_disjoint(
     study = optuna.load_study(study_name=STUDY_NAME,
                               storage=f"sqlite:///{tmp_path / 'tune' / 'q-paper-2' / 'study.db'}")
     assert study.user_attrs["seeds"] == [1001, 1002] == tuning_seeds(2)
+    # A sampler seed of its own per learner and size.
+    from cogarch.paper.tuned import sampler_seed
+
+    assert study.user_attrs["sampler_seed"] == sampler_seed("q", 2)
+    assert len({sampler_seed(a, n) for a in ("q", "dyna", "ml@paper") for n in (6, 10)}) == 6
     (trial,) = study.trials
     assert len(trial.user_attrs["tail_pains"]) == 2  # one per tuning seed, and no other run
     evaluated = [r["seed"] for r in contest.records("q", 2)]

@@ -191,7 +191,7 @@ def budget_sentences(
     learner there by its tuning-seed value), provisional while a learner still improves."""
     out = []
     for n in sorted({n for _, n in curves}):
-        parts, still = [], []
+        parts, still, single = [], [], []
         ends: list[tuple[float, str, Point]] = []
         for (agent, m), points in sorted(curves.items()):
             if m != n or not points:
@@ -201,7 +201,7 @@ def budget_sentences(
             ends.append((end.value, agent, end))
             if sat is None:
                 parts.append(f"{label(agent)} has one budget only ({end.completed} completed)")
-                still.append(label(agent))
+                single.append(label(agent))
             else:
                 parts.append(
                     f"{label(agent)} {'has flattened' if sat.flat else 'is still improving'} "
@@ -216,8 +216,12 @@ def budget_sentences(
         verdict = (f"at the largest budgets the best by the tuning seeds is {label(agent)} "
                    f"({end.completed} completed trials, {value:.4f} on the tuning seeds, "
                    f"{tail:.4f} on the evaluation seeds)")
-        if still:
-            verdict += f"; provisional, since {', '.join(still)} still improve"
+        why = ([f"{', '.join(still)} still {'improves' if len(still) == 1 else 'improve'}"]
+               if still else []) + (
+            [f"{', '.join(single)} {'has' if len(single) == 1 else 'have'} no doubling to judge"]
+            if single else [])
+        if why:
+            verdict += f"; provisional, since {' and '.join(why)}"
         out.append(f"At {n} levels: " + "; ".join(parts) + f"; {verdict}.")
     return out
 

@@ -116,6 +116,15 @@ class Contest:
         return self.runs.get((agent, levels), [])
 
 
+def sampler_seed(agent: str, levels: int) -> int:
+    """The sampler seed of ``agent``'s study at ``levels``: one of its own per learner and size
+    (CRC-32 of ``AGENT@paper-N``), so two studies never draw the same first points, as they
+    did when every study was seeded 0 (issue 28)."""
+    import zlib
+
+    return zlib.crc32(f"{agent}@paper-{levels}".encode()) & 0x7FFFFFFF
+
+
 def study_folder(work_dir: Path, agent: str, levels: int) -> Path:
     return work_dir / STUDIES_DIR / f"{agent.replace('@', '_')}-paper-{levels}"
 
@@ -130,7 +139,7 @@ def _one_study(agent: str, levels: int, steps: int | None, seeds: int, trials: i
     scenario = chain_scenario(levels)
     setup = TuneSetup(agent, scenario, mode="graded",
                       steps=steps if steps is not None else scenario.steps,
-                      seeds=tuple(tuning_seeds(seeds)))
+                      seeds=tuple(tuning_seeds(seeds)), seed=sampler_seed(agent, levels))
     study = run_study(setup, Path(folder), trials=trials)
     best = best_of(study)
     if best is None:
@@ -402,6 +411,7 @@ __all__ = [
     "TuneBudget",
     "evaluation_runs",
     "run_contest",
+    "sampler_seed",
     "study_folder",
     "tuned_agents",
 ]
