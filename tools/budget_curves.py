@@ -2,7 +2,9 @@
 completed trials, run on evaluation seeds, as a markdown table with the saturation sentences.
 
     python tools/budget_curves.py runs/tune-dyna-6 runs/tune-q-6 --seeds 5 --workers 2
-    python tools/budget_curves.py runs/tune-dyna-6 --base-seed 28 --write-params knowledge/tuned
+    python tools/budget_curves.py runs/tune-dyna-6 --budgets 8,16,all --base-seed 28
+
+``--budgets`` takes completed-trial counts and ``all`` (every trial the study completed).
 
 Each folder is a study of a graded ``paper-N`` chain (its agent, scenario, mode and steps are
 read from the study). ``--base-seed 0`` gives the reproduction's evaluation seeds; any other
@@ -43,6 +45,17 @@ def _study_of(folder: Path) -> tuple[str, int, int, dict[str, object]]:
     return str(attrs["agent"]), int(scenario.removeprefix("paper-")), int(attrs["steps"]), attrs
 
 
+def _completed(folder: Path) -> int:
+    """How many trials the study in ``folder`` completed."""
+    import optuna
+
+    from cogarch.tuning.study import STUDY_NAME
+
+    study = optuna.load_study(study_name=STUDY_NAME,
+                              storage=f"sqlite:///{(folder / 'study.db').resolve()}")
+    return len(bc.completed_trials(study))
+
+
 def main() -> None:
     import optuna
 
@@ -56,7 +69,8 @@ def main() -> None:
     ap.add_argument("--write-params", type=Path, default=None, metavar="DIR")
     args = ap.parse_args()
     optuna.logging.set_verbosity(optuna.logging.WARNING)
-    budgets = [int(x) for x in args.budgets.split(",") if x.strip()]
+    words = [x.strip() for x in args.budgets.split(",") if x.strip()]
+    budgets = [int(x) for x in words if x != "all"]
     seeds = derive_seeds(args.base_seed, args.seeds)
     if args.base_seed != 0:
         from cogarch.tuning.study import tuning_seeds
@@ -69,7 +83,9 @@ def main() -> None:
     studied: dict[tuple[str, int], dict[str, object]] = {}
     for folder in args.studies:
         agent, n, run_steps, attrs = _study_of(folder)
-        curves[(agent, n)] = bc.load_curve(folder, budgets)
+        # "all": every trial the study completed (its best so far today)
+        curves[(agent, n)] = bc.load_curve(folder, budgets + (
+            [_completed(folder)] if "all" in words else []))
         steps[(agent, n)] = run_steps
         studied[(agent, n)] = attrs
     tasks = []

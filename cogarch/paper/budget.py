@@ -77,7 +77,7 @@ def best_after(trials: Sequence[optuna.trial.FrozenTrial], k: int) -> Point | No
 def curve(study: optuna.Study, budgets: Sequence[int] = BUDGETS) -> list[Point]:
     """Best-so-far at each budget the study reached, budgets ascending."""
     trials = completed_trials(study)
-    return [p for k in sorted(budgets) if (p := best_after(trials, k)) is not None]
+    return [p for k in sorted(set(budgets)) if (p := best_after(trials, k)) is not None]
 
 
 def load_curve(folder: Path, budgets: Sequence[int] = BUDGETS) -> list[Point]:
