@@ -3,11 +3,11 @@ agents:
   dyna:
     bins: 2
     readings: all
-    pain_bins: null
-    discount: 0.7457702727216856
-    explore_fraction: 0.4718355192734408
+    pain_bins: 2
+    discount: 0.7867059648835747
+    explore_fraction: 0.15144434721024413
     initial_q: null
-    planning_steps: 29
+    planning_steps: 26
 tuned:
   agent: dyna
   scenario: paper-10
@@ -20,8 +20,8 @@ tuned:
   - 1004
   - 1005
   sampler_seed: 2810
-  trial: 32
-  value: 0.335783
+  trial: 69
+  value: 0.2681
   objective: mean tail pain over the tuning seeds
-  completed: 19
-  chosen: best of the first 19 completed trials (trial-number order)
+  completed: 30
+  chosen: best of the first 30 completed trials (trial-number order)

@@ -4,10 +4,10 @@ agents:
     bins: 2
     readings: all
     pain_bins: 4
-    discount: 0.8266776587561847
-    explore_fraction: 0.6049467334983297
+    discount: 0.9147415476325503
+    explore_fraction: 0.5726697589716194
     initial_q: null
-    planning_steps: 22
+    planning_steps: 24
 tuned:
   agent: dyna
   scenario: paper-6
@@ -20,8 +20,8 @@ tuned:
   - 1004
   - 1005
   sampler_seed: 2806
-  trial: 68
-  value: 0.052198
+  trial: 82
+  value: 0.051393
   objective: mean tail pain over the tuning seeds
-  completed: 32
-  chosen: best of the first 32 completed trials (trial-number order)
+  completed: 54
+  chosen: best of the first 54 completed trials (trial-number order)
