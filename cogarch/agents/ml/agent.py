@@ -21,7 +21,7 @@ import numpy as np
 
 from cogarch.agents.ml.context import ContextProbes
 from cogarch.agents.ml.explore import NOTHING, Explorer
-from cogarch.agents.ml.learning import Learner
+from cogarch.agents.ml.learning import Learner, lacks_visible
 from cogarch.agents.ml.memory import ConceptMemory
 from cogarch.agents.ml.motivation import NO_WINNER, Motivation
 from cogarch.agents.ml.params import MLParams
@@ -184,7 +184,7 @@ class MLAgent:
             memory = self._learner.memory
             if after.relieved or after.changed or action in memory.edges:
                 self._learner.update(before, action, after, visible=self._res_visible, log=None)
-            elif 0.0 in before.availability:  # it may have lacked a kept input (learning.py)
+            elif lacks_visible(before):  # it may have lacked a kept input (learning.py)
                 memory.last_failure[action] = before
             return
         log: list[Learned] = []

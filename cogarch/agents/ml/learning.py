@@ -32,6 +32,14 @@ from cogarch.events import Learned
 from cogarch.world import Observation
 
 
+
+def lacks_visible(obs: Observation) -> bool:
+    """Whether a visible resource is absent (availability exactly 0) in ``obs``: a try then may
+    have lacked a kept input. Hidden resources read 0 by construction, so only zeros beyond
+    their count say so (``tuple.count`` runs in C: this is asked on every failed try)."""
+    avail = obs.availability
+    return avail.count(0.0) > len(avail) - len(obs.visible.resources)
+
 class Learner:
     """Applies one transition to the memory (the graph, where every learned fact lives); the
     bias of an abstract pain is motivation's formula over the counts stored there."""
@@ -57,7 +65,7 @@ class Learner:
         if not relieved and not changed:
             if known:
                 self._nothing_happened(action, known, before, visible, log)
-            if 0.0 in before.availability:
+            if lacks_visible(before):
                 mem.last_failure[action] = before
                 if action in mem.last_success:
                     self._missing_inputs(action, before, visible, log)

@@ -79,7 +79,9 @@ class ConceptMemory:
         #: observation's own tuple, shared, not copied); what it needs but keeps is read there.
         self.last_success: dict[int, tuple[float, ...]] = {}
         #: Per action id: the observation before its last try that changed nothing, kept only
-        #: while some resource was at availability 0 (it may have lacked a kept input).
+        #: while a visible resource was at availability 0 (it may have lacked a kept input).
+        #: Hidden resources read 0 too; keeping those tries would pin every stage's visibility
+        #: of a large graded world (1 MB a stage at 1,000 levels).
         self.last_failure: dict[int, Observation] = {}
         self._target_of = {t: i for i, t in enumerate(self.target_ids)}
         for p in self.target_ids[: self.n_pains]:
