@@ -217,6 +217,8 @@ def test_a_study_of_another_setup_and_a_missing_database_exit_2(
 def test_bad_storage_urls_exit_2_with_the_password_masked(
     url: str, expected: str, tmp_path: Path
 ) -> None:
+    if expected == "Connection refused":  # the driver must be there to try the server
+        pytest.importorskip("psycopg", reason="psycopg 3 is not installed (the postgres extra)")
     proc = _run("--storage", url, "--out", str(tmp_path / "u"))
     if "mysql" in url and "not installed" not in proc.stderr:
         pytest.skip("a MySQL driver is installed here")
