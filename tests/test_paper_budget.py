@@ -35,7 +35,7 @@ def test_the_budget_counts_completed_trials_and_the_best_so_far_never_looks_ahea
     assert [(p.completed, p.trial, p.value) for p in points] == [
         (1, 0, 0.5), (2, 3, 0.4), (4, 6, 0.2)]  # 5 completed: no point at 8
     assert points[1].overrides == {"alpha": 0.04}
-    assert bc.best_after(bc.completed_trials(study), 3).trial == 3  # trial 6 is the 4th
+    assert bc.curve(study, (3,))[0].trial == 3  # trial 6 is the 4th completed
 
 
 def test_a_curve_has_flattened_when_its_last_doubling_gains_under_five_percent():

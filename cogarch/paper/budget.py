@@ -64,20 +64,14 @@ def completed_trials(study: optuna.Study) -> list[optuna.trial.FrozenTrial]:
     return sorted(done, key=lambda t: t.number)
 
 
-def best_after(trials: Sequence[optuna.trial.FrozenTrial], k: int) -> Point | None:
-    """The best of the first ``k`` completed trials (lowest value, ties: the earlier), or None
-    when fewer than ``k`` completed."""
-    if k < 1 or len(trials) < k:
-        return None
-    best = min(trials[:k], key=lambda t: (float(t.value), t.number))  # type: ignore[arg-type]
-    return Point(k, best.number, float(best.value),  # type: ignore[arg-type]
-                 dict(best.user_attrs.get("overrides", {})))
-
-
 def curve(study: optuna.Study, budgets: Sequence[int] = BUDGETS) -> list[Point]:
-    """Best-so-far at each budget the study reached, budgets ascending."""
-    trials = completed_trials(study)
-    return [p for k in sorted(set(budgets)) if (p := best_after(trials, k)) is not None]
+    """Best-so-far at each budget the study reached, budgets ascending: the best of its first
+    k completed trials in the study's own sequence (:func:`cogarch.tuning.study.best_after`;
+    a tie goes to the earlier trial)."""
+    from cogarch.tuning.study import best_after
+
+    found = best_after(study, sorted(set(budgets)))
+    return [Point(k, b.number, b.value, b.overrides) for k, b in found.items()]
 
 
 def load_curve(folder: Path, budgets: Sequence[int] = BUDGETS) -> list[Point]:
@@ -302,7 +296,6 @@ __all__ = [
     "Point",
     "SATURATED",
     "Saturation",
-    "best_after",
     "budget_figure",
     "budget_rows",
     "budget_sentences",

@@ -124,7 +124,7 @@ def main() -> None:
                 "value": round(end.value, 6),
                 "objective": "mean tail pain over the tuning seeds",
                 "completed": end.completed,
-                "chosen": "best of the first COMPLETED completed trials (trial-number order)"
+                "chosen": "best of the first COMPLETED completed trials (the study's sequence)"
                 .replace("COMPLETED", str(end.completed)),
             })
             print(f"wrote {path}", file=sys.stderr)
