@@ -244,3 +244,50 @@ def test_a_stopped_command_skips_the_last_garbage_collection(tmp_path):
             proc.wait()
     assert proc.stdout.read().decode().strip() == "frozen True"  # type: ignore[union-attr]
     assert list(tmp_path.iterdir()) == []
+
+
+REPLACED = """
+import os, signal, sys
+from cogarch.cli import main as m
+
+def library_cleanup():
+    # optuna's _run_trial: SIGTERM lands in the try, and its finally reads a name the try never
+    # bound, so an UnboundLocalError replaces the stop request.
+    try:
+        os.kill(os.getpid(), signal.SIGTERM)
+        state = 1
+    finally:
+        if state == 1:
+            pass
+
+class Command:  # the root command, reduced to the library call
+    def __call__(self, **kwargs):
+        library_cleanup()
+
+m.typer.main.get_command = lambda app: Command()
+import cogarch.cli.helptext as h
+h.tidy_help = lambda command: None
+m.main()
+"""
+
+
+def test_a_stop_a_library_replaces_with_its_own_error_still_stops_cleanly():
+    """CI, stop 34: SIGTERM landed in optuna's commit of a trial's state and optuna's finally
+    raised UnboundLocalError instead; the process printed a traceback and was then killed by
+    the re-raise timer (exit -14). The stop is in the error's context: exit 143, no traceback."""
+    proc = subprocess.run([sys.executable, "-c", REPLACED], env=ENV, capture_output=True,
+                          timeout=60)
+    assert proc.returncode == 128 + signal.SIGTERM, proc.stderr.decode()[-2000:]
+    assert b"Traceback" not in proc.stderr
+
+
+def test_an_error_unrelated_to_a_stop_keeps_its_traceback():
+    from cogarch.cli.main import stop_signal
+
+    try:
+        try:
+            raise ValueError("first")
+        finally:
+            None.missing  # type: ignore[attr-defined]  # noqa: B018
+    except AttributeError as exc:
+        assert stop_signal(exc) is None

@@ -58,6 +58,25 @@ def _propagating() -> bool:
     return False
 
 
+def stop_signal(exc: BaseException) -> int | None:
+    """The signal that stopped the program, if ``exc`` is that stop; None for any other error.
+
+    A library's own cleanup can replace the stop with an error of its own: optuna's
+    ``_run_trial`` raised ``UnboundLocalError`` from its ``finally`` when SIGTERM landed in the
+    commit of a trial's state. Such an error, raised while the stop was propagating (it is in
+    the error's context), is still the stop; so is any error once a stop was requested.
+    """
+    link: BaseException | None = exc
+    seen = 0
+    while link is not None and seen < 100:
+        if isinstance(link, Terminated):
+            return link.signum
+        if isinstance(link, KeyboardInterrupt):
+            return int(signal.SIGINT)
+        link, seen = link.__context__, seen + 1
+    return _PENDING[0] if _PENDING else None
+
+
 def _quiet_unraisable(unraisable: sys.UnraisableHookArgs) -> None:
     """A stop request dropped inside a finalizer is raised again: no need to print it."""
     if isinstance(unraisable.exc_value, Terminated):
@@ -97,15 +116,14 @@ def main() -> None:
             f"error: {escape_controls(message(exc))}", markup=False, highlight=False, soft_wrap=True
         )
         sys.exit(exc.exit_status)
-    except KeyboardInterrupt:
+    except BaseException as exc:
+        _stop_reraising()  # no timer left to kill the process while it exits
+        signum = None if isinstance(exc, SystemExit) else stop_signal(exc)
+        if signum is None:
+            raise  # the command's own exit status, or a defect and its traceback
         _remove_pending_temporaries()
         _exit_soon()
-        sys.exit(130)
-    except Terminated as exc:
-        _stop_reraising()
-        _remove_pending_temporaries()
-        _exit_soon()
-        sys.exit(128 + exc.signum)
+        sys.exit(128 + signum)
 
 
 def _exit_soon() -> None:

@@ -250,11 +250,9 @@ def _say_how_to_resume(
     try:
         yield
     except BaseException as exc:
-        from cogarch.cli.main import Terminated
+        from cogarch.cli.main import stop_signal
 
-        if checkpoints is not None and path is not None and isinstance(
-            exc, KeyboardInterrupt | Terminated
-        ):
+        if checkpoints is not None and path is not None and stop_signal(exc) is not None:
             err_console.print(
                 _kept(checkpoints, path, resumed, steps),
                 highlight=False, markup=False, soft_wrap=True,

@@ -210,14 +210,12 @@ def _say_stopped(exc: BaseException, folder: Path, storage: str | None,
     """One line on stderr when a signal stops the study: what is kept, and how to go on."""
     import signal
 
-    from cogarch.cli.main import Terminated
+    from cogarch.cli.main import stop_signal
 
-    if isinstance(exc, Terminated):
-        name = signal.Signals(exc.signum).name
-    elif isinstance(exc, KeyboardInterrupt):
-        name = "SIGINT"
-    else:
+    signum = stop_signal(exc)
+    if signum is None:
         return
+    name = signal.Signals(signum).name
     err_console.print(
         f"stopped by {name}: the trials that finished are kept in "
         f"{_place(folder, storage, study_name)}; rerun the same command to continue the study",
