@@ -61,6 +61,20 @@ def test_trace_show_renders_a_saved_trace_like_the_run(tmp_path, capsys):
     assert code == 0 and all(s >= 10 for s in heads(shown))
 
 
+def test_trace_show_counts_events_where_they_are_not_the_runs_steps(tmp_path, capsys):
+    # A Crafter macro runs several primitive steps as one event, and a stopped run ends early:
+    # the first line must not call the events steps (a 300-step macro run said "104 steps").
+    trace_file = tmp_path / "run.jsonl"
+    assert cli([*ML, "--steps", "20", "--trace-file", str(trace_file)], capsys)[0] == 0
+    lines = trace_file.read_text().splitlines()
+    header = json.loads(lines[0])
+    trace_file.write_text("\n".join([json.dumps({**header, "steps": 50}), *lines[1:]]) + "\n")
+    code, shown, _ = cli(["trace", "show", str(trace_file)], capsys)
+    assert code == 0, shown
+    assert shown.splitlines()[0].endswith(
+        ": 20 events (one per decision; the run was given 50 steps)")
+
+
 def test_live_dashboard_off_a_terminal_prints_its_last_frame(capsys):
     code, out, _ = cli(["run", "paper-6", "--agent", "ml", "--steps", "500", "--live"], capsys)
     assert code == 0

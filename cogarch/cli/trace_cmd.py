@@ -63,7 +63,7 @@ def show(
         ) from exc
     console.print(
         f"trace of {h.get('agent', '?')} on {h.get('scenario', '?')} "
-        f"({h.get('mode', '?')}, seed {h.get('seed', '?')}): {count:,} steps",
+        f"({h.get('mode', '?')}, seed {h.get('seed', '?')}): {_length(count, h.get('steps'))}",
         style="dim",
         highlight=False,
     )
@@ -75,6 +75,14 @@ def show(
         printer(event)
         if stop is not None and event.step >= stop - 1:
             break
+
+
+def _length(events: int, steps: object) -> str:
+    """The trace's length: its steps, or, where an event is not one step (a Crafter macro
+    runs several primitive steps; a stopped run ends early), its events and the run's steps."""
+    if not isinstance(steps, int) or isinstance(steps, bool) or steps == events:
+        return f"{events:,} steps"
+    return f"{events:,} events (one per decision; the run was given {steps:,} steps)"
 
 
 #: How much of a file :func:`looks_like` reads.
