@@ -86,6 +86,39 @@ def test_actions_stay_on_visible_pairs(name):
     assert early <= {"Eat@Food", "Buy@Food", "Eat@Grocery", "Buy@Grocery"}
 
 
+@pytest.mark.parametrize("name", ["dqn", "ppo"])
+def test_where_every_divisor_is_1_reach_is_the_old_raw_run_bit_for_bit(name):
+    reach = smoke_run(name)
+    assert reach.agent.params.pain_scale == "reach"
+    sc = chain_scenario(6)
+    params = SMOKE[name].model_copy(update={"pain_scale": "raw"})
+    agent = DQNAgent(params) if name == "dqn" else PPOAgent(params)
+    raw = run(sc, agent, mode="graded", steps=STEPS, seed=1, keep_pain=True)
+    np.testing.assert_array_equal(raw.pain, reach.pain)
+    assert stable(raw.record) == stable(reach.record)
+
+
+@pytest.mark.parametrize("name", ["dqn", "ppo"])
+def test_in_a_world_of_low_thresholds_reach_scales_inputs_and_reward(name):
+    from cogarch.paper import calibrations as cal
+
+    sc = cal.world(6, cal.Calibration(None, 0.05, 0.02))
+    rewards, pains = {}, {}
+    for scale in ("reach", "raw"):
+        params = SMOKE[name].model_copy(update={"pain_scale": scale})
+        agent = DQNAgent(params) if name == "dqn" else PPOAgent(params)
+        events: list[StepEvent] = []
+        result = run(sc, agent, mode="graded", steps=STEPS, seed=1, emit=events.append,
+                     keep_pain=True)
+        rewards[scale] = np.array([e.extra["reward"] for e in events])
+        pains[scale] = result.pain
+        assert agent.layout.pain_divisors == ((0.25,) if scale == "reach" else (1.0,))
+    # the first step's reward is the same pain on two scales: 1 - P vs 1 - P / 0.25
+    p0 = 1.0 - rewards["raw"][0]
+    assert rewards["reach"][0] == pytest.approx(1.0 - p0 / 0.25)
+    assert not np.array_equal(pains["reach"], pains["raw"])  # a different learner's run
+
+
 def test_parameters_come_from_the_registry_and_are_strict():
     assert agent_params("dqn", {"learning_starts": 10}).learning_starts == 10
     assert agent_params("ppo", {}).n_steps == 2048

@@ -16,7 +16,16 @@ from cogarch.agents.falcon.params import FalconParams
 from cogarch.agents.qlearning import QLearningAgent, QParams
 from cogarch.events import StepEvent
 from cogarch.paper import calibrations as cal
-from cogarch.rl import StateEncoding, bounded_reward, pain_divisors, readings, reward, state_key
+from cogarch.rl import (
+    ObservationLayout,
+    StateEncoding,
+    bounded_reward,
+    pain_divisors,
+    readings,
+    reward,
+    scaled_reward,
+    state_key,
+)
 from cogarch.run.loop import run
 from cogarch.scenario import load_scenario
 from cogarch.scenario.builtin import chain_scenario
@@ -218,6 +227,36 @@ def test_by_default_a_pain_reads_over_what_a_run_reaches_five_thresholds_or_its_
             falcon.learn(before, action, after)
         rewards = [e.extra["reward"] for e in events]
         assert min(rewards) == pytest.approx(low, abs=0.01) and max(rewards) <= 1.0, scale
+
+
+def test_the_deep_learners_read_pains_over_their_reach_unclipped_and_raw_as_before():
+    world = World(cal.world(6, cal.Calibration(None, 0.05, 0.02)), mode="graded")
+    k = world.knowledge()
+    assert pain_divisors(k, "raw") == (1.0,) and pain_divisors(k, "reach") == (0.25,)
+    trans = random_transitions(world, 2_000, 3)
+    top = max((a for _, _, a in trans), key=lambda o: o.pains[0])
+    assert top.pains[0] > 1.0  # far above the reach (0.25): the input still tells how far
+    n_r = len(k.resources)
+    reach = ObservationLayout(k, pain_divisors=pain_divisors(k, "reach"))
+    raw, plain = ObservationLayout(k, pain_divisors=(1.0,)), ObservationLayout(k)
+    assert reach.encode(top)[n_r] == np.float32(top.pains[0] / 0.25)
+    for _, _, after in trans[:300]:
+        assert raw.encode(after).tobytes() == plain.encode(after).tobytes()
+    assert reach.bounds(k.pain_max)[1][n_r] == np.float32(k.pain_max[0] / 0.25)
+    # the reward: P_p over the scale, unclipped (an affine function of the score still)
+    before, _, after = trans[-1]
+    assert scaled_reward(before, after, "level", bound=0.25) == 1.0 - after.pain / 0.25
+    assert scaled_reward(before, after, "change", bound=0.25) == pytest.approx(
+        0.5 + 2.0 * (before.pain - after.pain))
+    for mode in ("clipped", "world"):
+        assert scaled_reward(before, after, mode, bound=0.25) == reward(before, after, mode)
+
+
+def test_a_scale_of_one_is_the_shared_reward_bit_for_bit():
+    world = World(chain_scenario(6), mode="graded")
+    for before, _, after in random_transitions(world, 500, 2):
+        for mode in ("level", "clipped", "change", "world"):
+            assert scaled_reward(before, after, mode, bound=1.0) == reward(before, after, mode)
 
 
 def old_state_key(obs: Observation, bins: int) -> bytes:

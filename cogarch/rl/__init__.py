@@ -36,6 +36,8 @@ from cogarch.rl.explore import (
 from cogarch.rl.observation import ObservationLayout
 from cogarch.rl.state import (
     Bins,
+    DeepPainScale,
+    DeepPainScaleField,
     Discount,
     TopQ,
     PainBins,
@@ -49,7 +51,14 @@ from cogarch.rl.state import (
     readings,
     state_key,
 )
-from cogarch.rl.rewards import REWARD_HELP, Reward, RewardMode, bounded_reward, reward
+from cogarch.rl.rewards import (
+    REWARD_HELP,
+    Reward,
+    RewardMode,
+    bounded_reward,
+    reward,
+    scaled_reward,
+)
 
 __all__ = [
     "EPSILON_FLOOR",
@@ -57,6 +66,8 @@ __all__ = [
     "EXPLORE_FRACTION",
     "REWARD_HELP",
     "Bins",
+    "DeepPainScale",
+    "DeepPainScaleField",
     "Discount",
     "Epsilon",
     "EpsilonDecay",
@@ -76,6 +87,7 @@ __all__ = [
     "StateEncoding",
     "StateReadings",
     "bounded_reward",
+    "scaled_reward",
     "epsilon_greedy",
     "greedy_index",
     "pain_divisors",

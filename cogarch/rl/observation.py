@@ -4,18 +4,24 @@ The vector (float32), field by field, in this order:
 
 1. ``availability:R`` for each resource R in the scenario's resource order: f_R in (0, 1] once R is
    introduced, 0.0 before (graded worlds), exactly as :class:`~cogarch.world.Observation` gives it;
-2. ``pain:P`` for each primitive pain P: its value after the step, in [0, max_P];
+2. ``pain:P`` for each primitive pain P: its value after the step over its divisor
+   (``pain_divisors``, the learner's ``pain_scale``, :func:`cogarch.rl.pain_divisors`), not
+   clipped; with no divisors (the Gymnasium env) the value itself, in [0, max_P];
 3. ``sensor:S`` for each sensor S: 1.0 if visible in the current stage, else 0.0;
 4. ``motor:M`` for each motor M: 1.0 if visible, else 0.0.
 
 Fields 1-2 are the readings TD-FALCON and the Q-learner see (section 5 of the reference; they
-divide each pain by its cap, :func:`cogarch.rl.readings`); 3-4 make
+divide each pain by its divisor and clip it to 1, :func:`cogarch.rl.readings`); the deep
+learners' network needs no bins, so their pains are divided but not clipped: a pain far above
+what a run reaches still reads larger. Where every divisor is 1 (the shipped worlds) the vector
+is the values themselves, bit for bit. 3-4 make
 the visible pairs, i.e. the action mask (every visible sensor with every visible motor), part of
 the state. The rule table is never in it.
 
-The vector is not clipped or normalised: pains run up to their caps, which the Gymnasium env's
-observation space states (:meth:`ObservationLayout.bounds`). The reward next to it is the shared
-one (:func:`cogarch.rl.reward`).
+The vector is not clipped: pains run up to their caps over their divisors, which the Gymnasium
+env's observation space states (:meth:`ObservationLayout.bounds`). The reward next to it is the
+shared one (:func:`cogarch.rl.reward`; the deep learners scale its pain the same way,
+:func:`cogarch.rl.scaled_reward`).
 """
 
 from __future__ import annotations
@@ -33,7 +39,14 @@ class ObservationLayout:
     """The flat observation of a world with the names and sizes in ``knowledge``."""
 
     knowledge: Knowledge
+    #: Each pain's divisor (None: 1 each, the pains as the world gives them).
+    pain_divisors: tuple[float, ...] | None = None
     _flags: dict[int, tuple[float, ...]] = field(default_factory=dict, repr=False, compare=False)
+    _scale: tuple[float, ...] | None = field(init=False, repr=False, compare=False)
+
+    def __post_init__(self) -> None:
+        d = self.pain_divisors  # None where every divisor is 1: nothing to divide
+        object.__setattr__(self, "_scale", None if d is None or all(v == 1.0 for v in d) else d)
 
     @property
     def names(self) -> tuple[str, ...]:
@@ -52,12 +65,15 @@ class ObservationLayout:
         return len(k.resources) + len(k.pains) + len(k.sensors) + len(k.motors)
 
     def bounds(self, pain_max: Sequence[float] | None = None) -> tuple[np.ndarray, np.ndarray]:
-        """(low, high) of every field; pains are bounded by ``pain_max`` (infinite if None)."""
+        """(low, high) of every field; pains are bounded by ``pain_max`` over their divisors
+        (infinite if None)."""
         k = self.knowledge
         low = np.zeros(self.size, dtype=np.float32)
         high = np.ones(self.size, dtype=np.float32)
         n_r = len(k.resources)
-        tops = [np.inf] * len(k.pains) if pain_max is None else list(pain_max)
+        d = self._scale or (1.0,) * len(k.pains)
+        tops = ([np.inf] * len(k.pains) if pain_max is None
+                else [m / c for m, c in zip(pain_max, d, strict=True)])
         high[n_r : n_r + len(k.pains)] = tops
         return low, high
 
@@ -72,7 +88,10 @@ class ObservationLayout:
 
     def encode(self, obs: Observation) -> np.ndarray:
         """The observation as a new float32 vector of :attr:`size` fields."""
-        values = obs.availability + obs.pains + self._visible_flags(obs.visible)
+        d = self._scale
+        pains = obs.pains if d is None else tuple(
+            v / c for v, c in zip(obs.pains, d, strict=True))
+        values = obs.availability + pains + self._visible_flags(obs.visible)
         return np.array(values, dtype=np.float32)
 
 

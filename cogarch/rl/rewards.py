@@ -84,4 +84,19 @@ def bounded_reward(
     return min(1.0, max(0.0, 0.5 + 0.5 * ((before.pain - after.pain) / bound)))
 
 
-__all__ = ["REWARD_HELP", "RewardMode", "bounded_reward", "reward"]
+def scaled_reward(
+    before: Observation, after: Observation, mode: RewardMode, *, bound: float
+) -> float:
+    """The shared reward with P_p over ``bound``, unclipped (the deep learners').
+
+    ``level``: 1 - P_p / bound; ``change``: 0.5 + (P_before - P_after) / (2 bound); ``clipped``
+    and ``world`` do not read P_p on a scale of their own and are :func:`reward` unchanged. A
+    ``bound`` of 1 is :func:`reward` itself (no division, so no rounding either)."""
+    if bound == 1.0 or mode in ("clipped", "world"):
+        return reward(before, after, mode)
+    if mode == "level":
+        return 1.0 - after.pain / bound
+    return 0.5 + 0.5 * ((before.pain - after.pain) / bound)
+
+
+__all__ = ["REWARD_HELP", "RewardMode", "bounded_reward", "reward", "scaled_reward"]

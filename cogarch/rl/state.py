@@ -15,6 +15,9 @@
     threshold, instead of sitting in bin 0 below 1001 / bins. A pain above it reads 1.
   - ``cap``: the pain's ``max``, the scaling before issue 28: a pain in [0, max] reads [0, 1]
     whether or not the run can get near ``max``.
+  - ``raw`` (the deep learners' old scaling, :data:`DeepPainScale`): divisor 1, the pain as the
+    world gives it. DQN and PPO read the pains unscaled before issue 28 (not over their caps),
+    so ``raw``, not ``cap``, is the name that keeps their old inputs and rewards.
 - **State encodings** (:class:`StateEncoding`): how ``q`` and ``dyna`` turn the readings into a
   table key, a named choice their parameters declare (so a tuner can search it):
 
@@ -45,6 +48,8 @@ from cogarch.world import Knowledge, Observation
 
 StateReadings = Literal["all", "pains", "availability"]
 PainScale = Literal["reach", "cap"]
+#: The deep learners' choice: ``reach`` as above, or ``raw`` (their inputs before issue 28).
+DeepPainScale = Literal["reach", "raw"]
 #: ``reach``'s divisor is this many times a pain's threshold (or its cap, if lower): the cap over
 #: the threshold of the shipped worlds (1 / 0.2), so those worlds read their pains as before.
 REACH = 5.0
@@ -80,13 +85,26 @@ PainScaleField = Annotated[
     ),
 ]
 
+DeepPainScaleField = Annotated[
+    DeepPainScale,
+    Field(
+        description="What a pain input and the reward's pain are divided by: reach (its max or "
+        "5 x its threshold, whichever is lower: a pain a run reaches) or raw (1: the pain "
+        "unscaled, DQN and PPO before issue 28)."
+    ),
+]
 
-def pain_divisors(knowledge: Knowledge, scale: PainScale = "reach") -> tuple[float, ...]:
+
+def pain_divisors(
+    knowledge: Knowledge, scale: PainScale | DeepPainScale = "reach"
+) -> tuple[float, ...]:
     """What each pain reading is divided by under ``scale`` (see the module docstring).
 
     A pain of threshold 0 has no threshold to scale by: its divisor is its cap."""
     if scale == "cap":
         return tuple(knowledge.pain_max)
+    if scale == "raw":
+        return tuple(1.0 for _ in knowledge.pain_max)
     return tuple(min(m, REACH * t) if t > 0 else m
                  for m, t in zip(knowledge.pain_max, knowledge.pain_thresholds, strict=True))
 
@@ -199,6 +217,8 @@ __all__ = [
     "Discount",
     "TopQ",
     "bin_readings",
+    "DeepPainScale",
+    "DeepPainScaleField",
     "PainBins",
     "PainScale",
     "PainScaleField",

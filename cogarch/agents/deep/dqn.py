@@ -28,7 +28,7 @@ from cogarch.agents.deep import factored, rowtrain
 from cogarch.agents.deep.torchutil import NetArch, SB3Agent, require_rl, seeded
 from cogarch.agents.tabular import StageActions
 from cogarch.events import EventSink, Reason, StepEvent
-from cogarch.rl import REWARD_HELP, RewardMode, reward
+from cogarch.rl import REWARD_HELP, DeepPainScaleField, RewardMode
 from cogarch.world import Knowledge, Observation
 
 
@@ -66,6 +66,7 @@ class DQNParams(AgentParams):
         ),
     )
     reward: RewardMode = Field(default="level", description=REWARD_HELP)
+    pain_scale: DeepPainScaleField = "reach"
     top_q: int = Field(default=5, ge=1, le=50, description="Candidates listed in trace events.")
 
     #: What ``cogarch tune dqn`` searches (:mod:`cogarch.agents.search`).
@@ -98,7 +99,7 @@ class DQNAgent(SB3Agent):
     ) -> None:
         from stable_baselines3 import DQN
 
-        self._setup(knowledge, rng, emit)
+        self._setup(knowledge, rng, emit, pain_scale=self.params.pain_scale)
         p = self.params
         head: dict[str, Any] = {}
         if p.head == "factored":
@@ -175,7 +176,7 @@ class DQNAgent(SB3Agent):
         p, m = self.params, self.model
         x = self._x if self._x is not None else self.layout.encode(before)
         x_next = self.layout.encode(after)
-        r = reward(before, after, p.reward)
+        r = self._reward(before, after, p.reward)
         epsilon = self.epsilon
         td = self._td_error(x, action, r, x_next) if self._emit is not None else None
         m.replay_buffer.add(

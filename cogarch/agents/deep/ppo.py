@@ -25,7 +25,7 @@ from cogarch.agents import search
 from cogarch.agents.base import AgentParams
 from cogarch.agents.deep.torchutil import NetArch, SB3Agent, require_rl, seeded
 from cogarch.events import EventSink, Reason, StepEvent
-from cogarch.rl import REWARD_HELP, RewardMode, reward
+from cogarch.rl import REWARD_HELP, DeepPainScaleField, RewardMode
 from cogarch.world import Knowledge, Observation
 
 
@@ -46,6 +46,7 @@ class PPOParams(AgentParams):
     target_kl: float | None = Field(default=None, gt=0.0, description="Early-stop KL, or none.")
     net_arch: NetArch = Field(default=(64, 64), description="Hidden sizes, policy and value nets.")
     reward: RewardMode = Field(default="level", description=REWARD_HELP)
+    pain_scale: DeepPainScaleField = "reach"
     top_q: int = Field(default=5, ge=1, le=50, description="Candidates listed in trace events.")
 
     #: What ``cogarch tune ppo`` searches (:mod:`cogarch.agents.search`).
@@ -85,7 +86,7 @@ class PPOAgent(SB3Agent):
 
         from cogarch.agents.deep.rollout import MaskTableRolloutBuffer
 
-        self._setup(knowledge, rng, emit)
+        self._setup(knowledge, rng, emit, pain_scale=self.params.pain_scale)
         p = self.params
         model = self._model(
             MaskablePPO,
@@ -143,7 +144,7 @@ class PPOAgent(SB3Agent):
         assert self._pending is not None
         x, value, log_prob, v, prob = self._pending
         self._pending = None
-        r = reward(before, after, p.reward)
+        r = self._reward(before, after, p.reward)
         buf = m.rollout_buffer
         buf.add(
             x[None],

@@ -20,8 +20,8 @@ from pydantic import BeforeValidator, Field
 
 from cogarch.errors import UsageError
 from cogarch.events import EventSink
-from cogarch.rl import ObservationLayout
-from cogarch.world import Knowledge
+from cogarch.rl import DeepPainScale, ObservationLayout, RewardMode, pain_divisors, scaled_reward
+from cogarch.world import Knowledge, Observation
 
 #: Hidden layer sizes of a deep agent's networks: 1 to 8 layers of 1 to 4,096 units (YAML lists
 #: accepted).
@@ -121,6 +121,12 @@ class SB3Agent:
     """What both deep agents set up at reset: torch, the observation layout, the run's length,
     and their SB3 model (:func:`envless_model`) seeded from the agent's generator.
 
+    Both read each pain over its divisor under their ``pain_scale`` (``reach``: what a run
+    reaches; ``raw``: 1, their inputs before issue 28; :func:`cogarch.rl.pain_divisors`), in the
+    observation and in the reward (P_p over the divisors' mean, :func:`cogarch.rl.scaled_reward`:
+    the reward is not bounded, so it is scaled, not bounded; a mean of ones is 1 exactly, so a
+    world whose divisors are all 1, as the shipped ones are, keeps 1 - P_p bit for bit).
+
     The agents learn online, one world step at a time, feeding SB3's buffers and calling its
     ``train`` themselves; only the model is built without an environment.
     """
@@ -139,16 +145,28 @@ class SB3Agent:
     _emit: EventSink | None
     layout: ObservationLayout
     total_steps: int
+    _bound: float
 
     def _setup(
-        self, knowledge: Knowledge, rng: np.random.Generator, emit: EventSink | None
+        self,
+        knowledge: Knowledge,
+        rng: np.random.Generator,
+        emit: EventSink | None,
+        *,
+        pain_scale: DeepPainScale,
     ) -> None:
         import torch
 
         self._torch = torch
         self._k, self._rng, self._emit = knowledge, rng, emit
-        self.layout = ObservationLayout(knowledge)
+        divisors = pain_divisors(knowledge, pain_scale)
+        self.layout = ObservationLayout(knowledge, pain_divisors=divisors)
+        self._bound = sum(divisors) / len(divisors) if divisors else 1.0
         self.total_steps = max(1, knowledge.steps)
+
+    def _reward(self, before: Observation, after: Observation, mode: RewardMode) -> float:
+        """The shared reward with P_p over the divisors' mean (1 in the shipped worlds)."""
+        return scaled_reward(before, after, mode, bound=self._bound)
 
     def _model(self, model_cls: Any, *, net_arch: tuple[int, ...], **kwargs: Any) -> Any:
         return envless_model(
