@@ -24,7 +24,8 @@ gamma), the largest return), so every visible pair is tried in each state.
 from __future__ import annotations
 
 import heapq
-from typing import ClassVar
+from collections.abc import Mapping
+from typing import Any, ClassVar, Literal
 
 import numpy as np
 from pydantic import Field
@@ -58,9 +59,30 @@ from cogarch.events import EventSink, Reason
 from cogarch.world import Knowledge, Observation
 
 
+#: The defaults before the saturated contest (issue 28), every field pinned, so
+#: ``dyna@untuned`` repeats runs at them bit for bit whatever the defaults become.
+DYNA_UNTUNED: dict[str, Any] = {
+    "bins": 5, "readings": "all", "pain_bins": None, "pain_scale": "reach", "discount": 0.9,
+    "initial_q": None, "planning_steps": 10, "theta": 1e-4, "epsilon": 0.5,
+    "explore_fraction": 0.5, "epsilon_decay": None, "epsilon_min": 0.005, "reward": "level",
+    "top_q": 5,
+}
+#: ``default`` is what ``dyna`` runs with: the fields' own defaults, overlaid by this entry's
+#: values (empty today); making another setting the default is this one entry (``q``'s are
+#: declared the same way).
+DYNA_PRESETS: dict[str, dict[str, Any]] = {"default": {}, "untuned": DYNA_UNTUNED}
+
+
 class DynaParams(AgentParams):
     """Dyna-Q's parameters; the shared ones (state, discount, exploration, reward) as in ``q``."""
 
+    PRESETS: ClassVar[Mapping[str, Mapping[str, Any]]] = DYNA_PRESETS
+
+    preset: Literal["default", "untuned"] = Field(
+        default="default",
+        description="Named defaults: default, or untuned (the defaults before the saturated "
+        "contest, every field pinned); explicit fields override the preset.",
+    )
     bins: Bins = 5
     readings: Readings = "all"
     pain_bins: PainBins = None

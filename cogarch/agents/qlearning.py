@@ -45,11 +45,21 @@ from cogarch.agents.tabular import StageActions, StateKeys, choose, tabular_row,
 from cogarch.events import EventSink, Reason
 from cogarch.world import Knowledge, Observation
 
-#: cogarch 0.1's schedule: epsilon falling 0.0005 per step (floor at step 990).
-#: cogarch-0.1 also keeps 0.1's reward, 1 - P_p clipped to [0, 1].
+#: The defaults before the saturated contest (issue 28), every field pinned, so ``q@untuned``
+#: repeats runs at them bit for bit whatever the defaults become.
+Q_UNTUNED: dict[str, Any] = {
+    "bins": 5, "readings": "all", "pain_bins": None, "pain_scale": "reach", "alpha": 0.5,
+    "discount": 0.9, "initial_q": None, "rule": "q", "epsilon": 0.5, "explore_fraction": 0.5,
+    "epsilon_decay": None, "epsilon_min": 0.005, "reward": "level", "top_q": 5,
+}
+#: ``default`` is what ``q`` runs with: the fields' own defaults, overlaid by this entry's
+#: values (empty today). Making another setting the default is this one entry; the other
+#: presets pin every field, so they do not move with it. cogarch-0.1: 0.1's schedule (epsilon
+#: falling 0.0005 per step, floor at step 990) and reward (1 - P_p clipped to [0, 1]).
 Q_PRESETS: dict[str, dict[str, Any]] = {
     "default": {},
-    "cogarch-0.1": {"epsilon_decay": 0.0005, "reward": "clipped"},
+    "untuned": Q_UNTUNED,
+    "cogarch-0.1": {**Q_UNTUNED, "epsilon_decay": 0.0005, "reward": "clipped"},
 }
 
 
@@ -58,10 +68,11 @@ class QParams(AgentParams):
 
     PRESETS: ClassVar[Mapping[str, Mapping[str, Any]]] = Q_PRESETS
 
-    preset: Literal["default", "cogarch-0.1"] = Field(
+    preset: Literal["default", "untuned", "cogarch-0.1"] = Field(
         default="default",
-        description="Named defaults: default, or cogarch-0.1 (epsilon falls 0.0005 per step, "
-        "reward clipped).",
+        description="Named defaults: default, untuned (the defaults before the saturated "
+        "contest, every field pinned) or cogarch-0.1 (those with epsilon falling 0.0005 per "
+        "step and the reward clipped).",
     )
     bins: Bins = 5
     readings: Readings = "all"

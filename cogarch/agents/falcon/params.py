@@ -43,10 +43,23 @@ MAX_CAPACITY = 1_000_000
 
 FalconPreset = Literal["reference", "cogarch-0.1"]
 
-#: Field values of each preset (fields not named keep their defaults).
+#: The reference's values and cogarch's adaptation of them as of issue 28, every field pinned,
+#: so ``falcon@reference`` keeps them whatever the defaults become.
+FALCON_REFERENCE: dict[str, Any] = {
+    "rule": "q", "bounded": True, "direct_access": False, "choice_alpha": (0.1, 0.1, 0.1),
+    "beta": 1.0, "contribution": (1.0, 1.0, 1.0), "vigilance": (0.2, 0.2, 0.5),
+    "performance_vigilance": (0.0, 0.0, 0.0), "overwrite": "state", "track_step": 0.001,
+    "td_alpha": 0.5, "target": "scaled", "discount": 0.9, "initial_q": 0.5, "epsilon": 0.5,
+    "explore_fraction": 0.5, "epsilon_decay": None, "epsilon_min": 0.005, "reward": "level",
+    "pain_scale": "reach", "capacity": 9999, "initial_capacity": 256, "da_alpha": 0.001,
+    "da_vigilance": (0.25, 0.1, 0.5), "top_q": 5,
+}
+#: Field values of each preset, every field pinned (the default is ``preset``'s default;
+#: another setting becomes the default as a preset of its own named there).
 FALCON_PRESETS: dict[str, dict[str, Any]] = {
-    "reference": {},
+    "reference": FALCON_REFERENCE,
     "cogarch-0.1": {
+        **FALCON_REFERENCE,
         "target": "unscaled",
         "discount": 0.5,
         "epsilon_decay": 0.0005,
