@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import math
 
 import pytest
@@ -75,3 +76,65 @@ def test_an_agent_the_contest_did_not_tune_is_ranked_by_its_defaults_on_tuning_s
     ranking = cal.ranking_of({("dyna", 2): 0.5}, records, [("q", 2), ("falcon", 2)])
     assert ranking[("dyna", 2)] == 0.5 and ("falcon", 2) not in ranking
     assert ranking[("q", 2)] == pytest.approx(sum(r["tail_pain"] for r in records) / 2)
+
+
+def test_a_cell_gives_its_ratio_range_over_the_best_few_parameter_sets():
+    grid = (cal.DEFAULT,)
+    best, second, third = {"bins": 5}, {"bins": 2}, {"bins": 3, "alpha": 0.2}
+    studied = {("q", 2): (best, second, third, second), ("dyna", 2): ({}, {"bins": 2})}
+    ranking = {("q", 2): 0.1, ("dyna", 2): 0.4, ("random", 2): 0.5}
+    sets = cal.winners(studied, ranking)
+    assert list(sets) == [("q", 2)]  # only the size's best-ranked agent's sets run
+    extra = cal.plan_sets(sets, seeds=[1, 2], steps=600, calibrations=grid)
+    assert len(extra) == 2 * 2  # two sets beyond the first (the repeat runs once), two seeds
+    assert {t.params().bins for t in extra} == {2, 3}
+    tasks = cal.plan(levels=[2], calibrations=grid, rl_agents=["random", "q"], seeds=[1, 2],
+                     params={"q": best}, steps=600)
+    records = [{**run_spec(t).record, "seed_index": t.seed_index} for t in tasks + extra]
+    (cell,) = cal.cells(records, levels=[2], calibrations=grid, rl_agents=["random", "q"],
+                        ranking=ranking, sets=sets)
+    assert cell.best_rl == "q" and cell.sets == 3
+
+    def mean_ratio(over):
+        q = sorted((r for r in records if r["agent"] == "q"
+                    and r.get("overrides") == over), key=lambda r: r["seed_index"])
+        ml = sorted((r for r in records if r["agent"] == "ml@paper"),
+                    key=lambda r: r["seed_index"])
+        assert len(q) == 2
+        return math.sqrt(math.prod(a["tail_pain"] / b["tail_pain"] for a, b in zip(q, ml)))
+
+    each = [mean_ratio(o) for o in (best, second, third)]
+    assert len(set(each)) == 3  # three learners' runs, not one
+    lo, hi = cell.ratio_range["ml@paper"]
+    assert (lo, hi) == (pytest.approx(min(each)), pytest.approx(max(each)))
+    # the cell reports the best set's runs alone: its tail and ratio are the first set's
+    assert cell.tail_ratio["ml@paper"] == pytest.approx(each[0])
+    (row,) = cal.rows([cell])
+    assert row[5].endswith(f"; best 3 sets {lo:.3g}-{hi:.3g}")
+    # Without the sets, the same records of the plan alone give the cell as before.
+    (plain,) = cal.cells(records[: len(tasks)], levels=[2], calibrations=grid,
+                         rl_agents=["random", "q"], ranking=ranking)
+    assert plain.ratio_range == {} and plain.sets == 1 and plain.holds() is None
+    assert plain.tail_ratio == cell.tail_ratio
+    (sentence,) = cal.conclusions([plain])
+    assert "parameter sets" not in sentence and "parameter sets" not in cal.summary([plain])
+
+
+@pytest.mark.parametrize(("lo", "hi", "holds"),
+                         [(20.0, 40.0, "all"), (5.0, 40.0, "some"), (2.0, 5.0, "none")])
+def test_a_cells_statement_says_whether_it_holds_for_every_parameter_set(lo, hi, holds):
+    cell = cal.Cell(6, cal.DEFAULT, "dyna", {"dyna": 1.0, "ml@paper": 0.05},
+                    {"ml@paper": 20.0}, {"ml@paper": "20 [19-21]"}, None, (0, 3),
+                    {"ml@paper": (lo, hi)}, 3)
+    assert cell.paper == (10, 250) and cell.holds() == holds
+    (sentence,) = cal.conclusions([cell])
+    at = {k: ("6" if k == holds else "no size") for k in ("all", "some", "none")}
+    assert sentence.endswith(
+        f" Over the best 3 parameter sets of each size's study it reaches the low end of the "
+        f"paper's range with all of them at {at['all']}, with some but not all at "
+        f"{at['some']}, with none at {at['none']}.")
+    assert f"from {lo:.3g} to {hi:.3g}" in cal.summary([cell])
+    assert f"{int(holds == 'all')} cells reach the paper's range with every one" in cal.summary(
+        [cell])
+    one = dataclasses.replace(cell, ratio_range={}, sets=1)
+    assert one.holds() is None and "parameter sets" not in cal.conclusions([one])[0]

@@ -12,17 +12,26 @@ reads its curves (median, 95th percentile, maximum).
 
 "Uncapped" sets each pain's ``max`` to a value the run cannot reach (its initial value plus
 its rate times the run's length, plus one), so the pain grows until it is relieved.
+
+**Robust to the RL parameters** (:func:`winners`, :func:`plan_sets`, ``cells(sets=...)``): a
+cell's statement rests on one parameter set of its best RL agent, its study's best on the
+tuning seeds. With the best few sets of that study (its best completed trials, best first,
+:attr:`cogarch.paper.tuned.Study.best_sets`), run for the size's best-ranked agent only, each
+cell also gives the range of the ratio over them, and the conclusions say at which sizes the
+paper's range is reached with all of them, with some, or with none.
 """
 
 from __future__ import annotations
 
 import math
 from collections.abc import Mapping, Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
 import numpy as np
+
+import json
 
 from cogarch.experiments import aggregate
 from cogarch.paper.published import RATIO_RANGE
@@ -34,6 +43,9 @@ from cogarch.scenario.model import Scenario
 ML_PAPER, ML_EXTENDED = "ml@paper", "ml@extended"
 #: The measure "after ML learned all" starts at this field of ML's (paper preset) record.
 LEARNED = "learned_all_at"
+#: Per (agent, levels): the best few parameter sets of its study, best first; the first is the
+#: one the cell reports, the others give its range.
+ParameterSets = Mapping[tuple[str, int], Sequence[Mapping[str, Any]]]
 
 
 @dataclass(frozen=True, order=True)
@@ -126,6 +138,18 @@ class Cell:
     tail_ratio_text: dict[str, str]
     after: tuple[float, float, float] | None  # median, 95th percentile, max (vs ML paper)
     after_seeds: tuple[int, int]  # seeds where ML learned all, seeds
+    #: Per ML preset: (lowest, highest) tail ratio over the best RL agent's parameter sets
+    #: (``cells(sets=...)``); empty when the cell rests on one set.
+    ratio_range: dict[str, tuple[float, float]] = field(default_factory=dict)
+    sets: int = 1  # parameter sets the range covers
+
+    def holds(self, ml: str = ML_PAPER) -> str | None:
+        """Whether the ratio to ``ml`` reaches the paper's range with ``all``, ``some`` or
+        ``none`` of the parameter sets (None: one set, nothing to say)."""
+        if self.sets < 2 or ml not in self.ratio_range:
+            return None
+        lo, hi = self.ratio_range[ml]
+        return "all" if self.reaches(lo) else "some" if self.reaches(hi) else "none"
 
     @property
     def paper(self) -> tuple[float, float]:
@@ -136,6 +160,34 @@ class Cell:
         return math.isfinite(value) and value >= self.paper[0]
 
 
+def _key(overrides: Mapping[str, Any] | None) -> str:
+    """A parameter set as a record holds it, comparable after a JSON round trip."""
+    return json.dumps(dict(overrides or {}), sort_keys=True)
+
+
+def _with(runs: Sequence[Record], overrides: Mapping[str, Any]) -> list[Record]:
+    """The runs made with exactly ``overrides`` (none: the runs with no overrides)."""
+    want = _key(overrides)
+    return [r for r in runs if _key(r.get("overrides")) == want]
+
+
+def _ranges(
+    runs: Sequence[Record], ml_runs: Mapping[str, Sequence[Record]],
+    sets: Sequence[Mapping[str, Any]],
+) -> tuple[dict[str, tuple[float, float]], int]:
+    """(lowest, highest) tail ratio to each ML preset over the parameter sets that ran, and
+    how many did (a set counts once, and only where it has runs)."""
+    distinct = list({_key(s): s for s in sets}.values())
+    by_set = [rs for rs in (_with(runs, s) for s in distinct) if rs]
+    out = {}
+    for ml, mls in ml_runs.items():
+        ratios = [aggregate.geometric_mean(aggregate.tail_ratios(rs, mls)) for rs in by_set]
+        ratios = [r for r in ratios if math.isfinite(r)]
+        if len(ratios) > 1:
+            out[ml] = (min(ratios), max(ratios))
+    return out, len(by_set)
+
+
 def cells(
     records: Sequence[Record],
     *,
@@ -143,6 +195,7 @@ def cells(
     calibrations: Sequence[Calibration],
     rl_agents: Sequence[str],
     ranking: Mapping[tuple[str, int], float],
+    sets: ParameterSets | None = None,
 ) -> list[Cell]:
     """The grid's cells from its records (the runs :func:`plan` made).
 
@@ -150,13 +203,19 @@ def cells(
     pain on the tuning seeds (:func:`ranking_of`), never its tail on the cell's evaluation
     seeds, which only report; an agent without a ranking at a size cannot be chosen, and a
     cell where none has one is left out.
+
+    With ``sets`` (the best few parameter sets of each study, best first, the others run by
+    :func:`plan_sets`), an agent's runs are those of its first set, and a cell gives the range
+    of its best RL agent's ratios over all of them that ran.
     """
     out = []
     for n in levels:
         for cal in calibrations:
             name = world(n, cal).name
-            runs = {a: aggregate.select(records, scenario=name, agent=a, mode="graded")
-                    for a in (ML_PAPER, ML_EXTENDED, *rl_agents)}
+            every = {a: aggregate.select(records, scenario=name, agent=a, mode="graded")
+                     for a in (ML_PAPER, ML_EXTENDED, *rl_agents)}
+            runs = {a: _with(rs, sets[(a, n)][0]) if sets and sets.get((a, n)) else rs
+                    for a, rs in every.items()}
             tails = {a: float(np.mean([r["tail_pain"] for r in rs]))
                      for a, rs in runs.items() if rs}
             present = [a for a in rl_agents if a in tails and (a, n) in ranking]
@@ -177,8 +236,10 @@ def cells(
                 float(np.median(pooled)), float(np.percentile(pooled, 95)), float(pooled.max())
             )
             learned = sum(r[LEARNED] is not None for r in runs[ML_PAPER])
+            spread, used = _ranges(every[best], {ml: runs[ml] for ml in ratio},
+                                   (sets or {}).get((best, n), ()))
             out.append(Cell(n, cal, best, tails, ratio, text, after,
-                            (learned, len(runs[ML_PAPER]))))
+                            (learned, len(runs[ML_PAPER])), spread, max(used, 1)))
     return out
 
 
@@ -199,6 +260,15 @@ HEADER = (
 )
 
 
+def _with_range(cell: Cell, ml: str) -> str:
+    """The tail ratio's text, then its range over the parameter sets where there is one."""
+    text = cell.tail_ratio_text.get(ml, "-")
+    if ml not in cell.ratio_range:
+        return text
+    lo, hi = cell.ratio_range[ml]
+    return f"{text}; best {cell.sets} sets {_g(lo)}-{_g(hi)}"
+
+
 def rows(cell_list: Sequence[Cell]) -> list[list[str]]:
     """The table of :data:`HEADER`, one row per cell."""
     out = []
@@ -212,8 +282,8 @@ def rows(cell_list: Sequence[Cell]) -> list[list[str]]:
             f"{c.best_rl} ({c.tails[c.best_rl]:.4g})",
             f"{c.tails[ML_PAPER]:.4g}",
             f"{c.tails[ML_EXTENDED]:.4g}" if ML_EXTENDED in c.tails else "-",
-            c.tail_ratio_text.get(ML_PAPER, "-"),
-            c.tail_ratio_text.get(ML_EXTENDED, "-"),
+            _with_range(c, ML_PAPER),
+            _with_range(c, ML_EXTENDED),
             after,
             f"{lo:g}-{hi:g}",
         ])
@@ -239,8 +309,25 @@ def conclusions(cell_list: Sequence[Cell]) -> list[str]:
             f"{_g(top.tail_ratio.get(ML_PAPER, math.nan))} at {top.levels} levels, "
             f"{top.best_rl}); the median ratio after ML learned all reaches it at "
             f"{', '.join(str(n) for n in after_hits) or 'no size'}."
+            + _robustness(cs)
         )
     return out
+
+
+def _robustness(cs: Sequence[Cell]) -> str:
+    """Where the reach of the paper's range holds for every one of the best RL agent's
+    parameter sets, for some, for none ("" when no cell has more than one set)."""
+    said = {c.levels: c.holds() for c in cs if c.holds() is not None}
+    if not said:
+        return ""
+    k = max(c.sets for c in cs)
+
+    def at(kind: str) -> str:
+        return ", ".join(str(n) for n, h in sorted(said.items()) if h == kind) or "no size"
+
+    return (f" Over the best {k} parameter sets of each size's study it reaches the low end "
+            f"of the paper's range with all of them at {at('all')}, with some but not all at "
+            f"{at('some')}, with none at {at('none')}.")
 
 
 def summary(cell_list: Sequence[Cell]) -> str:
@@ -256,12 +343,18 @@ def summary(cell_list: Sequence[Cell]) -> str:
     verdict = (f"it reaches the low end of the paper's range in {len(hits)} of them ("
                + "; ".join(f"{c.calibration.label} at {c.levels} levels" for c in hits) + ")"
                if hits else "none of them reaches the low end of the paper's range")
+    spread = [c.ratio_range[ML_PAPER] for _, c in ratios if ML_PAPER in c.ratio_range]
+    over = ("" if not spread else
+            f" Over each cell's best {max(c.sets for _, c in ratios)} parameter sets it runs "
+            f"from {min(a for a, _ in spread):.3g} to {max(b for _, b in spread):.3g}; "
+            f"{sum(c.holds() == 'all' for _, c in ratios)} cells reach the paper's range with "
+            "every one of them.")
     return (
         f"Across the {len(ratios)} cells of the calibration grid ({sizes} levels; cap 1 or "
         "uncapped, threshold 0.05 or 0.2, rate 0.002 or 0.02; the tuned parameters of each "
         f"size), the best RL agent's tail pain over ML paper's runs from {lo[0]:.3g} "
         f"({lo[1].calibration.label}, {lo[1].levels} levels) to {hi[0]:.3g} "
-        f"({hi[1].calibration.label}, {hi[1].levels} levels); {verdict}."
+        f"({hi[1].calibration.label}, {hi[1].levels} levels); {verdict}.{over}"
     )
 
 
@@ -343,6 +436,43 @@ def ranking_of(
     return out
 
 
+def winners(
+    sets: ParameterSets, ranking: Mapping[tuple[str, int], float], *,
+    rl_agents: Sequence[str] = GRID_RL,
+) -> dict[tuple[str, int], tuple[Mapping[str, Any], ...]]:
+    """Per size, the sets of the RL agent of ``rl_agents`` with the lowest ``ranking`` among
+    those in ``sets`` (a study's best value on the tuning seeds): the one agent of a size
+    whose range the cells give, so the others' runs need not be made."""
+    out: dict[tuple[str, int], tuple[Mapping[str, Any], ...]] = {}
+    for n in sorted({n for _, n in sets}):
+        ranked = [a for a in rl_agents if (a, n) in sets and (a, n) in ranking and sets[(a, n)]]
+        if ranked:
+            best = min(ranked, key=lambda a: (ranking[(a, n)], a))
+            out[(best, n)] = tuple(sets[(best, n)])
+    return out
+
+
+def plan_sets(
+    sets: ParameterSets, *, seeds: Sequence[int], steps: int | None = None,
+    calibrations: Sequence[Calibration] = GRID,
+) -> list[RunSpec]:
+    """The runs a cell's range needs beyond :func:`plan_with`'s: each (agent, size)'s sets
+    after its first (which :func:`plan_with` runs) on every calibration, graded, ``seeds``; a
+    set repeated is run once."""
+    out = []
+    for (agent, n), chosen in sets.items():
+        first = _key(chosen[0]) if chosen else None
+        rest = [s for k, s in {_key(s): s for s in chosen}.items() if k != first]
+        for cal in calibrations:
+            sc = world(n, cal)
+            for over in rest:
+                for i, seed in enumerate(seeds):
+                    out.append(RunSpec.build(sc, agent=agent, mode="graded", seed_index=i,
+                                             seed=seed, steps=steps,
+                                             overrides=dict(over) or None))
+    return out
+
+
 def plan_with(
     params_at: Mapping[int, Mapping[str, Mapping[str, Any]]],
     *,
@@ -364,6 +494,9 @@ __all__ = [
     "DEFAULT",
     "GRID_RL",
     "GRID_SEEDS",
+    "ParameterSets",
+    "winners",
+    "plan_sets",
     "plan_with",
     "ranking_of",
     "ranking_plan",

@@ -99,6 +99,25 @@ class Study:
     #: The defaults' trial's mean tail pain on the tuning seeds (None: the defaults were not a
     #: trial, or it did not complete); what "best RL at defaults" is chosen by.
     default_value: float | None = None
+    #: The overrides of its best completed trials on the tuning seeds, best first (the first is
+    #: ``overrides``; up to :data:`BEST_SETS`): what a calibration cell's range is taken over.
+    best_sets: tuple[dict[str, Any], ...] = ()
+
+
+#: Parameter sets a study keeps for ranges over its best trials (the calibration grid's).
+BEST_SETS = 3
+
+
+def best_sets(study: Any, best_number: int, best: dict[str, Any],
+              k: int = BEST_SETS) -> tuple[dict[str, Any], ...]:
+    """The overrides of ``study``'s ``k`` best completed trials, best first: ``best`` (trial
+    ``best_number``, the study's best) then the others by tuning-seed value, a tie to the
+    earlier trial."""
+    from cogarch.paper.budget import completed_trials
+
+    others = sorted((t for t in completed_trials(study) if t.number != best_number),
+                    key=lambda t: (float(t.value or 0.0), t.number))
+    return (dict(best), *(dict(t.user_attrs["overrides"]) for t in others[: k - 1]))
 
 
 @dataclass(frozen=True)
@@ -114,6 +133,11 @@ class Contest:
 
     def records(self, agent: str, levels: int) -> list[Record]:
         return self.runs.get((agent, levels), [])
+
+    def parameter_sets(self) -> dict[tuple[str, int], tuple[dict[str, Any], ...]]:
+        """Per (agent, size): its study's best parameter sets, best first (its best alone
+        where the study kept no others)."""
+        return {key: s.best_sets or (dict(s.overrides),) for key, s in self.studies.items()}
 
 
 def sampler_seed(agent: str, levels: int) -> int:
@@ -152,7 +176,8 @@ def _one_study(agent: str, levels: int, steps: int | None, seeds: int, trials: i
     defaults = [float(t.value) for t in ended  # type: ignore[arg-type]
                 if t.state == TrialState.COMPLETE and t.user_attrs.get("defaults")]
     return Study(agent, levels, Path(folder), seeds, best.overrides, best.value, best.finished,
-                 best.pruned, cpu, defaults[0] if defaults else None)
+                 best.pruned, cpu, defaults[0] if defaults else None,
+                 best_sets(study, best.number, best.overrides))
 
 
 def run_contest(
