@@ -177,3 +177,68 @@ def test_each_rl_agent_is_set_against_random_at_every_size():
     from dataclasses import replace
 
     assert against_random_sentences(replace(num, rl_agents=("random",))) == []
+
+
+def _experience() -> list:
+    from cogarch.paper.budget import Experience
+
+    return [
+        Experience(6, "Dyna-Q", 20_000, {1: 0.0538, 4: 0.05, 16: 0.049, 64: 0.048},
+                   {"ML paper": 0.1085, "ML extended": 0.041}, ()),
+        Experience(10, "Dyna-Q", 30_000, {1: 0.41, 4: 0.2, 16: 0.1, 64: 0.09},
+                   {"ML paper": 0.11, "ML extended": 0.056}, ("Dyna-Q",)),
+    ]
+
+
+def test_the_claim_is_stated_both_ways_at_equal_experience_and_as_experience_needed():
+    from dataclasses import replace
+
+    from cogarch.paper.conclusions import both_ways_sentences
+
+    base = _numbers(8_695.0)
+    num = replace(base, experience=_experience())
+    paper, extended = both_ways_sentences(num)
+    assert paper == (
+        "The paper's claim against ML paper both ways (the best tuned RL agent of each size, "
+        "evaluation seeds, graded): at equal experience (the chain's steps) ML paper's tail "
+        "pain is below the best tuned RL agent's at 10 levels and at or above it at 6 (Dyna-Q "
+        "0.0538 against 0.1085 at 6 levels; Dyna-Q 0.4100 against 0.1100 at 10 levels); as "
+        "the experience it needs to reach ML paper's tail pain, Dyna-Q needs no more than the "
+        "chain's steps at 6 levels; Dyna-Q reaches it after 16x (480,000 steps) at 10 levels; "
+        "provisional where a budget curve still improves: Dyna-Q at 10 levels.")
+    assert "does not reach it within 64x (1,280,000 steps) at 6 levels" in extended
+    assert "reaches it after 64x (1,920,000 steps) at 10 levels" not in extended
+    assert "does not reach it within 64x (1,920,000 steps) at 10 levels" in extended
+    text = conclusions(num)
+    assert text[-3:-1] == [paper, extended] and text[-1] == conclusions(base)[-1]
+    assert text[:-3] == conclusions(base)[:-1]  # the other sentences are as they were
+    # Every curve flat, or none drawn: the verdict says which.
+    flat = [replace(e, improving=()) for e in _experience()]
+    assert both_ways_sentences(replace(base, experience=flat))[0].endswith(
+        "; the budget curves of both have flattened at every size.")
+    unknown = [replace(e, improving=None) for e in _experience()]
+    assert "provisional: no budget curve says" in both_ways_sentences(
+        replace(base, experience=unknown))[1]
+    assert both_ways_sentences(base) == []
+
+
+def test_experience_claims_read_the_experience_table_and_the_budget_curves():
+    from cogarch.paper import budget as bc
+
+    def point(k, v):
+        return bc.Point(k, k, v, {})
+
+    tails = {("dyna", 6): {1: 0.3, 4: 0.2}, ("ml@paper", 6): {1: 0.1, 4: 0.1},
+             ("ml@extended", 6): {1: 0.05, 4: 0.05}}
+    curves = {("dyna", 6): [point(8, 0.5), point(16, 0.4)],  # 20 % gain: still improving
+              ("ml@paper", 6): [point(8, 0.1), point(16, 0.099)],  # flattened
+              ("ml@extended", 6): [point(8, 0.06)]}  # one budget: nothing to judge
+    names = {"dyna": "Dyna-Q", "ml@paper": "ML paper", "ml@extended": "ML extended"}
+    (e,) = bc.experience_claims(tails, base={6: 20_000}, ml_agents=("ml@paper", "ml@extended"),
+                                curves=curves, label=names.get)
+    assert (e.levels, e.rl, e.base, dict(e.tails)) == (6, "Dyna-Q", 20_000, {1: 0.3, 4: 0.2})
+    assert dict(e.ml) == {"ML paper": 0.1, "ML extended": 0.05}
+    assert e.improving == ("Dyna-Q", "ML extended")
+    (bare,) = bc.experience_claims(tails, base={6: 20_000},
+                                   ml_agents=("ml@paper", "ml@extended"))
+    assert bare.improving is None

@@ -69,3 +69,20 @@ def test_the_curve_and_experience_runs_report_on_the_evaluation_seeds():
     assert bc.steps_to_reach(tails, max(tails.values()), base=80) in (80, 240)
     assert bc.steps_to_reach(tails, -1.0, base=80) is None
     assert bc.multiples_at(6) == (1, 4, 16, 64) and bc.multiples_at(14) == (1, 4, 16)
+
+
+def test_a_study_keeps_its_best_few_parameter_sets_best_first():
+    from pathlib import Path
+
+    from cogarch.paper import tuned
+
+    study = _scripted([0.5, None, 0.3, 0.4, 0.3, 0.6])  # a tie goes to the earlier trial
+    sets = tuned.best_sets(study, 2, {"alpha": 0.03})
+    assert sets == ({"alpha": 0.03}, {"alpha": 0.05}, {"alpha": 0.04})
+    assert tuned.best_sets(study, 2, {"alpha": 0.03}, k=1) == ({"alpha": 0.03},)
+    assert len(tuned.best_sets(_scripted([0.5, None]), 0, {"alpha": 0.01})) == 1
+    kept = tuned.Study("q", 6, Path("."), 5, {"alpha": 0.03}, 0.3, 6, 1, 1.0, None, sets)
+    bare = tuned.Study("dyna", 6, Path("."), 5, {"bins": 2}, 0.2, 6, 1, 1.0)
+    contest = tuned.Contest(tuned.TuneBudget(), {6: 100},
+                            {("q", 6): kept, ("dyna", 6): bare})
+    assert contest.parameter_sets() == {("q", 6): sets, ("dyna", 6): ({"bins": 2},)}

@@ -278,6 +278,46 @@ def experience_tails(
             for m in multiples}
 
 
+@dataclass(frozen=True)
+class Experience:
+    """One size's experience curve as the conclusions quote it (:func:`experience_claims`)."""
+
+    levels: int
+    rl: str  # the best tuned RL agent's table label
+    base: int  # the chain's steps: experience 1x
+    tails: Mapping[int, float]  # multiple of ``base`` -> the RL agent's mean tail pain
+    ml: Mapping[str, float]  # ML preset's table label -> its mean tail pain at 1x
+    #: Table labels of the learners at this size whose budget curve has not flattened (no
+    #: doubling to judge counts as not flattened); None: no budget curves were drawn.
+    improving: tuple[str, ...] | None = None
+
+
+def _flat(points: Sequence[Point]) -> bool:
+    sat = saturation(points)
+    return sat is not None and sat.flat
+
+
+def experience_claims(
+    tails: Mapping[tuple[str, int], Mapping[int, float]], *, base: Mapping[int, int],
+    ml_agents: Sequence[str], curves: Mapping[tuple[str, int], Sequence[Point]] | None = None,
+    label: Any = str,
+) -> list[Experience]:
+    """The experience curves (``tails``: per (agent, size) the mean tail per multiple, as the
+    experience table has them; ``base``: each size's steps at 1x) as the conclusions take them:
+    per size and RL agent its tails, each ML preset's at 1x, and which learners' budget curves
+    (``curves``, if drawn) still improve. Sizes ascending."""
+    out = []
+    for (agent, n), row in sorted(tails.items(), key=lambda kv: (kv[0][1], kv[0][0])):
+        if agent in ml_agents:
+            continue
+        ml = {label(m): tails[(m, n)][1] for m in ml_agents if 1 in tails.get((m, n), {})}
+        improving = None if curves is None else tuple(
+            label(a) for (a, k), pts in sorted(curves.items()) if k == n and pts
+            and not _flat(pts))
+        out.append(Experience(n, label(agent), base[n], dict(row), ml, improving))
+    return out
+
+
 def steps_to_reach(tails: Mapping[int, float], target: float, *, base: int) -> int | None:
     """The steps of the first multiple whose tail pain is at or below ``target`` (None: not
     within the multiples run)."""
@@ -290,6 +330,7 @@ def steps_to_reach(tails: Mapping[int, float], target: float, *, base: int) -> i
 __all__ = [
     "BUDGETS",
     "BUDGET_HEADER",
+    "Experience",
     "LONG_LEVELS",
     "LONG_MULTIPLE",
     "MULTIPLES",
@@ -303,6 +344,7 @@ __all__ = [
     "curve",
     "curve_plan",
     "evaluated",
+    "experience_claims",
     "experience_plan",
     "experience_tails",
     "load_curve",

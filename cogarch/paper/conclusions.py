@@ -7,9 +7,11 @@ changes the sentence that quotes it, and a sentence can only say what its number
 
 from __future__ import annotations
 
+import math
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 
+from cogarch.paper.budget import Experience, steps_to_reach
 from cogarch.paper.floors import SEARCHED, FloorResult, floor_of
 from cogarch.paper.surface import Cell, SurfaceSpec, where_graded_wins
 
@@ -36,6 +38,9 @@ class Numbers:
     #: (RL label, levels) -> the agent's mean tail pain at its defaults on the tuning seeds
     #: (a contest study's defaults trial): what the best RL agent is chosen by.
     tuning: Mapping[tuple[str, int], float] = field(default_factory=dict)
+    #: The experience curves, one per size (:func:`cogarch.paper.budget.experience_claims`):
+    #: what the claim both ways quotes (none: no such sentence).
+    experience: Sequence[Experience] = ()
 
 
 def _n(x: float | None) -> str:
@@ -43,10 +48,22 @@ def _n(x: float | None) -> str:
 
 
 def conclusions(num: Numbers) -> list[str]:
-    """The sentences, in the order the tables appear."""
-    out: list[str] = []
+    """The sentences, in the order the tables appear: Fig. 2, the surface, the floors, the
+    RL / ML ratios, each RL agent against random, the best RL agent, the claim both ways (with
+    experience curves), the bound."""
+    out = [*fig2_sentences(num), *surface_sentences(num), *floor_sentences(num),
+           *ratio_sentences(num), *against_random_sentences(num)]
+    best = best_rl_sentence(num)
+    if best:
+        out.append(best)
+    out += both_ways_sentences(num)
+    out.append(bound_sentence(num))
+    return out
+
+
+def fig2_sentences(num: Numbers) -> list[str]:
+    """Fig. 2 at the built-in schedule: graded against normal ML, and the presets' pace."""
     lo, hi = num.levels[0], num.levels[-1]
-    # Fig. 2 at the built-in schedule.
     n_lo, g_lo = num.fig2[("paper", lo)]
     n_hi, g_hi = num.fig2[("paper", hi)]
     later = [n for n in num.levels if _later(num.fig2[("paper", n)])]
@@ -62,30 +79,32 @@ def conclusions(num: Numbers) -> list[str]:
         f"step {num.last_stage[lo]:,}" if hi == lo
         else f"step {num.last_stage[lo]:,} and {num.last_stage[hi]:,}"
     )
-    out.append(
-        f"Fig. 2 at the built-in schedule (a new level every {num.every} steps): graded ML "
-        f"(paper preset) learns everything {direction} normal ML, counted from step 0: "
-        f"{_n(g_lo)} against {_n(n_lo)} steps at {lo} levels{at_hi}; the last level appears "
-        f"only at {last}."
-    )
     ne_hi = num.fig2[("extended", hi)][0]
     pace = (
         "The presets learn at the same pace: " if _close(n_hi, ne_hi)
         else "The presets learn at different paces: "
     )
-    out.append(
+    return [
+        f"Fig. 2 at the built-in schedule (a new level every {num.every} steps): graded ML "
+        f"(paper preset) learns everything {direction} normal ML, counted from step 0: "
+        f"{_n(g_lo)} against {_n(n_lo)} steps at {lo} levels{at_hi}; the last level appears "
+        f"only at {last}.",
         f"{pace}normal ML needs {_n(n_hi)} steps (paper) and {_n(ne_hi)} (extended) at {hi} "
-        "levels."
-    )
+        "levels.",
+    ]
+
+
+def surface_sentences(num: Numbers) -> list[str]:
+    """Where graded ML wins over the surface, and with distractors if they were run."""
     cells, spec = num.surface
-    out.append(
+    out = [
         f"Over the surface (levels x stage interval, {len(spec.seeds)} paired seeds, paper "
         "preset), "
         + where_graded_wins(cells, spec, "paper")
         + "; with the extended preset, "
         + where_graded_wins(cells, spec, "extended", explain=False)
         + "."
-    )
+    ]
     if num.distracted is not None:
         dc, dspec = num.distracted
         out.append(
@@ -94,8 +113,12 @@ def conclusions(num: Numbers) -> list[str]:
             + where_graded_wins(dc, dspec, "paper", explain=False)
             + "."
         )
-    # Floors.
-    fr = num.floors
+    return out
+
+
+def floor_sentences(num: Numbers) -> list[str]:
+    """The exact optimum where it was computed, and ML's tails against the searched floor."""
+    fr, out = num.floors, []
     if fr.exact:
         n = max(fr.exact)
         f = fr.exact[n]
@@ -115,7 +138,7 @@ def conclusions(num: Numbers) -> list[str]:
             + ", ".join(parts)
             + "."
         )
-    for n in dict.fromkeys((lo, hi)):
+    for n in dict.fromkeys((num.levels[0], num.levels[-1])):
         floor, _ = floor_of(fr, n)
         p, e = num.tails.get(("ML paper", n)), num.tails.get(("ML extended", n))
         if p is None or e is None:
@@ -126,8 +149,14 @@ def conclusions(num: Numbers) -> list[str]:
             "policy found; the floor is no lower than "
             f"{fr.rate[n]:.4f}, the pain's growth per step."
         )
+    return out
+
+
+def ratio_sentences(num: Numbers) -> list[str]:
+    """Each RL agent's tail ratio to both ML presets at the smallest and largest size."""
+    out = []
+    sizes = tuple(dict.fromkeys((num.levels[0], num.levels[-1])))
     for rl in num.rl_agents:
-        sizes = tuple(dict.fromkeys((lo, hi)))
         r = [num.ratios.get((rl, "ML paper", n)) for n in sizes]
         x = [num.ratios.get((rl, "ML extended", n)) for n in sizes]
         if None in r or None in x:
@@ -141,12 +170,59 @@ def conclusions(num: Numbers) -> list[str]:
             f"{rl} / ML tail ratio (paper preset): {ours} (the paper: {theirs}); against ML "
             "extended " + " and ".join(f"{v:.3g}" for v in x) + "."
         )
-    out += against_random_sentences(num)
-    best = best_rl_sentence(num)
-    if best:
-        out.append(best)
-    out.append(bound_sentence(num))
     return out
+
+
+def both_ways_sentences(num: Numbers) -> list[str]:
+    """The paper's claim both ways, per ML preset, from the experience curves: at equal
+    experience (the chain's steps), and as the experience the best tuned RL agent needs to
+    reach the preset's tail pain (if it does within the multiples run); provisional at a size
+    where the RL agent's or the preset's budget curve has not flattened."""
+    out = []
+    for ml in ("ML paper", "ML extended"):
+        rows = [e for e in sorted(num.experience, key=lambda e: e.levels)
+                if math.isfinite(e.ml.get(ml, math.nan))
+                and math.isfinite(e.tails.get(1, math.nan))]
+        if not rows:
+            continue
+        below = [str(e.levels) for e in rows if e.ml[ml] < e.tails[1]]
+        rest = [str(e.levels) for e in rows if e.ml[ml] >= e.tails[1]]
+        equal = (f"{ml}'s tail pain is below the best tuned RL agent's at "
+                 + (f"{', '.join(below)} levels" if below else "no size")
+                 + (f" and at or above it at {', '.join(rest)}" if below and rest else "")
+                 + " (" + "; ".join(f"{e.rl} {e.tails[1]:.4f} against {e.ml[ml]:.4f} at "
+                                    f"{e.levels} levels" for e in rows) + ")")
+        out.append(
+            f"The paper's claim against {ml} both ways (the best tuned RL agent of each size, "
+            f"evaluation seeds, graded): at equal experience (the chain's steps) {equal}; as "
+            f"the experience it needs to reach {ml}'s tail pain, "
+            + "; ".join(_needed(e, ml) for e in rows) + _provisional(rows, ml) + "."
+        )
+    return out
+
+
+def _needed(e: Experience, ml: str) -> str:
+    """How much experience ``e``'s RL agent needs to reach ``ml``'s tail pain at 1x."""
+    steps = steps_to_reach(e.tails, e.ml[ml], base=e.base)
+    if steps is None:
+        top = max(m for m, t in e.tails.items() if math.isfinite(t))
+        return (f"{e.rl} does not reach it within {top}x ({top * e.base:,} steps) at "
+                f"{e.levels} levels")
+    if steps == e.base:
+        return f"{e.rl} needs no more than the chain's steps at {e.levels} levels"
+    return f"{e.rl} reaches it after {steps // e.base}x ({steps:,} steps) at {e.levels} levels"
+
+
+def _provisional(rows: Sequence[Experience], ml: str) -> str:
+    """Where the verdict is provisional: a budget curve (the RL agent's or ``ml``'s) not
+    flattened, or no budget curves to judge by."""
+    if any(e.improving is None for e in rows):
+        return "; provisional: no budget curve says whether more search would change it"
+    still = [f"{' and '.join(who)} at {e.levels} levels" for e in rows
+             if (who := [x for x in (e.rl, ml) if x in (e.improving or ())])]
+    if not still:
+        return "; the budget curves of both have flattened at every size"
+    return f"; provisional where a budget curve still improves: {', '.join(still)}"
 
 
 def _vs(tail: float, random: float) -> str:
