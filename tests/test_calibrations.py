@@ -138,3 +138,36 @@ def test_a_cells_statement_says_whether_it_holds_for_every_parameter_set(lo, hi,
         [cell])
     one = dataclasses.replace(cell, ratio_range={}, sets=1)
     assert one.holds() is None and "parameter sets" not in cal.conclusions([one])[0]
+
+
+@pytest.mark.slow
+def test_a_tiny_contest_gives_every_cell_its_range_over_the_studys_best_sets(tmp_path):
+    """The grid as the reproduction runs it, at 3 levels: studies, their best three sets, the
+    winner's other sets on every calibration, cells with ranges."""
+    pytest.importorskip("optuna", reason="the contest's studies are Optuna studies")
+    from cogarch.experiments.backends import SerialBackend
+    from cogarch.experiments.sweep import run_sweep
+    from cogarch.paper import tuned
+
+    budget = tuned.TuneBudget(levels=(3,), trials=4, seeds=1, deep_trials=0)
+    contest = tuned.run_contest(budget, ("ml@paper", "ml@extended", "q"), levels=[3], seeds=1,
+                                base_seed=7, steps=300, work_dir=tmp_path,
+                                backend=SerialBackend())
+    studied = {key: s.value for key, s in contest.studies.items()}
+    sets = cal.winners(contest.parameter_sets(), studied)
+    assert list(sets) == [("q", 3)] and len(sets[("q", 3)]) == 3
+    assert sets[("q", 3)][0] == contest.studies[("q", 3)].overrides
+    params = {3: {a: dict(s.overrides) for (a, _), s in contest.studies.items()}}
+    tasks = cal.plan_with(params, levels=[3], seeds=[1], rl_agents=("q",), steps=300)
+    tasks += cal.plan_sets(sets, seeds=[1], steps=300)
+    out = run_sweep(tasks, backend=SerialBackend(), out_dir=tmp_path / "grid")
+    records = out.records
+    got = cal.cells(records, levels=[3], calibrations=cal.GRID, rl_agents=("q",),
+                    ranking=studied, sets=sets)
+    assert len(got) == 8
+    for cell in got:
+        assert cell.best_rl == "q" and cell.sets == 3
+        lo, hi = cell.ratio_range["ml@paper"]
+        assert lo <= cell.tail_ratio["ml@paper"] <= hi
+        assert cell.holds() in ("all", "some", "none")
+    assert all("Over the best 3 parameter sets" in s for s in cal.conclusions(got))
