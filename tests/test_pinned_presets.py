@@ -75,3 +75,17 @@ def test_a_new_default_moves_the_default_and_no_pinned_preset(monkeypatch):
     # TD-FALCON's presets are pinned whole too: a new default preset leaves both as they are.
     ref = FalconParams(preset="reference")
     assert falcon_params.FALCON_PRESETS["cogarch-0.1"]["vigilance"] == ref.vigilance
+
+
+@pytest.mark.parametrize(("cls", "agent", "preset"), PINNED)
+def test_a_default_preset_sets_only_searched_fields_so_tuned_files_keep_their_meaning(
+    cls, agent, preset
+):
+    # A tuned file (best.yaml, knowledge/tuned/*.yaml) holds the searched fields only, applied
+    # over the defaults: a default that moved an unsearched field would change what it runs.
+    from cogarch.agents.search import search_space
+
+    searched = {d.field for d in search_space(cls)}
+    default = cls.model_fields["preset"].default
+    own = {k for k, v in cls.PRESETS[default].items() if v != cls.model_fields[k].default}
+    assert own <= searched, own - searched
