@@ -3,20 +3,21 @@ checked (:class:`ComparePlan`), like ``run``'s request (:mod:`cogarch.cli.runpla
 
 :meth:`CompareRequest.check` applies the rules in one order, before the scenario is read or
 anything is run: the agents (each parsed once), mode, seeds and steps, the ``--set`` and
-``--params`` values (:func:`cogarch.run.params.agent_overrides`), the plot file (and that
+``--params`` values (:meth:`~cogarch.cli.requests.BatchOptions.overrides`), the plot file (and that
 matplotlib is there to draw it), then the backend. Errors are the project's
 :class:`~cogarch.errors.UsageError` named as ``compare``'s options.
 """
 
 from __future__ import annotations
 
-from collections.abc import Mapping, Sequence
+from collections.abc import Mapping
 from dataclasses import dataclass
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 from cogarch.cli.common import flags
-from cogarch.cli.options import backend_from_flags, seeds_from_flags, split_names
+from cogarch.cli.options import split_names
+from cogarch.cli.requests import BatchOptions
 
 if TYPE_CHECKING:
     from cogarch.experiments.backends import Backend
@@ -26,49 +27,37 @@ if TYPE_CHECKING:
 DEFAULT_SEEDS = 5
 
 
-@dataclass(frozen=True)
-class CompareRequest:
+@dataclass(frozen=True, kw_only=True)
+class CompareRequest(BatchOptions):
     """The options of ``cogarch compare`` by field name, unchecked; ``agents`` as given
     (``NAME[@PRESET],...``, the first is the reference)."""
 
     agents: str = "ml,falcon"
-    seeds: int | None = None
-    seed_list: str | None = None
     mode: str | None = None
-    steps: int | None = None
     plot: Path | None = None
-    workers: int | None = None
-    backend: str = "local"
-    scheduler: str | None = None
-    connect_timeout: float = 10.0
-    sets: Sequence[str] = ()
-    params_files: Sequence[Path] | None = None
 
     def check(self) -> ComparePlan:
         """Every rule of the request, in order; the checked plan (raises UsageError)."""
         from cogarch.agents import AgentSpec
         from cogarch.files.paths import check_writable
-        from cogarch.run.params import agent_overrides
         from cogarch.scenario.model import check_mode, check_steps
 
         names = split_names(self.agents, "--agents") or []
         with flags(agent="--agents"):
             plain = [AgentSpec.parse(name).name for name in names]
         mode = None if self.mode is None else check_mode(self.mode)
-        seeds = seeds_from_flags(self.seeds, self.seed_list)
+        seeds = self.seed_choice()
         if self.steps is not None:
             check_steps(self.steps)
-        overrides = agent_overrides(sets=self.sets, files=self.params_files, agents=plain)
+        overrides = self.overrides(plain)
         if self.plot is not None:
             check_writable(self.plot, "plot")
             from cogarch.experiments.plots import new_figure
 
             new_figure(width=1, height=1)  # fail now, not after the runs, without matplotlib
-        backend = backend_from_flags(self.backend, self.workers, self.scheduler,
-                                     self.connect_timeout)
         return ComparePlan(agents=tuple(names), mode=mode,
                            seeds=DEFAULT_SEEDS if seeds is None else seeds,
-                           overrides=overrides, backend=backend)
+                           overrides=overrides, backend=self.make_backend())
 
 
 @dataclass(frozen=True)

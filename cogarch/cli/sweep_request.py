@@ -3,19 +3,19 @@ planned (:class:`SweepPlan`), like ``run``'s request (:mod:`cogarch.cli.runplan`
 
 :meth:`SweepRequest.check` applies the rules in one order before any run: the sweep file (when
 given), the flags over it, the backend, the agents' ``--set`` and ``--params`` values
-(:func:`cogarch.run.params.agent_overrides`), then every run planned. Errors are the
+(:meth:`~cogarch.cli.requests.BatchOptions.overrides`), then every run planned. Errors are the
 project's :class:`~cogarch.errors.UsageError` (or a scenario or sweep file's
 :class:`~cogarch.errors.ScenarioError`), named as ``sweep``'s options.
 """
 
 from __future__ import annotations
 
-from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
-from cogarch.cli.options import backend_from_flags, seeds_from_flags, split_ints, split_names
+from cogarch.cli.options import split_ints, split_names
+from cogarch.cli.requests import BatchOptions
 
 if TYPE_CHECKING:
     from cogarch.experiments.backends import Backend
@@ -23,8 +23,8 @@ if TYPE_CHECKING:
     from cogarch.run.spec import RunSpec
 
 
-@dataclass(frozen=True)
-class SweepRequest:
+@dataclass(frozen=True, kw_only=True)
+class SweepRequest(BatchOptions):
     """The options of ``cogarch sweep`` by field name, unchecked (lists as given, comma
     separated); what is None is the sweep file's, or the default."""
 
@@ -33,24 +33,14 @@ class SweepRequest:
     scenarios: str | None = None
     modes: str | None = None
     agents: str | None = None
-    seeds: int | None = None
-    seed_list: str | None = None
     base_seed: int | None = None
-    steps: int | None = None
     name: str | None = None
     out: Path | None = None
-    workers: int | None = None
-    backend: str = "local"
-    scheduler: str | None = None
-    connect_timeout: float = 10.0
-    sets: Sequence[str] = ()
-    params_files: Sequence[Path] | None = None
 
     def check(self) -> SweepPlan:
         """Every rule of the request, in order; the planned sweep (raises UsageError)."""
         from cogarch.agents import AgentSpec
         from cogarch.experiments.sweepfile import load_sweep, override, plan
-        from cogarch.run.params import agent_overrides
 
         base = load_sweep(self.spec_file) if self.spec_file is not None else None
         spec = override(
@@ -60,14 +50,13 @@ class SweepRequest:
             scenarios=split_names(self.scenarios, "--scenarios"),
             modes=split_names(self.modes, "--modes"),
             agents=split_names(self.agents, "--agents"),
-            seeds=seeds_from_flags(self.seeds, self.seed_list),
+            seeds=self.seed_choice(),
             base_seed=self.base_seed,
             steps=self.steps,
         )
-        backend = backend_from_flags(self.backend, self.workers, self.scheduler,
-                                     self.connect_timeout)
+        backend = self.make_backend()
         plain = [AgentSpec.parse(a).name for a in spec.agents]
-        overrides = agent_overrides(sets=self.sets, files=self.params_files, agents=plain)
+        overrides = self.overrides(plain)
         tasks = plan(
             spec,
             base_dir=self.spec_file.parent if self.spec_file is not None else None,
