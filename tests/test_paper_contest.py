@@ -129,10 +129,13 @@ def test_the_deep_learners_get_their_own_stated_budget() -> None:
     assert deep_budget(budget) == (
         "4 trials x 1 tuning seed at 6, 10 levels and their defaults elsewhere")
     assert budget.jobs(("dqn",), (14, 18)) == []
-    from cogarch.cli.reproduce_line import command_line
+    from cogarch.cli.reproduce_request import ReproduceRequest
 
-    setup = rp.Setup(tune=TuneBudget(deep_levels=(6,), deep_trials=2))
-    assert command_line(setup, workers=2).endswith("--deep-tune-levels 6 --deep-tune-trials 2")
+    request = ReproduceRequest(deep_tune_levels="6", deep_tune_trials=2)
+    setup = request.setup()
+    assert setup.tune == TuneBudget(deep_levels=(6,), deep_trials=2)
+    assert request.written(setup).command_line().endswith(
+        "--deep-tune-levels 6 --deep-tune-trials 2")
 
 
 @pytest.mark.parametrize("flag", ["--deep-tune-levels", "--calibration-levels",

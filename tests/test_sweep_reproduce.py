@@ -114,12 +114,16 @@ def test_setup_plans_the_union_of_both_figures():
         ("random", "graded"),
     }
     assert len(tasks) == len({t.run_id for t in tasks}) == 2 * 3 * 12
-    from cogarch.cli.reproduce_line import command_line
+    from cogarch.cli.reproduce_request import ReproduceRequest
 
-    assert command_line(rp.Setup(), workers=2) == "cogarch reproduce --seeds 5 --workers 2"
-    assert command_line(rp.Setup(), workers=2, work=Path("runs/reproduce"),
-                        docs=Path("docs")) == "cogarch reproduce --seeds 5 --workers 2"
-    assert command_line(rp.Setup(), workers=2, work=Path("my runs"), docs=Path("out")) == (
+    def line(**options):
+        request = ReproduceRequest(**options)
+        return request.written(request.setup()).command_line()
+
+    assert line() == "cogarch reproduce --seeds 5 --workers 2"
+    assert line(work=Path("runs/reproduce"), docs=Path("docs")) == (
+        "cogarch reproduce --seeds 5 --workers 2")
+    assert line(work=Path("my runs"), docs=Path("out")) == (
         "cogarch reproduce --seeds 5 --workers 2 --work 'my runs' --docs out")
 
 
@@ -189,13 +193,13 @@ def test_a_missing_extra_is_named_after_the_flags_and_left_out_of_the_suggestion
 
 
 def test_the_command_line_defaults_are_the_reproductions():
-    import inspect
+    from cogarch.cli.app import load_command
+    from cogarch.cli.reproduce_request import ReproduceRequest
 
-    from cogarch.cli.reproduce_cmd import reproduce
-
-    params = inspect.signature(reproduce).parameters
-    assert params["seeds"].default.default == rp.DEFAULT_SEEDS
-    assert ",".join(rp.RL_AGENTS) in params["rl_agents"].default.help
+    params = {p.name: p for p in load_command("reproduce").params}
+    assert params["seeds"].default == rp.DEFAULT_SEEDS
+    assert ",".join(rp.RL_AGENTS) in (params["rl_agents"].help or "")
+    assert ReproduceRequest().setup() == rp.Setup()
 
 
 def test_a_new_page_names_the_command_that_ran_and_claims_no_hand_written_part(tmp_path):

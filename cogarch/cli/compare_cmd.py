@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 from pathlib import Path
-from typing import Any
+from typing import Annotated, Any
 
 import numpy as np
 import typer
@@ -14,22 +14,22 @@ from cogarch.cli.common import console, print_note, warn_scenario
 from cogarch.cli.app import command_app
 from cogarch.cli.options import (
     SCENARIO_HELP,
-    backend_option,
+    BackendName,
+    ConnectTimeout,
+    ModeName,
+    SeedList,
+    SetValues,
     base_seed_option,
-    connect_timeout_option,
     fmt_stat,
     has_graph,
-    mode_option,
     progress_bar,
     quiet_option,
     scheduler_option,
-    seed_list_option,
     seeds_option,
-    set_option,
     steps_option,
     workers_option,
 )
-from cogarch.cli.params_option import params_option
+from cogarch.cli.params_option import ParamsFiles
 from cogarch.text import escape_controls
 
 #: This module's commands, mounted lazily on the root (see cogarch.cli.app).
@@ -37,6 +37,19 @@ app = command_app()
 
 #: Points of the text curve table.
 CHECKPOINTS = 8
+
+#: ``compare``'s own options, as parameter types.
+Scenario = Annotated[str, typer.Argument(help=SCENARIO_HELP)]
+Agents = Annotated[str, typer.Option("--agents", help="Agents, first is the reference.")]
+Seeds = Annotated[int | None, seeds_option(help="Number of seeds (default 5).")]
+BaseSeed = Annotated[int, base_seed_option()]
+Steps = Annotated[int | None, steps_option(help="Steps per run (default: the file's).")]
+Plot = Annotated[Path | None, typer.Option("--plot", help="Write the curves as a PNG here.")]
+Out = Annotated[Path | None, typer.Option(
+    "--out", "-o", help="Keep run files, summary and manifest in this folder (resumable).")]
+Workers = Annotated[int | None, workers_option()]
+Scheduler = Annotated[str | None, scheduler_option()]
+Quiet = Annotated[bool, quiet_option(help="No progress bar, no tables.")]
 
 
 def comparison_table(cmp: Any) -> Table:
@@ -124,24 +137,22 @@ def curve_table(cmp: Any) -> Table:
 
 @app.command()
 def compare(
-    scenario: str = typer.Argument(..., help=SCENARIO_HELP),
-    agents: str = typer.Option("ml,falcon", "--agents", help="Agents, first is the reference."),
-    seeds: int | None = seeds_option(help="Number of seeds (default 5)."),
-    seed_list: str | None = seed_list_option(),
-    base_seed: int = base_seed_option(),
-    mode: str | None = mode_option(),
-    steps: int | None = steps_option(help="Steps per run (default: the file's)."),
-    plot: Path | None = typer.Option(None, "--plot", help="Write the curves as a PNG here."),
-    out: Path | None = typer.Option(
-        None, "--out", "-o", help="Keep run files, summary and manifest in this folder (resumable)."
-    ),
-    workers: int | None = workers_option(),
-    backend: str = backend_option(),
-    scheduler: str | None = scheduler_option(),
-    connect_timeout: float = connect_timeout_option(),
-    set_values: list[str] | None = set_option(),
-    params: list[Path] | None = params_option(),
-    quiet: bool = quiet_option(help="No progress bar, no tables."),
+    scenario: Scenario,
+    agents: Agents = "ml,falcon",
+    seeds: Seeds = None,
+    seed_list: SeedList = None,
+    base_seed: BaseSeed = 0,
+    mode: ModeName = None,
+    steps: Steps = None,
+    plot: Plot = None,
+    out: Out = None,
+    workers: Workers = None,
+    backend: BackendName = "local",
+    scheduler: Scheduler = None,
+    connect_timeout: ConnectTimeout = 10.0,
+    set_values: SetValues = None,
+    params: ParamsFiles = None,
+    quiet: Quiet = False,
 ) -> None:
     """Compare agents on one scenario over seeds: curves with spread, ratio curve, a table."""
     from cogarch.cli.common import agent_models

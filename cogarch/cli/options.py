@@ -5,7 +5,7 @@ from __future__ import annotations
 import os
 from collections.abc import Callable, Iterator
 from contextlib import contextmanager
-from typing import Any
+from typing import Annotated, Any
 
 import typer
 
@@ -34,64 +34,70 @@ def agent_help(default: str = "ml") -> str:
     )
 
 
-# The options several commands declare, each declared here once (a fresh typer.Option per use).
-def workers_option(
-    default: int | None = None, *, help: str = "Parallel runs (default: CPU count)."
-) -> Any:
+# The options several commands declare, each declared here once, as the metadata of a
+# parameter's ``Annotated[TYPE, ...]`` (typer copies it for each use); the default is the
+# parameter's own ``= VALUE``.
+def workers_option(*, help: str = "Parallel runs (default: CPU count).") -> Any:
     """``--workers/-w N``: how many runs at once."""
-    return typer.Option(default, "--workers", "-w", help=help)
+    return typer.Option("--workers", "-w", help=help)
 
 
 def backend_option() -> Any:
     """``--backend local|dask``."""
-    return typer.Option("local", "--backend", help="local (process pool) or dask.")
+    return typer.Option("--backend", help="local (process pool) or dask.")
 
 
 def scheduler_option(*, help: str = "Dask scheduler address.") -> Any:
     """``--scheduler ADDRESS`` of a Dask cluster."""
-    return typer.Option(None, "--scheduler", help=help)
+    return typer.Option("--scheduler", help=help)
 
 
 def connect_timeout_option() -> Any:
     """``--connect-timeout SECONDS`` for the Dask scheduler."""
-    return typer.Option(10.0, "--connect-timeout", help="Seconds to wait for the Dask scheduler.")
+    return typer.Option("--connect-timeout", help="Seconds to wait for the Dask scheduler.")
 
 
 def set_option() -> Any:
     """``--set KEY=VALUE``, repeatable: agent parameters."""
-    return typer.Option(None, "--set", help=SET_HELP)
+    return typer.Option("--set", help=SET_HELP)
 
 
 def mode_option() -> Any:
     """``--mode normal|graded``, defaulting to the scenario file's."""
-    return typer.Option(None, "--mode", help="normal or graded (default: the file's).")
+    return typer.Option("--mode", help="normal or graded (default: the file's).")
 
 
 def seed_list_option() -> Any:
     """``--seed-list LIST``: explicit seeds."""
-    return typer.Option(None, "--seed-list", help="Explicit seeds, e.g. 1,2,3.")
+    return typer.Option("--seed-list", help="Explicit seeds, e.g. 1,2,3.")
 
 
-def seeds_option(default: int | None = None, *, help: str = "Number of seeds.") -> Any:
+def seeds_option(*, help: str = "Number of seeds.") -> Any:
     """``--seeds K``: how many seeds, derived from ``--base-seed``."""
-    return typer.Option(default, "--seeds", help=help)
+    return typer.Option("--seeds", help=help)
 
 
-def base_seed_option(
-    default: int | None = 0, *, help: str = "Root of the derived seeds."
-) -> Any:
+def base_seed_option(*, help: str = "Root of the derived seeds.") -> Any:
     """``--base-seed S``: the root the seeds of ``--seeds`` are derived from."""
-    return typer.Option(default, "--base-seed", help=help)
+    return typer.Option("--base-seed", help=help)
 
 
 def steps_option(*, help: str = "Steps per run (default: each scenario's).") -> Any:
     """``--steps N``, defaulting to the scenario's own."""
-    return typer.Option(None, "--steps", help=help)
+    return typer.Option("--steps", help=help)
 
 
 def quiet_option(*, help: str = "No progress bar, no table.") -> Any:
     """``--quiet/-q``: print nothing but errors and the closing lines."""
-    return typer.Option(False, "--quiet", "-q", help=help)
+    return typer.Option("--quiet", "-q", help=help)
+
+
+#: The options whose help every command shares, as parameter types.
+BackendName = Annotated[str, backend_option()]
+ConnectTimeout = Annotated[float, connect_timeout_option()]
+ModeName = Annotated[str | None, mode_option()]
+SeedList = Annotated[str | None, seed_list_option()]
+SetValues = Annotated[list[str] | None, set_option()]
 
 
 def split_names(value: str | None, flag: str) -> list[str] | None:

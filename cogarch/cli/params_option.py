@@ -4,7 +4,8 @@ agents' overrides (merged with ``--set`` by :func:`cogarch.run.params.agent_over
 
 from __future__ import annotations
 
-from typing import Any
+from pathlib import Path
+from typing import Annotated, Any
 
 import typer
 
@@ -16,4 +17,8 @@ PARAMS_HELP = (
 
 def params_option() -> Any:
     """``--params FILE``, repeatable."""
-    return typer.Option(None, "--params", help=PARAMS_HELP)
+    return typer.Option("--params", help=PARAMS_HELP)
+
+
+#: ``--params FILE`` as a parameter type.
+ParamsFiles = Annotated[list[Path] | None, params_option()]

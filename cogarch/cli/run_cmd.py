@@ -5,7 +5,7 @@ from __future__ import annotations
 from collections.abc import Iterator
 from contextlib import ExitStack, contextmanager
 from pathlib import Path
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Annotated
 
 import typer
 from rich.table import Table
@@ -19,21 +19,26 @@ from cogarch.cli.common import (
 )
 from cogarch.cli.options import (
     SCENARIO_HELP,
+    ModeName,
+    SetValues,
     agent_help,
-    mode_option,
     quiet_option,
-    set_option,
     steps_option,
 )
-from cogarch.cli.params_option import params_option
+from cogarch.cli.params_option import ParamsFiles
 from cogarch.run.checkpoint import CHECKPOINT_EVERY
 from cogarch.files.atomic import write_json_atomic
 from cogarch.cli.app import command_app
 from cogarch.text import escape_controls
 
 if TYPE_CHECKING:
+    from cogarch.cli.runplan import RunPlan
+    from cogarch.run.callbacks import Callback
     from cogarch.run.checkpointing import Checkpoints
+    from cogarch.run.loop import RunResult
     from cogarch.run.pain import CurveSink
+    from cogarch.run.spec import RunSpec
+    from cogarch.scenario.model import Scenario
 
 #: This module's commands, mounted lazily on the root (see cogarch.cli.app).
 app = command_app()
@@ -70,82 +75,71 @@ def build_run_summary(record: dict) -> Table:
     return table
 
 
+#: ``run``'s options, as parameter types.
+ScenarioName = Annotated[str | None, typer.Argument(help=f"{SCENARIO_HELP[:-1]}; default paper-6.")]
+Agent = Annotated[str, typer.Option("--agent", "-a", help=agent_help())]
+Steps = Annotated[int | None, steps_option(help="Steps to run (default: the file's).")]
+Seed = Annotated[int | None, typer.Option("--seed", help="Seed (default: the file's).")]
+Out = Annotated[Path | None, typer.Option("--out", "-o", help="Write the result JSON here.")]
+Quiet = Annotated[bool, quiet_option()]
+Trace = Annotated[bool, typer.Option(
+    "--trace", help="Print the agent's reasoning, step by step.")]
+TraceLevel = Annotated[str | None, typer.Option(
+    "--trace-level", help="all (every step, the default) or events (only steps that learned "
+    "something new, a pain's first win, the first choice of each kind); implies --trace.")]
+TraceSteps = Annotated[str | None, typer.Option(
+    "--trace-steps", help="Trace only steps A to B-1 (A:B, A: or :B); implies --trace.")]
+Live = Annotated[bool, typer.Option("--live", help="A live dashboard instead of the trace.")]
+TraceFile = Annotated[Path | None, typer.Option(
+    "--trace-file", help="Write every step's events here as JSON lines (.jsonl).")]
+SaveGraph = Annotated[Path | None, typer.Option(
+    "--save-graph", help="Write the learned concept graph (.json .graphml .gexf .dot .mmd).")]
+LoadGraph = Annotated[Path | None, typer.Option(
+    "--load-graph", help="Warm-start the agent from a concept graph (.json .graphml .gexf); "
+    "names not in this scenario are ignored.")]
+Checkpoint = Annotated[Path | None, typer.Option(
+    "--checkpoint", help="Save the run's whole state here every --checkpoint-every steps "
+    "(signed; removed when the run finishes), so --resume continues a killed run exactly.")]
+CheckpointEvery = Annotated[int | None, typer.Option(
+    "--checkpoint-every", help=f"Steps between checkpoints (default {CHECKPOINT_EVERY:,}).")]
+Resume = Annotated[Path | None, typer.Option(
+    "--resume", help="Continue the run saved in this checkpoint (give the command that wrote "
+    "it); checkpoints keep going to it unless --checkpoint names another file.")]
+StopWhenLearned = Annotated[bool, typer.Option(
+    "--stop-when-learned", help="End the run at learned_all_at, once the agent's concept graph "
+    "holds every rule (the record says steps_run and stopped_by: learned-all); for agents with "
+    "a graph.")]
+Curve = Annotated[Path | None, typer.Option(
+    "--curve", help="Write every step's pain and its 200-step moving average here (CSV: "
+    "step,pain,moving_average); the result file keeps a curve of at most 2,001 points.")]
+
+
 @app.command()
 def run(
-    scenario: str | None = typer.Argument(
-        None, help=f"{SCENARIO_HELP[:-1]}; default paper-6."
-    ),
-    agent: str = typer.Option("ml", "--agent", "-a", help=agent_help()),
-    mode: str | None = mode_option(),
-    steps: int | None = steps_option(help="Steps to run (default: the file's)."),
-    seed: int | None = typer.Option(None, "--seed", help="Seed (default: the file's)."),
-    out: Path | None = typer.Option(None, "--out", "-o", help="Write the result JSON here."),
-    quiet: bool = quiet_option(),
-    trace: bool = typer.Option(False, "--trace", help="Print the agent's reasoning, step by step."),
-    trace_level: str | None = typer.Option(
-        None,
-        "--trace-level",
-        help="all (every step, the default) or events (only steps that learned something "
-        "new, a pain's first win, the first choice of each kind); implies --trace.",
-    ),
-    trace_steps: str | None = typer.Option(
-        None, "--trace-steps", help="Trace only steps A to B-1 (A:B, A: or :B); implies --trace."
-    ),
-    live: bool = typer.Option(False, "--live", help="A live dashboard instead of the trace."),
-    trace_file: Path | None = typer.Option(
-        None, "--trace-file", help="Write every step's events here as JSON lines (.jsonl)."
-    ),
-    save_graph: Path | None = typer.Option(
-        None,
-        "--save-graph",
-        help="Write the learned concept graph (.json .graphml .gexf .dot .mmd).",
-    ),
-    set_values: list[str] | None = set_option(),
-    params: list[Path] | None = params_option(),
-    load_graph: Path | None = typer.Option(
-        None,
-        "--load-graph",
-        help="Warm-start the agent from a concept graph (.json .graphml "
-        ".gexf); names not in this scenario are ignored.",
-    ),
-    checkpoint: Path | None = typer.Option(
-        None,
-        "--checkpoint",
-        help="Save the run's whole state here every --checkpoint-every steps (signed; removed "
-        "when the run finishes), so --resume continues a killed run exactly.",
-    ),
-    checkpoint_every: int | None = typer.Option(
-        None,
-        "--checkpoint-every",
-        help=f"Steps between checkpoints (default {CHECKPOINT_EVERY:,}).",
-    ),
-    resume: Path | None = typer.Option(
-        None,
-        "--resume",
-        help="Continue the run saved in this checkpoint (give the command that wrote it); "
-        "checkpoints keep going to it unless --checkpoint names another file.",
-    ),
-    stop_when_learned: bool = typer.Option(
-        False,
-        "--stop-when-learned",
-        help="End the run at learned_all_at, once the agent's concept graph holds every rule "
-        "(the record says steps_run and stopped_by: learned-all); for agents with a graph.",
-    ),
-    curve: Path | None = typer.Option(
-        None,
-        "--curve",
-        help="Write every step's pain and its 200-step moving average here (CSV: "
-        "step,pain,moving_average); the result file keeps a curve of at most 2,001 points.",
-    ),
+    scenario: ScenarioName = None,
+    agent: Agent = "ml",
+    mode: ModeName = None,
+    steps: Steps = None,
+    seed: Seed = None,
+    out: Out = None,
+    quiet: Quiet = False,
+    trace: Trace = False,
+    trace_level: TraceLevel = None,
+    trace_steps: TraceSteps = None,
+    live: Live = False,
+    trace_file: TraceFile = None,
+    save_graph: SaveGraph = None,
+    set_values: SetValues = None,
+    params: ParamsFiles = None,
+    load_graph: LoadGraph = None,
+    checkpoint: Checkpoint = None,
+    checkpoint_every: CheckpointEvery = None,
+    resume: Resume = None,
+    stop_when_learned: StopWhenLearned = False,
+    curve: Curve = None,
 ) -> None:
     """Run one agent on one scenario and print a summary; --out writes the result file."""
-    from cogarch.cli.graph_options import GraphOptions
-    from cogarch.cli.trace_options import TraceOptions
-    from cogarch.run.callbacks import Callback, ProgressCallback, StopWhenLearned
-    from cogarch.run.loop import run_spec
     from cogarch.cli.runplan import RunRequest
-    from cogarch.cli.common import agent_models
-    from cogarch.scenario.builtin import resolve_loaded
 
     plan = RunRequest(
         agent=agent, mode=mode, steps=steps, seed=seed, sets=tuple(set_values or ()),
@@ -155,58 +149,64 @@ def run(
         checkpoint_every=checkpoint_every, resume=resume, stop_when_learned=stop_when_learned,
         curve=curve,
     ).check()
-    traced = TraceOptions(level=plan.trace_level, window=plan.trace_window, live=live,
-                          file=trace_file)
-    graphs = GraphOptions(warm=plan.warm, save=save_graph)
-    ck_path = plan.request.checkpoint_path
+    run_plan(plan, scenario)
+
+
+def run_plan(plan: RunPlan, scenario: str | None) -> None:
+    """Read the scenario, run the checked plan on it, write its files, print its summary."""
+    from cogarch.cli.common import agent_models
+    from cogarch.scenario.builtin import resolve_loaded
+
+    r = plan.request
     loaded = resolve_loaded(scenario, agent_models=agent_models)
-    sc = loaded.scenario
     warn_scenario(loaded, escape_controls(scenario or "paper-6"))
-    spec = plan.spec(sc)
-    if stop_when_learned:
+    spec = plan.spec(loaded.scenario)
+    if r.stop_when_learned:
         plan.check_learner(spec)
-    total = spec.steps
-    # The live dashboard and the printed trace replace the progress bar.
-    show_progress = (
-        not quiet
-        and console.is_terminal
-        and total >= PROGRESS_MIN_STEPS
-        and traced.level is None
-        and not traced.live
-    )
-    header = {
-        "scenario": sc.name,
-        "agent": spec.label,
-        "mode": spec.mode,
-        "seed": spec.seed,
-        "steps": total,
-    }
     checkpoints = plan.checkpoints(spec)
     if checkpoints is not None and checkpoints.resume is not None:
         err_console.print(
-            f"note: continuing from step {checkpoints.resume.step:,} of {total:,} (checkpoint "
-            f"{escape_controls(str(resume))})", highlight=False, markup=False, soft_wrap=True,
+            f"note: continuing from step {checkpoints.resume.step:,} of {spec.steps:,} "
+            f"(checkpoint {escape_controls(str(r.resume))})", highlight=False, markup=False,
+            soft_wrap=True,
         )
+    result = _run_traced(plan, loaded.scenario, spec, checkpoints)
+    plan.graphs.save_result(result.graph)
+    if r.out is not None:
+        write_json_atomic(r.out, result.record)
+    if r.checkpoint_path is not None:
+        from cogarch.run.checkpoint import remove_checkpoint
+
+        remove_checkpoint(r.checkpoint_path)  # the run finished: nothing left to continue
+    if not r.quiet:
+        console.print(build_run_summary(result.record))
+    from cogarch.agents.custom import GuardedAgent
+
+    if isinstance(result.agent, GuardedAgent) and (note := result.agent.invisible_note()):
+        print_note(note)
+
+
+def _run_traced(
+    plan: RunPlan, sc: Scenario, spec: RunSpec, checkpoints: Checkpoints | None
+) -> RunResult:
+    """The run with its trace outputs open (the trace file ends with the run's record)."""
+    from cogarch.run.loop import run_spec
+
+    r, traced = plan.request, plan.traced
+    header = {"scenario": sc.name, "agent": spec.label, "mode": spec.mode, "seed": spec.seed,
+              "steps": spec.steps}
     resume_mark = plan.trace_mark(checkpoints)
-    with _say_how_to_resume(checkpoints, ck_path, resume, total), traced.open(
-        console, header=header, steps=total, checkpointed=checkpoints is not None,
+    with _say_how_to_resume(checkpoints, r.checkpoint_path, r.resume, spec.steps), traced.open(
+        console, header=header, steps=spec.steps, checkpointed=checkpoints is not None,
         resume=resume_mark,
     ) as (emit, dashboard, writer), ExitStack() as bars:
         if checkpoints is not None:
             checkpoints.trace = writer
-        callbacks: list[Callback] = [] if checkpoints is None else [checkpoints]
-        if stop_when_learned:
-            callbacks.append(StopWhenLearned())
-        sink = None if curve is None else bars.enter_context(open_curve(curve))
-        if show_progress:
-            from rich.progress import Progress
-
-            bar = bars.enter_context(Progress(console=console, transient=True))
-            task = bar.add_task(f"{spec.label} on {sc.name}", total=total)
-            callbacks.append(ProgressCallback(
-                lambda done, _total: bar.update(task, completed=done)
-            ))
-        prepare = graphs.prepare(
+        sink = None if r.curve is None else bars.enter_context(open_curve(r.curve))
+        # The live dashboard and the printed trace replace the progress bar.
+        progress = traced.level is None and not traced.live
+        callbacks = _callbacks(plan, spec, checkpoints, bars, progress=progress)
+        prepare = plan.graphs.prepare(
             lambda text: err_console.print(
                 f"note: {text}", highlight=False, markup=False, soft_wrap=True
             ),
@@ -216,19 +216,28 @@ def run(
                           curve=sink)
         if writer is not None:
             writer.write_record(result.record)  # the trace ends with the run's results
-    graphs.save_result(result.graph)
-    if out is not None:
-        write_json_atomic(out, result.record)
-    if ck_path is not None:
-        from cogarch.run.checkpoint import remove_checkpoint
+    return result
 
-        remove_checkpoint(ck_path)  # the run finished: nothing left to continue
-    if not quiet:
-        console.print(build_run_summary(result.record))
-    from cogarch.agents.custom import GuardedAgent
 
-    if isinstance(result.agent, GuardedAgent) and (note := result.agent.invisible_note()):
-        print_note(note)
+def _callbacks(
+    plan: RunPlan, spec: RunSpec, checkpoints: Checkpoints | None, bars: ExitStack, *,
+    progress: bool,
+) -> list[Callback]:
+    """The run's callbacks: checkpoints, ``--stop-when-learned``, and a progress bar on a
+    terminal for a long run (``progress``: nothing else draws the steps)."""
+    from cogarch.run.callbacks import ProgressCallback, StopWhenLearned
+
+    callbacks: list[Callback] = [] if checkpoints is None else [checkpoints]
+    if plan.request.stop_when_learned:
+        callbacks.append(StopWhenLearned())
+    if (progress and not plan.request.quiet and console.is_terminal
+            and spec.steps >= PROGRESS_MIN_STEPS):
+        from rich.progress import Progress
+
+        bar = bars.enter_context(Progress(console=console, transient=True))
+        task = bar.add_task(f"{spec.label} on {spec.scenario_name}", total=spec.steps)
+        callbacks.append(ProgressCallback(lambda done, _total: bar.update(task, completed=done)))
+    return callbacks
 
 
 @contextmanager

@@ -27,6 +27,8 @@ from cogarch.trace.select import Level, Window, parse_level, parse_window
 from cogarch.run.warmstart import WarmStart
 
 if TYPE_CHECKING:
+    from cogarch.cli.graph_options import GraphOptions
+    from cogarch.cli.trace_options import TraceOptions
     from cogarch.run.checkpointing import Checkpoints
     from cogarch.run.spec import RunSpec
     from cogarch.scenario.model import Scenario
@@ -171,6 +173,21 @@ class RunPlan:
     trace_level: Level | None = None  # None: no printed trace
     trace_window: Window | None = None
     warm: WarmStart | None = None
+
+    @property
+    def traced(self) -> TraceOptions:
+        """The trace outputs: the printed steps, the live dashboard, the trace file."""
+        from cogarch.cli.trace_options import TraceOptions
+
+        return TraceOptions(level=self.trace_level, window=self.trace_window,
+                            live=self.request.live, file=self.request.trace_file)
+
+    @property
+    def graphs(self) -> GraphOptions:
+        """The warm-start graph to apply and the graph file to write."""
+        from cogarch.cli.graph_options import GraphOptions
+
+        return GraphOptions(warm=self.warm, save=self.request.save_graph)
 
     def spec(self, scenario: Scenario) -> RunSpec:
         """The run of this plan on ``scenario`` (its defaults for mode, seed and steps)."""

@@ -5,7 +5,7 @@ from __future__ import annotations
 from collections.abc import Iterator, Sequence
 from contextlib import contextmanager
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Annotated, Any
 
 import typer
 from rich.table import Table
@@ -13,27 +13,55 @@ from rich.table import Table
 from cogarch.cli import tables
 from cogarch.cli.common import console, err_console, print_note
 from cogarch.cli.options import (
-    backend_option,
+    BackendName,
+    ConnectTimeout,
+    SeedList,
+    SetValues,
     base_seed_option,
-    connect_timeout_option,
     fmt_stat,
     has_graph,
     progress_bar,
     quiet_option,
     scheduler_option,
-    seed_list_option,
     seeds_option,
-    set_option,
     steps_option,
     workers_option,
 )
 from cogarch.cli.app import command_app
-from cogarch.cli.params_option import params_option
+from cogarch.cli.params_option import ParamsFiles
 from cogarch.errors import StopRequest
 from cogarch.text import escape_controls
 
+if TYPE_CHECKING:
+    from cogarch.cli.sweep_request import SweepPlan
+
 #: This module's commands, mounted lazily on the root (see cogarch.cli.app).
 app = command_app()
+
+#: ``sweep``'s own options, as parameter types.
+SpecFile = Annotated[Path | None, typer.Argument(
+    help="Sweep YAML (levels, scenarios, modes, agents, seeds, steps); flags override it.",
+    metavar="[SWEEP.yaml]")]
+Levels = Annotated[str | None, typer.Option(
+    "--levels", help="Built-in chain sizes (default, without --scenarios: 6,10,14,18).")]
+Scenarios = Annotated[str | None, typer.Option(
+    "--scenarios", help="Scenario files or built-in names, comma-separated.")]
+Modes = Annotated[str | None, typer.Option(
+    "--modes", help="normal,graded (default: each scenario's own).")]
+Agents = Annotated[str | None, typer.Option(
+    "--agents", help="Agents, e.g. ml,falcon,oracle (default: the file's, or ml,falcon).")]
+Seeds = Annotated[int | None, seeds_option(
+    help="Number of seeds, derived from --base-seed (default 5).")]
+BaseSeed = Annotated[int | None, base_seed_option(help="Root of the derived seeds (default 0).")]
+Steps = Annotated[int | None, steps_option()]
+Name = Annotated[str | None, typer.Option(
+    "--name", help="Sweep name (default: the file's, or 'sweep').")]
+Out = Annotated[Path | None, typer.Option(
+    "--out", "-o", help="Output folder (default: runs/NAME).")]
+Workers = Annotated[int | None, workers_option()]
+Scheduler = Annotated[str | None, scheduler_option(
+    help="Dask scheduler address (default: a local Dask cluster).")]
+Quiet = Annotated[bool, quiet_option()]
 
 
 def summary_table(records: list[dict[str, Any]], title: str) -> Table:
@@ -91,55 +119,40 @@ def say_what_a_stop_kept(tasks: Sequence[Any], out_dir: Path) -> Iterator[None]:
 
 @app.command()
 def sweep(
-    spec_file: Path | None = typer.Argument(
-        None,
-        help="Sweep YAML (levels, scenarios, modes, agents, seeds, steps); flags override it.",
-        metavar="[SWEEP.yaml]",
-    ),
-    levels: str | None = typer.Option(
-        None, "--levels", help="Built-in chain sizes (default, without --scenarios: 6,10,14,18)."
-    ),
-    scenarios: str | None = typer.Option(
-        None, "--scenarios", help="Scenario files or built-in names, comma-separated."
-    ),
-    modes: str | None = typer.Option(
-        None, "--modes", help="normal,graded (default: each scenario's own)."
-    ),
-    agents: str | None = typer.Option(
-        None, "--agents", help="Agents, e.g. ml,falcon,oracle (default: the file's, or ml,falcon)."
-    ),
-    seeds: int | None = seeds_option(
-        help="Number of seeds, derived from --base-seed (default 5)."
-    ),
-    seed_list: str | None = seed_list_option(),
-    base_seed: int | None = base_seed_option(None, help="Root of the derived seeds (default 0)."),
-    steps: int | None = steps_option(),
-    name: str | None = typer.Option(
-        None, "--name", help="Sweep name (default: the file's, or 'sweep')."
-    ),
-    out: Path | None = typer.Option(
-        None, "--out", "-o", help="Output folder (default: runs/NAME)."
-    ),
-    workers: int | None = workers_option(),
-    backend: str = backend_option(),
-    scheduler: str | None = scheduler_option(
-        help="Dask scheduler address (default: a local Dask cluster)."
-    ),
-    connect_timeout: float = connect_timeout_option(),
-    set_values: list[str] | None = set_option(),
-    params: list[Path] | None = params_option(),
-    quiet: bool = quiet_option(),
+    spec_file: SpecFile = None,
+    levels: Levels = None,
+    scenarios: Scenarios = None,
+    modes: Modes = None,
+    agents: Agents = None,
+    seeds: Seeds = None,
+    seed_list: SeedList = None,
+    base_seed: BaseSeed = None,
+    steps: Steps = None,
+    name: Name = None,
+    out: Out = None,
+    workers: Workers = None,
+    backend: BackendName = "local",
+    scheduler: Scheduler = None,
+    connect_timeout: ConnectTimeout = 10.0,
+    set_values: SetValues = None,
+    params: ParamsFiles = None,
+    quiet: Quiet = False,
 ) -> None:
     """Run a sweep in parallel; rerunning the same sweep skips the runs already finished."""
     from cogarch.cli.sweep_request import SweepRequest
-    from cogarch.experiments.sweep import run_sweep
 
-    checked = SweepRequest(
+    run_sweep_plan(SweepRequest(
         spec_file=spec_file, levels=levels, scenarios=scenarios, modes=modes, agents=agents,
         seeds=seeds, seed_list=seed_list, base_seed=base_seed, steps=steps, name=name, out=out,
         workers=workers, backend=backend, scheduler=scheduler, connect_timeout=connect_timeout,
         sets=tuple(set_values or ()), params_files=params,
-    ).check()
+    ).check(), quiet=quiet)
+
+
+def run_sweep_plan(checked: SweepPlan, *, quiet: bool) -> None:
+    """Run a checked sweep with a progress bar, then print its summary table."""
+    from cogarch.experiments.sweep import run_sweep
+
     tasks, title, out_dir = checked.tasks, checked.title, checked.out_dir
     with say_what_a_stop_kept(tasks, out_dir), progress_bar(
         len(tasks), title, quiet=quiet

@@ -10,163 +10,111 @@ its trials on a Dask cluster.
 
 from __future__ import annotations
 
-import os
 from collections.abc import Callable, Iterator
 from contextlib import contextmanager
 from pathlib import Path
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING, Annotated, Any
 
 import typer
 
 from cogarch.cli import tables
-from cogarch.cli.common import console, err_console, flags
+from cogarch.cli.common import console, err_console
 from cogarch.cli.app import command_app
 from cogarch.cli.options import (
-    backend_from_flags,
-    backend_option,
-    connect_timeout_option,
-    mode_option,
-    scheduler_option,
+    BackendName,
+    ConnectTimeout,
+    ModeName,
     quiet_option,
+    scheduler_option,
     seeds_option,
     steps_option,
     workers_option,
 )
-from cogarch.errors import UsageError
+from cogarch.cli.tune_request import DEFAULT_SEEDS, DEFAULT_TRIALS, TuneRequest
 
 if TYPE_CHECKING:
+    from cogarch.cli.tune_request import TunePlan
     from cogarch.tuning.study import Best, TuneSetup
 
 #: This module's command, mounted lazily on the root (see cogarch.cli.app).
 app = command_app()
 
-#: Trials when --trials is not given.
-DEFAULT_TRIALS = 20
-#: Tuning seeds when --seeds is not given (as many as the floors' search of scarce uses).
-DEFAULT_SEEDS = 3
-#: Most trials one command may ask for.
-MAX_TRIALS = 10_000
-#: Most worker processes.
-MAX_WORKERS = 256
+#: ``tune``'s options, as parameter types.
+Agent = Annotated[str, typer.Argument(
+    help="Agent to tune: NAME or NAME@PRESET (e.g. dyna, ml@paper).")]
+ScenarioName = Annotated[str, typer.Argument(
+    help="Scenario file or built-in name (paper-6, ...).")]
+Trials = Annotated[int, typer.Option(
+    "--trials", metavar="N", help="Completed trials in the study in all (counting those of an "
+    "earlier, interrupted command and of other workers; pruned trials are not counted).")]
+Steps = Annotated[int | None, steps_option(help="Steps per run (default: the file's).")]
+Timeout = Annotated[float | None, typer.Option(
+    "--timeout", metavar="SECONDS", help="Start no trial after this many seconds.")]
+Seeds = Annotated[int, seeds_option(
+    help="Tuning seeds per trial (seeds 1001, 1002, ...: never an evaluation seed).")]
+Seed = Annotated[int, typer.Option(
+    "--seed", help="Seed of the sampler (same seed, same study).")]
+Out = Annotated[Path | None, typer.Option(
+    "--out", "-o", metavar="DIR",
+    help="Study folder: study.db and best.yaml (default: runs/tune-AGENT-SCENARIO).")]
+Workers = Annotated[int, workers_option(
+    help="Trials at once, each in a process of its own or a Dask task (more than 1: the study "
+    "is no longer reproducible from --seed).")]
+Storage = Annotated[str | None, typer.Option(
+    "--storage", metavar="URL", help="An Optuna RDB storage holding the study, which several "
+    "commands may work at once: postgresql://USER:PASSWORD@HOST/DB (the postgres extra), "
+    "mysql+DRIVER://..., sqlite:///FILE (default: DIR/study.db).")]
+Study = Annotated[str | None, typer.Option(
+    "--study", metavar="NAME", help="The study's name in --storage (default: the folder's name).")]
+Scheduler = Annotated[str | None, scheduler_option(
+    help="Dask scheduler address (default: a local Dask cluster); needs --storage.")]
+BestOnly = Annotated[bool, typer.Option(
+    "--best-only", help="Run no trial: write DIR/best.yaml from the study as it is.")]
+Quiet = Annotated[bool, quiet_option()]
 
 
 @app.command()
 def tune(
-    agent: str = typer.Argument(
-        ..., help="Agent to tune: NAME or NAME@PRESET (e.g. dyna, ml@paper)."
-    ),
-    scenario: str = typer.Argument(..., help="Scenario file or built-in name (paper-6, ...)."),
-    mode: str | None = mode_option(),
-    trials: int = typer.Option(
-        DEFAULT_TRIALS, "--trials", metavar="N",
-        help="Completed trials in the study in all (counting those of an earlier, interrupted "
-        "command and of other workers; pruned trials are not counted).",
-    ),
-    steps: int | None = steps_option(help="Steps per run (default: the file's)."),
-    timeout: float | None = typer.Option(
-        None, "--timeout", metavar="SECONDS", help="Start no trial after this many seconds."
-    ),
-    seeds: int = seeds_option(
-        DEFAULT_SEEDS, help="Tuning seeds per trial (seeds 1001, 1002, ...: never an "
-        "evaluation seed)."
-    ),
-    seed: int = typer.Option(0, "--seed", help="Seed of the sampler (same seed, same study)."),
-    out: Path | None = typer.Option(
-        None, "--out", "-o", metavar="DIR", help="Study folder: study.db and best.yaml (default: "
-        "runs/tune-AGENT-SCENARIO)."
-    ),
-    workers: int = workers_option(
-        1, help="Trials at once, each in a process of its own or a Dask task (more than 1: "
-        "the study is no longer reproducible from --seed).",
-    ),
-    storage: str | None = typer.Option(
-        None, "--storage", metavar="URL", help="An Optuna RDB storage holding the study, which "
-        "several commands may work at once: postgresql://USER:PASSWORD@HOST/DB (the postgres "
-        "extra), mysql+DRIVER://..., sqlite:///FILE (default: DIR/study.db).",
-    ),
-    study: str | None = typer.Option(
-        None, "--study", metavar="NAME", help="The study's name in --storage (default: the "
-        "folder's name)."
-    ),
-    backend: str = backend_option(),
-    scheduler: str | None = scheduler_option(
-        help="Dask scheduler address (default: a local Dask cluster); needs --storage."
-    ),
-    connect_timeout: float = connect_timeout_option(),
-    best_only: bool = typer.Option(
-        False, "--best-only", help="Run no trial: write DIR/best.yaml from the study as it is."
-    ),
-    quiet: bool = quiet_option(),
+    agent: Agent,
+    scenario: ScenarioName,
+    mode: ModeName = None,
+    trials: Trials = DEFAULT_TRIALS,
+    steps: Steps = None,
+    timeout: Timeout = None,
+    seeds: Seeds = DEFAULT_SEEDS,
+    seed: Seed = 0,
+    out: Out = None,
+    workers: Workers = 1,
+    storage: Storage = None,
+    study: Study = None,
+    backend: BackendName = "local",
+    scheduler: Scheduler = None,
+    connect_timeout: ConnectTimeout = 10.0,
+    best_only: BestOnly = False,
+    quiet: Quiet = False,
 ) -> None:
     """Tune an agent's parameters on one scenario; rerun the same command to continue it."""
-    from cogarch.agents import AgentSpec
-    from cogarch.cli.common import agent_models, warn_scenario
-    from cogarch.files.paths import check_writable
-    from cogarch.scenario.builtin import resolve_loaded
-    from cogarch.scenario.model import check_mode, check_seed, check_steps
-    from cogarch.text import escape_controls
+    run_tune_plan(TuneRequest(**locals()).check())  # every parameter is a field, by name
 
-    from cogarch.tuning.study import TuneSetup, tuning_seeds, write_best
 
-    try:
-        import optuna  # noqa: F401
-    except ImportError:
-        raise UsageError("cogarch tune needs Optuna: pip install 'cogarch[tune]'") from None
-    with flags(agent="AGENT"):
-        spec = AgentSpec.parse(agent)
-    if not 1 <= trials <= MAX_TRIALS:
-        raise UsageError(f"--trials {trials}: expected 1 to {MAX_TRIALS:,}")
-    if not 1 <= workers <= MAX_WORKERS:
-        raise UsageError(f"--workers {workers}: expected 1 to {MAX_WORKERS}")
-    if timeout is not None and not timeout > 0:
-        raise UsageError(f"--timeout {timeout:g}: expected a positive number of seconds")
-    seed_list = tuning_seeds(seeds)
-    check_seed(seed)
-    if steps is not None:
-        check_steps(steps)
-    loaded = resolve_loaded(scenario, agent_models=agent_models)
-    sc = loaded.scenario
-    warn_scenario(loaded, escape_controls(scenario))
-    setup = TuneSetup(
-        agent=spec.label,
-        scenario=sc,
-        mode=sc.environment.mode if mode is None else check_mode(mode),
-        steps=sc.steps if steps is None else steps,
-        seeds=tuple(seed_list),
-        seed=seed,
-    )
-    setup.space()  # an empty space is an error before anything is written
-    folder = out if out is not None else Path("runs") / f"tune-{spec.label}-{sc.name}"
-    if os.path.lexists(folder) and not folder.is_dir():
-        raise UsageError(f"--out {folder}: not a folder")
-    if study is not None and storage is None:
-        raise UsageError("--study names a study in --storage: give --storage URL too")
-    if study is not None and not study.strip():
-        raise UsageError("--study: empty name")
-    if backend == "dask" and scheduler is not None and storage is None:
-        raise UsageError(
-            "--backend dask --scheduler: the cluster's workers cannot reach this folder's "
-            "study.db; give --storage URL (a database they all reach)"
-        )
-    be = backend_from_flags(backend, workers, scheduler, connect_timeout)
-    if storage is not None:
-        from cogarch.tuning.storage import parse_url
+def run_tune_plan(plan: TunePlan) -> None:
+    """Run (or, with ``best_only``, only read) the checked study; write and print its best."""
+    from cogarch.tuning.study import write_best
 
-        parse_url(storage)  # an unknown dialect or a missing driver: before anything is made
-    check_writable(folder / "best.yaml" if folder.exists() else folder)
-    place = _place(folder, storage, study)
-    best = _run(setup, folder, trials=trials, timeout=timeout, workers=workers, quiet=quiet,
-                storage=storage, study_name=study, backend=be, run=not best_only)
+    r, setup, folder = plan.request, plan.setup, plan.folder
+    best = _run(setup, folder, trials=r.trials, timeout=r.timeout, workers=r.workers,
+                quiet=r.quiet, storage=r.storage, study_name=r.study, backend=plan.backend,
+                run=not r.best_only)
     if best is None:
         err_console.print(
-            f"error: no trial of {place} completed (all pruned or failed)",
+            f"error: no trial of {plan.place} completed (all pruned or failed)",
             markup=False, highlight=False,
         )
         raise typer.Exit(1)
     write_best(setup, folder, best)
-    if not quiet:
+    if not r.quiet:
         console.print(best_table(setup, best))
-        console.print(f"wrote {folder / 'best.yaml'} (the study: {place})", highlight=False)
+        console.print(f"wrote {folder / 'best.yaml'} (the study: {plan.place})", highlight=False)
     else:
         console.print(f"best {best.value:.6f}: {_inline(best.overrides)}", highlight=False)
 
