@@ -3,6 +3,7 @@ rules, convert it between formats, draw it."""
 
 from __future__ import annotations
 
+from dataclasses import dataclass, field
 from pathlib import Path
 
 import networkx as nx
@@ -69,6 +70,53 @@ def _goal_label(graph: nx.DiGraph, goal: str, data: dict, kind: str) -> tuple[Te
     return label, consumed
 
 
+@dataclass
+class _TreeWalk:
+    """One drawing's state: the nodes seen, the goals drawn in full, the chains continued in a
+    tree of their own, and the stack of (parent, goal, edge data, kind, depth) to draw."""
+
+    graph: nx.DiGraph
+    seen: set[str] = field(default_factory=set)
+    expanded: set[str] = field(default_factory=set)
+    more: list[tuple[str, dict, str]] = field(default_factory=list)
+    stack: list[tuple[Tree, str, dict, str, int]] = field(default_factory=list)
+
+    def push_restorers(self, sub: Tree, res: str, depth: int) -> None:
+        restorers = _serving(self.graph, res, "restores")
+        if not restorers:
+            name = self.graph.nodes[res].get("label", res)
+            sub.add(Text(f"nothing known restores {name}", style="dim"))
+        for g2, rdata in reversed(restorers):
+            self.stack.append((sub, g2, rdata, "restores", depth + 1))
+
+    def drain(self) -> None:
+        """Draw every goal on the stack, and what it pushes, depth first."""
+        graph = self.graph
+        while self.stack:
+            parent, goal, data, kind, depth = self.stack.pop()
+            self.seen.add(goal)
+            label, consumed = _goal_label(graph, goal, data, kind)
+            for res, _ in consumed:
+                self.seen.update((res, f"abstract:{res.partition(':')[2]}"))
+            if goal in self.expanded:
+                label.append(" (shown above)", style="dim")
+                parent.add(label)
+                continue
+            if depth > MAX_TREE_DEPTH:
+                number = len(self.more) + 1
+                parent.add(Text(f"... continued in [{number}]", style="dim"))
+                self.more.append((goal, data, kind))
+                continue
+            self.expanded.add(goal)
+            branch = parent.add(label)
+            subs = [
+                (res, branch if len(consumed) == 1 else branch.add(_resource_text(graph, res, d)))
+                for res, d in consumed
+            ]
+            for res, sub in reversed(subs):
+                self.push_restorers(sub, res, depth)
+
+
 def graph_tree(graph: nx.DiGraph, *, title: str) -> tuple[Tree, list[str]]:
     """The tree from each primitive pain down, and the nodes no pain reaches.
 
@@ -79,63 +127,25 @@ def graph_tree(graph: nx.DiGraph, *, title: str) -> tuple[Tree, list[str]]:
     a goal consuming several resources gets one branch per resource.
     """
     root = Tree(Text(title, style="bold"))
-    seen: set[str] = set()
-    expanded: set[str] = set()
-    more: list[tuple[str, dict, str]] = []  # chains continued in a tree of their own
-    # (parent, goal, edge data, kind, depth)
-    stack: list[tuple[Tree, str, dict, str, int]] = []
-
-    def push_restorers(sub: Tree, res: str, depth: int) -> None:
-        restorers = _serving(graph, res, "restores")
-        if not restorers:
-            name = graph.nodes[res].get("label", res)
-            sub.add(Text(f"nothing known restores {name}", style="dim"))
-        for g2, rdata in reversed(restorers):
-            stack.append((sub, g2, rdata, "restores", depth + 1))
-
-    def drain() -> None:
-        while stack:
-            parent, goal, data, kind, depth = stack.pop()
-            seen.add(goal)
-            label, consumed = _goal_label(graph, goal, data, kind)
-            for res, _ in consumed:
-                seen.update((res, f"abstract:{res.partition(':')[2]}"))
-            if goal in expanded:
-                label.append(" (shown above)", style="dim")
-                parent.add(label)
-                continue
-            if depth > MAX_TREE_DEPTH:
-                number = len(more) + 1
-                parent.add(Text(f"... continued in [{number}]", style="dim"))
-                more.append((goal, data, kind))
-                continue
-            expanded.add(goal)
-            branch = parent.add(label)
-            subs = [
-                (res, branch if len(consumed) == 1 else branch.add(_resource_text(graph, res, d)))
-                for res, d in consumed
-            ]
-            for res, sub in reversed(subs):
-                push_restorers(sub, res, depth)
-
+    walk = _TreeWalk(graph)
     pains = [n for n, d in graph.nodes(data=True) if d.get("kind") == "pain" and d.get("primitive")]
     for pain in pains:
-        seen.add(pain)
+        walk.seen.add(pain)
         branch = root.add(Text(f"pain {graph.nodes[pain].get('label', pain)}", style="bold red"))
         goals = _serving(graph, pain, "relieves")
         if not goals:
             branch.add(Text("nothing known relieves it", style="dim"))
         for goal, data in reversed(goals):
-            stack.append((branch, goal, data, "relieves", 1))
-        drain()
+            walk.stack.append((branch, goal, data, "relieves", 1))
+        walk.drain()
     done = 0
-    while done < len(more):
-        goal, data, kind = more[done]
+    while done < len(walk.more):
+        goal, data, kind = walk.more[done]
         done += 1
         cont = root.add(Text(f"[{done}] continued", style="bold"))
-        stack.append((cont, goal, data, kind, 1))
-        drain()
-    return root, [n for n in graph.nodes if n not in seen]
+        walk.stack.append((cont, goal, data, kind, 1))
+        walk.drain()
+    return root, [n for n in graph.nodes if n not in walk.seen]
 
 
 @graph_app.command("show")

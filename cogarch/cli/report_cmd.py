@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import json
 from pathlib import Path
+from typing import Annotated
 
 import typer
 
@@ -15,28 +16,32 @@ from cogarch.cli.app import command_app
 app = command_app()
 
 
+#: ``report``'s options, as parameter types.
+Source = Annotated[Path, typer.Argument(
+    help="A trace file (cogarch run --trace-file) or a compare/sweep folder (--out DIR).")]
+Out = Annotated[Path, typer.Option("--out", help="The page to write (.html), atomically.")]
+ScenarioName = Annotated[str | None, typer.Option(
+    "--scenario", help="Run page: the scenario file the run used, when its name is not a "
+    "built-in one (for the stage changes, parameters and learned_all_at).")]
+RecordFile = Annotated[Path | None, typer.Option(
+    "--record", help="Run page: the run's result file (cogarch run --out) for its exact "
+    "summary and the parameters it set.")]
+Steps = Annotated[str | None, typer.Option(
+    "--steps", metavar="A:B", help="Run page: only steps A to B-1 (A:B, A: or :B; 0-based); "
+    "the graph still holds what was learned before A.")]
+MaxNodes = Annotated[int, typer.Option(
+    "--max-nodes", help="Run page: draw at most this many graph nodes (whole levels from the "
+    "top; the page says how many more there are).")]
+
+
 @app.command("report")
 def report(
-    source: Path = typer.Argument(
-        ..., help="A trace file (cogarch run --trace-file) or a compare/sweep folder (--out DIR)."
-    ),
-    out: Path = typer.Option(..., "--out", help="The page to write (.html), atomically."),
-    scenario: str | None = typer.Option(
-        None, "--scenario", help="Run page: the scenario file the run used, when its name is "
-        "not a built-in one (for the stage changes, parameters and learned_all_at).",
-    ),
-    record: Path | None = typer.Option(
-        None, "--record", help="Run page: the run's result file (cogarch run --out) for its exact "
-        "summary and the parameters it set.",
-    ),
-    steps: str | None = typer.Option(
-        None, "--steps", metavar="A:B", help="Run page: only steps A to B-1 (A:B, A: or :B; "
-        "0-based); the graph still holds what was learned before A.",
-    ),
-    max_nodes: int = typer.Option(
-        400, "--max-nodes", help="Run page: draw at most this many graph nodes (whole levels "
-        "from the top; the page says how many more there are).",
-    ),
+    source: Source,
+    out: Out,
+    scenario: ScenarioName = None,
+    record: RecordFile = None,
+    steps: Steps = None,
+    max_nodes: MaxNodes = 400,
 ) -> None:
     """Write a self-contained HTML page of a traced run or of a compare or sweep folder.
 
