@@ -85,6 +85,21 @@ class RunRequest:
         agent = AgentSpec.parse(self.agent)
         overrides = agent_overrides(sets=self.sets, files=self.params_files or None,
                                     agents=[agent.name])[agent.name]
+        self._check_outputs()
+        level, window = self._trace_selection()
+        return RunPlan(
+            request=self,
+            agent=agent,
+            overrides=overrides,
+            trace_level=level,
+            trace_window=window,
+            warm=self._graphs(agent.name),
+        )
+
+    def _check_outputs(self) -> None:
+        """The files the run writes (distinct, writable) and the rules between them: what a
+        checkpointed run cannot continue, what ``--checkpoint-every`` needs, and that
+        ``--live`` is not ``--quiet``."""
         ck_path = self.checkpoint_path
         partial = None if self.trace_file is None else self.trace_file.with_name(
             self.trace_file.name + ".partial"
@@ -124,15 +139,6 @@ class RunRequest:
                 "--live and --quiet: --live draws a dashboard, --quiet prints nothing; give one "
                 "of them"
             )
-        level, window = self._trace_selection()
-        return RunPlan(
-            request=self,
-            agent=agent,
-            overrides=overrides,
-            trace_level=level,
-            trace_window=window,
-            warm=self._graphs(agent.name),
-        )
 
     def _trace_selection(self) -> tuple[Level | None, Window | None]:
         """The printed trace's level (None: no printed trace) and window; the trace file."""
