@@ -410,8 +410,8 @@ def test_set_reads_numbers_as_yaml_1_2(capsys):
     """``--set`` goes through the same reader: ``bins=010`` is 10; ``1_0`` is refused."""
     from cogarch.run.spec import _set_value
 
-    assert _set_value("bins=010", "010") == 10
-    assert _set_value("bins=0o10", "0o10") == 8
+    assert _set_value("010") == (10, None)
+    assert _set_value("0o10") == (8, None)
     from cli_helpers import cli
 
     code, _, err = cli(["run", "paper-6", "--agent", "q", "--set", "bins=1_0", "--steps", "10",

@@ -73,7 +73,9 @@ class RunRequest:
         return self.trace or self.trace_level is not None or self.trace_steps is not None
 
     def check(self) -> RunPlan:
-        """Every rule of the request, in order; the checked plan (raises UsageError)."""
+        """Every rule of the request, in order; the checked plan (raises UsageError); the
+        warm-start graph is read last (bad files fail here)."""
+        from cogarch.graphio import graph_format
         from cogarch.run.params import agent_overrides
 
         if self.mode is not None:
@@ -87,14 +89,13 @@ class RunRequest:
                                     agents=[agent.name])[agent.name]
         self._check_outputs()
         level, window = self._trace_selection()
-        return RunPlan(
-            request=self,
-            agent=agent,
-            overrides=overrides,
-            trace_level=level,
-            trace_window=window,
-            warm=self._graphs(agent.name),
-        )
+        if self.save_graph is not None:
+            graph_format(self.save_graph)
+            check_writable(self.save_graph, "save_graph")
+        warm = None if self.load_graph is None else WarmStart.read(self.load_graph,
+                                                                   agent=agent.name)
+        return RunPlan(request=self, agent=agent, overrides=overrides, trace_level=level,
+                       trace_window=window, warm=warm)
 
     def _check_outputs(self) -> None:
         """The files the run writes (distinct, writable) and the rules between them: what a
@@ -156,15 +157,6 @@ class RunRequest:
                 raise UsageError(f"--trace-file {self.trace_file}: expected a .jsonl file")
             check_writable(self.trace_file, "trace_file")
         return ((lvl or "all") if printed else None), window
-
-    def _graphs(self, agent: str) -> WarmStart | None:
-        """Check the graph to save and read the warm-start graph (bad files fail here)."""
-        from cogarch.graphio import graph_format
-
-        if self.save_graph is not None:
-            graph_format(self.save_graph)
-            check_writable(self.save_graph, "save_graph")
-        return None if self.load_graph is None else WarmStart.read(self.load_graph, agent=agent)
 
 
 @dataclass(frozen=True)

@@ -40,15 +40,8 @@ def parse_overrides(items: Iterable[str], agents: Sequence[str]) -> dict[str, di
     """
     out: dict[str, dict[str, Any]] = {a: {} for a in agents}
     for item in items:
-        key, eq, text = item.partition("=")
-        key = key.strip()
-        if not eq or not key:
-            raise FieldError("set", "expected KEY=VALUE (or AGENT.KEY=VALUE)", value=shown(item))
-        value = _set_value(item, text) if text.strip() else ""
-        target, dot, param = key.rpartition(".")
-        if dot and target not in out:
-            raise FieldError("set", f"agent {target!r} is not in this run", value=shown(item))
-        for agent in [target] if dot else agents:
+        target, param, value = _set_item(item, agents)
+        for agent in agents if target is None else [target]:
             out[agent][param] = value
     return out
 
@@ -57,28 +50,45 @@ def parse_overrides(items: Iterable[str], agents: Sequence[str]) -> dict[str, di
 MAX_SET_CHARS = 10_000
 
 
-def _set_value(item: str, text: str) -> Any:
-    """VALUE of ``--set KEY=VALUE``, read by the scenario files' YAML reader."""
+def _set_item(item: str, agents: Sequence[str]) -> tuple[str | None, str, Any]:
+    """``[AGENT.]KEY=VALUE`` as (AGENT, None for every agent; KEY; VALUE), or a FieldError
+    naming ``set`` with the item shown: not ``KEY=VALUE``, a bad VALUE, or an agent not in
+    the run (in that order)."""
+    key, eq, text = item.partition("=")
+    key = key.strip()
+    target, dot, param = key.rpartition(".")
+    value: Any = None
+    problem: str | None = "expected KEY=VALUE (or AGENT.KEY=VALUE)"
+    if eq and key:
+        value, problem = _set_value(text) if text.strip() else ("", None)
+        if problem is None and dot and target not in agents:
+            problem = f"agent {target!r} is not in this run"
+    if problem is not None:
+        raise FieldError("set", problem, value=shown(item))
+    return (target if dot else None), param, value
+
+
+def _set_value(text: str) -> tuple[Any, str | None]:
+    """VALUE of ``--set KEY=VALUE``, read by the scenario files' YAML reader: (the value,
+    None), or (None, why it is not a value)."""
     from cogarch.errors import ScenarioError
     from cogarch.scenario.loader import read_yaml
 
     what = "VALUE is not a YAML scalar or list"
     if len(text) > MAX_SET_CHARS:
-        raise FieldError("set", f"VALUE is longer than {MAX_SET_CHARS:,} characters",
-                         value=shown(item))
+        return None, f"VALUE is longer than {MAX_SET_CHARS:,} characters"
     if "\n" in text or "\r" in text:
-        raise FieldError("set", f"{what} (it spans lines)", value=shown(item))
+        return None, f"{what} (it spans lines)"
     try:
         doc = read_yaml(f"v: {text}", source="--set")
     except ScenarioError as exc:
         reason = exc.problems[0].reason if exc.problems else ""
-        raise FieldError("set", f"{what}: {reason}" if reason else what,
-                         value=shown(item)) from None
+        return None, f"{what}: {reason}" if reason else what
     if doc.problems:
-        raise FieldError("set", f"VALUE: {doc.problems[0].reason}", value=shown(item))
+        return None, f"VALUE: {doc.problems[0].reason}"
     if not isinstance(doc.data, dict) or list(doc.data) != ["v"]:
-        raise FieldError("set", what, value=shown(item))
-    return doc.data["v"]
+        return None, what
+    return doc.data["v"], None
 
 
 def scenario_hash(scenario: Scenario) -> str:
