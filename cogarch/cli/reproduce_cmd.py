@@ -99,14 +99,15 @@ Storage = Annotated[str | None, typer.Option(
 Fresh = Annotated[bool, typer.Option(
     "--fresh", help="Delete earlier run files and studies in --work first.")]
 Quiet = Annotated[bool, quiet_option(help="No progress bar.")]
-_D = ReproduceRequest()  # the defaults: the request's
+#: The request's defaults, which are the command's.
+DEFAULT = ReproduceRequest()
 
 
 @app.command()
 @flags(out="--work")  # its sweeps' folders are under --work: it has no --out
 def reproduce(
-    seeds: Seeds = _D.seeds,
-    base_seed: BaseSeed = _D.base_seed,
+    seeds: Seeds = DEFAULT.seeds,
+    base_seed: BaseSeed = DEFAULT.base_seed,
     levels: Levels = None,
     steps: Steps = None,
     baseline: Baseline = None,
@@ -118,21 +119,21 @@ def reproduce(
     distractor_levels: DistractorLevels = None,
     calibration_levels: CalibrationLevels = None,
     tune_levels: TuneLevels = None,
-    tune_trials: TuneTrials = _D.tune_trials,
-    tune_seeds: TuneSeeds = _D.tune_seeds,
+    tune_trials: TuneTrials = DEFAULT.tune_trials,
+    tune_seeds: TuneSeeds = DEFAULT.tune_seeds,
     deep_tune_levels: DeepTuneLevels = None,
-    deep_tune_trials: DeepTuneTrials = _D.deep_tune_trials,
-    deep_tune_seeds: DeepTuneSeeds = _D.deep_tune_seeds,
+    deep_tune_trials: DeepTuneTrials = DEFAULT.deep_tune_trials,
+    deep_tune_seeds: DeepTuneSeeds = DEFAULT.deep_tune_seeds,
     budgets: Budgets = None,
     experience: Experience = None,
     experience_long_levels: ExperienceLongLevels = None,
-    tuned_params: TunedParams = _D.tuned_params,
-    work: Work = _D.work,
-    docs: Docs = _D.docs,
-    workers: Workers = _D.workers,
-    backend: BackendName = _D.backend,
+    tuned_params: TunedParams = DEFAULT.tuned_params,
+    work: Work = DEFAULT.work,
+    docs: Docs = DEFAULT.docs,
+    workers: Workers = DEFAULT.workers,
+    backend: BackendName = DEFAULT.backend,
     scheduler: Scheduler = None,
-    connect_timeout: ConnectTimeout = _D.connect_timeout,
+    connect_timeout: ConnectTimeout = DEFAULT.connect_timeout,
     storage: Storage = None,
     fresh: Fresh = False,
     quiet: Quiet = False,
