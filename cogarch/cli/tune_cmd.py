@@ -30,7 +30,7 @@ from cogarch.cli.options import (
     steps_option,
     workers_option,
 )
-from cogarch.cli.tune_request import DEFAULT_SEEDS, DEFAULT_TRIALS, TuneRequest
+from cogarch.cli.tune_request import DEFAULT_SEEDS, DEFAULT_TRIALS, TuneRequest, study_place
 
 if TYPE_CHECKING:
     from cogarch.cli.tune_request import TunePlan
@@ -119,15 +119,6 @@ def run_tune_plan(plan: TunePlan) -> None:
         console.print(f"best {best.value:.6f}: {_inline(best.overrides)}", highlight=False)
 
 
-def _place(folder: Path, storage: str | None, study: str | None) -> str:
-    """The study's database as messages name it (a URL's password masked)."""
-    from cogarch.tuning.storage import StudyPlace
-
-    if storage is None:
-        return StudyPlace(folder).shown()
-    return StudyPlace(folder, storage, study or folder.name).shown()
-
-
 def _run(setup: TuneSetup, folder: Path, *, trials: int, timeout: float | None, workers: int,
          quiet: bool, storage: str | None, study_name: str | None, backend: Any,
          run: bool) -> Best | None:
@@ -166,7 +157,7 @@ def _say_stopped(exc: BaseException, folder: Path, storage: str | None,
     name = signal.Signals(signum).name
     err_console.print(
         f"stopped by {name}: the trials that finished are kept in "
-        f"{_place(folder, storage, study_name)}; rerun the same command to continue the study",
+        f"{study_place(folder, storage, study_name)}; rerun the same command to continue the study",
         markup=False, highlight=False, soft_wrap=True,
     )
 

@@ -149,13 +149,18 @@ class TunePlan:
     @property
     def place(self) -> str:
         """The study's database as messages name it (a URL's password masked)."""
-        from cogarch.tuning.storage import StudyPlace
+        return study_place(self.folder, self.request.storage, self.request.study)
 
-        r = self.request
-        if r.storage is None:
-            return StudyPlace(self.folder).shown()
-        return StudyPlace(self.folder, r.storage, r.study or self.folder.name).shown()
+
+def study_place(folder: Path, storage: str | None, study: str | None) -> str:
+    """The database of the study in ``folder`` (or ``study`` in ``storage``) as messages name
+    it, a URL's password masked."""
+    from cogarch.tuning.storage import StudyPlace
+
+    if storage is None:
+        return StudyPlace(folder).shown()
+    return StudyPlace(folder, storage, study or folder.name).shown()
 
 
 __all__ = ["DEFAULT_SEEDS", "DEFAULT_TRIALS", "MAX_TRIALS", "MAX_WORKERS", "TunePlan",
-           "TuneRequest"]
+           "TuneRequest", "study_place"]
