@@ -27,6 +27,8 @@ from cogarch.trace.select import Level, Window, parse_level, parse_window
 from cogarch.run.warmstart import WarmStart
 
 if TYPE_CHECKING:
+    from cogarch.cli.graph_options import GraphOptions
+    from cogarch.cli.trace_options import TraceOptions
     from cogarch.run.checkpointing import Checkpoints
     from cogarch.run.spec import RunSpec
     from cogarch.scenario.model import Scenario
@@ -71,7 +73,9 @@ class RunRequest:
         return self.trace or self.trace_level is not None or self.trace_steps is not None
 
     def check(self) -> RunPlan:
-        """Every rule of the request, in order; the checked plan (raises UsageError)."""
+        """Every rule of the request, in order; the checked plan (raises UsageError); the
+        warm-start graph is read last (bad files fail here)."""
+        from cogarch.graphio import graph_format
         from cogarch.run.params import agent_overrides
 
         if self.mode is not None:
@@ -83,6 +87,20 @@ class RunRequest:
         agent = AgentSpec.parse(self.agent)
         overrides = agent_overrides(sets=self.sets, files=self.params_files or None,
                                     agents=[agent.name])[agent.name]
+        self._check_outputs()
+        level, window = self._trace_selection()
+        if self.save_graph is not None:
+            graph_format(self.save_graph)
+            check_writable(self.save_graph, "save_graph")
+        warm = None if self.load_graph is None else WarmStart.read(self.load_graph,
+                                                                   agent=agent.name)
+        return RunPlan(request=self, agent=agent, overrides=overrides, trace_level=level,
+                       trace_window=window, warm=warm)
+
+    def _check_outputs(self) -> None:
+        """The files the run writes (distinct, writable) and the rules between them: what a
+        checkpointed run cannot continue, what ``--checkpoint-every`` needs, and that
+        ``--live`` is not ``--quiet``."""
         ck_path = self.checkpoint_path
         partial = None if self.trace_file is None else self.trace_file.with_name(
             self.trace_file.name + ".partial"
@@ -122,15 +140,6 @@ class RunRequest:
                 "--live and --quiet: --live draws a dashboard, --quiet prints nothing; give one "
                 "of them"
             )
-        level, window = self._trace_selection()
-        return RunPlan(
-            request=self,
-            agent=agent,
-            overrides=overrides,
-            trace_level=level,
-            trace_window=window,
-            warm=self._graphs(agent.name),
-        )
 
     def _trace_selection(self) -> tuple[Level | None, Window | None]:
         """The printed trace's level (None: no printed trace) and window; the trace file."""
@@ -149,15 +158,6 @@ class RunRequest:
             check_writable(self.trace_file, "trace_file")
         return ((lvl or "all") if printed else None), window
 
-    def _graphs(self, agent: str) -> WarmStart | None:
-        """Check the graph to save and read the warm-start graph (bad files fail here)."""
-        from cogarch.graphio import graph_format
-
-        if self.save_graph is not None:
-            graph_format(self.save_graph)
-            check_writable(self.save_graph, "save_graph")
-        return None if self.load_graph is None else WarmStart.read(self.load_graph, agent=agent)
-
 
 @dataclass(frozen=True)
 class RunPlan:
@@ -171,6 +171,21 @@ class RunPlan:
     trace_level: Level | None = None  # None: no printed trace
     trace_window: Window | None = None
     warm: WarmStart | None = None
+
+    @property
+    def traced(self) -> TraceOptions:
+        """The trace outputs: the printed steps, the live dashboard, the trace file."""
+        from cogarch.cli.trace_options import TraceOptions
+
+        return TraceOptions(level=self.trace_level, window=self.trace_window,
+                            live=self.request.live, file=self.request.trace_file)
+
+    @property
+    def graphs(self) -> GraphOptions:
+        """The warm-start graph to apply and the graph file to write."""
+        from cogarch.cli.graph_options import GraphOptions
+
+        return GraphOptions(warm=self.warm, save=self.request.save_graph)
 
     def spec(self, scenario: Scenario) -> RunSpec:
         """The run of this plan on ``scenario`` (its defaults for mode, seed and steps)."""
