@@ -93,8 +93,12 @@ def test_the_contest_tunes_every_learner_and_evaluates_the_best(tmp_path: Path, 
     assert (docs / "figures" / "fig5_calibrations.png").read_bytes()[:4] == b"\x89PNG"
     grid = [json.loads(f.read_text()) for f in (work / "calibrations" / "runs").glob("*.json")]
     q_grid = [r for r in grid if r["agent"] == "q"]
-    assert len(q_grid) == 8 * 2 and all(
-        {k: r["params"][k] for k in q_best} == q_best for r in q_grid)
+    best_runs = [r for r in q_grid if {k: r["params"][k] for k in q_best} == q_best]
+    assert len(best_runs) == 8 * 2
+    # Dyna-Q and TD-FALCON were not tuned here, so the size's ranking was known only after
+    # the grid ran: Q, the one tuned, also ran its study's other set on every cell, so its
+    # cells would have their range had it won (issue 28).
+    assert len(q_grid) == 8 * 2 * 2
     assert "Across the 8 cells of the calibration grid (3 levels" in text
     code, _, err = cli(["reproduce", *TINY, *ship, "--work", str(work), "--docs", str(docs)],
                        capsys)

@@ -31,7 +31,7 @@ from cogarch.paper.claims import RL_AGENTS as RL_AGENTS
 from cogarch.paper.floors import EXACT_LEVELS, SEARCH_STEPS, FloorResult, FloorSetup
 from cogarch.paper.floors import eval_tasks, run_floors, search_runs
 from cogarch.paper.tuned import Contest, Study, TuneBudget, evaluation_runs, run_contest
-from cogarch.paper.tuned import STUDIES_DIR, TUNED_DIR, tuned_agents
+from cogarch.paper.tuned import BEST_SETS, STUDIES_DIR, TUNED_DIR, tuned_agents
 from cogarch.paper.surface import INTERVALS, SEEDS, SurfaceSpec, plan_surface, run_surface
 from cogarch.experiments.sweep import OnResult, SweepOutcome, run_sweep
 from cogarch.experiments import provenance
@@ -208,10 +208,18 @@ class Setup:
 
     def calibration_runs(self) -> int:
         """The grid's runs (as planned: the parameters change run ids, not their number),
-        with the runs that rank the untuned agents."""
+        with the runs that rank the untuned agents and, at a tuned size, the runs of its
+        winner's next-best sets (at most: a set that repeats is run once)."""
+        tuned = set(self.tune.jobs(self.tuned, self.levels)) if self.tuned else set()
+        unranked = {n for _, n in self.calibration_unranked()}
+        agents = 0  # whose next-best sets run: the winner, or every tuned one if some is not
+        for n in self.calibration_sizes():
+            grid_tuned = sum((a, n) in tuned for a in cal.GRID_RL)
+            agents += grid_tuned if n in unranked else min(grid_tuned, 1)
+        ranges = agents * (BEST_SETS - 1) * len(cal.GRID) * len(self.calibration_seeds())
         return len(cal.plan_with({}, levels=self.calibration_sizes(),
                                  seeds=self.calibration_seeds(), steps=self.steps)) + len(
-            cal.ranking_plan(self.calibration_unranked(), steps=self.steps))
+            cal.ranking_plan(self.calibration_unranked(), steps=self.steps)) + ranges
 
     def search_runs(self) -> int:
         """Runs of the floors' search studies (reported apart from the progress bar)."""
@@ -426,9 +434,19 @@ def run_calibrations(
     tasks = cal.plan_with(params, levels=sizes, seeds=setup.calibration_seeds(),
                           steps=setup.steps)
     tasks += cal.ranking_plan(missing, steps=setup.steps)
+    # Each size's best-ranked RL agent also runs its study's next-best sets, so every cell
+    # gives its ratio's range over them (issue 28: a cell must not rest on one set).
+    # Where an agent of the grid was not tuned, the size's ranking is known only after the
+    # sweep: there every tuned agent's sets run, so whichever wins has its range.
+    best_sets = contest.parameter_sets() if contest is not None else {}
+    sets = dict(cal.winners(best_sets, studied))
+    untuned_at = {n for _, n in missing}
+    sets.update({(a, n): tuple(v) for (a, n), v in best_sets.items()
+                 if n in untuned_at and a in cal.GRID_RL})
+    tasks += cal.plan_sets(sets, seeds=setup.calibration_seeds(), steps=setup.steps)
     out = run_sweep(tasks, backend=backend, out_dir=work_dir / CALIBRATIONS_DIR,
                     on_result=on_result, replan=True)
     ranking = cal.ranking_of(studied, out.records, missing)
     cells = cal.cells(out.records, levels=sizes, calibrations=cal.GRID, rl_agents=cal.GRID_RL,
-                      ranking=ranking)
+                      ranking=ranking, sets=sets)
     return cells, out.ran, out.skipped
