@@ -28,14 +28,16 @@ whole units qualify (every built-in chain does); others raise :class:`FloorError
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
 
 from cogarch.errors import CogarchError
 from cogarch.events import EventSink
-from cogarch.scenario.model import Scenario
+from cogarch.scenario.model import PainSpec, Scenario
 from cogarch.world import Knowledge, Observation, World
+from cogarch.world.rules import Rule, RuleTable
 
 #: Largest model solved by default (states of one bounded model).
 MAX_STATES = 4_000_000
@@ -120,16 +122,26 @@ def _units(value: float, unit: float, what: str) -> int:
     return int(n)
 
 
-def build_model(scenario: Scenario, *, max_used: int, variant: str = "upper") -> FloorModel:
-    """The bounded MDP of ``scenario``'s last stage (see the module docstring)."""
-    if variant not in ("upper", "lower"):
-        raise ValueError(f"variant {variant!r}: expected 'upper' or 'lower'")
-    if max_used < 1:
-        raise FloorError(f"max_used {max_used}: expected at least 1")
-    world = World(scenario, mode="normal")
-    rt = world.rules
+@dataclass(frozen=True)
+class _Parts:
+    """What the floor reads of a world's last stage, each checked to be in whole units."""
+
+    rules: RuleTable
+    specs: tuple[PainSpec, ...]  # one per pain, in the table's order
+    units: tuple[int, ...]  # N_p: each pain's max in units of its rate
+    initial_pains: tuple[int, ...]  # each pain's initial value in units of its rate
+    stage_rules: tuple[Rule, ...]  # the rules of the last stage
+    idle: tuple[int, ...]  # the last stage's actions no rule uses
+    tracked: tuple[int, ...]  # world resource index of each tracked counter
+    taus: tuple[float, ...]
+    initial_used: tuple[int, ...]
+
+
+def _parts(scenario: Scenario, *, max_used: int) -> _Parts:
+    """The pains, rules and counters of ``scenario``'s last stage, or :class:`FloorError`."""
+    rt = World(scenario, mode="normal").rules
     stage = rt.stages[-1]
-    specs = [scenario.pains[p] for p in rt.pains]
+    specs = tuple(scenario.pains[p] for p in rt.pains)
     for name, spec in zip(rt.pains, specs):
         if spec.rate <= 0:
             raise FloorError(f"pains.{name}.rate is 0: the floor needs pains that grow")
@@ -137,93 +149,149 @@ def build_model(scenario: Scenario, *, max_used: int, variant: str = "upper") ->
     init_pains = tuple(
         _units(min(p.initial, p.max), p.rate, f"pains.{n}.initial") for n, p in zip(rt.pains, specs)
     )
-    rules = [r for r in rt.rules if r.action in set(stage.actions)]
+    rules = tuple(r for r in rt.rules if r.action in set(stage.actions))
     if any(len(r.consumes) > 1 or r.requires or r.units != (1,) * len(r.consumes)
            for r in rules):
         raise FloorError(
             f"{scenario.name}: a rule uses several resources or units, or requires one; the "
             "exact floor is for one-resource rules"
         )
-    tracked = sorted({c for r in rules for c in r.consumes if c in stage.resources})
-    col = {c: i for i, c in enumerate(tracked)}
-    taus = tuple(scenario.resources[rt.resources[c]].tau for c in tracked)
+    tracked = tuple(sorted({c for r in rules for c in r.consumes if c in stage.resources}))
     k0 = tuple(scenario.resources[rt.resources[c]].initial_used for c in tracked)
     if any(k > max_used for k in k0):
         raise FloorError(f"an initial_used is above max_used {max_used}")
-    sizes = [n + 1 for n in units] + [max_used + 1] * len(tracked)
-    n_states = math.prod(sizes)
-    if n_states > MAX_STATES:
-        raise FloorError(
-            f"{scenario.name}: {n_states:,} states at max_used {max_used} (limit {MAX_STATES:,});"
-            " the exact floor is for small worlds"
-        )
-    digits = np.indices(sizes, dtype=np.int64).reshape(len(sizes), -1)
-    n_p = len(units)
-    strides = np.cumprod([1, *sizes[::-1]])[:-1][::-1].astype(np.int64)
+    rule_actions = {r.action for r in rules}
+    return _Parts(
+        rules=rt,
+        specs=specs,
+        units=units,
+        initial_pains=init_pains,
+        stage_rules=rules,
+        idle=tuple(a for a in stage.actions if a not in rule_actions),
+        tracked=tracked,
+        taus=tuple(scenario.resources[rt.resources[c]].tau for c in tracked),
+        initial_used=k0,
+    )
 
-    def index(d: list[np.ndarray]) -> np.ndarray:
-        out = np.zeros(n_states, dtype=np.int64)
-        for x, s in zip(d, strides):
+
+@dataclass(frozen=True)
+class _Space:
+    """The states in mixed radix: every state's digits (pains, then counters) as arrays."""
+
+    units: tuple[int, ...]  # N_p per pain: the digits ``grow`` caps
+    digits: tuple[np.ndarray, ...]  # one array per digit, over all states in index order
+    strides: np.ndarray
+
+    @property
+    def n_states(self) -> int:
+        return int(self.digits[0].shape[0])
+
+    def index(self, digits: Sequence[np.ndarray]) -> np.ndarray:
+        """The state index of every state's (changed) digits."""
+        out = np.zeros(self.n_states, dtype=np.int64)
+        for x, s in zip(digits, self.strides):
             out += x * s
         return out
 
-    def grow(d: list[np.ndarray]) -> list[np.ndarray]:
-        return [np.minimum(units[i], d[i] + 1) for i in range(n_p)] + d[n_p:]
+    def grow(self, digits: Sequence[np.ndarray]) -> list[np.ndarray]:
+        """The digits after every pain grows by one unit (capped at its max)."""
+        n_p = len(self.units)
+        return [np.minimum(self.units[i], digits[i] + 1) for i in range(n_p)] + list(
+            digits[n_p:]
+        )
 
-    base = [digits[i] for i in range(len(sizes))]
-    fail_next = index(grow(base))
-    cost = np.zeros(n_states)
-    for i, spec in enumerate(specs):
-        cost += spec.rate * digits[i]
 
-    actions: list[int] = []
-    labels: list[str] = []
-    succ: list[np.ndarray] = []
-    fail: list[np.ndarray] = []
-    prob: list[np.ndarray] = []
-    allowed: list[np.ndarray] = []
-    for r in rules:
-        d = list(base)
-        p = np.ones(n_states)
-        ok = np.ones(n_states, dtype=bool)
-        if r.consumes and r.consumes[0] in col:
-            j = n_p + col[r.consumes[0]]
-            p = np.exp(-d[j] / taus[col[r.consumes[0]]])
-            at_cap = d[j] >= max_used
-            if variant == "upper":
-                ok = ~at_cap
-            d[j] = np.minimum(max_used, d[j] + 1)
-        if r.restores is not None and r.restores in col:
-            j = n_p + col[r.restores]
-            amount = (
-                max_used
-                if r.amount is None
-                else _units(r.amount, 1.0, f"{rt.label(r.action)} amount")
-            )
-            d[j] = np.maximum(0, d[j] - amount)
-        if r.relieves is not None:
-            i = r.relieves
-            if r.amount is None:
-                d[i] = np.zeros_like(d[i])
-            else:
-                d[i] = np.maximum(0, d[i] - _units(r.amount, specs[i].rate, "relief amount"))
-        actions.append(r.action)
-        labels.append(rt.label(r.action))
-        succ.append(index(grow(d)))
-        fail.append(fail_next)
-        prob.append(p)
-        allowed.append(ok)
-    rule_actions = {r.action for r in rules}
-    idle = [a for a in stage.actions if a not in rule_actions]
-    if idle:
-        actions.append(idle[0])
-        labels.append("(a pair that does nothing)")
-        succ.append(fail_next)
-        fail.append(fail_next)
-        prob.append(np.ones(n_states))
-        allowed.append(np.ones(n_states, dtype=bool))
-    allowed_arr = np.array(allowed)
-    if not allowed_arr.any(axis=0).all():
+def _space(parts: _Parts, *, max_used: int, name: str) -> _Space:
+    """The state space of ``parts`` with counters up to ``max_used``, or :class:`FloorError`."""
+    sizes = [n + 1 for n in parts.units] + [max_used + 1] * len(parts.tracked)
+    n_states = math.prod(sizes)
+    if n_states > MAX_STATES:
+        raise FloorError(
+            f"{name}: {n_states:,} states at max_used {max_used} (limit {MAX_STATES:,});"
+            " the exact floor is for small worlds"
+        )
+    digits = np.indices(sizes, dtype=np.int64).reshape(len(sizes), -1)
+    strides = np.cumprod([1, *sizes[::-1]])[:-1][::-1].astype(np.int64)
+    return _Space(
+        units=parts.units, digits=tuple(digits[i] for i in range(len(sizes))), strides=strides
+    )
+
+
+@dataclass(frozen=True)
+class _Move:
+    """One model action over every state: the next state on success, its chance, allowed."""
+
+    action: int
+    label: str
+    success: np.ndarray
+    p_success: np.ndarray
+    allowed: np.ndarray
+
+
+def _rule_move(
+    rule: Rule, *, parts: _Parts, space: _Space, max_used: int, variant: str
+) -> _Move:
+    """What ``rule`` does from every state: consume, restore, relieve, then every pain grows."""
+    col = {c: i for i, c in enumerate(parts.tracked)}
+    n_p, n_states = len(parts.units), space.n_states
+    d = list(space.digits)
+    p = np.ones(n_states)
+    ok = np.ones(n_states, dtype=bool)
+    if rule.consumes and rule.consumes[0] in col:
+        j = n_p + col[rule.consumes[0]]
+        p = np.exp(-d[j] / parts.taus[col[rule.consumes[0]]])
+        at_cap = d[j] >= max_used
+        if variant == "upper":
+            ok = ~at_cap
+        d[j] = np.minimum(max_used, d[j] + 1)
+    label = parts.rules.label(rule.action)
+    if rule.restores is not None and rule.restores in col:
+        j = n_p + col[rule.restores]
+        amount = max_used if rule.amount is None else _units(rule.amount, 1.0, f"{label} amount")
+        d[j] = np.maximum(0, d[j] - amount)
+    if rule.relieves is not None:
+        i = rule.relieves
+        if rule.amount is None:
+            d[i] = np.zeros_like(d[i])
+        else:
+            d[i] = np.maximum(0, d[i] - _units(rule.amount, parts.specs[i].rate, "relief amount"))
+    return _Move(
+        action=rule.action, label=label, success=space.index(space.grow(d)), p_success=p,
+        allowed=ok,
+    )
+
+
+def _idle_move(action: int, *, space: _Space) -> _Move:
+    """A pair that does nothing: every pain grows, from every state."""
+    return _Move(
+        action=action,
+        label="(a pair that does nothing)",
+        success=space.index(space.grow(space.digits)),
+        p_success=np.ones(space.n_states),
+        allowed=np.ones(space.n_states, dtype=bool),
+    )
+
+
+def build_model(scenario: Scenario, *, max_used: int, variant: str = "upper") -> FloorModel:
+    """The bounded MDP of ``scenario``'s last stage (see the module docstring)."""
+    if variant not in ("upper", "lower"):
+        raise ValueError(f"variant {variant!r}: expected 'upper' or 'lower'")
+    if max_used < 1:
+        raise FloorError(f"max_used {max_used}: expected at least 1")
+    parts = _parts(scenario, max_used=max_used)
+    space = _space(parts, max_used=max_used, name=scenario.name)
+    fail_next = space.index(space.grow(space.digits))
+    cost = np.zeros(space.n_states)
+    for i, spec in enumerate(parts.specs):
+        cost += spec.rate * space.digits[i]
+    moves = [
+        _rule_move(r, parts=parts, space=space, max_used=max_used, variant=variant)
+        for r in parts.stage_rules
+    ]
+    if parts.idle:
+        moves.append(_idle_move(parts.idle[0], space=space))
+    allowed = np.array([m.allowed for m in moves])
+    if not allowed.any(axis=0).all():
         raise FloorError(
             f"{scenario.name}: some state has no allowed action at max_used {max_used}"
         )
@@ -231,20 +299,20 @@ def build_model(scenario: Scenario, *, max_used: int, variant: str = "upper") ->
         scenario=scenario.name,
         variant=variant,
         max_used=max_used,
-        pain_units=units,
-        rates=tuple(p.rate for p in specs),
-        resources=tuple(tracked),
-        taus=taus,
-        action_ids=tuple(actions),
-        action_labels=tuple(labels),
+        pain_units=parts.units,
+        rates=tuple(p.rate for p in parts.specs),
+        resources=parts.tracked,
+        taus=parts.taus,
+        action_ids=tuple(m.action for m in moves),
+        action_labels=tuple(m.label for m in moves),
         cost=cost,
-        success=np.array(succ),
-        failure=np.array(fail),
-        p_success=np.array(prob),
-        allowed=allowed_arr,
+        success=np.array([m.success for m in moves]),
+        failure=np.array([fail_next for _ in moves]),
+        p_success=np.array([m.p_success for m in moves]),
+        allowed=allowed,
         initial=0,
     )
-    return _with_initial(model, init_pains, k0)
+    return _with_initial(model, parts.initial_pains, parts.initial_used)
 
 
 def _with_initial(model: FloorModel, pains: tuple[int, ...], used: tuple[int, ...]) -> FloorModel:
