@@ -14,9 +14,9 @@ import numpy as np
 
 from cogarch.experiments import aggregate
 from cogarch.run.record import Record
-from cogarch.paper.conclusions import Numbers
-from cogarch.paper.floors import FloorResult, floor_of, largest_ratio_text
-from cogarch.paper.surface import ALPHA, Cell, SurfaceSpec
+from cogarch.paper.conclusions import Numbers, conclusions
+from cogarch.paper.floors import FLOOR_HEADER, FloorResult, floor_of, floor_rows, largest_ratio_text
+from cogarch.paper.surface import ALPHA, Cell, SurfaceSpec, surface_header, surface_rows
 
 #: The ML agent as the reproduction runs it: the paper's rules, then cogarch's extension.
 ML_AGENTS = ("ml@paper", "ml@extended")
@@ -345,18 +345,33 @@ def sections(
 ) -> list[str]:
     """The generated sections for the claims: conclusions first, then one table per claim
     (``tuning``: see :func:`numbers`)."""
-    from cogarch.paper.conclusions import conclusions
-    from cogarch.paper.floors import FLOOR_HEADER, floor_rows
-    from cogarch.paper.surface import surface_header, surface_rows
-
     num = numbers(
         records, scenarios, rl_agents=rl_agents, last_stage=last_stage, every=every,
         floors=floors, surface=surface, distracted=distracted, paper_ratio=paper_ratio,
         tuning=tuning,
     )
-    out = [
+    return [
+        conclusions_section(num, more=more_conclusions),
+        floor_section(records, floors=floors),
+        fig2_section(records, scenarios, last_stage=last_stage, every=every, paper=paper_fig2),
+        surface_section(surface, distracted=distracted, figure=surface_figure),
+        fig3_section(records, scenarios, rl_agents=rl_agents, floors=floors),
+        fig4_section(records, scenarios, rl_agents=rl_agents, floors=floors,
+                     paper_ratio=paper_ratio),
+    ]
+
+
+def conclusions_section(num: Numbers, *, more: Sequence[str] = ()) -> str:
+    """The conclusions the generator draws from the tables, then ``more`` (other sections')."""
+    return (
         "### Conclusions (written by the generator from the tables below)\n\n"
-        + "\n".join(f"- {s}" for s in (*conclusions(num), *more_conclusions)),
+        + "\n".join(f"- {s}" for s in (*conclusions(num), *more))
+    )
+
+
+def floor_section(records: Sequence[Record], *, floors: FloorResult) -> str:
+    """The floor table: every agent's tail pain beside the floor, the rate and the ratios."""
+    return (
         "### The floor: the best possible average pain, and the hard bound\n\n"
         "Tail pain (mean P_p over the last 25 % of steps), mean ± sd over seeds, graded worlds. "
         "*Floor*: on 2-4 levels the exact optimum of the true model (average-pain value "
@@ -371,10 +386,20 @@ def sections(
         "can show in that world (up to the noise of a finite run's tail); over the searched "
         "oracle (an upper bound on the optimum) it is only a lower bound on that largest "
         "ratio, written ≥. *Ceiling*: cap / rate, the only upper bound on a tail ratio.\n\n"
-        + table(
-            FLOOR_HEADER,
-            floor_rows(floors, records, ml_agents=ML_AGENTS),
-        ),
+        + table(FLOOR_HEADER, floor_rows(floors, records, ml_agents=ML_AGENTS))
+    )
+
+
+def fig2_section(
+    records: Sequence[Record],
+    scenarios: Mapping[int, str],
+    *,
+    last_stage: Mapping[int, int],
+    every: int,
+    paper: Mapping[int, Mapping[str, str]],
+) -> str:
+    """Fig. 2's table: when ML learned every dependency, normal and graded, beside the paper."""
+    return (
         "### Fig. 2: iterations until ML learned every dependency, both from step 0\n\n"
         f"The built-in schedule: two levels at step 0, one more every {every} steps. Median "
         "[min-max] over the runs that learned, then (runs that learned / runs); graded / normal "
@@ -382,17 +407,22 @@ def sections(
         "level can be observed before it. `learned_all_at` is the first step (from 0) at which "
         "the agent's graph holds every rule's effect and consumption edge and an abstract pain "
         "for every consumed resource.\n\n"
-        + table(
-            FIG2_HEADER,
-            fig2_rows(records, scenarios, last_stage=last_stage, paper=paper_fig2),
-        ),
-    ]
+        + table(FIG2_HEADER, fig2_rows(records, scenarios, last_stage=last_stage, paper=paper))
+    )
+
+
+def surface_section(
+    surface: tuple[Sequence[Cell], SurfaceSpec],
+    *,
+    distracted: tuple[Sequence[Cell], SurfaceSpec] | None,
+    figure: str | None,
+) -> str:
+    """Fig. 2 as a surface: one table per ML preset, with and without distractors."""
     cells, spec = surface
-    blocks = []
-    for preset in spec.presets:
-        blocks.append(
-            f"ML {preset}:\n\n" + table(surface_header(spec), surface_rows(cells, spec, preset))
-        )
+    blocks = [
+        f"ML {preset}:\n\n" + table(surface_header(spec), surface_rows(cells, spec, preset))
+        for preset in spec.presets
+    ]
     if distracted is not None:
         dc, dspec = distracted
         for preset in dspec.presets:
@@ -401,8 +431,8 @@ def sections(
                 "level (pairs that do nothing, spread over the stages):\n\n"
                 + table(surface_header(dspec), surface_rows(dc, dspec, preset))
             )
-    figure = "" if surface_figure is None else f"\n\n![fig2 surface](figures/{surface_figure})"
-    out.append(
+    picture = "" if figure is None else f"\n\n![fig2 surface](figures/{figure})"
+    return (
         "### Fig. 2 as a surface: graded / normal over levels x stage interval\n\n"
         f"Seeds {seeds_text(spec.seeds)}, paired: seed i runs the normal and every graded "
         f"world; each run stops when ML has learned everything, or at {spec.cap:,} steps (then "
@@ -414,9 +444,19 @@ def sections(
         "not tell graded from normal there, and the conclusions count only decided cells. "
         "Normal worlds do not depend on the interval.\n\n"
         + "\n\n".join(blocks)
-        + figure
+        + picture
     )
-    out.append(
+
+
+def fig3_section(
+    records: Sequence[Record],
+    scenarios: Mapping[int, str],
+    *,
+    rl_agents: Sequence[str],
+    floors: FloorResult,
+) -> str:
+    """Fig. 3's table: how each agent's pain recovers and its tail, beside the floors."""
+    return (
         "### Fig. 3: moving average of P_p, graded worlds\n\n"
         "`recovered_at`: the first sampled step (the curve is sampled every 100 steps) from "
         "which the moving average (window 200) stays below the threshold to the end, counted "
@@ -431,7 +471,18 @@ def sections(
         "floor and what kind; the rate row is the hard bound.\n\n"
         + table(FIG3_HEADER, fig3_rows(records, scenarios, rl_agents=rl_agents, floors=floors))
     )
-    out.append(
+
+
+def fig4_section(
+    records: Sequence[Record],
+    scenarios: Mapping[int, str],
+    *,
+    rl_agents: Sequence[str],
+    floors: FloorResult,
+    paper_ratio: Callable[[int], str],
+) -> str:
+    """Fig. 4's table: each RL agent's pain over ML's, beside the paper's ratio."""
+    return (
         "### Fig. 4: RL / ML ratio of P_p, graded worlds, one row per RL agent\n\n"
         "Tail ratios: the RL agent's tail pain over ML's on the same seed, geometric mean "
         "[min-max] over seeds, against each ML preset. After ML learned all: the ratio of the "
@@ -450,4 +501,3 @@ def sections(
                       paper_ratio=paper_ratio),
         )
     )
-    return out
