@@ -6,12 +6,14 @@ the paper reports come from :mod:`cogarch.paper.published`.
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from pathlib import Path
 
 import numpy as np
 
 from cogarch.experiments import aggregate
 from cogarch.paper import figures
+from cogarch.paper.floors import FloorResult
 from cogarch.paper.claims import ML_AGENTS, label, sections, seeds_text, table
 from cogarch.paper.published import FIG2_LEARNED_ALL, ratio_text
 from cogarch.experiments.provenance import code_revision, cpus, versions
@@ -314,46 +316,76 @@ def contest_section(rep: Reproduction) -> tuple[str, list[str]]:
 
 def generated_section(rep: Reproduction, *, command: str, docs: Path | None = None) -> str:
     """The generated part of docs/results.md: setup, conclusions, then one table per claim."""
+    parts = [BEGIN, "### Setup of this run\n\n" + setup_table(rep, command=command)]
+    contest_part, contest_said = contest_section(rep)
+    calibration_part, calibration_said = calibration_section(rep)
+    budget_part, budget_said = budget_section(rep)
+    experience_part, experience_said = experience_section(rep)
+    if rep.floors is not None and rep.surfaces:
+        parts += claim_sections(
+            rep,
+            floors=rep.floors,
+            more=[*contest_said, *budget_said, *experience_said, *calibration_said],
+        )
+    if contest_part:
+        parts.append(contest_part)
+    for part in (budget_part, experience_part, calibration_part):
+        if part:
+            parts.append(part)
+    figs = figure_names(rep)
+    parts += ["### Figures\n\n" + "\n\n".join(f"![{n}](figures/{n})" for n in figs), END]
+    return "\n\n".join(parts)
+
+
+def figure_names(rep: Reproduction) -> list[str]:
+    """The figures the reproduction drew, in the order the page shows them."""
+    return [*FIGURES.values(), *([SURFACE_FIGURE] if rep.surfaces else []),
+            *([CALIBRATION_FIGURE] if rep.calibrations else []),
+            *(budget_figure(n) for n in sorted({n for _, n in rep.budget_curves or {}})
+              if rep.budget is not None),
+            *([EXPERIENCE_FIGURE] if rep.experience_params and rep.experience else [])]
+
+
+def claim_sections(
+    rep: Reproduction, *, floors: FloorResult, more: Sequence[str]
+) -> list[str]:
+    """The paper's claims (:func:`~cogarch.paper.claims.sections`) on a reproduction with
+    floors and surfaces; ``more``: the other sections' conclusions."""
+    setup = rep.setup
+    surf = surface_cells(rep)
+    return sections(
+        rep.records,
+        setup.scenarios,
+        rl_agents=setup.rl_agents,
+        floors=floors,
+        surface=(surf[0][1], surf[0][0]),
+        distracted=None if len(surf) < 2 else (surf[1][1], surf[1][0]),
+        last_stage={n: last_stage_at(n) for n in setup.levels},
+        every=int(CHAIN_DEFAULTS["every"]),
+        paper_fig2=FIG2_LEARNED_ALL,
+        paper_ratio=ratio_text,
+        surface_figure=SURFACE_FIGURE,
+        more_conclusions=more,
+        tuning={} if rep.contest is None else {
+            key: st.default_value for key, st in rep.contest.studies.items()
+            if st.default_value is not None},
+    )
+
+
+def setup_table(rep: Reproduction, *, command: str) -> str:
+    """The setup of this run: command, runs, seeds, steps, agents, machine, cost, versions."""
     setup = rep.setup
     seeds = setup.specs()[0].seed_list()
     steps = {
         n: next((r["steps"] for r in rep.records if r["scenario"] == name), None)
         for n, name in setup.scenarios.items()
     }
-    speed: dict[str, float] = {}
-    for agent in dict.fromkeys((*ML_AGENTS, *setup.rl_agents, *CONTEXT)):
-        rs = [r for r in rep.records if r["agent"] == agent and r.get("steps_per_second")]
-        if rs:
-            speed[agent] = float(np.median([r["steps_per_second"] for r in rs]))
-    # What the runs cost, from their own records: unlike the wall time, this counts runs made
-    # by earlier (resumed) invocations too.
-    cost: dict[str, float] = {}
-    for r in rep.records:
-        cost[r["agent"]] = cost.get(r["agent"], 0.0) + float(r.get("elapsed_seconds") or 0.0)
-    figs = [*FIGURES.values(), *([SURFACE_FIGURE] if rep.surfaces else []),
-            *([CALIBRATION_FIGURE] if rep.calibrations else []),
-            *(budget_figure(n) for n in sorted({n for _, n in rep.budget_curves or {}})
-              if rep.budget is not None),
-            *([EXPERIENCE_FIGURE] if rep.experience_params and rep.experience else [])]
-    total = len(rep.records) + rep.ran + rep.resumed - rep.outcome.ran - rep.outcome.skipped
-    setup_table = table(
+    cost = run_cost(rep)
+    return table(
         ["what", "value"],
         [
             ["command", f"`{command}`"],
-            [
-                "runs",
-                f"{total} ({rep.ran} run by this command, {rep.resumed} resumed from disk): "
-                f"{len(rep.records)} of the paper's experiments, "
-                f"{0 if rep.floors is None else rep.floors.ran + rep.floors.skipped} for the "
-                f"floors, {sum(len(o.records) for _, o in rep.surfaces)} for the Fig. 2 surface"
-                + (f", {rep.calibration_ran + rep.calibration_skipped} for the calibration grid"
-                   if rep.calibrations else "")
-                + ("" if rep.contest is None else (
-                    f", {rep.contest.ran + rep.contest.skipped} of tuned parameters; besides "
-                    f"these, {rep.setup.search_runs()} runs of the floors' search studies and "
-                    f"{sum(st.trials for st in rep.contest.studies.values())} trials of the "
-                    "contest's studies")),
-            ],
+            ["runs", runs_text(rep)],
             [
                 "seeds",
                 f"{len(seeds)}, derived with `SeedSequence({setup.base_seed})`; "
@@ -372,43 +404,51 @@ def generated_section(rep: Reproduction, *, command: str, docs: Path | None = No
                     f"{label(a)} {v / 60:.1f}" for a, v in sorted(cost.items(), key=lambda x: -x[1])
                 ) + ")",
             ],
-            ["median steps/s", ", ".join(f"{label(a)} {v:,.0f}" for a, v in speed.items())],
+            [
+                "median steps/s",
+                ", ".join(f"{label(a)} {v:,.0f}" for a, v in median_speeds(rep).items()),
+            ],
             ["versions", ", ".join(f"{k} {v}" for k, v in versions().items())],
             ["code", code_revision()],
         ],
     )
-    parts = [BEGIN, "### Setup of this run\n\n" + setup_table]
-    contest_part, contest_said = contest_section(rep)
-    calibration_part, calibration_said = calibration_section(rep)
-    budget_part, budget_said = budget_section(rep)
-    experience_part, experience_said = experience_section(rep)
-    if rep.floors is not None and rep.surfaces:
-        surf = surface_cells(rep)
-        parts += sections(
-            rep.records,
-            setup.scenarios,
-            rl_agents=setup.rl_agents,
-            floors=rep.floors,
-            surface=(surf[0][1], surf[0][0]),
-            distracted=None if len(surf) < 2 else (surf[1][1], surf[1][0]),
-            last_stage={n: last_stage_at(n) for n in setup.levels},
-            every=int(CHAIN_DEFAULTS["every"]),
-            paper_fig2=FIG2_LEARNED_ALL,
-            paper_ratio=ratio_text,
-            surface_figure=SURFACE_FIGURE,
-            more_conclusions=[*contest_said, *budget_said, *experience_said,
-                              *calibration_said],
-            tuning={} if rep.contest is None else {
-                key: st.default_value for key, st in rep.contest.studies.items()
-                if st.default_value is not None},
-        )
-    if contest_part:
-        parts.append(contest_part)
-    for part in (budget_part, experience_part, calibration_part):
-        if part:
-            parts.append(part)
-    parts += ["### Figures\n\n" + "\n\n".join(f"![{n}](figures/{n})" for n in figs), END]
-    return "\n\n".join(parts)
+
+
+def runs_text(rep: Reproduction) -> str:
+    """How many runs, how many this command made, and what each group of them was for."""
+    total = len(rep.records) + rep.ran + rep.resumed - rep.outcome.ran - rep.outcome.skipped
+    return (
+        f"{total} ({rep.ran} run by this command, {rep.resumed} resumed from disk): "
+        f"{len(rep.records)} of the paper's experiments, "
+        f"{0 if rep.floors is None else rep.floors.ran + rep.floors.skipped} for the "
+        f"floors, {sum(len(o.records) for _, o in rep.surfaces)} for the Fig. 2 surface"
+        + (f", {rep.calibration_ran + rep.calibration_skipped} for the calibration grid"
+           if rep.calibrations else "")
+        + ("" if rep.contest is None else (
+            f", {rep.contest.ran + rep.contest.skipped} of tuned parameters; besides "
+            f"these, {rep.setup.search_runs()} runs of the floors' search studies and "
+            f"{sum(st.trials for st in rep.contest.studies.values())} trials of the "
+            "contest's studies"))
+    )
+
+
+def median_speeds(rep: Reproduction) -> dict[str, float]:
+    """Each agent's median steps/s over its runs of the paper's experiments that say it."""
+    speed: dict[str, float] = {}
+    for agent in dict.fromkeys((*ML_AGENTS, *rep.setup.rl_agents, *CONTEXT)):
+        rs = [r for r in rep.records if r["agent"] == agent and r.get("steps_per_second")]
+        if rs:
+            speed[agent] = float(np.median([r["steps_per_second"] for r in rs]))
+    return speed
+
+
+def run_cost(rep: Reproduction) -> dict[str, float]:
+    """Seconds each agent's runs of the paper's experiments took, from their own records:
+    unlike the wall time, this counts runs made by earlier (resumed) invocations too."""
+    cost: dict[str, float] = {}
+    for r in rep.records:
+        cost[r["agent"]] = cost.get(r["agent"], 0.0) + float(r.get("elapsed_seconds") or 0.0)
+    return cost
 
 
 TEMPLATE_HEAD = """# Results: reproducing Starzyk, Raif & Tan (2010)
