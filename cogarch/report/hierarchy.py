@@ -149,6 +149,51 @@ def layout(graph: nx.DiGraph, *, max_nodes: int = MAX_NODES, max_row: int = MAX_
     """The layered positions and edge routes of ``graph``'s drawn nodes, capped as the module
     says."""
     level = levels(graph)
+    drawn = _drawn_rows(graph, level, max_nodes=max_nodes, max_row=max_row)
+    rows = drawn.rows
+    row_of = {n: r for r, row in enumerate(rows) for n in row}
+    edges = [(u, v) for u, v in graph.edges if u in row_of and v in row_of and u != v]
+    routed = _route(edges, row_of)
+    for via, r in routed.via_rows.items():  # a waypoint takes a slot at its row's end
+        rows[r].append(via)
+    row_of.update(routed.via_rows)
+    x_of = _slot_x(graph, rows, row_of, routed.chains)
+    cols = _columns(rows, x_of)
+    pos: dict[str, tuple[float, float]] = {}
+    for r, row in enumerate(rows):
+        c, y = r // cols.per, r % cols.per + 0.5
+        for n in row:
+            pos[n] = (cols.x[c] + x_of[n] - cols.lowest[c] + 0.5, y)
+    routes = {e: [(pos[n][0], row_of[n]) for n in chain] for e, chain in routed.chains.items()}
+    nodes = {n: p for n, p in pos.items() if n not in routed.via_rows}
+    note = _note(graph, nodes, drawn, skipped=routed.skipped, max_nodes=max_nodes,
+                 max_row=max_row)
+    depth = reached(graph)
+    goal_rows = {depth[n] for n in depth if kind_of(graph, n) == "goal"}
+    width = cols.x[-1] + cols.widths[-1] if rows else 1.0
+    height = float(min(len(rows), cols.per)) or 1.0
+    return Layout(
+        nodes, {n: level.get(n, -1) for n in nodes}, [e for e in edges if e in routed.chains],
+        width, height, drawn.total, len(goal_rows), routes, cols.per,
+        list(zip(cols.x, map(float, cols.widths), strict=True)), drawn.more, note,
+    )
+
+
+@dataclass(frozen=True)
+class _Rows:
+    """The rows drawn (top first, each in graph order) and what the caps left out."""
+
+    rows: list[list[str]]
+    more: dict[str, int]  # stand-in id -> nodes it stands for
+    total: int  # rows of the whole graph
+    cut: int  # rows not drawn, for max_nodes
+
+
+def _drawn_rows(
+    graph: nx.DiGraph, level: dict[str, int], *, max_nodes: int, max_row: int
+) -> _Rows:
+    """Whole rows from the top while they fit ``max_nodes``, each cut to ``max_row`` nodes and
+    a "+N more" stand-in."""
     by_level: dict[int, list[str]] = defaultdict(list)
     for n in graph:  # graph order: the order things were learned
         by_level[level[n]].append(n)
@@ -169,12 +214,23 @@ def layout(graph: nx.DiGraph, *, max_nodes: int = MAX_NODES, max_row: int = MAX_
             row = [*kept, stand_in]
         rows.append(list(row))
         drawn += len(row)
-    row_of = {n: r for r, row in enumerate(rows) for n in row}
-    edges = [(u, v) for u, v in graph.edges if u in row_of and v in row_of and u != v]
-    # waypoints: a slot in each row an edge spans
+    return _Rows(rows=rows, more=more, total=n_rows, cut=cut_rows)
+
+
+@dataclass(frozen=True)
+class _Routes:
+    """Each routed edge's slots from its upper end to its lower end, and its waypoints."""
+
+    chains: dict[tuple[str, str], list[str]]
+    via_rows: dict[str, int]  # waypoint -> its row, in the order they were made
+    skipped: int  # edges left out for MAX_WAYPOINTS
+
+
+def _route(edges: list[tuple[str, str]], row_of: dict[str, int]) -> _Routes:
+    """A waypoint in each row an edge spans, while :data:`MAX_WAYPOINTS` lasts."""
     chains: dict[tuple[str, str], list[str]] = {}
+    via_rows: dict[str, int] = {}
     budget, skipped = MAX_WAYPOINTS, 0
-    vias: set[str] = set()
     for u, v in edges:
         top, bottom = (u, v) if row_of[u] <= row_of[v] else (v, u)
         span = max(0, row_of[bottom] - row_of[top] - 1)
@@ -185,11 +241,19 @@ def layout(graph: nx.DiGraph, *, max_nodes: int = MAX_NODES, max_row: int = MAX_
         chain = [top]
         for r in range(row_of[top] + 1, row_of[bottom]):
             via = f"{WAYPOINT}:{len(chains)}:{r}"
-            vias.add(via)
-            rows[r].append(via)
-            row_of[via] = r
+            via_rows[via] = r
             chain.append(via)
         chains[(u, v)] = [*chain, bottom]
+    return _Routes(chains=chains, via_rows=via_rows, skipped=skipped)
+
+
+def _slot_x(
+    graph: nx.DiGraph,
+    rows: list[list[str]],
+    row_of: dict[str, int],
+    chains: dict[tuple[str, str], list[str]],
+) -> dict[str, float]:
+    """Each slot's x: three barycentre sweeps (down, up, down) over the rows' units."""
     up: dict[str, list[str]] = defaultdict(list)  # slot -> its neighbours one row up
     down: dict[str, list[str]] = defaultdict(list)
     for chain in chains.values():
@@ -205,6 +269,21 @@ def layout(graph: nx.DiGraph, *, max_nodes: int = MAX_NODES, max_row: int = MAX_
         for r in order:
             units[r] = _sorted(units[r], near, x_of)
             _place(units[r], near, x_of)
+    return x_of
+
+
+@dataclass(frozen=True)
+class _Columns:
+    """The rows wrapped into columns: rows per column, each column's left, width and least x."""
+
+    per: int
+    x: list[float]
+    widths: list[float]
+    lowest: list[float]  # the least slot x of the column's own rows
+
+
+def _columns(rows: list[list[str]], x_of: dict[str, float]) -> _Columns:
+    """Columns side by side (:func:`columns_for`), :data:`COLUMN_GAP` apart."""
     per = math.ceil(len(rows) / columns_for([len(row) for row in rows])) if rows else 1
     n_cols = math.ceil(len(rows) / per) if rows else 1
     spans = []
@@ -215,37 +294,34 @@ def layout(graph: nx.DiGraph, *, max_nodes: int = MAX_NODES, max_row: int = MAX_
     col_x = [0.0]
     for w in col_w[:-1]:
         col_x.append(col_x[-1] + w + COLUMN_GAP)
-    pos: dict[str, tuple[float, float]] = {}
-    for r, row in enumerate(rows):
-        c, y = r // per, r % per + 0.5
-        for n in row:
-            pos[n] = (col_x[c] + x_of[n] - spans[c][0] + 0.5, y)
-    routes = {e: [(pos[n][0], row_of[n]) for n in chain] for e, chain in chains.items()}
-    edges = [e for e in edges if e in chains]
-    nodes = {n: p for n, p in pos.items() if n not in vias}
+    return _Columns(per=per, x=col_x, widths=col_w, lowest=[lo for lo, _ in spans])
+
+
+def _note(
+    graph: nx.DiGraph,
+    nodes: dict[str, tuple[float, float]],
+    drawn: _Rows,
+    *,
+    skipped: int,
+    max_nodes: int,
+    max_row: int,
+) -> str:
+    """What the picture leaves out, in words (empty when it shows everything)."""
     left = graph.number_of_nodes() - sum(1 for n in nodes if n in graph)
     notes = []
-    if cut_rows:
+    if drawn.cut:
         notes.append(
             f"{left:,} of {graph.number_of_nodes():,} nodes not drawn: the first "
-            f"{len(rows):,} of {n_rows:,} rows are shown (at most {max_nodes:,} nodes)"
+            f"{len(drawn.rows):,} of {drawn.total:,} rows are shown (at most {max_nodes:,} nodes)"
         )
     elif left:
         notes.append(f"{left:,} nodes not drawn (at most {max_row:,} per row)")
     if skipped:
         notes.append(f"{skipped:,} edges across many rows not drawn (at most "
                      f"{MAX_WAYPOINTS:,} waypoints)")
-    if more and cut_rows:
+    if drawn.more and drawn.cut:
         notes.append(f"rows wider than {max_row:,} nodes end in a '+N more' node")
-    depth = reached(graph)
-    goal_rows = {depth[n] for n in depth if kind_of(graph, n) == "goal"}
-    width = col_x[-1] + col_w[-1] if rows else 1.0
-    height = float(min(len(rows), per)) or 1.0
-    return Layout(
-        nodes, {n: level.get(n, -1) for n in nodes}, edges, width, height, n_rows,
-        len(goal_rows), routes, per, list(zip(col_x, map(float, col_w), strict=True)), more,
-        "; ".join(notes),
-    )
+    return "; ".join(notes)
 
 
 def _keep(graph: nx.DiGraph, row: list[str], above: list[str], max_row: int) -> list[str]:
