@@ -14,7 +14,9 @@ above the other. ``tests/test_graph_picture.py`` checks this on the drawn coordi
 
 from __future__ import annotations
 
+import itertools
 from collections import defaultdict
+from collections.abc import Iterator
 from dataclasses import dataclass
 
 import networkx as nx
@@ -157,70 +159,134 @@ def picture(graph: nx.DiGraph, lay: Layout, *, title: str | None = None) -> Pict
     top = MARGIN + (TITLE_FONT + 10 if title else 0)
     legend, legend_h = _legend(graph, lay, top, draw_w)
     top += legend_h + 4
-    left = MARGIN + (draw_w - 2 * MARGIN - lay.width * slot) / 2
-
-    def at(x: float, row: int) -> Point:
-        col, y = lay.place(row)
-        return left + x * slot, top + y * ROW_H
-
+    frame = _Frame(lay=lay, slot=slot, left=MARGIN + (draw_w - 2 * MARGIN - lay.width * slot) / 2,
+                   top=top)
     boxes = []
-    box_of: dict[str, Box] = {}
     for n, (x, y) in lay.pos.items():
-        cx, cy = left + x * slot, top + y * ROW_H
-        b = Box(n, kind_of(graph, n), clip(labels[n]), labels[n], cx - box_w[n] / 2,
-                cy - BOX_H / 2, box_w[n], BOX_H)
-        boxes.append(b)
-        box_of[n] = b
-    gap_x = [left + (cx + cw + COLUMN_GAP / 2) * slot for cx, cw in lay.columns]
-    # each edge's points from its upper end to its lower end, and which of them sit on a box
-    # side (an end, and the lane leg that must move with it when ends are spread)
+        cx, cy = frame.left + x * slot, top + y * ROW_H
+        boxes.append(Box(n, kind_of(graph, n), clip(labels[n]), labels[n], cx - box_w[n] / 2,
+                         cy - BOX_H / 2, box_w[n], BOX_H))
+    plans = _edge_points(frame, {b.node: b for b in boxes})
+    lines = []
+    for e in lay.edges:
+        upper = e[0] if lay.level[e[0]] <= lay.level[e[1]] else e[1]
+        lines.append(_line(graph, e, plans[e] if upper == e[0] else plans[e][::-1]))
+    height = top + lay.height * ROW_H + MARGIN
+    return Picture(draw_w, height, title, boxes, lines, legend, title_y)
+
+
+@dataclass(frozen=True)
+class _Frame:
+    """Where a layout lands in pixels: a slot's width, the drawing's left and its first row's
+    top."""
+
+    lay: Layout
+    slot: float
+    left: float
+    top: float
+
+    def at(self, x: float, row: int) -> Point:
+        """The pixel centre of slot ``x`` in hierarchy row ``row``."""
+        _, y = self.lay.place(row)
+        return self.left + x * self.slot, self.top + y * ROW_H
+
+    def gap_x(self, column: int) -> float:
+        """The x of the lane in the gap right of ``column``."""
+        cx, cw = self.lay.columns[column]
+        return self.left + (cx + cw + COLUMN_GAP / 2) * self.slot
+
+
+#: The edge ends that meet one side of one box, by (node, side): where the edge comes from (x),
+#: the edge, the index of its end point and of the lane leg that must move with it (or None).
+_Ends = dict[tuple[str, str], list[tuple[float, tuple[str, str], int, int | None]]]
+
+
+def _edge_points(frame: _Frame, box_of: dict[str, Box]) -> dict[tuple[str, str], list[Point]]:
+    """Each drawn edge's points from its upper end to its lower end, the ends that meet one
+    side of one box spread apart."""
+    lay = frame.lay
     plans: dict[tuple[str, str], list[Point]] = {}
-    ends: dict[tuple[str, str], list[tuple[float, tuple[str, str], int, int | None]]] = (
-        defaultdict(list))
-    hop = 0
+    ends: _Ends = defaultdict(list)
+    hops = itertools.count()  # wrapped edges, so that their lanes in a gap differ
     for e in lay.edges:
         route = lay.routes[e]
         upper, lower = e if lay.level[e[0]] <= lay.level[e[1]] else (e[1], e[0])
-        pts: list[Point] = []
-        if len(route) == 2 and route[0][1] == route[1][1]:  # within one row
-            (xa, r), (xb, _) = route
-            (ax, ay), (bx, _) = at(xa, r), at(xb, r)
-            if abs(xa - xb) <= 1.0 + 1e-9:  # neighbours: side to side
-                sa = box_of[upper].w / 2 if bx > ax else -box_of[upper].w / 2
-                sb = box_of[lower].w / 2 if ax > bx else -box_of[lower].w / 2
-                pts = [(ax + sa, ay), (bx + sb, ay)]
-            else:  # a lane in the strip below the row
-                y = ay + BOX_H / 2
-                pts = [(ax, y), (ax, y + LANE), (bx, y + LANE), (bx, y)]
-                ends[(upper, "bottom")].append((bx, e, 0, 1))
-                ends[(lower, "bottom")].append((ax, e, 3, 2))
+        if len(route) == 2 and route[0][1] == route[1][1]:
+            plans[e] = _within_row(e, route, (upper, lower), frame=frame, box_of=box_of,
+                                   ends=ends)
         else:
-            first_leg: int | None = None
-            last_leg: int | None = None
-            for i, (x, r) in enumerate(route):
-                px, py = at(x, r)
-                if i == 0:
-                    pts.append((px, py + BOX_H / 2))
-                    continue
-                prev_col = lay.place(route[i - 1][1])[0]
-                if lay.place(r)[0] != prev_col:  # a wrap: round both columns
-                    lx, ly = pts[-1]
-                    g = gap_x[prev_col] + 6.0 * ((hop % 5) - 2)
-                    hop += 1
-                    up_y = top + LANE / 2
-                    if i == 1:
-                        first_leg = 1
-                    pts += [(lx, ly + LANE), (g, ly + LANE), (g, up_y), (px, up_y)]
-                    if i == len(route) - 1:
-                        last_leg = len(pts) - 1
-                if i == len(route) - 1:
-                    pts.append((px, py - BOX_H / 2))
-                else:  # down the waypoint's own slot
-                    pts += [(px, py - BOX_H / 2), (px, py + BOX_H / 2)]
-            ends[(upper, "bottom")].append((pts[1][0], e, 0, first_leg))
-            ends[(lower, "top")].append((pts[-2][0], e, len(pts) - 1, last_leg))
-        plans[e] = pts
-    # spread the ends that meet one side of one box, in the order of where they come from
+            plans[e] = _across_rows(e, route, (upper, lower), frame=frame, ends=ends, hops=hops)
+    _spread(ends, plans, box_of)
+    return plans
+
+
+def _within_row(
+    e: tuple[str, str],
+    route: list[tuple[float, int]],
+    upper_lower: tuple[str, str],
+    *,
+    frame: _Frame,
+    box_of: dict[str, Box],
+    ends: _Ends,
+) -> list[Point]:
+    """An edge within one row: neighbours side to side, others by a lane in the strip below."""
+    upper, lower = upper_lower
+    (xa, r), (xb, _) = route
+    (ax, ay), (bx, _) = frame.at(xa, r), frame.at(xb, r)
+    if abs(xa - xb) <= 1.0 + 1e-9:  # neighbours: side to side
+        sa = box_of[upper].w / 2 if bx > ax else -box_of[upper].w / 2
+        sb = box_of[lower].w / 2 if ax > bx else -box_of[lower].w / 2
+        return [(ax + sa, ay), (bx + sb, ay)]
+    y = ay + BOX_H / 2  # a lane in the strip below the row
+    ends[(upper, "bottom")].append((bx, e, 0, 1))
+    ends[(lower, "bottom")].append((ax, e, 3, 2))
+    return [(ax, y), (ax, y + LANE), (bx, y + LANE), (bx, y)]
+
+
+def _across_rows(
+    e: tuple[str, str],
+    route: list[tuple[float, int]],
+    upper_lower: tuple[str, str],
+    *,
+    frame: _Frame,
+    ends: _Ends,
+    hops: Iterator[int],
+) -> list[Point]:
+    """An edge down the rows: bottom of the upper box, down each waypoint's slot, top of the
+    lower box; at a wrap, round both columns through the gap between them."""
+    lay = frame.lay
+    pts: list[Point] = []
+    first_leg: int | None = None
+    last_leg: int | None = None
+    for i, (x, r) in enumerate(route):
+        px, py = frame.at(x, r)
+        if i == 0:
+            pts.append((px, py + BOX_H / 2))
+            continue
+        prev_col = lay.place(route[i - 1][1])[0]
+        if lay.place(r)[0] != prev_col:  # a wrap: round both columns
+            lx, ly = pts[-1]
+            g = frame.gap_x(prev_col) + 6.0 * ((next(hops) % 5) - 2)
+            up_y = frame.top + LANE / 2
+            if i == 1:
+                first_leg = 1
+            pts += [(lx, ly + LANE), (g, ly + LANE), (g, up_y), (px, up_y)]
+            if i == len(route) - 1:
+                last_leg = len(pts) - 1
+        if i == len(route) - 1:
+            pts.append((px, py - BOX_H / 2))
+        else:  # down the waypoint's own slot
+            pts += [(px, py - BOX_H / 2), (px, py + BOX_H / 2)]
+    upper, lower = upper_lower
+    ends[(upper, "bottom")].append((pts[1][0], e, 0, first_leg))
+    ends[(lower, "top")].append((pts[-2][0], e, len(pts) - 1, last_leg))
+    return pts
+
+
+def _spread(
+    ends: _Ends, plans: dict[tuple[str, str], list[Point]], box_of: dict[str, Box]
+) -> None:
+    """Spread the ends that meet one side of one box, in the order of where they come from."""
     for (n, _side), items in ends.items():
         k = len(items)
         if k < 2:
@@ -231,12 +297,6 @@ def picture(graph: nx.DiGraph, lay: Layout, *, title: str | None = None) -> Pict
             pts = plans[e]
             for j in (idx,) if leg is None else (idx, leg):
                 pts[j] = (pts[j][0] + dx, pts[j][1])
-    lines = []
-    for e in lay.edges:
-        upper = e[0] if lay.level[e[0]] <= lay.level[e[1]] else e[1]
-        lines.append(_line(graph, e, plans[e] if upper == e[0] else plans[e][::-1]))
-    height = top + lay.height * ROW_H + MARGIN
-    return Picture(draw_w, height, title, boxes, lines, legend, title_y)
 
 
 def _line(graph: nx.DiGraph, e: tuple[str, str], pts: list[Point]) -> Line:
