@@ -10,6 +10,7 @@ The same graph gives the same bytes.
 
 from __future__ import annotations
 
+from dataclasses import dataclass
 from pathlib import Path
 from typing import TYPE_CHECKING
 
@@ -25,6 +26,9 @@ from cogarch.report.geometry import (
     NODE_FILL,
     TITLE_FONT,
     WEIGHT_FONT,
+    Box,
+    LegendItem,
+    Line,
     Picture,
     edge_width,
     picture,
@@ -34,6 +38,7 @@ from cogarch.report.html import esc, page
 from cogarch.report.svg import graph_svg, picture_svg
 
 if TYPE_CHECKING:
+    from matplotlib.axes import Axes
     from matplotlib.patches import Polygon
 
 #: Output formats of ``graph draw``, by suffix.
@@ -84,11 +89,9 @@ def draw_graph(
 def _draw_png(pic: Picture, out: Path) -> None:
     """Paint ``pic`` with matplotlib: data units are the picture's pixels (y down)."""
     try:
-        from matplotlib import patheffects
+        import matplotlib
         from matplotlib.backends.backend_agg import FigureCanvasAgg
-        from matplotlib.collections import LineCollection, PatchCollection, PolyCollection
         from matplotlib.figure import Figure
-        from matplotlib.patches import FancyBboxPatch
     except ImportError:
         raise UsageError(_MATPLOTLIB_HINT) from None
     scale = min(1.0, MAX_INCHES * PNG_DPI / max(pic.width, pic.height))
@@ -98,34 +101,74 @@ def _draw_png(pic: Picture, out: Path) -> None:
     ax.set_axis_off()
     ax.set_xlim(0, pic.width)
     ax.set_ylim(pic.height, 0)
-    pt = 72.0 / PNG_DPI * scale  # points per picture pixel
+    canvas = _Canvas(ax=ax, pt=72.0 / PNG_DPI * scale)
+    _paint_lines(canvas, pic.lines)
+    _paint_boxes(canvas, pic.boxes)
+    _paint_legend(canvas, pic.legend)
+    if pic.title:
+        canvas.text(14, pic.title_y - TITLE_FONT * 0.35, pic.title, TITLE_FONT, ha="left",
+                    fontweight="bold")
+    with matplotlib.rc_context({"svg.hashsalt": "cogarch"}), atomic_path(out, suffix=".png") as tmp:
+        fig.savefig(tmp, format="png", dpi=PNG_DPI, metadata={"Software": None})
 
-    def text(x: float, y: float, s: str, size: float, **kw: object) -> None:
-        ax.text(x, y, s, fontsize=size * pt, va="center", zorder=4, **kw)  # type: ignore[arg-type]
 
+@dataclass(frozen=True)
+class _Canvas:
+    """Matplotlib axes whose data units are the picture's pixels, and points per pixel."""
+
+    ax: Axes
+    pt: float
+
+    def text(self, x: float, y: float, s: str, size: float, **kw: object) -> None:
+        """Text centred vertically on ``y``, ``size`` in picture pixels, above everything."""
+        self.ax.text(x, y, s, fontsize=size * self.pt, va="center", zorder=4,
+                     **kw)  # type: ignore[arg-type]
+
+
+def _paint_lines(canvas: _Canvas, lines: list[Line]) -> None:
+    """The edges: polylines (an about edge dashed), arrowheads, and each weight on a halo."""
+    from matplotlib import patheffects
+    from matplotlib.collections import LineCollection, PolyCollection
+
+    ax, pt = canvas.ax, canvas.pt
     ax.add_collection(LineCollection(
-        [line.points for line in pic.lines],
-        colors=[EDGE_COLOR.get(line.kind, "#555555") for line in pic.lines],
-        linewidths=[edge_width(line.weight) * pt for line in pic.lines],
-        linestyles=[(0, (5, 3)) if line.kind == "about" else "solid" for line in pic.lines],
+        [line.points for line in lines],
+        colors=[EDGE_COLOR.get(line.kind, "#555555") for line in lines],
+        linewidths=[edge_width(line.weight) * pt for line in lines],
+        linestyles=[(0, (5, 3)) if line.kind == "about" else "solid" for line in lines],
         zorder=1))
     ax.add_collection(PolyCollection(
-        [line.arrow for line in pic.lines], closed=True, linewidths=0,
-        facecolors=[EDGE_COLOR.get(line.kind, "#555555") for line in pic.lines], zorder=2))
-    for line in pic.lines:
+        [line.arrow for line in lines], closed=True, linewidths=0,
+        facecolors=[EDGE_COLOR.get(line.kind, "#555555") for line in lines], zorder=2))
+    for line in lines:
         if line.weight_at is not None:
-            text(line.weight_at[0], line.weight_at[1] - WEIGHT_FONT * 0.35, f"{line.weight:.2f}",
-                 WEIGHT_FONT, color="#444444", ha="left",
-                 path_effects=[patheffects.withStroke(linewidth=3 * pt, foreground="white")])
-    ax.add_collection(PatchCollection(
+            canvas.text(
+                line.weight_at[0], line.weight_at[1] - WEIGHT_FONT * 0.35, f"{line.weight:.2f}",
+                WEIGHT_FONT, color="#444444", ha="left",
+                path_effects=[patheffects.withStroke(linewidth=3 * pt, foreground="white")])
+
+
+def _paint_boxes(canvas: _Canvas, boxes: list[Box]) -> None:
+    """The nodes: rounded boxes in their kind's colours, each with its label."""
+    from matplotlib.collections import PatchCollection
+    from matplotlib.patches import FancyBboxPatch
+
+    canvas.ax.add_collection(PatchCollection(
         [FancyBboxPatch((b.x, b.y), b.w, b.h, boxstyle="round,pad=0,rounding_size=5")
-         for b in pic.boxes],
-        facecolors=[NODE_FILL.get(b.kind, "#eeeeee") for b in pic.boxes],
-        edgecolors=[NODE_COLOR.get(b.kind, "#555555") for b in pic.boxes],
-        linewidths=1.5 * pt, zorder=3))
-    for b in pic.boxes:
-        text(b.x + b.w / 2, b.y + b.h / 2, b.label, FONT, ha="center", color="#222222")
-    for item in pic.legend:
+         for b in boxes],
+        facecolors=[NODE_FILL.get(b.kind, "#eeeeee") for b in boxes],
+        edgecolors=[NODE_COLOR.get(b.kind, "#555555") for b in boxes],
+        linewidths=1.5 * canvas.pt, zorder=3))
+    for b in boxes:
+        canvas.text(b.x + b.w / 2, b.y + b.h / 2, b.label, FONT, ha="center", color="#222222")
+
+
+def _paint_legend(canvas: _Canvas, legend: list[LegendItem]) -> None:
+    """The legend: a swatch (a node's box or an edge's line and arrow) and text per item."""
+    from matplotlib.patches import FancyBboxPatch
+
+    ax, pt = canvas.ax, canvas.pt
+    for item in legend:
         if item.kind == "node":
             ax.add_patch(FancyBboxPatch((item.x, item.y - 6), 16, 12,
                                         boxstyle="round,pad=0,rounding_size=3",
@@ -136,14 +179,7 @@ def _draw_png(pic: Picture, out: Path) -> None:
             ax.plot([item.x, item.x + 19], [item.y, item.y], color=color, linewidth=2 * pt,
                     linestyle=(0, (5, 3)) if item.key == "about" else "solid")
             ax.add_patch(_triangle(item.x + 26, item.y, color))
-        text(item.text_x, item.y, item.text, LEGEND_FONT, ha="left", color="#444444")
-    if pic.title:
-        text(14, pic.title_y - TITLE_FONT * 0.35, pic.title, TITLE_FONT, ha="left",
-             fontweight="bold")
-    import matplotlib
-
-    with matplotlib.rc_context({"svg.hashsalt": "cogarch"}), atomic_path(out, suffix=".png") as tmp:
-        fig.savefig(tmp, format="png", dpi=PNG_DPI, metadata={"Software": None})
+        canvas.text(item.text_x, item.y, item.text, LEGEND_FONT, ha="left", color="#444444")
 
 
 def _triangle(x: float, y: float, color: str) -> Polygon:
