@@ -30,7 +30,7 @@ from cogarch.errors import UsageError
 from cogarch.events import StepEvent
 from cogarch.files.atomic import write_text_atomic
 from cogarch.report.charts import color, dash, moving_average, plotly_text
-from cogarch.report.hierarchy import MAX_NODES, layout
+from cogarch.report.hierarchy import MAX_NODES, Layout, layout
 from cogarch.report.html import data_script, esc, page, plotly_js, script
 from cogarch.report.svg import graph_svg
 from cogarch.trace.explain import motive, why
@@ -433,18 +433,8 @@ def build_page(
     svg, nodes, edges = graph_svg(data.graph, lay)
     if not data.learned_graph:  # no graph panel: the script has no node or edge to show
         nodes, edges = [], []
-    node_at = [data.graph.nodes[n].get("created_at", 0) for n in nodes]
-    edge_at = [data.graph.edges[u, v].get("created_at", 0) for u, v in edges]
-    edge_w = [data.weights.get((u, v), [[data.graph.edges[u, v].get("created_at", 0),
-                                         data.graph.edges[u, v].get("weight", 1.0)]])
-              for u, v in edges]
     last = data.first_step + data.steps - 1
     stages = [s for s in stages if data.first_step <= s <= last]
-    shown_stages = stages[:MAX_STAGE_LINES]
-    n_abstract = sum(1 for c in data.curves.values() if not c.primitive)
-    abstract = n_abstract > 0
-    # taller with many abstract pains: their panel stays readable, the legend has its lines
-    chart_px = 420 if not abstract else min(800, 560 + 12 * max(0, n_abstract - 5))
     payload = {
         "first": data.first_step,
         "n": data.steps,
@@ -452,30 +442,82 @@ def build_page(
         "rows": data.rows,
         "events": data.events,
         "traces": _curve_traces(data),
-        "stages": shown_stages,
-        "abstract": abstract,
-        "graph": {"ids": nodes, "at": node_at, "edgeAt": edge_at, "weights": edge_w},
+        "stages": stages[:MAX_STAGE_LINES],
+        "abstract": _abstract_count(data) > 0,
+        "graph": _graph_payload(data, nodes, edges),
     }
+    body = (
+        _head_html(title, summary, note)
+        + _pains_html(data, stages)
+        + _step_html(data, _graph_html(data, lay, svg))
+        + data_script("run-data", payload)
+    )
+    return page(f"cogarch report: {title}", body,
+                scripts=[script(plotly_js()), script(RUN_JS)], style=RUN_STYLE)
+
+
+#: The run page's own style, beside the shared one of :func:`~cogarch.report.html.page`.
+RUN_STYLE = """
+.cols{display:flex;gap:1.5em;align-items:flex-start}.left{flex:1 1 40%;min-width:320px}
+.right{flex:1 1 60%;overflow:auto}.graphbox{overflow:auto;max-height:80vh;border:1px solid #ddd}
+#scrubber{width:70%}#events{max-height:24em;overflow:auto;padding-left:3.5em}
+#events a.cur{font-weight:bold;background:#ffef9f}#learned{margin:0;padding-left:1.2em}
+g.n.plan circle{stroke:#000;stroke-width:3}g.hidden{display:none}
+"""
+
+
+def _abstract_count(data: RunData) -> int:
+    """How many abstract pains the run's curves hold."""
+    return sum(1 for c in data.curves.values() if not c.primitive)
+
+
+def _graph_payload(data: RunData, nodes: list[str], edges: list[tuple[str, str]]) -> dict[str, Any]:
+    """What the page's script needs to show the graph at a step: when each node and edge was
+    made, and each edge's weight over time."""
+    g = data.graph
+    return {
+        "ids": nodes,
+        "at": [g.nodes[n].get("created_at", 0) for n in nodes],
+        "edgeAt": [g.edges[u, v].get("created_at", 0) for u, v in edges],
+        "weights": [data.weights.get((u, v), [[g.edges[u, v].get("created_at", 0),
+                                               g.edges[u, v].get("weight", 1.0)]])
+                    for u, v in edges],
+    }
+
+
+def _graph_html(data: RunData, lay: Layout, svg: str) -> str:
+    """The graph panel: the picture and its note, or why an agent without a graph has none."""
     if not data.learned_graph:
-        graph_html = (
+        return (
             '<p class="note" id="nograph">this agent keeps no concept graph'
             + (f" (it made {data.categories:,} TD-FALCON categories)" if data.categories else "")
             + "</p>"
         )
-    else:
-        graph_html = (
-            (f'<p class="note">{esc(lay.note)}</p>' if lay.note else "")
-            + f'<div class="graphbox">{svg}</div>'
-        )
+    return (
+        (f'<p class="note">{esc(lay.note)}</p>' if lay.note else "")
+        + f'<div class="graphbox">{svg}</div>'
+    )
+
+
+def _head_html(title: str, summary: list[tuple[str, str]], note: str) -> str:
+    """The page's title, the run's summary table and its note."""
+    rows = "".join(f'<tr><td>{esc(k)}</td><td>{esc(v)}</td></tr>' for k, v in summary)
+    return f"""
+<h1>{esc(title)}</h1>
+<table class="kv" id="summary">{rows}</table>
+{f'<p class="note">{esc(note)}</p>' if note else ''}
+"""
+
+
+def _pains_html(data: RunData, stages: list[int]) -> str:
+    """The pains chart's heading, caption and box (taller with many abstract pains, so their
+    panel stays readable and the legend has its lines)."""
+    n_abstract = _abstract_count(data)
+    chart_px = 420 if not n_abstract else min(800, 560 + 12 * max(0, n_abstract - 5))
     stage_note = ""
     if len(stages) > MAX_STAGE_LINES:
         stage_note = f" (the first {MAX_STAGE_LINES} of {len(stages):,} stage changes drawn)"
-    body = f"""
-<h1>{esc(title)}</h1>
-<table class="kv" id="summary">{''.join(
-        f'<tr><td>{esc(k)}</td><td>{esc(v)}</td></tr>' for k, v in summary)}</table>
-{f'<p class="note">{esc(note)}</p>' if note else ''}
-<h2>Pains over time</h2>
+    return f"""<h2>Pains over time</h2>
 <p class="note">primitive pains on top, the agent's abstract pains (if any) below, each as the
 agent felt it at the start of each step (faint: the mean over {data.bucket:,}
 step{'s' if data.bucket > 1 else ''} per point; bold: its moving average over
@@ -483,7 +525,12 @@ step{'s' if data.bucket > 1 else ''} per point; bold: its moving average over
 lines the stage changes{esc(stage_note)}, the black line the scrubber's step; click the chart to
 move there</p>
 <div id="pains" style="height:{chart_px}px"></div>
-<h2>Step <span id="stepno"></span></h2>
+"""
+
+
+def _step_html(data: RunData, graph_html: str) -> str:
+    """The step panel: the scrubber, the step's action and why, the events, the graph."""
+    return f"""<h2>Step <span id="stepno"></span></h2>
 <div class="scrub"><input type="range" id="scrubber" min="{data.first_step}"
 max="{data.first_step + max(data.steps - 1, 0)}" value="{data.first_step}" step="1"
 aria-label="step"> <span class="note">drag, or use the arrow keys (shift: 100 steps)</span></div>
@@ -501,16 +548,6 @@ pain winning for the first time, a first kind of choice</p>
 <ol id="events"></ol>
 </div><div class="right"><h2>Concept graph at this step</h2>{graph_html}</div></div>
 """
-    style = """
-.cols{display:flex;gap:1.5em;align-items:flex-start}.left{flex:1 1 40%;min-width:320px}
-.right{flex:1 1 60%;overflow:auto}.graphbox{overflow:auto;max-height:80vh;border:1px solid #ddd}
-#scrubber{width:70%}#events{max-height:24em;overflow:auto;padding-left:3.5em}
-#events a.cur{font-weight:bold;background:#ffef9f}#learned{margin:0;padding-left:1.2em}
-g.n.plan circle{stroke:#000;stroke-width:3}g.hidden{display:none}
-"""
-    body += data_script("run-data", payload)
-    return page(f"cogarch report: {title}", body,
-                scripts=[script(plotly_js()), script(RUN_JS)], style=style)
 
 
 def write_run_page(path: Path, out: Path, **kwargs: Any) -> int:
