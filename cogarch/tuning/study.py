@@ -640,13 +640,8 @@ def run_study(
         raise TuneError(f"--workers {workers}: expected at least 1")
     grid = grid_of(dims)
     points = None if grid is None else math.prod(len(v) for v in grid.values())
-    place = StudyPlace(folder, storage, study_name or folder.name) if storage is not None \
-        else StudyPlace(folder)
     optuna.logging.set_verbosity(optuna.logging.ERROR)  # a surplus trial's FAIL is no news
-    if not run and not place.shared and not (folder / "study.db").exists():
-        raise TuneError(f"{place.shown()}: no such study yet, so no best trial to write")
-    if not place.shared:
-        _folder(folder)
+    place = _study_place(folder, storage=storage, study_name=study_name, run=run)
     lock = folder_lock(folder) if not place.shared else _no_lock()
     try:
         with lock:
@@ -656,21 +651,54 @@ def run_study(
             if on_open is not None:
                 on_open(study)
             deadline = None if timeout is None else time.time() + timeout
-            if not run or _done(tally(study), trials, points):
-                return study
-            if dask_client is not None:
-                _run_on_dask(dask_client, setup, place, trials=trials, deadline=deadline,
-                             workers=workers, prune=prune, study=study, on_trial=on_trial)
-            elif workers > 1:
-                _run_workers(setup, place, study, trials=trials, deadline=deadline,
-                             workers=workers, prune=prune, on_trial=on_trial)
-            else:
-                work(study, Objective(setup, dims, setup.base_values(), trials, points),
-                     trials=trials, points=points, deadline=deadline, shared=place.shared,
-                     on_trial=on_trial)
+            if run and not _done(tally(study), trials, points):
+                _work_trials(study, setup, place, dims=dims, points=points, trials=trials,
+                             deadline=deadline, workers=workers, prune=prune,
+                             dask_client=dask_client, on_trial=on_trial)
     except sqlalchemy.exc.SQLAlchemyError as exc:  # the server went away mid-study
         raise database_error(exc, place.shown(), _password(place)) from None
     return study
+
+
+def _study_place(
+    folder: Path, *, storage: str | None, study_name: str | None, run: bool
+) -> StudyPlace:
+    """Where the study lives: ``folder/study.db`` (the folder made here; to only read it, it
+    must exist) or ``study_name`` in ``storage``."""
+    place = StudyPlace(folder, storage, study_name or folder.name) if storage is not None \
+        else StudyPlace(folder)
+    if not run and not place.shared and not (folder / "study.db").exists():
+        raise TuneError(f"{place.shown()}: no such study yet, so no best trial to write")
+    if not place.shared:
+        _folder(folder)
+    return place
+
+
+def _work_trials(
+    study: optuna.Study,
+    setup: TuneSetup,
+    place: StudyPlace,
+    *,
+    dims: tuple[Dimension, ...],
+    points: int | None,
+    trials: int,
+    deadline: float | None,
+    workers: int,
+    prune: bool,
+    dask_client: Any,
+    on_trial: Callable[[optuna.Study, optuna.trial.FrozenTrial], None] | None,
+) -> None:
+    """Run trials until the study is done: on a Dask cluster, in worker processes, or here."""
+    if dask_client is not None:
+        _run_on_dask(dask_client, setup, place, trials=trials, deadline=deadline,
+                     workers=workers, prune=prune, study=study, on_trial=on_trial)
+    elif workers > 1:
+        _run_workers(setup, place, study, trials=trials, deadline=deadline,
+                     workers=workers, prune=prune, on_trial=on_trial)
+    else:
+        work(study, Objective(setup, dims, setup.base_values(), trials, points),
+             trials=trials, points=points, deadline=deadline, shared=place.shared,
+             on_trial=on_trial)
 
 
 def _password(place: StudyPlace) -> str | None:
