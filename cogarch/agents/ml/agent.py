@@ -62,9 +62,6 @@ class MLAgent:
         p = self.params
         self._k, self._emit = knowledge, emit
         self._memory = mem = ConceptMemory(knowledge)
-        #: The same memory, never None: act reads it every step without _require's call (act
-        #: cannot run before reset anyway: it reads the stage first).
-        self._mem = mem
         self._motivation = Motivation(
             thresholds=knowledge.pain_thresholds, memory=mem, params=p
         )
@@ -108,12 +105,14 @@ class MLAgent:
         return 0 if self._memory is None else self._memory.revision
 
     def act(self, observation: Observation) -> int:
-        """This step's action: the winning pain's plan, exploration, or curiosity."""
+        """This step's action: the winning pain (kept while the inputs repeat) served by
+        :meth:`_serve`, or, with every pain below its threshold, curiosity."""
         vis = observation.visible
         if vis is not self._vis:
             self._on_stage(vis)
         self._decided_for = observation
-        mem = self._mem
+        mot, mem = self._motivation, self._memory
+        assert mem is not None  # set by reset, as the stage read above is: no _require call
         pains, raw = observation.pains, observation.availability
         # The winner and the plan read only the pains, f_c, the stage and the graph. The world
         # shares its tuples between the steps that did not change them and the memory bumps its
@@ -122,7 +121,20 @@ class MLAgent:
         if pains is self._seen_pains and raw is self._seen_raw and mem.revision == self._seen_rev:
             avail, winner = self._avail, self._seen_winner
         else:
-            avail, winner = self._decide(pains, raw, mem)
+            if raw is not self._view_of:  # f_c changed (or the stage did): a new view
+                self._avail = self._view(raw)
+                self._view_of = raw if type(raw) is tuple else None
+            avail = self._avail
+            # The strongest abstract pain reads only f_c and the graph: kept while neither moves.
+            if avail is not self._strongest_for or mem.revision != self._strongest_rev:
+                self._strongest = mot.strongest_abstract(avail)
+                self._strongest_for, self._strongest_rev = avail, mem.revision
+            winner = self._seen_winner = mot.winner(pains, avail, self._strongest)
+            self._planned_for = NOT_PLANNED
+            if type(pains) is tuple and type(raw) is tuple:  # immutable: identity is content
+                self._seen_pains, self._seen_raw, self._seen_rev = pains, raw, mem.revision
+            else:
+                self._seen_pains = None
         if winner == NO_WINNER:  # every pain below its threshold: curious, unless bored
             action = None
             if self._probes is not None:
@@ -132,30 +144,9 @@ class MLAgent:
             if action is not None:
                 self._winner, self._goals, self._reason = NO_WINNER, [], CURIOUS
                 return action
-            winner = self._motivation.strongest_primitive(pains)
+            winner = mot.strongest_primitive(pains)
         self._winner = winner
         return self._serve(winner, avail, mem)
-
-    def _decide(
-        self, pains: Sequence[float], raw: tuple[float, ...], mem: ConceptMemory
-    ) -> tuple[tuple[float, ...] | list[float], int]:
-        """New inputs: the view of f_c and the winning pain, kept while the inputs repeat."""
-        mot = self._motivation
-        if raw is not self._view_of:  # f_c changed (or the stage did): a new view
-            self._avail = self._view(raw)
-            self._view_of = raw if type(raw) is tuple else None
-        avail = self._avail
-        # The strongest abstract pain reads only f_c and the graph: kept while neither moves.
-        if avail is not self._strongest_for or mem.revision != self._strongest_rev:
-            self._strongest = mot.strongest_abstract(avail)
-            self._strongest_for, self._strongest_rev = avail, mem.revision
-        winner = self._seen_winner = mot.winner(pains, avail, self._strongest)
-        self._planned_for = NOT_PLANNED
-        if type(pains) is tuple and type(raw) is tuple:  # immutable: identity is content
-            self._seen_pains, self._seen_raw, self._seen_rev = pains, raw, mem.revision
-        else:
-            self._seen_pains = None
-        return avail, winner
 
     def _serve(self, winner: int, avail: Sequence[float], mem: ConceptMemory) -> int:
         """Serve ``winner``: the last goal of its plan, else explore for a goal relieving it."""
