@@ -105,11 +105,14 @@ class MLAgent:
         return 0 if self._memory is None else self._memory.revision
 
     def act(self, observation: Observation) -> int:
+        """This step's action: the winning pain (kept while the inputs repeat) served by
+        :meth:`_serve`, or, with every pain below its threshold, curiosity."""
         vis = observation.visible
         if vis is not self._vis:
             self._on_stage(vis)
         self._decided_for = observation
-        mot, mem = self._motivation, self._require()
+        mot, mem = self._motivation, self._memory
+        assert mem is not None  # set by reset, as the stage read above is: no _require call
         pains, raw = observation.pains, observation.availability
         # The winner and the plan read only the pains, f_c, the stage and the graph. The world
         # shares its tuples between the steps that did not change them and the memory bumps its
@@ -132,7 +135,7 @@ class MLAgent:
                 self._seen_pains, self._seen_raw, self._seen_rev = pains, raw, mem.revision
             else:
                 self._seen_pains = None
-        if winner == NO_WINNER:
+        if winner == NO_WINNER:  # every pain below its threshold: curious, unless bored
             action = None
             if self._probes is not None:
                 action = self._probes.next(pains=pains, availability=avail, can_do=self._can_do)
@@ -143,6 +146,10 @@ class MLAgent:
                 return action
             winner = mot.strongest_primitive(pains)
         self._winner = winner
+        return self._serve(winner, avail, mem)
+
+    def _serve(self, winner: int, avail: Sequence[float], mem: ConceptMemory) -> int:
+        """Serve ``winner``: the last goal of its plan, else explore for a goal relieving it."""
         if winner == self._planned_for:
             goals = self._goals_planned
         else:
