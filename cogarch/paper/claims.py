@@ -14,6 +14,7 @@ import numpy as np
 
 from cogarch.experiments import aggregate
 from cogarch.run.record import Record
+from cogarch.paper.budget import Experience
 from cogarch.paper.conclusions import Numbers, conclusions
 from cogarch.paper.floors import FLOOR_HEADER, FloorResult, floor_of, floor_rows, largest_ratio_text
 from cogarch.paper.surface import ALPHA, Cell, SurfaceSpec, surface_header, surface_rows
@@ -289,10 +290,12 @@ def numbers(
     distracted: tuple[Sequence[Cell], SurfaceSpec] | None,
     paper_ratio: Callable[[int], str],
     tuning: Mapping[tuple[str, int], float] | None = None,
+    experience: Sequence[Experience] = (),
 ) -> Numbers:
     """What the conclusions quote, taken from the same records as the tables; ``tuning``
     gives (agent, levels) -> the agent's defaults on the tuning seeds (:attr:`Numbers.tuning`,
-    relabelled here)."""
+    relabelled here); ``experience``: the experience curves, labelled
+    (:func:`cogarch.paper.budget.experience_claims`)."""
     fig2: dict[tuple[str, int], tuple[float | None, float | None]] = {}
     tails: dict[tuple[str, int], float] = {}
     ratios: dict[tuple[str, str, int], float] = {}
@@ -324,6 +327,7 @@ def numbers(
         surface=surface,
         distracted=distracted,
         tuning={(label(a), n): v for (a, n), v in (tuning or {}).items()},
+        experience=tuple(experience),
     )
 
 
@@ -342,13 +346,14 @@ def sections(
     surface_figure: str | None,
     more_conclusions: Sequence[str] = (),
     tuning: Mapping[tuple[str, int], float] | None = None,
+    experience: Sequence[Experience] = (),
 ) -> list[str]:
     """The generated sections for the claims: conclusions first, then one table per claim
-    (``tuning``: see :func:`numbers`)."""
+    (``tuning``, ``experience``: see :func:`numbers`)."""
     num = numbers(
         records, scenarios, rl_agents=rl_agents, last_stage=last_stage, every=every,
         floors=floors, surface=surface, distracted=distracted, paper_ratio=paper_ratio,
-        tuning=tuning,
+        tuning=tuning, experience=experience,
     )
     return [
         conclusions_section(num, more=more_conclusions),

@@ -12,6 +12,7 @@ from pathlib import Path
 import numpy as np
 
 from cogarch.experiments import aggregate
+from cogarch.paper import budget as bc
 from cogarch.paper import figures
 from cogarch.paper.floors import FloorResult
 from cogarch.paper.claims import ML_AGENTS, label, sections, seeds_text, table
@@ -320,12 +321,12 @@ def generated_section(rep: Reproduction, *, command: str, docs: Path | None = No
     contest_part, contest_said = contest_section(rep)
     calibration_part, calibration_said = calibration_section(rep)
     budget_part, budget_said = budget_section(rep)
-    experience_part, experience_said = experience_section(rep)
+    experience_part, _ = experience_section(rep)  # its sentences: both ways, above
     if rep.floors is not None and rep.surfaces:
         parts += claim_sections(
             rep,
             floors=rep.floors,
-            more=[*contest_said, *budget_said, *experience_said, *calibration_said],
+            more=[*contest_said, *budget_said, *calibration_said],
         )
     if contest_part:
         parts.append(contest_part)
@@ -369,7 +370,23 @@ def claim_sections(
         tuning={} if rep.contest is None else {
             key: st.default_value for key, st in rep.contest.studies.items()
             if st.default_value is not None},
+        experience=experience_claims(rep),
     )
+
+
+def experience_claims(rep: Reproduction) -> list[bc.Experience]:
+    """The experience curves as the conclusions state the claim both ways (none when the
+    reproduction ran none): per size the best tuned RL agent's tails, both presets' at 1x,
+    and whose budget curves still improve."""
+    from cogarch.scenario.builtin import chain_scenario
+
+    if not rep.experience_params or rep.experience is None:
+        return []
+    _, tails = _experience_table(rep)
+    base = {n: chain_scenario(n).steps if rep.setup.steps is None else rep.setup.steps
+            for _, n in tails}
+    return bc.experience_claims(tails, base=base, ml_agents=ML_AGENTS,
+                                curves=rep.budget_curves, label=label)
 
 
 def setup_table(rep: Reproduction, *, command: str) -> str:
