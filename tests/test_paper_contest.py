@@ -69,6 +69,11 @@ def test_the_contest_tunes_every_learner_and_evaluates_the_best(tmp_path: Path, 
     assert "### Experience curves: RL given more steps" in text
     assert "| 3 | Q-learning |" in text and "1x: tail pain | 2x: tail pain" in text
     assert (docs / "figures" / "fig7_experience.png").read_bytes()[:4] == b"\x89PNG"
+    # The conclusions state the claim both ways, once per ML preset, from those curves.
+    conclusions = text.split("### Conclusions", 1)[1].split("\n### ", 1)[0]
+    for ml in ("ML paper", "ML extended"):
+        assert conclusions.count(f"The paper's claim against {ml} both ways") == 1, ml
+    assert "At 3 levels the best tuned RL agent" not in conclusions
     steps = sorted({json.loads(f.read_text())["steps"]
                     for f in (work / "experience" / "runs").glob("*.json")})
     assert steps == [400, 800]
