@@ -75,9 +75,8 @@ def dumps_graph(graph: nx.DiGraph, suffix: str) -> str:
 
 def loads_graph(text: str, suffix: str, *, source: str) -> nx.DiGraph:
     """Parse and validate a graph from ``text`` in the format of ``suffix`` (e.g. ``".json"``)."""
-    fmt = graph_format(source, read=True, suffix=suffix)
-    graph = _module(fmt).loads(text.removeprefix("\ufeff"), source=source)
-    return validate(graph, source=source)
+    reader = _module(graph_format(source, read=True, suffix=suffix))
+    return validate(reader.loads(text.removeprefix("\ufeff"), source=source), source=source)
 
 
 def read_graph(path: Path | str) -> nx.DiGraph:
@@ -87,12 +86,17 @@ def read_graph(path: Path | str) -> nx.DiGraph:
 
 def read_graph_digest(path: Path | str) -> tuple[nx.DiGraph, str]:
     """:func:`read_graph`, and the SHA-256 (hex) of the file's bytes from the same read: a
-    checkpoint binds a warm-started run to the graph file it started from."""
+    checkpoint binds a warm-started run to the graph file it started from.
+
+    One pass down: the format from the suffix (a drawing-only ``.dot`` is refused before the
+    file is opened), the bytes, their digest, then the format's reader and the schema.
+    """
     path = Path(path)
-    graph_format(path, read=True)
+    reader = _module(graph_format(path, read=True))
     text = read_utf8(path, GraphFileError, max_bytes=MAX_BYTES)
     digest = hashlib.sha256(text.encode("utf-8")).hexdigest()  # strict UTF-8: the same bytes
-    return loads_graph(text, path.suffix.lower(), source=str(path)), digest
+    graph = reader.loads(text.removeprefix("\ufeff"), source=str(path))
+    return validate(graph, source=str(path)), digest
 
 
 def write_graph(graph: nx.DiGraph, path: Path | str) -> None:
