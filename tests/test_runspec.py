@@ -12,7 +12,8 @@ from cogarch.agents import AGENTS, AgentEntry, AgentParams, AgentSpec
 from cogarch.agents.random import RandomAgent
 from cogarch.errors import FieldError
 from cogarch.run.loop import run
-from cogarch.run.spec import RunSpec, parse_overrides, scenario_hash
+from cogarch.run.overrides import parse_overrides
+from cogarch.run.spec import RunSpec, scenario_hash
 from cogarch.scenario.builtin import chain_scenario
 from cogarch.scenario.model import MAX_STEPS, check_mode, check_seed, check_steps
 
@@ -204,7 +205,7 @@ def test_a_set_preset_contradicting_the_named_one_is_refused():
 def test_set_values_are_yaml_1_2_like_scenario_files(capsys, tmp_path):
     """Issue 25's attack, finding F18 and issue 22 item 5:
     --set read like a scenario file, clear messages."""
-    from cogarch.run.spec import parse_overrides
+    from cogarch.run.overrides import parse_overrides
 
     got = parse_overrides(["eta=1e-3", "x=1E6", "y=[1e-3, 2]", "z=sarsa", "w=true"], ["ml"])
     assert got == {"ml": {"eta": 0.001, "x": 1e6, "y": [0.001, 2], "z": "sarsa", "w": True}}

@@ -408,7 +408,7 @@ def test_numbers_follow_the_yaml_1_2_core_schema(text, value):
 
 def test_set_reads_numbers_as_yaml_1_2(capsys):
     """``--set`` goes through the same reader: ``bins=010`` is 10; ``1_0`` is refused."""
-    from cogarch.run.spec import _set_value
+    from cogarch.run.overrides import _set_value
 
     assert _set_value("010") == (10, None)
     assert _set_value("0o10") == (8, None)

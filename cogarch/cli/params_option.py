@@ -1,5 +1,5 @@
 """``--params FILE`` of ``run``, ``compare`` and ``sweep``: a parameter file's values as the
-agents' overrides (merged with ``--set`` by :func:`cogarch.run.params.agent_overrides`;
+agents' overrides (merged with ``--set`` by :func:`cogarch.run.overrides.agent_overrides`;
 ``cogarch tune`` writes one as ``best.yaml``)."""
 
 from __future__ import annotations

@@ -54,7 +54,7 @@ class BatchOptions(BackendOptions):
 
     def overrides(self, agents: Sequence[str]) -> dict[str, dict[str, Any]]:
         """Per agent (plain names): the ``--params`` values, then ``--set`` over them."""
-        from cogarch.run.params import agent_overrides
+        from cogarch.run.overrides import agent_overrides
 
         return agent_overrides(sets=self.sets, files=self.params_files, agents=agents)
 

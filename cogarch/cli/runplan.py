@@ -76,7 +76,7 @@ class RunRequest:
         """Every rule of the request, in order; the checked plan (raises UsageError); the
         warm-start graph is read last (bad files fail here)."""
         from cogarch.graphio import graph_format
-        from cogarch.run.params import agent_overrides
+        from cogarch.run.overrides import agent_overrides
 
         if self.mode is not None:
             check_mode(self.mode)

@@ -51,7 +51,7 @@ from cogarch.scenario.model import (
 )
 
 if TYPE_CHECKING:
-    from cogarch.scenario.loader import LocatedYAML
+    from cogarch.scenario.located import LocatedYAML
 
 #: What a sweep runs when it names no agents, and no levels or scenarios.
 DEFAULT_AGENTS = ("ml", "falcon")
@@ -169,7 +169,7 @@ def parse_sweep(data: str | bytes, *, source: str = "<string>") -> SweepSpec:
 
 def _sweep(doc: LocatedYAML) -> SweepSpec:
     from cogarch.scenario.checks import validation_issues
-    from cogarch.scenario.loader import sorted_problems
+    from cogarch.scenario.located import sorted_problems
 
     problems = list(doc.problems)
     spec: SweepSpec | None = None

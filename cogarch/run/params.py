@@ -13,19 +13,23 @@ The format (``best.yaml``)::
 Keys under ``agents.NAME`` are NAME's parameters, checked against its parameter model; the
 names are the agents' plain names (``ml``, not ``ml@extended``: a preset is the run's choice).
 A run applies a file's values as that agent's overrides after the scenario's block and the
-preset, and before ``--set``, which wins per key. Problems are reported ``FILE:LINE:COL``.
+preset, and before ``--set``, which wins per key (:mod:`cogarch.run.overrides` merges them).
+A file is read by the scenario files' YAML reader; :func:`checked_blocks` checks what it read
+and reports every problem ``FILE:LINE:COL``.
 """
 
 from __future__ import annotations
 
-import os
 from collections.abc import Mapping, Sequence
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from pydantic import ValidationError
 
 from cogarch.errors import FieldError, Problem, ScenarioError
+
+if TYPE_CHECKING:
+    from cogarch.scenario.located import LocatedYAML
 
 #: The top-level keys of a parameter file.
 TOP_KEYS = ("agents", "tuned")
@@ -37,19 +41,19 @@ class ParamsFileError(ScenarioError):
     document = "params file"
 
 
-def load_params(
-    path: str | os.PathLike[str], *, agents: Sequence[str] | None = None
+def checked_blocks(
+    doc: LocatedYAML, *, agents: Sequence[str] | None = None
 ) -> dict[str, dict[str, Any]]:
-    """The parameter values per agent in the file at ``path``, each block validated.
+    """The parameter values per agent of a parameter file read
+    (:func:`~cogarch.scenario.loader.read_yaml_file`), each block validated; a
+    :class:`ParamsFileError` lists every problem at its ``FILE:LINE:COL``, in file order.
 
     ``agents``, when given, are the plain names of the agents of the run: a block for another
     agent is an error (the file was meant for another run).
     """
     from cogarch.scenario.checks import KEY
-    from cogarch.scenario.loader import read_yaml_file, sorted_problems
+    from cogarch.scenario.located import sorted_problems
 
-    doc = read_yaml_file(path, error=ParamsFileError)
-    source = doc.source
     problems = list(doc.problems)
     issues: list[tuple[tuple[Any, ...], str]] = []
     data = doc.data
@@ -57,7 +61,7 @@ def load_params(
     if not problems:
         if not isinstance(data, dict):
             raise ParamsFileError(
-                [Problem(source, 1, 1, "", "expected a mapping with the key 'agents'")]
+                [Problem(doc.source, 1, 1, "", "expected a mapping with the key 'agents'")]
             )
         for key in data:
             if key not in TOP_KEYS:
@@ -116,46 +120,6 @@ def _check_block(
     return dict(values)
 
 
-def load_params_files(
-    paths: Sequence[str | os.PathLike[str]] | None, *, agents: Sequence[str]
-) -> dict[str, dict[str, Any]]:
-    """Every file's blocks merged, later files winning per key; ``agents`` as in
-    :func:`load_params`."""
-    merged: dict[str, dict[str, Any]] = {}
-    for path in paths or ():
-        for name, values in load_params(path, agents=agents).items():
-            merged.setdefault(name, {}).update(values)
-    return merged
-
-
-def apply_params(
-    from_files: Mapping[str, Mapping[str, Any]],
-    sets: Mapping[str, Mapping[str, Any]],
-    agents: Sequence[str],
-) -> dict[str, dict[str, Any]]:
-    """Per agent: the files' values, then the ``--set`` values over them (``--set`` wins)."""
-    return {a: {**from_files.get(a, {}), **sets.get(a, {})} for a in agents}
-
-
-def agent_overrides(
-    *,
-    sets: Sequence[str],
-    files: Sequence[str | os.PathLike[str]] | None,
-    agents: Sequence[str],
-) -> dict[str, dict[str, Any]]:
-    """Per agent of ``agents`` (plain names): the ``--params`` files' values, then the
-    ``--set`` values over them; the one merge every command's options go through.
-
-    ``--set`` is parsed first (:func:`cogarch.run.spec.parse_overrides`, a ``FieldError``
-    naming ``--set``), then the files are read (a :class:`ParamsFileError` with
-    ``FILE:LINE:COL``: not YAML, unknown keys, a block for an agent not in the run).
-    """
-    from cogarch.run.spec import parse_overrides
-
-    parsed = parse_overrides(sets, agents)
-    return apply_params(load_params_files(files, agents=agents), parsed, agents)
-
-
 def dump_params(
     agent: str, values: Mapping[str, Any], *, tuned: Mapping[str, Any] | None = None
 ) -> str:
@@ -190,10 +154,7 @@ def write_params(path: Path, agent: str, values: Mapping[str, Any], **kw: Any) -
 
 __all__ = [
     "ParamsFileError",
-    "agent_overrides",
-    "apply_params",
+    "checked_blocks",
     "dump_params",
-    "load_params",
-    "load_params_files",
     "write_params",
 ]

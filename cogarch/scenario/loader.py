@@ -56,6 +56,7 @@ from cogarch.scenario.checks import (
     scenario_warnings,
     validation_issues,
 )
+from cogarch.scenario.located import LocatedYAML, Position, format_path, sorted_problems
 from cogarch.scenario.model import Scenario
 from cogarch.text import shown
 
@@ -186,7 +187,6 @@ else:
 # Nodes -> plain Python, with positions
 # ---------------------------------------------------------------------------------------------
 
-_Pos = tuple[int, int]
 
 def _core_int(_: SafeConstructor, node: ScalarNode) -> int:
     """An integer of the YAML 1.2 core schema: decimal (leading zeros and all), ``0o`` octal,
@@ -222,7 +222,7 @@ _SCALARS: dict[str, Callable[[SafeConstructor, ScalarNode], Any]] = {
 }
 
 
-def _pos(node: Node) -> _Pos:
+def _pos(node: Node) -> Position:
     return node.start_mark.line + 1, node.start_mark.column + 1
 
 
@@ -241,9 +241,9 @@ class _Converter:
     errors at or under them are noise and are dropped.
     """
 
-    values: dict[FieldPath, _Pos] = field(default_factory=dict)
-    keys: dict[FieldPath, _Pos] = field(default_factory=dict)
-    issues: list[tuple[FieldPath, _Pos, str]] = field(default_factory=list)
+    values: dict[FieldPath, Position] = field(default_factory=dict)
+    keys: dict[FieldPath, Position] = field(default_factory=dict)
+    issues: list[tuple[FieldPath, Position, str]] = field(default_factory=list)
     bad: set[FieldPath] = field(default_factory=set)
     _constructor: SafeConstructor = field(default_factory=SafeConstructor)
 
@@ -308,63 +308,6 @@ class _Converter:
             (parent + (what,), _pos(node), f"keys must be plain strings, got {shown(what)}")
         )
         return None
-
-
-# ---------------------------------------------------------------------------------------------
-# Issues -> Problems
-# ---------------------------------------------------------------------------------------------
-
-
-def format_path(path: FieldPath) -> str:
-    """``("rules", 2, "consumes")`` -> ``"rules[2].consumes"``."""
-    out = ""
-    for elem in path:
-        if isinstance(elem, int):
-            out += f"[{elem}]"
-        else:
-            out += f".{elem}" if out else str(elem)
-    return out
-
-
-@dataclass
-class _Locator:
-    """Maps document paths to (line, column) using what the converter recorded."""
-
-    source: str
-    values: dict[FieldPath, _Pos]
-    keys: dict[FieldPath, _Pos]
-
-    def problem(self, issue: Issue) -> Problem:
-        path, reason = issue
-        at_key = bool(path) and path[-1] == KEY
-        if at_key:
-            path = path[:-1]
-        pos = self.keys.get(path) if at_key else None
-        prefix = path
-        while pos is None:
-            pos = self.values.get(prefix)
-            if pos is None and not prefix:
-                break
-            prefix = prefix[:-1]
-        line, col = pos if pos is not None else (None, None)
-        return Problem(self.source, line, col, format_path(path), reason)
-
-
-#: Most problems listed for one file; the rest are counted.
-MAX_PROBLEMS = 50
-
-
-def _sorted(problems: list[Problem]) -> list[Problem]:
-    unique = sorted(dict.fromkeys(problems), key=lambda p: (p.line or 0, p.column or 0))
-    if len(unique) <= MAX_PROBLEMS:
-        return unique
-    rest = len(unique) - MAX_PROBLEMS
-    last = Problem(unique[0].file, None, None, "", f"... and {rest:,} more problems")
-    return [*unique[:MAX_PROBLEMS], last]
-
-
-def _under(path: FieldPath, bad: set[FieldPath]) -> bool:
-    return any(path[: len(b)] == b for b in bad)
 
 
 # ---------------------------------------------------------------------------------------------
@@ -451,26 +394,6 @@ def _compose(text: str, source: str, what: str = "scenario") -> Node:
     return root
 
 
-@dataclass(frozen=True)
-class LocatedYAML:
-    """One YAML document as plain Python, with the position of every value and key.
-
-    ``problems`` are those found while reading (tags, keys, duplicates, numbers); values they
-    concern are None in ``data``, and :meth:`problems_for` drops later errors under them.
-    """
-
-    data: Any
-    source: str
-    problems: tuple[Problem, ...]
-    _conv: _Converter = field(repr=False)
-
-    def problems_for(self, issues: list[Issue]) -> list[Problem]:
-        """``(path, reason)`` issues as located problems; noise under unreadable values dropped."""
-        locate = _Locator(self.source, self._conv.values, self._conv.keys)
-        kept = [i for i in issues if not _under(_strip_key(i[0]), self._conv.bad)]
-        return [locate.problem(i) for i in kept]
-
-
 def read_yaml(
     data: str | bytes, *, source: str = "<string>", error: type[ScenarioError] = ScenarioError
 ) -> LocatedYAML:
@@ -491,7 +414,8 @@ def read_yaml(
     problems = tuple(
         Problem(source, ln, col, format_path(p), why) for p, (ln, col), why in conv.issues
     )
-    return LocatedYAML(doc, source, problems, conv)
+    return LocatedYAML(doc, source, problems, values=conv.values, keys=conv.keys,
+                       bad=frozenset(conv.bad))
 
 
 def read_yaml_file(
@@ -508,15 +432,6 @@ def read_yaml_file(
         reason = exc.strerror or str(exc)
         raise error([Problem(source, None, None, "", f"cannot read file: {reason}")]) from None
     return read_yaml(data, source=source, error=error)
-
-
-def sorted_problems(problems: list[Problem]) -> list[Problem]:
-    """Problems without repeats, in file order."""
-    return _sorted(problems)
-
-
-def _strip_key(path: FieldPath) -> FieldPath:
-    return path[:-1] if path and path[-1] == KEY else path
 
 
 @dataclass(frozen=True)
@@ -568,7 +483,7 @@ def _scenario(doc: LocatedYAML, agent_models: AgentModels | None) -> Scenario:
         issues = check_scenario(scenario, agent_models=agent_models)
     problems += doc.problems_for(issues)
     if problems:
-        raise ScenarioError(_sorted(problems))
+        raise ScenarioError(sorted_problems(problems))
     assert scenario is not None  # no problems means validation passed
     return scenario
 
@@ -605,12 +520,9 @@ __all__ = [
     "MAX_BYTES",
     "MAX_DEPTH",
     "LoadedScenario",
-    "LocatedYAML",
-    "format_path",
     "load_located",
     "load_scenario",
     "parse_scenario",
     "read_yaml",
     "read_yaml_file",
-    "sorted_problems",
 ]

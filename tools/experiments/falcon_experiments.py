@@ -34,7 +34,8 @@ from cogarch.experiments.backends import make_backend
 from cogarch.metrics import moving_average
 from cogarch.run.record import Record
 from cogarch.run.loop import run, run_spec
-from cogarch.run.spec import RunSpec, parse_overrides
+from cogarch.run.overrides import parse_overrides
+from cogarch.run.spec import RunSpec
 from cogarch.scenario.builtin import chain_scenario
 from cogarch.scenario.model import Scenario
 from cogarch.world import Knowledge, Observation

@@ -31,7 +31,8 @@ from cogarch.run.callbacks import ProgressCallback
 from cogarch.paper.published import FIG2_LEARNED_ALL
 from cogarch.run.record import Record
 from cogarch.run.loop import run
-from cogarch.run.spec import RunSpec, parse_overrides
+from cogarch.run.overrides import parse_overrides
+from cogarch.run.spec import RunSpec
 from cogarch.scenario import load_scenario
 from cogarch.scenario.builtin import PAPER_LEVELS, chain_scenario, level_names
 from cogarch.scenario.model import MODES, check_seed
