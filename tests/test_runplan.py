@@ -102,3 +102,40 @@ def test_a_checkpointed_warm_start_reads_its_graph_once(tmp_path, monkeypatch):
     digest = hashlib.sha256(graph.read_bytes()).hexdigest()
     assert checkpoints.binding["extra"]["load_graph"] == digest
     assert reads.count(str(graph)) == 1
+
+
+def test_params_files_merge_in_order_and_set_wins_per_key(tmp_path):
+    """One pass over the overrides: the files in the order given (later wins), ``--set`` last."""
+    first, second = tmp_path / "a.yaml", tmp_path / "b.yaml"
+    first.write_text("agents:\n  q:\n    bins: 2\n    alpha: 0.3\n    discount: 0.8\n")
+    second.write_text("agents:\n  q:\n    alpha: 0.4\n")
+    plan = RunRequest(agent="q", params_files=(first, second), sets=("discount=0.9",)).check()
+    assert dict(plan.overrides) == {"bins": 2, "alpha": 0.4, "discount": 0.9}
+
+
+def test_two_bad_inputs_report_the_one_checked_first(tmp_path, monkeypatch):
+    """The order errors come in: ``--set``, then each ``--params`` file, then the outputs, then
+    the graph to save, then the warm-start graph (its format before its file)."""
+    from cogarch.errors import GraphFileError
+    from cogarch.run.params import ParamsFileError
+
+    monkeypatch.chdir(tmp_path)
+    bad_params = tmp_path / "p.yaml"
+    bad_params.write_text("agents:\n  q:\n    bins: 0\n")
+    clash = {"out": Path("a.json"), "trace_file": Path("a.json")}
+    with pytest.raises(FieldError) as field:
+        RunRequest(agent="q", sets=("bins",), params_files=(bad_params,)).check()
+    assert field.value.field == "set"
+    with pytest.raises(ParamsFileError, match=r"p\.yaml:3:11: agents\.q\.bins"):
+        RunRequest(agent="q", params_files=(bad_params, tmp_path / "none.yaml"),
+                   **clash).check()
+    with pytest.raises(ParamsFileError, match="none.yaml: cannot read file"):
+        RunRequest(agent="q", params_files=(tmp_path / "none.yaml", bad_params)).check()
+    with pytest.raises(UsageError, match="--out and --trace-file both name a.json"):
+        RunRequest(save_graph=Path("g.bad"), **clash).check()
+    with pytest.raises(GraphFileError, match="g.bad: unknown graph format '.bad'"):
+        RunRequest(save_graph=Path("g.bad"), load_graph=tmp_path / "none.json").check()
+    with pytest.raises(GraphFileError, match="none.dot: Graphviz DOT .* written, not read"):
+        RunRequest(load_graph=tmp_path / "none.dot").check()
+    with pytest.raises(GraphFileError, match="none.json: no such file"):
+        RunRequest(load_graph=tmp_path / "none.json").check()
