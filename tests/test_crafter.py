@@ -366,3 +366,82 @@ def test_two_processes_given_one_seed_play_the_same_game(tmp_path):
         record = json.loads(out.read_text())
         records.append({k: v for k, v in record.items() if k not in TIMING_KEYS})
     assert records[0] == records[1]
+
+
+# -- the path search, against the plain search it replaced (same answer on every state) -------
+
+
+def _reference_next_move(world: CrafterWorld, kind: str) -> str | None:
+    """The (cell, facing) breadth-first search as first written: tuples, a dict, one call per
+    cell; the fast one in the adapter must return the same move on every state."""
+    from collections import deque
+
+    w, p = world._env._world, world._player
+
+    def free(x: int, y: int) -> bool:
+        if not (0 <= x < w.area[0] and 0 <= y < w.area[1]):
+            return False
+        i = int(w._obj_map[x, y])
+        return (i == 0 or w._objects[i] is p) and (
+            w._mat_names[int(w._mat_map[x, y])] in ("grass", "sand", "path"))
+
+    def kinds_at(x: int, y: int) -> tuple[str, ...]:
+        if not (0 <= x < w.area[0] and 0 <= y < w.area[1]):
+            return ()
+        material = w._mat_names[int(w._mat_map[x, y])]
+        obj = w._objects[w._obj_map[x, y]] if w._obj_map[x, y] else None
+        return ((material,) if material else ()) + (
+            (type(obj).__name__.lower(),) if obj is not None else ())
+
+    moves = ((-1, 0), (1, 0), (0, -1), (0, 1))
+    names = ("move_left", "move_right", "move_up", "move_down")
+    px, py = int(p.pos[0]), int(p.pos[1])
+    width, height = 9, 7
+    grid_free = [[free(px - 4 + i, py - 3 + j) for j in range(height)] for i in range(width)]
+    holds = [[kind in kinds_at(px - 4 + i, py - 3 + j) for j in range(height)]
+             for i in range(width)]
+    start = (4, 3, int(p.facing[0]), int(p.facing[1]))
+    first: dict = {start: None}
+    queue = deque([start])
+    while queue:
+        x, y, fx, fy = state = queue.popleft()
+        tx, ty = x + fx, y + fy
+        if state != start and 0 <= tx < width and 0 <= ty < height and holds[tx][ty]:
+            return names[first[state]]
+        came = first[state]
+        for m, (dx, dy) in enumerate(moves):
+            nx, ny = x + dx, y + dy
+            nxt = (nx, ny, dx, dy) if (
+                0 <= nx < width and 0 <= ny < height and grid_free[nx][ny]) else (x, y, dx, dy)
+            if nxt not in first:
+                first[nxt] = m if came is None else came
+                queue.append(nxt)
+    return None
+
+
+def test_the_path_search_answers_as_the_plain_search_on_every_state_of_a_game():
+    # Small worlds put the player near the edge, where the view leaves the map.
+    for area, seed in ((16, 1), (64, 2)):
+        world = _world(f"area={area},length=10000")
+        world._env._seed = seed
+        world._start_episode()
+        rng = np.random.default_rng(seed)
+        env = world._env
+        asked = 0
+        for _ in range(250):
+            for kind in SENSORS:
+                if kind != "player":
+                    assert world._next_move(kind) == _reference_next_move(world, kind), kind
+                    asked += 1
+            _, _, done, _ = env.step(int(rng.integers(17)))
+            if done:
+                world._start_episode()
+        assert asked == 250 * (len(SENSORS) - 1)
+
+
+def test_the_adapters_material_ids_are_crafters_own():
+    from cogarch.world.crafter import _MATERIAL_IDS
+
+    world = _world()
+    assert {k: v for k, v in world._env._world._mat_ids.items() if k is not None} == (
+        _MATERIAL_IDS)

@@ -81,6 +81,21 @@ MAX_MACRO_STEPS = 200
 #: Move directions in Crafter's action order: left, right, up, down.
 _MOVES = ((-1, 0), (1, 0), (0, -1), (0, 1))
 _WALKABLE = frozenset(("grass", "sand", "path"))
+#: The view's shape, (columns, rows), and its centre cell (the player's) in flat order.
+_VIEW = (2 * VIEW_HALF[0] + 1, 2 * VIEW_HALF[1] + 1)
+_CENTRE = VIEW_HALF[0] * _VIEW[1] + VIEW_HALF[1]
+#: A facing (dx, dy) -> its move's index in :data:`_MOVES`.
+_FACING = {move: m for m, move in enumerate(_MOVES)}
+#: State ``cell * 4 + m`` -> the cell one move ``m`` from ``cell`` in the view, -1 outside it.
+_NEIGHBOUR = tuple(
+    (i + dx) * _VIEW[1] + (j + dy) if 0 <= i + dx < _VIEW[0] and 0 <= j + dy < _VIEW[1] else -1
+    for i in range(_VIEW[0]) for j in range(_VIEW[1]) for dx, dy in _MOVES
+)
+#: Crafter's material ids, as its World numbers them (0 is no material), and the walkable ones.
+_MATERIAL_IDS = {name: i for i, name in enumerate(crafter.constants.materials, start=1)}
+_MATERIAL_NAMES = frozenset(_MATERIAL_IDS)
+_WALKABLE_IDS = np.zeros(256, dtype=bool)  # Crafter's material map is uint8
+_WALKABLE_IDS[[_MATERIAL_IDS[name] for name in sorted(_WALKABLE)]] = True
 
 
 @dataclass
@@ -153,7 +168,9 @@ class CrafterWorld:
             raise ValueError(f"action {action} is not in 0..{self._n_actions - 1}")
         if self._done:
             self._start_episode()
-        before = self._snapshot()
+            before = self._snapshot()
+        else:  # only a step moves Crafter: the world is as the last observation saw it
+            before = getattr(self, "_seen", None) or self._snapshot()  # (an older checkpoint)
         self._reward = 0.0
         sensor, motor = divmod(action, self._n_motors)
         if self.primitive:  # Crafter's own action, whatever the sensor
@@ -230,11 +247,13 @@ class CrafterWorld:
         ep = self._current
         ep.length += 1
         ep.reward += float(reward)
-        for achievement, count in info["achievements"].items():
-            if count > 0 and achievement not in self._unlocked_at:
-                self._unlocked_at[achievement] = self._t
-        ep.achievements = info["achievements"]
-        path.append(self._pain_sum())
+        achievements = info["achievements"]
+        if achievements != ep.achievements:  # a count moved: perhaps a first unlock of the run
+            for achievement, count in achievements.items():
+                if count > 0 and achievement not in self._unlocked_at:
+                    self._unlocked_at[achievement] = self._t
+            ep.achievements = achievements
+        path.append(sum(self._pain_values()))
         if done:
             self._done = True
             return False
@@ -250,37 +269,63 @@ class CrafterWorld:
     def _next_move(self, kind: str) -> str | None:
         """The first move of a shortest (cell, facing) path to a state facing ``kind``.
 
-        The view's cells are read once into two grids (free to enter; holding ``kind``), in
-        view coordinates; the search then reads only the grids.
+        The view's cells are read once into two flat grids (free to enter; holding ``kind``),
+        cell ``i * height + j`` at column ``i``, row ``j`` of the view; a state is
+        ``cell * 4 + facing`` (a facing is its move's index in :data:`_MOVES`), and the
+        breadth-first search reads only the grids and the view's fixed neighbour table.
         """
+        free, holds = self._grids(kind)
+        if not any(holds):
+            return None  # nothing to face: the search would visit every state and find none
         p = self._player
-        px, py = int(p.pos[0]), int(p.pos[1])
-        hx, hy = VIEW_HALF
-        width, height = 2 * hx + 1, 2 * hy + 1
-        free = [[self._free(px - hx + i, py - hy + j) for j in range(height)]
-                for i in range(width)]
-        holds = [[kind in self._kinds_at(px - hx + i, py - hy + j) for j in range(height)]
-                 for i in range(width)]
-        start = (hx, hy, int(p.facing[0]), int(p.facing[1]))
-        first: dict[tuple[int, int, int, int], int | None] = {start: None}
-        queue = deque([start])
+        start = _CENTRE * 4 + _FACING[int(p.facing[0]), int(p.facing[1])]
+        first = [-2] * len(_NEIGHBOUR)  # -2: not reached; -1: the start; else the first move
+        first[start] = -1
+        queue = deque((start,))
+        pop, push = queue.popleft, queue.append
         while queue:
-            x, y, fx, fy = state = queue.popleft()
-            tx, ty = x + fx, y + fy
-            if state != start and 0 <= tx < width and 0 <= ty < height and holds[tx][ty]:
-                move = first[state]
-                return None if move is None else _MOVE_NAMES[move]
+            state = pop()
+            ahead = _NEIGHBOUR[state]  # the cell this state faces, -1 outside the view
+            if state != start and ahead >= 0 and holds[ahead]:
+                return _MOVE_NAMES[first[state]]
             came = first[state]
-            for m, (dx, dy) in enumerate(_MOVES):
-                nx, ny = x + dx, y + dy
-                if 0 <= nx < width and 0 <= ny < height and free[nx][ny]:
-                    nxt = (nx, ny, dx, dy)
-                else:
-                    nxt = (x, y, dx, dy)
-                if nxt not in first:
-                    first[nxt] = m if came is None else came
-                    queue.append(nxt)
+            base = state - (state & 3)  # this cell's state facing left: its moves follow
+            cell = base >> 2
+            for m in range(4):
+                target = _NEIGHBOUR[base + m]
+                nxt = (target if target >= 0 and free[target] else cell) * 4 + m
+                if first[nxt] == -2:
+                    first[nxt] = m if came == -1 else came
+                    push(nxt)
         return None
+
+    def _grids(self, kind: str) -> tuple[list[bool], list[bool]]:
+        """The view's cells free to enter and holding ``kind``, flat (see :meth:`_next_move`).
+
+        Free: grass, sand or path with no object (the player's own cell counts as free: it
+        walks away from it); cells outside the world are neither free nor hold anything.
+        """
+        w = self._env._world
+        p = self._player
+        hx, hy = VIEW_HALF
+        px, py = int(p.pos[0]), int(p.pos[1])
+        x0, y0 = px - hx, py - hy
+        (ax, ay), (width, height) = w.area, _VIEW
+        cx0, cx1, cy0, cy1 = max(0, x0), min(ax, x0 + width), max(0, y0), min(ay, y0 + height)
+        mat = w._mat_map[cx0:cx1, cy0:cy1]
+        obj = w._obj_map[cx0:cx1, cy0:cy1]
+        window = (slice(cx0 - x0, cx1 - x0), slice(cy0 - y0, cy1 - y0))
+        free = np.zeros(_VIEW, dtype=bool)
+        free[window] = _WALKABLE_IDS[mat] & (obj == 0)
+        free[hx, hy] = _WALKABLE_IDS[w._mat_map[px, py]]
+        holds = np.zeros(_VIEW, dtype=bool)
+        if kind in _MATERIAL_NAMES:
+            holds[window] = mat == _MATERIAL_IDS[kind]
+        else:
+            for i, j in zip(*np.nonzero(obj)):
+                if type(w._objects[int(obj[i, j])]).__name__.lower() == kind:
+                    holds[cx0 - x0 + int(i), cy0 - y0 + int(j)] = True
+        return free.ravel().tolist(), holds.ravel().tolist()
 
     # -- reading Crafter's state ------------------------------------------------------------------
 
@@ -308,11 +353,12 @@ class CrafterWorld:
         (hx, hy), (ax, ay) = VIEW_HALF, w.area
         x0, x1 = max(0, px - hx), min(ax, px + hx + 1)
         y0, y1 = max(0, py - hy), min(ay, py + hy + 1)
-        s_ix = self._s_ix
-        out = {s_ix[w._mat_names[int(m)]] for m in np.unique(w._mat_map[x0:x1, y0:y1]) if m}
-        for i in np.unique(w._obj_map[x0:x1, y0:y1]):
+        s_ix, names, objects = self._s_ix, w._mat_names, w._objects
+        materials = set(w._mat_map[x0:x1, y0:y1].ravel().tolist())
+        out = {s_ix[names[m]] for m in materials if m}
+        for i in set(w._obj_map[x0:x1, y0:y1].ravel().tolist()):
             if i:
-                out.add(s_ix[type(w._objects[int(i)]).__name__.lower()])
+                out.add(s_ix[type(objects[i]).__name__.lower()])
         return frozenset(out)
 
     def _progress(self) -> tuple[tuple[int, ...], tuple[int, ...]]:
@@ -321,10 +367,8 @@ class CrafterWorld:
 
     def _pain_values(self) -> tuple[float, ...]:
         inv = self._player.inventory
-        return tuple((ITEM_MAX - inv[need]) / ITEM_MAX for need in NEEDS.values())
-
-    def _pain_sum(self) -> float:
-        return sum(self._pain_values())
+        return ((ITEM_MAX - inv["food"]) / ITEM_MAX, (ITEM_MAX - inv["drink"]) / ITEM_MAX,
+                (ITEM_MAX - inv["energy"]) / ITEM_MAX, (ITEM_MAX - inv["health"]) / ITEM_MAX)
 
     def _availability(self, sensors: frozenset[int]) -> tuple[float, ...]:
         inv = self._player.inventory
@@ -343,6 +387,7 @@ class CrafterWorld:
     ) -> Observation:
         sensors = self._visible_kinds()
         pains, availability = self._pain_values(), self._availability(sensors)
+        self._seen = pains, availability
         relieved: tuple[tuple[int, float], ...] = ()
         changed: tuple[tuple[int, float], ...] = ()
         if before is not None:
