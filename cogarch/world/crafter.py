@@ -122,6 +122,8 @@ class CrafterWorld:
         self.primitive = spec.actions == "primitive"
         self._motors = PRIMITIVE_MOTORS if self.primitive else MOTORS
         self._s_ix = {name: i for i, name in enumerate(SENSORS)}
+        #: Crafter's material id, or object class, -> its sensor id (classes added when seen).
+        self._kind_ix = self._material_ix()
         self._n_motors = len(self._motors)
         self._n_actions = len(SENSORS) * self._n_motors
         self._visibility: dict[frozenset[int], Visibility] = {}
@@ -130,6 +132,17 @@ class CrafterWorld:
         self._rng: np.random.Generator | None = None
         self._done = False
         self._reward = 0.0
+
+    def _material_ix(self) -> dict[Any, int]:
+        return {i: self._s_ix[name] for name, i in _MATERIAL_IDS.items()}
+
+    def __setstate__(self, state: dict[str, Any]) -> None:
+        """A checkpoint's world; one written before the adapter kept these gets them here."""
+        self.__dict__.update(state)
+        if "_kind_ix" not in state:
+            self._kind_ix = self._material_ix()
+        if "_seen" not in state and state.get("_env") is not None:
+            self._seen = self._snapshot()
 
     def knowledge(self) -> Knowledge:
         """Names and sizes; the thresholds and caps of the four needs' pains."""
@@ -170,7 +183,7 @@ class CrafterWorld:
             self._start_episode()
             before = self._snapshot()
         else:  # only a step moves Crafter: the world is as the last observation saw it
-            before = getattr(self, "_seen", None) or self._snapshot()  # (an older checkpoint)
+            before = self._seen
         self._reward = 0.0
         sensor, motor = divmod(action, self._n_motors)
         if self.primitive:  # Crafter's own action, whatever the sensor
@@ -349,17 +362,23 @@ class CrafterWorld:
     def _visible_kinds(self) -> frozenset[int]:
         """The sensor ids of every kind inside the 9 x 7 view (the player always)."""
         w = self._env._world
-        px, py = (int(v) for v in self._player.pos)
+        px, py = self._player.pos.tolist()
         (hx, hy), (ax, ay) = VIEW_HALF, w.area
         x0, x1 = max(0, px - hx), min(ax, px + hx + 1)
         y0, y1 = max(0, py - hy), min(ay, py + hy + 1)
-        s_ix, names, objects = self._s_ix, w._mat_names, w._objects
-        materials = set(w._mat_map[x0:x1, y0:y1].ravel().tolist())
-        out = {s_ix[names[m]] for m in materials if m}
-        for i in set(w._obj_map[x0:x1, y0:y1].ravel().tolist()):
-            if i:
-                out.add(s_ix[type(objects[i]).__name__.lower()])
+        ix = self._kind_ix
+        # Crafter's material map is uint8: its bytes are the ids; 0 is no material
+        out = {ix[m] for m in set(w._mat_map[x0:x1, y0:y1].tobytes()) if m}
+        objects = w._obj_map[x0:x1, y0:y1]
+        for i in objects[objects != 0].tolist():
+            kind = type(w._objects[i])
+            out.add(ix[kind] if kind in ix else self._creature_ix(kind))
         return frozenset(out)
+
+    def _creature_ix(self, kind: type) -> int:
+        """The sensor id of a Crafter object class (its name lower-cased), remembered."""
+        ix = self._kind_ix[kind] = self._s_ix[kind.__name__.lower()]
+        return ix
 
     def _progress(self) -> tuple[tuple[int, ...], tuple[int, ...]]:
         p = self._player
