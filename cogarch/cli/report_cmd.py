@@ -86,13 +86,14 @@ def _note_unknown_scenario(trace: Path) -> None:
     """Say on stderr what the page says: a trace of a scenario that is not built in needs
     ``--scenario FILE`` for its stage changes, parameters and ``learned_all_at``."""
     from cogarch.cli.common import print_note
+    from cogarch.report.run_page import crafter_of
     from cogarch.scenario.builtin import builtin_levels
     from cogarch.text import shown
     from cogarch.trace.jsonl import open_trace
 
     header, _ = open_trace(trace)  # the header is all this needs: no event is read
     name = header.get("scenario")
-    if not isinstance(name, str) or builtin_levels(name) is None:
+    if not isinstance(name, str) or (builtin_levels(name) is None and crafter_of(name) is None):
         print_note(
             f"scenario {shown(name)} is not built in, so the page has no stage changes, agent "
             "parameters or learned_all_at: give --scenario FILE (the file the run used)"

@@ -29,6 +29,7 @@ from cogarch.concepts.graph import add_edge, add_node, new_graph
 from cogarch.errors import UsageError
 from cogarch.events import StepEvent
 from cogarch.files.atomic import write_text_atomic
+from cogarch.report.achievements import achievement_series, achievements_html
 from cogarch.report.charts import color, dash, moving_average, plotly_text
 from cogarch.report.hierarchy import MAX_NODES, layout
 from cogarch.report.html import data_script, esc, page, plotly_js, script
@@ -98,6 +99,12 @@ class RunData:
     #: The run's record from the trace's last line (None: an older trace, or a window that
     #: stopped reading before the end).
     record: dict[str, Any] | None = None
+    #: The last primitive step shown (a macro's last step: a Crafter trace's events each
+    #: take ``extra_steps`` more), and each shown event's step (steps ``first_step`` up, one
+    #: per event, unless ``macro``: the trace holds macros of several primitive steps).
+    last_step: int = 0
+    at: list[int] = field(default_factory=list)
+    macro: bool = False
 
 
 def _bucket_size(steps: int | None) -> int:
@@ -133,6 +140,9 @@ def collect(path: Path, window: Window | None = None) -> RunData:
         if not data.steps:
             data.first_step = event.step
         data.steps += 1
+        data.last_step = event.step + event.extra_steps
+        data.at.append(event.step)
+        data.macro = data.macro or event.extra_steps > 0
         if data.steps > MAX_PAGE_STEPS:
             raise UsageError(_too_many(path, data.steps))
         if shown:
@@ -252,9 +262,24 @@ def _resolve(name: str | None) -> Any:
     user names it (``--scenario``), never guessed from a name in the trace."""
     from cogarch.scenario.builtin import builtin_levels, builtin_scenario
 
+    if name and name.startswith("crafter"):
+        return crafter_of(name)
     if not name or builtin_levels(name) is None:
         return None
     return builtin_scenario(name)
+
+
+def crafter_of(name: str) -> Any:
+    """The built-in crafter world a run's scenario name says (``crafter-area32``), or None
+    (another name, or the crafter extra not installed)."""
+    from cogarch.errors import FieldError
+    from cogarch.scenario.crafter import crafter_scenario, options_of_name
+
+    options = options_of_name(name)
+    try:
+        return None if options is None else crafter_scenario(options=options)
+    except FieldError:
+        return None
 
 
 def replay_learned_all(data: RunData, scenario: Any, mode: str | None) -> int | None:
@@ -320,6 +345,8 @@ def _summary_rows(data: RunData, record: dict[str, Any] | None, scenario: Any,
         ("mode", str(h.get("mode"))),
         ("seed", str(h.get("seed"))),
         ("steps", (
+            f"{data.steps:,} actions over steps {data.first_step:,} to {data.last_step:,}"
+            if data.macro else
             f"{data.steps:,} traced" if data.first_step == 0 else
             f"{data.first_step:,} to {data.first_step + data.steps - 1:,} ({data.steps:,} steps)"
         ) + (f" of {h['steps']:,}" if isinstance(h.get("steps"), int) else "")),
@@ -389,7 +416,7 @@ def _curve_traces(data: RunData) -> list[dict[str, Any]]:
     traces: list[dict[str, Any]] = []
     b = data.bucket
     window = max(1, smoothing(data) // b)
-    last = data.first_step + data.steps - 1
+    last = data.last_step
     n_abstract = sum(1 for c in data.curves.values() if not c.primitive)
     for i, (name, c) in enumerate(data.curves.items()):
         keys = sorted(c.sums)
@@ -438,7 +465,10 @@ def build_page(
     edge_w = [data.weights.get((u, v), [[data.graph.edges[u, v].get("created_at", 0),
                                          data.graph.edges[u, v].get("weight", 1.0)]])
               for u, v in edges]
-    last = data.first_step + data.steps - 1
+    last = data.last_step
+    achievements, achievement_js = achievements_html(
+        achievement_series(record or data.record, first=data.first_step, last=last),
+        crafter=str(data.header.get("scenario", "")).startswith("crafter"))
     stages = [s for s in stages if data.first_step <= s <= last]
     shown_stages = stages[:MAX_STAGE_LINES]
     n_abstract = sum(1 for c in data.curves.values() if not c.primitive)
@@ -456,6 +486,8 @@ def build_page(
         "abstract": abstract,
         "graph": {"ids": nodes, "at": node_at, "edgeAt": edge_at, "weights": edge_w},
     }
+    if data.macro:  # the scrubber's steps are primitive: each maps to the macro holding it
+        payload["at"] = data.at
     if not data.learned_graph:
         graph_html = (
             '<p class="note" id="nograph">this agent keeps no concept graph'
@@ -482,10 +514,10 @@ step{'s' if data.bucket > 1 else ''} per point; bold: its moving average over
 {smoothing(data):,} steps), its threshold dashed, the grey
 lines the stage changes{esc(stage_note)}, the black line the scrubber's step; click the chart to
 move there</p>
-<div id="pains" style="height:{chart_px}px"></div>
+<div id="pains" style="height:{chart_px}px"></div>{achievements}
 <h2>Step <span id="stepno"></span></h2>
 <div class="scrub"><input type="range" id="scrubber" min="{data.first_step}"
-max="{data.first_step + max(data.steps - 1, 0)}" value="{data.first_step}" step="1"
+max="{data.last_step}" value="{data.first_step}" step="1"
 aria-label="step"> <span class="note">drag, or use the arrow keys (shift: 100 steps)</span></div>
 <div class="cols"><div class="left">
 <table class="kv" id="step"><tr><td>action</td><td id="action"></td></tr>
@@ -510,7 +542,7 @@ g.n.plan circle{stroke:#000;stroke-width:3}g.hidden{display:none}
 """
     body += data_script("run-data", payload)
     return page(f"cogarch report: {title}", body,
-                scripts=[script(plotly_js()), script(RUN_JS)], style=style)
+                scripts=[script(plotly_js()), script(RUN_JS), *achievement_js], style=style)
 
 
 def write_run_page(path: Path, out: Path, **kwargs: Any) -> int:
@@ -524,7 +556,14 @@ RUN_JS = r"""
 (function(){
 "use strict";
 var D = JSON.parse(document.getElementById("run-data").textContent);
-var S = D.strings, first = D.first, last = D.first + D.n - 1;
+var S = D.strings, first = D.first, AT = D.at || null;
+var last = AT ? +document.getElementById("scrubber").max : D.first + D.n - 1;
+function rowOf(s){  // the event holding step s: its index (a macro trace: the last at or before)
+  if (!AT) return s - first;
+  var lo = 0, hi = AT.length - 1;
+  while (lo < hi) { var mid = (lo + hi + 1) >> 1; if (AT[mid] <= s) lo = mid; else hi = mid - 1; }
+  return lo;
+}
 var slider = document.getElementById("scrubber");
 var G = D.graph, nodeEls = [], edgeEls = [], idIndex = {};
 for (var i = 0; i < G.ids.length; i++) {
@@ -564,7 +603,7 @@ function text(id, value){ document.getElementById(id).textContent = value; }
 function setStep(s){
   s = Math.max(first, Math.min(last, s | 0));
   slider.value = s;
-  var r = D.rows[s - first];
+  var r = D.rows[rowOf(s)];
   text("stepno", s); text("action", S[r[0]]); text("kind", S[r[1]]);
   text("why", S[r[2]] || "-"); text("plan", S[r[3]] || "-"); text("q", S[r[6]] || "-");
   text("outcome", S[r[4]]);
@@ -599,7 +638,11 @@ function setStep(s){
 slider.addEventListener("input", function(){ setStep(+slider.value); });
 document.addEventListener("keydown", function(ev){
   var by = ev.shiftKey ? 100 : 1;
-  if (ev.key === "ArrowRight" || ev.key === "ArrowUp") { setStep(+slider.value + by); }
+  if (AT && (ev.key.indexOf("Arrow") === 0)) {  // a macro trace: event by event
+    var i = rowOf(+slider.value) + (ev.key === "ArrowRight" || ev.key === "ArrowUp" ? by : -by);
+    setStep(AT[Math.max(0, Math.min(AT.length - 1, i))]);
+  }
+  else if (ev.key === "ArrowRight" || ev.key === "ArrowUp") { setStep(+slider.value + by); }
   else if (ev.key === "ArrowLeft" || ev.key === "ArrowDown") { setStep(+slider.value - by); }
   else return;
   ev.preventDefault();

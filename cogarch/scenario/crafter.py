@@ -178,6 +178,29 @@ def crafter_name(name: str) -> dict[str, int | str] | None:
     return parse_options(rest)
 
 
+def options_of_name(name: str) -> dict[str, int | str] | None:
+    """The options of a crafter scenario's own name, as :func:`crafter_scenario` writes it
+    (``crafter-primitive-area32-length300``), so a record or trace names its world; None for a
+    name it does not write."""
+    head, _, rest = name.partition("-")
+    if head != NAME:
+        return None
+    out: dict[str, int | str] = {}
+    for part in rest.split("-") if rest else ():
+        choice = next((k for k, v in CHOICES.items() if part in v), None)
+        key = choice or next((k for k in OPTIONS if part.startswith(k)), None)
+        if key is None or key in out:
+            return None
+        value = part if choice else part[len(key):]
+        if not choice and not value.isdigit():
+            return None
+        out[key] = value if choice else int(value)
+    try:
+        return parse_options(",".join(f"{k}={v}" for k, v in out.items())) if out else {}
+    except FieldError:
+        return None
+
+
 def crafter_scenario(
     *, options: dict[str, int | str] | None = None, seed: int = 1
 ) -> Scenario:

@@ -105,6 +105,10 @@ class _Episode:
     length: int = 0
     reward: float = 0.0
     achievements: dict[str, int] = field(default_factory=dict)
+    #: Achievement -> the run's step count when this episode first unlocked it.
+    unlocked: dict[str, int] = field(default_factory=dict)
+    #: The run's step count when the episode ended (None while it runs).
+    end: int | None = None
 
 
 class CrafterWorld:
@@ -143,6 +147,9 @@ class CrafterWorld:
             self._kind_ix = self._material_ix()
         if "_seen" not in state and state.get("_env") is not None:
             self._seen = self._snapshot()
+        for episode in state.get("_episodes", ()):  # (their unlocks before it are not known)
+            episode.__dict__.setdefault("unlocked", {})
+            episode.__dict__.setdefault("end", None)
 
     def knowledge(self) -> Knowledge:
         """Names and sizes; the thresholds and caps of the four needs' pains."""
@@ -201,6 +208,9 @@ class CrafterWorld:
             lengths=[e.length for e in finished],
             rewards=[e.reward for e in finished],
             unlocked_at=self._unlocked_at,
+            unlocks={name: [e.unlocked[name] for e in self._episodes if name in e.unlocked]
+                     for name in ACHIEVEMENTS},
+            episode_ends=[int(e.end) for e in finished if e.end is not None],
         )
 
     # -- macros ---------------------------------------------------------------------------------
@@ -261,14 +271,16 @@ class CrafterWorld:
         ep.length += 1
         ep.reward += float(reward)
         achievements = info["achievements"]
-        if achievements != ep.achievements:  # a count moved: perhaps a first unlock of the run
+        if achievements != ep.achievements:  # a count moved: perhaps a first unlock
             for achievement, count in achievements.items():
-                if count > 0 and achievement not in self._unlocked_at:
-                    self._unlocked_at[achievement] = self._t
+                if count > 0 and not ep.achievements.get(achievement, 0):
+                    ep.unlocked[achievement] = self._t  # the episode's first
+                    self._unlocked_at.setdefault(achievement, self._t)  # the run's first
             ep.achievements = achievements
         path.append(sum(self._pain_values()))
         if done:
             self._done = True
+            ep.end = self._t
             return False
         if self._budget is not None and self._t >= self._budget:
             return False
@@ -496,6 +508,8 @@ def crafter_metrics(
     lengths: list[int],
     rewards: list[float],
     unlocked_at: dict[str, int] | None = None,
+    unlocks: dict[str, list[int]] | None = None,
+    episode_ends: list[int] | None = None,
 ) -> dict[str, Any]:
     """Crafter's metrics over finished episodes, as its ``analysis/common.py`` computes them.
 
@@ -503,6 +517,12 @@ def crafter_metrics(
     at least once (``compute_success_rates``); the score is their geometric mean with an offset
     of 1 %, exp(mean(ln(1 + rate))) - 1 (``compute_scores``). With no finished episode every
     rate and the score are None.
+
+    Beside them, when they happened (every step a count of primitive steps over the run, as
+    ``unlocked_at``, the run's first unlock of each achievement, counts them): ``unlocks``, per
+    achievement unlocked at least once, the step at which each episode that unlocked it first
+    did (the running episode's too), in order; ``episode_ends``, the step at which each
+    finished episode ended. The run page draws them (``cogarch report``).
     """
     n = len(achievements)
     rates: dict[str, float | None] = {}
@@ -517,6 +537,8 @@ def crafter_metrics(
         "episode_reward": None if n == 0 else float(np.mean(rewards)),
         "episode_length": None if n == 0 else float(np.mean(lengths)),
         "unlocked_at": dict(sorted((unlocked_at or {}).items())),
+        "unlocks": {name: list(steps) for name, steps in (unlocks or {}).items() if steps},
+        "episode_ends": list(episode_ends or ()),
     }
 
 
