@@ -25,6 +25,12 @@ RUNS = ROOT / "docs" / "crafter" / "runs"
 #: samples of the same game, but a rerun of their command does not repeat them bit for bit.
 PRE_FIX = ROOT / "docs" / "crafter" / "runs-pre-fix"
 SPEED = ROOT / "docs" / "crafter" / "speed.json"
+#: Learned graphs (``--save-graph`` of a run in RUNS, named as its run file) and their drawings.
+GRAPHS = ROOT / "docs" / "crafter" / "graphs"
+#: The rules of the tech tree's first chain (issue 29's "done when": wood -> table -> wood
+#: pickaxe -> stone -> stone pickaxe), as ``graph check`` names them.
+CHAIN = ("Do@tree", "PlaceTable@grass", "MakeWoodPickaxe@table", "Do@stone",
+         "MakeStonePickaxe@table")
 PAGE = ROOT / "docs" / "crafter.md"
 
 #: Crafter's README scoreboard at 1M steps, as issue 29 quotes it (score in %).
@@ -53,7 +59,10 @@ iron pickaxe -> diamond). cogarch runs it as a built-in world for every agent:
     pip install -e ".[crafter]"
     cogarch run crafter --agent ml --steps 100000 --seed 1 --out r.json --save-graph g.json
     cogarch graph check g.json crafter        # against the rules of Crafter's data.yaml
+    cogarch graph draw g.json g.svg           # the learned graph drawn (.svg, .png, .html)
     cogarch compare crafter --agents ml,random --seeds 3 --steps 100000
+    cogarch run crafter --agent ml --steps 20000 --trace-file t.jsonl
+    cogarch report t.jsonl --out run.html     # pains and achievements over time, the graph
 
 ## The interface
 
@@ -97,6 +106,15 @@ that walk and face for them: that is the scoreboard's *external knowledge* categ
 pixel rows (those agents learn from 64 x 64 images and 17 primitive actions). Only the random
 agent on `crafter:actions=primitive` is on the pixel agents' action interface, a check of the
 adapter against the published random 1.6 %. The published scores are at 1M steps.
+
+**Two rows to read with care.** *ml@extended* plays exactly ml's game on Crafter, bit for bit
+(its seeds' records equal ml's but for the preset's name): the extended preset differs from
+the paper's only in that curiosity tires after 2 passes over the visible pairs that taught
+nothing, and a new stage renews it; the adapter makes every distinct set of kinds in view a
+stage of its own, so the view changes every few macros and curiosity never tires. *The oracle*
+plans with `data.yaml`'s rules to keep the four needs low, as it does on our chains: it is
+this interface's reference for the needs (its mean pain is in the table below the success
+rates), not a ceiling of the score, because it seeks no achievement that relieves no need.
 """
 
 
@@ -111,28 +129,59 @@ def _time(path: Path) -> tuple[float, float] | None:
         return None
 
 
+def _sets(record: dict[str, Any]) -> dict[str, Any]:
+    """The parameters the run's command set (``--set``), less the preset its agent name says."""
+    overrides = dict(record.get("overrides") or {})
+    if "@" in record["agent"]:
+        overrides.pop("preset", None)
+    return dict(sorted(overrides.items()))
+
+
+def _learner(record: dict[str, Any]) -> str:
+    """The agent and the parameters its command set: ``dyna reward=world``."""
+    return " ".join([record["agent"], *(f"{k}={v}" for k, v in _sets(record).items())])
+
+
+def _signal(record: dict[str, Any]) -> str:
+    """What an RL learner was rewarded with: the needs (1 - P_p, the contest's) or Crafter's
+    own reward; '-' for a learner without a reward."""
+    reward = (record.get("params") or {}).get("reward")
+    return {"level": "needs", "world": "Crafter's"}.get(reward, "-") if reward else "-"
+
+
 def _runs(folder: Path) -> dict[tuple[str, str, int], list[tuple[dict[str, Any], Path]]]:
-    """Records by (scenario, agent, steps), each with its file."""
+    """Records by (scenario, learner, steps), each with its file."""
     out: dict[tuple[str, str, int], list[tuple[dict[str, Any], Path]]] = defaultdict(list)
-    for path in sorted(folder.glob("*.json")):
+    for path in sorted(folder.glob("*.json"), key=_by_seed):
         record = json.loads(path.read_text(encoding="utf-8"))
-        out[(record["scenario"], record["agent"], int(record["steps"]))].append((record, path))
+        out[(record["scenario"], _learner(record), int(record["steps"]))].append((record, path))
     return dict(out)
+
+
+def _by_seed(path: Path) -> tuple[str, int]:
+    """Run files in order of learner, then seed as a number (s10 after s9)."""
+    stem, _, seed = path.stem.rpartition(".s")
+    return stem, int(seed) if seed.isdigit() else 0
 
 
 def _fmt(value: float | None, digits: int = 2) -> str:
     return "-" if value is None else f"{value:.{digits}f}"
 
 
-def _command(record: dict[str, Any], path: Path) -> str:
+def _command(record: dict[str, Any], path: Path, *, graph: Path | None = None) -> str:
     world = record["scenario"].replace("crafter-primitive", "crafter:actions=primitive")
+    sets = "".join(f" --set {k}={v}" for k, v in _sets(record).items())
+    saved = f" --save-graph {graph.name}" if graph is not None else ""
     return (f"`cogarch run {world} --agent {record['agent']} --steps {record['steps']} "
-            f"--seed {record['seed']} --out {path.name}`")
+            f"--seed {record['seed']}{sets} --out {path.name}{saved}`")
 
 
 def page() -> str:
     lines = [INTRO, "## Results", ""]
-    lines += _results(_runs(RUNS), "docs/crafter/runs/")
+    runs = _runs(RUNS)
+    lines += _results(runs, "docs/crafter/runs/")
+    lines += _same_game(runs, "ml", "ml@extended")
+    lines += _graphs()
     if (pre := _runs(PRE_FIX)):
         lines += [
             "", "## Earlier runs, not repeatable bit for bit", "",
@@ -160,9 +209,9 @@ def _results(
             "(mean over seeds; niced, on a 2-core machine shared with other work). Run files:",
             f"`{where}`; each row's commands are listed below the tables.",
             "",
-            "| world | learner | steps | seeds | score % | episodes | length | reward |"
-            " wall s / run | CPU s / run |",
-            "|---|---|---:|---:|---:|---:|---:|---:|---:|---:|",
+            "| world | learner | RL reward | steps | seeds | score % | episodes | length |"
+            " episode reward | wall s / run | CPU s / run |",
+            "|---|---|---|---:|---:|---:|---:|---:|---:|---:|---:|",
         ]
         for (scenario, agent, steps), group in sorted(runs.items()):
             worlds = [r["world"] for r, _ in group]
@@ -174,7 +223,8 @@ def _results(
             lengths = [w["episode_length"] for w in worlds if w["episode_length"] is not None]
             rewards = [w["episode_reward"] for w in worlds if w["episode_reward"] is not None]
             lines.append(
-                f"| {scenario} | {agent} | {steps:,} | {len(group)} | {score} | "
+                f"| {scenario} | {agent} | {_signal(group[0][0])} | {steps:,} | {len(group)} | "
+                f"{score} | "
                 f"{sum(w['episodes'] for w in worlds):,} | "
                 f"{_fmt(float(np.mean(lengths)) if lengths else None, 0)} | "
                 f"{_fmt(float(np.mean(rewards)) if rewards else None)} | "
@@ -193,10 +243,86 @@ def _results(
                          if r["world"]["success_rates"][name] is not None]
                 cells.append(_fmt(float(np.mean(rates)) if rates else None, 1))
             lines.append(f"| {name} | " + " | ".join(cells) + " |")
+        lines += _pains(runs)
         lines += ["", "Commands (one per run file):", ""]
         for key in keys:
             for record, path in runs[key]:
-                lines.append(f"- {_command(record, path)}")
+                graph = GRAPHS / path.name
+                shown = graph if where.endswith("/runs/") and graph.exists() else None
+                lines.append(f"- {_command(record, path, graph=shown)}")
+        cpu = [t[1] for group in runs.values() for _, p in group
+               if (t := _time(p.with_suffix(".time"))) is not None]
+        if cpu:
+            lines += ["", f"CPU time of these {len(cpu)} runs: {sum(cpu) / 60:.0f} minutes "
+                      f"(user + system, GNU time), {sum(cpu) / len(cpu):.0f} s a run."]
+    return lines
+
+
+def _same_game(runs: dict[tuple[str, str, int], list[tuple[dict[str, Any], Path]]],
+               a: str, b: str) -> list[str]:
+    """Whether learners ``a`` and ``b`` played the same game on each seed both ran: their
+    records equal but for the agent's name, parameters and timing (checked here)."""
+    skip = {"agent", "params", "overrides", "elapsed_seconds", "steps_per_second", "version"}
+
+    def by_seed(learner: str) -> dict[int, dict[str, Any]]:
+        return {r["seed"]: {k: v for k, v in r.items() if k not in skip}
+                for (sc, name, _), group in runs.items() if name == learner and sc == "crafter"
+                for r, _ in group}
+
+    left, right = by_seed(a), by_seed(b)
+    both = sorted(set(left) & set(right))
+    if not both:
+        return []
+    same = [seed for seed in both if left[seed] == right[seed]]
+    return ["", f"{b} and {a} on seeds {', '.join(map(str, both))}: the records of "
+            f"{len(same)} of the {len(both)} seeds are equal but for the agent's name and "
+            "parameters (checked when this page is generated)."]
+
+
+def _pains(runs: dict[tuple[str, str, int], list[tuple[dict[str, Any], Path]]]) -> list[str]:
+    """The mean primitive pain per learner: what the needs-driven agents minimise."""
+    lines = ["", "Mean primitive pain P_p over the run (the sum of the four needs' pains, 0 to 4; "
+             "`mean_pain` of the record), mean over seeds:", "",
+             "| world | learner | mean pain | tail pain |", "|---|---|---:|---:|"]
+    for (scenario, learner, _), group in sorted(runs.items()):
+        mean = float(np.mean([r["mean_pain"] for r, _ in group]))
+        tail = float(np.mean([r["tail_pain"] for r, _ in group]))
+        lines.append(f"| {scenario} | {learner} | {mean:.3f} | {tail:.3f} |")
+    return lines
+
+
+def _graphs() -> list[str]:
+    """Each saved graph: how much of Crafter's rules it holds, the first chain's rules, and
+    its drawing."""
+    lines = ["", "## The learned graph", ""]
+    files = sorted(GRAPHS.glob("*.json"))
+    if not files:
+        return lines + ["No graph saved yet."]
+    sys.path.insert(0, str(ROOT))
+    from cogarch.concepts.evaluation import coverage
+    from cogarch.graphio import read_graph
+    from cogarch.scenario.crafter import crafter_scenario
+    from cogarch.world.rules import compile_rules
+
+    rules = compile_rules(crafter_scenario())
+    for path in files:
+        graph = read_graph(path)
+        status = {rc.rule: rc.status for rc in coverage(graph, rules).rules}
+        learned = sorted(r for r, st in status.items() if st == "learned")
+        rel = f"docs/crafter/graphs/{path.name}"
+        lines += [
+            f"`{rel}`, saved by the run's `--save-graph` (its command above): "
+            f"{graph.number_of_nodes()} nodes, {graph.number_of_edges()} edges. Against "
+            f"Crafter's rules (`cogarch graph check {rel} crafter`) it holds {len(learned)} of "
+            f"{len(status)}: {', '.join(learned) or 'none'}. The first chain of the tech tree: "
+            + ", ".join(f"{r} {status.get(r, 'not a rule')}" for r in CHAIN) + ".",
+        ]
+        svg = path.with_suffix(".svg")
+        if svg.exists():
+            lines += ["", f"![the concept graph of {path.stem}](crafter/graphs/{svg.name})", "",
+                      f"Drawn by `cogarch graph draw {rel} docs/crafter/graphs/{svg.name}`: the "
+                      "pains on top, the goals that relieve them below, the resources they "
+                      "restore or consume under those (line width: the edge's weight)."]
     return lines
 
 
@@ -208,45 +334,76 @@ def _tail(lines: list[str]) -> str:
     lines += [f"| {name} | {score} | {kind} |" for name, score, kind in PUBLISHED]
     lines += ["", "## Speed", ""]
     if SPEED.exists():
-        s = json.loads(SPEED.read_text(encoding="utf-8"))
-        run = s["run"]
-        load = ", ".join(f"{x:.1f}" for x in s["load"])
-        lines += [
-            f"Measured in one run, `python tools/bench/crafter_speed.py --steps {run['steps']} "
-            f"--seed {run['seed']} --agent {run['agent']}` (load average {load}; noisy):",
-            "",
-            f"- Crafter's own step with its image (what pixel agents pay): "
-            f"{s['crafter_with_image']['step_us']:.0f} us; without the image (what the "
-            f"adapter calls): {s['crafter_without_image']['step_us']:.0f} us.",
-            f"- In the run: {run['crafter_step_us']:.0f} us per step inside Crafter's step, "
-            f"{run['adapter_us_per_step']:.0f} us per step in the adapter and the agent "
-            f"(macros, path search, view, observations, learning): "
-            f"{100 * run['adapter_overhead']:.0f} % of Crafter's bare step, "
-            f"{100 * run['adapter_us_per_step'] / s['crafter_with_image']['step_us']:.0f} % of "
-            f"its step with the image (the target was at most 20 %).",
-            f"- World generation: {run['crafter_reset_seconds']:.1f} s for "
-            f"{run['episodes'] + 1} episodes; the run took {run['wall_seconds']:.0f} s wall, "
-            f"{run['cpu_seconds']:.0f} s CPU.",
-        ]
+        lines += _speed(json.loads(SPEED.read_text(encoding="utf-8")))
     else:
-        lines.append("Not measured yet: "
-                     "`python tools/bench/crafter_speed.py > docs/crafter/speed.json`.")
+        lines.append("Not measured yet: `python tools/bench/crafter_speed.py`.")
+    lines += _cost()
     lines += ["", LEFT]
     return "\n".join(lines) + "\n"
+
+
+def _speed(s: dict[str, Any]) -> list[str]:
+    """The adapter's cost over Crafter's step, this commit's and main's, from speed.json."""
+    single, paired = s["single"], s["paired"]
+    loads = [r[t]["load"][0] for p in paired.values() for r in p["rounds"] for t in r]
+    lines = [
+        "Per primitive step, in CPU time of the run's thread (so other work on the machine does "
+        "not land in either figure), from `tools/bench/crafter_speed.py`: Crafter's own "
+        "`Env.step` (without its image, as the adapter calls it), the adapter (macros, path "
+        "search, view, observations; world generation excluded), and the agent with the run "
+        f"loop. Each row is the median of 3 rounds, each round commit {s['this']}'s adapter and "
+        f"{s['other']}'s in fresh processes one after the other "
+        f"(`python tools/bench/crafter_speed.py --steps {s['steps']} --agent AGENT "
+        "[--options O] --compare-tree MAIN --repeat 3`); load average "
+        f"{min(loads):.1f} to {max(loads):.1f} (2 cores).",
+        "",
+        "| agent (world) | Crafter's step us | adapter us | adapter / Crafter's step | "
+        "agent + loop us | before: adapter us | before: adapter / Crafter's step |",
+        "|---|---:|---:|---:|---:|---:|---:|",
+    ]
+    for label, p in paired.items():
+        this, other = p["median"]["this"], p["median"]["other"]
+        lines.append(
+            f"| {label} | {this['crafter_step_us']:.0f} | {this['adapter_us']:.1f} | "
+            f"{100 * this['adapter_overhead']:.0f} % | {this['agent_loop_us']:.1f} | "
+            f"{other['adapter_us']:.1f} | {100 * other['adapter_overhead']:.0f} % |")
+    run = single["run"]
+    lines += [
+        "",
+        f"The target was at most 20 % of Crafter's step. Crafter's own step with its image "
+        f"(what pixel agents pay) costs {single['crafter_with_image']['step_us']:.0f} us, "
+        f"without it {single['crafter_without_image']['step_us']:.0f} us (random primitive "
+        f"actions, `python tools/bench/crafter_speed.py --steps {run['steps']} --agent "
+        f"{run['agent']}`, load average {run['load'][0]:.1f}); one world generation (each "
+        f"episode's start) {run['reset_ms_per_episode']:.0f} ms of CPU.",
+    ]
+    return lines
+
+
+def _cost() -> list[str]:
+    """What a 1M-step run costs, from the 100k-step runs' CPU time."""
+    cpu: dict[str, list[float]] = defaultdict(list)
+    for (_, learner, steps), group in _runs(RUNS).items():
+        for _, path in group:
+            if (t := _time(path.with_suffix(".time"))) is not None:
+                cpu[learner].append(t[1] * 1_000_000 / steps)
+    if not cpu:
+        return []
+    means = {k: float(np.mean(v)) / 60 for k, v in cpu.items()}
+    low, high = min(means, key=means.__getitem__), max(means, key=means.__getitem__)
+    return ["", f"A 1M-step run costs, ten times a 100k-step run's CPU time above, from about "
+            f"{means[low]:.0f} CPU minutes ({low}) to {means[high]:.0f} ({high})."]
 
 
 LEFT = """\
 ## Not yet run
 
-The runs above are what one session's CPU share allowed (2 cores shared by several sessions,
-load average near 30). Still to run, all resumable with `--checkpoint FILE --checkpoint-every
-10000` (then `--resume FILE`; ppo cannot checkpoint its torch generators and runs in one go):
-ml, ml@extended and the best RL learner at 1M steps on 3 seeds; dyna, ppo and both random
-agents at 100k on 3 seeds where a row above has fewer; q, falcon, dqn and the oracle; the RL
-learners with `--set reward=world` (Crafter's own reward) beside the default needs reward
-(1 - P_p); tuning by the contest's rule. A 100k-step ml run costs about 70 s of CPU, most of
-it Crafter's world generation at every episode's start (an agent that dies every ~170 steps
-starts ~600 worlds)."""
+The runs above are what one session's CPU share allowed (2 cores shared by several sessions).
+Still to run, all resumable with `--checkpoint FILE --checkpoint-every 10000` (then `--resume
+FILE`; ppo cannot checkpoint its torch generators and runs in one go): ml and the best RL
+learner at 1M steps on 3 seeds (ml@extended plays ml's game on this interface, see above);
+the oracle at 3 seeds; tuning by the contest's rule (`cogarch tune` runs on a crafter name,
+tests/test_crafter_sweep_tune.py)."""
 
 
 def main() -> None:
