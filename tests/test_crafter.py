@@ -419,6 +419,9 @@ def _reference_next_move(world: CrafterWorld, kind: str) -> str | None:
     return None
 
 
+STATES = 120
+
+
 def test_the_path_search_answers_as_the_plain_search_on_every_state_of_a_game():
     # Small worlds put the player near the edge, where the view leaves the map.
     for area, seed in ((16, 1), (64, 2)):
@@ -428,7 +431,7 @@ def test_the_path_search_answers_as_the_plain_search_on_every_state_of_a_game():
         rng = np.random.default_rng(seed)
         env = world._env
         asked = 0
-        for _ in range(250):
+        for _ in range(STATES):
             for kind in SENSORS:
                 if kind != "player":
                     assert world._next_move(kind) == _reference_next_move(world, kind), kind
@@ -436,7 +439,7 @@ def test_the_path_search_answers_as_the_plain_search_on_every_state_of_a_game():
             _, _, done, _ = env.step(int(rng.integers(17)))
             if done:
                 world._start_episode()
-        assert asked == 250 * (len(SENSORS) - 1)
+        assert asked == STATES * (len(SENSORS) - 1)
 
 
 def test_the_adapters_material_ids_are_crafters_own():

@@ -127,29 +127,27 @@ def test_a_page_of_a_world_without_achievements_has_no_such_section(tmp_path):
     assert "at" not in _island(page, "run-data")  # one step per event: the page as before
 
 
-def test_the_learned_graph_of_a_crafter_run_draws_and_exports(traced, tmp_path):
+def test_the_learned_graph_of_a_crafter_run_draws_and_exports(traced, tmp_path, capsys):
     """Every picture and export format of the graph of a crafter run: written, and the
     picture holds every node the graph has, pains on top."""
-    graph = json.loads(traced["graph"].read_text())
-    nodes = graph["nodes"]
+    from tests.cli_helpers import cli
+
+    nodes = json.loads(traced["graph"].read_text())["nodes"]
     for suffix in ("svg", "png", "html"):
         out = tmp_path / f"g.{suffix}"
-        done = subprocess.run([sys.executable, "-m", "cogarch", "graph", "draw",
-                               str(traced["graph"]), str(out)], capture_output=True, text=True)
-        assert done.returncode == 0, done.stderr
-        assert f"{len(nodes)} of {len(nodes)} nodes" in done.stdout
+        code, stdout, err = cli(["graph", "draw", str(traced["graph"]), str(out)], capsys)
+        assert code == 0, err
+        assert f"{len(nodes)} of {len(nodes)} nodes" in stdout
         assert out.stat().st_size > 1000
     svg = (tmp_path / "g.svg").read_text()
     for pain in ("hunger", "thirst", "fatigue", "injury"):
         assert f">{pain}<" in svg
     for suffix in ("graphml", "gexf", "dot", "mmd"):
-        done = subprocess.run([sys.executable, "-m", "cogarch", "graph", "export",
-                               str(traced["graph"]), str(tmp_path / f"g.{suffix}")],
-                              capture_output=True, text=True)
-        assert done.returncode == 0, done.stderr
-    done = subprocess.run([sys.executable, "-m", "cogarch", "graph", "check",
-                           str(traced["graph"]), "crafter"], capture_output=True, text=True)
-    assert "Do@tree" in done.stdout and "Traceback" not in done.stderr
+        code, _, err = cli(["graph", "export", str(traced["graph"]),
+                            str(tmp_path / f"g.{suffix}")], capsys)
+        assert code == 0, err
+    code, stdout, err = cli(["graph", "check", str(traced["graph"]), "crafter"], capsys)
+    assert code == 1 and "Do@tree" in stdout and "rules learned" in stdout  # 1: not all held
 
 
 @pytest.mark.slow
