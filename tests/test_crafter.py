@@ -448,3 +448,23 @@ def test_the_adapters_material_ids_are_crafters_own():
     world = _world()
     assert {k: v for k, v in world._env._world._mat_ids.items() if k is not None} == (
         _MATERIAL_IDS)
+
+
+def test_a_world_checkpointed_before_the_adapter_kept_its_caches_plays_on_the_same():
+    import pickle
+
+    world = _world("area=16,length=60")
+    for action in (0, 5, 17, 30):
+        world.step(action)
+    old = pickle.loads(pickle.dumps(world))
+    state = dict(old.__dict__)
+    for key in ("_kind_ix", "_seen"):  # what an older adapter's checkpoint does not hold
+        del state[key]
+    for episode in state["_episodes"]:
+        del episode.__dict__["unlocked"], episode.__dict__["end"]
+    restored = CrafterWorld.__new__(CrafterWorld)
+    restored.__setstate__(state)
+    for action in (3, 44, 0, 9, 5):
+        a, b = world.step(action), restored.step(action)
+        assert (a.step, a.pains, a.availability, a.path, a.visible.stage) == (
+            b.step, b.pains, b.availability, b.path, b.visible.stage)
