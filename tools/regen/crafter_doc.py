@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import re
 import sys
 from collections import defaultdict
 from pathlib import Path
@@ -322,8 +323,17 @@ def _graphs() -> list[str]:
             lines += ["", f"![the concept graph of {path.stem}](crafter/graphs/{svg.name})", "",
                       f"Drawn by `cogarch graph draw {rel} docs/crafter/graphs/{svg.name}`: the "
                       "pains on top, the goals that relieve them below, the resources they "
-                      "restore or consume under those (line width: the edge's weight)."]
+                      "restore or consume under those (line width: the edge's weight)"
+                      + _width_note(svg) + "."]
     return lines
+
+
+def _width_note(svg: Path) -> str:
+    """A note when the drawing is wider than a page shows it at full size."""
+    m = re.search(r'<svg[^>]* width="(\d+)"', svg.read_text(encoding="utf-8"))
+    width = int(m.group(1)) if m else 0
+    return (f"; it is {width:,} px wide (every goal of one level in one row): open it at full "
+            "size to read its labels") if width > 1200 else ""
 
 
 def _tail(lines: list[str]) -> str:
