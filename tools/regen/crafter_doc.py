@@ -182,6 +182,7 @@ def page() -> str:
     runs = _runs(RUNS)
     lines += _results(runs, "docs/crafter/runs/")
     lines += _same_game(runs, "ml", "ml@extended")
+    lines += _claim(runs)
     lines += _graphs()
     if (pre := _runs(PRE_FIX)):
         lines += [
@@ -278,6 +279,37 @@ def _same_game(runs: dict[tuple[str, str, int], list[tuple[dict[str, Any], Path]
     return ["", f"{b} and {a} on seeds {', '.join(map(str, both))}: the records of "
             f"{len(same)} of the {len(both)} seeds are equal but for the agent's name and "
             "parameters (checked when this page is generated)."]
+
+
+#: The RL learners (their records carry a ``reward`` parameter).
+RL = ("q", "dyna", "falcon", "dqn", "ppo")
+
+
+def _claim(runs: dict[tuple[str, str, int], list[tuple[dict[str, Any], Path]]]) -> list[str]:
+    """The paper's claim on Crafter at each budget: ML's pain and score against the best RL
+    learner's on the same interface and steps (means over seeds), as the runs say."""
+    lines: list[str] = []
+    for steps in sorted({k[2] for k in runs}):
+        def mean(learner: str, key: str, steps: int = steps) -> float | None:
+            group = runs.get(("crafter", learner, steps), [])
+            values = [r[key] if key != "score" else r["world"]["score"] for r, _ in group]
+            return float(np.mean(values)) if values else None
+
+        rl = [k[1] for k in runs if k[0] == "crafter" and k[2] == steps
+              and k[1].split()[0] in RL]
+        ml_pain, ml_score = mean("ml", "mean_pain"), mean("ml", "score")
+        if not rl or ml_pain is None or ml_score is None:
+            continue
+        by_pain = min(rl, key=lambda k: mean(k, "mean_pain") or 0.0)
+        by_score = max(rl, key=lambda k: mean(k, "score") or 0.0)
+        lower = "below" if ml_pain < (mean(by_pain, "mean_pain") or 0.0) else "above"
+        lines += ["", f"**The paper's claim at {steps:,} steps** (ML's pain below the best RL "
+                  f"learner's at equal experience, on the same interface): ml's mean pain "
+                  f"{ml_pain:.3f} is {lower} the lowest RL learner's, {by_pain}'s "
+                  f"{mean(by_pain, 'mean_pain'):.3f}; its score {ml_score:.2f} % against the "
+                  f"best RL score, {by_score}'s {mean(by_score, 'score'):.2f} % (means over "
+                  "the seeds above; the 1M-step budget of the scoreboard is not run yet)."]
+    return lines
 
 
 def _pains(runs: dict[tuple[str, str, int], list[tuple[dict[str, Any], Path]]]) -> list[str]:
