@@ -440,12 +440,14 @@ def _cost() -> list[str]:
 LEFT = """\
 ## Not yet run
 
-The runs above are what one session's CPU share allowed (2 cores shared by several sessions).
-Still to run, all resumable with `--checkpoint FILE --checkpoint-every 10000` (then `--resume
-FILE`; ppo cannot checkpoint its torch generators and runs in one go): ml and the best RL
-learner at 1M steps on 3 seeds (ml@extended plays ml's game on this interface, see above);
-the oracle at 3 seeds; tuning by the contest's rule (`cogarch tune` runs on a crafter name,
-tests/test_crafter_sweep_tune.py)."""
+The runs above are what two sessions' CPU share allowed (2 cores shared by several sessions):
+every learner at 100k steps on 3 to 5 seeds, the RL learners with either reward; ml@extended
+stops at 3 seeds because its game is ml's (see above). Still to run, all resumable with
+`--checkpoint FILE --checkpoint-every 10000` (then `--resume FILE`; ppo cannot checkpoint its
+torch generators and runs in one go): ml and the best RL learner at 1M steps on 3 seeds (the
+scoreboard's budget, about the CPU minutes stated under Speed per run); tuning by the
+contest's rule, one budget for every learner on seeds the evaluation never uses (`cogarch
+tune` runs on a crafter name: tests/test_crafter_sweep_tune.py)."""
 
 
 def main() -> None:
