@@ -86,3 +86,17 @@ def test_a_study_keeps_its_best_few_parameter_sets_best_first():
     contest = tuned.Contest(tuned.TuneBudget(), {6: 100},
                             {("q", 6): kept, ("dyna", 6): bare})
     assert contest.parameter_sets() == {("q", 6): sets, ("dyna", 6): ({"bins": 2},)}
+
+
+def test_the_tabular_learners_longer_budget_applies_only_to_them_at_6_and_10_levels():
+    from cogarch.paper.tuned import TuneBudget, tabular_budget
+
+    long = TuneBudget(levels=(6, 10, 14), trials=64, tabular_trials=128)
+    assert [long.trials_at("q", n) for n in (6, 10, 14)] == [128, 128, 64]
+    assert long.trials_at("dyna@untuned", 10) == 128
+    assert [long.trials_at(a, 6) for a in ("ml", "ml@extended", "falcon", "oracle")] == [64] * 4
+    assert long.trials_at("dqn", 6) == long.deep_trials
+    common = TuneBudget(levels=(6, 10), trials=64)
+    assert common.trials_at("q", 6) == 64 and tabular_budget(common) == ""
+    assert tabular_budget(long) == (
+        "; Q and Dyna-Q with 128 trials at 6 and 10 levels, whose trials cost seconds")

@@ -23,7 +23,8 @@ EVERY = {
     "exact_levels": "2", "surface_levels": "3", "surface_intervals": "10,50",
     "surface_seeds": "0,5", "distractor_levels": "none", "calibration_levels": "6",
     "tune_levels": "3,6", "tune_trials": 5, "tune_seeds": 2, "deep_tune_levels": "none",
-    "deep_tune_trials": 2, "deep_tune_seeds": 3, "budgets": "8,16", "experience": "1,2",
+    "deep_tune_trials": 2, "deep_tune_seeds": 3, "tabular_tune_trials": 5, "budgets": "8,16",
+    "experience": "1,2",
     "experience_long_levels": "6",
 }
 

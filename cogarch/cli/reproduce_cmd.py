@@ -75,6 +75,10 @@ DeepTuneTrials = Annotated[int, typer.Option(
     "--deep-tune-trials", metavar="N", help="Trials of a DQN or PPO study.")]
 DeepTuneSeeds = Annotated[int, typer.Option(
     "--deep-tune-seeds", metavar="K", help="Tuning seeds per DQN or PPO trial.")]
+TabularTuneTrials = Annotated[int, typer.Option(
+    "--tabular-tune-trials", metavar="N",
+    help="Trials of Q's and Dyna-Q's studies at 6 and 10 levels, where their trials cost "
+    "seconds (0: --tune-trials).")]
 Budgets = Annotated[str | None, typer.Option(
     "--budgets", help="Completed trials at which each study's best-so-far runs on the "
     "evaluation seeds (the budget curves; default 8,16,32,64,128, a budget not reached is left "
@@ -124,6 +128,7 @@ def reproduce(
     deep_tune_levels: DeepTuneLevels = None,
     deep_tune_trials: DeepTuneTrials = DEFAULT.deep_tune_trials,
     deep_tune_seeds: DeepTuneSeeds = DEFAULT.deep_tune_seeds,
+    tabular_tune_trials: TabularTuneTrials = DEFAULT.tabular_tune_trials,
     budgets: Budgets = None,
     experience: Experience = None,
     experience_long_levels: ExperienceLongLevels = None,

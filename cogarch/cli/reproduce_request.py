@@ -68,6 +68,7 @@ class ReproduceRequest(BackendOptions):
     deep_tune_levels: str | None = None
     deep_tune_trials: int = _BUDGET.deep_trials
     deep_tune_seeds: int = _BUDGET.deep_seeds
+    tabular_tune_trials: int = _BUDGET.tabular_trials
     budgets: str | None = None
     experience: str | None = None
     experience_long_levels: str | None = None
@@ -201,9 +202,13 @@ class ReproduceRequest(BackendOptions):
         deep = sizes.reproduced(self.deep_tune_levels, "--deep-tune-levels", DEEP_LEVELS)
         _counts("--deep-tune-trials", self.deep_tune_trials, "--deep-tune-seeds",
                 self.deep_tune_seeds)
+        if self.tabular_tune_trials < 0:
+            raise UsageError(f"--tabular-tune-trials {self.tabular_tune_trials}: a count of "
+                             "trials is 0 (the common budget) or more")
         return TuneBudget(levels=levels, trials=self.tune_trials, seeds=self.tune_seeds,
                           deep_levels=deep, deep_trials=self.deep_tune_trials,
-                          deep_seeds=self.deep_tune_seeds)
+                          deep_seeds=self.deep_tune_seeds,
+                          tabular_trials=self.tabular_tune_trials)
 
     def _storage_and_backend(self) -> Backend:
         """A Dask cluster's workers need ``--storage``; its dialect and driver are checked;

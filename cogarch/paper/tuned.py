@@ -44,6 +44,10 @@ TUNE_SEEDS = 3
 DEEP_LEVELS = (6, 10)
 DEEP_TRIALS = 4
 DEEP_SEEDS = 1
+#: The tabular learners, and the sizes where their studies may get a longer budget (issue 28:
+#: their budget curves run to 128 completed trials at 6 and 10 levels; a trial costs seconds).
+TABULAR = ("q", "dyna")
+TABULAR_LEVELS = (6, 10)
 #: Sub-folders of the reproduction's work folder: the studies, and the tuned runs' sweep.
 STUDIES_DIR = "tune"
 TUNED_DIR = "tuned"
@@ -60,8 +64,9 @@ def tuned_agents(ml_agents: Sequence[str], rl_agents: Sequence[str]) -> tuple[st
 
 @dataclass(frozen=True)
 class TuneBudget:
-    """What the contest tunes and with how much: one budget for every learner, and a smaller
-    one, stated apart, for the deep learners."""
+    """What the contest tunes and with how much: one budget for every learner, a smaller one,
+    stated apart, for the deep learners, and optionally a longer one, stated apart, for the
+    tabular learners at :data:`TABULAR_LEVELS` (``tabular_trials``; 0: the common budget)."""
 
     levels: tuple[int, ...] = TUNE_LEVELS
     trials: int = TUNE_TRIALS
@@ -69,6 +74,14 @@ class TuneBudget:
     deep_levels: tuple[int, ...] = DEEP_LEVELS
     deep_trials: int = DEEP_TRIALS
     deep_seeds: int = DEEP_SEEDS
+    tabular_trials: int = 0
+
+    def trials_at(self, agent: str, levels: int) -> int:
+        """The completed trials of ``agent``'s study at ``levels``."""
+        if (self.tabular_trials and agent.split("@")[0] in TABULAR
+                and levels in TABULAR_LEVELS):
+            return self.tabular_trials
+        return self.of(agent)[1]
 
     def of(self, agent: str) -> tuple[tuple[int, ...], int, int]:
         """(sizes, trials, seeds) of ``agent``'s budget."""
@@ -199,7 +212,7 @@ def run_contest(
     parameters on the evaluation seeds in graded worlds (one resumable sweep)."""
     jobs = budget.jobs(agents, levels)
     sizes = sorted({n for _, n in jobs})
-    calls = {(a, n): (_one_study, (a, n, steps, budget.of(a)[2], budget.of(a)[1],
+    calls = {(a, n): (_one_study, (a, n, steps, budget.of(a)[2], budget.trials_at(a, n),
                                    str(study_folder(work_dir, a, n)), storage))
              for a, n in jobs}
     studies: dict[tuple[str, int], Study] = {}
@@ -366,7 +379,8 @@ def contest_sentences(vs: Sequence[Verdict], budget: TuneBudget) -> list[str]:
     out = [
         f"With every learner tuned by the same budget ({budget.trials} trials x "
         f"{budget.seeds} tuning seed{'s' if budget.seeds != 1 else ''} x the chain's steps, "
-        f"graded worlds; the deep agents with {deep_budget(budget)}) at {sizes} levels, the "
+        f"graded worlds; the deep agents with {deep_budget(budget)}{tabular_budget(budget)}) "
+        f"at {sizes} levels, the "
         f"best RL agent by mean tail pain is: {per}."
     ]
     behind = [v.levels for v in vs if not v.tuned_ratios[0] > 1.0]
@@ -404,6 +418,17 @@ def contest_sentences(vs: Sequence[Verdict], budget: TuneBudget) -> list[str]:
                 f"levels ({lo.tuned_ratios[i]:.3g} to {hi.tuned_ratios[i]:.3g})."
             )
     return out
+
+
+def tabular_budget(budget: TuneBudget) -> str:
+    """The tabular learners' longer budget as the contest's sentence states it (or nothing)."""
+    if not budget.tabular_trials or budget.tabular_trials == budget.trials:
+        return ""
+    sizes = " and ".join(str(n) for n in TABULAR_LEVELS if n in budget.levels)
+    if not sizes:
+        return ""
+    return (f"; Q and Dyna-Q with {budget.tabular_trials} trials at {sizes} levels, whose "
+            "trials cost seconds")
 
 
 def deep_budget(budget: TuneBudget) -> str:
