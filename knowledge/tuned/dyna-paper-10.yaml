@@ -4,8 +4,8 @@ agents:
     bins: 2
     readings: all
     pain_bins: 2
-    discount: 0.7867059648835747
-    explore_fraction: 0.15144434721024413
+    discount: 0.7617540384127202
+    explore_fraction: 0.22489878311504186
     initial_q: null
     planning_steps: 26
 tuned:
@@ -19,9 +19,10 @@ tuned:
   - 1003
   - 1004
   - 1005
-  sampler_seed: 2810
-  trial: 69
-  value: 0.2681
+  sampler_seed: 1351497183
+  trial: 319
+  value: 0.240329
   objective: mean tail pain over the tuning seeds
-  completed: 30
-  chosen: best of the first 30 completed trials (trial-number order)
+  trials: 128
+  pruned: 646
+  budget: completed trials; pruned trials are not counted

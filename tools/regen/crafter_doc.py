@@ -28,10 +28,16 @@ PRE_FIX = ROOT / "docs" / "crafter" / "runs-pre-fix"
 SPEED = ROOT / "docs" / "crafter" / "speed.json"
 #: Learned graphs (``--save-graph`` of a run in RUNS, named as its run file) and their drawings.
 GRAPHS = ROOT / "docs" / "crafter" / "graphs"
-#: The rules of the tech tree's first chain (issue 29's "done when": wood -> table -> wood
-#: pickaxe -> stone -> stone pickaxe), as ``graph check`` names them.
-CHAIN = ("Do@tree", "PlaceTable@grass", "MakeWoodPickaxe@table", "Do@stone",
-         "MakeStonePickaxe@table")
+#: The tech tree's first chain (issue 29's "done when": wood -> table -> wood pickaxe -> stone
+#: -> stone pickaxe): each link and the rules, as ``graph check`` names them, that make it
+#: (``data.yaml`` lets a table stand on grass, sand or path: any of the three is the link).
+CHAIN = (
+    ("wood", ("Do@tree",)),
+    ("table", ("PlaceTable@grass", "PlaceTable@sand", "PlaceTable@path")),
+    ("wood pickaxe", ("MakeWoodPickaxe@table",)),
+    ("stone", ("Do@stone",)),
+    ("stone pickaxe", ("MakeStonePickaxe@table",)),
+)
 PAGE = ROOT / "docs" / "crafter.md"
 
 #: Crafter's README scoreboard at 1M steps, as issue 29 quotes it (score in %).
@@ -347,8 +353,7 @@ def _graphs() -> list[str]:
             f"`{rel}`, saved by the run's `--save-graph` (its command above): "
             f"{graph.number_of_nodes()} nodes, {graph.number_of_edges()} edges. Against "
             f"Crafter's rules (`cogarch graph check {rel} crafter`) it holds {len(learned)} of "
-            f"{len(status)}: {', '.join(learned) or 'none'}. The first chain of the tech tree: "
-            + ", ".join(f"{r} {status.get(r, 'not a rule')}" for r in CHAIN) + ".",
+            f"{len(status)}: {', '.join(learned) or 'none'}. " + _chain_text(status),
         ]
         svg = path.with_suffix(".svg")
         if svg.exists():
@@ -358,6 +363,21 @@ def _graphs() -> list[str]:
                       "restore or consume under those (line width: the edge's weight)"
                       + _width_note(svg) + "."]
     return lines
+
+
+def _chain_text(status: dict[str, str]) -> str:
+    """Which links of the first chain the graph holds (a link: any of its rules learned), and
+    whether the whole chain is there."""
+    links = []
+    held = 0
+    for link, names in CHAIN:
+        got = [r for r in names if status.get(r) == "learned"]
+        held += bool(got)
+        links.append(f"{link} ({', '.join(got or names[:1])}) "
+                     + ("learned" if got else status.get(names[0], "not a rule")))
+    whole = ("holds the whole chain" if held == len(CHAIN) else
+             f"holds {held} of its {len(CHAIN)} links")
+    return f"The first chain of the tech tree: {', '.join(links)}; the graph {whole}."
 
 
 def _width_note(svg: Path) -> str:
