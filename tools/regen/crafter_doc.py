@@ -295,7 +295,8 @@ def _claim(runs: dict[tuple[str, str, int], list[tuple[dict[str, Any], Path]]]) 
     """The paper's claim on Crafter at each budget: ML's pain and score against the best RL
     learner's on the same interface and steps (means over seeds), as the runs say."""
     lines: list[str] = []
-    for steps in sorted({k[2] for k in runs}):
+    budgets = sorted({k[2] for k in runs})
+    for steps in budgets:
         def mean(learner: str, key: str, steps: int = steps) -> float | None:
             group = runs.get(("crafter", learner, steps), [])
             values = [r[key] if key != "score" else r["world"]["score"] for r, _ in group]
@@ -314,8 +315,18 @@ def _claim(runs: dict[tuple[str, str, int], list[tuple[dict[str, Any], Path]]]) 
                   f"{ml_pain:.3f} is {lower} the lowest RL learner's, {by_pain}'s "
                   f"{mean(by_pain, 'mean_pain'):.3f}; its score {ml_score:.2f} % against the "
                   f"best RL score, {by_score}'s {mean(by_score, 'score'):.2f} % (means over "
-                  "the seeds above; the 1M-step budget of the scoreboard is not run yet)."]
+                  f"the seeds above{_claim_scope(rl, steps, budgets)})."]
     return lines
+
+
+def _claim_scope(rl: list[str], steps: int, budgets: list[int]) -> str:
+    """What a claim's budget leaves out: the RL learners not run that long, the 1M steps."""
+    if steps < 1_000_000 and budgets[-1] < 1_000_000:
+        return "; the 1M-step budget of the scoreboard is not run yet"
+    if steps == budgets[-1] and steps != budgets[0]:
+        return (f"; at this budget only {', '.join(sorted(rl))} of the RL learners was run, "
+                f"the best score at {budgets[0]:,} steps")
+    return ""
 
 
 def _pains(runs: dict[tuple[str, str, int], list[tuple[dict[str, Any], Path]]]) -> list[str]:
@@ -460,14 +471,15 @@ def _cost() -> list[str]:
 LEFT = """\
 ## Not yet run
 
-The runs above are what two sessions' CPU share allowed (2 cores shared by several sessions):
-every learner at 100k steps on 3 to 5 seeds, the RL learners with either reward; ml@extended
-stops at 3 seeds because its game is ml's (see above). Still to run, all resumable with
-`--checkpoint FILE --checkpoint-every 10000` (then `--resume FILE`; ppo cannot checkpoint its
-torch generators and runs in one go): ml and the best RL learner at 1M steps on 3 seeds (the
-scoreboard's budget, about the CPU minutes stated under Speed per run); tuning by the
-contest's rule, one budget for every learner on seeds the evaluation never uses (`cogarch
-tune` runs on a crafter name: tests/test_crafter_sweep_tune.py)."""
+The runs above are what three sessions' CPU share allowed (2 cores shared by several
+sessions): every learner at 100k steps on 3 to 5 seeds, the RL learners with either reward
+(ml@extended stops at 3 seeds because its game is ml's, see above), and at the scoreboard's
+1M steps both ML presets and the RL learner of the best 100k score (dqn on Crafter's reward)
+on 3 seeds. Still to run: the other learners at 1M steps (resumable with `--checkpoint FILE
+--checkpoint-every 10000`, then `--resume FILE`; ppo cannot checkpoint its torch generators
+and runs in one go), and tuning by the contest's rule, one budget for every learner on seeds
+the evaluation never uses (`cogarch tune` runs on a crafter name:
+tests/test_crafter_sweep_tune.py)."""
 
 
 def main() -> None:
