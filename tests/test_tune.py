@@ -355,3 +355,26 @@ def test_studies_in_processes_end_at_once_when_stopped():
     assert next(studies) == (0, None)
     studies.close()  # as when KeyboardInterrupt or a signal's stop request leaves the loop
     assert time.monotonic() - start < 60  # not the 120 s a study in flight would take
+
+
+def test_a_trial_another_worker_told_is_counted_once() -> None:
+    """CI, 2026-12-24: two workers popped one queued trial; the second one's tell was refused
+    with ValueError("Cannot tell a COMPLETE trial.") (Optuna's other error for the same race,
+    UpdateFinishedTrialError, was already taken), which failed the worker."""
+    import optuna
+
+    from cogarch.tuning.study import work
+
+    optuna.logging.set_verbosity(optuna.logging.WARNING)
+    study = optuna.create_study()
+    calls = []
+
+    def objective(trial: optuna.Trial) -> float:
+        calls.append(trial.number)
+        if len(calls) == 1:  # the other worker tells this trial first
+            study.tell(trial.number, 0.5)
+        return 0.25
+
+    work(study, objective, trials=2, points=None, deadline=None, shared=False)  # type: ignore[arg-type]
+    done = [t for t in study.trials if t.state == optuna.trial.TrialState.COMPLETE]
+    assert len(calls) == 2 and [t.value for t in done] == [0.5, 0.25]

@@ -762,10 +762,18 @@ def work(
         try:
             study.optimize(objective, n_trials=1, catch=(Surplus,), callbacks=[told],
                            gc_after_trial=False)
-        except optuna.exceptions.UpdateFinishedTrialError:
+        except (optuna.exceptions.UpdateFinishedTrialError, ValueError) as exc:
             # A queued trial (the defaults, a retry) that two workers popped at one moment
             # (SQLite cannot lock its row): the other one told its result, counted once.
+            # Optuna says so with either error, by when it sees the trial finished.
+            if isinstance(exc, ValueError) and not _told_elsewhere(exc):
+                raise
             continue
+
+
+def _told_elsewhere(exc: ValueError) -> bool:
+    """Whether ``exc`` is Optuna refusing to tell a trial another worker already told."""
+    return str(exc).startswith("Cannot tell a ") and str(exc).endswith(" trial.")
 
 
 def _run_workers(
