@@ -11,13 +11,18 @@ import subprocess
 import sys
 from pathlib import Path
 
+import importlib.util
+
 import pytest
 
-pytest.importorskip("crafter")
+from cogarch.run.loop import run
+from cogarch.scenario.builtin import resolve_scenario
+from cogarch.scenario.crafter import crafter_scenario, options_of_name
 
-from cogarch.run.loop import run  # noqa: E402
-from cogarch.scenario.builtin import resolve_scenario  # noqa: E402
-from cogarch.scenario.crafter import crafter_scenario, options_of_name  # noqa: E402
+# Skipped test by test, not at import: the module's tests are collected without the extra too,
+# so `pytest --co -m slow` counts its slow test in every environment (the README states it).
+pytestmark = pytest.mark.skipif(importlib.util.find_spec("crafter") is None,
+                                reason="needs the crafter extra")
 
 SCENARIO = "crafter:area=16,length=100"
 
