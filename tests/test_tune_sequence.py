@@ -41,6 +41,24 @@ def _path(study: optuna.Study) -> list[tuple[str, dict, float | None, int]]:
     return [(t.state.name, t.params, t.value, t.user_attrs["position"]) for t in sequence(study)]
 
 
+def _running(trials: list) -> bool:
+    return any(t.state.name == "RUNNING" and t.params for t in trials)
+
+
+def _frozen_in_a_trial(proc: subprocess.Popen, out: Path) -> bool:
+    """Stop ``proc`` (SIGSTOP) and say whether it is still inside a trial; if the trial ended
+    in between (a trial takes tens of milliseconds, the poll as long: CI saw the kill land
+    between two trials), let it go on. Stopped, the kill that follows lands in that trial."""
+    proc.send_signal(signal.SIGSTOP)
+    try:
+        inside = _running(_load(out).trials)
+    except Exception:  # the study's file locked by the stopped writer: look again later
+        inside = False
+    if not inside:
+        proc.send_signal(signal.SIGCONT)
+    return inside
+
+
 @pytest.mark.slow
 def test_a_killed_and_resumed_study_runs_the_trials_of_an_uninterrupted_one(
     tmp_path: Path,
@@ -65,7 +83,7 @@ def test_a_killed_and_resumed_study_runs_the_trials_of_an_uninterrupted_one(
             except Exception:  # created but not initialised yet
                 trials = []
             done = sum(t.state.name == "COMPLETE" for t in trials)
-            if done >= 2 and any(t.state.name == "RUNNING" and t.params for t in trials):
+            if done >= 2 and _running(trials) and _frozen_in_a_trial(proc, out):
                 break
             time.sleep(0.05)
         proc.send_signal(signal.SIGKILL)
