@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import signal
 import sys
+from collections.abc import Iterator
 
 import typer
 
@@ -49,13 +50,16 @@ def _raise_again(_signum: int, _frame: object) -> None:
 
 def _propagating() -> bool:
     """True while a :class:`Terminated` is being handled (an except, finally or __exit__)."""
-    exc: BaseException | None = sys.exc_info()[1]
-    seen = 0
-    while exc is not None and seen < 100:
-        if isinstance(exc, Terminated):
-            return True
-        exc, seen = exc.__context__, seen + 1
-    return False
+    return any(isinstance(link, Terminated) for link in _context_chain(sys.exc_info()[1]))
+
+
+def _context_chain(exc: BaseException | None) -> Iterator[BaseException]:
+    """``exc`` and the errors it was raised while handling, newest first (at most 100)."""
+    for _ in range(100):
+        if exc is None:
+            return
+        yield exc
+        exc = exc.__context__
 
 
 def stop_signal(exc: BaseException) -> int | None:
@@ -66,14 +70,11 @@ def stop_signal(exc: BaseException) -> int | None:
     commit of a trial's state. Such an error, raised while the stop was propagating (it is in
     the error's context), is still the stop; so is any error once a stop was requested.
     """
-    link: BaseException | None = exc
-    seen = 0
-    while link is not None and seen < 100:
+    for link in _context_chain(exc):
         if isinstance(link, Terminated):
             return link.signum
         if isinstance(link, KeyboardInterrupt):
             return int(signal.SIGINT)
-        link, seen = link.__context__, seen + 1
     return _PENDING[0] if _PENDING else None
 
 

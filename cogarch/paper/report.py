@@ -81,8 +81,6 @@ def write_figures(rep: Reproduction, folder: Path) -> dict[str, Path]:
         paths["calibrations"] = folder / CALIBRATION_FIGURE
         cal.heatmap(list(rep.calibrations), paths["calibrations"])
     if rep.budget_curves and rep.budget is not None:
-        from cogarch.paper import budget as bc
-
         for n in sorted({n for _, n in rep.budget_curves}):
             paths[f"budget-{n}"] = folder / budget_figure(n)
             bc.budget_figure({k: v for k, v in rep.budget_curves.items() if k[1] == n},
@@ -104,17 +102,14 @@ def budget_figure(levels: int) -> str:
 def _experience_table(rep: Reproduction) -> tuple[list[int], dict[tuple[str, int],
                                                                    dict[int, float]]]:
     """The multiples run at any size, and per (agent, size) the mean tail per multiple."""
-    from cogarch.paper import budget as bc
-    from cogarch.scenario.builtin import chain_scenario
-
     assert rep.experience_params is not None and rep.experience is not None
     per_size = rep.setup.experience_multiples()
     multiples = sorted({m for ms in per_size.values() for m in ms})
     tails = {}
     for (agent, n), over in rep.experience_params.items():
-        base = chain_scenario(n).steps if rep.setup.steps is None else rep.setup.steps
         tails[(agent, n)] = bc.experience_tails(rep.experience.records, agent, n, over,
-                                                base=base, multiples=per_size.get(n, ()))
+                                                base=_chain_steps(rep, n),
+                                                multiples=per_size.get(n, ()))
     return multiples, tails
 
 
@@ -143,8 +138,6 @@ def experience_figure(rep: Reproduction, path: Path) -> None:
 def budget_section(rep: Reproduction) -> tuple[str, list[str]]:
     """The budget curves' section (table, sentences, one figure per size) and its sentences
     for the conclusions; empty without curves."""
-    from cogarch.paper import budget as bc
-
     if not rep.budget_curves or rep.budget is None:
         return "", []
     said = bc.budget_sentences(rep.budget_curves, rep.budget.records, label)
@@ -171,9 +164,6 @@ def experience_section(rep: Reproduction) -> tuple[str, list[str]]:
     """The experience curves' section and its sentences: per tuned size the best tuned RL
     agent and both ML presets after each multiple of the chain's steps, and the steps the RL
     agent needs to reach each ML preset's tail at 1x (if it does within the multiples run)."""
-    from cogarch.paper import budget as bc
-    from cogarch.scenario.builtin import chain_scenario
-
     if not rep.experience_params or rep.experience is None:
         return "", []
     multiples, tails = _experience_table(rep)
@@ -181,7 +171,7 @@ def experience_section(rep: Reproduction) -> tuple[str, list[str]]:
               "steps to reach ML paper (1x)", "steps to reach ML extended (1x)")
     rows, said = [], []
     for n in sorted({n for _, n in tails}):
-        base = chain_scenario(n).steps if rep.setup.steps is None else rep.setup.steps
+        base = _chain_steps(rep, n)
         ml = {a: tails.get((a, n), {}).get(1, float("nan")) for a in ML_AGENTS}
         for (agent, m), row in sorted(tails.items()):
             if m != n:
@@ -378,15 +368,18 @@ def experience_claims(rep: Reproduction) -> list[bc.Experience]:
     """The experience curves as the conclusions state the claim both ways (none when the
     reproduction ran none): per size the best tuned RL agent's tails, both presets' at 1x,
     and whose budget curves still improve."""
-    from cogarch.scenario.builtin import chain_scenario
-
     if not rep.experience_params or rep.experience is None:
         return []
     _, tails = _experience_table(rep)
-    base = {n: chain_scenario(n).steps if rep.setup.steps is None else rep.setup.steps
-            for _, n in tails}
-    return bc.experience_claims(tails, base=base, ml_agents=ML_AGENTS,
-                                curves=rep.budget_curves, label=label)
+    return bc.experience_claims(tails, base={n: _chain_steps(rep, n) for _, n in tails},
+                                ml_agents=ML_AGENTS, curves=rep.budget_curves, label=label)
+
+
+def _chain_steps(rep: Reproduction, levels: int) -> int:
+    """A chain's steps at 1x in the reproduction: ``--steps`` if given, else the chain's own."""
+    from cogarch.scenario.builtin import chain_scenario
+
+    return chain_scenario(levels).steps if rep.setup.steps is None else rep.setup.steps
 
 
 def setup_table(rep: Reproduction, *, command: str) -> str:
