@@ -246,6 +246,25 @@ def test_cli_bad_sweep_file_exits_2(tmp_path, capsys):
     assert code == 2 and "cannot read file" in err
 
 
+def test_a_scenario_entry_naming_nothing_is_located_in_the_sweep_file(tmp_path, capsys):
+    (tmp_path / "bad.yaml").write_text("name: x\nlevels: [[\n")
+    sweep = tmp_path / "s.yaml"
+    sweep.write_text("scenarios:\n  - paper-6\n  - nosuch-world\nagents: [oracle]\nseeds: 1\n")
+    code, _, err = cli(["sweep", str(sweep), "--out", str(tmp_path / "o")], capsys)
+    assert code == 2 and f"{sweep}:3:5: scenarios[1]: nosuch-world: no such file" in err
+    sweep.write_text('scenarios: [paper-6, "crafter:length=x"]\nagents: [oracle]\nseeds: 1\n')
+    code, _, err = cli(["sweep", str(sweep), "--out", str(tmp_path / "o")], capsys)
+    assert code == 2 and f"{sweep}:1:22: scenarios[1]: crafter:length=x: crafter option" in err
+    # a scenario file's own mistake stays in that file; a flag's entry has no line to name
+    sweep.write_text("scenarios: [bad.yaml]\nagents: [oracle]\nseeds: 1\n")
+    code, _, err = cli(["sweep", str(sweep), "--out", str(tmp_path / "o")], capsys)
+    assert code == 2 and "bad.yaml:3:1: YAML syntax error" in err and f"{sweep}:" not in err
+    code, _, err = cli(["sweep", str(sweep), "--scenarios", "nosuch", "--out",
+                        str(tmp_path / "o")], capsys)
+    assert code == 2 and "error: nosuch: no such file" in err
+    assert not (tmp_path / "o").exists()
+
+
 def test_sweep_file_scenarios_resolve_relative_to_the_file(tmp_path):
     from cogarch.scenario.render import render_scenario
 

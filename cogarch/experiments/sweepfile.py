@@ -30,6 +30,7 @@ from pydantic import (
     ConfigDict,
     Field,
     PlainValidator,
+    PrivateAttr,
     ValidationError,
     field_validator,
     model_validator,
@@ -98,6 +99,10 @@ class SweepSpec(BaseModel):
     seeds: Annotated[int | list[int], PlainValidator(_check_seeds)] = 5
     base_seed: Annotated[int, Field(ge=0, lt=SEED_BOUND)] = 0
     steps: Annotated[int, Field(ge=1, le=MAX_STEPS)] | None = None
+    #: The file this spec was read from, with positions, so a scenario entry that names no
+    #: file and no built-in world is reported at its line (None: no file, or the flags
+    #: replaced the file's ``scenarios``).
+    _doc: LocatedYAML | None = PrivateAttr(default=None)
 
     @field_validator("agents")
     @classmethod
@@ -181,6 +186,7 @@ def _sweep(doc: LocatedYAML) -> SweepSpec:
             problems = doc.problems_for([(path, _plain(reason)) for path, reason in issues])
     if problems or spec is None:
         raise SweepFileError(sorted_problems(problems))
+    spec._doc = doc
     return spec
 
 
@@ -197,7 +203,7 @@ def override(spec: SweepSpec | None, **flags: Any) -> SweepSpec:
     given = {k: v for k, v in flags.items() if v is not None}
     data = {**(spec.model_dump(exclude_unset=True) if spec is not None else {}), **given}
     try:
-        return SweepSpec.model_validate(data)
+        out = SweepSpec.model_validate(data)
     except ValidationError as exc:
         err = exc.errors(include_url=False)[0]
         field = str(err["loc"][0]) if err["loc"] else "sweep"
@@ -205,24 +211,32 @@ def override(spec: SweepSpec | None, **flags: Any) -> SweepSpec:
         if err["type"] == "missing":
             reason = "required (give it on the command line or in the sweep file)"
         raise FieldError(field, reason) from None
+    if spec is not None and "scenarios" not in given:
+        out._doc = spec._doc  # the file's scenario entries, still at their lines
+    return out
 
 
 def scenarios_of(spec: SweepSpec, *, base_dir: Path | None = None) -> list[Scenario]:
     """The sweep's scenarios: built-in chains for ``levels``, then each of ``scenarios``.
 
-    Scenario files are resolved relative to ``base_dir`` (the sweep file's folder).
+    Scenario files are resolved relative to ``base_dir`` (the sweep file's folder). An entry
+    that is no file and no built-in name (or bad built-in options) is a :class:`SweepFileError`
+    at its line in the sweep file; a scenario file's own mistakes are reported in that file.
     """
     from cogarch.agents import parameter_models
     from cogarch.scenario.builtin import chain_scenario, resolve_scenario
 
     out = [chain_scenario(n) for n in spec.levels]
-    for entry in spec.scenarios:
+    for i, entry in enumerate(spec.scenarios):
         candidate = (base_dir / entry) if base_dir is not None else Path(entry)
-        out.append(
-            resolve_scenario(
-                str(candidate) if candidate.is_file() else entry, agent_models=parameter_models
-            )
-        )
+        named = str(candidate) if candidate.is_file() else entry
+        try:
+            out.append(resolve_scenario(named, agent_models=parameter_models))
+        except ScenarioError as exc:
+            if spec._doc is None or Path(named).is_file():
+                raise
+            reason = str(exc).removeprefix("error: ")
+            raise SweepFileError(spec._doc.problems_for([(("scenarios", i), reason)])) from None
     names = [s.name for s in out]
     dup = next((n for n in names if names.count(n) > 1), None)
     if dup is not None:
