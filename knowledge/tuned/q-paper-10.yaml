@@ -1,13 +1,13 @@
 # Parameters found by cogarch tune; apply them with --params FILE (run, compare, sweep).
 agents:
   q:
-    bins: 6
-    readings: pains
-    pain_bins: null
-    alpha: 0.982533279582884
-    discount: 0.7830672917732632
-    explore_fraction: 0.1562070840343299
-    initial_q: 0.0
+    bins: 2
+    readings: all
+    pain_bins: 4
+    alpha: 0.14982612297937106
+    discount: 0.951509239154663
+    explore_fraction: 0.5437085715963562
+    initial_q: null
 tuned:
   agent: q
   scenario: paper-10
@@ -19,9 +19,9 @@ tuned:
   - 1003
   - 1004
   - 1005
-  sampler_seed: 2910
-  trial: 351
-  value: 0.733876
+  sampler_seed: 1859464272
+  trial: 492
+  value: 0.592157
   objective: mean tail pain over the tuning seeds
-  completed: 38
-  chosen: best of the first 38 completed trials (trial-number order)
+  completed: 128
+  chosen: best of the first 128 completed trials (the study's sequence)

@@ -3,10 +3,10 @@ agents:
   q:
     bins: 2
     readings: availability
-    pain_bins: null
-    alpha: 0.7423146035079514
-    discount: 0.814482474290407
-    explore_fraction: 0.20034843599964422
+    pain_bins: 3
+    alpha: 0.5604932213318137
+    discount: 0.5169101641009956
+    explore_fraction: 0.14196313042155986
     initial_q: null
 tuned:
   agent: q
@@ -19,9 +19,9 @@ tuned:
   - 1003
   - 1004
   - 1005
-  sampler_seed: 2906
-  trial: 426
-  value: 0.053763
+  sampler_seed: 1245944247
+  trial: 677
+  value: 0.051658
   objective: mean tail pain over the tuning seeds
-  completed: 60
-  chosen: best of the first 60 completed trials (trial-number order)
+  completed: 128
+  chosen: best of the first 128 completed trials (the study's sequence)
