@@ -109,8 +109,9 @@ class Study:
     trials: int  # completed and pruned
     pruned: int
     cpu_seconds: float  # the trials' run time summed (one process each)
-    #: The defaults' trial's mean tail pain on the tuning seeds (None: the defaults were not a
-    #: trial, or it did not complete); what "best RL at defaults" is chosen by.
+    #: Today's defaults' mean tail pain on the tuning seeds (None: the study never tried its
+    #: defaults); what "best RL at defaults" is chosen by. Read from the study's defaults
+    #: trial, or measured anew where the defaults moved since (``tuning.defaults``).
     default_value: float | None = None
     #: The overrides of its best completed trials on the tuning seeds, best first (the first is
     #: ``overrides``; up to :data:`BEST_SETS`): what a calibration cell's range is taken over.
@@ -171,6 +172,7 @@ def _one_study(agent: str, levels: int, steps: int | None, seeds: int, trials: i
     """Run (or continue) one study to ``trials`` and summarise it (in a worker process)."""
     from optuna.trial import TrialState
 
+    from cogarch.tuning.defaults import defaults_value
     from cogarch.tuning.study import TuneSetup, best_of, run_study, tuning_seeds, write_best
 
     scenario = chain_scenario(levels)
@@ -186,10 +188,8 @@ def _one_study(agent: str, levels: int, steps: int | None, seeds: int, trials: i
     ended = study.get_trials(deepcopy=False, states=(TrialState.COMPLETE, TrialState.PRUNED))
     cpu = sum((t.datetime_complete - t.datetime_start).total_seconds() for t in ended
               if t.datetime_complete is not None and t.datetime_start is not None)
-    defaults = [float(t.value) for t in ended  # type: ignore[arg-type]
-                if t.state == TrialState.COMPLETE and t.user_attrs.get("defaults")]
     return Study(agent, levels, Path(folder), seeds, best.overrides, best.value, best.finished,
-                 best.pruned, cpu, defaults[0] if defaults else None,
+                 best.pruned, cpu, defaults_value(study, setup),
                  best_sets(study, best.number, best.overrides))
 
 
