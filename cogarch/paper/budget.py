@@ -28,6 +28,7 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
+from cogarch.run.params import overrides_key
 from cogarch.run.record import Record
 from cogarch.run.spec import RunSpec
 from cogarch.scenario.builtin import chain_scenario
@@ -128,12 +129,6 @@ def curve_plan(
     return list(out.values())
 
 
-def _params_key(overrides: Mapping[str, Any]) -> str:
-    import json
-
-    return json.dumps(dict(overrides), sort_keys=True, separators=(",", ":"))
-
-
 def evaluated(
     records: Sequence[Record], agent: str, levels: int, overrides: Mapping[str, Any],
     *, steps: int | None = None,
@@ -143,10 +138,10 @@ def evaluated(
     from cogarch.agents import AgentSpec
 
     # what the run's record lists: the preset's values and the overrides (RunSpec.set_params)
-    want = _params_key({**AgentSpec.parse(agent).overrides(), **dict(overrides)})
+    want = overrides_key({**AgentSpec.parse(agent).overrides(), **dict(overrides)})
     out = [r for r in records
            if r["agent"] == agent and r["scenario"] == f"paper-{levels}"
-           and r["mode"] == "graded" and _params_key(r.get("overrides") or {}) == want
+           and r["mode"] == "graded" and overrides_key(r.get("overrides") or {}) == want
            and (steps is None or r["steps"] == steps)]
     return sorted(out, key=lambda r: r["seed_index"])
 

@@ -10,7 +10,6 @@ pick what is best at 18 levels alone. The evaluation seeds play no part: they on
 
 from __future__ import annotations
 
-import json
 import math
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
@@ -19,6 +18,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from cogarch.paper.budget import completed_trials, evaluated
+from cogarch.run.params import overrides_key
 from cogarch.run.record import Record
 from cogarch.run.spec import RunSpec
 from cogarch.scenario.builtin import chain_scenario
@@ -55,10 +55,6 @@ class Standing:
     score: float
 
 
-def _key(overrides: Mapping[str, Any]) -> str:
-    return json.dumps(dict(overrides), sort_keys=True, separators=(",", ":"))
-
-
 def candidates(studies: Mapping[int, optuna.Study], *, k: int = PER_STUDY) -> list[Candidate]:
     """The ``k`` best completed trials of each study (keyed by chain size, taken in ascending
     size), a tie to the earlier trial; a parameter set two studies propose is kept once, under
@@ -70,9 +66,9 @@ def candidates(studies: Mapping[int, optuna.Study], *, k: int = PER_STUDY) -> li
                         key=lambda t: (float(t.value or 0.0), t.number))
         for t in ranked[:k]:
             overrides = dict(t.user_attrs["overrides"])
-            if _key(overrides) in seen:
+            if overrides_key(overrides) in seen:
                 continue
-            seen.add(_key(overrides))
+            seen.add(overrides_key(overrides))
             out.append(Candidate(levels, t.number, float(t.value or 0.0), overrides))
     return out
 

@@ -136,6 +136,14 @@ def dump_params(
     return header + yaml.safe_dump(doc, sort_keys=False, default_flow_style=False)
 
 
+def overrides_key(values: Mapping[str, Any]) -> str:
+    """One text per set of parameter values, whatever their order (compact JSON with sorted
+    keys): how a study's trial, a record and a candidate are matched by their overrides."""
+    import json
+
+    return json.dumps(dict(values), sort_keys=True, separators=(",", ":"))
+
+
 def _plain(value: Any) -> Any:
     """Tuples as lists, so the safe dumper writes plain YAML."""
     if isinstance(value, tuple | list):
@@ -156,5 +164,6 @@ __all__ = [
     "ParamsFileError",
     "checked_blocks",
     "dump_params",
+    "overrides_key",
     "write_params",
 ]

@@ -10,18 +10,15 @@ trial that tried them or from runs of them on the study's seeds.
 
 from __future__ import annotations
 
-import json
 from collections.abc import Mapping
 from typing import TYPE_CHECKING, Any
+
+from cogarch.run.params import overrides_key
 
 if TYPE_CHECKING:
     import optuna
 
     from cogarch.tuning.study import TuneSetup
-
-
-def _key(overrides: Mapping[str, Any]) -> str:
-    return json.dumps(dict(overrides), sort_keys=True, separators=(",", ":"))
 
 
 def mean_tail(setup: TuneSetup, overrides: Mapping[str, Any]) -> float:
@@ -58,8 +55,8 @@ def defaults_value(study: optuna.Study, setup: TuneSetup) -> float | None:
     point = default_point(dims, base)
     if point is None:  # today's defaults lie outside the space: no trial can hold them
         return mean_tail(setup, {})
-    want = _key(overrides_of(point, dims, base))
+    want = overrides_key(overrides_of(point, dims, base))
     for t in (marked[0], *done):
-        if _key(t.user_attrs.get("overrides") or {}) == want:
+        if overrides_key(t.user_attrs.get("overrides") or {}) == want:
             return float(t.value)  # type: ignore[arg-type]
     return mean_tail(setup, {})
