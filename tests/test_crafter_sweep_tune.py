@@ -47,6 +47,17 @@ def test_a_sweep_file_on_a_crafter_name_runs_resumes_and_repeats(tmp_path, capsy
         assert world["episodes"] >= 1 and world["score"] is not None
     rows = (out / "summary.csv").read_text().splitlines()
     assert len(rows) == 1 + 4
+    import csv
+
+    from cogarch.experiments.sweep import CRAFTER_COLUMNS, SUMMARY_COLUMNS
+
+    table = list(csv.DictReader(rows))
+    assert tuple(table[0]) == SUMMARY_COLUMNS + CRAFTER_COLUMNS
+    by_run = {r["run_id"]: r for r in table}
+    for name, record in records.items():  # the record's own figures, column by column
+        row = by_run[name.removesuffix(".json")]
+        assert float(row["crafter_score"]) == record["world"]["score"]
+        assert int(row["crafter_episodes"]) == record["world"]["episodes"]
     code, stdout, err = cli(["sweep", str(spec), "-o", str(out), "-w", "1"], capsys)
     assert code == 0, err
     assert "0 run now, 4 already done" in stdout

@@ -4,7 +4,8 @@ Layout of a sweep folder::
 
     manifest.json        what was asked (specs), scenario hashes, agent parameters, versions
     runs/RUN_ID.json     one result record per run (written atomically when the run ends)
-    summary.csv          one row per run in plan order, without timing columns
+    summary.csv          one row per run in plan order, without timing columns (and the
+                         Crafter score and episodes when a run played Crafter)
     sweep.lock           only while a sweep runs here: a second one in the folder is refused
 
 Resume: a run whose file exists and passes :func:`~cogarch.experiments.records.check_record`
@@ -55,6 +56,16 @@ SUMMARY_COLUMNS = (
     *OUTCOME_KEYS,
     "graph_nodes",
     "graph_edges",
+)
+#: Columns added after those when a run of the sweep played Crafter: its score (%, as
+#: Crafter's analysis computes it), finished episodes, and their mean reward and length
+#: (empty for a run in a resource world). A sweep of resource worlds alone keeps the columns
+#: above, so its summary does not change.
+CRAFTER_COLUMNS = (
+    "crafter_score",
+    "crafter_episodes",
+    "crafter_episode_reward",
+    "crafter_episode_length",
 )
 
 #: Called once per run as it finishes (``skipped`` when it was already on disk).
@@ -282,13 +293,29 @@ def _finished(out_dir: Path, tasks: Sequence[RunSpec], note: OnNote) -> dict[str
     return done
 
 
+def _crafter(record: Record) -> dict[str, Any] | None:
+    world = record.get("world")
+    return world if isinstance(world, dict) and world.get("kind") == "crafter" else None
+
+
+def summary_columns(records: Sequence[Record]) -> tuple[str, ...]:
+    """The summary's columns: :data:`SUMMARY_COLUMNS`, and :data:`CRAFTER_COLUMNS` when a
+    record played Crafter."""
+    crafter = any(_crafter(r) is not None for r in records)
+    return SUMMARY_COLUMNS + (CRAFTER_COLUMNS if crafter else ())
+
+
 def summary_rows(records: Sequence[Record]) -> list[dict[str, Any]]:
     """The summary's rows: the deterministic fields of each record."""
+    columns = summary_columns(records)
     rows = []
     for r in records:
         graph = r.get("graph") or {}
-        row = {k: r.get(k) for k in SUMMARY_COLUMNS}
+        row = {k: r.get(k) for k in columns}
         row["graph_nodes"], row["graph_edges"] = graph.get("nodes"), graph.get("edges")
+        if (world := _crafter(r)) is not None:
+            for column in CRAFTER_COLUMNS:
+                row[column] = world.get(column.removeprefix("crafter_"))
         rows.append(row)
     return rows
 
@@ -296,7 +323,7 @@ def summary_rows(records: Sequence[Record]) -> list[dict[str, Any]]:
 def summary_csv(records: Sequence[Record]) -> str:
     """``summary.csv`` text; an empty cell means null (never learned, never converged)."""
     buf = io.StringIO()
-    writer = csv.DictWriter(buf, fieldnames=SUMMARY_COLUMNS, lineterminator="\n")
+    writer = csv.DictWriter(buf, fieldnames=summary_columns(records), lineterminator="\n")
     writer.writeheader()
     for row in summary_rows(records):
         writer.writerow({k: "" if v is None else v for k, v in row.items()})
