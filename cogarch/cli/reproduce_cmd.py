@@ -196,7 +196,7 @@ def run_reproduce_plan(plan: ReproducePlan) -> None:
                                   on_result=on_result, on_study=on_study, storage=r.storage)
     paths = report.write_figures(rep, r.docs / "figures")
     report.update_results(r.docs / "results.md",
-                          report.generated_section(rep, docs=r.docs, command=plan.command))
+                          report.generated_section(rep, command=plan.command))
     shipped = write_tuned_params(rep, r.tuned_params)
     console.print(
         f"{rep.ran + rep.resumed} runs ({rep.ran} now) in {rep.seconds / 60:.1f} min; wrote "

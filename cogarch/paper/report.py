@@ -305,7 +305,7 @@ def contest_section(rep: Reproduction) -> tuple[str, list[str]]:
     return text, said
 
 
-def generated_section(rep: Reproduction, *, command: str, docs: Path | None = None) -> str:
+def generated_section(rep: Reproduction, *, command: str) -> str:
     """The generated part of docs/results.md: setup, conclusions, then one table per claim."""
     parts = [BEGIN, "### Setup of this run\n\n" + setup_table(rep, command=command)]
     contest_part, contest_said = contest_section(rep)
