@@ -168,3 +168,22 @@ def test_a_signal_that_stops_a_study_says_so(tmp_path: Path) -> None:
     assert "stopped by SIGTERM" in err and "rerun the same command" in err, err
     assert "Traceback" not in err
     assert not (out / "study.lock").exists()
+
+
+def test_a_held_study_lock_refuses_a_second_holder_and_the_block_errors_pass(
+    tmp_path: Path,
+) -> None:
+    from cogarch.errors import FieldError
+    from cogarch.tuning.storage import TuneError, folder_lock
+
+    with folder_lock(tmp_path):
+        with pytest.raises(TuneError, match="another cogarch tune is running this study"):
+            with folder_lock(tmp_path):
+                pass
+        assert (tmp_path / "study.lock").is_file()  # the refused one left the lock alone
+    assert not (tmp_path / "study.lock").exists()
+    # an error of the study itself is not taken for a refused lock
+    with pytest.raises(FieldError, match="^steps: mine"):
+        with folder_lock(tmp_path):
+            raise FieldError("steps", "mine")
+    assert not (tmp_path / "study.lock").exists()

@@ -10,6 +10,7 @@ import errno
 import os
 from collections.abc import Iterator
 from contextlib import contextmanager
+from dataclasses import dataclass
 from pathlib import Path
 
 from cogarch.errors import FieldError
@@ -28,12 +29,30 @@ def folder_lock(folder: Path, *, name: str, field: str, busy: str) -> Iterator[N
     FIFO or device there is refused), made when missing and removed when the block ends. Where
     the platform has no advisory locks (no ``fcntl``) the block runs unguarded.
     """
+    held = acquire(folder, name=name, field=field, busy=busy)
+    try:
+        yield
+    finally:
+        release(held)
+
+
+@dataclass(frozen=True)
+class Held:
+    """A lock :func:`acquire` took: its file and descriptor (None: no advisory locks here)."""
+
+    path: Path
+    fd: int | None
+
+
+def acquire(folder: Path, *, name: str, field: str, busy: str) -> Held:
+    """Take the lock ``folder/name`` (see :func:`folder_lock`); give it back with
+    :func:`release`. Apart from the block, so a caller can tell a refused lock from an error
+    of its own work."""
+    path = folder / name
     try:
         import fcntl
     except ImportError:  # pragma: no cover - not on the platforms cogarch is tested on
-        yield
-        return
-    path = folder / name
+        return Held(path, None)
     for _ in range(100):
         fd = _open_lock(path, folder, field)
         try:
@@ -45,19 +64,24 @@ def folder_lock(folder: Path, *, name: str, field: str, busy: str) -> Iterator[N
             os.close(fd)
             raise output_error(path, exc) from None
         if _still_at(fd, path):
-            break
+            return Held(path, fd)
         os.close(fd)  # the holder that just ended removed it: lock the file made since
-    else:  # pragma: no cover - someone replaces the file a hundred times in a row
-        raise FieldError(field, f"{name} keeps being replaced; is another program using it?",
-                         value=str(folder))
+    # pragma: no cover - someone replaces the file a hundred times in a row
+    raise FieldError(field, f"{name} keeps being replaced; is another program using it?",
+                     value=str(folder))
+
+
+def release(held: Held) -> None:
+    """Remove the lock file, still holding it (a process waiting on it sees it is gone), unless
+    its path now names another file; then let it go."""
+    if held.fd is None:
+        return
     try:
-        yield
-    finally:
-        try:
-            os.unlink(path)  # still held: a process waiting on this file sees it is gone
-        except OSError:
-            pass
-        os.close(fd)
+        if _still_at(held.fd, held.path):
+            os.unlink(held.path)
+    except OSError:
+        pass
+    os.close(held.fd)
 
 
 def _open_lock(path: Path, folder: Path, field: str) -> int:

@@ -27,7 +27,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
-from cogarch.errors import CogarchError
+from cogarch.errors import CogarchError, FieldError
 
 if TYPE_CHECKING:
     import optuna
@@ -118,52 +118,21 @@ def check_study_file(path: Path) -> None:
 @contextmanager
 def folder_lock(folder: Path) -> Iterator[None]:
     """Hold ``folder/study.lock`` while the study runs (two commands may not both run the
-    folder's study), and remove it at the end.
+    folder's study), and remove it at the end: :func:`cogarch.files.lock.folder_lock`, with
+    the study files' own check first and a study's wording for a refused lock."""
+    from cogarch.files import lock
 
-    The lock file is opened without following links and must be a regular file. After the
-    lock is taken, the path must still name the locked file: a command that released and
-    removed it in between would otherwise leave this one holding a lock nobody else sees.
-    """
-    try:
-        import fcntl
-    except ImportError:  # no advisory locks on this platform: run unguarded
-        yield
-        return
     path = folder / STUDY_LOCK
-    flags = (os.O_RDWR | os.O_CREAT | getattr(os, "O_NOFOLLOW", 0) | getattr(os, "O_NONBLOCK", 0)
-             | getattr(os, "O_CLOEXEC", 0))
-    while True:
-        check_study_file(path)
-        try:
-            fd = os.open(path, flags, 0o644)
-        except OSError as exc:  # a link or special file swapped in since the check
-            raise TuneError(f"{path}: cannot be opened as a lock file ({exc.strerror})") from None
-        try:
-            if not stat.S_ISREG(os.fstat(fd).st_mode):
-                raise TuneError(f"{path}: not a regular file (remove it, or give another --out)")
-            try:
-                fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
-            except BlockingIOError:
-                raise TuneError(f"{folder}: another cogarch tune is running this study") from None
-            try:
-                same = os.path.samestat(os.fstat(fd), os.lstat(path))
-            except FileNotFoundError:
-                same = False
-        except BaseException:
-            os.close(fd)
-            raise
-        if same:
-            break
-        os.close(fd)  # removed or replaced by the command that held it: take the new one
+    check_study_file(path)
+    try:
+        held = lock.acquire(folder, name=STUDY_LOCK, field="--out",
+                            busy="another cogarch tune is running this study")
+    except FieldError as exc:  # a link or special file swapped in since the check, or busy
+        raise TuneError(f"{folder}: {exc.reason}") from None
     try:
         yield
     finally:
-        try:
-            if os.path.samestat(os.fstat(fd), os.lstat(path)):
-                os.unlink(path)  # still holding the lock: nobody can take it in between
-        except OSError:
-            pass
-        os.close(fd)
+        lock.release(held)
 
 
 def parse_url(url: str) -> sqlalchemy.engine.URL:
