@@ -189,6 +189,33 @@ def test_reward_is_the_rl_agents_signal_and_the_observation_is_documented():
     assert change.step(1)[1] == pytest.approx(0.5 - 0.5 * 0.02)
 
 
+def test_the_env_reads_pains_on_the_deep_agents_scale_in_every_world():
+    """In a world of threshold 0.05 the deep agents read each pain over 0.25 (``reach``): the
+    env gives an SB3 learner the same inputs and reward; ``raw`` is the pain as it is."""
+    from cogarch.paper import calibrations as cal
+    from cogarch.rl import ObservationLayout, pain_divisors, scaled_reward
+
+    sc = cal.world(6, cal.Calibration(None, 0.05, 0.02))
+    env, raw = CogarchEnv(sc, mode="graded"), CogarchEnv(sc, mode="graded", pain_scale="raw")
+    assert env.layout.pain_divisors == pain_divisors(env.knowledge, "reach") == (0.25,)
+    agent_layout = ObservationLayout(env.knowledge, pain_divisors=(0.25,))
+    x, _ = env.reset(seed=5)
+    raw.reset(seed=5)
+    for _ in range(30):
+        before = env.observation
+        x, r, *_ = env.step(1)
+        xr, rr, *_ = raw.step(1)
+        after = env.observation
+        np.testing.assert_array_equal(x, agent_layout.encode(after))
+        assert r == scaled_reward(before, after, "level", bound=0.25)
+        assert rr == shared_reward(before, after, "level") and r != rr
+    pain = env.layout.names.index("pain:hunger")
+    assert x[pain] == pytest.approx(after.pains[0] / 0.25) and xr[pain] == after.pains[0]
+    assert env.observation_space.contains(x) and raw.observation_space.contains(xr)
+    with pytest.raises(ValueError, match="pain_scale must be 'reach' or 'raw'"):
+        CogarchEnv(sc, pain_scale="cap")
+
+
 def test_action_masks_are_the_visible_pairs_and_an_invisible_pair_does_nothing():
     env = CogarchEnv("paper-6", mode="graded")
     env.reset(seed=1)

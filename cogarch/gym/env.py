@@ -6,11 +6,15 @@
   id (a bool, a float, a string, a number out of range) is a ValueError: the check the plug-in
   guard makes (:func:`cogarch.world.actions.action_problem`).
 - Observation: the flat float32 vector of :class:`cogarch.rl.ObservationLayout` (availabilities,
-  primitive pains, visible sensors, visible motors), the one the ``dqn`` and ``ppo`` agents see.
-- Reward: :func:`cogarch.rl.reward`, the signal Q, Dyna-Q, DQN and PPO learn from (``level``:
-  r = 1 - P_p after the step, unclipped, so the undiscounted return over any span of steps is
-  its length minus the summed pain cogarch scores, in every world; ``clipped`` and ``change`` as
-  in :mod:`cogarch.rl.rewards`).
+  primitive pains, visible sensors, visible motors), the one the ``dqn`` and ``ppo`` agents see:
+  each pain over its divisor under ``pain_scale`` (:func:`cogarch.rl.pain_divisors`; ``reach``,
+  their default, divides by ``min(max, 5 x threshold)``, a pain a run reaches; ``raw`` reads the
+  pain as it is). In the shipped worlds (cap 1, threshold 0.2) every divisor is 1.
+- Reward: :func:`cogarch.rl.scaled_reward`, the signal DQN and PPO learn from (``level``:
+  r = 1 - P_p / b after the step, unclipped, b the mean of the divisors: 1 in the shipped
+  worlds and always under ``raw``, where the undiscounted return over any span of steps is its
+  length minus the summed pain cogarch scores; ``clipped`` and ``change`` as in
+  :mod:`cogarch.rl.rewards`).
 - ``info`` (after ``reset`` and every ``step``): ``step`` (the world's step count), ``pain``
   (P_p, the sum of the primitive pains after the step: what cogarch scores), ``stage`` (the
   graded stage, 0 in normal mode) and ``action_mask`` (a copy of :meth:`CogarchEnv.action_masks`).
@@ -33,7 +37,14 @@ from typing import Any
 import gymnasium as gym
 import numpy as np
 
-from cogarch.rl import ObservationLayout, RewardMode, reward
+from cogarch.rl import (
+    DeepPainScale,
+    ObservationLayout,
+    RewardMode,
+    pain_divisors,
+    reward_bound,
+    scaled_reward,
+)
 from cogarch.scenario.builtin import MAX_CHAIN_LEVELS, builtin_levels, resolve_scenario
 from cogarch.scenario.checks import AgentModels
 from cogarch.scenario.model import Mode, Scenario
@@ -54,6 +65,7 @@ class CogarchEnv(gym.Env[np.ndarray, np.int64]):
         mode: Mode | None = None,
         episode_steps: int | None = None,
         reward: RewardMode = "level",
+        pain_scale: DeepPainScale = "reach",
         agent_models: AgentModels | None = None,
     ) -> None:
         self.scenario = (
@@ -64,7 +76,12 @@ class CogarchEnv(gym.Env[np.ndarray, np.int64]):
         self.world = open_world(self.scenario, mode=mode)
         self.mode: Mode = self.world.mode
         self.knowledge = self.world.knowledge()
-        self.layout = ObservationLayout(self.knowledge)
+        if pain_scale not in ("reach", "raw"):
+            raise ValueError(f"pain_scale must be 'reach' or 'raw', got {pain_scale!r}")
+        divisors = pain_divisors(self.knowledge, pain_scale)
+        self.pain_scale: DeepPainScale = pain_scale
+        self.layout = ObservationLayout(self.knowledge, pain_divisors=divisors)
+        self._bound = reward_bound(divisors)
         if episode_steps is not None and episode_steps < 1:
             raise ValueError(f"episode_steps must be at least 1, got {episode_steps}")
         self.episode_steps = self.scenario.steps if episode_steps is None else episode_steps
@@ -106,7 +123,7 @@ class CogarchEnv(gym.Env[np.ndarray, np.int64]):
         after = self.world.step(int(action))
         self._obs = after
         self._since_reset += 1
-        r = reward(before, after, self.reward_mode)
+        r = scaled_reward(before, after, self.reward_mode, bound=self._bound)
         truncated = self._since_reset % self.episode_steps == 0
         return self.layout.encode(after), r, False, truncated, self._info(after)
 

@@ -48,6 +48,7 @@ from cogarch.rl.state import (
     StateEncoding,
     StateReadings,
     pain_divisors,
+    reward_bound,
     readings,
     state_key,
 )
@@ -91,6 +92,7 @@ __all__ = [
     "epsilon_greedy",
     "greedy_index",
     "pain_divisors",
+    "reward_bound",
     "readings",
     "reward",
     "rl_event",

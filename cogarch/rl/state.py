@@ -109,6 +109,12 @@ def pain_divisors(
                  for m, t in zip(knowledge.pain_max, knowledge.pain_thresholds, strict=True))
 
 
+def reward_bound(divisors: Sequence[float]) -> float:
+    """What P_p is divided by in a scaled reward (:func:`cogarch.rl.scaled_reward`): the mean of
+    the pains' divisors (1 where there are none, and in the shipped worlds)."""
+    return sum(divisors) / len(divisors) if divisors else 1.0
+
+
 def _scale(pain_max: Sequence[float] | None) -> np.ndarray | None:
     """The divisors of the pain readings, or None where every cap is 1 (nothing to divide)."""
     if pain_max is None or all(m == 1.0 for m in pain_max):

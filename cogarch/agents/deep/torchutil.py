@@ -20,7 +20,14 @@ from pydantic import BeforeValidator, Field
 
 from cogarch.errors import UsageError
 from cogarch.events import EventSink
-from cogarch.rl import DeepPainScale, ObservationLayout, RewardMode, pain_divisors, scaled_reward
+from cogarch.rl import (
+    DeepPainScale,
+    ObservationLayout,
+    RewardMode,
+    pain_divisors,
+    reward_bound,
+    scaled_reward,
+)
 from cogarch.world import Knowledge, Observation
 
 #: Hidden layer sizes of a deep agent's networks: 1 to 8 layers of 1 to 4,096 units (YAML lists
@@ -161,7 +168,7 @@ class SB3Agent:
         self._k, self._rng, self._emit = knowledge, rng, emit
         divisors = pain_divisors(knowledge, pain_scale)
         self.layout = ObservationLayout(knowledge, pain_divisors=divisors)
-        self._bound = sum(divisors) / len(divisors) if divisors else 1.0
+        self._bound = reward_bound(divisors)
         self.total_steps = max(1, knowledge.steps)
 
     def _reward(self, before: Observation, after: Observation, mode: RewardMode) -> float:
