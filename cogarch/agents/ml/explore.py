@@ -8,6 +8,11 @@ making passes while they teach the agent something new (a node, an edge, an abst
 is bored after ``boredom_passes`` passes in a row that taught nothing, until the agent learns
 something new otherwise. A new stage renews its interest in everything: old pairs may behave
 differently now that more of the world is visible.
+
+In the paper's worlds the visible pairs only grow. In a world whose view moves (Crafter: the
+kinds of things in the player's local view), pairs also leave it; a pass then still holds
+pairs that are no longer visible, and both skip them when they come up (trying one would
+spend an action on a pair that does nothing now). A pair that comes back is new again.
 """
 
 from __future__ import annotations
@@ -87,6 +92,19 @@ def _ids(actions: Sequence[int] | np.ndarray) -> np.ndarray:
     return np.asarray(actions, dtype=np.int64)
 
 
+class _Unseen:
+    """The pairs to skip in a world whose view shrinks: those in ``skip``, and those no longer
+    visible."""
+
+    __slots__ = ("_skip", "_visible")
+
+    def __init__(self, skip: Container[int], visible: set[int]) -> None:
+        self._skip, self._visible = skip, visible
+
+    def __contains__(self, action: object) -> bool:
+        return action not in self._visible or action in self._skip
+
+
 class Explorer:
     """Per-target exploration passes and the per-stage curiosity budget."""
 
@@ -106,6 +124,10 @@ class Explorer:
         # Passes in a row that taught nothing; bored at _boredom (math.inf: never bored).
         self._barren: float = boredom_passes
         self._facts_at_pass = -1
+        # Set once a stage hid pairs that were visible (a moving view): from then on the
+        # visible pairs as a set, which the passes' pops check (never built where views only
+        # grow, so the paper's worlds, up to 10^6 pairs, pay nothing for it).
+        self._visible_set: set[int] | None = None
 
     def _shuffled(self, actions: np.ndarray) -> np.ndarray:
         # ``permutation(x)`` shuffles a copy of x with the swaps ``permutation(len(x))`` makes
@@ -124,7 +146,8 @@ class Explorer:
     def on_stage(
         self, actions: Sequence[int] | np.ndarray, *, first: Sequence[int] = ()
     ) -> None:
-        """The visible pairs are now ``actions`` (a superset of before).
+        """The visible pairs are now ``actions`` (in the paper's worlds a superset of before;
+        where the view moves, pairs may also have left it).
 
         ``first`` (``explore: context`` only) are new pairs to try before the other new ones:
         the agent passes the pairs whose sensor and motor both appeared in this stage.
@@ -133,9 +156,13 @@ class Explorer:
         if len(old):
             in_old = np.isin(acts, old)
             new, kept = acts[~in_old], acts[in_old]
+            if self._visible_set is None and len(kept) < len(old):  # some pairs left the view
+                self._visible_set = set()
         else:  # the first stage: every pair is new (no masks over 10^6 pairs)
             new, kept = acts, acts[:0]
         self._visible = acts
+        if self._visible_set is not None:
+            self._visible_set = set(acts.tolist())
         self._newest = new
         if self._keep_pass:
             self._stage_context(new, _ids(first))
@@ -182,8 +209,9 @@ class Explorer:
                 )
             else:
                 queue = self._queues[target] = self._pass(first, self._shuffled(self._newest))
+        skip = serves if self._visible_set is None else _Unseen(serves, self._visible_set)
         while True:
-            action = queue.pop_skipping(serves)
+            action = queue.pop_skipping(skip)
             if action >= 0:
                 return action
             fresh = self._shuffled(
@@ -210,4 +238,8 @@ class Explorer:
             self._curious = self._pass(self._shuffled(self._visible))
         elif self._facts_at_pass < 0:
             self._facts_at_pass = facts
-        return self._curious.pop()
+        if self._visible_set is None:
+            return self._curious.pop()
+        action = self._curious.pop_skipping(_Unseen(NOTHING, self._visible_set))
+        # every pair left in the pass has left the view: the pass has ended
+        return action if action >= 0 else self.curious(facts)
