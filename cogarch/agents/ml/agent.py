@@ -68,6 +68,7 @@ class MLAgent:
         self._learner = Learner(mem, self._motivation, p)
         context = p.explore == "context"
         self._explorer = Explorer(rng=rng, boredom_passes=p.boredom, keep_pass=context)
+        self._rng, self._share = rng, p.curiosity_share
         self._probes = ContextProbes(mem) if context else None
         self._vis: Visibility | None = None
         self._can_do: Sequence[bool] = []
@@ -135,7 +136,13 @@ class MLAgent:
                 self._seen_pains, self._seen_raw, self._seen_rev = pains, raw, mem.revision
             else:
                 self._seen_pains = None
-        if winner == NO_WINNER:  # every pain below its threshold: curious, unless bored
+        # Every pain below its threshold: curious, unless bored. ``curiosity_share`` (0 in the
+        # paper) gives curiosity that share of the other decisions too; the draw is made only
+        # when the share is set, so the paper's agent draws exactly what it always drew.
+        curious = winner == NO_WINNER or (
+            self._share > 0.0 and float(self._rng.random()) < self._share
+        )
+        if curious:
             action = None
             if self._probes is not None:
                 action = self._probes.next(pains=pains, availability=avail, can_do=self._can_do)
@@ -144,7 +151,8 @@ class MLAgent:
             if action is not None:
                 self._winner, self._goals, self._reason = NO_WINNER, [], CURIOUS
                 return action
-            winner = mot.strongest_primitive(pains)
+            if winner == NO_WINNER:
+                winner = mot.strongest_primitive(pains)
         self._winner = winner
         return self._serve(winner, avail, mem)
 

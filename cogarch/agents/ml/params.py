@@ -11,7 +11,13 @@ import math
 from collections.abc import Mapping
 from typing import Any, ClassVar, Literal
 
-from pydantic import Field, field_validator
+from pydantic import (
+    Field,
+    SerializationInfo,
+    SerializerFunctionWrapHandler,
+    field_validator,
+    model_serializer,
+)
 from pydantic_core import PydanticCustomError
 
 from cogarch.agents import search
@@ -109,6 +115,17 @@ class MLParams(AgentParams):
         ),
     )
 
+    curiosity_share: float = Field(
+        default=0.0, ge=0.0, le=1.0,
+        description=(
+            "Share of the decisions with a pain at or above its threshold that curiosity takes "
+            "anyway, each drawn from the agent's generator (0: the paper's rule, curious only "
+            "when every pain is below its threshold). For worlds whose needs are almost always "
+            "above threshold, so the paper's agent is almost never curious (docs/crafter.md, "
+            "'Why ML stops at the table')."
+        ),
+    )
+
     #: What ``cogarch tune ml`` (and ``ml@extended``) searches (:mod:`cogarch.agents.search`):
     #: the numeric constants of the formulas; ``boredom_passes`` is left to the preset, which
     #: is what tells the presets apart.
@@ -149,6 +166,17 @@ class MLParams(AgentParams):
             "failure as five uses.",
         ),
     )
+
+    @model_serializer(mode="wrap")
+    def _without_default_share(
+        self, handler: SerializerFunctionWrapHandler, info: SerializationInfo
+    ) -> dict[str, Any]:
+        # The paper's rule (share 0) dumps as it did before the option existed, so every record
+        # (its ``params``) of a run that does not use it is unchanged byte for byte.
+        data: dict[str, Any] = handler(self)
+        if self.curiosity_share == 0.0:
+            data.pop("curiosity_share", None)
+        return data
 
     @field_validator("boredom_passes", mode="before")
     @classmethod
