@@ -16,11 +16,13 @@ counts, per decision (one macro-action):
 - the tries of the first chain's goals (``Do@tree``, ``PlaceTable@*``, ``MakeWoodPickaxe@*``,
   ``Do@stone``, ``MakeStonePickaxe@*``), by reason, with the inputs Crafter's rules need held
   (wood for a table or a pickaxe; a wood pickaxe for stone; wood and stone for a stone
-  pickaxe), and how many of them worked (the item's availability rose);
+  pickaxe), and how many of them worked (the item's count rose; a table: 2 wood used);
 - the decisions in which a wood pickaxe could have been made (wood held, a table in view) and
   in which stone could have been mined (a wood pickaxe held, stone in view), and what the
   agent did in them;
-- the abstract pains the run created (step, bias, importance), read from its graph.
+- the abstract pains the run created (step, bias, importance), read from its graph, and
+  ``graph check``'s verdict on the first chain's rules;
+- the most frequent actions.
 
 Every count reads only the observations and the trace events the agent emits; Crafter's own
 state is read only to say whether the player stood next to a table when it tried to make.
@@ -74,7 +76,7 @@ def _inputs_held(goal: str, avail: tuple[float, ...]) -> bool:
     """Whether Crafter's rule for ``goal`` has what it uses or requires in the inventory."""
     wood, stone = _count(avail, "wood"), _count(avail, "stone")
     if goal == "PlaceTable":
-        return wood >= 1  # data.yaml: a table uses 1 wood
+        return wood >= 2  # data.yaml: a table uses 2 wood
     if goal == "MakeWoodPickaxe":
         return wood >= 1
     if goal == "Do@stone":
@@ -95,6 +97,7 @@ class Diagnosis(Callback):
         self.by_reason: Counter[str] = Counter()
         self.steps_by_reason: Counter[str] = Counter()
         self.winners: Counter[str] = Counter()
+        self.actions: Counter[str] = Counter()
         self.all_below = 0
         self.tries: dict[str, Counter[str]] = defaultdict(Counter)
         #: Chain goal -> the sensor of each try (``MakeWoodPickaxe@table``: ``table``).
@@ -130,6 +133,7 @@ class Diagnosis(Callback):
         if all(p < t for p, t in zip(pains, thresholds, strict=True)):
             self.all_below += 1
         action = event.action
+        self.actions[action] += 1
         goal = _chain_goal(action)
         wood, table = _count(avail, "wood"), avail[_IX["table"]] > 0.0
         if wood >= 1 and table:
@@ -149,11 +153,13 @@ class Diagnosis(Callback):
         c["reason " + reason] += 1
         held = _inputs_held(goal, avail)
         c["inputs held"] += held
-        if goal == "MakeWoodPickaxe" and held:
+        if goal.startswith("Make") and held:
             c["inputs held, table in view"] += table
             c["inputs held, next to a table before"] += near
-        rose = after[_IX[made]] > avail[_IX[made]] or (
-            made != "table" and _count(after, made) > _count(avail, made))
+        if made == "table":  # placed: its 2 wood used (a table in view reads 1 already)
+            rose = _count(after, "wood") <= _count(avail, "wood") - 2
+        else:
+            rose = _count(after, made) > _count(avail, made)
         c["worked"] += rose
         if rose:
             c["worked by " + action] += 1
@@ -188,6 +194,7 @@ def diagnose(*, agent: str, steps: int, seed: int, overrides: dict[str, Any]) ->
         "by_reason": dict(diag.by_reason),
         "steps_by_reason": dict(diag.steps_by_reason),
         "winners": dict(diag.winners.most_common()),
+        "top_actions": dict(diag.actions.most_common(8)),
         "chain_tries": {g: {**c, "at": dict(diag.tried_at[g].most_common())}
                         for g, c in sorted(diag.tries.items())},
         "could_make_wood_pickaxe": _top(diag.could_make),
