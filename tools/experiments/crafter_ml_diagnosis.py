@@ -22,7 +22,7 @@ counts, per decision (one macro-action):
   agent did in them;
 - the abstract pains the run created (step, bias, importance), read from its graph, and
   ``graph check``'s verdict on the first chain's rules;
-- the most frequent actions.
+- the most frequent actions and plans (the winner, then each goal serving the one before).
 
 Every count reads only the observations and the trace events the agent emits; Crafter's own
 state is read only to say whether the player stood next to a table when it tried to make.
@@ -98,6 +98,7 @@ class Diagnosis(Callback):
         self.steps_by_reason: Counter[str] = Counter()
         self.winners: Counter[str] = Counter()
         self.actions: Counter[str] = Counter()
+        self.plans: Counter[str] = Counter()
         self.all_below = 0
         self.tries: dict[str, Counter[str]] = defaultdict(Counter)
         #: Chain goal -> the sensor of each try (``MakeWoodPickaxe@table``: ``table``).
@@ -134,6 +135,8 @@ class Diagnosis(Callback):
             self.all_below += 1
         action = event.action
         self.actions[action] += 1
+        if event.plan:
+            self.plans[" <- ".join(node.partition(":")[2] for node in event.plan)] += 1
         goal = _chain_goal(action)
         wood, table = _count(avail, "wood"), avail[_IX["table"]] > 0.0
         if wood >= 1 and table:
@@ -195,6 +198,7 @@ def diagnose(*, agent: str, steps: int, seed: int, overrides: dict[str, Any]) ->
         "steps_by_reason": dict(diag.steps_by_reason),
         "winners": dict(diag.winners.most_common()),
         "top_actions": dict(diag.actions.most_common(8)),
+        "top_plans": dict(diag.plans.most_common(5)),
         "chain_tries": {g: {**c, "at": dict(diag.tried_at[g].most_common())}
                         for g, c in sorted(diag.tries.items())},
         "could_make_wood_pickaxe": _top(diag.could_make),

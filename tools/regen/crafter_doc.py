@@ -14,7 +14,7 @@ import argparse
 import json
 import re
 import sys
-from collections import defaultdict
+from collections import Counter, defaultdict
 from pathlib import Path
 from typing import Any
 
@@ -39,6 +39,13 @@ CHAIN = (
     ("stone pickaxe", ("MakeStonePickaxe@table",)),
 )
 PAGE = ROOT / "docs" / "crafter.md"
+#: The counts of ``tools/experiments/crafter_ml_diagnosis.py`` (``--json``), named as run files:
+#: why the ML agent acts as it does on Crafter ("Why ML stops at the table").
+DIAGNOSIS = ROOT / "docs" / "crafter" / "diagnosis"
+#: The graph whose learned inputs of need-relieving goals the diagnosis quotes.
+DIAGNOSED_GRAPH = "ml.100k.s1.json"
+#: The saved graphs of the option's runs (``--set curiosity_share=0.25``).
+OPTION_GRAPHS = "ml-curious25.*.json"
 
 #: Crafter's README scoreboard at 1M steps, as issue 29 quotes it (score in %).
 PUBLISHED = (
@@ -190,6 +197,7 @@ def page() -> str:
     lines += _same_game(runs, "ml", "ml@extended")
     lines += _claim(runs)
     lines += _graphs()
+    lines += _why(runs)
     if (pre := _runs(PRE_FIX)):
         lines += [
             "", "## Earlier runs, not repeatable bit for bit", "",
@@ -389,6 +397,327 @@ def _chain_text(status: dict[str, str]) -> str:
     whole = ("holds the whole chain" if held == len(CHAIN) else
              f"holds {held} of its {len(CHAIN)} links")
     return f"The first chain of the tech tree: {', '.join(links)}; the graph {whole}."
+
+
+WHY_INTRO = """\
+Issue 29 asks that after 1M steps the ML agent's graph hold the dependencies of the first
+chain, wood -> table -> wood pickaxe -> stone -> stone pickaxe. The paper's agent does not (the
+graphs above). Why, counted per decision (one macro) by
+`tools/experiments/crafter_ml_diagnosis.py`, which plays a run exactly as `cogarch run
+crafter` does (the same spec, seed and steps; its score and mean pain equal the run file's)
+with the trace's event sink attached, and counts why the agent acted (`planned`: a pain at or
+above its threshold served by a known goal; `exploring`: such a pain with no known goal;
+`curious`), which pain won, the first chain's goals' tries with the inputs Crafter's rules
+need, and the abstract pains the run created. The decisions in which a wood pickaxe could be
+made are those with wood held and a table in view; stone could be mined with a wood pickaxe
+held and stone in view. Percentages are of the run's decisions."""
+
+WHY_MECHANISM = """\
+What the counts say, in the order the agent meets it:
+
+1. **The needs are above threshold almost always, so the paper's agent is almost never
+   curious.** A need's pain is (9 - value) / 9 and its threshold 0.2: it wins as soon as the
+   need is at 7 of 9. Crafter lowers drink by one every 21 steps, food every 26 and energy
+   every 31 while awake (the counters of its `objects.py`), so thirst is at its threshold 42
+   steps into every episode, and stays there unless served. The paper's agent is curious only
+   when no pain, primitive or abstract, is above its threshold (column *curious*), and so it
+   almost never tries a goal that serves no pain, such as making a pickaxe at a table.
+2. **An abstract pain for wood, made by a coincidence, then wins most decisions.** By the
+   paper's rule an abstract pain exists for a resource once a goal that reduced a pain used it
+   (consumed or required it). In Crafter's rules no goal that relieves a need uses any item
+   (the list above), so every abstract pain the agent holds stands on an edge that is not in
+   Crafter's rules (the edges quoted above): a `requires` edge is learned from a try that
+   changed nothing while an item was absent followed by one that worked while it was held
+   (`cogarch/agents/ml/learning.py`), and a `Do@water` changes nothing when drink is full or
+   the macro stops because health fell. The abstract pain of wood, b (1 - f) with f = count
+   / 9, is then 1 with no wood (its bias saturates, point 3): above every need's pain but an
+   empty one's, whose tie goes to the need.
+3. **The plan it serves is a loop that stands still.** The planner scores a goal by its
+   weight times the availability of its inputs. `Do@tree` (weight near 1) holds a learned
+   `consumes table` (the adapter's reading of walking away from a table, point 5), at its
+   floor weight, but an input counts by its availability whatever its edge's weight
+   (`cogarch/deliberation/index.py`): with no table in view it scores 0, as does
+   `Do@player` (it hits whatever the player faces: it was seen to yield wood a few times,
+   weight at its floor, and is thought to require a table).
+   The tie goes to `Do@player`, the planner plans its table and ends at `PlaceTable`, which
+   does nothing without wood (a table takes 2). Such a try weakens edges already at their
+   floor (`min_weight` 0.01), so the plan never changes, and counts one more failure to get
+   wood, which keeps wood's bias at its maximum (columns *most frequent action* and *plan*).
+   The agent stands there until a need is empty; its mean pain is above the random agent's
+   (the results above). One such decision in the trace (`cogarch run crafter --agent ml
+   --steps 20000 --seed 1 --trace-file t.jsonl`, then `cogarch trace show t.jsonl --steps
+   15000:15001`; step counts primitive steps):
+
+   ```
+   step 15000  ml  PlaceTable@player  planned
+     pains    hunger          0.22 >= 0.20
+              thirst          0.22 >= 0.20
+              fatigue         0.11 < 0.20
+              injury          0.00 < 0.20
+              lack of sapling 0.81 >= 0.40
+              lack of wood    1.00 >= 0.40  <- winner
+              lack of table   0.86 >= 0.40
+     why      planned: lack of wood 1.00 >= 0.40 is the strongest of 5 pains at their
+              thresholds; it weighed the goals serving it (weight x availability): Do@player
+              0.000, ahead of Do@tree 0.000
+     plan     lack of wood <- Do@player <- PlaceTable@player
+     did      PlaceTable@player (planned) -> nothing
+     learned  ~ weight goal:PlaceTable@player -consumes-> resource:wood w=0.01 (weakened)
+              ~ weight goal:PlaceTable@player -restores-> resource:table w=0.01 (weakened)
+   ```
+4. **Nothing it needs makes it climb.** Under the paper's rule an abstract pain for the wood
+   pickaxe or for stone can only come from a goal that reduced a pain while using it, and
+   Crafter has none (the list above): stone, pickaxes, iron and diamonds serve only Crafter's
+   achievements, not the four needs. `graph check` counts `Do@stone` learned only with an
+   abstract pain about the wood pickaxe it requires, and the stone pickaxe only with one about
+   stone, so the paper's agent can hold the chain only by coincidence.
+5. **The adapter blocks none of it, but three of its readings feed the coincidences.** A goal
+   is offered only while its kind is in view (`Do@stone` with stone in view), as every pair
+   is, and the macros reach what they face (the column of pickaxes made at a table once tried
+   there with wood). But an item's availability is count / 9, so one kept tool reads 0.11, below
+   `scarce` (0.5), and the abstract pain of a held tool stays at 0.89 of its bias; a table or
+   furnace reads 1 only while in view, so walking away from one reads as consuming it (the
+   graph's `Do@tree -consumes-> table`), and a table placed while another is in view, after a
+   try that failed with none in view, reads as needing one (`PlaceTable@grass -requires->
+   table`; a goal holds one edge per resource, so that rule stays *wrong* in `graph check`);
+   and a macro that changes nothing for reasons of its own (full drink, a stop when health
+   falls) reads as a try that lacked an item. They are left as they are: changing them
+   changes every learner's game and every record above.
+
+**A named option: `curiosity_share`.** The first point is the one the paper's own mechanism
+leaves open: curiosity is its only way to try what serves no pain, and Crafter's needs never
+let it run. `--set curiosity_share=S` (an ML parameter, default 0: the paper's rule, nothing
+drawn; docs/ml-agent.md) gives curiosity a share S of the decisions a pain above threshold
+wins, each drawn from the agent's generator; the rest are the paper's. S = 0.25 was chosen
+before any run (a quarter of the decisions, a round share) and is the only value run. It
+changes no pain, no bias and no learning rule: the agent still creates abstract pains only by
+the paper's rule, so the chain's abstract pains (wood pickaxe, stone) still come only from
+coincidences; curiosity only makes the tries, and the coincidences, happen. The counts of its
+runs are in the table above (`ml curiosity_share=0.25`); beside ml's:"""
+
+
+WHY_TAKES = """\
+**What it would take.** Three things stand between the paper's agent and the chain, and the
+option removes only the first:
+
+- *Tries of what serves no need*: `curiosity_share` gives them, and with them the wood
+  pickaxe, stone and both abstract pains the chain's rules need appear (the counts and links
+  above).
+- *A stone pickaxe*: it needs wood and stone held next to a table, and under the paper's rule
+  nothing makes the agent gather stone or keep wood for it (no need uses either), so it waits
+  for curiosity to pick `MakeStonePickaxe@table` among the table's 14 pairs in an episode that
+  happened to collect stone; the counts above say how rarely that was. Once stone has an
+  abstract pain (by a coincidence) the plan for it ends at `Do@stone` without a pickaxe
+  whenever no table is in view to make one: another plan scored 0 acted on (the tries
+  above). A motive to climb is outside the paper's needs-only rule in Crafter: an abstract
+  pain for what restores a resource that has one (the paper's recursion) bottoms out at the
+  needs, which use nothing.
+  What would reach it is a named change of what creates an abstract pain (for instance for
+  the inputs of any goal that worked, not only of one that reduced a pain) or a pain for
+  Crafter's achievements; both are changes of the paper's motivation, not of its curiosity, and
+  neither is made here.
+- *The standing loop* (point 3): `curiosity_share` interrupts it a quarter of the time but
+  leaves it in place; a planner that explores instead of acting on a plan scored 0 is the
+  candidate to end it, a change of the deliberation layer, neither made nor measured here.
+
+The adapter's readings (point 5) feed the coincidences; the one of places (1 only while in
+view) can also keep a table rule *wrong* for good (`cogarch graph check` on the option's
+graphs: `PlaceTable@grass -requires-> table`)."""
+
+
+def _why(runs: dict[tuple[str, str, int], list[tuple[dict[str, Any], Path]]]) -> list[str]:
+    """The section "Why ML stops at the table": the diagnosis counts, the needs' rules, the
+    coincidental inputs of a learned graph, and the option's runs beside ml's."""
+    # the paper's agent first, then the options, each by seed
+    files = sorted(DIAGNOSIS.glob("*.json"), key=lambda p: (p.stem.split(".")[0] != "ml",
+                                                           _by_seed(p)))
+    if not files:
+        return []
+    lines = ["", "## Why ML stops at the table", "", WHY_INTRO, "",
+             "| learner | seed | steps | decisions | planned % | exploring % | curious % | "
+             "needs all below threshold % | winner of most decisions | most frequent action | "
+             "most frequent plan (winner <- goals) | "
+             "decisions that could make a wood pickaxe | MakeWoodPickaxe tries: in those, "
+             "worked | Do@stone tries: with a wood pickaxe, worked | "
+             "abstract pains (step created) |",
+             "|---|---:|---:|---:|---:|---:|---:|---:|---|---|---|---|---|---|---|"]
+    commands = []
+    for path in files:
+        d = json.loads(path.read_text(encoding="utf-8"))
+        n = d["decisions"]
+        pct = {k: f"{100 * d['by_reason'].get(k, 0) / n:.1f}"
+               for k in ("planned", "exploring", "curious")}
+        winner, wins = next(iter(d["winners"].items()))
+        action, times = next(iter(d["top_actions"].items()))
+        plan, planned = next(iter(d["top_plans"].items()))
+        make = d["chain_tries"].get("MakeWoodPickaxe", {})
+        stone = d["chain_tries"].get("Do@stone", {})
+        could = d["could_make_wood_pickaxe"]
+        abstract = ", ".join(f"{k.partition(':')[2]} ({v['created_at']:,})" for k, v in
+                             sorted(d["abstract_pains"].items(),
+                                    key=lambda kv: kv[1]["created_at"]))
+        learner = " ".join([d["agent"], *(f"{k}={v}" for k, v in sorted(d["overrides"].items()))])
+        lines.append(
+            f"| {learner} | {d['seed']} | {d['steps']:,} | {n:,} | {pct['planned']} | "
+            f"{pct['exploring']} | {pct['curious']} | "
+            f"{100 * d['all_pains_below_threshold'] / n:.1f} | {winner} "
+            f"({100 * wins / n:.0f} %) | {action} ({100 * times / n:.0f} %) | "
+            f"{plan} ({100 * planned / n:.0f} %) | "
+            f"{could.get('decisions', 0):,} | "
+            f"{make.get('tries', 0):,}: {make.get('inputs held, table in view', 0)}, "
+            f"{make.get('worked', 0)} | {stone.get('tries', 0):,}: "
+            f"{stone.get('inputs held', 0)}, {stone.get('worked', 0)} | "
+            f"{abstract or 'none'} |")
+        sets = "".join(f" --set {k}={v}" for k, v in sorted(d["overrides"].items()))
+        commands.append(f"- `python tools/experiments/crafter_ml_diagnosis.py --steps "
+                        f"{d['steps']} --seed {d['seed']}{sets} --json "
+                        f"docs/crafter/diagnosis/{path.name}`")
+    lines += ["", "Commands (one per file in `docs/crafter/diagnosis/`):", "", *commands]
+    lines += ["", *_needs_inputs(), "", *_coincidences(), "", WHY_MECHANISM, ""]
+    lines += _option(runs)
+    return lines
+
+
+def _needs_inputs() -> list[str]:
+    """Crafter's rules that relieve a need and what each uses (read from data.yaml)."""
+    sys.path.insert(0, str(ROOT))
+    from cogarch.scenario.crafter import crafter_scenario
+
+    relief = [r for r in crafter_scenario().rules if r.relieves is not None]
+    text = "; ".join(
+        f"`{r.motor}@{r.sensor}` relieves {r.relieves}, uses "
+        + (", ".join([*r.uses(), *r.needs()]) or "nothing") for r in relief)
+    users = [f"`{r.motor}@{r.sensor}`" for r in relief if r.uses() or r.needs()]
+    verdict = (f"The goals that use an item while relieving a need: {', '.join(users)}."
+               if users else "No goal that relieves a need uses an item, so by the paper's "
+               "rule none of the tech tree's items is ever due an abstract pain.")
+    return [f"**What relieves a need in Crafter's rules** (`cogarch/scenario/crafter.py`, from "
+            f"`data.yaml` and `objects.py`): {text}. {verdict}"]
+
+
+def _coincidences() -> list[str]:
+    """The inputs a learned graph gives its need-relieving goals, none in Crafter's rules."""
+    path = GRAPHS / DIAGNOSED_GRAPH
+    if not path.exists():
+        return []
+    from cogarch.graphio import read_graph
+
+    graph = read_graph(path)
+    relieving = {u for u, _, d in graph.edges(data=True) if d.get("kind") == "relieves"}
+    inputs = sorted(
+        ((d.get("created_at", 0), u, v, d["kind"]) for u, v, d in graph.edges(data=True)
+         if u in relieving and d.get("kind") in ("consumes", "requires")), key=lambda e: e[0])
+    abstract = sorted((d.get("created_at", 0), n) for n, d in graph.nodes(data=True)
+                      if str(n).startswith("abstract:"))
+    shown = ", ".join(f"`{u.partition(':')[2]} -{k}-> {v.partition(':')[2]}` (step {t:,})"
+                      for t, u, v, k in inputs[:6])
+    made = ", ".join(f"{n.partition(':')[2]} (step {t:,})" for t, n in abstract)
+    return [f"**The coincidences of one run** (`docs/crafter/graphs/{DIAGNOSED_GRAPH}`, "
+            f"`cogarch graph show docs/crafter/graphs/{DIAGNOSED_GRAPH}`): its goals that "
+            f"relieve a pain hold {len(inputs)} input edges (consumes or requires), none in "
+            f"Crafter's rules; the first ones learned: {shown}. Its abstract pains: {made}."]
+
+
+def _option(runs: dict[tuple[str, str, int], list[tuple[dict[str, Any], Path]]]) -> list[str]:
+    """ml and ml with curiosity_share, side by side: score, pain, the chain's achievements and
+    the chain's links in each saved graph (graph check against data.yaml)."""
+    rows = sorted(k for k in runs if k[0] == "crafter" and k[1].split()[0] == "ml"
+                  and "@" not in k[1])
+    if not any("curiosity_share" in k[1] for k in rows):
+        return []
+    sys.path.insert(0, str(ROOT))
+    from cogarch.concepts.evaluation import coverage
+    from cogarch.graphio import read_graph
+    from cogarch.scenario.crafter import crafter_scenario
+    from cogarch.world.rules import compile_rules
+
+    rules = compile_rules(crafter_scenario())
+    out = ["| learner | steps | seeds | score % | mean pain | make_wood_pickaxe % | "
+           "collect_stone % | make_stone_pickaxe % | chain links held (graph check), per "
+           "seed saved |", "|---|---:|---:|---:|---:|---:|---:|---:|---|"]
+    for key in rows:
+        group = runs[key]
+        rate = {a: _fmt(float(np.mean([r["world"]["success_rates"][a] or 0.0
+                                          for r, _ in group])), 1)
+                for a in ("make_wood_pickaxe", "collect_stone", "make_stone_pickaxe")}
+        links = []
+        for record, path in group:
+            graph = GRAPHS / path.name
+            if graph.exists():
+                status = {rc.rule: rc.status for rc in coverage(read_graph(graph), rules).rules}
+                held = sum(any(status.get(r) == "learned" for r in names) for _, names in CHAIN)
+                links.append(f"s{record['seed']}: {held} of {len(CHAIN)}")
+        out.append(
+            f"| {key[1]} | {key[2]:,} | {len(group)} | "
+            f"{_fmt(float(np.mean([r['world']['score'] for r, _ in group])))} | "
+            f"{float(np.mean([r['mean_pain'] for r, _ in group])):.3f} | "
+            f"{rate['make_wood_pickaxe']} | {rate['collect_stone']} | "
+            f"{rate['make_stone_pickaxe']} | {', '.join(links) or '-'} |")
+    return out + ["", *_verdict(runs, rows, rules), "", *_most_tried(), WHY_TAKES]
+
+
+def _most_tried() -> list[str]:
+    """The most tried edges of the option's longest saved graph: where its loops are."""
+    graphs = sorted(GRAPHS.glob(OPTION_GRAPHS), key=_by_seed)
+    if not graphs:
+        return []
+    from cogarch.graphio import read_graph
+
+    path = max(graphs, key=lambda p: ("1m" in p.stem, -_by_seed(p)[1]))
+    graph = read_graph(path)
+    best: dict[str, tuple[int, int, str, str]] = {}  # goal -> its most tried edge
+    for u, v, d in graph.edges(data=True):
+        if d.get("kind") in ("relieves", "restores"):
+            edge = (int(d.get("tries", 0)), int(d.get("successes", 0)), v, d["kind"])
+            best[u] = max(best.get(u, edge), edge)
+    top = sorted(best.items(), key=lambda kv: kv[1], reverse=True)[:5]
+    text = "; ".join(f"`{u.partition(':')[2]}` {t:,} tries for `{k} {v.partition(':')[2]}`, "
+                     f"{ok:,} with it" for u, (t, ok, v, k) in top)
+    return [f"Where the option's agent spends its tries (`docs/crafter/graphs/{path.name}`: "
+            f"the goals whose relieving or restoring edge has the most tries): {text}.", ""]
+
+
+def _verdict(runs: dict[tuple[str, str, int], list[tuple[dict[str, Any], Path]]],
+             rows: list[tuple[str, str, int]], rules: Any) -> list[str]:
+    """Issue 29's done-when on the longest runs: per learner, the seeds whose saved graph holds
+    the whole chain, the links the others miss, and the episodes that got stone and made a
+    stone pickaxe (a success rate times the finished episodes)."""
+    from cogarch.concepts.evaluation import coverage
+    from cogarch.graphio import read_graph
+
+    longest = max(k[2] for k in rows)
+    parts = []
+    for key in (k for k in rows if k[2] == longest):
+        whole: list[int] = []
+        missing: Counter[str] = Counter()
+        stone = made = episodes = 0
+        for record, path in runs[key]:
+            w = record["world"]
+            episodes += w["episodes"]
+            stone += round(w["success_rates"]["collect_stone"] * w["episodes"] / 100)
+            made += round(w["success_rates"]["make_stone_pickaxe"] * w["episodes"] / 100)
+            graph = GRAPHS / path.name
+            if not graph.exists():
+                continue
+            status = {rc.rule: rc.status for rc in coverage(read_graph(graph), rules).rules}
+            lost = [link for link, names in CHAIN
+                    if not any(status.get(r) == "learned" for r in names)]
+            if lost:
+                missing.update(lost)
+            else:
+                whole.append(record["seed"])
+        seeds = len(runs[key])
+        others = "they lack" if not whole else "the others lack"
+        lacks = f"; {others} " + ", ".join(
+            f"{link} ({missing[link]} of {seeds})" for link, _ in CHAIN if missing[link]
+        ) if missing else ""
+        plural = "s" if seeds != 1 else ""
+        parts.append(
+            f"`{key[1]}` at {longest:,} steps: the graphs of {len(whole)} of its {seeds} "
+            f"seed{plural} hold the whole chain{lacks}; {stone:,} of its {episodes:,} "
+            f"finished episodes collected stone and {made:,} made a stone pickaxe")
+    return ["**Issue 29's done-when** (the first chain in the graph after 1M steps, `graph "
+            "check` against `data.yaml`): " + ". ".join(parts) + "."]
 
 
 def _width_note(svg: Path) -> str:
