@@ -353,7 +353,9 @@ def _graphs() -> list[str]:
     """Each saved graph: how much of Crafter's rules it holds, the first chain's rules, and
     its drawing."""
     lines = ["", "## The learned graph", ""]
-    files = sorted(GRAPHS.glob("*.json"))
+    # the paper's agent's graphs first, then the options', each by seed
+    files = sorted(GRAPHS.glob("*.json"), key=lambda p: (p.stem.split(".")[0] != "ml",
+                                                        _by_seed(p)))
     if not files:
         return lines + ["No graph saved yet."]
     sys.path.insert(0, str(ROOT))
@@ -372,15 +374,15 @@ def _graphs() -> list[str]:
             f"`{rel}`, saved by the run's `--save-graph` (its command above): "
             f"{graph.number_of_nodes()} nodes, {graph.number_of_edges()} edges. Against "
             f"Crafter's rules (`cogarch graph check {rel} crafter`) it holds {len(learned)} of "
-            f"{len(status)}: {', '.join(learned) or 'none'}. " + _chain_text(status),
+            f"{len(status)}: {', '.join(learned) or 'none'}. " + _chain_text(status), "",
         ]
         svg = path.with_suffix(".svg")
         if svg.exists():
-            lines += ["", f"![the concept graph of {path.stem}](crafter/graphs/{svg.name})", "",
+            lines += [f"![the concept graph of {path.stem}](crafter/graphs/{svg.name})", "",
                       f"Drawn by `cogarch graph draw {rel} docs/crafter/graphs/{svg.name}`: the "
                       "pains on top, the goals that relieve them below, the resources they "
                       "restore or consume under those (line width: the edge's weight)"
-                      + _width_note(svg) + "."]
+                      + _width_note(svg) + ".", ""]
     return lines
 
 
@@ -741,7 +743,7 @@ def _tail(lines: list[str]) -> str:
         lines.append("Not measured yet: `python tools/bench/crafter_speed.py`.")
     lines += _cost()
     lines += ["", LEFT]
-    return "\n".join(lines) + "\n"
+    return re.sub(r"\n{3,}", "\n\n", "\n".join(lines)) + "\n"  # one blank line between parts
 
 
 def _speed(s: dict[str, Any]) -> list[str]:
