@@ -99,3 +99,15 @@ def test_share_one_is_always_curious(always_hungry):
 def test_the_share_is_validated(bad):
     with pytest.raises(ValidationError):
         agent_params("ml", {"curiosity_share": bad})
+
+
+def test_bored_curiosity_hands_the_decision_back_to_the_winning_pain(always_hungry):
+    # extended: curiosity tires after 2 passes that taught nothing; its share then goes back to
+    # the pain that won, which is served as the paper's agent serves it
+    events: list[StepEvent] = []
+    result = run(always_hungry, "ml@extended", seed=1, overrides={"curiosity_share": 1.0},
+                 emit=events.append)
+    reasons = [e.reason for e in events]
+    assert "curious" in reasons and "planned" in reasons
+    assert reasons[-1] == "planned"  # bored by the end: nothing new to learn in this world
+    assert result.graph.has_edge("goal:Eat@Food", "pain:hunger")
