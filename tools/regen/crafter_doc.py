@@ -502,9 +502,9 @@ WHY_TAKES = """\
 **What it would take.** Three things stand between the paper's agent and the chain, and the
 option removes only the first:
 
-- *Tries of what serves no need*: `curiosity_share` gives them, and with them the wood
-  pickaxe, stone and both abstract pains the chain's rules need appear (the counts and links
-  above).
+- *Tries of what serves no need*: `curiosity_share` gives them, and with them come the wood
+  pickaxe's rule and, on some seeds, stone's with the abstract pains the chain's rules need
+  (the counts and links above).
 - *A stone pickaxe*: it needs wood and stone held next to a table, and under the paper's rule
   nothing makes the agent gather stone or keep wood for it (no need uses either), so it waits
   for curiosity to pick `MakeStonePickaxe@table` among the table's 14 pairs in an episode that
