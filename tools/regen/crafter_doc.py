@@ -424,48 +424,51 @@ What the counts say, in the order the agent meets it:
    steps into every episode, and stays there unless served. The paper's agent is curious only
    when no pain, primitive or abstract, is above its threshold (column *curious*), and so it
    almost never tries a goal that serves no pain, such as making a pickaxe at a table.
-2. **An abstract pain for wood, made by a coincidence, then wins most decisions.** By the
-   paper's rule an abstract pain exists for a resource once a goal that reduced a pain used it
-   (consumed or required it). In Crafter's rules no goal that relieves a need uses any item
-   (the list above), so every abstract pain the agent holds stands on an edge that is not in
-   Crafter's rules (the edges quoted above): a `requires` edge is learned from a try that
-   changed nothing while an item was absent followed by one that worked while it was held
+2. **Abstract pains made by coincidences then win most decisions.** By the paper's rule an
+   abstract pain exists for a resource once a goal that reduced a pain used it (consumed or
+   required it). In Crafter's rules no goal that relieves a need uses any item (the list
+   above), so every abstract pain the agent holds stands on an edge that is not in Crafter's
+   rules (the edges quoted above): a `requires` edge is learned from a try that changed
+   nothing while an item was absent followed by one that worked while it was held
    (`cogarch/agents/ml/learning.py`), and a `Do@water` changes nothing when drink is full or
-   the macro stops because health fell. The abstract pain of wood, b (1 - f) with f = count
-   / 9, is then 1 with no wood (its bias saturates, point 3): above every need's pain but an
-   empty one's, whose tie goes to the need.
+   the macro stops because health fell. An item's abstract pain, b (1 - f) with f = count /
+   9, is then near 1 with none held (its bias saturates, point 3): above every need's pain
+   but an empty one's, whose tie goes to the need. Which item's pain wins depends on the
+   seed's coincidences (wood's or the sapling's: column *winner*).
 3. **The plan it serves is a loop that stands still.** The planner scores a goal by its
-   weight times the availability of its inputs. `Do@tree` (weight near 1) holds a learned
-   `consumes table` (the adapter's reading of walking away from a table, point 5), at its
-   floor weight, but an input counts by its availability whatever its edge's weight
-   (`cogarch/deliberation/index.py`): with no table in view it scores 0, as does
-   `Do@player` (it hits whatever the player faces: it was seen to yield wood a few times,
-   weight at its floor, and is thought to require a table).
-   The tie goes to `Do@player`, the planner plans its table and ends at `PlaceTable`, which
-   does nothing without wood (a table takes 2). Such a try weakens edges already at their
-   floor (`min_weight` 0.01), so the plan never changes, and counts one more failure to get
-   wood, which keeps wood's bias at its maximum (columns *most frequent action* and *plan*).
-   The agent stands there until a need is empty; its mean pain is above the random agent's
-   (the results above). One such decision in the trace (`cogarch run crafter --agent ml
-   --steps 20000 --seed 1 --trace-file t.jsonl`, then `cogarch trace show t.jsonl --steps
-   15000:15001`; step counts primitive steps):
+   weight times the availability of its inputs, and an input counts by its availability
+   whatever its edge's weight (`cogarch/deliberation/index.py`), so a goal that once seemed to
+   need something absent (a learned edge at its floor weight, `min_weight` 0.01) scores 0; when
+   every goal serving the winner scores 0, the tie goes to one of them, and the planner plans
+   back from it through more such edges to a pair that does nothing here. The try weakens
+   edges already at their floor, so the plan never changes, and counts one more failure for
+   the winner's resource, which keeps its bias at the maximum (columns *most frequent
+   action* and *plan*). The agent stands there until a need is empty, and then serves the
+   need by the same kind of plan; its mean pain is above the random agent's (the results
+   above). One such decision in the trace of seed 1 (`cogarch run crafter --agent ml --steps
+   20000 --seed 1 --trace-file t.jsonl`, then `cogarch trace show t.jsonl --steps
+   15600:15601`; step counts primitive steps): thirst is at 1, yet `Do@water` ties with
+   `Do@player` at 0, and the plan ends at `MakeWoodPickaxe@sand`, which needs a table:
 
    ```
-   step 15000  ml  PlaceTable@player  planned
-     pains    hunger          0.22 >= 0.20
-              thirst          0.22 >= 0.20
-              fatigue         0.11 < 0.20
-              injury          0.00 < 0.20
-              lack of sapling 0.81 >= 0.40
-              lack of wood    1.00 >= 0.40  <- winner
-              lack of table   0.86 >= 0.40
-     why      planned: lack of wood 1.00 >= 0.40 is the strongest of 5 pains at their
-              thresholds; it weighed the goals serving it (weight x availability): Do@player
-              0.000, ahead of Do@tree 0.000
-     plan     lack of wood <- Do@player <- PlaceTable@player
-     did      PlaceTable@player (planned) -> nothing
-     learned  ~ weight goal:PlaceTable@player -consumes-> resource:wood w=0.01 (weakened)
-              ~ weight goal:PlaceTable@player -restores-> resource:table w=0.01 (weakened)
+   step 15600  ml  MakeWoodPickaxe@sand  planned
+     pains    hunger               0.89 >= 0.20
+              thirst               1.00 >= 0.20  <- winner
+              fatigue              0.67 >= 0.20
+              injury               0.67 >= 0.20
+              lack of sapling      1.00 >= 0.40
+              lack of wood         0.89 >= 0.40
+              lack of table        1.00 >= 0.40
+              lack of wood_pickaxe 0.93 >= 0.40
+              lack of wood_sword   0.93 >= 0.40
+     why      planned: thirst 1.00 >= 0.20 is the strongest of 9 pains at their thresholds;
+              it weighed the goals serving it (weight x availability): Do@player 0.000,
+              ahead of Do@water 0.000
+     plan     thirst <- Do@player <- Do@grass <- Explore@tree <- MakeWoodPickaxe@sand
+     did      MakeWoodPickaxe@sand (planned) -> nothing
+     learned  ~ weight goal:MakeWoodPickaxe@sand -consumes-> resource:wood w=0.01 (weakened)
+              ~ weight goal:MakeWoodPickaxe@sand -restores-> resource:wood_pickaxe w=0.01 (weakened)
+              ~ weight goal:MakeWoodPickaxe@sand -relieves-> pain:injury w=0.01 (weakened)
    ```
 4. **Nothing it needs makes it climb.** Under the paper's rule an abstract pain for the wood
    pickaxe or for stone can only come from a goal that reduced a pain while using it, and
