@@ -18,14 +18,18 @@ import os
 import sys
 import time
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 from cogarch.experiments.backends import make_backend
 from cogarch.experiments.sweep import run_sweep
 from cogarch.paper import defaults as d
 from cogarch.paper.claims import table
 
+if TYPE_CHECKING:
+    import optuna
 
-def _load(folder: Path) -> tuple[str, int, list[int], object]:
+
+def _load(folder: Path) -> tuple[str, int, list[int], optuna.Study]:
     import optuna
 
     from cogarch.tuning.study import STUDY_NAME
