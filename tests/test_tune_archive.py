@@ -1,0 +1,89 @@
+"""A study written to its archive and rebuilt from it goes on as the archived one would have."""
+
+from __future__ import annotations
+
+import gzip
+import json
+from pathlib import Path
+
+import pytest
+
+optuna = pytest.importorskip("optuna", reason="cogarch tune needs Optuna (the tune extra)")
+
+from cogarch.scenario.builtin import resolve_scenario  # noqa: E402
+from cogarch.tuning.archive import read_archive, write_archive  # noqa: E402
+from cogarch.tuning.study import TuneError, TuneSetup, run_study, sequence, tally  # noqa: E402
+
+SETUP = TuneSetup("q", resolve_scenario("paper-3"), "graded", 300, (1001,))
+
+
+def _path(study: optuna.Study) -> list[tuple[str, dict, float | None, dict]]:
+    return [(t.state.name, t.params, t.value, t.intermediate_values) for t in sequence(study)]
+
+
+def test_a_rebuilt_study_continues_as_the_uninterrupted_one(tmp_path: Path) -> None:
+    whole = run_study(SETUP, tmp_path / "whole", trials=8)
+    cut = run_study(SETUP, tmp_path / "cut", trials=4)
+    archive = tmp_path / "cut.jsonl.gz"
+    assert write_archive(cut, archive) == len(cut.trials)
+    rebuilt = read_archive(archive, tmp_path / "rebuilt")
+    assert _path(rebuilt) == _path(cut)
+    assert rebuilt.user_attrs == cut.user_attrs
+    assert [t.system_attrs for t in rebuilt.trials] == [t.system_attrs for t in cut.trials]
+    assert [t.datetime_start for t in rebuilt.trials] == [t.datetime_start for t in cut.trials]
+    went_on = run_study(SETUP, tmp_path / "rebuilt", trials=8)  # cogarch accepts it as its own
+    assert tally(went_on).completed == 8
+    assert _path(went_on) == _path(whole)
+    assert tally(whole).pruned > 0  # the pruner's inputs (intermediate values) came along
+
+
+def test_the_archive_is_the_same_bytes_for_the_same_study(tmp_path: Path) -> None:
+    study = run_study(SETUP, tmp_path / "s", trials=3)
+    a, b, c = tmp_path / "a.gz", tmp_path / "b.gz", tmp_path / "c.gz"
+    write_archive(study, a)
+    write_archive(study, b)
+    write_archive(read_archive(a, tmp_path / "again"), c)
+    assert a.read_bytes() == b.read_bytes() == c.read_bytes()
+    head = json.loads(gzip.decompress(a.read_bytes()).decode().splitlines()[0])
+    assert head["kind"] == "cogarch-study-archive" and head["user_attrs"]["format"]
+
+
+def _write_lines(path: Path, lines: list[str]) -> None:
+    path.write_bytes(gzip.compress("".join(x + "\n" for x in lines).encode()))
+
+
+def test_bad_archives_are_refused_and_leave_no_study(tmp_path: Path) -> None:
+    good = tmp_path / "good.gz"
+    write_archive(run_study(SETUP, tmp_path / "s", trials=2), good)
+    lines = gzip.decompress(good.read_bytes()).decode().splitlines()
+
+    plain = tmp_path / "plain.jsonl"
+    plain.write_text("\n".join(lines))
+    with pytest.raises(TuneError, match="plain.jsonl: not a gzip"):
+        read_archive(plain, tmp_path / "out1")
+
+    broken = tmp_path / "broken.gz"
+    _write_lines(broken, [lines[0], lines[1], "{not json"])
+    with pytest.raises(TuneError, match=r"broken.gz: line 3, column 2: not JSON"):
+        read_archive(broken, tmp_path / "out2")
+
+    trial = json.loads(lines[1])
+    trial["state"] = "COMPLETE"
+    trial["value"] = None  # a completed trial without a value
+    invalid = tmp_path / "invalid.gz"
+    _write_lines(invalid, [lines[0], json.dumps(trial)])
+    with pytest.raises(TuneError, match="invalid.gz: line 2"):
+        read_archive(invalid, tmp_path / "out3")
+
+    other = tmp_path / "other.gz"
+    _write_lines(other, ['{"kind": "something else"}'])
+    with pytest.raises(TuneError, match="other.gz: line 1: not a cogarch study archive"):
+        read_archive(other, tmp_path / "out4")
+
+    with pytest.raises(TuneError, match="no such study archive"):
+        read_archive(tmp_path / "missing.gz", tmp_path / "out5")
+    for k in range(1, 6):
+        assert not (tmp_path / f"out{k}" / "study.db").exists()
+
+    with pytest.raises(TuneError, match="a study is there already"):
+        read_archive(good, tmp_path / "s")
