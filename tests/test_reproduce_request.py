@@ -92,3 +92,20 @@ def test_the_plan_prints_the_line_of_its_checked_request(tmp_path):
 def test_a_bad_flag_is_named(options, message):
     with pytest.raises(UsageError, match=message):
         ReproduceRequest(**options).setup()
+
+
+@pytest.mark.parametrize(("options", "message"), [
+    ({"storage": "sqlite:///x.db"}, "--studies keeps the study.db files"),
+    ({"fresh": True}, "--fresh deletes the studies that --studies would rebuild"),
+])
+def test_studies_archives_refuse_a_storage_or_fresh(tmp_path, options, message):
+    with pytest.raises(UsageError, match=message):
+        ReproduceRequest(levels="2", rl_agents="q", work=tmp_path / "w", docs=tmp_path / "d",
+                         studies=tmp_path / "s", **options).check()
+
+
+def test_studies_archives_must_go_to_a_folder(tmp_path):
+    (tmp_path / "s").write_text("x")
+    with pytest.raises(UsageError, match="--studies .*: is not a folder"):
+        ReproduceRequest(levels="2", rl_agents="q", work=tmp_path / "w", docs=tmp_path / "d",
+                         studies=tmp_path / "s").check()

@@ -87,3 +87,41 @@ def test_bad_archives_are_refused_and_leave_no_study(tmp_path: Path) -> None:
 
     with pytest.raises(TuneError, match="a study is there already"):
         read_archive(good, tmp_path / "s")
+
+
+SMALL = ["reproduce", "--levels", "2", "--steps", "100", "--seeds", "1", "--rl-agents", "q",
+         "--exact-levels", "none", "--surface-levels", "2", "--surface-intervals", "50",
+         "--surface-seeds", "1", "--distractor-levels", "none", "--tune-levels", "2",
+         "--tune-trials", "2", "--tune-seeds", "1", "--calibration-levels", "none",
+         "--budgets", "none", "--experience", "none", "--workers", "1"]
+
+
+@pytest.mark.slow
+def test_reproduce_keeps_its_studies_in_archives_and_rebuilds_them(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    """``--studies``: a reproduction archives the studies it ran; on a work folder without
+    them (another machine), it rebuilds them and runs no trial again."""
+    import shutil
+
+    from cli_helpers import cli
+
+    archives = tmp_path / "studies"
+    where = ["--docs", str(tmp_path / "d"), "--tuned-params", str(tmp_path / "k"),
+             "--studies", str(archives)]
+    code, _, err = cli([*SMALL, *where, "--work", str(tmp_path / "w")], capsys)
+    assert code == 0, err
+    files = sorted(p.relative_to(archives).as_posix() for p in archives.rglob("*.jsonl.gz"))
+    assert "tune/q-paper-2.jsonl.gz" in files and "tune/ml_paper-paper-2.jsonl.gz" in files
+    before = {f: _path(read_archive(archives / f, tmp_path / "copy" / f)) for f in files}
+    shutil.rmtree(tmp_path / "w")
+    stamps = {f: (archives / f).stat().st_mtime_ns for f in files}
+    code, _, err = cli([*SMALL, *where, "--work", str(tmp_path / "w")], capsys)
+    assert code == 0, err
+    assert f"rebuilt the study {tmp_path / 'w' / 'tune' / 'q-paper-2'}" in err
+    for f in files:
+        folder = tmp_path / "w" / f.removesuffix(".jsonl.gz")
+        study = optuna.load_study(study_name="cogarch-tune",
+                                  storage=f"sqlite:///{folder / 'study.db'}")
+        assert _path(study) == before[f], f  # no trial ran again, none was lost
+        assert (archives / f).stat().st_mtime_ns == stamps[f]  # nothing new to archive

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import time
 from pathlib import Path
 from typing import TYPE_CHECKING, Annotated
 
@@ -100,6 +101,10 @@ Storage = Annotated[str | None, typer.Option(
     "--storage", metavar="URL", help="An Optuna RDB storage for the studies (e.g. "
     "postgresql://USER:PASSWORD@HOST/DB), each named reproduce-FOLDER (default: a study.db in "
     "each study's folder under --work).")]
+Studies = Annotated[Path | None, typer.Option(
+    "--studies", metavar="DIR", help="Keep every study also as an archive in DIR (e.g. "
+    "knowledge/studies): a study --work lacks is rebuilt from its archive first, and the "
+    "archives of the studies that ran are written at the end or at a stop.")]
 Fresh = Annotated[bool, typer.Option(
     "--fresh", help="Delete earlier run files and studies in --work first.")]
 Quiet = Annotated[bool, quiet_option(help="No progress bar.")]
@@ -140,6 +145,7 @@ def reproduce(
     scheduler: Scheduler = None,
     connect_timeout: ConnectTimeout = DEFAULT.connect_timeout,
     storage: Storage = None,
+    studies: Studies = None,
     fresh: Fresh = False,
     quiet: Quiet = False,
 ) -> None:
@@ -174,6 +180,13 @@ def prepare_folders(plan: ReproducePlan) -> None:
                 remove_sweep_files(folder)
         for folder in rp.study_folders(r.work):
             remove_study_files(folder)
+    if r.studies is not None and r.studies.is_dir():
+        from cogarch.tuning.archive import load_studies
+
+        for folder in load_studies(r.studies, root=r.work):
+            if not r.quiet:
+                err_console.print(f"rebuilt the study {folder} from {r.studies}",
+                                  highlight=False)
 
 
 def run_reproduce_plan(plan: ReproducePlan) -> None:
@@ -191,9 +204,15 @@ def run_reproduce_plan(plan: ReproducePlan) -> None:
                 highlight=False,
             )
 
-    with progress_bar(plan.setup.total_runs(), "reproduce", quiet=r.quiet) as on_result:
-        rep = rp.run_reproduction(plan.setup, work_dir=r.work, backend=plan.backend,
-                                  on_result=on_result, on_study=on_study, storage=r.storage)
+    began = time.time()
+    try:
+        with progress_bar(plan.setup.total_runs(), "reproduce", quiet=r.quiet) as on_result:
+            rep = rp.run_reproduction(plan.setup, work_dir=r.work, backend=plan.backend,
+                                      on_result=on_result, on_study=on_study,
+                                      storage=r.storage)
+    finally:  # at a stop too: the studies' workers have ended by now
+        if r.studies is not None:
+            save_archives(r.work, r.studies, since=began, quiet=r.quiet)
     paths = report.write_figures(rep, r.docs / "figures")
     report.update_results(r.docs / "results.md",
                           report.generated_section(rep, command=plan.command))
@@ -204,6 +223,17 @@ def run_reproduce_plan(plan: ReproducePlan) -> None:
         + (f"; {len(shipped)} parameter files in {r.tuned_params}" if shipped else ""),
         highlight=False,
     )
+
+
+def save_archives(work: Path, studies: Path, *, since: float, quiet: bool) -> None:
+    """Archive each study under ``work`` whose database changed since ``since`` in
+    ``studies`` (what ``--studies`` keeps)."""
+    from cogarch.paper import reproduce as rp
+    from cogarch.tuning.archive import save_studies
+
+    written = save_studies(rp.study_folders(work), root=work, to=studies, since=since)
+    if written and not quiet:
+        err_console.print(f"archived {len(written)} studies in {studies}", highlight=False)
 
 
 def remove_sweep_files(folder: Path) -> None:

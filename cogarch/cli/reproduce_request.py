@@ -32,9 +32,10 @@ if TYPE_CHECKING:
     from cogarch.world.rules import RuleTable
 
 #: Fields the printed line leaves out: where and how the runs go (the backend, the Dask
-#: cluster, the studies' storage), where the tuned parameters are copied, --fresh, --quiet.
-NOT_IN_LINE = frozenset({"backend", "scheduler", "connect_timeout", "storage", "tuned_params",
-                         "fresh", "quiet"})
+#: cluster, the studies' storage and archives), where the tuned parameters are copied,
+#: --fresh, --quiet.
+NOT_IN_LINE = frozenset({"backend", "scheduler", "connect_timeout", "storage", "studies",
+                         "tuned_params", "fresh", "quiet"})
 #: Fields the line always writes, first (the rest follow in the fields' order when not the
 #: default).
 ALWAYS_IN_LINE = ("seeds", "workers")
@@ -74,6 +75,7 @@ class ReproduceRequest(BackendOptions):
     experience_long_levels: str | None = None
     tuned_params: Path = Path("knowledge/tuned")
     storage: str | None = None
+    studies: Path | None = None
     fresh: bool = False
     quiet: bool = False
 
@@ -222,6 +224,17 @@ class ReproduceRequest(BackendOptions):
             from cogarch.tuning.storage import parse_url
 
             parse_url(self.storage)  # an unknown dialect or a missing driver: before any run
+        if self.studies is not None:
+            if self.storage is not None:
+                raise UsageError("--studies keeps the study.db files under --work as archives; "
+                                 "with --storage the studies live in that database: give one")
+            if self.fresh:
+                raise UsageError("--fresh deletes the studies that --studies would rebuild: "
+                                 "give one")
+            if (self.studies.exists() or self.studies.is_symlink()) \
+                    and not self.studies.is_dir():
+                raise UsageError(f"--studies {self.studies}: is not a folder (the studies' "
+                                 "archives go there)")
         return self.make_backend()
 
 

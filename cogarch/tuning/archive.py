@@ -20,6 +20,7 @@ import datetime as dt
 import gzip
 import json
 import zlib
+from collections.abc import Sequence
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
@@ -30,6 +31,8 @@ if TYPE_CHECKING:
     import optuna
     from optuna.trial import FrozenTrial
 
+#: An archive's file name ends so.
+SUFFIX = ".jsonl.gz"
 #: What the first line says the file is, and the version of its layout.
 KIND = "cogarch-study-archive"
 VERSION = 1
@@ -160,4 +163,49 @@ def read_archive(path: Path, folder: Path) -> optuna.Study:
     return optuna.load_study(storage=open_storage(StudyPlace(folder)), study_name=name)
 
 
-__all__ = ["KIND", "VERSION", "read_archive", "write_archive"]
+def _load_folder_study(folder: Path) -> optuna.Study:
+    import optuna
+
+    from cogarch.tuning.storage import STUDY_NAME
+
+    return optuna.load_study(storage=open_storage(StudyPlace(folder)), study_name=STUDY_NAME)
+
+
+def save_studies(folders: Sequence[Path], *, root: Path, to: Path,
+                 since: float | None = None) -> list[Path]:
+    """Archive each study folder under ``root`` as ``to/RELATIVE.jsonl.gz`` (its path below
+    ``root``); with ``since`` (a time stamp), only those whose database changed after it.
+    The archives written."""
+    import optuna
+
+    optuna.logging.set_verbosity(optuna.logging.ERROR)
+    written = []
+    for folder in folders:
+        db = folder / STUDY_DB
+        if since is not None and db.stat().st_mtime < since:
+            continue
+        path = to / (folder.relative_to(root).as_posix() + SUFFIX)
+        path.parent.mkdir(parents=True, exist_ok=True)
+        write_archive(_load_folder_study(folder), path)
+        written.append(path)
+    return written
+
+
+def load_studies(archives: Path, *, root: Path) -> list[Path]:
+    """Rebuild each archive below ``archives`` as the study folder of the same path below
+    ``root``, where that folder holds no study yet (one that does is left as it is). The
+    folders rebuilt."""
+    import optuna
+
+    optuna.logging.set_verbosity(optuna.logging.ERROR)
+    rebuilt = []
+    for path in sorted(archives.rglob(f"*{SUFFIX}")):
+        folder = root / path.relative_to(archives).as_posix().removesuffix(SUFFIX)
+        if not (folder / STUDY_DB).exists():
+            read_archive(path, folder)
+            rebuilt.append(folder)
+    return rebuilt
+
+
+__all__ = ["KIND", "SUFFIX", "VERSION", "load_studies", "read_archive", "save_studies",
+           "write_archive"]
