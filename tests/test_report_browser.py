@@ -30,15 +30,19 @@ CHROMIUM = next(
     (p for p in map(shutil.which, ("chromium", "chromium-browser", "google-chrome")) if p), None
 )
 CHROMEDRIVER = shutil.which("chromedriver")
-if CHROMIUM is None or CHROMEDRIVER is None:
-    pytest.skip(
-        "no chromium/chromedriver on PATH (apt-get install -y chromium chromium-driver)",
-        allow_module_level=True,
-    )
 
 pytestmark = [pytest.mark.slow, pytest.mark.browser]
 ROOT = Path(__file__).resolve().parent.parent
 STEPS = 1200
+
+
+@pytest.fixture(scope="module", autouse=True)
+def _needs_chromium() -> None:
+    """Skip test by test, not at import: the README's count of slow tests is what a machine
+    without the browser collects too (the dev-only CI phase ran on one)."""
+    if CHROMIUM is None or CHROMEDRIVER is None:
+        pytest.skip("no chromium/chromedriver on PATH (apt-get install -y chromium "
+                    "chromium-driver)")
 
 
 @pytest.fixture(scope="module")
