@@ -89,11 +89,16 @@ def test_bad_archives_are_refused_and_leave_no_study(tmp_path: Path) -> None:
         read_archive(good, tmp_path / "s")
 
 
-SMALL = ["reproduce", "--levels", "2", "--steps", "100", "--seeds", "1", "--rl-agents", "q",
-         "--exact-levels", "none", "--surface-levels", "2", "--surface-intervals", "50",
-         "--surface-seeds", "1", "--distractor-levels", "none", "--tune-levels", "2",
-         "--tune-trials", "2", "--tune-seeds", "1", "--calibration-levels", "none",
-         "--budgets", "none", "--experience", "none", "--workers", "1"]
+def _small(trials: int) -> list[str]:
+    """A reproduction of 2 levels whose contest tunes every learner with ``trials`` trials."""
+    return ["reproduce", "--levels", "2", "--steps", "100", "--seeds", "1", "--rl-agents", "q",
+            "--exact-levels", "none", "--surface-levels", "2", "--surface-intervals", "50",
+            "--surface-seeds", "1", "--distractor-levels", "none", "--tune-levels", "2",
+            "--tune-trials", str(trials), "--tune-seeds", "1", "--calibration-levels", "none",
+            "--budgets", "none", "--experience", "none", "--workers", "1"]
+
+
+SMALL = _small(2)
 
 
 @pytest.mark.slow
@@ -125,3 +130,55 @@ def test_reproduce_keeps_its_studies_in_archives_and_rebuilds_them(
                                   storage=f"sqlite:///{folder / 'study.db'}")
         assert _path(study) == before[f], f  # no trial ran again, none was lost
         assert (archives / f).stat().st_mtime_ns == stamps[f]  # nothing new to archive
+
+
+def _completed(db: Path) -> int:
+    import sqlite3
+
+    try:
+        with sqlite3.connect(f"file:{db}?mode=ro", uri=True, timeout=1) as conn:
+            query = "SELECT count(*) FROM trials WHERE state = 'COMPLETE'"
+            return int(conn.execute(query).fetchone()[0])
+    except sqlite3.Error:  # not made yet, or being written
+        return 0
+
+
+@pytest.mark.slow
+def test_a_stopped_reproduce_archives_the_studies_it_was_running(tmp_path: Path) -> None:
+    """SIGTERM in the middle of the contest's studies: exit 143, and the archive of the study
+    in flight holds at least the trials it had completed (what the next machine goes on from)."""
+    import os
+    import signal
+    import subprocess
+    import sys
+    import time
+
+    root = Path(__file__).resolve().parent.parent
+    env = {**os.environ, "PYTHONPATH": str(root)}
+    argv = _small(400)
+    work, archives = tmp_path / "w", tmp_path / "studies"
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "cogarch", *argv, "--quiet", "--docs", str(tmp_path / "d"),
+         "--tuned-params", str(tmp_path / "k"), "--studies", str(archives),
+         "--work", str(work)],
+        env=env, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
+    db = work / "tune" / "ml_paper-paper-2" / "study.db"
+    try:
+        deadline = time.monotonic() + 300
+        while _completed(db) < 3:
+            assert proc.poll() is None, proc.stderr.read().decode()  # type: ignore[union-attr]
+            assert time.monotonic() < deadline, "no study completed 3 trials in 300 s"
+            time.sleep(0.1)
+        seen = _completed(db)
+        proc.send_signal(signal.SIGTERM)
+        assert proc.wait(timeout=60) == 128 + signal.SIGTERM
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+            proc.wait()
+    err = proc.stderr.read().decode()  # type: ignore[union-attr]
+    assert "Traceback" not in err, err
+    archive = archives / "tune" / "ml_paper-paper-2.jsonl.gz"
+    rebuilt = read_archive(archive, tmp_path / "rebuilt")
+    assert sum(t.state.name == "COMPLETE" for t in rebuilt.trials) >= seen
+    assert tally(rebuilt).completed < 400  # it was stopped, not finished
