@@ -10,7 +10,7 @@ rebuilt from its archive goes on exactly as the archived one would have.
 
 The file is gzip-compressed JSON lines written byte for byte the same for the same study (no
 time stamp in the gzip header, keys sorted), so an archive under version control changes only
-where the study did: the first line describes the study, each further line is one trial, in
+when the study does. The first line describes the study, each further line is one trial, in
 trial-number order.
 """
 
@@ -160,7 +160,7 @@ def read_archive(path: Path, folder: Path) -> optuna.Study:
                 study.set_user_attr("format", attrs["format"])
         finally:
             storage.engine.dispose()
-    return optuna.load_study(storage=open_storage(StudyPlace(folder)), study_name=name)
+    return _load_folder_study(folder)
 
 
 def _load_folder_study(folder: Path) -> optuna.Study:
