@@ -1,0 +1,28 @@
+# Parameters found by cogarch tune; apply them with --params FILE (run, compare, sweep).
+agents:
+  ml:
+    eta: 0.041075608495664946
+    eta_failure: 0.013252912958486232
+    initial_weight: 0.8433959456205877
+    abstract_threshold: 0.6540846582355022
+    scarce: 0.7092332999106912
+    bias_scale: 2.8735437282405836
+    difficulty_weight: 0.7501818568177796
+tuned:
+  agent: ml@extended
+  scenario: paper-18
+  mode: graded
+  steps: 50000
+  seeds:
+  - 1001
+  - 1002
+  - 1003
+  - 1004
+  - 1005
+  sampler_seed: 887710466
+  trial: 9
+  value: 0.043178
+  objective: mean tail pain over the tuning seeds
+  trials: 64
+  pruned: 26
+  budget: completed trials; pruned trials are not counted
