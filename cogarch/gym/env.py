@@ -39,10 +39,8 @@ import numpy as np
 
 from cogarch.rl import (
     DeepPainScale,
-    ObservationLayout,
     RewardMode,
-    pain_divisors,
-    reward_bound,
+    deep_reading,
     scaled_reward,
 )
 from cogarch.scenario.builtin import MAX_CHAIN_LEVELS, builtin_levels, resolve_scenario
@@ -78,10 +76,8 @@ class CogarchEnv(gym.Env[np.ndarray, np.int64]):
         self.knowledge = self.world.knowledge()
         if pain_scale not in ("reach", "raw"):
             raise ValueError(f"pain_scale must be 'reach' or 'raw', got {pain_scale!r}")
-        divisors = pain_divisors(self.knowledge, pain_scale)
         self.pain_scale: DeepPainScale = pain_scale
-        self.layout = ObservationLayout(self.knowledge, pain_divisors=divisors)
-        self._bound = reward_bound(divisors)
+        self.layout, self._bound = deep_reading(self.knowledge, pain_scale)
         if episode_steps is not None and episode_steps < 1:
             raise ValueError(f"episode_steps must be at least 1, got {episode_steps}")
         self.episode_steps = self.scenario.steps if episode_steps is None else episode_steps

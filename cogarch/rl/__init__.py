@@ -33,7 +33,7 @@ from cogarch.rl.explore import (
     epsilon_greedy,
     greedy_index,
 )
-from cogarch.rl.observation import ObservationLayout
+from cogarch.rl.observation import ObservationLayout, deep_reading
 from cogarch.rl.state import (
     Bins,
     DeepPainScale,
@@ -88,6 +88,7 @@ __all__ = [
     "StateEncoding",
     "StateReadings",
     "bounded_reward",
+    "deep_reading",
     "scaled_reward",
     "epsilon_greedy",
     "greedy_index",

@@ -31,6 +31,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from cogarch.rl.state import DeepPainScale, pain_divisors, reward_bound
 from cogarch.world import Knowledge, Observation, Visibility
 
 
@@ -95,4 +96,14 @@ class ObservationLayout:
         return np.array(values, dtype=np.float32)
 
 
-__all__ = ["ObservationLayout"]
+def deep_reading(
+    knowledge: Knowledge, pain_scale: DeepPainScale
+) -> tuple[ObservationLayout, float]:
+    """The layout (each pain over its divisor under ``pain_scale``) and the reward's bound
+    (:func:`cogarch.rl.scaled_reward`) a deep learner reads a world with; the Gymnasium env
+    reads it through this same function, so SB3 on the env sees what DQN and PPO see."""
+    divisors = pain_divisors(knowledge, pain_scale)
+    return ObservationLayout(knowledge, pain_divisors=divisors), reward_bound(divisors)
+
+
+__all__ = ["ObservationLayout", "deep_reading"]

@@ -24,8 +24,7 @@ from cogarch.rl import (
     DeepPainScale,
     ObservationLayout,
     RewardMode,
-    pain_divisors,
-    reward_bound,
+    deep_reading,
     scaled_reward,
 )
 from cogarch.world import Knowledge, Observation
@@ -166,9 +165,7 @@ class SB3Agent:
 
         self._torch = torch
         self._k, self._rng, self._emit = knowledge, rng, emit
-        divisors = pain_divisors(knowledge, pain_scale)
-        self.layout = ObservationLayout(knowledge, pain_divisors=divisors)
-        self._bound = reward_bound(divisors)
+        self.layout, self._bound = deep_reading(knowledge, pain_scale)
         self.total_steps = max(1, knowledge.steps)
 
     def _reward(self, before: Observation, after: Observation, mode: RewardMode) -> float:
