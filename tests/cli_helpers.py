@@ -3,7 +3,10 @@
 from __future__ import annotations
 
 import signal
+import subprocess
 import sys
+from collections.abc import Iterator
+from contextlib import contextmanager
 
 #: The handlers ``main()`` installs for a stop request; put back after each in-process run so
 #: a signal the test process gets later (from pytest-xdist at shutdown, say) is not taken for
@@ -38,3 +41,15 @@ def cli(argv: list[str], capsys) -> tuple[int, str, str]:
         sys.unraisablehook = hook
     out, err = capsys.readouterr()
     return code, out, err
+
+
+@contextmanager
+def reaped(proc: subprocess.Popen) -> Iterator[subprocess.Popen]:
+    """``proc`` for the block; killed and waited for if the block leaves it running, so a
+    failed check leaves no command behind."""
+    try:
+        yield proc
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+            proc.wait()

@@ -12,6 +12,7 @@ import time
 from pathlib import Path
 
 import pytest
+from cli_helpers import reaped
 
 from cogarch.files.atomic import TEMP_PREFIX, write_text_atomic
 
@@ -31,19 +32,14 @@ def wait_for(predicate, timeout: float = 60.0) -> bool:
 @pytest.mark.parametrize("sig", [signal.SIGTERM, signal.SIGHUP])
 def test_a_signal_stops_a_run_like_ctrl_c_and_removes_its_temporaries(tmp_path, sig):
     trace = tmp_path / "t.jsonl"
-    proc = subprocess.Popen(
+    with reaped(subprocess.Popen(
         [sys.executable, "-m", "cogarch", "run", "paper-6", "--steps", "5000000", "--quiet",
          "--trace-file", str(trace)],
         env=ENV, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE,
-    )
-    try:
+    )) as proc:
         assert wait_for(lambda: any(tmp_path.glob(TEMP_PREFIX + "*"))), "no temporary appeared"
         proc.send_signal(sig)
         assert proc.wait(timeout=60) == 128 + sig
-    finally:
-        if proc.poll() is None:  # a failed check leaves no run behind
-            proc.kill()
-            proc.wait()
     assert b"Traceback" not in proc.stderr.read()  # type: ignore[union-attr]
     assert list(tmp_path.iterdir()) == []
 
@@ -200,19 +196,14 @@ def test_a_signal_that_stops_a_sweep_says_what_was_kept(tmp_path):
     """Issue 32: a stopped sweep printed nothing; it now says how many runs are kept and how to
     go on, and leaves no lock behind."""
     out = tmp_path / "sweep"
-    proc = subprocess.Popen(
+    with reaped(subprocess.Popen(
         [sys.executable, "-m", "cogarch", "sweep", "--levels", "3", "--agents", "random",
          "--seeds", "200", "--steps", "20000", "--workers", "1", "--quiet", "--out", str(out)],
         env=ENV, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE,
-    )
-    try:
+    )) as proc:
         assert wait_for(lambda: any((out / "runs").glob("*.json"))), "no run finished"
         proc.send_signal(signal.SIGTERM)
         assert proc.wait(timeout=60) == 128 + signal.SIGTERM
-    finally:
-        if proc.poll() is None:
-            proc.kill()
-            proc.wait()
     err = proc.stderr.read().decode()  # type: ignore[union-attr]
     kept = len(list((out / "runs").glob("*.json")))
     assert f"stopped: {kept:,} of 200 runs are finished and kept in {out}; run the same " \
@@ -232,16 +223,11 @@ def test_a_stopped_command_skips_the_last_garbage_collection(tmp_path):
         "from cogarch.cli.main import main\n"
         "main()\n"
     )
-    proc = subprocess.Popen([sys.executable, "-c", code], env=ENV, stdout=subprocess.PIPE,
-                            stderr=subprocess.PIPE)
-    try:
+    with reaped(subprocess.Popen([sys.executable, "-c", code], env=ENV,
+                                 stdout=subprocess.PIPE, stderr=subprocess.PIPE)) as proc:
         assert wait_for(lambda: any(tmp_path.glob(TEMP_PREFIX + "*"))), "the run did not start"
         proc.send_signal(signal.SIGTERM)
         assert proc.wait(timeout=60) == 128 + signal.SIGTERM
-    finally:
-        if proc.poll() is None:
-            proc.kill()
-            proc.wait()
     assert proc.stdout.read().decode().strip() == "frozen True"  # type: ignore[union-attr]
     assert list(tmp_path.iterdir()) == []
 

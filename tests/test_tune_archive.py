@@ -7,6 +7,7 @@ import json
 from pathlib import Path
 
 import pytest
+from cli_helpers import cli, reaped
 
 optuna = pytest.importorskip("optuna", reason="cogarch tune needs Optuna (the tune extra)")
 
@@ -109,8 +110,6 @@ def test_reproduce_keeps_its_studies_in_archives_and_rebuilds_them(
     them (another machine), it rebuilds them and runs no trial again."""
     import shutil
 
-    from cli_helpers import cli
-
     archives = tmp_path / "studies"
     where = ["--docs", str(tmp_path / "d"), "--tuned-params", str(tmp_path / "k"),
              "--studies", str(archives)]
@@ -157,13 +156,12 @@ def test_a_stopped_reproduce_archives_the_studies_it_was_running(tmp_path: Path)
     env = {**os.environ, "PYTHONPATH": str(root)}
     argv = _small(400)
     work, archives = tmp_path / "w", tmp_path / "studies"
-    proc = subprocess.Popen(
+    db = work / "tune" / "ml_paper-paper-2" / "study.db"
+    with reaped(subprocess.Popen(
         [sys.executable, "-m", "cogarch", *argv, "--quiet", "--docs", str(tmp_path / "d"),
          "--tuned-params", str(tmp_path / "k"), "--studies", str(archives),
          "--work", str(work)],
-        env=env, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
-    db = work / "tune" / "ml_paper-paper-2" / "study.db"
-    try:
+        env=env, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)) as proc:
         deadline = time.monotonic() + 300
         while _completed(db) < 3:
             assert proc.poll() is None, proc.stderr.read().decode()  # type: ignore[union-attr]
@@ -172,10 +170,6 @@ def test_a_stopped_reproduce_archives_the_studies_it_was_running(tmp_path: Path)
         seen = _completed(db)
         proc.send_signal(signal.SIGTERM)
         assert proc.wait(timeout=60) == 128 + signal.SIGTERM
-    finally:
-        if proc.poll() is None:
-            proc.kill()
-            proc.wait()
     err = proc.stderr.read().decode()  # type: ignore[union-attr]
     assert "Traceback" not in err, err
     archive = archives / "tune" / "ml_paper-paper-2.jsonl.gz"
