@@ -285,4 +285,5 @@ def test_the_check_catches_a_cycle_inside_a_package(monkeypatch):
         return original(self, *args, **kwargs)  # type: ignore[arg-type]
 
     monkeypatch.setattr(Path, "read_text", patched)
-    assert ["cogarch.rl", "cogarch.rl.state"] in package_cycles()
+    # the circle may pass through other modules the package's __init__ imports first
+    assert any({"cogarch.rl", "cogarch.rl.state"} <= set(c) for c in package_cycles())
