@@ -1,5 +1,6 @@
-"""Budget curves count completed trials only and read the best-so-far; saturation is the last
-doubling's gain; experience curves run the same parameters for multiples of a chain's steps."""
+"""Budget curves count a completed trial as one and a pruned one as the share of its runs it
+ran, and read the best-so-far; saturation is the last doubling's gain; experience curves run the
+same parameters for multiples of a chain's steps."""
 
 from __future__ import annotations
 
@@ -14,28 +15,35 @@ from cogarch.run.loop import run_spec  # noqa: E402
 
 
 def _scripted(values: list[float | None]) -> optuna.Study:
-    """Trials in this order: a float completed with that value, None pruned."""
+    """Trials in this order: a float completed with that value, None pruned halfway through
+    its one run of 100 steps (so it uses half a trial's worth of the budget)."""
     from optuna.distributions import FloatDistribution
     from optuna.trial import TrialState, create_trial
 
     optuna.logging.set_verbosity(optuna.logging.WARNING)
     study = optuna.create_study(direction="minimize")
+    study.set_user_attr("steps", 100)
+    study.set_user_attr("seeds", [1001])
     for i, v in enumerate(values):
         study.add_trial(create_trial(
             params={"x": float(i)}, distributions={"x": FloatDistribution(0, 100)},
             value=v, state=TrialState.COMPLETE if v is not None else TrialState.PRUNED,
+            intermediate_values={10: 0.1, 50: 0.3} if v is None else {10: 0.1, 100: v},
             user_attrs={"overrides": {"alpha": (i + 1) / 100}}))
     return study
 
 
-def test_the_budget_counts_completed_trials_and_the_best_so_far_never_looks_ahead():
-    # trials 0..7: pruned ones (None) use no budget, so 2 completed are trials 0 and 3.
+def test_a_pruned_trial_costs_its_share_and_the_best_so_far_never_looks_ahead():
+    # costs 1, .5, .5, 1, 1, .5, 1, 1: a study of budget k starts a trial while it has used
+    # less than k. Counting a pruned trial as nothing would put trial 3 at budget 2; as a
+    # whole trial, trial 0 at budget 3 and trial 3 at budget 5.
     study = _scripted([0.5, None, None, 0.4, 0.45, None, 0.2, 0.3])
-    points = bc.curve(study, (1, 2, 4, 8))
-    assert [(p.completed, p.trial, p.value) for p in points] == [
-        (1, 0, 0.5), (2, 3, 0.4), (4, 6, 0.2)]  # 5 completed: no point at 8
-    assert points[1].overrides == {"alpha": 0.04}
-    assert bc.curve(study, (3,))[0].trial == 3  # trial 6 is the 4th completed
+    points = bc.curve(study, (1, 2, 3, 4, 5, 8))
+    assert [(p.budget, p.trial, p.value) for p in points] == [
+        (1, 0, 0.5), (2, 0, 0.5), (3, 3, 0.4), (4, 3, 0.4), (5, 6, 0.2)]  # 6.5 used: no 8
+    assert [(p.completed, p.pruned) for p in points] == [(1, 0), (1, 2), (2, 2), (3, 2),
+                                                          (4, 3)]
+    assert points[2].overrides == {"alpha": 0.04}
 
 
 def test_a_curve_has_flattened_when_its_last_doubling_gains_under_five_percent():
@@ -55,10 +63,10 @@ def test_the_curve_and_experience_runs_report_on_the_evaluation_seeds():
     rows = bc.budget_rows(curves, records)
     assert [r[2] for r in rows] == ["1", "2", "4"] and all(r[-1] != "-" for r in rows)
     (said,) = bc.budget_sentences(curves, records)
-    assert "is still improving (2 -> 4 completed trials: 25.0 % on the tuning seeds)" in said
+    assert "is still improving (budget 2 -> 4: 25.0 % on the tuning seeds)" in said
     assert "provisional, since q still improves" in said
     (one,) = bc.budget_sentences({("q", 2): curves[("q", 2)][:1]}, records)
-    assert "q has one budget only (1 completed)" in one and "has no doubling to judge" in one
+    assert "q has one budget only (budget 1)" in one and "has no doubling to judge" in one
     # Experience: the same parameters for 1x and 3x the steps.
     plan = bc.experience_plan({("q", 2): {"alpha": 0.3}}, seeds=[11], multiples={2: (1, 3)},
                               steps=80)

@@ -103,7 +103,7 @@ def test_a_study_is_reproducible_from_its_seed(tmp_path: Path) -> None:
     a = run_study(_setup(steps=500), tmp_path / "a", trials=4)
     b = run_study(_setup(steps=500), tmp_path / "b", trials=4)
     c = run_study(_setup(steps=500, seed=1), tmp_path / "c", trials=2)
-    assert tally(a).completed == 4 and _trials(a) == _trials(b)
+    assert tally(a).runs >= 4 and tally(a) == tally(b) and _trials(a) == _trials(b)
     assert best_of(a) == best_of(b)
     assert [t.params for t in c.trials] != [t.params for t in a.trials[:2]]
 
@@ -161,9 +161,11 @@ def test_bad_trials_are_pruned(tmp_path: Path) -> None:
     for t in pruned:  # stopped before its last run ended
         assert max(t.intermediate_values) < 2 * 2000
     best = best_of(study)
-    # pruned trials use none of the budget: 8 completed, the pruned ones besides
-    assert best is not None and best.pruned == len(pruned) and best.completed == 8
-    assert best.finished == 8 + len(pruned) == len(study.trials)
+    # a pruned trial uses the share of its runs it ran: fewer than 8 completed, 8 used
+    assert best is not None and best.pruned == len(pruned) and best.completed < 8
+    assert best.finished == best.completed + len(pruned) == len(study.trials)
+    assert best.runs == pytest.approx(best.completed + sum(
+        max(t.intermediate_values) / (2 * 2000) for t in pruned)) and best.runs >= 8
 
 
 @pytest.mark.slow
@@ -276,7 +278,9 @@ def test_a_bad_params_file_exits_2_with_its_place(
 def test_trials_in_worker_processes_stop_at_the_total(tmp_path: Path) -> None:
     study = run_study(_setup(steps=300), tmp_path / "w", trials=5, workers=2)
     states = [t.state.name for t in study.trials if not t.user_attrs.get("surplus")]
-    assert states.count("COMPLETE") == 5 and set(states) <= {"COMPLETE", "PRUNED"}
+    assert set(states) <= {"COMPLETE", "PRUNED"} and tally(study).runs >= 5
+    # the workers stop at the budget: only trials already running when it filled go past it
+    assert tally(study).runs < 5 + 2
     assert best_of(study) is not None
 
 
@@ -323,7 +327,7 @@ def test_a_killed_study_resumes(tmp_path: Path) -> None:
     assert done.returncode == 0, done.stderr
     study = optuna.load_study(study_name=STUDY_NAME, storage=f"sqlite:///{db}")
     states = {t.number: t.state.name for t in study.trials}
-    assert list(states.values()).count("COMPLETE") == 6
+    assert tally(study).runs >= 6
     assert "RUNNING" not in states.values()
     for n in stale:  # the trial the kill interrupted failed; its place went to the next one
         assert states[n] == "FAIL"
@@ -338,7 +342,7 @@ def test_a_killed_study_resumes(tmp_path: Path) -> None:
         assert {k: again[0].params[k] for k in drawn} == drawn
     for n, (params, value) in kept.items():
         assert (study.trials[n].params, study.trials[n].value) == (params, value)
-    assert yaml.safe_load((out / "best.yaml").read_text())["tuned"]["trials"] == 6
+    assert yaml.safe_load((out / "best.yaml").read_text())["tuned"]["runs"] >= 6
 
 
 

@@ -33,7 +33,7 @@ def test_a_rebuilt_study_continues_as_the_uninterrupted_one(tmp_path: Path) -> N
     assert [t.system_attrs for t in rebuilt.trials] == [t.system_attrs for t in cut.trials]
     assert [t.datetime_start for t in rebuilt.trials] == [t.datetime_start for t in cut.trials]
     went_on = run_study(SETUP, tmp_path / "rebuilt", trials=8)  # cogarch accepts it as its own
-    assert tally(went_on).completed == 8
+    assert tally(went_on) == tally(whole) and tally(went_on).runs >= 8
     assert _path(went_on) == _path(whole)
     assert tally(whole).pruned > 0  # the pruner's inputs (intermediate values) came along
 

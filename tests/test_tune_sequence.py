@@ -1,5 +1,6 @@
 """A study's sequence of trials is a function of its seed whatever interrupts it; the budget
-counts completed trials; the best-so-far after k completed trials."""
+counts a completed trial as one and a pruned trial as the share of its runs it ran; the
+best-so-far at a budget of k."""
 
 from __future__ import annotations
 
@@ -98,7 +99,7 @@ def test_a_killed_and_resumed_study_runs_the_trials_of_an_uninterrupted_one(
     resumed, uninterrupted = _load(out), _load(tmp_path / "whole")
     assert [t.state.name for t in resumed.trials].count("FAIL") >= 1  # the killed trial
     assert _path(resumed) == _path(uninterrupted)
-    assert tally(resumed).completed == tally(uninterrupted).completed == 7
+    assert tally(resumed) == tally(uninterrupted) and tally(resumed).runs >= 7
     assert best_of(resumed) is not None
     cut_best = yaml.safe_load((out / "best.yaml").read_text())
     whole_best = yaml.safe_load((tmp_path / "whole" / "best.yaml").read_text())
@@ -140,33 +141,67 @@ def test_a_stopped_trial_is_drawn_again_from_its_place(
     assert _path(resumed) == _path(whole)
 
 
-def test_the_budget_counts_completed_trials_only(tmp_path: Path) -> None:
-    setup = TuneSetup("q", resolve_scenario("paper-3"), "graded", 300, tuple(tuning_seeds(1)))
+def _steps_used(trial: optuna.trial.FrozenTrial, whole: int) -> int:
+    """What the budget charges a finished trial, worked out here from its reports."""
+    if trial.state.name == "COMPLETE":
+        return whole
+    return max(trial.intermediate_values)  # pruned at its last report
+
+
+def test_the_budget_counts_a_pruned_trial_by_the_share_of_its_runs(tmp_path: Path) -> None:
+    setup = TuneSetup("q", resolve_scenario("paper-3"), "graded", 300, tuple(tuning_seeds(2)))
     study = run_study(setup, tmp_path / "b", trials=6)
+    whole = 2 * 300
+    trials = sequence(study)
     counts = tally(study)
-    assert counts.completed == 6 and counts.running == 0
-    assert len(study.trials) == 6 + counts.pruned
+    assert counts.pruned > 0 and counts.running == 0  # else this test would say nothing
+    shares = [_steps_used(t, whole) for t in trials]
+    assert all(0 < s < whole for t, s in zip(trials, shares) if t.state.name == "PRUNED")
+    assert counts.used == sum(shares) and counts.whole == whole
+    # it started no trial once 6 trials' worth was used, and it used 6 before it stopped
+    assert sum(shares[:-1]) < 6 * whole <= sum(shares)
+    assert counts.completed < 6  # a pruned trial is not free: fewer than 6 completed
     best = best_of(study)
-    assert best is not None and (best.completed, best.pruned) == (6, counts.pruned)
+    assert best is not None and (best.completed, best.pruned) == (counts.completed, counts.pruned)
+    assert best.runs == counts.runs
 
 
-def test_the_best_so_far_after_k_completed_trials(tmp_path: Path) -> None:
-    setup = TuneSetup("q", resolve_scenario("paper-3"), "graded", 300, tuple(tuning_seeds(1)))
+def test_the_best_so_far_at_a_budget_reads_only_what_that_budget_runs(tmp_path: Path) -> None:
+    setup = TuneSetup("q", resolve_scenario("paper-3"), "graded", 300, tuple(tuning_seeds(2)))
     study = run_study(setup, tmp_path / "k", trials=6)
-    done = [t for t in sequence(study) if t.state.name == "COMPLETE"]
+    whole = 2 * 300
+    trials = sequence(study)
     curve = best_after(study, [1, 2, 4, 6, 8])
-    assert sorted(curve) == [1, 2, 4, 6]  # 8 completed trials do not exist
+    assert sorted(curve) == [1, 2, 4, 6]  # a budget of 8 was never used up
     for k, point in curve.items():
-        first = done[:k]
-        want = min(first, key=lambda t: (t.value, first.index(t)))
+        used, ran = 0, []
+        for t in trials:  # a study of budget k starts a trial while it has used less than k
+            if used >= k * whole:
+                break
+            ran.append(t)
+            used += _steps_used(t, whole)
+        done = [t for t in ran if t.state.name == "COMPLETE"]
+        want = min(done, key=lambda t: (t.value, done.index(t)))
         assert (point.number, point.value) == (want.number, want.value)
-        assert point.overrides == want.user_attrs["overrides"] and point.completed == k
-        ran = sequence(study)[: sequence(study).index(done[k - 1]) + 1]
-        assert point.finished == len(ran) and point.pruned == len(ran) - k
-    assert curve[1].number == done[0].number and done[0].user_attrs.get("defaults")
+        assert point.overrides == want.user_attrs["overrides"]
+        assert (point.finished, point.completed) == (len(ran), len(done))
+        assert point == best_of(study, k)
+    assert curve[1].number == trials[0].number and trials[0].user_attrs.get("defaults")
     assert curve[6] == best_of(study)
     with pytest.raises(TuneError):
         best_after(study, [0])
+
+
+def test_a_format_3_study_is_continued_under_the_new_budget(tmp_path: Path) -> None:
+    """Format 3 drew, ran and pruned the same trials, its budget counting completed ones only:
+    it is continued (and marked format 4), and read up to the new budget."""
+    setup = TuneSetup("q", resolve_scenario("paper-3"), "graded", 300, tuple(tuning_seeds(2)))
+    whole = run_study(setup, tmp_path / "whole", trials=3)
+    old = run_study(setup, tmp_path / "old", trials=2)
+    old.set_user_attr("format", 3)
+    went_on = run_study(setup, tmp_path / "old", trials=3)
+    assert went_on.user_attrs["format"] == 4 and went_on.user_attrs["continued_from_format"] == 3
+    assert _path(went_on) == _path(whole)
 
 
 def test_each_place_has_its_own_seed_and_a_grid_its_own_order() -> None:

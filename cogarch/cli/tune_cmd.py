@@ -45,8 +45,9 @@ Agent = Annotated[str, typer.Argument(
 ScenarioName = Annotated[str, typer.Argument(
     help="Scenario file or built-in name (paper-6, ...).")]
 Trials = Annotated[int, typer.Option(
-    "--trials", metavar="N", help="Completed trials in the study in all (counting those of an "
-    "earlier, interrupted command and of other workers; pruned trials are not counted).")]
+    "--trials", metavar="N", help="The study's budget in trials' worth of runs (a completed "
+    "trial counts 1, a pruned one the share of its runs it ran; counting those of an earlier, "
+    "interrupted command and of other workers).")]
 Steps = Annotated[int | None, steps_option(help="Steps per run (default: the file's).")]
 Timeout = Annotated[float | None, typer.Option(
     "--timeout", metavar="SECONDS", help="Start no trial after this many seconds.")]
@@ -141,7 +142,7 @@ def _run(setup: TuneSetup, folder: Path, *, trials: int, timeout: float | None, 
     except BaseException as exc:
         _say_stopped(exc, folder, storage, study_name)
         raise
-    return best_of(study)
+    return best_of(study, trials)  # what a study of this budget found, whatever ran past it
 
 
 def _say_stopped(exc: BaseException, folder: Path, storage: str | None,
@@ -216,7 +217,7 @@ def best_table(setup: TuneSetup, best: Best) -> Any:
         "parameter", "value",
         title=f"{setup.agent} on {setup.scenario.name} ({setup.mode}, {setup.steps:,} steps, "
         f"{seeds}): best of {best.completed} completed trials is trial {best.number} "
-        f"({best.pruned} pruned besides, not counted)",
+        f"({best.pruned} pruned besides; {best.runs:.1f} trials' worth of runs used)",
     )
     for key, value in best.overrides.items():
         table.add_row(key, _fmt(value))

@@ -1,14 +1,13 @@
 """Budget curves and experience curves: how far a learner's result moves with more search, and
 with more experience.
 
-- **Budget curve** (:func:`curve`): a study's best-so-far after ``k`` *completed* trials, for
-  each ``k`` of :data:`BUDGETS` the study reached. Trials are taken in the order of their
-  numbers; a pruned or failed trial is not counted (it used part of a run, not a run's budget
-  of information: counting completed trials makes a budget the number of parameter sets whose
-  tuning-seed value is known). Each point's parameters then run on the evaluation seeds
-  (:func:`curve_plan`), so the curve reports what the search bought, on seeds it never saw.
-  (:mod:`cogarch.tuning.study` may grow a best-after-k of its own; this one reads any Optuna
-  study's trials and needs nothing of it.)
+- **Budget curve** (:func:`curve`): a study's best-so-far after ``k`` trials' worth of runs,
+  for each ``k`` of :data:`BUDGETS` the study used up: the trials a study of budget ``k`` runs,
+  in its sequence, a completed trial counting 1 and a pruned one the share of its runs it ran
+  (:func:`cogarch.tuning.study.cost`; so the budget is what the search spent, whichever
+  learner the pruner stops more often). Each point's parameters then run on the evaluation
+  seeds (:func:`curve_plan`), so the curve reports what the search bought, on seeds it never
+  saw.
 - **Saturation** (:func:`saturation`): a curve has flattened when its last doubling of the
   budget improves the tuning-seed objective by under :data:`SATURATED` (5 %); a verdict from a
   learner still improving is provisional.
@@ -36,8 +35,8 @@ from cogarch.scenario.builtin import chain_scenario
 if TYPE_CHECKING:
     import optuna
 
-#: Completed trials at which a study's best-so-far is read (128: the tabular learners at 6 and
-#: 10 levels).
+#: Budgets (trials' worth of runs) at which a study's best-so-far is read (128: the tabular
+#: learners at 6 and 10 levels).
 BUDGETS = (8, 16, 32, 64, 128)
 #: A last doubling that improves the tuning-seed objective by less than this share: flattened.
 SATURATED = 0.05
@@ -49,12 +48,15 @@ LONG_LEVELS = (6, 10)
 
 @dataclass(frozen=True)
 class Point:
-    """A study's best-so-far after ``completed`` completed trials."""
+    """A study's best-so-far at a budget of ``budget`` trials' worth of runs, chosen from
+    ``completed`` completed trials (and the pruned ones among them)."""
 
-    completed: int
+    budget: int
     trial: int  # the best trial's number
     value: float  # its mean tail pain on the tuning seeds
     overrides: dict[str, Any]
+    completed: int = 0
+    pruned: int = 0
 
 
 def completed_trials(study: optuna.Study) -> list[optuna.trial.FrozenTrial]:
@@ -66,13 +68,14 @@ def completed_trials(study: optuna.Study) -> list[optuna.trial.FrozenTrial]:
 
 
 def curve(study: optuna.Study, budgets: Sequence[int] = BUDGETS) -> list[Point]:
-    """Best-so-far at each budget the study reached, budgets ascending: the best of its first
-    k completed trials in the study's own sequence (:func:`cogarch.tuning.study.best_after`;
-    a tie goes to the earlier trial)."""
+    """Best-so-far at each budget the study used up, budgets ascending: the best completed
+    trial of those a study of that budget runs (:func:`cogarch.tuning.study.best_after`; a tie
+    goes to the earlier trial)."""
     from cogarch.tuning.study import best_after
 
     found = best_after(study, sorted(set(budgets)))
-    return [Point(k, b.number, b.value, b.overrides) for k, b in found.items()]
+    return [Point(k, b.number, b.value, b.overrides, b.completed, b.pruned)
+            for k, b in found.items()]
 
 
 def load_curve(folder: Path, budgets: Sequence[int] = BUDGETS) -> list[Point]:
@@ -89,7 +92,8 @@ def load_curve(folder: Path, budgets: Sequence[int] = BUDGETS) -> list[Point]:
 
 @dataclass(frozen=True)
 class Saturation:
-    """A curve's last doubling: from ``before`` to ``after`` completed trials."""
+    """A curve's last doubling: from a budget of ``before`` to ``after`` trials' worth of
+    runs."""
 
     before: int
     after: int
@@ -103,12 +107,12 @@ class Saturation:
 def saturation(points: Sequence[Point]) -> Saturation | None:
     """The last doubling of ``points`` (the largest budget and the one half of it), or None
     when the curve has no such pair."""
-    by_k = {p.completed: p for p in points}
-    for p in sorted(points, key=lambda p: -p.completed):
-        half = by_k.get(p.completed // 2) if p.completed % 2 == 0 else None
+    by_k = {p.budget: p for p in points}
+    for p in sorted(points, key=lambda p: -p.budget):
+        half = by_k.get(p.budget // 2) if p.budget % 2 == 0 else None
         if half is not None:
             gain = (half.value - p.value) / half.value if half.value > 0 else 0.0
-            return Saturation(half.completed, p.completed, gain)
+            return Saturation(half.budget, p.budget, gain)
     return None
 
 
@@ -150,7 +154,7 @@ def _mean(records: Sequence[Record]) -> float:
     return float(np.mean([r["tail_pain"] for r in records])) if records else math.nan
 
 
-BUDGET_HEADER = ("levels", "learner", "completed trials", "best trial",
+BUDGET_HEADER = ("levels", "learner", "budget (runs)", "completed (pruned)", "best trial",
                  "tuning seeds: tail pain", "evaluation seeds: tail pain (mean ± sd)")
 
 
@@ -166,7 +170,8 @@ def budget_rows(
     for (agent, n), points in sorted(curves.items(), key=lambda kv: (kv[0][1], kv[0][0])):
         for p in points:
             rs = evaluated(records, agent, n, p.overrides)
-            rows.append([str(n), label(agent), str(p.completed), str(p.trial),
+            rows.append([str(n), label(agent), str(p.budget), f"{p.completed} ({p.pruned})",
+                         str(p.trial),
                          f"{p.value:.4f}",
                          mean_sd([r["tail_pain"] for r in rs]) if rs else "-"])
     return rows
@@ -189,12 +194,12 @@ def budget_sentences(
             end = points[-1]
             ends.append((end.value, agent, end))
             if sat is None:
-                parts.append(f"{label(agent)} has one budget only ({end.completed} completed)")
+                parts.append(f"{label(agent)} has one budget only (budget {end.budget})")
                 single.append(label(agent))
             else:
                 parts.append(
                     f"{label(agent)} {'has flattened' if sat.flat else 'is still improving'} "
-                    f"({sat.before} -> {sat.after} completed trials: {sat.gain:.1%} on the "
+                    f"(budget {sat.before} -> {sat.after}: {sat.gain:.1%} on the "
                     "tuning seeds)".replace("%", " %"))
                 if not sat.flat:
                     still.append(label(agent))
@@ -203,7 +208,7 @@ def budget_sentences(
         value, agent, end = min(ends, key=lambda x: (x[0], x[1]))
         tail = _mean(evaluated(records, agent, n, end.overrides))
         verdict = (f"at the largest budgets the best by the tuning seeds is {label(agent)} "
-                   f"({end.completed} completed trials, {value:.4f} on the tuning seeds, "
+                   f"(budget {end.budget}, {value:.4f} on the tuning seeds, "
                    f"{tail:.4f} on the evaluation seeds)")
         why = ([f"{', '.join(still)} still {'improves' if len(still) == 1 else 'improve'}"]
                if still else []) + (
@@ -219,8 +224,8 @@ def budget_figure(
     curves: Mapping[tuple[str, int], Sequence[Point]], records: Sequence[Record], path: Path,
     label: Any = str,
 ) -> None:
-    """One panel per size: evaluation-seed tail pain against completed trials (log 2 axis),
-    one line per learner."""
+    """One panel per size: evaluation-seed tail pain against the budget in trials' worth of
+    runs (log 2 axis), one line per learner."""
     from cogarch.experiments.plots import new_figure, save
 
     sizes = sorted({n for _, n in curves})
@@ -230,11 +235,11 @@ def budget_figure(
         for (agent, m), points in sorted(curves.items()):
             if m != n or not points:
                 continue
-            xs = [p.completed for p in points]
+            xs = [p.budget for p in points]
             ys = [_mean(evaluated(records, agent, n, p.overrides)) for p in points]
             ax.plot(xs, ys, marker="o", label=label(agent))
         ax.set_xscale("log", base=2)
-        ax.set_xlabel("completed trials")
+        ax.set_xlabel("budget (trials' worth of runs)")
         ax.set_ylabel("tail pain, evaluation seeds")
         ax.set_title(f"{n} levels (graded)", fontsize="medium")
         ax.legend(fontsize="small")

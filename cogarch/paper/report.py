@@ -144,9 +144,9 @@ def budget_section(rep: Reproduction) -> tuple[str, list[str]]:
     sizes = sorted({n for _, n in rep.budget_curves})
     text = (
         "### Budget curves: what more search buys\n\n"
-        "Each contest study's best trial among its first k *completed* trials (trial-number "
-        "order; a pruned trial uses no budget), for k in "
-        f"{', '.join(map(str, rep.setup.budgets))} where the study reached k, run on the "
+        "Each contest study's best trial among those a study of budget k runs (its sequence; "
+        "a completed trial uses 1 of the budget, a pruned one the share of its runs it ran), "
+        f"for k in {', '.join(map(str, rep.setup.budgets))} where the study used k up, run on the "
         "evaluation seeds, graded worlds (`cogarch/paper/budget.py`). A learner has flattened "
         f"when its last doubling improves the tuning-seed objective by under "
         f"{bc.SATURATED:.0%}; the verdict is given at the largest budget, chosen on the tuning "
@@ -281,7 +281,8 @@ def contest_section(rep: Reproduction) -> tuple[str, list[str]]:
     text = (
         "### The contest: every learner tuned with one budget\n\n"
         f"Each learner below got one `cogarch tune` study per size with the same budget: "
-        f"{c.budget.trials} trials (completed or pruned), each trial run on tuning seeds "
+        f"{c.budget.trials} trials' worth of runs (a pruned trial counting the share of its "
+        "runs it ran), each trial run on tuning seeds "
         f"{', '.join(str(1001 + i) for i in range(c.budget.seeds))} (never an evaluation "
         f"seed) for the chain's own steps ({steps}) in graded worlds, TPE sampling with a "
         "seed of its own per learner and size (a grid for the oracle), trials pruned against "

@@ -368,7 +368,7 @@ def run_reproduction(
 def run_budget_curves(
     setup: Setup, contest: Contest | None, *, work_dir: Path, backend: Backend,
 ) -> tuple[dict[tuple[str, int], list[bc.Point]] | None, SweepOutcome | None]:
-    """Each contest study's best-so-far at :attr:`Setup.budgets` completed trials, run on the
+    """Each contest study's best-so-far at :attr:`Setup.budgets` (trials' worth of runs), run on the
     evaluation seeds (one resumable sweep; not on the progress bar, whose total is known
     before the studies run)."""
     if contest is None or not setup.budgets:

@@ -45,7 +45,7 @@ DEEP_LEVELS = (6, 10)
 DEEP_TRIALS = 4
 DEEP_SEEDS = 1
 #: The tabular learners, and the sizes where their studies may get a longer budget (issue 28:
-#: their budget curves run to 128 completed trials at 6 and 10 levels; a trial costs seconds).
+#: their budget curves run to a budget of 128 at 6 and 10 levels; a trial costs seconds).
 TABULAR = ("q", "dyna")
 TABULAR_LEVELS = (6, 10)
 #: Sub-folders of the reproduction's work folder: the studies, and the tuned runs' sweep.
@@ -77,7 +77,7 @@ class TuneBudget:
     tabular_trials: int = 0
 
     def trials_at(self, agent: str, levels: int) -> int:
-        """The completed trials of ``agent``'s study at ``levels``."""
+        """The budget of ``agent``'s study at ``levels`` (trials' worth of runs)."""
         if (self.tabular_trials and agent.split("@")[0] in TABULAR
                 and levels in TABULAR_LEVELS):
             return self.tabular_trials
@@ -123,13 +123,14 @@ BEST_SETS = 3
 
 
 def best_sets(study: Any, best_number: int, best: dict[str, Any],
-              k: int = BEST_SETS) -> tuple[dict[str, Any], ...]:
-    """The overrides of ``study``'s ``k`` best completed trials, best first: ``best`` (trial
-    ``best_number``, the study's best) then the others by tuning-seed value, a tie to the
-    earlier trial."""
-    from cogarch.paper.budget import completed_trials
+              k: int = BEST_SETS, *, budget: int | None = None) -> tuple[dict[str, Any], ...]:
+    """The overrides of ``study``'s ``k`` best completed trials (of those a study of
+    ``budget`` runs), best first: ``best`` (trial ``best_number``, the study's best) then the
+    others by tuning-seed value, a tie to the earlier trial."""
+    from cogarch.tuning.study import within
 
-    others = sorted((t for t in completed_trials(study) if t.number != best_number),
+    done = [t for t in within(study, budget) if t.state.name == "COMPLETE"]
+    others = sorted((t for t in done if t.number != best_number),
                     key=lambda t: (float(t.value or 0.0), t.number))
     return (dict(best), *(dict(t.user_attrs["overrides"]) for t in others[: k - 1]))
 
@@ -170,10 +171,15 @@ def study_folder(work_dir: Path, agent: str, levels: int) -> Path:
 def _one_study(agent: str, levels: int, steps: int | None, seeds: int, trials: int,
                folder: str, storage: str | None = None) -> Study:
     """Run (or continue) one study to ``trials`` and summarise it (in a worker process)."""
-    from optuna.trial import TrialState
-
     from cogarch.tuning.defaults import defaults_value
-    from cogarch.tuning.study import TuneSetup, best_of, run_study, tuning_seeds, write_best
+    from cogarch.tuning.study import (
+        TuneSetup,
+        best_of,
+        run_study,
+        tuning_seeds,
+        within,
+        write_best,
+    )
 
     scenario = chain_scenario(levels)
     setup = TuneSetup(agent, scenario, mode="graded",
@@ -181,16 +187,16 @@ def _one_study(agent: str, levels: int, steps: int | None, seeds: int, trials: i
                       seeds=tuple(tuning_seeds(seeds)), seed=sampler_seed(agent, levels))
     study = run_study(setup, Path(folder), trials=trials, storage=storage,
                       study_name=f"reproduce-{Path(folder).name}")
-    best = best_of(study)
+    best = best_of(study, trials)  # a study continued past this budget is read up to it
     if best is None:
         raise RuntimeError(f"{folder}: no trial of the study completed")
     write_best(setup, Path(folder), best)  # what `cogarch run --params` takes
-    ended = study.get_trials(deepcopy=False, states=(TrialState.COMPLETE, TrialState.PRUNED))
+    ended = within(study, trials)
     cpu = sum((t.datetime_complete - t.datetime_start).total_seconds() for t in ended
               if t.datetime_complete is not None and t.datetime_start is not None)
     return Study(agent, levels, Path(folder), seeds, best.overrides, best.value, best.finished,
                  best.pruned, cpu, defaults_value(study, setup),
-                 best_sets(study, best.number, best.overrides))
+                 best_sets(study, best.number, best.overrides, budget=trials))
 
 
 def run_contest(

@@ -16,9 +16,11 @@
   run.
   The mean so far counts exploration, which the tail does not: the pruner can stop a trial
   that explores long and would have ended well. That is the price of stopping early.
-- **Budget**: a study of ``trials`` ends when that many trials have *completed*; a pruned
-  trial uses none of it (it costs the part of a run it ran, and the summary counts it apart).
-  A grid study ends sooner when every point has been tried.
+- **Budget**: counted in trials' worth of runs (:func:`cost`): a completed trial uses one, a
+  pruned trial the share of its runs' steps it ran before the pruner stopped it; a study of
+  ``trials`` starts no trial once that much is used (the last one may end past it). So a
+  learner whose trials the pruner stops pays for what they ran, not nothing and not a whole
+  trial. A grid study ends sooner when every point has been tried.
 - **Defaults first**: a sampled study's first trial is the agent's own resolved parameters
   (:func:`default_point`), so its best trial is never worse than the defaults on the tuning
   seeds; a grid study tries every point.
@@ -71,13 +73,18 @@ if TYPE_CHECKING:
 #: Version of the study's user attributes (bumped when their meaning changes). 2: the first
 #: trial of a sampled study is the agent's defaults. 3: each trial draws with a sampler seeded
 #: from the study's seed and its place in the sequence, and the budget counts completed trials.
-FORMAT = 3
+#: 4: the budget counts a pruned trial's share of its runs too (the trials are format 3's).
+FORMAT = 4
 #: What each format changed, for the message that refuses an older one.
 FORMAT_CHANGES = {
     2: "the defaults became the first trial",
     3: "each trial's sampler is seeded from --seed and its place in the sequence, and "
        "--trials counts completed trials",
+    4: "--trials counts a pruned trial's share of its runs besides the completed trials",
 }
+#: Older formats whose trials this format draws, runs and prunes alike (only where a study
+#: stops differs): opening one continues it, and marks it this format.
+SAME_TRIALS = (3,)
 #: First tuning seed; trial runs use ``TUNING_SEED_BASE + i`` for seed ``i``.
 TUNING_SEED_BASE = 1001
 #: Most tuning seeds a study may use.
@@ -192,7 +199,7 @@ class Objective:
     setup: TuneSetup
     dims: tuple[Dimension, ...]
     base: dict[str, Any]
-    budget: int | None = None  # completed trials the study ends at (None: no check)
+    budget: int | None = None  # trials' worth of runs the study ends at (None: no check)
     points: int | None = None  # a grid's size
 
     def __call__(self, trial: optuna.Trial) -> float:
@@ -238,13 +245,14 @@ class Objective:
         if self.budget is None:
             return
         storage = trial.study._storage
-        ahead = sum(t.number < trial.number and t.state in (TrialState.COMPLETE,
-                                                             TrialState.RUNNING)
-                    for t in storage.get_all_trials(trial.study._study_id, deepcopy=False))
+        whole = trial_steps(self.setup)
+        ahead = sum(whole if t.state == TrialState.RUNNING else cost_steps(t, whole)
+                    for t in storage.get_all_trials(trial.study._study_id, deepcopy=False)
+                    if t.number < trial.number)  # a running trial may use all of its runs
         me = storage.get_trial(trial._trial_id)
         position = position_of(me)
-        if ahead >= self.budget or (self.points is not None and position is not None
-                                    and position >= self.points):
+        if ahead >= self.budget * whole or (self.points is not None and position is not None
+                                            and position >= self.points):
             trial.set_user_attr("surplus", True)
             raise Surplus()
 
@@ -410,6 +418,10 @@ def _check_identity(study: optuna.Study, identity: dict[str, Any], place: StudyP
         raise TuneError(
             f"{place.shown()}: a study without cogarch's attributes; give another {again}"
         )
+    if found["format"] in SAME_TRIALS and _same(found, identity):
+        study.set_user_attr("format", FORMAT)  # its trials are this format's: continue it
+        study.set_user_attr("continued_from_format", found["format"])
+        found = study.user_attrs
     if found["format"] != FORMAT:
         changes = "; ".join(f"{n}: {FORMAT_CHANGES[n]}" for n in sorted(FORMAT_CHANGES)
                             if isinstance(found["format"], int) and n > found["format"])
@@ -425,6 +437,10 @@ def _check_identity(study: optuna.Study, identity: dict[str, Any], place: StudyP
             f"{place.shown()}: a study of another setup: {said}; give another {again}, or the "
             "same agent, scenario, --mode, --steps, --seeds and --seed"
         )
+
+
+def _same(found: Mapping[str, Any], identity: Mapping[str, Any]) -> bool:
+    return all(found.get(k) == v for k, v in identity.items() if k != "format")
 
 
 def retry_stale(study: optuna.Study, trial: optuna.trial.FrozenTrial) -> None:
@@ -467,29 +483,66 @@ def fail_stale(study: optuna.Study) -> None:
 
 @dataclass(frozen=True)
 class Tally:
-    """A study's trials by state (surplus trials, which never ran, are not counted)."""
+    """A study's trials by state (surplus trials, which never ran, are not counted), and the
+    steps its finished trials ran (``used``) out of ``whole`` per trial."""
 
     completed: int
     pruned: int
     running: int
+    used: int = 0  # steps run by the completed and pruned trials
+    whole: int = 1  # steps of one trial run to its end (every tuning seed)
 
     @property
     def finished(self) -> int:
         return self.completed + self.pruned
 
+    @property
+    def runs(self) -> float:
+        """The budget used, in trials' worth of runs (:func:`cost`)."""
+        return self.used / self.whole
+
+
+def trial_steps(setup: TuneSetup | Mapping[str, Any]) -> int:
+    """Steps of one trial run to its end: the steps of a run times the tuning seeds (from a
+    setup, or a study's user attributes)."""
+    if isinstance(setup, TuneSetup):
+        return setup.steps * len(setup.seeds)
+    return int(setup["steps"]) * len(setup["seeds"])
+
+
+def cost_steps(trial: optuna.trial.FrozenTrial, whole: int) -> int:
+    """The steps of its runs a finished trial used: all ``whole`` when it completed, up to
+    the step the pruner stopped it at when pruned (its last report), none otherwise."""
+    name = trial.state.name
+    if name == "COMPLETE":
+        return whole
+    if name == "PRUNED":
+        return min(whole, max(trial.intermediate_values, default=0))
+    return 0
+
+
+def cost(trial: optuna.trial.FrozenTrial, whole: int) -> float:
+    """A finished trial's share of the budget: 1 when it completed, the share of its runs'
+    steps it ran when pruned (a trial of 5 runs pruned halfway through its third: 0.5)."""
+    return cost_steps(trial, whole) / whole
+
 
 def tally(study: optuna.Study) -> Tally:
-    """Count the study's completed, pruned and running trials."""
+    """Count the study's completed, pruned and running trials, and the budget they used."""
     from optuna.trial import TrialState
 
-    states = [t.state for t in study.get_trials(deepcopy=False)]
+    trials = study.get_trials(deepcopy=False)
+    states = [t.state for t in trials]
+    attrs = study.user_attrs
+    whole = trial_steps(attrs) if "steps" in attrs and "seeds" in attrs else 1
     return Tally(states.count(TrialState.COMPLETE), states.count(TrialState.PRUNED),
-                 states.count(TrialState.RUNNING))
+                 states.count(TrialState.RUNNING), sum(cost_steps(t, whole) for t in trials),
+                 whole)
 
 
-def finished(study: optuna.Study) -> int:
-    """Trials that count towards the budget: completed ones (pruned trials use none of it)."""
-    return tally(study).completed
+def finished(study: optuna.Study) -> float:
+    """The budget the study has used, in trials' worth of runs (:func:`cost`)."""
+    return tally(study).runs
 
 
 def sequence(study: optuna.Study) -> list[optuna.trial.FrozenTrial]:
@@ -524,7 +577,9 @@ def write_best(setup: TuneSetup, folder: Path, best: Best) -> Path:
             "objective": "mean tail pain over the tuning seeds",
             "trials": best.completed,
             "pruned": best.pruned,
-            "budget": "completed trials; pruned trials are not counted",
+            "runs": round(best.runs, 4),
+            "budget": "trials' worth of runs: a completed trial counts 1, a pruned one the "
+                      "share of its runs it ran",
         },
     )
     return path
@@ -533,7 +588,8 @@ def write_best(setup: TuneSetup, folder: Path, best: Best) -> Path:
 @dataclass(frozen=True)
 class Best:
     """The study's best trial: its number, value and parameter overrides; the trials it was
-    chosen from (``finished``: completed and pruned; ``completed``; ``pruned``)."""
+    chosen from (``finished``: completed and pruned; ``completed``; ``pruned``) and the budget
+    they used (``runs``, :func:`cost`)."""
 
     number: int
     value: float
@@ -541,50 +597,70 @@ class Best:
     finished: int
     pruned: int
     completed: int
+    runs: float = 0.0
 
 
-def best_of(study: optuna.Study) -> Best | None:
-    """The best completed trial (None when no trial completed); a tie goes to the earlier
-    trial in the sequence."""
+def within(study: optuna.Study, budget: int | None = None) -> list[optuna.trial.FrozenTrial]:
+    """The finished trials a study of ``budget`` runs, in its sequence: each trial starts while
+    the trials before it used less than the budget (all of them when ``budget`` is None).
+
+    A study continued with a larger ``--trials`` and read with a smaller one (or a format-3
+    study, whose budget counted completed trials only) holds trials past the budget; leaving
+    them out makes what a study finds a function of its seed and budget alone.
+    """
     trials = sequence(study)
+    if budget is None:
+        return trials
+    whole = trial_steps(study.user_attrs)
+    used, out = 0, []
+    for t in trials:
+        if used >= budget * whole:
+            break
+        out.append(t)
+        used += cost_steps(t, whole)
+    return out
+
+
+def _best(trials: Sequence[optuna.trial.FrozenTrial], whole: int) -> Best | None:
+    """The best completed trial of ``trials`` (a tie to the earlier one), None if none."""
     done = [t for t in trials if t.value is not None and t.state.name == "COMPLETE"]
     if not done:
         return None
-    best = min(done, key=lambda t: float(t.value))  # type: ignore[arg-type]
-    pruned = len(trials) - len(done)
+    best = min(done, key=lambda t: float(t.value))  # type: ignore[arg-type]  # first on a tie
     return Best(best.number, float(best.value),  # type: ignore[arg-type]
-                dict(best.user_attrs["overrides"]), len(trials), pruned, len(done))
+                dict(best.user_attrs["overrides"]), len(trials), len(trials) - len(done),
+                len(done), sum(cost_steps(t, whole) for t in trials) / whole)
+
+
+def best_of(study: optuna.Study, budget: int | None = None) -> Best | None:
+    """The best completed trial of the trials a study of ``budget`` runs (:func:`within`;
+    every trial when None); None when none completed. A tie goes to the earlier trial."""
+    return _best(within(study, budget), trial_steps(study.user_attrs))
 
 
 def best_after(study: optuna.Study, budgets: Sequence[int]) -> dict[int, Best]:
-    """The best-so-far for each budget ``k`` of ``budgets``: the best of the first ``k``
-    completed trials in the study's sequence (its parameters and tuning-seed objective), with
-    the pruned trials run up to the ``k``-th completed one. A budget above the completed
-    trials is left out; a tie goes to the earlier trial.
+    """The best-so-far for each budget ``k`` of ``budgets``: the best completed trial of those
+    a study of budget ``k`` runs (:func:`within`). A budget the study has not used up yet is
+    left out (:func:`best_of` reads a study as far as it went); a tie goes to the earlier
+    trial.
 
-    What a budget curve is drawn from: the same study read at 8, 16, 32, ... completed trials
-    is what studies of those budgets would have found (from the same seed, one worker).
+    What a budget curve is drawn from: the same study read at 8, 16, 32, ... runs is what
+    studies of those budgets would have found (from the same seed, one worker).
     """
     for k in budgets:
         if isinstance(k, bool) or not isinstance(k, int) or k < 1:
-            raise TuneError(f"budget {k!r}: expected a positive number of completed trials")
-    trials = sequence(study)
+            raise TuneError(f"budget {k!r}: expected a positive number of trials' worth of "
+                            "runs")
+    whole = trial_steps(study.user_attrs)
+    used = tally(study).used
     out: dict[int, Best] = {}
-    completed = 0
-    best: optuna.trial.FrozenTrial | None = None
-    wanted = set(budgets)
-    for i, t in enumerate(trials):
-        if t.state.name != "COMPLETE" or t.value is None:
+    for k in budgets:
+        if used < k * whole:
             continue
-        completed += 1
-        if best is None or float(t.value) < float(best.value):  # type: ignore[arg-type]
-            best = t
-        if completed in wanted:
-            ran = i + 1
-            out[completed] = Best(best.number, float(best.value),  # type: ignore[arg-type]
-                                  dict(best.user_attrs["overrides"]), ran, ran - completed,
-                                  completed)
-    return {k: out[k] for k in budgets if k in out}
+        best = _best(within(study, k), whole)
+        if best is not None:
+            out[k] = best
+    return out
 
 
 def _folder(folder: Path) -> None:
@@ -615,9 +691,10 @@ def run_study(
     on_trial: Callable[[optuna.Study, optuna.trial.FrozenTrial], None] | None = None,
     on_open: Callable[[optuna.Study], None] | None = None,
 ) -> optuna.Study:
-    """Run ``setup``'s study until ``trials`` trials have completed (counting those of earlier
-    processes and of other workers; pruned trials use none of the budget), every point of a
-    grid has been tried, or ``timeout`` seconds pass (checked between trials).
+    """Run ``setup``'s study until its trials have used ``trials`` trials' worth of runs (a
+    completed trial one, a pruned one its share: :func:`cost`; counting those of earlier
+    processes and of other workers), every point of a grid has been tried, or ``timeout``
+    seconds pass (checked between trials).
 
     The study lives in ``folder/study.db`` under the folder's lock, or, with ``storage`` (an
     Optuna RDB storage URL), in that database as ``study_name`` (default: the folder's name),
@@ -723,7 +800,7 @@ class _no_lock:
 
 
 def _done(t: Tally, trials: int, points: int | None) -> bool:
-    return t.completed >= trials or (points is not None and t.finished >= points)
+    return t.used >= trials * t.whole or (points is not None and t.finished >= points)
 
 
 def work(
@@ -753,8 +830,9 @@ def work(
         t = tally(study)
         if _done(t, trials, points):
             return
-        if t.completed + t.running >= trials or (points is not None
-                                                 and t.finished + t.running >= points):
+        # a running trial may use all of its runs: wait for it rather than start one more
+        if (t.used + t.running * t.whole >= trials * t.whole
+                or (points is not None and t.finished + t.running >= points)):
             time.sleep(POLL_SECONDS)
             if shared:
                 fail_stale(study)
@@ -1009,6 +1087,8 @@ __all__ = [
     "TuneSetup",
     "best_after",
     "best_of",
+    "cost",
+    "cost_steps",
     "default_point",
     "finished",
     "grid_of",
@@ -1022,7 +1102,9 @@ __all__ = [
     "studies_in_processes",
     "suggest",
     "tally",
+    "trial_steps",
     "tuning_seeds",
+    "within",
     "work",
     "write_best",
 ]

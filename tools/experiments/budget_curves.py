@@ -1,10 +1,13 @@
-"""Budget curves of ``cogarch tune`` studies: each study's best-so-far after 8, 16, 32, 64, 128
-completed trials, run on evaluation seeds, as a markdown table with the saturation sentences.
+"""Budget curves of ``cogarch tune`` studies: each study's best-so-far at budgets of 8, 16, 32,
+64, 128 trials' worth of runs, run on evaluation seeds, as a markdown table with the saturation
+sentences.
 
     python tools/experiments/budget_curves.py runs/tune-dyna-6 runs/tune-q-6 --seeds 5 --workers 2
     python tools/experiments/budget_curves.py runs/tune-dyna-6 --budgets 8,16,all --base-seed 28
 
-``--budgets`` takes completed-trial counts and ``all`` (every trial the study completed).
+``--budgets`` takes budgets in trials' worth of runs (a completed trial counts 1, a pruned one
+the share of its runs it ran: ``cogarch.tuning.study.cost``) and ``all`` (the largest whole
+budget the study has used up).
 
 Each folder is a study of a graded ``paper-N`` chain (its agent, scenario, mode and steps are
 read from the study). ``--base-seed 0`` gives the reproduction's evaluation seeds; any other
@@ -45,15 +48,15 @@ def _study_of(folder: Path) -> tuple[str, int, int, dict[str, object]]:
     return str(attrs["agent"]), int(scenario.removeprefix("paper-")), int(attrs["steps"]), attrs
 
 
-def _completed(folder: Path) -> int:
-    """How many trials the study in ``folder`` completed."""
+def _used(folder: Path) -> int:
+    """The largest whole budget (trials' worth of runs) the study in ``folder`` has used up."""
     import optuna
 
-    from cogarch.tuning.study import STUDY_NAME
+    from cogarch.tuning.study import STUDY_NAME, tally
 
     study = optuna.load_study(study_name=STUDY_NAME,
                               storage=f"sqlite:///{(folder / 'study.db').resolve()}")
-    return len(bc.completed_trials(study))
+    return max(1, int(tally(study).runs))
 
 
 def main() -> None:
@@ -83,9 +86,9 @@ def main() -> None:
     studied: dict[tuple[str, int], dict[str, object]] = {}
     for folder in args.studies:
         agent, n, run_steps, attrs = _study_of(folder)
-        # "all": every trial the study completed (its best so far today)
+        # "all": the largest whole budget the study has used (its best so far today)
         curves[(agent, n)] = bc.load_curve(folder, budgets + (
-            [_completed(folder)] if "all" in words else []))
+            [_used(folder)] if "all" in words else []))
         steps[(agent, n)] = run_steps
         studied[(agent, n)] = attrs
     tasks = []
@@ -123,9 +126,9 @@ def main() -> None:
                 "sampler_seed": attrs["sampler_seed"], "trial": end.trial,
                 "value": round(end.value, 6),
                 "objective": "mean tail pain over the tuning seeds",
-                "completed": end.completed,
-                "chosen": "best of the first COMPLETED completed trials (the study's sequence)"
-                .replace("COMPLETED", str(end.completed)),
+                "trials": end.completed, "pruned": end.pruned, "runs": end.budget,
+                "chosen": f"best of the trials a study of {end.budget} trials' worth of runs "
+                          "runs (the study's sequence; a pruned trial counts its share)",
             })
             print(f"wrote {path}", file=sys.stderr)
 
