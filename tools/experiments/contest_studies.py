@@ -6,7 +6,8 @@ runs it, two at a time, resumable, and kept as archives.
 
 Each ``--job AGENT LEVELS TRIALS`` is one study of the contest (``cogarch.paper.tuned``: graded
 ``paper-LEVELS``, the chain's steps, ``--tune-seeds`` tuning seeds, the contest's sampler seed
-for that learner and size), run in ``WORK/tune/`` until TRIALS trials have completed; the jobs
+for that learner and size), run in ``WORK/tune/`` until its trials have used a budget of TRIALS
+(trials' worth of runs: a pruned trial counts the share of its runs it ran); the jobs
 start in the order given, ``--workers`` at a time. So ``cogarch reproduce --work WORK`` with the
 same budget finds them done (or goes on from where they stopped) and runs only the evaluation.
 With ``--studies DIR`` each study WORK lacks is rebuilt from its archive first, and the
