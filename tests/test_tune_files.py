@@ -143,7 +143,7 @@ def test_a_study_of_an_older_format_is_refused(
                               storage=f"sqlite:///{tmp_path / 's' / 'study.db'}")
     study.set_user_attr("format", 2)
     code, err = _tune(tmp_path / "s", capsys)
-    assert code == 2 and "a study of format 2" in err and "continues only format 3" in err
+    assert code == 2 and "a study of format 2" in err and "continues only format 3 or 4" in err
     assert "its place in the sequence" in err
     _one_line(err)
 

@@ -427,7 +427,8 @@ def _check_identity(study: optuna.Study, identity: dict[str, Any], place: StudyP
                             if isinstance(found["format"], int) and n > found["format"])
         raise TuneError(
             f"{place.shown()}: a study of format {found['format']!r}, and this cogarch "
-            f"continues only format {FORMAT} ({changes or 'another meaning'}); give another "
+            f"continues only format {' or '.join(map(str, (*SAME_TRIALS, FORMAT)))} "
+            f"({changes or 'another meaning'}); give another "
             f"{again}, or remove the old study to start it again"
         )
     differ = [k for k in identity if found.get(k) != identity[k]]
