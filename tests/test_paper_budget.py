@@ -108,3 +108,19 @@ def test_the_tabular_learners_longer_budget_applies_only_to_them_at_6_and_10_lev
     assert common.trials_at("q", 6) == 64 and tabular_budget(common) == ""
     assert tabular_budget(long) == (
         "; Q and Dyna-Q with 128 trials at 6 and 10 levels, whose trials cost seconds")
+
+
+def test_the_contest_tools_read_only_studies_of_graded_chains(tmp_path):
+    from cogarch.scenario.builtin import resolve_scenario
+    from cogarch.tuning.study import TuneError, TuneSetup, run_study
+
+    with pytest.raises(TuneError, match="no study here"):
+        bc.read_chain_study(tmp_path / "none")
+    graded = TuneSetup("q", resolve_scenario("paper-2"), "graded", 100, (1001, 1002))
+    run_study(graded, tmp_path / "g", trials=1)
+    chain = bc.read_chain_study(tmp_path / "g")
+    assert (chain.agent, chain.levels, chain.steps, chain.seeds) == ("q", 2, 100, (1001, 1002))
+    normal = TuneSetup("q", resolve_scenario("paper-2"), "normal", 100, (1001,))
+    run_study(normal, tmp_path / "n", trials=1)
+    with pytest.raises(TuneError, match="expected a graded paper-N chain"):
+        bc.read_chain_study(tmp_path / "n")

@@ -80,14 +80,36 @@ def curve(study: optuna.Study, budgets: Sequence[int] = BUDGETS) -> list[Point]:
 
 def load_curve(folder: Path, budgets: Sequence[int] = BUDGETS) -> list[Point]:
     """:func:`curve` of the study in ``folder/study.db`` (a ``cogarch tune`` folder)."""
-    import optuna
+    from cogarch.tuning.study import read_study
 
-    from cogarch.tuning.study import STUDY_NAME
+    return curve(read_study(folder), budgets)
 
-    optuna.logging.set_verbosity(optuna.logging.WARNING)
-    study = optuna.load_study(study_name=STUDY_NAME,
-                              storage=f"sqlite:///{(folder / 'study.db').resolve()}")
-    return curve(study, budgets)
+
+@dataclass(frozen=True)
+class ChainStudy:
+    """A study of a graded ``paper-N`` chain, as the contest's tools read one."""
+
+    agent: str
+    levels: int
+    steps: int
+    seeds: tuple[int, ...]  # the tuning seeds
+    attrs: dict[str, Any]  # every user attribute of the study
+    study: optuna.Study
+
+
+def read_chain_study(folder: Path) -> ChainStudy:
+    """The study in ``folder`` (:func:`cogarch.tuning.study.read_study`), refused (a
+    :class:`~cogarch.tuning.study.TuneError`) unless it is of a graded ``paper-N`` chain."""
+    from cogarch.tuning.study import TuneError, read_study
+
+    study = read_study(folder)
+    attrs = dict(study.user_attrs)
+    scenario = str(attrs.get("scenario"))
+    if not scenario.startswith("paper-") or attrs.get("mode") != "graded":
+        raise TuneError(f"{folder}: a study of {scenario} ({attrs.get('mode')}); expected a "
+                        "graded paper-N chain")
+    return ChainStudy(str(attrs["agent"]), int(scenario.removeprefix("paper-")),
+                      int(attrs["steps"]), tuple(int(s) for s in attrs["seeds"]), attrs, study)
 
 
 @dataclass(frozen=True)
@@ -330,6 +352,7 @@ def steps_to_reach(tails: Mapping[int, float], target: float, *, base: int) -> i
 __all__ = [
     "BUDGETS",
     "BUDGET_HEADER",
+    "ChainStudy",
     "Experience",
     "LONG_LEVELS",
     "LONG_MULTIPLE",
@@ -349,6 +372,7 @@ __all__ = [
     "experience_tails",
     "load_curve",
     "multiples_at",
+    "read_chain_study",
     "saturation",
     "steps_to_reach",
 ]

@@ -49,6 +49,12 @@ def label(agent: str) -> str:
     return LABELS.get(agent, agent)
 
 
+def tuned_label(agent: str) -> str:
+    """A tuned learner's label: the oracle's without the scarce of its default (a tuned
+    oracle's is its best trial's, given in its row)."""
+    return "oracle" if agent == "oracle" else label(agent)
+
+
 def steps_text(stat: aggregate.Stat) -> str:
     if stat.count == 0:
         return f"never (0/{stat.runs})"

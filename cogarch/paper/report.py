@@ -15,7 +15,7 @@ from cogarch.experiments import aggregate
 from cogarch.paper import budget as bc
 from cogarch.paper import figures
 from cogarch.paper.floors import FloorResult
-from cogarch.paper.claims import ML_AGENTS, label, sections, seeds_text, table
+from cogarch.paper.claims import ML_AGENTS, label, sections, seeds_text, table, tuned_label
 from cogarch.paper.published import FIG2_LEARNED_ALL, ratio_text
 from cogarch.experiments.provenance import code_revision, cpus, versions
 from cogarch.paper.reproduce import (
@@ -84,7 +84,7 @@ def write_figures(rep: Reproduction, folder: Path) -> dict[str, Path]:
         for n in sorted({n for _, n in rep.budget_curves}):
             paths[f"budget-{n}"] = folder / budget_figure(n)
             bc.budget_figure({k: v for k, v in rep.budget_curves.items() if k[1] == n},
-                             rep.budget.records, paths[f"budget-{n}"], label=label)
+                             rep.budget.records, paths[f"budget-{n}"], label=tuned_label)
     if rep.experience_params and rep.experience is not None:
         paths["experience"] = folder / EXPERIENCE_FIGURE
         experience_figure(rep, paths["experience"])
@@ -140,7 +140,7 @@ def budget_section(rep: Reproduction) -> tuple[str, list[str]]:
     for the conclusions; empty without curves."""
     if not rep.budget_curves or rep.budget is None:
         return "", []
-    said = bc.budget_sentences(rep.budget_curves, rep.budget.records, label)
+    said = bc.budget_sentences(rep.budget_curves, rep.budget.records, tuned_label)
     sizes = sorted({n for _, n in rep.budget_curves})
     text = (
         "### Budget curves: what more search buys\n\n"
@@ -153,7 +153,7 @@ def budget_section(rep: Reproduction) -> tuple[str, list[str]]:
         "seeds.\n\n".replace("%", " %")
         + "\n".join(f"- {x}" for x in said)
         + "\n\n" + table(bc.BUDGET_HEADER, bc.budget_rows(rep.budget_curves,
-                                                          rep.budget.records, label))
+                                                          rep.budget.records, tuned_label))
         + "\n\n" + "\n\n".join(f"![budget curves, {n} levels](figures/{budget_figure(n)})"
                                for n in sizes)
     )
@@ -270,9 +270,6 @@ def contest_section(rep: Reproduction) -> tuple[str, list[str]]:
     c = rep.contest
     if c is None or not c.studies:
         return "", []
-    def contest_label(agent: str) -> str:  # the tuned oracle's scarce is in its row
-        return "oracle" if agent == "oracle" else label(agent)
-
     vs = verdicts(c, rep.records, ml_agents=ML_AGENTS, rl_agents=rep.setup.rl_agents,
                   label=label)
     said = contest_sentences(vs, c.budget)
@@ -296,7 +293,7 @@ def contest_section(rep: Reproduction) -> tuple[str, list[str]]:
         f"{cpu:.0f} CPU minutes in all "
         "(their trials' run time, whichever invocation ran them); each lives in "
         "`tune/AGENT-paper-N/study.db` under the work folder.\n\n"
-        + table(CONTEST_HEADER, contest_rows(c, rep.records, contest_label))
+        + table(CONTEST_HEADER, contest_rows(c, rep.records, tuned_label))
         + "\n\nThe best RL agent at each tuned size, at defaults and tuned, chosen by its "
         "mean tail pain on the tuning seeds (its study's defaults trial and best trial; an agent "
         "not tuned at a size cannot be chosen there); the ratios, on the evaluation seeds, only "

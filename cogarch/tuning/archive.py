@@ -25,7 +25,8 @@ from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 from cogarch.files.atomic import atomic_path
-from cogarch.tuning.storage import STUDY_DB, StudyPlace, TuneError, open_storage
+from cogarch.tuning.storage import STUDY_DB, StudyPlace, TuneError
+from cogarch.tuning.study import read_study
 
 if TYPE_CHECKING:
     import optuna
@@ -160,15 +161,7 @@ def read_archive(path: Path, folder: Path) -> optuna.Study:
                 study.set_user_attr("format", attrs["format"])
         finally:
             storage.engine.dispose()
-    return _load_folder_study(folder)
-
-
-def _load_folder_study(folder: Path) -> optuna.Study:
-    import optuna
-
-    from cogarch.tuning.storage import STUDY_NAME
-
-    return optuna.load_study(storage=open_storage(StudyPlace(folder)), study_name=STUDY_NAME)
+    return read_study(folder)
 
 
 def save_studies(folders: Sequence[Path], *, root: Path, to: Path,
@@ -186,7 +179,7 @@ def save_studies(folders: Sequence[Path], *, root: Path, to: Path,
             continue
         path = to / (folder.relative_to(root).as_posix() + SUFFIX)
         path.parent.mkdir(parents=True, exist_ok=True)
-        write_archive(_load_folder_study(folder), path)
+        write_archive(read_study(folder), path)
         written.append(path)
     return written
 

@@ -664,6 +664,17 @@ def best_after(study: optuna.Study, budgets: Sequence[int]) -> dict[int, Best]:
     return out
 
 
+def read_study(folder: Path) -> optuna.Study:
+    """The study of a ``cogarch tune`` folder (``folder/study.db``), opened to be read: no
+    setup's sampler or pruner, nothing checked or changed. A folder without one is a
+    :class:`TuneError`."""
+    import optuna
+
+    if not (folder / "study.db").is_file():
+        raise TuneError(f"{folder}: no study here (a cogarch tune folder holds study.db)")
+    return optuna.load_study(storage=open_storage(StudyPlace(folder)), study_name=STUDY_NAME)
+
+
 def _folder(folder: Path) -> None:
     """Make the study's folder, or refuse a path that is not one (one line, exit 2)."""
     if os.path.lexists(folder) and not folder.is_dir():
@@ -1096,6 +1107,7 @@ __all__ = [
     "open_study",
     "overrides_of",
     "pruner",
+    "read_study",
     "retry_stale",
     "run_study",
     "sampler",

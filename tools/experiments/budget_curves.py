@@ -28,35 +28,9 @@ from cogarch.experiments.backends import make_backend
 from cogarch.experiments.sweep import run_sweep
 from cogarch.experiments.tasks import derive_seeds
 from cogarch.paper import budget as bc
-from cogarch.paper.claims import label, table
+from cogarch.paper.claims import table, tuned_label
+from cogarch.tuning.study import TuneError, tally
 from cogarch.scenario.builtin import chain_scenario
-
-
-def _study_of(folder: Path) -> tuple[str, int, int, dict[str, object]]:
-    """(agent, levels, steps, user attributes) of the study in ``folder``."""
-    import optuna
-
-    from cogarch.tuning.study import STUDY_NAME
-
-    study = optuna.load_study(study_name=STUDY_NAME,
-                              storage=f"sqlite:///{(folder / 'study.db').resolve()}")
-    attrs = dict(study.user_attrs)
-    scenario = str(attrs["scenario"])
-    if not scenario.startswith("paper-") or attrs.get("mode") != "graded":
-        sys.exit(f"error: {folder}: a study of {scenario} ({attrs.get('mode')}); expected a "
-                 "graded paper-N chain")
-    return str(attrs["agent"]), int(scenario.removeprefix("paper-")), int(attrs["steps"]), attrs
-
-
-def _used(folder: Path) -> int:
-    """The largest whole budget (trials' worth of runs) the study in ``folder`` has used up."""
-    import optuna
-
-    from cogarch.tuning.study import STUDY_NAME, tally
-
-    study = optuna.load_study(study_name=STUDY_NAME,
-                              storage=f"sqlite:///{(folder / 'study.db').resolve()}")
-    return max(1, int(tally(study).runs))
 
 
 def main() -> None:
@@ -85,12 +59,16 @@ def main() -> None:
     steps: dict[tuple[str, int], int] = {}
     studied: dict[tuple[str, int], dict[str, object]] = {}
     for folder in args.studies:
-        agent, n, run_steps, attrs = _study_of(folder)
-        # "all": the largest whole budget the study has used (its best so far today)
-        curves[(agent, n)] = bc.load_curve(folder, budgets + (
-            [_used(folder)] if "all" in words else []))
-        steps[(agent, n)] = run_steps
-        studied[(agent, n)] = attrs
+        try:
+            chain = bc.read_chain_study(folder)
+        except TuneError as exc:
+            sys.exit(f"error: {exc}")
+        key = (chain.agent, chain.levels)
+        # "all": the largest whole budget the study has used up (its best so far today)
+        spent = max(1, int(tally(chain.study).runs))
+        curves[key] = bc.curve(chain.study, budgets + ([spent] if "all" in words else []))
+        steps[key] = chain.steps
+        studied[key] = chain.attrs
     tasks = []
     for key, points in curves.items():
         scenario_steps = chain_scenario(key[1]).steps
@@ -106,9 +84,9 @@ def main() -> None:
           f"{len(tasks)} runs "
           f"({out.ran} now), {(time.time() - start) / 60:.1f} min wall, {cpu:.1f} min in the "
           f"records, load {os.getloadavg()[0]:.1f} -->\n")
-    print(table(bc.BUDGET_HEADER, bc.budget_rows(curves, out.records, label)))
+    print(table(bc.BUDGET_HEADER, bc.budget_rows(curves, out.records, tuned_label)))
     print()
-    for s in bc.budget_sentences(curves, out.records, label):
+    for s in bc.budget_sentences(curves, out.records, tuned_label):
         print(f"- {s}")
     if args.write_params is not None:
         from cogarch.agents import AgentSpec

@@ -30,18 +30,14 @@ if TYPE_CHECKING:
 
 
 def _load(folder: Path) -> tuple[str, int, list[int], optuna.Study]:
-    import optuna
+    from cogarch.paper.budget import read_chain_study
+    from cogarch.tuning.study import TuneError
 
-    from cogarch.tuning.study import STUDY_NAME
-
-    study = optuna.load_study(study_name=STUDY_NAME,
-                              storage=f"sqlite:///{(folder / 'study.db').resolve()}")
-    attrs = study.user_attrs
-    scenario = str(attrs["scenario"])
-    if not scenario.startswith("paper-") or attrs.get("mode") != "graded":
-        sys.exit(f"error: {folder}: a study of {scenario}; expected a graded paper-N chain")
-    return (str(attrs["agent"]), int(scenario.removeprefix("paper-")),
-            [int(s) for s in attrs["seeds"]], study)
+    try:
+        chain = read_chain_study(folder)
+    except TuneError as exc:
+        sys.exit(f"error: {exc}")
+    return chain.agent, chain.levels, list(chain.seeds), chain.study
 
 
 def main() -> None:
