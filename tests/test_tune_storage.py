@@ -24,6 +24,7 @@ from cogarch.tuning.study import (  # noqa: E402
     best_of,
     open_study,
     sequence,
+    tally,
     tuning_seeds,
 )
 from cogarch.tuning.storage import StudyPlace, masked, open_storage  # noqa: E402
@@ -69,9 +70,12 @@ def _study(url: str, name: str) -> optuna.Study:
 
 
 def _one_study_of(study: optuna.Study, trials: int) -> None:
-    """Exactly ``trials`` completed, each place in the sequence once, nothing left running."""
-    states = [t.state.name for t in study.trials]
-    assert states.count("COMPLETE") == trials and "RUNNING" not in states
+    """The budget of ``trials`` trials' worth of runs used up (a pruned trial counts its
+    share), overshot by less than the one trial a second worker may finish meanwhile; each
+    place in the sequence once, nothing left running."""
+    used = tally(study)
+    assert used.running == 0
+    assert trials <= used.runs < trials + 1, (used, [t.state.name for t in study.trials])
     places = [t.user_attrs["position"] for t in sequence(study)]
     assert sorted(places) == list(range(len(places)))
 
@@ -91,7 +95,9 @@ def test_two_commands_on_one_postgres_study_finish_it_once(tmp_path: Path, datab
     assert best is not None
     for folder in ("a", "b"):  # whichever finished, best.yaml is the study's best
         doc = yaml.safe_load((tmp_path / folder / "best.yaml").read_text())
-        assert doc["tuned"]["trial"] == best.number and doc["tuned"]["trials"] == 8
+        assert doc["tuned"]["trial"] == best.number and doc["tuned"]["runs"] >= 8
+        assert doc["tuned"]["trials"] == best.completed and doc["tuned"]["runs"] == \
+            round(best.runs, 4)
         assert doc["agents"]["q"] == best.overrides
     # the storage alone writes best.yaml again, running nothing
     again = subprocess.run([sys.executable, "-m", "cogarch", *TUNE, "--trials", "8",
