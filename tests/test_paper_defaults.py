@@ -13,8 +13,10 @@ from cogarch.paper import defaults as d  # noqa: E402
 from cogarch.run.loop import run_spec  # noqa: E402
 
 
-def _scripted(values: list[float | None], alphas: list[float]) -> optuna.Study:
-    """Trials in this order: a float completed with that value, None pruned."""
+def _scripted(values: list[float | None], alphas: list[float],
+              pruned_at: int | None = None) -> optuna.Study:
+    """Trials in this order: a float completed with that value, None pruned (at step
+    ``pruned_at`` when given: its last report)."""
     from optuna.distributions import FloatDistribution
     from optuna.trial import TrialState, create_trial
 
@@ -24,6 +26,7 @@ def _scripted(values: list[float | None], alphas: list[float]) -> optuna.Study:
         study.add_trial(create_trial(
             params={"x": float(i)}, distributions={"x": FloatDistribution(0, 100)},
             value=v, state=TrialState.COMPLETE if v is not None else TrialState.PRUNED,
+            intermediate_values={pruned_at: 0.9} if v is None and pruned_at else None,
             user_attrs={"overrides": {"alpha": a}}))
     return study
 
@@ -40,6 +43,17 @@ def test_each_study_proposes_its_best_few_and_a_shared_set_counts_once():
     assert [(c.levels, c.trial, c.value) for c in got] == [
         (6, 4, 0.1), (6, 2, 0.2), (10, 2, 0.65)]
     assert got[0].overrides == {"alpha": 0.5} and got[0].name == "paper-6 trial 4"
+
+
+def test_with_a_budget_a_study_proposes_only_from_the_trials_that_budget_runs():
+    # trials of 1 run each: a completed one uses 1, the pruned one (stopped at step 40 of
+    # 100) 0.4; a budget of 3 runs trials 0-3 (0.5, pruned, 0.2, 0.3: 3.4 runs), not trial 4
+    six = _scripted([0.5, None, 0.2, 0.3, 0.1], [0.1, 0.2, 0.3, 0.4, 0.5], pruned_at=40)
+    six.set_user_attr("steps", 100)
+    six.set_user_attr("seeds", [1001])
+    assert [c.trial for c in d.candidates({6: six}, k=2, budget=3)] == [2, 3]
+    assert [c.trial for c in d.candidates({6: six}, k=2, budget=2)] == [2, 0]
+    assert [c.trial for c in d.candidates({6: six}, k=2)] == [4, 2]
 
 
 def test_the_default_is_best_by_geometric_mean_over_sizes_not_by_one_size():

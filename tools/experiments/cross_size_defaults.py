@@ -48,6 +48,9 @@ def main() -> None:
     ap.add_argument("studies", nargs="+", type=Path)
     ap.add_argument("--levels", default="6,10,14,18")
     ap.add_argument("--per-study", type=int, default=d.PER_STUDY)
+    ap.add_argument("--budget", type=int, default=None,
+                    help="propose only from the trials a study of this budget (trials' worth "
+                         "of runs) runs; default: every trial")
     ap.add_argument("--workers", type=int, default=2)
     ap.add_argument("--work", type=Path, default=Path("runs/cross-size-defaults"))
     ap.add_argument("--write-params", type=Path, default=None, metavar="FILE")
@@ -61,7 +64,11 @@ def main() -> None:
         sys.exit(f"error: the studies must be of one learner on one set of tuning seeds; got "
                  f"{sorted(agents)} on {sorted(seed_sets)}")
     agent, seeds = agents.pop(), list(seed_sets.pop())
-    cands = d.candidates({n: study for _, n, _, study in loaded}, k=args.per_study)
+    if args.budget is not None and args.budget < 1:
+        sys.exit(f"error: --budget {args.budget}: expected a positive number of trials' worth "
+                 "of runs")
+    cands = d.candidates({n: study for _, n, _, study in loaded}, k=args.per_study,
+                         budget=args.budget)
     tasks = d.default_plan(agent, cands, levels=levels, seeds=seeds)
     start = time.time()
     out = run_sweep(tasks, backend=make_backend("local", workers=args.workers),
@@ -70,7 +77,8 @@ def main() -> None:
     ranked = d.standings(agent, cands, out.records, levels=levels)
     print(f"<!-- python tools/experiments/cross_size_defaults.py "
           f"{' '.join(str(f) for f in args.studies)} --levels {args.levels} --per-study "
-          f"{args.per_study}: {len(tasks)} runs ({out.ran} now) on tuning seeds {seeds}, "
+          f"{args.per_study}{'' if args.budget is None else f' --budget {args.budget}'}: "
+          f"{len(tasks)} runs ({out.ran} now) on tuning seeds {seeds}, "
           f"{(time.time() - start) / 60:.1f} min wall, {cpu:.1f} min in the records, load "
           f"{os.getloadavg()[0]:.1f} -->\n")
     header = ("candidate", "its study's value", *(f"{n} levels" for n in levels),
