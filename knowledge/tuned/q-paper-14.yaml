@@ -1,13 +1,13 @@
 # Parameters found by cogarch tune; apply them with --params FILE (run, compare, sweep).
 agents:
   q:
-    bins: 2
-    readings: all
-    pain_bins: null
     alpha: 0.7304555623934004
+    bins: 2
     discount: 0.9296391403516849
     explore_fraction: 0.3740601556157883
     initial_q: null
+    pain_bins: null
+    readings: all
 tuned:
   agent: q
   scenario: paper-14
@@ -23,6 +23,8 @@ tuned:
   trial: 70
   value: 0.705807
   objective: mean tail pain over the tuning seeds
-  trials: 64
-  pruned: 126
-  budget: completed trials; pruned trials are not counted
+  trials: 52
+  pruned: 107
+  runs: 64
+  chosen: best of the trials a study of 64 trials' worth of runs runs (the study's
+    sequence; a pruned trial counts its share)

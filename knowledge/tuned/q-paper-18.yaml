@@ -1,13 +1,13 @@
 # Parameters found by cogarch tune; apply them with --params FILE (run, compare, sweep).
 agents:
   q:
-    bins: 4
-    readings: pains
-    pain_bins: 2
-    alpha: 0.14234451954229982
-    discount: 0.9650037524518806
-    explore_fraction: 0.11759220600938847
+    alpha: 0.13227447430228823
+    bins: 3
+    discount: 0.9787273123971468
+    explore_fraction: 0.1644681358988922
     initial_q: 0.0
+    pain_bins: 2
+    readings: pains
 tuned:
   agent: q
   scenario: paper-18
@@ -20,9 +20,11 @@ tuned:
   - 1004
   - 1005
   sampler_seed: 1611572322
-  trial: 144
-  value: 0.802197
+  trial: 104
+  value: 0.805818
   objective: mean tail pain over the tuning seeds
-  trials: 64
-  pruned: 95
-  budget: completed trials; pruned trials are not counted
+  trials: 55
+  pruned: 80
+  runs: 64
+  chosen: best of the trials a study of 64 trials' worth of runs runs (the study's
+    sequence; a pruned trial counts its share)
