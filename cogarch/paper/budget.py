@@ -59,12 +59,14 @@ class Point:
     pruned: int = 0
 
 
-def completed_trials(study: optuna.Study) -> list[optuna.trial.FrozenTrial]:
-    """The study's completed trials in the order of their numbers."""
-    from optuna.trial import TrialState
+def completed_trials(study: optuna.Study,
+                     budget: int | None = None) -> list[optuna.trial.FrozenTrial]:
+    """The study's completed trials in the order of their numbers; with ``budget``, of those a
+    study of that budget runs (:func:`cogarch.tuning.study.within`)."""
+    from cogarch.tuning.study import within
 
-    done = study.get_trials(deepcopy=False, states=(TrialState.COMPLETE,))
-    return sorted(done, key=lambda t: t.number)
+    return sorted((t for t in within(study, budget) if t.state.name == "COMPLETE"),
+                  key=lambda t: t.number)
 
 
 def curve(study: optuna.Study, budgets: Sequence[int] = BUDGETS) -> list[Point]:

@@ -62,15 +62,11 @@ def candidates(studies: Mapping[int, optuna.Study], *, k: int = PER_STUDY,
     the smaller size. With ``budget``, only the trials a study of that budget runs
     (:func:`cogarch.tuning.study.within`): a study run past the contest's budget proposes
     what the contest's study would have."""
-    from cogarch.tuning.study import within
-
     out: list[Candidate] = []
     seen: set[str] = set()
     for levels in sorted(studies):
-        study = studies[levels]
-        done = (completed_trials(study) if budget is None else
-                [t for t in within(study, budget) if t.state.name == "COMPLETE"])
-        ranked = sorted(done, key=lambda t: (float(t.value or 0.0), t.number))
+        ranked = sorted(completed_trials(studies[levels], budget),
+                        key=lambda t: (float(t.value or 0.0), t.number))
         for t in ranked[:k]:
             overrides = dict(t.user_attrs["overrides"])
             if overrides_key(overrides) in seen:

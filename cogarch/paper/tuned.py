@@ -127,10 +127,9 @@ def best_sets(study: Any, best_number: int, best: dict[str, Any],
     """The overrides of ``study``'s ``k`` best completed trials (of those a study of
     ``budget`` runs), best first: ``best`` (trial ``best_number``, the study's best) then the
     others by tuning-seed value, a tie to the earlier trial."""
-    from cogarch.tuning.study import within
+    from cogarch.paper.budget import completed_trials
 
-    done = [t for t in within(study, budget) if t.state.name == "COMPLETE"]
-    others = sorted((t for t in done if t.number != best_number),
+    others = sorted((t for t in completed_trials(study, budget) if t.number != best_number),
                     key=lambda t: (float(t.value or 0.0), t.number))
     return (dict(best), *(dict(t.user_attrs["overrides"]) for t in others[: k - 1]))
 
