@@ -114,11 +114,16 @@ def _experience_table(rep: Reproduction) -> tuple[list[int], dict[tuple[str, int
 
 
 def experience_figure(rep: Reproduction, path: Path) -> None:
+    """The reproduction's experience curves drawn by :func:`draw_experience`."""
+    draw_experience(_experience_table(rep)[1], path)
+
+
+def draw_experience(tails: dict[tuple[str, int], dict[int, float]], path: Path) -> None:
     """Tail pain against the multiple of the chain's steps, one panel per size, one line per
-    learner (the best tuned RL agent and both ML presets)."""
+    learner (the best tuned RL agent and both ML presets); ``tails`` as
+    :func:`experience_text` takes them."""
     from cogarch.experiments.plots import new_figure, save
 
-    _, tails = _experience_table(rep)
     sizes = sorted({n for _, n in tails})
     fig = new_figure(width=4.2 * max(1, len(sizes)), height=3.4)
     for j, n in enumerate(sizes):
@@ -161,23 +166,42 @@ def budget_section(rep: Reproduction) -> tuple[str, list[str]]:
 
 
 def experience_section(rep: Reproduction) -> tuple[str, list[str]]:
-    """The experience curves' section and its sentences: per tuned size the best tuned RL
-    agent and both ML presets after each multiple of the chain's steps, and the steps the RL
-    agent needs to reach each ML preset's tail at 1x (if it does within the multiples run)."""
+    """The experience curves' section and its sentences (:func:`experience_text`)."""
     if not rep.experience_params or rep.experience is None:
         return "", []
-    multiples, tails = _experience_table(rep)
+    _, tails = _experience_table(rep)
+    body, said = experience_text(tails, base={n: _chain_steps(rep, n) for _, n in tails})
+    text = (
+        "### Experience curves: RL given more steps\n\n"
+        "Per tuned size the best tuned RL agent (by its study's tuning-seed value) and both "
+        "tuned ML presets, each run for multiples of the chain's steps in graded worlds (the "
+        "stages appear at the same steps; a longer run only adds steps after the last), on the "
+        "evaluation seeds. The paper's claim both ways: at equal experience (1x), and as the "
+        "experience the RL agent needs to reach ML's tail pain at 1x.\n\n"
+        + body + f"\n\n![experience curves](figures/{EXPERIENCE_FIGURE})"
+    )
+    return text, said
+
+
+def experience_text(
+    tails: dict[tuple[str, int], dict[int, float]], *, base: dict[int, int],
+) -> tuple[str, list[str]]:
+    """The experience sentences as a list and a table, as markdown, and the sentences alone:
+    per size (``base``: its steps at 1x) the RL agent and both ML presets after each multiple
+    (``tails``: per (agent, size) the mean tail per multiple), and the steps the RL agent needs
+    to reach each ML preset's tail at 1x (if it does within the multiples run)."""
+    multiples = sorted({m for row in tails.values() for m in row})
     header = ("levels", "learner", *(f"{m}x: tail pain" for m in multiples),
               "steps to reach ML paper (1x)", "steps to reach ML extended (1x)")
     rows, said = [], []
     for n in sorted({n for _, n in tails}):
-        base = _chain_steps(rep, n)
         ml = {a: tails.get((a, n), {}).get(1, float("nan")) for a in ML_AGENTS}
         for (agent, m), row in sorted(tails.items()):
             if m != n:
                 continue
             rl = agent not in ML_AGENTS
-            reach = [bc.steps_to_reach(row, ml[a], base=base) if rl else None for a in ML_AGENTS]
+            reach = [bc.steps_to_reach(row, ml[a], base=base[n]) if rl else None
+                     for a in ML_AGENTS]
             rows.append([str(n), label(agent),
                          *(f"{row[x]:.4f}" if x in row else "-" for x in multiples),
                          *(("-" if not rl else "not within the runs" if r is None else f"{r:,}")
@@ -186,26 +210,17 @@ def experience_section(rep: Reproduction) -> tuple[str, list[str]]:
                 top = max(row)
                 said.append(
                     f"At {n} levels the best tuned RL agent ({label(agent)}) at equal "
-                    f"experience ({base:,} steps) has tail pain {row.get(1, float('nan')):.4f} "
-                    f"against tuned ML paper's {ml[ML_AGENTS[0]]:.4f} and ML extended's "
-                    f"{ml[ML_AGENTS[1]]:.4f}; after {top}x the steps, {row[top]:.4f}; it "
+                    f"experience ({base[n]:,} steps) has tail pain "
+                    f"{row.get(1, float('nan')):.4f} against tuned ML paper's "
+                    f"{ml[ML_AGENTS[0]]:.4f} and ML extended's {ml[ML_AGENTS[1]]:.4f}; after "
+                    f"{top}x the steps, {row[top]:.4f}; it "
                     + " and ".join(
                         f"{'never reaches' if r is None else f'reaches {label(a)} at {r:,} steps'}"
                         + ("" if r is not None else f" {label(a)}'s within {top}x")
                         for a, r in zip(ML_AGENTS, reach, strict=True))
                     + ".")
-    text = (
-        "### Experience curves: RL given more steps\n\n"
-        "Per tuned size the best tuned RL agent (by its study's tuning-seed value) and both "
-        "tuned ML presets, each run for multiples of the chain's steps in graded worlds (the "
-        "stages appear at the same steps; a longer run only adds steps after the last), on the "
-        "evaluation seeds. The paper's claim both ways: at equal experience (1x), and as the "
-        "experience the RL agent needs to reach ML's tail pain at 1x.\n\n"
-        + "\n".join(f"- {x}" for x in said)
-        + "\n\n" + table(header, rows)
-        + f"\n\n![experience curves](figures/{EXPERIENCE_FIGURE})"
-    )
-    return text, said
+    body = "\n".join(f"- {x}" for x in said) + "\n\n" + table(header, rows)
+    return body, said
 
 
 def surface_cells(rep: Reproduction) -> list[tuple[SurfaceSpec, list[Cell]]]:
