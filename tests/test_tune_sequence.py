@@ -28,6 +28,7 @@ from cogarch.tuning.study import (  # noqa: E402
     sequence,
     tally,
     tuning_seeds,
+    within,
 )
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -188,8 +189,13 @@ def test_the_best_so_far_at_a_budget_reads_only_what_that_budget_runs(tmp_path: 
         assert point == best_of(study, k)
     assert curve[1].number == trials[0].number and trials[0].user_attrs.get("defaults")
     assert curve[6] == best_of(study)
-    with pytest.raises(TuneError):
-        best_after(study, [0])
+    for bad in (0, -1, 2.5, True):  # every reader of a budget refuses these
+        with pytest.raises(TuneError, match="positive number"):
+            best_after(study, [bad])
+        with pytest.raises(TuneError, match="positive number"):
+            within(study, bad)
+        with pytest.raises(TuneError, match="positive number"):
+            best_of(study, bad)
 
 
 def test_a_format_3_study_is_continued_under_the_new_budget(tmp_path: Path) -> None:

@@ -607,11 +607,13 @@ def within(study: optuna.Study, budget: int | None = None) -> list[optuna.trial.
 
     A study continued with a larger ``--trials`` and read with a smaller one (or a format-3
     study, whose budget counted completed trials only) holds trials past the budget; leaving
-    them out makes what a study finds a function of its seed and budget alone.
+    them out makes what a study finds a function of its seed and budget alone. A budget that
+    is not a positive whole number is a :class:`TuneError`.
     """
     trials = sequence(study)
     if budget is None:
         return trials
+    _check_budget(budget)
     whole = trial_steps(study.user_attrs)
     used, out = 0, []
     for t in trials:
@@ -620,6 +622,13 @@ def within(study: optuna.Study, budget: int | None = None) -> list[optuna.trial.
         out.append(t)
         used += cost_steps(t, whole)
     return out
+
+
+def _check_budget(budget: object) -> None:
+    """A :class:`TuneError` unless ``budget`` is a positive whole number of trials' worth."""
+    if isinstance(budget, bool) or not isinstance(budget, int) or budget < 1:
+        raise TuneError(f"budget {budget!r}: expected a positive number of trials' worth of "
+                        "runs")
 
 
 def _best(trials: Sequence[optuna.trial.FrozenTrial], whole: int) -> Best | None:
@@ -649,9 +658,7 @@ def best_after(study: optuna.Study, budgets: Sequence[int]) -> dict[int, Best]:
     studies of those budgets would have found (from the same seed, one worker).
     """
     for k in budgets:
-        if isinstance(k, bool) or not isinstance(k, int) or k < 1:
-            raise TuneError(f"budget {k!r}: expected a positive number of trials' worth of "
-                            "runs")
+        _check_budget(k)
     whole = trial_steps(study.user_attrs)
     used = tally(study).used
     out: dict[int, Best] = {}

@@ -44,6 +44,8 @@ def main() -> None:
     import optuna
     import yaml
 
+    from cogarch.tuning.study import TuneError
+
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("studies", nargs="+", type=Path)
     ap.add_argument("--levels", default="6,10,14,18")
@@ -64,11 +66,11 @@ def main() -> None:
         sys.exit(f"error: the studies must be of one learner on one set of tuning seeds; got "
                  f"{sorted(agents)} on {sorted(seed_sets)}")
     agent, seeds = agents.pop(), list(seed_sets.pop())
-    if args.budget is not None and args.budget < 1:
-        sys.exit(f"error: --budget {args.budget}: expected a positive number of trials' worth "
-                 "of runs")
-    cands = d.candidates({n: study for _, n, _, study in loaded}, k=args.per_study,
-                         budget=args.budget)
+    try:
+        cands = d.candidates({n: study for _, n, _, study in loaded}, k=args.per_study,
+                             budget=args.budget)
+    except TuneError as exc:  # a budget that is not a positive whole number
+        sys.exit(f"error: --budget: {exc}")
     tasks = d.default_plan(agent, cands, levels=levels, seeds=seeds)
     start = time.time()
     out = run_sweep(tasks, backend=make_backend("local", workers=args.workers),
