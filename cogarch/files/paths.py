@@ -68,3 +68,14 @@ def check_distinct(**paths: Path | None) -> None:
             if os.path.exists(key) and os.path.exists(key_seen) and os.path.samefile(key, key_seen):
                 raise UsageError(f"{other} and {flag} both name {path} (the same file)")
         seen[key] = flag
+
+
+def shown_path(path: Path, *, root: str = "WORK") -> str:
+    """``path`` as a pasted command may show it: relative to the current folder when it is
+    under it, else ``root`` and its last two parts (``WORK/tune/q-paper-10``), so no machine's
+    folders reach a page."""
+    full = Path(os.path.abspath(path))
+    try:
+        return full.relative_to(Path.cwd()).as_posix() or "."
+    except ValueError:
+        return "/".join((root, *full.parts[-2:]))

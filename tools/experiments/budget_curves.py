@@ -24,6 +24,7 @@ import sys
 import time
 from pathlib import Path
 
+from cogarch.files.paths import shown_path
 from cogarch.experiments.backends import make_backend
 from cogarch.experiments.sweep import run_sweep
 from cogarch.experiments.tasks import derive_seeds
@@ -78,7 +79,7 @@ def main() -> None:
     out = run_sweep(tasks, backend=make_backend("local", workers=args.workers),
                     out_dir=args.work, replan=True)
     cpu = sum(r["elapsed_seconds"] for r in out.records) / 60
-    studies = " ".join(str(f) for f in args.studies)
+    studies = " ".join(shown_path(f) for f in args.studies)
     print(f"<!-- python tools/experiments/budget_curves.py {studies} "
           f"--budgets {args.budgets} --seeds {args.seeds} --base-seed {args.base_seed}: "
           f"{len(tasks)} runs "

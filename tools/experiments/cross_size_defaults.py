@@ -20,6 +20,7 @@ import time
 from pathlib import Path
 from typing import TYPE_CHECKING
 
+from cogarch.files.paths import shown_path
 from cogarch.experiments.backends import make_backend
 from cogarch.experiments.sweep import run_sweep
 from cogarch.paper import defaults as d
@@ -78,7 +79,7 @@ def main() -> None:
     cpu = sum(r["elapsed_seconds"] for r in out.records) / 60
     ranked = d.standings(agent, cands, out.records, levels=levels)
     print(f"<!-- python tools/experiments/cross_size_defaults.py "
-          f"{' '.join(str(f) for f in args.studies)} --levels {args.levels} --per-study "
+          f"{' '.join(shown_path(f) for f in args.studies)} --levels {args.levels} --per-study "
           f"{args.per_study}{'' if args.budget is None else f' --budget {args.budget}'}: "
           f"{len(tasks)} runs ({out.ran} now) on tuning seeds {seeds}, "
           f"{(time.time() - start) / 60:.1f} min wall, {cpu:.1f} min in the records, load "

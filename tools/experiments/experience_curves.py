@@ -23,6 +23,7 @@ import time
 from pathlib import Path
 from typing import Any
 
+from cogarch.files.paths import shown_path
 from cogarch.errors import CogarchError
 from cogarch.experiments.backends import make_backend
 from cogarch.experiments.sweep import run_sweep
@@ -91,7 +92,7 @@ def main() -> None:
     from cogarch.paper.report import draw_experience, experience_text
 
     cpu = sum(r["elapsed_seconds"] for r in out.records) / 60
-    files = " ".join(str(f) for f in args.files)
+    files = " ".join(shown_path(f) for f in args.files)
     print(f"<!-- python tools/experiments/experience_curves.py {files}"
           + ("" if args.multiples is None else f" --multiples {args.multiples}")
           + f" --seeds {args.seeds} --base-seed {args.base_seed}: {len(tasks)} runs "
