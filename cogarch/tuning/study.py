@@ -556,12 +556,13 @@ def sequence(study: optuna.Study) -> list[optuna.trial.FrozenTrial]:
                                        else t.number, t.number))
 
 
-def write_best(setup: TuneSetup, folder: Path, best: Best) -> Path:
-    """Write ``folder/best.yaml``: the best parameters, and the study they came from."""
+def write_best(setup: TuneSetup, folder: Path, best: Best, *, name: str = "best.yaml") -> Path:
+    """Write ``folder/NAME`` (``best.yaml``): the best parameters, and the study they came
+    from; what ``--params`` takes."""
     from cogarch.agents import AgentSpec
     from cogarch.run.params import write_params
 
-    path = folder / "best.yaml"
+    path = folder / name
     write_params(
         path,
         AgentSpec.parse(setup.agent).name,

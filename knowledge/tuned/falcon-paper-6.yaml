@@ -26,6 +26,6 @@ tuned:
   objective: mean tail pain over the tuning seeds
   trials: 29
   pruned: 191
-  runs: 64
-  chosen: best of the trials a study of 64 trials' worth of runs runs (the study's
-    sequence; a pruned trial counts its share)
+  runs: 64.0
+  budget: 'trials'' worth of runs: a completed trial counts 1, a pruned one the share
+    of its runs it ran'

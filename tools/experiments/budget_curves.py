@@ -59,6 +59,7 @@ def main() -> None:
     curves: dict[tuple[str, int], list[bc.Point]] = {}
     steps: dict[tuple[str, int], int] = {}
     studied: dict[tuple[str, int], dict[str, object]] = {}
+    chains: dict[tuple[str, int], optuna.Study] = {}
     for folder in args.studies:
         try:
             chain = bc.read_chain_study(folder)
@@ -70,6 +71,7 @@ def main() -> None:
         curves[key] = bc.curve(chain.study, budgets + ([spent] if "all" in words else []))
         steps[key] = chain.steps
         studied[key] = chain.attrs
+        chains[key] = chain.study
     tasks = []
     for key, points in curves.items():
         scenario_steps = chain_scenario(key[1]).steps
@@ -90,25 +92,20 @@ def main() -> None:
     for s in bc.budget_sentences(curves, out.records, tuned_label):
         print(f"- {s}")
     if args.write_params is not None:
-        from cogarch.agents import AgentSpec
-        from cogarch.run.params import write_params
+        from cogarch.tuning.study import TuneSetup, best_of, write_best
 
         args.write_params.mkdir(parents=True, exist_ok=True)
         for (agent, n), points in curves.items():
             if not points:
                 continue
-            end, attrs = points[-1], studied[(agent, n)]
-            path = args.write_params / f"{agent.replace('@', '_')}-paper-{n}.yaml"
-            write_params(path, AgentSpec.parse(agent).name, end.overrides, tuned={
-                "agent": agent, "scenario": f"paper-{n}", "mode": "graded",
-                "steps": steps[(agent, n)], "seeds": attrs["seeds"],
-                "sampler_seed": attrs["sampler_seed"], "trial": end.trial,
-                "value": round(end.value, 6),
-                "objective": "mean tail pain over the tuning seeds",
-                "trials": end.completed, "pruned": end.pruned, "runs": end.budget,
-                "chosen": f"best of the trials a study of {end.budget} trials' worth of runs "
-                          "runs (the study's sequence; a pruned trial counts its share)",
-            })
+            # the best.yaml a study of the curve's largest budget writes
+            attrs, budget = studied[(agent, n)], points[-1].budget
+            setup = TuneSetup(agent, chain_scenario(n), "graded", steps[(agent, n)],
+                              tuple(attrs["seeds"]), seed=int(attrs["sampler_seed"]))
+            best = best_of(chains[(agent, n)], budget)
+            assert best is not None and best.number == points[-1].trial
+            path = write_best(setup, args.write_params, best,
+                              name=f"{agent.replace('@', '_')}-paper-{n}.yaml")
             print(f"wrote {path}", file=sys.stderr)
 
 
