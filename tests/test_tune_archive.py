@@ -12,7 +12,12 @@ from cli_helpers import cli, reaped
 optuna = pytest.importorskip("optuna", reason="cogarch tune needs Optuna (the tune extra)")
 
 from cogarch.scenario.builtin import resolve_scenario  # noqa: E402
-from cogarch.tuning.archive import read_archive, write_archive  # noqa: E402
+from cogarch.tuning.archive import (  # noqa: E402
+    load_studies,
+    read_archive,
+    save_studies,
+    write_archive,
+)
 from cogarch.tuning.study import TuneError, TuneSetup, run_study, sequence, tally  # noqa: E402
 
 SETUP = TuneSetup("q", resolve_scenario("paper-3"), "graded", 300, (1001,))
@@ -47,6 +52,23 @@ def test_the_archive_is_the_same_bytes_for_the_same_study(tmp_path: Path) -> Non
     assert a.read_bytes() == b.read_bytes() == c.read_bytes()
     head = json.loads(gzip.decompress(a.read_bytes()).decode().splitlines()[0])
     assert head["kind"] == "cogarch-study-archive" and head["user_attrs"]["format"]
+
+
+def test_only_the_named_folders_are_rebuilt_and_a_built_one_is_left(tmp_path: Path) -> None:
+    """What contest_studies.py relies on when another process runs the other studies."""
+    work, archives = tmp_path / "work", tmp_path / "archives"
+    for name, trials in (("a", 2), ("b", 3)):
+        run_study(SETUP, work / "tune" / name, trials=trials)
+    written = save_studies([work / "tune" / "a", work / "tune" / "b"], root=work, to=archives)
+    assert sorted(p.name for p in written) == ["a.jsonl.gz", "b.jsonl.gz"]
+    fresh = tmp_path / "fresh"
+    assert load_studies(archives, root=fresh, only=[fresh / "tune" / "b"]) == [fresh / "tune" / "b"]
+    assert not (fresh / "tune" / "a").exists()
+    assert tally(read_archive(archives / "tune" / "b.jsonl.gz", tmp_path / "check")) == \
+        tally(optuna.load_study(study_name=None,
+                                storage=f"sqlite:///{fresh / 'tune' / 'b' / 'study.db'}"))
+    # a folder that holds its study already is left as it is; the others are rebuilt
+    assert load_studies(archives, root=fresh) == [fresh / "tune" / "a"]
 
 
 def _write_lines(path: Path, lines: list[str]) -> None:

@@ -16,6 +16,8 @@ trial-number order.
 
 from __future__ import annotations
 
+import os
+
 import datetime as dt
 import gzip
 import json
@@ -184,16 +186,20 @@ def save_studies(folders: Sequence[Path], *, root: Path, to: Path,
     return written
 
 
-def load_studies(archives: Path, *, root: Path) -> list[Path]:
+def load_studies(archives: Path, *, root: Path,
+                 only: Sequence[Path] | None = None) -> list[Path]:
     """Rebuild each archive below ``archives`` as the study folder of the same path below
-    ``root``, where that folder holds no study yet (one that does is left as it is). The
-    folders rebuilt."""
+    ``root``, where that folder holds no study yet (one that does is left as it is); with
+    ``only``, just those of these folders. The folders rebuilt."""
     import optuna
 
     optuna.logging.set_verbosity(optuna.logging.ERROR)
+    wanted = None if only is None else {Path(os.path.abspath(f)) for f in only}
     rebuilt = []
     for path in sorted(archives.rglob(f"*{SUFFIX}")):
         folder = root / path.relative_to(archives).as_posix().removesuffix(SUFFIX)
+        if wanted is not None and Path(os.path.abspath(folder)) not in wanted:
+            continue
         if not (folder / STUDY_DB).exists():
             read_archive(path, folder)
             rebuilt.append(folder)

@@ -10,9 +10,10 @@ for that learner and size), run in ``WORK/tune/`` until its trials have used a b
 (trials' worth of runs: a pruned trial counts the share of its runs it ran); the jobs
 start in the order given, ``--workers`` at a time. So ``cogarch reproduce --work WORK`` with the
 same budget finds them done (or goes on from where they stopped) and runs only the evaluation.
-With ``--studies DIR`` each study WORK lacks is rebuilt from its archive first, and the
-archives of the studies that ran are written at the end, or when SIGTERM or Ctrl-C stops the
-command (its running trials are lost, as after any kill; the next run draws them again).
+With ``--studies DIR`` each of the jobs' studies WORK lacks is rebuilt from its archive first,
+and the archives of the jobs' studies that ran are written at the end, or when SIGTERM or
+Ctrl-C stops the command (its running trials are lost, as after any kill; the next run draws
+them again). Other studies in WORK are left alone: another process may be running them.
 """
 
 from __future__ import annotations
@@ -33,9 +34,9 @@ def _stop(signum: int, _frame: FrameType | None) -> None:
 
 def main() -> None:
     from cogarch.agents import AGENTS
-    from cogarch.paper.reproduce import study_folders
     from cogarch.paper.tuned import _one_study, study_folder
     from cogarch.tuning.archive import load_studies, save_studies
+    from cogarch.tuning.storage import STUDY_DB
     from cogarch.tuning.study import studies_in_processes
 
     ap = argparse.ArgumentParser(description=(__doc__ or "").splitlines()[0])
@@ -54,11 +55,13 @@ def main() -> None:
                   "chain size and a count of trials", file=sys.stderr)
             sys.exit(2)
         jobs.append((agent, int(levels), int(trials)))
+    # only the jobs' studies are rebuilt and archived: another process may be running others
+    folders = [study_folder(args.work, a, n) for a, n, _ in jobs]
     signal.signal(signal.SIGTERM, _stop)
     began = time.time()
     try:
         if args.studies is not None and args.studies.is_dir():
-            for folder in load_studies(args.studies, root=args.work):
+            for folder in load_studies(args.studies, root=args.work, only=folders):
                 print(f"rebuilt {folder} from {args.studies}", flush=True)
         calls = {(a, n): (_one_study, (a, n, None, args.tune_seeds, trials,
                                        str(study_folder(args.work, a, n))))
@@ -77,8 +80,8 @@ def main() -> None:
         sys.exit(128 + signum)
     finally:
         if args.studies is not None and args.work.is_dir():
-            for path in save_studies(study_folders(args.work), root=args.work,
-                                     to=args.studies, since=began):
+            ran = [f for f in folders if (f / STUDY_DB).exists()]
+            for path in save_studies(ran, root=args.work, to=args.studies, since=began):
                 print(f"archived {path}", flush=True)
 
 
