@@ -23,6 +23,7 @@ import os
 import sys
 import time
 from pathlib import Path
+from typing import Any
 
 from cogarch.files.paths import shown_path
 from cogarch.experiments.backends import make_backend
@@ -58,7 +59,7 @@ def main() -> None:
             sys.exit(f"error: --base-seed {args.base_seed}: a seed the reproduction uses")
     curves: dict[tuple[str, int], list[bc.Point]] = {}
     steps: dict[tuple[str, int], int] = {}
-    studied: dict[tuple[str, int], dict[str, object]] = {}
+    studied: dict[tuple[str, int], dict[str, Any]] = {}
     chains: dict[tuple[str, int], optuna.Study] = {}
     for folder in args.studies:
         try:
