@@ -11,7 +11,8 @@ Each file is a ``--params`` file written by a study (``knowledge/tuned/AGENT-pap
 studies; this runs them from the files a repository ships, so a size's curves can be rerun
 without its studies. The runs are those of ``cogarch reproduce`` (the same run specifications),
 kept in ``--work`` and resumed from there. ``--multiples`` defaults to 1, 4, 16 (and 64 at 6 and
-10 levels), the reproduction's.
+10 levels), the reproduction's; 1x is the steps the file was tuned at (``tuned.steps``: the
+chain's own for the shipped files).
 """
 
 from __future__ import annotations
@@ -34,9 +35,10 @@ from cogarch.scenario.builtin import chain_scenario
 from cogarch.scenario.loader import read_yaml_file
 
 
-def learner_of(path: Path) -> tuple[str, int, dict[str, Any]]:
-    """A parameter file's learner (its ``tuned.agent``), chain size and parameters; a
-    :class:`CogarchError` when the file is not a study's file for a ``paper-N`` chain."""
+def learner_of(path: Path) -> tuple[str, int, int, dict[str, Any]]:
+    """A parameter file's learner (its ``tuned.agent``), chain size, steps (``tuned.steps``, the
+    chain's own if absent: experience 1x) and parameters; a :class:`CogarchError` when the file
+    is not a study's file for a graded ``paper-N`` chain."""
     doc = read_yaml_file(path, error=ParamsFileError)
     blocks = checked_blocks(doc)
     tuned = doc.data.get("tuned") if isinstance(doc.data, dict) else None
@@ -51,7 +53,10 @@ def learner_of(path: Path) -> tuple[str, int, dict[str, Any]]:
     plain = agent.partition("@")[0]
     if list(blocks) != [plain]:
         raise CogarchError(f"{path}: expected one block, for {plain!r}; found {list(blocks)}")
-    return agent, int(size), blocks[plain]
+    steps = tuned.get("steps", chain_scenario(int(size)).steps)
+    if isinstance(steps, bool) or not isinstance(steps, int) or steps < 1:
+        raise CogarchError(f"{path}: tuned.steps {steps!r} is not a positive whole number")
+    return agent, int(size), steps, blocks[plain]
 
 
 def main() -> None:
@@ -75,17 +80,22 @@ def main() -> None:
     if wanted is not None and (not wanted or min(wanted) < 1):
         print("error: --multiples: expected whole numbers from 1", file=sys.stderr)
         sys.exit(2)
-    params = {(a, n): over for a, n, over in learners}
+    params = {(a, n): over for a, n, _, over in learners}
+    base = {n: steps for _, n, steps, _ in learners}
     if len(params) != len(learners):
         print("error: two files for one learner and size", file=sys.stderr)
         sys.exit(2)
+    if len(base) != len({(n, steps) for _, n, steps, _ in learners}):
+        print("error: files for one size tuned at different steps", file=sys.stderr)
+        sys.exit(2)
     multiples = {n: wanted or bc.multiples_at(n) for _, n in params}
-    tasks = bc.experience_plan(params, seeds=derive_seeds(args.base_seed, args.seeds),
-                               multiples=multiples)
+    seeds = derive_seeds(args.base_seed, args.seeds)
+    tasks = [t for key, over in params.items()
+             for t in bc.experience_plan({key: over}, seeds=seeds, multiples=multiples,
+                                         steps=base[key[1]])]
     start = time.time()
     out = run_sweep(tasks, backend=make_backend("local", workers=args.workers),
                     out_dir=args.work, replan=True)
-    base = {n: chain_scenario(n).steps for _, n in params}
     tails = {key: bc.experience_tails(out.records, *key, over, base=base[key[1]],
                                       multiples=multiples[key[1]])
              for key, over in params.items()}
