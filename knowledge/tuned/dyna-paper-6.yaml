@@ -3,11 +3,11 @@ agents:
   dyna:
     bins: 2
     readings: all
-    pain_bins: 4
-    discount: 0.9147415476325503
-    explore_fraction: 0.5726697589716194
+    pain_bins: 3
+    discount: 0.8609994940247925
+    explore_fraction: 0.12014977490917098
     initial_q: null
-    planning_steps: 24
+    planning_steps: 19
 tuned:
   agent: dyna
   scenario: paper-6
@@ -19,9 +19,12 @@ tuned:
   - 1003
   - 1004
   - 1005
-  sampler_seed: 2806
-  trial: 82
-  value: 0.051393
+  sampler_seed: 441059013
+  trial: 216
+  value: 0.05156
   objective: mean tail pain over the tuning seeds
-  completed: 54
-  chosen: best of the first 54 completed trials (trial-number order)
+  trials: 55
+  pruned: 453
+  runs: 128.06
+  budget: 'trials'' worth of runs: a completed trial counts 1, a pruned one the share
+    of its runs it ran'

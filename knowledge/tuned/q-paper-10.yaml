@@ -1,12 +1,12 @@
 # Parameters found by cogarch tune; apply them with --params FILE (run, compare, sweep).
 agents:
   q:
-    bins: 2
-    readings: all
+    bins: 5
+    readings: pains
     pain_bins: 4
-    alpha: 0.14982612297937106
-    discount: 0.951509239154663
-    explore_fraction: 0.5437085715963562
+    alpha: 0.05555687839937821
+    discount: 0.9573606212070013
+    explore_fraction: 0.2618855432097627
     initial_q: null
 tuned:
   agent: q
@@ -20,8 +20,11 @@ tuned:
   - 1004
   - 1005
   sampler_seed: 1859464272
-  trial: 492
-  value: 0.592157
+  trial: 76
+  value: 0.618033
   objective: mean tail pain over the tuning seeds
-  completed: 128
-  chosen: best of the first 128 completed trials (the study's sequence)
+  trials: 82
+  pruned: 369
+  runs: 128.76
+  budget: 'trials'' worth of runs: a completed trial counts 1, a pruned one the share
+    of its runs it ran'

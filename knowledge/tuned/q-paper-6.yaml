@@ -2,11 +2,11 @@
 agents:
   q:
     bins: 2
-    readings: availability
-    pain_bins: 3
-    alpha: 0.5604932213318137
-    discount: 0.5169101641009956
-    explore_fraction: 0.14196313042155986
+    readings: all
+    pain_bins: null
+    alpha: 0.7610008177573955
+    discount: 0.7824902171495484
+    explore_fraction: 0.7817483344729131
     initial_q: null
 tuned:
   agent: q
@@ -20,8 +20,11 @@ tuned:
   - 1004
   - 1005
   sampler_seed: 1245944247
-  trial: 677
-  value: 0.051658
+  trial: 310
+  value: 0.171373
   objective: mean tail pain over the tuning seeds
-  completed: 128
-  chosen: best of the first 128 completed trials (the study's sequence)
+  trials: 56
+  pruned: 583
+  runs: 128.62
+  budget: 'trials'' worth of runs: a completed trial counts 1, a pruned one the share
+    of its runs it ran'
