@@ -125,13 +125,18 @@ def draw_experience(tails: dict[tuple[str, int], dict[int, float]], path: Path) 
     from cogarch.experiments.plots import new_figure, save
 
     sizes = sorted({n for _, n in tails})
+    # one colour per learner on every panel: the ML presets fixed, the RL learners in turn
+    rl = sorted({a for a, _ in tails if a not in ML_AGENTS})
+    colour = {ML_AGENTS[0]: "C2", ML_AGENTS[1]: "C1",
+              **{a: f"C{(0, 3, 4, 5, 6, 7, 8, 9)[i % 8]}" for i, a in enumerate(rl)}}
     fig = new_figure(width=4.2 * max(1, len(sizes)), height=3.4)
     for j, n in enumerate(sizes):
         ax = fig.add_subplot(1, len(sizes), j + 1)
         for (agent, m), row in sorted(tails.items()):
             if m == n:
                 xs = sorted(row)
-                ax.plot(xs, [row[x] for x in xs], marker="o", label=label(agent))
+                ax.plot(xs, [row[x] for x in xs], marker="o", label=label(agent),
+                        color=colour[agent])
         ax.set_xscale("log", base=2)
         ax.set_xlabel("x the chain's steps")
         ax.set_ylabel("tail pain, evaluation seeds")
