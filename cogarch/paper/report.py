@@ -192,9 +192,10 @@ def experience_text(
     tails: dict[tuple[str, int], dict[int, float]], *, base: dict[int, int],
 ) -> tuple[str, list[str]]:
     """The experience section's body (its sentences as a list, then the table; markdown) and
-    the sentences alone: per size (``base``: its steps at 1x) the RL agent and both ML presets after each multiple
-    (``tails``: per (agent, size) the mean tail per multiple), and the steps the RL agent needs
-    to reach each ML preset's tail at 1x (if it does within the multiples run)."""
+    the sentences alone: per size (``base``: its steps at 1x) the RL agent and both ML presets
+    after each multiple (``tails``: per (agent, size) the mean tail per multiple), and the
+    steps the RL agent needs to reach each ML preset's tail at 1x (if it does within the
+    multiples run)."""
     multiples = sorted({m for row in tails.values() for m in row})
     header = ("levels", "learner", *(f"{m}x: tail pain" for m in multiples),
               "steps to reach ML paper (1x)", "steps to reach ML extended (1x)")
