@@ -126,7 +126,7 @@ class _RejectAliases(Composer):
 
         def peek_event(self) -> Any: ...
 
-    def compose_node(self, parent: Node | None, index: Any) -> Node | None:
+    def compose_node(self, parent: Node | None, index: Any) -> Node:
         if self.check_event(yaml.AliasEvent):
             event = self.peek_event()
             raise _NotAllowed(
@@ -148,6 +148,8 @@ class _RejectAliases(Composer):
             node = Composer.compose_node(self, parent, index)
         finally:
             self._depth -= 1
+        # PyYAML always returns a node here; older type stubs said Node | None
+        assert node is not None
         if isinstance(node, SequenceNode | MappingNode) and len(node.value) > MAX_COLLECTION:
             what = "a list" if isinstance(node, SequenceNode) else "a mapping"
             raise _NotAllowed(
