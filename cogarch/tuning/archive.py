@@ -16,11 +16,10 @@ trial-number order.
 
 from __future__ import annotations
 
-import os
-
 import datetime as dt
 import gzip
 import json
+import os
 import zlib
 from collections.abc import Sequence
 from pathlib import Path

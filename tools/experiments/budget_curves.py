@@ -23,7 +23,6 @@ import os
 import sys
 import time
 from pathlib import Path
-from typing import Any
 
 from cogarch.files.paths import shown_path
 from cogarch.experiments.backends import make_backend
@@ -58,9 +57,7 @@ def main() -> None:
         if used & set(seeds):
             sys.exit(f"error: --base-seed {args.base_seed}: a seed the reproduction uses")
     curves: dict[tuple[str, int], list[bc.Point]] = {}
-    steps: dict[tuple[str, int], int] = {}
-    studied: dict[tuple[str, int], dict[str, Any]] = {}
-    chains: dict[tuple[str, int], optuna.Study] = {}
+    chains: dict[tuple[str, int], bc.ChainStudy] = {}
     for folder in args.studies:
         try:
             chain = bc.read_chain_study(folder)
@@ -70,14 +67,13 @@ def main() -> None:
         # "all": the largest whole budget the study has used up (its best so far today)
         spent = max(1, int(tally(chain.study).runs))
         curves[key] = bc.curve(chain.study, budgets + ([spent] if "all" in words else []))
-        steps[key] = chain.steps
-        studied[key] = chain.attrs
-        chains[key] = chain.study
+        chains[key] = chain
     tasks = []
     for key, points in curves.items():
         scenario_steps = chain_scenario(key[1]).steps
         tasks += bc.curve_plan({key: points}, seeds=seeds,
-                               steps=None if steps[key] == scenario_steps else steps[key])
+                               steps=None if chains[key].steps == scenario_steps
+                               else chains[key].steps)
     start = time.time()
     out = run_sweep(tasks, backend=make_backend("local", workers=args.workers),
                     out_dir=args.work, replan=True)
@@ -100,10 +96,10 @@ def main() -> None:
             if not points:
                 continue
             # the best.yaml a study of the curve's largest budget writes
-            attrs, budget = studied[(agent, n)], points[-1].budget
-            setup = TuneSetup(agent, chain_scenario(n), "graded", steps[(agent, n)],
-                              tuple(attrs["seeds"]), seed=int(attrs["sampler_seed"]))
-            best = best_of(chains[(agent, n)], budget)
+            chain, budget = chains[(agent, n)], points[-1].budget
+            setup = TuneSetup(agent, chain_scenario(n), "graded", chain.steps, chain.seeds,
+                              seed=int(chain.attrs["sampler_seed"]))
+            best = best_of(chain.study, budget)
             assert best is not None and best.number == points[-1].trial
             path = write_best(setup, args.write_params, best,
                               name=f"{agent.replace('@', '_')}-paper-{n}.yaml")

@@ -63,9 +63,8 @@ def main() -> None:
         if args.studies is not None and args.studies.is_dir():
             for folder in load_studies(args.studies, root=args.work, only=folders):
                 print(f"rebuilt {folder} from {args.studies}", flush=True)
-        calls = {(a, n): (_one_study, (a, n, None, args.tune_seeds, trials,
-                                       str(study_folder(args.work, a, n))))
-                 for a, n, trials in jobs}
+        calls = {(a, n): (_one_study, (a, n, None, args.tune_seeds, trials, str(folder)))
+                 for (a, n, trials), folder in zip(jobs, folders)}
         for (agent, n), study in studies_in_processes(calls, workers=args.workers):
             print(f"{agent} on paper-{n}: {study.trials} trials ({study.pruned} pruned), best "
                   f"{study.value:.6f} on the tuning seeds, {study.cpu_seconds:.0f} s of trials",
